@@ -1,0 +1,58 @@
+cmake_minimum_required(VERSION 3.25)
+project(relsafe VERSION 0.1.0
+        DESCRIPTION "Decentralized CBF safety filters under relative state estimation"
+        LANGUAGES CXX)
+
+set(RELSAFE_TOP_LEVEL OFF)
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(RELSAFE_TOP_LEVEL ON)
+endif()
+
+option(RELSAFE_BUILD_CLI "Build the relsafe command-line tool" ${RELSAFE_TOP_LEVEL})
+option(RELSAFE_BUILD_TESTS "Build the test suite" ${RELSAFE_TOP_LEVEL})
+option(RELSAFE_BUILD_BENCH "Build the Google Benchmark suites" OFF)
+option(RELSAFE_WERROR "Treat warnings as errors (-Wall -Wextra -Werror)" OFF)
+option(RELSAFE_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(RelsafeHelpers)
+include(GNUInstallDirs)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(Threads REQUIRED)
+
+add_subdirectory(core)
+if(RELSAFE_BUILD_CLI)
+  find_package(CLI11 REQUIRED)
+  add_subdirectory(cli)
+endif()
+if(RELSAFE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(RELSAFE_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+# ---- install / export: find_package(relsafe) from another CMake project ----
+include(CMakePackageConfigHelpers)
+install(EXPORT relsafeTargets NAMESPACE relsafe:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/relsafe)
+configure_package_config_file(cmake/relsafeConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/relsafeConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/relsafe)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/relsafeConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/relsafeConfig.cmake ${PROJECT_BINARY_DIR}/relsafeConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/relsafe)
+install(DIRECTORY examples/ DESTINATION ${CMAKE_INSTALL_DATADIR}/relsafe/examples)

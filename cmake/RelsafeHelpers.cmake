@@ -1,0 +1,26 @@
+# Warnings for relsafe's own targets only (never imposed on a project that embeds relsafe).
+function(relsafe_target_warnings target)
+  if(RELSAFE_TOP_LEVEL)
+    target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
+    if(RELSAFE_WERROR)
+      target_compile_options(${target} PRIVATE -Werror)
+    endif()
+  endif()
+endfunction()
+
+if(RELSAFE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# relsafe_add_test(NAME name SOURCES a.cpp ... LIBS lib ... [LABELS l ...])
+# One test executable per source triple; registered with ctest through gtest_discover_tests.
+function(relsafe_add_test)
+  cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${T_NAME} ${T_SOURCES})
+  target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main rapidcheck rapidcheck_gtest)
+  target_include_directories(${T_NAME} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+  target_compile_definitions(${T_NAME} PRIVATE RELSAFE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  relsafe_target_warnings(${T_NAME})
+  gtest_discover_tests(${T_NAME} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
+endfunction()

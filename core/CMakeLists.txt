@@ -1,0 +1,22 @@
+add_library(relsafe_core
+  src/conditions.cpp
+  src/controllers.cpp
+  src/ekf.cpp
+  src/params.cpp
+  src/random.cpp
+  src/safety_filter.cpp
+  src/scenario.cpp
+  src/simulator.cpp
+  src/yaml_fields.cpp)
+add_library(relsafe::core ALIAS relsafe_core)
+set_target_properties(relsafe_core PROPERTIES EXPORT_NAME core OUTPUT_NAME relsafe_core)
+target_include_directories(relsafe_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(relsafe_core PUBLIC cxx_std_20)
+target_link_libraries(relsafe_core PUBLIC Eigen3::Eigen Threads::Threads PRIVATE yaml-cpp fmt::fmt)
+relsafe_target_warnings(relsafe_core)
+
+install(TARGETS relsafe_core EXPORT relsafeTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

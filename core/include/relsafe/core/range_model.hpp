@@ -1,0 +1,83 @@
+#pragma once
+/// @file range_model.hpp
+/// UWB range model (3.6)–(3.7) and its Jacobian (4.28), for N_self tags on the robot that runs the
+/// estimator and N_other tags on the other robot (the thesis has two each; up to kMaxTags each).
+///
+/// Range ordering (as in (4.28): d^13, d^23, d^14, d^24): index k = n + N_self·m, n over own tags.
+/// Storage is fixed-capacity (no heap allocation in an EKF step).
+#include <Eigen/Core>
+#include <stdexcept>
+
+#include "relsafe/core/relative_dynamics.hpp"
+#include "relsafe/core/scalar.hpp"
+
+namespace relsafe {
+
+inline constexpr int kMaxTags = 4;
+inline constexpr int kMaxRanges = kMaxTags * kMaxTags;
+
+using TagMatrix = Eigen::Matrix<double, 2, Eigen::Dynamic, 0, 2, kMaxTags>;   ///< columns: tag positions
+using RangeVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxRanges, 1>;
+using RangeMask = Eigen::Matrix<bool, Eigen::Dynamic, 1, 0, kMaxRanges, 1>;
+using RangeJacobian = Eigen::Matrix<double, Eigen::Dynamic, 3, 0, kMaxRanges, 3>;
+
+/// Tag positions in each body frame, seen from the robot that estimates: `self` holds r_n^1, `other` r_m^2.
+struct TagLayout {
+  TagMatrix self;
+  TagMatrix other;
+
+  int num_ranges() const { return static_cast<int>(self.cols() * other.cols()); }
+  int range_index(int n, int m) const { return n + static_cast<int>(self.cols()) * m; }
+  /// The same physical layout seen from the other robot.
+  TagLayout swapped() const { return TagLayout{other, self}; }
+};
+
+/// Lever arm p + R(ψ) r_m − r_n between tag n (own) and tag m (other), in the own frame (3.7).
+template <class T>
+Vec2T<T> tag_offset(const Vec2T<T>& p, const T& psi, const Vec2T<T>& r_n, const Vec2T<T>& r_m) {
+  return p + rotation(psi) * r_m - r_n;
+}
+
+/// d^{nm}(x) = ‖p_12^1 + R_2^1 r_m^2 − r_n^1‖ (3.7).
+template <class T>
+T tag_range(const Vec2T<T>& p, const T& psi, const Vec2T<T>& r_n, const Vec2T<T>& r_m) {
+  const Vec2T<T> d = tag_offset(p, psi, r_n, r_m);
+  return scalar_sqrt(T(d(0) * d(0) + d(1) * d(1)));
+}
+
+/// All noiseless ranges d(x) in the layout's order.
+inline RangeVector ranges(const RelState& x, const TagLayout& layout) {
+  RangeVector d(layout.num_ranges());
+  const Vec2 p = x.head<2>();
+  for (int m = 0; m < layout.other.cols(); ++m)
+    for (int n = 0; n < layout.self.cols(); ++n)
+      d(layout.range_index(n, m)) = tag_range<double>(p, x(2), layout.self.col(n), layout.other.col(m));
+  return d;
+}
+
+/// H = ∂d/∂x (4.28): row (n,m) = [u^T, u^T R_2^1 [1]_× r_m] with u the unit lever arm.
+/// At a zero range the gradient is undefined; the row is set to zero (no information).
+inline RangeJacobian relative_range_jacobian(const RelState& x, const TagLayout& layout) {
+  RangeJacobian H(layout.num_ranges(), 3);
+  const Vec2 p = x.head<2>();
+  const Mat2 R = rotation(x(2));
+  for (int m = 0; m < layout.other.cols(); ++m) {
+    const Vec2 dR_rm = R * unit_skew() * layout.other.col(m);
+    for (int n = 0; n < layout.self.cols(); ++n) {
+      const Vec2 lever = p + R * layout.other.col(m) - layout.self.col(n);
+      const double len = lever.norm();
+      const int k = layout.range_index(n, m);
+      if (len <= 0.0) {
+        H.row(k).setZero();
+        continue;
+      }
+      const Vec2 u = lever / len;
+      H(k, 0) = u(0);
+      H(k, 1) = u(1);
+      H(k, 2) = u.dot(dR_rm);
+    }
+  }
+  return H;
+}
+
+}  // namespace relsafe

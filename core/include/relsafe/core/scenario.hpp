@@ -1,0 +1,74 @@
+#pragma once
+/// @file scenario.hpp
+/// A simulation scenario: a parameter set plus the robots' tasks, the controller, the estimator, the
+/// noises and disturbances, the filter family, the horizon and the seed — and optional variants
+/// (named sets of overrides, e.g. Corollary 1 vs Proposition 2) run side by side.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "relsafe/core/ekf.hpp"
+#include "relsafe/core/params.hpp"
+
+namespace relsafe {
+
+enum class InitialEstimate { truth, scaled, sampled };
+
+struct EstimatorSettings {
+  double Ts = 0.25;                 ///< EKF sample period (§4.4: 0.25 s)
+  EkfConfig ekf{};
+  Mat3 P0 = 0.1 * Mat3::Identity();  ///< P̂_{0/−1} (§4.4: 0.1·I_3)
+  InitialEstimate init = InitialEstimate::sampled;
+  double init_scale = 0.9;          ///< x̂_0 = scale·x_0 for `scaled` (§4.4.1)
+};
+
+struct NoiseSettings {
+  NoiseModel velocity_linear = NoiseModel::uniform(0.05);   ///< on each component of ũ's v (§4.4)
+  NoiseModel velocity_angular = NoiseModel::uniform(0.05);  ///< on ũ's ω
+  NoiseModel position_feedback = NoiseModel::none();        ///< on p_i^g fed to the nominal controller (§5.2)
+};
+
+/// Additive velocity disturbance amplitude·sin(frequency·k·T_s) on both axes of each robot's body
+/// frame (§4.4.3: 0.3 sin(2kT_s) m/s). Not modelled by the EKF.
+struct DisturbanceSettings {
+  double amplitude = 0.0;
+  double frequency = 2.0;
+};
+
+struct FilterSettings {
+  Family family = Family::cor1;
+  double activation_range = 2.0;  ///< m, against the smallest measured range (§4.4)
+  double iss_decay = 0.0;         ///< Thm 5: M(t) = M·e^{−decay·t}, Ṁ = −decay·M(t) when > 0
+};
+
+struct Scenario {
+  std::string name;
+  std::string description;
+  std::string source;
+  std::string variant;  ///< name of the variant this instance is ("" when the scenario has none)
+  ParameterSet params;
+  std::array<Pose2, 2> start{};
+  std::array<RobotTask, 2> tasks{};
+  double start_jitter = 0.0;  ///< uniform ±jitter (m) on each start coordinate, per run (seeded)
+  ControllerConfig controller{};
+  EstimatorSettings estimator{};
+  NoiseSettings noise{};
+  DisturbanceSettings disturbance{};
+  FilterSettings filter{};
+  double duration = 150.0;        ///< s
+  double goal_tolerance = 0.25;   ///< m, final distance to goal for `reached_goal`
+  int runs = 1;
+  std::uint64_t seed = 1;
+};
+
+struct ScenarioLoadOptions {
+  std::vector<std::string> overrides;  ///< "dotted.key=yaml-value", applied after the variant's own
+  std::string filter;                  ///< when set: overrides filter.family, and drops variants that set it
+  std::string only_variant;            ///< when set: keep this variant only
+};
+
+/// Loads a scenario file and expands its variants (one Scenario per variant, or one if none).
+/// Throws InputError naming the file and the key.
+std::vector<Scenario> load_scenario(const std::string& path, const ScenarioLoadOptions& opt = {});
+
+}  // namespace relsafe

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages relsafe builds on, only those that are missing.
+# Idempotent: a second run installs nothing. Needs root (or sudo) only when something is missing.
+set -euo pipefail
+
+packages=(
+  cmake ninja-build g++ pkg-config       # toolchain
+  libeigen3-dev                          # fixed-size linear algebra on the hot paths
+  libyaml-cpp-dev                        # parameter sets and scenarios
+  nlohmann-json3-dev                     # summary.json and certificates
+  libfmt-dev                             # terminal tables and messages
+  libcli11-dev                           # the relsafe command line
+  libgtest-dev googletest                # unit tests
+  librapidcheck-dev                      # property tests
+  libnlopt-cxx-dev                       # general solver used as a test oracle (and by verify)
+  libbenchmark-dev                       # bench/
+  gnuplot-nox                            # figures (PNG via the pngcairo terminal)
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  exit 0
+fi
+
+echo "relsafe: installing missing packages: ${missing[*]}" >&2
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
