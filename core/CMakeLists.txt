@@ -10,8 +10,10 @@ add_library(relsafe_core
   src/yaml_fields.cpp)
 add_library(relsafe::core ALIAS relsafe_core)
 set_target_properties(relsafe_core PROPERTIES EXPORT_NAME core OUTPUT_NAME relsafe_core)
+configure_file(include/relsafe/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/relsafe/version.hpp @ONLY)
 target_include_directories(relsafe_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(relsafe_core PUBLIC cxx_std_20)
 target_link_libraries(relsafe_core PUBLIC Eigen3::Eigen Threads::Threads PRIVATE yaml-cpp fmt::fmt)
@@ -19,4 +21,5 @@ relsafe_target_warnings(relsafe_core)
 
 install(TARGETS relsafe_core EXPORT relsafeTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/relsafe/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/relsafe)

@@ -187,7 +187,8 @@ void apply_override(YAML::Node root, const std::string& assignment, const std::s
   for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
     if (parts[i].empty()) throw InputError(what, key, "expected a dotted key without empty parts");
     if (!node[parts[i]].IsMap()) node[parts[i]] = YAML::Node(YAML::NodeType::Map);
-    node = node[parts[i]];
+    YAML::Node next = node[parts[i]];
+    node.reset(next);  // rebind (operator= would overwrite the node's content)
   }
   node[parts.back()] = value;
 }

@@ -42,7 +42,7 @@ NoiseModel read_velocity_part(const Field& f, const char* key, NoiseModel::Kind 
 
 Scenario parse_scenario(const YAML::Node& root, const std::string& source, const std::string& params_source) {
   const Field r{root, source, ""};
-  r.allow_keys({"name", "description", "params", "robots", "start_jitter", "controller", "estimator", "noise",
+  r.allow_keys({"name", "description", "params", "set", "robots", "start_jitter", "controller", "estimator", "noise",
                 "disturbance", "filter", "simulation", "variants"});
   Scenario sc;
   sc.source = source;
@@ -187,6 +187,18 @@ std::vector<Scenario> load_scenario(const std::string& path, const ScenarioLoadO
     const std::filesystem::path full = ref.is_absolute() ? ref : std::filesystem::path(path).parent_path() / ref;
     params_source = full.lexically_normal().string();
     root["params"] = detail::load_yaml_file(params_source);
+  }
+  // A scenario's own `set:` adjusts the parameter set it references (same form as a variant's set).
+  if (const Field own{root["set"], path, "set"}; own.present()) {
+    own.require_map();
+    std::vector<std::pair<std::string, std::string>> assignments;
+    for (const auto& kv : own.node) {
+      YAML::Emitter em;
+      em << YAML::Flow << kv.second;
+      assignments.emplace_back(kv.first.Scalar(), em.c_str());
+    }
+    for (const auto& [key, value] : assignments) detail::apply_override(root, key + "=" + value, path + " (set)");
+    root.remove("set");
   }
   std::string source = path;
   if (!opt.overrides.empty() || !opt.filter.empty()) source += " (with command-line overrides)";

@@ -1,0 +1,20 @@
+#pragma once
+// Figures: a gnuplot script is written next to the CSV it plots and run with the pngcairo terminal,
+// so every PNG can be regenerated (and edited) from the files beside it.
+#include <filesystem>
+#include <string>
+
+namespace relsafe::cli {
+
+/// True when a gnuplot executable is on PATH.
+bool gnuplot_available();
+
+/// Writes `dir/name.gp` (prefixed with the terminal setup for `name.png`) and runs gnuplot in `dir`.
+/// Returns false (and leaves the script) if gnuplot is missing or fails.
+bool render_gnuplot(const std::filesystem::path& dir, const std::string& name, const std::string& body,
+                    int width = 900, int height = 700);
+
+/// Quotes a string for a gnuplot double-quoted literal.
+std::string gp_quote(const std::string& s);
+
+}  // namespace relsafe::cli

@@ -1,0 +1,104 @@
+#include "simulate_command.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <filesystem>
+
+#include "output_dir.hpp"
+#include "progress.hpp"
+#include "relsafe/core/input_error.hpp"
+#include "relsafe/version.hpp"
+#include "simulation_report.hpp"
+
+namespace fs = std::filesystem;
+
+namespace relsafe::cli {
+
+int run_simulate(const SimulateOptions& opt) {
+  ScenarioLoadOptions load;
+  load.overrides = opt.overrides;
+  load.filter = opt.filter;
+  load.only_variant = opt.variant;
+  if (!opt.filter.empty() && !family_from_name(opt.filter))
+    throw InputError("--filter", "", "expected one of " + family_list() + ", got '" + opt.filter + "'");
+  if (opt.runs && (*opt.runs < 1 || *opt.runs > 1000000))
+    throw InputError("--runs", "", fmt::format("expected an integer from 1 to 1000000, got {}", *opt.runs));
+  std::vector<Scenario> scenarios = load_scenario(opt.scenario, load);
+
+  StagedOutputDir out(opt.out, "summary.json");  // validated before any simulation starts
+  const bool show_progress = !opt.quiet && stderr_is_terminal();
+  std::vector<VariantResult> results;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (Scenario& sc : scenarios) {
+    if (opt.runs) sc.runs = *opt.runs;
+    if (opt.seed) sc.seed = *opt.seed;
+    VariantResult vr;
+    vr.dir_name = sc.variant.empty() ? std::string(family_name(sc.filter.family)) : sc.variant;
+    ProgressBar bar(vr.dir_name, show_progress);
+    CampaignOptions co;
+    co.runs = sc.runs;
+    co.seed = sc.seed;
+    co.threads = opt.threads;
+    co.progress = [&bar](int done, int total) { bar.update(done, total); };
+    vr.campaign = run_campaign(sc, co);
+    bar.finish();
+    vr.scenario = std::move(sc);
+    write_variant_files(out.path(), vr);
+    results.push_back(std::move(vr));
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  std::vector<std::string> figures;
+  if (opt.plots) figures = write_figures(out.path(), results);
+
+  const Scenario& first = results.front().scenario;
+  nlohmann::json j;
+  j["tool"] = "relsafe";
+  j["version"] = kVersion;
+  j["command"] = "simulate";
+  j["scenario"] = {{"file", opt.scenario}, {"name", first.name}, {"description", first.description}};
+  j["parameter_set"] = {{"name", first.params.name}, {"file", first.params.source}};
+  j["overrides"] = opt.overrides;
+  j["seed"] = first.seed;
+  j["runs"] = first.runs;
+  j["collision_distance"] = 2.0 * first.params.R;
+  j["run_seed_rule"] = "run k uses relsafe::run_seed(seed, k) (splitmix64-derived xoshiro256** streams)";
+  nlohmann::json vars = nlohmann::json::array();
+  for (const auto& v : results) {
+    nlohmann::json runs = nlohmann::json::array();
+    for (std::size_t k = 0; k < v.campaign.runs.size(); ++k)
+      runs.push_back(run_summary_json(v.campaign.runs[k].summary, static_cast<int>(k)));
+    vars.push_back({{"name", v.dir_name},
+                    {"filter", family_name(v.scenario.filter.family)},
+                    {"estimator_beta", v.scenario.estimator.ekf.beta},
+                    {"gamma", v.scenario.params.gamma},
+                    {"totals", campaign_totals_json(v.campaign.totals)},
+                    {"runs", runs}});
+  }
+  j["variants"] = vars;
+  j["figures"] = figures;
+  write_file_atomic(out.path() / "summary.json", j.dump(2) + "\n");
+  out.commit();
+
+  if (!opt.quiet) {
+    fmt::print("{} — {}\n", first.name, first.description);
+    fmt::print("{:<12} {:>5} {:>10} {:>9} {:>9} {:>11} {:>8} {:>10} {:>7}\n", "variant", "runs", "collisions",
+               "min dist", "mean min", "infeasible", "at goal", "max |e|", "NEES");
+    for (const auto& v : results) {
+      const CampaignSummary& t = v.campaign.totals;
+      fmt::print("{:<12} {:>5} {:>10} {:>9.3f} {:>9.3f} {:>11} {:>8} {:>10.3f} {:>7.2f}\n", v.dir_name, t.runs,
+                 fmt::format("{}/{}", t.runs_with_collision, t.runs), t.min_distance, t.mean_min_distance,
+                 t.infeasible_steps, fmt::format("{}/{}", t.runs_reached_goal, t.runs), t.max_pos_error, t.mean_nees);
+    }
+    fmt::print("collision: true distance < 2R = {:g} m; 'collisions' counts runs with at least one such step.\n",
+               2.0 * first.params.R);
+    fmt::print("wrote {} ({} variant(s), {:.2f} s)\n", out.target().string(), results.size(), seconds);
+    if (opt.plots && figures.empty())
+      fmt::print("figures skipped: gnuplot not found (the .gp scripts are in the output directory)\n");
+    for (const auto& f : figures) fmt::print("  figure: {}\n", (out.target() / f).string());
+  }
+  return 0;
+}
+
+}  // namespace relsafe::cli

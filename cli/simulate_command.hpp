@@ -1,0 +1,27 @@
+#pragma once
+// `relsafe simulate`: loads a scenario, runs each variant's Monte Carlo campaign and writes the
+// per-run CSV time series, summary.json and the figures into one output directory.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace relsafe::cli {
+
+struct SimulateOptions {
+  std::string scenario;
+  std::string filter;                  ///< --filter FAMILY
+  std::string variant;                 ///< --variant NAME
+  std::optional<int> runs;             ///< --runs N
+  std::optional<std::uint64_t> seed;   ///< --seed S
+  std::string out = "out/simulate";    ///< --out DIR
+  int threads = 0;                     ///< --threads N (0: all cores)
+  std::vector<std::string> overrides;  ///< --set key=value
+  bool plots = true;                   ///< --no-plots turns figures off
+  bool quiet = false;
+};
+
+/// Runs the command; returns the process exit code. Throws InputError for bad input.
+int run_simulate(const SimulateOptions& opt);
+
+}  // namespace relsafe::cli

@@ -1,0 +1,249 @@
+#include "simulation_report.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Geometry>
+#include <sstream>
+
+#include "output_dir.hpp"
+#include "plot.hpp"
+
+namespace fs = std::filesystem;
+
+namespace relsafe::cli {
+namespace {
+
+std::vector<std::string> csv_columns(const Scenario& sc) {
+  std::vector<std::string> cols = {"t",        "x1",        "y1",        "psi1",      "x2",       "y2",
+                                   "psi2",     "distance",  "p12x",      "p12y",      "psi12",    "p12x_hat",
+                                   "p12y_hat", "psi12_hat", "p21x",      "p21y",      "psi21",    "p21x_hat",
+                                   "p21y_hat", "psi21_hat", "err1",      "err2",      "nees1",    "nees2",
+                                   "trP1",     "trP2"};
+  const int n1 = static_cast<int>(sc.params.tags1.cols()), n2 = static_cast<int>(sc.params.tags2.cols());
+  for (int m = 0; m < n2; ++m)
+    for (int n = 0; n < n1; ++n) cols.push_back(fmt::format("range_{}_{}", n + 1, n1 + m + 1));
+  for (const char* c : {"vref1x", "vref1y", "v1x", "v1y", "vref2x", "vref2y", "v2x", "v2y", "constraint1",
+                        "constraint2", "active1", "active2", "infeasible1", "infeasible2"})
+    cols.emplace_back(c);
+  return cols;
+}
+
+int column_index(const Scenario& sc, const std::string& name) {  // 1-based, for gnuplot
+  const auto cols = csv_columns(sc);
+  for (std::size_t i = 0; i < cols.size(); ++i)
+    if (cols[i] == name) return static_cast<int>(i) + 1;
+  throw std::logic_error("no CSV column " + name);
+}
+
+std::string fig_path(const std::string& variant_dir, const std::string& file) { return variant_dir + "/" + file; }
+
+}  // namespace
+
+std::string run_csv(const Scenario& sc, const RunResult& run) {
+  std::string out;
+  const auto cols = csv_columns(sc);
+  for (std::size_t i = 0; i < cols.size(); ++i) out += (i ? "," : "") + cols[i];
+  out += '\n';
+  for (std::size_t k = 0; k < run.steps.size(); ++k) {
+    const StepRecord& r = run.steps[k];
+    fmt::memory_buffer b;
+    auto put = [&](double v) { fmt::format_to(std::back_inserter(b), "{:.9g},", v); };
+    put(r.t);
+    for (int i = 0; i < 2; ++i) {
+      put(r.pose[i].p.x());
+      put(r.pose[i].p.y());
+      put(r.pose[i].psi);
+    }
+    put(r.distance);
+    for (int i = 0; i < 2; ++i) {
+      for (int j = 0; j < 3; ++j) put(r.rel_true[i](j));
+      for (int j = 0; j < 3; ++j) put(r.rel_hat[i](j));
+    }
+    for (int i = 0; i < 2; ++i) put(r.pos_error[i]);
+    for (int i = 0; i < 2; ++i) put(r.nees[i]);
+    for (int i = 0; i < 2; ++i) put(r.trace_Ppp[i]);
+    for (int j = 0; j < r.num_ranges; ++j) put(r.ranges1[static_cast<std::size_t>(j)]);
+    const bool last = k + 1 == run.steps.size();  // the final state has no input applied
+    if (last) {
+      fmt::format_to(std::back_inserter(b), ",,,,,,,,,,,,,");
+    } else {
+      for (int i = 0; i < 2; ++i) {
+        put(r.v_ref[i].x());
+        put(r.v_ref[i].y());
+        put(r.v[i].x());
+        put(r.v[i].y());
+      }
+      put(r.constraint_value[0]);
+      put(r.constraint_value[1]);
+      fmt::format_to(std::back_inserter(b), "{},{},{},{}", int(r.active[0]), int(r.active[1]), int(r.infeasible[0]),
+                     int(r.infeasible[1]));
+    }
+    out.append(b.data(), b.size());
+    out += '\n';
+  }
+  return out;
+}
+
+nlohmann::json run_summary_json(const RunSummary& s, int run_index) {
+  nlohmann::json j;
+  j["run"] = run_index;
+  j["seed"] = s.seed;
+  j["steps"] = s.steps;
+  j["min_distance"] = s.min_distance;
+  j["min_distance_time"] = s.min_distance_time;
+  j["collision_steps"] = s.collision_steps;
+  j["infeasible_steps"] = s.infeasible_steps;
+  j["active_steps"] = s.active_steps;
+  j["reached_goal"] = s.reached_goal;
+  j["final_goal_error"] = s.final_goal_error;
+  nlohmann::json est = nlohmann::json::array();
+  for (int i = 0; i < 2; ++i) {
+    const EstimationStats& e = s.estimation[i];
+    est.push_back({{"robot", i + 1},
+                   {"position_error_mean", e.mean},
+                   {"position_error_rms", e.rms},
+                   {"position_error_max", e.max},
+                   {"position_error_p95", e.p95},
+                   {"heading_error_rms", e.heading_rms},
+                   {"nees_mean", e.nees_mean}});
+  }
+  j["estimation"] = est;
+  return j;
+}
+
+nlohmann::json campaign_totals_json(const CampaignSummary& t) {
+  return {{"runs", t.runs},
+          {"runs_with_collision", t.runs_with_collision},
+          {"collision_steps", t.collision_steps},
+          {"runs_with_infeasible", t.runs_with_infeasible},
+          {"infeasible_steps", t.infeasible_steps},
+          {"runs_reached_goal", t.runs_reached_goal},
+          {"min_distance", t.min_distance},
+          {"mean_min_distance", t.mean_min_distance},
+          {"max_position_error", t.max_pos_error},
+          {"mean_p95_position_error", t.mean_p95_pos_error},
+          {"mean_nees", t.mean_nees}};
+}
+
+void write_variant_files(const fs::path& dir, const VariantResult& v) {
+  const fs::path vdir = dir / v.dir_name;
+  fs::create_directories(vdir / "runs");
+  std::string table = "run,seed,min_distance,collision_steps,infeasible_steps,reached_goal,max_position_error\n";
+  for (std::size_t k = 0; k < v.campaign.runs.size(); ++k) {
+    const RunResult& r = v.campaign.runs[k];
+    write_file_atomic(vdir / "runs" / fmt::format("run_{:03d}.csv", k), run_csv(v.scenario, r));
+    const RunSummary& s = r.summary;
+    table += fmt::format("{},{},{:.9g},{},{},{},{:.9g}\n", k, s.seed, s.min_distance, s.collision_steps,
+                         s.infeasible_steps, int(s.reached_goal),
+                         std::max(s.estimation[0].max, s.estimation[1].max));
+  }
+  write_file_atomic(vdir / "min_distance.csv", table);
+}
+
+std::vector<std::string> write_figures(const fs::path& dir, const std::vector<VariantResult>& variants) {
+  std::vector<std::string> made;
+  if (variants.empty()) return made;
+  const Scenario& sc0 = variants.front().scenario;
+  const double two_R = 2.0 * sc0.params.R;
+  const int nv = static_cast<int>(variants.size());
+  const char* colors[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"};
+  auto color = [&](int i) { return std::string(colors[i % 6]); };
+  auto run0 = [&](const VariantResult& v) { return gp_quote(fig_path(v.dir_name, "runs/run_000.csv")); };
+
+  // Trajectories (run 0 of each variant), one panel per variant, as Fig. 4.2 / 4.5 / 5.2; the discs of
+  // radius R are drawn where the robots came closest.
+  {
+    std::ostringstream g;
+    const int x1 = column_index(sc0, "x1"), y1 = column_index(sc0, "y1");
+    const int x2 = column_index(sc0, "x2"), y2 = column_index(sc0, "y2");
+    Eigen::AlignedBox2d bounds;
+    for (const auto& v : variants)
+      for (const auto& st : v.campaign.runs.front().steps)
+        for (const auto& p : st.pose) bounds.extend(p.p);
+    const double half = 0.5 * bounds.sizes().maxCoeff() + sc0.params.R + 0.3;
+    const Vec2 c = bounds.center();
+    g << "set size ratio -1\nset xlabel 'x [m]'\nset ylabel 'y [m]'\nset key outside bottom center horizontal\n";
+    g << fmt::format("set xrange [{:g}:{:g}]\nset yrange [{:g}:{:g}]\n", c.x() - half, c.x() + half, c.y() - half,
+                     c.y() + half);
+    g << fmt::format("set multiplot layout 1,{} title {}\n", nv,
+                     gp_quote(sc0.name + ": trajectories (run 0); discs of radius R at the closest approach"));
+    for (const auto& v : variants) {
+      const RunResult& r = v.campaign.runs.front();
+      g << fmt::format("set title {}\nunset object\n", gp_quote(v.dir_name));
+      for (const auto& st : r.steps) {
+        if (st.t != r.summary.min_distance_time) continue;
+        g << fmt::format("set object 1 circle at {:g},{:g} size {:g} fs transparent solid 0.25 fc rgb '#1f77b4'\n",
+                         st.pose[0].p.x(), st.pose[0].p.y(), sc0.params.R);
+        g << fmt::format("set object 2 circle at {:g},{:g} size {:g} fs transparent solid 0.25 fc rgb '#d62728'\n",
+                         st.pose[1].p.x(), st.pose[1].p.y(), sc0.params.R);
+      }
+      g << fmt::format(
+          "plot {0} skip 1 using {1}:{2} with lines lw 2 lc rgb '#1f77b4' title 'robot 1', "
+          "'' skip 1 using {3}:{4} with lines lw 2 lc rgb '#d62728' title 'robot 2', "
+          "'' skip 1 every ::0::0 using {1}:{2} with points pt 7 ps 1.5 lc rgb '#1f77b4' title 'start', "
+          "'' skip 1 every ::0::0 using {3}:{4} with points pt 7 ps 1.5 lc rgb '#d62728' notitle\n",
+          run0(v), x1, y1, x2, y2);
+    }
+    g << "unset multiplot\n";
+    if (render_gnuplot(dir, "trajectories", g.str(), 520 * nv + 80, 640)) made.push_back("trajectories.png");
+  }
+
+  // True centre distance against time, every run, with the 2R line (Fig. 4.1 / 4.3 / 5.1 / 5.3).
+  {
+    std::ostringstream g;
+    const int t = column_index(sc0, "t"), d = column_index(sc0, "distance");
+    g << "set xlabel 't [s]'\nset ylabel '|p_{12}| [m]'\nset key top right\n";
+    g << fmt::format("set title {}\n", gp_quote(sc0.name + ": true distance (all runs; 2R dashed)"));
+    g << fmt::format("set yrange [0:*]\nplot {:g} with lines dt 2 lw 2 lc rgb 'black' title '2R = {:g} m'", two_R,
+                     two_R);
+    for (int i = 0; i < nv; ++i) {
+      const VariantResult& v = variants[static_cast<std::size_t>(i)];
+      const int n = static_cast<int>(v.campaign.runs.size());
+      g << fmt::format(", for [k=0:{}] sprintf({}, k) skip 1 using {}:{} with lines lw 1 lc rgb '{}' title "
+                       "(k==0 ? {} : '')",
+                       n - 1, gp_quote(v.dir_name + "/runs/run_%03d.csv"), t, d, color(i), gp_quote(v.dir_name));
+    }
+    g << "\n";
+    if (render_gnuplot(dir, "distance", g.str(), 1000, 600)) made.push_back("distance.png");
+  }
+
+  // Estimation error of robot 1 (run 0) with its 3-sigma envelope from the EKF covariance.
+  {
+    std::ostringstream g;
+    const int t = column_index(sc0, "t"), e = column_index(sc0, "err1"), tr = column_index(sc0, "trP1");
+    g << "set xlabel 't [s]'\nset ylabel '|e_{12}| [m]'\nset key top right\n";
+    g << fmt::format("set title {}\n", gp_quote(sc0.name + ": robot 1 position error (run 0), 3 sqrt(tr P_pp)"));
+    g << "plot ";
+    for (int i = 0; i < nv; ++i) {
+      const VariantResult& v = variants[static_cast<std::size_t>(i)];
+      g << (i ? ", " : "")
+        << fmt::format("{0} skip 1 using {1}:{2} with lines lw 2 lc rgb '{3}' title {4}, "
+                       "'' skip 1 using {1}:(3*sqrt(${5})) with lines dt 3 lc rgb '{3}' title {6}",
+                       run0(v), t, e, color(i), gp_quote(v.dir_name + " |e|"), tr,
+                       gp_quote(v.dir_name + " 3{/Symbol s}"));
+    }
+    g << "\n";
+    if (render_gnuplot(dir, "estimation_error", g.str(), 1000, 600)) made.push_back("estimation_error.png");
+  }
+
+  // Monte Carlo histogram of per-run minimum distance.
+  if (variants.front().campaign.runs.size() > 1) {
+    std::ostringstream g;
+    g << "set xlabel 'min_t |p_{12}| [m]'\nset ylabel 'runs'\nset style fill transparent solid 0.5\n";
+    g << fmt::format("set title {}\n", gp_quote(sc0.name + ": minimum true distance per run (2R dashed)"));
+    g << "binw = 0.02\nbin(x) = binw*floor(x/binw) + binw/2\nset boxwidth binw\nset yrange [0:*]\n";
+    g << fmt::format("set arrow from {0:g}, graph 0 to {0:g}, graph 1 nohead dt 2 lw 2 lc rgb 'black'\n", two_R);
+    g << "plot ";
+    for (int i = 0; i < nv; ++i) {
+      const VariantResult& v = variants[static_cast<std::size_t>(i)];
+      g << (i ? ", " : "")
+        << fmt::format("{} skip 1 using (bin($3)):(1.0) smooth frequency with boxes lc rgb '{}' title {}",
+                       gp_quote(fig_path(v.dir_name, "min_distance.csv")), color(i), gp_quote(v.dir_name));
+    }
+    g << "\n";
+    if (render_gnuplot(dir, "min_distance_hist", g.str(), 900, 600)) made.push_back("min_distance_hist.png");
+  }
+  return made;
+}
+
+}  // namespace relsafe::cli
