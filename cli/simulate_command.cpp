@@ -1,9 +1,12 @@
 #include "simulate_command.hpp"
 
+#include "commands.hpp"
+
 #include <fmt/format.h>
 
 #include <chrono>
 #include <filesystem>
+#include <memory>
 
 #include "output_dir.hpp"
 #include "progress.hpp"
@@ -99,6 +102,35 @@ int run_simulate(const SimulateOptions& opt) {
     for (const auto& f : figures) fmt::print("  figure: {}\n", (out.target() / f).string());
   }
   return 0;
+}
+
+Command add_simulate_command(CLI::App& app) {
+  struct State {
+    SimulateOptions opt;
+    int runs = 0;
+    std::uint64_t seed = 0;
+    bool no_plots = false;
+  };
+  auto st = std::make_shared<State>();
+  CLI::App* sub = app.add_subcommand("simulate", "closed-loop two-robot simulation / Monte Carlo of a scenario");
+  sub->add_option("scenario", st->opt.scenario, "scenario file (YAML), e.g. examples/scenarios/s442_cor1_vs_prop2.yaml")
+      ->required();
+  sub->add_option("--filter", st->opt.filter, "run only this filter family: " + family_list());
+  sub->add_option("--variant", st->opt.variant, "run only this variant of the scenario");
+  sub->add_option("--runs", st->runs, "number of Monte Carlo runs (default: the scenario's)");
+  sub->add_option("--seed", st->seed, "campaign seed (default: the scenario's); run k uses run_seed(seed, k)");
+  sub->add_option("--out", st->opt.out, "output directory (replaced atomically)")->capture_default_str();
+  sub->add_option("--threads", st->opt.threads, "worker threads (0: all cores; results do not depend on it)")
+      ->capture_default_str();
+  sub->add_option("--set", st->opt.overrides, "override a scenario key, e.g. --set params.safety.gamma=[0.4,0.4]");
+  sub->add_flag("--no-plots", st->no_plots, "do not render figures");
+  sub->add_flag("-q,--quiet", st->opt.quiet, "no table, no progress bar");
+  return {sub, [st, sub] {
+            if (sub->count("--runs")) st->opt.runs = st->runs;
+            if (sub->count("--seed")) st->opt.seed = st->seed;
+            st->opt.plots = !st->no_plots;
+            return run_simulate(st->opt);
+          }};
 }
 
 }  // namespace relsafe::cli

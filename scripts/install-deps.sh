@@ -12,7 +12,9 @@ packages=(
   libcli11-dev                           # the relsafe command line
   libgtest-dev googletest                # unit tests
   librapidcheck-dev                      # property tests
-  libnlopt-cxx-dev                       # general solver used as a test oracle (and by verify)
+  libnlopt-cxx-dev                       # global and local optimizers: falsifier, QP test oracle
+  coinor-libipopt-dev                    # interior-point NLP with exact derivatives (falsifier refinement)
+  libcgal-dev libgmp-dev libmpfr-dev     # exact rationals, sound intervals, exact geometric predicates
   libbenchmark-dev                       # bench/
   gnuplot-nox                            # figures (PNG via the pngcairo terminal)
 )

@@ -1,0 +1,22 @@
+#pragma once
+// Each subcommand lives in its own file and registers itself here: it declares its options on the
+// app and returns the action to run when it was the one parsed. main.cpp only dispatches.
+#include <CLI/CLI.hpp>
+
+#include <functional>
+
+namespace relsafe::cli {
+
+using CommandAction = std::function<int()>;
+
+struct Command {
+  CLI::App* app = nullptr;
+  CommandAction run;
+};
+
+Command add_simulate_command(CLI::App& app);
+Command add_observability_command(CLI::App& app);  // verify layer, see observability_command.cpp
+Command add_falsify_command(CLI::App& app);        // verify layer, see falsify_command.cpp
+Command add_counterexample_command(CLI::App& app);
+
+}  // namespace relsafe::cli
