@@ -1,0 +1,14 @@
+# Google Benchmark suites: one executable per bench/<name>_bench.cpp. Figures and the commands that
+# produced them are in docs/performance.md.
+find_package(benchmark REQUIRED)
+file(GLOB RELSAFE_BENCH_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+foreach(src ${RELSAFE_BENCH_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE relsafe::core benchmark::benchmark benchmark::benchmark_main)
+  if(RELSAFE_BUILD_VERIFY)
+    target_link_libraries(${name} PRIVATE relsafe::verify)
+  endif()
+  target_compile_definitions(${name} PRIVATE RELSAFE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  relsafe_target_warnings(${name})
+endforeach()
