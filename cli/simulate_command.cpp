@@ -87,14 +87,16 @@ int run_simulate(const SimulateOptions& opt) {
   if (!opt.quiet) {
     fmt::print("{} — {}\n", first.name, first.description);
     fmt::print("{:<12} {:>5} {:>10} {:>9} {:>9} {:>11} {:>8} {:>10} {:>7}\n", "variant", "runs", "collisions",
-               "min dist", "mean min", "infeasible", "at goal", "max |e|", "NEES");
+               "min dist", "mean min", "infeasible", "at goal", "near |e|", "NEES");
     for (const auto& v : results) {
       const CampaignSummary& t = v.campaign.totals;
       fmt::print("{:<12} {:>5} {:>10} {:>9.3f} {:>9.3f} {:>11} {:>8} {:>10.3f} {:>7.2f}\n", v.dir_name, t.runs,
                  fmt::format("{}/{}", t.runs_with_collision, t.runs), t.min_distance, t.mean_min_distance,
-                 t.infeasible_steps, fmt::format("{}/{}", t.runs_reached_goal, t.runs), t.max_pos_error, t.mean_nees);
+                 t.infeasible_steps, fmt::format("{}/{}", t.runs_reached_goal, t.runs), t.max_near_pos_error,
+                 t.mean_nees);
     }
-    fmt::print("collision: true distance < 2R = {:g} m; 'collisions' counts runs with at least one such step.\n",
+    fmt::print("collision: true distance < 2R = {:g} m; 'collisions' counts runs with at least one such step.\n"
+               "near |e|: largest estimation error while closer than the activation range (the empirical gamma).\n",
                2.0 * first.params.R);
     fmt::print("wrote {} ({} variant(s), {:.2f} s)\n", out.target().string(), results.size(), seconds);
     if (opt.plots && figures.empty())

@@ -105,7 +105,9 @@ nlohmann::json run_summary_json(const RunSummary& s, int run_index) {
                    {"position_error_max", e.max},
                    {"position_error_p95", e.p95},
                    {"heading_error_rms", e.heading_rms},
-                   {"nees_mean", e.nees_mean}});
+                   {"nees_mean", e.nees_mean},
+                   {"near_position_error_max", e.near_max},
+                   {"near_position_error_p95", e.near_p95}});
   }
   j["estimation"] = est;
   return j;
@@ -121,6 +123,7 @@ nlohmann::json campaign_totals_json(const CampaignSummary& t) {
           {"min_distance", t.min_distance},
           {"mean_min_distance", t.mean_min_distance},
           {"max_position_error", t.max_pos_error},
+          {"max_near_position_error", t.max_near_pos_error},
           {"mean_p95_position_error", t.mean_p95_pos_error},
           {"mean_nees", t.mean_nees}};
 }
@@ -211,8 +214,13 @@ std::vector<std::string> write_figures(const fs::path& dir, const std::vector<Va
   {
     std::ostringstream g;
     const int t = column_index(sc0, "t"), e = column_index(sc0, "err1"), tr = column_index(sc0, "trP1");
+    double emax = 0.0;
+    for (const auto& v : variants)
+      for (const auto& st : v.campaign.runs.front().steps) emax = std::max(emax, st.pos_error[0]);
+    // The 3σ envelope can grow far beyond the error (e.g. the DEKF with β > 0): clip the axis to the error.
+    g << fmt::format("set yrange [0:{:g}]\n", std::max(2.0 * emax, 0.05));
     g << "set xlabel 't [s]'\nset ylabel '|e_{12}| [m]'\nset key top right\n";
-    g << fmt::format("set title {}\n", gp_quote(sc0.name + ": robot 1 position error (run 0), 3 sqrt(tr P_pp)"));
+    g << fmt::format("set title {}\n", gp_quote(sc0.name + ": robot 1 position error (run 0) and 3 sqrt(tr P_{pp})"));
     g << "plot ";
     for (int i = 0; i < nv; ++i) {
       const VariantResult& v = variants[static_cast<std::size_t>(i)];

@@ -71,9 +71,10 @@ RunResult simulate_run(const Scenario& sc, std::uint64_t seed, bool record) {
   s.seed = seed;
   s.min_distance = std::numeric_limits<double>::infinity();
   if (record) res.steps.reserve(static_cast<std::size_t>(n_steps) + 1);
-  std::array<std::vector<double>, 2> errors;
+  std::array<std::vector<double>, 2> errors, near_errors;
   std::array<double, 2> err_sum{}, err_sq{}, head_sq{}, nees_sum{};
   for (auto& e : errors) e.reserve(static_cast<std::size_t>(n_steps) + 1);
+  for (auto& e : near_errors) e.reserve(static_cast<std::size_t>(n_steps) + 1);
 
   const double two_R = 2.0 * ps.R;
   for (int k = 0; k <= n_steps; ++k) {
@@ -100,6 +101,7 @@ RunResult simulate_run(const Scenario& sc, std::uint64_t seed, bool record) {
       rec.nees[i] = ekf[i].nees(rec.rel_true[i]);
       rec.trace_Ppp[i] = ekf[i].position_covariance().trace();
       errors[i].push_back(rec.pos_error[i]);
+      if (rec.distance < sc.filter.activation_range) near_errors[i].push_back(rec.pos_error[i]);
       err_sum[i] += rec.pos_error[i];
       err_sq[i] += rec.pos_error[i] * rec.pos_error[i];
       const double he = wrap_angle(rec.rel_true[i](2) - rec.rel_hat[i](2));
@@ -205,6 +207,10 @@ RunResult simulate_run(const Scenario& sc, std::uint64_t seed, bool record) {
     es.p95 = percentile95(errors[i]);
     es.heading_rms = std::sqrt(head_sq[i] / n);
     es.nees_mean = nees_sum[i] / n;
+    if (!near_errors[i].empty()) {
+      es.near_max = *std::max_element(near_errors[i].begin(), near_errors[i].end());
+      es.near_p95 = percentile95(near_errors[i]);
+    }
   }
   s.reached_goal = reached;
   return res;
@@ -246,6 +252,7 @@ CampaignResult run_campaign(const Scenario& sc, const CampaignOptions& opt) {
     t.mean_min_distance += s.min_distance / opt.runs;
     for (const auto& e : s.estimation) {
       t.max_pos_error = std::max(t.max_pos_error, e.max);
+      t.max_near_pos_error = std::max(t.max_near_pos_error, e.near_max);
       t.mean_p95_pos_error += e.p95 / (2.0 * opt.runs);
       t.mean_nees += e.nees_mean / (2.0 * opt.runs);
     }

@@ -39,6 +39,9 @@ struct EstimationStats {
   double mean = 0.0, rms = 0.0, max = 0.0, p95 = 0.0;  ///< of ‖e‖ = ‖p − p̂‖
   double heading_rms = 0.0;                          ///< of the wrapped heading error
   double nees_mean = 0.0;                            ///< full-state NEES, mean over the run (expected 3)
+  /// ‖e‖ over the steps where the true distance is below the filter's activation range: the error
+  /// the safety condition actually sees, i.e. the empirical γ for Prop 1 / Prop 2 (0 if never close).
+  double near_max = 0.0, near_p95 = 0.0;
 };
 
 struct RunSummary {
@@ -79,7 +82,8 @@ struct CampaignSummary {
   int runs_reached_goal = 0;
   double min_distance = 0.0;       ///< smallest over runs
   double mean_min_distance = 0.0;
-  double max_pos_error = 0.0;      ///< largest ‖e‖ seen by either robot: the empirical γ
+  double max_pos_error = 0.0;      ///< largest ‖e‖ seen by either robot over whole runs
+  double max_near_pos_error = 0.0; ///< largest ‖e‖ while within the activation range: the empirical γ
   double mean_p95_pos_error = 0.0;
   double mean_nees = 0.0;
 };
