@@ -3,6 +3,7 @@ add_library(relsafe_cli_lib STATIC
   output_dir.cpp
   plot.cpp
   progress.cpp
+  replay_command.cpp
   simulate_command.cpp
   simulation_report.cpp)
 target_include_directories(relsafe_cli_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -47,7 +47,7 @@ int run_simulate(const SimulateOptions& opt) {
     vr.campaign = run_campaign(sc, co);
     bar.finish();
     vr.scenario = std::move(sc);
-    write_variant_files(out.path(), vr);
+    write_variant_files(out.path(), vr, opt.logs, out.target());
     results.push_back(std::move(vr));
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -126,6 +126,7 @@ Command add_simulate_command(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--set", st->opt.overrides, "override a scenario key, e.g. --set params.safety.gamma=[0.4,0.4]");
   sub->add_flag("--no-plots", st->no_plots, "do not render figures");
+  sub->add_flag("--log", st->opt.logs, "also write each run's UWB log (<variant>/logs/run_NNN.uwb.csv) for relsafe replay");
   sub->add_flag("-q,--quiet", st->opt.quiet, "no table, no progress bar");
   return {sub, [st, sub] {
             if (sub->count("--runs")) st->opt.runs = st->runs;

@@ -18,6 +18,7 @@ struct SimulateOptions {
   int threads = 0;                     ///< --threads N (0: all cores)
   std::vector<std::string> overrides;  ///< --set key=value
   bool plots = true;                   ///< --no-plots turns figures off
+  bool logs = false;                   ///< --log: also write each run's UWB log (docs/replay.md)
   bool quiet = false;
 };
 

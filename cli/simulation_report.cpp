@@ -7,6 +7,7 @@
 
 #include "output_dir.hpp"
 #include "plot.hpp"
+#include "relsafe/core/uwb_log.hpp"
 
 namespace fs = std::filesystem;
 
@@ -128,9 +129,25 @@ nlohmann::json campaign_totals_json(const CampaignSummary& t) {
           {"mean_nees", t.mean_nees}};
 }
 
-void write_variant_files(const fs::path& dir, const VariantResult& v) {
+void write_variant_files(const fs::path& dir, const VariantResult& v, bool logs, const fs::path& final_dir) {
   const fs::path vdir = dir / v.dir_name;
   fs::create_directories(vdir / "runs");
+  if (logs) {
+    fs::create_directories(vdir / "logs");
+    // The parameter set, relative to the logs once the output is in place (dir is a staging sibling);
+    // none when the set was changed by overrides (then replay needs --params).
+    const fs::path params = fs::absolute(v.scenario.params.source);
+    const fs::path logs_final = fs::absolute(final_dir.empty() ? dir : final_dir) / v.dir_name / "logs";
+    std::string ref;
+    if (fs::exists(params)) {  // relative to the logs, or absolute when that is shorter
+      const std::string rel = fs::relative(params, logs_final).string(), abs = params.lexically_normal().string();
+      ref = rel.size() <= abs.size() ? rel : abs;
+    }
+    for (std::size_t k = 0; k < v.campaign.runs.size(); ++k) {
+      write_file_atomic(vdir / "logs" / fmt::format("run_{:03d}.uwb.csv", k),
+                        uwb_log_of_run(v.scenario, v.campaign.runs[k], ref));
+    }
+  }
   std::string table = "run,seed,min_distance,collision_steps,infeasible_steps,reached_goal,max_position_error\n";
   for (std::size_t k = 0; k < v.campaign.runs.size(); ++k) {
     const RunResult& r = v.campaign.runs[k];

@@ -22,8 +22,12 @@ std::string run_csv(const Scenario& sc, const RunResult& run);
 nlohmann::json run_summary_json(const RunSummary& s, int run_index);
 nlohmann::json campaign_totals_json(const CampaignSummary& t);
 
-/// Writes every variant's runs and min-distance table under `dir`.
-void write_variant_files(const std::filesystem::path& dir, const VariantResult& v);
+/// Writes every variant's runs and min-distance table under `dir`; with `logs`, also each run's
+/// robot-1 UWB log (docs/replay.md) under `<variant>/logs/`, replayable with `relsafe replay`.
+/// `final_dir` is where `dir` will be renamed to (the logs name their parameter set relative to it).
+void write_variant_files(const std::filesystem::path& dir, const VariantResult& v, bool logs = false,
+                         const std::filesystem::path& final_dir = {});
+
 
 /// Writes the figures; returns the PNG names produced (empty when gnuplot is unavailable).
 std::vector<std::string> write_figures(const std::filesystem::path& dir, const std::vector<VariantResult>& variants);

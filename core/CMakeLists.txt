@@ -7,6 +7,8 @@ add_library(relsafe_core
   src/safety_filter.cpp
   src/scenario.cpp
   src/simulator.cpp
+  src/replay.cpp
+  src/uwb_log.cpp
   src/yaml_fields.cpp)
 add_library(relsafe::core ALIAS relsafe_core)
 set_target_properties(relsafe_core PROPERTIES EXPORT_NAME core OUTPUT_NAME relsafe_core)

@@ -62,6 +62,22 @@ EkfUpdateInfo RelativeEkf::update(const RangeVector& d, const RangeMask& valid) 
   return info;
 }
 
+int RelativeEkf::gate(const RangeVector& d, RangeMask& valid, double gate_sigma) const {
+  const RangeVector d_pred = ranges(x_, layout_);
+  const RangeJacobian H = relative_range_jacobian(x_, layout_);
+  int rejected = 0;
+  for (Eigen::Index k = 0; k < d.size(); ++k) {
+    if (!valid(k) || !std::isfinite(d(k))) continue;
+    const double s_kk = H.row(k) * P_ * H.row(k).transpose() + cfg_.range_variance;
+    const double nu = d(k) - d_pred(k);
+    if (nu * nu > gate_sigma * gate_sigma * s_kk) {
+      valid(k) = false;
+      ++rejected;
+    }
+  }
+  return rejected;
+}
+
 double RelativeEkf::nees(const RelState& truth) const {
   RelState e = truth - x_;
   e(2) = wrap_angle(e(2));

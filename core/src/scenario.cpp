@@ -93,7 +93,21 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& source, const
 
   const Field e = r.child("estimator");
   if (e.present()) {
-    e.allow_keys({"Ts", "Q", "V", "P0", "beta", "init"});
+    e.allow_keys({"kind", "error", "Ts", "Q", "V", "P0", "beta", "init"});
+    const std::string kind = e.child("kind").present() ? e.child("kind").string() : "ekf";
+    if (kind == "ekf") sc.estimator.kind = EstimatorKind::ekf;
+    else if (kind == "offset") sc.estimator.kind = EstimatorKind::offset;
+    else e.child("kind").fail("one of ekf, offset");
+    if (const Field err = e.child("error"); sc.estimator.kind == EstimatorKind::offset) {
+      if (!err.present() || !err.node.IsSequence() || err.node.size() != 2)
+        err.fail("for kind offset, the two robots' errors e = p - p_hat in their own frames: [[ex, ey], [ex, ey]]");
+      for (std::size_t i = 0; i < 2; ++i) {
+        const auto xy = err.at(i).numbers(2);
+        sc.estimator.offset_error[i] = Vec2(xy[0], xy[1]);
+      }
+    } else if (err.present()) {
+      err.fail("no error offsets unless kind is offset");
+    }
     sc.estimator.Ts = positive(e.child("Ts"), e.child("Ts").number_or(0.25));
     if (e.child("Q").present()) sc.estimator.ekf.Q = read_diagonal<6>(e.child("Q")).asDiagonal();
     if (e.child("V").present()) sc.estimator.ekf.range_variance = positive(e.child("V"), e.child("V").number());

@@ -54,19 +54,20 @@ RunResult simulate_run(const Scenario& sc, std::uint64_t seed, bool record) {
     p.p.y() += rng.uniform(-sc.start_jitter, sc.start_jitter);
   }
   const std::array<TagLayout, 2> layout{ps.layout_for(0), ps.layout_for(1)};
-  std::array<RelativeEkf, 2> ekf{
-      RelativeEkf(layout[0], sc.estimator.ekf, initial_estimate(sc, relative_state(pose[0], pose[1]), rng),
-                  sc.estimator.P0),
-      RelativeEkf(layout[1], sc.estimator.ekf, initial_estimate(sc, relative_state(pose[1], pose[0]), rng),
-                  sc.estimator.P0)};
+  RunResult res;
+  res.initial_estimate = {initial_estimate(sc, relative_state(pose[0], pose[1]), rng),
+                          initial_estimate(sc, relative_state(pose[1], pose[0]), rng)};
+  std::array<RelativeEkf, 2> ekf{RelativeEkf(layout[0], sc.estimator.ekf, res.initial_estimate[0], sc.estimator.P0),
+                                 RelativeEkf(layout[1], sc.estimator.ekf, res.initial_estimate[1], sc.estimator.P0)};
+  const bool offset_estimate = sc.estimator.kind == EstimatorKind::offset;
   std::array<FilterConfig, 2> fcfg;
   for (int i = 0; i < 2; ++i) {
     fcfg[i].family = sc.filter.family;
     fcfg[i].box = ps.limits.v;
     fcfg[i].activation_range = sc.filter.activation_range;
+    fcfg[i].moments_from_estimator = !offset_estimate;  // no covariance without an EKF: Thm 6 uses the set's moments
   }
 
-  RunResult res;
   RunSummary& s = res.summary;
   s.seed = seed;
   s.min_distance = std::numeric_limits<double>::infinity();
@@ -91,15 +92,21 @@ RunResult simulate_run(const Scenario& sc, std::uint64_t seed, bool record) {
       RangeVector d = ranges(rec.rel_true[i], layout[i]);
       for (Eigen::Index j = 0; j < d.size(); ++j) d(j) += ps.range_noise.sample(rng);
       min_range[i] = d.minCoeff();
-      ekf[i].update(d);
+      if (!offset_estimate) ekf[i].update(d);
       if (i == 0) {
         rec.num_ranges = static_cast<int>(d.size());
         for (Eigen::Index j = 0; j < d.size(); ++j) rec.ranges1[static_cast<std::size_t>(j)] = d(j);
       }
-      rec.rel_hat[i] = ekf[i].state();
+      if (offset_estimate) {
+        // p̂ = p − e with e fixed in robot i's frame (§4.3 convention e = p − p̂); heading known.
+        rec.rel_hat[i] = rec.rel_true[i];
+        rec.rel_hat[i].head<2>() -= sc.estimator.offset_error[i];
+      } else {
+        rec.rel_hat[i] = ekf[i].state();
+      }
       rec.pos_error[i] = (rec.rel_true[i].head<2>() - rec.rel_hat[i].head<2>()).norm();
-      rec.nees[i] = ekf[i].nees(rec.rel_true[i]);
-      rec.trace_Ppp[i] = ekf[i].position_covariance().trace();
+      rec.nees[i] = offset_estimate ? 0.0 : ekf[i].nees(rec.rel_true[i]);
+      rec.trace_Ppp[i] = offset_estimate ? 0.0 : ekf[i].position_covariance().trace();
       errors[i].push_back(rec.pos_error[i]);
       if (rec.distance < sc.filter.activation_range) near_errors[i].push_back(rec.pos_error[i]);
       err_sum[i] += rec.pos_error[i];
@@ -164,10 +171,10 @@ RunResult simulate_run(const Scenario& sc, std::uint64_t seed, bool record) {
     }
     for (int i = 0; i < 2; ++i) {
       rec.v[i] = u[i].v;
+      rec.omega[i] = u[i].omega;
       s.active_steps += rec.active[i] ? 1 : 0;
       s.infeasible_steps += rec.infeasible[i] ? 1 : 0;
     }
-    if (record) res.steps.push_back(rec);
 
     // Plant: exact ZOH integration of the true (disturbed) body twist (§4.4.3).
     const double dist = sc.disturbance.amplitude * std::sin(sc.disturbance.frequency * k * Ts);
@@ -184,8 +191,12 @@ RunResult simulate_run(const Scenario& sc, std::uint64_t seed, bool record) {
       um.v.y() += sc.noise.velocity_linear.sample(rng);
       um.omega += sc.noise.velocity_angular.sample(rng);
     }
-    ekf[0].predict(u_meas[0], u_meas[1], Ts);
-    ekf[1].predict(u_meas[1], u_meas[0], Ts);
+    rec.u_meas = u_meas;
+    if (record) res.steps.push_back(rec);
+    if (!offset_estimate) {
+      ekf[0].predict(u_meas[0], u_meas[1], Ts);
+      ekf[1].predict(u_meas[1], u_meas[0], Ts);
+    }
   }
 
   s.steps = n_steps;

@@ -17,7 +17,7 @@ void Field::fail(const std::string& expected) const {
 }
 
 void Field::require_map() const {
-  if (!node.IsMap()) fail("a mapping");
+  if (!present() || !node.IsMap()) fail("a mapping");  // a missing key's node throws on IsMap()
 }
 
 void Field::allow_keys(std::initializer_list<const char*> allowed) const {

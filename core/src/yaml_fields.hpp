@@ -19,7 +19,7 @@ struct Field {
 
   bool present() const { return node.IsDefined() && !node.IsNull(); }
   Field child(const std::string& key) const {
-    YAML::Node c = node.IsMap() ? node[key] : YAML::Node(YAML::NodeType::Undefined);
+    YAML::Node c = present() && node.IsMap() ? node[key] : YAML::Node(YAML::NodeType::Undefined);
     return {c, source, path.empty() ? key : path + "." + key};
   }
   Field at(std::size_t i) const { return {node[i], source, path + "[" + std::to_string(i) + "]"}; }

@@ -78,5 +78,20 @@ check "foreign dir: untouched" contains "$work/precious/notes.txt" keep
 "$bin" simulate "$sc" --runs 1 --no-plots --out "$work/ok" -q
 check "rerun replaces the output" test ! -e "$work/ok/cor1/runs/run_002.csv"
 
+# 5. Replay: simulate --log, then replay the log; a bad log is rejected with its line and column.
+"$bin" simulate "$sc" --runs 1 --variant prop2 --log --no-plots -q --out "$work/sim"
+check "log written" test -s "$work/sim/prop2/logs/run_000.uwb.csv"
+"$bin" replay "$work/sim/prop2/logs/run_000.uwb.csv" --out "$work/rep" -q
+check "replay exit 0" test $? -eq 0
+check "replay.json" contains "$work/rep/replay.json" '"position_rmse"'
+check "replay figures" test -s "$work/rep/errors.png"
+check "replay residual figure" test -s "$work/rep/residuals.png"
+check "replay finds the parameter set from the log" contains "$work/rep/replay.json" '"name": "thesis-4.4"'
+awk 'NR==7{$0="0.5,1,1,1,1,0,0,0,0,0,0,0,0,0,0,0"} {print}' "$work/sim/prop2/logs/run_000.uwb.csv" > "$work/bad.uwb.csv"
+"$bin" replay "$work/bad.uwb.csv" --params "$src/examples/params/thesis-4.4.yaml" --out "$work/rep_bad" 2> "$work/err.txt"
+check "bad log: exit 2" test $? -eq 2
+check "bad log: line and column" contains "$work/err.txt" "bad.uwb.csv:8:1"
+check "bad log: nothing written" test ! -e "$work/rep_bad"
+
 echo "$pass passed, $fail failed"
 test "$fail" -eq 0

@@ -36,6 +36,11 @@ class RelativeEkf {
   /// flag is false (or all entries when `valid` is empty) are skipped when missing.
   EkfUpdateInfo update(const RangeVector& d, const RangeMask& valid = RangeMask());
 
+  /// Innovation gating: clears `valid(k)` for every range whose innovation exceeds `gate_sigma`
+  /// standard deviations of its predicted innovation, |d_k − d_k(x̂)| > gate_sigma·√S_kk (S of (4.29)).
+  /// `valid` must have num_ranges entries. Returns the number of ranges rejected.
+  int gate(const RangeVector& d, RangeMask& valid, double gate_sigma) const;
+
   const RelState& state() const { return x_; }
   const Mat3& covariance() const { return P_; }
   Mat2 position_covariance() const { return P_.topLeftCorner<2, 2>(); }

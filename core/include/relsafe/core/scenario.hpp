@@ -14,8 +14,15 @@ namespace relsafe {
 
 enum class InitialEstimate { truth, scaled, sampled };
 
+/// How each robot's relative estimate is produced: its EKF (§4.4), or `offset`, the truth plus a constant
+/// error fixed in the robot's own frame (no filter; used to replay a counterexample's estimation error).
+enum class EstimatorKind { ekf, offset };
+
 struct EstimatorSettings {
-  double Ts = 0.25;                 ///< EKF sample period (§4.4: 0.25 s)
+  EstimatorKind kind = EstimatorKind::ekf;
+  /// `offset` only: e_i = p − p̂ (§4.3) of robot i in its own frame, so p̂ = p − e_i and ψ̂ = ψ.
+  std::array<Vec2, 2> offset_error{Vec2::Zero(), Vec2::Zero()};
+  double Ts = 0.25;                 ///< sample period of the loop and the EKF (§4.4: 0.25 s)
   EkfConfig ekf{};
   Mat3 P0 = 0.1 * Mat3::Identity();  ///< P̂_{0/−1} (§4.4: 0.1·I_3)
   InitialEstimate init = InitialEstimate::sampled;

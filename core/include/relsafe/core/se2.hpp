@@ -76,8 +76,9 @@ inline Pose2 integrate_pose(const Pose2& x, const Twist2& u, double dt, const Ve
     a = 1.0 - th * th / 6.0;
     b = th / 2.0 - th * th * th / 24.0;
   } else {
+    const double s = std::sin(0.5 * th);
     a = std::sin(th) / th;
-    b = (1.0 - std::cos(th)) / th;
+    b = 2.0 * s * s / th;  // = (1 − cos θ)/θ without the cancellation of 1 − cos θ for small θ
   }
   Mat2 V;
   V << a, -b, b, a;

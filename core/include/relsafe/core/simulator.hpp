@@ -29,6 +29,8 @@ struct StepRecord {
   int num_ranges = 0;
   std::array<Vec2, 2> v_ref{};
   std::array<Vec2, 2> v{};
+  std::array<double, 2> omega{};      ///< applied yaw rates
+  std::array<Twist2, 2> u_meas{};     ///< measured velocities ũ = u + w shared after this step (EKF inputs)
   std::array<double, 2> constraint_value{};  ///< aᵀv − b of each robot's condition at the applied v
   std::array<bool, 2> active{};
   std::array<bool, 2> infeasible{};
@@ -59,6 +61,7 @@ struct RunSummary {
 
 struct RunResult {
   RunSummary summary;
+  std::array<RelState, 2> initial_estimate{};  ///< each EKF's prior x̂_{0/−1}
   std::vector<StepRecord> steps;  ///< empty unless recorded
 };
 
