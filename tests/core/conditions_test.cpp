@@ -260,6 +260,15 @@ RC_GTEST_PROP(Families, Prop1BoundIsNondecreasingAlongARay, ()) {
   if (r2 <= c.gamma) RC_ASSERT(prop1_halfplane<double>(r1 * dir, c).b == prop1_halfplane<double>(r2 * dir, c).b);
 }
 
+// Inside the error disk (‖p̂‖ ≤ γ) the true robot may be anywhere near the origin: max{‖p̂‖ − γ, 0} = 0 and the
+// bound is the most conservative one, wα(−4R²) − γk_b, whatever ‖p̂‖.
+RC_GTEST_PROP(Families, Prop1ClampsInsideTheErrorDisk, ()) {
+  const Params c = *gen::condition_params();
+  const Vec2 p_hat = *gen::position_in_disk(c.gamma);
+  const double expected = c.w * c.alpha * (-4.0 * c.R * c.R) - c.gamma * c.kb;
+  RC_ASSERT(near_rel(prop1_halfplane<double>(p_hat, c).b, expected, 1e-14));
+}
+
 // Proposition 2 (Nagumo form (4.19)): ‖e‖ ≤ γ, ‖v‖ ≤ k_b, v admitted at p̂, ‖p̂ + e‖ = 2R  ⇒  (p̂ + e)ᵀ v ≤ 0.
 RC_GTEST_PROP(Families, Proposition2BoundaryImplication, ()) {
   Params c = *gen::condition_params();
@@ -278,7 +287,9 @@ RC_GTEST_PROP(Families, Proposition2BoundaryImplication, ()) {
 // Proposition 1, everywhere form: v admitted at p̂, ‖e‖ ≤ γ, ‖v‖ ≤ k_b  ⇒  pᵀv ≤ wα(‖p‖² − 4R²) at p = p̂ + e.
 RC_GTEST_PROP(Families, Proposition1EverywhereImplication, ()) {
   Params c = *gen::condition_params();
-  const Vec2 p_hat = *gen::position_in_disk(6.0);
+  // estimates inside the error disk, near the safety circle, and anywhere in the domain
+  const double radius = *rc::gen::element(c.gamma, 2 * c.R + c.gamma, 6.0);
+  const Vec2 p_hat = *gen::position_in_disk(radius);
   const Vec2 e = *gen::position_in_disk(c.gamma);
   const auto v = admitted_velocity_in_ball(prop1_halfplane<double>(p_hat, c), c.kb);
   RC_PRE(v.has_value());

@@ -128,6 +128,21 @@ TEST(Rng, NormalHasStandardMoments) {
   EXPECT_NEAR(s4 / n, 3.0, kSigmas * std::sqrt(96.0 / n));
 }
 
+TEST(Rng, ConsecutiveNormalsAreUncorrelated) {
+  // Box–Muller gives two draws per pair of uniforms; they must be independent (lag-1 correlation ≈ 0 with
+  // standard error 1/√n), at both offsets of the pairing.
+  Rng rng(31);
+  double s_even = 0, s_odd = 0, prev = rng.normal();
+  for (int i = 0; i < kDraws; ++i) {
+    const double x = rng.normal();
+    (i % 2 == 0 ? s_even : s_odd) += prev * x;
+    prev = x;
+  }
+  const double half = kDraws / 2.0;
+  EXPECT_NEAR(s_even / half, 0.0, kSigmas / std::sqrt(half));
+  EXPECT_NEAR(s_odd / half, 0.0, kSigmas / std::sqrt(half));
+}
+
 TEST(Rng, NormalTailFrequency) {
   // P(|X| > 2) = 0.0455 for N(0,1); binomial standard error √(p(1−p)/n).
   Rng rng(7);

@@ -1,0 +1,417 @@
+// `relsafe falsify` and `relsafe counterexample`: adversarial search for counterexamples to the
+// thesis's inequalities, exact re-check, readable instances and their replay (docs/claims.md).
+// Parses, calls relsafe::verify, writes files; no math here.
+#include <fmt/format.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <sstream>
+
+#include "commands.hpp"
+#include "output_dir.hpp"
+#include "plot.hpp"
+#include "progress.hpp"
+#include "relsafe/core/input_error.hpp"
+#include "relsafe/verify/counterexample.hpp"
+#include "relsafe/verify/falsifier.hpp"
+#include "relsafe/verify/verify_info.hpp"
+#include "relsafe/version.hpp"
+
+namespace fs = std::filesystem;
+
+namespace relsafe::cli {
+namespace {
+
+using namespace relsafe::verify;
+
+std::vector<ClaimId> parse_claims(const std::string& list) {
+  std::vector<ClaimId> out;
+  if (list.empty()) {
+    const auto all = all_claim_ids();
+    return {all.begin(), all.end()};
+  }
+  std::stringstream ss(list);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    const auto b = item.find_first_not_of(' '), e = item.find_last_not_of(' ');
+    const std::string name = b == std::string::npos ? "" : item.substr(b, e - b + 1);
+    const auto id = claim_from_name(name);
+    if (!id) throw InputError("--claims", "", fmt::format("expected claim ids from: {}; got '{}'", claim_list(), name));
+    if (std::find(out.begin(), out.end(), *id) == out.end()) out.push_back(*id);
+  }
+  if (out.empty()) throw InputError("--claims", "", "expected at least one claim id from: " + claim_list());
+  return out;
+}
+
+Mat2 parse_covariance(const std::string& s) {
+  std::stringstream in(s);
+  double a = 0, b = 0, c = 0;
+  char k1 = 0, k2 = 0;
+  if (!(in >> a >> k1 >> b >> k2 >> c) || k1 != ',' || k2 != ',' || !std::isfinite(a) || !std::isfinite(b) ||
+      !std::isfinite(c) || a < 0 || c < 0 || a * c - b * b < 0)
+    throw InputError("--covariance", "", "expected Pxx,Pxy,Pyy of a positive semidefinite 2x2 covariance, got '" + s + "'");
+  Mat2 P;
+  P << a, b, b, c;
+  return P;
+}
+
+void validate_budget(long budget) {
+  if (budget < 100 || budget > 100000000)
+    throw InputError("--budget", "", fmt::format("expected an integer from 100 to 100000000, got {}", budget));
+}
+
+nlohmann::json sides_json(const ExactSides& s) {
+  return {{"name", s.name}, {"lhs", s.lhs}, {"rhs", s.rhs}, {"lhs_approx", s.lhs_approx},
+          {"rhs_approx", s.rhs_approx}, {"holds", s.holds}, {"by_construction", s.by_construction}};
+}
+
+nlohmann::json markov_json(const MarkovReport& m, const std::optional<ExactTwoPointTail>& ex) {
+  nlohmann::json j = {
+      {"moments", {{"m1", m.m1}, {"m2", m.m2}, {"source", m.moments_source}}},
+      {"expected_gamma1", m.expected_gamma1},
+      {"z_star", m.z},
+      {"r_threshold", m.r_threshold},
+      {"markov_bound", m.markov_bound},
+      {"eta_half", m.eta_half},
+      {"gaussian",
+       {{"probability", m.gaussian.value},
+        {"error_bound", m.gaussian.error_bound},
+        {"covariance", {{m.covariance(0, 0), m.covariance(0, 1)}, {m.covariance(1, 0), m.covariance(1, 1)}}},
+        {"covariance_source", m.covariance_source},
+        {"mean_norm", m.gaussian_m1}}},
+      {"worst_case",
+       {{"probability", m.worst_case.sup},
+        {"regime", m.worst_case.regime},
+        {"extremal", {{"low", m.worst_case.extremal.low}, {"high", m.worst_case.extremal.high}, {"p_high", m.worst_case.extremal.p_high}}}}},
+      {"worst_case_gaussian_moments", {{"probability", m.worst_case_gaussian_moments.sup}, {"regime", m.worst_case_gaussian_moments.regime}}},
+      {"worst_case_bounded_moments", m.worst_case_bounded},
+      {"conservatism", {{"worst_case", m.conservatism_worst_case}, {"gaussian", m.conservatism_gaussian}}}};
+  if (ex)
+    j["exact_two_point"] = {{"a", ex->a}, {"q", ex->q}, {"probability", ex->probability}, {"exceeds_eta_half", ex->exceeds_bound}};
+  return j;
+}
+
+nlohmann::json result_json(const Claim& claim, const ClaimResult& r) {
+  nlohmann::json j;
+  j["id"] = claim_name(r.id);
+  j["robot"] = r.robot;
+  j["statement"] = claim.statement;
+  j["verdict"] = verdict_name(r.verdict);
+  j["max_violation"] = r.max_violation ? nlohmann::json(*r.max_violation) : nlohmann::json(nullptr);
+  j["max_violation_exact"] = r.exact ? nlohmann::json(r.exact->violation_exact) : nlohmann::json(nullptr);
+  j["exact_checked"] = r.max_violation_is_exact;
+  nlohmann::json w = nlohmann::json::object();
+  if (!r.witness.empty()) {
+    const std::vector<double> x = approximations(r.witness);
+    for (const auto& [name, value] : named_values(claim, x)) w[name] = value;
+  }
+  j["witness"] = w;
+  if (r.exact) {
+    nlohmann::json we = nlohmann::json::object();
+    for (const auto& [name, value] : r.exact->quantities) we[name] = value;
+    j["witness_exact"] = we;
+    nlohmann::json co = nlohmann::json::object();
+    for (std::size_t i = 0; i < claim.variables.size() && i < r.exact->coordinates.size(); ++i)
+      co[claim.variables[i].name] = r.exact->coordinates[i];
+    j["coordinates_exact"] = co;
+    nlohmann::json hs = nlohmann::json::array();
+    for (const auto& h : r.exact->hypotheses) hs.push_back(sides_json(h));
+    j["hypotheses"] = hs;
+    j["conclusion"] = sides_json(r.exact->conclusion);
+    j["algebraic"] = r.exact->algebraic;
+  }
+  j["evaluations"] = r.evaluations;
+  j["exact_checks"] = r.exact_checks;
+  j["seconds"] = r.seconds;
+  j["found_by"] = r.found_by;
+  j["seed"] = r.seed;
+  if (!r.note.empty()) j["note"] = r.note;
+  if (r.markov) j["markov"] = markov_json(*r.markov, r.markov_exact);
+  if (r.tightest_gamma_h) {
+    const LipschitzEstimate& L = *r.tightest_gamma_h;
+    j["tightest_gamma_h"] = {{"separations", L.separations},
+                             {"ratios", L.ratios},
+                             {"lower_bound", L.tightest},
+                             {"grows_without_bound", L.grows_without_bound}};
+  }
+  return j;
+}
+
+std::string short_number(double v) { return fmt::format("{:.4g}", v); }
+
+std::string witness_summary(const Claim& claim, const ClaimResult& r) {
+  if (r.id == ClaimId::thm6_markov && r.markov)
+    return fmt::format("worst case P = {} vs eta/2 = {}", short_number(r.markov->worst_case.sup), short_number(r.markov->eta_half));
+  if (r.witness.empty()) return "-";
+  const ClaimValues<double> v = evaluate(claim, approximations(r.witness));
+  std::string s;
+  for (int q = 0; q < v.num_quantities; ++q) {
+    const auto& name = claim.quantity_names[static_cast<std::size_t>(q)];
+    if (name == "e") continue;
+    const Vec2 p = v.quantities[static_cast<std::size_t>(q)];
+    s += fmt::format("{}{}=({}, {})", s.empty() ? "" : " ", name, short_number(p(0)), short_number(p(1)));
+  }
+  return s;
+}
+
+struct FalsifyCliOptions {
+  std::string params, claims, json, covariance;
+  long budget = 20000;
+  std::uint64_t seed = 1;
+  int threads = 0;
+  bool no_ipopt = false, quiet = false;
+};
+
+int run_falsify(const FalsifyCliOptions& o) {
+  validate_budget(o.budget);
+  if (o.threads < 0) throw InputError("--threads", "", fmt::format("expected an integer >= 0, got {}", o.threads));
+  const std::vector<ClaimId> ids = parse_claims(o.claims);
+  FalsifierOptions fo;
+  fo.budget = o.budget;
+  fo.seed = o.seed;
+  fo.threads = o.threads;
+  fo.use_ipopt = !o.no_ipopt;
+  if (!o.covariance.empty()) fo.covariance = parse_covariance(o.covariance);
+  const ParameterSet ps = load_parameter_set_or_scenario(o.params);
+  if (!o.json.empty()) {
+    const fs::path parent = fs::absolute(fs::path(o.json)).parent_path();
+    if (!fs::is_directory(parent))
+      throw InputError("--json", "", "expected a file in an existing directory, got '" + o.json + "'");
+  }
+  ProgressBar bar("falsify", !o.quiet && stderr_is_terminal());
+  fo.progress = [&bar](int done, int total) { bar.update(done, total); };
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<ClaimResult> results = falsify_claims(ps, ids, fo);
+  bar.finish();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  std::vector<Claim> claims;
+  for (const auto& r : results) claims.push_back(make_claim(r.id, ps, r.robot));
+
+  if (!o.json.empty()) {
+    nlohmann::json j;
+    j["tool"] = "relsafe";
+    j["version"] = kVersion;
+    j["command"] = "falsify";
+    j["schema"] = "docs/claims.md#json-output";
+    j["parameter_set"] = {{"name", ps.name}, {"file", o.params}};
+    j["seed"] = o.seed;
+    j["budget"] = o.budget;
+    j["claim_seed_rule"] = "claim k of the DESIGN.md order, robot i: relsafe::run_seed(seed, 2k + i - 1)";
+    j["backends"] = backend_versions();
+    j["ipopt"] = fo.use_ipopt;
+    if (fo.covariance)
+      j["covariance"] = {{(*fo.covariance)(0, 0), (*fo.covariance)(0, 1)}, {(*fo.covariance)(1, 0), (*fo.covariance)(1, 1)}};
+    nlohmann::json arr = nlohmann::json::array();
+    for (std::size_t k = 0; k < results.size(); ++k) arr.push_back(result_json(claims[k], results[k]));
+    j["claims"] = arr;
+    write_file_atomic(o.json, j.dump(2) + "\n");
+  }
+
+  if (!o.quiet) {
+    const bool robots = distinct_robots(ps).size() > 1;
+    fmt::print("relsafe falsify: {} ({}), seed {}, budget {} evaluations per claim\n", ps.name, o.params, o.seed,
+               o.budget);
+    fmt::print("{:<18}{} {:<19} {:>14} {:>11} {:>8}  {}\n", "claim", robots ? " robot" : "", "verdict",
+               "max violation", "evaluations", "seconds", "witness");
+    for (std::size_t k = 0; k < results.size(); ++k) {
+      const ClaimResult& r = results[k];
+      const std::string viol = r.max_violation ? short_number(*r.max_violation) : "-";
+      fmt::print("{:<18}{} {:<19} {:>14} {:>11} {:>8.3f}  {}\n", claim_name(r.id),
+                 robots ? fmt::format(" {:>5}", r.robot) : "", verdict_name(r.verdict), viol, r.evaluations,
+                 r.seconds, witness_summary(claims[k], r));
+    }
+    for (const auto& r : results) {
+      if (r.tightest_gamma_h && !r.tightest_gamma_h->ratios.empty())
+        fmt::print("{}: tightest gamma_h >= {} (largest |h(p)-h(q)|/|p-q|{} found with |p-q| >= {}){}\n",
+                   claim_name(r.id), short_number(r.tightest_gamma_h->tightest),
+                   r.id == ClaimId::lipschitz_squared ? "^2" : "", short_number(r.tightest_gamma_h->separations.back()),
+                   r.tightest_gamma_h->grows_without_bound ? "; it grows like 1/|p-q|: no finite gamma_h" : "");
+      if (r.markov) {
+        const MarkovReport& m = *r.markov;
+        fmt::print("thm6.markov: at z* = {}: Markov bound {} (= eta/2), worst case {} ({}, {}x below), Gaussian {} "
+                   "(+/- {:.1e}, {}x below)\n",
+                   short_number(m.z), short_number(m.markov_bound), short_number(m.worst_case.sup), m.worst_case.regime,
+                   short_number(m.conservatism_worst_case), short_number(m.gaussian.value), m.gaussian.error_bound,
+                   short_number(m.conservatism_gaussian));
+      }
+    }
+    fmt::print("falsified: witness re-checked in exact arithmetic. no_violation_found: the search found none; "
+               "not a proof.\n");
+    fmt::print("{:.2f} s{}\n", seconds, o.json.empty() ? "" : fmt::format(", wrote {}", o.json));
+  }
+  return 0;
+}
+
+struct CounterexampleCliOptions {
+  std::string params, claim, replay;
+  int robot = 1;
+  long budget = 20000;
+  std::uint64_t seed = 1;
+  double duration = 3.0;
+  bool plots = true;
+};
+
+nlohmann::json counterexample_json(const Counterexample& cx, const ParameterSet& ps, const CounterexampleCliOptions& o) {
+  nlohmann::json j;
+  j["tool"] = "relsafe";
+  j["version"] = kVersion;
+  j["command"] = "counterexample";
+  j["parameter_set"] = {{"name", ps.name}, {"file", o.params}};
+  j["claim"] = claim_name(cx.claim.id);
+  j["robot"] = cx.claim.robot;
+  j["seed"] = o.seed;
+  j["budget"] = o.budget;
+  j["found"] = cx.found;
+  j["truth_in_safe_set"] = cx.truth_in_safe_set;
+  j["search"] = result_json(cx.claim, cx.search);
+  nlohmann::json inst = nlohmann::json::object();
+  for (const auto& [name, value] : cx.exact.quantities) inst[name] = value;
+  j["instance"] = inst;
+  nlohmann::json hs = nlohmann::json::array();
+  for (const auto& h : cx.exact.hypotheses) hs.push_back(sides_json(h));
+  j["hypotheses"] = hs;
+  j["conclusion"] = sides_json(cx.exact.conclusion);
+  j["violation"] = cx.exact.violation_exact;
+  if (!cx.note.empty()) j["note"] = cx.note;
+  return j;
+}
+
+std::string replay_csv(const ReplayResult& rr) {
+  std::string out =
+      "t,distance,x1,y1,x2,y2,v1x,v1y,v2x,v2y,pTv_1,pTv_2,cor1_rhs_1,cor1_rhs_2,estimate_constraint_1,estimate_constraint_2\n";
+  for (const auto& r : rr.rows)
+    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.t, r.distance, r.position[0](0),
+                       r.position[0](1), r.position[1](0), r.position[1](1), r.v[0](0), r.v[0](1), r.v[1](0), r.v[1](1),
+                       r.boundary_value[0], r.boundary_value[1], r.cor1_rhs[0], r.cor1_rhs[1], r.estimate_constraint[0],
+                       r.estimate_constraint[1]);
+  return out;
+}
+
+std::vector<std::string> replay_figures(const fs::path& dir, const ReplayResult& rr, double two_R, const std::string& title) {
+  std::vector<std::string> made;
+  const std::string t = gp_quote(title);
+  double top = two_R;
+  for (const auto& r : rr.rows) top = std::max(top, r.distance);
+  if (render_gnuplot(dir, "distance",
+                     fmt::format("set title {}\nset xlabel 't [s]'\nset ylabel 'true distance |p| [m]'\n"
+                                 "set yrange [0:{}]\n"
+                                 "plot 'replay.csv' every ::1 using 1:2 with lines lw 2 title '|p|', "
+                                 "{} with lines dt 2 lw 2 lc rgb 'red' title '2R (collision below)'\n",
+                                 t, 1.2 * top, two_R)))
+    made.push_back("distance.png");
+  if (render_gnuplot(dir, "boundary_condition",
+                     fmt::format("set title {}\nset xlabel 't [s]'\nset ylabel 'm^2/s'\n"
+                                 "plot 'replay.csv' every ::1 using 1:11 with lines lw 2 title 'p^T v (robot 1)', "
+                                 "'replay.csv' every ::1 using 1:13 with lines lw 2 title 'w alpha (|p|^2 - 4R^2) (robot 1)', "
+                                 "0 with lines dt 2 lc rgb 'black' notitle\n",
+                                 t)))
+    made.push_back("boundary_condition.png");
+  if (render_gnuplot(dir, "trajectories",
+                     fmt::format("set title {}\nset xlabel 'x [m]'\nset ylabel 'y [m]'\nset size ratio -1\n"
+                                 "plot 'replay.csv' every ::1 using 3:4 with lines lw 2 title 'robot 1', "
+                                 "'replay.csv' every ::1 using 5:6 with lines lw 2 title 'robot 2'\n",
+                                 t)))
+    made.push_back("trajectories.png");
+  return made;
+}
+
+int run_counterexample(const CounterexampleCliOptions& o) {
+  validate_budget(o.budget);
+  const auto id = claim_from_name(o.claim);
+  if (!id) throw InputError("--claim", "", fmt::format("expected one of: {}; got '{}'", claim_list(), o.claim));
+  if (o.robot != 1 && o.robot != 2) throw InputError("--robot", "", fmt::format("expected 1 or 2, got {}", o.robot));
+  if (!(o.duration > 0.0 && o.duration <= 600.0))
+    throw InputError("--duration", "", fmt::format("expected seconds in (0, 600], got {}", o.duration));
+  const ParameterSet ps = load_parameter_set_or_scenario(o.params);
+  std::unique_ptr<StagedOutputDir> out;
+  if (!o.replay.empty()) out = std::make_unique<StagedOutputDir>(o.replay, "counterexample.json");  // validated first
+
+  CounterexampleOptions co;
+  co.search.budget = o.budget;
+  co.search.seed = o.seed;
+  const Counterexample cx = build_counterexample(*id, ps, o.robot, co);
+  const std::string text = describe(cx, ps);
+  fmt::print("{}", text);
+  if (!cx.found) {
+    if (out) fmt::print("nothing replayed: no counterexample (the search reported {})\n", verdict_name(cx.search.verdict));
+    return 0;
+  }
+  if (!out) return 0;
+  ReplayOptions ro;
+  ro.duration = o.duration;
+  const ReplayResult rr = replay_counterexample(cx, ps, ro);
+  if (rr.rows.empty()) {
+    fmt::print("{}\n", rr.summary);
+    return 0;
+  }
+  const fs::path dir = out->path();
+  write_file_atomic(dir / "counterexample.txt", text);
+  write_file_atomic(dir / "scenario.yaml", rr.scenario_yaml);
+  write_file_atomic(dir / "replay.csv", replay_csv(rr));
+  std::vector<std::string> figures;
+  if (o.plots)
+    figures = replay_figures(dir, rr, 2.0 * ps.R, fmt::format("counterexample to {} on {}", claim_name(*id), ps.name));
+  nlohmann::json j = counterexample_json(cx, ps, o);
+  j["replay"] = {{"summary", rr.summary},
+                 {"min_distance", rr.min_distance},
+                 {"time_below_2R", rr.time_below_2R < 0 ? nlohmann::json(nullptr) : nlohmann::json(rr.time_below_2R)},
+                 {"collision", rr.collision},
+                 {"boundary_condition_failed", rr.boundary_condition_failed},
+                 {"max_boundary_value", rr.max_boundary_value},
+                 {"start_scale", rr.start_scale},
+                 {"duration", o.duration},
+                 {"files", {"counterexample.txt", "scenario.yaml", "replay.csv"}},
+                 {"figures", figures}};
+  write_file_atomic(dir / "counterexample.json", j.dump(2) + "\n");
+  out->commit();
+  fmt::print("replay: {}\n", rr.summary);
+  fmt::print("wrote {} (scenario.yaml re-runs with `relsafe simulate`)\n", out->target().string());
+  if (o.plots && figures.empty()) fmt::print("figures skipped: gnuplot not found (the .gp scripts are in the output directory)\n");
+  for (const auto& f : figures) fmt::print("  figure: {}\n", (out->target() / f).string());
+  return 0;
+}
+
+}  // namespace
+
+Command add_falsify_command(CLI::App& app) {
+  auto st = std::make_shared<FalsifyCliOptions>();
+  CLI::App* sub = app.add_subcommand("falsify", "search for counterexamples to the thesis's inequalities (docs/claims.md)");
+  sub->add_option("params", st->params, "parameter set or scenario (YAML), e.g. examples/params/example1.yaml")->required();
+  sub->add_option("--claims", st->claims, "comma-separated claim ids (default: all): " + claim_list());
+  sub->add_option("--budget", st->budget, "claim evaluations per claim")->capture_default_str();
+  sub->add_option("--seed", st->seed, "seed; recorded in the JSON (same seed, same result for any --threads)")
+      ->capture_default_str();
+  sub->add_option("--json", st->json, "write the results as JSON (schema in docs/claims.md)");
+  sub->add_option("--threads", st->threads, "worker threads (0: all cores)")->capture_default_str();
+  sub->add_option("--covariance", st->covariance, "thm6.markov: estimate position covariance Pxx,Pxy,Pyy");
+  sub->add_flag("--no-ipopt", st->no_ipopt, "skip the Ipopt refinement");
+  sub->add_flag("-q,--quiet", st->quiet, "no table, no progress bar");
+  return {sub, [st] { return run_falsify(*st); }};
+}
+
+Command add_counterexample_command(CLI::App& app) {
+  auto st = std::make_shared<CounterexampleCliOptions>();
+  CLI::App* sub =
+      app.add_subcommand("counterexample", "a small exact counterexample to a claim (like Example 1), optionally replayed");
+  sub->add_option("params", st->params, "parameter set or scenario (YAML)")->required();
+  sub->add_option("--claim", st->claim, "claim id: " + claim_list())->required();
+  sub->add_option("--robot", st->robot, "robot whose w_i, gamma_i are used (1 or 2)")->capture_default_str();
+  sub->add_option("--replay", st->replay, "output directory for a two-robot replay with figures (replaced atomically)");
+  sub->add_option("--duration", st->duration, "replay duration in seconds")->capture_default_str();
+  sub->add_option("--budget", st->budget, "claim evaluations of the search")->capture_default_str();
+  sub->add_option("--seed", st->seed, "seed of the search")->capture_default_str();
+  auto no_plots = std::make_shared<bool>(false);
+  sub->add_flag("--no-plots", *no_plots, "do not render figures");
+  return {sub, [st, no_plots] {
+            st->plots = !*no_plots;
+            return run_counterexample(*st);
+          }};
+}
+
+}  // namespace relsafe::cli

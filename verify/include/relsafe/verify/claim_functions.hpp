@@ -1,0 +1,257 @@
+#pragma once
+/// @file claim_functions.hpp
+/// The pointwise claims of DESIGN.md ("Claims the analysis layer must be able to decide"), each one
+/// templated function of the claim's coordinates x that returns both sides of every hypothesis and
+/// of the conclusion. A claim holds at x when every hypothesis holds and the conclusion does:
+///
+///   claim(x) ⇔ [∀i: hypotheses[i].lhs ≤ hypotheses[i].rhs] ⇒ conclusion.lhs ≤ conclusion.rhs,
+///   violation(x) = conclusion.lhs − conclusion.rhs  (> 0 at a counterexample).
+///
+/// The functions only combine the core's templated formulas (barrier_h, the families' half-planes
+/// of conditions.hpp): there is no second copy of any formula. They are instantiated for double
+/// (falsifier), for forward-mode dual numbers (exact derivatives for SLSQP and Ipopt), for CGAL's
+/// exact rationals and CORE::Expr (the witness re-check, exact.cpp) and can be instantiated for a
+/// sound interval type (the certify layer). `T` needs +, −, ×, ÷, the comparisons and
+/// relsafe::ScalarOps<T> (sqrt, max); comparisons only appear in the circle chart and in `max`.
+#include <array>
+
+#include "relsafe/core/conditions.hpp"
+
+namespace relsafe::verify {
+
+/// The claim ids of DESIGN.md. Stable: reports, JSON and tests use their names (claim_name()).
+enum class ClaimId {
+  lipschitz_linear,   ///< |h(p) − h(q)| ≤ γ_h‖p − q‖ on D (§2.4.1)
+  lipschitz_squared,  ///< |h(p) − h(p̂)| ≤ γ_h‖p − p̂‖² on D (as used for (4.10)–(4.11))
+  thm5_inclusion,     ///< p̂ ∈ Ĉ (4.11) and ‖e‖ ≤ M ⇒ p ∈ C (4.2)
+  cor1_boundary,
+  cor1_everywhere,
+  prop1_boundary,
+  prop1_everywhere,
+  prop2_boundary,
+  prop2_everywhere,
+  thm5_boundary,
+  thm5_everywhere,
+  thm6_boundary,
+  thm6_everywhere,
+  thm6_markov,  ///< Theorem 6's Markov step; a statement about distributions (markov.hpp), not pointwise
+};
+
+/// Shape of a claim's hypotheses and conclusion.
+enum class ClaimForm {
+  lipschitz_linear,
+  lipschitz_squared,
+  inclusion,   ///< thm5.inclusion
+  boundary,    ///< ‖p‖ = 2R, F admits v at p̂ ⇒ pᵀv ≤ 0 (4.19)
+  everywhere,  ///< F admits v at p̂ ⇒ pᵀv ≤ wα(‖p‖² − 4R²) (4.5)
+  markov,
+};
+
+/// Everything a claim's formulas depend on, in the scalar type T. The conditions are evaluated with
+/// `condition`; the sets the variables range over use the other fields. They normally agree (γ of
+/// the condition is the error radius, k_b of the condition is the speed bound); a planted false claim
+/// in a test makes them differ (e.g. a condition with k_b = 0 drops the γk_b term, one with γ/2
+/// shrinks the margin) without any second copy of a formula.
+template <class T>
+struct ClaimConstants {
+  ConditionParams<T> condition;  ///< the robot's constants fed to the half-plane and to h
+  T error_radius;                ///< ‖e‖ ≤ error_radius: γ (Assumption 1; thm6 deterministic forms), M for thm5
+  T speed_bound;                 ///< ‖v‖ ≤ k_b (Assumption 1)
+  T rho_max;                     ///< the domain D = {‖p‖ ≤ rho_max} for the truth and the estimate
+
+  template <class U>
+  ClaimConstants<U> cast() const {
+    return {condition.template cast<U>(), U(error_radius), U(speed_bound), U(rho_max)};
+  }
+};
+
+/// Variants of a claim used by the tools (never by the claim ids themselves).
+struct ClaimOptions {
+  /// Everywhere form only: adds the hypothesis p ∈ C (h(p) ≥ 0), so that a counterexample starts
+  /// out of collision and can be replayed. A counterexample of the restricted claim is one of the claim.
+  bool truth_in_safe_set = false;
+};
+
+/// lhs ≤ rhs (or lhs = rhs for a hypothesis that holds by construction of the coordinates).
+template <class T>
+struct Sides {
+  const char* name = "";
+  bool by_construction = false;  ///< an equality the coordinates satisfy identically (e.g. ‖p‖ = 2R)
+  T lhs{};
+  T rhs{};
+};
+
+template <class T>
+struct ClaimValues {
+  static constexpr int kMaxHypotheses = 8;
+  static constexpr int kMaxQuantities = 4;
+  std::array<Sides<T>, kMaxHypotheses> hypotheses{};
+  int num_hypotheses = 0;
+  Sides<T> conclusion{};
+  std::array<Vec2T<T>, kMaxQuantities> quantities{};  ///< named points of the instance (claim's quantity_names)
+  int num_quantities = 0;
+
+  void hypothesis(const char* name, const T& lhs, const T& rhs, bool by_construction = false) {
+    hypotheses[static_cast<std::size_t>(num_hypotheses++)] = {name, by_construction, lhs, rhs};
+  }
+  void quantity(const Vec2T<T>& q) { quantities[static_cast<std::size_t>(num_quantities++)] = q; }
+  /// conclusion.lhs − conclusion.rhs: positive exactly where the conclusion fails.
+  T violation() const { return conclusion.lhs - conclusion.rhs; }
+};
+
+template <class T>
+T squared_norm(const Vec2T<T>& a) {
+  return a(0) * a(0) + a(1) * a(1);
+}
+template <class T>
+T dot(const Vec2T<T>& a, const Vec2T<T>& b) {
+  return a(0) * b(0) + a(1) * b(1);
+}
+
+/// A point of the circle ‖p‖ = radius as a rational function of one chart coordinate c ∈ [−2, 2]:
+/// for |c| ≤ 1, t = c and p = radius·((1 − t²)/(1 + t²), 2t/(1 + t²)) (the half x ≥ 0); for c > 1,
+/// t = 2 − c and for c < −1, t = −2 − c, with x mirrored (the half x ≤ 0). The map is onto, C¹ and
+/// periodic (c = ±2 give (−radius, 0)), and every rational c gives an exactly rational point on
+/// the circle: the boundary hypothesis ‖p‖ = 2R then holds exactly in the re-check.
+template <class T>
+Vec2T<T> circle_point(const T& c, const T& radius) {
+  T t = c;
+  bool mirrored = false;
+  if (c > T(1)) {
+    t = T(2) - c;
+    mirrored = true;
+  } else if (c < T(-1)) {
+    t = T(-2) - c;
+    mirrored = true;
+  }
+  const T tt = t * t;
+  const T x = radius * (T(1) - tt) / (T(1) + tt);
+  const T y = radius * (T(2) * t) / (T(1) + tt);
+  return Vec2T<T>(mirrored ? T(-x) : x, y);
+}
+
+namespace claim_detail {
+
+/// Assumption 1 (§4.3) and the analysis domain, shared by the family claims.
+template <class T>
+void add_error_and_speed_bounds(ClaimValues<T>& out, const ClaimConstants<T>& k, const Vec2T<T>& e,
+                                const Vec2T<T>& v) {
+  out.hypothesis("|e|^2 <= r^2 (error bound: gamma, or M for thm5)", squared_norm(e), k.error_radius * k.error_radius);
+  out.hypothesis("|v|^2 <= kb^2 (Assumption 1)", squared_norm(v), k.speed_bound * k.speed_bound);
+}
+
+}  // namespace claim_detail
+
+/// Boundary (Nagumo) form, coordinates x = [c, e_x, e_y, v_x, v_y]: p = circle_point(c, 2R) so
+/// ‖p‖ = 2R, p̂ = p − e (e = p − p̂, §4.3), v ∈ U_ad by the coordinate bounds. Hypotheses: ‖e‖ ≤ r,
+/// ‖v‖ ≤ k_b, ‖p̂‖ ≤ ρ_max, and F's half-plane admits v at p̂. Conclusion (4.19): pᵀv ≤ 0.
+template <class T>
+ClaimValues<T> evaluate_boundary_claim(Family family, const ClaimConstants<T>& k, const T* x) {
+  ClaimValues<T> out;
+  const T two_R = T(2) * k.condition.R;
+  const Vec2T<T> p = circle_point(x[0], two_R);
+  const Vec2T<T> e(x[1], x[2]);
+  const Vec2T<T> v(x[3], x[4]);
+  const Vec2T<T> p_hat = p - e;
+  out.hypothesis("|p|^2 = 4R^2 (p on the boundary of C)", squared_norm(p), two_R * two_R, true);
+  claim_detail::add_error_and_speed_bounds(out, k, e, v);
+  out.hypothesis("|p_hat|^2 <= rho_max^2 (estimate in D)", squared_norm(p_hat), k.rho_max * k.rho_max);
+  const HalfPlane<T> admitted = family_halfplane(family, p_hat, k.condition);
+  out.hypothesis("F admits v at p_hat: a(p_hat)^T v <= b(p_hat)", dot(admitted.a, v), admitted.b);
+  out.conclusion = {"p^T v <= 0 (4.19)", false, dot(p, v), T(0)};
+  out.quantity(p_hat);
+  out.quantity(e);
+  out.quantity(p);
+  out.quantity(v);
+  return out;
+}
+
+/// Everywhere form, coordinates x = [p̂_x, p̂_y, e_x, e_y, v_x, v_y]: p = p̂ + e. Hypotheses: ‖e‖ ≤ r,
+/// ‖v‖ ≤ k_b, ‖p̂‖, ‖p‖ ≤ ρ_max, F admits v at p̂ (and p ∈ C with truth_in_safe_set). Conclusion:
+/// Corollary 1's condition (4.5) at the true position, pᵀv ≤ wα(‖p‖² − 4R²) — cor1_halfplane(p).
+template <class T>
+ClaimValues<T> evaluate_everywhere_claim(Family family, const ClaimConstants<T>& k, const ClaimOptions& opt,
+                                         const T* x) {
+  ClaimValues<T> out;
+  const Vec2T<T> p_hat(x[0], x[1]);
+  const Vec2T<T> e(x[2], x[3]);
+  const Vec2T<T> v(x[4], x[5]);
+  const Vec2T<T> p = p_hat + e;
+  claim_detail::add_error_and_speed_bounds(out, k, e, v);
+  out.hypothesis("|p_hat|^2 <= rho_max^2 (estimate in D)", squared_norm(p_hat), k.rho_max * k.rho_max);
+  out.hypothesis("|p|^2 <= rho_max^2 (truth in D)", squared_norm(p), k.rho_max * k.rho_max);
+  const HalfPlane<T> admitted = family_halfplane(family, p_hat, k.condition);
+  out.hypothesis("F admits v at p_hat: a(p_hat)^T v <= b(p_hat)", dot(admitted.a, v), admitted.b);
+  if (opt.truth_in_safe_set) out.hypothesis("0 <= h(p) (truth in C, for replay)", T(0), barrier_h(p, k.condition.R));
+  const HalfPlane<T> at_truth = cor1_halfplane(p, k.condition);
+  out.conclusion = {"p^T v <= w alpha (|p|^2 - 4R^2) (4.5)", false, dot(at_truth.a, v), at_truth.b};
+  out.quantity(p_hat);
+  out.quantity(e);
+  out.quantity(p);
+  out.quantity(v);
+  return out;
+}
+
+/// thm5.inclusion, coordinates x = [p̂_x, p̂_y, e_x, e_y], p = p̂ + e. Hypotheses: ‖e‖ ≤ M,
+/// ‖p̂‖, ‖p‖ ≤ ρ_max and p̂ ∈ Ĉ: h(p̂) − γ_h M_δ1² − γ_h M_δ2² ≥ 0 (4.11) with M_δ1 = M_δ2 = M
+/// (a parameter set has one ISS bound). Conclusion: p ∈ C (4.2), h(p) ≥ 0.
+template <class T>
+ClaimValues<T> evaluate_inclusion_claim(const ClaimConstants<T>& k, const T* x) {
+  ClaimValues<T> out;
+  const Vec2T<T> p_hat(x[0], x[1]);
+  const Vec2T<T> e(x[2], x[3]);
+  const Vec2T<T> p = p_hat + e;
+  const ConditionParams<T>& c = k.condition;
+  out.hypothesis("|e|^2 <= M^2 (ISS bound (4.7))", squared_norm(e), c.M * c.M);
+  out.hypothesis("|p_hat|^2 <= rho_max^2 (estimate in D)", squared_norm(p_hat), k.rho_max * k.rho_max);
+  out.hypothesis("|p|^2 <= rho_max^2 (truth in D)", squared_norm(p), k.rho_max * k.rho_max);
+  out.hypothesis("gamma_h M^2 + gamma_h M^2 <= h(p_hat) (p_hat in C_hat, (4.11))",
+                 c.gamma_h * c.M * c.M + c.gamma_h * c.M * c.M, barrier_h(p_hat, c.R));
+  out.conclusion = {"0 <= h(p) (p in C, (4.2))", false, T(0), barrier_h(p, c.R)};
+  out.quantity(p_hat);
+  out.quantity(e);
+  out.quantity(p);
+  return out;
+}
+
+/// lipschitz.linear / lipschitz.squared, coordinates x = [p_x, p_y, q_x, q_y] with p, q ∈ D.
+/// Conclusion: |h(p) − h(q)| ≤ γ_h‖p − q‖ (§2.4.1) or ≤ γ_h‖p − q‖² (the form behind (4.10)–(4.11)).
+template <class T>
+ClaimValues<T> evaluate_lipschitz_claim(bool squared, const ClaimConstants<T>& k, const T* x) {
+  ClaimValues<T> out;
+  const Vec2T<T> p(x[0], x[1]);
+  const Vec2T<T> q(x[2], x[3]);
+  out.hypothesis("|p|^2 <= rho_max^2 (p in D)", squared_norm(p), k.rho_max * k.rho_max);
+  out.hypothesis("|q|^2 <= rho_max^2 (q in D)", squared_norm(q), k.rho_max * k.rho_max);
+  const T dh = barrier_h(p, k.condition.R) - barrier_h(q, k.condition.R);
+  const T abs_dh = scalar_max(dh, T(-dh));
+  const T dist2 = squared_norm(Vec2T<T>(p - q));
+  if (squared)
+    out.conclusion = {"|h(p) - h(q)| <= gamma_h |p - q|^2", false, abs_dh, k.condition.gamma_h * dist2};
+  else
+    out.conclusion = {"|h(p) - h(q)| <= gamma_h |p - q| (2.4.1)", false, abs_dh,
+                      k.condition.gamma_h * scalar_sqrt(dist2)};
+  out.quantity(p);
+  out.quantity(q);
+  return out;
+}
+
+ClaimForm claim_form(ClaimId id);
+/// The family a `<family>.boundary` / `<family>.everywhere` claim is about (cor1 for the others).
+Family claim_family(ClaimId id);
+
+/// Dispatch: the claim `id` at coordinates x (claim_dimension(id) of them). Not for thm6.markov.
+template <class T>
+ClaimValues<T> evaluate_claim(ClaimId id, const ClaimConstants<T>& k, const ClaimOptions& opt, const T* x) {
+  switch (claim_form(id)) {
+    case ClaimForm::boundary: return evaluate_boundary_claim(claim_family(id), k, x);
+    case ClaimForm::everywhere: return evaluate_everywhere_claim(claim_family(id), k, opt, x);
+    case ClaimForm::inclusion: return evaluate_inclusion_claim(k, x);
+    case ClaimForm::lipschitz_linear: return evaluate_lipschitz_claim(false, k, x);
+    case ClaimForm::lipschitz_squared: return evaluate_lipschitz_claim(true, k, x);
+    case ClaimForm::markov: break;
+  }
+  return {};
+}
+
+}  // namespace relsafe::verify

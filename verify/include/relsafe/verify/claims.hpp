@@ -1,0 +1,81 @@
+#pragma once
+/// @file claims.hpp
+/// Claims as data: for a parameter set and a robot, each claim id of DESIGN.md becomes a `Claim` —
+/// its statement in words with the thesis's equation numbers, its coordinates and their domains,
+/// its hypotheses and conclusion (names and both sides, from the templated functions of
+/// claim_functions.hpp) and the constants it is evaluated with. The falsifier, the exact re-check,
+/// the counterexample builder and (later) the prover all read a claim through this one object.
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "relsafe/core/params.hpp"
+#include "relsafe/verify/claim_functions.hpp"
+
+namespace relsafe::verify {
+
+/// "lipschitz.linear", "cor1.boundary", ... (DESIGN.md).
+std::string_view claim_name(ClaimId id);
+std::optional<ClaimId> claim_from_name(std::string_view name);
+/// Every claim id this module decides, in the order of DESIGN.md.
+std::span<const ClaimId> all_claim_ids();
+/// "lipschitz.linear, lipschitz.squared, ..." for messages.
+std::string claim_list();
+/// Number of coordinates of a pointwise claim (0 for thm6.markov).
+int claim_dimension(ClaimId id);
+/// The exact re-check needs square roots (prop1's ‖p̂‖, lipschitz.linear's ‖p − q‖).
+bool claim_needs_sqrt(ClaimId id);
+/// Hypotheses and conclusion are smooth (C²) functions of the coordinates: Ipopt may refine.
+bool claim_is_smooth(ClaimId id);
+
+/// One coordinate of a claim and its domain (an interval; the other constraints are hypotheses).
+struct Variable {
+  std::string name;     ///< e.g. "p_hat.x", "c" (circle chart)
+  double lo = 0.0, hi = 0.0;
+  std::string meaning;  ///< what the interval encodes
+};
+
+struct HypothesisInfo {
+  std::string name;
+  bool by_construction = false;  ///< holds identically by the choice of coordinates (not searched over)
+};
+
+struct Claim {
+  ClaimId id = ClaimId::cor1_boundary;
+  int robot = 1;                   ///< whose share w_i and bound γ_i (1 or 2)
+  std::string parameter_set;       ///< name of the set it was built from
+  std::string statement;           ///< words, with the thesis's equation numbers
+  std::vector<Variable> variables;       ///< coordinates x (empty for thm6.markov)
+  std::vector<HypothesisInfo> hypotheses;
+  std::string conclusion;
+  std::vector<std::string> quantity_names;  ///< the named points of an instance ("p_hat", "e", "p", "v")
+  std::vector<std::string> domain_notes;    ///< constraints carried by the coordinate intervals
+  ClaimConstants<double> constants{};
+  ClaimOptions options{};
+};
+
+/// A parameter-set file, or a scenario file (the set it embeds or references: both share one
+/// schema). Validated as by load_parameter_set / load_scenario; throws InputError.
+ParameterSet load_parameter_set_or_scenario(const std::string& path);
+
+/// The claim `id` for robot `robot` (1 or 2) of the parameter set. Coordinates: see claim_functions.hpp
+/// (boundary form [c, e, v], everywhere form [p̂, e, v], inclusion [p̂, e], Lipschitz [p, q]); v ranges
+/// over U_ad ∩ [−k_b, k_b]², e over [−r, r]², points over [−ρ_max, ρ_max]².
+Claim make_claim(ClaimId id, const ParameterSet& ps, int robot = 1, const ClaimOptions& options = {});
+
+/// The constants of `make_claim` (robot's condition params; error radius γ_i, or M for thm5).
+ClaimConstants<double> claim_constants(ClaimId id, const ParameterSet& ps, int robot);
+
+/// Robots whose claims differ: {1} when w_1 = w_2 and γ_1 = γ_2, else {1, 2}.
+std::vector<int> distinct_robots(const ParameterSet& ps);
+
+/// The claim evaluated in double at coordinates x (size claim_dimension).
+ClaimValues<double> evaluate(const Claim& claim, std::span<const double> x);
+
+/// Named, flattened values of an instance for reports: the coordinates, then each quantity's x and y
+/// ("p_hat.x", ...). Pairs (name, value).
+std::vector<std::pair<std::string, double>> named_values(const Claim& claim, std::span<const double> x);
+
+}  // namespace relsafe::verify
