@@ -1,0 +1,154 @@
+#pragma once
+// Internal: the per-pose kernel of the observability map (inline, allocation-free), shared by
+// observability.cpp (public API), observability_map.cpp (maps) and sensor_geometry*.cpp (search).
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "relsafe/core/range_model.hpp"
+#include "relsafe/verify/observability.hpp"
+
+namespace relsafe::verify::detail {
+
+/// The invariants of A = HᵀH the spectrum is computed from.
+struct GramInvariants {
+  double a00, a01, a02, a11, a12, a22;  ///< A
+  double det;     ///< det A (Gram–Schmidt)
+  double c1;      ///< sum of the principal 2×2 minors (Gram–Schmidt)
+  double cof_pp;  ///< minor(1,2) + minor(0,2) = cofactors of A_00 and A_11
+};
+
+/// The invariants of A = HᵀH for H with m rows. det A and the principal 2×2 minors come from H, not
+/// from the formed A, so that they stay accurate where A's entries cancel (near rank loss):
+/// - m ≤ 6: Cauchy–Binet, minor(a, b) = Σ_{i<j} (2×2 minor of H on rows i, j, columns a, b)² and
+///   det A = Σ_{i<j<k} (3×3 minor of H on rows i, j, k)² — division-free sums of squares;
+/// - m > 6: Gram–Schmidt on H's columns, det A = ‖h0‖² ‖h1⊥‖² ‖h2⊥⊥‖², minor(i, j) = ‖h_i‖² ‖h_j ⊥ h_i‖².
+inline GramInvariants gram_invariants(const RangeJacobian& H) {
+  const int m = static_cast<int>(H.rows());
+  double a00 = 0, a01 = 0, a02 = 0, a11 = 0, a12 = 0, a22 = 0;
+  for (int k = 0; k < m; ++k) {
+    const double h0 = H(k, 0), h1 = H(k, 1), h2 = H(k, 2);
+    a00 += h0 * h0;
+    a01 += h0 * h1;
+    a02 += h0 * h2;
+    a11 += h1 * h1;
+    a12 += h1 * h2;
+    a22 += h2 * h2;
+  }
+  double det = 0.0, M01 = 0.0, M02 = 0.0, M12 = 0.0;
+  if (m <= 6) {
+    double m12[6][6];  // 2×2 minors on columns (1, 2), for the 3×3 minors
+    for (int i = 0; i < m; ++i)
+      for (int j = i + 1; j < m; ++j) {
+        const double d01 = H(i, 0) * H(j, 1) - H(j, 0) * H(i, 1);
+        const double d02 = H(i, 0) * H(j, 2) - H(j, 0) * H(i, 2);
+        const double d12 = H(i, 1) * H(j, 2) - H(j, 1) * H(i, 2);
+        m12[i][j] = d12;
+        M01 += d01 * d01;
+        M02 += d02 * d02;
+        M12 += d12 * d12;
+      }
+    for (int i = 0; i < m; ++i)
+      for (int j = i + 1; j < m; ++j)
+        for (int k = j + 1; k < m; ++k) {
+          const double d = H(i, 0) * m12[j][k] - H(j, 0) * m12[i][k] + H(k, 0) * m12[i][j];
+          det += d * d;
+        }
+  } else {
+    double r1[kMaxRanges], r2[kMaxRanges];
+    double n1 = 0.0, n2p = 0.0, k2 = 0.0, d12 = 0.0;
+    const double f1 = a00 > 0.0 ? a01 / a00 : 0.0, f2 = a00 > 0.0 ? a02 / a00 : 0.0;
+    const double g = a11 > 0.0 ? a12 / a11 : 0.0;
+    for (int k = 0; k < m; ++k) {
+      const double h0 = H(k, 0), h1 = H(k, 1), h2 = H(k, 2);
+      r1[k] = h1 - f1 * h0;          // h1 ⊥ h0
+      r2[k] = h2 - f2 * h0;          // h2 ⊥ h0
+      const double t = h2 - g * h1;  // h2 ⊥ h1
+      n1 += r1[k] * r1[k];
+      n2p += r2[k] * r2[k];
+      d12 += r1[k] * r2[k];
+      k2 += t * t;
+    }
+    if (a00 > 0.0) {
+      M01 = a00 * n1;
+      M02 = a00 * n2p;
+      if (n1 > 0.0) {
+        const double f = d12 / n1;
+        double n2 = 0.0;
+        for (int k = 0; k < m; ++k) {
+          const double r = r2[k] - f * r1[k];
+          n2 += r * r;
+        }
+        det = a00 * n1 * n2;
+      }
+    }
+    M12 = a11 * k2;
+  }
+  return {a00, a01, a02, a11, a12, a22, det, M01 + M02 + M12, M12 + M02};
+}
+
+/// Spectrum of A / variance from its invariants (see gram_spectrum).
+///
+/// With A = qI + pB (q = tr/3, p² = ‖A − qI‖²_F / 6) the eigenvalues are q + 2p cos(φ + 2πk/3),
+/// φ = acos(det B / 2) / 3 ∈ [0, π/3]. The one far from the other two is computed from
+/// c = cos(acos(|r|) / 3) ∈ [cos π/6, 1], r = det B / 2, where the formula is well conditioned:
+/// λ3 = q + 2pc when r ≥ 0, λ1 = q − 2pc when r < 0.
+inline InformationSpectrum spectrum_from_invariants(const GramInvariants& G, double variance) {
+  const double a00 = G.a00, a01 = G.a01, a02 = G.a02, a11 = G.a11, a12 = G.a12, a22 = G.a22;
+  const double det = G.det, c1 = G.c1;
+  const double tr = a00 + a11 + a22;
+  const double q = tr / 3.0;
+  const double b00 = a00 - q, b11 = a11 - q, b22 = a22 - q;
+  const double p2 = (b00 * b00 + b11 * b11 + b22 * b22 + 2.0 * (a01 * a01 + a02 * a02 + a12 * a12)) / 6.0;
+  double l1, l2, l3;
+  if (!(p2 > 0.0)) {
+    l1 = l2 = l3 = q;  // A = qI
+  } else {
+    const double p = std::sqrt(p2);
+    const double detB = b00 * (b11 * b22 - a12 * a12) - a01 * (a01 * b22 - a12 * a02) + a02 * (a01 * a12 - b11 * a02);
+    const double r = std::clamp(detB / (2.0 * p2 * p), -1.0, 1.0);
+    const double c = std::cos(std::acos(std::abs(r)) / 3.0);
+    if (r >= 0.0) {
+      // λ3 isolated: λ1, λ2 from λ1 λ2 = det / λ3 and λ1 + λ2 = (c1 − λ1 λ2) / λ3.
+      l3 = q + 2.0 * p * c;
+      const double inv3 = 1.0 / l3;  // l3 ≥ q > 0
+      const double P = det * inv3;
+      const double S = std::max(0.0, (c1 - P) * inv3);
+      l2 = 0.5 * (S + std::sqrt(std::max(0.0, S * S - 4.0 * P)));
+      l1 = l2 > 0.0 ? P / l2 : 0.0;
+    } else {
+      // λ1 isolated: λ2, λ3 from λ2 + λ3 = tr − λ1 and λ2 λ3 = c1 − λ1 (λ2 + λ3); λ1 = det / (λ2 λ3).
+      const double t1 = q - 2.0 * p * c;
+      const double S = tr - t1;
+      const double P = std::max(0.0, c1 - t1 * S);
+      l3 = 0.5 * (S + std::sqrt(std::max(0.0, S * S - 4.0 * P)));
+      l2 = l3 > 0.0 ? P / l3 : 0.0;
+      l1 = P > 0.0 ? det / P : 0.0;
+    }
+  }
+  l1 = std::max(l1, 0.0);
+  l2 = std::clamp(l2, l1, std::max(l3, l1));
+  l3 = std::max(l3, l2);
+  InformationSpectrum s;
+  const double inv_var = 1.0 / variance;
+  s.eig = {l1 * inv_var, l2 * inv_var, l3 * inv_var};
+  // tr (I⁻¹)_pp = σ² (C00 + C11) / det A.
+  s.crlb_position = det > 0.0 ? std::sqrt(std::max(0.0, variance * G.cof_pp / det))
+                              : std::numeric_limits<double>::infinity();
+  return s;
+}
+
+/// Spectrum of Hᵀ H / variance.
+///
+/// λ's of A = HᵀH by the trigonometric method (A = qI + pB, det B / 2 = cos 3φ), then corrected:
+/// the trigonometric method is accurate (≈ eps·λ3) for the eigenvalue far from the other two but
+/// only to ≈ √eps·λ3 in the split of a close pair, and a small eigenvalue computed from A itself is
+/// only accurate to ≈ eps·λ3. So the close pair is recomputed from its sum and product, using the
+/// isolated eigenvalue and the invariants det(A) and c1(A) (sum of principal 2×2 minors), which are
+/// taken from a Gram–Schmidt orthogonalization of H's columns rather than from the formed A: they stay
+/// accurate near rank loss, so small eigenvalues come out with a small relative error.
+inline InformationSpectrum gram_spectrum(const RangeJacobian& H, double variance) {
+  return spectrum_from_invariants(gram_invariants(H), variance);
+}
+
+}  // namespace relsafe::verify::detail
