@@ -16,6 +16,7 @@ struct Command {
 
 Command add_simulate_command(CLI::App& app);
 Command add_replay_command(CLI::App& app);
+Command add_consistency_command(CLI::App& app);  // see consistency_command.cpp (docs/trust.md)
 Command add_observability_command(CLI::App& app);  // verify layer, see observability_command.cpp
 Command add_falsify_command(CLI::App& app);        // verify layer, see falsify_command.cpp
 Command add_counterexample_command(CLI::App& app);

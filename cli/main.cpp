@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   std::vector<relsafe::cli::Command> commands;
   commands.push_back(relsafe::cli::add_simulate_command(app));
   commands.push_back(relsafe::cli::add_replay_command(app));
+  commands.push_back(relsafe::cli::add_consistency_command(app));
 #ifdef RELSAFE_HAS_OBSERVABILITY_COMMAND
   commands.push_back(relsafe::cli::add_observability_command(app));
 #endif

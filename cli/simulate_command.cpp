@@ -13,6 +13,9 @@
 #include "relsafe/core/input_error.hpp"
 #include "relsafe/version.hpp"
 #include "simulation_report.hpp"
+#ifdef RELSAFE_HAS_OBSERVABILITY_COMMAND
+#include "observability_report.hpp"  // the observability Gramian along each run (relsafe::verify)
+#endif
 
 namespace fs = std::filesystem;
 
@@ -32,6 +35,12 @@ int run_simulate(const SimulateOptions& opt) {
   StagedOutputDir out(opt.out, "summary.json");  // validated before any simulation starts
   const bool show_progress = !opt.quiet && stderr_is_terminal();
   std::vector<VariantResult> results;
+#ifdef RELSAFE_HAS_OBSERVABILITY_COMMAND
+  if (opt.gramian_window < 0 || opt.gramian_window > 100000)
+    throw InputError("--gramian-window", "", fmt::format("expected 0 (off) to 100000 steps, got {}", opt.gramian_window));
+  const GramianReportOptions gramian{opt.gramian_window, opt.gramian_poor};
+  std::vector<std::vector<nlohmann::json>> gramian_runs;  // per variant, per run
+#endif
   const auto t0 = std::chrono::steady_clock::now();
   for (Scenario& sc : scenarios) {
     if (opt.runs) sc.runs = *opt.runs;
@@ -48,12 +57,19 @@ int run_simulate(const SimulateOptions& opt) {
     bar.finish();
     vr.scenario = std::move(sc);
     write_variant_files(out.path(), vr, opt.logs, out.target());
+#ifdef RELSAFE_HAS_OBSERVABILITY_COMMAND
+    gramian_runs.push_back(write_gramian_files(out.path(), vr, gramian));
+#endif
     results.push_back(std::move(vr));
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   std::vector<std::string> figures;
   if (opt.plots) figures = write_figures(out.path(), results);
+#ifdef RELSAFE_HAS_OBSERVABILITY_COMMAND
+  if (opt.plots)
+    for (const auto& f : write_gramian_figures(out.path(), results, gramian)) figures.push_back(f);
+#endif
 
   const Scenario& first = results.front().scenario;
   nlohmann::json j;
@@ -72,36 +88,81 @@ int run_simulate(const SimulateOptions& opt) {
     nlohmann::json runs = nlohmann::json::array();
     for (std::size_t k = 0; k < v.campaign.runs.size(); ++k)
       runs.push_back(run_summary_json(v.campaign.runs[k].summary, static_cast<int>(k)));
+#ifdef RELSAFE_HAS_OBSERVABILITY_COMMAND
+    if (gramian.window > 0)
+      for (std::size_t k = 0; k < runs.size(); ++k)
+        runs[k]["gramian"] = gramian_runs[static_cast<std::size_t>(&v - results.data())][k];
+#endif
     vars.push_back({{"name", v.dir_name},
                     {"filter", family_name(v.scenario.filter.family)},
+                    {"estimator", estimator_kind_name(v.scenario.estimator.kind)},
                     {"estimator_beta", v.scenario.estimator.ekf.beta},
+                    {"moment_inflation", v.scenario.filter.moment_inflation},
                     {"gamma", v.scenario.params.gamma},
                     {"totals", campaign_totals_json(v.campaign.totals)},
                     {"runs", runs}});
   }
   j["variants"] = vars;
   j["figures"] = figures;
+#ifdef RELSAFE_HAS_OBSERVABILITY_COMMAND
+  if (gramian.window > 0)
+    j["gramian"] = {{"window_steps", gramian.window},
+                    {"definition", "W = sum_j Phi_j^T H_j^T V^-1 H_j Phi_j over the window ending at each step, "
+                                   "Phi from (4.26) with the applied inputs, H (4.28) at the true relative state, "
+                                   "V = sigma^2 I from sensors.range_noise"},
+                    {"poor_threshold", gramian.poor_threshold >= 0.0 ? nlohmann::json(gramian.poor_threshold)
+                                                                     : nlohmann::json("1/gamma_i^2 per robot")}};
+#endif
   write_file_atomic(out.path() / "summary.json", j.dump(2) + "\n");
   out.commit();
 
   if (!opt.quiet) {
     fmt::print("{} — {}\n", first.name, first.description);
-    fmt::print("{:<12} {:>5} {:>10} {:>9} {:>9} {:>11} {:>8} {:>10} {:>7}\n", "variant", "runs", "collisions",
-               "min dist", "mean min", "infeasible", "at goal", "near |e|", "NEES");
+    fmt::print("{:<12} {:>5} {:>10} {:>9} {:>9} {:>11} {:>8} {:>10} {:>7} {:>12}\n", "variant", "runs", "collisions",
+               "min dist", "mean min", "infeasible", "at goal", "near |e|", "NEES", "wrong basin");
     for (const auto& v : results) {
       const CampaignSummary& t = v.campaign.totals;
-      fmt::print("{:<12} {:>5} {:>10} {:>9.3f} {:>9.3f} {:>11} {:>8} {:>10.3f} {:>7.2f}\n", v.dir_name, t.runs,
+      fmt::print("{:<12} {:>5} {:>10} {:>9.3f} {:>9.3f} {:>11} {:>8} {:>10.3f} {:>7.2f} {:>12}\n", v.dir_name, t.runs,
                  fmt::format("{}/{}", t.runs_with_collision, t.runs), t.min_distance, t.mean_min_distance,
                  t.infeasible_steps, fmt::format("{}/{}", t.runs_reached_goal, t.runs), t.max_near_pos_error,
-                 t.mean_nees);
+                 t.mean_nees, t.wrong_basin_steps);
     }
     fmt::print("collision: true distance < 2R = {:g} m; 'collisions' counts runs with at least one such step.\n"
-               "near |e|: largest estimation error while closer than the activation range (the empirical gamma).\n",
+               "near |e|: largest estimation error while closer than the activation range (the empirical gamma).\n"
+               "wrong basin: robot-steps whose estimate is nearer the mirror twin of the truth (docs/trust.md).\n",
                2.0 * first.params.R);
     fmt::print("wrote {} ({} variant(s), {:.2f} s)\n", out.target().string(), results.size(), seconds);
     if (opt.plots && figures.empty())
       fmt::print("figures skipped: gnuplot not found (the .gp scripts are in the output directory)\n");
     for (const auto& f : figures) fmt::print("  figure: {}\n", (out.target() / f).string());
+#ifdef RELSAFE_HAS_OBSERVABILITY_COMMAND
+    if (gramian.window > 0) {
+      fmt::print("observability Gramian over {} steps (run 0; poor: lambda_min(W) below the threshold; listed: poor "
+                 "while within the activation range):\n",
+                 gramian.window);
+      for (std::size_t v = 0; v < results.size(); ++v) {
+        if (gramian_runs[v].empty()) continue;
+        for (const auto& r : gramian_runs[v].front()["robots"]) {
+          std::string list;  // the poor runs while the robots were within the activation range
+          int shown = 0;
+          for (const auto& w : r["poor"]) {
+            if (!w["near"].get<bool>()) continue;
+            if (shown++ == 4) {
+              list += ", ...";
+              break;
+            }
+            list += fmt::format("{}{:.2f}-{:.2f} s (min {:.3g} at {:.2f} s)", list.empty() ? "" : ", ",
+                                w["from"].get<double>(), w["to"].get<double>(), w["min_lambda_min"].get<double>(),
+                                w["at"].get<double>());
+          }
+          fmt::print("  {:<12} robot {}: threshold {:.3g}: {} poor of {} windows, {} within {:g} m{}{}\n",
+                     results[v].dir_name, r["robot"].get<int>(), r["poor_threshold"].get<double>(),
+                     r["poor_windows"].get<int>(), r["windows"].get<std::size_t>(), r["poor_windows_near"].get<int>(),
+                     r["activation_range"].get<double>(), list.empty() ? "" : ": ", list);
+        }
+      }
+    }
+#endif
   }
   return 0;
 }
@@ -126,6 +187,13 @@ Command add_simulate_command(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--set", st->opt.overrides, "override a scenario key, e.g. --set params.safety.gamma=[0.4,0.4]");
   sub->add_flag("--no-plots", st->no_plots, "do not render figures");
+#ifdef RELSAFE_HAS_OBSERVABILITY_COMMAND
+  sub->add_option("--gramian-window", st->opt.gramian_window,
+                  "record the observability Gramian over this many steps per step (0: off; docs/observability.md)")
+      ->capture_default_str();
+  sub->add_option("--gramian-poor", st->opt.gramian_poor,
+                  "a window is poor when lambda_min(W) is below this (default 1/gamma_i^2 of each robot)");
+#endif
   sub->add_flag("--log", st->opt.logs, "also write each run's UWB log (<variant>/logs/run_NNN.uwb.csv) for relsafe replay");
   sub->add_flag("-q,--quiet", st->opt.quiet, "no table, no progress bar");
   return {sub, [st, sub] {

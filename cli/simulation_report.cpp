@@ -26,6 +26,11 @@ std::vector<std::string> csv_columns(const Scenario& sc) {
   for (const char* c : {"vref1x", "vref1y", "v1x", "v1y", "vref2x", "vref2y", "v2x", "v2y", "constraint1",
                         "constraint2", "active1", "active2", "infeasible1", "infeasible2"})
     cols.emplace_back(c);
+  // Trust (docs/trust.md): wrong basin and truth-basin weight per state; enforced hypotheses, the true
+  // constraint and the event C̄₁ per applied input.
+  for (const char* c : {"wrong1", "wrong2", "wtrue1", "wtrue2", "hyp1", "hyp2", "true_constraint1",
+                        "true_constraint2", "c1_1", "c1_2"})
+    cols.emplace_back(c);
   return cols;
 }
 
@@ -66,7 +71,7 @@ std::string run_csv(const Scenario& sc, const RunResult& run) {
     for (int j = 0; j < r.num_ranges; ++j) put(r.ranges1[static_cast<std::size_t>(j)]);
     const bool last = k + 1 == run.steps.size();  // the final state has no input applied
     if (last) {
-      fmt::format_to(std::back_inserter(b), ",,,,,,,,,,,,,");
+      fmt::format_to(std::back_inserter(b), ",,,,,,,,,,,,,,");
     } else {
       for (int i = 0; i < 2; ++i) {
         put(r.v_ref[i].x());
@@ -76,8 +81,20 @@ std::string run_csv(const Scenario& sc, const RunResult& run) {
       }
       put(r.constraint_value[0]);
       put(r.constraint_value[1]);
-      fmt::format_to(std::back_inserter(b), "{},{},{},{}", int(r.active[0]), int(r.active[1]), int(r.infeasible[0]),
+      fmt::format_to(std::back_inserter(b), "{},{},{},{},", int(r.active[0]), int(r.active[1]), int(r.infeasible[0]),
                      int(r.infeasible[1]));
+    }
+    fmt::format_to(std::back_inserter(b), "{},{},", int(r.wrong_basin[0]), int(r.wrong_basin[1]));
+    put(r.truth_basin_weight[0]);
+    put(r.truth_basin_weight[1]);
+    if (last) {
+      fmt::format_to(std::back_inserter(b), ",,,,,");
+    } else {
+      fmt::format_to(std::back_inserter(b), "{},{},", r.hypotheses[0], r.hypotheses[1]);
+      put(r.true_constraint_value[0]);
+      put(r.true_constraint_value[1]);
+      put(r.c1_value[0]);
+      fmt::format_to(std::back_inserter(b), "{:.9g}", r.c1_value[1]);
     }
     out.append(b.data(), b.size());
     out += '\n';
@@ -111,7 +128,40 @@ nlohmann::json run_summary_json(const RunSummary& s, int run_index) {
                    {"near_position_error_p95", e.near_p95}});
   }
   j["estimation"] = est;
+  j["trust"] = {{"wrong_basin_steps", s.wrong_basin_steps},
+                {"wrong_basin_near_steps", s.wrong_basin_near_steps},
+                {"first_wrong_basin_time", s.first_wrong_basin_time},
+                {"unresolved_steps", s.unresolved_steps},
+                {"twin_switches", s.twin_switches},
+                {"checked_steps", s.checked_steps},
+                {"true_violation_steps", s.true_violation_steps},
+                {"c1_violation_steps", s.c1_violation_steps}};
   return j;
+}
+
+nlohmann::json nees_json(const NeesConsistency& n) {
+  return {{"dof", n.dof},
+          {"samples_per_step", n.samples},
+          {"steps", n.steps},
+          {"confidence", n.confidence},
+          {"band", {n.band_lo, n.band_hi}},
+          {"mean", n.mean},
+          {"median", n.median},
+          {"chi2_median", n.chi2_median},
+          {"fraction_in_band", n.fraction_in_band},
+          {"fraction_above_band", n.fraction_above_band},
+          {"fraction_below_band", n.fraction_below_band}};
+}
+
+nlohmann::json violation_json(const CampaignSummary& t) {
+  const double n = t.checked_steps > 0 ? static_cast<double>(t.checked_steps) : 1.0;
+  return {{"checked_steps", t.checked_steps},
+          {"true_violation_steps", t.true_violation_steps},
+          {"c1_violation_steps", t.c1_violation_steps},
+          {"true_violation_rate", t.checked_steps > 0 ? t.true_violation_steps / n : 0.0},
+          {"c1_violation_rate", t.checked_steps > 0 ? t.c1_violation_steps / n : 0.0},
+          {"nominal_rate", t.nominal_violation_rate},
+          {"calibrated_moment_inflation", calibrated_moment_inflation(t.moments)}};
 }
 
 nlohmann::json campaign_totals_json(const CampaignSummary& t) {
@@ -126,7 +176,14 @@ nlohmann::json campaign_totals_json(const CampaignSummary& t) {
           {"max_position_error", t.max_pos_error},
           {"max_near_position_error", t.max_near_pos_error},
           {"mean_p95_position_error", t.mean_p95_pos_error},
-          {"mean_nees", t.mean_nees}};
+          {"mean_nees", t.mean_nees},
+          {"runs_with_wrong_basin", t.runs_with_wrong_basin},
+          {"wrong_basin_steps", t.wrong_basin_steps},
+          {"wrong_basin_near_steps", t.wrong_basin_near_steps},
+          {"unresolved_steps", t.unresolved_steps},
+          {"twin_switches", t.twin_switches},
+          {"nees", nees_json(t.nees)},
+          {"violation", violation_json(t)}};
 }
 
 void write_variant_files(const fs::path& dir, const VariantResult& v, bool logs, const fs::path& final_dir) {
@@ -148,14 +205,15 @@ void write_variant_files(const fs::path& dir, const VariantResult& v, bool logs,
                         uwb_log_of_run(v.scenario, v.campaign.runs[k], ref));
     }
   }
-  std::string table = "run,seed,min_distance,collision_steps,infeasible_steps,reached_goal,max_position_error\n";
+  std::string table =
+      "run,seed,min_distance,collision_steps,infeasible_steps,reached_goal,max_position_error,wrong_basin_steps\n";
   for (std::size_t k = 0; k < v.campaign.runs.size(); ++k) {
     const RunResult& r = v.campaign.runs[k];
     write_file_atomic(vdir / "runs" / fmt::format("run_{:03d}.csv", k), run_csv(v.scenario, r));
     const RunSummary& s = r.summary;
-    table += fmt::format("{},{},{:.9g},{},{},{},{:.9g}\n", k, s.seed, s.min_distance, s.collision_steps,
-                         s.infeasible_steps, int(s.reached_goal),
-                         std::max(s.estimation[0].max, s.estimation[1].max));
+    table += fmt::format("{},{},{:.9g},{},{},{},{:.9g},{}\n", k, s.seed, s.min_distance, s.collision_steps,
+                         s.infeasible_steps, int(s.reached_goal), std::max(s.estimation[0].max, s.estimation[1].max),
+                         s.wrong_basin_steps[0] + s.wrong_basin_steps[1]);
   }
   write_file_atomic(vdir / "min_distance.csv", table);
 }
@@ -186,10 +244,12 @@ std::vector<std::string> write_figures(const fs::path& dir, const std::vector<Va
     g << fmt::format("set xrange [{:g}:{:g}]\nset yrange [{:g}:{:g}]\n", c.x() - half, c.x() + half, c.y() - half,
                      c.y() + half);
     g << fmt::format("set multiplot layout 1,{} title {}\n", nv,
-                     gp_quote(sc0.name + ": trajectories (run 0); discs of radius R at the closest approach"));
+                     gp_quote(sc0.name + ": trajectories (run 0); discs of radius R at the closest approach; "
+                                         "x: the robot's estimate is in the wrong (mirror) basin"));
+    const int w1 = column_index(sc0, "wrong1"), w2 = column_index(sc0, "wrong2");
     for (const auto& v : variants) {
       const RunResult& r = v.campaign.runs.front();
-      g << fmt::format("set title {}\nunset object\n", gp_quote(v.dir_name));
+      g << fmt::format("set title {} noenhanced\nunset object\n", gp_quote(v.dir_name));
       for (const auto& st : r.steps) {
         if (st.t != r.summary.min_distance_time) continue;
         g << fmt::format("set object 1 circle at {:g},{:g} size {:g} fs transparent solid 0.25 fc rgb '#1f77b4'\n",
@@ -201,8 +261,11 @@ std::vector<std::string> write_figures(const fs::path& dir, const std::vector<Va
           "plot {0} skip 1 using {1}:{2} with lines lw 2 lc rgb '#1f77b4' title 'robot 1', "
           "'' skip 1 using {3}:{4} with lines lw 2 lc rgb '#d62728' title 'robot 2', "
           "'' skip 1 every ::0::0 using {1}:{2} with points pt 7 ps 1.5 lc rgb '#1f77b4' title 'start', "
-          "'' skip 1 every ::0::0 using {3}:{4} with points pt 7 ps 1.5 lc rgb '#d62728' notitle\n",
-          run0(v), x1, y1, x2, y2);
+          "'' skip 1 every ::0::0 using {3}:{4} with points pt 7 ps 1.5 lc rgb '#d62728' notitle, "
+          "'' skip 1 using {1}:(${5} > 0 ? ${2} : 1/0) with points pt 2 ps 0.8 lc rgb '#000000' title "
+          "'wrong basin ({7} steps)', "
+          "'' skip 1 using {3}:(${6} > 0 ? ${4} : 1/0) with points pt 2 ps 0.8 lc rgb '#000000' notitle\n",
+          run0(v), x1, y1, x2, y2, w1, w2, r.summary.wrong_basin_steps[0] + r.summary.wrong_basin_steps[1]);
     }
     g << "unset multiplot\n";
     if (render_gnuplot(dir, "trajectories", g.str(), 520 * nv + 80, 640)) made.push_back("trajectories.png");
@@ -220,7 +283,7 @@ std::vector<std::string> write_figures(const fs::path& dir, const std::vector<Va
       const VariantResult& v = variants[static_cast<std::size_t>(i)];
       const int n = static_cast<int>(v.campaign.runs.size());
       g << fmt::format(", for [k=0:{}] sprintf({}, k) skip 1 using {}:{} with lines lw 1 lc rgb '{}' title "
-                       "(k==0 ? {} : '')",
+                       "(k==0 ? {} : '') noenhanced",
                        n - 1, gp_quote(v.dir_name + "/runs/run_%03d.csv"), t, d, color(i), gp_quote(v.dir_name));
     }
     g << "\n";
@@ -243,7 +306,7 @@ std::vector<std::string> write_figures(const fs::path& dir, const std::vector<Va
       const VariantResult& v = variants[static_cast<std::size_t>(i)];
       g << (i ? ", " : "")
         << fmt::format("{0} skip 1 using {1}:{2} with lines lw 2 lc rgb '{3}' title {4}, "
-                       "'' skip 1 using {1}:(3*sqrt(${5})) with lines dt 3 lc rgb '{3}' title {6}",
+                       "'' skip 1 using {1}:(3*sqrt(${5})) with lines dt 3 lc rgb '{3}' title {6} noenhanced",
                        run0(v), t, e, color(i), gp_quote(v.dir_name + " |e|"), tr,
                        gp_quote(v.dir_name + " 3{/Symbol s}"));
     }
@@ -262,7 +325,7 @@ std::vector<std::string> write_figures(const fs::path& dir, const std::vector<Va
     for (int i = 0; i < nv; ++i) {
       const VariantResult& v = variants[static_cast<std::size_t>(i)];
       g << (i ? ", " : "")
-        << fmt::format("{} skip 1 using (bin($3)):(1.0) smooth frequency with boxes lc rgb '{}' title {}",
+        << fmt::format("{} skip 1 using (bin($3)):(1.0) smooth frequency with boxes lc rgb '{}' title {} noenhanced",
                        gp_quote(fig_path(v.dir_name, "min_distance.csv")), color(i), gp_quote(v.dir_name));
     }
     g << "\n";

@@ -21,6 +21,9 @@ struct VariantResult {
 std::string run_csv(const Scenario& sc, const RunResult& run);
 nlohmann::json run_summary_json(const RunSummary& s, int run_index);
 nlohmann::json campaign_totals_json(const CampaignSummary& t);
+/// NEES over a campaign with its χ² band, and the Thm 6 violation rates (docs/trust.md).
+nlohmann::json nees_json(const NeesConsistency& n);
+nlohmann::json violation_json(const CampaignSummary& t);
 
 /// Writes every variant's runs and min-distance table under `dir`; with `logs`, also each run's
 /// robot-1 UWB log (docs/replay.md) under `<variant>/logs/`, replayable with `relsafe replay`.

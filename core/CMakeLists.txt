@@ -1,5 +1,6 @@
 add_library(relsafe_core
   src/conditions.cpp
+  src/consistency.cpp
   src/controllers.cpp
   src/ekf.cpp
   src/params.cpp
@@ -9,7 +10,10 @@ add_library(relsafe_core
   src/simulator.cpp
   src/replay.cpp
   src/uwb_log.cpp
-  src/yaml_fields.cpp)
+  src/yaml_fields.cpp
+  src/mirror_twin.cpp
+  src/safety_qp_multi.cpp
+  src/twin_ekf.cpp)
 add_library(relsafe::core ALIAS relsafe_core)
 set_target_properties(relsafe_core PROPERTIES EXPORT_NAME core OUTPUT_NAME relsafe_core)
 configure_file(include/relsafe/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/relsafe/version.hpp @ONLY)

@@ -51,6 +51,7 @@ EkfUpdateInfo RelativeEkf::update(const RangeVector& d, const RangeMask& valid) 
   const GainT KT = ldlt.solve(H * P_);                          // Kᵀ = S⁻¹ H P (P symmetric)
   const Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxRanges> K = KT.transpose();
   info.nis = nu.dot(ldlt.solve(nu));
+  info.log_det_S = ldlt.vectorD().array().log().sum();
 
   const Mat3 P_prior = P_;
   x_ += K * nu;

@@ -93,11 +93,29 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& source, const
 
   const Field e = r.child("estimator");
   if (e.present()) {
-    e.allow_keys({"kind", "error", "Ts", "Q", "V", "P0", "beta", "init"});
+    e.allow_keys({"kind", "error", "Ts", "Q", "V", "P0", "beta", "init", "twin"});
     const std::string kind = e.child("kind").present() ? e.child("kind").string() : "ekf";
     if (kind == "ekf") sc.estimator.kind = EstimatorKind::ekf;
     else if (kind == "offset") sc.estimator.kind = EstimatorKind::offset;
-    else e.child("kind").fail("one of ekf, offset");
+    else if (kind == "twin_ekf") sc.estimator.kind = EstimatorKind::twin_ekf;
+    else e.child("kind").fail("one of ekf, offset, twin_ekf");
+    if (const Field tw = e.child("twin"); tw.present()) {
+      // Read for every kind (so that one --set reaches all variants); used by twin_ekf only.
+      tw.allow_keys({"prior_weight", "weight_floor", "resolve_weight", "constraint_weight", "reseed",
+                     "mirror_minority", "nis_window", "motion_gate"});
+      TwinEkfConfig& t = sc.estimator.twin;
+      t.prior_twin_weight = detail::in_open_unit(tw.child("prior_weight"), tw.child("prior_weight").number_or(0.5));
+      t.weight_floor = detail::in_open_unit(tw.child("weight_floor"), tw.child("weight_floor").number_or(1e-6));
+      t.resolve_weight = detail::in_open_unit(tw.child("resolve_weight"), tw.child("resolve_weight").number_or(0.99));
+      t.constraint_weight =
+          detail::in_open_unit(tw.child("constraint_weight"), tw.child("constraint_weight").number_or(0.01));
+      if (tw.child("reseed").present()) t.reseed = tw.child("reseed").boolean();
+      if (tw.child("mirror_minority").present()) t.mirror_minority = tw.child("mirror_minority").boolean();
+      t.nis_window = nonnegative(tw.child("nis_window"), tw.child("nis_window").number_or(20.0));
+      t.motion_gate = nonnegative(tw.child("motion_gate"), tw.child("motion_gate").number_or(9.0));
+      if (!(t.weight_floor < t.constraint_weight && t.constraint_weight < 0.5 && 0.5 < t.resolve_weight))
+        tw.fail("weight_floor < constraint_weight < 0.5 < resolve_weight");
+    }
     if (const Field err = e.child("error"); sc.estimator.kind == EstimatorKind::offset) {
       if (!err.present() || !err.node.IsSequence() || err.node.size() != 2)
         err.fail("for kind offset, the two robots' errors e = p - p_hat in their own frames: [[ex, ey], [ex, ey]]");
@@ -119,7 +137,12 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& source, const
       if (k == "truth") sc.estimator.init = InitialEstimate::truth;
       else if (k == "scaled") sc.estimator.init = InitialEstimate::scaled;
       else if (k == "sampled") sc.estimator.init = InitialEstimate::sampled;
-      else in.child("kind").fail("one of truth, scaled, sampled");
+      else if (k == "twin") sc.estimator.init = InitialEstimate::twin;
+      else in.child("kind").fail("one of truth, scaled, sampled, twin");
+      if (sc.estimator.init == InitialEstimate::twin &&
+          (!twin_structure(sc.params.layout_for(0)).exists() || !twin_structure(sc.params.layout_for(1)).exists()))
+        in.child("kind").fail("a layout with a mirror twin for kind twin (" +
+                              twin_structure(sc.params.layout_for(0)).describe() + ")");
       sc.estimator.init_scale = in.child("scale").number_or(0.9);
     }
   }
@@ -154,7 +177,7 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& source, const
   }
 
   if (const Field f = r.child("filter"); f.present()) {
-    f.allow_keys({"family", "activation_range", "iss_decay"});
+    f.allow_keys({"family", "activation_range", "iss_decay", "moment_inflation"});
     if (f.child("family").present()) {
       const auto fam = family_from_name(f.child("family").string());
       if (!fam) f.child("family").fail("one of " + family_list());
@@ -162,6 +185,7 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& source, const
     }
     sc.filter.activation_range = positive(f.child("activation_range"), f.child("activation_range").number_or(2.0));
     sc.filter.iss_decay = nonnegative(f.child("iss_decay"), f.child("iss_decay").number_or(0.0));
+    sc.filter.moment_inflation = positive(f.child("moment_inflation"), f.child("moment_inflation").number_or(1.0));
   }
 
   if (const Field s = r.child("simulation"); s.present()) {

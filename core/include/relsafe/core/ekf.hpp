@@ -23,6 +23,7 @@ struct EkfConfig {
 struct EkfUpdateInfo {
   int used = 0;         ///< ranges used in this update
   double nis = 0.0;     ///< normalized innovation squared νᵀS⁻¹ν
+  double log_det_S = 0.0;  ///< log det S of the innovation covariance (for likelihoods, twin_ekf.hpp)
 };
 
 class RelativeEkf {

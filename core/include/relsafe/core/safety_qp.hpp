@@ -96,4 +96,47 @@ QpResult<N> solve_box_halfplane_qp(const Eigen::Matrix<double, N, 1>& v_ref, con
   return r;
 }
 
+
+// ---------------------------------------------------------------------------------------------
+// Several half-planes and the box, two variables (the multi-hypothesis filter, twin_ekf.hpp).
+
+/// Most half-planes solve_box_halfplanes_qp accepts.
+inline constexpr int kMaxQpHalfPlanes = 8;
+
+/// The half-planes a_iᵀv ≤ b_i, i < count, in fixed storage (no allocation).
+struct HalfPlaneSet2 {
+  std::array<Eigen::Vector2d, kMaxQpHalfPlanes> a{};
+  std::array<double, kMaxQpHalfPlanes> b{};
+  int count = 0;
+  /// Appends aᵀv ≤ b; returns false (and ignores it) when the set is full.
+  bool add(const Eigen::Vector2d& ai, double bi) {
+    if (count >= kMaxQpHalfPlanes) return false;
+    a[static_cast<std::size_t>(count)] = ai;
+    b[static_cast<std::size_t>(count)] = bi;
+    ++count;
+    return true;
+  }
+};
+
+struct MultiQpResult {
+  Eigen::Vector2d v = Eigen::Vector2d::Zero();
+  double violation = 0.0;     ///< max_i (a_iᵀv − b_i) at v (≤ 0 up to rounding when feasible); 0 when count = 0
+  bool feasible = true;
+  unsigned active_mask = 0;   ///< bit i: half-plane i holds with equality (to rounding) at v
+};
+
+/// min ‖v − v_ref‖²  s.t.  a_iᵀv ≤ b_i (i < count),  lo ≤ v ≤ hi,  in two variables, solved exactly by
+/// active-set enumeration: the minimizer is the projection of v_ref onto the polygon, which is v_ref
+/// itself, the projection onto one constraint line, or the intersection of two; every such candidate is
+/// formed (1 + M + M(M−1)/2 of them for M = count + 4 lines) and the nearest feasible one is the answer.
+/// With count = 1 it returns what solve_box_halfplane_qp<2> returns (tests/twin/multi_qp_test.cpp).
+///
+/// Contract:
+///  - feasible ⇔ the polygon {box ∩ half-planes} is non-empty; then v is its point nearest v_ref, inside
+///    the box exactly and inside every half-plane up to rounding;
+///  - infeasible ⇒ v minimizes the largest violation max_i (a_iᵀv − b_i) over the box (a 3-variable LP,
+///    solved by enumerating its vertices), nearest v_ref among those; `violation` > 0. Never a NaN.
+MultiQpResult solve_box_halfplanes_qp(const Eigen::Vector2d& v_ref, const HalfPlaneSet2& planes,
+                                      const Eigen::Vector2d& lo, const Eigen::Vector2d& hi);
+
 }  // namespace relsafe

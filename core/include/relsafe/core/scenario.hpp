@@ -9,14 +9,26 @@
 
 #include "relsafe/core/ekf.hpp"
 #include "relsafe/core/params.hpp"
+#include "relsafe/core/twin_ekf.hpp"
 
 namespace relsafe {
 
-enum class InitialEstimate { truth, scaled, sampled };
+/// `twin`: the mirror twin (mirror_twin.hpp) of a `sampled` draw — a planted wrong-basin start.
+enum class InitialEstimate { truth, scaled, sampled, twin };
 
 /// How each robot's relative estimate is produced: its EKF (§4.4), or `offset`, the truth plus a constant
-/// error fixed in the robot's own frame (no filter; used to replay a counterexample's estimation error).
-enum class EstimatorKind { ekf, offset };
+/// error fixed in the robot's own frame (no filter; used to replay a counterexample's estimation error),
+/// or `twin_ekf`, the twin-aware bank of two EKFs (twin_ekf.hpp, docs/trust.md).
+enum class EstimatorKind { ekf, offset, twin_ekf };
+/// "ekf", "offset", "twin_ekf" (the scenario key estimator.kind).
+inline const char* estimator_kind_name(EstimatorKind k) {
+  switch (k) {
+    case EstimatorKind::ekf: return "ekf";
+    case EstimatorKind::offset: return "offset";
+    case EstimatorKind::twin_ekf: return "twin_ekf";
+  }
+  return "unknown";
+}
 
 struct EstimatorSettings {
   EstimatorKind kind = EstimatorKind::ekf;
@@ -24,6 +36,7 @@ struct EstimatorSettings {
   std::array<Vec2, 2> offset_error{Vec2::Zero(), Vec2::Zero()};
   double Ts = 0.25;                 ///< sample period of the loop and the EKF (§4.4: 0.25 s)
   EkfConfig ekf{};
+  TwinEkfConfig twin{};             ///< `twin_ekf` only: hypothesis weights (estimator.twin)
   Mat3 P0 = 0.1 * Mat3::Identity();  ///< P̂_{0/−1} (§4.4: 0.1·I_3)
   InitialEstimate init = InitialEstimate::sampled;
   double init_scale = 0.9;          ///< x̂_0 = scale·x_0 for `scaled` (§4.4.1)
@@ -46,6 +59,7 @@ struct FilterSettings {
   Family family = Family::cor1;
   double activation_range = 2.0;  ///< m, against the smallest measured range (§4.4)
   double iss_decay = 0.0;         ///< Thm 5: M(t) = M·e^{−decay·t}, Ṁ = −decay·M(t) when > 0
+  double moment_inflation = 1.0;  ///< Thm 6: κ in E‖e‖² ≈ κ tr P_pp, E‖e‖ ≤ √(κ tr P_pp) (docs/trust.md)
 };
 
 struct Scenario {

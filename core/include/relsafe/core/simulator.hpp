@@ -13,6 +13,7 @@
 #include <functional>
 #include <vector>
 
+#include "relsafe/core/consistency.hpp"
 #include "relsafe/core/scenario.hpp"
 
 namespace relsafe {
@@ -35,6 +36,15 @@ struct StepRecord {
   std::array<bool, 2> active{};
   std::array<bool, 2> infeasible{};
   double distance = 0.0;  ///< true centre distance ‖p_12‖
+  // Trust (docs/trust.md)
+  std::array<bool, 2> wrong_basin{};         ///< estimate nearer the twin of the truth than the truth (in_wrong_basin)
+  std::array<double, 2> truth_basin_weight{};  ///< weight of the hypotheses in the truth's basin (1 or 0 for one EKF)
+  std::array<int, 2> hypotheses{};           ///< constraints enforced by the filter (1 unless twin_ekf is unresolved)
+  /// pᵀv − wα(‖p‖² − 4R²) at the TRUE p and the applied v: > 0 is a true-constraint violation (docs/trust.md).
+  std::array<double, 2> true_constraint_value{};
+  /// The event C̄₁ of Thm 6's proof: min over the enforced hypotheses of
+  /// p̂ᵀv − wα h(p̂) + ‖e‖k_b + wα(‖e‖² + 4R‖e‖) with the actual ‖e‖; > 0 is C̄₁.
+  std::array<double, 2> c1_value{};
 };
 
 struct EstimationStats {
@@ -45,6 +55,26 @@ struct EstimationStats {
   /// the safety condition actually sees, i.e. the empirical γ for Prop 1 / Prop 2 (0 if never close).
   double near_max = 0.0, near_p95 = 0.0;
 };
+
+/// Theorem 6 moment calibration data of a run (docs/trust.md): sums over the robot-steps where the filter
+/// was active, with Γ₁ = k_b‖e‖ + wα(‖e‖² + 4R‖e‖) the actual value and the estimator's tr P_pp.
+struct MomentSums {
+  int n = 0;
+  double A = 0.0;  ///< Σ wα tr P_pp
+  double B = 0.0;  ///< Σ (k_b + 4Rwα) √tr P_pp
+  double C = 0.0;  ///< Σ Γ₁
+  MomentSums& operator+=(const MomentSums& o) {
+    n += o.n;
+    A += o.A;
+    B += o.B;
+    C += o.C;
+    return *this;
+  }
+};
+
+/// The inflation κ ≥ 1 that makes the believed Σ[k_b m1 + wα(m2 + 4R m1)], with m1 = √(κ tr P), m2 = κ tr P,
+/// equal the actual ΣΓ₁ (the root of A s² + B s = C, κ = s²), floored at 1; 1 when there is no data.
+double calibrated_moment_inflation(const MomentSums& s);
 
 struct RunSummary {
   std::uint64_t seed = 0;
@@ -57,12 +87,24 @@ struct RunSummary {
   bool reached_goal = false;
   std::array<double, 2> final_goal_error{};
   std::array<EstimationStats, 2> estimation{};
+  // Trust (docs/trust.md)
+  std::array<int, 2> wrong_basin_steps{};       ///< steps whose estimate is in the wrong basin, per robot
+  std::array<int, 2> wrong_basin_near_steps{};  ///< of those, while the true distance is below the activation range
+  double first_wrong_basin_time = -1.0;         ///< s; −1 when never
+  int unresolved_steps = 0;  ///< robot-steps the filter enforced more than one hypothesis (twin_ekf)
+  int twin_switches = 0;     ///< changes of the dominant hypothesis (twin_ekf), both robots
+  int twin_reseeds = 0;      ///< minority restarts (twin_ekf), both robots
+  int checked_steps = 0;     ///< robot-steps active with a feasible QP: where the theorem's premise holds
+  int true_violation_steps = 0;  ///< of those, true_constraint_value > 0
+  int c1_violation_steps = 0;    ///< of those, c1_value > 0 (the event C̄₁)
+  MomentSums moments{};          ///< over the active robot-steps
 };
 
 struct RunResult {
   RunSummary summary;
   std::array<RelState, 2> initial_estimate{};  ///< each EKF's prior x̂_{0/−1}
   std::vector<StepRecord> steps;  ///< empty unless recorded
+  std::array<std::vector<double>, 2> nees_series;  ///< full-state NEES per step and robot, always kept (consistency)
 };
 
 /// One closed-loop run with its own seed. `record` keeps the per-step time series.
@@ -89,11 +131,25 @@ struct CampaignSummary {
   double max_near_pos_error = 0.0; ///< largest ‖e‖ while within the activation range: the empirical γ
   double mean_p95_pos_error = 0.0;
   double mean_nees = 0.0;
+  // Trust (docs/trust.md)
+  int runs_with_wrong_basin = 0;
+  int wrong_basin_steps = 0;       ///< robot-steps
+  int wrong_basin_near_steps = 0;  ///< robot-steps while closer than the activation range
+  int unresolved_steps = 0;
+  int twin_switches = 0;
+  int twin_reseeds = 0;
+  int checked_steps = 0;
+  int true_violation_steps = 0;
+  int c1_violation_steps = 0;
+  double nominal_violation_rate = 0.0;  ///< η/2 (Thm 6's bound on P(C̄₁) per robot)
+  MomentSums moments{};
+  NeesConsistency nees{};               ///< per-step ANEES over runs and robots with its χ² band
 };
 
 struct CampaignResult {
   std::vector<RunResult> runs;  ///< in run order
   CampaignSummary totals;
+  std::vector<double> anees;    ///< per step: mean NEES over runs and both robots
 };
 
 CampaignResult run_campaign(const Scenario& sc, const CampaignOptions& opt);

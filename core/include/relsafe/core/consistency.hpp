@@ -1,0 +1,50 @@
+#pragma once
+/// @file consistency.hpp
+/// Is an estimator's covariance a statement about its error? NEES statistics over Monte Carlo runs and
+/// their χ² band (Bar-Shalom, Li & Kirubarajan, "Estimation with Applications to Tracking and
+/// Navigation", §5.4.2). See docs/trust.md ("Consistency").
+///
+/// For a consistent filter the NEES ε = eᵀP⁻¹e of an n-dimensional state is χ²(n). The average of M
+/// independent ones at one time step (M = runs × robots), ε̄ = (1/M)Σε, has Mε̄ ~ χ²(nM), so with
+/// confidence c it lies in [χ²_{nM}((1−c)/2)/M, χ²_{nM}((1+c)/2)/M] — the band. A filter whose ε̄ sits above
+/// the band believes its error is smaller than it is.
+#include <span>
+#include <vector>
+
+namespace relsafe {
+
+/// P(a, x) = γ(a, x)/Γ(a), the regularized lower incomplete gamma function (series / continued fraction,
+/// relative accuracy about 1e-14).
+double regularized_gamma_p(double a, double x);
+/// F(x) of χ²(dof).
+double chi2_cdf(double x, double dof);
+/// The p-quantile of χ²(dof), p ∈ (0, 1), by bisection on chi2_cdf to 1e-12 relative.
+double chi2_quantile(double p, double dof);
+
+struct NeesBand {
+  double lo = 0.0;
+  double hi = 0.0;
+};
+/// Band of the average of `samples` independent χ²(dof) NEES values at confidence `confidence`.
+NeesBand anees_band(int dof, int samples, double confidence = 0.95);
+
+/// NEES over a campaign.
+struct NeesConsistency {
+  int dof = 3;
+  int samples = 0;           ///< NEES values averaged per step (runs × robots)
+  int steps = 0;             ///< time steps
+  double confidence = 0.95;
+  double band_lo = 0.0, band_hi = 0.0;  ///< per-step band (anees_band)
+  double mean = 0.0;         ///< mean of all values (expected: dof)
+  double median = 0.0;       ///< median of all values (expected: chi2_median)
+  double chi2_median = 0.0;  ///< median of χ²(dof)
+  double fraction_in_band = 0.0;     ///< of the steps, ANEES inside the band
+  double fraction_above_band = 0.0;  ///< ANEES above: over-confident
+  double fraction_below_band = 0.0;  ///< ANEES below: under-confident
+};
+
+/// Statistics of `anees` (one average per step over `samples` values) and of all the values `values`.
+NeesConsistency nees_consistency(std::span<const double> anees, std::vector<double> values, int dof, int samples,
+                                 double confidence = 0.95);
+
+}  // namespace relsafe

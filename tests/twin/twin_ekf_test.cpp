@@ -1,0 +1,150 @@
+// The twin-aware estimator (core/twin_ekf.hpp): reduces to the EKF without a twin, keeps the two
+// hypotheses undecided when nothing tells them apart, separates them when the motion does, and
+// recovers from a start in the wrong basin.
+#include <gtest/gtest.h>
+
+#include <numbers>
+
+#include "relsafe/core/random.hpp"
+#include "relsafe/core/twin_ekf.hpp"
+
+namespace relsafe {
+namespace {
+
+TagLayout thesis_layout() {
+  TagLayout l;
+  l.self.resize(2, 2);
+  l.other.resize(2, 2);
+  l.self << 0.2, -0.2, 0.0, 0.0;
+  l.other << 0.2, -0.2, 0.0, 0.0;
+  return l;
+}
+
+/// Truth propagated exactly with the same Euler step the EKF uses, so that with zero process noise
+/// the only difference between the hypotheses is the one the motion makes.
+RelState step(const RelState& x, const Twist2& u1, const Twist2& u2, double Ts) {
+  RelState y = x + Ts * relative_dynamics(x, u1, u2);
+  y(2) = wrap_angle(y(2));
+  return y;
+}
+
+TEST(TwinEkf, WithoutATwinItIsThePlainEkfBitForBit) {
+  TagLayout l = thesis_layout();
+  l.self.conservativeResize(2, 3);
+  l.self.col(2) = Vec2(0.0, 0.2);  // three non-collinear own tags: no twin
+  const EkfConfig cfg;
+  const RelState x0(0.3, -4.0, 3.0);
+  const Mat3 P0 = 0.1 * Mat3::Identity();
+  TwinEkf bank(l, cfg, TwinEkfConfig{}, x0, P0);
+  RelativeEkf ekf(l, cfg, x0, P0);
+  ASSERT_EQ(bank.hypothesis_count(), 1);
+  Rng rng(4);
+  RelState truth(0.0, -4.2, std::numbers::pi);
+  const Twist2 u1{Vec2(0.0, -0.2), 0.05}, u2{Vec2(0.0, -0.2), 0.0};
+  for (int k = 0; k < 100; ++k) {
+    RangeVector d = ranges(truth, l);
+    for (Eigen::Index j = 0; j < d.size(); ++j) d(j) += 0.1 * rng.normal();
+    bank.update(d);
+    ekf.update(d);
+    ASSERT_EQ(bank.state(), ekf.state());
+    ASSERT_EQ(bank.covariance(), ekf.covariance());
+    bank.predict(u1, u2, 0.25);
+    ekf.predict(u1, u2, 0.25);
+    truth = step(truth, u1, u2, 0.25);
+  }
+}
+
+TEST(TwinEkf, StartsWithThePriorAndItsMirror) {
+  const TagLayout l = thesis_layout();
+  const RelState x0(0.5, -3.0, 2.5);
+  TwinEkfConfig tc;
+  tc.prior_twin_weight = 0.2;
+  const TwinEkf bank(l, EkfConfig{}, tc, x0, 0.1 * Mat3::Identity());
+  ASSERT_EQ(bank.hypothesis_count(), 2);
+  EXPECT_EQ(bank.hypothesis(0).state(), x0);
+  EXPECT_NEAR((bank.hypothesis(1).state() - RelState(0.5, 3.0, -2.5)).norm(), 0.0, 1e-15);
+  EXPECT_DOUBLE_EQ(bank.weight(1), 0.2);
+  EXPECT_FALSE(bank.resolved());
+  EXPECT_EQ(bank.hypotheses_above(tc.constraint_weight), 2);
+}
+
+// No motion, no noise: the ranges of a pose and its twin are identical, so nothing may move the weights.
+TEST(TwinEkf, NothingSeparatesTheHypothesesWithoutMotion) {
+  const TagLayout l = thesis_layout();
+  const RelState truth(0.4, -3.0, 2.8);
+  EkfConfig cfg;
+  cfg.Q.setZero();
+  TwinEkf bank(l, cfg, TwinEkfConfig{}, truth, 0.01 * Mat3::Identity());
+  for (int k = 0; k < 200; ++k) {
+    bank.update(ranges(truth, l));
+    bank.predict(Twist2{}, Twist2{}, 0.25);
+  }
+  EXPECT_NEAR(bank.weight(0), 0.5, 1e-9);
+  EXPECT_NEAR(bank.weight(1), 0.5, 1e-9);
+  EXPECT_FALSE(bank.resolved());
+}
+
+// Motion along the own tag line with no rotation is mirror-symmetric: it cannot separate the twins either.
+TEST(TwinEkf, MotionAlongTheTagLineDoesNotSeparate) {
+  const TagLayout l = thesis_layout();
+  RelState truth(0.4, -3.0, 2.8);
+  EkfConfig cfg;
+  cfg.Q = 1e-6 * Mat6::Identity();
+  TwinEkf bank(l, cfg, TwinEkfConfig{}, truth, 0.01 * Mat3::Identity());
+  const Twist2 u1{Vec2(0.3, 0.0), 0.0}, u2{};
+  for (int k = 0; k < 200; ++k) {
+    bank.update(ranges(truth, l));
+    bank.predict(u1, u2, 0.25);
+    truth = step(truth, u1, u2, 0.25);
+  }
+  EXPECT_NEAR(bank.weight(0), 0.5, 1e-6);
+}
+
+// A planted wrong-basin start — the prior is the mirror twin of the truth and trusted (weight 0.99) —
+// is overturned by motion across the tag line: the bank switches and its output ends at the truth.
+TEST(TwinEkf, RecoversFromAWrongBasinStartWhenTheMotionSeparates) {
+  const TagLayout l = thesis_layout();
+  const TwinStructure ts = twin_structure(l);
+  RelState truth(0.1, -5.0, std::numbers::pi);
+  TwinEkfConfig tc;
+  tc.prior_twin_weight = 0.01;  // trust the (wrong) prior
+  EkfConfig cfg;
+  cfg.range_variance = 0.01;
+  TwinEkf bank(l, cfg, tc, mirror_twin(truth, ts), 0.05 * Mat3::Identity());
+  RelativeEkf plain(l, cfg, mirror_twin(truth, ts), 0.05 * Mat3::Identity());
+  ASSERT_TRUE(in_wrong_basin(bank.state().head<2>(), truth, ts));
+  Rng rng(8);
+  const Twist2 u1{Vec2(0.0, -0.2), 0.0}, u2{Vec2(0.0, -0.2), 0.0};  // approaching head-on (ψ = π)
+  int first_right = -1, plain_wrong = 0;
+  for (int k = 0; k < 60; ++k) {
+    RangeVector d = ranges(truth, l);
+    for (Eigen::Index j = 0; j < d.size(); ++j) d(j) += 0.1 * rng.normal();
+    bank.update(d);
+    plain.update(d);
+    if (first_right < 0 && !in_wrong_basin(bank.state().head<2>(), truth, ts)) first_right = k;
+    plain_wrong += in_wrong_basin(plain.state().head<2>(), truth, ts) ? 1 : 0;
+    bank.predict(u1, u2, 0.25);
+    plain.predict(u1, u2, 0.25);
+    truth = step(truth, u1, u2, 0.25);
+  }
+  EXPECT_GE(first_right, 1) << "the first update cannot tell (identical ranges)";
+  EXPECT_LE(first_right, 40) << "the wrong start must be detected within 10 s of motion";
+  EXPECT_GE(bank.switches(), 1);
+  EXPECT_TRUE(bank.resolved());
+  EXPECT_FALSE(in_wrong_basin(bank.state().head<2>(), truth, ts));
+  EXPECT_LT((bank.state().head<2>() - truth.head<2>()).norm(), 0.5);
+  EXPECT_GE(plain_wrong, 50) << "the plain EKF started there stays in the wrong basin";
+}
+
+TEST(TwinEkf, MixtureWhileUnresolvedCoversBothHypotheses) {
+  const TagLayout l = thesis_layout();
+  const RelState x0(0.0, -3.0, std::numbers::pi);
+  const TwinEkf bank(l, EkfConfig{}, TwinEkfConfig{}, x0, 0.01 * Mat3::Identity());
+  // Equal weights: the mean is on the mirror line and the covariance spans ±3 m in y.
+  EXPECT_NEAR(bank.state()(1), 0.0, 1e-12);
+  EXPECT_NEAR(bank.covariance()(1, 1), 9.0 + 0.01, 1e-9);
+  EXPECT_LT(bank.nees(x0), 3.0) << "the mixture is honest about the ambiguity";
+}
+
+}  // namespace
+}  // namespace relsafe
