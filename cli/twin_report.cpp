@@ -111,11 +111,14 @@ TwinSection write_twin_section(const fs::path& dir, const ParameterSet& ps, cons
 
     std::ostringstream h;
     h << "set size ratio -1\nset xlabel 'x of p_{12}^1 [m]'\nset ylabel 'y of p_{12}^1 [m]'\nset palette rgb 21,22,23\n";
+    // Two title lines joined in gnuplot ("a"."\n"."b"): gp_quote escapes a backslash, so a "\n" inside one
+    // quoted string would be printed literally.
     h << fmt::format(
-        "set title {}\n",
-        gp_quote(fmt::format("{}: time until the expected log-likelihood ratio reaches ln 99 (max over psi)\\n"
-                             "robot 1 twist ({:g}, {:g}, {:g}), robot 2 ({:g}, {:g}, {:g}); {:g} s = not within the horizon",
-                             ps.name, opt.motion.u_self.v.x(), opt.motion.u_self.v.y(), opt.motion.u_self.omega,
+        "set title {}.\"\\n\".{}\n",
+        gp_quote(fmt::format("{}: twin separation time (expected log-likelihood ratio reaches ln 99), max over psi", ps.name)),
+        gp_quote(fmt::format("robot 1 twist ({:g}, {:g}, {:g}), robot 2 ({:g}, {:g}, {:g}); {:g} s = not within the "
+                             "horizon",
+                             opt.motion.u_self.v.x(), opt.motion.u_self.v.y(), opt.motion.u_self.omega,
                              opt.motion.u_other.v.x(), opt.motion.u_other.v.y(), opt.motion.u_other.omega,
                              opt.motion.horizon)));
     h << fmt::format("set cblabel 'separation time [s]'\nset cbrange [0:{:g}]\n", opt.motion.horizon)

@@ -29,8 +29,8 @@ struct TwinSection {
 };
 
 /// Computes the maps on `grid` (twin distance) and on its thinned copy (separation time), writes
-/// twin_grid.csv, twin_separation.csv, twin_worst.csv and, with `plots`, twin_distance.png and
-/// twin_separation.png into `dir`.
+/// twin_grid.csv, twin_separation.csv, twin_worst_distance.csv, twin_worst_separation.csv and, with
+/// `plots`, twin_distance.png and twin_separation.png into `dir`.
 TwinSection write_twin_section(const std::filesystem::path& dir, const ParameterSet& ps, const verify::MapGrid& grid,
                                double range_variance, int threads, bool plots, const TwinSectionOptions& opt);
 

@@ -72,6 +72,8 @@ if "$bin" observability --help > /dev/null 2>&1; then
   check "observability: twin grid" test -s "$work/obs/twin_grid.csv"
   check "observability: twin distance figure" test -s "$work/obs/twin_distance.png"
   check "observability: separation figure" test -s "$work/obs/twin_separation.png"
+  # A two-line title must be split in gnuplot, not carry a literal backslash-n inside one quoted string.
+  check "observability: separation title has no literal \\n" bash -c "! grep -F 'set title' '$work/obs/twin_separation.gp' | grep -qF '\\\\n'"
 fi
 
 echo "$pass passed, $fail failed"

@@ -28,7 +28,7 @@
 ///
 /// Everything is written once as templates over the scalar type using field operations only (no
 /// trigonometry), so the same formulas run in double and in exact rationals with a rational rotation
-/// (c, s), c² + s² = 1 (tests/twin/twin_test.cpp checks the ranges exactly with CGAL::Exact_rational).
+/// (c, s), c² + s² = 1 (tests/twin/twin_exact_test.cpp checks the ranges exactly with CGAL::Exact_rational).
 #include <Eigen/Core>
 #include <optional>
 #include <string>
