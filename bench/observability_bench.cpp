@@ -30,6 +30,7 @@ void BM_ObservabilityMap(benchmark::State& state) {
   MapOptions opt;
   opt.threads = static_cast<int>(state.range(0));
   ObservabilityMap m;  // storage reused across iterations: the kernel's steady-state throughput
+  compute_observability_map(L, 0.25 / 3.0, g, opt, m);  // allocate and first-touch outside the timing
   for (auto _ : state) {
     compute_observability_map(L, 0.25 / 3.0, g, opt, m);
     benchmark::DoNotOptimize(m.lambda1.data());
@@ -63,6 +64,7 @@ void BM_ObservabilityMap3x3(benchmark::State& state) {
   MapOptions opt;
   opt.threads = 1;
   ObservabilityMap m;
+  compute_observability_map(L, 0.25 / 3.0, g, opt, m);  // allocate and first-touch outside the timing
   for (auto _ : state) {
     compute_observability_map(L, 0.25 / 3.0, g, opt, m);
     benchmark::DoNotOptimize(m.lambda1.data());

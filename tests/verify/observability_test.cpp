@@ -8,9 +8,13 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numbers>
+#include <random>
+#include <string>
 
+#include "observability_kernel.hpp"  // internal (verify/src): cos_acos_third
 #include "relsafe/core/input_error.hpp"
 #include "relsafe/testing/checkers.hpp"
 #include "relsafe/testing/generators.hpp"
@@ -86,6 +90,114 @@ TEST(InformationSpectrum, SmallEigenvalueAccurateNearRankLoss) {
     EXPECT_TRUE(near_rel(s.eig[0] / (sv(2) * sv(2)), 1.0, 1e-6)) << "delta = " << delta;
     EXPECT_TRUE(near_rel(s.eig[1] / (sv(1) * sv(1)), 1.0, 1e-6)) << "delta = " << delta;
   }
+}
+
+TEST(InformationSpectrum, CosAcosThirdMatchesLibm) {
+  // The closed form's c = cos(acos(x) / 3) (polynomial + one Newton step) against libm: ≤ 2 ulps of
+  // the libm value (itself within an ulp of the truth) on a uniform grid of [0, 1], near 1 (two
+  // close small eigenvalues) and near 0 (three evenly spread eigenvalues), and exact ends.
+  auto ulps = [](double a, double ref) { return std::abs(a - ref) / (std::nextafter(ref, 2.0) - ref); };
+  double worst = 0.0;
+  auto check = [&](double x) {
+    const double ref = std::cos(std::acos(x) / 3.0), c = relsafe::verify::detail::cos_acos_third(x);
+    worst = std::max(worst, ulps(c, ref));
+    ASSERT_LE(ulps(c, ref), 2.0) << "x = " << x;
+  };
+  constexpr int n = 2'000'000;
+  for (int i = 0; i <= n; ++i) check(static_cast<double>(i) / n);
+  for (int k = 1; k < 60; ++k) {
+    check(1.0 - std::ldexp(1.0, -k));
+    check(std::ldexp(1.0, -k));
+  }
+  EXPECT_EQ(relsafe::verify::detail::cos_acos_third(1.0), 1.0);
+  RecordProperty("worst_ulps", std::to_string(worst));
+}
+
+/// Eigenvalues of HᵀH / σ² in closed form against Eigen's iterative SelfAdjointEigenSolver (on the
+/// formed matrix) and against the SVD of H / σ, on random poses and layouts and on poses close to
+/// the collinear (rank-loss) set. Tolerances:
+/// - vs the iterative solver, absolute, 1e-13 λ3: that solver is backward stable, so each of its
+///   eigenvalues is within ≈ c·eps·‖I‖ = c·eps·λ3 of those of the formed I (Weyl), and forming I
+///   from H adds ≈ m·eps·λ3 (m ≤ 16 ranges); the closed form is within a few eps·λ3 as well. So the
+///   two agree to ≈ 10 eps·λ3 = 2e-15 λ3 (measured: see worst_abs), 1e-13 λ3 leaves a 50× margin.
+///   A relative test of λ1 against that solver is not meaningful near rank loss: it cannot resolve
+///   λ1 below eps·λ3.
+/// - λ1 and λ2 vs the SVD of H / σ, relative, 1e-6 (plus 1e-15 λ3 absolute): the SVD works on H and
+///   keeps σ_min accurate relative to ‖H‖ ~ √λ3, i.e. λ1 = σ_min² to ≈ 2 σ_min·eps·√λ3; this only
+///   bounds the relative error by ≈ eps / √(λ1/λ3), ~1e-10 at λ1/λ3 = 1e-12, hence 1e-6 (the
+///   tolerance of SmallEigenvalueAccurateNearRankLoss) with the absolute floor for the rest.
+/// - the rank at the map's tolerance agrees with the SVD's count of σ² > tol·σ_max² wherever that
+///   count is not within a factor 2 of the threshold, and rank < 3 exactly where the exact
+///   predicate flags all four tags collinear (thesis layout).
+TEST(InformationSpectrum, ClosedFormMatchesIterativeSolverOnRandomAndNearDegeneratePoses) {
+  std::mt19937_64 rng(20240413);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  double worst_abs = 0.0, worst_rel_svd = 0.0;
+  auto compare = [&](const RelState& x, const TagLayout& L) {
+    const RangeJacobian H = relative_range_jacobian(x, L);
+    const InformationSpectrum fast = information_spectrum(H, kVar);
+    const InformationSpectrum ref = symmetric_spectrum(information_matrix(x, L, kVar));
+    const double scale = ref.eig[2];
+    ASSERT_GT(scale, 0.0);
+    for (int i = 0; i < 3; ++i) {
+      const double e = std::abs(fast.eig[i] - ref.eig[i]) / scale;
+      worst_abs = std::max(worst_abs, e);
+      ASSERT_LE(e, 1e-13) << "eig " << i << " at " << x.transpose();
+    }
+    ASSERT_LE(fast.eig[0], fast.eig[1]);
+    ASSERT_LE(fast.eig[1], fast.eig[2]);
+    if (H.rows() < 3) return;
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Eigen::MatrixXd(H) / std::sqrt(kVar));
+    const Eigen::Vector3d sv = svd.singularValues();
+    for (int i = 0; i < 2; ++i) {
+      const double s2 = sv(2 - i) * sv(2 - i);
+      const double err = std::abs(fast.eig[i] - s2);
+      ASSERT_LE(err, 1e-6 * s2 + 1e-15 * scale) << "eig " << i << " at " << x.transpose();
+      if (s2 > 1e-9 * scale) worst_rel_svd = std::max(worst_rel_svd, err / s2);
+    }
+    const double tol = kDefaultRankTolerance, smax2 = sv(0) * sv(0);
+    int svd_rank = 0;
+    bool near_threshold = false;
+    for (int i = 0; i < 3; ++i) {
+      const double s2 = sv(i) * sv(i);
+      svd_rank += s2 > tol * smax2 ? 1 : 0;
+      near_threshold = near_threshold || (s2 > 0.5 * tol * smax2 && s2 < 2.0 * tol * smax2);
+    }
+    if (!near_threshold) {
+      ASSERT_EQ(fast.rank(), svd_rank) << x.transpose();
+    }
+  };
+  // Random poses and layouts of 1 to 4 tags per robot (2 to 16 ranges).
+  for (int trial = 0; trial < 20000; ++trial) {
+    const int ns = 1 + static_cast<int>(rng() % 4), no = 1 + static_cast<int>(rng() % 4);
+    TagMatrix a(2, ns), b(2, no);
+    for (int k = 0; k < ns; ++k) a.col(k) = Vec2(0.3 * U(rng), 0.3 * U(rng));
+    for (int k = 0; k < no; ++k) b.col(k) = Vec2(0.3 * U(rng), 0.3 * U(rng));
+    const double rho = 0.7 + 7.0 * std::abs(U(rng)), th = kPi * U(rng);
+    compare(RelState(rho * std::cos(th), rho * std::sin(th), kPi * U(rng)), TagLayout{a, b});
+  }
+  // Near rank loss (thesis layout): off the collinear set by δ in position and ε in heading.
+  const TagLayout L = gen::thesis_tag_layout();
+  for (double d : {0.0, 1e-1, 1e-3, 1e-5, 1e-7, 1e-9, 1e-11, 1e-13}) {
+    for (double e : {0.0, 1e-4, 1e-8, 1e-12}) {
+      for (double px : {-6.0, -2.5, 0.9, 3.0, 7.5}) {
+        for (double psi0 : {0.0, kPi}) {
+          const RelState x(px, d, psi0 + e);
+          compare(x, L);
+          const InformationSpectrum s = information_spectrum_at(x, L, kVar);
+          // Flagged all-collinear by the exact predicate (on the same rotated doubles): rank loss.
+          const bool flagged = degeneracy_flags(tag_points_at(x, L)) & kAllCollinear;
+          if (flagged) {
+            EXPECT_LT(s.rank(), 3) << x.transpose();
+          }
+        }
+      }
+    }
+  }
+  RecordProperty("worst_abs", std::to_string(worst_abs));
+  RecordProperty("worst_rel_svd", std::to_string(worst_rel_svd));
+  std::printf("closed form vs iterative: worst |diff| / lambda3 = %.3g; vs SVD (lambda > 1e-9 lambda3): worst rel = %.3g\n",
+              worst_abs, worst_rel_svd);
 }
 
 TEST(InformationSpectrum, RangeVarianceFromTheNoiseModel) {

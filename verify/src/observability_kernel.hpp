@@ -3,6 +3,7 @@
 // observability.cpp (public API), observability_map.cpp (maps) and sensor_geometry*.cpp (search).
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "relsafe/core/range_model.hpp"
@@ -23,6 +24,29 @@ struct GramInvariants {
 /// - m ≤ 6: Cauchy–Binet, minor(a, b) = Σ_{i<j} (2×2 minor of H on rows i, j, columns a, b)² and
 ///   det A = Σ_{i<j<k} (3×3 minor of H on rows i, j, k)² — division-free sums of squares;
 /// - m > 6: Gram–Schmidt on H's columns, det A = ‖h0‖² ‖h1⊥‖² ‖h2⊥⊥‖², minor(i, j) = ‖h_i‖² ‖h_j ⊥ h_i‖².
+template <int M>
+inline void cauchy_binet_minors(const RangeJacobian& H, double& det, double& M01, double& M02, double& M12) {
+  // M is a compile-time constant so that the loops unroll and m12 lives in registers; the operations
+  // and their order are those of a run-time m.
+  double m12[M][M];  // 2×2 minors on columns (1, 2), for the 3×3 minors
+  for (int i = 0; i < M; ++i)
+    for (int j = i + 1; j < M; ++j) {
+      const double d01 = H(i, 0) * H(j, 1) - H(j, 0) * H(i, 1);
+      const double d02 = H(i, 0) * H(j, 2) - H(j, 0) * H(i, 2);
+      const double d12 = H(i, 1) * H(j, 2) - H(j, 1) * H(i, 2);
+      m12[i][j] = d12;
+      M01 += d01 * d01;
+      M02 += d02 * d02;
+      M12 += d12 * d12;
+    }
+  for (int i = 0; i < M; ++i)
+    for (int j = i + 1; j < M; ++j)
+      for (int k = j + 1; k < M; ++k) {
+        const double d = H(i, 0) * m12[j][k] - H(j, 0) * m12[i][k] + H(k, 0) * m12[i][j];
+        det += d * d;
+      }
+}
+
 inline GramInvariants gram_invariants(const RangeJacobian& H) {
   const int m = static_cast<int>(H.rows());
   double a00 = 0, a01 = 0, a02 = 0, a11 = 0, a12 = 0, a22 = 0;
@@ -37,23 +61,16 @@ inline GramInvariants gram_invariants(const RangeJacobian& H) {
   }
   double det = 0.0, M01 = 0.0, M02 = 0.0, M12 = 0.0;
   if (m <= 6) {
-    double m12[6][6];  // 2×2 minors on columns (1, 2), for the 3×3 minors
-    for (int i = 0; i < m; ++i)
-      for (int j = i + 1; j < m; ++j) {
-        const double d01 = H(i, 0) * H(j, 1) - H(j, 0) * H(i, 1);
-        const double d02 = H(i, 0) * H(j, 2) - H(j, 0) * H(i, 2);
-        const double d12 = H(i, 1) * H(j, 2) - H(j, 1) * H(i, 2);
-        m12[i][j] = d12;
-        M01 += d01 * d01;
-        M02 += d02 * d02;
-        M12 += d12 * d12;
-      }
-    for (int i = 0; i < m; ++i)
-      for (int j = i + 1; j < m; ++j)
-        for (int k = j + 1; k < m; ++k) {
-          const double d = H(i, 0) * m12[j][k] - H(j, 0) * m12[i][k] + H(k, 0) * m12[i][j];
-          det += d * d;
-        }
+    // Dispatch on m (constant over a map, so the branch is predicted) to an unrolled evaluation.
+    switch (m) {
+      case 0:
+      case 1: break;  // no pair of rows: every minor is 0
+      case 2: cauchy_binet_minors<2>(H, det, M01, M02, M12); break;
+      case 3: cauchy_binet_minors<3>(H, det, M01, M02, M12); break;
+      case 4: cauchy_binet_minors<4>(H, det, M01, M02, M12); break;
+      case 5: cauchy_binet_minors<5>(H, det, M01, M02, M12); break;
+      default: cauchy_binet_minors<6>(H, det, M01, M02, M12); break;
+    }
   } else {
     double r1[kMaxRanges], r2[kMaxRanges];
     double n1 = 0.0, n2p = 0.0, k2 = 0.0, d12 = 0.0;
@@ -87,13 +104,35 @@ inline GramInvariants gram_invariants(const RangeJacobian& H) {
   return {a00, a01, a02, a11, a12, a22, det, M01 + M02 + M12, M12 + M02};
 }
 
-/// Spectrum of A / variance from its invariants (see gram_spectrum).
+/// c = cos(acos(x) / 3) for x ∈ [0, 1] without libm: c is the root in [cos π/6, 1] of the Chebyshev
+/// relation T3(c) = 4c³ − 3c = x, on which T3' = 12c² − 3 ≥ 6, so c(x) is analytic on [0, 1] (its
+/// nearest singularity is the branch point x = −1) and well conditioned (|dc/dx| ≤ 1/6).
+/// A degree-8 Chebyshev interpolant on [0, 1], in monomial form (|error| ≤ 1.6e-9), then one Newton
+/// step on T3(c) − x (error → (T3''/2T3') e² ≤ 1.7 e² < 1e-17, below rounding; the step itself is
+/// evaluated to a few ulps since T3(c) − x is small and T3' ≥ 6). Measured against
+/// std::cos(std::acos(x) / 3) on 2·10⁶ points of [0, 1]: ≤ 2 ulps (test
+/// InformationSpectrum.CosAcosThirdMatchesLibm). No libm call and no branch.
+inline double cos_acos_third(double x) {
+  constexpr double k0 = 0.86602540536778871, k1 = 0.16666639962373406, k2 = -0.048105021730605713,
+                   k3 = 0.024608831952312338, k4 = -0.015124763181894263, k5 = 0.0094200745948409548,
+                   k6 = -0.0049725681778056696, k7 = 0.0017909605608110724, k8 = -0.00030932018887597224;
+  const double x2 = x * x, x4 = x2 * x2;  // Estrin: short dependency chains
+  const double p01 = k0 + k1 * x, p23 = k2 + k3 * x, p45 = k4 + k5 * x, p67 = k6 + k7 * x;
+  const double c0 = (p01 + p23 * x2) + x4 * ((p45 + p67 * x2) + x4 * k8);
+  const double c02 = c0 * c0;
+  return c0 - (c0 * (4.0 * c02 - 3.0) - x) / (12.0 * c02 - 3.0);
+}
+
+/// Spectrum of A / variance from its invariants (see gram_spectrum); inv_variance = 1 / variance.
 ///
 /// With A = qI + pB (q = tr/3, p² = ‖A − qI‖²_F / 6) the eigenvalues are q + 2p cos(φ + 2πk/3),
 /// φ = acos(det B / 2) / 3 ∈ [0, π/3]. The one far from the other two is computed from
 /// c = cos(acos(|r|) / 3) ∈ [cos π/6, 1], r = det B / 2, where the formula is well conditioned:
-/// λ3 = q + 2pc when r ≥ 0, λ1 = q − 2pc when r < 0.
-inline InformationSpectrum spectrum_from_invariants(const GramInvariants& G, double variance) {
+/// λ3 = q + 2pc when r ≥ 0, λ1 = q − 2pc when r < 0. c comes from cos_acos_third (polynomial +
+/// Newton, no libm call). The other two are the roots of t² − S t + P from the isolated one and the
+/// invariants (see gram_spectrum); the larger root by the formula, the smaller as P / larger. Both
+/// cases are evaluated without a data-dependent branch (selects only).
+inline InformationSpectrum spectrum_from_invariants(const GramInvariants& G, double variance, double inv_variance) {
   const double a00 = G.a00, a01 = G.a01, a02 = G.a02, a11 = G.a11, a12 = G.a12, a22 = G.a22;
   const double det = G.det, c1 = G.c1;
   const double tr = a00 + a11 + a22;
@@ -107,35 +146,42 @@ inline InformationSpectrum spectrum_from_invariants(const GramInvariants& G, dou
     const double p = std::sqrt(p2);
     const double detB = b00 * (b11 * b22 - a12 * a12) - a01 * (a01 * b22 - a12 * a02) + a02 * (a01 * a12 - b11 * a02);
     const double r = std::clamp(detB / (2.0 * p2 * p), -1.0, 1.0);
-    const double c = std::cos(std::acos(std::abs(r)) / 3.0);
-    if (r >= 0.0) {
-      // λ3 isolated: λ1, λ2 from λ1 λ2 = det / λ3 and λ1 + λ2 = (c1 − λ1 λ2) / λ3.
-      l3 = q + 2.0 * p * c;
-      const double inv3 = 1.0 / l3;  // l3 ≥ q > 0
-      const double P = det * inv3;
-      const double S = std::max(0.0, (c1 - P) * inv3);
-      l2 = 0.5 * (S + std::sqrt(std::max(0.0, S * S - 4.0 * P)));
-      l1 = l2 > 0.0 ? P / l2 : 0.0;
-    } else {
-      // λ1 isolated: λ2, λ3 from λ2 + λ3 = tr − λ1 and λ2 λ3 = c1 − λ1 (λ2 + λ3); λ1 = det / (λ2 λ3).
-      const double t1 = q - 2.0 * p * c;
-      const double S = tr - t1;
-      const double P = std::max(0.0, c1 - t1 * S);
-      l3 = 0.5 * (S + std::sqrt(std::max(0.0, S * S - 4.0 * P)));
-      l2 = l3 > 0.0 ? P / l3 : 0.0;
-      l1 = P > 0.0 ? det / P : 0.0;
-    }
+    const double c2p = 2.0 * p * cos_acos_third(std::abs(r));
+    const bool top = r >= 0.0;
+    // r ≥ 0, λ3 = q + 2pc isolated (> 0 since c > 0): λ1 λ2 = det / λ3, λ1 + λ2 = (c1 − λ1 λ2) / λ3.
+    const double t3 = q + c2p;
+    const double inv3 = 1.0 / t3;
+    const double P_top = det * inv3;
+    const double S_top = std::max(0.0, (c1 - P_top) * inv3);
+    // r < 0, λ1 = q − 2pc isolated: λ2 + λ3 = tr − λ1, λ2 λ3 = c1 − λ1 (λ2 + λ3); then λ1 = det / (λ2 λ3).
+    const double t1 = q - c2p;
+    const double S_bot = tr - t1;
+    const double P_bot = std::max(0.0, c1 - t1 * S_bot);
+    const double S = top ? S_top : S_bot, P = top ? P_top : P_bot;
+    const double big = 0.5 * (S + std::sqrt(std::max(0.0, S * S - 4.0 * P)));
+    // Divisions by max(·, DBL_MIN), so that they need no branch, and the quotient replaced by 0 when
+    // the divisor is 0 (as in a branch "divisor > 0 ? n / d : 0").
+    constexpr double kTiny = std::numeric_limits<double>::min();
+    const double small_q = P / std::max(big, kTiny), l1_bot_q = det / std::max(P_bot, kTiny);
+    const double small = big > 0.0 ? small_q : 0.0;
+    const double l1_bot = P_bot > 0.0 ? l1_bot_q : 0.0;
+    l3 = top ? t3 : big;
+    l2 = top ? big : small;
+    l1 = top ? small : l1_bot;
   }
   l1 = std::max(l1, 0.0);
   l2 = std::clamp(l2, l1, std::max(l3, l1));
   l3 = std::max(l3, l2);
   InformationSpectrum s;
-  const double inv_var = 1.0 / variance;
-  s.eig = {l1 * inv_var, l2 * inv_var, l3 * inv_var};
+  s.eig = {l1 * inv_variance, l2 * inv_variance, l3 * inv_variance};
   // tr (I⁻¹)_pp = σ² (C00 + C11) / det A.
   s.crlb_position = det > 0.0 ? std::sqrt(std::max(0.0, variance * G.cof_pp / det))
                               : std::numeric_limits<double>::infinity();
   return s;
+}
+
+inline InformationSpectrum spectrum_from_invariants(const GramInvariants& G, double variance) {
+  return spectrum_from_invariants(G, variance, 1.0 / variance);
 }
 
 /// Spectrum of Hᵀ H / variance.

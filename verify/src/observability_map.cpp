@@ -63,6 +63,7 @@ void compute_observability_map(const TagLayout& layout, double variance, const M
 
   const int n_self = static_cast<int>(layout.self.cols()), n_other = static_cast<int>(layout.other.cols());
   const double tol = opt.rank_tolerance;
+  const double inv_variance = 1.0 / variance;  // as in spectrum_from_invariants(G, variance)
   const int rows = ns * ny;
   std::atomic<int> next{0};
   std::vector<detail::PoseClassifier> classifier;
@@ -86,7 +87,7 @@ void compute_observability_map(const TagLayout& layout, double variance, const M
       row_invariants(L, xs.data(), nx, y, inv.data());
       for (int i = 0; i < nx; ++i) {
         const std::size_t k = k0 + static_cast<std::size_t>(i);
-        const InformationSpectrum sp = detail::spectrum_from_invariants(inv[static_cast<std::size_t>(i)], variance);
+        const InformationSpectrum sp = detail::spectrum_from_invariants(inv[static_cast<std::size_t>(i)], variance, inv_variance);
         m.lambda1[k] = sp.eig[0];
         m.lambda2[k] = sp.eig[1];
         m.lambda3[k] = sp.eig[2];
