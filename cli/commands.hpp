@@ -20,5 +20,6 @@ Command add_consistency_command(CLI::App& app);  // see consistency_command.cpp 
 Command add_observability_command(CLI::App& app);  // verify layer, see observability_command.cpp
 Command add_falsify_command(CLI::App& app);        // verify layer, see falsify_command.cpp
 Command add_counterexample_command(CLI::App& app);
+Command add_certify_command(CLI::App& app);        // certify layer, see certify_command.cpp
 
 }  // namespace relsafe::cli

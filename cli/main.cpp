@@ -16,6 +16,9 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 
   std::vector<relsafe::cli::Command> commands;
+#ifdef RELSAFE_HAS_CERTIFY_COMMAND
+  commands.push_back(relsafe::cli::add_certify_command(app));
+#endif
   commands.push_back(relsafe::cli::add_simulate_command(app));
   commands.push_back(relsafe::cli::add_replay_command(app));
   commands.push_back(relsafe::cli::add_consistency_command(app));

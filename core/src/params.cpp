@@ -83,7 +83,7 @@ NoiseModel read_noise(const Field& f, const char* scale_key_uniform, const char*
   f.child("kind").fail("one of none, uniform, gaussian");
 }
 
-ParameterSet parse_parameter_set(const Field& root) {
+ParameterSet parse_parameter_set(const Field& root, const ParameterSetChecks& checks) {
   root.require_map();
   root.allow_keys({"name", "description", "safety", "inputs", "domain", "sensors"});
   ParameterSet ps;
@@ -96,7 +96,8 @@ ParameterSet parse_parameter_set(const Field& root) {
   ps.R = positive(s.child("R"), s.child("R").number());
   ps.alpha = positive(s.child("alpha"), s.child("alpha").number());
   ps.w = pair_of_positive(s.child("w"));
-  if (std::abs(ps.w[0] + ps.w[1] - 1.0) > 1e-9)
+  for (std::size_t i = 0; i < 2; ++i) ps.w_text[i] = s.child("w").at(i).string();
+  if (checks.weights_sum_to_one && std::abs(ps.w[0] + ps.w[1] - 1.0) > 1e-9)
     s.child("w").fail(fmt::format("two positive shares summing to 1 (sum is {:g})", ps.w[0] + ps.w[1]));
   ps.gamma = pair_of_positive(s.child("gamma"));
   ps.kb = positive(s.child("kb"), s.child("kb").number());
@@ -199,12 +200,13 @@ ParameterSet parse_parameter_set(const std::string& yaml_text, const std::string
   return detail::parse_parameter_set(Field{detail::parse_yaml_text(yaml_text, source), source, ""});
 }
 
-ParameterSet load_parameter_set(const std::string& path, const std::vector<std::string>& overrides) {
+ParameterSet load_parameter_set(const std::string& path, const std::vector<std::string>& overrides,
+                                const ParameterSetChecks& checks) {
   YAML::Node root = detail::load_yaml_file(path);
   std::string source = path;
   for (const auto& o : overrides) detail::apply_override(root, o, path + " (--set)");
   if (!overrides.empty()) source += " (with --set overrides)";
-  return detail::parse_parameter_set(Field{root, source, ""});
+  return detail::parse_parameter_set(Field{root, source, ""}, checks);
 }
 
 }  // namespace relsafe

@@ -7,7 +7,7 @@
 
 namespace relsafe::detail {
 
-ParameterSet parse_parameter_set(const Field& root);
+ParameterSet parse_parameter_set(const Field& root, const ParameterSetChecks& checks = {});
 NoiseModel read_noise(const Field& f, const char* scale_key_uniform, const char* scale_key_gaussian);
 YAML::Node load_yaml_file(const std::string& path);
 YAML::Node parse_yaml_text(const std::string& text, const std::string& source);

@@ -148,7 +148,7 @@ std::vector<Variable> variables_of(ClaimId id, const ParameterSet& ps, const Cla
 
 }  // namespace
 
-ParameterSet load_parameter_set_or_scenario(const std::string& path) {
+ParameterSet load_parameter_set_or_scenario(const std::string& path, const ParameterSetChecks& checks) {
   bool scenario = false;
   try {
     const YAML::Node root = YAML::LoadFile(path);
@@ -157,7 +157,7 @@ ParameterSet load_parameter_set_or_scenario(const std::string& path) {
     // unreadable or not YAML: load_parameter_set reports it with the file name
   }
   if (scenario) return load_scenario(path).front().params;
-  return load_parameter_set(path);
+  return load_parameter_set(path, {}, checks);
 }
 
 ClaimForm claim_form(ClaimId id) { return row(id).form; }

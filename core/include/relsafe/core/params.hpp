@@ -21,6 +21,7 @@ struct ParameterSet {
   double R = 0.5;
   double alpha = 0.5;
   std::array<double, 2> w{0.5, 0.5};
+  std::array<std::string, 2> w_text{"0.5", "0.5"};  ///< the shares as written in the file (exact decimals)
   std::array<double, 2> gamma{0.3, 0.3};
   double kb = 0.7072;
   double eta = 0.5;
@@ -44,8 +45,15 @@ struct ParameterSet {
   TagLayout layout_for(int robot) const;
 };
 
+/// Checks of a parameter set that an analysis may want to report as a verdict instead of rejecting
+/// the file (the certify layer decides `assumption.weights` itself).
+struct ParameterSetChecks {
+  bool weights_sum_to_one = true;  ///< reject w_1 + w_2 != 1 (tolerance 1e-9)
+};
+
 /// Loads and validates a parameter-set file. Throws InputError.
-ParameterSet load_parameter_set(const std::string& path, const std::vector<std::string>& overrides = {});
+ParameterSet load_parameter_set(const std::string& path, const std::vector<std::string>& overrides = {},
+                                const ParameterSetChecks& checks = {});
 /// Parses parameter-set text; `source` names it in messages. Throws InputError.
 ParameterSet parse_parameter_set(const std::string& yaml_text, const std::string& source);
 

@@ -57,8 +57,9 @@ struct Claim {
 };
 
 /// A parameter-set file, or a scenario file (the set it embeds or references: both share one
-/// schema). Validated as by load_parameter_set / load_scenario; throws InputError.
-ParameterSet load_parameter_set_or_scenario(const std::string& path);
+/// schema). Validated as by load_parameter_set / load_scenario (`checks` apply to a parameter-set
+/// file); throws InputError.
+ParameterSet load_parameter_set_or_scenario(const std::string& path, const ParameterSetChecks& checks = {});
 
 /// The claim `id` for robot `robot` (1 or 2) of the parameter set. Coordinates: see claim_functions.hpp
 /// (boundary form [c, e, v], everywhere form [p̂, e, v], inclusion [p̂, e], Lipschitz [p, q]); v ranges

@@ -1,0 +1,19 @@
+# relsafe::certify — interval branch-and-bound prover over verify's claims, QP-feasibility regions,
+# assumption checks and the certificate (JSON + Markdown). See docs/certify.md.
+add_library(relsafe_certify
+  src/assumptions.cpp
+  src/certificate.cpp
+  src/feasibility.cpp
+  src/prover.cpp)
+add_library(relsafe::certify ALIAS relsafe_certify)
+set_target_properties(relsafe_certify PROPERTIES EXPORT_NAME certify OUTPUT_NAME relsafe_certify)
+target_include_directories(relsafe_certify PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# CGAL::CGAL carries -frounding-math, which CGAL's interval arithmetic requires of every file using it.
+target_link_libraries(relsafe_certify PUBLIC relsafe::verify CGAL::CGAL PRIVATE nlohmann_json::nlohmann_json fmt::fmt Threads::Threads)
+relsafe_target_warnings(relsafe_certify)
+
+install(TARGETS relsafe_certify EXPORT relsafeTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")

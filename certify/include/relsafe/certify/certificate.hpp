@@ -1,0 +1,82 @@
+#pragma once
+/// @file certificate.hpp
+/// The certificate of a parameter set: for every claim of DESIGN.md (every robot whose constants
+/// differ), a verdict a reviewer can trust —
+///   proved     the interval prover discharged the whole domain (or, for thm6.markov, the thesis's
+///              analytic proof applies; the entry says so), with a certified margin;
+///   falsified  a witness that passed the exact re-check (from the falsifier or from a box the
+///              prover found violating);
+///   unknown    the budget ran out first; `coverage` says how much of the domain was decided —
+/// plus the assumption checks and the QP-feasibility regions. JSON schema: docs/certify.md.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "relsafe/certify/feasibility.hpp"
+#include "relsafe/certify/prover.hpp"
+#include "relsafe/core/params.hpp"
+
+namespace relsafe::certify {
+
+inline constexpr const char* kCertificateSchema = "relsafe.certificate/1";
+
+/// Every claim id the certificate decides: verify's claims, then assumption.kb_ball,
+/// assumption.weights and qp.feasible.<family>.
+std::vector<std::string> certificate_claim_ids();
+
+struct CertifyOptions {
+  std::vector<std::string> claims;   ///< ids to decide; empty = all
+  double budget_seconds = 300.0;     ///< wall-clock budget of the whole certificate, shared equally by the claims
+  long max_boxes = 24'000'000;       ///< prover boxes per claim (the deterministic budget)
+  long falsifier_budget = 20000;     ///< claim evaluations of the witness search per claim
+  std::uint64_t seed = 1;            ///< seeds the witness search (verify::claim_seed per claim)
+  int threads = 0;                   ///< claims decided in parallel (0: all cores); verdicts do not depend on it
+  std::function<void(int done, int total)> progress;
+};
+
+struct CertificateEntry {
+  std::string id;
+  int robot = 1;
+  std::string statement;
+  ProofStatus status = ProofStatus::unknown;
+  std::string method;
+  /// Margin (how far from failing, in the units of the conclusion): proved → certified lower bound
+  /// (≥ 0); falsified → −violation of the witness (< 0). Unset when not known.
+  std::optional<double> margin;
+  std::optional<double> margin_observed;  ///< the witness search's best: the true margin is at most this
+  std::vector<std::pair<std::string, std::string>> witness;  ///< named exact values
+  std::optional<verify::ExactEvaluation> exact;               ///< sides of every inequality at the witness
+  double coverage = 0.0;
+  long boxes = 0;
+  long evaluations = 0;
+  std::uint64_t seed = 0;
+  double seconds = 0.0;
+  std::string note;
+};
+
+struct Certificate {
+  std::string parameter_file;
+  ParameterSet params;
+  CertifyOptions options;
+  double per_claim_seconds = 0.0;
+  std::vector<CertificateEntry> entries;
+  std::vector<FeasibilityRegion> feasibility;  ///< one per family and robot (when qp.feasible.* requested)
+  double seconds = 0.0;
+
+  int count(ProofStatus s) const;
+  /// 0 every requested claim proved; 1 some falsified; 3 none falsified, some unknown.
+  int exit_status() const;
+};
+
+/// Decides the requested claims. Throws InputError for unknown claim ids.
+Certificate certify(const ParameterSet& ps, const std::string& parameter_file, const CertifyOptions& opt);
+
+/// The certificate as JSON (kCertificateSchema; docs/certify.md).
+nlohmann::json to_json(const Certificate& cert);
+/// The Markdown report; `figure` is the feasibility figure's path relative to the report (or empty).
+std::string to_markdown(const Certificate& cert, const std::string& figure);
+
+}  // namespace relsafe::certify

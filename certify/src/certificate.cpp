@@ -1,0 +1,436 @@
+#include "relsafe/certify/certificate.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <mutex>
+#include <thread>
+
+#include "relsafe/certify/assumptions.hpp"
+#include "relsafe/core/input_error.hpp"
+#include "relsafe/verify/falsifier.hpp"
+#include "relsafe/version.hpp"
+
+namespace relsafe::certify {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+constexpr const char* kKbBall = "assumption.kb_ball";
+constexpr const char* kWeights = "assumption.weights";
+const std::string kFeasiblePrefix = "qp.feasible.";
+
+std::string feasible_id(Family f) { return kFeasiblePrefix + std::string(family_name(f)); }
+
+struct Task {
+  std::string id;
+  int robot = 1;
+};
+
+void take_witness(CertificateEntry& e, const verify::ExactEvaluation& ev) {
+  e.witness = ev.quantities;
+  e.exact = ev;
+}
+
+/// A pointwise claim: witness search first (verify's falsifier, exact re-check), then the prover —
+/// aiming at half the margin the search saw (a certified margin), then at the claim itself.
+CertificateEntry decide_pointwise(verify::ClaimId id, const ParameterSet& ps, int robot, const CertifyOptions& opt,
+                                  double seconds) {
+  const auto t0 = Clock::now();
+  CertificateEntry e;
+  const verify::Claim claim = verify::make_claim(id, ps, robot);
+  e.statement = claim.statement;
+  verify::FalsifierOptions fo;
+  fo.budget = opt.falsifier_budget;
+  fo.seed = verify::claim_seed(opt.seed, id, robot);
+  fo.threads = 1;
+  const verify::ClaimResult found = verify::falsify(claim, fo);
+  e.seed = fo.seed;
+  e.evaluations = found.evaluations;
+  if (found.verdict == verify::Verdict::falsified && found.exact) {
+    e.status = ProofStatus::falsified;
+    e.method = fmt::format("witness search ({}), checked in exact arithmetic", found.found_by);
+    e.margin = -found.max_violation.value_or(0.0);
+    take_witness(e, *found.exact);
+    e.note = found.note;
+    e.seconds = since(t0);
+    return e;
+  }
+  if (found.max_violation) e.margin_observed = -*found.max_violation;
+
+  if (id == verify::ClaimId::thm6_markov) {
+    // Not a pointwise claim: the thesis proves it with Markov's inequality; report the numbers.
+    e.method = "analytic: Markov's inequality, as in the proof of Theorem 6 (5.11)-(5.17); not the interval prover";
+    if (found.markov) {
+      const auto& m = *found.markov;
+      e.status = ProofStatus::proved;
+      e.margin = m.eta_half - m.worst_case.sup;
+      e.note = fmt::format(
+          "Gamma1 >= 0 and z* = (2/eta) E Gamma1 = {:.6g} > 0, so P(Gamma1 > z*) <= E Gamma1 / z* = eta/2 = {:.6g} for every "
+          "error law with E|e| = {:.6g}, E|e|^2 = {:.6g}; the worst such law gives {:.6g} ({}), a Gaussian {:.3g} (+/- {:.1g})",
+          m.z, m.eta_half, m.m1, m.m2, m.worst_case.sup, m.worst_case.regime, m.gaussian.value, m.gaussian.error_bound);
+    } else {
+      e.note = "the Markov step could not be evaluated";
+    }
+    e.coverage = e.status == ProofStatus::proved ? 1.0 : 0.0;
+    e.seconds = since(t0);
+    return e;
+  }
+
+  ProverOptions po;
+  po.max_boxes = opt.max_boxes;
+  auto remaining = [&] { return std::max(1e-3, seconds - since(t0)); };
+  ProverResult result;
+  bool have = false;
+  if (e.margin_observed && *e.margin_observed > 1e-9) {
+    po.required_margin = 0.5 * *e.margin_observed;
+    po.max_boxes = opt.max_boxes / 2;
+    po.max_seconds = 0.5 * remaining();
+    result = prove(claim, po);
+    have = result.status == ProofStatus::proved;
+    if (have) result.certified_margin = std::max(po.required_margin, result.certified_margin.value_or(0.0));
+    e.boxes += result.boxes;
+  }
+  if (!have) {
+    po.required_margin = 0.0;
+    po.max_boxes = opt.max_boxes - e.boxes;
+    po.max_seconds = remaining();
+    result = prove(claim, po);
+    e.boxes += result.boxes;
+  }
+  e.status = result.status;
+  e.coverage = result.coverage;
+  if (result.status == ProofStatus::proved) {
+    e.method = fmt::format("interval branch and bound (CGAL Interval_nt, {} boxes)", e.boxes);
+    e.margin = result.certified_margin;
+    if (!e.margin) e.note = "no point of the domain satisfies the hypotheses: the claim holds vacuously";
+  } else if (result.status == ProofStatus::falsified) {
+    e.method = "interval branch and bound found a box of counterexamples; its midpoint checked in exact arithmetic";
+    if (result.exact) {
+      take_witness(e, *result.exact);
+      e.margin = -result.exact->violation;
+    }
+  } else {
+    e.method = "interval branch and bound (budget exhausted) and witness search (no violation found)";
+    e.note = fmt::format("stopped by the {}; {:.4f}% of the domain decided", result.stopped_by, 100.0 * result.coverage);
+  }
+  if (found.tightest_gamma_h)
+    e.note += (e.note.empty() ? "" : "; ") +
+              fmt::format("tightest gamma_h of this form found: >= {:.6g}{}", found.tightest_gamma_h->tightest,
+                          found.tightest_gamma_h->grows_without_bound ? " (grows without bound)" : "");
+  e.seconds = since(t0);
+  return e;
+}
+
+CertificateEntry decide_assumption(const std::string& id, const ParameterSet& ps) {
+  const auto t0 = Clock::now();
+  CertificateEntry e;
+  e.id = id;
+  const AssumptionResult a = id == kKbBall ? check_kb_ball(ps) : check_weights(ps);
+  e.statement = a.statement;
+  e.status = a.holds ? ProofStatus::proved : ProofStatus::falsified;
+  e.method = "exact rational arithmetic (GMP)";
+  e.margin = a.margin;
+  e.witness = a.witness;
+  e.note = a.evidence;
+  e.coverage = 1.0;
+  e.seconds = since(t0);
+  return e;
+}
+
+CertificateEntry decide_feasibility(Family f, const ParameterSet& ps, int robot, const CertifyOptions& opt, double seconds,
+                                    FeasibilityRegion& region) {
+  const auto t0 = Clock::now();
+  CertificateEntry e;
+  region = analyze_qp_feasibility(f, ps, robot);
+  e.statement = fmt::format(
+      "the {} filter's QP has an admissible solution at every estimate outside the collision disc: for 2R <= |p_hat| <= "
+      "rho_max some v in U_ad satisfies the family's half-plane a(p_hat)^T v <= b(p_hat)",
+      family_name(f));
+  ProverOptions po;
+  po.max_boxes = opt.max_boxes;
+  po.max_seconds = seconds;
+  const ProverResult r = prove_qp_feasible(f, ps, robot, po);
+  e.status = r.status;
+  e.coverage = r.coverage;
+  e.boxes = r.boxes;
+  if (r.status == ProofStatus::proved) {
+    e.method = fmt::format("interval branch and bound over p_hat (CGAL Interval_nt, {} boxes)", r.boxes);
+    e.margin = r.certified_margin;
+  } else if (r.status == ProofStatus::falsified) {
+    e.method = "interval branch and bound; the witness's sign checked in interval arithmetic at the point";
+    if (r.exact) {
+      take_witness(e, *r.exact);
+      e.margin = -r.exact->violation;
+    }
+  } else {
+    e.method = "interval branch and bound (budget exhausted)";
+  }
+  e.note = fmt::format(
+      "sampled over {} directions: infeasible up to |p_hat| = {:.4g} in the worst direction ({:.1f} deg), in every direction up "
+      "to {:.4g}; 2R = {:.4g}, 2R - gamma = {:.4g}",
+      region.directions, region.infeasible_radius_worst, region.worst_direction_deg, region.infeasible_radius_best,
+      region.two_R, region.two_R_minus_gamma);
+  e.seconds = since(t0);
+  return e;
+}
+
+}  // namespace
+
+std::vector<std::string> certificate_claim_ids() {
+  std::vector<std::string> ids;
+  for (verify::ClaimId id : verify::all_claim_ids()) ids.emplace_back(verify::claim_name(id));
+  ids.emplace_back(kKbBall);
+  ids.emplace_back(kWeights);
+  for (Family f : feasibility_families()) ids.push_back(feasible_id(f));
+  return ids;
+}
+
+int Certificate::count(ProofStatus s) const {
+  return static_cast<int>(std::count_if(entries.begin(), entries.end(), [s](const auto& e) { return e.status == s; }));
+}
+
+int Certificate::exit_status() const {
+  if (count(ProofStatus::falsified) > 0) return 1;
+  if (count(ProofStatus::unknown) > 0) return 3;
+  return 0;
+}
+
+Certificate certify(const ParameterSet& ps, const std::string& parameter_file, const CertifyOptions& opt) {
+  const auto t0 = Clock::now();
+  Certificate cert;
+  cert.parameter_file = parameter_file;
+  cert.params = ps;
+  cert.options = opt;
+  const std::vector<std::string> all = certificate_claim_ids();
+  std::vector<std::string> requested = opt.claims.empty() ? all : opt.claims;
+  for (const auto& id : requested)
+    if (std::find(all.begin(), all.end(), id) == all.end())
+      throw InputError("--claims", "", fmt::format("expected claim ids from: {}; got '{}'", fmt::join(all, ", "), id));
+
+  std::vector<Task> tasks;
+  const std::vector<int> robots = verify::distinct_robots(ps);
+  for (const auto& id : all) {
+    if (std::find(requested.begin(), requested.end(), id) == requested.end()) continue;
+    if (id == kKbBall || id == kWeights) {
+      tasks.push_back({id, 0});
+      continue;
+    }
+    for (int robot : robots) tasks.push_back({id, robot});
+  }
+  cert.per_claim_seconds = opt.budget_seconds / static_cast<double>(std::max<std::size_t>(1, tasks.size()));
+  cert.entries.resize(tasks.size());
+  std::vector<std::optional<FeasibilityRegion>> regions(tasks.size());
+
+  std::atomic<std::size_t> next{0};
+  std::atomic<int> done{0};
+  std::mutex progress_mutex;
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
+  auto worker = [&] {
+    for (std::size_t i = next++; i < tasks.size(); i = next++) {
+      try {
+        const Task& t = tasks[i];
+        CertificateEntry e;
+        if (t.id == kKbBall || t.id == kWeights) {
+          e = decide_assumption(t.id, ps);
+        } else if (t.id.rfind(kFeasiblePrefix, 0) == 0) {
+          const Family f = *family_from_name(t.id.substr(kFeasiblePrefix.size()));
+          FeasibilityRegion region;
+          e = decide_feasibility(f, ps, t.robot, opt, cert.per_claim_seconds, region);
+          regions[i] = region;
+        } else {
+          e = decide_pointwise(*verify::claim_from_name(t.id), ps, t.robot, opt, cert.per_claim_seconds);
+        }
+        e.id = t.id;
+        e.robot = t.robot;
+        cert.entries[i] = std::move(e);
+      } catch (...) {
+        std::lock_guard lock(failure_mutex);
+        if (!failure) failure = std::current_exception();
+      }
+      const int d = ++done;
+      if (opt.progress) {
+        std::lock_guard lock(progress_mutex);
+        opt.progress(d, static_cast<int>(tasks.size()));
+      }
+    }
+  };
+  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+  const std::size_t n_threads =
+      std::min<std::size_t>(tasks.size(), opt.threads > 0 ? static_cast<std::size_t>(opt.threads) : hw);
+  if (n_threads <= 1) {
+    worker();
+  } else {
+    std::vector<std::thread> pool;
+    for (std::size_t k = 0; k < n_threads; ++k) pool.emplace_back(worker);
+    for (auto& th : pool) th.join();
+  }
+  if (failure) std::rethrow_exception(failure);
+  for (auto& r : regions)
+    if (r) cert.feasibility.push_back(std::move(*r));
+  cert.seconds = since(t0);
+  return cert;
+}
+
+// ---------------------------------------------------------------------------------------------
+// JSON and Markdown
+
+namespace {
+
+nlohmann::json optional_number(const std::optional<double>& x) { return x ? nlohmann::json(*x) : nlohmann::json(nullptr); }
+
+nlohmann::json sides_json(const verify::ExactSides& s) {
+  return {{"name", s.name}, {"lhs", s.lhs}, {"rhs", s.rhs}, {"holds", s.holds}, {"by_construction", s.by_construction}};
+}
+
+nlohmann::json params_json(const ParameterSet& ps) {
+  const auto& b = ps.limits.v;
+  return {{"name", ps.name},
+          {"safety",
+           {{"R", ps.R}, {"alpha", ps.alpha}, {"w", {ps.w[0], ps.w[1]}}, {"w_as_written", {ps.w_text[0], ps.w_text[1]}},
+            {"gamma", {ps.gamma[0], ps.gamma[1]}}, {"kb", ps.kb}, {"eta", ps.eta},
+            {"iss", {{"M", ps.iss_M}, {"Mdot", ps.iss_Mdot}}}, {"moments", {{"m1", ps.m1}, {"m2", ps.m2}}},
+            {"gamma_h", ps.gamma_h}}},
+          {"inputs",
+           {{"v_box", {{b.lo(0), b.hi(0)}, {b.lo(1), b.hi(1)}}}, {"omega", {ps.limits.omega_lo, ps.limits.omega_hi}}}},
+          {"domain", {{"rho_max", ps.rho_max}}}};
+}
+
+std::string statuses_line(const Certificate& c) {
+  return fmt::format("{} proved, {} falsified, {} unknown", c.count(ProofStatus::proved), c.count(ProofStatus::falsified),
+                     c.count(ProofStatus::unknown));
+}
+
+std::string label(const CertificateEntry& e) {
+  return e.robot > 0 ? fmt::format("{} (robot {})", e.id, e.robot) : e.id;
+}
+
+std::string margin_text(const CertificateEntry& e) {
+  if (!e.margin) return "-";
+  const double m = *e.margin + 0.0;  // no "-0"
+  if (e.status == ProofStatus::proved) return fmt::format(">= {:.4g}", m);
+  return fmt::format("{:.4g}", m);
+}
+
+}  // namespace
+
+nlohmann::json to_json(const Certificate& c) {
+  nlohmann::json claims = nlohmann::json::array();
+  for (const auto& e : c.entries) {
+    nlohmann::json w = nlohmann::json::object();
+    for (const auto& [k, v] : e.witness) w[k] = v;
+    nlohmann::json j = {{"id", e.id},
+                        {"robot", e.robot > 0 ? nlohmann::json(e.robot) : nlohmann::json(nullptr)},
+                        {"status", std::string(proof_status_name(e.status))},
+                        {"method", e.method},
+                        {"margin", optional_number(e.margin)},
+                        {"margin_observed", optional_number(e.margin_observed)},
+                        {"witness", e.witness.empty() ? nlohmann::json(nullptr) : w},
+                        {"coverage", e.coverage},
+                        {"boxes", e.boxes},
+                        {"evaluations", e.evaluations},
+                        {"seed", e.seed},
+                        {"seconds", e.seconds},
+                        {"statement", e.statement},
+                        {"note", e.note}};
+    if (e.exact) {
+      nlohmann::json hyps = nlohmann::json::array();
+      for (const auto& h : e.exact->hypotheses) hyps.push_back(sides_json(h));
+      j["witness_check"] = {{"hypotheses", hyps}, {"conclusion", sides_json(e.exact->conclusion)},
+                            {"violation", e.exact->violation_exact}};
+    }
+    claims.push_back(j);
+  }
+  nlohmann::json feas = nlohmann::json::array();
+  for (const auto& r : c.feasibility)
+    feas.push_back({{"family", std::string(family_name(r.family))},
+                    {"robot", r.robot},
+                    {"infeasible_radius", {{"worst", r.infeasible_radius_worst}, {"worst_direction_deg", r.worst_direction_deg},
+                                           {"best", r.infeasible_radius_best}, {"best_direction_deg", r.best_direction_deg}}},
+                    {"two_R", r.two_R},
+                    {"two_R_minus_gamma", r.two_R_minus_gamma},
+                    {"directions_sampled", r.directions}});
+  return {{"schema", kCertificateSchema},
+          {"tool", {{"name", "relsafe"}, {"version", kVersion}}},
+          {"parameter_file", c.parameter_file},
+          {"parameter_set", params_json(c.params)},
+          {"options",
+           {{"claims", c.options.claims.empty() ? nlohmann::json("all") : nlohmann::json(c.options.claims)},
+            {"budget_seconds", c.options.budget_seconds},
+            {"per_claim_seconds", c.per_claim_seconds},
+            {"max_boxes_per_claim", c.options.max_boxes},
+            {"falsifier_budget", c.options.falsifier_budget},
+            {"seed", c.options.seed}}},
+          {"summary",
+           {{"proved", c.count(ProofStatus::proved)}, {"falsified", c.count(ProofStatus::falsified)},
+            {"unknown", c.count(ProofStatus::unknown)}, {"exit_status", c.exit_status()}}},
+          {"claims", claims},
+          {"qp_feasibility", feas},
+          {"seconds", c.seconds}};
+}
+
+std::string to_markdown(const Certificate& c, const std::string& figure) {
+  std::string md;
+  md += fmt::format("# Certificate: {}\n\n", c.params.name);
+  md += fmt::format("Parameter file `{}`, relsafe {}, schema `{}`.  \n", c.parameter_file, kVersion, kCertificateSchema);
+  md += fmt::format("Budget {:g} s ({:.3g} s per claim, at most {} prover boxes per claim), witness-search seed {}, "
+                    "{:.1f} s in all.\n\n",
+                    c.options.budget_seconds, c.per_claim_seconds, c.options.max_boxes, c.options.seed, c.seconds);
+  md += fmt::format("**{}** — exit status {}.\n\n", statuses_line(c), c.exit_status());
+  md += "Verdicts: *proved* — soundly, over the whole domain; *falsified* — a witness checked in exact arithmetic; "
+        "*unknown* — the budget ran out (coverage = the share of the domain decided). The margin is how far the claim "
+        "is from failing, in the units of its conclusion (certified lower bound when proved; the witness's violation, "
+        "negated, when falsified).\n\n";
+  md += "| claim | verdict | margin | coverage | method | s |\n|---|---|---|---|---|---|\n";
+  for (const auto& e : c.entries)
+    md += fmt::format("| `{}` | **{}** | {} | {:.4g}% | {} | {:.2f} |\n", label(e), proof_status_name(e.status), margin_text(e),
+                      100.0 * e.coverage, e.method, e.seconds);
+  md += "\n## Claims\n\n";
+  for (const auto& e : c.entries) {
+    md += fmt::format("### `{}` — {}\n\n{}\n\n", label(e), proof_status_name(e.status), e.statement);
+    md += fmt::format("- method: {}\n- margin: {}", e.method, margin_text(e));
+    if (e.margin_observed) md += fmt::format(" (the witness search's closest approach: {:.4g})", *e.margin_observed);
+    md += fmt::format("\n- coverage: {:.6g}% of the domain, {} boxes, {} witness-search evaluations, {:.3f} s\n",
+                      100.0 * e.coverage, e.boxes, e.evaluations, e.seconds);
+    if (!e.note.empty()) md += fmt::format("- note: {}\n", e.note);
+    if (!e.witness.empty()) {
+      md += "- witness:";
+      for (const auto& [k, v] : e.witness) md += fmt::format(" `{} = {}`", k, v);
+      md += "\n";
+    }
+    if (e.exact) {
+      md += "\n| inequality at the witness | lhs | rhs | holds |\n|---|---|---|---|\n";
+      for (const auto& h : e.exact->hypotheses)
+        md += fmt::format("| {} | {} | {} | {} |\n", h.name, h.lhs, h.rhs, h.holds ? "yes" : "**no**");
+      const auto& k = e.exact->conclusion;
+      md += fmt::format("| conclusion: {} | {} | {} | {} |\n", k.name, k.lhs, k.rhs, k.holds ? "yes" : "**no**");
+    }
+    md += "\n";
+  }
+  if (!c.feasibility.empty()) {
+    md += "## QP feasibility\n\n";
+    md += "Where no admissible velocity satisfies a family's half-plane, the filter has no answer. The families are "
+          "rotation invariant up to the box U_ad, so the infeasible region is given by radius: *worst* — the largest "
+          "|p_hat| at which some direction is infeasible; *best* — the largest |p_hat| up to which every direction is. "
+          "An estimate outside the collision disc (|p_hat| >= 2R) with no admissible input is what must not happen "
+          "before flight.\n\n";
+    md += "| family | robot | infeasible radius, worst (direction) | every direction up to | 2R | 2R - gamma |\n|---|---|---|---|---|---|\n";
+    for (const auto& r : c.feasibility)
+      md += fmt::format("| {} | {} | {:.4g} m ({:.1f} deg) | {:.4g} m | {:.4g} | {:.4g} |\n", family_name(r.family), r.robot,
+                        r.infeasible_radius_worst, r.worst_direction_deg, r.infeasible_radius_best, r.two_R,
+                        r.two_R_minus_gamma);
+    if (!figure.empty())
+      md += fmt::format("\n![feasibility margin by radius]({})\n\nThe figure plots, for each family, the feasibility margin "
+                        "b(p_hat) - min over U_ad of a(p_hat)^T v against |p_hat|, minimised and maximised over the direction; "
+                        "the QP is infeasible where it is negative.\n",
+                        figure);
+  }
+  return md;
+}
+
+}  // namespace relsafe::certify

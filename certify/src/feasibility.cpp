@@ -1,0 +1,169 @@
+#include "relsafe/certify/feasibility.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "relsafe/verify/claims.hpp"
+
+namespace relsafe::certify {
+
+std::vector<Family> feasibility_families() {
+  return {Family::cor1, Family::prop1, Family::prop2, Family::thm5, Family::thm6};
+}
+
+ConditionParams<double> family_constants(Family family, const ParameterSet& ps, int robot) {
+  for (verify::ClaimId id : verify::all_claim_ids())
+    if (verify::claim_form(id) == verify::ClaimForm::everywhere && verify::claim_family(id) == family)
+      return verify::claim_constants(id, ps, robot).condition;
+  return ps.condition_params(robot - 1);
+}
+
+namespace {
+
+double margin_at(Family family, double r, double theta, const ConditionParams<double>& c, const VelocityBox& box) {
+  return qp_feasibility_margin<double>(family, Vec2(r * std::cos(theta), r * std::sin(theta)), c, box);
+}
+
+/// Largest radius in [lo, hi] with pred(r) true, given pred(lo) true and pred(hi) false (bisection).
+template <class Pred>
+double last_true(double lo, double hi, Pred pred) {
+  for (int it = 0; it < 60; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (pred(mid) ? lo : hi) = mid;
+  }
+  return lo;
+}
+
+}  // namespace
+
+FeasibilityRegion analyze_qp_feasibility(Family family, const ParameterSet& ps, int robot, int directions, int radii) {
+  FeasibilityRegion out;
+  out.family = family;
+  out.robot = robot;
+  out.directions = directions;
+  const ConditionParams<double> c = family_constants(family, ps, robot);
+  const VelocityBox& box = ps.limits.v;
+  out.two_R = 2 * c.R;
+  out.two_R_minus_gamma = 2 * c.R - c.gamma;
+  std::vector<double> thetas(static_cast<std::size_t>(directions));
+  for (int j = 0; j < directions; ++j) thetas[static_cast<std::size_t>(j)] = 2 * std::numbers::pi * j / directions;
+  for (int i = 0; i <= radii; ++i) {
+    const double r = ps.rho_max * i / radii;
+    RadialProfileRow row{r, std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+    for (double th : thetas) {
+      const double m = margin_at(family, r, th, c, box);
+      row.margin_min = std::min(row.margin_min, m);
+      row.margin_max = std::max(row.margin_max, m);
+    }
+    out.profile.push_back(row);
+  }
+  // worst direction: per direction, the largest sampled radius that is infeasible, refined by bisection
+  const double dr = ps.rho_max / radii;
+  for (double th : thetas) {
+    int last = -1;
+    for (int i = 0; i <= radii; ++i)
+      if (margin_at(family, ps.rho_max * i / radii, th, c, box) < 0) last = i;
+    if (last < 0) continue;
+    double r = ps.rho_max * last / radii;
+    if (last < radii)
+      r = last_true(r, r + dr, [&](double x) { return margin_at(family, x, th, c, box) < 0; });
+    if (r > out.infeasible_radius_worst) {
+      out.infeasible_radius_worst = r;
+      out.worst_direction_deg = th * 180 / std::numbers::pi;
+    }
+  }
+  // best direction: every direction infeasible for all radii up to r
+  int all_infeasible = -1;
+  for (int i = 0; i <= radii; ++i) {
+    if (out.profile[static_cast<std::size_t>(i)].margin_max < 0)
+      all_infeasible = i;
+    else
+      break;
+  }
+  if (all_infeasible >= 0) {
+    double r = ps.rho_max * all_infeasible / radii;
+    auto every = [&](double x) {
+      for (double th : thetas)
+        if (margin_at(family, x, th, c, box) >= 0) return false;
+      return true;
+    };
+    if (all_infeasible < radii) r = last_true(r, r + dr, every);
+    out.infeasible_radius_best = r;
+    double best_margin = -std::numeric_limits<double>::infinity();
+    for (double th : thetas) {
+      const double m = margin_at(family, r + 1e-9, th, c, box);
+      if (m > best_margin) {
+        best_margin = m;
+        out.best_direction_deg = th * 180 / std::numbers::pi;
+      }
+    }
+  }
+  return out;
+}
+
+namespace {
+
+template <class T>
+verify::ClaimValues<T> feasibility_claim(Family family, const ConditionParams<T>& c, const VelocityBox& box,
+                                         const T& rho_max, const T* x) {
+  verify::ClaimValues<T> out;
+  const Vec2T<T> p_hat(x[0], x[1]);
+  const T two_R = T(2) * c.R;
+  out.hypothesis("4R^2 <= |p_hat|^2 (estimate outside the collision disc)", two_R * two_R, verify::squared_norm(p_hat));
+  out.hypothesis("|p_hat|^2 <= rho_max^2 (estimate in D)", verify::squared_norm(p_hat), rho_max * rho_max);
+  out.conclusion = {"0 <= b(p_hat) - min_{v in U_ad} a(p_hat)^T v (the QP is feasible)", false, T(0),
+                    qp_feasibility_margin(family, p_hat, c, box)};
+  out.quantity(p_hat);
+  return out;
+}
+
+std::string interval_text(const Interval& x) {
+  if (x.lo() == x.hi()) return fmt::format("{}", x.lo());
+  return fmt::format("[{}, {}]", x.lo(), x.hi());
+}
+
+}  // namespace
+
+ProverResult prove_qp_feasible(Family family, const ParameterSet& ps, int robot, const ProverOptions& opt) {
+  const ConditionParams<double> c = family_constants(family, ps, robot);
+  const ConditionParams<Interval> ci = c.cast<Interval>();
+  const VelocityBox box = ps.limits.v;
+  const Interval rho(ps.rho_max);
+  BoxProblem problem;
+  problem.lo = {-ps.rho_max, -ps.rho_max};
+  problem.hi = {ps.rho_max, ps.rho_max};
+  problem.evaluate = [family, ci, box, rho](const Interval* x) { return feasibility_claim(family, ci, box, rho, x); };
+  problem.confirm = [family, ci, box, rho](std::span<const double> x, std::optional<verify::ExactEvaluation>& exact) {
+    // φ and the hypotheses in interval arithmetic at the point itself: rigorous signs.
+    const Interval pt[2] = {Interval(x[0]), Interval(x[1])};
+    verify::ClaimValues<Interval> v;
+    {
+      RoundingGuard guard;  // released before anything is printed
+      v = feasibility_claim(family, ci, box, rho, pt);
+    }
+    verify::ExactEvaluation ev;
+    ev.in_domain = std::abs(x[0]) <= rho.lo() && std::abs(x[1]) <= rho.lo();
+    ev.hypotheses_hold = ev.in_domain;
+    for (int i = 0; i < v.num_hypotheses; ++i) {
+      const auto& h = v.hypotheses[static_cast<std::size_t>(i)];
+      verify::ExactSides s{h.name, false, interval_text(h.lhs), interval_text(h.rhs), h.lhs.lo(), h.rhs.lo(),
+                           certainly_le(h.lhs, h.rhs)};
+      ev.hypotheses_hold = ev.hypotheses_hold && s.holds;
+      ev.hypotheses.push_back(s);
+    }
+    const Interval phi = v.conclusion.rhs;
+    ev.conclusion = {v.conclusion.name, false, "0", interval_text(phi), 0.0, phi.lo(), phi.lo() >= 0.0};
+    ev.violated = phi.hi() < 0.0;
+    ev.violation = -phi.hi();
+    ev.violation_exact = interval_text(-phi);
+    ev.quantities = {{"p_hat", fmt::format("({}, {})", x[0], x[1])}};
+    ev.coordinates = {fmt::format("{}", x[0]), fmt::format("{}", x[1])};
+    exact = ev;
+    return ev.counterexample();
+  };
+  return prove(problem, opt);
+}
+
+}  // namespace relsafe::certify

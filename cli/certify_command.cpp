@@ -1,0 +1,206 @@
+// `relsafe certify`: the certificate of a parameter set — every claim proved, falsified or unknown —
+// as JSON, a Markdown report and the QP-feasibility figure (docs/certify.md). Parses, calls
+// relsafe::certify, writes files; no math here.
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <memory>
+#include <sstream>
+
+#include "commands.hpp"
+#include "output_dir.hpp"
+#include "plot.hpp"
+#include "progress.hpp"
+#include "relsafe/certify/certificate.hpp"
+#include "relsafe/core/input_error.hpp"
+#include "relsafe/verify/claims.hpp"
+
+namespace fs = std::filesystem;
+
+namespace relsafe::cli {
+namespace {
+
+using namespace relsafe::certify;
+
+struct CertifyCliOptions {
+  std::string params;
+  std::string claims;
+  double budget = 300.0;
+  long max_boxes = 24'000'000;
+  long search_budget = 20000;
+  std::uint64_t seed = 1;
+  int threads = 0;
+  std::string json, report, out;
+  bool no_plots = false, quiet = false;
+};
+
+std::vector<std::string> split_claims(const std::string& list) {
+  std::vector<std::string> out;
+  std::stringstream ss(list);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    const auto b = item.find_first_not_of(' '), e = item.find_last_not_of(' ');
+    if (b == std::string::npos) continue;
+    const std::string id = item.substr(b, e - b + 1);
+    if (std::find(out.begin(), out.end(), id) == out.end()) out.push_back(id);
+  }
+  if (!list.empty() && out.empty())
+    throw InputError("--claims", "", fmt::format("expected claim ids from: {}", fmt::join(certificate_claim_ids(), ", ")));
+  return out;
+}
+
+std::string feasibility_csv(const Certificate& c) {
+  std::string csv = "radius";
+  for (const auto& r : c.feasibility)
+    csv += fmt::format(",{0}_r{1}_min,{0}_r{1}_max", family_name(r.family), r.robot);
+  csv += "\n";
+  if (c.feasibility.empty()) return csv;
+  for (std::size_t i = 0; i < c.feasibility.front().profile.size(); ++i) {
+    csv += fmt::format("{:.6g}", c.feasibility.front().profile[i].radius);
+    for (const auto& r : c.feasibility)
+      csv += fmt::format(",{:.9g},{:.9g}", r.profile[i].margin_min, r.profile[i].margin_max);
+    csv += "\n";
+  }
+  return csv;
+}
+
+std::string feasibility_gnuplot(const Certificate& c, const std::string& csv_name) {
+  const auto& f0 = c.feasibility.front();
+  std::string gp = "set datafile separator ','\nset key top left\nset grid\n";
+  gp += fmt::format("set title {}\n", gp_quote(fmt::format("{}: QP feasibility margin by |p_hat| (infeasible below 0)", c.params.name)));
+  gp += "set xlabel '|p\\_hat| [m]'\nset ylabel 'b(p\\_hat) - min_{v in U_{ad}} a(p\\_hat)^T v'\n";
+  gp += fmt::format("set arrow from {0},graph 0 to {0},graph 1 nohead dt 2 lc rgb 'black'\n", f0.two_R);
+  gp += fmt::format("set label '2R' at {},graph 0.95 offset 0.5,0\n", f0.two_R);
+  gp += fmt::format("set arrow from {0},graph 0 to {0},graph 1 nohead dt 3 lc rgb 'gray40'\n", f0.two_R_minus_gamma);
+  gp += fmt::format("set label '2R - {{/Symbol g}}' at {},graph 0.88 offset 0.5,0\n", f0.two_R_minus_gamma);
+  gp += fmt::format("set xrange [0:{}]\nset yrange [-1:1]\n", c.params.rho_max / 2);
+  gp += "plot 0 with lines lc rgb 'black' lw 1 notitle";
+  int col = 2, k = 1;
+  for (const auto& r : c.feasibility) {
+    const std::string name = fmt::format("{}{}", family_name(r.family), c.feasibility.size() > 5 ? fmt::format(" r{}", r.robot) : "");
+    gp += fmt::format(", '{0}' using 1:{1} every ::1 with lines lw 2 lc {3} title '{2}, worst direction'", csv_name, col, name, k);
+    gp += fmt::format(", '{0}' using 1:{1} every ::1 with lines lw 1 dt 2 lc {3} title '{2}, best direction'", csv_name, col + 1, name, k);
+    col += 2;
+    ++k;
+  }
+  gp += "\n";
+  return gp;
+}
+
+void print_summary(const Certificate& c) {
+  fmt::print("relsafe certify: {} ({}), budget {:g} s, seed {}\n", c.params.name, c.parameter_file, c.options.budget_seconds,
+             c.options.seed);
+  fmt::print("{:<26} {:<10} {:>12} {:>10} {:>8}\n", "claim", "verdict", "margin", "coverage", "seconds");
+  for (const auto& e : c.entries) {
+    const std::string id = e.robot > 0 && c.entries.size() > 1 && e.robot == 2 ? e.id + " (r2)" : e.id;
+    std::string margin = "-";
+    if (e.margin) {
+      const double m = *e.margin + 0.0;  // no "-0"
+      margin = e.status == ProofStatus::proved ? fmt::format(">= {:.3g}", m) : fmt::format("{:.3g}", m);
+    }
+    fmt::print("{:<26} {:<10} {:>12} {:>9.4g}% {:>8.2f}\n", id, proof_status_name(e.status), margin, 100.0 * e.coverage,
+               e.seconds);
+  }
+  for (const auto& r : c.feasibility)
+    fmt::print("qp.feasible.{} (robot {}): infeasible up to |p_hat| = {:.3g} m in the worst direction, {:.3g} m in every "
+               "direction (2R = {:.3g}, 2R - gamma = {:.3g})\n",
+               family_name(r.family), r.robot, r.infeasible_radius_worst, r.infeasible_radius_best, r.two_R,
+               r.two_R_minus_gamma);
+  fmt::print("{} proved, {} falsified, {} unknown in {:.1f} s -> exit status {}\n", c.count(ProofStatus::proved),
+             c.count(ProofStatus::falsified), c.count(ProofStatus::unknown), c.seconds, c.exit_status());
+  fmt::print("proved: sound proof over the whole domain; falsified: witness checked exactly; unknown: budget ran out.\n");
+}
+
+void check_parent(const std::string& option, const std::string& path) {
+  const fs::path parent = fs::absolute(fs::path(path)).parent_path();
+  if (!fs::is_directory(parent)) throw InputError(option, "", "expected a file in an existing directory, got '" + path + "'");
+}
+
+/// Writes the figure (CSV, gnuplot script, PNG) into `dir` with the file stem `stem`; returns the PNG's name.
+std::string write_figure(const Certificate& c, const fs::path& dir, const std::string& stem, bool plots) {
+  if (c.feasibility.empty()) return {};
+  write_file_atomic(dir / (stem + ".csv"), feasibility_csv(c));
+  if (!plots) return {};
+  if (!render_gnuplot(dir, stem, feasibility_gnuplot(c, stem + ".csv"), 900, 600)) return {};
+  return stem + ".png";
+}
+
+int run_certify(const CertifyCliOptions& o) {
+  if (!(o.budget > 0 && o.budget <= 86400))
+    throw InputError("--budget", "", fmt::format("expected seconds in (0, 86400], got {}", o.budget));
+  if (o.max_boxes < 1000 || o.max_boxes > 4'000'000'000L)
+    throw InputError("--max-boxes", "", fmt::format("expected an integer from 1000 to 4000000000, got {}", o.max_boxes));
+  if (o.search_budget < 100 || o.search_budget > 100000000)
+    throw InputError("--search-budget", "", fmt::format("expected an integer from 100 to 100000000, got {}", o.search_budget));
+  if (o.threads < 0) throw InputError("--threads", "", fmt::format("expected an integer >= 0, got {}", o.threads));
+  if (!o.json.empty()) check_parent("--json", o.json);
+  if (!o.report.empty()) check_parent("--report", o.report);
+
+  CertifyOptions co;
+  co.claims = split_claims(o.claims);
+  co.budget_seconds = o.budget;
+  co.max_boxes = o.max_boxes;
+  co.falsifier_budget = o.search_budget;
+  co.seed = o.seed;
+  co.threads = o.threads;
+  // w1 + w2 = 1 is decided as `assumption.weights` rather than rejected
+  const ParameterSet ps = verify::load_parameter_set_or_scenario(o.params, ParameterSetChecks{.weights_sum_to_one = false});
+  // Prepare the output directory before the work, so a refused target costs nothing.
+  const bool to_dir = !o.out.empty() || (o.json.empty() && o.report.empty());
+  std::unique_ptr<StagedOutputDir> staged;
+  if (to_dir) staged = std::make_unique<StagedOutputDir>(o.out.empty() ? "out/certify" : o.out, "certificate.json");
+
+  ProgressBar bar("certify", !o.quiet && stderr_is_terminal());
+  co.progress = [&bar](int done, int total) { bar.update(done, total); };
+  const Certificate cert = certify::certify(ps, o.params, co);
+  bar.finish();
+
+  const std::string json = to_json(cert).dump(2) + "\n";
+  if (staged) {
+    const std::string figure = write_figure(cert, staged->path(), "qp_feasibility", !o.no_plots);
+    write_file_atomic(staged->path() / "certificate.json", json);
+    write_file_atomic(staged->path() / "report.md", to_markdown(cert, figure));
+    staged->commit();
+  }
+  if (!o.json.empty()) write_file_atomic(o.json, json);
+  if (!o.report.empty()) {
+    const fs::path report(o.report);
+    const std::string figure = write_figure(cert, fs::absolute(report).parent_path(), report.stem().string() + "_qp_feasibility",
+                                            !o.no_plots);
+    write_file_atomic(report, to_markdown(cert, figure));
+  }
+  if (!o.quiet) {
+    print_summary(cert);
+    if (staged) fmt::print("report: {}\n", (staged->target() / "report.md").string());
+    if (!o.report.empty()) fmt::print("report: {}\n", o.report);
+    if (!o.json.empty()) fmt::print("certificate: {}\n", o.json);
+  }
+  return cert.exit_status();
+}
+
+}  // namespace
+
+Command add_certify_command(CLI::App& app) {
+  auto st = std::make_shared<CertifyCliOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "certify", "certificate of a parameter set: every claim proved, falsified or unknown (exit 0 / 1 / 3; docs/certify.md)");
+  sub->add_option("params", st->params, "parameter set (YAML), e.g. examples/params/thesis-4.4.yaml")->required();
+  sub->add_option("--claims", st->claims, "comma-separated claim ids (default: all): " + fmt::format("{}", fmt::join(certificate_claim_ids(), ", ")));
+  sub->add_option("--budget", st->budget, "wall-clock seconds for the whole certificate, shared equally by the claims")
+      ->capture_default_str();
+  sub->add_option("--max-boxes", st->max_boxes, "prover boxes per claim (the deterministic budget)")->capture_default_str();
+  sub->add_option("--search-budget", st->search_budget, "claim evaluations of the witness search per claim")->capture_default_str();
+  sub->add_option("--seed", st->seed, "seed of the witness search (recorded in the certificate)")->capture_default_str();
+  sub->add_option("--threads", st->threads, "claims decided in parallel (0: all cores; verdicts do not depend on it)")
+      ->capture_default_str();
+  sub->add_option("--json", st->json, "write the certificate (JSON) to this file");
+  sub->add_option("--report", st->report, "write the Markdown report to this file (its figure beside it)");
+  sub->add_option("--out", st->out,
+                  "output directory: certificate.json, report.md, qp_feasibility.{csv,gp,png} (default out/certify when "
+                  "neither --json nor --report is given; replaced atomically)");
+  sub->add_flag("--no-plots", st->no_plots, "do not render the figure");
+  sub->add_flag("-q,--quiet", st->quiet, "no table, no progress bar");
+  return {sub, [st] { return run_certify(*st); }};
+}
+
+}  // namespace relsafe::cli

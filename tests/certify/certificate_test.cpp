@@ -1,0 +1,102 @@
+// The certificate (certify/certificate.hpp): verdicts per claim, identical for any thread count, the
+// exit status rule, and the JSON schema's fields.
+#include "relsafe/certify/certificate.hpp"
+
+#include <gtest/gtest.h>
+
+#include "relsafe/core/input_error.hpp"
+
+namespace relsafe::certify {
+namespace {
+
+ParameterSet bundled(const std::string& name) {
+  return load_parameter_set(std::string(RELSAFE_SOURCE_DIR) + "/examples/params/" + name + ".yaml");
+}
+
+CertifyOptions quick(std::vector<std::string> claims, int threads) {
+  CertifyOptions o;
+  o.claims = std::move(claims);
+  o.max_boxes = 400000;
+  o.budget_seconds = 3600;  // the box budget binds: results must not depend on timing
+  o.falsifier_budget = 3000;
+  o.threads = threads;
+  return o;
+}
+
+const CertificateEntry& entry(const Certificate& c, const std::string& id) {
+  for (const auto& e : c.entries)
+    if (e.id == id) return e;
+  throw std::runtime_error("no entry " + id);
+}
+
+TEST(Certificate, VerdictsOnTheThesisSet) {
+  const std::vector<std::string> ids = {"cor1.boundary", "thm6.boundary", "thm6.markov", "assumption.kb_ball",
+                                        "assumption.weights", "qp.feasible.cor1", "qp.feasible.thm6"};
+  const Certificate c = certify(bundled("thesis-4.4"), "thesis-4.4.yaml", quick(ids, 2));
+  ASSERT_EQ(c.entries.size(), ids.size());
+  EXPECT_EQ(entry(c, "cor1.boundary").status, ProofStatus::falsified);  // the thesis's Example 1 point
+  ASSERT_TRUE(entry(c, "cor1.boundary").exact.has_value());
+  EXPECT_TRUE(entry(c, "cor1.boundary").exact->counterexample());
+  EXPECT_EQ(entry(c, "thm6.boundary").status, ProofStatus::proved);
+  EXPECT_GE(*entry(c, "thm6.boundary").margin, 0.0);
+  EXPECT_EQ(entry(c, "thm6.markov").status, ProofStatus::proved);
+  EXPECT_NE(entry(c, "thm6.markov").method.find("analytic"), std::string::npos);  // says how it was proved
+  EXPECT_EQ(entry(c, "assumption.kb_ball").status, ProofStatus::proved);
+  EXPECT_EQ(entry(c, "assumption.weights").status, ProofStatus::proved);
+  EXPECT_EQ(entry(c, "qp.feasible.cor1").status, ProofStatus::proved);
+  // The PrCBF's moment term makes its QP infeasible beyond 2R (docs/certify.md).
+  EXPECT_EQ(entry(c, "qp.feasible.thm6").status, ProofStatus::falsified);
+  EXPECT_EQ(c.exit_status(), 1);
+}
+
+TEST(Certificate, SameVerdictsWhateverTheThreadCount) {
+  const std::vector<std::string> ids = {"prop2.boundary", "prop1.everywhere", "thm5.inclusion", "qp.feasible.prop2"};
+  const Certificate one = certify(bundled("thesis-4.4"), "p", quick(ids, 1));
+  const Certificate two = certify(bundled("thesis-4.4"), "p", quick(ids, 2));
+  ASSERT_EQ(one.entries.size(), two.entries.size());
+  for (std::size_t i = 0; i < one.entries.size(); ++i) {
+    EXPECT_EQ(one.entries[i].id, two.entries[i].id);
+    EXPECT_EQ(one.entries[i].status, two.entries[i].status) << one.entries[i].id;
+    EXPECT_EQ(one.entries[i].boxes, two.entries[i].boxes) << one.entries[i].id;
+    EXPECT_EQ(one.entries[i].coverage, two.entries[i].coverage) << one.entries[i].id;
+    EXPECT_EQ(one.entries[i].margin, two.entries[i].margin) << one.entries[i].id;
+  }
+}
+
+TEST(Certificate, ExitStatusRule) {
+  Certificate c;
+  c.entries.resize(2);
+  c.entries[0].status = ProofStatus::proved;
+  c.entries[1].status = ProofStatus::proved;
+  EXPECT_EQ(c.exit_status(), 0);
+  c.entries[1].status = ProofStatus::unknown;
+  EXPECT_EQ(c.exit_status(), 3);
+  c.entries[0].status = ProofStatus::falsified;
+  EXPECT_EQ(c.exit_status(), 1);
+}
+
+TEST(Certificate, JsonHasTheDocumentedFields) {
+  const Certificate c = certify(bundled("example1"), "example1.yaml", quick({"cor1.boundary", "prop2.boundary"}, 1));
+  const nlohmann::json j = to_json(c);
+  EXPECT_EQ(j["schema"], kCertificateSchema);
+  EXPECT_EQ(j["tool"]["name"], "relsafe");
+  EXPECT_EQ(j["parameter_set"]["safety"]["R"], 0.5);
+  EXPECT_EQ(j["options"]["seed"], 1);
+  ASSERT_EQ(j["claims"].size(), 2u);
+  for (const auto& e : j["claims"])
+    for (const char* key : {"id", "status", "method", "margin", "witness", "coverage", "seconds"})
+      EXPECT_TRUE(e.contains(key)) << key;
+  EXPECT_EQ(j["claims"][0]["status"], "falsified");
+  EXPECT_EQ(j["claims"][0]["witness"]["p_hat"].get<std::string>().empty(), false);
+  EXPECT_EQ(j["summary"]["exit_status"], 1);
+  const std::string md = to_markdown(c, "");
+  EXPECT_NE(md.find("cor1.boundary"), std::string::npos);
+  EXPECT_NE(md.find("falsified"), std::string::npos);
+}
+
+TEST(Certificate, UnknownClaimIdIsBadInput) {
+  EXPECT_THROW(certify(bundled("example1"), "x", quick({"prop3.boundary"}, 1)), InputError);
+}
+
+}  // namespace
+}  // namespace relsafe::certify

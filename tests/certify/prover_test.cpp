@@ -1,0 +1,179 @@
+// The interval branch-and-bound prover (certify/prover.hpp): soundness first. Claims that are theorems
+// with a margin come out proved, and a proof is re-checked by dense sampling; planted false claims never
+// come out proved; counterexample boxes yield exact-checked witnesses; results are deterministic.
+#include "relsafe/certify/prover.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <string>
+
+#include "relsafe/core/random.hpp"
+#include "relsafe/verify/falsifier.hpp"
+
+namespace relsafe::certify {
+namespace {
+
+using verify::Claim;
+using verify::ClaimConstants;
+using verify::ClaimId;
+
+ParameterSet bundled(const std::string& name) {
+  return load_parameter_set(std::string(RELSAFE_SOURCE_DIR) + "/examples/params/" + name + ".yaml");
+}
+
+Claim planted(ClaimId id, const ParameterSet& ps, const std::function<void(ClaimConstants<double>&)>& mutate) {
+  Claim c = verify::make_claim(id, ps);
+  mutate(c.constants);
+  return c;
+}
+
+/// Uniform samples of the claim's box: where the hypotheses hold in double, the violation is at most
+/// −margin (up to rounding). A proof that this contradicts is wrong.
+void expect_dense_samples_agree(const Claim& claim, double certified_margin, int samples = 200000) {
+  Rng rng(2024);
+  std::vector<double> x(claim.variables.size());
+  int satisfying = 0;
+  for (int s = 0; s < samples; ++s) {
+    for (std::size_t i = 0; i < x.size(); ++i) x[i] = rng.uniform(claim.variables[i].lo, claim.variables[i].hi);
+    const auto v = verify::evaluate(claim, x);
+    bool holds = true;
+    for (int i = 0; i < v.num_hypotheses && holds; ++i) {
+      const auto& h = v.hypotheses[static_cast<std::size_t>(i)];
+      if (!h.by_construction && h.lhs > h.rhs) holds = false;
+    }
+    if (!holds) continue;
+    ++satisfying;
+    ASSERT_LE(v.violation(), -certified_margin + 1e-9) << verify::claim_name(claim.id) << " at sample " << s;
+  }
+  EXPECT_GT(satisfying, 0) << "no sample satisfied the hypotheses of " << verify::claim_name(claim.id);
+}
+
+TEST(Prover, ProvesProposition2BoundaryOnTheThesisSet) {
+  const Claim claim = verify::make_claim(ClaimId::prop2_boundary, bundled("thesis-4.4"));
+  const ProverResult r = prove(claim);
+  ASSERT_EQ(r.status, ProofStatus::proved) << r.stopped_by;
+  EXPECT_EQ(r.coverage, 1.0);
+  ASSERT_TRUE(r.certified_margin.has_value());
+  EXPECT_GE(*r.certified_margin, 0.0);
+  expect_dense_samples_agree(claim, *r.certified_margin);
+}
+
+TEST(Prover, CertifiesAMarginBelowTheObservedOne) {
+  // The falsifier's best on thesis-4.4 is a violation of -0.0876 (docs/claims.md): the margin is at most
+  // 0.0876. A certified margin of 0.03 is provable, one of 0.1 is not.
+  const Claim claim = verify::make_claim(ClaimId::prop2_boundary, bundled("thesis-4.4"));
+  ProverOptions opt;
+  opt.required_margin = 0.03;
+  opt.max_boxes = 16'000'000;
+  const ProverResult r = prove(claim, opt);
+  ASSERT_EQ(r.status, ProofStatus::proved) << r.stopped_by << " after " << r.boxes << " boxes, coverage " << r.coverage;
+  EXPECT_GE(*r.certified_margin, 0.03);
+  expect_dense_samples_agree(claim, 0.03);
+  opt.required_margin = 0.1;
+  opt.max_boxes = 2'000'000;
+  EXPECT_NE(prove(claim, opt).status, ProofStatus::proved);
+}
+
+TEST(Prover, FindsAnExactCounterexampleToCorollary1OnExample1) {
+  // The prover alone (no falsifier): a box on which Corollary 1's boundary claim certainly fails.
+  const Claim claim = verify::make_claim(ClaimId::cor1_boundary, bundled("example1"));
+  const ProverResult r = prove(claim);
+  ASSERT_EQ(r.status, ProofStatus::falsified);
+  ASSERT_TRUE(r.exact.has_value());
+  EXPECT_TRUE(r.exact->counterexample());
+  EXPECT_GT(r.exact->violation, 0.0);
+  EXPECT_EQ(r.witness.size(), claim.variables.size());
+}
+
+TEST(Prover, SameBudgetSameResult) {
+  const Claim claim = verify::make_claim(ClaimId::thm6_everywhere, bundled("thesis-4.4"));
+  ProverOptions opt;
+  opt.max_boxes = 300000;
+  const ProverResult a = prove(claim, opt), b = prove(claim, opt);
+  EXPECT_EQ(a.status, b.status);
+  EXPECT_EQ(a.boxes, b.boxes);
+  EXPECT_EQ(a.coverage, b.coverage);
+  EXPECT_EQ(a.stopped_by, "box budget");
+  EXPECT_LT(a.coverage, 1.0);
+  EXPECT_GT(a.coverage, 0.0);
+}
+
+TEST(Prover, TightClaimIsNotProvedButNeverFalsified) {
+  // lipschitz.linear with gamma_h = 2 rho_max is tight at p = q on the boundary of D: true, with no margin.
+  const Claim claim = verify::make_claim(ClaimId::lipschitz_linear, bundled("thesis-4.4"));
+  ProverOptions opt;
+  opt.max_boxes = 200000;
+  const ProverResult r = prove(claim, opt);
+  EXPECT_EQ(r.status, ProofStatus::unknown);
+}
+
+TEST(Prover, EnclosureContainsTheExactSidesAtRandomPoints) {
+  // Soundness of the interval evaluation itself: a random sub-box of the domain, a random point in it;
+  // the exact sides at the point (verify's exact re-check) lie in the box's enclosure.
+  const ParameterSet ps = bundled("thesis-4.4");
+  Rng rng(7);
+  for (verify::ClaimId id : verify::all_claim_ids()) {
+    if (id == ClaimId::thm6_markov) continue;
+    const Claim claim = verify::make_claim(id, ps);
+    for (int trial = 0; trial < 200; ++trial) {
+      std::vector<double> lo, hi, x;
+      for (const auto& var : claim.variables) {
+        const double a = rng.uniform(var.lo, var.hi), b = rng.uniform(var.lo, var.hi);
+        lo.push_back(std::min(a, b));
+        hi.push_back(std::max(a, b));
+        x.push_back(rng.uniform(lo.back(), hi.back()));
+      }
+      BoxEnclosure enc;
+      try {
+        enc = enclose(claim, lo, hi);
+      } catch (const UndecidedBranch&) {
+        continue;  // straddles the circle chart's branch: the prover splits such boxes
+      }
+      const verify::ExactEvaluation ev = verify::evaluate_exactly(claim, std::span<const double>(x));
+      const double tol = 1e-12 * (1 + std::abs(ev.conclusion.lhs_approx) + std::abs(ev.conclusion.rhs_approx));
+      const double viol = ev.conclusion.lhs_approx - ev.conclusion.rhs_approx;
+      ASSERT_GE(viol, enc.violation.first - tol) << verify::claim_name(id);
+      ASSERT_LE(viol, enc.violation.second + tol) << verify::claim_name(id);
+      std::size_t k = 0;
+      for (const auto& h : ev.hypotheses) {
+        ASSERT_LT(k, enc.hypothesis_slack.size());
+        const double s = h.lhs_approx - h.rhs_approx;
+        const double t = 1e-12 * (1 + std::abs(h.lhs_approx) + std::abs(h.rhs_approx));
+        ASSERT_GE(s, enc.hypothesis_slack[k].first - t) << verify::claim_name(id) << " " << h.name;
+        ASSERT_LE(s, enc.hypothesis_slack[k].second + t) << verify::claim_name(id) << " " << h.name;
+        ++k;
+      }
+    }
+  }
+}
+
+TEST(Prover, PlantedFalseClaimsAreNeverProved) {
+  for (const char* set : {"example1", "thesis-4.4"}) {
+    SCOPED_TRACE(set);
+    const ParameterSet ps = bundled(set);
+    ProverOptions opt;
+    opt.max_boxes = 200000;
+    const std::vector<std::pair<ClaimId, std::function<void(ClaimConstants<double>&)>>> planted_claims = {
+        {ClaimId::prop2_boundary, [](ClaimConstants<double>& k) { k.condition.kb = 0.0; }},       // γk_b dropped
+        {ClaimId::prop1_boundary, [](ClaimConstants<double>& k) { k.condition.kb = 0.0; }},
+        {ClaimId::prop2_boundary, [](ClaimConstants<double>& k) { k.condition.gamma = -k.condition.gamma; }},  // sign
+        {ClaimId::prop2_boundary, [](ClaimConstants<double>& k) { k.condition.gamma *= 0.5; }},   // margin shrunk
+        {ClaimId::prop2_everywhere, [](ClaimConstants<double>& k) { k.condition.gamma *= 0.5; }},
+        {ClaimId::thm5_boundary, [](ClaimConstants<double>& k) { k.condition.M = 0.0; }},         // no ISS margin
+    };
+    for (const auto& [id, mutate] : planted_claims) {
+      const ProverResult r = prove(planted(id, ps, mutate), opt);
+      SCOPED_TRACE(std::string(verify::claim_name(id)));
+      EXPECT_NE(r.status, ProofStatus::proved);
+      if (r.status == ProofStatus::falsified) {
+        ASSERT_TRUE(r.exact.has_value());
+        EXPECT_TRUE(r.exact->counterexample());
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace relsafe::certify

@@ -1,0 +1,101 @@
+#!/usr/bin/env bash
+# End-to-end tests of `relsafe certify`, as a user (or a CI gate) runs it.
+# Usage: certify_cli_test.sh RELSAFE_BINARY SOURCE_DIR
+set -u
+bin="$1"
+src="$2"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cd "$work" || exit 1
+pass=0
+fail=0
+check() {  # check NAME CONDITION...
+  local name="$1"
+  shift
+  if "$@"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAILED: $name"; fi
+}
+contains() { grep -qF -- "$2" "$1"; }
+status_of() { python3 - "$1" "$2" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+print(next(c["status"] for c in j["claims"] if c["id"] == sys.argv[2]))
+PY
+}
+strip_timing() { python3 - "$1" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+j.pop("seconds", None)
+for c in j["claims"]:
+    c.pop("seconds", None)
+print(json.dumps(j, sort_keys=True))
+PY
+}
+t44="$src/examples/params/thesis-4.4.yaml"
+ex1="$src/examples/params/example1.yaml"
+quick=(--max-boxes 300000 --search-budget 3000)
+
+# 1. Everything proved -> exit 0; JSON and report at the given paths, the figure beside the report.
+"$bin" certify "$t44" --claims prop2.boundary,assumption.kb_ball,qp.feasible.prop2 --search-budget 3000 \
+  --json "$work/cert.json" --report "$work/cert.md" > "$work/out.txt"
+check "all proved: exit 0" test $? -eq 0
+check "table" contains "$work/out.txt" "prop2.boundary"
+check "summary line" contains "$work/out.txt" "3 proved, 0 falsified, 0 unknown"
+check "JSON schema" contains "$work/cert.json" '"schema": "relsafe.certificate/1"'
+check "prop2.boundary proved" test "$(status_of "$work/cert.json" prop2.boundary)" = proved
+check "report written" contains "$work/cert.md" "# Certificate: thesis-4.4"
+check "figure beside the report" test -s "$work/cert_qp_feasibility.png"
+check "figure's data beside it" test -s "$work/cert_qp_feasibility.csv"
+check "report links the figure" contains "$work/cert.md" "cert_qp_feasibility.png"
+check "no --out directory made" test ! -e "$work/out/certify"
+
+# 2. A falsified claim -> exit 1, with the exact witness of Example 1's kind.
+"$bin" certify "$ex1" --claims cor1.boundary "${quick[@]}" --json "$work/ex1.json" -q
+check "falsified: exit 1" test $? -eq 1
+check "cor1.boundary falsified" test "$(status_of "$work/ex1.json" cor1.boundary)" = falsified
+check "witness recorded" contains "$work/ex1.json" '"p_hat": "('
+
+# 3. Budget too small for a proof -> unknown -> exit 3, coverage below 100 %.
+"$bin" certify "$t44" --claims prop1.everywhere --max-boxes 1000 --search-budget 500 --json "$work/unk.json" -q
+check "unknown: exit 3" test $? -eq 3
+check "unknown status" test "$(status_of "$work/unk.json" prop1.everywhere)" = unknown
+check "coverage reported" python3 -c "import json,sys; c=json.load(open('$work/unk.json'))['claims'][0]; sys.exit(0 if 0 <= c['coverage'] < 1 else 1)"
+
+# 4. Default output directory: certificate.json, report.md and the figure, atomically.
+"$bin" certify "$t44" --claims thm6.markov,qp.feasible.cor1 "${quick[@]}" -q
+check "default dir: exit 0" test $? -eq 0
+check "default certificate" test -s "$work/out/certify/certificate.json"
+check "default report" test -s "$work/out/certify/report.md"
+check "default figure" test -s "$work/out/certify/qp_feasibility.png"
+check "figure script kept" test -s "$work/out/certify/qp_feasibility.gp"
+check "markov says analytic" contains "$work/out/certify/report.md" "analytic"
+
+# 5. Same verdicts, boxes and margins for 1 and 2 threads.
+"$bin" certify "$t44" --claims thm5.inclusion,prop2.boundary,thm6.everywhere "${quick[@]}" --threads 1 --json "$work/t1.json" -q
+"$bin" certify "$t44" --claims thm5.inclusion,prop2.boundary,thm6.everywhere "${quick[@]}" --threads 2 --json "$work/t2.json" -q
+check "same certificate for 1 and 2 threads" test "$(strip_timing "$work/t1.json")" = "$(strip_timing "$work/t2.json")"
+
+# 6. Bad input: exit 2, the file, the key and what was expected; nothing written.
+sed 's/R: 0.5/R: -1/' "$t44" > "$work/badR.yaml"
+"$bin" certify "$work/badR.yaml" --out "$work/bad_out" > "$work/bad.txt" 2>&1
+check "bad R: exit 2" test $? -eq 2
+check "bad R: names the file" contains "$work/bad.txt" "badR.yaml"
+check "bad R: names the key" contains "$work/bad.txt" "safety.R"
+check "bad R: no output" test ! -e "$work/bad_out"
+"$bin" certify "$t44" --claims prop3.boundary --out "$work/bad_out" > "$work/bad2.txt" 2>&1
+check "unknown claim id: exit 2" test $? -eq 2
+check "unknown claim id: lists the ids" contains "$work/bad2.txt" "qp.feasible.thm6"
+check "unknown claim id: no output" test ! -e "$work/bad_out"
+"$bin" certify "$t44" --budget 0 > "$work/bad3.txt" 2>&1
+check "bad budget: exit 2" test $? -eq 2
+"$bin" certify "$work/missing.yaml" > "$work/bad4.txt" 2>&1
+check "missing file: exit 2" test $? -eq 2
+
+# 7. Shares that do not sum to one are a verdict, not a rejection.
+sed 's/w: \[0.5, 0.5\]/w: [0.5, 0.6]/' "$t44" > "$work/shares.yaml"
+"$bin" certify "$work/shares.yaml" --claims assumption.weights --json "$work/sh.json" -q
+check "weights: exit 1" test $? -eq 1
+check "weights falsified" test "$(status_of "$work/sh.json" assumption.weights)" = falsified
+check "weights witness exact" contains "$work/sh.json" '"11/10"'
+
+echo "certify CLI: $pass passed, $fail failed"
+test "$fail" -eq 0
