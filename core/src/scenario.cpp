@@ -102,7 +102,7 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& source, const
     if (const Field tw = e.child("twin"); tw.present()) {
       // Read for every kind (so that one --set reaches all variants); used by twin_ekf only.
       tw.allow_keys({"prior_weight", "weight_floor", "resolve_weight", "constraint_weight", "reseed",
-                     "mirror_minority", "nis_window", "motion_gate"});
+                     "mirror_minority", "nis_window", "nis_warmup", "motion_gate", "release_updates"});
       TwinEkfConfig& t = sc.estimator.twin;
       t.prior_twin_weight = detail::in_open_unit(tw.child("prior_weight"), tw.child("prior_weight").number_or(0.5));
       t.weight_floor = detail::in_open_unit(tw.child("weight_floor"), tw.child("weight_floor").number_or(1e-6));
@@ -113,6 +113,9 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& source, const
       if (tw.child("mirror_minority").present()) t.mirror_minority = tw.child("mirror_minority").boolean();
       t.nis_window = nonnegative(tw.child("nis_window"), tw.child("nis_window").number_or(20.0));
       t.motion_gate = nonnegative(tw.child("motion_gate"), tw.child("motion_gate").number_or(9.0));
+      if (tw.child("nis_warmup").present()) t.nis_warmup = tw.child("nis_warmup").boolean();
+      t.release_updates = nonnegative(tw.child("release_updates"),
+                                      tw.child("release_updates").number_or(TwinEkfConfig{}.release_updates));
       if (!(t.weight_floor < t.constraint_weight && t.constraint_weight < 0.5 && 0.5 < t.resolve_weight))
         tw.fail("weight_floor < constraint_weight < 0.5 < resolve_weight");
     }

@@ -209,7 +209,8 @@ RunResult simulate_run(const Scenario& sc, std::uint64_t seed, bool record) {
           nh = bank[i]->hypothesis_count();
           for (int h = 0; h < nh; ++h)
             hyps[static_cast<std::size_t>(h)] = {bank[i]->hypothesis(h).state().head<2>(),
-                                                 bank[i]->hypothesis(h).position_covariance(), bank[i]->weight(h)};
+                                                 bank[i]->hypothesis(h).position_covariance(),
+                                                 bank[i]->constraint_weight(h)};
           const HypothesesFilterOutput fo = filter_velocity_hypotheses(
               fcfg[i], u[i].v, std::span<const HypothesisEstimate>(hyps.data(), static_cast<std::size_t>(nh)),
               min_range[i], sc.estimator.twin.constraint_weight);

@@ -69,8 +69,12 @@ TwinUpdateInfo TwinEkf::update(const RangeVector& d, const RangeMask& valid) {
   if (info.used > 0 && cfg_.nis_window > 0) {
     // Running mean of NIS/m of the heavier hypothesis: how much larger the innovations are than S says.
     const double r = nis[static_cast<std::size_t>(before)] / info.used;
-    const double a = 1.0 / cfg_.nis_window;
-    nis_ratio_ = std::isfinite(r) ? (1.0 - a) * nis_ratio_ + a * r : nis_ratio_;
+    if (std::isfinite(r)) {
+      ++nis_updates_;
+      // Warm-up: the mean of the updates so far, then the EWMA over the window (TwinEkfConfig::nis_warmup).
+      const double a = cfg_.nis_warmup ? std::max(1.0 / cfg_.nis_window, 1.0 / nis_updates_) : 1.0 / cfg_.nis_window;
+      nis_ratio_ = (1.0 - a) * nis_ratio_ + a * r;
+    }
   }
   info.likelihood_scale = cfg_.nis_window > 0 ? std::max(1.0, nis_ratio_) : 1.0;
   info.motion_evidence = motion_evidence_;
@@ -91,9 +95,13 @@ TwinUpdateInfo TwinEkf::update(const RangeVector& d, const RangeMask& valid) {
     w_ = {w0 / t, w1 / t};
     info.switched = dominant() != before;
     switches_ += info.switched ? 1 : 0;
+    counted_since_switch_ = info.switched ? 0 : counted_since_switch_ + 1;
   }
+  // Until released, the two EKFs run independently (hypothesis 0 is the plain EKF); then the minority
+  // follows the mirror of the dominant (or is re-seeded when it collapsed).
   if (count_ == 2 && info.used > 0)
-    info.reseeded = cfg_.mirror_minority ? mirror_minority() : (cfg_.reseed && maybe_reseed());
+    info.reseeded = cfg_.mirror_minority && released() ? mirror_minority() : (cfg_.reseed && maybe_reseed());
+  info.released = released();
   refresh_output();
   return info;
 }

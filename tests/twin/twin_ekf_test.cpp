@@ -136,6 +136,53 @@ TEST(TwinEkf, RecoversFromAWrongBasinStartWhenTheMotionSeparates) {
   EXPECT_GE(plain_wrong, 50) << "the plain EKF started there stays in the wrong basin";
 }
 
+// Release (TwinEkfConfig::release_updates): however confident the weights, the minority stays
+// constrained until enough counted updates have passed since the last switch; until then the two EKFs
+// run independently, so hypothesis 0 is the plain EKF bit for bit. With release_updates 0 the filter
+// sees the bare weights (the behaviour that let §5.2 drop the twin's constraint after a few updates).
+TEST(TwinEkf, KeepsTheTwinConstrainedUntilReleased) {
+  const TagLayout l = thesis_layout();
+  RelState truth(0.1, -5.0, std::numbers::pi);
+  TwinEkfConfig tc;
+  tc.release_updates = 30;
+  EkfConfig cfg;
+  cfg.range_variance = 0.01;
+  TwinEkf bank(l, cfg, tc, truth, 0.05 * Mat3::Identity());
+  TwinEkfConfig bare = tc;
+  bare.release_updates = 0;
+  TwinEkf old(l, cfg, bare, truth, 0.05 * Mat3::Identity());
+  RelativeEkf plain(l, cfg, truth, 0.05 * Mat3::Identity());
+  Rng rng(8);
+  const Twist2 u1{Vec2(0.0, -0.2), 0.0}, u2{Vec2(0.0, -0.2), 0.0};
+  int confident_early = 0, released_at = -1;
+  for (int k = 0; k < 80; ++k) {
+    RangeVector d = ranges(truth, l);
+    for (Eigen::Index j = 0; j < d.size(); ++j) d(j) += 0.1 * rng.normal();
+    bank.update(d);
+    old.update(d);
+    plain.update(d);
+    const int m = 1 - bank.dominant();
+    if (!bank.released()) {
+      EXPECT_LT(bank.counted_since_switch(), 30);
+      EXPECT_GE(bank.constraint_weight(m), tc.constraint_weight) << "step " << k;
+      EXPECT_EQ(bank.constraint_weight(bank.dominant()), bank.weight(bank.dominant()));
+      ASSERT_EQ(bank.hypothesis(0).state(), plain.state()) << "unreleased: independent members, step " << k;
+      confident_early += bank.weight(m) < tc.constraint_weight ? 1 : 0;
+    } else if (released_at < 0) {
+      released_at = k;
+    }
+    EXPECT_EQ(old.constraint_weight(1 - old.dominant()), old.weight(1 - old.dominant()));
+    bank.predict(u1, u2, 0.25);
+    old.predict(u1, u2, 0.25);
+    plain.predict(u1, u2, 0.25);
+    truth = step(truth, u1, u2, 0.25);
+  }
+  EXPECT_GT(confident_early, 0) << "the weights alone would have dropped the twin's constraint early";
+  EXPECT_GE(released_at, 30);
+  EXPECT_TRUE(bank.released());
+  EXPECT_EQ(bank.constraint_weight(1 - bank.dominant()), bank.weight(1 - bank.dominant()));
+}
+
 TEST(TwinEkf, MixtureWhileUnresolvedCoversBothHypotheses) {
   const TagLayout l = thesis_layout();
   const RelState x0(0.0, -3.0, std::numbers::pi);

@@ -56,7 +56,9 @@ TEST(TwinScenario, PlantedWrongBasinStartIsDetectedAndRecovered) {
   EXPECT_GE(a.totals.runs_with_collision, 10);
   EXPECT_EQ(b.totals.runs_with_collision, 0);
   EXPECT_GT(b.totals.min_distance, 1.0);
-  EXPECT_GE(a.totals.wrong_basin_steps, 10 * b.totals.wrong_basin_steps);
+  // 8x, not 10x: until release (TwinEkfConfig::release_updates) the members run independently, which
+  // costs a few wrong-basin output steps after the switch (measured 1178 vs 128 on these seeds).
+  EXPECT_GE(a.totals.wrong_basin_steps, 8 * b.totals.wrong_basin_steps);
   for (const auto& r : b.runs) {
     EXPECT_GE(r.summary.twin_switches, 2) << "both robots must switch away from the planted basin";
     EXPECT_EQ(r.summary.first_wrong_basin_time, 0.0) << "the start is in the wrong basin";
@@ -80,6 +82,32 @@ TEST(TwinScenario, NormalStartMatchesThePlainEkfOnProp2) {
   EXPECT_EQ(a.totals.runs_with_collision, 0);
   EXPECT_EQ(b.totals.runs_with_collision, 0);
   EXPECT_LE(b.totals.wrong_basin_steps, 3 * a.totals.wrong_basin_steps + 50);
+}
+
+// §5.2 with the thesis's mis-tuned EKF (V 50x, Q 20x too small), normal start: the bare weight rule
+// (no tempering warm-up, release on the weight alone) lets the bank settle on the wrong hypothesis in
+// the first second and drop the twin's constraint; on these 60 seeded runs it collides more often
+// than the plain EKF. The default (tempering warm-up, release after 30 counted updates) does not.
+TEST(TwinScenario, ConfidentWrongBasinDoesNotDropTheTwinConstraint) {
+  const Scenario plain = variant("scenarios/s52_twin_vs_ekf.yaml", "ekf");
+  const Scenario twin = variant("scenarios/s52_twin_vs_ekf.yaml", "twin_ekf");
+  Scenario bare = twin;
+  bare.estimator.twin.nis_warmup = false;
+  bare.estimator.twin.release_updates = 0;
+  const CampaignResult p = campaign(plain, 60, 52);
+  const CampaignResult b = campaign(bare, 60, 52);
+  const CampaignResult t = campaign(twin, 60, 52);
+  EXPECT_GE(b.totals.runs_with_collision, p.totals.runs_with_collision + 1) << "the regression this test guards";
+  EXPECT_LE(t.totals.runs_with_collision, p.totals.runs_with_collision);
+  EXPECT_LT(t.totals.infeasible_steps, b.totals.infeasible_steps) << "kept constraints must not make it useless";
+  EXPECT_GT(t.totals.mean_min_distance, 1.4);
+  // Run 48 of seed 52: the bare bank is confidently wrong near the other robot; the default one keeps
+  // both hypotheses constrained through the approach.
+  const RunSummary& rb = b.runs[48].summary;
+  const RunSummary& rt = t.runs[48].summary;
+  EXPECT_GT(rb.collision_steps, 0);
+  EXPECT_EQ(rt.collision_steps, 0);
+  EXPECT_GT(rt.unresolved_steps, 0);
 }
 
 TEST(TwinScenario, CountsFollowTheirDefinitions) {

@@ -22,6 +22,7 @@
 ///
 /// Without a twin (twin_structure(layout) says why) the bank holds one EKF and is the plain EKF.
 /// Cost: two EKF steps plus O(1) bookkeeping; no heap allocation in predict() or update().
+#include <algorithm>
 #include <array>
 
 #include "relsafe/core/ekf.hpp"
@@ -43,12 +44,23 @@ struct TwinEkfConfig {
   /// updates) of the heavier EKF, so an EKF whose V understates the range noise (NIS ≫ m) does not make
   /// the weights over-confident as well. 0 turns it off.
   double nis_window = 20.0;
+  /// Tempering warm-up: the running mean of NIS/m is the plain mean of the updates so far until there
+  /// are `nis_window` of them (a bias-corrected EWMA), instead of an EWMA started at the consistent
+  /// value 1. false: the EWMA from 1, which leaves the first updates almost untempered.
+  bool nis_warmup = true;
   /// Evidence gate: an update moves the weights only when the measured motion since the last one tells
   /// the twins apart by at least this Mahalanobis distance with respect to the velocity noise Q, m =
   /// δᵀ(DQDᵀ)⁺δ with δ = Dũ the part of the prediction that differs between a pose and its mirror
   /// (D = G(x') − J G(x), G = ∂f/∂u of (3.4)). Below it the step's likelihood ratio is velocity noise,
   /// not evidence (docs/trust.md). 0 counts every step.
   double motion_gate = 9.0;
+  /// Release: the minority's constraint (and, with `mirror_minority`, its replacement by the mirror of
+  /// the dominant) is kept until at least this many counted updates (m ≥ motion_gate) have passed since
+  /// the dominant hypothesis last changed, whatever the weights say. A confident decision from a few
+  /// over-confident likelihoods then cannot drop the twin's constraint; until release the two EKFs
+  /// run independently, so hypothesis 0 is the plain EKF. 0: release on the weight alone (the behaviour
+  /// before; docs/trust.md measures both).
+  double release_updates = 30.0;
 };
 
 struct TwinUpdateInfo {
@@ -59,6 +71,7 @@ struct TwinUpdateInfo {
   double likelihood_scale = 1.0;      ///< the tempering divisor used (TwinEkfConfig::nis_window)
   double motion_evidence = 0.0;       ///< m of the motion since the last update (TwinEkfConfig::motion_gate)
   bool counted = false;               ///< the weights were updated (m ≥ motion_gate)
+  bool released = true;               ///< after this update, TwinEkf::released()
 };
 
 class TwinEkf {
@@ -87,6 +100,15 @@ class TwinEkf {
   /// Hypotheses with weight ≥ constraint_weight (the dominant one always counts).
   int hypotheses_above(double weight) const;
   int switches() const { return switches_; }
+  /// Enough counted updates since the last change of the dominant (TwinEkfConfig::release_updates).
+  bool released() const { return count_ < 2 || counted_since_switch_ >= cfg_.release_updates; }
+  /// The weight the safety filter compares with constraint_weight: w_i, raised to constraint_weight
+  /// while the bank is not released (so that every hypothesis stays constrained).
+  double constraint_weight(int i) const {
+    const double w = w_[static_cast<std::size_t>(i)];
+    return released() ? w : std::max(w, cfg_.constraint_weight);
+  }
+  int counted_since_switch() const { return counted_since_switch_; }
   /// m = δᵀ(DQDᵀ)⁺δ of the measured inputs at x (TwinEkfConfig::motion_gate); 0 without a twin.
   double motion_evidence(const RelState& x, const Twist2& u_self_meas, const Twist2& u_other_meas) const;
   int reseeds() const { return reseeds_; }
@@ -107,6 +129,8 @@ class TwinEkf {
   int switches_ = 0;
   int reseeds_ = 0;
   double nis_ratio_ = 1.0;  ///< running mean of NIS/m (starts at the consistent value 1)
+  int nis_updates_ = 0;     ///< updates in the running mean (for the warm-up)
+  int counted_since_switch_ = 0;  ///< counted updates since the dominant last changed (release)
   double motion_evidence_ = 0.0;  ///< m of the last prediction (0 before the first)
   RelState x_out_ = RelState::Zero();
   Mat3 P_out_ = Mat3::Identity();
