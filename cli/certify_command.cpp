@@ -26,7 +26,7 @@ struct CertifyCliOptions {
   std::string params;
   std::string claims;
   double budget = 300.0;
-  long max_boxes = 24'000'000;
+  long max_boxes = 4'000'000;
   long search_budget = 20000;
   std::uint64_t seed = 1;
   int threads = 0;
@@ -66,14 +66,15 @@ std::string feasibility_csv(const Certificate& c) {
 
 std::string feasibility_gnuplot(const Certificate& c, const std::string& csv_name) {
   const auto& f0 = c.feasibility.front();
-  std::string gp = "set datafile separator ','\nset key top left\nset grid\n";
-  gp += fmt::format("set title {}\n", gp_quote(fmt::format("{}: QP feasibility margin by |p_hat| (infeasible below 0)", c.params.name)));
+  std::string gp = "set datafile separator ','\nset key bottom right box opaque\nset grid\n";
+  gp += fmt::format("set title {} noenhanced\n",
+                    gp_quote(fmt::format("{}: QP feasibility margin by |p_hat| (the QP is infeasible below 0)", c.params.name)));
   gp += "set xlabel '|p\\_hat| [m]'\nset ylabel 'b(p\\_hat) - min_{v in U_{ad}} a(p\\_hat)^T v'\n";
   gp += fmt::format("set arrow from {0},graph 0 to {0},graph 1 nohead dt 2 lc rgb 'black'\n", f0.two_R);
   gp += fmt::format("set label '2R' at {},graph 0.95 offset 0.5,0\n", f0.two_R);
   gp += fmt::format("set arrow from {0},graph 0 to {0},graph 1 nohead dt 3 lc rgb 'gray40'\n", f0.two_R_minus_gamma);
   gp += fmt::format("set label '2R - {{/Symbol g}}' at {},graph 0.88 offset 0.5,0\n", f0.two_R_minus_gamma);
-  gp += fmt::format("set xrange [0:{}]\nset yrange [-1:1]\n", c.params.rho_max / 2);
+  gp += fmt::format("set xrange [0:{}]\nset yrange [-1:1]\n", std::min(c.params.rho_max, 3 * f0.two_R));
   gp += "plot 0 with lines lc rgb 'black' lw 1 notitle";
   int col = 2, k = 1;
   for (const auto& r : c.feasibility) {
@@ -152,7 +153,7 @@ int run_certify(const CertifyCliOptions& o) {
 
   ProgressBar bar("certify", !o.quiet && stderr_is_terminal());
   co.progress = [&bar](int done, int total) { bar.update(done, total); };
-  const Certificate cert = certify::certify(ps, o.params, co);
+  const Certificate cert = certify_parameter_set(ps, o.params, co);
   bar.finish();
 
   const std::string json = to_json(cert).dump(2) + "\n";
@@ -188,7 +189,7 @@ Command add_certify_command(CLI::App& app) {
   sub->add_option("--claims", st->claims, "comma-separated claim ids (default: all): " + fmt::format("{}", fmt::join(certificate_claim_ids(), ", ")));
   sub->add_option("--budget", st->budget, "wall-clock seconds for the whole certificate, shared equally by the claims")
       ->capture_default_str();
-  sub->add_option("--max-boxes", st->max_boxes, "prover boxes per claim (the deterministic budget)")->capture_default_str();
+  sub->add_option("--max-boxes", st->max_boxes, "prover boxes per pass of each claim (the deterministic budget)")->capture_default_str();
   sub->add_option("--search-budget", st->search_budget, "claim evaluations of the witness search per claim")->capture_default_str();
   sub->add_option("--seed", st->seed, "seed of the witness search (recorded in the certificate)")->capture_default_str();
   sub->add_option("--threads", st->threads, "claims decided in parallel (0: all cores; verdicts do not depend on it)")

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "relsafe/certify/assumptions.hpp"
+#include "relsafe/certify/lagrangian.hpp"
 #include "relsafe/core/input_error.hpp"
 #include "relsafe/verify/falsifier.hpp"
 #include "relsafe/version.hpp"
@@ -82,30 +83,40 @@ CertificateEntry decide_pointwise(verify::ClaimId id, const ParameterSet& ps, in
   }
 
   ProverOptions po;
-  po.max_boxes = opt.max_boxes;
   auto remaining = [&] { return std::max(1e-3, seconds - since(t0)); };
   ProverResult result;
   bool have = false;
-  if (e.margin_observed && *e.margin_observed > 1e-9) {
-    po.required_margin = 0.5 * *e.margin_observed;
-    po.max_boxes = opt.max_boxes / 2;
-    po.max_seconds = 0.5 * remaining();
-    result = prove(claim, po);
-    have = result.status == ProofStatus::proved;
-    if (have) result.certified_margin = std::max(po.required_margin, result.certified_margin.value_or(0.0));
-    e.boxes += result.boxes;
+  std::string how = "interval branch and bound (CGAL Interval_nt, natural and mean-value forms)";
+  // 1. With v eliminated by duality (family claims): fewer coordinates, proves or gives up.
+  //    First aim at half the margin the witness search saw (a certified margin), then at the claim.
+  // 2. The branch and bound over every coordinate, which can also find a box of counterexamples.
+  std::vector<std::pair<bool, double>> passes;  // (by duality, required margin)
+  const bool observed = e.margin_observed && *e.margin_observed > 1e-9;
+  if (is_linear_in_input(id)) {
+    if (observed) passes.emplace_back(true, 0.5 * *e.margin_observed);
+    passes.emplace_back(true, 0.0);
+  } else if (observed) {
+    passes.emplace_back(false, 0.5 * *e.margin_observed);
   }
-  if (!have) {
-    po.required_margin = 0.0;
-    po.max_boxes = opt.max_boxes - e.boxes;
-    po.max_seconds = remaining();
-    result = prove(claim, po);
+  passes.emplace_back(false, 0.0);
+  for (std::size_t k = 0; k < passes.size() && !have; ++k) {
+    po.required_margin = passes[k].second;
+    po.max_boxes = opt.max_boxes;  // per pass
+    po.max_seconds = remaining();  // the claim's share of the wall-clock budget, a safety net
+    result = passes[k].first ? prove_by_duality(claim, po) : prove(claim, po);
     e.boxes += result.boxes;
+    have = result.status == ProofStatus::proved || result.status == ProofStatus::falsified;
+    if (result.status == ProofStatus::proved) {
+      if (po.required_margin > 0) result.certified_margin = std::max(po.required_margin, result.certified_margin.value_or(0.0));
+      if (passes[k].first)
+        how = "interval branch and bound over the position coordinates with v eliminated by duality (lambda per box; CGAL "
+              "Interval_nt, natural and mean-value forms)";
+    }
   }
   e.status = result.status;
   e.coverage = result.coverage;
   if (result.status == ProofStatus::proved) {
-    e.method = fmt::format("interval branch and bound (CGAL Interval_nt, {} boxes)", e.boxes);
+    e.method = fmt::format("{}, {} boxes", how, e.boxes);
     e.margin = result.certified_margin;
     if (!e.margin) e.note = "no point of the domain satisfies the hypotheses: the claim holds vacuously";
   } else if (result.status == ProofStatus::falsified) {
@@ -200,7 +211,7 @@ int Certificate::exit_status() const {
   return 0;
 }
 
-Certificate certify(const ParameterSet& ps, const std::string& parameter_file, const CertifyOptions& opt) {
+Certificate certify_parameter_set(const ParameterSet& ps, const std::string& parameter_file, const CertifyOptions& opt) {
   const auto t0 = Clock::now();
   Certificate cert;
   cert.parameter_file = parameter_file;

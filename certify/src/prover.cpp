@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "relsafe/certify/interval.hpp"
+#include "relsafe/certify/interval_dual.hpp"
 #include "relsafe/verify/claim_functions.hpp"
 
 namespace relsafe::certify {
@@ -34,25 +35,128 @@ enum class BoxOutcome { vacuous, holds, violates, margin_not_met, split };
 struct Evaluated {
   BoxOutcome outcome = BoxOutcome::split;
   double violation_hi = 0.0;  ///< upper bound of the violation on the box (outcome holds)
+  std::array<double, kMaxDim> smear{};
+  bool has_smear = false;
 };
 
-/// Decides one box in interval arithmetic. Must run under a RoundingGuard.
-Evaluated decide(const BoxProblem& problem, const Box& box, int n, double required_margin) {
+/// Enclosures of every hypothesis's slack (lhs − rhs) and of the violation on one box.
+struct Enclosures {
+  std::array<Interval, verify::ClaimValues<double>::kMaxHypotheses> slack{};
+  std::array<bool, verify::ClaimValues<double>::kMaxHypotheses> by_construction{};
+  int num_hypotheses = 0;
+  Interval violation;
+  /// Smear of each coordinate, width × |∂f/∂x| maxed over the violation and the hypotheses (0 when no
+  /// gradient is known): the branch and bound splits the coordinate that widens the enclosure most.
+  std::array<double, kMaxDim> smear{};
+  bool has_smear = false;
+};
+
+Interval intersect(const Interval& a, const Interval& b) {
+  const double lo = std::max(a.lo(), b.lo()), hi = std::min(a.hi(), b.hi());
+  return lo <= hi ? Interval(lo, hi) : a;  // (both enclose the same range, so they meet)
+}
+
+/// Natural interval extension of the claim on the box. Must run under a RoundingGuard.
+Enclosures natural_enclosures(const BoxProblem& problem, const Box& box, int n) {
   std::array<Interval, kMaxDim> x;
   for (int i = 0; i < n; ++i) x[static_cast<std::size_t>(i)] = Interval(box.lo[static_cast<std::size_t>(i)], box.hi[static_cast<std::size_t>(i)]);
   const verify::ClaimValues<Interval> v = problem.evaluate(x.data());
-  bool all_hold = true;
+  Enclosures e;
+  e.num_hypotheses = v.num_hypotheses;
   for (int i = 0; i < v.num_hypotheses; ++i) {
-    const auto& h = v.hypotheses[static_cast<std::size_t>(i)];
-    if (h.by_construction) continue;  // an identity of the coordinates (e.g. |p| = 2R on the circle chart)
-    if (certainly_gt(h.lhs, h.rhs)) return {BoxOutcome::vacuous, 0.0};
-    if (!certainly_le(h.lhs, h.rhs)) all_hold = false;
+    const auto s = static_cast<std::size_t>(i);
+    e.slack[s] = v.hypotheses[s].lhs - v.hypotheses[s].rhs;
+    e.by_construction[s] = v.hypotheses[s].by_construction;
   }
-  const Interval violation = v.conclusion.lhs - v.conclusion.rhs;
+  e.violation = v.conclusion.lhs - v.conclusion.rhs;
+  return e;
+}
+
+/// Tightens `e` with the mean-value form f(m) + ∇f(X)·(X − m) (interval_dual.hpp). Under a RoundingGuard.
+void centre(const BoxProblem& problem, const Box& box, int n, Enclosures& e) {
+  if (!problem.evaluate_gradient) return;
+  std::array<Interval, kMaxDim> mid, dx;
+  std::array<detail::IntervalDual, kMaxDim> xd;
+  for (int i = 0; i < n; ++i) {
+    const auto s = static_cast<std::size_t>(i);
+    const double m = box.lo[s] + 0.5 * (box.hi[s] - box.lo[s]);
+    mid[s] = Interval(m);
+    dx[s] = Interval(box.lo[s], box.hi[s]) - mid[s];
+    xd[s] = detail::IntervalDual::variable(Interval(box.lo[s], box.hi[s]), i);
+  }
+  const verify::ClaimValues<Interval> at_mid = problem.evaluate(mid.data());
+  const verify::ClaimValues<detail::IntervalDual> grad = problem.evaluate_gradient(xd.data());
+  auto mean_value = [&](const Interval& f_mid, const detail::IntervalDual& lhs, const detail::IntervalDual& rhs,
+                        Interval& target) {
+    Interval r = f_mid;
+    std::array<double, kMaxDim> sm{};
+    for (int j = 0; j < n; ++j) {
+      const auto s = static_cast<std::size_t>(j);
+      const Interval g = lhs.d[s] - rhs.d[s];
+      if (!g.is_finite()) return;  // unbounded gradient (√ at 0): keep the natural enclosure
+      r += g * dx[s];
+      sm[s] = std::max(std::abs(g.lo()), std::abs(g.hi())) * (box.hi[s] - box.lo[s]);
+    }
+    target = intersect(target, r);
+    for (int j = 0; j < n; ++j) e.smear[static_cast<std::size_t>(j)] = std::max(e.smear[static_cast<std::size_t>(j)], sm[static_cast<std::size_t>(j)]);
+    e.has_smear = true;
+  };
+  for (int i = 0; i < e.num_hypotheses; ++i) {
+    const auto s = static_cast<std::size_t>(i);
+    if (e.by_construction[s] || e.slack[s].hi() <= 0.0) continue;  // identities and hypotheses that hold on the box
+    mean_value(at_mid.hypotheses[s].lhs - at_mid.hypotheses[s].rhs, grad.hypotheses[s].lhs, grad.hypotheses[s].rhs,
+               e.slack[s]);
+  }
+  mean_value(at_mid.conclusion.lhs - at_mid.conclusion.rhs, grad.conclusion.lhs, grad.conclusion.rhs, e.violation);
+}
+
+Evaluated classify(const Enclosures& e, double required_margin) {
+  bool all_hold = true;
+  for (int i = 0; i < e.num_hypotheses; ++i) {
+    const auto s = static_cast<std::size_t>(i);
+    if (e.by_construction[s]) continue;  // an identity of the coordinates (e.g. |p| = 2R on the circle chart)
+    if (e.slack[s].lo() > 0.0) return {BoxOutcome::vacuous, 0.0};
+    if (!(e.slack[s].hi() <= 0.0)) all_hold = false;
+  }
+  const Interval& violation = e.violation;
   if (violation.hi() <= -required_margin) return {BoxOutcome::holds, violation.hi()};
   if (all_hold && violation.lo() > 0.0) return {BoxOutcome::violates, violation.lo()};
   if (required_margin > 0.0 && all_hold && violation.hi() <= 0.0) return {BoxOutcome::margin_not_met, violation.hi()};
   return {BoxOutcome::split, 0.0};
+}
+
+/// Decides one box: natural interval extension first, the centred form when that is not enough.
+/// Must run under a RoundingGuard.
+Evaluated decide(const BoxProblem& problem, const Box& box, int n, double required_margin) {
+  Enclosures e = natural_enclosures(problem, box, n);
+  Evaluated out = classify(e, required_margin);
+  if (out.outcome != BoxOutcome::split && out.outcome != BoxOutcome::margin_not_met) return out;
+  centre(problem, box, n, e);
+  out = classify(e, required_margin);
+  out.smear = e.smear;
+  out.has_smear = e.has_smear;
+  return out;
+}
+
+BoxProblem claim_problem(const verify::Claim& claim) {
+  BoxProblem problem;
+  for (const auto& var : claim.variables) {
+    problem.lo.push_back(var.lo);
+    problem.hi.push_back(var.hi);
+  }
+  // The boundary claims' circle chart (verify::circle_point) branches at c = ±1.
+  if (verify::claim_form(claim.id) == verify::ClaimForm::boundary) problem.cuts_of_first = {-1.0, 1.0};
+  const auto k = claim.constants.cast<Interval>();
+  problem.evaluate = [&claim, k](const Interval* x) { return verify::evaluate_claim(claim.id, k, claim.options, x); };
+  const auto kd = claim.constants.cast<detail::IntervalDual>();
+  problem.evaluate_gradient = [&claim, kd](const detail::IntervalDual* x) {
+    return verify::evaluate_claim(claim.id, kd, claim.options, x);
+  };
+  problem.confirm = [&claim](std::span<const double> x, std::optional<verify::ExactEvaluation>& exact) {
+    exact = verify::evaluate_exactly(claim, x);
+    return exact->counterexample();
+  };
+  return problem;
 }
 
 }  // namespace
@@ -61,19 +165,22 @@ BoxEnclosure enclose(const verify::Claim& claim, const std::vector<double>& lo, 
   const int n = verify::claim_dimension(claim.id);
   if (n <= 0 || n > kMaxDim || static_cast<int>(lo.size()) != n || static_cast<int>(hi.size()) != n)
     throw std::invalid_argument("certify::enclose: box of the wrong dimension for " + std::string(verify::claim_name(claim.id)));
-  BoxEnclosure out;
-  RoundingGuard guard;
-  const auto k = claim.constants.cast<Interval>();
-  std::array<Interval, kMaxDim> x;
-  for (int i = 0; i < n; ++i) x[static_cast<std::size_t>(i)] = Interval(lo[static_cast<std::size_t>(i)], hi[static_cast<std::size_t>(i)]);
-  const auto v = verify::evaluate_claim(claim.id, k, claim.options, x.data());
-  for (int i = 0; i < v.num_hypotheses; ++i) {
-    const auto& h = v.hypotheses[static_cast<std::size_t>(i)];
-    const Interval s = h.lhs - h.rhs;
-    out.hypothesis_slack.emplace_back(s.lo(), s.hi());
+  const BoxProblem problem = claim_problem(claim);
+  Box box;
+  for (int i = 0; i < n; ++i) {
+    box.lo[static_cast<std::size_t>(i)] = lo[static_cast<std::size_t>(i)];
+    box.hi[static_cast<std::size_t>(i)] = hi[static_cast<std::size_t>(i)];
   }
-  const Interval viol = v.conclusion.lhs - v.conclusion.rhs;
-  out.violation = {viol.lo(), viol.hi()};
+  Enclosures e;
+  {
+    RoundingGuard guard;
+    e = natural_enclosures(problem, box, n);
+    centre(problem, box, n, e);
+  }
+  BoxEnclosure out;
+  for (int i = 0; i < e.num_hypotheses; ++i)
+    out.hypothesis_slack.emplace_back(e.slack[static_cast<std::size_t>(i)].lo(), e.slack[static_cast<std::size_t>(i)].hi());
+  out.violation = {e.violation.lo(), e.violation.hi()};
   return out;
 }
 
@@ -170,7 +277,7 @@ ProverResult prove(const BoxProblem& problem, const ProverOptions& opt) {
         break;
       }
     }
-    if (e.outcome == BoxOutcome::violates) {
+    if (e.outcome == BoxOutcome::violates && problem.can_falsify) {
       // Every point of the box is a counterexample in interval arithmetic; confirm one exactly, with
       // the FPU back in round-to-nearest (the exact types have their own floating-point filters).
       guard.reset();
@@ -189,17 +296,39 @@ ProverResult prove(const BoxProblem& problem, const ProverOptions& opt) {
       }
       guard.emplace();  // not confirmed (cannot happen for a sound enclosure): keep splitting
     }
-    // split along the widest coordinate relative to the domain
+    // split the coordinate of largest smear (width × |gradient|), or the widest one relative to the domain
     int best = -1;
-    double best_rel = 0.0;
+    double best_rel = 0.0, widest_rel = 0.0, best_smear = 0.0;
     for (int i = 0; i < n; ++i) {
       const auto s = static_cast<std::size_t>(i);
       if (domain_width[s] <= 0) continue;
       const double rel = (box.hi[s] - box.lo[s]) / domain_width[s];
-      if (rel > best_rel) {
+      widest_rel = std::max(widest_rel, rel);
+      if (rel < opt.min_relative_width) continue;
+      if (!problem.split_scale.empty()) {
+        const double scaled = (box.hi[s] - box.lo[s]) * problem.split_scale[s];
+        if (scaled > best_smear) {
+          best_smear = scaled;
+          best = i;
+          best_rel = rel;
+        }
+      } else if (e.has_smear) {
+        if (e.smear[s] > best_smear) {
+          best_smear = e.smear[s];
+          best = i;
+          best_rel = rel;
+        }
+      } else if (rel > best_rel) {
         best_rel = rel;
         best = i;
       }
+    }
+    if (best < 0 && widest_rel >= opt.min_relative_width) {  // no informative smear: widest coordinate
+      for (int i = 0; i < n; ++i) {
+        const auto s = static_cast<std::size_t>(i);
+        if (domain_width[s] > 0 && (box.hi[s] - box.lo[s]) / domain_width[s] == widest_rel) best = i;
+      }
+      best_rel = widest_rel;
     }
     if (best < 0 || best_rel < opt.min_relative_width) {
       unresolved_volume += relative_volume(box);
@@ -231,20 +360,7 @@ ProverResult prove(const verify::Claim& claim, const ProverOptions& opt) {
   const int n = verify::claim_dimension(claim.id);
   if (n <= 0 || n > kMaxDim)
     throw std::invalid_argument("certify::prove: not a pointwise claim: " + std::string(verify::claim_name(claim.id)));
-  BoxProblem problem;
-  for (const auto& var : claim.variables) {
-    problem.lo.push_back(var.lo);
-    problem.hi.push_back(var.hi);
-  }
-  // The boundary claims' circle chart (verify::circle_point) branches at c = ±1.
-  if (verify::claim_form(claim.id) == verify::ClaimForm::boundary) problem.cuts_of_first = {-1.0, 1.0};
-  const auto k = claim.constants.cast<Interval>();
-  problem.evaluate = [&claim, k](const Interval* x) { return verify::evaluate_claim(claim.id, k, claim.options, x); };
-  problem.confirm = [&claim](std::span<const double> x, std::optional<verify::ExactEvaluation>& exact) {
-    exact = verify::evaluate_exactly(claim, x);
-    return exact->counterexample();
-  };
-  return prove(problem, opt);
+  return prove(claim_problem(claim), opt);
 }
 
 }  // namespace relsafe::certify

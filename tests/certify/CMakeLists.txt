@@ -1,6 +1,6 @@
 # relsafe::certify: the interval type, the prover (soundness first), QP feasibility, assumption checks,
 # the certificate; and the end-to-end test of `relsafe certify`.
-foreach(t interval prover feasibility assumptions certificate)
+foreach(t interval prover lagrangian feasibility assumptions certificate)
   relsafe_add_test(NAME certify_${t}_test SOURCES ${t}_test.cpp LIBS relsafe::certify LABELS unit)
 endforeach()
 if(RELSAFE_BUILD_CLI)

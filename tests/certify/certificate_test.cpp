@@ -32,7 +32,7 @@ const CertificateEntry& entry(const Certificate& c, const std::string& id) {
 TEST(Certificate, VerdictsOnTheThesisSet) {
   const std::vector<std::string> ids = {"cor1.boundary", "thm6.boundary", "thm6.markov", "assumption.kb_ball",
                                         "assumption.weights", "qp.feasible.cor1", "qp.feasible.thm6"};
-  const Certificate c = certify(bundled("thesis-4.4"), "thesis-4.4.yaml", quick(ids, 2));
+  const Certificate c = certify_parameter_set(bundled("thesis-4.4"), "thesis-4.4.yaml", quick(ids, 2));
   ASSERT_EQ(c.entries.size(), ids.size());
   EXPECT_EQ(entry(c, "cor1.boundary").status, ProofStatus::falsified);  // the thesis's Example 1 point
   ASSERT_TRUE(entry(c, "cor1.boundary").exact.has_value());
@@ -51,8 +51,8 @@ TEST(Certificate, VerdictsOnTheThesisSet) {
 
 TEST(Certificate, SameVerdictsWhateverTheThreadCount) {
   const std::vector<std::string> ids = {"prop2.boundary", "prop1.everywhere", "thm5.inclusion", "qp.feasible.prop2"};
-  const Certificate one = certify(bundled("thesis-4.4"), "p", quick(ids, 1));
-  const Certificate two = certify(bundled("thesis-4.4"), "p", quick(ids, 2));
+  const Certificate one = certify_parameter_set(bundled("thesis-4.4"), "p", quick(ids, 1));
+  const Certificate two = certify_parameter_set(bundled("thesis-4.4"), "p", quick(ids, 2));
   ASSERT_EQ(one.entries.size(), two.entries.size());
   for (std::size_t i = 0; i < one.entries.size(); ++i) {
     EXPECT_EQ(one.entries[i].id, two.entries[i].id);
@@ -76,7 +76,7 @@ TEST(Certificate, ExitStatusRule) {
 }
 
 TEST(Certificate, JsonHasTheDocumentedFields) {
-  const Certificate c = certify(bundled("example1"), "example1.yaml", quick({"cor1.boundary", "prop2.boundary"}, 1));
+  const Certificate c = certify_parameter_set(bundled("example1"), "example1.yaml", quick({"cor1.boundary", "prop2.boundary"}, 1));
   const nlohmann::json j = to_json(c);
   EXPECT_EQ(j["schema"], kCertificateSchema);
   EXPECT_EQ(j["tool"]["name"], "relsafe");
@@ -95,7 +95,7 @@ TEST(Certificate, JsonHasTheDocumentedFields) {
 }
 
 TEST(Certificate, UnknownClaimIdIsBadInput) {
-  EXPECT_THROW(certify(bundled("example1"), "x", quick({"prop3.boundary"}, 1)), InputError);
+  EXPECT_THROW(certify_parameter_set(bundled("example1"), "x", quick({"prop3.boundary"}, 1)), InputError);
 }
 
 }  // namespace

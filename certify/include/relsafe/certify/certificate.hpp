@@ -30,7 +30,7 @@ std::vector<std::string> certificate_claim_ids();
 struct CertifyOptions {
   std::vector<std::string> claims;   ///< ids to decide; empty = all
   double budget_seconds = 300.0;     ///< wall-clock budget of the whole certificate, shared equally by the claims
-  long max_boxes = 24'000'000;       ///< prover boxes per claim (the deterministic budget)
+  long max_boxes = 4'000'000;        ///< prover boxes per pass of a claim (the deterministic budget; docs/certify.md)
   long falsifier_budget = 20000;     ///< claim evaluations of the witness search per claim
   std::uint64_t seed = 1;            ///< seeds the witness search (verify::claim_seed per claim)
   int threads = 0;                   ///< claims decided in parallel (0: all cores); verdicts do not depend on it
@@ -72,7 +72,7 @@ struct Certificate {
 };
 
 /// Decides the requested claims. Throws InputError for unknown claim ids.
-Certificate certify(const ParameterSet& ps, const std::string& parameter_file, const CertifyOptions& opt);
+Certificate certify_parameter_set(const ParameterSet& ps, const std::string& parameter_file, const CertifyOptions& opt);
 
 /// The certificate as JSON (kCertificateSchema; docs/certify.md).
 nlohmann::json to_json(const Certificate& cert);

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "relsafe/certify/interval.hpp"
+#include "relsafe/certify/interval_dual.hpp"
 
 #include "relsafe/verify/claims.hpp"
 #include "relsafe/verify/exact.hpp"
@@ -61,13 +62,20 @@ struct BoxProblem {
   std::vector<double> lo, hi;            ///< the domain
   std::vector<double> cuts_of_first;     ///< split coordinate 0 at these values first (branch points)
   std::function<verify::ClaimValues<Interval>(const Interval* x)> evaluate;  ///< runs under a RoundingGuard
+  /// Optional: the same formula over interval derivatives, for the mean-value form (runs under the guard).
+  std::function<verify::ClaimValues<detail::IntervalDual>(const detail::IntervalDual* x)> evaluate_gradient;
   /// Re-checks a candidate counterexample (called in round-to-nearest): fills the exact evaluation and
   /// returns true when the point is a counterexample.
   std::function<bool(std::span<const double> x, std::optional<verify::ExactEvaluation>& exact)> confirm;
+  /// How to choose the coordinate to split: empty = by smear (width × |gradient|, from the mean-value
+  /// form), else the coordinate of largest width × split_scale[i] (e.g. metres per unit of the coordinate).
+  std::vector<double> split_scale;
+  /// False for a relaxation (a box that violates it proves nothing): such boxes are split, never confirmed.
+  bool can_falsify = true;
 };
 ProverResult prove(const BoxProblem& problem, const ProverOptions& opt = {});
 
-/// The claim's sides enclosed on one box (lo[i], hi[i]) — for tests and reports. Throws
+/// The claim's sides enclosed on one box (lo[i], hi[i]), natural ∩ mean-value form — for tests and reports. Throws
 /// UndecidedBranch (interval.hpp) when the box straddles a branch of the formula.
 struct BoxEnclosure {
   std::vector<std::pair<double, double>> hypothesis_slack;  ///< lhs − rhs of each hypothesis

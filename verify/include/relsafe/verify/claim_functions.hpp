@@ -79,6 +79,7 @@ struct Sides {
   bool by_construction = false;  ///< an equality the coordinates satisfy identically (e.g. ‖p‖ = 2R)
   T lhs{};
   T rhs{};
+  bool involves_input = false;   ///< depends on the velocity v (family claims; see ClaimInInput)
 };
 
 template <class T>
@@ -91,8 +92,8 @@ struct ClaimValues {
   std::array<Vec2T<T>, kMaxQuantities> quantities{};  ///< named points of the instance (claim's quantity_names)
   int num_quantities = 0;
 
-  void hypothesis(const char* name, const T& lhs, const T& rhs, bool by_construction = false) {
-    hypotheses[static_cast<std::size_t>(num_hypotheses++)] = {name, by_construction, lhs, rhs};
+  void hypothesis(const char* name, const T& lhs, const T& rhs, bool by_construction = false, bool involves_input = false) {
+    hypotheses[static_cast<std::size_t>(num_hypotheses++)] = {name, by_construction, lhs, rhs, involves_input};
   }
   void quantity(const Vec2T<T>& q) { quantities[static_cast<std::size_t>(num_quantities++)] = q; }
   /// conclusion.lhs − conclusion.rhs: positive exactly where the conclusion fails.
@@ -137,31 +138,57 @@ template <class T>
 void add_error_and_speed_bounds(ClaimValues<T>& out, const ClaimConstants<T>& k, const Vec2T<T>& e,
                                 const Vec2T<T>& v) {
   out.hypothesis("|e|^2 <= r^2 (error bound: gamma, or M for thm5)", squared_norm(e), k.error_radius * k.error_radius);
-  out.hypothesis("|v|^2 <= kb^2 (Assumption 1)", squared_norm(v), k.speed_bound * k.speed_bound);
+  out.hypothesis("|v|^2 <= kb^2 (Assumption 1)", squared_norm(v), k.speed_bound * k.speed_bound, false, true);
 }
 
 }  // namespace claim_detail
+
+/// The family claims are linear in the velocity v: for fixed coordinates of the position part, F admits v
+/// at p̂ iff a_Fᵀv ≤ b_F (F's half-plane, conditions.hpp) and the conclusion is a_cᵀv ≤ b_c. This is that
+/// structure, built once here and used by the claims below and by the prover, which eliminates v by
+/// duality (certify/lagrangian.hpp).
+template <class T>
+struct ClaimInInput {
+  Vec2T<T> p_hat, e, p;
+  HalfPlane<T> admitted;    ///< F at the estimate p̂
+  HalfPlane<T> conclusion;  ///< (4.19): pᵀv ≤ 0, or (4.5) at the truth: pᵀv ≤ wα(‖p‖² − 4R²)
+};
+
+/// Boundary form, position coordinates [c, e_x, e_y]: p = circle_point(c, 2R), p̂ = p − e.
+template <class T>
+ClaimInInput<T> boundary_claim_in_input(Family family, const ClaimConstants<T>& k, const T* x);
+/// Everywhere form, position coordinates [p̂_x, p̂_y, e_x, e_y]: p = p̂ + e.
+template <class T>
+ClaimInInput<T> everywhere_claim_in_input(Family family, const ClaimConstants<T>& k, const T* x);
 
 /// Boundary (Nagumo) form, coordinates x = [c, e_x, e_y, v_x, v_y]: p = circle_point(c, 2R) so
 /// ‖p‖ = 2R, p̂ = p − e (e = p − p̂, §4.3), v ∈ U_ad by the coordinate bounds. Hypotheses: ‖e‖ ≤ r,
 /// ‖v‖ ≤ k_b, ‖p̂‖ ≤ ρ_max, and F's half-plane admits v at p̂. Conclusion (4.19): pᵀv ≤ 0.
 template <class T>
+ClaimInInput<T> boundary_claim_in_input(Family family, const ClaimConstants<T>& k, const T* x) {
+  ClaimInInput<T> s;
+  s.p = circle_point(x[0], T(T(2) * k.condition.R));
+  s.e = Vec2T<T>(x[1], x[2]);
+  s.p_hat = s.p - s.e;
+  s.admitted = family_halfplane(family, s.p_hat, k.condition);
+  s.conclusion = {s.p, T(0)};
+  return s;
+}
+
+template <class T>
 ClaimValues<T> evaluate_boundary_claim(Family family, const ClaimConstants<T>& k, const T* x) {
   ClaimValues<T> out;
   const T two_R = T(2) * k.condition.R;
-  const Vec2T<T> p = circle_point(x[0], two_R);
-  const Vec2T<T> e(x[1], x[2]);
+  const ClaimInInput<T> s = boundary_claim_in_input(family, k, x);
   const Vec2T<T> v(x[3], x[4]);
-  const Vec2T<T> p_hat = p - e;
-  out.hypothesis("|p|^2 = 4R^2 (p on the boundary of C)", squared_norm(p), two_R * two_R, true);
-  claim_detail::add_error_and_speed_bounds(out, k, e, v);
-  out.hypothesis("|p_hat|^2 <= rho_max^2 (estimate in D)", squared_norm(p_hat), k.rho_max * k.rho_max);
-  const HalfPlane<T> admitted = family_halfplane(family, p_hat, k.condition);
-  out.hypothesis("F admits v at p_hat: a(p_hat)^T v <= b(p_hat)", dot(admitted.a, v), admitted.b);
-  out.conclusion = {"p^T v <= 0 (4.19)", false, dot(p, v), T(0)};
-  out.quantity(p_hat);
-  out.quantity(e);
-  out.quantity(p);
+  out.hypothesis("|p|^2 = 4R^2 (p on the boundary of C)", squared_norm(s.p), two_R * two_R, true);
+  claim_detail::add_error_and_speed_bounds(out, k, s.e, v);
+  out.hypothesis("|p_hat|^2 <= rho_max^2 (estimate in D)", squared_norm(s.p_hat), k.rho_max * k.rho_max);
+  out.hypothesis("F admits v at p_hat: a(p_hat)^T v <= b(p_hat)", dot(s.admitted.a, v), s.admitted.b, false, true);
+  out.conclusion = {"p^T v <= 0 (4.19)", false, dot(s.conclusion.a, v), s.conclusion.b, true};
+  out.quantity(s.p_hat);
+  out.quantity(s.e);
+  out.quantity(s.p);
   out.quantity(v);
   return out;
 }
@@ -170,24 +197,31 @@ ClaimValues<T> evaluate_boundary_claim(Family family, const ClaimConstants<T>& k
 /// ‖v‖ ≤ k_b, ‖p̂‖, ‖p‖ ≤ ρ_max, F admits v at p̂ (and p ∈ C with truth_in_safe_set). Conclusion:
 /// Corollary 1's condition (4.5) at the true position, pᵀv ≤ wα(‖p‖² − 4R²) — cor1_halfplane(p).
 template <class T>
+ClaimInInput<T> everywhere_claim_in_input(Family family, const ClaimConstants<T>& k, const T* x) {
+  ClaimInInput<T> s;
+  s.p_hat = Vec2T<T>(x[0], x[1]);
+  s.e = Vec2T<T>(x[2], x[3]);
+  s.p = s.p_hat + s.e;
+  s.admitted = family_halfplane(family, s.p_hat, k.condition);
+  s.conclusion = cor1_halfplane(s.p, k.condition);  // Corollary 1's condition (4.5) at the true position
+  return s;
+}
+
+template <class T>
 ClaimValues<T> evaluate_everywhere_claim(Family family, const ClaimConstants<T>& k, const ClaimOptions& opt,
                                          const T* x) {
   ClaimValues<T> out;
-  const Vec2T<T> p_hat(x[0], x[1]);
-  const Vec2T<T> e(x[2], x[3]);
+  const ClaimInInput<T> s = everywhere_claim_in_input(family, k, x);
   const Vec2T<T> v(x[4], x[5]);
-  const Vec2T<T> p = p_hat + e;
-  claim_detail::add_error_and_speed_bounds(out, k, e, v);
-  out.hypothesis("|p_hat|^2 <= rho_max^2 (estimate in D)", squared_norm(p_hat), k.rho_max * k.rho_max);
-  out.hypothesis("|p|^2 <= rho_max^2 (truth in D)", squared_norm(p), k.rho_max * k.rho_max);
-  const HalfPlane<T> admitted = family_halfplane(family, p_hat, k.condition);
-  out.hypothesis("F admits v at p_hat: a(p_hat)^T v <= b(p_hat)", dot(admitted.a, v), admitted.b);
-  if (opt.truth_in_safe_set) out.hypothesis("0 <= h(p) (truth in C, for replay)", T(0), barrier_h(p, k.condition.R));
-  const HalfPlane<T> at_truth = cor1_halfplane(p, k.condition);
-  out.conclusion = {"p^T v <= w alpha (|p|^2 - 4R^2) (4.5)", false, dot(at_truth.a, v), at_truth.b};
-  out.quantity(p_hat);
-  out.quantity(e);
-  out.quantity(p);
+  claim_detail::add_error_and_speed_bounds(out, k, s.e, v);
+  out.hypothesis("|p_hat|^2 <= rho_max^2 (estimate in D)", squared_norm(s.p_hat), k.rho_max * k.rho_max);
+  out.hypothesis("|p|^2 <= rho_max^2 (truth in D)", squared_norm(s.p), k.rho_max * k.rho_max);
+  out.hypothesis("F admits v at p_hat: a(p_hat)^T v <= b(p_hat)", dot(s.admitted.a, v), s.admitted.b, false, true);
+  if (opt.truth_in_safe_set) out.hypothesis("0 <= h(p) (truth in C, for replay)", T(0), barrier_h(s.p, k.condition.R));
+  out.conclusion = {"p^T v <= w alpha (|p|^2 - 4R^2) (4.5)", false, dot(s.conclusion.a, v), s.conclusion.b, true};
+  out.quantity(s.p_hat);
+  out.quantity(s.e);
+  out.quantity(s.p);
   out.quantity(v);
   return out;
 }

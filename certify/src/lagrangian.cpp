@@ -1,0 +1,174 @@
+#include "relsafe/certify/lagrangian.hpp"
+
+#include <array>
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+
+#include "relsafe/certify/feasibility.hpp"
+#include "relsafe/certify/interval_dual.hpp"
+#include "relsafe/verify/claim_functions.hpp"
+
+namespace relsafe::certify {
+
+bool is_linear_in_input(verify::ClaimId id) {
+  const verify::ClaimForm f = verify::claim_form(id);
+  return f == verify::ClaimForm::boundary || f == verify::ClaimForm::everywhere;
+}
+
+namespace {
+
+double support_box(const Vec2& q, const VelocityBox& box) {
+  return std::max(q(0) * box.lo(0), q(0) * box.hi(0)) + std::max(q(1) * box.lo(1), q(1) * box.hi(1));
+}
+
+template <class F>
+double golden_minimum(F f, double lo, double hi) {
+  const double r = 0.5 * (std::sqrt(5.0) - 1.0);
+  double a = lo, b = hi, c = b - r * (b - a), d = a + r * (b - a);
+  double fc = f(c), fd = f(d);
+  for (int it = 0; it < 45; ++it) {
+    if (fc < fd) {
+      b = d;
+      d = c;
+      fd = fc;
+      c = b - r * (b - a);
+      fc = f(c);
+    } else {
+      a = c;
+      c = d;
+      fc = fd;
+      d = a + r * (b - a);
+      fd = f(d);
+    }
+  }
+  return 0.5 * (a + b);
+}
+
+double mid_of(const Interval& x) { return 0.5 * (x.lo() + x.hi()); }
+double mid_of(const detail::IntervalDual& x) { return 0.5 * (x.v.lo() + x.v.hi()); }
+
+template <class T>
+T support_box_t(const Vec2T<T>& q, const VelocityBox& box) {
+  return scalar_max(T(q(0) * T(box.lo(0))), T(q(0) * T(box.hi(0)))) + scalar_max(T(q(1) * T(box.lo(1))), T(q(1) * T(box.hi(1))));
+}
+
+template <class T>
+verify::ClaimInInput<T> in_input(const verify::Claim& claim, const verify::ClaimConstants<T>& k, const T* y) {
+  const Family f = verify::claim_family(claim.id);
+  return verify::claim_form(claim.id) == verify::ClaimForm::boundary ? verify::boundary_claim_in_input(f, k, y)
+                                                                     : verify::everywhere_claim_in_input(f, k, y);
+}
+
+/// The reduced claim at position coordinates y: the claim's hypotheses that do not involve v, and the
+/// dual conclusion λ b_F + min(σ_box, k_b‖·‖)(a_c − λ a_F) ≤ b_c.
+template <class T>
+verify::ClaimValues<T> dual_claim(const verify::Claim& claim, const verify::ClaimConstants<T>& k, const VelocityBox& box,
+                                  double lambda, int n, const T* y) {
+  std::array<T, 6> x{};
+  for (int i = 0; i < n; ++i) x[static_cast<std::size_t>(i)] = y[i];
+  x[static_cast<std::size_t>(n)] = T(Interval(box.lo(0), box.hi(0)));
+  x[static_cast<std::size_t>(n + 1)] = T(Interval(box.lo(1), box.hi(1)));
+  const verify::ClaimValues<T> full = verify::evaluate_claim(claim.id, k, claim.options, x.data());
+  verify::ClaimValues<T> out;
+  for (int i = 0; i < full.num_hypotheses; ++i) {
+    const auto& h = full.hypotheses[static_cast<std::size_t>(i)];
+    if (!h.involves_input) out.hypothesis(h.name, h.lhs, h.rhs, h.by_construction);
+  }
+  const verify::ClaimInInput<T> s = in_input(claim, k, y);
+  // Implied by "v in U_ad and F admits v": the family's QP is feasible at p̂ (feasibility.hpp). Stated so
+  // that estimates where F admits no admissible v are discharged as vacuous without any λ.
+  out.hypothesis("0 <= b_F(p_hat) - min_{v in U_ad} a_F(p_hat)^T v (F admits some v)", T(0),
+                 qp_feasibility_margin(verify::claim_family(claim.id), s.p_hat, k.condition, box));
+  const T lam(lambda);
+  const Vec2T<T> q(T(s.conclusion.a(0) - lam * s.admitted.a(0)), T(s.conclusion.a(1) - lam * s.admitted.a(1)));
+  const T by_box = support_box_t(q, box);
+  const T by_ball = k.speed_bound * scalar_sqrt(verify::squared_norm(q));
+  const T sigma = -scalar_max(T(-by_box), T(-by_ball));
+  out.conclusion = {"lambda b_F + sigma_V(a_c - lambda a_F) <= b_c (v eliminated by duality)", false,
+                    T(lam * s.admitted.b + sigma), s.conclusion.b};
+  return out;
+}
+
+}  // namespace
+
+double dual_multiplier(const Vec2& a_c, const Vec2& a_f, double b_f, const VelocityBox& box, double kb) {
+  auto phi = [&](double lam) {
+    const Vec2 q = a_c - lam * a_f;
+    return lam * b_f + std::min(support_box(q, box), kb * q.norm());
+  };
+  const double scale = a_f.norm();
+  if (!(scale > 0.0) || !std::isfinite(scale)) return 0.0;
+  const double lam_max = 4.0 * (a_c.norm() + 1.0) / scale;
+  std::array<double, 6> candidates{0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  int nc = 1;
+  for (int i = 0; i < 2; ++i)
+    if (a_f(i) != 0.0 && a_c(i) / a_f(i) > 0.0) candidates[static_cast<std::size_t>(nc++)] = a_c(i) / a_f(i);
+  candidates[static_cast<std::size_t>(nc++)] =
+      golden_minimum([&](double l) { return l * b_f + support_box(a_c - l * a_f, box); }, 0.0, lam_max);
+  candidates[static_cast<std::size_t>(nc++)] =
+      golden_minimum([&](double l) { return l * b_f + kb * (a_c - l * a_f).norm(); }, 0.0, lam_max);
+  double best = 0.0, best_value = phi(0.0);
+  for (int i = 1; i < nc; ++i) {
+    const double l = candidates[static_cast<std::size_t>(i)];
+    const double v = phi(l);
+    if (std::isfinite(v) && v < best_value) {
+      best_value = v;
+      best = l;
+    }
+  }
+  return best;
+}
+
+ProverResult prove_by_duality(const verify::Claim& claim, const ProverOptions& opt) {
+  if (!is_linear_in_input(claim.id))
+    throw std::invalid_argument("certify::prove_by_duality: not a family claim: " + std::string(verify::claim_name(claim.id)));
+  const int n = verify::claim_dimension(claim.id) - 2;
+  const VelocityBox box{Vec2(claim.variables[static_cast<std::size_t>(n)].lo, claim.variables[static_cast<std::size_t>(n + 1)].lo),
+                        Vec2(claim.variables[static_cast<std::size_t>(n)].hi, claim.variables[static_cast<std::size_t>(n + 1)].hi)};
+  BoxProblem problem;
+  for (int i = 0; i < n; ++i) {
+    problem.lo.push_back(claim.variables[static_cast<std::size_t>(i)].lo);
+    problem.hi.push_back(claim.variables[static_cast<std::size_t>(i)].hi);
+  }
+  // Split the longest side in metres: every coordinate is a length except the circle chart c, whose
+  // point moves about 2R per unit of c.
+  problem.split_scale.assign(static_cast<std::size_t>(n), 1.0);
+  if (verify::claim_form(claim.id) == verify::ClaimForm::boundary) {
+    problem.cuts_of_first = {-1.0, 1.0};
+    problem.split_scale[0] = 2.0 * claim.constants.condition.R;
+  }
+  problem.can_falsify = false;
+  const auto kd = claim.constants;
+  const auto ki = claim.constants.cast<Interval>();
+  const auto kg = claim.constants.cast<detail::IntervalDual>();
+  // λ from the box's midpoint, so that the natural and the centred evaluations of a box (and the centred
+  // form's value at the midpoint) use the same λ: the mean-value form needs f(m) and ∇f(X) of one
+  // function. The last midpoint's λ is kept (this problem's own cache: one search runs on one thread).
+  struct LambdaCache {
+    std::array<double, 6> mid{};
+    double lambda = 0.0;
+    bool valid = false;
+  };
+  auto cache = std::make_shared<LambdaCache>();
+  auto lambda_at = [&claim, kd, box, n, cache](auto const* y) {
+    std::array<double, 6> m{};
+    for (int i = 0; i < n; ++i) m[static_cast<std::size_t>(i)] = mid_of(y[i]);
+    if (cache->valid && cache->mid == m) return cache->lambda;
+    const verify::ClaimInInput<double> s = in_input(claim, kd, m.data());
+    cache->mid = m;
+    cache->lambda = dual_multiplier(s.conclusion.a, s.admitted.a, s.admitted.b, box, kd.speed_bound);
+    cache->valid = true;
+    return cache->lambda;
+  };
+  problem.evaluate = [&claim, ki, box, n, lambda_at](const Interval* y) {
+    return dual_claim(claim, ki, box, lambda_at(y), n, y);
+  };
+  problem.evaluate_gradient = [&claim, kg, box, n, lambda_at](const detail::IntervalDual* y) {
+    return dual_claim(claim, kg, box, lambda_at(y), n, y);
+  };
+  problem.confirm = [](std::span<const double>, std::optional<verify::ExactEvaluation>&) { return false; };
+  return prove(problem, opt);
+}
+
+}  // namespace relsafe::certify
