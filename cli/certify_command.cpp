@@ -25,7 +25,7 @@ using namespace relsafe::certify;
 struct CertifyCliOptions {
   std::string params;
   std::string claims;
-  double budget = 300.0;
+  double budget = 1200.0;
   long max_boxes = 4'000'000;
   long search_budget = 20000;
   std::uint64_t seed = 1;
@@ -187,7 +187,7 @@ Command add_certify_command(CLI::App& app) {
       "certify", "certificate of a parameter set: every claim proved, falsified or unknown (exit 0 / 1 / 3; docs/certify.md)");
   sub->add_option("params", st->params, "parameter set (YAML), e.g. examples/params/thesis-4.4.yaml")->required();
   sub->add_option("--claims", st->claims, "comma-separated claim ids (default: all): " + fmt::format("{}", fmt::join(certificate_claim_ids(), ", ")));
-  sub->add_option("--budget", st->budget, "wall-clock seconds for the whole certificate, shared equally by the claims")
+  sub->add_option("--budget", st->budget, "wall-clock safety net in seconds for the whole certificate, shared equally by the claims (verdicts are set by --max-boxes unless this binds)")
       ->capture_default_str();
   sub->add_option("--max-boxes", st->max_boxes, "prover boxes per pass of each claim (the deterministic budget)")->capture_default_str();
   sub->add_option("--search-budget", st->search_budget, "claim evaluations of the witness search per claim")->capture_default_str();

@@ -86,8 +86,9 @@ AssumptionResult check_kb_ball(const ParameterSet& ps) {
       }
     }
   r.margin = (kb2 - worst).to_double();
-  r.evidence = fmt::format("largest corner |v|^2 = {} at {} {} kb^2 = {} (exact rationals of the file's doubles)",
-                           text(worst), worst_corner, worst <= kb2 ? "<=" : ">", text(kb2));
+  r.evidence = fmt::format("largest corner |v|^2 = {:.17g} at {} {} kb^2 = {:.17g} (compared exactly, in the rationals "
+                           "of the file's doubles)",
+                           worst.to_double(), worst_corner, worst <= kb2 ? "<=" : ">", kb2.to_double());
   return r;
 }
 

@@ -115,6 +115,7 @@ CertificateEntry decide_pointwise(verify::ClaimId id, const ParameterSet& ps, in
   }
   e.status = result.status;
   e.coverage = result.coverage;
+  e.stopped_by = result.stopped_by;
   if (result.status == ProofStatus::proved) {
     e.method = fmt::format("{}, {} boxes", how, e.boxes);
     e.margin = result.certified_margin;
@@ -168,6 +169,7 @@ CertificateEntry decide_feasibility(Family f, const ParameterSet& ps, int robot,
   const ProverResult r = prove_qp_feasible(f, ps, robot, po);
   e.status = r.status;
   e.coverage = r.coverage;
+  e.stopped_by = r.stopped_by;
   e.boxes = r.boxes;
   if (r.status == ProofStatus::proved) {
     e.method = fmt::format("interval branch and bound over p_hat (CGAL Interval_nt, {} boxes)", r.boxes);
@@ -343,6 +345,7 @@ nlohmann::json to_json(const Certificate& c) {
                         {"margin_observed", optional_number(e.margin_observed)},
                         {"witness", e.witness.empty() ? nlohmann::json(nullptr) : w},
                         {"coverage", e.coverage},
+                        {"stopped_by", e.stopped_by},
                         {"boxes", e.boxes},
                         {"evaluations", e.evaluations},
                         {"seed", e.seed},

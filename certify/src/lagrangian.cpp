@@ -27,7 +27,7 @@ double golden_minimum(F f, double lo, double hi) {
   const double r = 0.5 * (std::sqrt(5.0) - 1.0);
   double a = lo, b = hi, c = b - r * (b - a), d = a + r * (b - a);
   double fc = f(c), fd = f(d);
-  for (int it = 0; it < 45; ++it) {
+  for (int it = 0; it < 24; ++it) {  // 0.618^24 ≈ 1e-5 of the bracket: any λ ≥ 0 is sound, this one is close
     if (fc < fd) {
       b = d;
       d = c;
@@ -64,18 +64,13 @@ verify::ClaimInInput<T> in_input(const verify::Claim& claim, const verify::Claim
 /// dual conclusion λ b_F + min(σ_box, k_b‖·‖)(a_c − λ a_F) ≤ b_c.
 template <class T>
 verify::ClaimValues<T> dual_claim(const verify::Claim& claim, const verify::ClaimConstants<T>& k, const VelocityBox& box,
-                                  double lambda, int n, const T* y) {
-  std::array<T, 6> x{};
-  for (int i = 0; i < n; ++i) x[static_cast<std::size_t>(i)] = y[i];
-  x[static_cast<std::size_t>(n)] = T(Interval(box.lo(0), box.hi(0)));
-  x[static_cast<std::size_t>(n + 1)] = T(Interval(box.lo(1), box.hi(1)));
-  const verify::ClaimValues<T> full = verify::evaluate_claim(claim.id, k, claim.options, x.data());
+                                  double lambda, const T* y) {
   verify::ClaimValues<T> out;
-  for (int i = 0; i < full.num_hypotheses; ++i) {
-    const auto& h = full.hypotheses[static_cast<std::size_t>(i)];
-    if (!h.involves_input) out.hypothesis(h.name, h.lhs, h.rhs, h.by_construction);
-  }
   const verify::ClaimInInput<T> s = in_input(claim, k, y);
+  if (verify::claim_form(claim.id) == verify::ClaimForm::boundary)
+    verify::add_boundary_position_hypotheses(out, k, s);
+  else
+    verify::add_everywhere_position_hypotheses(out, k, claim.options, s);
   // Implied by "v in U_ad and F admits v": the family's QP is feasible at p̂ (feasibility.hpp). Stated so
   // that estimates where F admits no admissible v are discharged as vacuous without any λ.
   out.hypothesis("0 <= b_F(p_hat) - min_{v in U_ad} a_F(p_hat)^T v (F admits some v)", T(0),
@@ -161,11 +156,11 @@ ProverResult prove_by_duality(const verify::Claim& claim, const ProverOptions& o
     cache->valid = true;
     return cache->lambda;
   };
-  problem.evaluate = [&claim, ki, box, n, lambda_at](const Interval* y) {
-    return dual_claim(claim, ki, box, lambda_at(y), n, y);
+  problem.evaluate = [&claim, ki, box, lambda_at](const Interval* y) {
+    return dual_claim(claim, ki, box, lambda_at(y), y);
   };
-  problem.evaluate_gradient = [&claim, kg, box, n, lambda_at](const detail::IntervalDual* y) {
-    return dual_claim(claim, kg, box, lambda_at(y), n, y);
+  problem.evaluate_gradient = [&claim, kg, box, lambda_at](const detail::IntervalDual* y) {
+    return dual_claim(claim, kg, box, lambda_at(y), y);
   };
   problem.confirm = [](std::span<const double>, std::optional<verify::ExactEvaluation>&) { return false; };
   return prove(problem, opt);

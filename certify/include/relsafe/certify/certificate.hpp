@@ -29,7 +29,7 @@ std::vector<std::string> certificate_claim_ids();
 
 struct CertifyOptions {
   std::vector<std::string> claims;   ///< ids to decide; empty = all
-  double budget_seconds = 300.0;     ///< wall-clock budget of the whole certificate, shared equally by the claims
+  double budget_seconds = 1200.0;    ///< wall-clock safety net of the whole certificate, shared equally by the claims
   long max_boxes = 4'000'000;        ///< prover boxes per pass of a claim (the deterministic budget; docs/certify.md)
   long falsifier_budget = 20000;     ///< claim evaluations of the witness search per claim
   std::uint64_t seed = 1;            ///< seeds the witness search (verify::claim_seed per claim)
@@ -50,6 +50,7 @@ struct CertificateEntry {
   std::vector<std::pair<std::string, std::string>> witness;  ///< named exact values
   std::optional<verify::ExactEvaluation> exact;               ///< sides of every inequality at the witness
   double coverage = 0.0;
+  std::string stopped_by;  ///< the prover's last pass: "complete", "box budget", "time budget", ...
   long boxes = 0;
   long evaluations = 0;
   std::uint64_t seed = 0;

@@ -131,17 +131,6 @@ Vec2T<T> circle_point(const T& c, const T& radius) {
   return Vec2T<T>(mirrored ? T(-x) : x, y);
 }
 
-namespace claim_detail {
-
-/// Assumption 1 (§4.3) and the analysis domain, shared by the family claims.
-template <class T>
-void add_error_and_speed_bounds(ClaimValues<T>& out, const ClaimConstants<T>& k, const Vec2T<T>& e,
-                                const Vec2T<T>& v) {
-  out.hypothesis("|e|^2 <= r^2 (error bound: gamma, or M for thm5)", squared_norm(e), k.error_radius * k.error_radius);
-  out.hypothesis("|v|^2 <= kb^2 (Assumption 1)", squared_norm(v), k.speed_bound * k.speed_bound, false, true);
-}
-
-}  // namespace claim_detail
 
 /// The family claims are linear in the velocity v: for fixed coordinates of the position part, F admits v
 /// at p̂ iff a_Fᵀv ≤ b_F (F's half-plane, conditions.hpp) and the conclusion is a_cᵀv ≤ b_c. This is that
@@ -175,15 +164,22 @@ ClaimInInput<T> boundary_claim_in_input(Family family, const ClaimConstants<T>& 
   return s;
 }
 
+/// The boundary form's hypotheses that do not involve v: ‖p‖ = 2R (by construction), ‖e‖ ≤ r, ‖p̂‖ ≤ ρ_max.
+template <class T>
+void add_boundary_position_hypotheses(ClaimValues<T>& out, const ClaimConstants<T>& k, const ClaimInInput<T>& s) {
+  const T two_R = T(2) * k.condition.R;
+  out.hypothesis("|p|^2 = 4R^2 (p on the boundary of C)", squared_norm(s.p), two_R * two_R, true);
+  out.hypothesis("|e|^2 <= r^2 (error bound: gamma, or M for thm5)", squared_norm(s.e), k.error_radius * k.error_radius);
+  out.hypothesis("|p_hat|^2 <= rho_max^2 (estimate in D)", squared_norm(s.p_hat), k.rho_max * k.rho_max);
+}
+
 template <class T>
 ClaimValues<T> evaluate_boundary_claim(Family family, const ClaimConstants<T>& k, const T* x) {
   ClaimValues<T> out;
-  const T two_R = T(2) * k.condition.R;
   const ClaimInInput<T> s = boundary_claim_in_input(family, k, x);
   const Vec2T<T> v(x[3], x[4]);
-  out.hypothesis("|p|^2 = 4R^2 (p on the boundary of C)", squared_norm(s.p), two_R * two_R, true);
-  claim_detail::add_error_and_speed_bounds(out, k, s.e, v);
-  out.hypothesis("|p_hat|^2 <= rho_max^2 (estimate in D)", squared_norm(s.p_hat), k.rho_max * k.rho_max);
+  add_boundary_position_hypotheses(out, k, s);
+  out.hypothesis("|v|^2 <= kb^2 (Assumption 1)", squared_norm(v), k.speed_bound * k.speed_bound, false, true);
   out.hypothesis("F admits v at p_hat: a(p_hat)^T v <= b(p_hat)", dot(s.admitted.a, v), s.admitted.b, false, true);
   out.conclusion = {"p^T v <= 0 (4.19)", false, dot(s.conclusion.a, v), s.conclusion.b, true};
   out.quantity(s.p_hat);
@@ -207,17 +203,26 @@ ClaimInInput<T> everywhere_claim_in_input(Family family, const ClaimConstants<T>
   return s;
 }
 
+/// The everywhere form's hypotheses that do not involve v: ‖e‖ ≤ r, ‖p̂‖, ‖p‖ ≤ ρ_max (and p ∈ C with
+/// truth_in_safe_set).
+template <class T>
+void add_everywhere_position_hypotheses(ClaimValues<T>& out, const ClaimConstants<T>& k, const ClaimOptions& opt,
+                                        const ClaimInInput<T>& s) {
+  out.hypothesis("|e|^2 <= r^2 (error bound: gamma, or M for thm5)", squared_norm(s.e), k.error_radius * k.error_radius);
+  out.hypothesis("|p_hat|^2 <= rho_max^2 (estimate in D)", squared_norm(s.p_hat), k.rho_max * k.rho_max);
+  out.hypothesis("|p|^2 <= rho_max^2 (truth in D)", squared_norm(s.p), k.rho_max * k.rho_max);
+  if (opt.truth_in_safe_set) out.hypothesis("0 <= h(p) (truth in C, for replay)", T(0), barrier_h(s.p, k.condition.R));
+}
+
 template <class T>
 ClaimValues<T> evaluate_everywhere_claim(Family family, const ClaimConstants<T>& k, const ClaimOptions& opt,
                                          const T* x) {
   ClaimValues<T> out;
   const ClaimInInput<T> s = everywhere_claim_in_input(family, k, x);
   const Vec2T<T> v(x[4], x[5]);
-  claim_detail::add_error_and_speed_bounds(out, k, s.e, v);
-  out.hypothesis("|p_hat|^2 <= rho_max^2 (estimate in D)", squared_norm(s.p_hat), k.rho_max * k.rho_max);
-  out.hypothesis("|p|^2 <= rho_max^2 (truth in D)", squared_norm(s.p), k.rho_max * k.rho_max);
+  add_everywhere_position_hypotheses(out, k, opt, s);
+  out.hypothesis("|v|^2 <= kb^2 (Assumption 1)", squared_norm(v), k.speed_bound * k.speed_bound, false, true);
   out.hypothesis("F admits v at p_hat: a(p_hat)^T v <= b(p_hat)", dot(s.admitted.a, v), s.admitted.b, false, true);
-  if (opt.truth_in_safe_set) out.hypothesis("0 <= h(p) (truth in C, for replay)", T(0), barrier_h(s.p, k.condition.R));
   out.conclusion = {"p^T v <= w alpha (|p|^2 - 4R^2) (4.5)", false, dot(s.conclusion.a, v), s.conclusion.b, true};
   out.quantity(s.p_hat);
   out.quantity(s.e);
