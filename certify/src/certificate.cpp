@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <mutex>
+#include <numbers>
 #include <thread>
 
 #include "relsafe/certify/assumptions.hpp"
@@ -179,6 +180,15 @@ CertificateEntry decide_feasibility(Family f, const ParameterSet& ps, int robot,
     if (r.exact) {
       take_witness(e, *r.exact);
       e.margin = -r.exact->violation;
+    }
+    // A more telling witness than the first box found: the estimate just outside the collision disc
+    // in the worst direction, where the margin is most negative (checked the same way).
+    const double th = region.worst_direction_deg * std::numbers::pi / 180.0;
+    const double r2 = region.two_R * (1.0 + 1e-12);
+    const verify::ExactEvaluation at_disc = check_qp_feasibility_at(f, ps, robot, Vec2(r2 * std::cos(th), r2 * std::sin(th)));
+    if (at_disc.counterexample() && (!e.margin || -at_disc.violation < *e.margin)) {
+      take_witness(e, at_disc);
+      e.margin = -at_disc.violation;
     }
   } else {
     e.method = "interval branch and bound (budget exhausted)";
@@ -392,7 +402,7 @@ std::string to_markdown(const Certificate& c, const std::string& figure) {
   std::string md;
   md += fmt::format("# Certificate: {}\n\n", c.params.name);
   md += fmt::format("Parameter file `{}`, relsafe {}, schema `{}`.  \n", c.parameter_file, kVersion, kCertificateSchema);
-  md += fmt::format("Budget {:g} s ({:.3g} s per claim, at most {} prover boxes per claim), witness-search seed {}, "
+  md += fmt::format("Budget {:g} s ({:.3g} s per claim, at most {} prover boxes per pass of a claim), witness-search seed {}, "
                     "{:.1f} s in all.\n\n",
                     c.options.budget_seconds, c.per_claim_seconds, c.options.max_boxes, c.options.seed, c.seconds);
   md += fmt::format("**{}** — exit status {}.\n\n", statuses_line(c), c.exit_status());

@@ -126,6 +126,35 @@ std::string interval_text(const Interval& x) {
 
 }  // namespace
 
+verify::ExactEvaluation check_qp_feasibility_at(Family family, const ParameterSet& ps, int robot, const Vec2& p_hat) {
+  const ConditionParams<Interval> ci = family_constants(family, ps, robot).cast<Interval>();
+  const Interval rho(ps.rho_max);
+  const Interval pt[2] = {Interval(p_hat(0)), Interval(p_hat(1))};
+  verify::ClaimValues<Interval> v;
+  {
+    RoundingGuard guard;  // released before anything is printed
+    v = feasibility_claim(family, ci, ps.limits.v, rho, pt);
+  }
+  verify::ExactEvaluation ev;
+  ev.in_domain = std::abs(p_hat(0)) <= ps.rho_max && std::abs(p_hat(1)) <= ps.rho_max;
+  ev.hypotheses_hold = ev.in_domain;
+  for (int i = 0; i < v.num_hypotheses; ++i) {
+    const auto& h = v.hypotheses[static_cast<std::size_t>(i)];
+    verify::ExactSides s{h.name, false, interval_text(h.lhs), interval_text(h.rhs), h.lhs.lo(), h.rhs.lo(),
+                         certainly_le(h.lhs, h.rhs)};
+    ev.hypotheses_hold = ev.hypotheses_hold && s.holds;
+    ev.hypotheses.push_back(s);
+  }
+  const Interval phi = v.conclusion.rhs;
+  ev.conclusion = {v.conclusion.name, false, "0", interval_text(phi), 0.0, phi.lo(), phi.lo() >= 0.0};
+  ev.violated = phi.hi() < 0.0;
+  ev.violation = -phi.hi();
+  ev.violation_exact = interval_text(-phi);
+  ev.quantities = {{"p_hat", fmt::format("({}, {})", p_hat(0), p_hat(1))}};
+  ev.coordinates = {fmt::format("{}", p_hat(0)), fmt::format("{}", p_hat(1))};
+  return ev;
+}
+
 ProverResult prove_qp_feasible(Family family, const ParameterSet& ps, int robot, const ProverOptions& opt) {
   const ConditionParams<double> c = family_constants(family, ps, robot);
   const ConditionParams<Interval> ci = c.cast<Interval>();
@@ -135,33 +164,9 @@ ProverResult prove_qp_feasible(Family family, const ParameterSet& ps, int robot,
   problem.lo = {-ps.rho_max, -ps.rho_max};
   problem.hi = {ps.rho_max, ps.rho_max};
   problem.evaluate = [family, ci, box, rho](const Interval* x) { return feasibility_claim(family, ci, box, rho, x); };
-  problem.confirm = [family, ci, box, rho](std::span<const double> x, std::optional<verify::ExactEvaluation>& exact) {
-    // φ and the hypotheses in interval arithmetic at the point itself: rigorous signs.
-    const Interval pt[2] = {Interval(x[0]), Interval(x[1])};
-    verify::ClaimValues<Interval> v;
-    {
-      RoundingGuard guard;  // released before anything is printed
-      v = feasibility_claim(family, ci, box, rho, pt);
-    }
-    verify::ExactEvaluation ev;
-    ev.in_domain = std::abs(x[0]) <= rho.lo() && std::abs(x[1]) <= rho.lo();
-    ev.hypotheses_hold = ev.in_domain;
-    for (int i = 0; i < v.num_hypotheses; ++i) {
-      const auto& h = v.hypotheses[static_cast<std::size_t>(i)];
-      verify::ExactSides s{h.name, false, interval_text(h.lhs), interval_text(h.rhs), h.lhs.lo(), h.rhs.lo(),
-                           certainly_le(h.lhs, h.rhs)};
-      ev.hypotheses_hold = ev.hypotheses_hold && s.holds;
-      ev.hypotheses.push_back(s);
-    }
-    const Interval phi = v.conclusion.rhs;
-    ev.conclusion = {v.conclusion.name, false, "0", interval_text(phi), 0.0, phi.lo(), phi.lo() >= 0.0};
-    ev.violated = phi.hi() < 0.0;
-    ev.violation = -phi.hi();
-    ev.violation_exact = interval_text(-phi);
-    ev.quantities = {{"p_hat", fmt::format("({}, {})", x[0], x[1])}};
-    ev.coordinates = {fmt::format("{}", x[0]), fmt::format("{}", x[1])};
-    exact = ev;
-    return ev.counterexample();
+  problem.confirm = [family, &ps, robot](std::span<const double> x, std::optional<verify::ExactEvaluation>& exact) {
+    exact = check_qp_feasibility_at(family, ps, robot, Vec2(x[0], x[1]));
+    return exact->counterexample();
   };
   return prove(problem, opt);
 }

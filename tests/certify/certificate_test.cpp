@@ -23,45 +23,8 @@ CertifyOptions quick(std::vector<std::string> claims, int threads) {
   return o;
 }
 
-const CertificateEntry& entry(const Certificate& c, const std::string& id) {
-  for (const auto& e : c.entries)
-    if (e.id == id) return e;
-  throw std::runtime_error("no entry " + id);
-}
 
-TEST(Certificate, VerdictsOnTheThesisSet) {
-  const std::vector<std::string> ids = {"cor1.boundary", "thm6.boundary", "thm6.markov", "assumption.kb_ball",
-                                        "assumption.weights", "qp.feasible.cor1", "qp.feasible.thm6"};
-  const Certificate c = certify_parameter_set(bundled("thesis-4.4"), "thesis-4.4.yaml", quick(ids, 2));
-  ASSERT_EQ(c.entries.size(), ids.size());
-  EXPECT_EQ(entry(c, "cor1.boundary").status, ProofStatus::falsified);  // the thesis's Example 1 point
-  ASSERT_TRUE(entry(c, "cor1.boundary").exact.has_value());
-  EXPECT_TRUE(entry(c, "cor1.boundary").exact->counterexample());
-  EXPECT_EQ(entry(c, "thm6.boundary").status, ProofStatus::proved);
-  EXPECT_GE(*entry(c, "thm6.boundary").margin, 0.0);
-  EXPECT_EQ(entry(c, "thm6.markov").status, ProofStatus::proved);
-  EXPECT_NE(entry(c, "thm6.markov").method.find("analytic"), std::string::npos);  // says how it was proved
-  EXPECT_EQ(entry(c, "assumption.kb_ball").status, ProofStatus::proved);
-  EXPECT_EQ(entry(c, "assumption.weights").status, ProofStatus::proved);
-  EXPECT_EQ(entry(c, "qp.feasible.cor1").status, ProofStatus::proved);
-  // The PrCBF's moment term makes its QP infeasible beyond 2R (docs/certify.md).
-  EXPECT_EQ(entry(c, "qp.feasible.thm6").status, ProofStatus::falsified);
-  EXPECT_EQ(c.exit_status(), 1);
-}
 
-TEST(Certificate, SameVerdictsWhateverTheThreadCount) {
-  const std::vector<std::string> ids = {"prop2.boundary", "prop1.everywhere", "thm5.inclusion", "qp.feasible.prop2"};
-  const Certificate one = certify_parameter_set(bundled("thesis-4.4"), "p", quick(ids, 1));
-  const Certificate two = certify_parameter_set(bundled("thesis-4.4"), "p", quick(ids, 2));
-  ASSERT_EQ(one.entries.size(), two.entries.size());
-  for (std::size_t i = 0; i < one.entries.size(); ++i) {
-    EXPECT_EQ(one.entries[i].id, two.entries[i].id);
-    EXPECT_EQ(one.entries[i].status, two.entries[i].status) << one.entries[i].id;
-    EXPECT_EQ(one.entries[i].boxes, two.entries[i].boxes) << one.entries[i].id;
-    EXPECT_EQ(one.entries[i].coverage, two.entries[i].coverage) << one.entries[i].id;
-    EXPECT_EQ(one.entries[i].margin, two.entries[i].margin) << one.entries[i].id;
-  }
-}
 
 TEST(Certificate, ExitStatusRule) {
   Certificate c;

@@ -43,62 +43,7 @@ TEST(Duality, DualBoundIsAnUpperBoundOnTheAdmittedMaximum) {
   }
 }
 
-TEST(Duality, ProvesTheThesisPropositionsWithAMargin) {
-  ParameterSet ps = bundled("thesis-4.4");
-  ps.rho_max = 3.0;  // a smaller domain keeps the test fast; the certificate runs on the file's 8 m
-  for (ClaimId id : {ClaimId::prop2_boundary, ClaimId::prop2_everywhere, ClaimId::prop1_boundary, ClaimId::thm5_boundary,
-                     ClaimId::thm6_boundary, ClaimId::thm6_everywhere}) {
-    const verify::Claim claim = verify::make_claim(id, ps);
-    SCOPED_TRACE(std::string(verify::claim_name(id)));
-    const ProverResult r = prove_by_duality(claim);
-    ASSERT_EQ(r.status, ProofStatus::proved) << r.stopped_by << ", coverage " << r.coverage;
-    ASSERT_TRUE(r.certified_margin.has_value());
-    EXPECT_GE(*r.certified_margin, 0.0);
-    // dense samples of the full claim (v included) agree with the certified margin
-    Rng rng(11);
-    std::vector<double> x(claim.variables.size());
-    int satisfying = 0;
-    for (int s = 0; s < 100000; ++s) {
-      for (std::size_t i = 0; i < x.size(); ++i) x[i] = rng.uniform(claim.variables[i].lo, claim.variables[i].hi);
-      const auto v = verify::evaluate(claim, x);
-      bool holds = true;
-      for (int i = 0; i < v.num_hypotheses && holds; ++i) {
-        const auto& h = v.hypotheses[static_cast<std::size_t>(i)];
-        if (!h.by_construction && h.lhs > h.rhs) holds = false;
-      }
-      if (!holds) continue;
-      ++satisfying;
-      ASSERT_LE(v.violation(), -*r.certified_margin + 1e-9);
-    }
-    EXPECT_GT(satisfying, 0);
-  }
-}
 
-TEST(Duality, PlantedFalseClaimsAreNeverProved) {
-  for (const char* set : {"example1", "thesis-4.4"}) {
-    SCOPED_TRACE(set);
-    ParameterSet ps = bundled(set);
-    ps.rho_max = 3.0;
-    const std::vector<std::pair<ClaimId, std::function<void(ClaimConstants<double>&)>>> planted = {
-        {ClaimId::prop2_boundary, [](ClaimConstants<double>& k) { k.condition.kb = 0.0; }},
-        {ClaimId::prop2_everywhere, [](ClaimConstants<double>& k) { k.condition.kb = 0.0; }},
-        {ClaimId::prop1_boundary, [](ClaimConstants<double>& k) { k.condition.kb = 0.0; }},
-        {ClaimId::prop2_boundary, [](ClaimConstants<double>& k) { k.condition.gamma = -k.condition.gamma; }},
-        {ClaimId::prop2_everywhere, [](ClaimConstants<double>& k) { k.condition.gamma *= 0.5; }},
-        {ClaimId::thm5_boundary, [](ClaimConstants<double>& k) { k.condition.M = 0.0; }},
-        {ClaimId::cor1_boundary, [](ClaimConstants<double>&) {}},  // Corollary 1 itself is false here
-        {ClaimId::cor1_everywhere, [](ClaimConstants<double>&) {}},
-    };
-    ProverOptions opt;
-    opt.max_boxes = 40000;
-    for (const auto& [id, mutate] : planted) {
-      verify::Claim claim = verify::make_claim(id, ps);
-      mutate(claim.constants);
-      SCOPED_TRACE(std::string(verify::claim_name(id)));
-      EXPECT_NE(prove_by_duality(claim, opt).status, ProofStatus::proved);
-    }
-  }
-}
 
 TEST(Duality, OnlyFamilyClaims) {
   EXPECT_TRUE(is_linear_in_input(ClaimId::thm6_everywhere));

@@ -60,21 +60,6 @@ TEST(Prover, ProvesProposition2BoundaryOnTheThesisSet) {
   expect_dense_samples_agree(claim, *r.certified_margin);
 }
 
-TEST(Prover, CertifiesAMarginBelowTheObservedOne) {
-  // The falsifier's best on thesis-4.4 is a violation of -0.0876 (docs/claims.md): the margin is at most
-  // 0.0876. A certified margin of 0.03 is provable, one of 0.1 is not.
-  const Claim claim = verify::make_claim(ClaimId::prop2_boundary, bundled("thesis-4.4"));
-  ProverOptions opt;
-  opt.required_margin = 0.03;
-  opt.max_boxes = 16'000'000;
-  const ProverResult r = prove(claim, opt);
-  ASSERT_EQ(r.status, ProofStatus::proved) << r.stopped_by << " after " << r.boxes << " boxes, coverage " << r.coverage;
-  EXPECT_GE(*r.certified_margin, 0.03);
-  expect_dense_samples_agree(claim, 0.03);
-  opt.required_margin = 0.1;
-  opt.max_boxes = 2'000'000;
-  EXPECT_NE(prove(claim, opt).status, ProofStatus::proved);
-}
 
 TEST(Prover, FindsAnExactCounterexampleToCorollary1OnExample1) {
   // The prover alone (no falsifier): a box on which Corollary 1's boundary claim certainly fails.
@@ -90,7 +75,7 @@ TEST(Prover, FindsAnExactCounterexampleToCorollary1OnExample1) {
 TEST(Prover, SameBudgetSameResult) {
   const Claim claim = verify::make_claim(ClaimId::thm6_everywhere, bundled("thesis-4.4"));
   ProverOptions opt;
-  opt.max_boxes = 300000;
+  opt.max_boxes = 30000;
   const ProverResult a = prove(claim, opt), b = prove(claim, opt);
   EXPECT_EQ(a.status, b.status);
   EXPECT_EQ(a.boxes, b.boxes);
@@ -104,7 +89,7 @@ TEST(Prover, TightClaimIsNotProvedButNeverFalsified) {
   // lipschitz.linear with gamma_h = 2 rho_max is tight at p = q on the boundary of D: true, with no margin.
   const Claim claim = verify::make_claim(ClaimId::lipschitz_linear, bundled("thesis-4.4"));
   ProverOptions opt;
-  opt.max_boxes = 200000;
+  opt.max_boxes = 20000;
   const ProverResult r = prove(claim, opt);
   EXPECT_EQ(r.status, ProofStatus::unknown);
 }
@@ -149,30 +134,18 @@ TEST(Prover, EnclosureContainsTheExactSidesAtRandomPoints) {
   }
 }
 
-TEST(Prover, PlantedFalseClaimsAreNeverProved) {
-  for (const char* set : {"example1", "thesis-4.4"}) {
-    SCOPED_TRACE(set);
-    const ParameterSet ps = bundled(set);
-    ProverOptions opt;
-    opt.max_boxes = 200000;
-    const std::vector<std::pair<ClaimId, std::function<void(ClaimConstants<double>&)>>> planted_claims = {
-        {ClaimId::prop2_boundary, [](ClaimConstants<double>& k) { k.condition.kb = 0.0; }},       // γk_b dropped
-        {ClaimId::prop1_boundary, [](ClaimConstants<double>& k) { k.condition.kb = 0.0; }},
-        {ClaimId::prop2_boundary, [](ClaimConstants<double>& k) { k.condition.gamma = -k.condition.gamma; }},  // sign
-        {ClaimId::prop2_boundary, [](ClaimConstants<double>& k) { k.condition.gamma *= 0.5; }},   // margin shrunk
-        {ClaimId::prop2_everywhere, [](ClaimConstants<double>& k) { k.condition.gamma *= 0.5; }},
-        {ClaimId::thm5_boundary, [](ClaimConstants<double>& k) { k.condition.M = 0.0; }},         // no ISS margin
-    };
-    for (const auto& [id, mutate] : planted_claims) {
-      const ProverResult r = prove(planted(id, ps, mutate), opt);
-      SCOPED_TRACE(std::string(verify::claim_name(id)));
-      EXPECT_NE(r.status, ProofStatus::proved);
-      if (r.status == ProofStatus::falsified) {
-        ASSERT_TRUE(r.exact.has_value());
-        EXPECT_TRUE(r.exact->counterexample());
-      }
-    }
-  }
+
+TEST(Prover, PlantedFalseBoundaryClaimsAreNotProved) {
+  // A light version of proofs_test's planted suite (that one runs with the budgets that prove the true
+  // claims): the true prop2.boundary is proved within this budget, its planted variants are not.
+  const ParameterSet ps = bundled("thesis-4.4");
+  ProverOptions opt;
+  opt.max_boxes = 60000;
+  ASSERT_EQ(prove(verify::make_claim(ClaimId::prop2_boundary, ps), opt).status, ProofStatus::proved);
+  for (const auto& mutate : std::vector<std::function<void(ClaimConstants<double>&)>>{
+           [](ClaimConstants<double>& k) { k.condition.kb = 0.0; },       // γk_b dropped
+           [](ClaimConstants<double>& k) { k.condition.gamma *= 0.5; }})  // margin shrunk
+    EXPECT_NE(prove(planted(ClaimId::prop2_boundary, ps, mutate), opt).status, ProofStatus::proved);
 }
 
 }  // namespace

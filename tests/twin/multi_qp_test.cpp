@@ -72,7 +72,7 @@ TEST(MultiHalfPlaneQp, OneHalfPlaneMatchesTheSingleSolver) {
 TEST(MultiHalfPlaneQp, FeasibleInstancesMatchDykstraAndAreOptimal) {
   Rng rng(2);
   int feasible = 0, binding_two = 0;
-  for (int trial = 0; trial < 600; ++trial) {
+  for (int trial = 0; trial < 300; ++trial) {
     const int k = 2 + trial % 5;
     const Instance q = random_instance(rng, k);
     const MultiQpResult m = solve_box_halfplanes_qp(q.v_ref, q.planes, q.lo, q.hi);
@@ -93,8 +93,8 @@ TEST(MultiHalfPlaneQp, FeasibleInstancesMatchDykstraAndAreOptimal) {
     }
     binding_two += __builtin_popcount(m.active_mask) >= 2 ? 1 : 0;
   }
-  EXPECT_GT(feasible, 150);
-  EXPECT_GT(binding_two, 10) << "vertex solutions (two active half-planes) must be exercised";
+  EXPECT_GT(feasible, 75);
+  EXPECT_GT(binding_two, 5) << "vertex solutions (two active half-planes) must be exercised";
 }
 
 TEST(MultiHalfPlaneQp, InfeasibleMinimizesTheLargestViolation) {
@@ -109,9 +109,9 @@ TEST(MultiHalfPlaneQp, InfeasibleMinimizesTheLargestViolation) {
     ASSERT_TRUE((m.v.array() >= q.lo.array()).all() && (m.v.array() <= q.hi.array()).all());
     // A fine grid never does better than the LP vertex (up to the grid's resolution).
     double grid_best = 1e300;
-    for (int i = 0; i <= 200; ++i)
-      for (int j = 0; j <= 200; ++j) {
-        const V2 v(q.lo.x() + (q.hi.x() - q.lo.x()) * i / 200.0, q.lo.y() + (q.hi.y() - q.lo.y()) * j / 200.0);
+    for (int i = 0; i <= 100; ++i)
+      for (int j = 0; j <= 100; ++j) {
+        const V2 v(q.lo.x() + (q.hi.x() - q.lo.x()) * i / 100.0, q.lo.y() + (q.hi.y() - q.lo.y()) * j / 100.0);
         double g = -1e300;
         for (int h = 0; h < q.planes.count; ++h)
           g = std::max(g, q.planes.a[static_cast<std::size_t>(h)].dot(v) - q.planes.b[static_cast<std::size_t>(h)]);

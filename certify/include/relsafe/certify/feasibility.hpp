@@ -16,6 +16,7 @@
 #include "relsafe/certify/prover.hpp"
 #include "relsafe/core/conditions.hpp"
 #include "relsafe/core/params.hpp"
+#include "relsafe/verify/exact.hpp"
 
 namespace relsafe::certify {
 
@@ -63,6 +64,10 @@ FeasibilityRegion analyze_qp_feasibility(Family family, const ParameterSet& ps, 
 /// The claim ∀ p̂ with 2R ≤ ‖p̂‖ ≤ ρ_max: φ(p̂) ≥ 0, by interval branch and bound over [−ρ_max, ρ_max]².
 /// A counterexample is confirmed by evaluating φ in interval arithmetic at the point (a rigorous sign).
 ProverResult prove_qp_feasible(Family family, const ParameterSet& ps, int robot, const ProverOptions& opt = {});
+
+/// The feasibility claim at one estimate, in interval arithmetic at the point (rigorous signs):
+/// `counterexample()` when 2R <= ‖p̂‖ <= ρ_max certainly holds and φ(p̂) < 0 certainly.
+verify::ExactEvaluation check_qp_feasibility_at(Family family, const ParameterSet& ps, int robot, const Vec2& p_hat);
 
 /// The robot's condition constants as the claims use them.
 ConditionParams<double> family_constants(Family family, const ParameterSet& ps, int robot);
