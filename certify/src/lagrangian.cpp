@@ -18,9 +18,6 @@ bool is_linear_in_input(verify::ClaimId id) {
 
 namespace {
 
-double support_box(const Vec2& q, const VelocityBox& box) {
-  return std::max(q(0) * box.lo(0), q(0) * box.hi(0)) + std::max(q(1) * box.lo(1), q(1) * box.hi(1));
-}
 
 template <class F>
 double golden_minimum(F f, double lo, double hi) {
@@ -45,13 +42,12 @@ double golden_minimum(F f, double lo, double hi) {
   return 0.5 * (a + b);
 }
 
-double mid_of(const Interval& x) { return 0.5 * (x.lo() + x.hi()); }
-double mid_of(const detail::IntervalDual& x) { return 0.5 * (x.v.lo() + x.v.hi()); }
+// The midpoint exactly as the prover's mean-value form computes it (prover.cpp, `centre`), so that a box
+// and its midpoint get the same λ — the form needs f(m) and ∇f(X) of one function. A point interval
+// [m, m] gives m.
+double mid_of(const Interval& x) { return x.lo() + 0.5 * (x.hi() - x.lo()); }
+double mid_of(const detail::IntervalDual& x) { return mid_of(x.v); }
 
-template <class T>
-T support_box_t(const Vec2T<T>& q, const VelocityBox& box) {
-  return scalar_max(T(q(0) * T(box.lo(0))), T(q(0) * T(box.hi(0)))) + scalar_max(T(q(1) * T(box.lo(1))), T(q(1) * T(box.hi(1))));
-}
 
 template <class T>
 verify::ClaimInInput<T> in_input(const verify::Claim& claim, const verify::ClaimConstants<T>& k, const T* y) {
@@ -77,7 +73,7 @@ verify::ClaimValues<T> dual_claim(const verify::Claim& claim, const verify::Clai
                  qp_feasibility_margin(verify::claim_family(claim.id), s.p_hat, k.condition, box));
   const T lam(lambda);
   const Vec2T<T> q(T(s.conclusion.a(0) - lam * s.admitted.a(0)), T(s.conclusion.a(1) - lam * s.admitted.a(1)));
-  const T by_box = support_box_t(q, box);
+  const T by_box = box_support(q, box);
   const T by_ball = k.speed_bound * scalar_sqrt(verify::squared_norm(q));
   const T sigma = -scalar_max(T(-by_box), T(-by_ball));
   out.conclusion = {"lambda b_F + sigma_V(a_c - lambda a_F) <= b_c (v eliminated by duality)", false,
@@ -90,7 +86,7 @@ verify::ClaimValues<T> dual_claim(const verify::Claim& claim, const verify::Clai
 double dual_multiplier(const Vec2& a_c, const Vec2& a_f, double b_f, const VelocityBox& box, double kb) {
   auto phi = [&](double lam) {
     const Vec2 q = a_c - lam * a_f;
-    return lam * b_f + std::min(support_box(q, box), kb * q.norm());
+    return lam * b_f + std::min(box_support<double>(q, box), kb * q.norm());
   };
   const double scale = a_f.norm();
   if (!(scale > 0.0) || !std::isfinite(scale)) return 0.0;
@@ -100,7 +96,7 @@ double dual_multiplier(const Vec2& a_c, const Vec2& a_f, double b_f, const Veloc
   for (int i = 0; i < 2; ++i)
     if (a_f(i) != 0.0 && a_c(i) / a_f(i) > 0.0) candidates[static_cast<std::size_t>(nc++)] = a_c(i) / a_f(i);
   candidates[static_cast<std::size_t>(nc++)] =
-      golden_minimum([&](double l) { return l * b_f + support_box(a_c - l * a_f, box); }, 0.0, lam_max);
+      golden_minimum([&](double l) { return l * b_f + box_support<double>(Vec2(a_c - l * a_f), box); }, 0.0, lam_max);
   candidates[static_cast<std::size_t>(nc++)] =
       golden_minimum([&](double l) { return l * b_f + kb * (a_c - l * a_f).norm(); }, 0.0, lam_max);
   double best = 0.0, best_value = phi(0.0);

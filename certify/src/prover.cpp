@@ -79,7 +79,7 @@ void centre(const BoxProblem& problem, const Box& box, int n, Enclosures& e) {
   std::array<detail::IntervalDual, kMaxDim> xd;
   for (int i = 0; i < n; ++i) {
     const auto s = static_cast<std::size_t>(i);
-    const double m = box.lo[s] + 0.5 * (box.hi[s] - box.lo[s]);
+    const double m = box.lo[s] + 0.5 * (box.hi[s] - box.lo[s]);  // (lagrangian.cpp's mid_of relies on this formula)
     mid[s] = Interval(m);
     dx[s] = Interval(box.lo[s], box.hi[s]) - mid[s];
     xd[s] = detail::IntervalDual::variable(Interval(box.lo[s], box.hi[s]), i);

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <functional>
 
+#include "relsafe/certify/feasibility.hpp"
 #include "relsafe/core/random.hpp"
 
 namespace relsafe::certify {
@@ -20,9 +21,6 @@ ParameterSet bundled(const std::string& name) {
   return load_parameter_set(std::string(RELSAFE_SOURCE_DIR) + "/examples/params/" + name + ".yaml");
 }
 
-double support_box(const Vec2& q, const VelocityBox& box) {
-  return std::max(q(0) * box.lo(0), q(0) * box.hi(0)) + std::max(q(1) * box.lo(1), q(1) * box.hi(1));
-}
 
 TEST(Duality, DualBoundIsAnUpperBoundOnTheAdmittedMaximum) {
   Rng rng(3);
@@ -34,7 +32,7 @@ TEST(Duality, DualBoundIsAnUpperBoundOnTheAdmittedMaximum) {
     const double lam = dual_multiplier(a_c, a_f, b_f, box, kb);
     ASSERT_GE(lam, 0.0);
     const Vec2 q = a_c - lam * a_f;
-    const double bound = lam * b_f + std::min(support_box(q, box), kb * q.norm());
+    const double bound = lam * b_f + std::min(box_support<double>(q, box), kb * q.norm());
     for (int s = 0; s < 400; ++s) {
       const Vec2 v(rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5));
       if (v.norm() > kb || a_f.dot(v) > b_f) continue;

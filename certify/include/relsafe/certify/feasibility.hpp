@@ -20,17 +20,18 @@
 
 namespace relsafe::certify {
 
-/// φ(p̂) = b(p̂) − Σᵢ min(aᵢ loᵢ, aᵢ hiᵢ) for the box [lo, hi] (min written as −max(−·, −·)).
+/// The support function of the box U_ad: σ(q) = max_{v ∈ U_ad} qᵀv = Σᵢ max(qᵢ loᵢ, qᵢ hiᵢ).
+template <class T>
+T box_support(const Vec2T<T>& q, const VelocityBox& box) {
+  return scalar_max(T(q(0) * T(box.lo(0))), T(q(0) * T(box.hi(0)))) +
+         scalar_max(T(q(1) * T(box.lo(1))), T(q(1) * T(box.hi(1))));
+}
+
+/// φ(p̂) = b(p̂) − min_{v ∈ U_ad} a(p̂)ᵀv = b(p̂) + σ(−a(p̂)).
 template <class T>
 T qp_feasibility_margin(Family family, const Vec2T<T>& p_hat, const ConditionParams<T>& c, const VelocityBox& box) {
   const HalfPlane<T> h = family_halfplane(family, p_hat, c);
-  T support_min(0);
-  for (int i = 0; i < 2; ++i) {
-    const T at_lo = h.a(i) * T(box.lo(i));
-    const T at_hi = h.a(i) * T(box.hi(i));
-    support_min = support_min - scalar_max(T(-at_lo), T(-at_hi));
-  }
-  return h.b - support_min;
+  return h.b + box_support(Vec2T<T>(T(-h.a(0)), T(-h.a(1))), box);
 }
 
 /// The decentralized families checked for feasibility (cor1, prop1, prop2, thm5, thm6).
