@@ -1,0 +1,50 @@
+#pragma once
+// Shared by the certify tests: the bundled parameter sets, planted false claims and the dense-sampling
+// check of a proof.
+#include <gtest/gtest.h>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "relsafe/core/random.hpp"
+#include "relsafe/verify/claims.hpp"
+
+namespace relsafe::certify::test_support {
+
+using verify::Claim;
+using verify::ClaimConstants;
+using verify::ClaimId;
+
+inline ParameterSet bundled(const std::string& name) {
+  return load_parameter_set(std::string(RELSAFE_SOURCE_DIR) + "/examples/params/" + name + ".yaml");
+}
+
+inline Claim planted(ClaimId id, const ParameterSet& ps, const std::function<void(ClaimConstants<double>&)>& mutate) {
+  Claim c = verify::make_claim(id, ps);
+  mutate(c.constants);
+  return c;
+}
+
+/// Uniform samples of the claim's box: where the hypotheses hold in double, the violation is at most
+/// −margin (up to rounding). A proof that this contradicts is wrong.
+inline void expect_dense_samples_agree(const Claim& claim, double certified_margin, int samples = 200000) {
+  Rng rng(2024);
+  std::vector<double> x(claim.variables.size());
+  int satisfying = 0;
+  for (int s = 0; s < samples; ++s) {
+    for (std::size_t i = 0; i < x.size(); ++i) x[i] = rng.uniform(claim.variables[i].lo, claim.variables[i].hi);
+    const auto v = verify::evaluate(claim, x);
+    bool holds = true;
+    for (int i = 0; i < v.num_hypotheses && holds; ++i) {
+      const auto& h = v.hypotheses[static_cast<std::size_t>(i)];
+      if (!h.by_construction && h.lhs > h.rhs) holds = false;
+    }
+    if (!holds) continue;
+    ++satisfying;
+    ASSERT_LE(v.violation(), -certified_margin + 1e-9) << verify::claim_name(claim.id) << " at sample " << s;
+  }
+  EXPECT_GT(satisfying, 0) << "no sample satisfied the hypotheses of " << verify::claim_name(claim.id);
+}
+
+}  // namespace relsafe::certify::test_support
