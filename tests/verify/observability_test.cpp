@@ -410,6 +410,38 @@ TEST(ObservabilityMap, CellsMatchThePointwiseFunctions) {
   }
 }
 
+TEST(ObservabilityMap, CellsAreThePointwiseSpectrumOnTheSliceLayoutBitForBit) {
+  // The map's vectorized row kernel (one loop over a row's cells, wider vectors where the CPU has
+  // them) against information_spectrum_at on the slice's rotated layout, cell by cell and to the last
+  // bit — for the range counts the kernel unrolls (2, 3, 4 and 6) and for the generic path (9 ranges),
+  // on grids through coincident tags (a zero range: a zero Jacobian row) and collinear rows.
+  TagMatrix one(2, 1), two(2, 2), three(2, 3);
+  one << 0.0, 0.0;
+  two << 0.2, -0.2, 0.0, 0.0;
+  three << 0.2, -0.1, -0.1, 0.0, 0.17, -0.17;
+  const MapGrid g = parse_grid_spec("x=-0.4:0.4:17,y=-0.2:0.2:9,psi=0:330:12");  // x = ±0.4, y = 0: coincidences
+  std::size_t cells = 0, zero_rows = 0;
+  for (const TagLayout& L : {TagLayout{two, one}, TagLayout{three, one}, gen::thesis_tag_layout(), TagLayout{three, two},
+                             TagLayout{two, three}, TagLayout{three, three}}) {
+    const ObservabilityMap m = compute_observability_map(L, kVar, g, {.threads = 2});
+    for (std::size_t k = 0; k < m.lambda1.size(); ++k) {
+      const RelState x = m.pose(k);
+      const TagLayout R = rotate_other_tags(L, rotation_degrees(std::round(x(2) * 180.0 / kPi)));
+      const InformationSpectrum s = information_spectrum_at(RelState(x(0), x(1), 0.0), R, kVar);
+      ASSERT_EQ(m.lambda1[k], s.eig[0]) << "layout " << L.num_ranges() << " ranges, x = " << x.transpose();
+      ASSERT_EQ(m.lambda2[k], s.eig[1]) << "layout " << L.num_ranges() << " ranges, x = " << x.transpose();
+      ASSERT_EQ(m.lambda3[k], s.eig[2]) << "layout " << L.num_ranges() << " ranges, x = " << x.transpose();
+      ASSERT_EQ(m.crlb_position[k], s.crlb_position) << "layout " << L.num_ranges() << " ranges, x = " << x.transpose();
+      ASSERT_EQ(m.rank[k], s.rank(m.rank_tolerance));
+      const RangeJacobian H = relative_range_jacobian(RelState(x(0), x(1), 0.0), R);
+      zero_rows += (H.rowwise().squaredNorm().array() == 0.0).count();
+      ++cells;
+    }
+  }
+  EXPECT_EQ(cells, 6u * g.size());
+  EXPECT_GT(zero_rows, 0u);  // the grid does reach zero ranges
+}
+
 TEST(ObservabilityMap, FlagsMatchTheGenericClassification) {
   // The map's per-slice classifier against classify_tag_points on the same coordinates, on grids
   // that hit every kind (thesis layout: collinear rows, three-collinear lines at ±0.2, coincidences).

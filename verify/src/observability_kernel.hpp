@@ -9,6 +9,14 @@
 #include "relsafe/core/range_model.hpp"
 #include "relsafe/verify/observability.hpp"
 
+// Complete unrolling of the short fixed-count loops below (a constant count after inlining), so that
+// the map's loop over poses around them vectorizes.
+#if defined(__GNUC__) && !defined(__clang__)
+#define RELSAFE_UNROLL _Pragma("GCC unroll 16")
+#else
+#define RELSAFE_UNROLL
+#endif
+
 namespace relsafe::verify::detail {
 
 /// The invariants of A = HᵀH the spectrum is computed from.
@@ -24,13 +32,13 @@ struct GramInvariants {
 /// - m ≤ 6: Cauchy–Binet, minor(a, b) = Σ_{i<j} (2×2 minor of H on rows i, j, columns a, b)² and
 ///   det A = Σ_{i<j<k} (3×3 minor of H on rows i, j, k)² — division-free sums of squares;
 /// - m > 6: Gram–Schmidt on H's columns, det A = ‖h0‖² ‖h1⊥‖² ‖h2⊥⊥‖², minor(i, j) = ‖h_i‖² ‖h_j ⊥ h_i‖².
-template <int M>
-inline void cauchy_binet_minors(const RangeJacobian& H, double& det, double& M01, double& M02, double& M12) {
+template <int M, class Rows>
+inline void cauchy_binet_minors(const Rows& H, double& det, double& M01, double& M02, double& M12) {
   // M is a compile-time constant so that the loops unroll and m12 lives in registers; the operations
   // and their order are those of a run-time m.
   double m12[M][M];  // 2×2 minors on columns (1, 2), for the 3×3 minors
-  for (int i = 0; i < M; ++i)
-    for (int j = i + 1; j < M; ++j) {
+  RELSAFE_UNROLL for (int i = 0; i < M; ++i)
+    RELSAFE_UNROLL for (int j = i + 1; j < M; ++j) {
       const double d01 = H(i, 0) * H(j, 1) - H(j, 0) * H(i, 1);
       const double d02 = H(i, 0) * H(j, 2) - H(j, 0) * H(i, 2);
       const double d12 = H(i, 1) * H(j, 2) - H(j, 1) * H(i, 2);
@@ -39,18 +47,55 @@ inline void cauchy_binet_minors(const RangeJacobian& H, double& det, double& M01
       M02 += d02 * d02;
       M12 += d12 * d12;
     }
-  for (int i = 0; i < M; ++i)
-    for (int j = i + 1; j < M; ++j)
-      for (int k = j + 1; k < M; ++k) {
+  RELSAFE_UNROLL for (int i = 0; i < M; ++i)
+    RELSAFE_UNROLL for (int j = i + 1; j < M; ++j)
+      RELSAFE_UNROLL for (int k = j + 1; k < M; ++k) {
         const double d = H(i, 0) * m12[j][k] - H(j, 0) * m12[i][k] + H(k, 0) * m12[i][j];
         det += d * d;
       }
 }
 
-inline GramInvariants gram_invariants(const RangeJacobian& H) {
-  const int m = static_cast<int>(H.rows());
+/// The m > 6 branch of gram_invariants: Gram–Schmidt on H's columns h0, h1, h2 (m rows, m ≤ kMaxRanges),
+/// given the entries of A. Selects instead of branches (a quotient by a zero norm is computed and not
+/// used), so that it vectorizes when m is a compile-time constant.
+template <class Rows>
+inline void gram_schmidt_minors(const Rows& H, int m, const GramInvariants& A, double& det, double& M01, double& M02,
+                                double& M12) {
+  const double a00 = A.a00, a01 = A.a01, a02 = A.a02, a11 = A.a11, a12 = A.a12;
+  double r1[kMaxRanges] = {}, r2[kMaxRanges] = {};
+  double n1 = 0.0, n2p = 0.0, k2 = 0.0, d12 = 0.0;
+  const double q01 = a01 / a00, q02 = a02 / a00, q12 = a12 / a11;
+  const double f1 = a00 > 0.0 ? q01 : 0.0, f2 = a00 > 0.0 ? q02 : 0.0;
+  const double g = a11 > 0.0 ? q12 : 0.0;
+  RELSAFE_UNROLL for (int k = 0; k < m; ++k) {
+    const double h0 = H(k, 0), h1 = H(k, 1), h2 = H(k, 2);
+    r1[k] = h1 - f1 * h0;          // h1 ⊥ h0
+    r2[k] = h2 - f2 * h0;          // h2 ⊥ h0
+    const double t = h2 - g * h1;  // h2 ⊥ h1
+    n1 += r1[k] * r1[k];
+    n2p += r2[k] * r2[k];
+    d12 += r1[k] * r2[k];
+    k2 += t * t;
+  }
+  const double fq = d12 / n1;
+  const double f = n1 > 0.0 ? fq : 0.0;
+  double n2 = 0.0;
+  RELSAFE_UNROLL for (int k = 0; k < m; ++k) {
+    const double r = r2[k] - f * r1[k];
+    n2 += r * r;
+  }
+  const double a00n1 = a00 * n1, a00n2p = a00 * n2p, det_full = a00 * n1 * n2;
+  M01 = a00 > 0.0 ? a00n1 : 0.0;
+  M02 = a00 > 0.0 ? a00n2p : 0.0;
+  det = a00 > 0.0 && n1 > 0.0 ? det_full : 0.0;
+  M12 = a11 * k2;
+}
+
+/// The entries of A = HᵀH, summed over the rows in order.
+template <class Rows>
+inline void gram_entries(const Rows& H, int m, GramInvariants& G) {
   double a00 = 0, a01 = 0, a02 = 0, a11 = 0, a12 = 0, a22 = 0;
-  for (int k = 0; k < m; ++k) {
+  RELSAFE_UNROLL for (int k = 0; k < m; ++k) {
     const double h0 = H(k, 0), h1 = H(k, 1), h2 = H(k, 2);
     a00 += h0 * h0;
     a01 += h0 * h1;
@@ -59,50 +104,54 @@ inline GramInvariants gram_invariants(const RangeJacobian& H) {
     a12 += h1 * h2;
     a22 += h2 * h2;
   }
+  G.a00 = a00, G.a01 = a01, G.a02 = a02, G.a11 = a11, G.a12 = a12, G.a22 = a22;
+}
+
+/// gram_invariants for a compile-time row count 2 ≤ M ≤ kMaxRanges: the same operations in the same
+/// order as gram_invariants(H) with H.rows() = M. Branch-free, for the map's vectorized rows.
+template <int M, class Rows>
+inline GramInvariants gram_invariants_fixed(const Rows& H) {
+  static_assert(M >= 2 && M <= kMaxRanges);
+  GramInvariants G;
+  gram_entries(H, M, G);
   double det = 0.0, M01 = 0.0, M02 = 0.0, M12 = 0.0;
-  if (m <= 6) {
+  if constexpr (M <= 6)
+    cauchy_binet_minors<M>(H, det, M01, M02, M12);
+  else
+    gram_schmidt_minors(H, M, G, det, M01, M02, M12);
+  G.det = det;
+  G.c1 = M01 + M02 + M12;
+  G.cof_pp = M12 + M02;
+  return G;
+}
+
+inline GramInvariants gram_invariants(const RangeJacobian& H) {
+  const int m = static_cast<int>(H.rows());
+  if (m >= 2 && m <= 6) {
     // Dispatch on m (constant over a map, so the branch is predicted) to an unrolled evaluation.
     switch (m) {
-      case 0:
-      case 1: break;  // no pair of rows: every minor is 0
-      case 2: cauchy_binet_minors<2>(H, det, M01, M02, M12); break;
-      case 3: cauchy_binet_minors<3>(H, det, M01, M02, M12); break;
-      case 4: cauchy_binet_minors<4>(H, det, M01, M02, M12); break;
-      case 5: cauchy_binet_minors<5>(H, det, M01, M02, M12); break;
-      default: cauchy_binet_minors<6>(H, det, M01, M02, M12); break;
+      case 2: return gram_invariants_fixed<2>(H);
+      case 3: return gram_invariants_fixed<3>(H);
+      case 4: return gram_invariants_fixed<4>(H);
+      case 5: return gram_invariants_fixed<5>(H);
+      default: return gram_invariants_fixed<6>(H);
     }
-  } else {
-    double r1[kMaxRanges], r2[kMaxRanges];
-    double n1 = 0.0, n2p = 0.0, k2 = 0.0, d12 = 0.0;
-    const double f1 = a00 > 0.0 ? a01 / a00 : 0.0, f2 = a00 > 0.0 ? a02 / a00 : 0.0;
-    const double g = a11 > 0.0 ? a12 / a11 : 0.0;
-    for (int k = 0; k < m; ++k) {
-      const double h0 = H(k, 0), h1 = H(k, 1), h2 = H(k, 2);
-      r1[k] = h1 - f1 * h0;          // h1 ⊥ h0
-      r2[k] = h2 - f2 * h0;          // h2 ⊥ h0
-      const double t = h2 - g * h1;  // h2 ⊥ h1
-      n1 += r1[k] * r1[k];
-      n2p += r2[k] * r2[k];
-      d12 += r1[k] * r2[k];
-      k2 += t * t;
-    }
-    if (a00 > 0.0) {
-      M01 = a00 * n1;
-      M02 = a00 * n2p;
-      if (n1 > 0.0) {
-        const double f = d12 / n1;
-        double n2 = 0.0;
-        for (int k = 0; k < m; ++k) {
-          const double r = r2[k] - f * r1[k];
-          n2 += r * r;
-        }
-        det = a00 * n1 * n2;
-      }
-    }
-    M12 = a11 * k2;
   }
-  return {a00, a01, a02, a11, a12, a22, det, M01 + M02 + M12, M12 + M02};
+  GramInvariants G;
+  gram_entries(H, m, G);
+  double det = 0.0, M01 = 0.0, M02 = 0.0, M12 = 0.0;  // m ≤ 1: no pair of rows, every minor is 0
+  if (m > 6) gram_schmidt_minors(H, m, G, det, M01, M02, M12);
+  G.det = det;
+  G.c1 = M01 + M02 + M12;
+  G.cof_pp = M12 + M02;
+  return G;
 }
+
+/// std::max, std::min and std::clamp by value (the same results: max(a, b) = a < b ? b : a, ...):
+/// the reference-returning std versions keep the loop over poses from being if-converted.
+inline double max_of(double a, double b) { return a < b ? b : a; }
+inline double min_of(double a, double b) { return b < a ? b : a; }
+inline double clamp_to(double v, double lo, double hi) { return v < lo ? lo : (hi < v ? hi : v); }
 
 /// c = cos(acos(x) / 3) for x ∈ [0, 1] without libm: c is the root in [cos π/6, 1] of the Chebyshev
 /// relation T3(c) = 4c³ − 3c = x, on which T3' = 12c² − 3 ≥ 6, so c(x) is analytic on [0, 1] (its
@@ -139,44 +188,42 @@ inline InformationSpectrum spectrum_from_invariants(const GramInvariants& G, dou
   const double q = tr / 3.0;
   const double b00 = a00 - q, b11 = a11 - q, b22 = a22 - q;
   const double p2 = (b00 * b00 + b11 * b11 + b22 * b22 + 2.0 * (a01 * a01 + a02 * a02 + a12 * a12)) / 6.0;
-  double l1, l2, l3;
-  if (!(p2 > 0.0)) {
-    l1 = l2 = l3 = q;  // A = qI
-  } else {
-    const double p = std::sqrt(p2);
-    const double detB = b00 * (b11 * b22 - a12 * a12) - a01 * (a01 * b22 - a12 * a02) + a02 * (a01 * a12 - b11 * a02);
-    const double r = std::clamp(detB / (2.0 * p2 * p), -1.0, 1.0);
-    const double c2p = 2.0 * p * cos_acos_third(std::abs(r));
-    const bool top = r >= 0.0;
-    // r ≥ 0, λ3 = q + 2pc isolated (> 0 since c > 0): λ1 λ2 = det / λ3, λ1 + λ2 = (c1 − λ1 λ2) / λ3.
-    const double t3 = q + c2p;
-    const double inv3 = 1.0 / t3;
-    const double P_top = det * inv3;
-    const double S_top = std::max(0.0, (c1 - P_top) * inv3);
-    // r < 0, λ1 = q − 2pc isolated: λ2 + λ3 = tr − λ1, λ2 λ3 = c1 − λ1 (λ2 + λ3); then λ1 = det / (λ2 λ3).
-    const double t1 = q - c2p;
-    const double S_bot = tr - t1;
-    const double P_bot = std::max(0.0, c1 - t1 * S_bot);
-    const double S = top ? S_top : S_bot, P = top ? P_top : P_bot;
-    const double big = 0.5 * (S + std::sqrt(std::max(0.0, S * S - 4.0 * P)));
-    // Divisions by max(·, DBL_MIN), so that they need no branch, and the quotient replaced by 0 when
-    // the divisor is 0 (as in a branch "divisor > 0 ? n / d : 0").
-    constexpr double kTiny = std::numeric_limits<double>::min();
-    const double small_q = P / std::max(big, kTiny), l1_bot_q = det / std::max(P_bot, kTiny);
-    const double small = big > 0.0 ? small_q : 0.0;
-    const double l1_bot = P_bot > 0.0 ? l1_bot_q : 0.0;
-    l3 = top ? t3 : big;
-    l2 = top ? big : small;
-    l1 = top ? small : l1_bot;
-  }
-  l1 = std::max(l1, 0.0);
-  l2 = std::clamp(l2, l1, std::max(l3, l1));
-  l3 = std::max(l3, l2);
+  // Evaluated without a branch, so that a loop of it over poses vectorizes: where p2 = 0 (A = qI) the
+  // quotients below are NaN and the final selects take q instead.
+  const bool scalar_matrix = !(p2 > 0.0);
+  const double p = std::sqrt(p2);
+  const double detB = b00 * (b11 * b22 - a12 * a12) - a01 * (a01 * b22 - a12 * a02) + a02 * (a01 * a12 - b11 * a02);
+  const double r = clamp_to(detB / (2.0 * p2 * p), -1.0, 1.0);
+  const double c2p = 2.0 * p * cos_acos_third(std::abs(r));
+  const bool top = r >= 0.0;
+  // r ≥ 0, λ3 = q + 2pc isolated (> 0 since c > 0): λ1 λ2 = det / λ3, λ1 + λ2 = (c1 − λ1 λ2) / λ3.
+  const double t3 = q + c2p;
+  const double inv3 = 1.0 / t3;
+  const double P_top = det * inv3;
+  const double S_top = max_of(0.0, (c1 - P_top) * inv3);
+  // r < 0, λ1 = q − 2pc isolated: λ2 + λ3 = tr − λ1, λ2 λ3 = c1 − λ1 (λ2 + λ3); then λ1 = det / (λ2 λ3).
+  const double t1 = q - c2p;
+  const double S_bot = tr - t1;
+  const double P_bot = max_of(0.0, c1 - t1 * S_bot);
+  const double S = top ? S_top : S_bot, P = top ? P_top : P_bot;
+  const double big = 0.5 * (S + std::sqrt(max_of(0.0, S * S - 4.0 * P)));
+  // Divisions by max(·, DBL_MIN), so that they need no branch, and the quotient replaced by 0 when
+  // the divisor is 0 (as in a branch "divisor > 0 ? n / d : 0").
+  constexpr double kTiny = std::numeric_limits<double>::min();
+  const double small_q = P / max_of(big, kTiny), l1_bot_q = det / max_of(P_bot, kTiny);
+  const double small = big > 0.0 ? small_q : 0.0;
+  const double l1_bot = P_bot > 0.0 ? l1_bot_q : 0.0;
+  double l3 = scalar_matrix ? q : (top ? t3 : big);
+  double l2 = scalar_matrix ? q : (top ? big : small);
+  double l1 = scalar_matrix ? q : (top ? small : l1_bot);
+  l1 = max_of(l1, 0.0);
+  l2 = clamp_to(l2, l1, max_of(l3, l1));
+  l3 = max_of(l3, l2);
   InformationSpectrum s;
   s.eig = {l1 * inv_variance, l2 * inv_variance, l3 * inv_variance};
   // tr (I⁻¹)_pp = σ² (C00 + C11) / det A.
-  s.crlb_position = det > 0.0 ? std::sqrt(std::max(0.0, variance * G.cof_pp / det))
-                              : std::numeric_limits<double>::infinity();
+  const double crlb = std::sqrt(max_of(0.0, variance * G.cof_pp / det));  // select, not branch (see above)
+  s.crlb_position = det > 0.0 ? crlb : std::numeric_limits<double>::infinity();
   return s;
 }
 

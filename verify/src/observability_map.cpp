@@ -1,5 +1,5 @@
-// The observability map kernel: per heading slice the other robot's tags are rotated once; per pose
-// one call of core's relative_range_jacobian (4.28), the closed-form spectrum and the exact predicates.
+// The observability map kernel: per heading slice the other robot's tags are rotated once; per row of
+// poses core's Jacobian rows (4.28), the closed-form spectrum (a vectorized loop) and the exact predicates.
 #include <algorithm>
 #include <atomic>
 #include <stdexcept>
@@ -7,26 +7,10 @@
 #include <vector>
 
 #include "degeneracy_internal.hpp"
-#include "observability_kernel.hpp"
+#include "observability_rows.hpp"
 #include "relsafe/verify/observability.hpp"
 
-#if defined(__GNUC__)
-#define RELSAFE_FLATTEN [[gnu::flatten]]
-#else
-#define RELSAFE_FLATTEN
-#endif
-
 namespace relsafe::verify {
-namespace {
-
-/// Pass 1 of a row: core's Jacobian (4.28) at (x_i, y, 0) on the slice's rotated layout — H(p, ψ; r) =
-/// H(p, 0; R(ψ) r) — and its Gram invariants. Flattened so that relative_range_jacobian is inlined
-/// here and its rotation at the constant heading 0 folds away (≈ 10 % of the map's time).
-RELSAFE_FLATTEN void row_invariants(const TagLayout& L, const double* xs, int nx, double y, detail::GramInvariants* out) {
-  for (int i = 0; i < nx; ++i) out[i] = detail::gram_invariants(relative_range_jacobian(RelState(xs[i], y, 0.0), L));
-}
-
-}  // namespace
 
 ObservabilityMap compute_observability_map(const TagLayout& layout, double variance, const MapGrid& grid,
                                            const MapOptions& opt) {
@@ -68,10 +52,9 @@ void compute_observability_map(const TagLayout& layout, double variance, const M
   std::atomic<int> next{0};
   std::vector<detail::PoseClassifier> classifier;
   for (const TagLayout& L : slice) classifier.emplace_back(L);
-  // Each row is done in three passes over its cells — Jacobian and Gram invariants, spectrum, exact
-  // flags — so that the long dependency chain of one cell's spectrum overlaps with its neighbours'.
+  // Each row is done in two passes over its cells: Jacobian, invariants and spectrum (vectorized), then
+  // rank and the exact flags (CGAL, per cell).
   auto worker = [&] {
-    std::vector<detail::GramInvariants> inv(static_cast<std::size_t>(nx));  // per thread, reused by every row
     TagPoints t;
     t.n_self = n_self;
     t.n_other = n_other;
@@ -84,14 +67,13 @@ void compute_observability_map(const TagLayout& layout, double variance, const M
       for (int n = 0; n < n_self; ++n) t.pt[static_cast<std::size_t>(n)] = L.self.col(n);
       const double y = ys[static_cast<std::size_t>(j)];
       const std::size_t k0 = grid.index(0, j, s);
-      row_invariants(L, xs.data(), nx, y, inv.data());
+      detail::row_spectra(L, xs.data(), nx, y, variance, inv_variance,
+                  detail::RowOutput{m.lambda1.data() + k0, m.lambda2.data() + k0, m.lambda3.data() + k0,
+                                    m.crlb_position.data() + k0});
       for (int i = 0; i < nx; ++i) {
         const std::size_t k = k0 + static_cast<std::size_t>(i);
-        const InformationSpectrum sp = detail::spectrum_from_invariants(inv[static_cast<std::size_t>(i)], variance, inv_variance);
-        m.lambda1[k] = sp.eig[0];
-        m.lambda2[k] = sp.eig[1];
-        m.lambda3[k] = sp.eig[2];
-        m.crlb_position[k] = sp.crlb_position;
+        InformationSpectrum sp;
+        sp.eig = {m.lambda1[k], m.lambda2[k], m.lambda3[k]};
         m.rank[k] = static_cast<std::uint8_t>(sp.rank(tol));
       }
       for (int i = 0; i < nx; ++i) {

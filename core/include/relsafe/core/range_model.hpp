@@ -6,6 +6,7 @@
 /// Range ordering (as in (4.28): d^13, d^23, d^14, d^24): index k = n + N_self·m, n over own tags.
 /// Storage is fixed-capacity (no heap allocation in an EKF step).
 #include <Eigen/Core>
+#include <cmath>
 #include <stdexcept>
 
 #include "relsafe/core/relative_dynamics.hpp"
@@ -55,6 +56,18 @@ inline RangeVector ranges(const RelState& x, const TagLayout& layout) {
   return d;
 }
 
+/// One row of H (4.28) from the lever arm l = p + R r_m − r_n and w = R [1]_× r_m: [uᵀ, uᵀ w] with
+/// u = l / ‖l‖; a zero row where ‖l‖ = 0 (the gradient is undefined there: no information).
+/// Branch-free (selects only), so that a loop of it over many poses vectorizes (observability maps).
+inline void range_jacobian_row(double lx, double ly, double wx, double wy, double& h0, double& h1, double& h2) {
+  const double len = std::sqrt(lx * lx + ly * ly);
+  const bool defined = !(len <= 0.0);
+  const double ux = lx / len, uy = ly / len;  // NaN at len = 0, not selected
+  h0 = defined ? ux : 0.0;
+  h1 = defined ? uy : 0.0;
+  h2 = defined ? ux * wx + uy * wy : 0.0;
+}
+
 /// H = ∂d/∂x (4.28): row (n,m) = [u^T, u^T R_2^1 [1]_× r_m] with u the unit lever arm.
 /// At a zero range the gradient is undefined; the row is set to zero (no information).
 inline RangeJacobian relative_range_jacobian(const RelState& x, const TagLayout& layout) {
@@ -62,19 +75,12 @@ inline RangeJacobian relative_range_jacobian(const RelState& x, const TagLayout&
   const Vec2 p = x.head<2>();
   const Mat2 R = rotation(x(2));
   for (int m = 0; m < layout.other.cols(); ++m) {
-    const Vec2 dR_rm = R * unit_skew() * layout.other.col(m);
+    const Vec2 Rr_m = R * layout.other.col(m);
+    const Vec2 w = R * unit_skew() * layout.other.col(m);
     for (int n = 0; n < layout.self.cols(); ++n) {
-      const Vec2 lever = p + R * layout.other.col(m) - layout.self.col(n);
-      const double len = lever.norm();
       const int k = layout.range_index(n, m);
-      if (len <= 0.0) {
-        H.row(k).setZero();
-        continue;
-      }
-      const Vec2 u = lever / len;
-      H(k, 0) = u(0);
-      H(k, 1) = u(1);
-      H(k, 2) = u.dot(dR_rm);
+      range_jacobian_row((p(0) + Rr_m(0)) - layout.self(0, n), (p(1) + Rr_m(1)) - layout.self(1, n), w(0), w(1),
+                         H(k, 0), H(k, 1), H(k, 2));
     }
   }
   return H;
