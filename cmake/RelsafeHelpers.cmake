@@ -22,5 +22,12 @@ function(relsafe_add_test)
   target_include_directories(${T_NAME} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   target_compile_definitions(${T_NAME} PRIVATE RELSAFE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   relsafe_target_warnings(${T_NAME})
-  gtest_discover_tests(${T_NAME} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
+  # Property tests draw their instances from RELSAFE_RC_SEED, so that a test run is reproducible (and CI
+  # does not pass or fail by the draw); configure with -DRELSAFE_RC_SEED= for a new seed each run.
+  # RapidCheck prints the seed it used either way, and RC_PARAMS="reproduce=..." replays a failure.
+  set(env_props)
+  if(NOT RELSAFE_RC_SEED STREQUAL "")
+    set(env_props ENVIRONMENT "RC_PARAMS=seed=${RELSAFE_RC_SEED}")
+  endif()
+  gtest_discover_tests(${T_NAME} PROPERTIES LABELS "${T_LABELS}" ${env_props} DISCOVERY_TIMEOUT 60)
 endfunction()

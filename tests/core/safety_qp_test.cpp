@@ -134,9 +134,12 @@ void check_against_oracle(const Instance<N>& q) {
     if (width > 1e-3 && q.a.cwiseAbs().maxCoeff() > 0.0) {
       const VecN<N> v_nl = nlopt_solve<N>(q);
       RC_LOG() << "exact " << r.v.transpose() << " nlopt " << v_nl.transpose();
-      RC_ASSERT((r.v - v_nl).cwiseAbs().maxCoeff() < 1e-6);
-      // and the exact optimum is never worse than what NLopt found (feasible up to its tolerance)
-      RC_ASSERT((r.v - q.v_ref).squaredNorm() <= (v_nl - q.v_ref).squaredNorm() + 1e-9);
+      // f(v) = ‖v − v_ref‖² is strongly convex with modulus 2, so for every feasible v, ‖v − v*‖² ≤ f(v) − f(v*)
+      // at the optimum v*. Applied to NLopt's point: the exact solution is never farther from it than NLopt's own
+      // suboptimality allows — whatever SLSQP's accuracy (it can stop 1e-5 short on thin boxes), and it fails when
+      // NLopt finds a better point or one far from ours. 1e-10 covers NLopt's 1e-13 constraint tolerance.
+      const double f_exact = (r.v - q.v_ref).squaredNorm(), f_nl = (v_nl - q.v_ref).squaredNorm();
+      RC_ASSERT((r.v - v_nl).squaredNorm() <= f_nl - f_exact + 1e-10);
     }
   } else {
     RC_ASSERT(r.violation > 0.0);
