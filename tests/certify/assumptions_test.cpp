@@ -5,6 +5,9 @@
 
 #include <cstdio>
 #include <fstream>
+#include <string>
+
+#include <unistd.h>  // getpid
 
 #include "relsafe/core/input_error.hpp"
 
@@ -44,7 +47,7 @@ TEST(Assumptions, LenientLoadingLetsTheWeightsBeDecided) {
       "inputs: {v_box: [[-0.5, 0.5], [-0.5, 0.5]], omega: [-0.15, 0.15]}\ndomain: {rho_max: 8.0}\n"
       "sensors: {tags1: [[0.2, 0.0], [-0.2, 0.0]], tags2: [[0.2, 0.0], [-0.2, 0.0]], range_noise: {kind: uniform, half_width: 0.5}}\n";
   EXPECT_THROW(parse_parameter_set(text, "bad.yaml"), InputError);
-  const std::string path = testing::TempDir() + "/relsafe_bad_shares.yaml";
+  const std::string path = testing::TempDir() + "/relsafe_bad_shares_" + std::to_string(::getpid()) + ".yaml";
   {
     std::ofstream(path) << text;
   }

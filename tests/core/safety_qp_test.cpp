@@ -7,6 +7,7 @@
 #include <nlopt.hpp>
 #include <rapidcheck/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -134,12 +135,14 @@ void check_against_oracle(const Instance<N>& q) {
     if (width > 1e-3 && q.a.cwiseAbs().maxCoeff() > 0.0) {
       const VecN<N> v_nl = nlopt_solve<N>(q);
       RC_LOG() << "exact " << r.v.transpose() << " nlopt " << v_nl.transpose();
-      // f(v) = ‖v − v_ref‖² is strongly convex with modulus 2, so for every feasible v, ‖v − v*‖² ≤ f(v) − f(v*)
-      // at the optimum v*. Applied to NLopt's point: the exact solution is never farther from it than NLopt's own
-      // suboptimality allows — whatever SLSQP's accuracy (it can stop 1e-5 short on thin boxes), and it fails when
-      // NLopt finds a better point or one far from ours. 1e-10 covers NLopt's 1e-13 constraint tolerance.
+      // f(v) = ‖v − v_ref‖² is strongly convex with modulus 2 and ∇f(v*) = −2λa − (box terms) at the optimum v*
+      // (v* = v_ref − λa inside the box), so for every v in the box f(v) − f(v*) ≥ ‖v − v*‖² − 2λ (a·v − b)⁺.
+      // Applied to NLopt's point (in the box; a·v ≤ b up to its 1e-13 tolerance): the exact solution may be no
+      // farther from it than NLopt's own suboptimality allows — whatever SLSQP's accuracy (it can stop 1e-5 short
+      // on thin boxes) — and the check fails when NLopt finds a better point, or one more than ~7e-7 from ours.
       const double f_exact = (r.v - q.v_ref).squaredNorm(), f_nl = (v_nl - q.v_ref).squaredNorm();
-      RC_ASSERT((r.v - v_nl).squaredNorm() <= f_nl - f_exact + 1e-10);
+      const double nl_excess = std::max(0.0, q.a.dot(v_nl) - q.b);
+      RC_ASSERT((r.v - v_nl).squaredNorm() <= f_nl - f_exact + 2.0 * r.lambda * nl_excess + 1e-12);
     }
   } else {
     RC_ASSERT(r.violation > 0.0);

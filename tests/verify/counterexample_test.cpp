@@ -9,6 +9,8 @@
 #include <fstream>
 #include <string>
 
+#include <unistd.h>  // getpid
+
 #include "relsafe/core/input_error.hpp"
 
 namespace {
@@ -83,10 +85,18 @@ TEST(Replay, ShowsTheCollisionAndTheFailedBoundaryCondition) {
   EXPECT_LE(rr.rows.front().estimate_constraint[0], 1e-12);
 }
 
+/// A scratch directory of this test in this process: ctest runs tests in parallel, each in its own
+/// process, and two tests writing one shared path would read each other's files.
+fs::path scratch_dir(const std::string& tag) {
+  const ::testing::TestInfo* t = ::testing::UnitTest::GetInstance()->current_test_info();
+  return fs::temp_directory_path() /
+         (tag + "_" + t->test_suite_name() + "_" + t->name() + "_" + std::to_string(::getpid()));
+}
+
 TEST(Replay, ScenarioFileReproducesTheReplay) {
   const ParameterSet ps = bundled("example1");
   const ReplayResult rr = replay_counterexample(example1_counterexample(), ps);
-  const fs::path dir = fs::temp_directory_path() / "relsafe_replay_test";
+  const fs::path dir = scratch_dir("relsafe_replay_test");
   fs::create_directories(dir);
   const fs::path file = dir / "scenario.yaml";
   std::ofstream(file) << rr.scenario_yaml;
@@ -121,7 +131,7 @@ std::string offset_scenario(const std::string& estimator) {
 }
 
 std::vector<Scenario> load_text(const std::string& text) {
-  const fs::path dir = fs::temp_directory_path() / "relsafe_offset_test";
+  const fs::path dir = scratch_dir("relsafe_offset_test");
   fs::create_directories(dir);
   const fs::path file = dir / "scenario.yaml";
   std::ofstream(file) << text;

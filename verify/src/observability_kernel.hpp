@@ -1,6 +1,7 @@
 #pragma once
 // Internal: the per-pose kernel of the observability map (inline, allocation-free), shared by
-// observability.cpp (public API), observability_map.cpp (maps) and sensor_geometry*.cpp (search).
+// observability.cpp (public API), observability_rows.cpp (the maps' vectorized rows),
+// observability_gramian.cpp and sensor_geometry*.cpp (search).
 #include <algorithm>
 #include <cmath>
 #include <limits>
