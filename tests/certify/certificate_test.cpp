@@ -4,27 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include "certify_test_support.hpp"
 #include "relsafe/core/input_error.hpp"
 
 namespace relsafe::certify {
 namespace {
 
-ParameterSet bundled(const std::string& name) {
-  return load_parameter_set(std::string(RELSAFE_SOURCE_DIR) + "/examples/params/" + name + ".yaml");
-}
-
-CertifyOptions quick(std::vector<std::string> claims, int threads) {
-  CertifyOptions o;
-  o.claims = std::move(claims);
-  o.max_boxes = 400000;
-  o.budget_seconds = 3600;  // the box budget binds: results must not depend on timing
-  o.falsifier_budget = 3000;
-  o.threads = threads;
-  return o;
-}
-
-
-
+using namespace relsafe::certify::test_support;
 
 TEST(Certificate, ExitStatusRule) {
   Certificate c;

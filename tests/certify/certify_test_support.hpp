@@ -5,8 +5,10 @@
 
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "relsafe/certify/certificate.hpp"
 #include "relsafe/core/random.hpp"
 #include "relsafe/verify/claims.hpp"
 
@@ -45,6 +47,17 @@ inline void expect_dense_samples_agree(const Claim& claim, double certified_marg
     ASSERT_LE(v.violation(), -certified_margin + 1e-9) << verify::claim_name(claim.id) << " at sample " << s;
   }
   EXPECT_GT(satisfying, 0) << "no sample satisfied the hypotheses of " << verify::claim_name(claim.id);
+}
+
+/// Certificate options for the tests: a box budget that binds (never the clock), a small falsifier budget.
+inline CertifyOptions quick(std::vector<std::string> claims, int threads) {
+  CertifyOptions o;
+  o.claims = std::move(claims);
+  o.max_boxes = 400000;
+  o.budget_seconds = 3600;  // the box budget binds: results must not depend on timing
+  o.falsifier_budget = 3000;
+  o.threads = threads;
+  return o;
 }
 
 }  // namespace relsafe::certify::test_support

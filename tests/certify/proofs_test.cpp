@@ -13,7 +13,6 @@
 #include "relsafe/certify/certificate.hpp"
 #include "relsafe/certify/lagrangian.hpp"
 #include "relsafe/certify/prover.hpp"
-#include "relsafe/core/random.hpp"
 
 namespace relsafe::certify {
 namespace {
@@ -23,16 +22,6 @@ using verify::ClaimConstants;
 using verify::ClaimId;
 
 using namespace relsafe::certify::test_support;
-
-CertifyOptions quick(std::vector<std::string> claims, int threads) {
-  CertifyOptions o;
-  o.claims = std::move(claims);
-  o.max_boxes = 400000;
-  o.budget_seconds = 3600;  // the box budget binds: results must not depend on timing
-  o.falsifier_budget = 3000;
-  o.threads = threads;
-  return o;
-}
 
 const CertificateEntry& entry(const Certificate& c, const std::string& id) {
   for (const auto& e : c.entries)
@@ -94,22 +83,7 @@ TEST(Duality, ProvesTheThesisPropositionsWithAMargin) {
     ASSERT_TRUE(r.certified_margin.has_value());
     EXPECT_GE(*r.certified_margin, 0.0);
     // dense samples of the full claim (v included) agree with the certified margin
-    Rng rng(11);
-    std::vector<double> x(claim.variables.size());
-    int satisfying = 0;
-    for (int s = 0; s < 100000; ++s) {
-      for (std::size_t i = 0; i < x.size(); ++i) x[i] = rng.uniform(claim.variables[i].lo, claim.variables[i].hi);
-      const auto v = verify::evaluate(claim, x);
-      bool holds = true;
-      for (int i = 0; i < v.num_hypotheses && holds; ++i) {
-        const auto& h = v.hypotheses[static_cast<std::size_t>(i)];
-        if (!h.by_construction && h.lhs > h.rhs) holds = false;
-      }
-      if (!holds) continue;
-      ++satisfying;
-      ASSERT_LE(v.violation(), -*r.certified_margin + 1e-9);
-    }
-    EXPECT_GT(satisfying, 0);
+    expect_dense_samples_agree(claim, *r.certified_margin, 100000);
   }
 }
 
