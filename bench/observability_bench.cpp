@@ -9,7 +9,7 @@
 #include <cmath>
 #include <vector>
 
-#include "relsafe/core/params.hpp"
+#include "relsafe/sim/params.hpp"
 #include "relsafe/core/range_model.hpp"
 #include "relsafe/verify/degeneracy.hpp"
 #include "relsafe/verify/observability.hpp"

@@ -5,9 +5,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "relsafe/core/replay.hpp"
-#include "relsafe/core/scenario.hpp"
-#include "relsafe/core/uwb_log.hpp"
+#include "relsafe/sim/replay.hpp"
+#include "relsafe/sim/scenario.hpp"
+#include "relsafe/sim/uwb_log.hpp"
 
 namespace {
 using namespace relsafe;

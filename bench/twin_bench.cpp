@@ -9,8 +9,8 @@
 #include "relsafe/core/ekf.hpp"
 #include "relsafe/core/random.hpp"
 #include "relsafe/core/safety_filter.hpp"
-#include "relsafe/core/scenario.hpp"
-#include "relsafe/core/simulator.hpp"
+#include "relsafe/sim/scenario.hpp"
+#include "relsafe/sim/simulator.hpp"
 #include "relsafe/core/twin_ekf.hpp"
 
 namespace {

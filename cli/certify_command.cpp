@@ -12,7 +12,7 @@
 #include "plot.hpp"
 #include "progress.hpp"
 #include "relsafe/certify/certificate.hpp"
-#include "relsafe/core/input_error.hpp"
+#include "relsafe/sim/input_error.hpp"
 #include "relsafe/verify/claims.hpp"
 
 namespace fs = std::filesystem;

@@ -14,9 +14,9 @@
 #include "output_dir.hpp"
 #include "plot.hpp"
 #include "progress.hpp"
-#include "relsafe/core/input_error.hpp"
-#include "relsafe/core/scenario.hpp"
-#include "relsafe/core/simulator.hpp"
+#include "relsafe/sim/input_error.hpp"
+#include "relsafe/sim/scenario.hpp"
+#include "relsafe/sim/simulator.hpp"
 #include "relsafe/version.hpp"
 #include "simulation_report.hpp"
 

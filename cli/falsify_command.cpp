@@ -16,7 +16,7 @@
 #include "output_dir.hpp"
 #include "plot.hpp"
 #include "progress.hpp"
-#include "relsafe/core/input_error.hpp"
+#include "relsafe/sim/input_error.hpp"
 #include "relsafe/verify/counterexample.hpp"
 #include "relsafe/verify/falsifier.hpp"
 #include "relsafe/verify/verify_info.hpp"

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "relsafe/core/input_error.hpp"
+#include "relsafe/sim/input_error.hpp"
 #include "relsafe/version.hpp"
 
 int main(int argc, char** argv) {
@@ -16,19 +16,13 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 
   std::vector<relsafe::cli::Command> commands;
-#ifdef RELSAFE_HAS_CERTIFY_COMMAND
   commands.push_back(relsafe::cli::add_certify_command(app));
-#endif
   commands.push_back(relsafe::cli::add_simulate_command(app));
   commands.push_back(relsafe::cli::add_replay_command(app));
   commands.push_back(relsafe::cli::add_consistency_command(app));
-#ifdef RELSAFE_HAS_OBSERVABILITY_COMMAND
   commands.push_back(relsafe::cli::add_observability_command(app));
-#endif
-#ifdef RELSAFE_HAS_FALSIFY_COMMAND
   commands.push_back(relsafe::cli::add_falsify_command(app));
   commands.push_back(relsafe::cli::add_counterexample_command(app));
-#endif
 
   try {
     app.parse(argc, argv);

@@ -14,15 +14,13 @@
 #include "observability_report.hpp"
 #include "output_dir.hpp"
 #include "plot.hpp"
-#include "relsafe/core/input_error.hpp"
+#include "relsafe/sim/input_error.hpp"
 #include "relsafe/verify/degeneracy.hpp"
 #include "relsafe/verify/observability.hpp"
 #include "relsafe/verify/sensor_geometry.hpp"
 #include "relsafe/verify/verify_info.hpp"
 #include "relsafe/version.hpp"
-#ifdef RELSAFE_HAS_TWIN_MAPS
 #include "twin_report.hpp"  // mirror-twin maps (docs/trust.md)
-#endif
 
 namespace fs = std::filesystem;
 
@@ -212,7 +210,6 @@ int run_observability(const ObservabilityOptions& opt) {
 
   nlohmann::json twin_json = nullptr;
   std::string twin_summary;
-#ifdef RELSAFE_HAS_TWIN_MAPS
   if (opt.twin) {
     TwinSectionOptions to;
     to.motion = parse_twin_motion(opt.twin_motion);
@@ -221,7 +218,6 @@ int run_observability(const ObservabilityOptions& opt) {
     twin_summary = ts.summary;
     for (const auto& f : ts.figures) figures.push_back(f);
   }
-#endif
 
   nlohmann::json slices = nlohmann::json::array();
   const std::size_t per_slice = static_cast<std::size_t>(grid.x.n) * static_cast<std::size_t>(grid.y.n);

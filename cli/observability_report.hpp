@@ -8,7 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "relsafe/core/params.hpp"
+#include "relsafe/sim/params.hpp"
 #include "relsafe/verify/observability.hpp"
 #include "relsafe/verify/observability_gramian.hpp"
 #include "relsafe/verify/sensor_geometry.hpp"

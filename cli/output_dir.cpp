@@ -5,7 +5,7 @@
 #include <fstream>
 #include <stdexcept>
 
-#include "relsafe/core/input_error.hpp"
+#include "relsafe/sim/input_error.hpp"
 
 namespace fs = std::filesystem;
 

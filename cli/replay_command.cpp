@@ -11,8 +11,8 @@
 #include "commands.hpp"
 #include "output_dir.hpp"
 #include "plot.hpp"
-#include "relsafe/core/input_error.hpp"
-#include "relsafe/core/replay.hpp"
+#include "relsafe/sim/input_error.hpp"
+#include "relsafe/sim/replay.hpp"
 #include "relsafe/version.hpp"
 
 namespace fs = std::filesystem;

@@ -10,12 +10,10 @@
 
 #include "output_dir.hpp"
 #include "progress.hpp"
-#include "relsafe/core/input_error.hpp"
+#include "relsafe/sim/input_error.hpp"
 #include "relsafe/version.hpp"
 #include "simulation_report.hpp"
-#ifdef RELSAFE_HAS_OBSERVABILITY_COMMAND
 #include "observability_report.hpp"  // the observability Gramian along each run (relsafe::verify)
-#endif
 
 namespace fs = std::filesystem;
 
@@ -35,12 +33,10 @@ int run_simulate(const SimulateOptions& opt) {
   StagedOutputDir out(opt.out, "summary.json");  // validated before any simulation starts
   const bool show_progress = !opt.quiet && stderr_is_terminal();
   std::vector<VariantResult> results;
-#ifdef RELSAFE_HAS_OBSERVABILITY_COMMAND
   if (opt.gramian_window < 0 || opt.gramian_window > 100000)
     throw InputError("--gramian-window", "", fmt::format("expected 0 (off) to 100000 steps, got {}", opt.gramian_window));
   const GramianReportOptions gramian{opt.gramian_window, opt.gramian_poor};
   std::vector<std::vector<nlohmann::json>> gramian_runs;  // per variant, per run
-#endif
   const auto t0 = std::chrono::steady_clock::now();
   for (Scenario& sc : scenarios) {
     if (opt.runs) sc.runs = *opt.runs;
@@ -57,19 +53,15 @@ int run_simulate(const SimulateOptions& opt) {
     bar.finish();
     vr.scenario = std::move(sc);
     write_variant_files(out.path(), vr, opt.logs, out.target());
-#ifdef RELSAFE_HAS_OBSERVABILITY_COMMAND
     gramian_runs.push_back(write_gramian_files(out.path(), vr, gramian));
-#endif
     results.push_back(std::move(vr));
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   std::vector<std::string> figures;
   if (opt.plots) figures = write_figures(out.path(), results);
-#ifdef RELSAFE_HAS_OBSERVABILITY_COMMAND
   if (opt.plots)
     for (const auto& f : write_gramian_figures(out.path(), results, gramian)) figures.push_back(f);
-#endif
 
   const Scenario& first = results.front().scenario;
   nlohmann::json j;
@@ -88,11 +80,9 @@ int run_simulate(const SimulateOptions& opt) {
     nlohmann::json runs = nlohmann::json::array();
     for (std::size_t k = 0; k < v.campaign.runs.size(); ++k)
       runs.push_back(run_summary_json(v.campaign.runs[k].summary, static_cast<int>(k)));
-#ifdef RELSAFE_HAS_OBSERVABILITY_COMMAND
     if (gramian.window > 0)
       for (std::size_t k = 0; k < runs.size(); ++k)
         runs[k]["gramian"] = gramian_runs[static_cast<std::size_t>(&v - results.data())][k];
-#endif
     vars.push_back({{"name", v.dir_name},
                     {"filter", family_name(v.scenario.filter.family)},
                     {"estimator", estimator_kind_name(v.scenario.estimator.kind)},
@@ -104,7 +94,6 @@ int run_simulate(const SimulateOptions& opt) {
   }
   j["variants"] = vars;
   j["figures"] = figures;
-#ifdef RELSAFE_HAS_OBSERVABILITY_COMMAND
   if (gramian.window > 0)
     j["gramian"] = {{"window_steps", gramian.window},
                     {"definition", "W = sum_j Phi_j^T H_j^T V^-1 H_j Phi_j over the window ending at each step, "
@@ -112,7 +101,6 @@ int run_simulate(const SimulateOptions& opt) {
                                    "V = sigma^2 I from sensors.range_noise"},
                     {"poor_threshold", gramian.poor_threshold >= 0.0 ? nlohmann::json(gramian.poor_threshold)
                                                                      : nlohmann::json("1/gamma_i^2 per robot")}};
-#endif
   write_file_atomic(out.path() / "summary.json", j.dump(2) + "\n");
   out.commit();
 
@@ -135,7 +123,6 @@ int run_simulate(const SimulateOptions& opt) {
     if (opt.plots && figures.empty())
       fmt::print("figures skipped: gnuplot not found (the .gp scripts are in the output directory)\n");
     for (const auto& f : figures) fmt::print("  figure: {}\n", (out.target() / f).string());
-#ifdef RELSAFE_HAS_OBSERVABILITY_COMMAND
     if (gramian.window > 0) {
       fmt::print("observability Gramian over {} steps (run 0; poor: lambda_min(W) below the threshold; listed: poor "
                  "while within the activation range):\n",
@@ -162,7 +149,6 @@ int run_simulate(const SimulateOptions& opt) {
         }
       }
     }
-#endif
   }
   return 0;
 }
@@ -187,13 +173,11 @@ Command add_simulate_command(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--set", st->opt.overrides, "override a scenario key, e.g. --set params.safety.gamma=[0.4,0.4]");
   sub->add_flag("--no-plots", st->no_plots, "do not render figures");
-#ifdef RELSAFE_HAS_OBSERVABILITY_COMMAND
   sub->add_option("--gramian-window", st->opt.gramian_window,
                   "record the observability Gramian over this many steps per step (0: off; docs/observability.md)")
       ->capture_default_str();
   sub->add_option("--gramian-poor", st->opt.gramian_poor,
                   "a window is poor when lambda_min(W) is below this (default 1/gamma_i^2 of each robot)");
-#endif
   sub->add_flag("--log", st->opt.logs, "also write each run's UWB log (<variant>/logs/run_NNN.uwb.csv) for relsafe replay");
   sub->add_flag("-q,--quiet", st->opt.quiet, "no table, no progress bar");
   return {sub, [st, sub] {

@@ -7,7 +7,7 @@
 
 #include "output_dir.hpp"
 #include "plot.hpp"
-#include "relsafe/core/uwb_log.hpp"
+#include "relsafe/sim/uwb_log.hpp"
 
 namespace fs = std::filesystem;
 

@@ -6,8 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "relsafe/core/scenario.hpp"
-#include "relsafe/core/simulator.hpp"
+#include "relsafe/sim/scenario.hpp"
+#include "relsafe/sim/simulator.hpp"
 
 namespace relsafe::cli {
 

@@ -7,7 +7,7 @@
 
 #include "output_dir.hpp"
 #include "plot.hpp"
-#include "relsafe/core/input_error.hpp"
+#include "relsafe/sim/input_error.hpp"
 
 namespace fs = std::filesystem;
 

@@ -7,7 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "relsafe/core/params.hpp"
+#include "relsafe/sim/params.hpp"
 #include "relsafe/verify/observability.hpp"
 #include "relsafe/verify/twin_maps.hpp"
 

@@ -13,14 +13,17 @@ if(RELSAFE_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# relsafe_add_test(NAME name SOURCES a.cpp ... LIBS lib ... [LABELS l ...])
-# One test executable per source triple; registered with ctest through gtest_discover_tests.
+# relsafe_add_test(NAME name SOURCES a_test.cpp ... LIBS lib ... [LABELS l ...] [PCH header ...])
+# One test executable per layer and kind, its tests registered with ctest through gtest_discover_tests.
+# GoogleTest, RapidCheck and Eigen (plus the PCH headers given) are precompiled once per executable.
 function(relsafe_add_test)
-  cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS;LABELS;PCH" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main rapidcheck rapidcheck_gtest)
   target_include_directories(${T_NAME} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   target_compile_definitions(${T_NAME} PRIVATE RELSAFE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_precompile_headers(${T_NAME} PRIVATE <gtest/gtest.h> <rapidcheck.h> <rapidcheck/gtest.h> <Eigen/Core>
+                                              <Eigen/Dense> ${T_PCH})
   relsafe_target_warnings(${T_NAME})
   # Property tests draw their instances from RELSAFE_RC_SEED, so that a test run is reproducible (and CI
   # does not pass or fail by the draw); configure with -DRELSAFE_RC_SEED= for a new seed each run.
@@ -29,5 +32,5 @@ function(relsafe_add_test)
   if(NOT RELSAFE_RC_SEED STREQUAL "")
     set(env_props ENVIRONMENT "RC_PARAMS=seed=${RELSAFE_RC_SEED}")
   endif()
-  gtest_discover_tests(${T_NAME} PROPERTIES LABELS "${T_LABELS}" ${env_props} DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${T_NAME} PROPERTIES LABELS "${T_LABELS}" ${env_props} DISCOVERY_TIMEOUT 120)
 endfunction()

@@ -1,17 +1,13 @@
+# relsafe::core — the robot-side math: SE(2) kinematics, relative dynamics, range model, EKF/DEKF and the
+# twin-aware bank, nominal controllers, the barrier and every condition family, the exact safety QP and
+# filter. Depends on Eigen only; nothing here reads a file.
 add_library(relsafe_core
   src/conditions.cpp
-  src/consistency.cpp
   src/controllers.cpp
   src/ekf.cpp
-  src/params.cpp
+  src/mirror_twin.cpp
   src/random.cpp
   src/safety_filter.cpp
-  src/scenario.cpp
-  src/simulator.cpp
-  src/replay.cpp
-  src/uwb_log.cpp
-  src/yaml_fields.cpp
-  src/mirror_twin.cpp
   src/safety_qp_multi.cpp
   src/twin_ekf.cpp)
 add_library(relsafe::core ALIAS relsafe_core)
@@ -22,10 +18,12 @@ target_include_directories(relsafe_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(relsafe_core PUBLIC cxx_std_20)
-target_link_libraries(relsafe_core PUBLIC Eigen3::Eigen Threads::Threads PRIVATE yaml-cpp fmt::fmt)
+target_link_libraries(relsafe_core PUBLIC Eigen3::Eigen PRIVATE fmt::fmt)
 relsafe_target_warnings(relsafe_core)
 
 install(TARGETS relsafe_core EXPORT relsafeTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/relsafe/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/relsafe)
+
+add_subdirectory(sim)

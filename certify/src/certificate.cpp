@@ -11,7 +11,7 @@
 
 #include "relsafe/certify/assumptions.hpp"
 #include "relsafe/certify/lagrangian.hpp"
-#include "relsafe/core/input_error.hpp"
+#include "relsafe/sim/input_error.hpp"
 #include "relsafe/verify/falsifier.hpp"
 #include "relsafe/version.hpp"
 

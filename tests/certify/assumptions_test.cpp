@@ -9,14 +9,13 @@
 
 #include <unistd.h>  // getpid
 
-#include "relsafe/core/input_error.hpp"
+#include "relsafe/sim/input_error.hpp"
+#include "relsafe/testing/bundled.hpp"
 
 namespace relsafe::certify {
 namespace {
 
-ParameterSet bundled(const std::string& name) {
-  return load_parameter_set(std::string(RELSAFE_SOURCE_DIR) + "/examples/params/" + name + ".yaml");
-}
+using relsafe::testing::bundled;
 
 TEST(Assumptions, ExactDecimals) {
   EXPECT_EQ(exact_decimal("0.3"), "3/10");
@@ -47,7 +46,7 @@ TEST(Assumptions, LenientLoadingLetsTheWeightsBeDecided) {
       "inputs: {v_box: [[-0.5, 0.5], [-0.5, 0.5]], omega: [-0.15, 0.15]}\ndomain: {rho_max: 8.0}\n"
       "sensors: {tags1: [[0.2, 0.0], [-0.2, 0.0]], tags2: [[0.2, 0.0], [-0.2, 0.0]], range_noise: {kind: uniform, half_width: 0.5}}\n";
   EXPECT_THROW(parse_parameter_set(text, "bad.yaml"), InputError);
-  const std::string path = testing::TempDir() + "/relsafe_bad_shares_" + std::to_string(::getpid()) + ".yaml";
+  const std::string path = ::testing::TempDir() + "/relsafe_bad_shares_" + std::to_string(::getpid()) + ".yaml";
   {
     std::ofstream(path) << text;
   }

@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "certify_test_support.hpp"
-#include "relsafe/core/input_error.hpp"
+#include "relsafe/sim/input_error.hpp"
 
 namespace relsafe::certify {
 namespace {

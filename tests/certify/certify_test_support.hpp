@@ -11,6 +11,7 @@
 #include "relsafe/certify/certificate.hpp"
 #include "relsafe/core/random.hpp"
 #include "relsafe/verify/claims.hpp"
+#include "relsafe/testing/bundled.hpp"
 
 namespace relsafe::certify::test_support {
 
@@ -18,9 +19,7 @@ using verify::Claim;
 using verify::ClaimConstants;
 using verify::ClaimId;
 
-inline ParameterSet bundled(const std::string& name) {
-  return load_parameter_set(std::string(RELSAFE_SOURCE_DIR) + "/examples/params/" + name + ".yaml");
-}
+using relsafe::testing::bundled;
 
 inline Claim planted(ClaimId id, const ParameterSet& ps, const std::function<void(ClaimConstants<double>&)>& mutate) {
   Claim c = verify::make_claim(id, ps);

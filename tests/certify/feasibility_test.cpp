@@ -8,13 +8,12 @@
 
 #include "relsafe/core/random.hpp"
 #include "relsafe/core/safety_qp.hpp"
+#include "relsafe/testing/bundled.hpp"
 
 namespace relsafe::certify {
 namespace {
 
-ParameterSet bundled(const std::string& name) {
-  return load_parameter_set(std::string(RELSAFE_SOURCE_DIR) + "/examples/params/" + name + ".yaml");
-}
+using relsafe::testing::bundled;
 
 TEST(Feasibility, MarginSignIsTheQpSolversFeasibility) {
   const ParameterSet ps = bundled("thesis-4.4");

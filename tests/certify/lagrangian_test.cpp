@@ -10,6 +10,7 @@
 
 #include "relsafe/certify/feasibility.hpp"
 #include "relsafe/core/random.hpp"
+#include "relsafe/testing/bundled.hpp"
 
 namespace relsafe::certify {
 namespace {
@@ -17,9 +18,7 @@ namespace {
 using verify::ClaimConstants;
 using verify::ClaimId;
 
-ParameterSet bundled(const std::string& name) {
-  return load_parameter_set(std::string(RELSAFE_SOURCE_DIR) + "/examples/params/" + name + ".yaml");
-}
+using relsafe::testing::bundled;
 
 
 TEST(Duality, DualBoundIsAnUpperBoundOnTheAdmittedMaximum) {

@@ -1,20 +1,24 @@
-# Unit and property tests of relsafe::core: one executable per header, <header>_test.cpp.
-# All carry the `unit` label (run under ASan + UBSan in CI with the asan preset).
-find_package(NLopt REQUIRED)  # general NLP solver: the oracle for the exact safety QP
-
-set(RELSAFE_CORE_TESTS
-  se2
-  relative_dynamics
-  range_model
-  conditions
-  safety_filter
-  ekf
-  random
-  params
-  generators)
-
-foreach(t IN LISTS RELSAFE_CORE_TESTS)
-  relsafe_add_test(NAME core_${t}_test SOURCES ${t}_test.cpp LIBS relsafe::core LABELS unit)
-endforeach()
-
-relsafe_add_test(NAME core_safety_qp_test SOURCES safety_qp_test.cpp LIBS relsafe::core NLopt::nlopt LABELS unit)
+# relsafe::core: Jacobians against finite differences, every family's half-plane (thesis numbers and
+# property tests), the exact QPs against NLopt's SLSQP, the filter, the EKF, the mirror twin and the
+# twin-aware bank, the seeded RNG and the public test generators.
+find_package(NLopt REQUIRED)  # general NLP solver: the oracle for the exact safety QPs
+relsafe_add_test(NAME core_unit_tests LABELS unit LIBS relsafe::core NLopt::nlopt SOURCES
+  conditions_test.cpp
+  ekf_test.cpp
+  generators_test.cpp
+  hypotheses_filter_test.cpp
+  mirror_twin_test.cpp
+  multi_qp_test.cpp
+  random_test.cpp
+  range_model_test.cpp
+  relative_dynamics_test.cpp
+  safety_filter_test.cpp
+  safety_qp_test.cpp
+  se2_test.cpp
+  twin_ekf_test.cpp)
+if(RELSAFE_BUILD_VERIFY)  # CGAL's exact rationals are the oracle of the mirror twin
+  find_package(CGAL 5.5 REQUIRED)
+  relsafe_add_test(NAME core_exact_tests LABELS unit LIBS relsafe::core CGAL::CGAL SOURCES twin_exact_test.cpp)
+endif()
+# Counts global operator new around an EKF step and a filter call: its own executable.
+relsafe_add_test(NAME core_alloc_tests LABELS unit LIBS relsafe::core SOURCES twin_alloc_test.cpp)

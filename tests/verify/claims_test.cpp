@@ -12,19 +12,18 @@
 #include <string>
 
 #include "dual.hpp"  // internal (verify/src): the falsifier's derivatives
-#include "relsafe/core/input_error.hpp"
+#include "relsafe/sim/input_error.hpp"
 #include "relsafe/testing/checkers.hpp"
 #include "relsafe/verify/exact.hpp"
 #include "relsafe/verify/testing/generators.hpp"
+#include "relsafe/testing/bundled.hpp"
 
 namespace {
 using namespace relsafe;
 using namespace relsafe::verify;
 namespace vt = relsafe::verify::testing;
 
-ParameterSet bundled(const std::string& name) {
-  return load_parameter_set(std::string(RELSAFE_SOURCE_DIR) + "/examples/params/" + name + ".yaml");
-}
+using relsafe::testing::bundled;
 
 TEST(ClaimIds, ExactlyTheIdsOfDesignMd) {
   const std::set<std::string> expected{
@@ -91,8 +90,7 @@ TEST(Claims, ErrorRadiusIsGammaOrTheIssBound) {
 }
 
 TEST(Claims, ScenarioFilesShareTheParameterSetSchema) {
-  const ParameterSet from_scenario = load_parameter_set_or_scenario(std::string(RELSAFE_SOURCE_DIR) +
-                                                                    "/examples/scenarios/s442_cor1_vs_prop2.yaml");
+  const ParameterSet from_scenario = load_parameter_set_or_scenario(relsafe::testing::example_path("scenarios/s442_cor1_vs_prop2.yaml"));
   const ParameterSet direct = bundled("thesis-4.4");
   EXPECT_EQ(from_scenario.R, direct.R);
   EXPECT_EQ(from_scenario.kb, direct.kb);

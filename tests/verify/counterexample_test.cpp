@@ -11,16 +11,15 @@
 
 #include <unistd.h>  // getpid
 
-#include "relsafe/core/input_error.hpp"
+#include "relsafe/sim/input_error.hpp"
+#include "relsafe/testing/bundled.hpp"
 
 namespace {
 using namespace relsafe;
 using namespace relsafe::verify;
 namespace fs = std::filesystem;
 
-ParameterSet bundled(const std::string& name) {
-  return load_parameter_set(std::string(RELSAFE_SOURCE_DIR) + "/examples/params/" + name + ".yaml");
-}
+using relsafe::testing::bundled;
 
 CounterexampleOptions options() {
   CounterexampleOptions o;
@@ -123,8 +122,7 @@ TEST(ParameterSetYaml, RoundTripsThroughTheLoader) {
 
 // ---- core: the `offset` estimator kind ----
 std::string offset_scenario(const std::string& estimator) {
-  return "params: " + std::string(RELSAFE_SOURCE_DIR) +
-         "/examples/params/thesis-4.4.yaml\n"
+  return "params: " + relsafe::testing::example_path("params/thesis-4.4.yaml") + "\n"
          "robots:\n  - {start: [0, 0, 0], goal: [3, 0, 0]}\n  - {start: [3, 0.5, 3.14159], goal: [0, 0.5, 3.14159]}\n"
          "estimator: " +
          estimator + "\nsimulation: {duration: 5, seed: 3}\n";

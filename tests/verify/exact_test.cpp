@@ -11,14 +11,13 @@
 #include <string>
 
 #include "relsafe/testing/generators.hpp"
+#include "relsafe/testing/bundled.hpp"
 
 namespace {
 using namespace relsafe;
 using namespace relsafe::verify;
 
-ParameterSet bundled(const std::string& name) {
-  return load_parameter_set(std::string(RELSAFE_SOURCE_DIR) + "/examples/params/" + name + ".yaml");
-}
+using relsafe::testing::bundled;
 
 TEST(ExactNumber, RatiosAreNormalized) {
   const ExactNumber a = ExactNumber::ratio(6, -4);

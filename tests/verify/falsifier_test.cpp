@@ -10,14 +10,13 @@
 
 #include "relsafe/core/random.hpp"
 #include "relsafe/verify/exact.hpp"
+#include "relsafe/testing/bundled.hpp"
 
 namespace {
 using namespace relsafe;
 using namespace relsafe::verify;
 
-ParameterSet bundled(const std::string& name) {
-  return load_parameter_set(std::string(RELSAFE_SOURCE_DIR) + "/examples/params/" + name + ".yaml");
-}
+using relsafe::testing::bundled;
 
 FalsifierOptions small(long budget = 4000) {
   FalsifierOptions o;

@@ -12,9 +12,10 @@
 #include <cmath>
 #include <numbers>
 
-#include "relsafe/core/params.hpp"
+#include "relsafe/sim/params.hpp"
 #include "relsafe/core/random.hpp"
 #include "relsafe/testing/generators.hpp"
+#include "relsafe/testing/bundled.hpp"
 
 namespace {
 using namespace relsafe;
@@ -111,7 +112,7 @@ RC_GTEST_PROP(WorstCaseTail, NoThreePointLawWithTheSameMomentsExceedsIt, ()) {
 }
 
 TEST(MarkovStep, Example1SetNumbers) {
-  const ParameterSet ps = load_parameter_set(std::string(RELSAFE_SOURCE_DIR) + "/examples/params/example1.yaml");
+  const ParameterSet ps = relsafe::testing::bundled("example1");
   const MarkovReport m = analyze_markov_step(ps.condition_params(0));
   // E Γ₁ = k_b m1 + wα(m2 + 4R m1) = 0.125 + (0.02 + 0.25) = 0.395; z* = (2/η)·0.395 = 1.58.
   EXPECT_NEAR(m.expected_gamma1, 0.395, 1e-15);

@@ -15,7 +15,7 @@
 #include <string>
 
 #include "observability_kernel.hpp"  // internal (verify/src): cos_acos_third
-#include "relsafe/core/input_error.hpp"
+#include "relsafe/sim/input_error.hpp"
 #include "relsafe/testing/checkers.hpp"
 #include "relsafe/testing/generators.hpp"
 #include "relsafe/verify/degeneracy.hpp"

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "relsafe/core/input_error.hpp"
+#include "relsafe/sim/input_error.hpp"
 #include "relsafe/testing/generators.hpp"
 
 namespace {

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "relsafe/core/params.hpp"
+#include "relsafe/sim/params.hpp"
 
 namespace relsafe::certify {
 

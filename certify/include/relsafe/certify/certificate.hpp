@@ -17,7 +17,7 @@
 
 #include "relsafe/certify/feasibility.hpp"
 #include "relsafe/certify/prover.hpp"
-#include "relsafe/core/params.hpp"
+#include "relsafe/sim/params.hpp"
 
 namespace relsafe::certify {
 

@@ -15,7 +15,7 @@
 
 #include "relsafe/certify/prover.hpp"
 #include "relsafe/core/conditions.hpp"
-#include "relsafe/core/params.hpp"
+#include "relsafe/sim/params.hpp"
 #include "relsafe/verify/exact.hpp"
 
 namespace relsafe::certify {

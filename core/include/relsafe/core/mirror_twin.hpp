@@ -28,7 +28,7 @@
 ///
 /// Everything is written once as templates over the scalar type using field operations only (no
 /// trigonometry), so the same formulas run in double and in exact rationals with a rational rotation
-/// (c, s), c² + s² = 1 (tests/twin/twin_exact_test.cpp checks the ranges exactly with CGAL::Exact_rational).
+/// (c, s), c² + s² = 1 (tests/core/twin_exact_test.cpp checks the ranges exactly with CGAL::Exact_rational).
 #include <Eigen/Core>
 #include <optional>
 #include <string>
@@ -132,7 +132,7 @@ struct TwinStructure {
 
 /// Relative tolerance of the collinearity test of a robot's tags in double: a tag counts as on the line
 /// of the first two when its distance to it is ≤ 1e-9 × the layout's extent. Two tags are always exactly
-/// collinear; exact predicates for ≥ 3 tags are in the verify layer (tests/twin re-checks in rationals).
+/// collinear; exact predicates for ≥ 3 tags are in the verify layer (tests/core/twin_exact_test.cpp re-checks in rationals).
 inline constexpr double kTwinCollinearityTolerance = 1e-9;
 
 /// The tag lines of `layout` (self = the estimating robot), or why there is no twin.

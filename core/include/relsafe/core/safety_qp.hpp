@@ -129,7 +129,7 @@ struct MultiQpResult {
 /// active-set enumeration: the minimizer is the projection of v_ref onto the polygon, which is v_ref
 /// itself, the projection onto one constraint line, or the intersection of two; every such candidate is
 /// formed (1 + M + M(M−1)/2 of them for M = count + 4 lines) and the nearest feasible one is the answer.
-/// With count = 1 it returns what solve_box_halfplane_qp<2> returns (tests/twin/multi_qp_test.cpp).
+/// With count = 1 it returns what solve_box_halfplane_qp<2> returns (tests/core/multi_qp_test.cpp).
 ///
 /// Contract:
 ///  - feasible ⇔ the polygon {box ∩ half-planes} is non-empty; then v is its point nearest v_ref, inside

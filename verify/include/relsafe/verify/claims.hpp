@@ -11,7 +11,7 @@
 #include <string_view>
 #include <vector>
 
-#include "relsafe/core/params.hpp"
+#include "relsafe/sim/params.hpp"
 #include "relsafe/verify/claim_functions.hpp"
 
 namespace relsafe::verify {

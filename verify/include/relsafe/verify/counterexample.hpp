@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "relsafe/core/scenario.hpp"
-#include "relsafe/core/simulator.hpp"
+#include "relsafe/sim/scenario.hpp"
+#include "relsafe/sim/simulator.hpp"
 #include "relsafe/verify/falsifier.hpp"
 
 namespace relsafe::verify {

@@ -24,7 +24,7 @@
 #include <string>
 #include <vector>
 
-#include "relsafe/core/params.hpp"
+#include "relsafe/sim/params.hpp"
 #include "relsafe/verify/claims.hpp"
 #include "relsafe/verify/exact.hpp"
 #include "relsafe/verify/markov.hpp"

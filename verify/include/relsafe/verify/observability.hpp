@@ -22,7 +22,7 @@
 #include <string>
 #include <vector>
 
-#include "relsafe/core/params.hpp"
+#include "relsafe/sim/params.hpp"
 #include "relsafe/core/range_model.hpp"
 
 namespace relsafe::verify {

@@ -28,7 +28,7 @@
 #include <optional>
 #include <vector>
 
-#include "relsafe/core/params.hpp"
+#include "relsafe/sim/params.hpp"
 #include "relsafe/testing/generators.hpp"
 #include "relsafe/verify/claims.hpp"
 #include "relsafe/verify/exact.hpp"

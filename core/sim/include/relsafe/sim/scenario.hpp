@@ -1,0 +1,95 @@
+#pragma once
+/// @file scenario.hpp
+/// A simulation scenario: a parameter set plus the robots' tasks, the controller, the estimator, the
+/// noises and disturbances, the filter family, the horizon and the seed — and optional variants
+/// (named sets of overrides, e.g. Corollary 1 vs Proposition 2) run side by side.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "relsafe/core/ekf.hpp"
+#include "relsafe/sim/params.hpp"
+#include "relsafe/core/twin_ekf.hpp"
+
+namespace relsafe {
+
+/// `twin`: the mirror twin (mirror_twin.hpp) of a `sampled` draw — a planted wrong-basin start.
+enum class InitialEstimate { truth, scaled, sampled, twin };
+
+/// How each robot's relative estimate is produced: its EKF (§4.4), or `offset`, the truth plus a constant
+/// error fixed in the robot's own frame (no filter; used to replay a counterexample's estimation error),
+/// or `twin_ekf`, the twin-aware bank of two EKFs (twin_ekf.hpp, docs/trust.md).
+enum class EstimatorKind { ekf, offset, twin_ekf };
+/// "ekf", "offset", "twin_ekf" (the scenario key estimator.kind).
+inline const char* estimator_kind_name(EstimatorKind k) {
+  switch (k) {
+    case EstimatorKind::ekf: return "ekf";
+    case EstimatorKind::offset: return "offset";
+    case EstimatorKind::twin_ekf: return "twin_ekf";
+  }
+  return "unknown";
+}
+
+struct EstimatorSettings {
+  EstimatorKind kind = EstimatorKind::ekf;
+  /// `offset` only: e_i = p − p̂ (§4.3) of robot i in its own frame, so p̂ = p − e_i and ψ̂ = ψ.
+  std::array<Vec2, 2> offset_error{Vec2::Zero(), Vec2::Zero()};
+  double Ts = 0.25;                 ///< sample period of the loop and the EKF (§4.4: 0.25 s)
+  EkfConfig ekf{};
+  TwinEkfConfig twin{};             ///< `twin_ekf` only: hypothesis weights (estimator.twin)
+  Mat3 P0 = 0.1 * Mat3::Identity();  ///< P̂_{0/−1} (§4.4: 0.1·I_3)
+  InitialEstimate init = InitialEstimate::sampled;
+  double init_scale = 0.9;          ///< x̂_0 = scale·x_0 for `scaled` (§4.4.1)
+};
+
+struct NoiseSettings {
+  NoiseModel velocity_linear = NoiseModel::uniform(0.05);   ///< on each component of ũ's v (§4.4)
+  NoiseModel velocity_angular = NoiseModel::uniform(0.05);  ///< on ũ's ω
+  NoiseModel position_feedback = NoiseModel::none();        ///< on p_i^g fed to the nominal controller (§5.2)
+};
+
+/// Additive velocity disturbance amplitude·sin(frequency·k·T_s) on both axes of each robot's body
+/// frame (§4.4.3: 0.3 sin(2kT_s) m/s). Not modelled by the EKF.
+struct DisturbanceSettings {
+  double amplitude = 0.0;
+  double frequency = 2.0;
+};
+
+struct FilterSettings {
+  Family family = Family::cor1;
+  double activation_range = 2.0;  ///< m, against the smallest measured range (§4.4)
+  double iss_decay = 0.0;         ///< Thm 5: M(t) = M·e^{−decay·t}, Ṁ = −decay·M(t) when > 0
+  double moment_inflation = 1.0;  ///< Thm 6: κ in E‖e‖² ≈ κ tr P_pp, E‖e‖ ≤ √(κ tr P_pp) (docs/trust.md)
+};
+
+struct Scenario {
+  std::string name;
+  std::string description;
+  std::string source;
+  std::string variant;  ///< name of the variant this instance is ("" when the scenario has none)
+  ParameterSet params;
+  std::array<Pose2, 2> start{};
+  std::array<RobotTask, 2> tasks{};
+  double start_jitter = 0.0;  ///< uniform ±jitter (m) on each start coordinate, per run (seeded)
+  ControllerConfig controller{};
+  EstimatorSettings estimator{};
+  NoiseSettings noise{};
+  DisturbanceSettings disturbance{};
+  FilterSettings filter{};
+  double duration = 150.0;        ///< s
+  double goal_tolerance = 0.25;   ///< m, final distance to goal for `reached_goal`
+  int runs = 1;
+  std::uint64_t seed = 1;
+};
+
+struct ScenarioLoadOptions {
+  std::vector<std::string> overrides;  ///< "dotted.key=yaml-value", applied after the variant's own
+  std::string filter;                  ///< when set: overrides filter.family, and drops variants that set it
+  std::string only_variant;            ///< when set: keep this variant only
+};
+
+/// Loads a scenario file and expands its variants (one Scenario per variant, or one if none).
+/// Throws InputError naming the file and the key.
+std::vector<Scenario> load_scenario(const std::string& path, const ScenarioLoadOptions& opt = {});
+
+}  // namespace relsafe

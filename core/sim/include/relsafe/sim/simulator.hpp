@@ -1,0 +1,160 @@
+#pragma once
+/// @file simulator.hpp
+/// Closed-loop simulation of the two robots, decentralized as in the thesis: each robot runs its own
+/// EKF on its own range measurements and its own safety filter on its own estimate (Fig. 2.1, §4.4).
+///
+/// Per step k (period T_s): ranges are measured at the true state, each EKF updates, each robot's
+/// nominal controller (own-state feedback, possibly noisy) gives u_ref, its filter gives u_k, the
+/// plants move exactly under the zero-order hold (plus any disturbance), and each EKF predicts with
+/// the noisy measured velocities ũ_k of both robots. A campaign runs independent seeded runs in
+/// parallel; its results do not depend on the thread count.
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "relsafe/sim/consistency.hpp"
+#include "relsafe/sim/scenario.hpp"
+
+namespace relsafe {
+
+struct StepRecord {
+  double t = 0.0;
+  std::array<Pose2, 2> pose{};         ///< world poses
+  std::array<RelState, 2> rel_true{};  ///< x_12^1 and x_21^2
+  std::array<RelState, 2> rel_hat{};   ///< each robot's estimate
+  std::array<double, 2> pos_error{};   ///< ‖p − p̂‖ per robot
+  std::array<double, 2> nees{};        ///< full-state NEES per robot
+  std::array<double, 2> trace_Ppp{};   ///< tr P_pp per robot
+  std::array<double, kMaxRanges> ranges1{};  ///< robot 1's measured ranges (layout order)
+  int num_ranges = 0;
+  std::array<Vec2, 2> v_ref{};
+  std::array<Vec2, 2> v{};
+  std::array<double, 2> omega{};      ///< applied yaw rates
+  std::array<Twist2, 2> u_meas{};     ///< measured velocities ũ = u + w shared after this step (EKF inputs)
+  std::array<double, 2> constraint_value{};  ///< aᵀv − b of each robot's condition at the applied v
+  std::array<bool, 2> active{};
+  std::array<bool, 2> infeasible{};
+  double distance = 0.0;  ///< true centre distance ‖p_12‖
+  // Trust (docs/trust.md)
+  std::array<bool, 2> wrong_basin{};         ///< estimate nearer the twin of the truth than the truth (in_wrong_basin)
+  std::array<double, 2> truth_basin_weight{};  ///< weight of the hypotheses in the truth's basin (1 or 0 for one EKF)
+  std::array<int, 2> hypotheses{};           ///< constraints enforced by the filter (1 unless twin_ekf is unresolved)
+  /// pᵀv − wα(‖p‖² − 4R²) at the TRUE p and the applied v: > 0 is a true-constraint violation (docs/trust.md).
+  std::array<double, 2> true_constraint_value{};
+  /// The event C̄₁ of Thm 6's proof: min over the enforced hypotheses of
+  /// p̂ᵀv − wα h(p̂) + ‖e‖k_b + wα(‖e‖² + 4R‖e‖) with the actual ‖e‖; > 0 is C̄₁.
+  std::array<double, 2> c1_value{};
+};
+
+struct EstimationStats {
+  double mean = 0.0, rms = 0.0, max = 0.0, p95 = 0.0;  ///< of ‖e‖ = ‖p − p̂‖
+  double heading_rms = 0.0;                          ///< of the wrapped heading error
+  double nees_mean = 0.0;                            ///< full-state NEES, mean over the run (expected 3)
+  /// ‖e‖ over the steps where the true distance is below the filter's activation range: the error
+  /// the safety condition actually sees, i.e. the empirical γ for Prop 1 / Prop 2 (0 if never close).
+  double near_max = 0.0, near_p95 = 0.0;
+};
+
+/// Theorem 6 moment calibration data of a run (docs/trust.md): sums over the robot-steps where the filter
+/// was active, with Γ₁ = k_b‖e‖ + wα(‖e‖² + 4R‖e‖) the actual value and the estimator's tr P_pp.
+struct MomentSums {
+  int n = 0;
+  double A = 0.0;  ///< Σ wα tr P_pp
+  double B = 0.0;  ///< Σ (k_b + 4Rwα) √tr P_pp
+  double C = 0.0;  ///< Σ Γ₁
+  MomentSums& operator+=(const MomentSums& o) {
+    n += o.n;
+    A += o.A;
+    B += o.B;
+    C += o.C;
+    return *this;
+  }
+};
+
+/// The inflation κ ≥ 1 that makes the believed Σ[k_b m1 + wα(m2 + 4R m1)], with m1 = √(κ tr P), m2 = κ tr P,
+/// equal the actual ΣΓ₁ (the root of A s² + B s = C, κ = s²), floored at 1; 1 when there is no data.
+double calibrated_moment_inflation(const MomentSums& s);
+
+struct RunSummary {
+  std::uint64_t seed = 0;
+  int steps = 0;
+  double min_distance = 0.0;
+  double min_distance_time = 0.0;
+  int collision_steps = 0;   ///< steps with ‖p‖ < 2R
+  int infeasible_steps = 0;  ///< robot-steps where the QP had no admissible solution
+  int active_steps = 0;      ///< robot-steps where the filter was active
+  bool reached_goal = false;
+  std::array<double, 2> final_goal_error{};
+  std::array<EstimationStats, 2> estimation{};
+  // Trust (docs/trust.md)
+  std::array<int, 2> wrong_basin_steps{};       ///< steps whose estimate is in the wrong basin, per robot
+  std::array<int, 2> wrong_basin_near_steps{};  ///< of those, while the true distance is below the activation range
+  double first_wrong_basin_time = -1.0;         ///< s; −1 when never
+  int unresolved_steps = 0;  ///< robot-steps the filter enforced more than one hypothesis (twin_ekf)
+  int twin_switches = 0;     ///< changes of the dominant hypothesis (twin_ekf), both robots
+  int twin_reseeds = 0;      ///< minority restarts (twin_ekf), both robots
+  int checked_steps = 0;     ///< robot-steps active with a feasible QP: where the theorem's premise holds
+  int true_violation_steps = 0;  ///< of those, true_constraint_value > 0
+  int c1_violation_steps = 0;    ///< of those, c1_value > 0 (the event C̄₁)
+  MomentSums moments{};          ///< over the active robot-steps
+};
+
+struct RunResult {
+  RunSummary summary;
+  std::array<RelState, 2> initial_estimate{};  ///< each EKF's prior x̂_{0/−1}
+  std::vector<StepRecord> steps;  ///< empty unless recorded
+  std::array<std::vector<double>, 2> nees_series;  ///< full-state NEES per step and robot, always kept (consistency)
+};
+
+/// One closed-loop run with its own seed. `record` keeps the per-step time series.
+RunResult simulate_run(const Scenario& sc, std::uint64_t seed, bool record = true);
+
+struct CampaignOptions {
+  int runs = 1;
+  std::uint64_t seed = 1;  ///< run k uses run_seed(seed, k)
+  int threads = 0;         ///< 0: hardware concurrency
+  bool record_steps = true;
+  std::function<void(int done, int total)> progress;  ///< called (serialized) after each run
+};
+
+struct CampaignSummary {
+  int runs = 0;
+  int runs_with_collision = 0;
+  int collision_steps = 0;
+  int runs_with_infeasible = 0;
+  int infeasible_steps = 0;
+  int runs_reached_goal = 0;
+  double min_distance = 0.0;       ///< smallest over runs
+  double mean_min_distance = 0.0;
+  double max_pos_error = 0.0;      ///< largest ‖e‖ seen by either robot over whole runs
+  double max_near_pos_error = 0.0; ///< largest ‖e‖ while within the activation range: the empirical γ
+  double mean_p95_pos_error = 0.0;
+  double mean_nees = 0.0;
+  // Trust (docs/trust.md)
+  int runs_with_wrong_basin = 0;
+  int wrong_basin_steps = 0;       ///< robot-steps
+  int wrong_basin_near_steps = 0;  ///< robot-steps while closer than the activation range
+  int unresolved_steps = 0;
+  int twin_switches = 0;
+  int twin_reseeds = 0;
+  int checked_steps = 0;
+  int true_violation_steps = 0;
+  int c1_violation_steps = 0;
+  double nominal_violation_rate = 0.0;  ///< η/2 (Thm 6's bound on P(C̄₁) per robot)
+  MomentSums moments{};
+  NeesConsistency nees{};               ///< per-step ANEES over runs and robots with its χ² band
+};
+
+struct CampaignResult {
+  std::vector<RunResult> runs;  ///< in run order
+  CampaignSummary totals;
+  std::vector<double> anees;    ///< per step: mean NEES over runs and both robots
+};
+
+CampaignResult run_campaign(const Scenario& sc, const CampaignOptions& opt);
+
+/// Condition constants of robot i at time t (Thm 5's M(t), Ṁ(t) follow filter.iss_decay).
+ConditionParams<double> condition_params_at(const Scenario& sc, int robot, double t);
+
+}  // namespace relsafe

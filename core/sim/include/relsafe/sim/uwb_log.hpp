@@ -1,0 +1,68 @@
+#pragma once
+/// @file uwb_log.hpp
+/// The UWB log format (docs/replay.md): CSV, one row per time stamp, with `#` header lines.
+///
+///     # relsafe-uwb-log 1
+///     # params: thesis-4.4.yaml                    (optional: parameter set, relative to the log)
+///     # ekf: Q=0.0025 V=0.01 P0=0.1 beta=0        (optional: estimator settings that produced it)
+///     # init: 0.1,-6.0,3.14159                     (optional: robot 1's prior estimate x̂_0)
+///     t,range_1_3,range_2_3,range_1_4,range_2_4,v1x,v1y,w1,v2x,v2y,w2[,p12x,p12y,psi12][,vref1x,vref1y]
+///
+/// Units: s, m, m/s, rad/s, rad. `range_n_m` is the range between tag n of robot 1 (n = 1..N1) and
+/// tag m of robot 2 (m = N1+1..N1+N2), as measured by robot 1; an empty or NaN cell means "not
+/// measured". `v1x, v1y, w1` are robot 1's measured body-frame velocity over [t_k, t_{k+1}) (and
+/// likewise robot 2's). Ground truth, optional, is either `p12x, p12y, psi12` (robot 2 in robot 1's
+/// frame) or both world poses `x1, y1, psi1, x2, y2, psi2`. `vref1x, vref1y`, optional, is robot 1's
+/// nominal (unfiltered) velocity for the open-loop filter analysis.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "relsafe/sim/params.hpp"
+#include "relsafe/core/range_model.hpp"
+#include "relsafe/sim/simulator.hpp"
+
+namespace relsafe {
+
+struct UwbLogRow {
+  double t = 0.0;
+  RangeVector ranges;  ///< robot 1's view, layout order (index n + N1·m); NaN = missing
+  Twist2 u1, u2;       ///< measured velocities held until the next row
+  std::optional<RelState> truth;
+  std::optional<Vec2> vref1;
+};
+
+struct UwbLogHeader {
+  std::string params_file;  ///< as written (empty if absent)
+  std::optional<double> Q, V, P0, beta;
+  std::optional<RelState> init;
+};
+
+struct UwbLog {
+  std::string source;
+  UwbLogHeader header;
+  std::vector<UwbLogRow> rows;
+  std::vector<std::string> range_columns;  ///< names present, e.g. range_1_3
+  bool has_truth = false;
+  bool has_vref = false;
+};
+
+/// Reads and validates a log against the parameter set's tag counts. Throws InputError naming the
+/// file, the line and the column: unordered or duplicate time stamps, wrong column count, a
+/// non-numeric cell, an unknown column, a range column for a tag the parameter set does not have.
+UwbLog read_uwb_log(const std::string& path, const ParameterSet& ps);
+/// The `# params:` line of a log, without validating the rest (to find the parameter set).
+std::string uwb_log_params_file(const std::string& path);
+
+/// Writer: the header lines and the column line for a log with the given options.
+std::string uwb_log_header(const ParameterSet& ps, const UwbLogHeader& h, bool with_truth, bool with_vref);
+/// One row in the column order of uwb_log_header (absent truth / vref are written as empty cells).
+std::string uwb_log_row(const UwbLogRow& row, bool with_truth, bool with_vref);
+
+/// The log of a recorded simulation run as robot 1 saw it: its measured ranges, both robots'
+/// measured velocities ũ, ground truth, its nominal velocity, and the estimator settings and prior
+/// in the header (`params_ref` goes in the `# params:` line). Replaying it reproduces the run's
+/// robot-1 estimates.
+std::string uwb_log_of_run(const Scenario& sc, const RunResult& run, const std::string& params_ref);
+
+}  // namespace relsafe

@@ -1,0 +1,295 @@
+#include "relsafe/sim/scenario.hpp"
+
+#include <fmt/format.h>
+
+#include <filesystem>
+
+#include "params_internal.hpp"
+#include "yaml_fields.hpp"
+
+namespace relsafe {
+using detail::Field;
+using detail::nonnegative;
+using detail::positive;
+
+namespace {
+
+Pose2 read_pose(const Field& f) {
+  const auto v = f.numbers(3);
+  return Pose2{Vec2(v[0], v[1]), v[2]};
+}
+
+/// A number (times the identity) or a list of `n` numbers (the diagonal), all > 0.
+template <int N>
+Eigen::Matrix<double, N, 1> read_diagonal(const Field& f) {
+  Eigen::Matrix<double, N, 1> d;
+  if (f.present() && f.node.IsSequence()) {
+    const auto v = f.numbers(N);
+    for (int i = 0; i < N; ++i) d(i) = positive(f.at(static_cast<std::size_t>(i)), v[static_cast<std::size_t>(i)]);
+  } else {
+    d.setConstant(positive(f, f.number()));
+  }
+  return d;
+}
+
+NoiseModel read_velocity_part(const Field& f, const char* key, NoiseModel::Kind kind) {
+  const Field s = f.child(key);
+  const double v = nonnegative(s, s.number());
+  return kind == NoiseModel::Kind::uniform ? NoiseModel::uniform(v)
+                                           : (kind == NoiseModel::Kind::gaussian ? NoiseModel::gaussian(v)
+                                                                                 : NoiseModel::none());
+}
+
+Scenario parse_scenario(const YAML::Node& root, const std::string& source, const std::string& params_source) {
+  const Field r{root, source, ""};
+  r.allow_keys({"name", "description", "params", "set", "robots", "start_jitter", "controller", "estimator", "noise",
+                "disturbance", "filter", "simulation", "variants"});
+  Scenario sc;
+  sc.source = source;
+  sc.name = r.child("name").present() ? r.child("name").string() : std::filesystem::path(source).stem().string();
+  sc.description = r.child("description").present() ? r.child("description").string() : "";
+
+  const Field p = r.child("params");
+  if (!p.present() || !p.node.IsMap()) p.fail("a parameter set (a mapping, or the path of a parameter-set file)");
+  sc.params = detail::parse_parameter_set(Field{p.node, params_source, params_source == source ? "params" : ""});
+
+  const Field robots = r.child("robots");
+  if (!robots.present() || !robots.node.IsSequence() || robots.node.size() != 2)
+    robots.fail("a list of two robots, each with start: [x, y, psi] and goal: [x, y, psi]");
+  for (std::size_t i = 0; i < 2; ++i) {
+    const Field rb = robots.at(i);
+    rb.allow_keys({"start", "goal", "circle_phase", "circle_direction"});
+    sc.start[i] = read_pose(rb.child("start"));
+    sc.tasks[i].goal = rb.child("goal").present() ? read_pose(rb.child("goal")) : sc.start[i];
+    sc.tasks[i].circle_phase = rb.child("circle_phase").number_or(0.0);
+    sc.tasks[i].circle_direction = rb.child("circle_direction").number_or(1.0);
+    if (sc.tasks[i].circle_direction != 1.0 && sc.tasks[i].circle_direction != -1.0)
+      rb.child("circle_direction").fail("1 or -1");
+  }
+  if ((sc.start[0].p - sc.start[1].p).norm() < 2.0 * sc.params.R)
+    robots.fail(fmt::format("start positions at least 2R = {:g} apart (initial conditions in C)", 2 * sc.params.R));
+  sc.start_jitter = nonnegative(r.child("start_jitter"), r.child("start_jitter").number_or(0.0));
+
+  const Field c = r.child("controller");
+  if (c.present()) {
+    c.allow_keys({"kind", "Kp", "circle", "k_sync"});
+    const std::string kind = c.child("kind").present() ? c.child("kind").string() : "proportional";
+    if (kind == "proportional") sc.controller.kind = ControllerKind::proportional;
+    else if (kind == "circle") sc.controller.kind = ControllerKind::circle;
+    else if (kind == "flocking") sc.controller.kind = ControllerKind::flocking;
+    else c.child("kind").fail("one of proportional, circle, flocking");
+    if (c.child("Kp").present()) sc.controller.Kp = read_diagonal<3>(c.child("Kp"));
+    if (const Field ci = c.child("circle"); ci.present()) {
+      ci.allow_keys({"center", "radius", "rate"});
+      if (ci.child("center").present()) {
+        const auto cc = ci.child("center").numbers(2);
+        sc.controller.circle_center = Vec2(cc[0], cc[1]);
+      }
+      sc.controller.circle_radius = positive(ci.child("radius"), ci.child("radius").number_or(2.0));
+      sc.controller.circle_rate = positive(ci.child("rate"), ci.child("rate").number_or(0.1));
+    }
+    sc.controller.k_sync = nonnegative(c.child("k_sync"), c.child("k_sync").number_or(1.0));
+  }
+
+  const Field e = r.child("estimator");
+  if (e.present()) {
+    e.allow_keys({"kind", "error", "Ts", "Q", "V", "P0", "beta", "init", "twin"});
+    const std::string kind = e.child("kind").present() ? e.child("kind").string() : "ekf";
+    if (kind == "ekf") sc.estimator.kind = EstimatorKind::ekf;
+    else if (kind == "offset") sc.estimator.kind = EstimatorKind::offset;
+    else if (kind == "twin_ekf") sc.estimator.kind = EstimatorKind::twin_ekf;
+    else e.child("kind").fail("one of ekf, offset, twin_ekf");
+    if (const Field tw = e.child("twin"); tw.present()) {
+      // Read for every kind (so that one --set reaches all variants); used by twin_ekf only.
+      tw.allow_keys({"prior_weight", "weight_floor", "resolve_weight", "constraint_weight", "reseed",
+                     "mirror_minority", "nis_window", "nis_warmup", "motion_gate", "release_updates"});
+      TwinEkfConfig& t = sc.estimator.twin;
+      t.prior_twin_weight = detail::in_open_unit(tw.child("prior_weight"), tw.child("prior_weight").number_or(0.5));
+      t.weight_floor = detail::in_open_unit(tw.child("weight_floor"), tw.child("weight_floor").number_or(1e-6));
+      t.resolve_weight = detail::in_open_unit(tw.child("resolve_weight"), tw.child("resolve_weight").number_or(0.99));
+      t.constraint_weight =
+          detail::in_open_unit(tw.child("constraint_weight"), tw.child("constraint_weight").number_or(0.01));
+      if (tw.child("reseed").present()) t.reseed = tw.child("reseed").boolean();
+      if (tw.child("mirror_minority").present()) t.mirror_minority = tw.child("mirror_minority").boolean();
+      t.nis_window = nonnegative(tw.child("nis_window"), tw.child("nis_window").number_or(20.0));
+      t.motion_gate = nonnegative(tw.child("motion_gate"), tw.child("motion_gate").number_or(9.0));
+      if (tw.child("nis_warmup").present()) t.nis_warmup = tw.child("nis_warmup").boolean();
+      t.release_updates = nonnegative(tw.child("release_updates"),
+                                      tw.child("release_updates").number_or(TwinEkfConfig{}.release_updates));
+      if (!(t.weight_floor < t.constraint_weight && t.constraint_weight < 0.5 && 0.5 < t.resolve_weight))
+        tw.fail("weight_floor < constraint_weight < 0.5 < resolve_weight");
+    }
+    if (const Field err = e.child("error"); sc.estimator.kind == EstimatorKind::offset) {
+      if (!err.present() || !err.node.IsSequence() || err.node.size() != 2)
+        err.fail("for kind offset, the two robots' errors e = p - p_hat in their own frames: [[ex, ey], [ex, ey]]");
+      for (std::size_t i = 0; i < 2; ++i) {
+        const auto xy = err.at(i).numbers(2);
+        sc.estimator.offset_error[i] = Vec2(xy[0], xy[1]);
+      }
+    } else if (err.present()) {
+      err.fail("no error offsets unless kind is offset");
+    }
+    sc.estimator.Ts = positive(e.child("Ts"), e.child("Ts").number_or(0.25));
+    if (e.child("Q").present()) sc.estimator.ekf.Q = read_diagonal<6>(e.child("Q")).asDiagonal();
+    if (e.child("V").present()) sc.estimator.ekf.range_variance = positive(e.child("V"), e.child("V").number());
+    if (e.child("P0").present()) sc.estimator.P0 = read_diagonal<3>(e.child("P0")).asDiagonal();
+    sc.estimator.ekf.beta = nonnegative(e.child("beta"), e.child("beta").number_or(0.0));
+    if (const Field in = e.child("init"); in.present()) {
+      in.allow_keys({"kind", "scale"});
+      const std::string k = in.child("kind").string();
+      if (k == "truth") sc.estimator.init = InitialEstimate::truth;
+      else if (k == "scaled") sc.estimator.init = InitialEstimate::scaled;
+      else if (k == "sampled") sc.estimator.init = InitialEstimate::sampled;
+      else if (k == "twin") sc.estimator.init = InitialEstimate::twin;
+      else in.child("kind").fail("one of truth, scaled, sampled, twin");
+      if (sc.estimator.init == InitialEstimate::twin &&
+          (!twin_structure(sc.params.layout_for(0)).exists() || !twin_structure(sc.params.layout_for(1)).exists()))
+        in.child("kind").fail("a layout with a mirror twin for kind twin (" +
+                              twin_structure(sc.params.layout_for(0)).describe() + ")");
+      sc.estimator.init_scale = in.child("scale").number_or(0.9);
+    }
+  }
+
+  const Field n = r.child("noise");
+  if (n.present()) {
+    n.allow_keys({"velocity", "position_feedback"});
+    if (const Field v = n.child("velocity"); v.present()) {
+      v.require_map();
+      const std::string k = v.child("kind").string();
+      NoiseModel::Kind kind = NoiseModel::Kind::none;
+      if (k == "uniform") kind = NoiseModel::Kind::uniform;
+      else if (k == "gaussian") kind = NoiseModel::Kind::gaussian;
+      else if (k != "none") v.child("kind").fail("one of none, uniform, gaussian");
+      if (kind == NoiseModel::Kind::none) {
+        v.allow_keys({"kind"});
+        sc.noise.velocity_linear = sc.noise.velocity_angular = NoiseModel::none();
+      } else {
+        v.allow_keys({"kind", "linear", "angular"});
+        sc.noise.velocity_linear = read_velocity_part(v, "linear", kind);
+        sc.noise.velocity_angular = read_velocity_part(v, "angular", kind);
+      }
+    }
+    if (const Field pf = n.child("position_feedback"); pf.present())
+      sc.noise.position_feedback = detail::read_noise(pf, "half_width", "sigma");
+  }
+
+  if (const Field d = r.child("disturbance"); d.present()) {
+    d.allow_keys({"amplitude", "frequency"});
+    sc.disturbance.amplitude = nonnegative(d.child("amplitude"), d.child("amplitude").number_or(0.0));
+    sc.disturbance.frequency = d.child("frequency").number_or(2.0);
+  }
+
+  if (const Field f = r.child("filter"); f.present()) {
+    f.allow_keys({"family", "activation_range", "iss_decay", "moment_inflation"});
+    if (f.child("family").present()) {
+      const auto fam = family_from_name(f.child("family").string());
+      if (!fam) f.child("family").fail("one of " + family_list());
+      sc.filter.family = *fam;
+    }
+    sc.filter.activation_range = positive(f.child("activation_range"), f.child("activation_range").number_or(2.0));
+    sc.filter.iss_decay = nonnegative(f.child("iss_decay"), f.child("iss_decay").number_or(0.0));
+    sc.filter.moment_inflation = positive(f.child("moment_inflation"), f.child("moment_inflation").number_or(1.0));
+  }
+
+  if (const Field s = r.child("simulation"); s.present()) {
+    s.allow_keys({"duration", "runs", "seed", "goal_tolerance"});
+    sc.duration = positive(s.child("duration"), s.child("duration").number_or(150.0));
+    if (s.child("runs").present()) {
+      const long long runs = s.child("runs").integer();
+      if (runs < 1 || runs > 1000000) s.child("runs").fail("an integer from 1 to 1000000");
+      sc.runs = static_cast<int>(runs);
+    }
+    if (s.child("seed").present()) {
+      const long long seed = s.child("seed").integer();
+      if (seed < 0) s.child("seed").fail("an integer >= 0");
+      sc.seed = static_cast<std::uint64_t>(seed);
+    }
+    sc.goal_tolerance = positive(s.child("goal_tolerance"), s.child("goal_tolerance").number_or(0.25));
+  }
+  if (sc.duration / sc.estimator.Ts > 1e7) r.child("simulation").child("duration").fail("fewer than 1e7 steps");
+  return sc;
+}
+
+bool variant_sets(const YAML::Node& variant, const std::string& key) {
+  const YAML::Node set = variant["set"];
+  if (!set.IsMap()) return false;
+  for (const auto& kv : set)
+    if (kv.first.Scalar() == key) return true;
+  return false;
+}
+
+}  // namespace
+
+std::vector<Scenario> load_scenario(const std::string& path, const ScenarioLoadOptions& opt) {
+  YAML::Node root = detail::load_yaml_file(path);
+  std::string params_source = path;
+  if (root["params"].IsScalar()) {
+    const std::filesystem::path ref = root["params"].Scalar();
+    const std::filesystem::path full = ref.is_absolute() ? ref : std::filesystem::path(path).parent_path() / ref;
+    params_source = full.lexically_normal().string();
+    root["params"] = detail::load_yaml_file(params_source);
+  }
+  // A scenario's own `set:` adjusts the parameter set it references (same form as a variant's set).
+  if (const Field own{root["set"], path, "set"}; own.present()) {
+    own.require_map();
+    std::vector<std::pair<std::string, std::string>> assignments;
+    for (const auto& kv : own.node) {
+      YAML::Emitter em;
+      em << YAML::Flow << kv.second;
+      assignments.emplace_back(kv.first.Scalar(), em.c_str());
+    }
+    for (const auto& [key, value] : assignments) detail::apply_override(root, key + "=" + value, path + " (set)");
+    root.remove("set");
+  }
+  std::string source = path;
+  if (!opt.overrides.empty() || !opt.filter.empty()) source += " (with command-line overrides)";
+  for (const auto& o : opt.overrides)
+    if (o.rfind("params.", 0) == 0) params_source += " (with --set overrides)";
+
+  // Variants: each is {name, set: {dotted.key: value}}.
+  struct VariantSpec {
+    std::string name;
+    std::vector<std::pair<std::string, YAML::Node>> sets;
+  };
+  std::vector<VariantSpec> specs;
+  const Field vars{root["variants"], path, "variants"};
+  if (vars.present()) {
+    if (!vars.node.IsSequence() || vars.node.size() == 0) vars.fail("a non-empty list of {name, set} entries");
+    for (std::size_t i = 0; i < vars.node.size(); ++i) {
+      const Field v = vars.at(i);
+      v.allow_keys({"name", "description", "set"});
+      VariantSpec spec{v.child("name").string(), {}};
+      for (const auto& prev : specs)
+        if (prev.name == spec.name) v.child("name").fail("a variant name used once");
+      if (!opt.filter.empty() && variant_sets(v.node, "filter.family")) continue;
+      if (const Field s = v.child("set"); s.present()) {
+        s.require_map();
+        for (const auto& kv : s.node) spec.sets.emplace_back(kv.first.Scalar(), kv.second);
+      }
+      specs.push_back(std::move(spec));
+    }
+  }
+  if (specs.empty()) specs.push_back({opt.filter.empty() ? std::string() : opt.filter, {}});
+  if (!opt.only_variant.empty()) {
+    std::erase_if(specs, [&](const VariantSpec& s) { return s.name != opt.only_variant; });
+    if (specs.empty()) throw InputError(path, "variants", "no variant named '" + opt.only_variant + "'");
+  }
+
+  std::vector<Scenario> out;
+  for (const auto& spec : specs) {
+    YAML::Node tree = YAML::Clone(root);
+    for (const auto& [key, value] : spec.sets) {
+      YAML::Emitter em;
+      em << YAML::Flow << value;
+      detail::apply_override(tree, key + "=" + em.c_str(), path + " (variant '" + spec.name + "')");
+    }
+    for (const auto& o : opt.overrides) detail::apply_override(tree, o, "--set");
+    if (!opt.filter.empty()) detail::apply_override(tree, "filter.family=" + opt.filter, "--filter");
+    Scenario sc = parse_scenario(tree, source, params_source);
+    sc.variant = spec.name;
+    out.push_back(std::move(sc));
+  }
+  return out;
+}
+
+}  // namespace relsafe

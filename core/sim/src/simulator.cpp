@@ -1,0 +1,402 @@
+#include "relsafe/sim/simulator.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <mutex>
+#include <thread>
+
+#include "relsafe/core/mirror_twin.hpp"
+#include "relsafe/core/safety_qp.hpp"
+#include "relsafe/core/twin_ekf.hpp"
+
+namespace relsafe {
+
+ConditionParams<double> condition_params_at(const Scenario& sc, int robot, double t) {
+  ConditionParams<double> c = sc.params.condition_params(robot);
+  if (sc.filter.iss_decay > 0.0) {
+    c.M = sc.params.iss_M * std::exp(-sc.filter.iss_decay * t);
+    c.Mdot = -sc.filter.iss_decay * c.M;
+  }
+  return c;
+}
+
+namespace {
+
+RelState initial_estimate(const Scenario& sc, const RelState& truth, Rng& rng, const TwinStructure& ts) {
+  switch (sc.estimator.init) {
+    case InitialEstimate::truth: return truth;
+    case InitialEstimate::scaled: return sc.estimator.init_scale * truth;
+    case InitialEstimate::sampled:
+    case InitialEstimate::twin: break;
+  }
+  const Mat3 L = sc.estimator.P0.llt().matrixL();
+  const Vec3 z(rng.normal(), rng.normal(), rng.normal());
+  const RelState x = truth + L * z;
+  // A planted wrong-basin start: the mirror twin of the draw (the loader checked that the twin exists).
+  if (sc.estimator.init == InitialEstimate::twin && ts.exists()) return mirror_twin(x, ts);
+  return x;
+}
+
+double percentile95(std::vector<double>& v) {
+  if (v.empty()) return 0.0;
+  const std::size_t k = static_cast<std::size_t>(std::ceil(0.95 * static_cast<double>(v.size()))) - 1;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
+}  // namespace
+
+RunResult simulate_run(const Scenario& sc, std::uint64_t seed, bool record) {
+  Rng rng(seed);
+  const ParameterSet& ps = sc.params;
+  const double Ts = sc.estimator.Ts;
+  const int n_steps = static_cast<int>(std::llround(sc.duration / Ts));
+
+  std::array<Pose2, 2> pose = sc.start;
+  for (auto& p : pose) {
+    p.p.x() += rng.uniform(-sc.start_jitter, sc.start_jitter);
+    p.p.y() += rng.uniform(-sc.start_jitter, sc.start_jitter);
+  }
+  const std::array<TagLayout, 2> layout{ps.layout_for(0), ps.layout_for(1)};
+  const std::array<TwinStructure, 2> twins{twin_structure(layout[0]), twin_structure(layout[1])};
+  RunResult res;
+  res.initial_estimate = {initial_estimate(sc, relative_state(pose[0], pose[1]), rng, twins[0]),
+                          initial_estimate(sc, relative_state(pose[1], pose[0]), rng, twins[1])};
+  std::array<RelativeEkf, 2> ekf{RelativeEkf(layout[0], sc.estimator.ekf, res.initial_estimate[0], sc.estimator.P0),
+                                 RelativeEkf(layout[1], sc.estimator.ekf, res.initial_estimate[1], sc.estimator.P0)};
+  const bool offset_estimate = sc.estimator.kind == EstimatorKind::offset;
+  const bool twin_estimate = sc.estimator.kind == EstimatorKind::twin_ekf;
+  std::array<std::optional<TwinEkf>, 2> bank;  // the twin-aware estimator (twin_ekf.hpp), when chosen
+  if (twin_estimate)
+    for (int i = 0; i < 2; ++i)
+      bank[i].emplace(layout[i], sc.estimator.ekf, sc.estimator.twin, res.initial_estimate[i], sc.estimator.P0);
+  auto position_covariance = [&](int i) -> Mat2 {
+    return twin_estimate ? bank[i]->position_covariance() : ekf[i].position_covariance();
+  };
+  std::array<FilterConfig, 2> fcfg;
+  for (int i = 0; i < 2; ++i) {
+    fcfg[i].family = sc.filter.family;
+    fcfg[i].box = ps.limits.v;
+    fcfg[i].activation_range = sc.filter.activation_range;
+    fcfg[i].moments_from_estimator = !offset_estimate;  // no covariance without an EKF: Thm 6 uses the set's moments
+    fcfg[i].moment_inflation = sc.filter.moment_inflation;
+  }
+  const bool decentralized = sc.filter.family != Family::none && sc.filter.family != Family::centralized;
+
+  RunSummary& s = res.summary;
+  s.seed = seed;
+  s.min_distance = std::numeric_limits<double>::infinity();
+  if (record) res.steps.reserve(static_cast<std::size_t>(n_steps) + 1);
+  std::array<std::vector<double>, 2> errors, near_errors;
+  std::array<double, 2> err_sum{}, err_sq{}, head_sq{}, nees_sum{};
+  for (auto& e : errors) e.reserve(static_cast<std::size_t>(n_steps) + 1);
+  for (auto& e : near_errors) e.reserve(static_cast<std::size_t>(n_steps) + 1);
+  for (auto& e : res.nees_series) e.reserve(static_cast<std::size_t>(n_steps) + 1);
+
+  const double two_R = 2.0 * ps.R;
+  for (int k = 0; k <= n_steps; ++k) {
+    const double t = k * Ts;
+    StepRecord rec;
+    rec.t = t;
+    rec.pose = pose;
+    rec.rel_true = {relative_state(pose[0], pose[1]), relative_state(pose[1], pose[0])};
+    rec.distance = rec.rel_true[0].head<2>().norm();
+
+    // Measurement and update (each robot draws its own range noise).
+    std::array<double, 2> min_range{};
+    for (int i = 0; i < 2; ++i) {
+      RangeVector d = ranges(rec.rel_true[i], layout[i]);
+      for (Eigen::Index j = 0; j < d.size(); ++j) d(j) += ps.range_noise.sample(rng);
+      min_range[i] = d.minCoeff();
+      if (twin_estimate) {
+        const TwinUpdateInfo tu = bank[i]->update(d);
+        s.twin_switches += tu.switched ? 1 : 0;
+        s.twin_reseeds += tu.reseeded ? 1 : 0;
+      } else if (!offset_estimate) {
+        ekf[i].update(d);
+      }
+      if (i == 0) {
+        rec.num_ranges = static_cast<int>(d.size());
+        for (Eigen::Index j = 0; j < d.size(); ++j) rec.ranges1[static_cast<std::size_t>(j)] = d(j);
+      }
+      if (offset_estimate) {
+        // p̂ = p − e with e fixed in robot i's frame (§4.3 convention e = p − p̂); heading known.
+        rec.rel_hat[i] = rec.rel_true[i];
+        rec.rel_hat[i].head<2>() -= sc.estimator.offset_error[i];
+      } else {
+        rec.rel_hat[i] = twin_estimate ? bank[i]->state() : ekf[i].state();
+      }
+      rec.pos_error[i] = (rec.rel_true[i].head<2>() - rec.rel_hat[i].head<2>()).norm();
+      rec.nees[i] = offset_estimate ? 0.0 : (twin_estimate ? bank[i]->nees(rec.rel_true[i]) : ekf[i].nees(rec.rel_true[i]));
+      rec.trace_Ppp[i] = offset_estimate ? 0.0 : position_covariance(i).trace();
+      res.nees_series[i].push_back(rec.nees[i]);
+      // Wrong basin (docs/trust.md): the estimate nearer the twin of the truth than the truth.
+      rec.wrong_basin[i] = in_wrong_basin(rec.rel_hat[i].head<2>(), rec.rel_true[i], twins[i]);
+      if (twin_estimate) {
+        double w_true = 0.0;
+        for (int h = 0; h < bank[i]->hypothesis_count(); ++h)
+          if (!in_wrong_basin(bank[i]->hypothesis(h).state().head<2>(), rec.rel_true[i], twins[i]))
+            w_true += bank[i]->weight(h);
+        rec.truth_basin_weight[i] = w_true;
+      } else {
+        rec.truth_basin_weight[i] = rec.wrong_basin[i] ? 0.0 : 1.0;
+      }
+      if (rec.wrong_basin[i]) {
+        ++s.wrong_basin_steps[i];
+        if (rec.distance < sc.filter.activation_range) ++s.wrong_basin_near_steps[i];
+        if (s.first_wrong_basin_time < 0.0) s.first_wrong_basin_time = t;
+      }
+      errors[i].push_back(rec.pos_error[i]);
+      if (rec.distance < sc.filter.activation_range) near_errors[i].push_back(rec.pos_error[i]);
+      err_sum[i] += rec.pos_error[i];
+      err_sq[i] += rec.pos_error[i] * rec.pos_error[i];
+      const double he = wrap_angle(rec.rel_true[i](2) - rec.rel_hat[i](2));
+      head_sq[i] += he * he;
+      nees_sum[i] += rec.nees[i];
+    }
+    if (rec.distance < s.min_distance) {
+      s.min_distance = rec.distance;
+      s.min_distance_time = t;
+    }
+    if (rec.distance < two_R) ++s.collision_steps;
+
+    if (k == n_steps) {
+      if (record) res.steps.push_back(rec);
+      break;
+    }
+
+    // Nominal control from own-state feedback (possibly noisy, §5.2).
+    std::array<Twist2, 2> u;
+    for (int i = 0; i < 2; ++i) {
+      Pose2 fb = pose[i];
+      fb.p.x() += sc.noise.position_feedback.sample(rng);
+      fb.p.y() += sc.noise.position_feedback.sample(rng);
+      u[i] = nominal_control(sc.controller, sc.tasks[i], t, fb, rec.rel_hat[i], ps.limits);
+      rec.v_ref[i] = u[i].v;
+    }
+
+    // Safety filter: decentralized on each robot's own estimate, or the centralized reference.
+    if (sc.filter.family == Family::centralized) {
+      const HalfPlane4<double> hp =
+          centralized_halfplane<double>(rec.rel_true[0].head<2>(), rec.rel_true[1].head<2>(), ps.R, ps.alpha);
+      Eigen::Vector4d vr, lo, hi;
+      vr << u[0].v, u[1].v;
+      lo << ps.limits.v.lo, ps.limits.v.lo;
+      hi << ps.limits.v.hi, ps.limits.v.hi;
+      const bool active = std::min(min_range[0], min_range[1]) < sc.filter.activation_range;
+      Eigen::Vector4d v = vr.cwiseMax(lo).cwiseMin(hi);
+      bool feasible = true;
+      if (active) {
+        const QpResult<4> qp = solve_box_halfplane_qp<4>(vr, hp.a, hp.b, lo, hi);
+        v = qp.v;
+        feasible = qp.feasible;
+      }
+      for (int i = 0; i < 2; ++i) {
+        u[i].v = v.segment<2>(2 * i);
+        rec.active[i] = active;
+        rec.infeasible[i] = !feasible;
+        rec.constraint_value[i] = hp.a.dot(v) - hp.b;
+      }
+    } else {
+      for (int i = 0; i < 2; ++i) {
+        fcfg[i].params = condition_params_at(sc, i, t);
+        // The estimates the condition is enforced at: one, or every heavy hypothesis of the twin bank.
+        std::array<HypothesisEstimate, TwinEkf::kMaxHypotheses> hyps{};
+        int nh = 1;
+        if (twin_estimate) {
+          nh = bank[i]->hypothesis_count();
+          for (int h = 0; h < nh; ++h)
+            hyps[static_cast<std::size_t>(h)] = {bank[i]->hypothesis(h).state().head<2>(),
+                                                 bank[i]->hypothesis(h).position_covariance(),
+                                                 bank[i]->constraint_weight(h)};
+          const HypothesesFilterOutput fo = filter_velocity_hypotheses(
+              fcfg[i], u[i].v, std::span<const HypothesisEstimate>(hyps.data(), static_cast<std::size_t>(nh)),
+              min_range[i], sc.estimator.twin.constraint_weight);
+          u[i].v = fo.v;
+          rec.active[i] = fo.active;
+          rec.infeasible[i] = fo.active && !fo.feasible;
+          rec.constraint_value[i] = fo.constraint_value;
+          rec.hypotheses[i] = fo.count;
+          nh = fo.count;
+          for (int k = 0; k < fo.count; ++k)
+            hyps[static_cast<std::size_t>(k)].p_hat =
+                bank[i]->hypothesis(fo.hypothesis[static_cast<std::size_t>(k)]).state().head<2>();
+          s.unresolved_steps += (fo.active && fo.count > 1) ? 1 : 0;
+        } else {
+          const FilterOutput fo =
+              filter_velocity(fcfg[i], u[i].v, rec.rel_hat[i].head<2>(), min_range[i], position_covariance(i));
+          u[i].v = fo.v;
+          rec.active[i] = fo.active;
+          rec.infeasible[i] = fo.active && !fo.feasible;
+          rec.constraint_value[i] = fo.constraint_value;
+          rec.hypotheses[i] = 1;
+          hyps[0].p_hat = rec.rel_hat[i].head<2>();
+        }
+        // Thm 6 bookkeeping at the TRUE p (docs/trust.md): the true constraint and the event C̄₁.
+        const ConditionParams<double>& c = fcfg[i].params;
+        const Vec2 p_true = rec.rel_true[i].head<2>();
+        rec.true_constraint_value[i] = -cor1_halfplane<double>(p_true, c).slack(u[i].v);
+        double c1 = std::numeric_limits<double>::infinity();
+        for (int k = 0; k < nh; ++k) {
+          ConditionParams<double> ce = c;
+          ce.gamma = (p_true - hyps[static_cast<std::size_t>(k)].p_hat).norm();
+          c1 = std::min(c1, -prop2_halfplane<double>(hyps[static_cast<std::size_t>(k)].p_hat, ce).slack(u[i].v));
+        }
+        rec.c1_value[i] = c1;
+        if (decentralized && rec.active[i]) {
+          const double e = rec.pos_error[i], tr = std::max(rec.trace_Ppp[i], 0.0), wa = c.w * c.alpha;
+          s.moments.n += 1;
+          s.moments.A += wa * tr;
+          s.moments.B += (c.kb + 4.0 * c.R * wa) * std::sqrt(tr);
+          s.moments.C += c.kb * e + wa * (e * e + 4.0 * c.R * e);
+          if (!rec.infeasible[i]) {
+            ++s.checked_steps;
+            s.true_violation_steps += rec.true_constraint_value[i] > 0.0 ? 1 : 0;
+            s.c1_violation_steps += rec.c1_value[i] > 0.0 ? 1 : 0;
+          }
+        }
+      }
+    }
+    for (int i = 0; i < 2; ++i) {
+      rec.v[i] = u[i].v;
+      rec.omega[i] = u[i].omega;
+      s.active_steps += rec.active[i] ? 1 : 0;
+      s.infeasible_steps += rec.infeasible[i] ? 1 : 0;
+    }
+
+    // Plant: exact ZOH integration of the true (disturbed) body twist (§4.4.3).
+    const double dist = sc.disturbance.amplitude * std::sin(sc.disturbance.frequency * k * Ts);
+    for (int i = 0; i < 2; ++i) {
+      Twist2 u_true = u[i];
+      u_true.v += Vec2(dist, dist);
+      pose[i] = integrate_pose(pose[i], u_true, Ts);
+    }
+
+    // Measured velocities ũ_i = u_i + w_i, shared between the robots; EKF predictions.
+    std::array<Twist2, 2> u_meas = u;
+    for (auto& um : u_meas) {
+      um.v.x() += sc.noise.velocity_linear.sample(rng);
+      um.v.y() += sc.noise.velocity_linear.sample(rng);
+      um.omega += sc.noise.velocity_angular.sample(rng);
+    }
+    rec.u_meas = u_meas;
+    if (record) res.steps.push_back(rec);
+    if (twin_estimate) {
+      bank[0]->predict(u_meas[0], u_meas[1], Ts);
+      bank[1]->predict(u_meas[1], u_meas[0], Ts);
+    } else if (!offset_estimate) {
+      ekf[0].predict(u_meas[0], u_meas[1], Ts);
+      ekf[1].predict(u_meas[1], u_meas[0], Ts);
+    }
+  }
+
+  s.steps = n_steps;
+  const std::array<Pose2, 2>& final_pose = pose;  // the loop stops before moving past step n_steps
+  bool reached = true;
+  for (int i = 0; i < 2; ++i) {
+    Vec2 target = sc.tasks[i].goal.p;
+    if (sc.controller.kind == ControllerKind::circle) {
+      Vec2 vr;
+      circle_reference(sc.controller, sc.tasks[i], n_steps * Ts, target, vr);
+    }
+    s.final_goal_error[i] = (final_pose[i].p - target).norm();
+    reached = reached && s.final_goal_error[i] <= sc.goal_tolerance;
+    const double n = static_cast<double>(errors[i].size());
+    EstimationStats& es = s.estimation[i];
+    es.mean = err_sum[i] / n;
+    es.rms = std::sqrt(err_sq[i] / n);
+    es.max = *std::max_element(errors[i].begin(), errors[i].end());
+    es.p95 = percentile95(errors[i]);
+    es.heading_rms = std::sqrt(head_sq[i] / n);
+    es.nees_mean = nees_sum[i] / n;
+    if (!near_errors[i].empty()) {
+      es.near_max = *std::max_element(near_errors[i].begin(), near_errors[i].end());
+      es.near_p95 = percentile95(near_errors[i]);
+    }
+  }
+  s.reached_goal = reached;
+  return res;
+}
+
+CampaignResult run_campaign(const Scenario& sc, const CampaignOptions& opt) {
+  CampaignResult out;
+  out.runs.resize(static_cast<std::size_t>(opt.runs));
+  int threads = opt.threads > 0 ? opt.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  threads = std::min(threads, std::max(opt.runs, 1));
+  std::atomic<int> next{0};
+  int done = 0;
+  std::mutex mu;
+  auto worker = [&] {
+    for (int k = next++; k < opt.runs; k = next++) {
+      out.runs[static_cast<std::size_t>(k)] = simulate_run(sc, run_seed(opt.seed, static_cast<std::uint64_t>(k)),
+                                                           opt.record_steps);
+      const std::lock_guard<std::mutex> lock(mu);
+      ++done;
+      if (opt.progress) opt.progress(done, opt.runs);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int i = 1; i < threads; ++i) pool.emplace_back(worker);
+  worker();
+  for (auto& th : pool) th.join();
+
+  CampaignSummary& t = out.totals;
+  t.runs = opt.runs;
+  t.min_distance = std::numeric_limits<double>::infinity();
+  for (const auto& r : out.runs) {
+    const RunSummary& s = r.summary;
+    t.runs_with_collision += s.collision_steps > 0 ? 1 : 0;
+    t.collision_steps += s.collision_steps;
+    t.runs_with_infeasible += s.infeasible_steps > 0 ? 1 : 0;
+    t.infeasible_steps += s.infeasible_steps;
+    t.runs_reached_goal += s.reached_goal ? 1 : 0;
+    t.min_distance = std::min(t.min_distance, s.min_distance);
+    t.mean_min_distance += s.min_distance / opt.runs;
+    for (const auto& e : s.estimation) {
+      t.max_pos_error = std::max(t.max_pos_error, e.max);
+      t.max_near_pos_error = std::max(t.max_near_pos_error, e.near_max);
+      t.mean_p95_pos_error += e.p95 / (2.0 * opt.runs);
+      t.mean_nees += e.nees_mean / (2.0 * opt.runs);
+    }
+    const int wrong = s.wrong_basin_steps[0] + s.wrong_basin_steps[1];
+    t.runs_with_wrong_basin += wrong > 0 ? 1 : 0;
+    t.wrong_basin_steps += wrong;
+    t.wrong_basin_near_steps += s.wrong_basin_near_steps[0] + s.wrong_basin_near_steps[1];
+    t.unresolved_steps += s.unresolved_steps;
+    t.twin_switches += s.twin_switches;
+    t.twin_reseeds += s.twin_reseeds;
+    t.checked_steps += s.checked_steps;
+    t.true_violation_steps += s.true_violation_steps;
+    t.c1_violation_steps += s.c1_violation_steps;
+    t.moments += s.moments;
+  }
+  t.nominal_violation_rate = 0.5 * sc.params.eta;
+
+  // NEES over the campaign: per step, the mean over runs and both robots (not for `offset`: no covariance).
+  if (sc.estimator.kind != EstimatorKind::offset && !out.runs.empty()) {
+    const std::size_t n_steps = out.runs.front().nees_series[0].size();
+    out.anees.assign(n_steps, 0.0);
+    std::vector<double> values;
+    values.reserve(n_steps * out.runs.size() * 2);
+    for (const auto& r : out.runs)
+      for (const auto& series : r.nees_series)
+        for (std::size_t k = 0; k < n_steps && k < series.size(); ++k) {
+          out.anees[k] += series[k];
+          values.push_back(series[k]);
+        }
+    const int samples = 2 * opt.runs;
+    for (double& a : out.anees) a /= samples;
+    t.nees = nees_consistency(out.anees, std::move(values), 3, samples);
+  }
+  return out;
+}
+
+double calibrated_moment_inflation(const MomentSums& s) {
+  if (s.n == 0 || !(s.A > 0.0)) return 1.0;
+  const double root = (-s.B + std::sqrt(s.B * s.B + 4.0 * s.A * s.C)) / (2.0 * s.A);
+  return std::max(1.0, root * root);
+}
+
+}  // namespace relsafe

@@ -1,0 +1,220 @@
+// Replay of UWB logs: round trip with the simulator, bias calibration, gating, missing ranges,
+// irregular time steps, and the errors a bad log must give.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "relsafe/sim/input_error.hpp"
+#include "relsafe/core/random.hpp"
+#include "relsafe/sim/replay.hpp"
+#include "relsafe/sim/scenario.hpp"
+#include "relsafe/sim/simulator.hpp"
+#include "relsafe/sim/uwb_log.hpp"
+#include "relsafe/testing/bundled.hpp"
+
+namespace relsafe {
+namespace {
+
+std::string example(const std::string& rel) { return testing::example_path(rel); }
+std::string fmt_double(double x) {
+  std::ostringstream s;
+  s.precision(17);
+  s << x;
+  return s.str();
+}
+
+class ReplayTest : public ::testing::Test {
+ public:
+  UwbLog log_of_public(const std::string& text) { return log_of(text); }
+
+ protected:
+  void SetUp() override {
+    sc_ = load_scenario(example("scenarios/s442_cor1_vs_prop2.yaml"), {{}, "prop2", ""}).front();
+    run_ = simulate_run(sc_, 4242, true);
+    dir_ = std::filesystem::temp_directory_path() /
+           ("relsafe_replay_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  std::string write(const std::string& name, const std::string& text) {
+    const auto p = (dir_ / name).string();
+    std::ofstream(p) << text;
+    return p;
+  }
+  UwbLog log_of(const std::string& text) { return read_uwb_log(write("log.csv", text), sc_.params); }
+  std::string sim_log() { return uwb_log_of_run(sc_, run_, ""); }
+
+  /// Rewrites the data rows of a log: f(row index, cells) may change cells or return false to drop the row.
+  template <class F>
+  std::string edit_rows(const std::string& text, F f) {
+    std::istringstream in(text);
+    std::string line, out;
+    int row = -1;
+    while (std::getline(in, line)) {
+      if (line.empty() || line[0] == '#' || row < 0) {
+        if (!line.empty() && line[0] != '#') row = 0;
+        out += line + "\n";
+        continue;
+      }
+      std::vector<std::string> cells;
+      std::stringstream ss(line);
+      for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+      if (line.back() == ',') cells.push_back("");
+      if (f(row++, cells)) {
+        std::string joined;
+        for (std::size_t i = 0; i < cells.size(); ++i) joined += (i ? "," : "") + cells[i];
+        out += joined + "\n";
+      }
+    }
+    return out;
+  }
+
+  ReplayOptions options_from(const UwbLog& log) const {
+    ReplayOptions o;
+    o.ekf.Q = *log.header.Q * Mat6::Identity();
+    o.ekf.range_variance = *log.header.V;
+    o.P0 = *log.header.P0 * Mat3::Identity();
+    return o;
+  }
+
+  Scenario sc_;
+  RunResult run_;
+  std::filesystem::path dir_;
+};
+
+TEST_F(ReplayTest, RoundTripReproducesTheSimulatorsEstimates) {
+  const UwbLog log = log_of(sim_log());
+  ASSERT_EQ(log.rows.size(), run_.steps.size());
+  ASSERT_TRUE(log.header.init.has_value());
+  const ReplayResult r = replay_log(log, sc_.params, options_from(log));
+  ASSERT_EQ(r.steps.size(), run_.steps.size());
+  double worst = 0.0;
+  for (std::size_t k = 0; k < r.steps.size(); ++k)
+    worst = std::max(worst, (r.steps[k].x_hat - run_.steps[k].rel_hat[0]).cwiseAbs().maxCoeff());
+  EXPECT_LE(worst, 1e-12) << "replay diverged from the simulator's own EKF";
+  EXPECT_NEAR(r.report.error_max, run_.summary.estimation[0].max, 1e-12);
+  // The same families, evaluated open loop from vref1: prop2 reproduces the applied input.
+  ASSERT_EQ(r.report.families[2].family, Family::prop2);
+  for (std::size_t k = 0; k + 1 < r.steps.size(); ++k)
+    EXPECT_LE((r.steps[k].family[2].v - run_.steps[k].v[0]).norm(), 1e-12) << "step " << k;
+}
+
+TEST_F(ReplayTest, BiasCalibrationRecoversAPlantedBias) {
+  const double planted[4] = {0.30, -0.20, 0.0, 0.45};
+  const std::string text = edit_rows(sim_log(), [&](int, std::vector<std::string>& c) {
+    for (int k = 0; k < 4; ++k) c[1 + k] = fmt_double(std::stod(c[1 + k]) + planted[k]);
+    return true;
+  });
+  const UwbLog log = log_of(text);
+  ReplayOptions o = options_from(log);
+  o.calibrate_bias = true;
+  o.calib_t0 = 0.0;
+  o.calib_t1 = 75.0;  // half the run
+  const ReplayResult r = replay_log(log, sc_.params, o);
+  // Uniform ±0.5 noise: σ = 0.289; 301 samples → standard error 0.017. Allow 4 standard errors.
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_NEAR(r.report.pairs[static_cast<std::size_t>(k)].bias, planted[k], 0.07) << "pair " << k;
+    EXPECT_EQ(r.report.pairs[static_cast<std::size_t>(k)].bias_samples, 301);
+  }
+  // Without calibration the biased log gives a worse estimate.
+  const ReplayResult raw = replay_log(log, sc_.params, options_from(log));
+  EXPECT_GT(raw.report.position_rmse, r.report.position_rmse);
+}
+
+TEST_F(ReplayTest, GatingDropsPlantedOutliers) {
+  Rng rng(99);
+  std::vector<int> outlier_rows;
+  const std::string text = edit_rows(sim_log(), [&](int row, std::vector<std::string>& c) {
+    if (row > 20 && row % 17 == 0) {
+      c[2] = fmt_double(std::stod(c[2]) + 4.0);  // range_2_3 + 4 m
+      outlier_rows.push_back(row);
+    }
+    return true;
+  });
+  const UwbLog log = log_of(text);
+  ReplayOptions o = options_from(log);
+  o.ekf.range_variance = sc_.params.range_noise.variance();  // a consistent V, so the gate means what it says
+  o.gate_sigma = 4.0;
+  const ReplayResult r = replay_log(log, sc_.params, o);
+  for (int row : outlier_rows) EXPECT_TRUE(r.steps[static_cast<std::size_t>(row)].rejected(1)) << "row " << row;
+  const int false_rejections = r.report.rejected - static_cast<int>(outlier_rows.size());
+  EXPECT_GE(false_rejections, 0);
+  EXPECT_LE(false_rejections, 0.02 * 4 * static_cast<double>(log.rows.size()));
+  // Without the gate the outliers pull the estimate away.
+  ReplayOptions no_gate = o;
+  no_gate.gate_sigma = 0.0;
+  EXPECT_GT(replay_log(log, sc_.params, no_gate).report.position_rmse, r.report.position_rmse);
+}
+
+TEST_F(ReplayTest, MissingRangesAndIrregularStepsAreHandled) {
+  Rng rng(7);
+  int blanked = 0;
+  const std::string text = edit_rows(sim_log(), [&](int row, std::vector<std::string>& c) {
+    if (row > 0 && row % 3 == 0) return false;  // drop a third of the rows: dt of 0.25 s and 0.5 s
+    for (int k = 0; k < 4; ++k)
+      if (rng.uniform01() < 0.3) {
+        c[1 + k] = (k % 2) ? "" : "nan";
+        ++blanked;
+      }
+    return true;
+  });
+  const UwbLog log = log_of(text);
+  const ReplayResult r = replay_log(log, sc_.params, options_from(log));
+  int measured = 0;
+  for (const auto& p : r.report.pairs) measured += p.measured;
+  EXPECT_EQ(measured, 4 * static_cast<int>(log.rows.size()) - blanked);
+  for (const auto& s : r.steps) EXPECT_TRUE(s.x_hat.allFinite());
+  const ReplayResult full = replay_log(log_of(sim_log()), sc_.params, options_from(log));
+  EXPECT_LT(r.report.position_rmse, 3.0 * full.report.position_rmse);
+}
+
+TEST_F(ReplayTest, WorldPoseGroundTruthIsTheSameAsRelative) {
+  std::string text = "t,range_1_3,range_2_3,range_1_4,range_2_4,v1x,v1y,w1,v2x,v2y,w2,x1,y1,psi1,x2,y2,psi2\n";
+  for (int k = 0; k < 5; ++k) {
+    const StepRecord& s = run_.steps[static_cast<std::size_t>(k)];
+    text += fmt_double(s.t);
+    for (int j = 0; j < 4; ++j) text += "," + fmt_double(s.ranges1[static_cast<std::size_t>(j)]);
+    for (const auto& u : s.u_meas) text += "," + fmt_double(u.v.x()) + "," + fmt_double(u.v.y()) + "," + fmt_double(u.omega);
+    for (const auto& p : s.pose) text += "," + fmt_double(p.p.x()) + "," + fmt_double(p.p.y()) + "," + fmt_double(p.psi);
+    text += "\n";
+  }
+  const UwbLog log = log_of(text);
+  ASSERT_TRUE(log.has_truth);
+  for (int k = 0; k < 5; ++k)
+    EXPECT_LE((*log.rows[static_cast<std::size_t>(k)].truth - run_.steps[static_cast<std::size_t>(k)].rel_true[0]).norm(), 1e-12);
+}
+
+void expect_log_error(ReplayTest& t, const std::string& text, const std::string& where, const std::string& what) {
+  try {
+    t.log_of_public(text);
+    ADD_FAILURE() << "no error for: " << what;
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(where), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+  }
+}
+
+const char* kHead = "t,range_1_3,range_2_3,range_1_4,range_2_4,v1x,v1y,w1,v2x,v2y,w2\n";
+
+TEST_F(ReplayTest, BadLogsAreRejectedWithLineAndColumn) {
+  const std::string ok = "0,6,6,6,6,0,0,0,0,0,0\n";
+  expect_log_error(*this, std::string(kHead) + ok + "0,6,6,6,6,0,0,0,0,0,0\n", "log.csv:3:1", "strictly increasing");
+  expect_log_error(*this, std::string(kHead) + "1,6,6,6,6,0,0,0,0,0,0\n" + ok, "log.csv:3:1", "strictly increasing");
+  expect_log_error(*this, std::string(kHead) + "0,6,6,6,6,0,0,0,0,0\n", "log.csv:2", "expected 11 cells");
+  expect_log_error(*this, std::string(kHead) + "0,6,six,6,6,0,0,0,0,0,0\n", "log.csv:2:3", "expected a number");
+  expect_log_error(*this, std::string(kHead) + "0,6,6,6,6,,0,0,0,0,0\n", "log.csv:2:6", "expected a number");
+  expect_log_error(*this, "t,range_1_3,range_1_5,v1x,v1y,w1,v2x,v2y,w2\n0,1,1,0,0,0,0,0,0\n", "log.csv:1:3",
+                   "range_1_5");
+  expect_log_error(*this, "t,range_3_3,v1x,v1y,w1,v2x,v2y,w2\n0,1,0,0,0,0,0,0\n", "log.csv:1:2", "robot 1's tags");
+  expect_log_error(*this, "t,range_1_3,v1x,v1y,w1,v2x,v2y,speed\n", "log.csv:1:8", "known column");
+  expect_log_error(*this, "t,range_1_3,v1x,v1y,w1,v2x,v2y\n0,1,0,0,0,0,0\n", "log.csv:1", "w2");
+  expect_log_error(*this, std::string(kHead), "log.csv", "at least one data row");
+}
+
+}  // namespace
+}  // namespace relsafe

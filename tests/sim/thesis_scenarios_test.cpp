@@ -1,0 +1,161 @@
+// Scenario-level regression tests: the thesis's qualitative simulation results (§4.4, §5.2),
+// reproduced over many seeds from the bundled scenario files, plus campaign determinism.
+// The seeds used here differ from the files' own seeds, so the files were not tuned to these tests.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "relsafe/sim/scenario.hpp"
+#include "relsafe/sim/simulator.hpp"
+#include "relsafe/testing/bundled.hpp"
+
+namespace relsafe {
+namespace {
+
+std::string example(const std::string& rel) { return testing::example_path(rel); }
+
+Scenario variant(const std::vector<Scenario>& all, const std::string& name) {
+  for (const auto& s : all)
+    if (s.variant == name) return s;
+  ADD_FAILURE() << "no variant " << name;
+  return all.front();
+}
+
+CampaignResult campaign(const Scenario& sc, int runs, std::uint64_t seed, int threads = 2) {
+  CampaignOptions o;
+  o.runs = runs;
+  o.seed = seed;
+  o.threads = threads;
+  o.record_steps = false;
+  return run_campaign(sc, o);
+}
+
+TEST(BundledExamples, EveryScenarioLoads) {
+  int count = 0;
+  for (const auto& e : std::filesystem::directory_iterator(example("scenarios"))) {
+    if (e.path().extension() != ".yaml") continue;
+    SCOPED_TRACE(e.path().string());
+    EXPECT_NO_THROW({
+      const auto v = load_scenario(e.path().string());
+      EXPECT_FALSE(v.empty());
+    });
+    ++count;
+  }
+  EXPECT_GE(count, 5);
+  for (const auto& e : std::filesystem::directory_iterator(example("params"))) {
+    SCOPED_TRACE(e.path().string());
+    EXPECT_NO_THROW(load_parameter_set(e.path().string()));
+  }
+}
+
+// §4.4.2, Fig. 4.3: "the safe set cannot be preserved for Corollary 1" while Proposition 2 keeps it,
+// and the robots reach their goals under both constraints (Fig. 4.2).
+TEST(Thesis442, Corollary1LosesTheSafeSetProposition2KeepsIt) {
+  const auto all = load_scenario(example("scenarios/s442_cor1_vs_prop2.yaml"));
+  const CampaignResult cor1 = campaign(variant(all, "cor1"), 30, 9001);
+  const CampaignResult prop2 = campaign(variant(all, "prop2"), 30, 9001);
+  EXPECT_GE(cor1.totals.runs_with_collision, 27) << "Corollary 1 should lose the safe set in (nearly) every run";
+  EXPECT_LT(cor1.totals.min_distance, 1.0);
+  EXPECT_EQ(prop2.totals.runs_with_collision, 0);
+  EXPECT_GT(prop2.totals.min_distance, 1.0);
+  EXPECT_EQ(cor1.totals.runs_reached_goal, 30);
+  EXPECT_EQ(prop2.totals.runs_reached_goal, 30);
+  EXPECT_GT(prop2.totals.mean_min_distance, cor1.totals.mean_min_distance + 0.3) << "Prop 2 keeps a margin";
+}
+
+// §4.4.1, Fig. 4.1: with the DEKF and beta = 0.5, Corollary 1 keeps the desired distance (noiseless).
+TEST(Thesis441, DekfWithBetaHalfKeepsTheDistance) {
+  const auto all = load_scenario(example("scenarios/s441_dekf_beta.yaml"));
+  const RunResult r = simulate_run(variant(all, "beta0.5"), 1, false);
+  EXPECT_EQ(r.summary.collision_steps, 0);
+  EXPECT_GT(r.summary.min_distance, 1.0 - 1e-3);
+  EXPECT_TRUE(r.summary.reached_goal);
+}
+
+// §5.2, Fig. 5.1: PrCBF (eta = 0.5) over a 100-run Monte Carlo. The thesis reports no collision in
+// 100 runs; we reproduce that at some seeds but not all (1 of 100 runs at the file's seed 52, with a
+// closest approach of 0.958 m < 2R), so the test asserts the reproducible part: collisions are rare
+// under PrCBF while Corollary 1, in the same noise, collides in nearly every run.
+TEST(Thesis52, PrcbfMonteCarloRarelyCollidesWhereCorollary1Fails) {
+  const auto all = load_scenario(example("scenarios/s52_prcbf_montecarlo.yaml"));
+  Scenario prcbf = all.front();
+  ASSERT_EQ(prcbf.filter.family, Family::thm6);
+  const CampaignResult pr = campaign(prcbf, 100, 5200);
+  Scenario cor1 = prcbf;
+  cor1.filter.family = Family::cor1;
+  const CampaignResult c1 = campaign(cor1, 100, 5200);
+  EXPECT_LE(pr.totals.runs_with_collision, 2);
+  EXPECT_GE(c1.totals.runs_with_collision, 90);
+  EXPECT_GT(pr.totals.mean_min_distance, 1.2);
+}
+
+TEST(Campaign, SameSeedSameNumbersWhateverTheThreadCount) {
+  const auto all = load_scenario(example("scenarios/s443_disturbance.yaml"));
+  const Scenario sc = variant(all, "prop2");
+  const CampaignResult a = campaign(sc, 8, 77, 1);
+  const CampaignResult b = campaign(sc, 8, 77, 2);
+  const CampaignResult c = campaign(sc, 8, 78, 2);
+  ASSERT_EQ(a.runs.size(), b.runs.size());
+  bool any_difference_with_other_seed = false;
+  for (std::size_t k = 0; k < a.runs.size(); ++k) {
+    const RunSummary &x = a.runs[k].summary, &y = b.runs[k].summary;
+    EXPECT_EQ(x.seed, y.seed);
+    EXPECT_EQ(x.min_distance, y.min_distance);  // bitwise: no tolerance
+    EXPECT_EQ(x.collision_steps, y.collision_steps);
+    EXPECT_EQ(x.estimation[0].rms, y.estimation[0].rms);
+    EXPECT_EQ(x.estimation[1].nees_mean, y.estimation[1].nees_mean);
+    any_difference_with_other_seed |= c.runs[k].summary.min_distance != x.min_distance;
+  }
+  EXPECT_TRUE(any_difference_with_other_seed);
+}
+
+TEST(Campaign, RecordedTimeSeriesMatchesSummary) {
+  const auto all = load_scenario(example("scenarios/s442_cor1_vs_prop2.yaml"));
+  const Scenario sc = variant(all, "cor1");
+  const RunResult r = simulate_run(sc, 123, true);
+  ASSERT_EQ(static_cast<int>(r.steps.size()), r.summary.steps + 1);
+  double dmin = 1e300;
+  int collisions = 0, infeasible = 0;
+  for (const auto& s : r.steps) {
+    dmin = std::min(dmin, s.distance);
+    collisions += s.distance < 2 * sc.params.R;
+    infeasible += s.infeasible[0] + s.infeasible[1];
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_TRUE(sc.params.limits.v.contains(s.v[i])) << "applied input outside U_ad at t = " << s.t;
+      EXPECT_TRUE(std::isfinite(s.constraint_value[i]));
+      if (s.active[i] && !s.infeasible[i]) {
+        EXPECT_LE(s.constraint_value[i], 1e-9) << "filter output violates its constraint";
+      }
+    }
+  }
+  EXPECT_EQ(dmin, r.summary.min_distance);
+  EXPECT_EQ(collisions, r.summary.collision_steps);
+  EXPECT_EQ(infeasible, r.summary.infeasible_steps);
+}
+
+// Infeasibility is counted and handled, never a NaN: Prop 1 with a large error bound asks for more
+// than the box can give near the other robot.
+TEST(Campaign, InfeasibleStepsAreCountedAndInputsStayAdmissible) {
+  auto all = load_scenario(example("scenarios/s442_cor1_vs_prop2.yaml"),
+                           {{"params.safety.gamma=[2.0,2.0]"}, "prop1", ""});
+  ASSERT_EQ(all.size(), 1u);
+  const RunResult r = simulate_run(all.front(), 5, true);
+  EXPECT_GT(r.summary.infeasible_steps, 0);
+  for (const auto& s : r.steps)
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_TRUE(s.v[i].allFinite());
+      EXPECT_TRUE(all.front().params.limits.v.contains(s.v[i]));
+    }
+}
+
+// Theorem 4 with the true state (centralized reference) keeps the safe set.
+TEST(Campaign, CentralizedReferenceIsSafe) {
+  const auto all = load_scenario(example("scenarios/s442_cor1_vs_prop2.yaml"), {{}, "centralized", ""});
+  const CampaignResult r = campaign(all.front(), 10, 31);
+  EXPECT_EQ(r.totals.runs_with_collision, 0);
+  EXPECT_GT(r.totals.min_distance, 1.0 - 0.02);
+}
+
+}  // namespace
+}  // namespace relsafe

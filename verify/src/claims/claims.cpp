@@ -1,0 +1,277 @@
+#include "relsafe/verify/claims.hpp"
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include "relsafe/sim/scenario.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cassert>
+#include <cmath>
+
+namespace relsafe::verify {
+
+namespace {
+
+struct ClaimRow {
+  ClaimId id;
+  std::string_view name;
+  ClaimForm form;
+  Family family;
+};
+
+constexpr std::array<ClaimRow, 14> kClaims{{
+    {ClaimId::lipschitz_linear, "lipschitz.linear", ClaimForm::lipschitz_linear, Family::cor1},
+    {ClaimId::lipschitz_squared, "lipschitz.squared", ClaimForm::lipschitz_squared, Family::cor1},
+    {ClaimId::thm5_inclusion, "thm5.inclusion", ClaimForm::inclusion, Family::thm5},
+    {ClaimId::cor1_boundary, "cor1.boundary", ClaimForm::boundary, Family::cor1},
+    {ClaimId::cor1_everywhere, "cor1.everywhere", ClaimForm::everywhere, Family::cor1},
+    {ClaimId::prop1_boundary, "prop1.boundary", ClaimForm::boundary, Family::prop1},
+    {ClaimId::prop1_everywhere, "prop1.everywhere", ClaimForm::everywhere, Family::prop1},
+    {ClaimId::prop2_boundary, "prop2.boundary", ClaimForm::boundary, Family::prop2},
+    {ClaimId::prop2_everywhere, "prop2.everywhere", ClaimForm::everywhere, Family::prop2},
+    {ClaimId::thm5_boundary, "thm5.boundary", ClaimForm::boundary, Family::thm5},
+    {ClaimId::thm5_everywhere, "thm5.everywhere", ClaimForm::everywhere, Family::thm5},
+    {ClaimId::thm6_boundary, "thm6.boundary", ClaimForm::boundary, Family::thm6},
+    {ClaimId::thm6_everywhere, "thm6.everywhere", ClaimForm::everywhere, Family::thm6},
+    {ClaimId::thm6_markov, "thm6.markov", ClaimForm::markov, Family::thm6},
+}};
+
+constexpr std::array<ClaimId, 14> kIds{
+    ClaimId::lipschitz_linear, ClaimId::lipschitz_squared, ClaimId::thm5_inclusion, ClaimId::cor1_boundary,
+    ClaimId::cor1_everywhere,  ClaimId::prop1_boundary,    ClaimId::prop1_everywhere, ClaimId::prop2_boundary,
+    ClaimId::prop2_everywhere, ClaimId::thm5_boundary,     ClaimId::thm5_everywhere, ClaimId::thm6_boundary,
+    ClaimId::thm6_everywhere,  ClaimId::thm6_markov};
+
+const ClaimRow& row(ClaimId id) {
+  for (const auto& r : kClaims)
+    if (r.id == id) return r;
+  return kClaims[0];
+}
+
+/// The condition of a family in words, with its equation.
+std::string family_condition_text(Family f) {
+  switch (f) {
+    case Family::cor1: return "Corollary 1's condition (4.5), p_hat^T v <= w alpha (|p_hat|^2 - 4R^2),";
+    case Family::prop1:
+      return "Proposition 1's condition, p_hat^T v + gamma kb <= w alpha (max{|p_hat| - gamma, 0}^2 - 4R^2),";
+    case Family::prop2:
+      return "Proposition 2's condition, p_hat^T v + gamma kb <= w alpha (|p_hat|^2 - 4R^2 - 4R gamma - gamma^2),";
+    case Family::thm5:
+      return "Theorem 5's condition (4.12), p_hat^T v <= w alpha h(p_hat) - 2 alpha gamma_h M^2 - 2 gamma_h M Mdot,";
+    case Family::thm6:
+      return "Theorem 6's PrCBF condition (5.17), p_hat^T v + (2/eta)(kb E|e| + w alpha E[|e|^2 + 4R|e|]) <= "
+             "w alpha (|p_hat|^2 - 4R^2),";
+    case Family::none:
+    case Family::centralized: break;
+  }
+  return "";
+}
+
+std::string error_bound_text(Family f) {
+  if (f == Family::thm5) return "|e| <= M (the ISS bound (4.7))";
+  if (f == Family::thm6) return "|e| <= gamma (the deterministic form of Assumption 2's bound)";
+  return "|e| <= gamma (Assumption 1)";
+}
+
+std::string statement_of(ClaimId id) {
+  const ClaimRow& r = row(id);
+  switch (r.form) {
+    case ClaimForm::lipschitz_linear:
+      return "h(p) = |p|^2 - 4R^2 (4.1) is Lipschitz on D = {|p| <= rho_max} with the set's constant gamma_h: "
+             "|h(p) - h(q)| <= gamma_h |p - q| for all p, q in D (Section 2.4.1).";
+    case ClaimForm::lipschitz_squared:
+      return "h (4.1) satisfies the squared bound used to justify (4.10)-(4.11): |h(p) - h(p_hat)| <= gamma_h "
+             "|p - p_hat|^2 for all p, p_hat in D.";
+    case ClaimForm::inclusion:
+      return "The set inclusion behind Theorem 5: if |p - p_hat| <= M and p_hat is in C_hat (4.11), i.e. "
+             "h(p_hat) - gamma_h M_d1^2 - gamma_h M_d2^2 >= 0 with M_d1 = M_d2 = M, then p is in C (4.2), "
+             "i.e. h(p) >= 0 (all points in D).";
+    case ClaimForm::boundary:
+      return fmt::format(
+          "{} applied at the estimate keeps C forward invariant at its boundary (Nagumo): if |p| = 2R, {}, v is "
+          "in U_ad with |v| <= kb (Assumption 1), p and p_hat = p - e are in D, and {} admits v at p_hat, then "
+          "p^T v <= 0 (4.19).",
+          family_name(r.family), error_bound_text(r.family), family_condition_text(r.family));
+    case ClaimForm::everywhere:
+      return fmt::format(
+          "{} applied at the estimate implies Corollary 1's condition at the truth: if {}, v is in U_ad with "
+          "|v| <= kb (Assumption 1), p and p_hat = p - e are in D, and {} admits v at p_hat, then p^T v <= w "
+          "alpha (|p|^2 - 4R^2) (4.5).",
+          family_name(r.family), error_bound_text(r.family), family_condition_text(r.family));
+    case ClaimForm::markov:
+      return "Theorem 6's Markov step (proof of (5.7)): under the PrCBF constraint (5.17), P(Gamma_1 > z) <= eta/2 "
+             "for every error distribution with E|e| = m1 and E|e|^2 = m2, where Gamma_1 = kb|e| + w alpha (|e|^2 + "
+             "4R|e|) and z = w alpha (|p_hat|^2 - 4R^2) - p_hat^T v (5.11).";
+  }
+  return "";
+}
+
+std::vector<Variable> variables_of(ClaimId id, const ParameterSet& ps, const ClaimConstants<double>& k) {
+  const double rho = ps.rho_max;
+  const double r = k.error_radius;
+  const Vec2 v_lo = ps.limits.v.lo.cwiseMax(Vec2::Constant(-k.speed_bound));
+  const Vec2 v_hi = ps.limits.v.hi.cwiseMin(Vec2::Constant(k.speed_bound));
+  const std::string v_meaning = "U_ad intersected with [-kb, kb]";
+  auto point = [&](const char* name, const char* what) {
+    return std::vector<Variable>{{fmt::format("{}.x", name), -rho, rho, what}, {fmt::format("{}.y", name), -rho, rho, what}};
+  };
+  std::vector<Variable> out;
+  auto append = [&](std::vector<Variable> v) { out.insert(out.end(), v.begin(), v.end()); };
+  const std::vector<Variable> e{{"e.x", -r, r, "[-r, r], r the error radius"}, {"e.y", -r, r, "[-r, r], r the error radius"}};
+  const std::vector<Variable> v{{"v.x", v_lo(0), v_hi(0), v_meaning}, {"v.y", v_lo(1), v_hi(1), v_meaning}};
+  switch (claim_form(id)) {
+    case ClaimForm::boundary:
+      out.push_back({"c", -2.0, 2.0, "circle chart: p = circle_point(c, 2R), |p| = 2R exactly for rational c"});
+      append(e);
+      append(v);
+      break;
+    case ClaimForm::everywhere:
+      append(point("p_hat", "[-rho_max, rho_max]"));
+      append(e);
+      append(v);
+      break;
+    case ClaimForm::inclusion:
+      append(point("p_hat", "[-rho_max, rho_max]"));
+      append(e);
+      break;
+    case ClaimForm::lipschitz_linear:
+    case ClaimForm::lipschitz_squared:
+      append(point("p", "[-rho_max, rho_max]"));
+      append(point("q", "[-rho_max, rho_max]"));
+      break;
+    case ClaimForm::markov: break;
+  }
+  return out;
+}
+
+}  // namespace
+
+ParameterSet load_parameter_set_or_scenario(const std::string& path, const ParameterSetChecks& checks) {
+  bool scenario = false;
+  try {
+    const YAML::Node root = YAML::LoadFile(path);
+    scenario = root.IsMap() && root["params"].IsDefined() && root["robots"].IsDefined();
+  } catch (const YAML::Exception&) {
+    // unreadable or not YAML: load_parameter_set reports it with the file name
+  }
+  if (scenario) return load_scenario(path).front().params;
+  return load_parameter_set(path, {}, checks);
+}
+
+ClaimForm claim_form(ClaimId id) { return row(id).form; }
+Family claim_family(ClaimId id) { return row(id).family; }
+std::string_view claim_name(ClaimId id) { return row(id).name; }
+
+std::optional<ClaimId> claim_from_name(std::string_view name) {
+  for (const auto& r : kClaims)
+    if (r.name == name) return r.id;
+  return std::nullopt;
+}
+
+std::span<const ClaimId> all_claim_ids() { return kIds; }
+
+std::string claim_list() {
+  std::string s;
+  for (const auto& r : kClaims) {
+    if (!s.empty()) s += ", ";
+    s += r.name;
+  }
+  return s;
+}
+
+int claim_dimension(ClaimId id) {
+  switch (claim_form(id)) {
+    case ClaimForm::boundary: return 5;
+    case ClaimForm::everywhere: return 6;
+    case ClaimForm::inclusion:
+    case ClaimForm::lipschitz_linear:
+    case ClaimForm::lipschitz_squared: return 4;
+    case ClaimForm::markov: break;
+  }
+  return 0;
+}
+
+bool claim_needs_sqrt(ClaimId id) {
+  return id == ClaimId::lipschitz_linear || ((claim_form(id) == ClaimForm::boundary || claim_form(id) == ClaimForm::everywhere) &&
+                                             claim_family(id) == Family::prop1);
+}
+
+bool claim_is_smooth(ClaimId id) {
+  // max{·, 0} in Proposition 1, |·| and √ in the Lipschitz claims are not differentiable everywhere.
+  return !claim_needs_sqrt(id) && id != ClaimId::lipschitz_squared && id != ClaimId::thm6_markov;
+}
+
+ClaimConstants<double> claim_constants(ClaimId id, const ParameterSet& ps, int robot) {
+  ClaimConstants<double> k{};
+  k.condition = ps.condition_params(robot - 1);
+  k.speed_bound = ps.kb;
+  k.rho_max = ps.rho_max;
+  const ClaimForm form = claim_form(id);
+  const bool iss = form == ClaimForm::inclusion ||
+                   ((form == ClaimForm::boundary || form == ClaimForm::everywhere) && claim_family(id) == Family::thm5);
+  k.error_radius = iss ? ps.iss_M : k.condition.gamma;
+  return k;
+}
+
+std::vector<int> distinct_robots(const ParameterSet& ps) {
+  if (ps.w[0] == ps.w[1] && ps.gamma[0] == ps.gamma[1]) return {1};
+  return {1, 2};
+}
+
+Claim make_claim(ClaimId id, const ParameterSet& ps, int robot, const ClaimOptions& options) {
+  Claim c;
+  c.id = id;
+  c.robot = robot;
+  c.parameter_set = ps.name;
+  c.statement = statement_of(id);
+  c.constants = claim_constants(id, ps, robot);
+  c.options = options;
+  c.variables = variables_of(id, ps, c.constants);
+  switch (claim_form(id)) {
+    case ClaimForm::boundary:
+    case ClaimForm::everywhere:
+      c.quantity_names = {"p_hat", "e", "p", "v"};
+      c.domain_notes = {"v in U_ad (the box inputs.v_box) and |v_i| <= kb, by the coordinate intervals"};
+      break;
+    case ClaimForm::inclusion: c.quantity_names = {"p_hat", "e", "p"}; break;
+    case ClaimForm::lipschitz_linear:
+    case ClaimForm::lipschitz_squared: c.quantity_names = {"p", "q"}; break;
+    case ClaimForm::markov:
+      c.conclusion = "P(Gamma_1 > z) <= eta/2 (Markov's inequality, proof of Theorem 6)";
+      return c;
+  }
+  // Names of the hypotheses and of the conclusion come from the templated function itself.
+  std::vector<double> mid;
+  for (const auto& v : c.variables) mid.push_back(0.5 * (v.lo + v.hi));
+  const ClaimValues<double> vals = evaluate(c, mid);
+  for (int i = 0; i < vals.num_hypotheses; ++i)
+    c.hypotheses.push_back({vals.hypotheses[static_cast<std::size_t>(i)].name,
+                            vals.hypotheses[static_cast<std::size_t>(i)].by_construction});
+  c.conclusion = vals.conclusion.name;
+  assert(static_cast<int>(c.quantity_names.size()) == vals.num_quantities);
+  return c;
+}
+
+ClaimValues<double> evaluate(const Claim& claim, std::span<const double> x) {
+  assert(static_cast<int>(x.size()) == claim_dimension(claim.id));
+  return evaluate_claim<double>(claim.id, claim.constants, claim.options, x.data());
+}
+
+std::vector<std::pair<std::string, double>> named_values(const Claim& claim, std::span<const double> x) {
+  std::vector<std::pair<std::string, double>> out;
+  const ClaimValues<double> vals = evaluate(claim, x);
+  for (int q = 0; q < vals.num_quantities; ++q) {
+    const auto& name = claim.quantity_names[static_cast<std::size_t>(q)];
+    out.emplace_back(name + ".x", vals.quantities[static_cast<std::size_t>(q)](0));
+    out.emplace_back(name + ".y", vals.quantities[static_cast<std::size_t>(q)](1));
+  }
+  for (std::size_t i = 0; i < claim.variables.size(); ++i) {
+    const bool named = std::any_of(out.begin(), out.end(), [&](const auto& kv) { return kv.first == claim.variables[i].name; });
+    if (!named) out.emplace_back(claim.variables[i].name, x[i]);
+  }
+  return out;
+}
+
+}  // namespace relsafe::verify
