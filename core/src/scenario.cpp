@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "params_internal.hpp"
@@ -210,6 +211,25 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& source, const
   return sc;
 }
 
+/// A variant's name is the name of its directory in an output directory, beside the files written
+/// there (summary.json, the figures' .gp and .png, ...): one plain path component, unique ignoring case.
+void check_variant_name(const Field& f, const std::string& name, std::vector<std::string>& seen_lowercase) {
+  bool ok = !name.empty() && name.size() <= 64 && name.front() != '.' && name.front() != '-';
+  std::string lower;
+  for (const char c : name) {
+    const bool letter = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z');
+    ok = ok && (letter || (c >= '0' && c <= '9') || c == '.' || c == '_' || c == '+' || c == '-');
+    lower += (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c;
+  }
+  for (const char* ext : {".json", ".csv", ".gp", ".png", ".log"}) ok = ok && !lower.ends_with(ext);
+  if (!ok)
+    f.fail("a name of 1 to 64 characters from A-Z a-z 0-9 . _ + -, not starting with '.' or '-' and not ending in "
+           ".json, .csv, .gp, .png or .log (it names the variant's directory in the output)");
+  if (std::find(seen_lowercase.begin(), seen_lowercase.end(), lower) != seen_lowercase.end())
+    f.fail("a variant name used once (names that differ only in case count as the same)");
+  seen_lowercase.push_back(lower);
+}
+
 bool variant_sets(const YAML::Node& variant, const std::string& key) {
   const YAML::Node set = variant["set"];
   if (!set.IsMap()) return false;
@@ -253,14 +273,14 @@ std::vector<Scenario> load_scenario(const std::string& path, const ScenarioLoadO
   };
   std::vector<VariantSpec> specs;
   const Field vars{root["variants"], path, "variants"};
+  std::vector<std::string> names;
   if (vars.present()) {
     if (!vars.node.IsSequence() || vars.node.size() == 0) vars.fail("a non-empty list of {name, set} entries");
     for (std::size_t i = 0; i < vars.node.size(); ++i) {
       const Field v = vars.at(i);
       v.allow_keys({"name", "description", "set"});
       VariantSpec spec{v.child("name").string(), {}};
-      for (const auto& prev : specs)
-        if (prev.name == spec.name) v.child("name").fail("a variant name used once");
+      check_variant_name(v.child("name"), spec.name, names);
       if (!opt.filter.empty() && variant_sets(v.node, "filter.family")) continue;
       if (const Field s = v.child("set"); s.present()) {
         s.require_map();
