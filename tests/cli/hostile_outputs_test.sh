@@ -39,6 +39,29 @@ with_name() {  # with_name FILE: FILE with its top-level name replaced by the ho
 with_name "$params" | sed "s|^name: \"\(.*\)\"$|name: \"\1\\\\nset output 'HACKED4.png'\"|" > evil_params.yaml
 with_name "$sc" | sed "s|params: ../params/|params: $src/examples/params/|; s|{name: prop2,|{name: p+2_x.v-1,|" > evil_scenario.yaml
 
+# 2. No shell: output paths with shell syntax are plain names; gnuplot is found in PATH's absolute
+# directories only (a relative entry would resolve inside the figure directory).
+"$bin" simulate "$sc" --runs 1 --out 'o;touch HACKED11;' -q
+check "simulate --out with ;: exit 0" test $? -eq 0
+check "simulate --out with ;: directory of that name" test -f 'o;touch HACKED11;/summary.json'
+if has certify; then
+  "$bin" certify "$params" --claims qp.feasible.prop2 --report 'r;touch HACKED12;.md' -q
+  check "certify --report with ;: exit 0" test $? -eq 0
+  check "certify --report with ;: file of that name" test -s 'r;touch HACKED12;.md'
+fi
+mkdir -p fakebin
+printf '#!/bin/sh\ntouch "%s/HACKED13"\n' "$work" > fakebin/gnuplot
+chmod +x fakebin/gnuplot
+PATH="fakebin:$PATH" "$bin" simulate "$sc" --runs 1 --out rel_path -q
+check "a relative PATH entry is not searched" no_hacked
+PATH=/nonexistent "$bin" simulate "$sc" --runs 1 --out no_gnuplot > out.txt
+check "no gnuplot: exit 0" test $? -eq 0
+check "no gnuplot: figures skipped" contains out.txt "figures skipped: gnuplot not found"
+check "no gnuplot: scripts kept" test -s no_gnuplot/distance.gp
+check "shell ran no command from a path" no_hacked
+check "no system() or popen() in the sources" bash -c \
+  "! grep -rnE '(std::|[^_a-z])(system|popen)\\(' '$src/cli' '$src/core' '$src/verify' '$src/certify' --include='*.cpp' --include='*.hpp'"
+
 # 3. Variant names are single, plain path components, refused when the scenario is loaded.
 long=$(printf 'v%.0s' $(seq 300))
 for bad in '../../escaped' "$work/abs" '.' '..' 'cor1/runs' "$long" 'COR1' 'summary.json' 'nees.PNG' '-x' '.hidden' \
