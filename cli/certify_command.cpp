@@ -79,8 +79,10 @@ std::string feasibility_gnuplot(const Certificate& c, const std::string& csv_nam
   int col = 2, k = 1;
   for (const auto& r : c.feasibility) {
     const std::string name = fmt::format("{}{}", family_name(r.family), c.feasibility.size() > 5 ? fmt::format(" r{}", r.robot) : "");
-    gp += fmt::format(", '{0}' using 1:{1} every ::1 with lines lw 2 lc {3} title '{2}, worst direction'", csv_name, col, name, k);
-    gp += fmt::format(", '{0}' using 1:{1} every ::1 with lines lw 1 dt 2 lc {3} title '{2}, best direction'", csv_name, col + 1, name, k);
+    gp += fmt::format(", {0} using 1:{1} every ::1 with lines lw 2 lc {3} title {2} noenhanced", gp_quote(csv_name), col,
+                      gp_quote(name + ", worst direction"), k);
+    gp += fmt::format(", {0} using 1:{1} every ::1 with lines lw 1 dt 2 lc {3} title {2} noenhanced", gp_quote(csv_name),
+                      col + 1, gp_quote(name + ", best direction"), k);
     col += 2;
     ++k;
   }

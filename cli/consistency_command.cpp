@@ -103,8 +103,8 @@ std::vector<std::string> write_consistency_figures(const fs::path& dir, const st
     const NeesConsistency& n0 = vs.front().before.totals.nees;
     g << "set logscale y\nset xlabel 't [s]'\nset ylabel 'ANEES (mean NEES over runs and robots)'\n";
     g << "set key top right\nset format y '10^{%L}'\n";
-    g << fmt::format("set title {}\n",
-                     gp_quote(fmt::format("{}: NEES over {} runs x 2 robots; 95% chi^2 band [{:.2f}, {:.2f}] shaded",
+    g << fmt::format("set title {} noenhanced\n",
+                     gp_quote(fmt::format("{}: NEES over {} runs x 2 robots; 95% χ² band [{:.2f}, {:.2f}] shaded",
                                           vs.front().scenario.name, vs.front().before.totals.runs, n0.band_lo,
                                           n0.band_hi)));
     g << fmt::format("set object 1 rect from graph 0, first {:g} to graph 1, first {:g} fc rgb '#999999' "
@@ -131,7 +131,7 @@ std::vector<std::string> write_consistency_figures(const fs::path& dir, const st
     std::ostringstream g;
     g << "set style data histograms\nset style histogram clustered gap 1\nset style fill solid 0.8 border -1\n";
     g << "set ylabel 'rate per checked robot-step'\nset yrange [0:1]\nset key top left\nset xtics rotate by -15 noenhanced\n";
-    g << fmt::format("set title {}\n",
+    g << fmt::format("set title {} noenhanced\n",
                      gp_quote(vs.front().scenario.name +
                               ": violation rates (C1bar: the Markov event of Thm 6; true: p^Tv > w alpha h(p))"));
     g << "plot 'violation_rates.csv' skip 1 using 2:xtic(1) title 'nominal eta/2' lc rgb '#444444', "

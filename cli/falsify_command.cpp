@@ -299,21 +299,21 @@ std::vector<std::string> replay_figures(const fs::path& dir, const ReplayResult&
   double top = two_R;
   for (const auto& r : rr.rows) top = std::max(top, r.distance);
   if (render_gnuplot(dir, "distance",
-                     fmt::format("set title {}\nset xlabel 't [s]'\nset ylabel 'true distance |p| [m]'\n"
+                     fmt::format("set title {} noenhanced\nset xlabel 't [s]'\nset ylabel 'true distance |p| [m]'\n"
                                  "set yrange [0:{}]\n"
                                  "plot 'replay.csv' every ::1 using 1:2 with lines lw 2 title '|p|', "
                                  "{} with lines dt 2 lw 2 lc rgb 'red' title '2R (collision below)'\n",
                                  t, 1.2 * top, two_R)))
     made.push_back("distance.png");
   if (render_gnuplot(dir, "boundary_condition",
-                     fmt::format("set title {}\nset xlabel 't [s]'\nset ylabel 'm^2/s'\n"
+                     fmt::format("set title {} noenhanced\nset xlabel 't [s]'\nset ylabel 'm^2/s'\n"
                                  "plot 'replay.csv' every ::1 using 1:11 with lines lw 2 title 'p^T v (robot 1)', "
                                  "'replay.csv' every ::1 using 1:13 with lines lw 2 title 'w alpha (|p|^2 - 4R^2) (robot 1)', "
                                  "0 with lines dt 2 lc rgb 'black' notitle\n",
                                  t)))
     made.push_back("boundary_condition.png");
   if (render_gnuplot(dir, "trajectories",
-                     fmt::format("set title {}\nset xlabel 'x [m]'\nset ylabel 'y [m]'\nset size ratio -1\n"
+                     fmt::format("set title {} noenhanced\nset xlabel 'x [m]'\nset ylabel 'y [m]'\nset size ratio -1\n"
                                  "plot 'replay.csv' every ::1 using 3:4 with lines lw 2 title 'robot 1', "
                                  "'replay.csv' every ::1 using 5:6 with lines lw 2 title 'robot 2'\n",
                                  t)))

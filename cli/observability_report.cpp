@@ -20,6 +20,16 @@ namespace {
 
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
+/// A CSV field of free text: quoted, a quote written twice, a line break as a space (RFC 4180).
+std::string csv_text(const std::string& s) {
+  std::string out = "\"";
+  for (const char c : s) {
+    if (c == '"') out += '"';
+    out += (c == '\n' || c == '\r') ? ' ' : c;
+  }
+  return out + "\"";
+}
+
 std::string csv_num(double v) {
   if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
   if (std::isnan(v)) return "nan";
@@ -201,8 +211,8 @@ std::vector<std::string> write_observability_figures(const fs::path& dir, const 
                                             static_cast<std::size_t>(s + 1) * per_slice - 1);
       std::ostringstream g;
       g << map_decorations(m.layout, two_R) << colour_setup(range, lam_label);
-      g << fmt::format("set title {}\n", gp_quote(fmt::format("{}: smallest eigenvalue of the information, "
-                                                              "{{/Symbol y}}_{{12}} = {:g} deg", title, psi)));
+      g << fmt::format("set title {} noenhanced\n", gp_quote(fmt::format("{}: smallest eigenvalue of the information, "
+                                                                         "ψ₁₂ = {:g} deg", title, psi)));
       g << fmt::format("set xrange [{:g}:{:g}]\nset yrange [{:g}:{:g}]\n", m.grid.x.lo, m.grid.x.hi, m.grid.y.lo,
                        m.grid.y.hi);
       g << "set key below horizontal\nfloor = " << fmt::format("{:.6g}", floor) << "\n";
@@ -215,7 +225,7 @@ std::vector<std::string> write_observability_figures(const fs::path& dir, const 
   // Worst case over the sampled headings: λ_min and κ side by side.
   if (m.grid.x.n >= 2 && m.grid.y.n >= 2) {
     std::ostringstream g;
-    g << fmt::format("set multiplot layout 1,2 title {}\n",
+    g << fmt::format("set multiplot layout 1,2 title {} noenhanced\n",
                      gp_quote(fmt::format("{}: worst case over the {} sampled headings ({:g} to {:g} deg)", title,
                                           m.grid.psi_deg.n, m.grid.psi_deg.lo, m.grid.psi_deg.hi)));
     g << map_decorations(m.layout, two_R) << colour_setup(range, "min over {/Symbol y} of " + lam_label);
@@ -260,7 +270,7 @@ std::vector<std::string> write_layout_comparison(const fs::path& dir, const std:
   for (const auto& sc : scores) {
     const auto& st = sc.stats;
     const auto& w = sc.adversarial;
-    csv += fmt::format("\"{}\",{},{},{},{},{},{},{},{},{},{},{},{},{},{:.6g},{:.6g},{:.6g},{}\n", sc.layout.name,
+    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.6g},{:.6g},{:.6g},{}\n", csv_text(sc.layout.name),
                        tags(sc.layout.layout.self), tags(sc.layout.layout.other), st.cells, st.rank_deficient,
                        st.all_collinear, st.three_collinear, st.coincident, csv_num(st.min_lambda1),
                        csv_num(st.median_lambda1), csv_num(st.median_crlb_position), csv_num(st.p95_crlb_position),
@@ -278,8 +288,8 @@ std::vector<std::string> write_layout_comparison(const fs::path& dir, const std:
   const int n = static_cast<int>(maps.size());
   const int cols = std::min(n, 3), rows = (n + cols - 1) / cols;
   std::ostringstream g;
-  g << fmt::format("set multiplot layout {},{} title {}\n", rows, cols,
-                   gp_quote(fmt::format("{}: worst case over heading of {{/Symbol l}}_{{min}}, same colour scale", title)));
+  g << fmt::format("set multiplot layout {},{} title {} noenhanced\n", rows, cols,
+                   gp_quote(fmt::format("{}: worst case over heading of λ_min, same colour scale", title)));
   g << colour_setup(range, "{/Symbol l}_{min} [1/m^2, 1/rad^2]");
   g << "floor = " << fmt::format("{:.6g}", range.lo) << "\nunset key\n";
   const auto& m0 = maps.front();
@@ -288,7 +298,7 @@ std::vector<std::string> write_layout_comparison(const fs::path& dir, const std:
   for (std::size_t k = 0; k < maps.size(); ++k) {
     const auto& sc = scores[k];
     g << map_decorations(maps[k].layout, two_R);
-    g << fmt::format("set title {}\n",
+    g << fmt::format("set title {} noenhanced\n",
                      gp_quote(fmt::format("{}: worst {:.2g}, median {:.2g}, rank < 3 at {}", sc.layout.name,
                                           sc.stats.min_lambda1, sc.stats.median_lambda1, sc.stats.rank_deficient)));
     const std::string f = fmt::format("worst_{}.csv", k);
@@ -448,13 +458,13 @@ std::vector<std::string> write_gramian_figures(const fs::path& dir, const std::v
   g << "set cblabel '{/Symbol l}_{min} of the window Gramian W (own estimator)'\n";
   g << "set palette defined (0 '#000004', 1 '#3b0f70', 2 '#8c2981', 3 '#de4968', 4 '#fe9f6d', 5 '#fcfdbf')\n";
   g << fmt::format("floor = {:.6g}\n", lo);
-  g << fmt::format("set multiplot layout 1,{} title {}\n", nv,
+  g << fmt::format("set multiplot layout 1,{} title {} noenhanced\n", nv,
                    gp_quote(fmt::format("{}: run 0 coloured by the observability Gramian over {} steps ({:g} s); "
                                         "grey halo: poor windows",
                                         sc0.name, opt.window, opt.window * sc0.estimator.Ts)));
   for (const auto& v : variants) {
     const std::string f = gp_quote(v.dir_name + "/runs/run_000_gramian.csv");
-    g << fmt::format("set title {}\n", gp_quote(v.dir_name));
+    g << fmt::format("set title {} noenhanced\n", gp_quote(v.dir_name));
     g << fmt::format(
         "plot {0} skip 1 using ($12 > 0 ? $3 : 1/0):4 with points pt 7 ps 1.6 lc rgb '#c8c8c8' title 'poor window', "
         "{0} skip 1 using ($18 > 0 ? $5 : 1/0):6 with points pt 7 ps 1.6 lc rgb '#c8c8c8' notitle, "

@@ -84,17 +84,25 @@ bool run_gnuplot(const std::string& exe, const std::filesystem::path& dir, const
   return WIFEXITED(status) && WEXITSTATUS(status) == 0;
 }
 
+/// `s` with control characters replaced by spaces (for a script's comment line).
+std::string one_line(std::string_view s) {
+  std::string out(s);
+  for (char& c : out)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = ' ';
+  return out;
+}
+
 }  // namespace
 
 bool gnuplot_available() { return find_in_path("gnuplot").has_value(); }
 
-std::string gp_quote(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
+std::string gp_quote(std::string_view s) {
+  std::string out = "'";
+  for (char c : one_line(s)) {
+    if (c == '\'') out += '\'';
     out += c;
   }
-  return out + "\"";
+  return out + "'";
 }
 
 bool render_gnuplot(const std::filesystem::path& dir, const std::string& name, const std::string& body, int width,
@@ -102,10 +110,10 @@ bool render_gnuplot(const std::filesystem::path& dir, const std::string& name, c
   const std::string script = fmt::format(
       "# Regenerate with: gnuplot {0}.gp\n"
       "set terminal pngcairo size {1},{2} enhanced font 'DejaVu Sans,11'\n"
-      "set output '{0}.png'\n"
+      "set output {3}\n"
       "set datafile separator ','\n"
-      "set grid\n{3}\n",
-      name, width, height, body);
+      "set grid\n{4}\n",
+      one_line(name), width, height, gp_quote(name + ".png"), body);
   write_file_atomic(dir / (name + ".gp"), script);
   const auto exe = find_in_path("gnuplot");
   if (!exe) return false;

@@ -4,6 +4,7 @@
 // shell, in the figure's directory, with the script's relative name as its argument (docs/security.md).
 #include <filesystem>
 #include <string>
+#include <string_view>
 
 namespace relsafe::cli {
 
@@ -16,7 +17,10 @@ bool gnuplot_available();
 bool render_gnuplot(const std::filesystem::path& dir, const std::string& name, const std::string& body,
                     int width = 900, int height = 700);
 
-/// Quotes a string for a gnuplot double-quoted literal.
-std::string gp_quote(const std::string& s);
+/// `s` as a gnuplot single-quoted string literal, the only form in which gnuplot substitutes
+/// nothing (no `command` backquotes, no @macros): ' is doubled, control characters become spaces
+/// so the string cannot end the command. Text from the user goes into scripts only through this,
+/// and titles or keys holding it are set `noenhanced` so that ^ _ @ { } & ~ print as written.
+std::string gp_quote(std::string_view s);
 
 }  // namespace relsafe::cli

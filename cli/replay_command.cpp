@@ -84,7 +84,7 @@ std::vector<std::string> figures(const fs::path& dir, const ReplayResult& r, con
   {
     std::ostringstream g;
     g << "set size ratio -1\nset xlabel 'x in robot 1 frame [m]'\nset ylabel 'y in robot 1 frame [m]'\n";
-    g << fmt::format("set title {}\n", gp_quote("relative position of robot 2 in robot 1's frame: " + o.log));
+    g << fmt::format("set title {} noenhanced\n", gp_quote("relative position of robot 2 in robot 1's frame: " + o.log));
     g << "plot 'replay.csv' skip 1 using 2:3 with lines lw 2 lc rgb '#d62728' title 'estimate'";
     if (truth) g << ", '' skip 1 using 8:9 with lines lw 2 lc rgb 'black' title 'ground truth'";
     g << "\n";
@@ -113,7 +113,7 @@ std::vector<std::string> figures(const fs::path& dir, const ReplayResult& r, con
     for (int k = 0; k < n; ++k) {
       const int col = 14 + 2 * k;
       const std::string& name = r.report.pairs[static_cast<std::size_t>(k)].name;
-      g << fmt::format("set title {}\n", gp_quote("tag pair " + name.substr(6, 1) + "-" + name.substr(8)));
+      g << fmt::format("set title {} noenhanced\n", gp_quote("tag pair " + name.substr(6, 1) + "-" + name.substr(8)));
       g << fmt::format("plot 'replay.csv' skip 1 using 1:(${1}==0 ? ${0} : 1/0) with points pt 7 ps 0.3 "
                        "lc rgb '#1f77b4' title 'used', '' skip 1 using 1:(${1}==1 ? ${0} : 1/0) with points pt 2 "
                        "ps 0.6 lc rgb '#d62728' title 'rejected'\n",

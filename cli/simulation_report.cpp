@@ -243,7 +243,7 @@ std::vector<std::string> write_figures(const fs::path& dir, const std::vector<Va
     g << "set size ratio -1\nset xlabel 'x [m]'\nset ylabel 'y [m]'\nset key outside bottom center horizontal\n";
     g << fmt::format("set xrange [{:g}:{:g}]\nset yrange [{:g}:{:g}]\n", c.x() - half, c.x() + half, c.y() - half,
                      c.y() + half);
-    g << fmt::format("set multiplot layout 1,{} title {}\n", nv,
+    g << fmt::format("set multiplot layout 1,{} title {} noenhanced\n", nv,
                      gp_quote(sc0.name + ": trajectories (run 0); discs of radius R at the closest approach; "
                                          "x: the robot's estimate is in the wrong (mirror) basin"));
     const int w1 = column_index(sc0, "wrong1"), w2 = column_index(sc0, "wrong2");
@@ -276,7 +276,7 @@ std::vector<std::string> write_figures(const fs::path& dir, const std::vector<Va
     std::ostringstream g;
     const int t = column_index(sc0, "t"), d = column_index(sc0, "distance");
     g << "set xlabel 't [s]'\nset ylabel '|p_{12}| [m]'\nset key top right\n";
-    g << fmt::format("set title {}\n", gp_quote(sc0.name + ": true distance (all runs; 2R dashed)"));
+    g << fmt::format("set title {} noenhanced\n", gp_quote(sc0.name + ": true distance (all runs; 2R dashed)"));
     g << fmt::format("set yrange [0:*]\nplot {:g} with lines dt 2 lw 2 lc rgb 'black' title '2R = {:g} m'", two_R,
                      two_R);
     for (int i = 0; i < nv; ++i) {
@@ -300,15 +300,15 @@ std::vector<std::string> write_figures(const fs::path& dir, const std::vector<Va
     // The 3σ envelope can grow far beyond the error (e.g. the DEKF with β > 0): clip the axis to the error.
     g << fmt::format("set yrange [0:{:g}]\n", std::max(2.0 * emax, 0.05));
     g << "set xlabel 't [s]'\nset ylabel '|e_{12}| [m]'\nset key top right\n";
-    g << fmt::format("set title {}\n", gp_quote(sc0.name + ": robot 1 position error (run 0) and 3 sqrt(tr P_{pp})"));
+    g << fmt::format("set title {} noenhanced\n", gp_quote(sc0.name + ": robot 1 position error (run 0) and 3 sqrt(tr P_pp)"));
     g << "plot ";
     for (int i = 0; i < nv; ++i) {
       const VariantResult& v = variants[static_cast<std::size_t>(i)];
       g << (i ? ", " : "")
-        << fmt::format("{0} skip 1 using {1}:{2} with lines lw 2 lc rgb '{3}' title {4}, "
+        << fmt::format("{0} skip 1 using {1}:{2} with lines lw 2 lc rgb '{3}' title {4} noenhanced, "
                        "'' skip 1 using {1}:(3*sqrt(${5})) with lines dt 3 lc rgb '{3}' title {6} noenhanced",
                        run0(v), t, e, color(i), gp_quote(v.dir_name + " |e|"), tr,
-                       gp_quote(v.dir_name + " 3{/Symbol s}"));
+                       gp_quote(v.dir_name + " 3σ"));
     }
     g << "\n";
     if (render_gnuplot(dir, "estimation_error", g.str(), 1000, 600)) made.push_back("estimation_error.png");
@@ -318,7 +318,7 @@ std::vector<std::string> write_figures(const fs::path& dir, const std::vector<Va
   if (variants.front().campaign.runs.size() > 1) {
     std::ostringstream g;
     g << "set xlabel 'min_t |p_{12}| [m]'\nset ylabel 'runs'\nset style fill transparent solid 0.5\n";
-    g << fmt::format("set title {}\n", gp_quote(sc0.name + ": minimum true distance per run (2R dashed)"));
+    g << fmt::format("set title {} noenhanced\n", gp_quote(sc0.name + ": minimum true distance per run (2R dashed)"));
     g << "binw = 0.02\nbin(x) = binw*floor(x/binw) + binw/2\nset boxwidth binw\nset yrange [0:*]\n";
     g << fmt::format("set arrow from {0:g}, graph 0 to {0:g}, graph 1 nohead dt 2 lw 2 lc rgb 'black'\n", two_R);
     g << "plot ";

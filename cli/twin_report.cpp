@@ -102,7 +102,7 @@ TwinSection write_twin_section(const fs::path& dir, const ParameterSet& ps, cons
   if (plots && dist.twin.exists()) {
     std::ostringstream g;
     g << "set size ratio -1\nset xlabel 'x of p_{12}^1 [m]'\nset ylabel 'y of p_{12}^1 [m]'\nset palette rgb 33,13,10\n";
-    g << fmt::format("set title {}\n",
+    g << fmt::format("set title {} noenhanced\n",
                      gp_quote(fmt::format("{}: distance |p - p'| to the mirror twin (min over psi); circle 2R", ps.name)));
     g << "set cblabel '|p - p''| [m]'\n" << circle_objects(two_R);
     g << fmt::format("set xrange [{:g}:{:g}]\nset yrange [{:g}:{:g}]\n", grid.x.lo, grid.x.hi, grid.y.lo, grid.y.hi);
@@ -111,10 +111,10 @@ TwinSection write_twin_section(const fs::path& dir, const ParameterSet& ps, cons
 
     std::ostringstream h;
     h << "set size ratio -1\nset xlabel 'x of p_{12}^1 [m]'\nset ylabel 'y of p_{12}^1 [m]'\nset palette rgb 21,22,23\n";
-    // Two title lines joined in gnuplot ("a"."\n"."b"): gp_quote escapes a backslash, so a "\n" inside one
-    // quoted string would be printed literally.
+    // Two title lines joined in gnuplot ('a'."\n".'b'): gp_quote makes single-quoted literals, where "\n"
+    // is no newline, so the newline is a double-quoted literal of its own that holds no user text.
     h << fmt::format(
-        "set title {}.\"\\n\".{}\n",
+        "set title {}.\"\\n\".{} noenhanced\n",
         gp_quote(fmt::format("{}: twin separation time (expected log-likelihood ratio reaches ln 99), max over psi", ps.name)),
         gp_quote(fmt::format("robot 1 twist ({:g}, {:g}, {:g}), robot 2 ({:g}, {:g}, {:g}); {:g} s = not within the "
                              "horizon",

@@ -39,6 +39,53 @@ with_name() {  # with_name FILE: FILE with its top-level name replaced by the ho
 with_name "$params" | sed "s|^name: \"\(.*\)\"$|name: \"\1\\\\nset output 'HACKED4.png'\"|" > evil_params.yaml
 with_name "$sc" | sed "s|params: ../params/|params: $src/examples/params/|; s|{name: prop2,|{name: p+2_x.v-1,|" > evil_scenario.yaml
 
+# 1. gnuplot runs nothing from names and paths; the figures render and keep the text.
+"$bin" simulate evil_scenario.yaml --runs 2 --log --out 'sim`touch HACKED5`$(touch HACKED6)' -q 2> err.txt
+check "simulate: exit 0" test $? -eq 0
+sim='sim`touch HACKED5`$(touch HACKED6)'
+figure "simulate: trajectories rendered" "$sim/trajectories.png"
+figure "simulate: estimation error rendered" "$sim/estimation_error.png"
+check "simulate: no gnuplot errors" no_gp_log "$sim"
+check "simulate: title text kept literally" contains "$sim/distance.gp" "set title 'x\`touch HACKED1\` \$(touch HACKED2); it''s \"q\" @x system(\"touch HACKED3\") ^_{b}&~: true distance"
+check "simulate: title noenhanced" line_has "$sim/distance.gp" "set title 'x" "' noenhanced"
+check "simulate: key of a variant name noenhanced" line_has "$sim/distance.gp" "title (k==0 ? 'p+2_x.v-1'" "noenhanced"
+cp "$sim/cor1/logs/run_000.uwb.csv" 'log`touch HACKED7`$(touch HACKED8)'"'"'.csv'
+"$bin" replay 'log`touch HACKED7`$(touch HACKED8)'"'"'.csv' --params "$params" --out rep -q
+check "replay: exit 0" test $? -eq 0
+figure "replay: figure rendered" rep/relative_trajectory.png
+check "replay: log path quoted" contains rep/relative_trajectory.gp "HACKED8)''.csv' noenhanced"
+"$bin" consistency evil_scenario.yaml --runs 2 --out cons -q
+check "consistency: exit 0" test $? -eq 0
+figure "consistency: NEES figure rendered" cons/nees.png
+check "consistency: no gnuplot errors" no_gp_log cons
+if has certify; then
+  "$bin" certify evil_params.yaml --claims qp.feasible.prop2 --out cert -q
+  check "certify: exit 0" test $? -eq 0
+  figure "certify: figure rendered" cert/qp_feasibility.png
+  check "certify: newline in a name does not end the command" bash -c "! grep -q \"^set output 'HACKED4\" cert/qp_feasibility.gp"
+  "$bin" certify "$params" --claims qp.feasible.prop2 --report "r'\`touch HACKED9\`.md" -q
+  check "certify: report with a quote in its name" test $? -eq 0
+  figure "certify: figure beside that report" "r'\`touch HACKED9\`_qp_feasibility.png"
+fi
+if has observability; then
+  with_name "$src/examples/layouts/compare.yaml" | sed "s|- name: crossed|- name: \"cr\`touch HACKED10\`{x}_y'\"|" \
+    > evil_layouts.yaml
+  "$bin" observability evil_params.yaml --grid "x=-3:3:7,y=-3:3:7,psi=0:180:2" --layouts evil_layouts.yaml --out obs -q
+  check "observability: exit 0" test $? -eq 0
+  figure "observability: layout figure rendered" obs/layouts/layouts.png
+  figure "observability: twin figure rendered (two-line title)" obs/twin_separation.png
+  check "observability: no gnuplot errors" no_gp_log obs
+  check "observability: two-line title joined by a double-quoted newline" \
+    line_has obs/twin_separation.gp "set title '" "'.\"\\n\".'"
+fi
+if has counterexample; then
+  with_name "$src/examples/params/example1.yaml" > evil_example1.yaml
+  "$bin" counterexample evil_example1.yaml --claim cor1.boundary --budget 4000 --replay cx > /dev/null
+  check "counterexample: exit 0" test $? -eq 0
+  figure "counterexample: figure rendered" cx/distance.png
+fi
+check "gnuplot ran no command from a name or path" no_hacked
+
 # 2. No shell: output paths with shell syntax are plain names; gnuplot is found in PATH's absolute
 # directories only (a relative entry would resolve inside the figure directory).
 "$bin" simulate "$sc" --runs 1 --out 'o;touch HACKED11;' -q
