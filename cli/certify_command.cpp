@@ -31,6 +31,7 @@ struct CertifyCliOptions {
   std::uint64_t seed = 1;
   int threads = 0;
   std::string json, report, out;
+  bool json_given = false, report_given = false, out_given = false;  // an empty value is refused, not a default
   bool no_plots = false, quiet = false;
 };
 
@@ -114,10 +115,8 @@ void print_summary(const Certificate& c) {
   fmt::print("proved: sound proof over the whole domain; falsified: witness checked exactly; unknown: budget ran out.\n");
 }
 
-void check_parent(const std::string& option, const std::string& path) {
-  const fs::path parent = fs::absolute(fs::path(path)).parent_path();
-  if (!fs::is_directory(parent)) throw InputError(option, "", "expected a file in an existing directory, got '" + path + "'");
-}
+/// The file stem of the figure written beside a --report file.
+std::string report_figure_stem(const fs::path& report) { return report.stem().string() + "_qp_feasibility"; }
 
 /// Writes the figure (CSV, gnuplot script, PNG) into `dir` with the file stem `stem`; returns the PNG's name.
 std::string write_figure(const Certificate& c, const fs::path& dir, const std::string& stem, bool plots) {
@@ -136,8 +135,12 @@ int run_certify(const CertifyCliOptions& o) {
   if (o.search_budget < 100 || o.search_budget > 100000000)
     throw InputError("--search-budget", "", fmt::format("expected an integer from 100 to 100000000, got {}", o.search_budget));
   if (o.threads < 0) throw InputError("--threads", "", fmt::format("expected an integer >= 0, got {}", o.threads));
-  if (!o.json.empty()) check_parent("--json", o.json);
-  if (!o.report.empty()) check_parent("--report", o.report);
+  if (o.json_given) check_output_file("--json", o.json);
+  if (o.report_given) {
+    check_output_file("--report", o.report);
+    const fs::path dir = fs::path(o.report).parent_path(), stem = report_figure_stem(o.report);
+    for (const char* ext : {".csv", ".gp", ".png", ".gp.log"}) check_output_file("--report", dir / (stem.string() + ext));
+  }
 
   CertifyOptions co;
   co.claims = split_claims(o.claims);
@@ -149,9 +152,9 @@ int run_certify(const CertifyCliOptions& o) {
   // w1 + w2 = 1 is decided as `assumption.weights` rather than rejected
   const ParameterSet ps = verify::load_parameter_set_or_scenario(o.params, ParameterSetChecks{.weights_sum_to_one = false});
   // Prepare the output directory before the work, so a refused target costs nothing.
-  const bool to_dir = !o.out.empty() || (o.json.empty() && o.report.empty());
+  const bool to_dir = o.out_given || (!o.json_given && !o.report_given);
   std::unique_ptr<StagedOutputDir> staged;
-  if (to_dir) staged = std::make_unique<StagedOutputDir>(o.out.empty() ? "out/certify" : o.out, "certificate.json");
+  if (to_dir) staged = std::make_unique<StagedOutputDir>(o.out_given ? o.out : "out/certify", "--out", "certify");
 
   ProgressBar bar("certify", !o.quiet && stderr_is_terminal());
   co.progress = [&bar](int done, int total) { bar.update(done, total); };
@@ -165,18 +168,18 @@ int run_certify(const CertifyCliOptions& o) {
     write_file_atomic(staged->path() / "report.md", to_markdown(cert, figure));
     staged->commit();
   }
-  if (!o.json.empty()) write_file_atomic(o.json, json);
-  if (!o.report.empty()) {
+  if (o.json_given) write_file_atomic(o.json, json);
+  if (o.report_given) {
     const fs::path report(o.report);
-    const std::string figure = write_figure(cert, fs::absolute(report).parent_path(), report.stem().string() + "_qp_feasibility",
-                                            !o.no_plots);
+    fs::create_directories(fs::absolute(report).parent_path());
+    const std::string figure = write_figure(cert, fs::absolute(report).parent_path(), report_figure_stem(report), !o.no_plots);
     write_file_atomic(report, to_markdown(cert, figure));
   }
   if (!o.quiet) {
     print_summary(cert);
     if (staged) fmt::print("report: {}\n", (staged->target() / "report.md").string());
-    if (!o.report.empty()) fmt::print("report: {}\n", o.report);
-    if (!o.json.empty()) fmt::print("certificate: {}\n", o.json);
+    if (o.report_given) fmt::print("report: {}\n", o.report);
+    if (o.json_given) fmt::print("certificate: {}\n", o.json);
   }
   return cert.exit_status();
 }
@@ -199,11 +202,16 @@ Command add_certify_command(CLI::App& app) {
   sub->add_option("--json", st->json, "write the certificate (JSON) to this file");
   sub->add_option("--report", st->report, "write the Markdown report to this file (its figure beside it)");
   sub->add_option("--out", st->out,
-                  "output directory: certificate.json, report.md, qp_feasibility.{csv,gp,png} (default out/certify when "
-                  "neither --json nor --report is given; replaced atomically)");
+                  output_dir_help("output directory: certificate.json, report.md, qp_feasibility.{csv,gp,png} (default "
+                                  "out/certify when neither --json nor --report is given)"));
   sub->add_flag("--no-plots", st->no_plots, "do not render the figure");
   sub->add_flag("-q,--quiet", st->quiet, "no table, no progress bar");
-  return {sub, [st] { return run_certify(*st); }};
+  return {sub, [st, sub] {
+            st->json_given = sub->count("--json") > 0;
+            st->report_given = sub->count("--report") > 0;
+            st->out_given = sub->count("--out") > 0;
+            return run_certify(*st);
+          }};
 }
 
 }  // namespace relsafe::cli

@@ -167,7 +167,7 @@ int run_consistency(const ConsistencyOptions& opt) {
   if (opt.calibrate && cal_seed == eval_seed)
     throw InputError("--calibration-seed", "", "expected a seed different from the evaluation seed");
 
-  StagedOutputDir out(opt.out, "consistency.json");
+  StagedOutputDir out(opt.out, "--out", "consistency");
   const bool progress = !opt.quiet && stderr_is_terminal();
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<VariantConsistency> results;
@@ -298,7 +298,7 @@ Command add_consistency_command(CLI::App& app) {
                 "choose filter.moment_inflation on a calibration campaign and re-evaluate with it");
   sub->add_option("--calibration-runs", st->cal_runs, "runs of the calibration campaign (default: --runs)");
   sub->add_option("--calibration-seed", st->cal_seed, "seed of the calibration campaign (default: seed + 1)");
-  sub->add_option("--out", st->opt.out, "output directory (replaced atomically)")->capture_default_str();
+  sub->add_option("--out", st->opt.out, output_dir_help("output directory"))->capture_default_str();
   sub->add_option("--threads", st->opt.threads, "worker threads (0: all cores; results do not depend on it)")
       ->capture_default_str();
   sub->add_option("--set", st->opt.overrides, "override a scenario key, e.g. --set estimator.V=0.5");

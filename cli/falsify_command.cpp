@@ -161,6 +161,7 @@ std::string witness_summary(const Claim& claim, const ClaimResult& r) {
 
 struct FalsifyCliOptions {
   std::string params, claims, json, covariance;
+  bool json_given = false;  // an empty --json is refused
   long budget = 20000;
   std::uint64_t seed = 1;
   int threads = 0;
@@ -178,11 +179,7 @@ int run_falsify(const FalsifyCliOptions& o) {
   fo.use_ipopt = !o.no_ipopt;
   if (!o.covariance.empty()) fo.covariance = parse_covariance(o.covariance);
   const ParameterSet ps = load_parameter_set_or_scenario(o.params);
-  if (!o.json.empty()) {
-    const fs::path parent = fs::absolute(fs::path(o.json)).parent_path();
-    if (!fs::is_directory(parent))
-      throw InputError("--json", "", "expected a file in an existing directory, got '" + o.json + "'");
-  }
+  if (o.json_given) check_output_file("--json", o.json);
   ProgressBar bar("falsify", !o.quiet && stderr_is_terminal());
   fo.progress = [&bar](int done, int total) { bar.update(done, total); };
   const auto t0 = std::chrono::steady_clock::now();
@@ -193,7 +190,7 @@ int run_falsify(const FalsifyCliOptions& o) {
   std::vector<Claim> claims;
   for (const auto& r : results) claims.push_back(make_claim(r.id, ps, r.robot));
 
-  if (!o.json.empty()) {
+  if (o.json_given) {
     nlohmann::json j;
     j["tool"] = "relsafe";
     j["version"] = kVersion;
@@ -243,13 +240,14 @@ int run_falsify(const FalsifyCliOptions& o) {
     }
     fmt::print("falsified: witness re-checked in exact arithmetic. no_violation_found: the search found none; "
                "not a proof.\n");
-    fmt::print("{:.2f} s{}\n", seconds, o.json.empty() ? "" : fmt::format(", wrote {}", o.json));
+    fmt::print("{:.2f} s{}\n", seconds, o.json_given ? fmt::format(", wrote {}", o.json) : "");
   }
   return 0;
 }
 
 struct CounterexampleCliOptions {
   std::string params, claim, replay;
+  bool replay_given = false;  // an empty --replay is refused
   int robot = 1;
   long budget = 20000;
   std::uint64_t seed = 1;
@@ -330,7 +328,7 @@ int run_counterexample(const CounterexampleCliOptions& o) {
     throw InputError("--duration", "", fmt::format("expected seconds in (0, 600], got {}", o.duration));
   const ParameterSet ps = load_parameter_set_or_scenario(o.params);
   std::unique_ptr<StagedOutputDir> out;
-  if (!o.replay.empty()) out = std::make_unique<StagedOutputDir>(o.replay, "counterexample.json");  // validated first
+  if (o.replay_given) out = std::make_unique<StagedOutputDir>(o.replay, "--replay", "counterexample");  // validated first
 
   CounterexampleOptions co;
   co.search.budget = o.budget;
@@ -392,7 +390,10 @@ Command add_falsify_command(CLI::App& app) {
   sub->add_option("--covariance", st->covariance, "thm6.markov: estimate position covariance Pxx,Pxy,Pyy");
   sub->add_flag("--no-ipopt", st->no_ipopt, "skip the Ipopt refinement");
   sub->add_flag("-q,--quiet", st->quiet, "no table, no progress bar");
-  return {sub, [st] { return run_falsify(*st); }};
+  return {sub, [st, sub] {
+            st->json_given = sub->count("--json") > 0;
+            return run_falsify(*st);
+          }};
 }
 
 Command add_counterexample_command(CLI::App& app) {
@@ -402,14 +403,15 @@ Command add_counterexample_command(CLI::App& app) {
   sub->add_option("params", st->params, "parameter set or scenario (YAML)")->required();
   sub->add_option("--claim", st->claim, "claim id: " + claim_list())->required();
   sub->add_option("--robot", st->robot, "robot whose w_i, gamma_i are used (1 or 2)")->capture_default_str();
-  sub->add_option("--replay", st->replay, "output directory for a two-robot replay with figures (replaced atomically)");
+  sub->add_option("--replay", st->replay, output_dir_help("output directory for a two-robot replay with figures"));
   sub->add_option("--duration", st->duration, "replay duration in seconds")->capture_default_str();
   sub->add_option("--budget", st->budget, "claim evaluations of the search")->capture_default_str();
   sub->add_option("--seed", st->seed, "seed of the search")->capture_default_str();
   auto no_plots = std::make_shared<bool>(false);
   sub->add_flag("--no-plots", *no_plots, "do not render figures");
-  return {sub, [st, no_plots] {
+  return {sub, [st, sub, no_plots] {
             st->plots = !*no_plots;
+            st->replay_given = sub->count("--replay") > 0;
             return run_counterexample(*st);
           }};
 }

@@ -110,7 +110,7 @@ int run_observability(const ObservabilityOptions& opt) {
   const verify::MapGrid grid = verify::parse_grid_spec(opt.grid, default_grid(ps));
   verify::LayoutSet layouts;
   if (!opt.layouts.empty()) layouts = verify::load_layout_set(opt.layouts);
-  StagedOutputDir out(opt.out, "observability.json");  // all input validated before anything is written
+  StagedOutputDir out(opt.out, "--out", "observability");  // all input validated before anything is written
 
   const verify::RangeVariance var = verify::range_variance(ps.range_noise);
   const TagLayout layout = ps.layout_for(0);
@@ -326,7 +326,7 @@ Command add_observability_command(CLI::App& app) {
   sub->add_option("--grid", st->opt.grid,
                   "grid 'x=LO:HI:N,y=LO:HI:N,psi=LO:HI:N' (psi in degrees; default x, y over +-rho_max/2 with 161 "
                   "points, psi=0:315:8)");
-  sub->add_option("--out", st->opt.out, "output directory (replaced atomically)")->capture_default_str();
+  sub->add_option("--out", st->opt.out, output_dir_help("output directory"))->capture_default_str();
   sub->add_option("--set", st->opt.overrides, "override a parameter-set key, e.g. --set sensors.tags2=[[0,0.2],[0,-0.2]]");
   sub->add_option("--threads", st->opt.threads, "worker threads (0: all cores; results do not depend on it)")
       ->capture_default_str();

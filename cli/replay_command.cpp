@@ -165,7 +165,7 @@ int run_replay(const ReplayCliOptions& o) {
   }
   ro.activation_range = o.activation;
 
-  StagedOutputDir out(o.out, "replay.json");
+  StagedOutputDir out(o.out, "--out", "replay");
   const ReplayResult r = replay_log(log, ps, ro);
   write_file_atomic(out.path() / "replay.csv", csv_of(r, log, ro));
   std::vector<std::string> figs;
@@ -244,7 +244,7 @@ Command add_replay_command(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("replay", "run a recorded UWB log through the relative EKF and the safety filters");
   sub->add_option("log", o->log, "log file (CSV, docs/replay.md), e.g. from relsafe simulate --log")->required();
   sub->add_option("--params", o->params, "parameter set (default: the log's '# params:' line)");
-  sub->add_option("--out", o->out, "output directory (replaced atomically)")->capture_default_str();
+  sub->add_option("--out", o->out, output_dir_help("output directory"))->capture_default_str();
   sub->add_option("--init", o->init, "prior estimate x,y,psi of robot 2 in robot 1's frame");
   sub->add_option("--gate", o->gate, "reject ranges whose innovation exceeds this many sigmas (0: off)")
       ->capture_default_str();

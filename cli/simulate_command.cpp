@@ -31,16 +31,16 @@ int run_simulate(const SimulateOptions& opt) {
   if (opt.runs && (*opt.runs < 1 || *opt.runs > 1000000))
     throw InputError("--runs", "", fmt::format("expected an integer from 1 to 1000000, got {}", *opt.runs));
   std::vector<Scenario> scenarios = load_scenario(opt.scenario, load);
-
-  StagedOutputDir out(opt.out, "summary.json");  // validated before any simulation starts
-  const bool show_progress = !opt.quiet && stderr_is_terminal();
-  std::vector<VariantResult> results;
 #ifdef RELSAFE_HAS_OBSERVABILITY_COMMAND
   if (opt.gramian_window < 0 || opt.gramian_window > 100000)
     throw InputError("--gramian-window", "", fmt::format("expected 0 (off) to 100000 steps, got {}", opt.gramian_window));
   const GramianReportOptions gramian{opt.gramian_window, opt.gramian_poor};
   std::vector<std::vector<nlohmann::json>> gramian_runs;  // per variant, per run
 #endif
+
+  StagedOutputDir out(opt.out, "--out", "simulate");  // validated before any simulation starts
+  const bool show_progress = !opt.quiet && stderr_is_terminal();
+  std::vector<VariantResult> results;
   const auto t0 = std::chrono::steady_clock::now();
   for (Scenario& sc : scenarios) {
     if (opt.runs) sc.runs = *opt.runs;
@@ -182,7 +182,7 @@ Command add_simulate_command(CLI::App& app) {
   sub->add_option("--variant", st->opt.variant, "run only this variant of the scenario");
   sub->add_option("--runs", st->runs, "number of Monte Carlo runs (default: the scenario's)");
   sub->add_option("--seed", st->seed, "campaign seed (default: the scenario's); run k uses run_seed(seed, k)");
-  sub->add_option("--out", st->opt.out, "output directory (replaced atomically)")->capture_default_str();
+  sub->add_option("--out", st->opt.out, output_dir_help("output directory"))->capture_default_str();
   sub->add_option("--threads", st->opt.threads, "worker threads (0: all cores; results do not depend on it)")
       ->capture_default_str();
   sub->add_option("--set", st->opt.overrides, "override a scenario key, e.g. --set params.safety.gamma=[0.4,0.4]");

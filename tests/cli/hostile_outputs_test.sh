@@ -125,5 +125,89 @@ check "variant error quotes the name" contains err.txt "got 'a\$(touch HACKED14)
 "$bin" consistency bad_variant.yaml --runs 2 --out bad_variant_out -q 2> err.txt
 check "consistency: bad variant exit 2" test $? -eq 2
 
+# 4. Only relsafe's own outputs (marked by .relsafe-output) are replaced.
+mkdir -p foreign && echo '{}' > foreign/summary.json && echo keep > foreign/ch1.tex
+"$bin" simulate "$sc" --runs 1 --out foreign -q 2> err.txt
+check "dir with summary.json: exit 2" test $? -eq 2
+check "dir with summary.json: untouched" contains foreign/ch1.tex keep
+check "dir with summary.json: message names --out" contains err.txt "relsafe: error: --out: "
+check "dir with summary.json: message names the marker" contains err.txt ".relsafe-output"
+mkdir -p forged && echo 'relsafe output directory' > forged/.relsafe-output && echo keep > forged/ch2.tex
+"$bin" simulate "$sc" --runs 1 --out forged -q 2> err.txt
+check "marker with another first line: exit 2" test $? -eq 2
+check "marker with another first line: untouched" contains forged/ch2.tex keep
+check "committed output carries the marker" contains rep/.relsafe-output "relsafe output directory; safe to replace by relsafe"
+check "marker names the command" contains rep/.relsafe-output "command: replay"
+echo extra > rep/extra.txt
+"$bin" replay "$sim/cor1/logs/run_000.uwb.csv" --params "$params" --out rep --no-plots -q
+check "an earlier relsafe output is replaced" test ! -e rep/extra.txt
+mkdir -p empty_dir
+"$bin" simulate "$sc" --runs 1 --no-plots --out empty_dir -q
+check "an empty directory is used" test -s empty_dir/summary.json
+if has certify; then
+  mkdir -p cert_foreign && echo '{}' > cert_foreign/certificate.json
+  "$bin" certify "$params" --claims qp.feasible.prop2 --out cert_foreign -q 2> err.txt
+  check "certify: dir with certificate.json refused" test $? -eq 2
+  check "certify: left as it was" test "$(ls -A cert_foreign)" = certificate.json
+fi
+
+# 5. Every output path is checked before any work; nothing is left behind.
+mkdir -p existing_dir && echo x > somefile
+run_refused() {  # run_refused NAME OPTION ARGS...: exit 2 and the option named
+  local name="$1" option="$2"
+  shift 2
+  "$bin" "$@" 2> err.txt > /dev/null
+  check "$name: exit 2" test $? -eq 2
+  check "$name: names $option" contains err.txt "relsafe: error: $option: "
+}
+run_refused "simulate --out under a file" --out simulate "$sc" --runs 1 --out somefile/sub -q
+check "simulate --out under a file: plain message" bash -c "! grep -q 'filesystem error' err.txt"
+run_refused "simulate --out a file" --out simulate "$sc" --runs 1 --out somefile -q
+run_refused "simulate --out empty" --out simulate "$sc" --runs 1 --out '' -q
+run_refused "simulate --out with a newline" --out simulate "$sc" --runs 1 --out "$(printf 'a\nb')" -q
+if test -d /proc/self; then
+  run_refused "simulate --out in /proc" --out simulate "$sc" --runs 1 --out /proc/relsafe_out -q
+  check "simulate --out in /proc: plain message" bash -c "! grep -q 'filesystem error' err.txt"
+fi
+run_refused "replay --out empty" --out replay "$sim/cor1/logs/run_000.uwb.csv" --params "$params" --out '' -q
+run_refused "consistency --out empty" --out consistency "$sc" --out '' -q
+if has certify; then
+  run_refused "certify --json a directory" --json certify "$params" --claims qp.feasible.prop2 --json existing_dir -q
+  check "certify --json a directory: no .tmp" test ! -e existing_dir.tmp
+  run_refused "certify --report a directory" --report certify "$params" --claims qp.feasible.prop2 --report existing_dir -q
+  check "certify --report a directory: no figure files" test -z "$(ls | grep existing_dir_)"
+  mkdir -p fig_dir/r_qp_feasibility.png
+  run_refused "certify --report whose figure is a directory" --report certify "$params" --claims qp.feasible.prop2 \
+    --report fig_dir/r.md -q
+  check "certify --report whose figure is a directory: no report" test ! -e fig_dir/r.md
+  run_refused "certify --json /dev/null" --json certify "$params" --claims qp.feasible.prop2 --json /dev/null -q
+  check "/dev/null is still a device" test -c /dev/null
+  run_refused "certify --out empty" --out certify "$params" --out '' -q
+  check "certify --out empty: no default output" test ! -e out/certify
+  run_refused "certify --json empty" --json certify "$params" --json '' -q
+  run_refused "certify --report empty" --report certify "$params" --report '' -q
+  run_refused "certify --json under a file" --json certify "$params" --json somefile/c.json -q
+  echo mine > c.json.tmp
+  "$bin" certify "$params" --claims qp.feasible.prop2 --json c.json -q
+  check "certify --json: written" test -s c.json
+  check "certify --json: a user's NAME.tmp untouched" contains c.json.tmp mine
+  check "certify --json: no temporary file left" test -z "$(ls -A | grep '\.tmp-')"
+  "$bin" certify "$params" --claims qp.feasible.prop2 --json new_parent/deeper/c.json -q
+  check "certify --json: missing parent directories created" test -s new_parent/deeper/c.json
+fi
+if has falsify; then
+  run_refused "falsify --json empty" --json falsify "$params" --json '' -q
+  run_refused "falsify --json a directory" --json falsify "$params" --json existing_dir -q
+fi
+if has counterexample; then
+  ex1="$src/examples/params/example1.yaml"
+  run_refused "counterexample --replay a file" --replay counterexample "$ex1" --claim cor1.boundary --replay somefile
+  run_refused "counterexample --replay empty" --replay counterexample "$ex1" --claim cor1.boundary --replay ''
+fi
+if has observability; then
+  run_refused "observability --out empty" --out observability "$params" --out '' -q
+fi
+check "nothing half-written" test -z "$(find "$work" -name '.*partial-*' -print -quit)"
+
 check "nothing ran from any name" no_hacked
 finish
