@@ -1,6 +1,7 @@
 # The relsafe executable: one file per subcommand (<name>_command.cpp), registered in main.cpp.
 add_library(relsafe_cli_lib STATIC
   consistency_command.cpp
+  interrupt.cpp
   output_dir.cpp
   plot.cpp
   progress.cpp

@@ -7,10 +7,12 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "interrupt.hpp"
 #include "relsafe/core/input_error.hpp"
 #include "relsafe/version.hpp"
 
 int main(int argc, char** argv) {
+  relsafe::cli::install_interrupt_handlers();  // before any thread starts (see interrupt.cpp)
   CLI::App app{"relsafe — safety filters and their verification for robots under relative state estimation"};
   app.set_version_flag("--version", std::string(relsafe::kVersion));
   app.require_subcommand(1);

@@ -1,15 +1,18 @@
 #include "output_dir.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <fmt/format.h>
 
 #include <atomic>
 #include <cerrno>
+#include <charconv>
 #include <cstring>
 #include <fstream>
 #include <stdexcept>
+#include <vector>
 
 #include "relsafe/core/input_error.hpp"
 #include "relsafe/version.hpp"
@@ -88,6 +91,25 @@ bool has_marker(const fs::path& dir) {
   return static_cast<bool>(std::getline(in, first)) && first == kOutputMarkerLine;
 }
 
+/// `.LEAF.partial-PID` and `.LEAF.partial-PID.old` beside `leaf` whose process no longer exists.
+void remove_stale_staging(const fs::path& parent, const std::string& leaf) {
+  const std::string prefix = "." + leaf + ".partial-";
+  std::vector<fs::path> stale;
+  std::error_code ec;
+  for (fs::directory_iterator it(parent, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    std::string_view rest = std::string_view(name).substr(prefix.size());
+    if (rest.ends_with(".old")) rest.remove_suffix(4);
+    pid_t pid = 0;
+    const auto [end_of_number, err] = std::from_chars(rest.data(), rest.data() + rest.size(), pid);
+    if (err != std::errc() || end_of_number != rest.data() + rest.size() || pid <= 0 || pid == ::getpid()) continue;
+    if (::kill(pid, 0) == 0 || errno != ESRCH) continue;  // a live process's (or one we may not signal)
+    stale.push_back(it->path());
+  }
+  for (const auto& p : stale) fs::remove_all(p, ec);
+}
+
 }  // namespace
 
 std::string output_dir_help(const std::string& what) {
@@ -133,7 +155,9 @@ StagedOutputDir::StagedOutputDir(fs::path target, std::string option, std::strin
   fs::create_directories(parent, ec);
   if (ec) throw InputError(option, "", "cannot create the directory " + shown(parent.string()) + " (" + ec.message() + ")");
   const std::string leaf = abs.filename().string();
+  remove_stale_staging(parent, leaf);
   staging_ = parent / ("." + leaf + ".partial-" + std::to_string(::getpid()));
+  watch_.watch(staging_);
   fs::remove_all(staging_, ec);
   if (!fs::create_directory(staging_, ec) || ec)
     throw InputError(option, "", "cannot write into " + shown(parent.string()) + " (" + ec.message() + ")");
@@ -150,10 +174,13 @@ void StagedOutputDir::commit() {
   write_file_atomic(staging_ / kOutputMarker,
                     fmt::format("{}\ncommand: {}\nversion: {}\n", kOutputMarkerLine, command_, kVersion));
   const fs::path old = staging_.string() + ".old";
+  RemoveOnInterrupt old_watch;
   {
+    DeferInterrupts defer;  // never stop between the two renames
     std::error_code ec;
     const bool replace = fs::exists(fs::symlink_status(target_, ec));
     if (replace) {
+      old_watch.watch(old);
       fs::rename(target_, old, ec);
       if (ec) throw std::runtime_error("cannot replace " + target_.string() + ": " + ec.message());
     }
@@ -164,6 +191,7 @@ void StagedOutputDir::commit() {
       throw std::runtime_error("cannot write " + target_.string() + ": " + ec.message());
     }
     committed_ = true;
+    watch_.release();
   }
   std::error_code ec;
   fs::remove_all(old, ec);
@@ -174,6 +202,7 @@ void write_file_atomic(const fs::path& path, const std::string& text) {
   std::error_code ec;
   if (!parent.empty()) fs::create_directories(parent, ec);  // a failure shows when the file is opened
   const fs::path tmp = temp_file_name(parent, path);
+  RemoveOnInterrupt watch(tmp);
   const auto fail = [&](const std::string& why) {
     std::error_code rm;
     fs::remove(tmp, rm);

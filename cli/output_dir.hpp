@@ -7,6 +7,7 @@
 #include <string>
 #include <string_view>
 
+#include "interrupt.hpp"
 
 namespace relsafe::cli {
 
@@ -26,7 +27,8 @@ class StagedOutputDir {
  public:
   /// Prepares a staging directory for `target` (the value of `option`, written by `command`).
   /// Refuses (InputError) a target that is not a directory, and an existing non-empty directory
-  /// that is not marked as an earlier relsafe output.
+  /// that is not marked as an earlier relsafe output; removes stale staging directories of `target`
+  /// that belonged to processes which no longer exist.
   StagedOutputDir(std::filesystem::path target, std::string option, std::string command);
   ~StagedOutputDir();  ///< removes the staging directory unless committed
   StagedOutputDir(const StagedOutputDir&) = delete;
@@ -40,6 +42,7 @@ class StagedOutputDir {
  private:
   std::filesystem::path target_, staging_;
   std::string command_;
+  RemoveOnInterrupt watch_;
   bool committed_ = false;
 };
 

@@ -12,6 +12,7 @@
 #include <optional>
 #include <thread>
 
+#include "interrupt.hpp"
 #include "output_dir.hpp"
 
 extern char** environ;
@@ -61,7 +62,13 @@ bool run_gnuplot(const std::string& exe, const std::filesystem::path& dir, const
   const std::string arg = "./" + script;  // relative to dir; "./" so that no name reads as an option
   char* argv[] = {const_cast<char*>("gnuplot"), const_cast<char*>(arg.c_str()), nullptr};
   pid_t pid = 0;
-  const int spawned = posix_spawn(&pid, exe.c_str(), &actions, &attr, argv, environ);
+  int spawned = 0;
+  std::optional<KillOnInterrupt> kill_on_interrupt;
+  {
+    DeferInterrupts defer;  // an interrupt between the spawn and its registration would miss the child
+    spawned = posix_spawn(&pid, exe.c_str(), &actions, &attr, argv, environ);
+    if (spawned == 0) kill_on_interrupt.emplace(pid);
+  }
   posix_spawn_file_actions_destroy(&actions);
   posix_spawnattr_destroy(&attr);
   if (spawned != 0) return false;

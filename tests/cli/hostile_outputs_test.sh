@@ -209,5 +209,32 @@ if has observability; then
 fi
 check "nothing half-written" test -z "$(find "$work" -name '.*partial-*' -print -quit)"
 
+# 6. Interrupts: the staging directory is removed, exit 128 + signal; stale staging of dead processes
+# is removed, a live process's is not.
+dead=999999
+while kill -0 "$dead" 2> /dev/null; do dead=$((dead + 1)); done
+mkdir -p sig ".stale.partial-$dead.old" "sig/.long.partial-$dead" "sig/.long.partial-$$"
+echo x > "sig/.long.partial-$dead/file"
+for signal in INT TERM; do
+  set -m  # the job gets SIGINT at its default (a non-interactive shell ignores it in jobs started with &)
+  "$bin" simulate "$sc" --runs 100000 --threads 1 --out "sig/long" -q &
+  pid=$!
+  set +m
+  for _ in $(seq 100); do test -d "sig/.long.partial-$pid" && break; sleep 0.1; done
+  check "SIG$signal: staging directory present while running" test -d "sig/.long.partial-$pid"
+  sleep 0.5
+  kill -s "$signal" "$pid"
+  wait "$pid"
+  rc=$?
+  if test "$signal" = INT; then expected=130; else expected=143; fi
+  check "SIG$signal: exit $expected" test "$rc" -eq "$expected"
+  check "SIG$signal: staging directory removed" test ! -e "sig/.long.partial-$pid"
+  check "SIG$signal: no output" test ! -e sig/long
+done
+check "stale staging of a dead process removed" test ! -e "sig/.long.partial-$dead"
+check "staging of a live process kept" test -d "sig/.long.partial-$$"
+"$bin" simulate "$sc" --runs 1 --no-plots --out stale -q
+check "stale .old of a dead process removed" test ! -e ".stale.partial-$dead.old"
+
 check "nothing ran from any name" no_hacked
 finish
