@@ -236,5 +236,11 @@ check "staging of a live process kept" test -d "sig/.long.partial-$$"
 "$bin" simulate "$sc" --runs 1 --no-plots --out stale -q
 check "stale .old of a dead process removed" test ! -e ".stale.partial-$dead.old"
 
+# 7. Messages.
+"$bin" bogus 2> err.txt
+check "unknown command: exit 2" test $? -eq 2
+check "unknown command: named" contains err.txt "relsafe: error: unknown command 'bogus'; expected one of: "
+check "unknown command: lists simulate" contains err.txt "simulate"
+
 check "nothing ran from any name" no_hacked
 finish
