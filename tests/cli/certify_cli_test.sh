@@ -7,14 +7,7 @@ src="$2"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cd "$work" || exit 1
-pass=0
-fail=0
-check() {  # check NAME CONDITION...
-  local name="$1"
-  shift
-  if "$@"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAILED: $name"; fi
-}
-contains() { grep -qF -- "$2" "$1"; }
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"  # check, contains, finish
 status_of() { python3 - "$1" "$2" <<'PY'
 import json, sys
 j = json.load(open(sys.argv[1]))
@@ -97,5 +90,4 @@ check "weights: exit 1" test $? -eq 1
 check "weights falsified" test "$(status_of "$work/sh.json" assumption.weights)" = falsified
 check "weights witness exact" contains "$work/sh.json" '"11/10"'
 
-echo "certify CLI: $pass passed, $fail failed"
-test "$fail" -eq 0
+finish "certify CLI"

@@ -6,14 +6,7 @@ bin="$1"
 src="$2"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-pass=0
-fail=0
-check() {  # check NAME CONDITION...
-  local name="$1"
-  shift
-  if "$@"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAILED: $name"; fi
-}
-contains() { grep -qF -- "$2" "$1"; }
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"  # check, contains, finish
 
 sc="$src/examples/scenarios/s442_cor1_vs_prop2.yaml"
 
@@ -93,5 +86,4 @@ check "bad log: exit 2" test $? -eq 2
 check "bad log: line and column" contains "$work/err.txt" "bad.uwb.csv:8:1"
 check "bad log: nothing written" test ! -e "$work/rep_bad"
 
-echo "$pass passed, $fail failed"
-test "$fail" -eq 0
+finish

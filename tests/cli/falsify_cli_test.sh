@@ -6,14 +6,7 @@ bin="$1"
 src="$2"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-pass=0
-fail=0
-check() {  # check NAME CONDITION...
-  local name="$1"
-  shift
-  if "$@"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAILED: $name"; fi
-}
-contains() { grep -qF -- "$2" "$1"; }
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"  # check, contains, finish
 # The verdict of claim $2 in JSON file $1 (the line after its "id").
 verdict_of() { python3 - "$1" "$2" <<'EOF'
 import json, sys
@@ -109,5 +102,4 @@ mkdir -p "$work/precious" && echo keep > "$work/precious/notes.txt"
 check "foreign dir: exit 2" test $? -eq 2
 check "foreign dir: untouched" contains "$work/precious/notes.txt" keep
 
-echo "$pass passed, $fail failed"
-test "$fail" -eq 0
+finish

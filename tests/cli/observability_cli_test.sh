@@ -6,14 +6,7 @@ bin="$1"
 src="$2"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-pass=0
-fail=0
-check() {  # check NAME CONDITION...
-  local name="$1"
-  shift
-  if "$@"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAILED: $name"; fi
-}
-contains() { grep -qF -- "$2" "$1"; }
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"  # check, contains, finish
 
 params="$src/examples/params/thesis-4.4.yaml"
 grid="x=-3:3:61,y=-3:3:61,psi=0:90:3"
@@ -128,5 +121,4 @@ check "run CSV unchanged by the option" cmp -s "$work/sim/cor1/runs/run_000.csv"
 check "bad gramian window: exit 2" test $? -eq 2
 check "bad gramian window: named" contains "$work/err.txt" "--gramian-window"
 
-echo "$pass passed, $fail failed"
-test "$fail" -eq 0
+finish

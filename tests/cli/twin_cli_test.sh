@@ -7,14 +7,7 @@ bin="$1"
 src="$2"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-pass=0
-fail=0
-check() {  # check NAME CONDITION...
-  local name="$1"
-  shift
-  if "$@"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAILED: $name"; fi
-}
-contains() { grep -qF -- "$2" "$1"; }
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"  # check, contains, finish
 json() {  # json FILE PYTHON-EXPRESSION-ON-j
   python3 -c "import json,sys; j=json.load(open(sys.argv[1])); print($2)" "$1"
 }
@@ -76,5 +69,4 @@ if "$bin" observability --help > /dev/null 2>&1; then
   check "observability: separation title has no literal \\n" bash -c "! grep -F 'set title' '$work/obs/twin_separation.gp' | grep -qF '\\\\n'"
 fi
 
-echo "$pass passed, $fail failed"
-test "$fail" -eq 0
+finish
