@@ -8,8 +8,8 @@ bin="$1"
 src="$2"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-cd "$work" || exit 1  # commands' default outputs (out/...) land here, never in the source tree
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"  # check, contains, finish
+cd "$work" || exit 1  # commands' default outputs (out/...) land here, never in the source tree
 no_hacked() {  # no file made by an injected command (removed once reported, so each check stands alone)
   local found
   found=$(find "$work" -name 'HACKED*' -print -quit)
@@ -107,7 +107,8 @@ check "no gnuplot: figures skipped" contains out.txt "figures skipped: gnuplot n
 check "no gnuplot: scripts kept" test -s no_gnuplot/distance.gp
 check "shell ran no command from a path" no_hacked
 check "no system() or popen() in the sources" bash -c \
-  "! grep -rnE '(std::|[^_a-z])(system|popen)\\(' '$src/cli' '$src/core' '$src/verify' '$src/certify' --include='*.cpp' --include='*.hpp'"
+  "! grep -rnE '(std::|[^_a-z])(system|popen)\\(' '$src/cli' '$src/core' '$src/verify' '$src/certify' '$src/bench' \
+     '$src/examples' '$src/tests' --include='*.cpp' --include='*.hpp' --include='*.h'"
 
 # 3. Variant names are single, plain path components, refused when the scenario is loaded.
 long=$(printf 'v%.0s' $(seq 300))
