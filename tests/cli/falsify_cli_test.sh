@@ -68,8 +68,12 @@ sed 's/R: 0.5/R: -1/' "$ex1" > "$work/badR.yaml"
 check "bad R: exit 2" test $? -eq 2
 check "bad R: names the key" contains "$work/err.txt" "safety.R"
 check "bad R: no JSON" test ! -e "$work/bad.json"
-"$bin" falsify "$ex1" --json "$work/no/such/dir/out.json" 2> "$work/err.txt"
-check "JSON dir missing: exit 2" test $? -eq 2
+"$bin" falsify "$ex1" --claims cor1.boundary --budget 200 --json "$work/no/such/dir/out.json" -q
+check "JSON dir missing: created" test -s "$work/no/such/dir/out.json"
+echo x > "$work/plain_file"
+"$bin" falsify "$ex1" --json "$work/plain_file/out.json" 2> "$work/err.txt"
+check "JSON under a file: exit 2" test $? -eq 2
+check "JSON under a file: --json named" contains "$work/err.txt" "relsafe: error: --json: "
 "$bin" falsify "$ex1" --covariance 1,2 2> "$work/err.txt"
 check "bad covariance: exit 2" test $? -eq 2
 
