@@ -1,13 +1,8 @@
 #!/usr/bin/env bash
 # End-to-end tests of `relsafe certify`, as a user (or a CI gate) runs it.
 # Usage: certify_cli_test.sh RELSAFE_BINARY SOURCE_DIR
-set -u
-bin="$1"
-src="$2"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"  # bin, src, work; check, contains, finish
 cd "$work" || exit 1
-source "$(dirname "${BASH_SOURCE[0]}")/common.sh"  # check, contains, finish
 status_of() { python3 - "$1" "$2" <<'PY'
 import json, sys
 j = json.load(open(sys.argv[1]))

@@ -1,12 +1,7 @@
 #!/usr/bin/env bash
 # End-to-end tests of the relsafe command line, as a user runs it.
 # Usage: cli_test.sh RELSAFE_BINARY SOURCE_DIR
-set -u
-bin="$1"
-src="$2"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-source "$(dirname "${BASH_SOURCE[0]}")/common.sh"  # check, contains, finish
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"  # bin, src, work; check, contains, finish
 
 sc="$src/examples/scenarios/s442_cor1_vs_prop2.yaml"
 

@@ -1,4 +1,11 @@
-# Shared by the CLI end-to-end tests: `source` it, then call `check NAME CONDITION...` and end with `finish`.
+# Shared by the CLI end-to-end tests, each run as SCRIPT RELSAFE_BINARY SOURCE_DIR: `source` it first.
+# It sets bin and src from those arguments and work, a scratch directory removed at exit; then
+# `check NAME CONDITION...` counts a check, and `finish` ends the script with the counts.
+set -u
+bin="$1"
+src="$2"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
 pass=0
 fail=0
 check() {  # check NAME CONDITION...

@@ -1,12 +1,7 @@
 #!/usr/bin/env bash
 # End-to-end tests of `relsafe falsify` and `relsafe counterexample`, as a user runs them.
 # Usage: falsify_cli_test.sh RELSAFE_BINARY SOURCE_DIR
-set -u
-bin="$1"
-src="$2"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-source "$(dirname "${BASH_SOURCE[0]}")/common.sh"  # check, contains, finish
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"  # bin, src, work; check, contains, finish
 # The verdict of claim $2 in JSON file $1 (the line after its "id").
 verdict_of() { python3 - "$1" "$2" <<'EOF'
 import json, sys

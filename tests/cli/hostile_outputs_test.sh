@@ -3,12 +3,7 @@
 # figures"): names and paths that try to run commands through gnuplot or a shell, variant names used as
 # paths, directories that are not relsafe's, output paths that fail late, interrupted runs.
 # Usage: hostile_outputs_test.sh RELSAFE_BINARY SOURCE_DIR
-set -u
-bin="$1"
-src="$2"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-source "$(dirname "${BASH_SOURCE[0]}")/common.sh"  # check, contains, finish
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"  # bin, src, work; check, contains, finish
 cd "$work" || exit 1  # commands' default outputs (out/...) land here, never in the source tree
 no_hacked() {  # no file made by an injected command (removed once reported, so each check stands alone)
   local found

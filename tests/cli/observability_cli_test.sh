@@ -1,12 +1,7 @@
 #!/usr/bin/env bash
 # End-to-end tests of `relsafe observability` and of `relsafe simulate --gramian-window`, as a user runs them.
 # Usage: observability_cli_test.sh RELSAFE_BINARY SOURCE_DIR
-set -u
-bin="$1"
-src="$2"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-source "$(dirname "${BASH_SOURCE[0]}")/common.sh"  # check, contains, finish
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"  # bin, src, work; check, contains, finish
 
 params="$src/examples/params/thesis-4.4.yaml"
 grid="x=-3:3:61,y=-3:3:61,psi=0:90:3"

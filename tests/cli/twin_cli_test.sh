@@ -2,12 +2,7 @@
 # End-to-end tests of the trust features (docs/trust.md): wrong-basin counts in `relsafe simulate`,
 # `relsafe consistency` with calibration, the twin section of `relsafe observability`.
 # Usage: twin_cli_test.sh RELSAFE_BINARY SOURCE_DIR
-set -u
-bin="$1"
-src="$2"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-source "$(dirname "${BASH_SOURCE[0]}")/common.sh"  # check, contains, finish
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"  # bin, src, work; check, contains, finish
 json() {  # json FILE PYTHON-EXPRESSION-ON-j
   python3 -c "import json,sys; j=json.load(open(sys.argv[1])); print($2)" "$1"
 }
