@@ -7,6 +7,7 @@ add_library(relsafe_cli_lib STATIC
   falsify_command.cpp
   observability_command.cpp
   observability_report.cpp
+  interrupt.cpp
   output_dir.cpp
   plot.cpp
   progress.cpp

@@ -2,15 +2,18 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <vector>
 
 #include "commands.hpp"
+#include "interrupt.hpp"
 #include "relsafe/sim/input_error.hpp"
 #include "relsafe/version.hpp"
 
 int main(int argc, char** argv) {
+  relsafe::cli::install_interrupt_handlers();  // before any thread starts (see interrupt.cpp)
   CLI::App app{"relsafe — safety filters and their verification for robots under relative state estimation"};
   app.set_version_flag("--version", std::string(relsafe::kVersion));
   app.require_subcommand(1);
@@ -24,6 +27,15 @@ int main(int argc, char** argv) {
   commands.push_back(relsafe::cli::add_falsify_command(app));
   commands.push_back(relsafe::cli::add_counterexample_command(app));
 
+  // CLI11 reports an unknown first word as a missing subcommand; name it instead.
+  if (argc > 1 && argv[1][0] != '-' &&
+      std::none_of(commands.begin(), commands.end(), [&](const auto& c) { return c.app->check_name(argv[1]); })) {
+    std::vector<std::string> names;
+    for (const auto& c : commands) names.push_back(c.app->get_name());
+    std::sort(names.begin(), names.end());
+    fmt::print(stderr, "relsafe: error: unknown command '{}'; expected one of: {}\n", argv[1], fmt::join(names, ", "));
+    return 2;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -84,7 +84,7 @@ std::vector<std::string> figures(const fs::path& dir, const ReplayResult& r, con
   {
     std::ostringstream g;
     g << "set size ratio -1\nset xlabel 'x in robot 1 frame [m]'\nset ylabel 'y in robot 1 frame [m]'\n";
-    g << fmt::format("set title {}\n", gp_quote("relative position of robot 2 in robot 1's frame: " + o.log));
+    g << fmt::format("set title {} noenhanced\n", gp_quote("relative position of robot 2 in robot 1's frame: " + o.log));
     g << "plot 'replay.csv' skip 1 using 2:3 with lines lw 2 lc rgb '#d62728' title 'estimate'";
     if (truth) g << ", '' skip 1 using 8:9 with lines lw 2 lc rgb 'black' title 'ground truth'";
     g << "\n";
@@ -113,7 +113,7 @@ std::vector<std::string> figures(const fs::path& dir, const ReplayResult& r, con
     for (int k = 0; k < n; ++k) {
       const int col = 14 + 2 * k;
       const std::string& name = r.report.pairs[static_cast<std::size_t>(k)].name;
-      g << fmt::format("set title {}\n", gp_quote("tag pair " + name.substr(6, 1) + "-" + name.substr(8)));
+      g << fmt::format("set title {} noenhanced\n", gp_quote("tag pair " + name.substr(6, 1) + "-" + name.substr(8)));
       g << fmt::format("plot 'replay.csv' skip 1 using 1:(${1}==0 ? ${0} : 1/0) with points pt 7 ps 0.3 "
                        "lc rgb '#1f77b4' title 'used', '' skip 1 using 1:(${1}==1 ? ${0} : 1/0) with points pt 2 "
                        "ps 0.6 lc rgb '#d62728' title 'rejected'\n",
@@ -165,7 +165,7 @@ int run_replay(const ReplayCliOptions& o) {
   }
   ro.activation_range = o.activation;
 
-  StagedOutputDir out(o.out, "replay.json");
+  StagedOutputDir out(o.out, "--out", "replay");
   const ReplayResult r = replay_log(log, ps, ro);
   write_file_atomic(out.path() / "replay.csv", csv_of(r, log, ro));
   std::vector<std::string> figs;
@@ -244,7 +244,7 @@ Command add_replay_command(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("replay", "run a recorded UWB log through the relative EKF and the safety filters");
   sub->add_option("log", o->log, "log file (CSV, docs/replay.md), e.g. from relsafe simulate --log")->required();
   sub->add_option("--params", o->params, "parameter set (default: the log's '# params:' line)");
-  sub->add_option("--out", o->out, "output directory (replaced atomically)")->capture_default_str();
+  sub->add_option("--out", o->out, output_dir_help("output directory"))->capture_default_str();
   sub->add_option("--init", o->init, "prior estimate x,y,psi of robot 2 in robot 1's frame");
   sub->add_option("--gate", o->gate, "reject ranges whose innovation exceeds this many sigmas (0: off)")
       ->capture_default_str();

@@ -1,19 +1,7 @@
 #!/usr/bin/env bash
 # End-to-end tests of `relsafe falsify` and `relsafe counterexample`, as a user runs them.
 # Usage: falsify_cli_test.sh RELSAFE_BINARY SOURCE_DIR
-set -u
-bin="$1"
-src="$2"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-pass=0
-fail=0
-check() {  # check NAME CONDITION...
-  local name="$1"
-  shift
-  if "$@"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAILED: $name"; fi
-}
-contains() { grep -qF -- "$2" "$1"; }
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"  # bin, src, work; check, contains, finish
 # The verdict of claim $2 in JSON file $1 (the line after its "id").
 verdict_of() { python3 - "$1" "$2" <<'EOF'
 import json, sys
@@ -75,8 +63,12 @@ sed 's/R: 0.5/R: -1/' "$ex1" > "$work/badR.yaml"
 check "bad R: exit 2" test $? -eq 2
 check "bad R: names the key" contains "$work/err.txt" "safety.R"
 check "bad R: no JSON" test ! -e "$work/bad.json"
-"$bin" falsify "$ex1" --json "$work/no/such/dir/out.json" 2> "$work/err.txt"
-check "JSON dir missing: exit 2" test $? -eq 2
+"$bin" falsify "$ex1" --claims cor1.boundary --budget 200 --json "$work/no/such/dir/out.json" -q
+check "JSON dir missing: created" test -s "$work/no/such/dir/out.json"
+echo x > "$work/plain_file"
+"$bin" falsify "$ex1" --json "$work/plain_file/out.json" 2> "$work/err.txt"
+check "JSON under a file: exit 2" test $? -eq 2
+check "JSON under a file: --json named" contains "$work/err.txt" "relsafe: error: --json: "
 "$bin" falsify "$ex1" --covariance 1,2 2> "$work/err.txt"
 check "bad covariance: exit 2" test $? -eq 2
 
@@ -109,5 +101,4 @@ mkdir -p "$work/precious" && echo keep > "$work/precious/notes.txt"
 check "foreign dir: exit 2" test $? -eq 2
 check "foreign dir: untouched" contains "$work/precious/notes.txt" keep
 
-echo "$pass passed, $fail failed"
-test "$fail" -eq 0
+finish

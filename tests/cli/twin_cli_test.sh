@@ -2,19 +2,7 @@
 # End-to-end tests of the trust features (docs/trust.md): wrong-basin counts in `relsafe simulate`,
 # `relsafe consistency` with calibration, the twin section of `relsafe observability`.
 # Usage: twin_cli_test.sh RELSAFE_BINARY SOURCE_DIR
-set -u
-bin="$1"
-src="$2"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-pass=0
-fail=0
-check() {  # check NAME CONDITION...
-  local name="$1"
-  shift
-  if "$@"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAILED: $name"; fi
-}
-contains() { grep -qF -- "$2" "$1"; }
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"  # bin, src, work; check, contains, finish
 json() {  # json FILE PYTHON-EXPRESSION-ON-j
   python3 -c "import json,sys; j=json.load(open(sys.argv[1])); print($2)" "$1"
 }
@@ -76,5 +64,4 @@ if "$bin" observability --help > /dev/null 2>&1; then
   check "observability: separation title has no literal \\n" bash -c "! grep -F 'set title' '$work/obs/twin_separation.gp' | grep -qF '\\\\n'"
 fi
 
-echo "$pass passed, $fail failed"
-test "$fail" -eq 0
+finish
