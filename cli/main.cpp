@@ -12,6 +12,10 @@
 #include "relsafe/sim/input_error.hpp"
 #include "relsafe/version.hpp"
 
+namespace {
+constexpr int kInternalErrorStatus = 70;
+}  // namespace
+
 int main(int argc, char** argv) {
   relsafe::cli::install_interrupt_handlers();  // before any thread starts (see interrupt.cpp)
   CLI::App app{"relsafe — safety filters and their verification for robots under relative state estimation"};
@@ -50,8 +54,10 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "relsafe: error: {}\n", e.what());
     return 2;
   } catch (const std::exception& e) {
-    fmt::print(stderr, "relsafe: failed: {}\n", e.what());
-    return 1;
+    // Not the input's fault: a failed invariant or an I/O error after validation. Its own status, so that a
+    // CI gate can tell it from "falsified" (1): EX_SOFTWARE of sysexits.h (docs/security.md).
+    fmt::print(stderr, "relsafe: internal error: {}\n", e.what());
+    return kInternalErrorStatus;
   }
   return 0;
 }

@@ -1,12 +1,15 @@
 # relsafe::certify: the interval type, the prover (soundness first), QP feasibility, assumption checks,
 # the certificate.
-relsafe_add_test(NAME certify_unit_tests LABELS unit LIBS relsafe::certify SOURCES
+relsafe_add_test(NAME certify_unit_tests LABELS unit LIBS relsafe::certify CGAL::CGAL_Core SOURCES
   assumptions_test.cpp
   certificate_test.cpp
+  family_conformance_test.cpp
   feasibility_test.cpp
   interval_test.cpp
   lagrangian_test.cpp
   prover_test.cpp)
+# The scalar-conformance suite evaluates the families in verify's exact scalars (an internal header).
+target_include_directories(certify_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/verify/src/claims)
 # heavier proofs: optimized builds only (the asan preset runs the `unit` label and does not build them)
 if(NOT RELSAFE_SANITIZE)
   relsafe_add_test(NAME certify_proof_tests LABELS proof LIBS relsafe::certify SOURCES proofs_test.cpp)

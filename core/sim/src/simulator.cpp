@@ -246,11 +246,12 @@ RunResult simulate_run(const Scenario& sc, std::uint64_t seed, bool record) {
         }
         rec.c1_value[i] = c1;
         if (decentralized && rec.active[i]) {
-          const double e = rec.pos_error[i], tr = std::max(rec.trace_Ppp[i], 0.0), wa = c.w * c.alpha;
+          // E Γ₁ at m1 = √(κ tr P), m2 = κ tr P is A κ + B √κ (A, B its m2 and m1 parts); C is Γ₁ at the actual ‖e‖.
+          const double tr = std::max(rec.trace_Ppp[i], 0.0);
           s.moments.n += 1;
-          s.moments.A += wa * tr;
-          s.moments.B += (c.kb + 4.0 * c.R * wa) * std::sqrt(tr);
-          s.moments.C += c.kb * e + wa * (e * e + 4.0 * c.R * e);
+          s.moments.A += thm6_expected_gamma1(0.0, tr, c);
+          s.moments.B += thm6_expected_gamma1(std::sqrt(tr), 0.0, c);
+          s.moments.C += thm6_gamma1(rec.pos_error[i], c);
           if (!rec.infeasible[i]) {
             ++s.checked_steps;
             s.true_violation_steps += rec.true_constraint_value[i] > 0.0 ? 1 : 0;

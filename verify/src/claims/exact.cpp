@@ -1,10 +1,8 @@
-// Exact re-check of claims: the templated claim functions instantiated for CGAL::Gmpq (GMP's mpq;
-// what CGAL::Exact_rational is when CGAL is built without gmpxx) and, when a square root is needed, for CORE::Expr (the FT of
-// CGAL::Exact_predicates_exact_constructions_kernel_with_sqrt). All CGAL code of the falsifier is here.
+// Exact re-check of claims: the templated claim functions instantiated for the exact scalars of
+// exact_scalars.hpp (rationals, and algebraic numbers where a square root is needed). All CGAL code of
+// the falsifier is here.
 #include "relsafe/verify/exact.hpp"
 
-#include <CGAL/Exact_predicates_exact_constructions_kernel_with_sqrt.h>
-#include <CGAL/Gmpq.h>
 #include <fmt/format.h>
 
 #include <cassert>
@@ -14,29 +12,7 @@
 #include <sstream>
 #include <stdexcept>
 
-namespace relsafe::verify {
-using Rational = CGAL::Gmpq;
-using Algebraic = CGAL::Exact_predicates_exact_constructions_kernel_with_sqrt::FT;  // CORE::Expr
-static_assert(std::is_same_v<Algebraic, CORE::Expr>);
-}  // namespace relsafe::verify
-
-namespace relsafe {
-/// Exact rationals have no square root: a claim that needs one is evaluated in Algebraic instead
-/// (claim_needs_sqrt). Reaching this is a programming error.
-template <>
-struct ScalarOps<verify::Rational> {
-  static verify::Rational sqrt(const verify::Rational&) {
-    throw std::logic_error("relsafe::verify: sqrt of an exact rational; evaluate this claim in CORE::Expr");
-  }
-  static verify::Rational max(const verify::Rational& a, const verify::Rational& b) { return a < b ? b : a; }
-};
-/// CORE::Expr: exact √ (an algebraic number; comparisons are decided exactly by CORE's root bounds).
-template <>
-struct ScalarOps<verify::Algebraic> {
-  static verify::Algebraic sqrt(const verify::Algebraic& x) { return CORE::sqrt(x); }
-  static verify::Algebraic max(const verify::Algebraic& a, const verify::Algebraic& b) { return a < b ? b : a; }
-};
-}  // namespace relsafe
+#include "exact_scalars.hpp"
 
 namespace relsafe::verify {
 
@@ -217,10 +193,9 @@ ExactEvaluation evaluate_exactly(const Claim& claim, std::span<const double> x) 
 ExactTwoPointTail exact_two_point_tail(const ConditionParams<double>& c, double m1_d, double m2_d, double b_d,
                                        double bound_d) {
   ExactTwoPointTail out;
-  const Rational R(c.R), alpha(c.alpha), w(c.w), kb(c.kb), eta(c.eta), m1(m1_d), m2(m2_d), b(b_d), bound(bound_d);
-  auto Gamma1 = [&](const Rational& r) { return kb * r + w * alpha * (r * r + Rational(4) * R * r); };  // Thm 6 proof
-  const Rational expected = kb * m1 + w * alpha * (m2 + Rational(4) * R * m1);                         // E Γ₁
-  const Rational z = Rational(2) / eta * expected;  // smallest z admitted by (5.17)
+  const ConditionParams<Rational> cq = c.cast<Rational>();
+  const Rational m1(m1_d), m2(m2_d), b(b_d), bound(bound_d);
+  const Rational z = Rational(2) / cq.eta * thm6_expected_gamma1(m1, m2, cq);  // smallest z admitted by (5.17)
   // r ∈ {a, b}, P(r = b) = q: E r = m1 and E r² = m2 give a = m1 − σ²/(b − m1), q = (m1 − a)/(b − a).
   const Rational var = m2 - m1 * m1;
   if (!(b > m1)) return out;
@@ -235,8 +210,8 @@ ExactTwoPointTail exact_two_point_tail(const ConditionParams<double>& c, double 
   out.a_approx = to_double(a);
   out.q_approx = to_double(q);
   Rational prob(0);
-  if (Gamma1(b) > z) prob += q;
-  if (Gamma1(a) > z) prob += Rational(1) - q;
+  if (thm6_gamma1(b, cq) > z) prob += q;
+  if (thm6_gamma1(a, cq) > z) prob += Rational(1) - q;
   out.probability = rational_string(prob);
   out.probability_approx = to_double(prob);
   out.exceeds_bound = prob > bound;

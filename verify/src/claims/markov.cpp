@@ -111,12 +111,11 @@ MarkovReport analyze_markov_step(const ConditionParams<double>& c, const std::op
     rep.covariance_source = "isotropic with tr P = m2 (an assumption: the set gives moments only)";
   }
   const double wa = c.w * c.alpha;
-  // Γ₁(r) = k_b r + wα(r² + 4Rr)  (proof of Theorem 6); E Γ₁ is linear in the moments.
-  rep.expected_gamma1 = c.kb * rep.m1 + wa * (rep.m2 + 4.0 * c.R * rep.m1);
+  rep.expected_gamma1 = thm6_expected_gamma1(rep.m1, rep.m2, c);
   rep.z = 2.0 / c.eta * rep.expected_gamma1;  // (5.17) ⇔ z ≥ (2/η) E Γ₁
   rep.eta_half = 0.5 * c.eta;
   rep.markov_bound = rep.z > 0.0 ? rep.expected_gamma1 / rep.z : 1.0;
-  // Γ₁(r) = z*: wα r² + (k_b + 4Rwα) r − z* = 0, positive root.
+  // thm6_gamma1(r) = z*: wα r² + (k_b + 4Rwα) r − z* = 0, positive root.
   const double b = c.kb + 4.0 * c.R * wa;
   rep.r_threshold = wa > 0.0 ? (-b + std::sqrt(b * b + 4.0 * wa * rep.z)) / (2.0 * wa) : rep.z / b;
   rep.gaussian = gaussian_norm_tail(rep.covariance, rep.r_threshold);

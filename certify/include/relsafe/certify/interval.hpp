@@ -103,14 +103,5 @@ struct ScalarOps<certify::Interval> {
 
 namespace Eigen {
 template <>
-struct NumTraits<relsafe::certify::Interval> {
-  using Real = relsafe::certify::Interval;
-  using NonInteger = Real;
-  using Nested = Real;
-  using Literal = Real;
-  static inline Real epsilon() { return Real(std::numeric_limits<double>::epsilon()); }
-  static inline Real dummy_precision() { return Real(1e-12); }
-  static inline int digits10() { return std::numeric_limits<double>::digits10; }
-  enum { IsInteger = 0, IsSigned = 1, IsComplex = 0, RequireInitialization = 1, ReadCost = 1, AddCost = 2, MulCost = 4 };
-};
+struct NumTraits<relsafe::certify::Interval> : relsafe::DoubleBasedNumTraits<relsafe::certify::Interval, 2, 4> {};
 }  // namespace Eigen

@@ -119,14 +119,5 @@ struct ScalarOps<certify::detail::IntervalDual> {
 
 namespace Eigen {
 template <>
-struct NumTraits<relsafe::certify::detail::IntervalDual> {
-  using Real = relsafe::certify::detail::IntervalDual;
-  using NonInteger = Real;
-  using Nested = Real;
-  using Literal = Real;
-  static inline Real epsilon() { return Real(std::numeric_limits<double>::epsilon()); }
-  static inline Real dummy_precision() { return Real(1e-12); }
-  static inline int digits10() { return std::numeric_limits<double>::digits10; }
-  enum { IsInteger = 0, IsSigned = 1, IsComplex = 0, RequireInitialization = 1, ReadCost = 1, AddCost = 14, MulCost = 40 };
-};
+struct NumTraits<relsafe::certify::detail::IntervalDual> : relsafe::DoubleBasedNumTraits<relsafe::certify::detail::IntervalDual, 14, 40> {};
 }  // namespace Eigen

@@ -85,11 +85,23 @@ HalfPlane<T> thm5_halfplane(const Vec2T<T>& p_hat, const ConditionParams<T>& c) 
                      T(2) * c.gamma_h * c.M * c.Mdot};
 }
 
-/// Theorem 6 / PrCBF (5.17): p̂ᵀv + (2/η)(k_b E‖e‖ + w α E[‖e‖² + 4R‖e‖]) ≤ w α(‖p̂‖² − 4R²).
+/// Γ₁(r) = k_b r + w α(r² + 4R r) at ‖e‖ = r: the most the estimation error can cost the barrier's
+/// derivative in the proof of Theorem 6, so that C̄₁ (5.11) is the event Γ₁ > wα h(p̂) − p̂ᵀv.
+template <class T>
+T thm6_gamma1(const T& r, const ConditionParams<T>& c) {
+  return c.kb * r + c.w * c.alpha * (r * r + T(4) * c.R * r);
+}
+
+/// E Γ₁ = k_b E‖e‖ + w α(E‖e‖² + 4R E‖e‖): Γ₁ is linear in the moments m1 = E‖e‖ and m2 = E‖e‖².
+template <class T>
+T thm6_expected_gamma1(const T& m1, const T& m2, const ConditionParams<T>& c) {
+  return c.kb * m1 + c.w * c.alpha * (m2 + T(4) * c.R * m1);
+}
+
+/// Theorem 6 / PrCBF (5.17): p̂ᵀv + (2/η) E Γ₁ ≤ w α(‖p̂‖² − 4R²), E Γ₁ at the moments c.m1, c.m2.
 template <class T>
 HalfPlane<T> thm6_halfplane(const Vec2T<T>& p_hat, const ConditionParams<T>& c) {
-  const T expected_gamma1 = c.kb * c.m1 + c.w * c.alpha * (c.m2 + T(4) * c.R * c.m1);
-  return {p_hat, c.w * c.alpha * barrier_h(p_hat, c.R) - T(2) / c.eta * expected_gamma1};
+  return {p_hat, c.w * c.alpha * barrier_h(p_hat, c.R) - T(2) / c.eta * thm6_expected_gamma1(c.m1, c.m2, c)};
 }
 
 /// The decentralized families (one robot's half-plane), plus `none` (no filter) and `centralized`

@@ -8,6 +8,7 @@
 /// type whose `max` or `sqrt` is spelled differently only specializes this struct.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace relsafe {
 
@@ -31,5 +32,28 @@ template <class T>
 T scalar_max(const T& a, const T& b) {
   return ScalarOps<T>::max(a, b);
 }
+
+/// Eigen::NumTraits of a number type built on double (dual numbers, intervals): a specialization
+/// `template <> struct Eigen::NumTraits<X> : DoubleBasedNumTraits<X, add, mul> {};` states only the
+/// costs of + and × in double operations; precision and flags are double's.
+template <class T, int AddCostOps, int MulCostOps>
+struct DoubleBasedNumTraits {
+  using Real = T;
+  using NonInteger = T;
+  using Nested = T;
+  using Literal = T;
+  static inline T epsilon() { return T(std::numeric_limits<double>::epsilon()); }
+  static inline T dummy_precision() { return T(1e-12); }
+  static inline int digits10() { return std::numeric_limits<double>::digits10; }
+  enum {
+    IsInteger = 0,
+    IsSigned = 1,
+    IsComplex = 0,
+    RequireInitialization = 1,
+    ReadCost = 1,
+    AddCost = AddCostOps,
+    MulCost = MulCostOps
+  };
+};
 
 }  // namespace relsafe

@@ -173,19 +173,27 @@ void add_boundary_position_hypotheses(ClaimValues<T>& out, const ClaimConstants<
   out.hypothesis("|p_hat|^2 <= rho_max^2 (estimate in D)", squared_norm(s.p_hat), k.rho_max * k.rho_max);
 }
 
+/// The part of a family claim that involves v, the same for both forms: ‖v‖ ≤ k_b (Assumption 1), F
+/// admits v at p̂, the conclusion a_cᵀv ≤ b_c; then the reported quantities p̂, e, p, v.
+template <class T>
+void add_input_hypotheses_and_conclusion(ClaimValues<T>& out, const ClaimConstants<T>& k, const ClaimInInput<T>& s,
+                                         const Vec2T<T>& v, const char* conclusion) {
+  out.hypothesis("|v|^2 <= kb^2 (Assumption 1)", squared_norm(v), k.speed_bound * k.speed_bound, false, true);
+  out.hypothesis("F admits v at p_hat: a(p_hat)^T v <= b(p_hat)", dot(s.admitted.a, v), s.admitted.b, false, true);
+  out.conclusion = {conclusion, false, dot(s.conclusion.a, v), s.conclusion.b, true};
+  out.quantity(s.p_hat);
+  out.quantity(s.e);
+  out.quantity(s.p);
+  out.quantity(v);
+}
+
 template <class T>
 ClaimValues<T> evaluate_boundary_claim(Family family, const ClaimConstants<T>& k, const T* x) {
   ClaimValues<T> out;
   const ClaimInInput<T> s = boundary_claim_in_input(family, k, x);
   const Vec2T<T> v(x[3], x[4]);
   add_boundary_position_hypotheses(out, k, s);
-  out.hypothesis("|v|^2 <= kb^2 (Assumption 1)", squared_norm(v), k.speed_bound * k.speed_bound, false, true);
-  out.hypothesis("F admits v at p_hat: a(p_hat)^T v <= b(p_hat)", dot(s.admitted.a, v), s.admitted.b, false, true);
-  out.conclusion = {"p^T v <= 0 (4.19)", false, dot(s.conclusion.a, v), s.conclusion.b, true};
-  out.quantity(s.p_hat);
-  out.quantity(s.e);
-  out.quantity(s.p);
-  out.quantity(v);
+  add_input_hypotheses_and_conclusion(out, k, s, v, "p^T v <= 0 (4.19)");
   return out;
 }
 
@@ -221,13 +229,7 @@ ClaimValues<T> evaluate_everywhere_claim(Family family, const ClaimConstants<T>&
   const ClaimInInput<T> s = everywhere_claim_in_input(family, k, x);
   const Vec2T<T> v(x[4], x[5]);
   add_everywhere_position_hypotheses(out, k, opt, s);
-  out.hypothesis("|v|^2 <= kb^2 (Assumption 1)", squared_norm(v), k.speed_bound * k.speed_bound, false, true);
-  out.hypothesis("F admits v at p_hat: a(p_hat)^T v <= b(p_hat)", dot(s.admitted.a, v), s.admitted.b, false, true);
-  out.conclusion = {"p^T v <= w alpha (|p|^2 - 4R^2) (4.5)", false, dot(s.conclusion.a, v), s.conclusion.b, true};
-  out.quantity(s.p_hat);
-  out.quantity(s.e);
-  out.quantity(s.p);
-  out.quantity(v);
+  add_input_hypotheses_and_conclusion(out, k, s, v, "p^T v <= w alpha (|p|^2 - 4R^2) (4.5)");
   return out;
 }
 
