@@ -3,10 +3,12 @@
 find_package(CLI11 REQUIRED)
 add_library(relsafe_cli_lib STATIC
   certify_command.cpp
+  commands.cpp
   consistency_command.cpp
   falsify_command.cpp
   observability_command.cpp
   observability_report.cpp
+  option_parsing.cpp
   output_dir.cpp
   plot.cpp
   progress.cpp

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "option_parsing.hpp"
 #include "output_dir.hpp"
 #include "plot.hpp"
 #include "progress.hpp"
@@ -191,9 +192,12 @@ Command add_certify_command(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--max-boxes", st->max_boxes, "prover boxes per pass of each claim (the deterministic budget)")->capture_default_str();
   sub->add_option("--search-budget", st->search_budget, "claim evaluations of the witness search per claim")->capture_default_str();
-  sub->add_option("--seed", st->seed, "seed of the witness search (recorded in the certificate)")->capture_default_str();
+  sub->add_option("--seed", st->seed, "seed of the witness search (recorded in the certificate)")
+      ->capture_default_str()
+      ->check(seed_value());
   sub->add_option("--threads", st->threads, "claims decided in parallel (0: all cores; verdicts do not depend on it)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(thread_count());
   sub->add_option("--json", st->json, "write the certificate (JSON) to this file");
   sub->add_option("--report", st->report, "write the Markdown report to this file (its figure beside it)");
   sub->add_option("--out", st->out,

@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 
 #include <functional>
+#include <vector>
 
 namespace relsafe::cli {
 
@@ -21,5 +22,9 @@ Command add_observability_command(CLI::App& app);  // verify layer, see observab
 Command add_falsify_command(CLI::App& app);        // verify layer, see falsify_command.cpp
 Command add_counterexample_command(CLI::App& app);
 Command add_certify_command(CLI::App& app);        // certify layer, see certify_command.cpp
+
+/// Sets up the top-level app (version flag, one subcommand required) and registers every command. Parsing
+/// the app runs nothing: main.cpp then runs the parsed command (and the CLI fuzz target only parses).
+std::vector<Command> set_up_app(CLI::App& app);
 
 }  // namespace relsafe::cli

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "option_parsing.hpp"
 #include "output_dir.hpp"
 #include "plot.hpp"
 #include "progress.hpp"
@@ -293,14 +294,18 @@ Command add_consistency_command(CLI::App& app) {
       ->required();
   sub->add_option("--variant", st->opt.variant, "run only this variant of the scenario");
   sub->add_option("--runs", st->runs, "Monte Carlo runs per campaign (default: the scenario's, at least 2)");
-  sub->add_option("--seed", st->seed, "evaluation seed (default: the scenario's)");
-  sub->add_flag("--calibrate", st->opt.calibrate,
-                "choose filter.moment_inflation on a calibration campaign and re-evaluate with it");
-  sub->add_option("--calibration-runs", st->cal_runs, "runs of the calibration campaign (default: --runs)");
-  sub->add_option("--calibration-seed", st->cal_seed, "seed of the calibration campaign (default: seed + 1)");
+  sub->add_option("--seed", st->seed, "evaluation seed (default: the scenario's)")->check(seed_value());
+  CLI::Option* calibrate = sub->add_flag("--calibrate", st->opt.calibrate,
+                                         "choose filter.moment_inflation on a calibration campaign and re-evaluate with it");
+  sub->add_option("--calibration-runs", st->cal_runs, "runs of the calibration campaign (default: --runs)")
+      ->needs(calibrate);
+  sub->add_option("--calibration-seed", st->cal_seed, "seed of the calibration campaign (default: seed + 1)")
+      ->check(seed_value())
+      ->needs(calibrate);
   sub->add_option("--out", st->opt.out, "output directory (replaced atomically)")->capture_default_str();
   sub->add_option("--threads", st->opt.threads, "worker threads (0: all cores; results do not depend on it)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(thread_count());
   sub->add_option("--set", st->opt.overrides, "override a scenario key, e.g. --set estimator.V=0.5");
   sub->add_flag("--no-plots", st->no_plots, "do not render figures");
   sub->add_flag("-q,--quiet", st->opt.quiet, "no table, no progress bar");

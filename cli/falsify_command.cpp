@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "option_parsing.hpp"
 #include "output_dir.hpp"
 #include "plot.hpp"
 #include "progress.hpp"
@@ -48,13 +49,14 @@ std::vector<ClaimId> parse_claims(const std::string& list) {
   return out;
 }
 
+/// Largest covariance entry (m^2): a standard deviation of 10 km, the parameter schema's length limit.
+constexpr double kMaxCovariance = 1e8;
+
 Mat2 parse_covariance(const std::string& s) {
-  std::stringstream in(s);
-  double a = 0, b = 0, c = 0;
-  char k1 = 0, k2 = 0;
-  if (!(in >> a >> k1 >> b >> k2 >> c) || k1 != ',' || k2 != ',' || !std::isfinite(a) || !std::isfinite(b) ||
-      !std::isfinite(c) || a < 0 || c < 0 || a * c - b * b < 0)
-    throw InputError("--covariance", "", "expected Pxx,Pxy,Pyy of a positive semidefinite 2x2 covariance, got '" + s + "'");
+  const std::string form = "Pxx,Pxy,Pyy of a positive semidefinite 2x2 covariance (m^2)";
+  const std::vector<double> v = parse_number_list(s, "--covariance", form, {3}, -kMaxCovariance, kMaxCovariance);
+  const double a = v[0], b = v[1], c = v[2];
+  if (a < 0 || c < 0 || a * c - b * b < 0) throw InputError("--covariance", "", "expected " + form + ", got '" + s + "'");
   Mat2 P;
   P << a, b, b, c;
   return P;
@@ -386,9 +388,10 @@ Command add_falsify_command(CLI::App& app) {
   sub->add_option("--claims", st->claims, "comma-separated claim ids (default: all): " + claim_list());
   sub->add_option("--budget", st->budget, "claim evaluations per claim")->capture_default_str();
   sub->add_option("--seed", st->seed, "seed; recorded in the JSON (same seed, same result for any --threads)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(seed_value());
   sub->add_option("--json", st->json, "write the results as JSON (schema in docs/claims.md)");
-  sub->add_option("--threads", st->threads, "worker threads (0: all cores)")->capture_default_str();
+  sub->add_option("--threads", st->threads, "worker threads (0: all cores)")->capture_default_str()->check(thread_count());
   sub->add_option("--covariance", st->covariance, "thm6.markov: estimate position covariance Pxx,Pxy,Pyy");
   sub->add_flag("--no-ipopt", st->no_ipopt, "skip the Ipopt refinement");
   sub->add_flag("-q,--quiet", st->quiet, "no table, no progress bar");
@@ -405,7 +408,7 @@ Command add_counterexample_command(CLI::App& app) {
   sub->add_option("--replay", st->replay, "output directory for a two-robot replay with figures (replaced atomically)");
   sub->add_option("--duration", st->duration, "replay duration in seconds")->capture_default_str();
   sub->add_option("--budget", st->budget, "claim evaluations of the search")->capture_default_str();
-  sub->add_option("--seed", st->seed, "seed of the search")->capture_default_str();
+  sub->add_option("--seed", st->seed, "seed of the search")->capture_default_str()->check(seed_value());
   auto no_plots = std::make_shared<bool>(false);
   sub->add_flag("--no-plots", *no_plots, "do not render figures");
   return {sub, [st, no_plots] {

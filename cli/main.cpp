@@ -8,21 +8,10 @@
 
 #include "commands.hpp"
 #include "relsafe/sim/input_error.hpp"
-#include "relsafe/version.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"relsafe — safety filters and their verification for robots under relative state estimation"};
-  app.set_version_flag("--version", std::string(relsafe::kVersion));
-  app.require_subcommand(1);
-
-  std::vector<relsafe::cli::Command> commands;
-  commands.push_back(relsafe::cli::add_certify_command(app));
-  commands.push_back(relsafe::cli::add_simulate_command(app));
-  commands.push_back(relsafe::cli::add_replay_command(app));
-  commands.push_back(relsafe::cli::add_consistency_command(app));
-  commands.push_back(relsafe::cli::add_observability_command(app));
-  commands.push_back(relsafe::cli::add_falsify_command(app));
-  commands.push_back(relsafe::cli::add_counterexample_command(app));
+  const std::vector<relsafe::cli::Command> commands = relsafe::cli::set_up_app(app);
 
   try {
     app.parse(argc, argv);

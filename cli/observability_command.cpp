@@ -12,6 +12,7 @@
 
 #include "commands.hpp"
 #include "observability_report.hpp"
+#include "option_parsing.hpp"
 #include "output_dir.hpp"
 #include "plot.hpp"
 #include "relsafe/sim/input_error.hpp"
@@ -60,6 +61,7 @@ verify::MapGrid default_grid(const ParameterSet& ps) {
 }
 
 void validate(const ObservabilityOptions& o) {
+  parse_twin_motion(o.twin_motion);  // refused before any work
   if (!(o.rank_tol > 0.0 && o.rank_tol < 1.0))
     throw InputError("--rank-tol", "", fmt::format("expected a relative tolerance in (0, 1), got {:g}", o.rank_tol));
   if (o.threads < 0 || o.threads > 1024)
@@ -325,13 +327,15 @@ Command add_observability_command(CLI::App& app) {
   sub->add_option("--out", st->opt.out, "output directory (replaced atomically)")->capture_default_str();
   sub->add_option("--set", st->opt.overrides, "override a parameter-set key, e.g. --set sensors.tags2=[[0,0.2],[0,-0.2]]");
   sub->add_option("--threads", st->opt.threads, "worker threads (0: all cores; results do not depend on it)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(thread_count());
   sub->add_option("--rank-tol", st->opt.rank_tol, "numerical rank: eigenvalues above tol * lambda_max count")
       ->capture_default_str();
   sub->add_option("--layouts", st->opt.layouts, "compare the tag layouts of this file (examples/layouts/*.yaml)");
   sub->add_flag("--search", st->opt.search, "also search tag positions and poses jointly for the least informative");
   sub->add_option("--seed", st->opt.seed, "seed of the adversarial searches (recorded in observability.json)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(seed_value());
   sub->add_option("--starts", st->opt.starts, "random starts of each search")->capture_default_str();
   sub->add_option("--reach", st->opt.reach, "--search: tags within this distance of the body origin [m]")
       ->capture_default_str();

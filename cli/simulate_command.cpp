@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <memory>
 
+#include "option_parsing.hpp"
 #include "output_dir.hpp"
 #include "progress.hpp"
 #include "relsafe/sim/input_error.hpp"
@@ -167,17 +168,20 @@ Command add_simulate_command(CLI::App& app) {
   sub->add_option("--filter", st->opt.filter, "run only this filter family: " + family_list());
   sub->add_option("--variant", st->opt.variant, "run only this variant of the scenario");
   sub->add_option("--runs", st->runs, "number of Monte Carlo runs (default: the scenario's)");
-  sub->add_option("--seed", st->seed, "campaign seed (default: the scenario's); run k uses run_seed(seed, k)");
+  sub->add_option("--seed", st->seed, "campaign seed (default: the scenario's); run k uses run_seed(seed, k)")
+      ->check(seed_value());
   sub->add_option("--out", st->opt.out, "output directory (replaced atomically)")->capture_default_str();
   sub->add_option("--threads", st->opt.threads, "worker threads (0: all cores; results do not depend on it)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(thread_count());
   sub->add_option("--set", st->opt.overrides, "override a scenario key, e.g. --set params.safety.gamma=[0.4,0.4]");
   sub->add_flag("--no-plots", st->no_plots, "do not render figures");
   sub->add_option("--gramian-window", st->opt.gramian_window,
                   "record the observability Gramian over this many steps per step (0: off; docs/observability.md)")
       ->capture_default_str();
   sub->add_option("--gramian-poor", st->opt.gramian_poor,
-                  "a window is poor when lambda_min(W) is below this (default 1/gamma_i^2 of each robot)");
+                  "a window is poor when lambda_min(W) is below this (default 1/gamma_i^2 of each robot)")
+      ->check(number_in(0.0, 1e12));
   sub->add_flag("--log", st->opt.logs, "also write each run's UWB log (<variant>/logs/run_NNN.uwb.csv) for relsafe replay");
   sub->add_flag("-q,--quiet", st->opt.quiet, "no table, no progress bar");
   return {sub, [st, sub] {

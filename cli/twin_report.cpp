@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "option_parsing.hpp"
 #include "output_dir.hpp"
 #include "plot.hpp"
 #include "relsafe/sim/input_error.hpp"
@@ -25,22 +26,10 @@ std::string circle_objects(double two_R) {
 verify::TwinMotion parse_twin_motion(const std::string& spec) {
   verify::TwinMotion m;
   if (spec.empty()) return m;
-  std::vector<double> v;
-  std::stringstream ss(spec);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    try {
-      std::size_t used = 0;
-      v.push_back(std::stod(item, &used));
-      if (used != item.size()) throw std::invalid_argument(item);
-    } catch (const std::exception&) {
-      throw InputError("--twin-motion", "", "expected numbers 'vx,vy,omega' or 'vx,vy,omega,vx2,vy2,omega2', got '" +
-                                                spec + "'");
-    }
-  }
-  if (v.size() != 3 && v.size() != 6)
-    throw InputError("--twin-motion", "",
-                     fmt::format("expected 3 or 6 numbers (robot 1's body twist, then robot 2's), got {}", v.size()));
+  constexpr double kMaxTwist = 1e3;  // m/s and rad/s, the parameter schema's speed limit
+  const std::vector<double> v =
+      parse_number_list(spec, "--twin-motion", "'vx,vy,omega' or 'vx,vy,omega,vx2,vy2,omega2' (robot 1's body twist, then robot 2's)",
+                        {3, 6}, -kMaxTwist, kMaxTwist);
   m.u_self = Twist2{Vec2(v[0], v[1]), v[2]};
   if (v.size() == 6) m.u_other = Twist2{Vec2(v[3], v[4]), v[5]};
   return m;

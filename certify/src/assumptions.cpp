@@ -1,6 +1,8 @@
 #include "relsafe/certify/assumptions.hpp"
 
 #include <CGAL/Gmpq.h>
+
+#include "relsafe/verify/exact_rational.hpp"
 #include <fmt/format.h>
 
 #include <cctype>
@@ -11,6 +13,7 @@ namespace relsafe::certify {
 namespace {
 
 using Rational = CGAL::Gmpq;
+using verify::exact_rational;
 
 std::string text(const Rational& q) {
   std::ostringstream os;
@@ -72,7 +75,7 @@ AssumptionResult check_kb_ball(const ParameterSet& ps) {
   r.holds = true;
   for (double x : {box.lo(0), box.hi(0)})
     for (double y : {box.lo(1), box.hi(1)}) {
-      const Rational n2 = Rational(x) * Rational(x) + Rational(y) * Rational(y);
+      const Rational n2 = exact_rational(x) * exact_rational(x) + exact_rational(y) * exact_rational(y);
       const std::string corner = fmt::format("({}, {})", x, y);
       if (n2 > worst || worst_corner.empty()) {
         worst = n2;
@@ -101,8 +104,8 @@ AssumptionResult check_weights(const ParameterSet& ps) {
     w1 = decimal_rational(ps.w_text[0]);
     w2 = decimal_rational(ps.w_text[1]);
   } catch (const std::invalid_argument&) {
-    w1 = Rational(ps.w[0]);
-    w2 = Rational(ps.w[1]);
+    w1 = exact_rational(ps.w[0]);
+    w2 = exact_rational(ps.w[1]);
     how = "the exact values of the doubles";
   }
   const Rational sum = w1 + w2;

@@ -12,6 +12,7 @@
 #include "relsafe/certify/assumptions.hpp"
 #include "relsafe/certify/lagrangian.hpp"
 #include "relsafe/sim/input_error.hpp"
+#include "relsafe/sim/parameter_schema.hpp"
 #include "relsafe/verify/falsifier.hpp"
 #include "relsafe/version.hpp"
 
@@ -311,17 +312,39 @@ nlohmann::json sides_json(const verify::ExactSides& s) {
   return {{"name", s.name}, {"lhs", s.lhs}, {"rhs", s.rhs}, {"holds", s.holds}, {"by_construction", s.by_construction}};
 }
 
+/// A schema value as JSON: the shape of its YAML (docs/parameters.md).
+nlohmann::json parameter_json(const ParameterKey& k, const ParameterValue& v) {
+  const auto& x = v.numbers;
+  switch (k.shape) {
+    case ParameterShape::text: return v.text;
+    case ParameterShape::number: return x.at(0);
+    case ParameterShape::pair:
+    case ParameterShape::interval: return {x.at(0), x.at(1)};
+    case ParameterShape::box: return {{x.at(0), x.at(1)}, {x.at(2), x.at(3)}};
+    case ParameterShape::tags: {
+      nlohmann::json t = nlohmann::json::array();
+      for (std::size_t i = 0; i + 1 < x.size(); i += 2) t.push_back({x[i], x[i + 1]});
+      return t;
+    }
+    case ParameterShape::noise: {
+      nlohmann::json n = {{"kind", v.text}};
+      if (!x.empty()) n[v.text == "uniform" ? "half_width" : "sigma"] = x.at(0);
+      return n;
+    }
+  }
+  return nullptr;
+}
+
+/// Every key of the parameter schema, nested as in the file, plus the shares as written.
 nlohmann::json params_json(const ParameterSet& ps) {
-  const auto& b = ps.limits.v;
-  return {{"name", ps.name},
-          {"safety",
-           {{"R", ps.R}, {"alpha", ps.alpha}, {"w", {ps.w[0], ps.w[1]}}, {"w_as_written", {ps.w_text[0], ps.w_text[1]}},
-            {"gamma", {ps.gamma[0], ps.gamma[1]}}, {"kb", ps.kb}, {"eta", ps.eta},
-            {"iss", {{"M", ps.iss_M}, {"Mdot", ps.iss_Mdot}}}, {"moments", {{"m1", ps.m1}, {"m2", ps.m2}}},
-            {"gamma_h", ps.gamma_h}}},
-          {"inputs",
-           {{"v_box", {{b.lo(0), b.hi(0)}, {b.lo(1), b.hi(1)}}}, {"omega", {ps.limits.omega_lo, ps.limits.omega_hi}}}},
-          {"domain", {{"rho_max", ps.rho_max}}}};
+  nlohmann::json j = nlohmann::json::object();
+  for (const ParameterKey& k : parameter_schema()) {
+    std::string pointer = "/" + std::string(k.key);
+    std::replace(pointer.begin(), pointer.end(), '.', '/');
+    j[nlohmann::json::json_pointer(pointer)] = parameter_json(k, k.get(ps));
+  }
+  j["safety"]["w_as_written"] = {ps.w_text[0], ps.w_text[1]};
+  return j;
 }
 
 std::string statuses_line(const Certificate& c) {

@@ -2,6 +2,8 @@
 # simulator and Monte Carlo campaigns, UWB logs and replay, NEES consistency statistics.
 add_library(relsafe_sim
   src/consistency.cpp
+  src/input_text.cpp
+  src/parameter_schema.cpp
   src/params.cpp
   src/replay.cpp
   src/scenario.cpp

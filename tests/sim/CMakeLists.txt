@@ -1,7 +1,9 @@
 # relsafe::sim: parameter and scenario files (validation messages), UWB logs and replay, NEES
 # consistency; the thesis scenarios in closed loop (label `scenario`).
-relsafe_add_test(NAME sim_unit_tests LABELS unit LIBS relsafe::sim SOURCES
+relsafe_add_test(NAME sim_unit_tests LABELS unit LIBS relsafe::sim fmt::fmt SOURCES
   consistency_test.cpp
+  input_text_test.cpp
+  parameter_schema_test.cpp
   params_test.cpp
   replay_test.cpp)
 relsafe_add_test(NAME sim_scenario_tests LABELS scenario LIBS relsafe::sim SOURCES

@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "params_internal.hpp"
+#include "relsafe/sim/input_text.hpp"
 #include "yaml_fields.hpp"
 
 namespace relsafe {
@@ -13,6 +14,8 @@ using detail::nonnegative;
 using detail::positive;
 
 namespace {
+
+constexpr double kMaxNoiseScale = 1e3;  // m, m/s or rad/s: half-widths and sigmas of the scenario's noises
 
 Pose2 read_pose(const Field& f) {
   const auto v = f.numbers(3);
@@ -40,7 +43,8 @@ NoiseModel read_velocity_part(const Field& f, const char* key, NoiseModel::Kind 
                                                                                  : NoiseModel::none());
 }
 
-Scenario parse_scenario(const YAML::Node& root, const std::string& source, const std::string& params_source) {
+Scenario parse_scenario(const YAML::Node& root, const std::string& source, const std::string& params_source,
+                        bool params_inline) {
   const Field r{root, source, ""};
   r.allow_keys({"name", "description", "params", "set", "robots", "start_jitter", "controller", "estimator", "noise",
                 "disturbance", "filter", "simulation", "variants"});
@@ -51,7 +55,7 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& source, const
 
   const Field p = r.child("params");
   if (!p.present() || !p.node.IsMap()) p.fail("a parameter set (a mapping, or the path of a parameter-set file)");
-  sc.params = detail::parse_parameter_set(Field{p.node, params_source, params_source == source ? "params" : ""});
+  sc.params = detail::parse_parameter_set(Field{p.node, params_inline ? source : params_source, params_inline ? "params" : ""});
 
   const Field robots = r.child("robots");
   if (!robots.present() || !robots.node.IsSequence() || robots.node.size() != 2)
@@ -170,7 +174,7 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& source, const
       }
     }
     if (const Field pf = n.child("position_feedback"); pf.present())
-      sc.noise.position_feedback = detail::read_noise(pf, "half_width", "sigma");
+      sc.noise.position_feedback = detail::read_noise(pf, "half_width", "sigma", kMaxNoiseScale);
   }
 
   if (const Field d = r.child("disturbance"); d.present()) {
@@ -206,7 +210,11 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& source, const
     }
     sc.goal_tolerance = positive(s.child("goal_tolerance"), s.child("goal_tolerance").number_or(0.25));
   }
-  if (sc.duration / sc.estimator.Ts > 1e7) r.child("simulation").child("duration").fail("fewer than 1e7 steps");
+  // The simulator runs llround(duration / Ts) steps after the initial one.
+  if (const double steps = sc.duration / sc.estimator.Ts; !(steps >= 0.5 && steps < kMaxStepsPerRun + 0.5))
+    r.child("simulation").child("duration").fail(
+        fmt::format("a duration of 1 to {} sample periods Ts = {:g} s (duration / Ts = {:g})", kMaxStepsPerRun,
+                    sc.estimator.Ts, steps));
   return sc;
 }
 
@@ -218,38 +226,81 @@ bool variant_sets(const YAML::Node& variant, const std::string& key) {
   return false;
 }
 
+
+/// An assignment of the file itself (its own `set:` or a variant's): an error in the key it set is the
+/// file's, at that assignment.
+struct FileAssignment {
+  std::string key;      ///< dotted key in the scenario tree, e.g. params.safety.R
+  std::string written;  ///< where it is written, e.g. set.params.safety.R or variants[1].set.filter.family
+};
+
+/// Rethrows `e` against the file's assignment that set the key (or a mapping above it), if one did.
+[[noreturn]] void rethrow_blamed(const InputError& e, const std::string& tree_key,
+                                 const std::vector<FileAssignment>& assignments, const std::string& path) {
+  for (auto it = assignments.rbegin(); it != assignments.rend(); ++it) {
+    const std::string& k = it->key;
+    if (tree_key == k || (tree_key.size() > k.size() && tree_key.compare(0, k.size(), k) == 0 &&
+                          (tree_key[k.size()] == '.' || tree_key[k.size()] == '[')))
+      throw InputError(path, it->written + tree_key.substr(k.size()), e.expected());
+  }
+  throw e;
+}
+
+std::vector<std::pair<std::string, std::string>> set_assignments(const Field& set) {
+  set.require_map();
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& kv : set.node) {
+    YAML::Emitter em;
+    em << YAML::Flow << kv.second;
+    out.emplace_back(kv.first.Scalar(), em.c_str());
+  }
+  return out;
+}
+
 }  // namespace
 
 std::vector<Scenario> load_scenario(const std::string& path, const ScenarioLoadOptions& opt) {
-  YAML::Node root = detail::load_yaml_file(path);
+  return parse_scenario(read_input_file(path, "scenario"), path, opt);
+}
+
+std::vector<Scenario> parse_scenario(const std::string& yaml_text, const std::string& path, const ScenarioLoadOptions& opt) {
+  YAML::Node root = detail::parse_yaml_text(yaml_text, path);
   std::string params_source = path;
-  if (root["params"].IsScalar()) {
+  const bool params_inline = !root["params"].IsScalar();
+  if (!params_inline) {
     const std::filesystem::path ref = root["params"].Scalar();
     const std::filesystem::path full = ref.is_absolute() ? ref : std::filesystem::path(path).parent_path() / ref;
     params_source = full.lexically_normal().string();
-    root["params"] = detail::load_yaml_file(params_source);
+    root["params"] = detail::load_yaml_file(params_source, "parameter set");
   }
+  std::vector<FileAssignment> assignments;
   // A scenario's own `set:` adjusts the parameter set it references (same form as a variant's set).
   if (const Field own{root["set"], path, "set"}; own.present()) {
-    own.require_map();
-    std::vector<std::pair<std::string, std::string>> assignments;
-    for (const auto& kv : own.node) {
-      YAML::Emitter em;
-      em << YAML::Flow << kv.second;
-      assignments.emplace_back(kv.first.Scalar(), em.c_str());
+    for (const auto& [key, value] : set_assignments(own)) {
+      detail::apply_override(root, key + "=" + value, path + " (set)");
+      assignments.push_back({key, "set." + key});
     }
-    for (const auto& [key, value] : assignments) detail::apply_override(root, key + "=" + value, path + " (set)");
     root.remove("set");
+  }
+  for (const auto& o : opt.overrides) {
+    const std::string key = o.substr(0, o.find('='));
+    for (const char* fixed : {"variants", "set"})
+      if (key == fixed || key.rfind(std::string(fixed) + ".", 0) == 0)
+        throw InputError("--set", key,
+                         fmt::format("expected a scenario key other than '{}' (the file's own {}; choose a variant "
+                                     "with --variant NAME, or set the keys it sets directly)",
+                                     fixed, fixed == std::string("set") ? "overrides" : "variants"));
   }
   std::string source = path;
   if (!opt.overrides.empty() || !opt.filter.empty()) source += " (with command-line overrides)";
   for (const auto& o : opt.overrides)
     if (o.rfind("params.", 0) == 0) params_source += " (with --set overrides)";
 
-  // Variants: each is {name, set: {dotted.key: value}}.
+  // Variants: each is {name, description, set: {dotted.key: value}}.
   struct VariantSpec {
     std::string name;
-    std::vector<std::pair<std::string, YAML::Node>> sets;
+    std::size_t index = 0;
+    std::vector<std::pair<std::string, std::string>> sets;
   };
   std::vector<VariantSpec> specs;
   const Field vars{root["variants"], path, "variants"};
@@ -258,18 +309,16 @@ std::vector<Scenario> load_scenario(const std::string& path, const ScenarioLoadO
     for (std::size_t i = 0; i < vars.node.size(); ++i) {
       const Field v = vars.at(i);
       v.allow_keys({"name", "description", "set"});
-      VariantSpec spec{v.child("name").string(), {}};
+      VariantSpec spec{v.child("name").string(), i, {}};
+      if (v.child("description").present()) v.child("description").string();
       for (const auto& prev : specs)
         if (prev.name == spec.name) v.child("name").fail("a variant name used once");
       if (!opt.filter.empty() && variant_sets(v.node, "filter.family")) continue;
-      if (const Field s = v.child("set"); s.present()) {
-        s.require_map();
-        for (const auto& kv : s.node) spec.sets.emplace_back(kv.first.Scalar(), kv.second);
-      }
+      if (const Field s = v.child("set"); s.present()) spec.sets = set_assignments(s);
       specs.push_back(std::move(spec));
     }
   }
-  if (specs.empty()) specs.push_back({opt.filter.empty() ? std::string() : opt.filter, {}});
+  if (specs.empty()) specs.push_back({opt.filter.empty() ? std::string() : opt.filter, 0, {}});
   if (!opt.only_variant.empty()) {
     std::erase_if(specs, [&](const VariantSpec& s) { return s.name != opt.only_variant; });
     if (specs.empty()) throw InputError(path, "variants", "no variant named '" + opt.only_variant + "'");
@@ -278,16 +327,31 @@ std::vector<Scenario> load_scenario(const std::string& path, const ScenarioLoadO
   std::vector<Scenario> out;
   for (const auto& spec : specs) {
     YAML::Node tree = YAML::Clone(root);
+    std::vector<FileAssignment> blame = assignments;
     for (const auto& [key, value] : spec.sets) {
-      YAML::Emitter em;
-      em << YAML::Flow << value;
-      detail::apply_override(tree, key + "=" + em.c_str(), path + " (variant '" + spec.name + "')");
+      detail::apply_override(tree, key + "=" + value, path + " (variant '" + spec.name + "')");
+      blame.push_back({key, fmt::format("variants[{}].set.{}", spec.index, key)});
     }
     for (const auto& o : opt.overrides) detail::apply_override(tree, o, "--set");
     if (!opt.filter.empty()) detail::apply_override(tree, "filter.family=" + opt.filter, "--filter");
-    Scenario sc = parse_scenario(tree, source, params_source);
-    sc.variant = spec.name;
-    out.push_back(std::move(sc));
+    try {
+      Scenario sc = parse_scenario(tree, source, params_source, params_inline);
+      sc.variant = spec.name;
+      out.push_back(std::move(sc));
+    } catch (const InputError& e) {
+      // Only errors in the file's own text are re-blamed; one in a key a command-line override set stays as it is.
+      bool from_command_line = false;
+      std::string tree_key;
+      if (e.source() == source) tree_key = e.key();
+      else if (!params_inline && e.source() == params_source) tree_key = "params." + e.key();
+      for (const auto& o : opt.overrides) {
+        const std::string k = o.substr(0, o.find('='));
+        from_command_line = from_command_line || tree_key == k || tree_key.rfind(k + ".", 0) == 0 ||
+                            tree_key.rfind(k + "[", 0) == 0;
+      }
+      if (tree_key.empty() || from_command_line) throw;
+      rethrow_blamed(e, tree_key, blame, path);
+    }
   }
   return out;
 }

@@ -1,5 +1,6 @@
 #include "yaml_fields.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
 
@@ -21,15 +22,17 @@ void Field::require_map() const {
 }
 
 void Field::allow_keys(std::initializer_list<const char*> allowed) const {
+  allow_keys(std::vector<std::string>(allowed.begin(), allowed.end()));
+}
+
+void Field::allow_keys(const std::vector<std::string>& allowed) const {
   if (!present()) return;
   require_map();
   for (const auto& kv : node) {
-    const std::string key = kv.first.Scalar();
-    bool ok = false;
-    for (const char* a : allowed) ok = ok || key == a;
-    if (!ok) {
+    const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string("(not a scalar)");
+    if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
       std::string list;
-      for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
       throw InputError(source, path.empty() ? key : path + "." + key, "unknown key; expected one of: " + list);
     }
   }

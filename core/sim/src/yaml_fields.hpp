@@ -30,6 +30,7 @@ struct Field {
   void require_map() const;
   /// Fails on keys outside `allowed` (typos are errors, not silently ignored).
   void allow_keys(std::initializer_list<const char*> allowed) const;
+  void allow_keys(const std::vector<std::string>& allowed) const;
   double number() const;
   double number_or(double dflt) const { return present() ? number() : dflt; }
   long long integer() const;

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include "relsafe/sim/input_text.hpp"
 #include "relsafe/sim/scenario.hpp"
 
 #include <algorithm>
@@ -150,13 +151,14 @@ std::vector<Variable> variables_of(ClaimId id, const ParameterSet& ps, const Cla
 
 ParameterSet load_parameter_set_or_scenario(const std::string& path, const ParameterSetChecks& checks) {
   bool scenario = false;
+  const std::string text = read_input_file(path, "parameter set or scenario");
   try {
-    const YAML::Node root = YAML::LoadFile(path);
+    const YAML::Node root = YAML::Load(text);
     scenario = root.IsMap() && root["params"].IsDefined() && root["robots"].IsDefined();
   } catch (const YAML::Exception&) {
-    // unreadable or not YAML: load_parameter_set reports it with the file name
+    // not YAML: load_parameter_set reports it with the file name
   }
-  if (scenario) return load_scenario(path).front().params;
+  if (scenario) return parse_scenario(text, path).front().params;
   return load_parameter_set(path, {}, checks);
 }
 

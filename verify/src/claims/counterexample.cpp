@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "relsafe/core/random.hpp"
+#include "relsafe/sim/parameter_schema.hpp"
 
 #include <algorithm>
 #include <array>
@@ -192,27 +193,9 @@ std::string describe(const Counterexample& cx, const ParameterSet& ps) {
 }
 
 std::string parameter_set_yaml(const ParameterSet& ps, bool without_range_noise) {
-  auto tags = [](const TagMatrix& t) {
-    std::string out = "[";
-    for (Eigen::Index i = 0; i < t.cols(); ++i) out += fmt::format("{}[{}, {}]", i ? ", " : "", t(0, i), t(1, i));
-    return out + "]";
-  };
-  std::string noise = "{kind: none}";
-  if (!without_range_noise) {
-    if (ps.range_noise.kind == NoiseModel::Kind::uniform) noise = fmt::format("{{kind: uniform, half_width: {}}}", ps.range_noise.scale);
-    if (ps.range_noise.kind == NoiseModel::Kind::gaussian) noise = fmt::format("{{kind: gaussian, sigma: {}}}", ps.range_noise.scale);
-  }
-  return fmt::format(
-      "name: {}\n"
-      "safety:\n"
-      "  R: {}\n  alpha: {}\n  w: [{}, {}]\n  gamma: [{}, {}]\n  kb: {}\n  eta: {}\n"
-      "  iss: {{M: {}, Mdot: {}}}\n  moments: {{m1: {}, m2: {}}}\n  gamma_h: {}\n"
-      "inputs:\n  v_box: [[{}, {}], [{}, {}]]\n  omega: [{}, {}]\n"
-      "domain:\n  rho_max: {}\n"
-      "sensors:\n  tags1: {}\n  tags2: {}\n  range_noise: {}\n",
-      ps.name, ps.R, ps.alpha, ps.w[0], ps.w[1], ps.gamma[0], ps.gamma[1], ps.kb, ps.eta, ps.iss_M, ps.iss_Mdot,
-      ps.m1, ps.m2, ps.gamma_h, ps.limits.v.lo(0), ps.limits.v.hi(0), ps.limits.v.lo(1), ps.limits.v.hi(1),
-      ps.limits.omega_lo, ps.limits.omega_hi, ps.rho_max, tags(ps.tags1), tags(ps.tags2), noise);
+  ParameterSet written = ps;
+  if (without_range_noise) written.range_noise = NoiseModel::none();
+  return parameter_set_yaml_text(written);
 }
 
 namespace {

@@ -5,6 +5,7 @@
 
 #include <CGAL/Exact_predicates_exact_constructions_kernel_with_sqrt.h>
 #include <CGAL/Gmpq.h>
+#include "relsafe/verify/exact_rational.hpp"
 #include <fmt/format.h>
 
 #include <cassert>
@@ -44,7 +45,7 @@ namespace {
 
 Rational to_rational(const ExactNumber& x) {
   if (x.is_ratio()) return Rational(static_cast<signed long>(x.num), static_cast<unsigned long>(x.den));
-  return Rational(x.approx);  // exact: a finite double is a dyadic rational
+  return exact_rational(x.approx);
 }
 
 Algebraic to_algebraic(const Rational& q) { return Algebraic(CORE::BigRat(q.mpq())); }
@@ -71,11 +72,11 @@ template <class T>
 ClaimConstants<T> exact_constants(const ClaimConstants<double>& k) {
   const ConditionParams<double>& c = k.condition;
   if constexpr (std::is_same_v<T, Algebraic>) {
-    auto A = [](double v) { return to_algebraic(Rational(v)); };
+    auto A = [](double v) { return to_algebraic(exact_rational(v)); };
     return {{A(c.R), A(c.alpha), A(c.w), A(c.gamma), A(c.kb), A(c.eta), A(c.M), A(c.Mdot), A(c.gamma_h), A(c.m1), A(c.m2)},
             A(k.error_radius), A(k.speed_bound), A(k.rho_max)};
   } else {
-    auto X = [](double v) { return T(Rational(v)); };
+    auto X = [](double v) { return T(exact_rational(v)); };
     return {{X(c.R), X(c.alpha), X(c.w), X(c.gamma), X(c.kb), X(c.eta), X(c.M), X(c.Mdot), X(c.gamma_h), X(c.m1), X(c.m2)},
             X(k.error_radius), X(k.speed_bound), X(k.rho_max)};
   }
@@ -161,7 +162,7 @@ Rational simplest_nonnegative(const Rational& a, const Rational& b, int depth) {
 
 ExactNumber simplest_rational_between(double lo, double hi) {
   assert(lo <= hi);
-  const Rational a(lo), b(hi);
+  const Rational a = exact_rational(lo), b = exact_rational(hi);
   Rational s;
   if (a <= 0 && b >= 0) s = 0;
   else if (b < 0) s = -simplest_nonnegative(-b, -a, 0);
@@ -180,7 +181,7 @@ ExactEvaluation evaluate_exactly(const Claim& claim, std::span<const ExactNumber
   for (const auto& v : x) xq.push_back(to_rational(v));
   out.in_domain = true;
   for (std::size_t i = 0; i < xq.size(); ++i) {
-    out.in_domain = out.in_domain && Rational(claim.variables[i].lo) <= xq[i] && xq[i] <= Rational(claim.variables[i].hi);
+    out.in_domain = out.in_domain && exact_rational(claim.variables[i].lo) <= xq[i] && xq[i] <= exact_rational(claim.variables[i].hi);
     out.coordinates.push_back(rational_string(xq[i]));
   }
   // Quantities in exact rationals (from the √-free sibling when needed).
@@ -217,7 +218,9 @@ ExactEvaluation evaluate_exactly(const Claim& claim, std::span<const double> x) 
 ExactTwoPointTail exact_two_point_tail(const ConditionParams<double>& c, double m1_d, double m2_d, double b_d,
                                        double bound_d) {
   ExactTwoPointTail out;
-  const Rational R(c.R), alpha(c.alpha), w(c.w), kb(c.kb), eta(c.eta), m1(m1_d), m2(m2_d), b(b_d), bound(bound_d);
+  const Rational R = exact_rational(c.R), alpha = exact_rational(c.alpha), w = exact_rational(c.w), kb = exact_rational(c.kb),
+                 eta = exact_rational(c.eta), m1 = exact_rational(m1_d), m2 = exact_rational(m2_d), b = exact_rational(b_d),
+                 bound = exact_rational(bound_d);
   auto Gamma1 = [&](const Rational& r) { return kb * r + w * alpha * (r * r + Rational(4) * R * r); };  // Thm 6 proof
   const Rational expected = kb * m1 + w * alpha * (m2 + Rational(4) * R * m1);                         // E Γ₁
   const Rational z = Rational(2) / eta * expected;  // smallest z admitted by (5.17)

@@ -114,6 +114,8 @@ bool parse_int(const std::string& s, long long& out) {
 }
 
 constexpr int kMaxAxisPoints = 20001;
+constexpr double kMaxGridMetres = 1e4;    // the parameter schema's length limit
+constexpr double kMaxGridDegrees = 3600;  // ten turns
 
 }  // namespace
 
@@ -170,6 +172,10 @@ MapGrid parse_grid_spec(const std::string& spec, const MapGrid& defaults) {
     } else {
       throw InputError(what, name, "expected " + form + ", got '" + value + "'");
     }
+    const double limit = idx == 2 ? kMaxGridDegrees : kMaxGridMetres;
+    if (!(std::abs(a.lo) <= limit && std::abs(a.hi) <= limit))
+      throw InputError(what, name, fmt::format("expected values from {:g} to {:g}{}, got '{}'", -limit, limit,
+                                               idx == 2 ? " degrees" : " m", value));
     (idx == 0 ? g.x : idx == 1 ? g.y : g.psi_deg) = a;
   }
   if (g.size() > kMaxMapPoses)

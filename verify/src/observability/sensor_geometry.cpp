@@ -4,12 +4,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <set>
 #include <sstream>
 
 #include "observability_kernel.hpp"
 #include "relsafe/sim/input_error.hpp"
+#include "relsafe/sim/input_text.hpp"
+#include "relsafe/sim/parameter_schema.hpp"
 #include "relsafe/verify/sensor_geometry.hpp"
 
 namespace relsafe::verify {
@@ -21,6 +22,8 @@ double information_objective(const RelState& x, const TagLayout& layout, double 
 namespace {
 
 constexpr std::size_t kMaxLayoutsPerFile = 16;
+/// Tag coordinates: the range of a parameter set's sensors.tags1.
+const ParameterRange kTagRange = find_parameter_key("sensors.tags1")->range;
 
 struct Node {  // a YAML node and its key path, for messages
   YAML::Node node;
@@ -68,8 +71,11 @@ TagMatrix read_tags(const Node& f) {
     const Node t = f.at(i);
     if (!t.node.IsSequence() || t.node.size() != 2) t.fail("a tag position [x, y] (two numbers, m)");
     const auto c = static_cast<Eigen::Index>(i);
-    T(0, c) = t.at(0).number();
-    T(1, c) = t.at(1).number();
+    for (Eigen::Index k = 0; k < 2; ++k) {
+      const Node xk = t.at(static_cast<std::size_t>(k));
+      T(k, c) = xk.number();
+      if (!kTagRange.contains(T(k, c))) xk.fail(describe_range(kTagRange) + " (m), got '" + xk.node.Scalar() + "'");
+    }
     for (Eigen::Index j = 0; j < c; ++j)
       if (T.col(j) == T.col(c)) t.fail(fmt::format("a tag position distinct from tag {} of the same robot", j));
   }
@@ -79,6 +85,7 @@ TagMatrix read_tags(const Node& f) {
 }  // namespace
 
 LayoutSet parse_layout_set(const std::string& text, const std::string& source) {
+  require_strict_yaml(text, source);
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -112,13 +119,7 @@ LayoutSet parse_layout_set(const std::string& text, const std::string& source) {
   return set;
 }
 
-LayoutSet load_layout_set(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "", "cannot open the layout file for reading");
-  std::stringstream buf;
-  buf << in.rdbuf();
-  return parse_layout_set(buf.str(), path);
-}
+LayoutSet load_layout_set(const std::string& path) { return parse_layout_set(read_input_file(path, "layout file"), path); }
 
 std::vector<LayoutScore> compare_layouts(const LayoutSet& set, double range_variance,
                                          const LayoutComparisonOptions& opt, std::vector<ObservabilityMap>* maps) {

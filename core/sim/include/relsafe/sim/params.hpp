@@ -1,8 +1,9 @@
 #pragma once
 /// @file params.hpp
 /// A parameter set: the constants of the safety conditions, the admissible inputs, the analysis
-/// domain and the sensor layout (keys as in docs/parameters.md). Loading validates everything and
-/// throws InputError naming the file, the key and what was expected.
+/// domain and the sensor layout (keys, ranges and defaults in parameter_schema.hpp, rendered in
+/// docs/parameters.md). Loading validates everything and throws InputError naming the file, the key
+/// and what was expected.
 #include <array>
 #include <string>
 #include <vector>
@@ -16,6 +17,7 @@ namespace relsafe {
 
 struct ParameterSet {
   std::string name;
+  std::string description;
   std::string source;  ///< file it came from (for messages and reports)
   // safety
   double R = 0.5;

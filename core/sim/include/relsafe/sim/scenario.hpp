@@ -82,6 +82,9 @@ struct Scenario {
   std::uint64_t seed = 1;
 };
 
+/// Most steps of one simulated run (duration / Ts): a run records every step.
+inline constexpr long long kMaxStepsPerRun = 10'000'000;
+
 struct ScenarioLoadOptions {
   std::vector<std::string> overrides;  ///< "dotted.key=yaml-value", applied after the variant's own
   std::string filter;                  ///< when set: overrides filter.family, and drops variants that set it
@@ -91,5 +94,9 @@ struct ScenarioLoadOptions {
 /// Loads a scenario file and expands its variants (one Scenario per variant, or one if none).
 /// Throws InputError naming the file and the key.
 std::vector<Scenario> load_scenario(const std::string& path, const ScenarioLoadOptions& opt = {});
+/// The same for scenario text; `source` names it in messages and locates a referenced parameter-set file
+/// (`params: FILE` is relative to the directory of `source`).
+std::vector<Scenario> parse_scenario(const std::string& yaml_text, const std::string& source,
+                                     const ScenarioLoadOptions& opt = {});
 
 }  // namespace relsafe

@@ -1,0 +1,21 @@
+#include "commands.hpp"
+
+#include "relsafe/version.hpp"
+
+namespace relsafe::cli {
+
+std::vector<Command> set_up_app(CLI::App& app) {
+  app.set_version_flag("--version", std::string(kVersion));
+  app.require_subcommand(1);
+  std::vector<Command> commands;
+  commands.push_back(add_certify_command(app));
+  commands.push_back(add_simulate_command(app));
+  commands.push_back(add_replay_command(app));
+  commands.push_back(add_consistency_command(app));
+  commands.push_back(add_observability_command(app));
+  commands.push_back(add_falsify_command(app));
+  commands.push_back(add_counterexample_command(app));
+  return commands;
+}
+
+}  // namespace relsafe::cli
