@@ -17,6 +17,7 @@ option(RELSAFE_BUILD_TESTS "Build the test suite" ${RELSAFE_TOP_LEVEL})
 option(RELSAFE_BUILD_BENCH "Build the Google Benchmark suites" OFF)
 option(RELSAFE_WERROR "Treat warnings as errors (-Wall -Wextra -Werror)" OFF)
 option(RELSAFE_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(RELSAFE_FUZZ "Build the libFuzzer executables of tests/fuzz (clang; instruments everything for libFuzzer + ASan + UBSan)" OFF)
 set(RELSAFE_RC_SEED "20261214" CACHE STRING
     "RapidCheck seed of the property tests run by ctest (the same instances every run); empty: a new seed each run")
 

@@ -8,6 +8,16 @@ function(relsafe_target_warnings target)
   endif()
 endfunction()
 
+# Maintainer mode for coverage-guided fuzzing (clang only): everything instrumented for libFuzzer, ASan and
+# UBSan; tests/fuzz then builds one fuzz_<target> executable per target (docs/security.md, "Fuzzing").
+if(RELSAFE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "RELSAFE_FUZZ needs clang (e.g. CXX=clang++-14 or the `fuzz` preset)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 if(RELSAFE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
