@@ -6,6 +6,9 @@
 
 #include "certify_test_support.hpp"
 #include "relsafe/sim/input_error.hpp"
+#include "relsafe/sim/parameter_schema.hpp"
+
+#include <algorithm>
 
 namespace relsafe::certify {
 namespace {
@@ -30,6 +33,13 @@ TEST(Certificate, JsonHasTheDocumentedFields) {
   EXPECT_EQ(j["schema"], kCertificateSchema);
   EXPECT_EQ(j["tool"]["name"], "relsafe");
   EXPECT_EQ(j["parameter_set"]["safety"]["R"], 0.5);
+  // every key of the parameter schema is listed, at its dotted place
+  for (const ParameterKey& k : parameter_schema()) {
+    std::string pointer = "/parameter_set/" + std::string(k.key);
+    std::replace(pointer.begin(), pointer.end(), '.', '/');
+    EXPECT_TRUE(j.contains(nlohmann::json::json_pointer(pointer))) << k.key;
+  }
+  EXPECT_EQ(j["parameter_set"]["sensors"]["tags1"].size(), 2u);
   EXPECT_EQ(j["options"]["seed"], 1);
   ASSERT_EQ(j["claims"].size(), 2u);
   for (const auto& e : j["claims"])

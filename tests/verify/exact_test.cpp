@@ -2,11 +2,13 @@
 // chart puts rational points exactly on ‖p‖ = 2R; a worst case on the bound is exactly 0, never a
 // counterexample, even where double rounding says "violated"; simplest rationals; two-point laws.
 #include "relsafe/verify/exact.hpp"
+#include "relsafe/verify/exact_rational.hpp"
 
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <string>
 
@@ -120,6 +122,17 @@ TEST(ExactCheck, AlgebraicClaimsDecideSignsExactly) {
   EXPECT_NEAR(ev.hypotheses[4].rhs_approx, 1.0 - 2.0 * std::sqrt(2.0), 1e-15);
   EXPECT_FALSE(ev.hypotheses[4].holds);
   EXPECT_FALSE(ev.hypotheses_hold);
+}
+
+TEST(ExactCheck, NonFiniteValuesThrowInsteadOfStoppingTheProcess) {
+  // GMP's mpq_set_d raises SIGFPE on an infinity; the one conversion throws a clear error instead
+  EXPECT_THROW(exact_rational(std::numeric_limits<double>::infinity()), std::domain_error);
+  EXPECT_THROW(exact_rational(std::nan("")), std::domain_error);
+  EXPECT_EQ(exact_rational(0.25), CGAL::Gmpq(1, 4));
+  Claim claim = make_claim(ClaimId::cor1_boundary, bundled("thesis-4.4"));
+  claim.constants.rho_max = std::numeric_limits<double>::infinity();  // a set built in code, past validation
+  EXPECT_THROW(evaluate_exactly(claim, std::vector<double>{0.0, 1.0, 0.0, 0.0, 0.0}), std::domain_error);
+  EXPECT_THROW(simplest_rational_between(0.0, std::numeric_limits<double>::infinity()), std::domain_error);
 }
 
 TEST(ExactCheck, OutOfDomainCoordinatesFail) {

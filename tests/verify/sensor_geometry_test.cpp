@@ -58,6 +58,11 @@ TEST(LayoutFile, BadFilesNameTheKey) {
                       "not used by another");
   expect_layout_error("layouts: [{name: a, tags1: [[0,0],[1,0],[2,0],[3,0],[4,0]]}]\n", "layouts[0].tags1", "1 to 4");
   expect_layout_error("layouts: [unclosed\n", "", "not valid YAML");
+  // strict YAML and the parameter schema's tag range, as for parameter sets
+  expect_layout_error("layouts: [{name: a, tags1: [[0, 0]], tags1: [[1, 0]]}]\n", "layouts[0].tags1", "once");
+  expect_layout_error("layouts: [{name: a, tags1: [[0, 0]]}]\n---\nlayouts: []\n", "", "one YAML document");
+  expect_layout_error("name: caf\xe9\nlayouts: [{name: a, tags1: [[0, 0]]}]\n", "", "UTF-8");
+  expect_layout_error("layouts: [{name: a, tags1: [[1e308, 0]]}]\n", "layouts[0].tags1[0][0]", "<= 100");
   EXPECT_THROW(load_layout_set("/nonexistent/layouts.yaml"), InputError);
 }
 

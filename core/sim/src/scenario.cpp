@@ -226,7 +226,6 @@ bool variant_sets(const YAML::Node& variant, const std::string& key) {
   return false;
 }
 
-
 /// An assignment of the file itself (its own `set:` or a variant's): an error in the key it set is the
 /// file's, at that assignment.
 struct FileAssignment {
