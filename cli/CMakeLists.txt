@@ -3,11 +3,13 @@
 find_package(CLI11 REQUIRED)
 add_library(relsafe_cli_lib STATIC
   certify_command.cpp
+  commands.cpp
   consistency_command.cpp
   falsify_command.cpp
   observability_command.cpp
   observability_report.cpp
   interrupt.cpp
+  option_parsing.cpp
   output_dir.cpp
   plot.cpp
   progress.cpp

@@ -10,7 +10,6 @@
 #include "commands.hpp"
 #include "interrupt.hpp"
 #include "relsafe/sim/input_error.hpp"
-#include "relsafe/version.hpp"
 
 namespace {
 constexpr int kInternalErrorStatus = 70;
@@ -19,17 +18,7 @@ constexpr int kInternalErrorStatus = 70;
 int main(int argc, char** argv) {
   relsafe::cli::install_interrupt_handlers();  // before any thread starts (see interrupt.cpp)
   CLI::App app{"relsafe — safety filters and their verification for robots under relative state estimation"};
-  app.set_version_flag("--version", std::string(relsafe::kVersion));
-  app.require_subcommand(1);
-
-  std::vector<relsafe::cli::Command> commands;
-  commands.push_back(relsafe::cli::add_certify_command(app));
-  commands.push_back(relsafe::cli::add_simulate_command(app));
-  commands.push_back(relsafe::cli::add_replay_command(app));
-  commands.push_back(relsafe::cli::add_consistency_command(app));
-  commands.push_back(relsafe::cli::add_observability_command(app));
-  commands.push_back(relsafe::cli::add_falsify_command(app));
-  commands.push_back(relsafe::cli::add_counterexample_command(app));
+  const std::vector<relsafe::cli::Command> commands = relsafe::cli::set_up_app(app);
 
   // CLI11 reports an unknown first word as a missing subcommand; name it instead.
   if (argc > 1 && argv[1][0] != '-' &&

@@ -39,9 +39,14 @@ struct ConditionParams {
   T m1;       ///< E‖e‖ (Thm 6)
   T m2;       ///< E‖e‖² (Thm 6)
 
+  /// Every constant converted by `to` (e.g. an exact conversion that refuses non-finite values).
+  template <class U, class Convert>
+  ConditionParams<U> cast(Convert to) const {
+    return {to(R), to(alpha), to(w), to(gamma), to(kb), to(eta), to(M), to(Mdot), to(gamma_h), to(m1), to(m2)};
+  }
   template <class U>
   ConditionParams<U> cast() const {
-    return {U(R), U(alpha), U(w), U(gamma), U(kb), U(eta), U(M), U(Mdot), U(gamma_h), U(m1), U(m2)};
+    return cast<U>([](const T& x) { return U(x); });
   }
 };
 
