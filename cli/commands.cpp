@@ -1,5 +1,10 @@
 #include "commands.hpp"
 
+#include <fmt/format.h>
+
+#include <cstdio>
+
+#include "relsafe/sim/input_error.hpp"
 #include "relsafe/version.hpp"
 
 namespace relsafe::cli {
@@ -16,6 +21,15 @@ std::vector<Command> set_up_app(CLI::App& app) {
   commands.push_back(add_falsify_command(app));
   commands.push_back(add_counterexample_command(app));
   return commands;
+}
+
+int report_failure(const std::exception& e) {
+  if (dynamic_cast<const InputError*>(&e) != nullptr) {
+    fmt::print(stderr, "relsafe: error: {}\n", e.what());
+    return kBadInputStatus;
+  }
+  fmt::print(stderr, "relsafe: internal error: {}\n", e.what());
+  return kInternalErrorStatus;
 }
 
 }  // namespace relsafe::cli

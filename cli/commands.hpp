@@ -3,6 +3,7 @@
 // app and returns the action to run when it was the one parsed. main.cpp only dispatches.
 #include <CLI/CLI.hpp>
 
+#include <exception>
 #include <functional>
 #include <vector>
 
@@ -26,5 +27,15 @@ Command add_certify_command(CLI::App& app);        // certify layer, see certify
 /// Sets up the top-level app (version flag, one subcommand required) and registers every command. Parsing
 /// the app runs nothing: main.cpp then runs the parsed command (and the CLI fuzz target only parses).
 std::vector<Command> set_up_app(CLI::App& app);
+
+/// Exit statuses (docs/security.md). 1 is a verdict (`certify`: some claim falsified), never a failure.
+inline constexpr int kBadInputStatus = 2;
+inline constexpr int kInternalErrorStatus = 70;  ///< EX_SOFTWARE of sysexits.h
+
+/// Prints why a command failed and returns the status to exit with: `relsafe: error: ...` and 2 for bad input
+/// (InputError: the file or option, the key and what was expected); `relsafe: internal error: ...` and 70 for
+/// anything else — a failed invariant, or an I/O error after the input was validated — so that a CI gate can
+/// tell a broken run from a falsified claim.
+int report_failure(const std::exception& e);
 
 }  // namespace relsafe::cli

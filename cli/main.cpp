@@ -9,11 +9,6 @@
 
 #include "commands.hpp"
 #include "interrupt.hpp"
-#include "relsafe/sim/input_error.hpp"
-
-namespace {
-constexpr int kInternalErrorStatus = 70;
-}  // namespace
 
 int main(int argc, char** argv) {
   relsafe::cli::install_interrupt_handlers();  // before any thread starts (see interrupt.cpp)
@@ -27,26 +22,20 @@ int main(int argc, char** argv) {
     for (const auto& c : commands) names.push_back(c.app->get_name());
     std::sort(names.begin(), names.end());
     fmt::print(stderr, "relsafe: error: unknown command '{}'; expected one of: {}\n", argv[1], fmt::join(names, ", "));
-    return 2;
+    return relsafe::cli::kBadInputStatus;
   }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
+    return code == 0 ? 0 : relsafe::cli::kBadInputStatus;
   }
 
   try {
     for (const auto& c : commands)
       if (c.app->parsed()) return c.run();
-  } catch (const relsafe::InputError& e) {
-    fmt::print(stderr, "relsafe: error: {}\n", e.what());
-    return 2;
   } catch (const std::exception& e) {
-    // Not the input's fault: a failed invariant or an I/O error after validation. Its own status, so that a
-    // CI gate can tell it from "falsified" (1): EX_SOFTWARE of sysexits.h (docs/security.md).
-    fmt::print(stderr, "relsafe: internal error: {}\n", e.what());
-    return kInternalErrorStatus;
+    return relsafe::cli::report_failure(e);
   }
   return 0;
 }

@@ -5,3 +5,5 @@ foreach(t cli certify_cli falsify_cli observability_cli twin_cli hostile_inputs 
   add_test(NAME ${t} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${t}_test.sh $<TARGET_FILE:relsafe> ${PROJECT_SOURCE_DIR})
   set_tests_properties(${t} PROPERTIES LABELS cli TIMEOUT 600)
 endforeach()
+# The failure-to-status mapping of the command line.
+relsafe_add_test(NAME cli_unit_tests LABELS unit LIBS relsafe_cli_lib SOURCES exit_status_test.cpp)
