@@ -2,6 +2,7 @@
 // Monte Carlo of §5.2. Run: build/bench/bench/core_bench (see docs/performance.md).
 #include <benchmark/benchmark.h>
 
+#include <memory>
 #include <string>
 
 #include "relsafe/core/ekf.hpp"
@@ -81,14 +82,19 @@ void BM_ClosedLoopStep(benchmark::State& state) {
 }
 BENCHMARK(BM_ClosedLoopStep)->Unit(benchmark::kMillisecond);
 
-// The 100-run Monte Carlo of §5.2 (600 steps each), on 1 and 2 threads, summaries only.
+// The 100-run Monte Carlo of §5.2 (600 steps each), on 1 and 2 threads, summaries only or with every
+// step handed to a sink (as `relsafe simulate` streams its time series).
 void BM_MonteCarlo52(benchmark::State& state) {
   const Scenario sc = load_scenario(example("scenarios/s52_prcbf_montecarlo.yaml")).front();
   CampaignOptions o;
   o.runs = 100;
   o.seed = 52;
   o.threads = static_cast<int>(state.range(0));
-  o.record_steps = state.range(1) != 0;
+  struct Sink final : StepSink {
+    double sum = 0.0;
+    void step(const StepRecord& r, bool) override { benchmark::DoNotOptimize(sum += r.distance); }
+  };
+  if (state.range(1) != 0) o.step_sink = [](int) -> std::unique_ptr<StepSink> { return std::make_unique<Sink>(); };
   for (auto _ : state) benchmark::DoNotOptimize(run_campaign(sc, o).totals.min_distance);
 }
 BENCHMARK(BM_MonteCarlo52)->Args({1, 0})->Args({2, 0})->Args({2, 1})->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -125,7 +125,6 @@ void BM_Montecarlo52(benchmark::State& state) {
   o.runs = 100;
   o.seed = 52;
   o.threads = 1;
-  o.record_steps = false;
   for (auto _ : state) benchmark::DoNotOptimize(run_campaign(sc, o).totals.min_distance);
   state.SetLabel(sc.variant);
 }

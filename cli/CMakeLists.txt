@@ -7,12 +7,14 @@ add_library(relsafe_cli_lib STATIC
   falsify_command.cpp
   observability_command.cpp
   observability_report.cpp
+  option_parsing.cpp
   output_dir.cpp
   plot.cpp
   progress.cpp
   replay_command.cpp
   simulate_command.cpp
   simulation_report.cpp
+  streamed_file.cpp
   twin_report.cpp)
 target_include_directories(relsafe_cli_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(relsafe_cli_lib PUBLIC relsafe::certify relsafe::verify relsafe::sim

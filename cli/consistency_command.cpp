@@ -73,7 +73,6 @@ CampaignResult campaign(const Scenario& sc, int runs, std::uint64_t seed, int th
   co.runs = runs;
   co.seed = seed;
   co.threads = threads;
-  co.record_steps = false;
   co.progress = [&bar](int done, int total) { bar.update(done, total); };
   CampaignResult r = run_campaign(sc, co);
   bar.finish();

@@ -318,19 +318,19 @@ double gramian_threshold(const Scenario& sc, int robot, const GramianReportOptio
   return opt.poor_threshold >= 0.0 ? opt.poor_threshold : verify::default_poor_threshold(sc.params.gamma[static_cast<std::size_t>(robot)]);
 }
 
-std::array<std::vector<verify::GramianSample>, 2> run_gramians(const Scenario& sc, const RunResult& run,
+std::array<std::vector<verify::GramianSample>, 2> run_gramians(const Scenario& sc, std::span<const StepRecord> steps,
                                                                const GramianReportOptions& opt) {
   std::array<std::vector<verify::GramianSample>, 2> out;
-  if (opt.window < 1 || run.steps.empty()) return out;
+  if (opt.window < 1 || steps.empty()) return out;
   const double var = verify::range_variance(sc.params.range_noise).value;
   verify::GramianOptions go;
   go.window = opt.window;
   go.Ts = sc.estimator.Ts;
-  go.t0 = run.steps.front().t;
+  go.t0 = steps.front().t;
   for (int i = 0; i < 2; ++i) {
     std::vector<verify::TrajectoryStep> traj;
-    traj.reserve(run.steps.size());
-    for (const StepRecord& r : run.steps) {
+    traj.reserve(steps.size());
+    for (const StepRecord& r : steps) {
       verify::TrajectoryStep st;
       st.x = r.rel_true[static_cast<std::size_t>(i)];
       st.u_self = Twist2{r.v[static_cast<std::size_t>(i)], r.omega[static_cast<std::size_t>(i)]};
@@ -342,24 +342,21 @@ std::array<std::vector<verify::GramianSample>, 2> run_gramians(const Scenario& s
   return out;
 }
 
-std::vector<nlohmann::json> write_gramian_files(const fs::path& dir, const VariantResult& v,
-                                                const GramianReportOptions& opt) {
-  std::vector<nlohmann::json> out;
-  if (opt.window < 1) return out;
-  const Scenario& sc = v.scenario;
+nlohmann::json write_run_gramian(const fs::path& dir, const std::string& dir_name, const Scenario& sc, int k,
+                                 std::span<const StepRecord> steps, const GramianReportOptions& opt,
+                                 RunFigureFacts* run0) {
   verify::GramianOptions go;
   go.window = opt.window;
   go.Ts = sc.estimator.Ts;
-  for (std::size_t k = 0; k < v.campaign.runs.size(); ++k) {
-    const RunResult& run = v.campaign.runs[k];
-    const auto g = run_gramians(sc, run, opt);
+  {
+    const auto g = run_gramians(sc, steps, opt);
     std::string csv =
         "t,k,x1,y1,x2,y2,gram_lmin1,gram_cond1,gram_rank1,snap_lmin1,snap_rank1,poor1,"
         "gram_lmin2,gram_cond2,gram_rank2,snap_lmin2,snap_rank2,poor2\n";
     const std::array<double, 2> thr{gramian_threshold(sc, 0, opt), gramian_threshold(sc, 1, opt)};
     for (std::size_t j = 0; j < g[0].size(); ++j) {
       const int step = g[0][j].k;
-      const StepRecord& r = run.steps[static_cast<std::size_t>(step)];
+      const StepRecord& r = steps[static_cast<std::size_t>(step)];
       csv += fmt::format("{:.9g},{},{:.9g},{:.9g},{:.9g},{:.9g}", r.t, step, r.pose[0].p.x(), r.pose[0].p.y(),
                          r.pose[1].p.x(), r.pose[1].p.y());
       for (int i = 0; i < 2; ++i) {
@@ -370,8 +367,18 @@ std::vector<nlohmann::json> write_gramian_files(const fs::path& dir, const Varia
       }
       csv += '\n';
     }
-    write_file_atomic(dir / v.dir_name / "runs" / fmt::format("run_{:03d}_gramian.csv", k), csv);
-    go.t0 = run.steps.empty() ? 0.0 : run.steps.front().t;
+    write_file_atomic(dir / dir_name / "runs" / fmt::format("run_{:03d}_gramian.csv", k), csv);
+    go.t0 = steps.empty() ? 0.0 : steps.front().t;
+    if (run0) {  // the colour range of the figure
+      double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+      for (const auto& gi : g)
+        for (const auto& smp : gi) {
+          if (smp.gramian.lambda_min() > 0.0) lo = std::min(lo, smp.gramian.lambda_min());
+          hi = std::max(hi, smp.gramian.lambda_min());
+        }
+      run0->gramian_lo = lo;
+      run0->gramian_hi = hi;
+    }
     nlohmann::json robots = nlohmann::json::array();
     for (int i = 0; i < 2; ++i) {
       const auto& samples = g[static_cast<std::size_t>(i)];
@@ -403,12 +410,11 @@ std::vector<nlohmann::json> write_gramian_files(const fs::path& dir, const Varia
                         {"restored_by_motion_steps", restored},
                         {"poor", pw}});
     }
-    out.push_back({{"window_steps", opt.window},
-                   {"window_seconds", opt.window * sc.estimator.Ts},
-                   {"file", fmt::format("{}/runs/run_{:03d}_gramian.csv", v.dir_name, k)},
-                   {"robots", robots}});
+    return {{"window_steps", opt.window},
+            {"window_seconds", opt.window * sc.estimator.Ts},
+            {"file", fmt::format("{}/runs/run_{:03d}_gramian.csv", dir_name, k)},
+            {"robots", robots}};
   }
-  return out;
 }
 
 std::vector<std::string> write_gramian_figures(const fs::path& dir, const std::vector<VariantResult>& variants,
@@ -417,16 +423,13 @@ std::vector<std::string> write_gramian_figures(const fs::path& dir, const std::v
   if (opt.window < 1 || variants.empty()) return made;
   const Scenario& sc0 = variants.front().scenario;
   const int nv = static_cast<int>(variants.size());
+  if (!variants.front().run0.present) return made;  // no time series (--series 0)
   Eigen::AlignedBox2d bounds;
   double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
   for (const auto& v : variants) {
-    for (const auto& st : v.campaign.runs.front().steps)
-      for (const auto& p : st.pose) bounds.extend(p.p);
-    for (const auto& g : run_gramians(v.scenario, v.campaign.runs.front(), opt))
-      for (const auto& s : g) {
-        if (s.gramian.lambda_min() > 0.0) lo = std::min(lo, s.gramian.lambda_min());
-        hi = std::max(hi, s.gramian.lambda_min());
-      }
+    bounds.extend(v.run0.bounds);
+    lo = std::min(lo, v.run0.gramian_lo);
+    hi = std::max(hi, v.run0.gramian_hi);
   }
   if (!(hi > 0.0)) hi = 1.0;
   if (!std::isfinite(lo) || !(lo < hi)) lo = hi * 1e-3;

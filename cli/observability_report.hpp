@@ -3,6 +3,7 @@
 // `relsafe simulate --gramian-window` (per-step Gramian CSV, coloured trajectory figure, poor windows).
 // Holds no math: everything is computed by relsafe::verify; this formats and plots it.
 #include <filesystem>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -59,15 +60,17 @@ struct GramianReportOptions {
   double poor_threshold = -1;  ///< < 0: 1/γ_i² per robot (verify::default_poor_threshold)
 };
 
-/// Per robot i (0, 1): the Gramian of robot i's estimator along `run`, with the applied inputs.
-std::array<std::vector<verify::GramianSample>, 2> run_gramians(const Scenario& sc, const RunResult& run,
+/// Per robot i (0, 1): the Gramian of robot i's estimator along a run's steps, with the applied inputs.
+std::array<std::vector<verify::GramianSample>, 2> run_gramians(const Scenario& sc, std::span<const StepRecord> steps,
                                                                const GramianReportOptions& opt);
 double gramian_threshold(const Scenario& sc, int robot, const GramianReportOptions& opt);
 
-/// Writes <variant>/runs/run_NNN_gramian.csv for every run; returns, per run, the JSON block for
-/// summary.json (window, threshold, poor windows of each robot).
-std::vector<nlohmann::json> write_gramian_files(const std::filesystem::path& dir, const VariantResult& v,
-                                                const GramianReportOptions& opt);
+/// Writes <dir_name>/runs/run_NNN_gramian.csv of run k from its steps; returns the JSON block for its
+/// summary.json entry (window, threshold, poor windows of each robot). For run 0 (`run0` not null) it
+/// also records the colour range of the figure.
+nlohmann::json write_run_gramian(const std::filesystem::path& dir, const std::string& dir_name, const Scenario& sc,
+                                 int k, std::span<const StepRecord> steps, const GramianReportOptions& opt,
+                                 RunFigureFacts* run0);
 /// Trajectories of run 0 coloured by log10 λ_min of each robot's window Gramian; returns the PNGs.
 std::vector<std::string> write_gramian_figures(const std::filesystem::path& dir,
                                                const std::vector<VariantResult>& variants,

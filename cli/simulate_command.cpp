@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <memory>
 
+#include "option_parsing.hpp"
 #include "output_dir.hpp"
 #include "progress.hpp"
 #include "relsafe/sim/input_error.hpp"
@@ -36,7 +37,11 @@ int run_simulate(const SimulateOptions& opt) {
   if (opt.gramian_window < 0 || opt.gramian_window > 100000)
     throw InputError("--gramian-window", "", fmt::format("expected 0 (off) to 100000 steps, got {}", opt.gramian_window));
   const GramianReportOptions gramian{opt.gramian_window, opt.gramian_poor};
-  std::vector<std::vector<nlohmann::json>> gramian_runs;  // per variant, per run
+  VariantOutputOptions vo;
+  vo.series = opt.series;
+  vo.logs = opt.logs;
+  vo.final_dir = out.target();
+  if (gramian.window > 0) vo.extra_key = "gramian";
   const auto t0 = std::chrono::steady_clock::now();
   for (Scenario& sc : scenarios) {
     if (opt.runs) sc.runs = *opt.runs;
@@ -49,11 +54,13 @@ int run_simulate(const SimulateOptions& opt) {
     co.seed = sc.seed;
     co.threads = opt.threads;
     co.progress = [&bar](int done, int total) { bar.update(done, total); };
-    vr.campaign = run_campaign(sc, co);
-    bar.finish();
     vr.scenario = std::move(sc);
-    write_variant_files(out.path(), vr, opt.logs, out.target());
-    gramian_runs.push_back(write_gramian_files(out.path(), vr, gramian));
+    if (gramian.window > 0)
+      vo.extra = [&](int k, const std::vector<StepRecord>& steps, RunFigureFacts* run0) {
+        return write_run_gramian(out.path(), vr.dir_name, vr.scenario, k, steps, gramian, run0);
+      };
+    run_variant(out.path(), vr, co, vo);
+    bar.finish();
     results.push_back(std::move(vr));
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -77,12 +84,6 @@ int run_simulate(const SimulateOptions& opt) {
   j["run_seed_rule"] = "run k uses relsafe::run_seed(seed, k) (splitmix64-derived xoshiro256** streams)";
   nlohmann::json vars = nlohmann::json::array();
   for (const auto& v : results) {
-    nlohmann::json runs = nlohmann::json::array();
-    for (std::size_t k = 0; k < v.campaign.runs.size(); ++k)
-      runs.push_back(run_summary_json(v.campaign.runs[k].summary, static_cast<int>(k)));
-    if (gramian.window > 0)
-      for (std::size_t k = 0; k < runs.size(); ++k)
-        runs[k]["gramian"] = gramian_runs[static_cast<std::size_t>(&v - results.data())][k];
     vars.push_back({{"name", v.dir_name},
                     {"filter", family_name(v.scenario.filter.family)},
                     {"estimator", estimator_kind_name(v.scenario.estimator.kind)},
@@ -90,7 +91,9 @@ int run_simulate(const SimulateOptions& opt) {
                     {"moment_inflation", v.scenario.filter.moment_inflation},
                     {"gamma", v.scenario.params.gamma},
                     {"totals", campaign_totals_json(v.campaign.totals)},
-                    {"runs", runs}});
+                    {"runs_table", v.dir_name + "/runs.csv"},
+                    {"series", v.series},
+                    {"runs", v.run_json}});
   }
   j["variants"] = vars;
   j["figures"] = figures;
@@ -128,8 +131,8 @@ int run_simulate(const SimulateOptions& opt) {
                  "while within the activation range):\n",
                  gramian.window);
       for (std::size_t v = 0; v < results.size(); ++v) {
-        if (gramian_runs[v].empty()) continue;
-        for (const auto& r : gramian_runs[v].front()["robots"]) {
+        if (results[v].run_json.empty()) continue;
+        for (const auto& r : results[v].run_json.front()["gramian"]["robots"]) {
           std::string list;  // the poor runs while the robots were within the activation range
           int shown = 0;
           for (const auto& w : r["poor"]) {
@@ -158,6 +161,7 @@ Command add_simulate_command(CLI::App& app) {
     SimulateOptions opt;
     int runs = 0;
     std::uint64_t seed = 0;
+    std::string series = std::to_string(kDefaultSeries);
     bool no_plots = false;
   };
   auto st = std::make_shared<State>();
@@ -178,11 +182,17 @@ Command add_simulate_command(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--gramian-poor", st->opt.gramian_poor,
                   "a window is poor when lambda_min(W) is below this (default 1/gamma_i^2 of each robot)");
-  sub->add_flag("--log", st->opt.logs, "also write each run's UWB log (<variant>/logs/run_NNN.uwb.csv) for relsafe replay");
+  sub->add_option("--series", st->series,
+                  "runs (the first N, or all) with a time series runs/run_NNN.csv and a summary.json entry; every run "
+                  "has a row in runs.csv")
+      ->capture_default_str();
+  sub->add_flag("--log", st->opt.logs,
+                "also write the UWB log of each run with a time series (<variant>/logs/run_NNN.uwb.csv) for relsafe replay");
   sub->add_flag("-q,--quiet", st->opt.quiet, "no table, no progress bar");
   return {sub, [st, sub] {
             if (sub->count("--runs")) st->opt.runs = st->runs;
             if (sub->count("--seed")) st->opt.seed = st->seed;
+            st->opt.series = static_cast<int>(parse_count("--series", st->series, 0, 1000000, 1000000));
             st->opt.plots = !st->no_plots;
             return run_simulate(st->opt);
           }};

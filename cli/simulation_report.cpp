@@ -3,10 +3,14 @@
 #include <fmt/format.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <limits>
+#include <optional>
 #include <sstream>
 
 #include "output_dir.hpp"
 #include "plot.hpp"
+#include "streamed_file.hpp"
 #include "relsafe/sim/uwb_log.hpp"
 
 namespace fs = std::filesystem;
@@ -45,62 +49,143 @@ std::string fig_path(const std::string& variant_dir, const std::string& file) { 
 
 }  // namespace
 
-std::string run_csv(const Scenario& sc, const RunResult& run) {
+namespace {
+
+std::string csv_header(const Scenario& sc) {
   std::string out;
   const auto cols = csv_columns(sc);
   for (std::size_t i = 0; i < cols.size(); ++i) out += (i ? "," : "") + cols[i];
-  out += '\n';
-  for (std::size_t k = 0; k < run.steps.size(); ++k) {
-    const StepRecord& r = run.steps[k];
-    fmt::memory_buffer b;
-    auto put = [&](double v) { fmt::format_to(std::back_inserter(b), "{:.9g},", v); };
-    put(r.t);
-    for (int i = 0; i < 2; ++i) {
-      put(r.pose[i].p.x());
-      put(r.pose[i].p.y());
-      put(r.pose[i].psi);
-    }
-    put(r.distance);
-    for (int i = 0; i < 2; ++i) {
-      for (int j = 0; j < 3; ++j) put(r.rel_true[i](j));
-      for (int j = 0; j < 3; ++j) put(r.rel_hat[i](j));
-    }
-    for (int i = 0; i < 2; ++i) put(r.pos_error[i]);
-    for (int i = 0; i < 2; ++i) put(r.nees[i]);
-    for (int i = 0; i < 2; ++i) put(r.trace_Ppp[i]);
-    for (int j = 0; j < r.num_ranges; ++j) put(r.ranges1[static_cast<std::size_t>(j)]);
-    const bool last = k + 1 == run.steps.size();  // the final state has no input applied
-    if (last) {
-      fmt::format_to(std::back_inserter(b), ",,,,,,,,,,,,,,");
-    } else {
-      for (int i = 0; i < 2; ++i) {
-        put(r.v_ref[i].x());
-        put(r.v_ref[i].y());
-        put(r.v[i].x());
-        put(r.v[i].y());
-      }
-      put(r.constraint_value[0]);
-      put(r.constraint_value[1]);
-      fmt::format_to(std::back_inserter(b), "{},{},{},{},", int(r.active[0]), int(r.active[1]), int(r.infeasible[0]),
-                     int(r.infeasible[1]));
-    }
-    fmt::format_to(std::back_inserter(b), "{},{},", int(r.wrong_basin[0]), int(r.wrong_basin[1]));
-    put(r.truth_basin_weight[0]);
-    put(r.truth_basin_weight[1]);
-    if (last) {
-      fmt::format_to(std::back_inserter(b), ",,,,,");
-    } else {
-      fmt::format_to(std::back_inserter(b), "{},{},", r.hypotheses[0], r.hypotheses[1]);
-      put(r.true_constraint_value[0]);
-      put(r.true_constraint_value[1]);
-      put(r.c1_value[0]);
-      fmt::format_to(std::back_inserter(b), "{:.9g}", r.c1_value[1]);
-    }
-    out.append(b.data(), b.size());
-    out += '\n';
-  }
-  return out;
+  return out + '\n';
 }
+
+/// One row of a run CSV; the final state has no input, so its input columns are empty.
+std::string csv_row(const StepRecord& r, bool last) {
+  fmt::memory_buffer b;
+  auto put = [&](double v) { fmt::format_to(std::back_inserter(b), "{:.9g},", v); };
+  put(r.t);
+  for (int i = 0; i < 2; ++i) {
+    put(r.pose[i].p.x());
+    put(r.pose[i].p.y());
+    put(r.pose[i].psi);
+  }
+  put(r.distance);
+  for (int i = 0; i < 2; ++i) {
+    for (int j = 0; j < 3; ++j) put(r.rel_true[i](j));
+    for (int j = 0; j < 3; ++j) put(r.rel_hat[i](j));
+  }
+  for (int i = 0; i < 2; ++i) put(r.pos_error[i]);
+  for (int i = 0; i < 2; ++i) put(r.nees[i]);
+  for (int i = 0; i < 2; ++i) put(r.trace_Ppp[i]);
+  for (int j = 0; j < r.num_ranges; ++j) put(r.ranges1[static_cast<std::size_t>(j)]);
+  if (last) {
+    fmt::format_to(std::back_inserter(b), ",,,,,,,,,,,,,,");
+  } else {
+    for (int i = 0; i < 2; ++i) {
+      put(r.v_ref[i].x());
+      put(r.v_ref[i].y());
+      put(r.v[i].x());
+      put(r.v[i].y());
+    }
+    put(r.constraint_value[0]);
+    put(r.constraint_value[1]);
+    fmt::format_to(std::back_inserter(b), "{},{},{},{},", int(r.active[0]), int(r.active[1]), int(r.infeasible[0]),
+                   int(r.infeasible[1]));
+  }
+  fmt::format_to(std::back_inserter(b), "{},{},", int(r.wrong_basin[0]), int(r.wrong_basin[1]));
+  put(r.truth_basin_weight[0]);
+  put(r.truth_basin_weight[1]);
+  if (last) {
+    fmt::format_to(std::back_inserter(b), ",,,,,");
+  } else {
+    fmt::format_to(std::back_inserter(b), "{},{},", r.hypotheses[0], r.hypotheses[1]);
+    put(r.true_constraint_value[0]);
+    put(r.true_constraint_value[1]);
+    put(r.c1_value[0]);
+    fmt::format_to(std::back_inserter(b), "{:.9g}", r.c1_value[1]);
+  }
+  b.push_back('\n');
+  return std::string(b.data(), b.size());
+}
+
+/// runs.csv: one row per run, every field of a summary.json run entry (docs/simulate.md).
+std::string runs_table_header() {
+  std::string h =
+      "run,seed,min_distance,collision_steps,infeasible_steps,reached_goal,max_position_error,wrong_basin_steps,"
+      "steps,min_distance_time,active_steps,final_goal_error_1,final_goal_error_2";
+  for (int i = 1; i <= 2; ++i)
+    h += fmt::format(",position_error_mean_{0},position_error_rms_{0},position_error_max_{0},position_error_p95_{0},"
+                     "heading_error_rms_{0},nees_mean_{0},near_position_error_max_{0},near_position_error_p95_{0}",
+                     i);
+  h += ",wrong_basin_steps_1,wrong_basin_steps_2,wrong_basin_near_steps_1,wrong_basin_near_steps_2,"
+       "first_wrong_basin_time,unresolved_steps,twin_switches,checked_steps,true_violation_steps,c1_violation_steps\n";
+  return h;
+}
+
+std::string runs_table_row(int k, const RunSummary& s) {
+  std::string row = fmt::format("{},{},{:.9g},{},{},{},{:.9g},{},{},{:.9g},{},{:.9g},{:.9g}", k, s.seed, s.min_distance,
+                                s.collision_steps, s.infeasible_steps, int(s.reached_goal),
+                                std::max(s.estimation[0].max, s.estimation[1].max),
+                                s.wrong_basin_steps[0] + s.wrong_basin_steps[1], s.steps, s.min_distance_time,
+                                s.active_steps, s.final_goal_error[0], s.final_goal_error[1]);
+  for (const EstimationStats& e : s.estimation)
+    row += fmt::format(",{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}", e.mean, e.rms, e.max, e.p95,
+                       e.heading_rms, e.nees_mean, e.near_max, e.near_p95);
+  row += fmt::format(",{},{},{},{},{:.9g},{},{},{},{},{}\n", s.wrong_basin_steps[0], s.wrong_basin_steps[1],
+                     s.wrong_basin_near_steps[0], s.wrong_basin_near_steps[1], s.first_wrong_basin_time,
+                     s.unresolved_steps, s.twin_switches, s.checked_steps, s.true_violation_steps,
+                     s.c1_violation_steps);
+  return row;
+}
+
+/// The files of one run with a time series, written as its steps arrive: runs/run_NNN.csv, the UWB
+/// log (optional), and the figure facts of run 0. Keeps the steps only when `extra` needs them.
+class RunFiles final : public StepSink {
+ public:
+  RunFiles(const fs::path& vdir, const Scenario& sc, int k, const VariantOutputOptions& opt, const std::string& params_ref,
+           RunFigureFacts* facts, nlohmann::json* extra_out)
+      : sc_(sc), k_(k), opt_(opt), params_ref_(params_ref), facts_(facts), extra_out_(extra_out),
+        csv_(vdir / "runs" / fmt::format("run_{:03d}.csv", k)) {
+    csv_.write(csv_header(sc));
+    if (opt.logs) log_.emplace(vdir / "logs" / fmt::format("run_{:03d}.uwb.csv", k));
+  }
+  void begin(const std::array<RelState, 2>& x0) override {
+    if (log_) log_->write(uwb_log_run_header(sc_, x0[0], params_ref_));
+  }
+  void step(const StepRecord& rec, bool final) override {
+    csv_.write(csv_row(rec, final));
+    if (log_) log_->write(uwb_log_step_row(rec, final));
+    if (opt_.extra) steps_.push_back(rec);
+    if (facts_) {
+      facts_->present = true;
+      ++facts_->rows;
+      for (const auto& p : rec.pose) facts_->bounds.extend(p.p);
+      if (rec.distance < closest_) {  // the first closest approach, as RunSummary::min_distance_time
+        closest_ = rec.distance;
+        facts_->closest = {rec.pose[0].p, rec.pose[1].p};
+      }
+      facts_->max_error1 = std::max(facts_->max_error1, rec.pos_error[0]);
+      facts_->wrong_basin_steps += int(rec.wrong_basin[0]) + int(rec.wrong_basin[1]);
+    }
+    if (!final) return;
+    csv_.close();
+    if (log_) log_->close();
+    if (opt_.extra) *extra_out_ = opt_.extra(k_, steps_, facts_);
+  }
+
+ private:
+  const Scenario& sc_;
+  int k_;
+  const VariantOutputOptions& opt_;
+  const std::string& params_ref_;
+  RunFigureFacts* facts_;
+  nlohmann::json* extra_out_;
+  StreamedFile csv_;
+  std::optional<StreamedFile> log_;
+  std::vector<StepRecord> steps_;
+  double closest_ = std::numeric_limits<double>::infinity();
+};
+
+}  // namespace
 
 nlohmann::json run_summary_json(const RunSummary& s, int run_index) {
   nlohmann::json j;
@@ -186,36 +271,47 @@ nlohmann::json campaign_totals_json(const CampaignSummary& t) {
           {"violation", violation_json(t)}};
 }
 
-void write_variant_files(const fs::path& dir, const VariantResult& v, bool logs, const fs::path& final_dir) {
+std::string plot_stride(long long rows) {
+  constexpr long long kMaxPoints = 20000;
+  if (rows <= kMaxPoints) return "";
+  return fmt::format("every {} ", (rows + kMaxPoints - 1) / kMaxPoints);
+}
+
+void run_variant(const fs::path& dir, VariantResult& v, CampaignOptions co, const VariantOutputOptions& opt) {
   const fs::path vdir = dir / v.dir_name;
   fs::create_directories(vdir / "runs");
-  if (logs) {
+  std::string params_ref;
+  if (opt.logs) {
     fs::create_directories(vdir / "logs");
     // The parameter set, relative to the logs once the output is in place (dir is a staging sibling);
     // none when the set was changed by overrides (then replay needs --params).
     const fs::path params = fs::absolute(v.scenario.params.source);
-    const fs::path logs_final = fs::absolute(final_dir.empty() ? dir : final_dir) / v.dir_name / "logs";
-    std::string ref;
+    const fs::path logs_final = fs::absolute(opt.final_dir.empty() ? dir : opt.final_dir) / v.dir_name / "logs";
     if (fs::exists(params)) {  // relative to the logs, or absolute when that is shorter
       const std::string rel = fs::relative(params, logs_final).string(), abs = params.lexically_normal().string();
-      ref = rel.size() <= abs.size() ? rel : abs;
-    }
-    for (std::size_t k = 0; k < v.campaign.runs.size(); ++k) {
-      write_file_atomic(vdir / "logs" / fmt::format("run_{:03d}.uwb.csv", k),
-                        uwb_log_of_run(v.scenario, v.campaign.runs[k], ref));
+      params_ref = rel.size() <= abs.size() ? rel : abs;
     }
   }
-  std::string table =
-      "run,seed,min_distance,collision_steps,infeasible_steps,reached_goal,max_position_error,wrong_basin_steps\n";
-  for (std::size_t k = 0; k < v.campaign.runs.size(); ++k) {
-    const RunResult& r = v.campaign.runs[k];
-    write_file_atomic(vdir / "runs" / fmt::format("run_{:03d}.csv", k), run_csv(v.scenario, r));
-    const RunSummary& s = r.summary;
-    table += fmt::format("{},{},{:.9g},{},{},{},{:.9g},{}\n", k, s.seed, s.min_distance, s.collision_steps,
-                         s.infeasible_steps, int(s.reached_goal), std::max(s.estimation[0].max, s.estimation[1].max),
-                         s.wrong_basin_steps[0] + s.wrong_basin_steps[1]);
-  }
-  write_file_atomic(vdir / "min_distance.csv", table);
+  v.series = std::clamp(opt.series, 0, co.runs);
+  v.run_json.clear();
+  v.run0 = {};
+  std::vector<nlohmann::json> extras(static_cast<std::size_t>(v.series));
+  StreamedFile table(vdir / "runs.csv");
+  table.write(runs_table_header());
+  co.step_sink = [&](int k) -> std::unique_ptr<StepSink> {
+    if (k >= v.series) return nullptr;
+    return std::make_unique<RunFiles>(vdir, v.scenario, k, opt, params_ref, k == 0 ? &v.run0 : nullptr,
+                                      &extras[static_cast<std::size_t>(k)]);
+  };
+  co.on_run = [&](int k, const RunResult& r) {
+    table.write(runs_table_row(k, r.summary));
+    if (k >= v.series) return;
+    nlohmann::json j = run_summary_json(r.summary, k);
+    if (opt.extra) j[opt.extra_key] = std::move(extras[static_cast<std::size_t>(k)]);
+    v.run_json.push_back(std::move(j));
+  };
+  v.campaign = run_campaign(v.scenario, co);
+  table.close();
 }
 
 std::vector<std::string> write_figures(const fs::path& dir, const std::vector<VariantResult>& variants) {
@@ -228,16 +324,18 @@ std::vector<std::string> write_figures(const fs::path& dir, const std::vector<Va
   auto color = [&](int i) { return std::string(colors[i % 6]); };
   auto run0 = [&](const VariantResult& v) { return gp_quote(fig_path(v.dir_name, "runs/run_000.csv")); };
 
+  // The figures of the time series need run 0's CSV (none with --series 0); long runs are plotted
+  // with a stride (plot_stride).
+  const bool series = variants.front().run0.present;
+
   // Trajectories (run 0 of each variant), one panel per variant, as Fig. 4.2 / 4.5 / 5.2; the discs of
   // radius R are drawn where the robots came closest.
-  {
+  if (series) {
     std::ostringstream g;
     const int x1 = column_index(sc0, "x1"), y1 = column_index(sc0, "y1");
     const int x2 = column_index(sc0, "x2"), y2 = column_index(sc0, "y2");
     Eigen::AlignedBox2d bounds;
-    for (const auto& v : variants)
-      for (const auto& st : v.campaign.runs.front().steps)
-        for (const auto& p : st.pose) bounds.extend(p.p);
+    for (const auto& v : variants) bounds.extend(v.run0.bounds);
     const double half = 0.5 * bounds.sizes().maxCoeff() + sc0.params.R + 0.3;
     const Vec2 c = bounds.center();
     g << "set size ratio -1\nset xlabel 'x [m]'\nset ylabel 'y [m]'\nset key outside bottom center horizontal\n";
@@ -248,55 +346,56 @@ std::vector<std::string> write_figures(const fs::path& dir, const std::vector<Va
                                          "x: the robot's estimate is in the wrong (mirror) basin"));
     const int w1 = column_index(sc0, "wrong1"), w2 = column_index(sc0, "wrong2");
     for (const auto& v : variants) {
-      const RunResult& r = v.campaign.runs.front();
+      const RunFigureFacts& f = v.run0;
       g << fmt::format("set title {} noenhanced\nunset object\n", gp_quote(v.dir_name));
-      for (const auto& st : r.steps) {
-        if (st.t != r.summary.min_distance_time) continue;
-        g << fmt::format("set object 1 circle at {:g},{:g} size {:g} fs transparent solid 0.25 fc rgb '#1f77b4'\n",
-                         st.pose[0].p.x(), st.pose[0].p.y(), sc0.params.R);
-        g << fmt::format("set object 2 circle at {:g},{:g} size {:g} fs transparent solid 0.25 fc rgb '#d62728'\n",
-                         st.pose[1].p.x(), st.pose[1].p.y(), sc0.params.R);
-      }
+      g << fmt::format("set object 1 circle at {:g},{:g} size {:g} fs transparent solid 0.25 fc rgb '#1f77b4'\n",
+                       f.closest[0].x(), f.closest[0].y(), sc0.params.R);
+      g << fmt::format("set object 2 circle at {:g},{:g} size {:g} fs transparent solid 0.25 fc rgb '#d62728'\n",
+                       f.closest[1].x(), f.closest[1].y(), sc0.params.R);
       g << fmt::format(
-          "plot {0} skip 1 using {1}:{2} with lines lw 2 lc rgb '#1f77b4' title 'robot 1', "
-          "'' skip 1 using {3}:{4} with lines lw 2 lc rgb '#d62728' title 'robot 2', "
+          "plot {0} skip 1 {8}using {1}:{2} with lines lw 2 lc rgb '#1f77b4' title 'robot 1', "
+          "'' skip 1 {8}using {3}:{4} with lines lw 2 lc rgb '#d62728' title 'robot 2', "
           "'' skip 1 every ::0::0 using {1}:{2} with points pt 7 ps 1.5 lc rgb '#1f77b4' title 'start', "
           "'' skip 1 every ::0::0 using {3}:{4} with points pt 7 ps 1.5 lc rgb '#d62728' notitle, "
           "'' skip 1 using {1}:(${5} > 0 ? ${2} : 1/0) with points pt 2 ps 0.8 lc rgb '#000000' title "
           "'wrong basin ({7} steps)', "
           "'' skip 1 using {3}:(${6} > 0 ? ${4} : 1/0) with points pt 2 ps 0.8 lc rgb '#000000' notitle\n",
-          run0(v), x1, y1, x2, y2, w1, w2, r.summary.wrong_basin_steps[0] + r.summary.wrong_basin_steps[1]);
+          run0(v), x1, y1, x2, y2, w1, w2, f.wrong_basin_steps, plot_stride(f.rows));
     }
     g << "unset multiplot\n";
     if (render_gnuplot(dir, "trajectories", g.str(), 520 * nv + 80, 640)) made.push_back("trajectories.png");
   }
 
-  // True centre distance against time, every run, with the 2R line (Fig. 4.1 / 4.3 / 5.1 / 5.3).
-  {
+  // True centre distance against time, every run with a time series, with the 2R line (Fig. 4.1 /
+  // 4.3 / 5.1 / 5.3).
+  if (series) {
     std::ostringstream g;
     const int t = column_index(sc0, "t"), d = column_index(sc0, "distance");
     g << "set xlabel 't [s]'\nset ylabel '|p_{12}| [m]'\nset key top right\n";
-    g << fmt::format("set title {}\n", gp_quote(sc0.name + ": true distance (all runs; 2R dashed)"));
+    const int shown = variants.front().series;
+    g << fmt::format("set title {}\n",
+                     gp_quote(sc0.name + (shown == variants.front().campaign.totals.runs
+                                              ? std::string(": true distance (all runs; 2R dashed)")
+                                              : fmt::format(": true distance (runs 0 to {}; 2R dashed)", shown - 1))));
     g << fmt::format("set yrange [0:*]\nplot {:g} with lines dt 2 lw 2 lc rgb 'black' title '2R = {:g} m'", two_R,
                      two_R);
     for (int i = 0; i < nv; ++i) {
       const VariantResult& v = variants[static_cast<std::size_t>(i)];
-      const int n = static_cast<int>(v.campaign.runs.size());
-      g << fmt::format(", for [k=0:{}] sprintf({}, k) skip 1 using {}:{} with lines lw 1 lc rgb '{}' title "
+      g << fmt::format(", for [k=0:{}] sprintf({}, k) skip 1 {}using {}:{} with lines lw 1 lc rgb '{}' title "
                        "(k==0 ? {} : '') noenhanced",
-                       n - 1, gp_quote(v.dir_name + "/runs/run_%03d.csv"), t, d, color(i), gp_quote(v.dir_name));
+                       v.series - 1, gp_quote(v.dir_name + "/runs/run_%03d.csv"), plot_stride(v.run0.rows), t, d,
+                       color(i), gp_quote(v.dir_name));
     }
     g << "\n";
     if (render_gnuplot(dir, "distance", g.str(), 1000, 600)) made.push_back("distance.png");
   }
 
   // Estimation error of robot 1 (run 0) with its 3-sigma envelope from the EKF covariance.
-  {
+  if (series) {
     std::ostringstream g;
     const int t = column_index(sc0, "t"), e = column_index(sc0, "err1"), tr = column_index(sc0, "trP1");
     double emax = 0.0;
-    for (const auto& v : variants)
-      for (const auto& st : v.campaign.runs.front().steps) emax = std::max(emax, st.pos_error[0]);
+    for (const auto& v : variants) emax = std::max(emax, v.run0.max_error1);
     // The 3σ envelope can grow far beyond the error (e.g. the DEKF with β > 0): clip the axis to the error.
     g << fmt::format("set yrange [0:{:g}]\n", std::max(2.0 * emax, 0.05));
     g << "set xlabel 't [s]'\nset ylabel '|e_{12}| [m]'\nset key top right\n";
@@ -305,17 +404,17 @@ std::vector<std::string> write_figures(const fs::path& dir, const std::vector<Va
     for (int i = 0; i < nv; ++i) {
       const VariantResult& v = variants[static_cast<std::size_t>(i)];
       g << (i ? ", " : "")
-        << fmt::format("{0} skip 1 using {1}:{2} with lines lw 2 lc rgb '{3}' title {4}, "
-                       "'' skip 1 using {1}:(3*sqrt(${5})) with lines dt 3 lc rgb '{3}' title {6} noenhanced",
+        << fmt::format("{0} skip 1 {7}using {1}:{2} with lines lw 2 lc rgb '{3}' title {4}, "
+                       "'' skip 1 {7}using {1}:(3*sqrt(${5})) with lines dt 3 lc rgb '{3}' title {6} noenhanced",
                        run0(v), t, e, color(i), gp_quote(v.dir_name + " |e|"), tr,
-                       gp_quote(v.dir_name + " 3{/Symbol s}"));
+                       gp_quote(v.dir_name + " 3{/Symbol s}"), plot_stride(v.run0.rows));
     }
     g << "\n";
     if (render_gnuplot(dir, "estimation_error", g.str(), 1000, 600)) made.push_back("estimation_error.png");
   }
 
   // Monte Carlo histogram of per-run minimum distance.
-  if (variants.front().campaign.runs.size() > 1) {
+  if (variants.front().campaign.totals.runs > 1) {
     std::ostringstream g;
     g << "set xlabel 'min_t |p_{12}| [m]'\nset ylabel 'runs'\nset style fill transparent solid 0.5\n";
     g << fmt::format("set title {}\n", gp_quote(sc0.name + ": minimum true distance per run (2R dashed)"));
@@ -326,7 +425,7 @@ std::vector<std::string> write_figures(const fs::path& dir, const std::vector<Va
       const VariantResult& v = variants[static_cast<std::size_t>(i)];
       g << (i ? ", " : "")
         << fmt::format("{} skip 1 using (bin($3)):(1.0) smooth frequency with boxes lc rgb '{}' title {} noenhanced",
-                       gp_quote(fig_path(v.dir_name, "min_distance.csv")), color(i), gp_quote(v.dir_name));
+                       gp_quote(fig_path(v.dir_name, "runs.csv")), color(i), gp_quote(v.dir_name));
     }
     g << "\n";
     if (render_gnuplot(dir, "min_distance_hist", g.str(), 900, 600)) made.push_back("min_distance_hist.png");

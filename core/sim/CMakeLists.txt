@@ -6,6 +6,7 @@ add_library(relsafe_sim
   src/replay.cpp
   src/scenario.cpp
   src/simulator.cpp
+  src/statistics.cpp
   src/uwb_log.cpp
   src/yaml_fields.cpp)
 add_library(relsafe::sim ALIAS relsafe_sim)

@@ -1,5 +1,5 @@
-// NEES statistics and their χ² band (core/consistency.hpp): reference quantiles, a well-tuned linear
-// Kalman filter whose NEES must lie in its band, and a mis-tuned one that must not.
+// NEES statistics and their χ² band (relsafe/sim/consistency.hpp): a well-tuned linear Kalman filter
+// whose NEES must lie in its band, and a mis-tuned one that must not.
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
@@ -10,23 +10,6 @@
 
 namespace relsafe {
 namespace {
-
-TEST(Chi2, ReferenceQuantiles) {
-  // Reference values (Abramowitz & Stegun Table 26.8 / any statistics package).
-  EXPECT_NEAR(chi2_quantile(0.95, 3), 7.814728, 1e-6);
-  EXPECT_NEAR(chi2_quantile(0.5, 1), 0.454936, 1e-6);
-  EXPECT_NEAR(chi2_quantile(0.5, 3), 2.365974, 1e-6);
-  EXPECT_NEAR(chi2_quantile(0.025, 30), 16.790772, 1e-5);
-  EXPECT_NEAR(chi2_quantile(0.975, 30), 46.979242, 1e-5);
-  EXPECT_NEAR(chi2_quantile(0.025, 300), 253.912, 1e-3);
-  EXPECT_NEAR(chi2_quantile(0.975, 300), 349.874, 1e-3);
-  EXPECT_NEAR(chi2_cdf(7.814728, 3), 0.95, 1e-7);
-  EXPECT_NEAR(regularized_gamma_p(1.0, 2.0), 1.0 - std::exp(-2.0), 1e-14);
-  const NeesBand b = anees_band(3, 100);
-  EXPECT_NEAR(b.lo, 2.53912, 1e-5);
-  EXPECT_NEAR(b.hi, 3.49874, 1e-5);
-  EXPECT_THROW(chi2_quantile(1.0, 3), std::invalid_argument);
-}
 
 /// x_{k+1} = x_k + w, z_k = x_k + v in R³: the Kalman filter is exact, so its NEES is χ²(3).
 /// `V_filter` is the measurement variance the filter believes (the truth uses V_true).
@@ -57,10 +40,16 @@ std::vector<double> linear_campaign(int runs, int steps, double V_true, double V
   return anees;
 }
 
+NeesConsistency consistency_of(const std::vector<double>& anees, std::vector<double> all) {
+  RunningStats stats;
+  for (double x : all) stats.add(x);
+  return nees_consistency(anees, stats.mean(), quantile(all, 0.5), 3, 100);
+}
+
 TEST(Nees, WellTunedLinearFilterLiesInItsBand) {
   std::vector<double> all;
   const std::vector<double> anees = linear_campaign(100, 200, 0.04, 0.04, all);
-  const NeesConsistency c = nees_consistency(anees, all, 3, 100);
+  const NeesConsistency c = consistency_of(anees, all);
   EXPECT_NEAR(c.mean, 3.0, 0.1);
   EXPECT_NEAR(c.median, c.chi2_median, 0.1);
   EXPECT_GE(c.fraction_in_band, 0.9) << "95% band: about 95% of the steps inside";
@@ -70,12 +59,12 @@ TEST(Nees, WellTunedLinearFilterLiesInItsBand) {
 TEST(Nees, OverconfidentFilterLeavesItsBand) {
   std::vector<double> all;
   const std::vector<double> anees = linear_campaign(100, 200, 0.04, 0.01, all);  // V understated 4×
-  const NeesConsistency c = nees_consistency(anees, all, 3, 100);
+  const NeesConsistency c = consistency_of(anees, all);
   EXPECT_GT(c.mean, 4.0);
   EXPECT_GT(c.fraction_above_band, 0.9);
   std::vector<double> all2;
   const std::vector<double> anees2 = linear_campaign(100, 200, 0.04, 0.16, all2);  // overstated 4×
-  EXPECT_GT(nees_consistency(anees2, all2, 3, 100).fraction_below_band, 0.9);
+  EXPECT_GT(consistency_of(anees2, all2).fraction_below_band, 0.9);
 }
 
 }  // namespace

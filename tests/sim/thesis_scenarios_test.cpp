@@ -4,11 +4,15 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <memory>
+#include <stdexcept>
 #include <string>
 
 #include "relsafe/sim/scenario.hpp"
 #include "relsafe/sim/simulator.hpp"
+#include "relsafe/sim/statistics.hpp"
 #include "relsafe/testing/bundled.hpp"
+#include "relsafe/testing/campaign.hpp"
 
 namespace relsafe {
 namespace {
@@ -22,13 +26,8 @@ Scenario variant(const std::vector<Scenario>& all, const std::string& name) {
   return all.front();
 }
 
-CampaignResult campaign(const Scenario& sc, int runs, std::uint64_t seed, int threads = 2) {
-  CampaignOptions o;
-  o.runs = runs;
-  o.seed = seed;
-  o.threads = threads;
-  o.record_steps = false;
-  return run_campaign(sc, o);
+testing::CollectedCampaign campaign(const Scenario& sc, int runs, std::uint64_t seed, int threads = 2) {
+  return testing::collect_campaign(sc, runs, seed, threads);
 }
 
 TEST(BundledExamples, EveryScenarioLoads) {
@@ -53,8 +52,8 @@ TEST(BundledExamples, EveryScenarioLoads) {
 // and the robots reach their goals under both constraints (Fig. 4.2).
 TEST(Thesis442, Corollary1LosesTheSafeSetProposition2KeepsIt) {
   const auto all = load_scenario(example("scenarios/s442_cor1_vs_prop2.yaml"));
-  const CampaignResult cor1 = campaign(variant(all, "cor1"), 30, 9001);
-  const CampaignResult prop2 = campaign(variant(all, "prop2"), 30, 9001);
+  const testing::CollectedCampaign cor1 = campaign(variant(all, "cor1"), 30, 9001);
+  const testing::CollectedCampaign prop2 = campaign(variant(all, "prop2"), 30, 9001);
   EXPECT_GE(cor1.totals.runs_with_collision, 27) << "Corollary 1 should lose the safe set in (nearly) every run";
   EXPECT_LT(cor1.totals.min_distance, 1.0);
   EXPECT_EQ(prop2.totals.runs_with_collision, 0);
@@ -81,10 +80,10 @@ TEST(Thesis52, PrcbfMonteCarloRarelyCollidesWhereCorollary1Fails) {
   const auto all = load_scenario(example("scenarios/s52_prcbf_montecarlo.yaml"));
   Scenario prcbf = all.front();
   ASSERT_EQ(prcbf.filter.family, Family::thm6);
-  const CampaignResult pr = campaign(prcbf, 100, 5200);
+  const testing::CollectedCampaign pr = campaign(prcbf, 100, 5200);
   Scenario cor1 = prcbf;
   cor1.filter.family = Family::cor1;
-  const CampaignResult c1 = campaign(cor1, 100, 5200);
+  const testing::CollectedCampaign c1 = campaign(cor1, 100, 5200);
   EXPECT_LE(pr.totals.runs_with_collision, 2);
   EXPECT_GE(c1.totals.runs_with_collision, 90);
   EXPECT_GT(pr.totals.mean_min_distance, 1.2);
@@ -93,9 +92,9 @@ TEST(Thesis52, PrcbfMonteCarloRarelyCollidesWhereCorollary1Fails) {
 TEST(Campaign, SameSeedSameNumbersWhateverTheThreadCount) {
   const auto all = load_scenario(example("scenarios/s443_disturbance.yaml"));
   const Scenario sc = variant(all, "prop2");
-  const CampaignResult a = campaign(sc, 8, 77, 1);
-  const CampaignResult b = campaign(sc, 8, 77, 2);
-  const CampaignResult c = campaign(sc, 8, 78, 2);
+  const testing::CollectedCampaign a = campaign(sc, 8, 77, 1);
+  const testing::CollectedCampaign b = campaign(sc, 8, 77, 2);
+  const testing::CollectedCampaign c = campaign(sc, 8, 78, 2);
   ASSERT_EQ(a.runs.size(), b.runs.size());
   bool any_difference_with_other_seed = false;
   for (std::size_t k = 0; k < a.runs.size(); ++k) {
@@ -149,10 +148,110 @@ TEST(Campaign, InfeasibleStepsAreCountedAndInputsStayAdmissible) {
     }
 }
 
+// A StepSink sees exactly the steps a recorded run keeps, in order, the last one marked final.
+TEST(Campaign, StreamedStepsAreTheRecordedSteps) {
+  const auto all = load_scenario(example("scenarios/s442_cor1_vs_prop2.yaml"));
+  const Scenario sc = variant(all, "prop2");
+  struct Sink final : StepSink {
+    int begun = 0, finals = 0;
+    std::array<RelState, 2> x0{};
+    std::vector<StepRecord> steps;
+    void begin(const std::array<RelState, 2>& x) override {
+      ++begun;
+      x0 = x;
+    }
+    void step(const StepRecord& r, bool final) override {
+      EXPECT_EQ(finals, 0) << "no step after the final one";
+      finals += final;
+      steps.push_back(r);
+    }
+  } sink;
+  const RunResult streamed = simulate_run(sc, 321, &sink);
+  const RunResult recorded = simulate_run(sc, 321, true);
+  EXPECT_TRUE(streamed.steps.empty());
+  EXPECT_EQ(sink.begun, 1);
+  EXPECT_EQ(sink.finals, 1);
+  EXPECT_EQ(sink.x0[0], recorded.initial_estimate[0]);
+  ASSERT_EQ(sink.steps.size(), recorded.steps.size());
+  for (std::size_t k = 0; k < sink.steps.size(); ++k) {
+    EXPECT_EQ(sink.steps[k].t, recorded.steps[k].t);
+    EXPECT_EQ(sink.steps[k].rel_hat[1], recorded.steps[k].rel_hat[1]);
+    EXPECT_EQ(sink.steps[k].v[0], recorded.steps[k].v[0]);
+    EXPECT_EQ(sink.steps[k].nees[1], recorded.steps[k].nees[1]);
+  }
+  EXPECT_EQ(streamed.summary.min_distance, recorded.summary.min_distance);
+  EXPECT_EQ(streamed.summary.estimation[1].p95, recorded.summary.estimation[1].p95);
+}
+
+// Runs finish out of order on several threads; the campaign folds them in run order through a buffer
+// of `reorder_window` runs, so its sums are the same bits for 1 and 2 threads even when the campaign
+// is much larger than the buffer. The per-step ANEES is the mean of the recorded runs' NEES.
+TEST(Campaign, FoldsInRunOrderThroughASmallBuffer) {
+  const auto all = load_scenario(example("scenarios/s442_cor1_vs_prop2.yaml"), {{"simulation.duration=20"}, "", "cor1"});
+  const Scenario sc = all.front();
+  CampaignOptions o;
+  o.runs = 24;
+  o.seed = 4242;
+  o.reorder_window = 2;
+  o.threads = 1;
+  const testing::CollectedCampaign a = testing::collect_campaign(sc, o);
+  o.threads = 2;
+  const testing::CollectedCampaign b = testing::collect_campaign(sc, o);
+  o.reorder_window = 0;
+  const testing::CollectedCampaign c = testing::collect_campaign(sc, o);
+  for (const auto* x : {&b, &c}) {
+    ASSERT_EQ(x->runs.size(), a.runs.size());
+    for (std::size_t k = 0; k < a.runs.size(); ++k) EXPECT_EQ(x->runs[k].summary.seed, a.runs[k].summary.seed);
+    EXPECT_EQ(x->totals.mean_min_distance, a.totals.mean_min_distance);  // bitwise
+    EXPECT_EQ(x->totals.mean_p95_pos_error, a.totals.mean_p95_pos_error);
+    EXPECT_EQ(x->totals.mean_nees, a.totals.mean_nees);
+    EXPECT_EQ(x->totals.nees.mean, a.totals.nees.mean);
+    EXPECT_EQ(x->totals.nees.median, a.totals.nees.median);
+    EXPECT_EQ(x->totals.moments.C, a.totals.moments.C);
+    EXPECT_EQ(x->anees, a.anees);
+  }
+  // The ANEES and the NEES mean by their definitions, from recorded runs.
+  std::vector<double> anees;
+  double sum = 0.0;
+  std::vector<double> values;
+  for (int k = 0; k < o.runs; ++k) {
+    const RunResult r = simulate_run(sc, run_seed(o.seed, static_cast<std::uint64_t>(k)), true);
+    anees.resize(r.steps.size(), 0.0);
+    for (int i = 0; i < 2; ++i)
+      for (std::size_t j = 0; j < r.steps.size(); ++j) {
+        anees[j] += r.steps[j].nees[i];
+        sum += r.steps[j].nees[i];
+        values.push_back(r.steps[j].nees[i]);
+      }
+  }
+  for (double& x : anees) x /= 2 * o.runs;
+  EXPECT_EQ(a.anees, anees);
+  EXPECT_EQ(a.totals.nees.mean, sum / static_cast<double>(values.size()));
+  EXPECT_EQ(a.totals.nees.median, quantile(values, 0.5));
+}
+
+// A failing sink (e.g. a full disk) ends the campaign with its exception, on any thread.
+TEST(Campaign, ASinkFailureIsRethrown) {
+  const auto all = load_scenario(example("scenarios/s442_cor1_vs_prop2.yaml"), {{"simulation.duration=10"}, "", "cor1"});
+  struct Failing final : StepSink {
+    void step(const StepRecord& r, bool) override {
+      if (r.t > 5.0) throw std::runtime_error("disk full");
+    }
+  };
+  CampaignOptions o;
+  o.runs = 12;
+  o.threads = 2;
+  o.step_sink = [](int k) -> std::unique_ptr<StepSink> {
+    if (k == 7) return std::make_unique<Failing>();
+    return nullptr;
+  };
+  EXPECT_THROW(run_campaign(all.front(), o), std::runtime_error);
+}
+
 // Theorem 4 with the true state (centralized reference) keeps the safe set.
 TEST(Campaign, CentralizedReferenceIsSafe) {
   const auto all = load_scenario(example("scenarios/s442_cor1_vs_prop2.yaml"), {{}, "centralized", ""});
-  const CampaignResult r = campaign(all.front(), 10, 31);
+  const testing::CollectedCampaign r = campaign(all.front(), 10, 31);
   EXPECT_EQ(r.totals.runs_with_collision, 0);
   EXPECT_GT(r.totals.min_distance, 1.0 - 0.02);
 }

@@ -9,6 +9,7 @@
 #include "relsafe/sim/scenario.hpp"
 #include "relsafe/sim/simulator.hpp"
 #include "relsafe/testing/bundled.hpp"
+#include "relsafe/testing/campaign.hpp"
 
 namespace relsafe {
 namespace {
@@ -22,13 +23,8 @@ Scenario variant(const std::string& file, const std::string& name) {
   return {};
 }
 
-CampaignResult campaign(const Scenario& sc, int runs, std::uint64_t seed, int threads = 2) {
-  CampaignOptions o;
-  o.runs = runs;
-  o.seed = seed;
-  o.threads = threads;
-  o.record_steps = false;
-  return run_campaign(sc, o);
+testing::CollectedCampaign campaign(const Scenario& sc, int runs, std::uint64_t seed, int threads = 2) {
+  return testing::collect_campaign(sc, runs, seed, threads);
 }
 
 TEST(TwinScenario, FilesLoadWithTheirEstimators) {
@@ -52,8 +48,8 @@ TEST(TwinScenario, PlantedWrongBasinStartIsDetectedAndRecovered) {
   const Scenario plain = variant("scenarios/s442_twin_vs_ekf.yaml", "ekf_planted");
   Scenario twin = variant("scenarios/s442_twin_vs_ekf.yaml", "twin_planted");
   twin.estimator.twin.prior_twin_weight = 0.01;  // the bank trusts the planted (wrong) prior: it must be overturned
-  const CampaignResult a = campaign(plain, 12, 4401);
-  const CampaignResult b = campaign(twin, 12, 4401);
+  const testing::CollectedCampaign a = campaign(plain, 12, 4401);
+  const testing::CollectedCampaign b = campaign(twin, 12, 4401);
   EXPECT_GE(a.totals.runs_with_collision, 10);
   EXPECT_EQ(b.totals.runs_with_collision, 0);
   EXPECT_GT(b.totals.min_distance, 1.0);
@@ -78,8 +74,8 @@ TEST(TwinScenario, PlantedWrongBasinStartIsDetectedAndRecovered) {
 
 // With a normal start the twin bank costs little on §4.4.2: no collision, wrong-basin steps of the same order.
 TEST(TwinScenario, NormalStartMatchesThePlainEkfOnProp2) {
-  const CampaignResult a = campaign(variant("scenarios/s442_twin_vs_ekf.yaml", "ekf"), 12, 4402);
-  const CampaignResult b = campaign(variant("scenarios/s442_twin_vs_ekf.yaml", "twin_ekf"), 12, 4402);
+  const testing::CollectedCampaign a = campaign(variant("scenarios/s442_twin_vs_ekf.yaml", "ekf"), 12, 4402);
+  const testing::CollectedCampaign b = campaign(variant("scenarios/s442_twin_vs_ekf.yaml", "twin_ekf"), 12, 4402);
   EXPECT_EQ(a.totals.runs_with_collision, 0);
   EXPECT_EQ(b.totals.runs_with_collision, 0);
   EXPECT_LE(b.totals.wrong_basin_steps, 3 * a.totals.wrong_basin_steps + 50);
@@ -95,9 +91,9 @@ TEST(TwinScenario, ConfidentWrongBasinDoesNotDropTheTwinConstraint) {
   Scenario bare = twin;
   bare.estimator.twin.nis_warmup = false;
   bare.estimator.twin.release_updates = 0;
-  const CampaignResult p = campaign(plain, 60, 52);
-  const CampaignResult b = campaign(bare, 60, 52);
-  const CampaignResult t = campaign(twin, 60, 52);
+  const testing::CollectedCampaign p = campaign(plain, 60, 52);
+  const testing::CollectedCampaign b = campaign(bare, 60, 52);
+  const testing::CollectedCampaign t = campaign(twin, 60, 52);
   EXPECT_GE(b.totals.runs_with_collision, p.totals.runs_with_collision + 1) << "the regression this test guards";
   EXPECT_LE(t.totals.runs_with_collision, p.totals.runs_with_collision);
   EXPECT_LT(t.totals.infeasible_steps, b.totals.infeasible_steps) << "kept constraints must not make it useless";
@@ -139,14 +135,12 @@ TEST(TwinScenario, CountsFollowTheirDefinitions) {
   EXPECT_EQ(c1_viol, r.summary.c1_violation_steps);
   EXPECT_GT(r.summary.wrong_basin_steps[0], 30) << "the planted start stays wrong until the robots meet";
   EXPECT_TRUE(ts.exists());
-  ASSERT_EQ(r.nees_series[0].size(), r.steps.size());
-  EXPECT_EQ(r.nees_series[1].back(), r.steps.back().nees[1]);
 }
 
 TEST(TwinScenario, SameNumbersWhateverTheThreadCount) {
   const Scenario sc = variant("scenarios/s52_twin_vs_ekf.yaml", "twin_ekf");
-  const CampaignResult a = campaign(sc, 6, 5, 1);
-  const CampaignResult b = campaign(sc, 6, 5, 2);
+  const testing::CollectedCampaign a = campaign(sc, 6, 5, 1);
+  const testing::CollectedCampaign b = campaign(sc, 6, 5, 2);
   for (std::size_t k = 0; k < a.runs.size(); ++k) {
     EXPECT_EQ(a.runs[k].summary.min_distance, b.runs[k].summary.min_distance);
     EXPECT_EQ(a.runs[k].summary.wrong_basin_steps, b.runs[k].summary.wrong_basin_steps);
@@ -160,12 +154,12 @@ TEST(TwinScenario, SameNumbersWhateverTheThreadCount) {
 // its NEES sits far above the χ² band; with V matched to the noise it comes close to the band.
 TEST(TwinScenario, ThesisTunedEkfIsOverconfidentMatchedOneIsNearConsistent) {
   Scenario sc = variant("scenarios/s442_twin_vs_ekf.yaml", "ekf");
-  const CampaignResult thesis = campaign(sc, 10, 4403);
+  const testing::CollectedCampaign thesis = campaign(sc, 10, 4403);
   EXPECT_GT(thesis.totals.nees.mean, 3.0 * thesis.totals.nees.band_hi);
   EXPECT_GT(thesis.totals.nees.fraction_above_band, 0.9);
   sc.estimator.ekf.range_variance = 0.25 / 3.0;  // uniform ±0.5: w²/3
   sc.estimator.ekf.Q = (0.05 * 0.05 / 3.0) * Mat6::Identity();
-  const CampaignResult matched = campaign(sc, 10, 4403);
+  const testing::CollectedCampaign matched = campaign(sc, 10, 4403);
   EXPECT_LT(matched.totals.nees.mean, 4.0);
   EXPECT_GT(matched.totals.nees.mean, 1.0);
 }
@@ -174,16 +168,16 @@ TEST(TwinScenario, ThesisTunedEkfIsOverconfidentMatchedOneIsNearConsistent) {
 // evaluating with it (another seed) lowers the rate of the event C̄₁ of the proof.
 TEST(TwinScenario, MomentCalibrationMatchesTheBelievedGammaToTheActual) {
   Scenario sc = variant("scenarios/s52_twin_vs_ekf.yaml", "ekf");
-  const CampaignResult cal = campaign(sc, 16, 5201);
+  const testing::CollectedCampaign cal = campaign(sc, 16, 5201);
   const MomentSums& m = cal.totals.moments;
   ASSERT_GT(m.n, 100);
   const double kappa = calibrated_moment_inflation(m);
   EXPECT_GT(kappa, 2.0) << "the thesis-tuned EKF understates its error";
   const double s = std::sqrt(kappa);
   EXPECT_NEAR(m.A * kappa + m.B * s, m.C, 1e-9 * m.C);
-  const CampaignResult before = campaign(sc, 16, 5202);
+  const testing::CollectedCampaign before = campaign(sc, 16, 5202);
   sc.filter.moment_inflation = kappa;
-  const CampaignResult after = campaign(sc, 16, 5202);
+  const testing::CollectedCampaign after = campaign(sc, 16, 5202);
   const double rb = static_cast<double>(before.totals.c1_violation_steps) / before.totals.checked_steps;
   const double ra = static_cast<double>(after.totals.c1_violation_steps) / std::max(1, after.totals.checked_steps);
   EXPECT_GT(rb, before.totals.nominal_violation_rate) << "uncalibrated: C̄₁ more frequent than η/2";

@@ -2,8 +2,11 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
-#include <atomic>
 #include <cmath>
+#include <condition_variable>
+#include <exception>
+#include <limits>
+#include <map>
 #include <mutex>
 #include <thread>
 
@@ -39,16 +42,9 @@ RelState initial_estimate(const Scenario& sc, const RelState& truth, Rng& rng, c
   return x;
 }
 
-double percentile95(std::vector<double>& v) {
-  if (v.empty()) return 0.0;
-  const std::size_t k = static_cast<std::size_t>(std::ceil(0.95 * static_cast<double>(v.size()))) - 1;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-  return v[k];
-}
-
 }  // namespace
 
-RunResult simulate_run(const Scenario& sc, std::uint64_t seed, bool record) {
+RunResult simulate_run(const Scenario& sc, std::uint64_t seed, StepSink* sink) {
   Rng rng(seed);
   const ParameterSet& ps = sc.params;
   const double Ts = sc.estimator.Ts;
@@ -64,6 +60,7 @@ RunResult simulate_run(const Scenario& sc, std::uint64_t seed, bool record) {
   RunResult res;
   res.initial_estimate = {initial_estimate(sc, relative_state(pose[0], pose[1]), rng, twins[0]),
                           initial_estimate(sc, relative_state(pose[1], pose[0]), rng, twins[1])};
+  if (sink) sink->begin(res.initial_estimate);
   std::array<RelativeEkf, 2> ekf{RelativeEkf(layout[0], sc.estimator.ekf, res.initial_estimate[0], sc.estimator.P0),
                                  RelativeEkf(layout[1], sc.estimator.ekf, res.initial_estimate[1], sc.estimator.P0)};
   const bool offset_estimate = sc.estimator.kind == EstimatorKind::offset;
@@ -88,12 +85,8 @@ RunResult simulate_run(const Scenario& sc, std::uint64_t seed, bool record) {
   RunSummary& s = res.summary;
   s.seed = seed;
   s.min_distance = std::numeric_limits<double>::infinity();
-  if (record) res.steps.reserve(static_cast<std::size_t>(n_steps) + 1);
-  std::array<std::vector<double>, 2> errors, near_errors;
-  std::array<double, 2> err_sum{}, err_sq{}, head_sq{}, nees_sum{};
-  for (auto& e : errors) e.reserve(static_cast<std::size_t>(n_steps) + 1);
-  for (auto& e : near_errors) e.reserve(static_cast<std::size_t>(n_steps) + 1);
-  for (auto& e : res.nees_series) e.reserve(static_cast<std::size_t>(n_steps) + 1);
+  std::array<QuantileSketch, 2> errors, near_errors;  // bounded memory (statistics.hpp)
+  std::array<RunningStats, 2> err, head, nees;
 
   const double two_R = 2.0 * ps.R;
   for (int k = 0; k <= n_steps; ++k) {
@@ -131,7 +124,6 @@ RunResult simulate_run(const Scenario& sc, std::uint64_t seed, bool record) {
       rec.pos_error[i] = (rec.rel_true[i].head<2>() - rec.rel_hat[i].head<2>()).norm();
       rec.nees[i] = offset_estimate ? 0.0 : (twin_estimate ? bank[i]->nees(rec.rel_true[i]) : ekf[i].nees(rec.rel_true[i]));
       rec.trace_Ppp[i] = offset_estimate ? 0.0 : position_covariance(i).trace();
-      res.nees_series[i].push_back(rec.nees[i]);
       // Wrong basin (docs/trust.md): the estimate nearer the twin of the truth than the truth.
       rec.wrong_basin[i] = in_wrong_basin(rec.rel_hat[i].head<2>(), rec.rel_true[i], twins[i]);
       if (twin_estimate) {
@@ -148,13 +140,11 @@ RunResult simulate_run(const Scenario& sc, std::uint64_t seed, bool record) {
         if (rec.distance < sc.filter.activation_range) ++s.wrong_basin_near_steps[i];
         if (s.first_wrong_basin_time < 0.0) s.first_wrong_basin_time = t;
       }
-      errors[i].push_back(rec.pos_error[i]);
-      if (rec.distance < sc.filter.activation_range) near_errors[i].push_back(rec.pos_error[i]);
-      err_sum[i] += rec.pos_error[i];
-      err_sq[i] += rec.pos_error[i] * rec.pos_error[i];
-      const double he = wrap_angle(rec.rel_true[i](2) - rec.rel_hat[i](2));
-      head_sq[i] += he * he;
-      nees_sum[i] += rec.nees[i];
+      errors[i].add(rec.pos_error[i]);
+      if (rec.distance < sc.filter.activation_range) near_errors[i].add(rec.pos_error[i]);
+      err[i].add(rec.pos_error[i]);
+      head[i].add(wrap_angle(rec.rel_true[i](2) - rec.rel_hat[i](2)));
+      nees[i].add(rec.nees[i]);
     }
     if (rec.distance < s.min_distance) {
       s.min_distance = rec.distance;
@@ -163,7 +153,7 @@ RunResult simulate_run(const Scenario& sc, std::uint64_t seed, bool record) {
     if (rec.distance < two_R) ++s.collision_steps;
 
     if (k == n_steps) {
-      if (record) res.steps.push_back(rec);
+      if (sink) sink->step(rec, true);
       break;
     }
 
@@ -282,7 +272,7 @@ RunResult simulate_run(const Scenario& sc, std::uint64_t seed, bool record) {
       um.omega += sc.noise.velocity_angular.sample(rng);
     }
     rec.u_meas = u_meas;
-    if (record) res.steps.push_back(rec);
+    if (sink) sink->step(rec, false);
     if (twin_estimate) {
       bank[0]->predict(u_meas[0], u_meas[1], Ts);
       bank[1]->predict(u_meas[1], u_meas[0], Ts);
@@ -303,62 +293,87 @@ RunResult simulate_run(const Scenario& sc, std::uint64_t seed, bool record) {
     }
     s.final_goal_error[i] = (final_pose[i].p - target).norm();
     reached = reached && s.final_goal_error[i] <= sc.goal_tolerance;
-    const double n = static_cast<double>(errors[i].size());
     EstimationStats& es = s.estimation[i];
-    es.mean = err_sum[i] / n;
-    es.rms = std::sqrt(err_sq[i] / n);
-    es.max = *std::max_element(errors[i].begin(), errors[i].end());
-    es.p95 = percentile95(errors[i]);
-    es.heading_rms = std::sqrt(head_sq[i] / n);
-    es.nees_mean = nees_sum[i] / n;
-    if (!near_errors[i].empty()) {
-      es.near_max = *std::max_element(near_errors[i].begin(), near_errors[i].end());
-      es.near_p95 = percentile95(near_errors[i]);
+    es.mean = err[i].mean();
+    es.rms = err[i].rms();
+    es.max = err[i].max();
+    es.p95 = errors[i].quantile(0.95);
+    es.heading_rms = head[i].rms();
+    es.nees_mean = nees[i].mean();
+    if (near_errors[i].count() > 0) {
+      es.near_max = near_errors[i].max();
+      es.near_p95 = near_errors[i].quantile(0.95);
     }
   }
   s.reached_goal = reached;
   return res;
 }
 
-CampaignResult run_campaign(const Scenario& sc, const CampaignOptions& opt) {
-  CampaignResult out;
-  out.runs.resize(static_cast<std::size_t>(opt.runs));
-  int threads = opt.threads > 0 ? opt.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  threads = std::min(threads, std::max(opt.runs, 1));
-  std::atomic<int> next{0};
-  int done = 0;
-  std::mutex mu;
-  auto worker = [&] {
-    for (int k = next++; k < opt.runs; k = next++) {
-      out.runs[static_cast<std::size_t>(k)] = simulate_run(sc, run_seed(opt.seed, static_cast<std::uint64_t>(k)),
-                                                           opt.record_steps);
-      const std::lock_guard<std::mutex> lock(mu);
-      ++done;
-      if (opt.progress) opt.progress(done, opt.runs);
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int i = 1; i < threads; ++i) pool.emplace_back(worker);
-  worker();
-  for (auto& th : pool) th.join();
+RunResult simulate_run(const Scenario& sc, std::uint64_t seed, bool record) {
+  struct Collector final : StepSink {
+    std::vector<StepRecord> steps;
+    void step(const StepRecord& rec, bool) override { steps.push_back(rec); }
+  } collector;
+  if (!record) return simulate_run(sc, seed, static_cast<StepSink*>(nullptr));
+  collector.steps.reserve(static_cast<std::size_t>(std::llround(sc.duration / sc.estimator.Ts)) + 1);
+  RunResult r = simulate_run(sc, seed, &collector);
+  r.steps = std::move(collector.steps);
+  return r;
+}
 
-  CampaignSummary& t = out.totals;
-  t.runs = opt.runs;
-  t.min_distance = std::numeric_limits<double>::infinity();
-  for (const auto& r : out.runs) {
-    const RunSummary& s = r.summary;
+namespace {
+
+/// A finished run waiting to be folded: its result and, per robot, its NEES at every step.
+struct FinishedRun {
+  RunResult result;
+  std::array<std::vector<double>, 2> nees;
+};
+
+/// Keeps each step's NEES for the campaign's per-step ANEES and passes the step on.
+class NeesRecorder final : public StepSink {
+ public:
+  NeesRecorder(StepSink* next, std::array<std::vector<double>, 2>* nees) : next_(next), nees_(nees) {}
+  void begin(const std::array<RelState, 2>& x0) override {
+    if (next_) next_->begin(x0);
+  }
+  void step(const StepRecord& rec, bool final) override {
+    if (nees_)
+      for (int i = 0; i < 2; ++i) (*nees_)[static_cast<std::size_t>(i)].push_back(rec.nees[static_cast<std::size_t>(i)]);
+    if (next_) next_->step(rec, final);
+  }
+
+ private:
+  StepSink* next_;
+  std::array<std::vector<double>, 2>* nees_;
+};
+
+/// The campaign's totals, folded one run at a time in run order (the floating-point sums then do not
+/// depend on which thread finished first).
+class CampaignFold {
+ public:
+  CampaignFold(const Scenario& sc, int runs) : runs_(runs), with_nees_(sc.estimator.kind != EstimatorKind::offset) {
+    CampaignSummary& t = out_.totals;
+    t.runs = runs;
+    t.min_distance = std::numeric_limits<double>::infinity();
+    t.nominal_violation_rate = 0.5 * sc.params.eta;
+  }
+  bool with_nees() const { return with_nees_; }
+
+  void add(const FinishedRun& f) {
+    const RunSummary& s = f.result.summary;
+    CampaignSummary& t = out_.totals;
     t.runs_with_collision += s.collision_steps > 0 ? 1 : 0;
     t.collision_steps += s.collision_steps;
     t.runs_with_infeasible += s.infeasible_steps > 0 ? 1 : 0;
     t.infeasible_steps += s.infeasible_steps;
     t.runs_reached_goal += s.reached_goal ? 1 : 0;
     t.min_distance = std::min(t.min_distance, s.min_distance);
-    t.mean_min_distance += s.min_distance / opt.runs;
+    t.mean_min_distance += s.min_distance / runs_;
     for (const auto& e : s.estimation) {
       t.max_pos_error = std::max(t.max_pos_error, e.max);
       t.max_near_pos_error = std::max(t.max_near_pos_error, e.near_max);
-      t.mean_p95_pos_error += e.p95 / (2.0 * opt.runs);
-      t.mean_nees += e.nees_mean / (2.0 * opt.runs);
+      t.mean_p95_pos_error += e.p95 / (2.0 * runs_);
+      t.mean_nees += e.nees_mean / (2.0 * runs_);
     }
     const int wrong = s.wrong_basin_steps[0] + s.wrong_basin_steps[1];
     t.runs_with_wrong_basin += wrong > 0 ? 1 : 0;
@@ -371,26 +386,88 @@ CampaignResult run_campaign(const Scenario& sc, const CampaignOptions& opt) {
     t.true_violation_steps += s.true_violation_steps;
     t.c1_violation_steps += s.c1_violation_steps;
     t.moments += s.moments;
+    if (!with_nees_) return;
+    // NEES over the campaign: per step, the sum over runs and both robots; all values for the mean
+    // and the median.
+    if (out_.anees.empty()) out_.anees.assign(f.nees[0].size(), 0.0);
+    for (const auto& series : f.nees)
+      for (std::size_t k = 0; k < out_.anees.size() && k < series.size(); ++k) {
+        out_.anees[k] += series[k];
+        all_nees_.add(series[k]);
+        median_.add(series[k]);
+      }
   }
-  t.nominal_violation_rate = 0.5 * sc.params.eta;
 
-  // NEES over the campaign: per step, the mean over runs and both robots (not for `offset`: no covariance).
-  if (sc.estimator.kind != EstimatorKind::offset && !out.runs.empty()) {
-    const std::size_t n_steps = out.runs.front().nees_series[0].size();
-    out.anees.assign(n_steps, 0.0);
-    std::vector<double> values;
-    values.reserve(n_steps * out.runs.size() * 2);
-    for (const auto& r : out.runs)
-      for (const auto& series : r.nees_series)
-        for (std::size_t k = 0; k < n_steps && k < series.size(); ++k) {
-          out.anees[k] += series[k];
-          values.push_back(series[k]);
-        }
-    const int samples = 2 * opt.runs;
-    for (double& a : out.anees) a /= samples;
-    t.nees = nees_consistency(out.anees, std::move(values), 3, samples);
+  CampaignResult finish() {
+    if (with_nees_ && runs_ > 0) {
+      const int samples = 2 * runs_;
+      for (double& a : out_.anees) a /= samples;
+      out_.totals.nees = nees_consistency(out_.anees, all_nees_.count() > 0 ? all_nees_.mean() : 0.0,
+                                          median_.count() > 0 ? median_.quantile(0.5) : 0.0, 3, samples);
+    }
+    return std::move(out_);
   }
-  return out;
+
+ private:
+  int runs_;
+  bool with_nees_;
+  CampaignResult out_;
+  RunningStats all_nees_;
+  QuantileSketch median_;
+};
+
+}  // namespace
+
+CampaignResult run_campaign(const Scenario& sc, const CampaignOptions& opt) {
+  int threads = opt.threads > 0 ? opt.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  threads = std::min(threads, std::max(opt.runs, 1));
+  const int window = opt.reorder_window > 0 ? opt.reorder_window : 4 * threads;
+  CampaignFold fold(sc, opt.runs);
+
+  std::mutex mu;
+  std::condition_variable cv;
+  int next = 0, folded = 0, done = 0;
+  std::map<int, FinishedRun> ready;  // finished, waiting for a predecessor (at most `window`)
+  std::exception_ptr failure;
+  auto worker = [&] {
+    for (;;) {
+      int k = 0;
+      {
+        std::unique_lock<std::mutex> lock(mu);
+        if (failure || next >= opt.runs) return;
+        k = next++;
+        cv.wait(lock, [&] { return failure || k < folded + window; });
+        if (failure) return;
+      }
+      try {
+        FinishedRun f;
+        std::unique_ptr<StepSink> user = opt.step_sink ? opt.step_sink(k) : nullptr;
+        NeesRecorder sink(user.get(), fold.with_nees() ? &f.nees : nullptr);
+        f.result = simulate_run(sc, run_seed(opt.seed, static_cast<std::uint64_t>(k)), &sink);
+        user.reset();  // a sink finishes its output when destroyed
+        const std::lock_guard<std::mutex> lock(mu);
+        ++done;
+        if (opt.progress) opt.progress(done, opt.runs);
+        ready.emplace(k, std::move(f));
+        for (auto it = ready.find(folded); it != ready.end(); it = ready.find(folded)) {
+          fold.add(it->second);
+          if (opt.on_run) opt.on_run(folded, it->second.result);
+          ready.erase(it);
+          ++folded;
+        }
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(mu);
+        if (!failure) failure = std::current_exception();
+      }
+      cv.notify_all();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int i = 1; i < threads; ++i) pool.emplace_back(worker);
+  worker();
+  for (auto& th : pool) th.join();
+  if (failure) std::rethrow_exception(failure);
+  return fold.finish();
 }
 
 double calibrated_moment_inflation(const MomentSums& s) {

@@ -258,7 +258,7 @@ std::string uwb_log_row(const UwbLogRow& row, bool with_truth, bool with_vref) {
   return std::string(b.data(), b.size()) + "\n";
 }
 
-std::string uwb_log_of_run(const Scenario& sc, const RunResult& run, const std::string& params_ref) {
+std::string uwb_log_run_header(const Scenario& sc, const RelState& initial_estimate, const std::string& params_ref) {
   UwbLogHeader h;
   h.params_file = params_ref;
   const EstimatorSettings& e = sc.estimator;
@@ -266,20 +266,24 @@ std::string uwb_log_of_run(const Scenario& sc, const RunResult& run, const std::
   h.V = e.ekf.range_variance;
   if (e.P0.isApprox(e.P0(0, 0) * Mat3::Identity(), 0.0)) h.P0 = e.P0(0, 0);
   h.beta = e.ekf.beta;
-  h.init = run.initial_estimate[0];
-  std::string out = uwb_log_header(sc.params, h, true, true);
-  for (std::size_t k = 0; k < run.steps.size(); ++k) {
-    const StepRecord& st = run.steps[k];
-    UwbLogRow row;
-    row.t = st.t;
-    row.ranges = Eigen::Map<const RangeVector>(st.ranges1.data(), st.num_ranges);
-    const bool last = k + 1 == run.steps.size();  // no input is applied after the final state
-    row.u1 = last ? Twist2{} : st.u_meas[0];
-    row.u2 = last ? Twist2{} : st.u_meas[1];
-    row.truth = st.rel_true[0];
-    if (!last) row.vref1 = st.v_ref[0];
-    out += uwb_log_row(row, true, true);
-  }
+  h.init = initial_estimate;
+  return uwb_log_header(sc.params, h, true, true);
+}
+
+std::string uwb_log_step_row(const StepRecord& st, bool final) {
+  UwbLogRow row;
+  row.t = st.t;
+  row.ranges = Eigen::Map<const RangeVector>(st.ranges1.data(), st.num_ranges);
+  row.u1 = final ? Twist2{} : st.u_meas[0];  // no input is applied after the final state
+  row.u2 = final ? Twist2{} : st.u_meas[1];
+  row.truth = st.rel_true[0];
+  if (!final) row.vref1 = st.v_ref[0];
+  return uwb_log_row(row, true, true);
+}
+
+std::string uwb_log_of_run(const Scenario& sc, const RunResult& run, const std::string& params_ref) {
+  std::string out = uwb_log_run_header(sc, run.initial_estimate[0], params_ref);
+  for (std::size_t k = 0; k < run.steps.size(); ++k) out += uwb_log_step_row(run.steps[k], k + 1 == run.steps.size());
   return out;
 }
 

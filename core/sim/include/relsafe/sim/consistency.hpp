@@ -6,27 +6,13 @@
 ///
 /// For a consistent filter the NEES ε = eᵀP⁻¹e of an n-dimensional state is χ²(n). The average of M
 /// independent ones at one time step (M = runs × robots), ε̄ = (1/M)Σε, has Mε̄ ~ χ²(nM), so with
-/// confidence c it lies in [χ²_{nM}((1−c)/2)/M, χ²_{nM}((1+c)/2)/M] — the band. A filter whose ε̄ sits above
+/// confidence c it lies in the band anees_band(n, M, c) (statistics.hpp). A filter whose ε̄ sits above
 /// the band believes its error is smaller than it is.
 #include <span>
-#include <vector>
+
+#include "relsafe/sim/statistics.hpp"
 
 namespace relsafe {
-
-/// P(a, x) = γ(a, x)/Γ(a), the regularized lower incomplete gamma function (series / continued fraction,
-/// relative accuracy about 1e-14).
-double regularized_gamma_p(double a, double x);
-/// F(x) of χ²(dof).
-double chi2_cdf(double x, double dof);
-/// The p-quantile of χ²(dof), p ∈ (0, 1), by bisection on chi2_cdf to 1e-12 relative.
-double chi2_quantile(double p, double dof);
-
-struct NeesBand {
-  double lo = 0.0;
-  double hi = 0.0;
-};
-/// Band of the average of `samples` independent χ²(dof) NEES values at confidence `confidence`.
-NeesBand anees_band(int dof, int samples, double confidence = 0.95);
 
 /// NEES over a campaign.
 struct NeesConsistency {
@@ -36,15 +22,16 @@ struct NeesConsistency {
   double confidence = 0.95;
   double band_lo = 0.0, band_hi = 0.0;  ///< per-step band (anees_band)
   double mean = 0.0;         ///< mean of all values (expected: dof)
-  double median = 0.0;       ///< median of all values (expected: chi2_median)
+  double median = 0.0;       ///< median of all values (statistics.hpp; expected: chi2_median)
   double chi2_median = 0.0;  ///< median of χ²(dof)
   double fraction_in_band = 0.0;     ///< of the steps, ANEES inside the band
   double fraction_above_band = 0.0;  ///< ANEES above: over-confident
   double fraction_below_band = 0.0;  ///< ANEES below: under-confident
 };
 
-/// Statistics of `anees` (one average per step over `samples` values) and of all the values `values`.
-NeesConsistency nees_consistency(std::span<const double> anees, std::vector<double> values, int dof, int samples,
+/// Statistics of `anees` (one average per step over `samples` values), with the `mean` and `median`
+/// of all the values averaged.
+NeesConsistency nees_consistency(std::span<const double> anees, double mean, double median, int dof, int samples,
                                  double confidence = 0.95);
 
 }  // namespace relsafe

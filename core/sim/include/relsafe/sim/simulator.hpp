@@ -11,6 +11,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include "relsafe/sim/consistency.hpp"
@@ -103,18 +104,39 @@ struct RunSummary {
 struct RunResult {
   RunSummary summary;
   std::array<RelState, 2> initial_estimate{};  ///< each EKF's prior x̂_{0/−1}
-  std::vector<StepRecord> steps;  ///< empty unless recorded
-  std::array<std::vector<double>, 2> nees_series;  ///< full-state NEES per step and robot, always kept (consistency)
+  std::vector<StepRecord> steps;  ///< empty unless recorded (simulate_run with record = true)
 };
 
-/// One closed-loop run with its own seed. `record` keeps the per-step time series.
+/// Receives a run's steps as simulate_run produces them, so that nothing has to be kept: the memory
+/// of a run does not grow with its steps (docs/simulate.md, "Memory").
+class StepSink {
+ public:
+  virtual ~StepSink() = default;
+  /// Once, before the first step: each EKF's prior x̂_{0/−1}.
+  virtual void begin(const std::array<RelState, 2>& initial_estimate) { (void)initial_estimate; }
+  /// Steps k = 0..steps in order, each complete (with the input applied over [t_k, t_{k+1}));
+  /// `final` marks the last, the final state, which has no input.
+  virtual void step(const StepRecord& rec, bool final) = 0;
+};
+
+/// One closed-loop run with its own seed; each step goes to `sink` (may be null) as it is produced.
+RunResult simulate_run(const Scenario& sc, std::uint64_t seed, StepSink* sink);
+/// The same, keeping every step in RunResult::steps when `record` (memory grows with the steps).
 RunResult simulate_run(const Scenario& sc, std::uint64_t seed, bool record = true);
 
 struct CampaignOptions {
   int runs = 1;
   std::uint64_t seed = 1;  ///< run k uses run_seed(seed, k)
   int threads = 0;         ///< 0: hardware concurrency
-  bool record_steps = true;
+  /// Finished runs wait for their predecessors in a buffer of this many runs, so that they are
+  /// folded into the totals in run order (0: 4 × threads). A worker does not start run k before
+  /// run k − window is folded.
+  int reorder_window = 0;
+  /// Called by the worker before run k (k = 0..runs−1, any order, concurrently): the sink that receives
+  /// run k's steps, or null. Unset: no sink.
+  std::function<std::unique_ptr<StepSink>(int run)> step_sink;
+  /// Called for each run in run order, serialized, once it is folded into the totals.
+  std::function<void(int run, const RunResult& result)> on_run;
   std::function<void(int done, int total)> progress;  ///< called (serialized) after each run
 };
 
@@ -146,12 +168,15 @@ struct CampaignSummary {
   NeesConsistency nees{};               ///< per-step ANEES over runs and robots with its χ² band
 };
 
+/// A campaign's results: totals and the per-step ANEES, nothing per run (CampaignOptions::on_run
+/// sees each run). Its memory is O(steps + window × steps) whatever the number of runs.
 struct CampaignResult {
-  std::vector<RunResult> runs;  ///< in run order
   CampaignSummary totals;
   std::vector<double> anees;    ///< per step: mean NEES over runs and both robots
 };
 
+/// Runs the campaign on `threads` workers; totals are folded in run order, so they are the same bits
+/// for every thread count and window.
 CampaignResult run_campaign(const Scenario& sc, const CampaignOptions& opt);
 
 /// Condition constants of robot i at time t (Thm 5's M(t), Ṁ(t) follow filter.iss_decay).

@@ -64,5 +64,9 @@ std::string uwb_log_row(const UwbLogRow& row, bool with_truth, bool with_vref);
 /// in the header (`params_ref` goes in the `# params:` line). Replaying it reproduces the run's
 /// robot-1 estimates.
 std::string uwb_log_of_run(const Scenario& sc, const RunResult& run, const std::string& params_ref);
+/// The same, streamed: the header lines of a run's log (robot 1's prior `initial_estimate`), then one
+/// row per step as simulate_run hands it to a StepSink (`final`: the last step, which has no input).
+std::string uwb_log_run_header(const Scenario& sc, const RelState& initial_estimate, const std::string& params_ref);
+std::string uwb_log_step_row(const StepRecord& step, bool final);
 
 }  // namespace relsafe
