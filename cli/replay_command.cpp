@@ -4,15 +4,19 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <filesystem>
 #include <memory>
 #include <sstream>
+#include <vector>
 
 #include "commands.hpp"
+#include "option_parsing.hpp"
 #include "output_dir.hpp"
 #include "plot.hpp"
 #include "relsafe/sim/input_error.hpp"
 #include "relsafe/sim/replay.hpp"
+#include "streamed_file.hpp"
 #include "relsafe/version.hpp"
 
 namespace fs = std::filesystem;
@@ -28,64 +32,86 @@ struct ReplayCliOptions {
   bool plots = true, quiet = false;
 };
 
-RelState parse_init(const std::string& s) {
-  RelState x;
-  std::istringstream in(s);
-  char c1 = 0, c2 = 0;
-  if (!(in >> x(0) >> c1 >> x(1) >> c2 >> x(2)) || c1 != ',' || c2 != ',' || !x.allFinite())
-    throw InputError("--init", "", "expected x,y,psi (three numbers), got '" + s + "'");
-  return x;
-}
-
-std::string csv_of(const ReplayResult& r, const UwbLog& log, const ReplayOptions& o) {
+std::string csv_header(const ReplayReport& rep, const ReplayOptions& o) {
   std::string out = "t,p12x_hat,p12y_hat,psi12_hat,sigma_x,sigma_y,sigma_psi,p12x,p12y,psi12,err,heading_err,nees";
-  for (const auto& p : r.report.pairs) out += ",innov_" + p.name.substr(6) + ",rejected_" + p.name.substr(6);
+  for (const auto& p : rep.pairs) out += ",innov_" + p.name.substr(6) + ",rejected_" + p.name.substr(6);
   for (Family f : o.families) {
     const std::string n(family_name(f));
     out += fmt::format(",{0}_vx,{0}_vy,{0}_constraint,{0}_active,{0}_infeasible,{0}_true_violation", n);
   }
-  out += "\n";
-  (void)log;
-  for (const ReplayStep& s : r.steps) {
-    fmt::memory_buffer b;
-    auto put = [&](double x) {
-      if (std::isfinite(x)) fmt::format_to(std::back_inserter(b), "{:.9g},", x);
-      else fmt::format_to(std::back_inserter(b), ",");
-    };
-    put(s.t);
-    for (int i = 0; i < 3; ++i) put(s.x_hat(i));
-    for (int i = 0; i < 3; ++i) put(std::sqrt(std::max(s.P(i, i), 0.0)));
-    for (int i = 0; i < 3; ++i) put(s.truth ? (*s.truth)(i) : NAN);
-    put(s.pos_error);
-    put(s.heading_error);
-    put(s.nees);
-    for (Eigen::Index k = 0; k < s.innovation.size(); ++k) {
-      put(s.innovation(k));
-      fmt::format_to(std::back_inserter(b), "{},", int(s.rejected(k)));
-    }
-    for (const auto& f : s.family) {
-      put(f.v.x());
-      put(f.v.y());
-      put(f.constraint_value);
-      fmt::format_to(std::back_inserter(b), "{},{},{},", int(f.active), int(f.infeasible), int(f.true_violation));
-    }
-    std::string line(b.data(), b.size());
-    line.back() = '\n';
-    out += line;
-  }
-  return out;
+  return out + "\n";
 }
+
+std::string csv_row(const ReplayStep& s) {
+  CsvLine c;
+  c.finite_or_empty(s.t);
+  for (int i = 0; i < 3; ++i) c.finite_or_empty(s.x_hat(i));
+  for (int i = 0; i < 3; ++i) c.finite_or_empty(std::sqrt(std::max(s.P(i, i), 0.0)));
+  for (int i = 0; i < 3; ++i) c.finite_or_empty(s.truth ? (*s.truth)(i) : NAN);
+  c.finite_or_empty(s.pos_error).finite_or_empty(s.heading_error).finite_or_empty(s.nees);
+  for (Eigen::Index k = 0; k < s.innovation.size(); ++k) c.finite_or_empty(s.innovation(k)).integer(s.rejected(k));
+  for (const auto& f : s.family)
+    c.finite_or_empty(f.v.x()).finite_or_empty(f.v.y()).finite_or_empty(f.constraint_value)
+        .integer(f.active).integer(f.infeasible).integer(f.true_violation);
+  return c.take();
+}
+
+/// Writes replay.csv row by row and keeps every `stride`-th row for the figures, doubling the stride
+/// whenever more than kMaxPlotRows rows are kept (so at most kMaxPlotRows, evenly spaced).
+class ReplayFiles final : public ReplayStepSink {
+ public:
+  static constexpr std::size_t kMaxPlotRows = 20000;
+  ReplayFiles(const fs::path& dir, const ReplayOptions& o) : o_(o), csv_(dir / "replay.csv") {}
+  void begin(const ReplayReport& rep) override {
+    header_ = csv_header(rep, o_);
+    csv_.write(header_);
+  }
+  void step(const ReplayStep& s) override {
+    std::string line = csv_row(s);
+    csv_.write(line);
+    if (rows_ % stride_ == 0) {
+      kept_.emplace_back(rows_, std::move(line));
+      if (kept_.size() > kMaxPlotRows) {
+        stride_ *= 2;
+        std::erase_if(kept_, [&](const auto& r) { return r.first % stride_ != 0; });
+      }
+    }
+    ++rows_;
+  }
+  /// Closes replay.csv; writes replay_plot.csv when the rows were decimated. Returns the file the
+  /// figures read.
+  std::string finish(const fs::path& dir) {
+    csv_.close();
+    if (stride_ == 1) return "replay.csv";
+    StreamedFile plot(dir / "replay_plot.csv");
+    plot.write(header_);
+    for (const auto& r : kept_) plot.write(r.second);
+    plot.close();
+    return "replay_plot.csv";
+  }
+  long long stride() const { return stride_; }
+  std::size_t plotted() const { return kept_.size(); }
+
+ private:
+  const ReplayOptions& o_;
+  StreamedFile csv_;
+  std::string header_;
+  long long rows_ = 0, stride_ = 1;
+  std::vector<std::pair<long long, std::string>> kept_;
+};
 
 nlohmann::json number_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
 
-std::vector<std::string> figures(const fs::path& dir, const ReplayResult& r, const ReplayCliOptions& o) {
+std::vector<std::string> figures(const fs::path& dir, const ReplayReport& rep, const ReplayCliOptions& o,
+                                 const std::string& csv) {
   std::vector<std::string> made;
-  const bool truth = r.report.has_truth;
+  const bool truth = rep.has_truth;
+  const std::string file = gp_quote(csv);
   {
     std::ostringstream g;
     g << "set size ratio -1\nset xlabel 'x in robot 1 frame [m]'\nset ylabel 'y in robot 1 frame [m]'\n";
     g << fmt::format("set title {}\n", gp_quote("relative position of robot 2 in robot 1's frame: " + o.log));
-    g << "plot 'replay.csv' skip 1 using 2:3 with lines lw 2 lc rgb '#d62728' title 'estimate'";
+    g << "plot " << file << " skip 1 using 2:3 with lines lw 2 lc rgb '#d62728' title 'estimate'";
     if (truth) g << ", '' skip 1 using 8:9 with lines lw 2 lc rgb 'black' title 'ground truth'";
     g << "\n";
     if (render_gnuplot(dir, "relative_trajectory", g.str(), 800, 700)) made.push_back("relative_trajectory.png");
@@ -94,10 +120,10 @@ std::vector<std::string> figures(const fs::path& dir, const ReplayResult& r, con
     std::ostringstream g;
     g << "set multiplot layout 2,1\nset xlabel 't [s]'\nset key top right\n";
     g << "set ylabel '|e| [m]'\nset title 'position error and 3 (sigma_x^2 + sigma_y^2)^{1/2}'\n";
-    g << "plot 'replay.csv' skip 1 using 1:11 with lines lw 2 lc rgb '#1f77b4' title '|e|', "
+    g << "plot " << file << " skip 1 using 1:11 with lines lw 2 lc rgb '#1f77b4' title '|e|', "
          "'' skip 1 using 1:(3*sqrt($5**2+$6**2)) with lines dt 2 lc rgb 'black' title '3{/Symbol s}'\n";
     g << "set ylabel 'heading error [rad]'\nset title 'heading error with {/Symbol \\261}3{/Symbol s}_{/Symbol y}'\n";
-    g << "plot 'replay.csv' skip 1 using 1:12 with lines lw 2 lc rgb '#1f77b4' title 'e_{/Symbol y}', "
+    g << "plot " << file << " skip 1 using 1:12 with lines lw 2 lc rgb '#1f77b4' title 'e_{/Symbol y}', "
          "'' skip 1 using 1:(3*$7) with lines dt 2 lc rgb 'black' title '+3{/Symbol s}', "
          "'' skip 1 using 1:(-3*$7) with lines dt 2 lc rgb 'black' notitle\n";
     g << "unset multiplot\n";
@@ -106,18 +132,18 @@ std::vector<std::string> figures(const fs::path& dir, const ReplayResult& r, con
   {
     // One panel per tag pair: innovations used (line) and gated out (crosses).
     std::ostringstream g;
-    const int n = static_cast<int>(r.report.pairs.size());
+    const int n = static_cast<int>(rep.pairs.size());
     const int cols = n > 1 ? 2 : 1, rows = (n + cols - 1) / cols;
     g << "set xlabel 't [s]'\nset ylabel 'innovation [m]'\nset key top right\n";
     g << fmt::format("set multiplot layout {},{} title 'range innovations per tag pair'\n", rows, cols);
     for (int k = 0; k < n; ++k) {
       const int col = 14 + 2 * k;
-      const std::string& name = r.report.pairs[static_cast<std::size_t>(k)].name;
+      const std::string& name = rep.pairs[static_cast<std::size_t>(k)].name;
       g << fmt::format("set title {}\n", gp_quote("tag pair " + name.substr(6, 1) + "-" + name.substr(8)));
-      g << fmt::format("plot 'replay.csv' skip 1 using 1:(${1}==0 ? ${0} : 1/0) with points pt 7 ps 0.3 "
+      g << fmt::format("plot {2} skip 1 using 1:(${1}==0 ? ${0} : 1/0) with points pt 7 ps 0.3 "
                        "lc rgb '#1f77b4' title 'used', '' skip 1 using 1:(${1}==1 ? ${0} : 1/0) with points pt 2 "
                        "ps 0.6 lc rgb '#d62728' title 'rejected'\n",
-                       col, col + 1);
+                       col, col + 1, file);
     }
     g << "unset multiplot\n";
     if (render_gnuplot(dir, "residuals", g.str(), 1100, 300 * rows + 100)) made.push_back("residuals.png");
@@ -125,7 +151,47 @@ std::vector<std::string> figures(const fs::path& dir, const ReplayResult& r, con
   return made;
 }
 
+ReplayOptions replay_options(const ReplayCliOptions& o) {
+  ReplayOptions ro;
+  if (o.Q) require_finite("--Q", *o.Q, 0.0, false, "a velocity-noise variance");
+  if (o.V) require_finite("--V", *o.V, 0.0, true, "a range variance");
+  if (o.P0) require_finite("--P0", *o.P0, 0.0, true, "a prior variance");
+  if (o.beta) require_finite("--beta", *o.beta, 0.0, false, "the DEKF beta");
+  require_finite("--gate", o.gate, 0.0, false, "a number of standard deviations, 0 for no gate");
+  require_finite("--activation-range", o.activation, 0.0, false, "a range in m");
+  if (!o.init.empty()) {
+    const std::vector<double> x = parse_number_list("--init", o.init, 3);
+    ro.init = RelState(x[0], x[1], x[2]);
+  }
+  ro.gate_sigma = o.gate;
+  if (!o.calibrate.empty()) {
+    ro.calibrate_bias = true;
+    if (o.calibrate != "all") {
+      const std::vector<double> w = parse_number_list("--calibrate-bias", o.calibrate, 2, ':');
+      ro.calib_t0 = w[0];
+      ro.calib_t1 = w[1];
+      if (!(ro.calib_t0 < ro.calib_t1))
+        throw InputError("--calibrate-bias", "", "expected 'all' or T0:T1 with T0 < T1, got '" + o.calibrate + "'");
+    }
+  }
+  ro.families.clear();
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t comma = o.families.find(',', start);
+    const std::string name = o.families.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    const auto f = family_from_name(name);
+    if (!f || *f == Family::none || *f == Family::centralized)
+      throw InputError("--families", "", "expected names among cor1, prop1, prop2, thm5, thm6, got '" + name + "'");
+    ro.families.push_back(*f);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  ro.activation_range = o.activation;
+  return ro;
+}
+
 int run_replay(const ReplayCliOptions& o) {
+  ReplayOptions ro = replay_options(o);
   std::string params_path = o.params;
   if (params_path.empty()) {
     const std::string ref = uwb_log_params_file(o.log);
@@ -135,43 +201,20 @@ int run_replay(const ReplayCliOptions& o) {
     params_path = p.lexically_normal().string();
   }
   const ParameterSet ps = load_parameter_set(params_path);
-  const UwbLog log = read_uwb_log(o.log, ps);
-
-  ReplayOptions ro;
-  ro.ekf.Q = o.Q.value_or(log.header.Q.value_or(0.0025)) * Mat6::Identity();
-  ro.ekf.range_variance = o.V.value_or(log.header.V.value_or(0.01));
-  ro.ekf.beta = o.beta.value_or(log.header.beta.value_or(0.0));
-  ro.P0 = o.P0.value_or(log.header.P0.value_or(0.1)) * Mat3::Identity();
-  if (!(ro.ekf.range_variance > 0.0)) throw InputError("--V", "", "expected a range variance > 0");
-  if (!o.init.empty()) ro.init = parse_init(o.init);
-  if (o.gate < 0.0) throw InputError("--gate", "", "expected a number of standard deviations >= 0");
-  ro.gate_sigma = o.gate;
-  if (!o.calibrate.empty()) {
-    ro.calibrate_bias = true;
-    if (o.calibrate != "all") {
-      std::istringstream in(o.calibrate);
-      char colon = 0;
-      if (!(in >> ro.calib_t0 >> colon >> ro.calib_t1) || colon != ':' || !(ro.calib_t0 < ro.calib_t1))
-        throw InputError("--calibrate-bias", "", "expected 'all' or T0:T1 with T0 < T1, got '" + o.calibrate + "'");
-    }
-  }
-  ro.families.clear();
-  std::istringstream fl(o.families);
-  for (std::string name; std::getline(fl, name, ',');) {
-    const auto f = family_from_name(name);
-    if (!f || *f == Family::none || *f == Family::centralized)
-      throw InputError("--families", "", "expected names among cor1, prop1, prop2, thm5, thm6, got '" + name + "'");
-    ro.families.push_back(*f);
-  }
-  ro.activation_range = o.activation;
+  UwbLogReader log(o.log, ps);
+  // Each setting from the option, else the log's header (validated there), else the default.
+  ro.ekf.Q = o.Q.value_or(log.header().Q.value_or(0.0025)) * Mat6::Identity();
+  ro.ekf.range_variance = o.V.value_or(log.header().V.value_or(0.01));
+  ro.ekf.beta = o.beta.value_or(log.header().beta.value_or(0.0));
+  ro.P0 = o.P0.value_or(log.header().P0.value_or(0.1)) * Mat3::Identity();
 
   StagedOutputDir out(o.out, "replay.json");
-  const ReplayResult r = replay_log(log, ps, ro);
-  write_file_atomic(out.path() / "replay.csv", csv_of(r, log, ro));
+  ReplayFiles files(out.path(), ro);
+  const ReplayReport rep = replay_log(log, ps, ro, &files);
+  const std::string plotted = files.finish(out.path());
   std::vector<std::string> figs;
-  if (o.plots) figs = figures(out.path(), r, o);
+  if (o.plots) figs = figures(out.path(), rep, o, plotted);
 
-  const ReplayReport& rep = r.report;
   nlohmann::json j;
   j["tool"] = "relsafe";
   j["version"] = kVersion;
@@ -205,8 +248,10 @@ int run_replay(const ReplayCliOptions& o) {
                     {"infeasible_steps", f.infeasible_steps}, {"true_violation_steps", f.true_violation_steps},
                     {"max_constraint_value", number_or_null(f.max_constraint_value)}});
   j["families"] = fams;
-  j["input_for_families"] = log.has_vref ? "vref1 (nominal) filtered by each family" : "logged v1";
+  j["input_for_families"] = log.has_vref() ? "vref1 (nominal) filtered by each family" : "logged v1";
+  j["error_bound_quantiles"] = rep.error_quantiles_exact ? "exact" : "histogram, at most 0.39 % above (docs/statistics.md)";
   j["figures"] = figs;
+  j["figure_rows"] = {{"file", plotted}, {"stride", files.stride()}, {"rows", files.plotted()}};
   write_file_atomic(out.path() / "replay.json", j.dump(2) + "\n");
   out.commit();
 

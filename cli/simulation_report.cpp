@@ -60,51 +60,33 @@ std::string csv_header(const Scenario& sc) {
 
 /// One row of a run CSV; the final state has no input, so its input columns are empty.
 std::string csv_row(const StepRecord& r, bool last) {
-  fmt::memory_buffer b;
-  auto put = [&](double v) { fmt::format_to(std::back_inserter(b), "{:.9g},", v); };
-  put(r.t);
+  CsvLine c;
+  c.number(r.t);
+  for (int i = 0; i < 2; ++i) c.number(r.pose[i].p.x()).number(r.pose[i].p.y()).number(r.pose[i].psi);
+  c.number(r.distance);
   for (int i = 0; i < 2; ++i) {
-    put(r.pose[i].p.x());
-    put(r.pose[i].p.y());
-    put(r.pose[i].psi);
+    for (int j = 0; j < 3; ++j) c.number(r.rel_true[i](j));
+    for (int j = 0; j < 3; ++j) c.number(r.rel_hat[i](j));
   }
-  put(r.distance);
-  for (int i = 0; i < 2; ++i) {
-    for (int j = 0; j < 3; ++j) put(r.rel_true[i](j));
-    for (int j = 0; j < 3; ++j) put(r.rel_hat[i](j));
-  }
-  for (int i = 0; i < 2; ++i) put(r.pos_error[i]);
-  for (int i = 0; i < 2; ++i) put(r.nees[i]);
-  for (int i = 0; i < 2; ++i) put(r.trace_Ppp[i]);
-  for (int j = 0; j < r.num_ranges; ++j) put(r.ranges1[static_cast<std::size_t>(j)]);
+  for (int i = 0; i < 2; ++i) c.number(r.pos_error[i]);
+  for (int i = 0; i < 2; ++i) c.number(r.nees[i]);
+  for (int i = 0; i < 2; ++i) c.number(r.trace_Ppp[i]);
+  for (int j = 0; j < r.num_ranges; ++j) c.number(r.ranges1[static_cast<std::size_t>(j)]);
   if (last) {
-    fmt::format_to(std::back_inserter(b), ",,,,,,,,,,,,,,");
+    c.empty(14);
   } else {
-    for (int i = 0; i < 2; ++i) {
-      put(r.v_ref[i].x());
-      put(r.v_ref[i].y());
-      put(r.v[i].x());
-      put(r.v[i].y());
-    }
-    put(r.constraint_value[0]);
-    put(r.constraint_value[1]);
-    fmt::format_to(std::back_inserter(b), "{},{},{},{},", int(r.active[0]), int(r.active[1]), int(r.infeasible[0]),
-                   int(r.infeasible[1]));
+    for (int i = 0; i < 2; ++i) c.number(r.v_ref[i].x()).number(r.v_ref[i].y()).number(r.v[i].x()).number(r.v[i].y());
+    c.number(r.constraint_value[0]).number(r.constraint_value[1]);
+    c.integer(r.active[0]).integer(r.active[1]).integer(r.infeasible[0]).integer(r.infeasible[1]);
   }
-  fmt::format_to(std::back_inserter(b), "{},{},", int(r.wrong_basin[0]), int(r.wrong_basin[1]));
-  put(r.truth_basin_weight[0]);
-  put(r.truth_basin_weight[1]);
+  c.integer(r.wrong_basin[0]).integer(r.wrong_basin[1]).number(r.truth_basin_weight[0]).number(r.truth_basin_weight[1]);
   if (last) {
-    fmt::format_to(std::back_inserter(b), ",,,,,");
+    c.empty(6);
   } else {
-    fmt::format_to(std::back_inserter(b), "{},{},", r.hypotheses[0], r.hypotheses[1]);
-    put(r.true_constraint_value[0]);
-    put(r.true_constraint_value[1]);
-    put(r.c1_value[0]);
-    fmt::format_to(std::back_inserter(b), "{:.9g}", r.c1_value[1]);
+    c.integer(r.hypotheses[0]).integer(r.hypotheses[1]);
+    c.number(r.true_constraint_value[0]).number(r.true_constraint_value[1]).number(r.c1_value[0]).number(r.c1_value[1]);
   }
-  b.push_back('\n');
-  return std::string(b.data(), b.size());
+  return c.take();
 }
 
 /// runs.csv: one row per run, every field of a summary.json run entry (docs/simulate.md).

@@ -12,6 +12,7 @@
 #include "relsafe/sim/replay.hpp"
 #include "relsafe/sim/scenario.hpp"
 #include "relsafe/sim/simulator.hpp"
+#include "relsafe/sim/statistics.hpp"
 #include "relsafe/sim/uwb_log.hpp"
 #include "relsafe/testing/bundled.hpp"
 
@@ -214,6 +215,96 @@ TEST_F(ReplayTest, BadLogsAreRejectedWithLineAndColumn) {
   expect_log_error(*this, "t,range_1_3,v1x,v1y,w1,v2x,v2y,speed\n", "log.csv:1:8", "known column");
   expect_log_error(*this, "t,range_1_3,v1x,v1y,w1,v2x,v2y\n0,1,0,0,0,0,0\n", "log.csv:1", "w2");
   expect_log_error(*this, std::string(kHead), "log.csv", "at least one data row");
+}
+
+TEST_F(ReplayTest, HeaderLinesHaveOneFormAndEveryValueIsChecked) {
+  const std::string rows = std::string(kHead) + "0,6,6,6,6,0,0,0,0,0,0\n";
+  const auto log = [&](const std::string& head) { return head + rows; };
+  expect_log_error(*this, log("# ekff: Q=1\n"), "log.csv:1:3", "unknown header key");
+  expect_log_error(*this, log("# ekff: Q=1\n"), "log.csv", "params, ekf or init");
+  expect_log_error(*this, log("# a free comment\n"), "log.csv:1", "free comments start with '##'");
+  expect_log_error(*this, log("# ekf: Q=inf\n"), "log.csv:1:10", "key 'ekf.Q'");
+  expect_log_error(*this, log("# ekf: Q=1 Q=2\n"), "log.csv:1:12", "at most once");
+  expect_log_error(*this, log("# ekf: V=0\n"), "log.csv:1:10", "key 'ekf.V': expected a finite number > 0");
+  expect_log_error(*this, log("# ekf: P0=-1\n"), "log.csv:1:11", "key 'ekf.P0'");
+  expect_log_error(*this, log("# ekf: beta=nan\n"), "log.csv:1:13", "key 'ekf.beta'");
+  expect_log_error(*this, log("# ekf: Q=1junk\n"), "log.csv:1:10", "key 'ekf.Q'");
+  expect_log_error(*this, log("# init: 1,2,3junk\n"), "log.csv:1:9", "three finite numbers");
+  expect_log_error(*this, log("# params: a.yaml\n# params: b.yaml\n"), "log.csv:2:3", "given twice (first on line 1)");
+  expect_log_error(*this, log("# relsafe-uwb-log 2\n"), "log.csv:1", "expected version 1");
+  expect_log_error(*this, rows + "# ekf: Q=1\n", "log.csv:3", "header lines go before the column line");
+  expect_log_error(*this, std::string(kHead) + "0,-0.5,6,6,6,0,0,0,0,0,0\n", "log.csv:2:2", "expected a range >= 0");
+  expect_log_error(*this, std::string(kHead) + "0,6,6,6,6,0,inf,0,0,0,0\n", "log.csv:2:7", "finite");
+  // Free comments, blank lines and the version line are fine anywhere they are allowed.
+  const UwbLog ok = log_of("# relsafe-uwb-log 1\n## recorded in the lab\n\n# ekf: Q=0 V=0.5 P0=0.1 beta=0\n" + rows +
+                           "## end\n");
+  EXPECT_EQ(ok.rows.size(), 1u);
+  EXPECT_EQ(*ok.header.V, 0.5);
+}
+
+TEST_F(ReplayTest, EndlessOrHugeInputsEndWithAnError) {
+  const std::string path = write("log.csv", std::string(kHead) + "0,6,6,6,6,0,0,0,0,0,0\n1,6,6,6,6,0,0,0,0,0,0\n");
+  UwbLogLimits lines;
+  lines.max_lines = 2;
+  try {
+    read_uwb_log(path, sc_.params, lines);
+    ADD_FAILURE() << "no error for too many lines";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("log.csv:3: expected at most 2 lines"), std::string::npos) << e.what();
+  }
+  UwbLogLimits width;
+  width.max_line_bytes = 40;
+  EXPECT_THROW(read_uwb_log(path, sc_.params, width), InputError);
+  width.max_line_bytes = 80;
+  EXPECT_EQ(read_uwb_log(path, sc_.params, width).rows.size(), 2u);
+  UwbLogLimits bytes;
+  bytes.max_bytes = 100;
+  EXPECT_THROW(read_uwb_log(path, sc_.params, bytes), InputError);
+  // A line without end (as /dev/zero gives) is refused at the line limit, not read to the end.
+  const std::string endless = write("endless.csv", std::string(200000, 'x'));
+  try {
+    uwb_log_params_file(endless);
+    ADD_FAILURE() << "no error for an endless line";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("endless.csv:1: expected lines of at most 65536 bytes"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(read_uwb_log(dir_.string(), sc_.params), InputError) << "a directory is not a log";
+}
+
+// The streamed replay (UwbLogReader, rows read twice for the calibration) gives the in-memory result.
+TEST_F(ReplayTest, StreamedReplayEqualsTheReplayInMemory) {
+  const std::string path = write("log.csv", sim_log());
+  const UwbLog log = read_uwb_log(path, sc_.params);
+  ReplayOptions o = options_from(log);
+  o.calibrate_bias = true;
+  o.gate_sigma = 3.0;
+  const ReplayResult mem = replay_log(log, sc_.params, o);
+  struct Sink final : ReplayStepSink {
+    int begun = 0;
+    std::vector<ReplayStep> steps;
+    void begin(const ReplayReport& r) override { begun += r.pairs.size() == 4 ? 1 : 100; }
+    void step(const ReplayStep& s) override { steps.push_back(s); }
+  } sink;
+  UwbLogReader reader(path, sc_.params);
+  const ReplayReport streamed = replay_log(reader, sc_.params, o, &sink);
+  EXPECT_EQ(sink.begun, 1);
+  ASSERT_EQ(sink.steps.size(), mem.steps.size());
+  for (std::size_t k = 0; k < mem.steps.size(); ++k) EXPECT_EQ(sink.steps[k].x_hat, mem.steps[k].x_hat) << k;
+  EXPECT_EQ(streamed.rows, mem.report.rows);
+  EXPECT_EQ(streamed.position_rmse, mem.report.position_rmse);
+  EXPECT_EQ(streamed.error_p95, mem.report.error_p95);
+  EXPECT_EQ(streamed.pairs[2].bias, mem.report.pairs[2].bias);
+  EXPECT_EQ(streamed.pairs[1].truth_residual_std, mem.report.pairs[1].truth_residual_std);
+  EXPECT_TRUE(streamed.error_quantiles_exact);
+  // The statistics by their definitions (statistics.hpp).
+  std::vector<double> errors;
+  for (const auto& s : mem.steps) errors.push_back(s.pos_error);
+  EXPECT_EQ(mem.report.error_p95, quantile(errors, 0.95));
+  ASSERT_EQ(mem.report.truth_rows, static_cast<int>(errors.size())) << "the final row (no vref) has ground truth";
+  const NeesBand band = anees_band(3, static_cast<std::int64_t>(errors.size()));
+  EXPECT_EQ(mem.report.nees_band_lo, band.lo);
+  EXPECT_EQ(mem.report.nees_band_hi, band.hi);
 }
 
 }  // namespace

@@ -6,49 +6,71 @@
 #include <cmath>
 
 #include "relsafe/sim/input_error.hpp"
+#include "relsafe/sim/statistics.hpp"
 
 namespace relsafe {
-
-void chi2_mean_band(int dof, long n, double& lo, double& hi) {
-  const double k = static_cast<double>(dof) * static_cast<double>(n);
-  constexpr double z = 1.959963984540054;
-  auto q = [k](double zz) {
-    const double c = 2.0 / (9.0 * k);
-    const double b = 1.0 - c + zz * std::sqrt(c);
-    return k * b * b * b;
-  };
-  lo = q(-z) / static_cast<double>(n);
-  hi = q(z) / static_cast<double>(n);
-}
-
 namespace {
-double quantile(std::vector<double> v, double p) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const double pos = p * static_cast<double>(v.size() - 1);
-  const std::size_t i = static_cast<std::size_t>(std::floor(pos));
-  const double f = pos - static_cast<double>(i);
-  return i + 1 < v.size() ? v[i] * (1.0 - f) + v[i + 1] * f : v[i];
-}
-}  // namespace
 
-ReplayResult replay_log(const UwbLog& log, const ParameterSet& ps, const ReplayOptions& opt) {
+/// A log in memory, read like a UwbLogReader.
+class MemoryRows {
+ public:
+  explicit MemoryRows(const UwbLog& log) : log_(log) {}
+  const std::string& source() const { return log_.source; }
+  const UwbLogHeader& header() const { return log_.header; }
+  bool has_truth() const { return log_.has_truth; }
+  bool next(UwbLogRow& row) {
+    if (next_ >= log_.rows.size()) {
+      if (log_.rows.empty()) throw InputError(log_.source, "", "expected at least one data row");
+      return false;
+    }
+    row = log_.rows[next_++];
+    return true;
+  }
+  void rewind() { next_ = 0; }
+
+ private:
+  const UwbLog& log_;
+  std::size_t next_ = 0;
+};
+
+/// The constant bias per pair: the mean of d̃ − d(x_true) over the rows with ground truth in the
+/// calibration window (one pass over the rows).
+template <class Rows>
+RangeVector calibrate_bias(Rows& rows, const TagLayout& layout, const ReplayOptions& opt, ReplayReport& rep) {
+  const int nr = layout.num_ranges();
+  std::vector<double> sum(static_cast<std::size_t>(nr), 0.0);
+  std::vector<int> cnt(static_cast<std::size_t>(nr), 0);
+  for (UwbLogRow row; rows.next(row);) {
+    if (!row.truth || !(row.t >= opt.calib_t0 && row.t <= opt.calib_t1)) continue;
+    const RangeVector d_true = ranges(*row.truth, layout);
+    for (int k = 0; k < nr; ++k) {
+      if (!std::isfinite(row.ranges(k))) continue;
+      sum[static_cast<std::size_t>(k)] += row.ranges(k) - d_true(k);
+      ++cnt[static_cast<std::size_t>(k)];
+    }
+  }
+  RangeVector bias = RangeVector::Zero(nr);
+  for (int k = 0; k < nr; ++k) {
+    const auto uk = static_cast<std::size_t>(k);
+    PairReport& pr = rep.pairs[uk];
+    if (cnt[uk] == 0)
+      throw InputError(rows.source(), pr.name,
+                       "expected ground truth and measurements of this pair in the calibration window to calibrate its "
+                       "bias");
+    bias(k) = sum[uk] / cnt[uk];
+    pr.bias = bias(k);
+    pr.bias_samples = cnt[uk];
+  }
+  rows.rewind();
+  return bias;
+}
+
+template <class Rows>
+ReplayReport replay_rows(Rows& rows, const ParameterSet& ps, const ReplayOptions& opt, ReplayStepSink* sink) {
   const TagLayout layout = ps.layout_for(0);
   const int nr = layout.num_ranges();
-  ReplayResult out;
-  ReplayReport& rep = out.report;
-  rep.rows = static_cast<int>(log.rows.size());
-  rep.duration = log.rows.back().t - log.rows.front().t;
-  rep.has_truth = log.has_truth;
-
-  // Prior estimate.
-  RelState x0;
-  if (opt.init) x0 = *opt.init;
-  else if (log.header.init) x0 = *log.header.init;
-  else if (log.rows.front().truth) x0 = *log.rows.front().truth;
-  else
-    throw InputError(log.source, "init",
-                     "expected a prior estimate: --init x,y,psi, a '# init:' header line, or ground truth in the first row");
+  ReplayReport rep;
+  rep.has_truth = rows.has_truth();
 
   // Pair names in layout order.
   rep.pairs.resize(static_cast<std::size_t>(nr));
@@ -56,63 +78,40 @@ ReplayResult replay_log(const UwbLog& log, const ParameterSet& ps, const ReplayO
   for (int m = 0; m < layout.other.cols(); ++m)
     for (int n = 0; n < n1; ++n)
       rep.pairs[static_cast<std::size_t>(layout.range_index(n, m))].name = fmt::format("range_{}_{}", n + 1, n1 + m + 1);
-
-  // Range residuals against ground truth and the bias calibration.
-  RangeVector bias = RangeVector::Zero(nr);
-  {
-    std::vector<double> sum(static_cast<std::size_t>(nr), 0.0), sq(static_cast<std::size_t>(nr), 0.0),
-        cal_sum(static_cast<std::size_t>(nr), 0.0);
-    std::vector<int> cnt(static_cast<std::size_t>(nr), 0), cal_cnt(static_cast<std::size_t>(nr), 0);
-    for (const auto& row : log.rows) {
-      if (!row.truth) continue;
-      const RangeVector d_true = ranges(*row.truth, layout);
-      for (int k = 0; k < nr; ++k) {
-        if (!std::isfinite(row.ranges(k))) continue;
-        const double r = row.ranges(k) - d_true(k);
-        const auto uk = static_cast<std::size_t>(k);
-        sum[uk] += r;
-        sq[uk] += r * r;
-        ++cnt[uk];
-        if (row.t >= opt.calib_t0 && row.t <= opt.calib_t1) {
-          cal_sum[uk] += r;
-          ++cal_cnt[uk];
-        }
-      }
-    }
-    for (int k = 0; k < nr; ++k) {
-      const auto uk = static_cast<std::size_t>(k);
-      PairReport& pr = rep.pairs[uk];
-      if (cnt[uk] > 0) {
-        const double mean = sum[uk] / cnt[uk];
-        pr.truth_residual_mean = mean;
-        pr.truth_residual_std = std::sqrt(std::max(sq[uk] / cnt[uk] - mean * mean, 0.0));
-      }
-      if (opt.calibrate_bias) {
-        if (cal_cnt[uk] == 0)
-          throw InputError(log.source, pr.name,
-                           "expected ground truth and measurements of this pair in the calibration window to "
-                           "calibrate its bias");
-        bias(k) = cal_sum[uk] / cal_cnt[uk];
-        pr.bias = bias(k);
-        pr.bias_samples = cal_cnt[uk];
-      }
-    }
-  }
-
-  RelativeEkf ekf(layout, opt.ekf, x0, opt.P0);
+  const RangeVector bias = opt.calibrate_bias ? calibrate_bias(rows, layout, opt, rep) : RangeVector::Zero(nr);
   rep.families.reserve(opt.families.size());
   for (Family f : opt.families) rep.families.push_back(FamilyReport{f});
-  std::vector<double> errors, head_sq, nees;
-  std::vector<double> inn_sum(static_cast<std::size_t>(nr), 0.0), inn_sq(static_cast<std::size_t>(nr), 0.0);
-  out.steps.reserve(log.rows.size());
-  for (std::size_t i = 0; i < log.rows.size(); ++i) {
-    const UwbLogRow& row = log.rows[i];
-    if (i > 0) {
-      const UwbLogRow& prev = log.rows[i - 1];
-      ekf.predict(prev.u1, prev.u2, row.t - prev.t);  // ZOH of the previous row's velocities
-    }
-    ReplayStep st;
+  if (sink) sink->begin(rep);
+
+  UwbLogRow row, prev;
+  if (!rows.next(row)) throw InputError(rows.source(), "", "expected at least one data row");
+  // Prior estimate.
+  RelState x0;
+  if (opt.init) x0 = *opt.init;
+  else if (rows.header().init) x0 = *rows.header().init;
+  else if (row.truth) x0 = *row.truth;
+  else
+    throw InputError(rows.source(), "init",
+                     "expected a prior estimate: --init x,y,psi, a '# init:' header line, or ground truth in the first row");
+
+  RelativeEkf ekf(layout, opt.ekf, x0, opt.P0);
+  RunningStats err, head, nees;
+  QuantileSketch err_quantiles;  // bounded memory (statistics.hpp)
+  std::vector<RunningStats> innovation(static_cast<std::size_t>(nr)), residual(static_cast<std::size_t>(nr));
+  const double t_first = row.t;
+  ReplayStep st;
+  st.family.resize(opt.families.size());
+  for (bool first = true;; first = false) {
+    if (!first) ekf.predict(prev.u1, prev.u2, row.t - prev.t);  // ZOH of the previous row's velocities
+    ++rep.rows;
+    rep.duration = row.t - t_first;
     st.t = row.t;
+    // Range residuals against ground truth (before any bias correction).
+    if (row.truth) {
+      const RangeVector d_true = ranges(*row.truth, layout);
+      for (int k = 0; k < nr; ++k)
+        if (std::isfinite(row.ranges(k))) residual[static_cast<std::size_t>(k)].add(row.ranges(k) - d_true(k));
+    }
     const RangeVector d = row.ranges - bias;
     RangeMask valid(nr);
     for (int k = 0; k < nr; ++k) valid(k) = std::isfinite(d(k));
@@ -131,20 +130,21 @@ ReplayResult replay_log(const UwbLog& log, const ParameterSet& ps, const ReplayO
         continue;
       }
       ++pr.used;
-      inn_sum[static_cast<std::size_t>(k)] += st.innovation(k);
-      inn_sq[static_cast<std::size_t>(k)] += st.innovation(k) * st.innovation(k);
+      innovation[static_cast<std::size_t>(k)].add(st.innovation(k));
     }
     ekf.update(d, valid);
     st.x_hat = ekf.state();
     st.P = ekf.covariance();
     st.truth = row.truth;
+    st.pos_error = st.heading_error = st.nees = NAN;
     if (row.truth) {
       st.pos_error = (row.truth->head<2>() - st.x_hat.head<2>()).norm();
       st.heading_error = wrap_angle((*row.truth)(2) - st.x_hat(2));
       st.nees = ekf.nees(*row.truth);
-      errors.push_back(st.pos_error);
-      head_sq.push_back(st.heading_error * st.heading_error);
-      nees.push_back(st.nees);
+      err.add(st.pos_error);
+      err_quantiles.add(st.pos_error);
+      head.add(st.heading_error);
+      nees.add(st.nees);
     }
 
     // Open-loop analysis of each family at this estimate.
@@ -185,34 +185,60 @@ ReplayResult replay_log(const UwbLog& log, const ParameterSet& ps, const ReplayO
       fr.infeasible_steps += fs.infeasible;
       fr.true_violation_steps += fs.true_violation;
       if (fs.active) fr.max_constraint_value = std::max(fr.max_constraint_value, fs.constraint_value);
-      st.family.push_back(fs);
+      st.family[f] = fs;
     }
-    out.steps.push_back(std::move(st));
+    if (sink) sink->step(st);
+    std::swap(prev, row);
+    if (!rows.next(row)) break;
   }
 
   for (int k = 0; k < nr; ++k) {
     PairReport& pr = rep.pairs[static_cast<std::size_t>(k)];
-    if (pr.used > 0) {
-      pr.innovation_mean = inn_sum[static_cast<std::size_t>(k)] / pr.used;
-      pr.innovation_rms = std::sqrt(inn_sq[static_cast<std::size_t>(k)] / pr.used);
+    const RunningStats& in = innovation[static_cast<std::size_t>(k)];
+    if (in.count() > 0) {
+      pr.innovation_mean = in.mean();
+      pr.innovation_rms = in.rms();
+    }
+    const RunningStats& r = residual[static_cast<std::size_t>(k)];
+    if (r.count() > 0) {
+      const double mean = r.mean(), ms = r.mean_square();
+      pr.truth_residual_mean = mean;
+      pr.truth_residual_std = std::sqrt(std::max(ms - mean * mean, 0.0));
     }
   }
-  rep.truth_rows = static_cast<int>(errors.size());
-  if (!errors.empty()) {
-    double sq = 0.0, hs = 0.0, ns = 0.0;
-    for (double e : errors) sq += e * e;
-    for (double h : head_sq) hs += h;
-    for (double n : nees) ns += n;
-    const double n = static_cast<double>(errors.size());
-    rep.position_rmse = std::sqrt(sq / n);
-    rep.heading_rmse = std::sqrt(hs / n);
-    rep.nees_mean = ns / n;
-    chi2_mean_band(3, static_cast<long>(errors.size()), rep.nees_band_lo, rep.nees_band_hi);
-    rep.error_max = *std::max_element(errors.begin(), errors.end());
-    rep.error_p50 = quantile(errors, 0.50);
-    rep.error_p95 = quantile(errors, 0.95);
-    rep.error_p99 = quantile(errors, 0.99);
+  rep.truth_rows = static_cast<int>(err.count());
+  if (err.count() > 0) {
+    rep.position_rmse = err.rms();
+    rep.heading_rmse = head.rms();
+    rep.nees_mean = nees.mean();
+    const NeesBand band = anees_band(3, err.count());
+    rep.nees_band_lo = band.lo;
+    rep.nees_band_hi = band.hi;
+    rep.error_max = err.max();
+    rep.error_p50 = err_quantiles.quantile(0.50);
+    rep.error_p95 = err_quantiles.quantile(0.95);
+    rep.error_p99 = err_quantiles.quantile(0.99);
+    rep.error_quantiles_exact = err_quantiles.exact();
   }
+  return rep;
+}
+
+}  // namespace
+
+ReplayReport replay_log(UwbLogReader& log, const ParameterSet& ps, const ReplayOptions& opt, ReplayStepSink* sink) {
+  return replay_rows(log, ps, opt, sink);
+}
+
+ReplayResult replay_log(const UwbLog& log, const ParameterSet& ps, const ReplayOptions& opt) {
+  struct Collector final : ReplayStepSink {
+    std::vector<ReplayStep> steps;
+    void step(const ReplayStep& s) override { steps.push_back(s); }
+  } collector;
+  collector.steps.reserve(log.rows.size());
+  MemoryRows rows(log);
+  ReplayResult out;
+  out.report = replay_rows(rows, ps, opt, &collector);
+  out.steps = std::move(collector.steps);
   return out;
 }
 

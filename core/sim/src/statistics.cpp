@@ -21,9 +21,7 @@ double quantile(std::span<double> values, double q) {
   return values[k];
 }
 
-double RunningStats::rms() const {
-  return n_ > 0 ? std::sqrt(sum_sq_ / static_cast<double>(n_)) : std::numeric_limits<double>::quiet_NaN();
-}
+double RunningStats::rms() const { return std::sqrt(mean_square()); }
 
 // ---- QuantileSketch ----------------------------------------------------------------------------
 

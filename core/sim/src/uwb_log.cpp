@@ -2,216 +2,391 @@
 
 #include <fmt/format.h>
 
+#include <array>
+#include <cctype>
+#include <charconv>
 #include <cmath>
-#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <map>
-#include <sstream>
+#include <string_view>
 
 #include "relsafe/sim/input_error.hpp"
 
 namespace relsafe {
 namespace {
 
-std::vector<std::string> split_csv(const std::string& line) {
-  std::vector<std::string> cells;
-  std::string cur;
-  for (char c : line) {
-    if (c == ',') {
-      cells.push_back(cur);
-      cur.clear();
-    } else if (c != '\r') {
-      cur += c;
-    }
+std::string_view trim(std::string_view s) {
+  const auto b = s.find_first_not_of(" \t\r");
+  if (b == std::string_view::npos) return {};
+  const auto e = s.find_last_not_of(" \t\r");
+  return s.substr(b, e - b + 1);
+}
+
+/// Cells of a CSV line, trimmed (no quoting: the format has none).
+void split_csv(std::string_view line, std::vector<std::string_view>& cells) {
+  cells.clear();
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t comma = line.find(',', start);
+    cells.push_back(trim(line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
+    if (comma == std::string_view::npos) return;
+    start = comma + 1;
   }
-  cells.push_back(cur);
-  for (auto& s : cells) {  // trim
-    const auto b = s.find_first_not_of(" \t");
-    const auto e = s.find_last_not_of(" \t");
-    s = b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
-  }
-  return cells;
 }
 
 std::string where(const std::string& path, int line, int col = 0) {
   return col > 0 ? fmt::format("{}:{}:{}", path, line, col) : fmt::format("{}:{}", path, line);
 }
 
-bool parse_double(const std::string& s, double& out) {
+/// A finite number written in full (an optional leading '+').
+bool parse_double(std::string_view s, double& out) {
+  if (!s.empty() && s.front() == '+') s.remove_prefix(1);
   if (s.empty()) return false;
-  char* end = nullptr;
-  out = std::strtod(s.c_str(), &end);
-  return end == s.c_str() + s.size();
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
+  return ec == std::errc() && end == s.data() + s.size() && std::isfinite(out);
 }
 
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  const auto e = s.find_last_not_of(" \t\r");
-  return b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
+bool is_word(std::string_view s) {
+  if (s.empty()) return false;
+  for (char c : s)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.')) return false;
+  return true;
 }
 
-void parse_header_line(const std::string& text, UwbLogHeader& h, const std::string& path, int line) {
+constexpr const char* kVersionTag = "relsafe-uwb-log";
+constexpr const char* kHeaderForms =
+    "a header line is '# key: value' with key params, ekf or init, or the version line '# relsafe-uwb-log 1'; "
+    "free comments start with '##'";
+
+/// Lines of a log within the limits: line length, number of lines, bytes.
+class LineReader {
+ public:
+  LineReader(const std::string& path, const UwbLogLimits& limits) : path_(path), limits_(limits) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec)) throw InputError(path, "", "expected a log file, got a directory");
+    in_.open(path, std::ios::binary);
+    if (!in_) throw InputError(path, "", "cannot open the log for reading");
+    buf_.resize(limits.max_line_bytes + 2);
+  }
+  /// The next line without its newline (and a trailing '\r'); false at the end of the file.
+  bool next(std::string_view& line) {
+    in_.getline(buf_.data(), static_cast<std::streamsize>(buf_.size()));
+    const std::streamsize got = in_.gcount();
+    if (got == 0 && (in_.eof() || in_.fail())) return false;
+    ++line_no_;
+    bytes_ += got;
+    if (line_no_ > limits_.max_lines)
+      throw InputError(where(path_, line_no_), "",
+                       fmt::format("expected at most {} lines in a log (split a longer recording)", limits_.max_lines));
+    if (bytes_ > limits_.max_bytes)
+      throw InputError(where(path_, line_no_), "",
+                       fmt::format("expected at most {} bytes in a log (split a longer recording)", limits_.max_bytes));
+    std::size_t n = static_cast<std::size_t>(got);
+    const bool newline = !in_.fail() && !in_.eof();  // the delimiter was extracted
+    if (newline) --n;
+    if (in_.fail() && !in_.eof()) n = buf_.size();   // the buffer filled before the end of the line
+    if (n > limits_.max_line_bytes)
+      throw InputError(where(path_, line_no_), "",
+                       fmt::format("expected lines of at most {} bytes (is this a UWB log?)", limits_.max_line_bytes));
+    if (n > 0 && buf_[n - 1] == '\r') --n;
+    line = std::string_view(buf_.data(), n);
+    return true;
+  }
+  int line_no() const { return line_no_; }
+  /// Remembers the position after the current line, to come back to it.
+  void mark() {
+    mark_pos_ = in_.tellg();
+    mark_line_ = line_no_;
+    mark_bytes_ = bytes_;
+  }
+  bool back_to_mark() {
+    if (mark_pos_ < 0) return false;
+    in_.clear();
+    in_.seekg(mark_pos_);
+    line_no_ = mark_line_;
+    bytes_ = mark_bytes_;
+    return static_cast<bool>(in_);
+  }
+
+ private:
+  std::string path_;
+  UwbLogLimits limits_;
+  std::ifstream in_;
+  std::vector<char> buf_;
+  int line_no_ = 0;
+  std::int64_t bytes_ = 0;
+  std::streampos mark_pos_ = -1;
+  int mark_line_ = 0;
+  std::int64_t mark_bytes_ = 0;
+};
+
+/// Header lines seen so far (each key at most once), with their line numbers.
+struct HeaderState {
+  std::map<std::string, int, std::less<>> seen;
+};
+
+/// A position in a header line, as file:line:column (1-based).
+struct HeaderLine {
+  const std::string& path;
+  int line;
+  std::string_view text;  ///< the whole line, starting with '#'
+  std::string at(std::string_view part) const {
+    return where(path, line, static_cast<int>(part.data() - text.data()) + 1);
+  }
+};
+
+void parse_ekf_entries(std::string_view value, UwbLogHeader& h, const HeaderLine& hl) {
+  std::map<std::string, bool, std::less<>> given;
+  std::size_t pos = 0;
+  while (pos < value.size()) {
+    const std::size_t b = value.find_first_not_of(" \t", pos);
+    if (b == std::string_view::npos) break;
+    const std::size_t e = value.find_first_of(" \t", b);
+    const std::string_view item = value.substr(b, e == std::string_view::npos ? std::string_view::npos : e - b);
+    pos = e == std::string_view::npos ? value.size() : e;
+    const auto eq = item.find('=');
+    const std::string_view k = item.substr(0, eq);
+    if (eq == std::string_view::npos || !(k == "Q" || k == "V" || k == "P0" || k == "beta"))
+      throw InputError(hl.at(item), "ekf",
+                       fmt::format("expected entries key=number with key Q, V, P0 or beta, got '{}'", item));
+    const std::string key = fmt::format("ekf.{}", k);
+    if (given[std::string(k)]) throw InputError(hl.at(item), key, "expected each of Q, V, P0, beta at most once");
+    given[std::string(k)] = true;
+    double v = 0.0;
+    const bool positive = k == "V" || k == "P0";
+    const std::string_view number = item.substr(eq + 1);
+    if (!parse_double(number, v) || (positive ? !(v > 0.0) : !(v >= 0.0)))
+      throw InputError(hl.at(number), key,
+                       fmt::format("expected a finite number {} 0, got '{}'", positive ? ">" : ">=", number));
+    if (k == "Q") h.Q = v;
+    else if (k == "V") h.V = v;
+    else if (k == "P0") h.P0 = v;
+    else h.beta = v;
+  }
+}
+
+/// One header line (starting with '#', not '##').
+void parse_header_line(std::string_view line, UwbLogHeader& h, HeaderState& st, const std::string& path, int line_no) {
+  const HeaderLine hl{path, line_no, line};
+  const std::string_view text = trim(line.substr(1));
+  if (text.substr(0, std::string_view(kVersionTag).size()) == kVersionTag) {
+    if (st.seen.count(kVersionTag))
+      throw InputError(hl.at(text), kVersionTag,
+                       fmt::format("given twice (first on line {})", st.seen.find(kVersionTag)->second));
+    st.seen.emplace(kVersionTag, line_no);
+    const std::string_view version = trim(text.substr(std::string_view(kVersionTag).size()));
+    if (version != "1") throw InputError(hl.at(text), kVersionTag, fmt::format("expected version 1, got '{}'", version));
+    return;
+  }
   const auto colon = text.find(':');
-  if (colon == std::string::npos) return;  // free comment
-  const std::string key = trim(text.substr(0, colon));
-  const std::string value = trim(text.substr(colon + 1));
+  const std::string_view key = colon == std::string_view::npos ? std::string_view() : trim(text.substr(0, colon));
+  if (!is_word(key))
+    throw InputError(where(path, line_no), "", fmt::format("expected a header line, got '{}': {}", line, kHeaderForms));
+  if (key != "params" && key != "ekf" && key != "init")
+    throw InputError(hl.at(key), std::string(key), fmt::format("unknown header key: {}", kHeaderForms));
+  if (const auto it = st.seen.find(key); it != st.seen.end())
+    throw InputError(hl.at(key), std::string(key), fmt::format("given twice (first on line {})", it->second));
+  st.seen.emplace(std::string(key), line_no);
+  const std::string_view value = trim(text.substr(colon + 1));
   if (key == "params") {
-    h.params_file = value;
+    if (value.empty()) throw InputError(hl.at(key), "params", "expected the parameter set's file name");
+    h.params_file = std::string(value);
   } else if (key == "ekf") {
-    std::istringstream in(value);
-    std::string item;
-    while (in >> item) {
-      const auto eq = item.find('=');
-      double v = 0.0;
-      if (eq == std::string::npos || !parse_double(item.substr(eq + 1), v) || !(v >= 0.0))
-        throw InputError(where(path, line), "ekf", "expected entries key=number >= 0 (Q, V, P0, beta), got '" + item + "'");
-      const std::string k = item.substr(0, eq);
-      if (k == "Q") h.Q = v;
-      else if (k == "V") h.V = v;
-      else if (k == "P0") h.P0 = v;
-      else if (k == "beta") h.beta = v;
-      else throw InputError(where(path, line), "ekf", "expected one of Q, V, P0, beta, got '" + k + "'");
-    }
-  } else if (key == "init") {
-    const auto cells = split_csv(value);
+    parse_ekf_entries(value, h, hl);
+  } else {
+    std::vector<std::string_view> cells;
+    split_csv(value, cells);
     RelState x;
-    if (cells.size() != 3) throw InputError(where(path, line), "init", "expected x,y,psi");
-    for (int i = 0; i < 3; ++i)
-      if (!parse_double(cells[static_cast<std::size_t>(i)], x(i)) || !std::isfinite(x(i)))
-        throw InputError(where(path, line), "init", "expected three finite numbers x,y,psi");
+    bool ok = cells.size() == 3;
+    for (int i = 0; ok && i < 3; ++i) ok = parse_double(cells[static_cast<std::size_t>(i)], x(i));
+    if (!ok)
+      throw InputError(value.empty() ? hl.at(key) : hl.at(value), "init",
+                       fmt::format("expected three finite numbers x,y,psi, got '{}'", value));
     h.init = x;
   }
 }
 
-}  // namespace
-
-std::string uwb_log_params_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "", "cannot open the log for reading");
-  std::string line;
-  UwbLogHeader h;
-  int n = 0;
-  while (std::getline(in, line) && !line.empty() && line[0] == '#') parse_header_line(line.substr(1), h, path, ++n);
-  return h.params_file;
+/// Reads the header lines; returns false at the end of the file, else `line` is the column line.
+bool read_header(LineReader& lines, UwbLogHeader& h, const std::string& path, std::string_view& line) {
+  HeaderState st;
+  while (lines.next(line)) {
+    if (trim(line).empty() || line.substr(0, 2) == "##") continue;
+    if (line.front() != '#') return true;
+    parse_header_line(line, h, st, path, lines.line_no());
+  }
+  return false;
 }
 
-UwbLog read_uwb_log(const std::string& path, const ParameterSet& ps) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "", "cannot open the log for reading");
-  UwbLog log;
-  log.source = path;
-  const int n1 = static_cast<int>(ps.tags1.cols()), n2 = static_cast<int>(ps.tags2.cols());
-  const TagLayout layout = ps.layout_for(0);
+enum Role { time, range, v1x, v1y, w1, v2x, v2y, w2, p12x, p12y, psi12, x1, y1, psi1, x2, y2, psi2, vref1x, vref1y, kRoles };
 
-  enum Role { time, range, v1x, v1y, w1, v2x, v2y, w2, p12x, p12y, psi12, x1, y1, psi1, x2, y2, psi2, vref1x, vref1y };
-  const std::map<std::string, Role> named = {
-      {"t", time},     {"v1x", v1x},     {"v1y", v1y},     {"w1", w1},   {"v2x", v2x},
-      {"v2y", v2y},    {"w2", w2},       {"p12x", p12x},   {"p12y", p12y}, {"psi12", psi12},
-      {"x1", x1},      {"y1", y1},       {"psi1", psi1},   {"x2", x2},   {"y2", y2},
-      {"psi2", psi2},  {"vref1x", vref1x}, {"vref1y", vref1y}};
+bool optional_role(Role r) { return r >= p12x; }  // ground truth and vref may be blank (a row without them)
+
+}  // namespace
+
+struct UwbLogReader::Impl {
+  Impl(const std::string& path, const UwbLogLimits& limits) : lines(path, limits) {}
+  LineReader lines;
   std::vector<Role> roles;
   std::vector<int> range_index;  // per column, or -1
-  std::string line;
-  int line_no = 0;
-  bool have_columns = false;
-  std::map<Role, bool> seen;
+  std::vector<std::string> names;
+  std::array<bool, kRoles> seen{};
+  std::vector<std::string_view> cells;
   double t_prev = -INFINITY;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty()) continue;
-    if (line[0] == '#') {
-      if (!have_columns) parse_header_line(line.substr(1), log.header, path, line_no);
-      continue;
-    }
-    const auto cells = split_csv(line);
-    if (!have_columns) {
-      for (std::size_t c = 0; c < cells.size(); ++c) {
-        const std::string& name = cells[c];
-        const int col = static_cast<int>(c) + 1;
-        int n = 0, m = 0;
-        if (std::sscanf(name.c_str(), "range_%d_%d", &n, &m) == 2 && name == fmt::format("range_{}_{}", n, m)) {
-          if (n < 1 || n > n1 || m <= n1 || m > n1 + n2)
-            throw InputError(where(path, line_no, col), name,
-                             fmt::format("a range column range_n_m with n in 1..{} (robot 1's tags) and m in {}..{} "
-                                         "(robot 2's tags) of parameter set {}",
-                                         n1, n1 + 1, n1 + n2, ps.source));
-          roles.push_back(range);
-          range_index.push_back(layout.range_index(n - 1, m - n1 - 1));
-          log.range_columns.push_back(name);
-          continue;
-        }
-        const auto it = named.find(name);
-        if (it == named.end())
+  bool any_row = false;
+};
+
+UwbLogReader::UwbLogReader(const std::string& path, const ParameterSet& ps, const UwbLogLimits& limits)
+    : path_(path), impl_(new Impl(path, limits)) {
+  try {
+    Impl& m = *impl_;
+    std::string_view line;
+    if (!read_header(m.lines, header_, path, line))
+      throw InputError(path, "", "expected a column line (t, range_n_m, ..., v1x, ...)");
+    const int line_no = m.lines.line_no();
+    const int n1 = static_cast<int>(ps.tags1.cols()), n2 = static_cast<int>(ps.tags2.cols());
+    const TagLayout layout = ps.layout_for(0);
+    num_ranges_ = layout.num_ranges();
+    const std::map<std::string_view, Role> named = {
+        {"t", time},     {"v1x", v1x},     {"v1y", v1y},     {"w1", w1},   {"v2x", v2x},
+        {"v2y", v2y},    {"w2", w2},       {"p12x", p12x},   {"p12y", p12y}, {"psi12", psi12},
+        {"x1", x1},      {"y1", y1},       {"psi1", psi1},   {"x2", x2},   {"y2", y2},
+        {"psi2", psi2},  {"vref1x", vref1x}, {"vref1y", vref1y}};
+    split_csv(line, m.cells);
+    for (std::size_t c = 0; c < m.cells.size(); ++c) {
+      const std::string name(m.cells[c]);
+      const int col = static_cast<int>(c) + 1;
+      m.names.push_back(name);
+      int n = 0, mm = 0;
+      if (std::sscanf(name.c_str(), "range_%d_%d", &n, &mm) == 2 && name == fmt::format("range_{}_{}", n, mm)) {
+        if (n < 1 || n > n1 || mm <= n1 || mm > n1 + n2)
           throw InputError(where(path, line_no, col), name,
-                           "expected a known column: t, range_n_m, v1x, v1y, w1, v2x, v2y, w2, p12x, p12y, psi12, "
-                           "x1, y1, psi1, x2, y2, psi2, vref1x, vref1y");
-        if (seen[it->second]) throw InputError(where(path, line_no, col), name, "expected each column once");
-        seen[it->second] = true;
-        roles.push_back(it->second);
-        range_index.push_back(-1);
-      }
-      for (const char* req : {"t", "v1x", "v1y", "w1", "v2x", "v2y", "w2"})
-        if (!seen[named.at(req)])
-          throw InputError(where(path, line_no), req, "expected this column in the column line");
-      if (log.range_columns.empty()) throw InputError(where(path, line_no), "range_n_m", "expected at least one range column");
-      const bool rel = seen[p12x] || seen[p12y] || seen[psi12];
-      const bool world = seen[x1] || seen[y1] || seen[psi1] || seen[x2] || seen[y2] || seen[psi2];
-      if (rel && !(seen[p12x] && seen[p12y] && seen[psi12]))
-        throw InputError(where(path, line_no), "p12x", "expected all of p12x, p12y, psi12 for relative ground truth");
-      if (world && !(seen[x1] && seen[y1] && seen[psi1] && seen[x2] && seen[y2] && seen[psi2]))
-        throw InputError(where(path, line_no), "x1", "expected all of x1, y1, psi1, x2, y2, psi2 for world ground truth");
-      if (seen[vref1x] != seen[vref1y]) throw InputError(where(path, line_no), "vref1x", "expected both vref1x and vref1y");
-      log.has_truth = rel || world;
-      log.has_vref = seen[vref1x];
-      have_columns = true;
-      continue;
-    }
-    if (cells.size() != roles.size())
-      throw InputError(where(path, line_no), "",
-                       fmt::format("expected {} cells as in the column line, got {}", roles.size(), cells.size()));
-    UwbLogRow row;
-    row.ranges = RangeVector::Constant(layout.num_ranges(), NAN);
-    double v[19];
-    for (double& x : v) x = NAN;
-    bool any_truth_missing = false;
-    for (std::size_t c = 0; c < cells.size(); ++c) {
-      double x = NAN;
-      const bool blank = cells[c].empty() || cells[c] == "nan" || cells[c] == "NaN";
-      if (!blank && (!parse_double(cells[c], x) || !std::isfinite(x)))
-        throw InputError(where(path, line_no, static_cast<int>(c) + 1), "",
-                         "expected a number (or an empty cell for a missing range), got '" + cells[c] + "'");
-      if (roles[c] == range) {
-        row.ranges(range_index[c]) = x;
+                           fmt::format("a range column range_n_m with n in 1..{} (robot 1's tags) and m in {}..{} "
+                                       "(robot 2's tags) of parameter set {}",
+                                       n1, n1 + 1, n1 + n2, ps.source));
+        m.roles.push_back(range);
+        m.range_index.push_back(layout.range_index(n - 1, mm - n1 - 1));
+        range_columns_.push_back(name);
         continue;
       }
-      if (blank && roles[c] != p12x && roles[c] != p12y && roles[c] != psi12 && roles[c] != x1 && roles[c] != y1 &&
-          roles[c] != psi1 && roles[c] != x2 && roles[c] != y2 && roles[c] != psi2 && roles[c] != vref1x &&
-          roles[c] != vref1y)
-        throw InputError(where(path, line_no, static_cast<int>(c) + 1), "", "expected a number in this column");
-      if (blank) any_truth_missing = true;
-      v[roles[c]] = x;
+      const auto it = named.find(name);
+      if (it == named.end())
+        throw InputError(where(path, line_no, col), name,
+                         "expected a known column: t, range_n_m, v1x, v1y, w1, v2x, v2y, w2, p12x, p12y, psi12, "
+                         "x1, y1, psi1, x2, y2, psi2, vref1x, vref1y");
+      if (m.seen[it->second]) throw InputError(where(path, line_no, col), name, "expected each column once");
+      m.seen[it->second] = true;
+      m.roles.push_back(it->second);
+      m.range_index.push_back(-1);
     }
-    row.t = v[time];
-    if (!(row.t > t_prev))
-      throw InputError(where(path, line_no, 1), "t",
-                       fmt::format("expected strictly increasing time stamps (previous {:g}, got {:g})", t_prev, row.t));
-    t_prev = row.t;
-    row.u1 = Twist2{Vec2(v[v1x], v[v1y]), v[w1]};
-    row.u2 = Twist2{Vec2(v[v2x], v[v2y]), v[w2]};
-    if (log.has_truth && !any_truth_missing) {
-      if (seen[p12x]) {
-        row.truth = RelState(v[p12x], v[p12y], v[psi12]);
-      } else {
-        row.truth = relative_state(Pose2{Vec2(v[x1], v[y1]), v[psi1]}, Pose2{Vec2(v[x2], v[y2]), v[psi2]});
-      }
-    }
-    if (log.has_vref && std::isfinite(v[vref1x]) && std::isfinite(v[vref1y])) row.vref1 = Vec2(v[vref1x], v[vref1y]);
-    log.rows.push_back(row);
+    for (const char* req : {"t", "v1x", "v1y", "w1", "v2x", "v2y", "w2"})
+      if (!m.seen[named.at(req)]) throw InputError(where(path, line_no), req, "expected this column in the column line");
+    if (range_columns_.empty()) throw InputError(where(path, line_no), "range_n_m", "expected at least one range column");
+    const auto& seen = m.seen;
+    const bool rel = seen[p12x] || seen[p12y] || seen[psi12];
+    const bool world = seen[x1] || seen[y1] || seen[psi1] || seen[x2] || seen[y2] || seen[psi2];
+    if (rel && !(seen[p12x] && seen[p12y] && seen[psi12]))
+      throw InputError(where(path, line_no), "p12x", "expected all of p12x, p12y, psi12 for relative ground truth");
+    if (world && !(seen[x1] && seen[y1] && seen[psi1] && seen[x2] && seen[y2] && seen[psi2]))
+      throw InputError(where(path, line_no), "x1", "expected all of x1, y1, psi1, x2, y2, psi2 for world ground truth");
+    if (rel && world) throw InputError(where(path, line_no), "x1", "expected one form of ground truth, p12* or world poses");
+    if (seen[vref1x] != seen[vref1y]) throw InputError(where(path, line_no), "vref1x", "expected both vref1x and vref1y");
+    has_truth_ = rel || world;
+    has_vref_ = seen[vref1x];
+    m.lines.mark();
+  } catch (...) {
+    delete impl_;
+    throw;
   }
-  if (!have_columns) throw InputError(path, "", "expected a column line (t, range_n_m, ..., v1x, ...)");
-  if (log.rows.empty()) throw InputError(path, "", "expected at least one data row");
+}
+
+UwbLogReader::~UwbLogReader() { delete impl_; }
+
+void UwbLogReader::rewind() {
+  if (!impl_->lines.back_to_mark())
+    throw InputError(path_, "", "expected a regular file (the log is read twice: for the bias calibration, then to replay)");
+  impl_->t_prev = -INFINITY;
+}
+
+bool UwbLogReader::next(UwbLogRow& row) {
+  Impl& m = *impl_;
+  std::string_view line;
+  for (;;) {
+    if (!m.lines.next(line)) {
+      if (!m.any_row) throw InputError(path_, "", "expected at least one data row");
+      return false;
+    }
+    if (trim(line).empty() || line.substr(0, 2) == "##") continue;
+    if (line.front() == '#')
+      throw InputError(where(path_, m.lines.line_no()), "",
+                       "expected a data row: header lines go before the column line; free comments start with '##'");
+    break;
+  }
+  const int line_no = m.lines.line_no();
+  split_csv(line, m.cells);
+  if (m.cells.size() != m.roles.size())
+    throw InputError(where(path_, line_no), "",
+                     fmt::format("expected {} cells as in the column line, got {}", m.roles.size(), m.cells.size()));
+  row.ranges = RangeVector::Constant(num_ranges_, NAN);
+  row.truth.reset();
+  row.vref1.reset();
+  std::array<double, kRoles> v;
+  v.fill(NAN);
+  bool any_truth_missing = false;
+  for (std::size_t c = 0; c < m.cells.size(); ++c) {
+    const std::string_view cell = m.cells[c];
+    const Role role = m.roles[c];
+    const int col = static_cast<int>(c) + 1;
+    double x = NAN;
+    const bool blank = cell.empty() || cell == "nan" || cell == "NaN";
+    if (!blank && !parse_double(cell, x))
+      throw InputError(where(path_, line_no, col), m.names[c],
+                       fmt::format("expected a number, finite (or an empty cell for a missing range), got '{}'", cell));
+    if (role == range) {
+      if (x < 0.0)
+        throw InputError(where(path_, line_no, col), m.names[c], fmt::format("expected a range >= 0 m, got '{}'", cell));
+      row.ranges(m.range_index[c]) = x;
+      continue;
+    }
+    if (blank && !optional_role(role))
+      throw InputError(where(path_, line_no, col), m.names[c], "expected a number in this column");
+    if (blank && role != vref1x && role != vref1y) any_truth_missing = true;
+    v[role] = x;
+  }
+  row.t = v[time];
+  if (!(row.t > m.t_prev))
+    throw InputError(where(path_, line_no, 1), "t",
+                     fmt::format("expected strictly increasing time stamps (previous {:g}, got {:g})", m.t_prev, row.t));
+  m.t_prev = row.t;
+  m.any_row = true;
+  row.u1 = Twist2{Vec2(v[v1x], v[v1y]), v[w1]};
+  row.u2 = Twist2{Vec2(v[v2x], v[v2y]), v[w2]};
+  if (has_truth_ && !any_truth_missing) {
+    if (m.seen[p12x]) row.truth = RelState(v[p12x], v[p12y], v[psi12]);
+    else row.truth = relative_state(Pose2{Vec2(v[x1], v[y1]), v[psi1]}, Pose2{Vec2(v[x2], v[y2]), v[psi2]});
+  }
+  if (has_vref_ && std::isfinite(v[vref1x]) && std::isfinite(v[vref1y])) row.vref1 = Vec2(v[vref1x], v[vref1y]);
+  return true;
+}
+
+UwbLog read_uwb_log(const std::string& path, const ParameterSet& ps, const UwbLogLimits& limits) {
+  UwbLogReader reader(path, ps, limits);
+  UwbLog log;
+  log.source = path;
+  log.header = reader.header();
+  log.range_columns = reader.range_columns();
+  log.has_truth = reader.has_truth();
+  log.has_vref = reader.has_vref();
+  for (UwbLogRow row; reader.next(row);) log.rows.push_back(row);
   return log;
+}
+
+std::string uwb_log_params_file(const std::string& path, const UwbLogLimits& limits) {
+  LineReader lines(path, limits);
+  UwbLogHeader h;
+  std::string_view line;
+  read_header(lines, h, path, line);
+  return h.params_file;
 }
 
 std::string uwb_log_header(const ParameterSet& ps, const UwbLogHeader& h, bool with_truth, bool with_vref) {

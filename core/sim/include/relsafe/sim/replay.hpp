@@ -68,8 +68,11 @@ struct ReplayReport {
   bool has_truth = false;
   int truth_rows = 0;
   double position_rmse = NAN, heading_rmse = NAN;
-  double nees_mean = NAN, nees_band_lo = NAN, nees_band_hi = NAN;  ///< 95% band of the mean for a consistent filter
-  double error_max = NAN, error_p50 = NAN, error_p95 = NAN, error_p99 = NAN;  ///< of ‖e‖: the empirical γ
+  double nees_mean = NAN, nees_band_lo = NAN, nees_band_hi = NAN;  ///< 95% band of the mean (anees_band)
+  /// Of ‖e‖ (the empirical γ): max, and the quantiles of statistics.hpp — exact up to
+  /// QuantileSketch::kExactCapacity rows with ground truth, beyond that at most 0.39 % above.
+  double error_max = NAN, error_p50 = NAN, error_p95 = NAN, error_p99 = NAN;
+  bool error_quantiles_exact = true;
   int rejected = 0;
   std::vector<PairReport> pairs;
   std::vector<FamilyReport> families;
@@ -80,10 +83,21 @@ struct ReplayResult {
   std::vector<ReplayStep> steps;
 };
 
-/// Throws InputError when no prior estimate can be found (no option, no header, no ground truth).
-ReplayResult replay_log(const UwbLog& log, const ParameterSet& ps, const ReplayOptions& opt);
+/// Receives each replayed row as it is computed (the streamed replay keeps no rows).
+class ReplayStepSink {
+ public:
+  virtual ~ReplayStepSink() = default;
+  /// Once, before the first row: the report's pair names, calibrated biases and families.
+  virtual void begin(const ReplayReport& report) { (void)report; }
+  virtual void step(const ReplayStep& step) = 0;
+};
 
-/// Two-sided 95% band for the mean of n independent χ²_dof samples (Wilson–Hilferty).
-void chi2_mean_band(int dof, long n, double& lo, double& hi);
+/// Replays a log row by row as `log` reads it (twice when calibrating the bias); each row's result
+/// goes to `sink` (may be null). The memory does not grow with the rows (docs/replay.md).
+/// Throws InputError when no prior estimate can be found (no option, no header, no ground truth).
+ReplayReport replay_log(UwbLogReader& log, const ParameterSet& ps, const ReplayOptions& opt, ReplayStepSink* sink);
+
+/// The same over a log in memory, keeping every row's result.
+ReplayResult replay_log(const UwbLog& log, const ParameterSet& ps, const ReplayOptions& opt);
 
 }  // namespace relsafe

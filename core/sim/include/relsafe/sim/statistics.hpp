@@ -39,6 +39,10 @@ class RunningStats {
   std::int64_t count() const { return n_; }
   double sum() const { return sum_; }
   double mean() const { return n_ > 0 ? sum_ / static_cast<double>(n_) : std::numeric_limits<double>::quiet_NaN(); }
+  /// Σx²/n.
+  double mean_square() const {
+    return n_ > 0 ? sum_sq_ / static_cast<double>(n_) : std::numeric_limits<double>::quiet_NaN();
+  }
   /// √(Σx²/n): the root mean square.
   double rms() const;
   double min() const { return n_ > 0 ? min_ : std::numeric_limits<double>::quiet_NaN(); }

@@ -1,19 +1,28 @@
 #pragma once
 /// @file uwb_log.hpp
-/// The UWB log format (docs/replay.md): CSV, one row per time stamp, with `#` header lines.
+/// The UWB log format (docs/replay.md): CSV, one row per time stamp, after `#` header lines.
 ///
 ///     # relsafe-uwb-log 1
 ///     # params: thesis-4.4.yaml                    (optional: parameter set, relative to the log)
 ///     # ekf: Q=0.0025 V=0.01 P0=0.1 beta=0        (optional: estimator settings that produced it)
 ///     # init: 0.1,-6.0,3.14159                     (optional: robot 1's prior estimate x̂_0)
+///     ## any free comment
 ///     t,range_1_3,range_2_3,range_1_4,range_2_4,v1x,v1y,w1,v2x,v2y,w2[,p12x,p12y,psi12][,vref1x,vref1y]
 ///
-/// Units: s, m, m/s, rad/s, rad. `range_n_m` is the range between tag n of robot 1 (n = 1..N1) and
-/// tag m of robot 2 (m = N1+1..N1+N2), as measured by robot 1; an empty or NaN cell means "not
-/// measured". `v1x, v1y, w1` are robot 1's measured body-frame velocity over [t_k, t_{k+1}) (and
-/// likewise robot 2's). Ground truth, optional, is either `p12x, p12y, psi12` (robot 2 in robot 1's
-/// frame) or both world poses `x1, y1, psi1, x2, y2, psi2`. `vref1x, vref1y`, optional, is robot 1's
-/// nominal (unfiltered) velocity for the open-loop filter analysis.
+/// Header lines come before the column line; each is the version line, `# key: value` with a known key
+/// (each key once), or a free comment `## ...` (which may also appear among the rows). Units: s, m,
+/// m/s, rad/s, rad. `range_n_m` is the range between tag n of robot 1 (n = 1..N1) and tag m of robot 2
+/// (m = N1+1..N1+N2), as measured by robot 1; an empty or NaN cell means "not measured". `v1x, v1y,
+/// w1` are robot 1's measured body-frame velocity over [t_k, t_{k+1}) (and likewise robot 2's). Ground
+/// truth, optional, is either `p12x, p12y, psi12` (robot 2 in robot 1's frame) or both world poses
+/// `x1, y1, psi1, x2, y2, psi2`. `vref1x, vref1y`, optional, is robot 1's nominal (unfiltered)
+/// velocity for the open-loop filter analysis.
+///
+/// A log is read row by row (UwbLogReader): its memory does not grow with its length. Lines longer
+/// than UwbLogLimits::max_line_bytes, more lines than max_lines or more bytes than max_bytes are
+/// refused, so an endless input (e.g. /dev/zero) ends with an error instead of exhausting memory.
+#include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -47,12 +56,51 @@ struct UwbLog {
   bool has_vref = false;
 };
 
-/// Reads and validates a log against the parameter set's tag counts. Throws InputError naming the
-/// file, the line and the column: unordered or duplicate time stamps, wrong column count, a
-/// non-numeric cell, an unknown column, a range column for a tag the parameter set does not have.
-UwbLog read_uwb_log(const std::string& path, const ParameterSet& ps);
-/// The `# params:` line of a log, without validating the rest (to find the parameter set).
-std::string uwb_log_params_file(const std::string& path);
+/// Bounds on what a log may be.
+struct UwbLogLimits {
+  std::size_t max_line_bytes = 64 * 1024;        ///< one line, without its newline
+  std::int64_t max_lines = 100'000'000;          ///< lines of the file (header, rows, blank lines)
+  std::int64_t max_bytes = std::int64_t{16} << 30;  ///< 16 GiB
+};
+
+/// Reads a log one row at a time, validated against the parameter set's tag counts. Every error is an
+/// InputError naming the file, the line and, for a cell, the column (file:line:column), and the key:
+/// an unknown, repeated or malformed header line, unordered or duplicate time stamps, a wrong number
+/// of cells, a non-numeric, infinite or negative-range cell, an unknown column, a range column for a
+/// tag the parameter set does not have, a line or file beyond the limits, a directory.
+class UwbLogReader {
+ public:
+  /// Opens `path` and reads its header lines and its column line.
+  UwbLogReader(const std::string& path, const ParameterSet& ps, const UwbLogLimits& limits = {});
+  ~UwbLogReader();
+  UwbLogReader(const UwbLogReader&) = delete;
+  UwbLogReader& operator=(const UwbLogReader&) = delete;
+
+  const std::string& source() const { return path_; }
+  const UwbLogHeader& header() const { return header_; }
+  const std::vector<std::string>& range_columns() const { return range_columns_; }
+  bool has_truth() const { return has_truth_; }
+  bool has_vref() const { return has_vref_; }
+  int num_ranges() const { return num_ranges_; }
+  /// The next row; false at the end of the log (InputError if it had no row at all).
+  bool next(UwbLogRow& row);
+  /// Back to the first row (the bias calibration reads the rows twice).
+  void rewind();
+
+ private:
+  struct Impl;
+  std::string path_;
+  UwbLogHeader header_;
+  std::vector<std::string> range_columns_;
+  bool has_truth_ = false, has_vref_ = false;
+  int num_ranges_ = 0;
+  Impl* impl_ = nullptr;
+};
+
+/// Reads a whole log into memory (UwbLogReader row by row; for tests and small logs).
+UwbLog read_uwb_log(const std::string& path, const ParameterSet& ps, const UwbLogLimits& limits = {});
+/// The `# params:` line of a log, reading and validating its header lines only (to find the parameter set).
+std::string uwb_log_params_file(const std::string& path, const UwbLogLimits& limits = {});
 
 /// Writer: the header lines and the column line for a log with the given options.
 std::string uwb_log_header(const ParameterSet& ps, const UwbLogHeader& h, bool with_truth, bool with_vref);
