@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "option_parsing.hpp"
 #include "output_dir.hpp"
 #include "plot.hpp"
 #include "progress.hpp"
@@ -49,11 +50,9 @@ std::vector<ClaimId> parse_claims(const std::string& list) {
 }
 
 Mat2 parse_covariance(const std::string& s) {
-  std::stringstream in(s);
-  double a = 0, b = 0, c = 0;
-  char k1 = 0, k2 = 0;
-  if (!(in >> a >> k1 >> b >> k2 >> c) || k1 != ',' || k2 != ',' || !std::isfinite(a) || !std::isfinite(b) ||
-      !std::isfinite(c) || a < 0 || c < 0 || a * c - b * b < 0)
+  const std::vector<double> v = parse_number_list("--covariance", s, 3);
+  const double a = v[0], b = v[1], c = v[2];
+  if (a < 0 || c < 0 || a * c - b * b < 0)
     throw InputError("--covariance", "", "expected Pxx,Pxy,Pyy of a positive semidefinite 2x2 covariance, got '" + s + "'");
   Mat2 P;
   P << a, b, b, c;
@@ -129,6 +128,7 @@ nlohmann::json result_json(const Claim& claim, const ClaimResult& r) {
   j["exact_checks"] = r.exact_checks;
   j["seconds"] = r.seconds;
   j["found_by"] = r.found_by;
+  j["stopped_by"] = r.stopped_by;
   j["seed"] = r.seed;
   if (!r.note.empty()) j["note"] = r.note;
   if (r.markov) j["markov"] = markov_json(*r.markov, r.markov_exact);
@@ -162,13 +162,23 @@ std::string witness_summary(const Claim& claim, const ClaimResult& r) {
 struct FalsifyCliOptions {
   std::string params, claims, json, covariance;
   long budget = 20000;
+  double time_budget = kDefaultTimeBudget;
   std::uint64_t seed = 1;
   int threads = 0;
   bool no_ipopt = false, quiet = false;
 };
 
+/// The claims a search stopped by the time budget, for the text output.
+std::string timed_out_claims(const std::vector<ClaimResult>& results) {
+  std::string ids;
+  for (const auto& r : results)
+    if (r.stopped_by == kStoppedByTime) ids += (ids.empty() ? "" : ", ") + fmt::format("{} (robot {})", claim_name(r.id), r.robot);
+  return ids;
+}
+
 int run_falsify(const FalsifyCliOptions& o) {
   validate_budget(o.budget);
+  check_time_budget("--time-budget", o.time_budget);
   if (o.threads < 0) throw InputError("--threads", "", fmt::format("expected an integer >= 0, got {}", o.threads));
   const std::vector<ClaimId> ids = parse_claims(o.claims);
   FalsifierOptions fo;
@@ -186,6 +196,7 @@ int run_falsify(const FalsifyCliOptions& o) {
   ProgressBar bar("falsify", !o.quiet && stderr_is_terminal());
   fo.progress = [&bar](int done, int total) { bar.update(done, total); };
   const auto t0 = std::chrono::steady_clock::now();
+  fo.deadline = Deadline::after(o.time_budget);
   const std::vector<ClaimResult> results = falsify_claims(ps, ids, fo);
   bar.finish();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -202,6 +213,7 @@ int run_falsify(const FalsifyCliOptions& o) {
     j["parameter_set"] = {{"name", ps.name}, {"file", o.params}};
     j["seed"] = o.seed;
     j["budget"] = o.budget;
+    j["time_budget"] = o.time_budget;
     j["claim_seed_rule"] = "claim k of the DESIGN.md order, robot i: relsafe::run_seed(seed, 2k + i - 1)";
     j["backends"] = backend_versions();
     j["ipopt"] = fo.use_ipopt;
@@ -241,6 +253,10 @@ int run_falsify(const FalsifyCliOptions& o) {
                    short_number(m.conservatism_gaussian));
       }
     }
+    if (const std::string late = timed_out_claims(results); !late.empty())
+      fmt::print("time budget ({:g} s) reached before the evaluation budget: {}; their searches are incomplete "
+                 "(no_violation_found there says less; falsified still has an exactly re-checked witness)\n",
+                 o.time_budget, late);
     fmt::print("falsified: witness re-checked in exact arithmetic. no_violation_found: the search found none; "
                "not a proof.\n");
     fmt::print("{:.2f} s{}\n", seconds, o.json.empty() ? "" : fmt::format(", wrote {}", o.json));
@@ -252,6 +268,7 @@ struct CounterexampleCliOptions {
   std::string params, claim, replay;
   int robot = 1;
   long budget = 20000;
+  double time_budget = kDefaultTimeBudget;
   std::uint64_t seed = 1;
   double duration = 3.0;
   bool plots = true;
@@ -267,6 +284,7 @@ nlohmann::json counterexample_json(const Counterexample& cx, const ParameterSet&
   j["robot"] = cx.claim.robot;
   j["seed"] = o.seed;
   j["budget"] = o.budget;
+  j["time_budget"] = o.time_budget;
   j["found"] = cx.found;
   j["truth_in_safe_set"] = cx.truth_in_safe_set;
   j["search"] = result_json(cx.claim, cx.search);
@@ -323,6 +341,7 @@ std::vector<std::string> replay_figures(const fs::path& dir, const ReplayResult&
 
 int run_counterexample(const CounterexampleCliOptions& o) {
   validate_budget(o.budget);
+  check_time_budget("--time-budget", o.time_budget);
   const auto id = claim_from_name(o.claim);
   if (!id) throw InputError("--claim", "", fmt::format("expected one of: {}; got '{}'", claim_list(), o.claim));
   if (o.robot != 1 && o.robot != 2) throw InputError("--robot", "", fmt::format("expected 1 or 2, got {}", o.robot));
@@ -335,9 +354,12 @@ int run_counterexample(const CounterexampleCliOptions& o) {
   CounterexampleOptions co;
   co.search.budget = o.budget;
   co.search.seed = o.seed;
+  co.search.deadline = Deadline::after(o.time_budget);
   const Counterexample cx = build_counterexample(*id, ps, o.robot, co);
   const std::string text = describe(cx, ps);
   fmt::print("{}", text);
+  if (cx.search.stopped_by == kStoppedByTime)
+    fmt::print("time budget ({:g} s) reached before the evaluation budget: the search is incomplete\n", o.time_budget);
   if (!cx.found) {
     if (out) fmt::print("nothing replayed: no counterexample (the search reported {})\n", verdict_name(cx.search.verdict));
     return 0;
@@ -390,6 +412,9 @@ Command add_falsify_command(CLI::App& app) {
   sub->add_option("--json", st->json, "write the results as JSON (schema in docs/claims.md)");
   sub->add_option("--threads", st->threads, "worker threads (0: all cores)")->capture_default_str();
   sub->add_option("--covariance", st->covariance, "thm6.markov: estimate position covariance Pxx,Pxy,Pyy");
+  sub->add_option("--time-budget", st->time_budget,
+                  "wall-clock safety net in seconds for all claims (the evaluation budget decides unless this binds)")
+      ->capture_default_str();
   sub->add_flag("--no-ipopt", st->no_ipopt, "skip the Ipopt refinement");
   sub->add_flag("-q,--quiet", st->quiet, "no table, no progress bar");
   return {sub, [st] { return run_falsify(*st); }};
@@ -406,6 +431,9 @@ Command add_counterexample_command(CLI::App& app) {
   sub->add_option("--duration", st->duration, "replay duration in seconds")->capture_default_str();
   sub->add_option("--budget", st->budget, "claim evaluations of the search")->capture_default_str();
   sub->add_option("--seed", st->seed, "seed of the search")->capture_default_str();
+  sub->add_option("--time-budget", st->time_budget,
+                  "wall-clock safety net in seconds (the evaluation budget decides unless this binds)")
+      ->capture_default_str();
   auto no_plots = std::make_shared<bool>(false);
   sub->add_flag("--no-plots", *no_plots, "do not render figures");
   return {sub, [st, no_plots] {

@@ -12,6 +12,7 @@
 
 #include "commands.hpp"
 #include "observability_report.hpp"
+#include "option_parsing.hpp"
 #include "output_dir.hpp"
 #include "plot.hpp"
 #include "relsafe/sim/input_error.hpp"
@@ -40,6 +41,7 @@ struct ObservabilityOptions {
   bool search = false;                 ///< --search: joint tag-and-pose search
   std::uint64_t seed = 1;
   int starts = 32;
+  double time_budget = kDefaultTimeBudget;  ///< --time-budget: wall-clock safety net of the searches
   double reach = 0.25;
   double min_separation = 0.1;
   double margin = 0.05;
@@ -66,6 +68,7 @@ void validate(const ObservabilityOptions& o) {
     throw InputError("--threads", "", fmt::format("expected 0 (all cores) to 1024 threads, got {}", o.threads));
   if (o.starts < 1 || o.starts > 100000)
     throw InputError("--starts", "", fmt::format("expected 1 to 100000 search starts, got {}", o.starts));
+  check_time_budget("--time-budget", o.time_budget);
   if (!(o.reach > 0.0 && o.reach < 10.0))
     throw InputError("--reach", "", fmt::format("expected a tag reach in (0, 10) m, got {:g}", o.reach));
   if (!(o.min_separation >= 0.0 && o.min_separation <= 2.0 * o.reach))
@@ -132,6 +135,7 @@ int run_observability(const ObservabilityOptions& opt) {
   so.starts = opt.starts;
   so.threads = threads;
   so.rank_tolerance = opt.rank_tol;
+  so.deadline = verify::Deadline::after(opt.time_budget);  // one safety net for every search of the command
   verify::LayoutComparisonOptions co;
   co.grid = grid;
   co.r_min = two_R;
@@ -174,7 +178,8 @@ int run_observability(const ObservabilityOptions& opt) {
                      {"layout", layout_json(sc.layout.layout)},
                      {"layout_properties", sc.structural.notes},
                      {"grid", stats_json(sc.stats, maps.empty() ? map : maps[static_cast<std::size_t>(&sc - scores.data())])},
-                     {"adversarial", witness_json(sc.adversarial)}});
+                     {"adversarial", witness_json(sc.adversarial)},
+                     {"search_stopped_by", sc.search_stopped_by}});
     layouts_json = {{"file", opt.layouts}, {"name", layouts.name}, {"table", "layouts/layouts.csv"}, {"layouts", arr}};
   }
 
@@ -196,6 +201,8 @@ int run_observability(const ObservabilityOptions& opt) {
     search_json = {{"algorithm", joint.algorithm},
                    {"seed", opt.seed},
                    {"starts", opt.starts},
+                   {"starts_run", joint.starts_run},
+                   {"stopped_by", joint.stopped_by},
                    {"evaluations", joint.evaluations},
                    {"objective", "lambda_min of H^T V^-1 H (the EKF's measurement Jacobian (4.28))"},
                    {"variables", "tag positions of both robots within reach of the body origin, relative pose"},
@@ -260,6 +267,8 @@ int run_observability(const ObservabilityOptions& opt) {
   j["slices"] = slices;
   j["seed"] = opt.seed;
   j["adversarial_pose"] = witness_json(adversarial);
+  j["adversarial_pose"]["stopped_by"] = own_score.front().search_stopped_by;
+  j["time_budget"] = opt.time_budget;
   j["layouts"] = layouts_json;
   j["search"] = search_json;
   j["twin"] = twin_json;
@@ -290,6 +299,16 @@ int run_observability(const ObservabilityOptions& opt) {
     fmt::print("adversarial pose search (seed {}): lambda_min = {:.3g} at {} (rank {}, width of the tag strip {:.2g} m)\n",
                opt.seed, adversarial.objective, pose_text(adversarial.pose), adversarial.rank,
                adversarial.collinearity_width);
+    std::vector<std::string> late;
+    if (own_score.front().search_stopped_by == verify::kStoppedByTime) late.push_back("adversarial pose search");
+    for (const auto& sc : scores)
+      if (sc.search_stopped_by == verify::kStoppedByTime) late.push_back("layout " + sc.layout.name);
+    if (opt.search && joint.stopped_by == verify::kStoppedByTime)
+      late.push_back(fmt::format("joint search ({} of {} starts)", joint.starts_run, opt.starts));
+    if (!late.empty())
+      fmt::print("time budget ({:g} s) reached: {} stopped before all their starts; the least informative pose "
+                 "found is an upper bound on the worst case\n",
+                 opt.time_budget, fmt::join(late, ", "));
     fmt::print("{}", twin_summary);
     if (!scores.empty()) fmt::print("\nlayouts ({}):\n{}", opt.layouts, layout_comparison_table(scores));
     if (opt.search && !joint.best.empty()) {
@@ -332,7 +351,10 @@ Command add_observability_command(CLI::App& app) {
   sub->add_flag("--search", st->opt.search, "also search tag positions and poses jointly for the least informative");
   sub->add_option("--seed", st->opt.seed, "seed of the adversarial searches (recorded in observability.json)")
       ->capture_default_str();
-  sub->add_option("--starts", st->opt.starts, "random starts of each search")->capture_default_str();
+  sub->add_option("--starts", st->opt.starts, "random starts of each search (at most 100000)")->capture_default_str();
+  sub->add_option("--time-budget", st->opt.time_budget,
+                  "wall-clock safety net in seconds for all the searches (the starts decide unless this binds)")
+      ->capture_default_str();
   sub->add_option("--reach", st->opt.reach, "--search: tags within this distance of the body origin [m]")
       ->capture_default_str();
   sub->add_option("--min-separation", st->opt.min_separation, "--search: between two tags of one robot [m]")

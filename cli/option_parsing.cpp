@@ -65,6 +65,11 @@ long long parse_count(const std::string& option, const std::string& text, long l
   return n;
 }
 
+void check_time_budget(const std::string& option, double seconds) {
+  if (!(seconds > 0.0 && seconds <= kMaxTimeBudget))
+    throw InputError(option, "", fmt::format("expected seconds in (0, {:g}], got {}", kMaxTimeBudget, seconds));
+}
+
 void require_finite(const std::string& option, double value, double lo, bool strict, const std::string& what) {
   if (std::isfinite(value) && (strict ? value > lo : value >= lo)) return;
   throw InputError(option, "", fmt::format("expected {} (a finite number {} {:g}), got {}", what, strict ? ">" : ">=", lo,

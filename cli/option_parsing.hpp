@@ -18,6 +18,12 @@ std::vector<double> parse_number_list(const std::string& option, const std::stri
 long long parse_count(const std::string& option, const std::string& text, long long lo, long long hi,
                       long long all_value = -1);
 
+/// --time-budget: the wall-clock safety net of the searches (relsafe/verify/deadline.hpp), in seconds.
+inline constexpr double kDefaultTimeBudget = 300.0;
+inline constexpr double kMaxTimeBudget = 86400.0;
+/// Checks a --time-budget value: seconds in (0, kMaxTimeBudget].
+void check_time_budget(const std::string& option, double seconds);
+
 /// Checks of numbers CLI11 already parsed: finite, and >= lo (or > lo when `strict`). Throws InputError.
 void require_finite(const std::string& option, double value, double lo, bool strict, const std::string& what);
 

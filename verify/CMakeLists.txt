@@ -10,6 +10,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 
 add_library(relsafe_verify
+  src/deadline.cpp
   src/verify_info.cpp
   src/claims/claims.cpp
   src/claims/counterexample.cpp

@@ -50,7 +50,11 @@ CertificateEntry decide_pointwise(verify::ClaimId id, const ParameterSet& ps, in
   fo.budget = opt.falsifier_budget;
   fo.seed = verify::claim_seed(opt.seed, id, robot);
   fo.threads = 1;
+  fo.deadline = verify::Deadline::after(seconds);  // the claim's share of the wall-clock budget, a safety net
   const verify::ClaimResult found = verify::falsify(claim, fo);
+  const std::string search_note =
+      found.stopped_by == verify::kStoppedByTime ? "the time budget stopped the witness search before its evaluation budget"
+                                                 : "";
   e.seed = fo.seed;
   e.evaluations = found.evaluations;
   if (found.verdict == verify::Verdict::falsified && found.exact) {
@@ -62,6 +66,9 @@ CertificateEntry decide_pointwise(verify::ClaimId id, const ParameterSet& ps, in
     e.seconds = since(t0);
     return e;
   }
+  auto add_note = [&e](const std::string& n) {
+    if (!n.empty()) e.note += (e.note.empty() ? "" : "; ") + n;
+  };
   if (found.max_violation) e.margin_observed = -*found.max_violation;
 
   if (id == verify::ClaimId::thm6_markov) {
@@ -131,6 +138,7 @@ CertificateEntry decide_pointwise(verify::ClaimId id, const ParameterSet& ps, in
     e.method = "interval branch and bound (budget exhausted) and witness search (no violation found)";
     e.note = fmt::format("stopped by the {}; {:.4f}% of the domain decided", result.stopped_by, 100.0 * result.coverage);
   }
+  add_note(search_note);
   if (found.tightest_gamma_h)
     e.note += (e.note.empty() ? "" : "; ") +
               fmt::format("tightest gamma_h of this form found: >= {:.6g}{}", found.tightest_gamma_h->tightest,

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <string>
 
@@ -233,6 +234,47 @@ TEST(Falsifier, MarkovStepIsNotFalsified) {
     EXPECT_LT(r.markov->worst_case.sup, r.markov->eta_half);
     EXPECT_LT(*r.max_violation, 0.0);
   }
+}
+
+// The time budget is a safety net: a generous one changes nothing (the evaluation budget decides), a
+// short one stops a huge search in about its time, says so, and never falsifies without an exactly
+// re-checked witness.
+TEST(Falsifier, TimeBudgetIsASafetyNetNotAVerdict) {
+  const ParameterSet ps = bundled("thesis-4.4");
+  const std::vector<ClaimId> ids{ClaimId::cor1_boundary, ClaimId::prop2_everywhere, ClaimId::lipschitz_linear};
+  FalsifierOptions o = small(3000);
+  o.threads = 2;
+  const auto none = falsify_claims(ps, ids, o);
+  o.deadline = Deadline::after(3600.0);
+  const auto generous = falsify_claims(ps, ids, o);
+  for (std::size_t k = 0; k < none.size(); ++k) {
+    EXPECT_EQ(none[k].stopped_by, kStoppedByEvaluations);
+    EXPECT_EQ(generous[k].stopped_by, kStoppedByEvaluations);
+    EXPECT_EQ(generous[k].verdict, none[k].verdict);
+    EXPECT_EQ(generous[k].max_violation, none[k].max_violation);
+    EXPECT_EQ(generous[k].evaluations, none[k].evaluations);
+  }
+  o.budget = 100'000'000;
+  const auto t0 = std::chrono::steady_clock::now();
+  o.deadline = Deadline::after(0.5);
+  const auto cut = falsify_claims(ps, ids, o);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(seconds, 10.0) << "the deadline must stop a search of 10^8 evaluations";
+  for (const ClaimResult& r : cut) {
+    EXPECT_EQ(r.stopped_by, kStoppedByTime) << claim_name(r.id);
+    EXPECT_LT(r.evaluations, o.budget);
+    if (r.verdict == Verdict::falsified) {  // only with a witness that passed the exact re-check
+      ASSERT_TRUE(r.exact.has_value());
+      EXPECT_TRUE(r.exact->counterexample());
+      EXPECT_TRUE(evaluate_exactly(make_claim(r.id, ps), r.witness).counterexample());
+    }
+  }
+  // A deadline already past: nothing is searched, nothing is falsified.
+  o.deadline = Deadline::after(1e-9);
+  const ClaimResult late = falsify(make_claim(ClaimId::cor1_boundary, bundled("example1")), o);
+  EXPECT_EQ(late.verdict, Verdict::no_violation_found);
+  EXPECT_EQ(late.stopped_by, kStoppedByTime);
+  EXPECT_LE(late.evaluations, 64);
 }
 
 }  // namespace

@@ -137,6 +137,29 @@ TEST(GeometrySearch, RejectsInconsistentOptions) {
   o.r_min = 5.0;
   o.r_max = 1.0;
   EXPECT_THROW(search_sensor_geometry(gen::thesis_tag_layout(), kVar, o), std::invalid_argument);
+  // Beyond about 1e154 COBYLA's internal arithmetic overflows and it loops without calling back.
+  o.r_min = 1.0;
+  o.r_max = 1e308;
+  EXPECT_THROW(search_sensor_geometry(gen::thesis_tag_layout(), kVar, o), InputError);
+}
+
+// A generous time budget changes nothing; a passed one starts nothing and says so.
+TEST(GeometrySearch, TimeBudgetStopsBetweenStarts) {
+  GeometrySearchOptions o = pose_search();
+  const GeometrySearchResult a = search_sensor_geometry(gen::thesis_tag_layout(), kVar, o);
+  o.deadline = Deadline::after(3600.0);
+  const GeometrySearchResult b = search_sensor_geometry(gen::thesis_tag_layout(), kVar, o);
+  EXPECT_EQ(a.stopped_by, kStoppedByEvaluations);
+  EXPECT_EQ(b.stopped_by, kStoppedByEvaluations);
+  EXPECT_EQ(b.starts_run, o.starts);
+  EXPECT_EQ(a.evaluations, b.evaluations);
+  EXPECT_EQ(a.best.front().objective, b.best.front().objective);
+  o.starts = 100000;
+  o.deadline = Deadline::after(1e-9);
+  const GeometrySearchResult c = search_sensor_geometry(gen::thesis_tag_layout(), kVar, o);
+  EXPECT_EQ(c.stopped_by, kStoppedByTime);
+  EXPECT_LT(c.starts_run, 10);
+  EXPECT_LE(c.best.size(), static_cast<std::size_t>(c.starts_run));
 }
 
 TEST(LayoutComparison, TriangleBeatsTheThesisLayoutInTheWorstCase) {

@@ -108,6 +108,10 @@ Counterexample build_counterexample(ClaimId id, const ParameterSet& ps, int robo
     std::vector<ExactNumber> tried;
     bool accepted = false;
     for (int k = 0; k <= 50 && !accepted && evals < opt.simplify_budget; ++k) {
+      if (opt.search.deadline.passed()) {  // the witness stays exact; it is only less simple
+        cx.note = "the time budget stopped the simplification of the witness";
+        break;
+      }
       const double delta = width * std::ldexp(1.0, -k);
       const ExactNumber q = simplest_rational_between(std::max(lo, xi - delta), std::min(hi, xi + delta));
       if (!q.is_ratio()) break;
@@ -129,7 +133,8 @@ Counterexample build_counterexample(ClaimId id, const ParameterSet& ps, int robo
           std::array<bool, 8> mask{};
           for (std::size_t j = 0; j < n; ++j) mask[j] = trial_fixed[j];
           const std::vector<double> xr =
-              maximize_violation_locally(claim, x, std::span<const bool>(mask.data(), n), 1e-12, 600, evals);
+              maximize_violation_locally(claim, x, std::span<const bool>(mask.data(), n), 1e-12, 600, evals,
+                                         opt.search.deadline);
           candidate = combine(trial, trial_fixed, xr);
         }
         const ExactEvaluation ev = evaluate_exactly(claim, candidate);

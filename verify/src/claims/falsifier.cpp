@@ -47,7 +47,8 @@ struct Candidate {
 /// Optimizers see the free coordinates only (all of them, unless some are fixed by the caller).
 class Problem {
  public:
-  Problem(const Claim& claim, long budget) : claim_(claim), n_(claim_dimension(claim.id)), budget_(budget) {
+  Problem(const Claim& claim, long budget, const Deadline& deadline)
+      : claim_(claim), n_(claim_dimension(claim.id)), budget_(budget), deadline_(deadline) {
     for (const auto& v : claim.variables) {
       lo_.push_back(v.lo);
       hi_.push_back(v.hi);
@@ -101,7 +102,10 @@ class Problem {
 
   long evaluations() const { return evals_; }
   long budget() const { return budget_; }
-  bool exhausted() const { return evals_ >= budget_; }
+  bool exhausted() const { return evals_ >= budget_ || timed_out_; }
+  /// The deadline passed during the search.
+  bool timed_out() const { return timed_out_; }
+  const Deadline& deadline() const { return deadline_; }
   void set_budget(long b) { budget_ = b; }
   void set_strategy(const char* s) { strategy_ = s; }
   const std::vector<Candidate>& pool() const { return pool_; }
@@ -259,7 +263,11 @@ class Problem {
       if (!fixed_[static_cast<std::size_t>(i)]) free_.push_back(i);
   }
   void count() {
-    if (evals_ >= budget_) throw nlopt::forced_stop();
+    if (evals_ >= budget_ || timed_out_) throw nlopt::forced_stop();
+    if ((evals_ & 63) == 0 && deadline_.passed()) {  // the clock, every 64 evaluations
+      timed_out_ = true;
+      throw nlopt::forced_stop();
+    }
     ++evals_;
   }
   ClaimValues<double> cached_or_values(const std::vector<double>& x) {
@@ -297,6 +305,8 @@ class Problem {
   const Claim& claim_;
   int n_;
   long budget_;
+  Deadline deadline_;
+  bool timed_out_ = false;
   long evals_ = 0;
   std::vector<double> lo_, hi_, base_;
   std::vector<bool> fixed_;
@@ -351,7 +361,7 @@ std::vector<double> slsqp(Problem& P, std::vector<double> xf, long maxeval) {
 /// constraint violation, stopping at 0), then SLSQP on the violation, and CCSA (MMA, which keeps
 /// its outer iterates feasible) from the feasible point if SLSQP ends outside the hypotheses.
 std::vector<double> local_search(Problem& P, std::vector<double> xf, long maxeval) {
-  if (P.free_dim() == 0 || maxeval < 10) return xf;
+  if (P.free_dim() == 0 || maxeval < 10 || P.timed_out()) return xf;
   const auto n = static_cast<unsigned>(P.free_dim());
   clamp_into(xf, P.free_lo(), P.free_hi());
   const long start = P.evaluations();
@@ -460,7 +470,7 @@ void ipopt_refine(Problem& P, const std::vector<double>& x_full) {
       for (int c = 0; c <= r; ++c) hess[idx++] = H(r, c);
     return true;
   };
-  detail::refine_with_ipopt(sp, P.free_of(x_full), 100);
+  detail::refine_with_ipopt(sp, P.free_of(x_full), 100, P.deadline().set() ? std::max(1e-3, P.deadline().remaining()) : 0.0);
 }
 
 /// Uniform point of the free box.
@@ -523,7 +533,7 @@ void exact_phase(Problem& P, ExactOutcome& out, bool stop_at_first) {
 }
 
 LipschitzEstimate estimate_lipschitz(const Claim& claim, long budget, std::uint64_t seed, long& evaluations,
-                                     long& exact_checks) {
+                                     long& exact_checks, const Deadline& deadline, bool& timed_out) {
   LipschitzEstimate est;
   Claim unit = claim;  // γ_h = 1: the conclusion's right-hand side is ‖p − q‖ or ‖p − q‖²
   unit.constants.condition.gamma_h = 1.0;
@@ -537,13 +547,19 @@ LipschitzEstimate estimate_lipschitz(const Claim& claim, long budget, std::uint6
     double delta2;
     long evals;
     long cap;
+    const Deadline* deadline;
+    bool timed_out;
   };
   for (int lev = 0; lev < levels; ++lev) {
     const double delta = rho * std::pow(10.0, -(lev + 1));
-    Ctx ctx{&unit, delta * delta, 0, per_level};
+    Ctx ctx{&unit, delta * delta, 0, per_level, &deadline, timed_out};
     auto ratio_cb = [](unsigned, const double* x, double* grad, void* d) -> double {
       auto& C = *static_cast<Ctx*>(d);
-      if (C.evals >= C.cap) throw nlopt::forced_stop();
+      if (C.evals >= C.cap || C.timed_out) throw nlopt::forced_stop();
+      if ((C.evals & 63) == 0 && C.deadline->passed()) {
+        C.timed_out = true;
+        throw nlopt::forced_stop();
+      }
       ++C.evals;
       std::array<D1, kN> xs{};
       for (int i = 0; i < 4; ++i) xs[static_cast<std::size_t>(i)] = D1::variable(x[i], i);
@@ -577,7 +593,7 @@ LipschitzEstimate estimate_lipschitz(const Claim& claim, long budget, std::uint6
       carried[2] = prev_x[0] + scale * (prev_x[2] - prev_x[0]);
       carried[3] = prev_x[1] + scale * (prev_x[3] - prev_x[1]);
     }
-    while (ctx.evals + 50 < ctx.cap) {
+    while (ctx.evals + 50 < ctx.cap && !ctx.timed_out) {
       nlopt::opt o(nlopt::LD_SLSQP, 4);
       o.set_lower_bounds(std::vector<double>(4, -rho));
       o.set_upper_bounds(std::vector<double>(4, rho));
@@ -605,6 +621,7 @@ LipschitzEstimate estimate_lipschitz(const Claim& claim, long budget, std::uint6
       }
     }
     evaluations += ctx.evals;
+    timed_out = ctx.timed_out;
     if (best_x.empty()) continue;
     prev_x = best_x;
     // The ratio at the witness from the exact values of both sides (a valid γ_h is at least this);
@@ -658,8 +675,8 @@ ClaimResult falsify_markov(const Claim& claim, const FalsifierOptions& opt) {
 
 std::vector<double> maximize_violation_locally(const Claim& claim, std::span<const double> x0,
                                                std::span<const bool> fixed, double margin, long max_evaluations,
-                                               long& evaluations) {
-  Problem P(claim, max_evaluations);
+                                               long& evaluations, const Deadline& deadline) {
+  Problem P(claim, max_evaluations, deadline);
   P.fix(fixed, x0);
   if (margin > 0.0) P.tighten(margin, x0);
   P.set_strategy("slsqp");
@@ -685,6 +702,7 @@ ClaimResult falsify(const Claim& claim, const FalsifierOptions& opt) {
   if (claim.id == ClaimId::thm6_markov) {
     r = falsify_markov(claim, opt);
     r.seed = seed;
+    r.stopped_by = "closed form";
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return r;
   }
@@ -695,7 +713,7 @@ ClaimResult falsify(const Claim& claim, const FalsifierOptions& opt) {
   const bool lipschitz = claim_form(claim.id) == ClaimForm::lipschitz_linear || claim_form(claim.id) == ClaimForm::lipschitz_squared;
   const long budget = std::max(opt.budget, 100L);
   const long search_budget = lipschitz && !opt.stop_at_first_counterexample ? budget * 7 / 10 : budget;
-  Problem P(claim, search_budget);
+  Problem P(claim, search_budget, opt.deadline);
   ExactOutcome exact;
   const long B = search_budget;
   const long polish_reserve = B / 10;
@@ -705,7 +723,7 @@ ClaimResult falsify(const Claim& claim, const FalsifierOptions& opt) {
     std::vector<std::vector<double>> starts;
     for (const auto& c : P.pool()) starts.push_back(P.free_of(c.x));
     std::size_t next = 0;
-    while (P.evaluations() + 20 < until) {
+    while (P.evaluations() + 20 < until && !P.timed_out()) {
       std::vector<double> xs = next < starts.size() ? starts[next++] : random_start(P, rng);
       P.set_strategy("slsqp-multistart");
       const long before = P.evaluations();
@@ -782,12 +800,20 @@ ClaimResult falsify(const Claim& claim, const FalsifierOptions& opt) {
       r.note = "no point satisfying the hypotheses was found (they may be infeasible for this set)";
     }
   }
+  bool timed_out = P.timed_out();
   if (lipschitz && !opt.stop_at_first_counterexample) {
     long ev = 0, ex = 0;
-    r.tightest_gamma_h = estimate_lipschitz(claim, budget - search_budget, rng.next_u64(), ev, ex);
+    r.tightest_gamma_h = estimate_lipschitz(claim, budget - search_budget, rng.next_u64(), ev, ex, opt.deadline, timed_out);
     r.evaluations += ev;
     r.exact_checks += ex;
   }
+  r.stopped_by = timed_out ? kStoppedByTime
+                 : opt.stop_at_first_counterexample && exact.counterexample ? "first counterexample"
+                                                                             : kStoppedByEvaluations;
+  if (timed_out)
+    r.note += std::string(r.note.empty() ? "" : "; ") +
+              "the time budget stopped the search before its evaluation budget (the verdict rules are unchanged: "
+              "falsified only with an exactly re-checked witness)";
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }

@@ -3,6 +3,7 @@
 #include <IpIpoptApplication.hpp>
 #include <IpTNLP.hpp>
 
+#include <cmath>
 #include <mutex>
 
 namespace relsafe::verify::detail {
@@ -105,7 +106,7 @@ std::mutex& ipopt_mutex() {
 }  // namespace
 
 std::optional<std::vector<double>> refine_with_ipopt(const SmoothProblem& problem, std::span<const double> x0,
-                                                     int max_iterations) {
+                                                     int max_iterations, double max_seconds) {
   const std::lock_guard<std::mutex> lock(ipopt_mutex());
   Ipopt::SmartPtr<ClaimTnlp> nlp = new ClaimTnlp(problem, x0);
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
@@ -116,6 +117,7 @@ std::optional<std::vector<double>> refine_with_ipopt(const SmoothProblem& proble
   app->Options()->SetNumericValue("constr_viol_tol", 1e-12);
   app->Options()->SetNumericValue("bound_relax_factor", 0.0);  // stay inside the coordinate intervals
   app->Options()->SetStringValue("hessian_approximation", "exact");
+  if (max_seconds > 0.0 && std::isfinite(max_seconds)) app->Options()->SetNumericValue("max_cpu_time", max_seconds);
   if (app->Initialize() != Ipopt::Solve_Succeeded) return std::nullopt;
   app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
   const auto s = nlp->status_;

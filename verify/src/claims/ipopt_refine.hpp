@@ -23,8 +23,9 @@ struct SmoothProblem {
 
 /// Runs Ipopt from x0 (minimizing −f). Returns the final iterate when Ipopt reports a usable point
 /// (solved, solved to acceptable level, or stopped at its iteration limit), std::nullopt otherwise.
-/// Serialized internally: Ipopt's linear solver (MUMPS) is not re-entrant.
+/// Serialized internally: Ipopt's linear solver (MUMPS) is not re-entrant. `max_seconds` > 0 bounds
+/// Ipopt's time (its max_cpu_time; the caller's time budget).
 std::optional<std::vector<double>> refine_with_ipopt(const SmoothProblem& problem, std::span<const double> x0,
-                                                     int max_iterations);
+                                                     int max_iterations, double max_seconds = 0.0);
 
 }  // namespace relsafe::verify::detail

@@ -151,6 +151,7 @@ std::vector<LayoutScore> compare_layouts(const LayoutSet& set, double range_vari
     }
     const GeometrySearchResult sr = search_sensor_geometry(nl.layout, range_variance, so);
     if (!sr.best.empty()) sc.adversarial = sr.best.front();
+    sc.search_stopped_by = sr.stopped_by;
     out.push_back(std::move(sc));
     if (maps) maps->push_back(std::move(m));
   }

@@ -1,5 +1,6 @@
 // The adversarial sensor-geometry search (sensor_geometry.hpp): seeded multistart NLopt LN_COBYLA over
 // the relative pose and, optionally, the tag positions on both bodies, minimizing λ_min(Hᵀ V⁻¹ H).
+#include <fmt/format.h>
 #include <nlopt.h>
 
 #include <algorithm>
@@ -11,12 +12,14 @@
 
 #include "observability_kernel.hpp"
 #include "relsafe/core/random.hpp"
+#include "relsafe/sim/input_error.hpp"
 #include "relsafe/verify/sensor_geometry.hpp"
 
 namespace relsafe::verify {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
+constexpr double kMaxSearchDistance = 1e100;
 
 /// Decision variables: [ρ_i, θ_i] per searched tag (own tags first), then [r, β, ψ] of the pose,
 /// p = r (cos β, sin β). Polar tag coordinates keep the reach constraint a bound.
@@ -128,6 +131,12 @@ GeometrySearchResult search_sensor_geometry(const TagLayout& layout, double vari
                                             const GeometrySearchOptions& opt) {
   if (!(opt.r_min > 0.0) || !(opt.r_max >= opt.r_min))
     throw std::invalid_argument("search_sensor_geometry: expected 0 < r_min <= r_max");
+  // COBYLA squares its coordinates internally and loops forever once they overflow (about 1e154),
+  // without calling back: no time budget could stop it.
+  if (!(opt.r_max <= kMaxSearchDistance))
+    throw InputError("sensor-geometry search", "r_max (domain.rho_max)",
+                     fmt::format("expected at most {:g} m (the optimizer's arithmetic overflows beyond), got {:g}",
+                                 kMaxSearchDistance, opt.r_max));
   if (!(variance > 0.0)) throw std::invalid_argument("search_sensor_geometry: range variance must be > 0");
   if (opt.starts < 1 || opt.evaluations_per_start < 10)
     throw std::invalid_argument("search_sensor_geometry: expected starts >= 1 and evaluations_per_start >= 10");
@@ -154,9 +163,15 @@ GeometrySearchResult search_sensor_geometry(const TagLayout& layout, double vari
   const int total = n_init + opt.starts;
   std::vector<GeometryWitness> found(static_cast<std::size_t>(total));
   std::vector<long long> evals(static_cast<std::size_t>(total), 0);
+  std::vector<char> ran(static_cast<std::size_t>(total), 0);
   std::atomic<int> next{0};
+  std::atomic<bool> timed_out{false};
   auto worker = [&] {
     for (int k = next.fetch_add(1); k < total; k = next.fetch_add(1)) {
+      if (opt.deadline.passed()) {  // between starts: no new start after the deadline
+        timed_out = true;
+        return;
+      }
       Rng rng(run_seed(opt.seed, static_cast<std::uint64_t>(k)));
       std::vector<double> v(static_cast<std::size_t>(n));
       for (int i = 0; i < n; ++i) v[static_cast<std::size_t>(i)] = rng.uniform(lo[static_cast<std::size_t>(i)], hi[static_cast<std::size_t>(i)]);
@@ -175,11 +190,14 @@ GeometrySearchResult search_sensor_geometry(const TagLayout& layout, double vari
       std::vector<double> tol(static_cast<std::size_t>(m), 1e-12);
       if (m > 0) nlopt_add_inequality_mconstraint(o, static_cast<unsigned>(m), constraints_cb, &st, tol.data());
       nlopt_set_maxeval(o, opt.evaluations_per_start);
+      if (opt.deadline.set()) nlopt_set_maxtime(o, std::max(1e-3, opt.deadline.remaining()));
       nlopt_set_xtol_rel(o, 1e-12);
       nlopt_set_ftol_abs(o, 0.0);
       double f = 0.0;
-      nlopt_optimize(o, v.data(), &f);  // any return code: the last point is kept and re-evaluated
+      // Any return code: the last point is kept and re-evaluated.
+      if (nlopt_optimize(o, v.data(), &f) == NLOPT_MAXTIME_REACHED) timed_out = true;
       nlopt_destroy(o);
+      ran[static_cast<std::size_t>(k)] = 1;
       found[static_cast<std::size_t>(k)] = make_witness(pb, v, k);
       evals[static_cast<std::size_t>(k)] = st.evaluations;
     }
@@ -195,8 +213,11 @@ GeometrySearchResult search_sensor_geometry(const TagLayout& layout, double vari
   res.options = opt;
   res.algorithm = "NLopt LN_COBYLA, multistart from seeded uniform starts (relsafe::Rng, run_seed(seed, k))";
   for (long long e : evals) res.evaluations += e;
+  res.starts_run = static_cast<int>(std::count(ran.begin(), ran.end(), 1));
+  if (timed_out) res.stopped_by = kStoppedByTime;
   std::vector<const GeometryWitness*> order;
-  for (const auto& w : found) order.push_back(&w);
+  for (std::size_t k = 0; k < found.size(); ++k)
+    if (ran[k]) order.push_back(&found[k]);
   std::stable_sort(order.begin(), order.end(), [](const GeometryWitness* a, const GeometryWitness* b) {
     if (a->feasible != b->feasible) return a->feasible;
     return a->objective < b->objective;

@@ -16,7 +16,9 @@
 /// Derivatives are exact (forward-mode dual numbers through the same templated claim functions).
 ///
 /// Verdicts: `falsified` only with a witness that passed the exact re-check; otherwise
-/// `no_violation_found` — never "true". The budget running out is the normal end of a search.
+/// `no_violation_found` — never "true". The budget running out is the normal end of a search. An
+/// optional wall-clock deadline (deadline.hpp) is a safety net: it stops the search early, and the
+/// result says so (stopped_by "time budget"); the verdict rules stay the same.
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -26,6 +28,7 @@
 
 #include "relsafe/sim/params.hpp"
 #include "relsafe/verify/claims.hpp"
+#include "relsafe/verify/deadline.hpp"
 #include "relsafe/verify/exact.hpp"
 #include "relsafe/verify/markov.hpp"
 
@@ -41,6 +44,7 @@ struct FalsifierOptions {
   bool stop_at_first_counterexample = false;  ///< return as soon as one witness passes the exact check
   bool use_ipopt = true;      ///< Ipopt refinement of smooth claims
   std::optional<Mat2> covariance;  ///< thm6.markov: the estimate's position covariance (else the set's moments)
+  Deadline deadline;          ///< wall-clock safety net (none by default), shared by every claim of falsify_claims
   std::function<void(int done, int total)> progress;  ///< falsify_claims: after each claim (serialized)
 };
 
@@ -68,6 +72,9 @@ struct ClaimResult {
   long exact_checks = 0;
   double seconds = 0.0;
   std::string found_by;                 ///< strategy that produced the witness
+  /// Why the search ended: "evaluation budget" (normal), "time budget" (the deadline passed first),
+  /// "first counterexample" (stop_at_first_counterexample), "closed form" (thm6.markov).
+  std::string stopped_by;
   std::uint64_t seed = 0;               ///< this claim's derived seed
   std::optional<MarkovReport> markov;           ///< thm6.markov
   std::optional<ExactTwoPointTail> markov_exact;  ///< thm6.markov: the extremal two-point law, exactly
@@ -92,6 +99,6 @@ std::uint64_t claim_seed(std::uint64_t seed, ClaimId id, int robot);
 /// hypotheses hold in double (x0 itself if none is better). `evaluations` is incremented.
 std::vector<double> maximize_violation_locally(const Claim& claim, std::span<const double> x0,
                                                std::span<const bool> fixed, double margin, long max_evaluations,
-                                               long& evaluations);
+                                               long& evaluations, const Deadline& deadline = {});
 
 }  // namespace relsafe::verify

@@ -18,6 +18,7 @@
 
 #include "relsafe/core/range_model.hpp"
 #include "relsafe/verify/degeneracy.hpp"
+#include "relsafe/verify/deadline.hpp"
 #include "relsafe/verify/observability.hpp"
 
 namespace relsafe::verify {
@@ -63,6 +64,9 @@ struct GeometrySearchOptions {
   int threads = 0;                   ///< 0: hardware concurrency; the result does not depend on it
   int keep = 5;                      ///< distinct witnesses reported
   double rank_tolerance = kDefaultRankTolerance;
+  /// Wall-clock safety net (deadline.hpp; none by default): no start begins after it, and a running
+  /// start stops at it (NLopt's maxtime). The starts decide the result; this only bounds the time.
+  Deadline deadline;
 };
 
 struct GeometryWitness {
@@ -82,6 +86,8 @@ struct GeometrySearchResult {
   std::string algorithm;            ///< e.g. "NLopt LN_COBYLA multistart"
   long long evaluations = 0;
   std::vector<GeometryWitness> best;  ///< distinct witnesses, least informative first
+  int starts_run = 0;               ///< starts begun (all of them unless the time budget stopped the search)
+  std::string stopped_by = kStoppedByEvaluations;  ///< or kStoppedByTime
 };
 
 /// Searches for the least informative configurations. `layout` is the fixed layout (search_layout =
@@ -98,6 +104,7 @@ struct LayoutScore {
   LayoutDegeneracy structural;
   MapStatistics stats;              ///< over 2R ≤ ‖p‖ ≤ rho_max on the grid
   GeometryWitness adversarial;      ///< least informative pose found by the search (fixed layout)
+  std::string search_stopped_by = kStoppedByEvaluations;  ///< of that search (GeometrySearchResult::stopped_by)
 };
 
 struct LayoutComparisonOptions {
