@@ -10,6 +10,7 @@
 
 #include "observability_kernel.hpp"
 #include "relsafe/sim/input_error.hpp"
+#include "relsafe/sim/statistics.hpp"
 #include "relsafe/verify/degeneracy.hpp"
 
 namespace relsafe::verify {
@@ -241,16 +242,10 @@ MapStatistics map_statistics(const ObservabilityMap& map, double r_min, double r
     l1.push_back(map.lambda1[k]);
     crlb.push_back(map.crlb_position[k]);
   }
-  auto quantile = [](std::vector<double>& v, double q) {
-    if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-    const std::size_t i = static_cast<std::size_t>(std::llround(q * static_cast<double>(v.size() - 1)));
-    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(i), v.end());
-    return v[i];
-  };
   if (st.cells == 0) st.min_lambda1 = std::numeric_limits<double>::quiet_NaN();
-  st.median_lambda1 = quantile(l1, 0.5);
-  st.median_crlb_position = quantile(crlb, 0.5);
-  st.p95_crlb_position = quantile(crlb, 0.95);
+  st.median_lambda1 = relsafe::quantile(l1, 0.5);  // the one definition (relsafe/sim/statistics.hpp)
+  st.median_crlb_position = relsafe::quantile(crlb, 0.5);
+  st.p95_crlb_position = relsafe::quantile(crlb, 0.95);
   return st;
 }
 

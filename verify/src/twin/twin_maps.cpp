@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "relsafe/core/relative_dynamics.hpp"
+#include "relsafe/sim/statistics.hpp"
 
 namespace relsafe::verify {
 namespace {
@@ -29,12 +30,7 @@ void for_each_row(const MapGrid& grid, int threads, F&& body) {
   for (auto& t : pool) t.join();
 }
 
-double median_of(std::vector<double> v) {
-  if (v.empty()) return kInf;
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
-}
+double median_of(std::vector<double> v) { return v.empty() ? kInf : relsafe::quantile(v, 0.5); }
 
 }  // namespace
 

@@ -54,7 +54,7 @@ class RunningStats {
   double min_ = std::numeric_limits<double>::infinity(), max_ = -std::numeric_limits<double>::infinity();
 };
 
-/// Quantiles of a stream of values in bounded memory (at most 1 MiB).
+/// Quantiles of a stream of values in bounded memory (at most 2.5 MiB).
 ///
 /// While it has seen at most kExactCapacity values it keeps them and quantile() is exact. Beyond
 /// that it keeps a histogram instead: each binade [2ᵉ, 2ᵉ⁺¹) of magnitudes, e = −64..63, is cut into
@@ -65,7 +65,7 @@ class RunningStats {
 /// The result depends only on the multiset of values added, not on their order.
 class QuantileSketch {
  public:
-  static constexpr std::size_t kExactCapacity = std::size_t{1} << 16;
+  static constexpr std::size_t kExactCapacity = std::size_t{1} << 18;
 
   void add(double x);
   /// Values counted (NaN excluded).
