@@ -7,16 +7,7 @@
 set -u
 bin="$1"
 src="$2"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-pass=0
-fail=0
-check() {  # check NAME CONDITION...
-  local name="$1"
-  shift
-  if "$@"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAILED: $name"; fi
-}
-contains() { grep -qF -- "$2" "$1"; }
+source "$(dirname "$0")/common.sh"
 lines() { wc -l < "$1" | tr -d ' '; }
 json() {  # json FILE PYTHON-EXPRESSION-ON-j
   python3 -c "import json,sys; j=json.load(open(sys.argv[1])); print($2)" "$1"
@@ -161,5 +152,4 @@ refused "--starts beyond its maximum" "expected 1 to 100000 search starts" \
 refused "--search-budget beyond its maximum" "expected an integer from 100 to 100000000" \
   "$bin" certify "$t44" --search-budget 100000001
 
-echo "$pass passed, $fail failed"
-test "$fail" -eq 0
+finish

@@ -219,19 +219,24 @@ TEST_F(ReplayTest, BadLogsAreRejectedWithLineAndColumn) {
 
 TEST_F(ReplayTest, HeaderLinesHaveOneFormAndEveryValueIsChecked) {
   const std::string rows = std::string(kHead) + "0,6,6,6,6,0,0,0,0,0,0\n";
-  const auto log = [&](const std::string& head) { return head + rows; };
-  expect_log_error(*this, log("# ekff: Q=1\n"), "log.csv:1:3", "unknown header key");
-  expect_log_error(*this, log("# ekff: Q=1\n"), "log.csv", "params, ekf or init");
-  expect_log_error(*this, log("# a free comment\n"), "log.csv:1", "free comments start with '##'");
-  expect_log_error(*this, log("# ekf: Q=inf\n"), "log.csv:1:10", "key 'ekf.Q'");
-  expect_log_error(*this, log("# ekf: Q=1 Q=2\n"), "log.csv:1:12", "at most once");
-  expect_log_error(*this, log("# ekf: V=0\n"), "log.csv:1:10", "key 'ekf.V': expected a finite number > 0");
-  expect_log_error(*this, log("# ekf: P0=-1\n"), "log.csv:1:11", "key 'ekf.P0'");
-  expect_log_error(*this, log("# ekf: beta=nan\n"), "log.csv:1:13", "key 'ekf.beta'");
-  expect_log_error(*this, log("# ekf: Q=1junk\n"), "log.csv:1:10", "key 'ekf.Q'");
-  expect_log_error(*this, log("# init: 1,2,3junk\n"), "log.csv:1:9", "three finite numbers");
-  expect_log_error(*this, log("# params: a.yaml\n# params: b.yaml\n"), "log.csv:2:3", "given twice (first on line 1)");
-  expect_log_error(*this, log("# relsafe-uwb-log 2\n"), "log.csv:1", "expected version 1");
+  struct Case {
+    const char* header;
+    const char* where;
+    const char* what;
+  };
+  for (const Case& c : {Case{"# ekff: Q=1\n", "log.csv:1:3", "unknown header key"},
+                        Case{"# ekff: Q=1\n", "log.csv", "params, ekf or init"},
+                        Case{"# a free comment\n", "log.csv:1", "free comments start with '##'"},
+                        Case{"# ekf: Q=inf\n", "log.csv:1:10", "key 'ekf.Q'"},
+                        Case{"# ekf: Q=1 Q=2\n", "log.csv:1:12", "at most once"},
+                        Case{"# ekf: V=0\n", "log.csv:1:10", "key 'ekf.V': expected a finite number > 0"},
+                        Case{"# ekf: P0=-1\n", "log.csv:1:11", "key 'ekf.P0'"},
+                        Case{"# ekf: beta=nan\n", "log.csv:1:13", "key 'ekf.beta'"},
+                        Case{"# ekf: Q=1junk\n", "log.csv:1:10", "key 'ekf.Q'"},
+                        Case{"# init: 1,2,3junk\n", "log.csv:1:9", "three finite numbers"},
+                        Case{"# params: a.yaml\n# params: b.yaml\n", "log.csv:2:3", "given twice (first on line 1)"},
+                        Case{"# relsafe-uwb-log 2\n", "log.csv:1", "expected version 1"}})
+    expect_log_error(*this, c.header + rows, c.where, c.what);
   expect_log_error(*this, rows + "# ekf: Q=1\n", "log.csv:3", "header lines go before the column line");
   expect_log_error(*this, std::string(kHead) + "0,-0.5,6,6,6,0,0,0,0,0,0\n", "log.csv:2:2", "expected a range >= 0");
   expect_log_error(*this, std::string(kHead) + "0,6,6,6,6,0,inf,0,0,0,0\n", "log.csv:2:7", "finite");
