@@ -64,23 +64,47 @@ CLI::Validator number_in(double lo, double hi) {
 }
 
 std::vector<double> parse_number_list(const std::string& text, const std::string& option, const std::string& form,
-                                      std::initializer_list<std::size_t> counts, double lo, double hi) {
+                                      std::initializer_list<std::size_t> counts, double lo, double hi, char separator) {
   auto refuse = [&](const std::string& why) {
     throw InputError(option, "", fmt::format("expected {}{}, got '{}'", form, why, text));
   };
   std::vector<double> out;
   for (std::size_t start = 0;;) {
-    const std::size_t comma = text.find(',', start);
-    const std::string item = trimmed(text.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+    const std::size_t end = text.find(separator, start);
+    const std::string item = trimmed(text.substr(start, end == std::string::npos ? std::string::npos : end - start));
     double v = 0.0;
-    if (!parse_whole(item.size() > 1 && item[0] == '+' ? item.substr(1) : item, v) || !std::isfinite(v)) refuse(" (finite numbers separated by commas)");
+    if (!parse_whole(item.size() > 1 && item[0] == '+' ? item.substr(1) : item, v) || !std::isfinite(v))
+      refuse(fmt::format(" (finite numbers separated by '{}')", separator));
     if (v < lo || v > hi) refuse(fmt::format(" (each from {:g} to {:g})", lo, hi));
     out.push_back(v);
-    if (comma == std::string::npos) break;
-    start = comma + 1;
+    if (end == std::string::npos) break;
+    start = end + 1;
   }
   if (std::find(counts.begin(), counts.end(), out.size()) == counts.end()) refuse("");
   return out;
+}
+
+long long parse_count(const std::string& option, const std::string& text, long long lo, long long hi,
+                      long long all_value) {
+  const std::string t = trimmed(text);
+  if (all_value >= 0 && t == "all") return all_value;
+  long long n = 0;
+  if (!parse_whole(t, n) || n < lo || n > hi)
+    throw InputError(option, "",
+                     fmt::format("expected an integer from {} to {}{}, got '{}'", lo, hi, all_value >= 0 ? " or 'all'" : "",
+                                 text));
+  return n;
+}
+
+void check_time_budget(const std::string& option, double seconds) {
+  if (!(seconds > 0.0 && seconds <= kMaxTimeBudget))
+    throw InputError(option, "", fmt::format("expected seconds in (0, {:g}], got {}", kMaxTimeBudget, seconds));
+}
+
+void require_finite(const std::string& option, double value, double lo, bool strict, const std::string& what) {
+  if (std::isfinite(value) && (strict ? value > lo : value >= lo)) return;
+  throw InputError(option, "", fmt::format("expected {} (a finite number {} {:g}), got {}", what, strict ? ">" : ">=", lo,
+                                           value));
 }
 
 }  // namespace relsafe::cli

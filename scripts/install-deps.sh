@@ -17,6 +17,7 @@ packages=(
   libcgal-dev libgmp-dev libmpfr-dev     # exact rationals, sound intervals, exact geometric predicates
   libbenchmark-dev                       # bench/
   gnuplot-nox                            # figures (PNG via the pngcairo terminal)
+  python3                                # Debian's interpreter: the CLI tests read JSON with it
 )
 
 missing=()

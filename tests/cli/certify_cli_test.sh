@@ -3,13 +3,13 @@
 # Usage: certify_cli_test.sh RELSAFE_BINARY SOURCE_DIR
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"  # bin, src, work; check, contains, finish
 cd "$work" || exit 1
-status_of() { python3 - "$1" "$2" <<'PY'
+status_of() { "$py" - "$1" "$2" <<'PY'
 import json, sys
 j = json.load(open(sys.argv[1]))
 print(next(c["status"] for c in j["claims"] if c["id"] == sys.argv[2]))
 PY
 }
-strip_timing() { python3 - "$1" <<'PY'
+strip_timing() { "$py" - "$1" <<'PY'
 import json, sys
 j = json.load(open(sys.argv[1]))
 j.pop("seconds", None)
@@ -46,7 +46,7 @@ check "witness recorded" contains "$work/ex1.json" '"p_hat": "('
 "$bin" certify "$t44" --claims prop1.everywhere --max-boxes 1000 --search-budget 500 --json "$work/unk.json" -q
 check "unknown: exit 3" test $? -eq 3
 check "unknown status" test "$(status_of "$work/unk.json" prop1.everywhere)" = unknown
-check "coverage reported" python3 -c "import json,sys; c=json.load(open('$work/unk.json'))['claims'][0]; sys.exit(0 if 0 <= c['coverage'] < 1 else 1)"
+check "coverage reported" "$py" -c "import json,sys; c=json.load(open('$work/unk.json'))['claims'][0]; sys.exit(0 if 0 <= c['coverage'] < 1 else 1)"
 
 # 4. Default output directory: certificate.json, report.md and the figure, atomically.
 "$bin" certify "$t44" --claims thm6.markov,qp.feasible.cor1 "${quick[@]}" -q

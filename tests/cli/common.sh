@@ -1,9 +1,11 @@
 # Shared by the CLI end-to-end tests, each run as SCRIPT RELSAFE_BINARY SOURCE_DIR: `source` it first.
-# It sets bin and src from those arguments and work, a scratch directory removed at exit; then
-# `check NAME CONDITION...` counts a check, and `finish` ends the script with the counts.
+# It sets bin and src from those arguments, py (the Python interpreter CMake found, passed by ctest as
+# RELSAFE_PYTHON) and work, a scratch directory removed at exit; then `check NAME CONDITION...` counts a
+# check, and `finish` ends the script with the counts.
 set -u
 bin="$1"
 src="$2"
+py="${RELSAFE_PYTHON:?the Python interpreter CMake found (ctest sets it)}"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 pass=0

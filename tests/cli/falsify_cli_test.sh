@@ -3,14 +3,14 @@
 # Usage: falsify_cli_test.sh RELSAFE_BINARY SOURCE_DIR
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"  # bin, src, work; check, contains, finish
 # The verdict of claim $2 in JSON file $1 (the line after its "id").
-verdict_of() { python3 - "$1" "$2" <<'EOF'
+verdict_of() { "$py" - "$1" "$2" <<'EOF'
 import json, sys
 j = json.load(open(sys.argv[1]))
 print(next(c["verdict"] for c in j["claims"] if c["id"] == sys.argv[2]))
 EOF
 }
 # JSON without the wall-clock fields, for determinism checks.
-strip_seconds() { python3 - "$1" <<'EOF'
+strip_seconds() { "$py" - "$1" <<'EOF'
 import json, sys
 j = json.load(open(sys.argv[1]))
 for c in j["claims"]:
@@ -87,7 +87,7 @@ check "no staging left" bash -c "! ls -a '$work' | grep -q partial"
 # The replay's scenario runs through `relsafe simulate` and shows the collision there too.
 "$bin" simulate "$work/cx/scenario.yaml" --no-plots -q --out "$work/sim"
 check "replay scenario simulates" test $? -eq 0
-check "simulate sees the collision" bash -c "python3 -c \"import json,sys; j=json.load(open('$work/sim/summary.json')); sys.exit(0 if j['variants'][0]['totals']['runs_with_collision'] == 1 else 1)\""
+check "simulate sees the collision" bash -c "\"$py\" -c \"import json,sys; j=json.load(open('$work/sim/summary.json')); sys.exit(0 if j['variants'][0]['totals']['runs_with_collision'] == 1 else 1)\""
 
 # 6. No counterexample to a theorem: said so, nothing replayed.
 "$bin" counterexample "$ex1" --claim prop2.boundary --budget 2000 --replay "$work/cx2" > "$work/cx2.txt"

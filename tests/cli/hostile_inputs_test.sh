@@ -3,13 +3,7 @@
 # before any work and without writing anything. Regression tests of the hostile-input review
 # (docs/security.md, "Inputs and limits").
 # Usage: hostile_inputs_test.sh RELSAFE_BINARY SOURCE_DIR
-set -u
-bin="$1"
-src="$2"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-pass=0
-fail=0
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"  # bin, src, work; check, contains, finish
 P="$src/examples/params/thesis-4.4.yaml"
 S="$src/examples/scenarios/s442_cor1_vs_prop2.yaml"
 cd "$work" || exit 1
@@ -112,10 +106,9 @@ refused "own set blamed on the scenario" "own_set.yaml: key 'set.params.safety.R
 # Valid inputs still run (the checks refuse only what they should).
 "$bin" falsify "$P" --claims thm6.markov --covariance 0.01,0,0.01 --budget 100 -q > /dev/null 2>&1
 rc=$?
-if [ "$rc" -le 1 ]; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAILED: valid covariance refused ($rc)"; fi
+check "valid covariance accepted (exit $rc)" test "$rc" -le 1
 "$bin" simulate "$S" --seed 18446744073709551615 --runs 1 --threads 1 --no-plots -q --out "$work/max_seed" > /dev/null
-if [ $? -eq 0 ] && grep -qF '"seed": 18446744073709551615' "$work/max_seed/summary.json"; then pass=$((pass + 1)); else
-  fail=$((fail + 1)); echo "FAILED: seed 2^64-1 not accepted or not recorded"; fi
+check "seed 2^64-1 accepted" test $? -eq 0
+check "seed 2^64-1 recorded" contains "$work/max_seed/summary.json" '"seed": 18446744073709551615'
 
-echo "hostile_inputs_test: $pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish "hostile inputs"

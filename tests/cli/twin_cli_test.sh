@@ -4,7 +4,7 @@
 # Usage: twin_cli_test.sh RELSAFE_BINARY SOURCE_DIR
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"  # bin, src, work; check, contains, finish
 json() {  # json FILE PYTHON-EXPRESSION-ON-j
-  python3 -c "import json,sys; j=json.load(open(sys.argv[1])); print($2)" "$1"
+  "$py" -c "import json,sys; j=json.load(open(sys.argv[1])); print($2)" "$1"
 }
 
 sc="$src/examples/scenarios/s442_twin_vs_ekf.yaml"
@@ -38,7 +38,7 @@ check "consistency: per-step NEES csv" test -s "$work/cons/ekf/nees.csv"
 check "consistency: NEES figure" test -s "$work/cons/nees.png"
 check "consistency: violation figure" test -s "$work/cons/violation_rates.png"
 kappa=$(json "$work/cons/consistency.json" "j['variants'][0]['calibration']['moment_inflation']")
-check "consistency: calibrated kappa >= 1" python3 -c "import sys; sys.exit(0 if float('$kappa') >= 1 else 1)"
+check "consistency: calibrated kappa >= 1" "$py" -c "import sys; sys.exit(0 if float('$kappa') >= 1 else 1)"
 check "consistency: calibration seed differs" test "$(json "$work/cons/consistency.json" "j['variants'][0]['calibration']['seed']")" -eq 4
 check "consistency: nominal rate eta/2" test "$(json "$work/cons/consistency.json" "j['variants'][0]['evaluation']['violation']['nominal_rate']")" = "0.25"
 "$bin" consistency "$sc" --calibrate --seed 5 --calibration-seed 5 --out "$work/bad" 2> "$work/err.txt"
