@@ -9,11 +9,19 @@
 
 #include "commands.hpp"
 #include "interrupt.hpp"
+#include "relsafe/sim/input_text.hpp"
 
 int main(int argc, char** argv) {
   relsafe::cli::install_interrupt_handlers();  // before any thread starts (see interrupt.cpp)
   CLI::App app{"relsafe — safety filters and their verification for robots under relative state estimation"};
   const std::vector<relsafe::cli::Command> commands = relsafe::cli::set_up_app(app);
+
+  // Every argument is text that may reach a JSON output or a message: refuse what is not UTF-8 before any work.
+  try {
+    for (int i = 1; i < argc; ++i) relsafe::require_utf8(argv[i], fmt::format("command line (argument {})", i));
+  } catch (const std::exception& e) {
+    return relsafe::cli::report_failure(e);
+  }
 
   // CLI11 reports an unknown first word as a missing subcommand; name it instead.
   if (argc > 1 && argv[1][0] != '-' &&

@@ -54,6 +54,12 @@ refused "duplicate key" "safety.R" "$bin" falsify "$work/dup.yaml" --budget 100 
 printf 'name: caf\xe9\n' > "$work/latin1.txt"
 sed "s#^name: .*#$(cat "$work/latin1.txt")#" "$P" > "$work/utf8.yaml"
 refused "invalid UTF-8 in a name" "UTF-8" "$bin" observability "$work/utf8.yaml" --out out -q --no-plots
+# A path on the command line that is not UTF-8 would reach summary.json at the end of the work: refused first.
+bad_name=$(printf 'sc\xff.yaml')
+cp "$S" "$work/$bad_name" && sed -i "s#params: ../params/#params: $src/examples/params/#" "$work/$bad_name"
+refused "invalid UTF-8 in a command-line path" "command line (argument 2)" "$bin" simulate "$work/$bad_name" --runs 1 --out out
+refused "invalid UTF-8 in --out" "UTF-8" "$bin" simulate "$S" --runs 1 --out "$(printf 'out\xff')"
+check "nothing written under the non-UTF-8 --out" test ! -e "$work/$(printf 'out\xff')"
 mkdir -p "$work/dir.yaml"
 for cmd in certify falsify counterexample; do
   extra=""
