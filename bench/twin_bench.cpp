@@ -108,9 +108,8 @@ void BM_MultiQpTwoHalfPlanes(benchmark::State& state) {
   const Vec2 lo(-0.5, -0.5), hi(0.5, 0.5);
   std::size_t i = 0;
   for (auto _ : state) {
-    HalfPlaneSet2 hp;
-    hp.add(cases[i].p, 0.05);
-    hp.add(Vec2(cases[i].p.x(), -cases[i].p.y()), 0.05);
+    const std::array<HalfPlane<double>, 2> hp{HalfPlane<double>{cases[i].p, 0.05},
+                                              HalfPlane<double>{Vec2(cases[i].p.x(), -cases[i].p.y()), 0.05}};
     benchmark::DoNotOptimize(solve_box_halfplanes_qp(cases[i].v_ref, hp, lo, hi).v);
     i = (i + 1) & 1023;
   }

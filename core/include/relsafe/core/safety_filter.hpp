@@ -55,10 +55,66 @@ struct FilterOutput {
   bool feasible = true;
 };
 
+/// The family's half-plane for one estimate p̂ of another robot's position (the one rule every filter
+/// below uses): family_halfplane at p̂ with this robot's share w (`share`, w_ij + w_ji = 1) and, for
+/// Thm 6 with `moments_from_estimator`, the moments of the inflated covariance κ P_pp.
+inline HalfPlane<double> estimate_halfplane(const FilterConfig& cfg, const Vec2& p_hat, const Mat2& P_pp,
+                                            double share) {
+  ConditionParams<double> c = cfg.params;
+  c.w = share;
+  if (cfg.family == Family::thm6 && cfg.moments_from_estimator) {
+    const ErrorMoments mom = moments_from_covariance(cfg.moment_inflation * P_pp);
+    c.m1 = mom.m1;
+    c.m2 = mom.m2;
+  }
+  return family_halfplane<double>(cfg.family, p_hat, c);
+}
+
+/// The activation rule (§4.4): a decentralized family enforces an estimate's half-plane when the
+/// smallest range measured to that robot is below the activation range (strictly).
+inline bool filter_enforces(const FilterConfig& cfg, double min_measured_range) {
+  return cfg.family != Family::none && cfg.family != Family::centralized &&
+         min_measured_range < cfg.activation_range;
+}
+
 /// Filters `v_ref` (already inside U_ad or not; the output always is) with the family's constraint
-/// at the estimate `p_hat`. `P_pp` is the estimator's position covariance (used by Thm 6).
+/// at the estimate `p_hat` (this robot's share cfg.params.w) — the thesis's two-robot filter, one
+/// neighbour. `P_pp` is the estimator's position covariance (used by Thm 6).
 FilterOutput filter_velocity(const FilterConfig& cfg, const Vec2& v_ref, const Vec2& p_hat, double min_measured_range,
                              const Mat2& P_pp);
+
+/// One neighbour j as robot i's filter sees it.
+struct NeighbourEstimate {
+  Vec2 p_hat = Vec2::Zero();  ///< p̂_ij: j's estimated position in i's body frame
+  Mat2 P_pp = Mat2::Zero();   ///< its covariance (Thm 6 moments)
+  double share = 0.5;         ///< w_ij, i's share of the pair's barrier; w_ij + w_ji = 1
+  double min_range = 0.0;     ///< smallest range i measured to j this step (activation)
+};
+
+struct NeighbourFilterOutput {
+  Vec2 v = Vec2::Zero();
+  double constraint_value = 0.0;  ///< max over the enforced half-planes of aᵀv − b at the output (0: none)
+  double least_violation = 0.0;   ///< MultiQpResult::least_violation of the QP (0 unless infeasible)
+  int enforced = 0;               ///< neighbours whose half-plane was enforced
+  QpStatus status = QpStatus::optimal;
+  bool active = false;            ///< enforced > 0
+  bool feasible = true;           ///< status == optimal
+};
+
+/// The decentralized filter of a robot with several neighbours (or several hypotheses of one): the
+/// half-plane estimate_halfplane(cfg, p̂_ij, P_pp, w_ij) of every neighbour the activation rule
+/// (filter_enforces with its own min_range) selects, and ONE exact QP over U_ad with all of them
+/// (solve_box_halfplanes_qp). With exactly one enforced half-plane it is filter_velocity bit for bit
+/// (the one-half-plane solver); with none, v = clip(v_ref).
+///
+/// `halfplanes`, when not empty (size ≥ neighbours.size()), receives every neighbour's half-plane,
+/// enforced or not. No allocation.
+/// Contract: when `feasible`, v ∈ U_ad satisfies every enforced half-plane up to rounding; otherwise
+/// v is the QP's least-violating admissible input (status infeasible), or, beyond kMaxQpHalfPlanes
+/// enforced neighbours, clip(v_ref) with status over_capacity. Never a NaN.
+NeighbourFilterOutput filter_velocity_neighbours(const FilterConfig& cfg, const Vec2& v_ref,
+                                                 std::span<const NeighbourEstimate> neighbours,
+                                                 std::span<HalfPlane<double>> halfplanes = {});
 
 /// One hypothesis of a multi-hypothesis estimator (twin_ekf.hpp): its position estimate, position
 /// covariance and weight.
@@ -68,21 +124,24 @@ struct HypothesisEstimate {
   double weight = 1.0;
 };
 
+/// Most hypotheses filter_velocity_hypotheses enforces.
+inline constexpr int kMaxFilterHypotheses = 8;
+
 struct HypothesesFilterOutput {
   Vec2 v = Vec2::Zero();
-  std::array<HalfPlane<double>, kMaxQpHalfPlanes> constraints{};  ///< one per enforced hypothesis
-  std::array<int, kMaxQpHalfPlanes> hypothesis{};                  ///< which hypothesis each constraint is for
-  int count = 0;                  ///< constraints enforced
-  double constraint_value = 0.0;  ///< max over the enforced constraints of aᵀv − b at the output
+  std::array<HalfPlane<double>, kMaxFilterHypotheses> constraints{};  ///< one per selected hypothesis
+  std::array<int, kMaxFilterHypotheses> hypothesis{};                  ///< which hypothesis each constraint is for
+  int count = 0;                  ///< hypotheses selected (enforced when `active`)
+  double constraint_value = 0.0;  ///< max over the selected constraints of aᵀv − b at the output
   bool active = false;
   bool feasible = true;
 };
 
-/// The filter while the estimate has several hypotheses: the family's half-plane (the same
-/// family_halfplane as filter_velocity) at every hypothesis with weight ≥ `min_weight` — the heaviest
-/// one always — and one exact QP over U_ad with all of them (solve_box_halfplanes_qp). With one
-/// constraint this is filter_velocity exactly. Thm 6 takes each hypothesis's own moments.
-/// Contract: as filter_velocity, for every enforced half-plane. At most kMaxQpHalfPlanes hypotheses.
+/// The filter while the estimate of the other robot has several hypotheses: every hypothesis with
+/// weight ≥ `min_weight` — the heaviest one always — is one neighbour of filter_velocity_neighbours
+/// (share cfg.params.w, range `min_measured_range`): its half-planes and activation rule, one exact QP.
+/// With one selected hypothesis this is filter_velocity exactly. Thm 6 takes each hypothesis's own
+/// moments. At most kMaxFilterHypotheses hypotheses are selected (the first ones in order).
 HypothesesFilterOutput filter_velocity_hypotheses(const FilterConfig& cfg, const Vec2& v_ref,
                                                   std::span<const HypothesisEstimate> hypotheses,
                                                   double min_measured_range, double min_weight);

@@ -17,7 +17,12 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <array>
+#include <cstdint>
+#include <span>
+#include <string_view>
 #include <utility>
+
+#include "relsafe/core/conditions.hpp"
 
 namespace relsafe {
 
@@ -98,45 +103,58 @@ QpResult<N> solve_box_halfplane_qp(const Eigen::Matrix<double, N, 1>& v_ref, con
 
 
 // ---------------------------------------------------------------------------------------------
-// Several half-planes and the box, two variables (the multi-hypothesis filter, twin_ekf.hpp).
+// Any number of half-planes and the box, two variables (one robot's filter over its neighbours, and
+// over the hypotheses of a multi-hypothesis estimate: safety_filter.hpp).
 
-/// Most half-planes solve_box_halfplanes_qp accepts.
-inline constexpr int kMaxQpHalfPlanes = 8;
+/// Most half-planes solve_box_halfplanes_qp accepts. A robot of a hexagonal lattice whose activation
+/// range covers the first three rings has 36 neighbours; a crowded swarm stays well below this.
+inline constexpr int kMaxQpHalfPlanes = 64;
 
-/// The half-planes a_iᵀv ≤ b_i, i < count, in fixed storage (no allocation).
-struct HalfPlaneSet2 {
-  std::array<Eigen::Vector2d, kMaxQpHalfPlanes> a{};
-  std::array<double, kMaxQpHalfPlanes> b{};
-  int count = 0;
-  /// Appends aᵀv ≤ b; returns false (and ignores it) when the set is full.
-  bool add(const Eigen::Vector2d& ai, double bi) {
-    if (count >= kMaxQpHalfPlanes) return false;
-    a[static_cast<std::size_t>(count)] = ai;
-    b[static_cast<std::size_t>(count)] = bi;
-    ++count;
-    return true;
-  }
+enum class QpStatus : std::uint8_t {
+  optimal,        ///< the polygon box ∩ half-planes is non-empty; v is its point nearest v_ref
+  infeasible,     ///< the polygon is empty; v is the least-violating admissible input (fallback below)
+  over_capacity,  ///< more than kMaxQpHalfPlanes half-planes: refused, v = clip(v_ref) (nothing enforced)
 };
+std::string_view qp_status_name(QpStatus s);
 
 struct MultiQpResult {
   Eigen::Vector2d v = Eigen::Vector2d::Zero();
-  double violation = 0.0;     ///< max_i (a_iᵀv − b_i) at v (≤ 0 up to rounding when feasible); 0 when count = 0
-  bool feasible = true;
-  unsigned active_mask = 0;   ///< bit i: half-plane i holds with equality (to rounding) at v
+  double violation = 0.0;        ///< max_i (a_iᵀv − b_i) at v (≤ 0 up to rounding when optimal); 0 when k = 0
+  double least_violation = 0.0;  ///< t* = min over the box of max_i (a_iᵀv − b_i)/‖a_i‖ when infeasible, else 0
+  QpStatus status = QpStatus::optimal;
+  std::uint64_t active_mask = 0;  ///< bit i: half-plane i holds with equality (to rounding) at v
+  bool feasible() const { return status == QpStatus::optimal; }
 };
 
-/// min ‖v − v_ref‖²  s.t.  a_iᵀv ≤ b_i (i < count),  lo ≤ v ≤ hi,  in two variables, solved exactly by
-/// active-set enumeration: the minimizer is the projection of v_ref onto the polygon, which is v_ref
-/// itself, the projection onto one constraint line, or the intersection of two; every such candidate is
-/// formed (1 + M + M(M−1)/2 of them for M = count + 4 lines) and the nearest feasible one is the answer.
-/// With count = 1 it returns what solve_box_halfplane_qp<2> returns (tests/core/multi_qp_test.cpp).
+/// min ‖v − v_ref‖²  s.t.  a_iᵀv ≤ b_i (i < k),  lo ≤ v ≤ hi  (lo ≤ hi), in two variables, solved exactly.
 ///
-/// Contract:
-///  - feasible ⇔ the polygon {box ∩ half-planes} is non-empty; then v is its point nearest v_ref, inside
-///    the box exactly and inside every half-plane up to rounding;
-///  - infeasible ⇒ v minimizes the largest violation max_i (a_iᵀv − b_i) over the box (a 3-variable LP,
-///    solved by enumerating its vertices), nearest v_ref among those; `violation` > 0. Never a NaN.
-MultiQpResult solve_box_halfplanes_qp(const Eigen::Vector2d& v_ref, const HalfPlaneSet2& planes,
+/// Method (Seidel's incremental algorithm, as for 2-D linear programs). Let v_j be the optimum over the
+/// box and the first j half-planes in the processing order. v_0 = clip(v_ref). If v_{j−1} satisfies
+/// half-plane j, v_j = v_{j−1}; otherwise (strict convexity) v_j lies on its line a_jᵀv = b_j, so v_j is
+/// the point of the segment {line j} ∩ box ∩ {half-planes < j} nearest v_ref — a 1-D problem over an
+/// interval found in O(j). An empty interval proves the polygon empty. The order is a fixed
+/// pseudo-random permutation of 0..k−1 (a compile-time table depending on k only, so results are
+/// deterministic); for inputs whose order is unrelated to it the expected cost is O(k) (line j is
+/// visited with probability ≤ 2/j), the worst case O(k²). No allocation; k ≤ kMaxQpHalfPlanes.
+///
+/// Contract (tests/core/multi_qp_test.cpp, against NLopt's SLSQP and by brute force):
+///  - k = 0: v = clip(v_ref). k = 1: what solve_box_halfplane_qp<2> returns, up to rounding.
+///  - a row with a_i = 0 is a constant: vacuous when b_i ≥ 0; when b_i < 0 the QP is infeasible and that
+///    row's violation −b_i is the same at every v, so v is chosen by the other rows (their optimum, or
+///    their fallback) — never a NaN.
+///  - optimal ⇔ the polygon is non-empty (up to rounding); then v is its point nearest v_ref, inside the
+///    box exactly and inside every half-plane up to rounding (a_iᵀv − b_i ≤ 64ε(|b_i| + |a_i|ᵀ|v|)).
+///  - infeasible ⇒ fallback: v minimizes the largest NORMALIZED violation max_i (a_iᵀv − b_i)/‖a_i‖ over
+///    the box (the least uniform outward shift t* of every line that makes the polygon non-empty; a
+///    distance in velocity space, unchanged by scaling a row), and among those minimizers v is the one
+///    nearest v_ref: the lexicographic minimum of (max_i (n_iᵀv − c_i), ‖v − v_ref‖²) with n_i = a_i/‖a_i‖,
+///    c_i = b_i/‖a_i‖. It is the same incremental algorithm one dimension up, in (v, t): a violated row
+///    i puts the optimum on its plane t = n_iᵀv − c_i, where the earlier rows become the half-planes
+///    (n_j − n_i)ᵀv ≤ c_j − c_i and the objective is n_iᵀv, then ‖v − v_ref‖²: expected O(k), worst
+///    O(k³). `least_violation` = t* > 0 and `violation` = max_i (a_iᵀv − b_i) > 0. With one row the
+///    fallback minimizes a_1ᵀv over the box, as solve_box_halfplane_qp<2> does.
+///  - k > kMaxQpHalfPlanes: status over_capacity, v = clip(v_ref).
+MultiQpResult solve_box_halfplanes_qp(const Eigen::Vector2d& v_ref, std::span<const HalfPlane<double>> planes,
                                       const Eigen::Vector2d& lo, const Eigen::Vector2d& hi);
 
 }  // namespace relsafe
