@@ -1,7 +1,9 @@
 # relsafe::sim — simulation and I/O over the core: parameter sets and scenarios (YAML), the closed-loop
-# simulator and Monte Carlo campaigns, UWB logs and replay, NEES consistency statistics.
+# simulator and Monte Carlo campaigns, UWB logs and replay, NEES consistency statistics, the neighbour grid of
+# a swarm.
 add_library(relsafe_sim
   src/consistency.cpp
+  src/neighbour_grid.cpp
   src/params.cpp
   src/replay.cpp
   src/scenario.cpp

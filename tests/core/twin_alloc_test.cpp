@@ -1,4 +1,4 @@
-// No heap allocation in a twin-aware EKF step or a multi-hypothesis filter call: global operator new
+// No heap allocation in a twin-aware EKF step, a multi-hypothesis or a multi-neighbour filter call: global operator new
 // is counted around the calls (this executable only).
 #include <gtest/gtest.h>
 
@@ -48,6 +48,26 @@ TEST(TwinAllocation, StepAndFilterDoNotAllocate) {
     const HypothesesFilterOutput out = filter_velocity_hypotheses(
         fc, Vec2(0.0, -0.3), std::span<const HypothesisEstimate>(hs.data(), 2), 1.0, 0.0);
     sink += out.v.x();
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_TRUE(std::isfinite(sink));
+}
+
+TEST(TwinAllocation, MultiNeighbourFilterDoesNotAllocate) {
+  FilterConfig fc;
+  fc.family = Family::prop2;  // infeasible for the nearest neighbours: the fallback runs too
+  fc.params = ConditionParams<double>{0.5, 0.5, 0.5, 0.3, 0.7072, 0.5, 0.1, 0.0, 16.0, 0.125, 0.02};
+  std::array<NeighbourEstimate, 12> nb{};
+  for (std::size_t j = 0; j < nb.size(); ++j) {
+    const double th = 0.5 * static_cast<double>(j), r = 1.05 + 0.1 * static_cast<double>(j);
+    nb[j] = {r * Vec2(std::cos(th), std::sin(th)), 0.01 * Mat2::Identity(), 0.5, r};
+  }
+  std::array<HalfPlane<double>, 12> hp;
+  const long before = g_allocations.load();
+  double sink = 0.0;
+  for (int k = 0; k < 50; ++k) {
+    const NeighbourFilterOutput out = filter_velocity_neighbours(fc, Vec2(0.01 * k, -0.3), nb, hp);
+    sink += out.v.x() + out.least_violation;
   }
   EXPECT_EQ(g_allocations.load() - before, 0);
   EXPECT_TRUE(std::isfinite(sink));

@@ -1,7 +1,8 @@
 # relsafe::sim: parameter and scenario files (validation messages), UWB logs and replay, NEES
-# consistency; the thesis scenarios in closed loop (label `scenario`).
+# consistency, the neighbour grid; the thesis scenarios in closed loop (label `scenario`).
 relsafe_add_test(NAME sim_unit_tests LABELS unit LIBS relsafe::sim SOURCES
   consistency_test.cpp
+  neighbour_grid_test.cpp
   params_test.cpp
   replay_test.cpp)
 relsafe_add_test(NAME sim_scenario_tests LABELS scenario LIBS relsafe::sim SOURCES

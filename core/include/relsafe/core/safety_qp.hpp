@@ -17,7 +17,9 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <string_view>
 #include <utility>
@@ -35,6 +37,39 @@ struct QpResult {
   bool constraint_active = false;
 };
 
+namespace detail {
+/// c ? x : y without a branch (the operands are both evaluated).
+inline double select(bool c, double x, double y) {
+  const std::uint64_t m = std::uint64_t{0} - static_cast<std::uint64_t>(c);
+  return std::bit_cast<double>((std::bit_cast<std::uint64_t>(x) & m) | (std::bit_cast<std::uint64_t>(y) & ~m));
+}
+/// Σ_{free i} a_i² in two variables, in the walk's order of operations (0 + a_0²) + a_1².
+inline double free_slope(const Eigen::Vector2d& a, bool free0, bool free1) {
+  return (0.0 + select(free0, a(0) * a(0), 0.0)) + select(free1, a(1) * a(1), 0.0);
+}
+/// t when t > 0, else +∞ (also for NaN).
+inline double positive_or_inf(double t) { return select(t > 0.0, t, std::numeric_limits<double>::infinity()); }
+/// Ascending order: a sorting network of min/max for 4 entries (N = 2), insertion sort otherwise.
+template <std::size_t M>
+void sort_breakpoints(std::array<double, M>& t) {
+  if constexpr (M == 4) {
+    const auto cx = [&t](std::size_t i, std::size_t j) {
+      const double lo = std::min(t[i], t[j]), hi = std::max(t[i], t[j]);
+      t[i] = lo;
+      t[j] = hi;
+    };
+    cx(0, 1);
+    cx(2, 3);
+    cx(0, 2);
+    cx(1, 3);
+    cx(1, 2);
+  } else {
+    for (std::size_t i = 1; i < M; ++i)
+      for (std::size_t j = i; j > 0 && t[j - 1] > t[j]; --j) std::swap(t[j - 1], t[j]);
+  }
+}
+}  // namespace detail
+
 template <int N>
 QpResult<N> solve_box_halfplane_qp(const Eigen::Matrix<double, N, 1>& v_ref, const Eigen::Matrix<double, N, 1>& a,
                                    double b, const Eigen::Matrix<double, N, 1>& lo,
@@ -48,9 +83,34 @@ QpResult<N> solve_box_halfplane_qp(const Eigen::Matrix<double, N, 1>& v_ref, con
     r.violation = g0;
     return r;
   }
+  if constexpr (N == 2) {
+    // Fast path, most active calls: v_ref well inside the box and so is v_ref − λa with λ = g0/‖a‖². Then
+    // the box meets the half-plane and the walk below takes its first piece with both coordinates free,
+    // returning this λ and v — the same floating-point operations, without the breakpoints. "Well
+    // inside" is a margin of 2⁻²⁴ of the box's width, far above every rounding error involved, given a
+    // box not thin compared with its distance from 0 (width ≥ 2⁻⁸ max|bound|) and no 0 < |a_i| <
+    // 2⁻¹⁰ ‖a‖∞ (for the rounding of g at the first breakpoint). Bit-identity with the walk is tested.
+    const double lam = 0.0 + g0 / detail::free_slope(a, true, true);
+    const VecN v_try = v_ref - lam * a;
+    const double bound = std::max(std::max(std::abs(lo(0)), std::abs(lo(1))), std::max(std::abs(hi(0)), std::abs(hi(1))));
+    const double a_max = std::max(std::abs(a(0)), std::abs(a(1)));
+    bool interior = true;
+    for (int i = 0; i < 2; ++i) {
+      const double width = hi(i) - lo(i), m = 0x1p-24 * width;
+      interior = interior & (width >= 0x1p-8 * bound) & ((a(i) == 0.0) | (std::abs(a(i)) >= 0x1p-10 * a_max)) &
+                 (v_ref(i) > lo(i) + m) & (v_ref(i) < hi(i) - m) & (v_try(i) >= lo(i) + m) & (v_try(i) <= hi(i) - m);
+    }
+    if (interior) {
+      r.constraint_active = true;
+      r.lambda = lam;
+      r.v = v_try;  // inside the box: its own clip
+      r.violation = a.dot(r.v) - b;
+      return r;
+    }
+  }
   // Least value of aᵀv over the box; coordinates with a_i = 0 stay at the clipped reference.
   VecN v_min;
-  for (int i = 0; i < N; ++i) v_min(i) = a(i) > 0.0 ? lo(i) : (a(i) < 0.0 ? hi(i) : v0(i));
+  for (int i = 0; i < N; ++i) v_min(i) = detail::select(a(i) > 0.0, lo(i), detail::select(a(i) < 0.0, hi(i), v0(i)));
   const double g_min = a.dot(v_min) - b;
   if (g_min > 0.0) {
     r.v = v_min;
@@ -59,34 +119,36 @@ QpResult<N> solve_box_halfplane_qp(const Eigen::Matrix<double, N, 1>& v_ref, con
     return r;
   }
   r.constraint_active = true;
-  // Breakpoints of λ ↦ clip(v_ref − λa): where coordinate i reaches a bound.
+  // Breakpoints of λ ↦ clip(v_ref − λa): where coordinate i reaches a bound. The non-positive ones are
+  // replaced by +∞ (as is a_i = 0, whose quotient is ±∞ or NaN) and sort last: the loops below have no
+  // data-dependent branch until the piece walk (a selection, not a branch; this is the hot path).
   std::array<double, 2 * N> breaks;
-  int nb = 0;
   for (int i = 0; i < N; ++i) {
-    if (a(i) == 0.0) continue;
-    const double t_hi = (v_ref(i) - hi(i)) / a(i);
-    const double t_lo = (v_ref(i) - lo(i)) / a(i);
-    if (t_hi > 0.0) breaks[nb++] = t_hi;
-    if (t_lo > 0.0) breaks[nb++] = t_lo;
+    breaks[static_cast<std::size_t>(2 * i)] = detail::positive_or_inf((v_ref(i) - hi(i)) / a(i));
+    breaks[static_cast<std::size_t>(2 * i + 1)] = detail::positive_or_inf((v_ref(i) - lo(i)) / a(i));
   }
-  for (int i = 1; i < nb; ++i)  // insertion sort: at most 2N entries
-    for (int j = i; j > 0 && breaks[j - 1] > breaks[j]; --j) std::swap(breaks[j - 1], breaks[j]);
+  detail::sort_breakpoints(breaks);
+  int nb = 0;
+  for (const double t : breaks) nb += t < std::numeric_limits<double>::infinity() ? 1 : 0;
   auto v_of = [&](double lam) -> VecN { return (v_ref - lam * a).cwiseMax(lo).cwiseMin(hi); };
   double lam_prev = 0.0, g_prev = g0;
   for (int j = 0; j <= nb; ++j) {
     const bool last = (j == nb);
-    const double lam_next = last ? lam_prev : breaks[j];
+    const double lam_next = last ? lam_prev : breaks[static_cast<std::size_t>(j)];
     const double g_next = last ? g_min : a.dot(v_of(lam_next)) - b;
     if (last || g_next <= 0.0) {
       // On (lam_prev, lam_next) the free coordinates move with slope −a_i: g is linear there.
       const double lam_mid = last ? lam_prev + 1.0 : 0.5 * (lam_prev + lam_next);
       const VecN v_mid = v_ref - lam_mid * a;
-      double slope = 0.0;  // −dg/dλ = Σ_{free i} a_i²
-      for (int i = 0; i < N; ++i)
-        if (v_mid(i) > lo(i) && v_mid(i) < hi(i)) slope += a(i) * a(i);
-      double lam = lam_prev;
-      if (slope > 0.0) lam = lam_prev + g_prev / slope;
-      if (!last) lam = std::clamp(lam, lam_prev, lam_next);
+      double slope;  // −dg/dλ = Σ_{free i} a_i²
+      if constexpr (N == 2) {
+        slope = detail::free_slope(a, v_mid(0) > lo(0) && v_mid(0) < hi(0), v_mid(1) > lo(1) && v_mid(1) < hi(1));
+      } else {
+        slope = 0.0;
+        for (int i = 0; i < N; ++i) slope += detail::select(v_mid(i) > lo(i) && v_mid(i) < hi(i), a(i) * a(i), 0.0);
+      }
+      double lam = detail::select(slope > 0.0, lam_prev + g_prev / slope, lam_prev);
+      if (!last) lam = std::min(std::max(lam, lam_prev), lam_next);  // clamp to the piece
       r.lambda = lam;
       r.v = v_of(lam);
       r.violation = a.dot(r.v) - b;
