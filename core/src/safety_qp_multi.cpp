@@ -180,7 +180,7 @@ std::uint64_t active_mask(std::span<const Row> planes, const V2& v) {
   for (std::size_t i = 0; i < planes.size(); ++i) {
     const Row& h = planes[i];
     const double ax = h.a.x() * v.x(), ay = h.a.y() * v.y();
-    const double tol = kRound * (std::abs(h.b) + std::abs(ax) + std::abs(ay)) + 1e-12 * h.a.norm();
+    const double tol = kRound * (std::abs(h.b) + std::abs(ax) + std::abs(ay)) + 1e-12 * (std::abs(h.a.x()) + std::abs(h.a.y()));
     if (std::abs(ax + ay - h.b) <= tol) mask |= std::uint64_t{1} << i;
   }
   return mask;
