@@ -205,7 +205,8 @@ struct MultiQpResult {
 ///    row's violation −b_i is the same at every v, so v is chosen by the other rows (their optimum, or
 ///    their fallback) — never a NaN.
 ///  - optimal ⇔ the polygon is non-empty (up to rounding); then v is its point nearest v_ref, inside the
-///    box exactly and inside every half-plane up to rounding (a_iᵀv − b_i ≤ 64ε(|b_i| + |a_i|ᵀ|v|)).
+///    box exactly and inside every half-plane up to rounding (a small multiple of ε(|b_i| + |a_i|ᵀ|v|);
+///    the tests check a_iᵀv − b_i ≤ 10⁻¹²(1 + ‖a_i‖) on instances of size 1).
 ///  - infeasible ⇒ fallback: v minimizes the largest NORMALIZED violation max_i (a_iᵀv − b_i)/‖a_i‖ over
 ///    the box (the least uniform outward shift t* of every line that makes the polygon non-empty; a
 ///    distance in velocity space, unchanged by scaling a row), and among those minimizers v is the one
