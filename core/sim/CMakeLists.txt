@@ -1,8 +1,10 @@
 # relsafe::sim — simulation and I/O over the core: parameter sets and scenarios (YAML), the closed-loop
-# simulator and Monte Carlo campaigns, UWB logs and replay, NEES consistency statistics.
+# simulator and Monte Carlo campaigns, UWB logs and replay, NEES consistency statistics, the neighbour grid of
+# a swarm.
 add_library(relsafe_sim
   src/consistency.cpp
   src/input_text.cpp
+  src/neighbour_grid.cpp
   src/parameter_schema.cpp
   src/params.cpp
   src/replay.cpp

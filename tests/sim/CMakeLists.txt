@@ -1,8 +1,9 @@
 # relsafe::sim: parameter and scenario files (validation messages), UWB logs and replay, NEES
-# consistency, the statistics header; the thesis scenarios in closed loop (label `scenario`).
+# consistency, the statistics header, the neighbour grid; the thesis scenarios in closed loop (label `scenario`).
 relsafe_add_test(NAME sim_unit_tests LABELS unit LIBS relsafe::sim fmt::fmt SOURCES
   consistency_test.cpp
   input_text_test.cpp
+  neighbour_grid_test.cpp
   parameter_schema_test.cpp
   params_test.cpp
   replay_test.cpp

@@ -17,7 +17,14 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <array>
+#include <bit>
+#include <cstdint>
+#include <limits>
+#include <span>
+#include <string_view>
 #include <utility>
+
+#include "relsafe/core/conditions.hpp"
 
 namespace relsafe {
 
@@ -29,6 +36,39 @@ struct QpResult {
   bool feasible = true;
   bool constraint_active = false;
 };
+
+namespace detail {
+/// c ? x : y without a branch (the operands are both evaluated).
+inline double select(bool c, double x, double y) {
+  const std::uint64_t m = std::uint64_t{0} - static_cast<std::uint64_t>(c);
+  return std::bit_cast<double>((std::bit_cast<std::uint64_t>(x) & m) | (std::bit_cast<std::uint64_t>(y) & ~m));
+}
+/// Σ_{free i} a_i² in two variables, in the walk's order of operations (0 + a_0²) + a_1².
+inline double free_slope(const Eigen::Vector2d& a, bool free0, bool free1) {
+  return (0.0 + select(free0, a(0) * a(0), 0.0)) + select(free1, a(1) * a(1), 0.0);
+}
+/// t when t > 0, else +∞ (also for NaN).
+inline double positive_or_inf(double t) { return select(t > 0.0, t, std::numeric_limits<double>::infinity()); }
+/// Ascending order: a sorting network of min/max for 4 entries (N = 2), insertion sort otherwise.
+template <std::size_t M>
+void sort_breakpoints(std::array<double, M>& t) {
+  if constexpr (M == 4) {
+    const auto cx = [&t](std::size_t i, std::size_t j) {
+      const double lo = std::min(t[i], t[j]), hi = std::max(t[i], t[j]);
+      t[i] = lo;
+      t[j] = hi;
+    };
+    cx(0, 1);
+    cx(2, 3);
+    cx(0, 2);
+    cx(1, 3);
+    cx(1, 2);
+  } else {
+    for (std::size_t i = 1; i < M; ++i)
+      for (std::size_t j = i; j > 0 && t[j - 1] > t[j]; --j) std::swap(t[j - 1], t[j]);
+  }
+}
+}  // namespace detail
 
 template <int N>
 QpResult<N> solve_box_halfplane_qp(const Eigen::Matrix<double, N, 1>& v_ref, const Eigen::Matrix<double, N, 1>& a,
@@ -43,9 +83,34 @@ QpResult<N> solve_box_halfplane_qp(const Eigen::Matrix<double, N, 1>& v_ref, con
     r.violation = g0;
     return r;
   }
+  if constexpr (N == 2) {
+    // Fast path, most active calls: v_ref well inside the box and so is v_ref − λa with λ = g0/‖a‖². Then
+    // the box meets the half-plane and the walk below takes its first piece with both coordinates free,
+    // returning this λ and v — the same floating-point operations, without the breakpoints. "Well
+    // inside" is a margin of 2⁻²⁴ of the box's width, far above every rounding error involved, given a
+    // box not thin compared with its distance from 0 (width ≥ 2⁻⁸ max|bound|) and no 0 < |a_i| <
+    // 2⁻¹⁰ ‖a‖∞ (for the rounding of g at the first breakpoint). Bit-identity with the walk is tested.
+    const double lam = 0.0 + g0 / detail::free_slope(a, true, true);
+    const VecN v_try = v_ref - lam * a;
+    const double bound = std::max(std::max(std::abs(lo(0)), std::abs(lo(1))), std::max(std::abs(hi(0)), std::abs(hi(1))));
+    const double a_max = std::max(std::abs(a(0)), std::abs(a(1)));
+    bool interior = true;
+    for (int i = 0; i < 2; ++i) {
+      const double width = hi(i) - lo(i), m = 0x1p-24 * width;
+      interior = interior & (width >= 0x1p-8 * bound) & ((a(i) == 0.0) | (std::abs(a(i)) >= 0x1p-10 * a_max)) &
+                 (v_ref(i) > lo(i) + m) & (v_ref(i) < hi(i) - m) & (v_try(i) >= lo(i) + m) & (v_try(i) <= hi(i) - m);
+    }
+    if (interior) {
+      r.constraint_active = true;
+      r.lambda = lam;
+      r.v = v_try;  // inside the box: its own clip
+      r.violation = a.dot(r.v) - b;
+      return r;
+    }
+  }
   // Least value of aᵀv over the box; coordinates with a_i = 0 stay at the clipped reference.
   VecN v_min;
-  for (int i = 0; i < N; ++i) v_min(i) = a(i) > 0.0 ? lo(i) : (a(i) < 0.0 ? hi(i) : v0(i));
+  for (int i = 0; i < N; ++i) v_min(i) = detail::select(a(i) > 0.0, lo(i), detail::select(a(i) < 0.0, hi(i), v0(i)));
   const double g_min = a.dot(v_min) - b;
   if (g_min > 0.0) {
     r.v = v_min;
@@ -54,34 +119,36 @@ QpResult<N> solve_box_halfplane_qp(const Eigen::Matrix<double, N, 1>& v_ref, con
     return r;
   }
   r.constraint_active = true;
-  // Breakpoints of λ ↦ clip(v_ref − λa): where coordinate i reaches a bound.
+  // Breakpoints of λ ↦ clip(v_ref − λa): where coordinate i reaches a bound. The non-positive ones are
+  // replaced by +∞ (as is a_i = 0, whose quotient is ±∞ or NaN) and sort last: the loops below have no
+  // data-dependent branch until the piece walk (a selection, not a branch; this is the hot path).
   std::array<double, 2 * N> breaks;
-  int nb = 0;
   for (int i = 0; i < N; ++i) {
-    if (a(i) == 0.0) continue;
-    const double t_hi = (v_ref(i) - hi(i)) / a(i);
-    const double t_lo = (v_ref(i) - lo(i)) / a(i);
-    if (t_hi > 0.0) breaks[nb++] = t_hi;
-    if (t_lo > 0.0) breaks[nb++] = t_lo;
+    breaks[static_cast<std::size_t>(2 * i)] = detail::positive_or_inf((v_ref(i) - hi(i)) / a(i));
+    breaks[static_cast<std::size_t>(2 * i + 1)] = detail::positive_or_inf((v_ref(i) - lo(i)) / a(i));
   }
-  for (int i = 1; i < nb; ++i)  // insertion sort: at most 2N entries
-    for (int j = i; j > 0 && breaks[j - 1] > breaks[j]; --j) std::swap(breaks[j - 1], breaks[j]);
+  detail::sort_breakpoints(breaks);
+  int nb = 0;
+  for (const double t : breaks) nb += t < std::numeric_limits<double>::infinity() ? 1 : 0;
   auto v_of = [&](double lam) -> VecN { return (v_ref - lam * a).cwiseMax(lo).cwiseMin(hi); };
   double lam_prev = 0.0, g_prev = g0;
   for (int j = 0; j <= nb; ++j) {
     const bool last = (j == nb);
-    const double lam_next = last ? lam_prev : breaks[j];
+    const double lam_next = last ? lam_prev : breaks[static_cast<std::size_t>(j)];
     const double g_next = last ? g_min : a.dot(v_of(lam_next)) - b;
     if (last || g_next <= 0.0) {
       // On (lam_prev, lam_next) the free coordinates move with slope −a_i: g is linear there.
       const double lam_mid = last ? lam_prev + 1.0 : 0.5 * (lam_prev + lam_next);
       const VecN v_mid = v_ref - lam_mid * a;
-      double slope = 0.0;  // −dg/dλ = Σ_{free i} a_i²
-      for (int i = 0; i < N; ++i)
-        if (v_mid(i) > lo(i) && v_mid(i) < hi(i)) slope += a(i) * a(i);
-      double lam = lam_prev;
-      if (slope > 0.0) lam = lam_prev + g_prev / slope;
-      if (!last) lam = std::clamp(lam, lam_prev, lam_next);
+      double slope;  // −dg/dλ = Σ_{free i} a_i²
+      if constexpr (N == 2) {
+        slope = detail::free_slope(a, v_mid(0) > lo(0) && v_mid(0) < hi(0), v_mid(1) > lo(1) && v_mid(1) < hi(1));
+      } else {
+        slope = 0.0;
+        for (int i = 0; i < N; ++i) slope += detail::select(v_mid(i) > lo(i) && v_mid(i) < hi(i), a(i) * a(i), 0.0);
+      }
+      double lam = detail::select(slope > 0.0, lam_prev + g_prev / slope, lam_prev);
+      if (!last) lam = std::min(std::max(lam, lam_prev), lam_next);  // clamp to the piece
       r.lambda = lam;
       r.v = v_of(lam);
       r.violation = a.dot(r.v) - b;
@@ -98,45 +165,59 @@ QpResult<N> solve_box_halfplane_qp(const Eigen::Matrix<double, N, 1>& v_ref, con
 
 
 // ---------------------------------------------------------------------------------------------
-// Several half-planes and the box, two variables (the multi-hypothesis filter, twin_ekf.hpp).
+// Any number of half-planes and the box, two variables (one robot's filter over its neighbours, and
+// over the hypotheses of a multi-hypothesis estimate: safety_filter.hpp).
 
-/// Most half-planes solve_box_halfplanes_qp accepts.
-inline constexpr int kMaxQpHalfPlanes = 8;
+/// Most half-planes solve_box_halfplanes_qp accepts. A robot of a hexagonal lattice whose activation
+/// range covers the first three rings has 36 neighbours; a crowded swarm stays well below this.
+inline constexpr int kMaxQpHalfPlanes = 64;
 
-/// The half-planes a_iᵀv ≤ b_i, i < count, in fixed storage (no allocation).
-struct HalfPlaneSet2 {
-  std::array<Eigen::Vector2d, kMaxQpHalfPlanes> a{};
-  std::array<double, kMaxQpHalfPlanes> b{};
-  int count = 0;
-  /// Appends aᵀv ≤ b; returns false (and ignores it) when the set is full.
-  bool add(const Eigen::Vector2d& ai, double bi) {
-    if (count >= kMaxQpHalfPlanes) return false;
-    a[static_cast<std::size_t>(count)] = ai;
-    b[static_cast<std::size_t>(count)] = bi;
-    ++count;
-    return true;
-  }
+enum class QpStatus : std::uint8_t {
+  optimal,        ///< the polygon box ∩ half-planes is non-empty; v is its point nearest v_ref
+  infeasible,     ///< the polygon is empty; v is the least-violating admissible input (fallback below)
+  over_capacity,  ///< more than kMaxQpHalfPlanes half-planes: refused, v = clip(v_ref) (nothing enforced)
 };
+std::string_view qp_status_name(QpStatus s);
 
 struct MultiQpResult {
   Eigen::Vector2d v = Eigen::Vector2d::Zero();
-  double violation = 0.0;     ///< max_i (a_iᵀv − b_i) at v (≤ 0 up to rounding when feasible); 0 when count = 0
-  bool feasible = true;
-  unsigned active_mask = 0;   ///< bit i: half-plane i holds with equality (to rounding) at v
+  double violation = 0.0;        ///< max_i (a_iᵀv − b_i) at v (≤ 0 up to rounding when optimal); 0 when k = 0
+  double least_violation = 0.0;  ///< t* = min over the box of max_i (a_iᵀv − b_i)/‖a_i‖ when infeasible, else 0
+  QpStatus status = QpStatus::optimal;
+  std::uint64_t active_mask = 0;  ///< bit i: half-plane i holds with equality (to rounding) at v
+  bool feasible() const { return status == QpStatus::optimal; }
 };
 
-/// min ‖v − v_ref‖²  s.t.  a_iᵀv ≤ b_i (i < count),  lo ≤ v ≤ hi,  in two variables, solved exactly by
-/// active-set enumeration: the minimizer is the projection of v_ref onto the polygon, which is v_ref
-/// itself, the projection onto one constraint line, or the intersection of two; every such candidate is
-/// formed (1 + M + M(M−1)/2 of them for M = count + 4 lines) and the nearest feasible one is the answer.
-/// With count = 1 it returns what solve_box_halfplane_qp<2> returns (tests/core/multi_qp_test.cpp).
+/// min ‖v − v_ref‖²  s.t.  a_iᵀv ≤ b_i (i < k),  lo ≤ v ≤ hi  (lo ≤ hi), in two variables, solved exactly.
 ///
-/// Contract:
-///  - feasible ⇔ the polygon {box ∩ half-planes} is non-empty; then v is its point nearest v_ref, inside
-///    the box exactly and inside every half-plane up to rounding;
-///  - infeasible ⇒ v minimizes the largest violation max_i (a_iᵀv − b_i) over the box (a 3-variable LP,
-///    solved by enumerating its vertices), nearest v_ref among those; `violation` > 0. Never a NaN.
-MultiQpResult solve_box_halfplanes_qp(const Eigen::Vector2d& v_ref, const HalfPlaneSet2& planes,
+/// Method (Seidel's incremental algorithm, as for 2-D linear programs). Let v_j be the optimum over the
+/// box and the first j half-planes in the processing order. v_0 = clip(v_ref). If v_{j−1} satisfies
+/// half-plane j, v_j = v_{j−1}; otherwise (strict convexity) v_j lies on its line a_jᵀv = b_j, so v_j is
+/// the point of the segment {line j} ∩ box ∩ {half-planes < j} nearest v_ref — a 1-D problem over an
+/// interval found in O(j). An empty interval proves the polygon empty. The order is a fixed
+/// pseudo-random permutation of 0..k−1 (a compile-time table depending on k only, so results are
+/// deterministic); for inputs whose order is unrelated to it the expected cost is O(k) (line j is
+/// visited with probability ≤ 2/j), the worst case O(k²). No allocation; k ≤ kMaxQpHalfPlanes.
+///
+/// Contract (tests/core/multi_qp_test.cpp, against NLopt's SLSQP and by brute force):
+///  - k = 0: v = clip(v_ref). k = 1: what solve_box_halfplane_qp<2> returns, up to rounding.
+///  - a row with a_i = 0 is a constant: vacuous when b_i ≥ 0; when b_i < 0 the QP is infeasible and that
+///    row's violation −b_i is the same at every v, so v is chosen by the other rows (their optimum, or
+///    their fallback) — never a NaN.
+///  - optimal ⇔ the polygon is non-empty (up to rounding); then v is its point nearest v_ref, inside the
+///    box exactly and inside every half-plane up to rounding (a small multiple of ε(|b_i| + |a_i|ᵀ|v|);
+///    the tests check a_iᵀv − b_i ≤ 10⁻¹²(1 + ‖a_i‖) on instances of size 1).
+///  - infeasible ⇒ fallback: v minimizes the largest NORMALIZED violation max_i (a_iᵀv − b_i)/‖a_i‖ over
+///    the box (the least uniform outward shift t* of every line that makes the polygon non-empty; a
+///    distance in velocity space, unchanged by scaling a row), and among those minimizers v is the one
+///    nearest v_ref: the lexicographic minimum of (max_i (n_iᵀv − c_i), ‖v − v_ref‖²) with n_i = a_i/‖a_i‖,
+///    c_i = b_i/‖a_i‖. It is the same incremental algorithm one dimension up, in (v, t): a violated row
+///    i puts the optimum on its plane t = n_iᵀv − c_i, where the earlier rows become the half-planes
+///    (n_j − n_i)ᵀv ≤ c_j − c_i and the objective is n_iᵀv, then ‖v − v_ref‖²: expected O(k), worst
+///    O(k³). `least_violation` = t* > 0 and `violation` = max_i (a_iᵀv − b_i) > 0. With one row the
+///    fallback minimizes a_1ᵀv over the box, as solve_box_halfplane_qp<2> does.
+///  - k > kMaxQpHalfPlanes: status over_capacity, v = clip(v_ref).
+MultiQpResult solve_box_halfplanes_qp(const Eigen::Vector2d& v_ref, std::span<const HalfPlane<double>> planes,
                                       const Eigen::Vector2d& lo, const Eigen::Vector2d& hi);
 
 }  // namespace relsafe
