@@ -1,11 +1,15 @@
 #pragma once
 /// @file relative_dynamics.hpp
-/// Relative motion of robot 2 seen from robot 1, thesis (3.4), and its Euler-discretized Jacobians
-/// (4.26)–(4.27) used by the EKF. Robot 2's view of robot 1 is the same function with the roles swapped.
+/// Relative motion of robot 2 seen from robot 1, thesis (3.4): its Euler-discretized Jacobians
+/// (4.26)–(4.27), the exact motion over any Δt under constant body twists (the SE(2) exponential of
+/// each robot's twist, with its Jacobians) and the process noise of white velocity noise over Δt
+/// (docs/theory.md, "Prediction"). Robot 2's view of robot 1 is the same function with the roles swapped.
 ///
 /// State x_12^1 = [p_12^1; ψ_12] (relative position in frame 1, relative heading ψ_2 − ψ_1).
 /// Velocity-noise vector w = [w_1; w_2] ∈ R^6 enters as ũ_i = u_i + w_i.
 #include <Eigen/Core>
+
+#include <cmath>
 
 #include "relsafe/core/se2.hpp"
 
@@ -58,5 +62,210 @@ inline Mat3 discrete_transition_jacobian(const RelState& x, const Twist2& u_self
 
 /// B_k = T_s ∂f/∂w (4.27).
 inline Mat36 discrete_noise_jacobian(const RelState& x, double Ts) { return Ts * J_relative_dynamics_w(x); }
+
+namespace detail {
+
+/// The pieces of one constant-twist step of the relative pose (propagate_relative_state), shared by the
+/// state, its Jacobians and the process noise so that each trigonometric value is computed once.
+struct RelativeMotion {
+  Se2ExpCoefficients c1, c2;  ///< of θ₁ = ω₁dt and θ₂ = ω₂dt
+  Mat2 V1, V2;                ///< V(θ₁), V(θ₂)
+  Mat2 R1t;                   ///< R(θ₁)ᵀ
+  Mat2 R_psi;                 ///< R(ψ) at the start
+  Mat2 R_end;                 ///< R(ψ⁺) = R(θ₁)ᵀ R(ψ) R(θ₂)
+  Vec2 t1, t2;                ///< V(θ_i) v_i dt: the body displacements of exp(ξ_i dt)
+  RelState x_end;             ///< x⁺
+};
+
+inline RelativeMotion relative_motion(const RelState& x, const Twist2& u_self, const Twist2& u_other, double dt) {
+  RelativeMotion m;
+  const double th1 = u_self.omega * dt, th2 = u_other.omega * dt;
+  m.c1 = se2_exp_coefficients(th1);
+  m.c2 = se2_exp_coefficients(th2);
+  m.V1 << m.c1.a, -m.c1.b, m.c1.b, m.c1.a;
+  m.V2 << m.c2.a, -m.c2.b, m.c2.b, m.c2.a;
+  m.R1t << m.c1.cos_th, m.c1.sin_th, -m.c1.sin_th, m.c1.cos_th;
+  m.R_psi = rotation(x(2));
+  Mat2 R2;
+  R2 << m.c2.cos_th, -m.c2.sin_th, m.c2.sin_th, m.c2.cos_th;
+  m.R_end = m.R1t * m.R_psi * R2;
+  m.t1 = m.V1 * (u_self.v * dt);
+  m.t2 = m.V2 * (u_other.v * dt);
+  m.x_end.head<2>() = m.R1t * (x.head<2>() + m.R_psi * m.t2 - m.t1);
+  m.x_end(2) = wrap_angle(x(2) + th2 - th1);
+  return m;
+}
+
+inline void relative_motion_jacobians(const RelativeMotion& m, const Twist2& u_self, const Twist2& u_other, double dt,
+                                      Mat3* J_xplus_x, Mat36* J_xplus_u) {
+  if (J_xplus_x) {
+    Mat3& J = *J_xplus_x;
+    J.setZero();
+    J.topLeftCorner<2, 2>() = m.R1t;
+    J.block<2, 1>(0, 2) = m.R1t * m.R_psi * (unit_skew() * m.t2);
+    J(2, 2) = 1.0;
+  }
+  if (J_xplus_u) {
+    const Se2ExpCoefficientDerivatives d1 = se2_exp_coefficient_derivatives(u_self.omega * dt, m.c1);
+    const Se2ExpCoefficientDerivatives d2 = se2_exp_coefficient_derivatives(u_other.omega * dt, m.c2);
+    Mat2 dV1, dV2;
+    dV1 << d1.da, -d1.db, d1.db, d1.da;
+    dV2 << d2.da, -d2.db, d2.db, d2.da;
+    const Mat2 R1tRpsi = m.R1t * m.R_psi;
+    Mat36& J = *J_xplus_u;
+    J.setZero();
+    J.block<2, 2>(0, 0) = -dt * (m.R1t * m.V1);
+    J.block<2, 1>(0, 2) = -dt * (unit_skew() * m.x_end.head<2>()) - (dt * dt) * (m.R1t * (dV1 * u_self.v));
+    J.block<2, 2>(0, 3) = dt * (R1tRpsi * m.V2);
+    J.block<2, 1>(0, 5) = (dt * dt) * (R1tRpsi * (dV2 * u_other.v));
+    J(2, 2) = -dt;
+    J(2, 5) = dt;
+  }
+}
+
+}  // namespace detail
+
+/// Exact relative motion over `dt` with both body twists held constant (3.4 integrated in closed form):
+/// with T₁₂ the pose of robot 2 in frame 1, T₁₂(t + dt) = exp(−ξ₁dt) T₁₂(t) exp(ξ₂dt), i.e.
+///     p⁺ = R(θ₁)ᵀ (p + R(ψ) V(θ₂) v₂ dt − V(θ₁) v₁ dt),   ψ⁺ = ψ + θ₂ − θ₁,   θ_i = ω_i dt,
+/// with V(θ) of se2_exp_coefficients — the composition integrate_pose applies to each robot.
+/// Steps compose exactly: propagating over dt₁ then dt₂ equals propagating over dt₁ + dt₂.
+/// Optional Jacobians (output-then-input names):
+///   J_xplus_x = ∂x⁺/∂x = [R(θ₁)ᵀ, R(θ₁)ᵀ R(ψ) [1]× V(θ₂) v₂ dt; 0, 1],
+///   J_xplus_u = ∂x⁺/∂u with u = [v₁; ω₁; v₂; ω₂] (the order of J_relative_dynamics_w):
+///     ∂p⁺/∂v₁ = −R(θ₁)ᵀ V(θ₁) dt,   ∂p⁺/∂ω₁ = −dt [1]× p⁺ − dt² R(θ₁)ᵀ V'(θ₁) v₁,
+///     ∂p⁺/∂v₂ = R(θ₁)ᵀ R(ψ) V(θ₂) dt,   ∂p⁺/∂ω₂ = dt² R(θ₁)ᵀ R(ψ) V'(θ₂) v₂,   ∂ψ⁺/∂ω = [−dt, dt].
+inline RelState propagate_relative_state(const RelState& x, const Twist2& u_self, const Twist2& u_other, double dt,
+                                         Mat3* J_xplus_x = nullptr, Mat36* J_xplus_u = nullptr) {
+  const detail::RelativeMotion m = detail::relative_motion(x, u_self, u_other, dt);
+  detail::relative_motion_jacobians(m, u_self, u_other, dt, J_xplus_x, J_xplus_u);
+  return m.x_end;
+}
+
+/// Power spectral densities of one robot's white velocity noise: ũ = u + w with E[w(t) w(s)ᵀ] =
+/// diag(q_lin, q_lin, q_ang) δ(t − s). Per second: q_lin in (m/s)²·s = m²/s (the same along both body
+/// axes), q_ang in (rad/s)²·s = rad²/s. Over a step of length Δt a velocity error of variance q/Δt
+/// averaged over the step is what these densities give (EkfConfig::step_velocity_noise).
+struct VelocityNoiseDensity {
+  double linear = 0.0;   ///< q_lin, m²/s
+  double angular = 0.0;  ///< q_ang, rad²/s
+};
+
+/// Q_c = diag(q_lin,1, q_lin,1, q_ang,1, q_lin,2, q_lin,2, q_ang,2) in the order of J_relative_dynamics_w.
+inline Eigen::Matrix<double, 6, 1> velocity_noise_density_diagonal(const VelocityNoiseDensity& self,
+                                                                   const VelocityNoiseDensity& other) {
+  Eigen::Matrix<double, 6, 1> q;
+  q << self.linear, self.linear, self.angular, other.linear, other.linear, other.angular;
+  return q;
+}
+
+namespace detail {
+
+/// ∫₀^Δt z(τ) dτ and ∫₀^Δt z(τ) z(τ)ᵀ dτ for the arc z(τ) = V(−ωτ) v τ (complex: v (1 − e^{−iωτ})/(iω)),
+/// the displacement of a robot over the last τ of the step, in its end frame; θ = ωΔt:
+///   ∫ z = Δt² (α − iθμ) v,   ∫ |z|² = 2 |v|² Δt³ μ,   ∫ z² = −v² Δt³ (g_re + i g_im)   (v complex),
+/// α = (1 − cos θ)/θ², μ = (θ − sin θ)/θ³, g_re = (θ − 2 sin θ + sin θ cos θ)/θ³, g_im = (1 − cos θ)²/θ³,
+/// and ∫ z zᵀ = ½ ∫|z|² I + ½ [Re ∫z², Im ∫z²; Im ∫z², −Re ∫z²]. μ and g_re by Taylor series below
+/// |θ| = 1 (where the quotients cancel).
+struct ArcMoments {
+  Vec2 first;   ///< ∫ z dτ
+  Mat2 second;  ///< ∫ z zᵀ dτ
+};
+
+inline ArcMoments arc_moments(const Vec2& v, double th, const Se2ExpCoefficients& c, double dt) {
+  double alpha, mu, g_re, g_im;
+  if (std::abs(th) < 1e-6) {  // b/θ and b²/θ by their series (θ may be 0)
+    alpha = 0.5 - th * th / 24.0;
+    g_im = th / 4.0;
+  } else {
+    alpha = c.b / th;
+    g_im = c.b * c.b / th;
+  }
+  if (std::abs(th) < 1.0) {
+    // μ = Σ_{k≥0} (−1)^k θ^{2k}/(2k+3)!,  g_re = Σ_{j≥1} (−1)^j (2^{2j} − 2) θ^{2j−2}/(2j+1)!  (Horner in θ²;
+    // the first omitted terms are < 1e-17 relative at |θ| = 1).
+    constexpr double kMu[] = {1.0 / 6.0, -1.0 / 120.0, 1.0 / 5040.0, -1.0 / 362880.0, 1.0 / 39916800.0,
+                              -1.0 / 6227020800.0, 1.0 / 1307674368000.0, -1.0 / 355687428096000.0,
+                              1.0 / 121645100408832000.0};
+    constexpr double kG[] = {-1.0 / 3.0, 7.0 / 60.0, -31.0 / 2520.0, 127.0 / 181440.0, -73.0 / 2851200.0,
+                             2047.0 / 3113510400.0, -8191.0 / 653837184000.0, 4681.0 / 25406244864000.0,
+                             -131071.0 / 60822550204416000.0, 524287.0 / 25545471085854720000.0,
+                             -42799.0 / 263796089172295680000.0};
+    const double t = th * th;
+    mu = kMu[8];
+    for (int k = 7; k >= 0; --k) mu = kMu[k] + t * mu;
+    g_re = kG[10];
+    for (int k = 9; k >= 0; --k) g_re = kG[k] + t * g_re;
+  } else {
+    mu = (1.0 - c.a) / (th * th);
+    g_re = (th - c.sin_th * (2.0 - c.cos_th)) / (th * th * th);
+  }
+  const double dt2 = dt * dt, dt3 = dt2 * dt;
+  const double beta = th * mu;
+  ArcMoments m;
+  m.first = dt2 * Vec2(alpha * v(0) + beta * v(1), alpha * v(1) - beta * v(0));
+  const double v2_re = v(0) * v(0) - v(1) * v(1), v2_im = 2.0 * v(0) * v(1);
+  const double Z_re = -dt3 * (v2_re * g_re - v2_im * g_im), Z_im = -dt3 * (v2_re * g_im + v2_im * g_re);
+  const double half_abs = dt3 * v.squaredNorm() * mu;  // ½ ∫|z|²
+  m.second << half_abs + 0.5 * Z_re, 0.5 * Z_im, 0.5 * Z_im, half_abs - 0.5 * Z_re;
+  return m;
+}
+
+/// S X Sᵀ with S = [1]_× (a quarter turn) for a symmetric 2×2 X.
+inline Mat2 quarter_turn_congruence(const Mat2& X) {
+  Mat2 Y;
+  Y << X(1, 1), -X(0, 1), -X(1, 0), X(0, 0);
+  return Y;
+}
+
+/// process_noise_covariance for a step already computed (its end state, R(ψ⁺) and θ coefficients).
+inline Mat3 process_noise_covariance(const RelativeMotion& mo, const Twist2& u_self, const Twist2& u_other, double dt,
+                                     const VelocityNoiseDensity& q_self, const VelocityNoiseDensity& q_other) {
+  const ArcMoments z1 = arc_moments(u_self.v, u_self.omega * dt, mo.c1, dt);
+  const ArcMoments z2 = arc_moments(u_other.v, u_other.omega * dt, mo.c2, dt);
+  const Vec2 p = mo.x_end.head<2>();
+  const Mat2& R = mo.R_end;
+  const Mat2 S = unit_skew();
+  // Robot 1's lever arm m(τ) = p' + z₁(τ): ∫ m = p'Δt + ∫z₁, ∫ m mᵀ = p'p'ᵀΔt + p'(∫z₁)ᵀ + (∫z₁)p'ᵀ + ∫z₁z₁ᵀ.
+  const Vec2 m1 = p * dt + z1.first;
+  const Mat2 M1 = p * p.transpose() * dt + p * z1.first.transpose() + z1.first * p.transpose() + z1.second;
+  const Vec2 m2 = R * z2.first;
+  const Mat2 M2 = R * z2.second * R.transpose();
+  Mat3 Q;
+  Q.topLeftCorner<2, 2>() = (q_self.linear + q_other.linear) * dt * Mat2::Identity() +
+                            q_self.angular * quarter_turn_congruence(M1) + q_other.angular * quarter_turn_congruence(M2);
+  const Vec2 cross = q_self.angular * (S * m1) + q_other.angular * (S * m2);
+  Q.block<2, 1>(0, 2) = cross;
+  Q.block<1, 2>(2, 0) = cross.transpose();
+  Q(2, 2) = (q_self.angular + q_other.angular) * dt;
+  return Q;
+}
+
+}  // namespace detail
+
+/// Process noise of white velocity noise (VelocityNoiseDensity) over a step of `dt` from `x` along the
+/// constant-twist motion of propagate_relative_state:
+///     Q_d = ∫₀^Δt Φ(Δt, s) G(s) Q_c G(s)ᵀ Φ(Δt, s)ᵀ ds,   G = J_relative_dynamics_w,
+/// in closed form. Φ(Δt, s) G(s) is the response at the end of the step to a velocity impulse at s; with
+/// τ = Δt − s, (p', ψ') = x⁺ and z_i(τ) robot i's displacement over the last τ in its end frame
+/// (detail::arc_moments):
+///   linear noise of either robot: an isotropic q_lin Δt I on p (rotations keep it isotropic);
+///   robot 1's angular noise: [−[1]× (p' + z₁(τ)); −1] (robot 1's remaining path turns about its place at s);
+///   robot 2's angular noise: [[1]× R(ψ') z₂(τ); 1] (robot 2's remaining path turns about its place at s).
+/// Exact for the linearized error dynamics along the predicted motion (the EKF's one approximation), and
+/// so consistent under splitting: Q_d over Δt₁ + Δt₂ = Φ₂ Q_d(Δt₁) Φ₂ᵀ + Q_d(Δt₂).
+inline Mat3 process_noise_covariance(const RelState& x, const Twist2& u_self, const Twist2& u_other, double dt,
+                                     const VelocityNoiseDensity& q_self, const VelocityNoiseDensity& q_other) {
+  return detail::process_noise_covariance(detail::relative_motion(x, u_self, u_other, dt), u_self, u_other, dt, q_self,
+                                          q_other);
+}
+
+/// The first-order form of the same integral, Q_d ≈ Δt G(x) Q_c G(x)ᵀ at the start of the step (the
+/// continuous noise with the thesis's Euler prediction; error O(Δt²) per step).
+inline Mat3 process_noise_covariance_first_order(const RelState& x_start, double dt, const VelocityNoiseDensity& q_self,
+                                                 const VelocityNoiseDensity& q_other) {
+  const Mat36 G = J_relative_dynamics_w(x_start);
+  return dt * (G * velocity_noise_density_diagonal(q_self, q_other).asDiagonal() * G.transpose());
+}
 
 }  // namespace relsafe

@@ -65,23 +65,67 @@ inline Vec3 pose_rate(const Pose2& x, const Twist2& u) {
   return r;
 }
 
+/// The coefficients of the SE(2) exponential of a constant twist held for a time with θ = ω·dt:
+/// V(θ) = [a, −b; b, a], a = sin θ / θ, b = (1 − cos θ) / θ, maps the body velocity times dt to the
+/// body-frame displacement of exp([v, ω] dt) (complex form: V(θ) = (e^{iθ} − 1)/(iθ)); sin θ and
+/// cos θ come along for R(θ). Series below |θ| = 1e-6; b without the cancellation of 1 − cos θ.
+struct Se2ExpCoefficients {
+  double a;      ///< sin θ / θ
+  double b;      ///< (1 − cos θ) / θ
+  double sin_th; ///< sin θ
+  double cos_th; ///< cos θ (= 1 − 2 sin²(θ/2))
+};
+
+inline Se2ExpCoefficients se2_exp_coefficients(double th) {
+  Se2ExpCoefficients c;
+  if (std::abs(th) < 1e-6) {
+    c.a = 1.0 - th * th / 6.0;
+    c.b = th / 2.0 - th * th * th / 24.0;
+    c.sin_th = th - th * th * th / 6.0;
+    c.cos_th = 1.0 - th * th / 2.0;
+  } else {
+    const double s = std::sin(0.5 * th);
+    c.sin_th = std::sin(th);
+    c.a = c.sin_th / th;
+    c.b = 2.0 * s * s / th;  // = (1 − cos θ)/θ without the cancellation of 1 − cos θ for small θ
+    c.cos_th = 1.0 - 2.0 * s * s;
+  }
+  return c;
+}
+
+/// da/dθ and db/dθ of se2_exp_coefficients: a' = (cos θ − a)/θ, b' = (sin θ − b)/θ, by their Taylor
+/// series below |θ| = 0.5 (where the quotients cancel; truncation < 1e-17 relative).
+struct Se2ExpCoefficientDerivatives {
+  double da;  ///< d(sin θ/θ)/dθ
+  double db;  ///< d((1 − cos θ)/θ)/dθ
+};
+
+inline Se2ExpCoefficientDerivatives se2_exp_coefficient_derivatives(double th, const Se2ExpCoefficients& c) {
+  if (std::abs(th) >= 0.5) return {(c.cos_th - c.a) / th, (c.sin_th - c.b) / th};
+  // a' = Σ_{k≥1} (−1)^k 2k θ^{2k−1}/(2k+1)!,  b' = Σ_{k≥0} (−1)^k (2k+1) θ^{2k}/(2k+2)!  (Horner in θ²).
+  const double t = th * th;
+  const double da =
+      th * (-1.0 / 3.0 +
+            t * (1.0 / 30.0 +
+                 t * (-1.0 / 840.0 +
+                      t * (1.0 / 45360.0 + t * (-1.0 / 3991680.0 + t * (1.0 / 518918400.0 + t * (-1.0 / 93405312000.0)))))));
+  const double db =
+      0.5 + t * (-1.0 / 8.0 +
+                 t * (1.0 / 144.0 +
+                      t * (-1.0 / 5760.0 +
+                           t * (1.0 / 403200.0 + t * (-1.0 / 43545600.0 + t * (1.0 / 6706022400.0))))));
+  return {da, db};
+}
+
 /// Exact integration of (3.1) over `dt` with the body twist held constant (zero-order hold):
-/// the SE(2) exponential. The plant is integrated exactly; only the EKF uses Euler steps (§4.4).
+/// the SE(2) exponential. The plant is always integrated exactly; the EKF's prediction is exact too
+/// with EkfPrediction::exact_se2, one Euler step with the thesis's euler_thesis (§4.4).
 /// @param v_world_extra a fixed-frame velocity added over the step (disturbance, §4.4.3).
 inline Pose2 integrate_pose(const Pose2& x, const Twist2& u, double dt, const Vec2& v_world_extra = Vec2::Zero()) {
   const double th = u.omega * dt;
-  // V(θ) maps the body velocity to the body-frame displacement of exp([v, ω] dt).
-  double a, b;  // sin(θ)/θ and (1 − cos θ)/θ, with series near 0
-  if (std::abs(th) < 1e-6) {
-    a = 1.0 - th * th / 6.0;
-    b = th / 2.0 - th * th * th / 24.0;
-  } else {
-    const double s = std::sin(0.5 * th);
-    a = std::sin(th) / th;
-    b = 2.0 * s * s / th;  // = (1 − cos θ)/θ without the cancellation of 1 − cos θ for small θ
-  }
+  const Se2ExpCoefficients c = se2_exp_coefficients(th);
   Mat2 V;
-  V << a, -b, b, a;
+  V << c.a, -c.b, c.b, c.a;
   Pose2 out;
   out.p = x.p + rotation(x.psi) * (V * (u.v * dt)) + v_world_extra * dt;
   out.psi = wrap_angle(x.psi + th);
