@@ -31,15 +31,18 @@ TwinEkf::TwinEkf(const TagLayout& layout, const EkfConfig& ekf, const TwinEkfCon
   refresh_output();
 }
 
-double TwinEkf::motion_evidence(const RelState& x, const Twist2& u_self_meas, const Twist2& u_other_meas) const {
+double TwinEkf::motion_evidence(const RelState& x, const Twist2& u_self_meas, const Twist2& u_other_meas,
+                                double Ts) const {
   if (count_ < 2) return 0.0;
   // f(x, u) = G(x) u (3.4) is linear in u = [v1; ω1; v2; ω2], G = J_relative_dynamics_w. The mirror of the
-  // majority's prediction and the minority's prediction differ by Ts·D ũ, D = G(x') − J G(x).
+  // majority's prediction and the minority's prediction differ by Ts·D ũ, D = G(x') − J G(x), and the
+  // velocity noise of the step moves them by Ts·D w, w ~ N(0, Q_step): m does not depend on Ts for the
+  // per-step Q, and Q_step = Q_c/Ts for white noise of density Q_c.
   const Mat36 D = J_relative_dynamics_w(mirror_twin(x, ts_)) - J_mirror_twin_x(x, ts_) * J_relative_dynamics_w(x);
   Eigen::Matrix<double, 6, 1> u;
   u << u_self_meas.v, u_self_meas.omega, u_other_meas.v, u_other_meas.omega;
   const Vec3 delta = D * u;
-  Mat3 Sigma = D * ekf_.Q * D.transpose();
+  Mat3 Sigma = D * ekf_.step_velocity_noise(Ts) * D.transpose();
   const double tr = Sigma.trace();
   if (!(tr > 0.0)) return delta.squaredNorm() > 0.0 ? std::numeric_limits<double>::infinity() : 0.0;
   // Pseudo-inverse through a small ridge: directions where the noise cannot act (mirror-symmetric ones)
@@ -49,7 +52,8 @@ double TwinEkf::motion_evidence(const RelState& x, const Twist2& u_self_meas, co
 }
 
 void TwinEkf::predict(const Twist2& u_self_meas, const Twist2& u_other_meas, double Ts) {
-  motion_evidence_ = motion_evidence(h_[static_cast<std::size_t>(dominant())].state(), u_self_meas, u_other_meas);
+  motion_evidence_ =
+      motion_evidence(h_[static_cast<std::size_t>(dominant())].state(), u_self_meas, u_other_meas, Ts);
   for (int i = 0; i < count_; ++i) h_[static_cast<std::size_t>(i)].predict(u_self_meas, u_other_meas, Ts);
   refresh_output();
 }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cmath>
 #include <cstdlib>
 #include <new>
 
@@ -51,6 +52,35 @@ TEST(TwinAllocation, StepAndFilterDoNotAllocate) {
   }
   EXPECT_EQ(g_allocations.load() - before, 0);
   EXPECT_TRUE(std::isfinite(sink));
+}
+
+// The same for the options: exact prediction, continuous noise, sequential and joint updates with a
+// common-mode term, per-row variances, an affine bias and gating, on 8 + 8 tags (64 ranges).
+TEST(EkfAllocation, EveryOptionOnSixtyFourRangesDoesNotAllocate) {
+  TagMatrix t(2, 8);
+  for (int i = 0; i < 8; ++i) t.col(i) = 0.2 * Vec2(std::cos(0.785398 * i), std::sin(0.785398 * i));
+  const TagLayout l{t, t};
+  EkfConfig cfg = EkfConfig::continuous_time({{{1e-3, 1e-3}, {1e-3, 1e-3}}});
+  cfg.common_mode_variance = 0.004;
+  cfg.bias = RangeBias::affine(RangeVector::Constant(64, -0.2), RangeVector::Constant(64, 0.03));
+  EkfConfig joint = cfg;
+  joint.update = EkfUpdate::joint;
+  RelativeEkf a(l, cfg, RelState(0.1, -3.0, 3.0), 0.1 * Mat3::Identity());
+  RelativeEkf b(l, joint, RelState(0.1, -3.0, 3.0), 0.1 * Mat3::Identity());
+  const RangeVector d = ranges(RelState(0.0, -3.0, 3.14), l);
+  const RangeVector row = RangeVector::Constant(64, 0.01);
+  const Twist2 u1{Vec2(0.0, -0.2), 0.4}, u2{Vec2(0.0, -0.2), 0.0};
+  const long before = g_allocations.load();
+  for (int k = 0; k < 20; ++k)
+    for (RelativeEkf* e : {&a, &b}) {
+      e->predict(u1, u2, 1.0);
+      RangeMask valid = RangeMask::Constant(64, true);
+      e->gate(d, valid, 5.0, row);
+      e->update(d, valid, row);
+      e->update(d);
+    }
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_TRUE(a.state().allFinite() && b.state().allFinite());
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 // recovers from a start in the wrong basin.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <numbers>
 
 #include "relsafe/core/random.hpp"
@@ -191,6 +192,85 @@ TEST(TwinEkf, MixtureWhileUnresolvedCoversBothHypotheses) {
   EXPECT_NEAR(bank.state()(1), 0.0, 1e-12);
   EXPECT_NEAR(bank.covariance()(1, 1), 9.0 + 0.01, 1e-9);
   EXPECT_LT(bank.nees(x0), 3.0) << "the mixture is honest about the ambiguity";
+}
+
+// Every EkfConfig option runs in the bank: without a twin (six antennas on a hexagon) it is the plain EKF
+// bit for bit with the continuous-time model, a common-mode term and an affine bias.
+TEST(TwinEkf, WithoutATwinItIsThePlainEkfForEveryOption) {
+  TagMatrix hex(2, 6);
+  for (int i = 0; i < 6; ++i) hex.col(i) = 0.16 * Vec2(std::cos(i * std::numbers::pi / 3), std::sin(i * std::numbers::pi / 3));
+  const TagLayout l{hex, hex};
+  EkfConfig cfg = EkfConfig::continuous_time({{{1e-3, 1e-3}, {1e-3, 1e-3}}});
+  cfg.common_mode_variance = 0.004;
+  cfg.bias = RangeBias::affine(RangeVector::Constant(36, -0.2), RangeVector::Constant(36, 0.03));
+  const RelState x0(0.3, -2.0, 3.0);
+  TwinEkf bank(l, cfg, TwinEkfConfig{}, x0, 0.1 * Mat3::Identity());
+  RelativeEkf ekf(l, cfg, x0, 0.1 * Mat3::Identity());
+  ASSERT_EQ(bank.hypothesis_count(), 1);
+  Rng rng(5);
+  RelState truth(0.0, -2.2, std::numbers::pi);
+  const Twist2 u1{Vec2(0.0, -0.2), 0.5}, u2{Vec2(0.1, -0.2), -0.3};
+  for (int k = 0; k < 50; ++k) {
+    RangeVector d = ranges(truth, l);
+    for (Eigen::Index j = 0; j < d.size(); ++j) d(j) = -0.2 + 1.03 * d(j) + 0.05 * rng.normal();
+    bank.update(d);
+    ekf.update(d);
+    ASSERT_EQ(bank.state(), ekf.state());
+    ASSERT_EQ(bank.covariance(), ekf.covariance());
+    bank.predict(u1, u2, 1.0);
+    ekf.predict(u1, u2, 1.0);
+    truth = propagate_relative_state(truth, u1, u2, 1.0);
+  }
+  EXPECT_LT((ekf.state().head<2>() - truth.head<2>()).norm(), 0.1);
+}
+
+// The wrong-basin recovery with four collinear antennas per robot (a twin exists for any number of
+// collinear tags), the exact prediction, the continuous noise and the sequential update.
+TEST(TwinEkf, RecoversFromAWrongBasinStartWithFourCollinearTagsAndTheContinuousModel) {
+  TagMatrix line(2, 4);
+  line << 0.3, 0.1, -0.1, -0.3, 0.0, 0.0, 0.0, 0.0;
+  const TagLayout l{line, line};
+  const TwinStructure ts = twin_structure(l);
+  ASSERT_TRUE(ts.exists());
+  RelState truth(0.1, -5.0, std::numbers::pi);
+  TwinEkfConfig tc;
+  tc.prior_twin_weight = 0.01;
+  EkfConfig cfg = EkfConfig::continuous_time({{{1e-4, 1e-4}, {1e-4, 1e-4}}});
+  cfg.range_variance = 0.01;
+  TwinEkf bank(l, cfg, tc, mirror_twin(truth, ts), 0.05 * Mat3::Identity());
+  ASSERT_EQ(bank.hypothesis_count(), 2);
+  Rng rng(8);
+  const Twist2 u1{Vec2(0.0, -0.2), 0.0}, u2{Vec2(0.0, -0.2), 0.0};
+  for (int k = 0; k < 60; ++k) {
+    RangeVector d = ranges(truth, l);
+    for (Eigen::Index j = 0; j < d.size(); ++j) d(j) += 0.1 * rng.normal();
+    bank.update(d);
+    bank.predict(u1, u2, 0.25);
+    truth = propagate_relative_state(truth, u1, u2, 0.25);
+  }
+  EXPECT_GE(bank.switches(), 1);
+  EXPECT_TRUE(bank.resolved());
+  EXPECT_FALSE(in_wrong_basin(bank.state().head<2>(), truth, ts));
+}
+
+// The motion evidence compares the motion with the velocity noise of the step: independent of Ts for the
+// per-step Q, proportional to Ts for white noise (Q_step = Q_c / Ts: a longer step averages more noise away).
+TEST(TwinEkf, MotionEvidenceFollowsTheNoiseModel) {
+  const TagLayout l = thesis_layout();
+  const RelState x(0.4, -2.0, 2.5);
+  const Twist2 u1{Vec2(0.1, -0.2), 0.1}, u2{Vec2(0.0, -0.2), -0.05};
+  const TwinEkf per_step(l, EkfConfig{}, TwinEkfConfig{}, x, 0.1 * Mat3::Identity());
+  EXPECT_NEAR(per_step.motion_evidence(x, u1, u2, 0.02), per_step.motion_evidence(x, u1, u2, 1.0),
+              1e-9 * per_step.motion_evidence(x, u1, u2, 1.0));
+  EkfConfig c;
+  c.process_noise = ProcessNoise::continuous;
+  const TwinEkf cont(l, c, TwinEkfConfig{}, x, 0.1 * Mat3::Identity());
+  EXPECT_GT(cont.motion_evidence(x, u1, u2, 1.0), 0.0);
+  EXPECT_NEAR(cont.motion_evidence(x, u1, u2, 1.0), 50.0 * cont.motion_evidence(x, u1, u2, 0.02),
+              1e-9 * cont.motion_evidence(x, u1, u2, 1.0));
+  // the default densities are the thesis's Q at its T_s = 0.25 s: the same evidence there
+  EXPECT_NEAR(cont.motion_evidence(x, u1, u2, 0.25), per_step.motion_evidence(x, u1, u2, 0.25),
+              1e-9 * per_step.motion_evidence(x, u1, u2, 0.25));
 }
 
 }  // namespace

@@ -1,10 +1,13 @@
 #pragma once
 /// @file range_model.hpp
 /// UWB range model (3.6)–(3.7) and its Jacobian (4.28), for N_self tags on the robot that runs the
-/// estimator and N_other tags on the other robot (the thesis has two each; up to kMaxTags each).
+/// estimator and N_other tags on the other robot (the thesis has two each; any planar layout of up to
+/// kMaxTags each).
 ///
 /// Range ordering (as in (4.28): d^13, d^23, d^14, d^24): index k = n + N_self·m, n over own tags.
-/// Storage is fixed-capacity (no heap allocation in an EKF step).
+/// Storage is fixed-capacity (no heap allocation in an EKF step). Eigen stores a fixed-capacity
+/// dynamic vector or matrix packed in its actual size and copies only that, so the capacity costs
+/// stack space, not time.
 #include <Eigen/Core>
 #include <cmath>
 #include <stdexcept>
@@ -14,7 +17,7 @@
 
 namespace relsafe {
 
-inline constexpr int kMaxTags = 4;
+inline constexpr int kMaxTags = 8;
 inline constexpr int kMaxRanges = kMaxTags * kMaxTags;
 
 using TagMatrix = Eigen::Matrix<double, 2, Eigen::Dynamic, 0, 2, kMaxTags>;   ///< columns: tag positions
@@ -84,6 +87,82 @@ inline RangeJacobian relative_range_jacobian(const RelState& x, const TagLayout&
     }
   }
   return H;
+}
+
+/// ranges(x, layout) and relative_range_jacobian(x, layout) in one pass with one rotation R(ψ): the
+/// same operations, so the same bits, as the two functions (the EKF's update evaluates both).
+inline void ranges_and_jacobian(const RelState& x, const TagLayout& layout, RangeVector& d, RangeJacobian& H) {
+  const int nr = layout.num_ranges();
+  d.resize(nr);
+  H.resize(nr, 3);
+  const Vec2 p = x.head<2>();
+  const Mat2 R = rotation(x(2));
+  for (int m = 0; m < layout.other.cols(); ++m) {
+    const Vec2 Rr_m = R * layout.other.col(m);
+    const Vec2 w = R * unit_skew() * layout.other.col(m);
+    for (int n = 0; n < layout.self.cols(); ++n) {
+      const int k = layout.range_index(n, m);
+      const double lx = (p(0) + Rr_m(0)) - layout.self(0, n), ly = (p(1) + Rr_m(1)) - layout.self(1, n);
+      d(k) = std::sqrt(lx * lx + ly * ly);  // tag_range (3.7)
+      range_jacobian_row(lx, ly, w(0), w(1), H(k, 0), H(k, 1), H(k, 2));
+    }
+  }
+}
+
+
+/// Systematic range error per antenna pair (layout order): the measured range is d + b_k(d) for the
+/// true range d, with
+///   - none:     b_k = 0;
+///   - constant: b_k = c_k;
+///   - affine:   b_k(d) = c_k + s_k d (a bias that changes with distance, e.g. larger at short range).
+/// The EKF predicts d̂_k + b_k(d̂_k) and differentiates it: the row H_k of (4.28) becomes (1 + s_k) H_k.
+struct RangeBias {
+  enum class Kind { none, constant, affine };
+  Kind kind = Kind::none;
+  RangeVector offset;  ///< c_k (m), one per pair (constant and affine)
+  RangeVector slope;   ///< s_k (dimensionless), one per pair (affine)
+
+  static RangeBias none() { return {}; }
+  static RangeBias constant(const RangeVector& c) { return {Kind::constant, c, RangeVector()}; }
+  static RangeBias affine(const RangeVector& c, const RangeVector& s) { return {Kind::affine, c, s}; }
+
+  /// d ↦ d + b(d) and H ↦ (1 + s) H, row by row (d and H of ranges_and_jacobian).
+  void apply(RangeVector& d, RangeJacobian& H) const {
+    if (kind == Kind::none) return;
+    for (Eigen::Index k = 0; k < d.size(); ++k) {
+      const double s = kind == Kind::affine ? slope(k) : 0.0;
+      d(k) = offset(k) + (1.0 + s) * d(k);
+      if (s != 0.0) H.row(k) *= 1.0 + s;
+    }
+  }
+  /// The same bias for the other robot's view of the layout (TagLayout::swapped): pair (n, m) moves from
+  /// index n + N_self·m to m + N_other·n.
+  RangeBias swapped(const TagLayout& layout) const;
+  /// nullptr when the sizes fit `num_ranges` and every slope keeps 1 + s_k > 0, else what is wrong.
+  const char* check(int num_ranges) const {
+    if (kind == Kind::none) return nullptr;
+    if (offset.size() != num_ranges) return "RangeBias: one offset per range pair expected";
+    if (kind == Kind::affine) {
+      if (slope.size() != num_ranges) return "RangeBias: one slope per range pair expected";
+      if (!((slope.array() > -1.0).all())) return "RangeBias: slopes must be > -1 (1 + s is the range scale)";
+    }
+    return nullptr;
+  }
+};
+
+/// A per-pair vector (variances, bias offsets, ...) in the order of layout.swapped(): entry n + N_self·m
+/// moves to m + N_other·n. Empty stays empty.
+inline RangeVector swap_pair_order(const RangeVector& v, const TagLayout& layout) {
+  if (v.size() == 0) return v;
+  const int ns = static_cast<int>(layout.self.cols()), no = static_cast<int>(layout.other.cols());
+  RangeVector out(v.size());
+  for (int m = 0; m < no; ++m)
+    for (int n = 0; n < ns; ++n) out(m + no * n) = v(n + ns * m);
+  return out;
+}
+
+inline RangeBias RangeBias::swapped(const TagLayout& layout) const {
+  return {kind, swap_pair_order(offset, layout), swap_pair_order(slope, layout)};
 }
 
 }  // namespace relsafe

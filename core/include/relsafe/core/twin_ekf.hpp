@@ -20,7 +20,9 @@
 /// bank is resolved and the minority's position is nearer the dominant's than the dominant's twin, the
 /// minority is restarted at the twin of the dominant, covariance J P Jᵀ (J = J_mirror_twin_x), keeping its weight.
 ///
-/// Without a twin (twin_structure(layout) says why) the bank holds one EKF and is the plain EKF.
+/// Without a twin (twin_structure(layout) says why) the bank holds one EKF and is the plain EKF. Every
+/// EkfConfig option (prediction, process noise, range noise, bias, common-mode error, update form) is
+/// the members'; the mirror of a hypothesis keeps the configuration (the twin has the same ranges).
 /// Cost: two EKF steps plus O(1) bookkeeping; no heap allocation in predict() or update().
 #include <algorithm>
 #include <array>
@@ -109,8 +111,9 @@ class TwinEkf {
     return released() ? w : std::max(w, cfg_.constraint_weight);
   }
   int counted_since_switch() const { return counted_since_switch_; }
-  /// m = δᵀ(DQDᵀ)⁺δ of the measured inputs at x (TwinEkfConfig::motion_gate); 0 without a twin.
-  double motion_evidence(const RelState& x, const Twist2& u_self_meas, const Twist2& u_other_meas) const;
+  /// m = δᵀ(DQDᵀ)⁺δ of the measured inputs at x over a step of Ts (TwinEkfConfig::motion_gate), Q the
+  /// velocity noise of one step (EkfConfig::step_velocity_noise); 0 without a twin.
+  double motion_evidence(const RelState& x, const Twist2& u_self_meas, const Twist2& u_other_meas, double Ts) const;
   int reseeds() const { return reseeds_; }
   const TwinStructure& twin() const { return ts_; }
   const TwinEkfConfig& config() const { return cfg_; }

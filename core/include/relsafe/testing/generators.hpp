@@ -131,6 +131,24 @@ inline rc::Gen<TagLayout> tag_layout_any_count(double reach = 0.5) {
   });
 }
 
+/// n tags at the corners of a regular polygon of circumradius `radius` about the body origin, the first
+/// at angle `phase` (rad): e.g. six antennas on a hexagon of radius 0.16 m (a 0.32 m hexagon).
+inline TagMatrix regular_polygon_tags(int n, double radius, double phase = 0.0) {
+  TagMatrix t(2, n);
+  for (int i = 0; i < n; ++i) {
+    const double a = phase + 2.0 * std::numbers::pi * i / n;
+    t.col(i) = radius * Vec2(std::cos(a), std::sin(a));
+  }
+  return t;
+}
+
+/// n tags on the body x axis, evenly spaced over [−half_length, half_length] (a collinear layout).
+inline TagMatrix collinear_tags(int n, double half_length) {
+  TagMatrix t(2, n);
+  for (int i = 0; i < n; ++i) t.col(i) = Vec2(n == 1 ? 0.0 : -half_length + 2.0 * half_length * i / (n - 1), 0.0);
+  return t;
+}
+
 /// The thesis layout (§4.4): tags at (±0.2, 0) on both robots.
 inline TagLayout thesis_tag_layout() {
   TagMatrix t(2, 2);
