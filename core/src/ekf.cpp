@@ -1,8 +1,16 @@
 #include "relsafe/core/ekf.hpp"
 
 #include <Eigen/Cholesky>
+#include <array>
 #include <cmath>
 #include <stdexcept>
+
+// Complete unrolling of the short fixed-count loops of the sequential update.
+#if defined(__GNUC__)
+#define RELSAFE_UNROLL _Pragma("GCC unroll 4")
+#else
+#define RELSAFE_UNROLL
+#endif
 
 namespace relsafe {
 namespace {
@@ -10,6 +18,24 @@ using InnovCov = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxRa
 using GainT = Eigen::Matrix<double, Eigen::Dynamic, 3, 0, kMaxRanges, 3>;  // Kᵀ
 
 void symmetrize(Mat3& P) { P = 0.5 * (P + P.transpose()).eval(); }
+
+/// Φ P Φᵀ for a transition Φ = [M, c; 0, 0, 1] (both predictions' ∂x⁺/∂x have this form), P symmetric:
+/// with P = [A, b; bᵀ, σ] and w = M b, Φ P Φᵀ = [M A Mᵀ + c wᵀ + w cᵀ + σ ccᵀ, w + σc; ·, σ], built symmetric.
+Mat3 transition_congruence(const Mat3& Phi, const Mat3& P) {
+  const double m00 = Phi(0, 0), m01 = Phi(0, 1), m10 = Phi(1, 0), m11 = Phi(1, 1), c0 = Phi(0, 2), c1 = Phi(1, 2);
+  const double a00 = P(0, 0), a01 = P(0, 1), a11 = P(1, 1), b0 = P(0, 2), b1 = P(1, 2), sg = P(2, 2);
+  const double w0 = m00 * b0 + m01 * b1, w1 = m10 * b0 + m11 * b1;
+  const double ma00 = m00 * a00 + m01 * a01, ma01 = m00 * a01 + m01 * a11;  // rows of M A
+  const double ma10 = m10 * a00 + m11 * a01, ma11 = m10 * a01 + m11 * a11;
+  Mat3 Q;
+  Q(0, 0) = ma00 * m00 + ma01 * m01 + 2.0 * c0 * w0 + sg * c0 * c0;
+  Q(1, 1) = ma10 * m10 + ma11 * m11 + 2.0 * c1 * w1 + sg * c1 * c1;
+  Q(0, 1) = Q(1, 0) = ma00 * m10 + ma01 * m11 + c0 * w1 + w0 * c1 + sg * c0 * c1;
+  Q(0, 2) = Q(2, 0) = w0 + sg * c0;
+  Q(1, 2) = Q(2, 1) = w1 + sg * c1;
+  Q(2, 2) = sg;
+  return Q;
+}
 
 bool is_usable(const RangeVector& d, const RangeMask& valid, int k) {
   return (valid.size() == 0 || valid(k)) && std::isfinite(d(k));
@@ -22,35 +48,109 @@ void require(bool ok, const char* what) {
 /// Scalar updates, one range at a time, of the deviation δ from the linearization point x̌ (all rows and
 /// innovations are evaluated at x̌, so the result is the joint update's): for a row h, innovation ν and
 /// variance r, with g = Ph and s = hᵀg + r, the gain is k = g/s, δ += k(ν − hᵀδ) and, in Joseph form,
-/// P ← (I − khᵀ) P (I − khᵀ)ᵀ + r kkᵀ. N = 4 carries the common-mode error c ~ N(0, σ_c²) as a fourth
-/// state whose row entry is 1 (d_k = h_k(x) + c + ε_k): the x-block of the result is the joint update
-/// with V = diag(r) + σ_c² 11ᵀ, and c is then marginalized (dropped). The chain rule of the Gaussian
-/// innovation density gives νᵀS⁻¹ν = Σ e²/s and log det S = Σ log s.
+/// P ← (I − khᵀ) P (I − khᵀ)ᵀ + r kkᵀ, evaluated in factored order as B = P − kgᵀ (= (I − khᵀ)P, P
+/// symmetric), P ← B − (Bh − rk)kᵀ (= BAᵀ + rkkᵀ): 4N² multiply–adds instead of two N×N products. (Bh − rk
+/// vanishes in exact arithmetic for the optimal k; evaluated, it is the Joseph form's correction of the
+/// rounding in k.) N = 4 carries the common-mode error c ~ N(0, σ_c²) as a fourth state whose row entry
+/// is 1 (d_k = h_k(x) + c + ε_k): the x-block of the result is the joint update with V = diag(r) + σ_c² 11ᵀ,
+/// and c is then marginalized (dropped). The chain rule of the Gaussian innovation density gives
+/// νᵀS⁻¹ν = Σ e²/s and log det S = Σ log s.
 template <int N>
 struct SequentialUpdate {
-  using MatN = Eigen::Matrix<double, N, N>;
-  using VecN = Eigen::Matrix<double, N, 1>;
-  MatN P;
-  VecN delta = VecN::Zero();
+  // Plain arrays and fully unrolled loops of compile-time length, kept in registers (Eigen's 3-vectors
+  // mix 2-wide packets and scalars here and went through the stack: 2× slower).
+  double P[N][N];
+  double delta[N] = {};
   double nis = 0.0;
   double log_det = 0.0;
   double det_block = 1.0;  // product of the last few s (one log per 8 ranges)
   int in_block = 0;
   int used = 0;
 
-  void add(const VecN& h, double nu, double r) {
-    const VecN g = P * h;
-    const double s = h.dot(g) + r;
+  void add(const std::array<double, N>& h, double nu, double r) {
+    double g[N], k[N];
+    double s = r, hd = 0.0;
+    RELSAFE_UNROLL for (int i = 0; i < N; ++i) {
+      double gi = 0.0;
+      RELSAFE_UNROLL for (int j = 0; j < N; ++j) gi += P[i][j] * h[j];
+      g[i] = gi;
+    }
+    RELSAFE_UNROLL for (int i = 0; i < N; ++i) {
+      s += h[i] * g[i];
+      hd += h[i] * delta[i];
+    }
     if (!(s > 0.0)) return;  // a zero row with zero variance carries nothing
-    const VecN k = g / s;
-    const double e = nu - h.dot(delta);
-    delta += k * e;
-    const MatN A = MatN::Identity() - k * h.transpose();
-    P = A * P * A.transpose() + r * (k * k.transpose());
-    nis += e * e / s;
+    const double inv_s = 1.0 / s, e = nu - hd;
+    RELSAFE_UNROLL for (int i = 0; i < N; ++i) k[i] = g[i] * inv_s;
+    // Row by row (rows of B Aᵀ are independent): B_i = P_i − k_i gᵀ, P_i = B_i − (B_i h − r k_i) kᵀ.
+    RELSAFE_UNROLL for (int i = 0; i < N; ++i) {
+      double Bi[N], Bh = 0.0;
+      RELSAFE_UNROLL for (int j = 0; j < N; ++j) {
+        Bi[j] = P[i][j] - k[i] * g[j];
+        Bh += Bi[j] * h[j];
+      }
+      const double c = Bh - r * k[i];
+      RELSAFE_UNROLL for (int j = 0; j < N; ++j) P[i][j] = Bi[j] - c * k[j];
+      delta[i] += k[i] * e;
+    }
+    nis += e * e * inv_s;
     det_block *= s;
-    if (++in_block == 8) flush();
+    if (++in_block >= 8) flush();
     ++used;
+  }
+  /// Two ranges at once (the same posterior as two calls of add, in exact arithmetic): with G = PHᵀ (N×2)
+  /// and the 2×2 S = HG + diag(r) inverted in closed form, K = GS⁻¹, B = P − KGᵀ, P ← B − (BHᵀ − K diag(r))Kᵀ.
+  /// Half the dependency chain of two scalar updates (one division, one pass over P).
+  void add_pair(const std::array<double, N>& h0, const std::array<double, N>& h1, double nu0, double nu1, double r0,
+                double r1) {
+    double g0[N], g1[N];
+    RELSAFE_UNROLL for (int i = 0; i < N; ++i) {
+      double a = 0.0, b = 0.0;
+      RELSAFE_UNROLL for (int j = 0; j < N; ++j) {
+        a += P[i][j] * h0[j];
+        b += P[i][j] * h1[j];
+      }
+      g0[i] = a;
+      g1[i] = b;
+    }
+    double s00 = r0, s01 = 0.0, s11 = r1, hd0 = 0.0, hd1 = 0.0;
+    RELSAFE_UNROLL for (int i = 0; i < N; ++i) {
+      s00 += h0[i] * g0[i];
+      s01 += h0[i] * g1[i];
+      s11 += h1[i] * g1[i];
+      hd0 += h0[i] * delta[i];
+      hd1 += h1[i] * delta[i];
+    }
+    const double det = s00 * s11 - s01 * s01;
+    if (!(det > 0.0) || !(s00 > 0.0)) {  // degenerate pair (zero rows without variance): one at a time
+      add(h0, nu0, r0);
+      add(h1, nu1, r1);
+      return;
+    }
+    const double inv_det = 1.0 / det;
+    const double i00 = s11 * inv_det, i01 = -s01 * inv_det, i11 = s00 * inv_det;  // S⁻¹
+    const double e0 = nu0 - hd0, e1 = nu1 - hd1;
+    double k0[N], k1[N];
+    RELSAFE_UNROLL for (int i = 0; i < N; ++i) {
+      k0[i] = g0[i] * i00 + g1[i] * i01;
+      k1[i] = g0[i] * i01 + g1[i] * i11;
+    }
+    RELSAFE_UNROLL for (int i = 0; i < N; ++i) {
+      double Bi[N], Bh0 = 0.0, Bh1 = 0.0;
+      RELSAFE_UNROLL for (int j = 0; j < N; ++j) {
+        Bi[j] = P[i][j] - k0[i] * g0[j] - k1[i] * g1[j];
+        Bh0 += Bi[j] * h0[j];
+        Bh1 += Bi[j] * h1[j];
+      }
+      const double c0 = Bh0 - r0 * k0[i], c1 = Bh1 - r1 * k1[i];
+      RELSAFE_UNROLL for (int j = 0; j < N; ++j) P[i][j] = Bi[j] - c0 * k0[j] - c1 * k1[j];
+      delta[i] += k0[i] * e0 + k1[i] * e1;
+    }
+    nis += e0 * e0 * i00 + 2.0 * e0 * e1 * i01 + e1 * e1 * i11;
+    det_block *= det;
+    in_block += 2;
+    if (in_block >= 8) flush();
+    used += 2;
   }
   void flush() {
     log_det += std::log(det_block);
@@ -98,6 +198,7 @@ RelativeEkf::RelativeEkf(const TagLayout& layout, const EkfConfig& cfg, const Re
 
 void RelativeEkf::predict(const Twist2& u_self_meas, const Twist2& u_other_meas, double Ts) {
   const bool euler = cfg_.prediction == EkfPrediction::euler_thesis;
+  R_valid_ = !euler;
   if (euler && cfg_.process_noise == ProcessNoise::per_step) {  // the thesis's (4.29), as it has always been computed
     const Mat3 A = discrete_transition_jacobian(x_, u_self_meas, u_other_meas, Ts);  // (4.26)
     const Mat36 B = discrete_noise_jacobian(x_, Ts);                                  // (4.27)
@@ -125,9 +226,10 @@ void RelativeEkf::predict(const Twist2& u_self_meas, const Twist2& u_other_meas,
                                             cfg_.noise_density[1]);
     }
     x_ = mo.x_end;
+    R_ = mo.R_end;
   }
-  P_ = Phi * P_ * Phi.transpose() + Qd;
-  symmetrize(P_);
+  P_ = transition_congruence(Phi, P_) + Qd;
+  symmetrize(P_);  // Qd's products are symmetric up to rounding
 }
 
 EkfUpdateInfo RelativeEkf::update(const RangeVector& d, const RangeMask& valid) {
@@ -145,7 +247,7 @@ EkfUpdateInfo RelativeEkf::update_joint(const RangeVector& d, const RangeMask& v
   const int nr = layout_.num_ranges();
   RangeVector d_pred;
   RangeJacobian H_full;
-  ranges_and_jacobian(x_, layout_, d_pred, H_full);  // (4.28) at x̂_{k+1/k}
+  ranges_and_jacobian(x_.head<2>(), rotation_of_state(), layout_, d_pred, H_full);  // (4.28) at x̂_{k+1/k}
   cfg_.bias.apply(d_pred, H_full);
   RangeJacobian H(nr, 3);
   RangeVector nu(nr), r(nr);
@@ -184,6 +286,7 @@ EkfUpdateInfo RelativeEkf::update_joint(const RangeVector& d, const RangeMask& v
   const Mat3 P_prior = P_;
   x_ += K * nu;
   x_(2) = wrap_angle(x_(2));
+  R_valid_ = false;
   const Mat3 IKH = Mat3::Identity() - K * H;
   if (scalar_V)
     P_ = IKH * P_prior * IKH.transpose() + cfg_.range_variance * (K * K.transpose());  // Joseph form of (4.29)
@@ -199,38 +302,52 @@ EkfUpdateInfo RelativeEkf::update_sequential(const RangeVector& d, const RangeMa
   const int nr = layout_.num_ranges();
   RangeVector d_pred;
   RangeJacobian H;
-  ranges_and_jacobian(x_, layout_, d_pred, H);  // (4.28) at x̂_{k+1/k}
+  ranges_and_jacobian(x_.head<2>(), rotation_of_state(), layout_, d_pred, H);  // (4.28) at x̂_{k+1/k}
   cfg_.bias.apply(d_pred, H);
   const Mat3 P_prior = P_;
   EkfUpdateInfo info;
   auto finish = [&](const auto& su) {
     info.used = su.used;
     if (su.used == 0) return;
-    x_ += su.delta.template head<3>();
+    for (int i = 0; i < 3; ++i) {
+      x_(i) += su.delta[i];
+      for (int j = 0; j < 3; ++j) P_(i, j) = 0.5 * (su.P[i][j] + su.P[j][i]);  // symmetrized
+    }
     x_(2) = wrap_angle(x_(2));
-    P_ = su.P.template topLeftCorner<3, 3>();
+    R_valid_ = false;
     if (cfg_.beta != 0.0) P_ += 2.0 * cfg_.beta * P_prior;  // DEKF (4.30)
-    symmetrize(P_);
     info.nis = su.nis;
     info.log_det_S = su.log_det;
   };
+  // The usable rows, then the updates two at a time (and a last single one).
+  int idx[kMaxRanges];
+  int m = 0;
+  for (int k = 0; k < nr; ++k)
+    if (is_usable(d, valid, k)) idx[m++] = k;
+  auto run = [&](auto& su, auto row) {
+    int i = 0;
+    for (; i + 1 < m; i += 2) {
+      const int a = idx[i], b = idx[i + 1];
+      su.add_pair(row(a), row(b), d(a) - d_pred(a), d(b) - d_pred(b), variance_of(a, row_variance),
+                  variance_of(b, row_variance));
+    }
+    if (i < m) su.add(row(idx[i]), d(idx[i]) - d_pred(idx[i]), variance_of(idx[i], row_variance));
+    su.flush();
+    finish(su);
+  };
+  using Row3 = std::array<double, 3>;
+  using Row4 = std::array<double, 4>;
   if (cfg_.common_mode_variance == 0.0) {
-    SequentialUpdate<3> su{P_};
-    for (int k = 0; k < nr; ++k)
-      if (is_usable(d, valid, k)) su.add(H.row(k).transpose(), d(k) - d_pred(k), variance_of(k, row_variance));
-    su.flush();
-    finish(su);
+    SequentialUpdate<3> su;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) su.P[i][j] = P_(i, j);
+    run(su, [&](int k) { return Row3{H(k, 0), H(k, 1), H(k, 2)}; });
   } else {
-    SequentialUpdate<4> su{Eigen::Matrix4d::Zero()};
-    su.P.topLeftCorner<3, 3>() = P_;
-    su.P(3, 3) = cfg_.common_mode_variance;
-    for (int k = 0; k < nr; ++k)
-      if (is_usable(d, valid, k)) {
-        const Eigen::Vector4d h(H(k, 0), H(k, 1), H(k, 2), 1.0);
-        su.add(h, d(k) - d_pred(k), variance_of(k, row_variance));
-      }
-    su.flush();
-    finish(su);
+    SequentialUpdate<4> su;
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) su.P[i][j] = i < 3 && j < 3 ? P_(i, j) : 0.0;
+    su.P[3][3] = cfg_.common_mode_variance;
+    run(su, [&](int k) { return Row4{H(k, 0), H(k, 1), H(k, 2), 1.0}; });
   }
   return info;
 }
@@ -240,7 +357,7 @@ int RelativeEkf::gate(const RangeVector& d, RangeMask& valid, double gate_sigma,
     throw std::invalid_argument("RelativeEkf::gate: row_variance needs one variance per range pair (or none)");
   RangeVector d_pred;
   RangeJacobian H;
-  ranges_and_jacobian(x_, layout_, d_pred, H);
+  ranges_and_jacobian(x_.head<2>(), rotation_of_state(), layout_, d_pred, H);
   cfg_.bias.apply(d_pred, H);
   const RangeVector* rv = row_variance.size() != 0 ? &row_variance : nullptr;
   int rejected = 0;

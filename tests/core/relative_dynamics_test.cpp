@@ -244,6 +244,18 @@ TEST(ExactStepJacobian, NamedEdgeCases) {
   expect_exact_step_jacobians_match_fd(x, Twist2{}, Twist2{}, 1.0);                           // no motion
 }
 
+TEST(ExactStep, HalfAngleCoefficientsAreThePlantsToRounding) {
+  for (double th = -7.0; th <= 7.0; th += 0.01237) {
+    const Se2ExpCoefficients p = se2_exp_coefficients(th), h = se2_exp_coefficients_half_angle(th);
+    EXPECT_NEAR(h.a, p.a, 4e-16) << th;
+    EXPECT_NEAR(h.b, p.b, 4e-16) << th;
+    EXPECT_NEAR(h.sin_th, p.sin_th, 4e-16) << th;
+    EXPECT_EQ(h.cos_th, p.cos_th) << th;
+    EXPECT_NEAR(h.sin_th, std::sin(th), 4e-16) << th;
+    EXPECT_NEAR(h.cos_th, std::cos(th), 4e-16) << th;
+  }
+}
+
 TEST(ExactStep, SeriesAndClosedFormAgreeAcrossTheSwitch) {
   // The coefficients and their derivatives switch from series to closed form at |θ| = 1e-6 and 0.5: both
   // sides of each switch agree to rounding.
@@ -304,8 +316,8 @@ RC_GTEST_PROP(ProcessNoise, ClosedFormIsTheDefiningIntegral, ()) {
 TEST(ProcessNoise, ClosedFormNamedEdgeCases) {
   const RelState x(2.5, -1.0, 0.7);
   const Vec2 v1(0.4, -0.1), v2(-0.3, 0.5);
-  // θ = ω Δt at 0, at the series switches (1e-6 and 1), near π, beyond 2π; turns at 80°/s over 1 s.
-  for (const double th : {0.0, 1e-9, 1e-6, 1e-3, 0.999, 1.0, 1.001, kPi - 1e-6, kPi, 1.4, 6.0, 7.0}) {
+  // θ = ω Δt at 0, at the series switches (1e-6 and 0.5), near π, beyond 2π; turns at 80°/s over 1 s.
+  for (const double th : {0.0, 1e-9, 1e-6, 1e-3, 0.4999, 0.5, 0.5001, 1.0, kPi - 1e-6, kPi, 1.4, 6.0, 7.0}) {
     expect_closed_form_matches_quadrature(x, {v1, th}, {v2, 0.3}, 1.0);
     expect_closed_form_matches_quadrature(x, {v1, -0.2}, {v2, -th}, 1.0);
     expect_closed_form_matches_quadrature(x, {v1, th}, {v2, th}, 1.0);

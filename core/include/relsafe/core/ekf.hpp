@@ -132,10 +132,15 @@ class RelativeEkf {
     return row_variance ? (*row_variance)(k) : (cfg_.pair_variance.size() > 0 ? cfg_.pair_variance(k) : cfg_.range_variance);
   }
 
+  /// R(ψ̂) for ranges_and_jacobian: the one the exact prediction composed while x̂ is unchanged, else computed.
+  Mat2 rotation_of_state() const { return R_valid_ ? R_ : rotation(x_(2)); }
+
   TagLayout layout_;
   EkfConfig cfg_;
   RelState x_;
   Mat3 P_;
+  Mat2 R_ = Mat2::Identity();  ///< R(ψ̂) after an exact prediction (valid while R_valid_)
+  bool R_valid_ = false;
 };
 
 }  // namespace relsafe

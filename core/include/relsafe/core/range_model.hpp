@@ -89,14 +89,14 @@ inline RangeJacobian relative_range_jacobian(const RelState& x, const TagLayout&
   return H;
 }
 
-/// ranges(x, layout) and relative_range_jacobian(x, layout) in one pass with one rotation R(ψ): the
-/// same operations, so the same bits, as the two functions (the EKF's update evaluates both).
-inline void ranges_and_jacobian(const RelState& x, const TagLayout& layout, RangeVector& d, RangeJacobian& H) {
+/// ranges(x, layout) and relative_range_jacobian(x, layout) in one pass, with R = R(ψ) given: the same
+/// operations as the two functions, so the same bits when R = rotation(ψ) (the EKF's update evaluates both;
+/// after an exact prediction it passes the R(ψ⁺) the prediction composed, saving a sincos).
+inline void ranges_and_jacobian(const Vec2& p, const Mat2& R, const TagLayout& layout, RangeVector& d,
+                                RangeJacobian& H) {
   const int nr = layout.num_ranges();
   d.resize(nr);
   H.resize(nr, 3);
-  const Vec2 p = x.head<2>();
-  const Mat2 R = rotation(x(2));
   for (int m = 0; m < layout.other.cols(); ++m) {
     const Vec2 Rr_m = R * layout.other.col(m);
     const Vec2 w = R * unit_skew() * layout.other.col(m);
@@ -109,6 +109,9 @@ inline void ranges_and_jacobian(const RelState& x, const TagLayout& layout, Rang
   }
 }
 
+inline void ranges_and_jacobian(const RelState& x, const TagLayout& layout, RangeVector& d, RangeJacobian& H) {
+  ranges_and_jacobian(x.head<2>(), rotation(x(2)), layout, d, H);
+}
 
 /// Systematic range error per antenna pair (layout order): the measured range is d + b_k(d) for the
 /// true range d, with

@@ -80,8 +80,8 @@ struct RelativeMotion {
 inline RelativeMotion relative_motion(const RelState& x, const Twist2& u_self, const Twist2& u_other, double dt) {
   RelativeMotion m;
   const double th1 = u_self.omega * dt, th2 = u_other.omega * dt;
-  m.c1 = se2_exp_coefficients(th1);
-  m.c2 = se2_exp_coefficients(th2);
+  m.c1 = se2_exp_coefficients_half_angle(th1);
+  m.c2 = se2_exp_coefficients_half_angle(th2);
   m.V1 << m.c1.a, -m.c1.b, m.c1.b, m.c1.a;
   m.V2 << m.c2.a, -m.c2.b, m.c2.b, m.c2.a;
   m.R1t << m.c1.cos_th, m.c1.sin_th, -m.c1.sin_th, m.c1.cos_th;
@@ -166,7 +166,7 @@ namespace detail {
 ///   ∫ z = Δt² (α − iθμ) v,   ∫ |z|² = 2 |v|² Δt³ μ,   ∫ z² = −v² Δt³ (g_re + i g_im)   (v complex),
 /// α = (1 − cos θ)/θ², μ = (θ − sin θ)/θ³, g_re = (θ − 2 sin θ + sin θ cos θ)/θ³, g_im = (1 − cos θ)²/θ³,
 /// and ∫ z zᵀ = ½ ∫|z|² I + ½ [Re ∫z², Im ∫z²; Im ∫z², −Re ∫z²]. μ and g_re by Taylor series below
-/// |θ| = 1 (where the quotients cancel).
+/// |θ| = 0.5 (where the quotients cancel).
 struct ArcMoments {
   Vec2 first;   ///< ∫ z dτ
   Mat2 second;  ///< ∫ z zᵀ dτ
@@ -174,31 +174,29 @@ struct ArcMoments {
 
 inline ArcMoments arc_moments(const Vec2& v, double th, const Se2ExpCoefficients& c, double dt) {
   double alpha, mu, g_re, g_im;
+  const double t = th * th;
   if (std::abs(th) < 1e-6) {  // b/θ and b²/θ by their series (θ may be 0)
-    alpha = 0.5 - th * th / 24.0;
+    alpha = 0.5 - t / 24.0;
     g_im = th / 4.0;
   } else {
-    alpha = c.b / th;
-    g_im = c.b * c.b / th;
+    const double inv_th = 1.0 / th;
+    alpha = c.b * inv_th;
+    g_im = c.b * c.b * inv_th;
   }
-  if (std::abs(th) < 1.0) {
-    // μ = Σ_{k≥0} (−1)^k θ^{2k}/(2k+3)!,  g_re = Σ_{j≥1} (−1)^j (2^{2j} − 2) θ^{2j−2}/(2j+1)!  (Horner in θ²;
-    // the first omitted terms are < 1e-17 relative at |θ| = 1).
-    constexpr double kMu[] = {1.0 / 6.0, -1.0 / 120.0, 1.0 / 5040.0, -1.0 / 362880.0, 1.0 / 39916800.0,
-                              -1.0 / 6227020800.0, 1.0 / 1307674368000.0, -1.0 / 355687428096000.0,
-                              1.0 / 121645100408832000.0};
-    constexpr double kG[] = {-1.0 / 3.0, 7.0 / 60.0, -31.0 / 2520.0, 127.0 / 181440.0, -73.0 / 2851200.0,
-                             2047.0 / 3113510400.0, -8191.0 / 653837184000.0, 4681.0 / 25406244864000.0,
-                             -131071.0 / 60822550204416000.0, 524287.0 / 25545471085854720000.0,
-                             -42799.0 / 263796089172295680000.0};
-    const double t = th * th;
-    mu = kMu[8];
-    for (int k = 7; k >= 0; --k) mu = kMu[k] + t * mu;
-    g_re = kG[10];
-    for (int k = 9; k >= 0; --k) g_re = kG[k] + t * g_re;
+  if (std::abs(th) < 0.5) {
+    // μ = Σ_{k≥0} (−1)^k θ^{2k}/(2k+3)!,  g_re = Σ_{j≥1} (−1)^j (2^{2j} − 2) θ^{2j−2}/(2j+1)!, in θ² by
+    // Estrin's scheme (short dependency chains); the first omitted terms are < 2e-16 relative at
+    // |θ| = 0.5, where the closed forms below lose at most ~1e-14 to cancellation.
+    const double t2 = t * t, t4 = t2 * t2;
+    mu = ((1.0 / 6.0 - t / 120.0) + t2 * (1.0 / 5040.0 - t / 362880.0)) +
+         t4 * ((1.0 / 39916800.0 - t / 6227020800.0) + t2 * (1.0 / 1307674368000.0));
+    g_re = ((-1.0 / 3.0 + t * (7.0 / 60.0)) + t2 * (-31.0 / 2520.0 + t * (127.0 / 181440.0))) +
+           t4 * ((-73.0 / 2851200.0 + t * (2047.0 / 3113510400.0)) +
+                 t2 * (-8191.0 / 653837184000.0 + t * (4681.0 / 25406244864000.0)));
   } else {
-    mu = (1.0 - c.a) / (th * th);
-    g_re = (th - c.sin_th * (2.0 - c.cos_th)) / (th * th * th);
+    const double inv_t = 1.0 / t;
+    mu = (1.0 - c.a) * inv_t;
+    g_re = (th - c.sin_th * (2.0 - c.cos_th)) * inv_t / th;
   }
   const double dt2 = dt * dt, dt3 = dt2 * dt;
   const double beta = th * mu;

@@ -68,7 +68,7 @@ inline Vec3 pose_rate(const Pose2& x, const Twist2& u) {
 /// The coefficients of the SE(2) exponential of a constant twist held for a time with θ = ω·dt:
 /// V(θ) = [a, −b; b, a], a = sin θ / θ, b = (1 − cos θ) / θ, maps the body velocity times dt to the
 /// body-frame displacement of exp([v, ω] dt) (complex form: V(θ) = (e^{iθ} − 1)/(iθ)); sin θ and
-/// cos θ come along for R(θ). Series below |θ| = 1e-6; b without the cancellation of 1 − cos θ.
+/// cos θ come along for R(θ). Series below |θ| = 1e-6.
 struct Se2ExpCoefficients {
   double a;      ///< sin θ / θ
   double b;      ///< (1 − cos θ) / θ
@@ -76,21 +76,29 @@ struct Se2ExpCoefficients {
   double cos_th; ///< cos θ (= 1 − 2 sin²(θ/2))
 };
 
+namespace detail {
+/// The coefficients from s = sin(θ/2) and sin θ, for |θ| ≥ 1e-6: a = sin θ/θ, b = 2s²/θ (= (1 − cos θ)/θ
+/// without the cancellation of 1 − cos θ for small θ), cos θ = 1 − 2s².
+inline Se2ExpCoefficients se2_exp_coefficients_from(double th, double sin_half, double sin_full) {
+  return {sin_full / th, 2.0 * sin_half * sin_half / th, sin_full, 1.0 - 2.0 * sin_half * sin_half};
+}
+inline Se2ExpCoefficients se2_exp_coefficients_series(double th) {
+  return {1.0 - th * th / 6.0, th / 2.0 - th * th * th / 24.0, th - th * th * th / 6.0, 1.0 - th * th / 2.0};
+}
+}  // namespace detail
+
+/// The plant's coefficients (integrate_pose): sin θ and sin(θ/2) from two calls.
 inline Se2ExpCoefficients se2_exp_coefficients(double th) {
-  Se2ExpCoefficients c;
-  if (std::abs(th) < 1e-6) {
-    c.a = 1.0 - th * th / 6.0;
-    c.b = th / 2.0 - th * th * th / 24.0;
-    c.sin_th = th - th * th * th / 6.0;
-    c.cos_th = 1.0 - th * th / 2.0;
-  } else {
-    const double s = std::sin(0.5 * th);
-    c.sin_th = std::sin(th);
-    c.a = c.sin_th / th;
-    c.b = 2.0 * s * s / th;  // = (1 − cos θ)/θ without the cancellation of 1 − cos θ for small θ
-    c.cos_th = 1.0 - 2.0 * s * s;
-  }
-  return c;
+  if (std::abs(th) < 1e-6) return detail::se2_exp_coefficients_series(th);
+  return detail::se2_exp_coefficients_from(th, std::sin(0.5 * th), std::sin(th));
+}
+
+/// The same coefficients from one sincos of θ/2 (sin θ = 2 sin(θ/2) cos(θ/2)): equal to
+/// se2_exp_coefficients to a few ulps and one trigonometric call cheaper (the EKF's exact prediction).
+inline Se2ExpCoefficients se2_exp_coefficients_half_angle(double th) {
+  if (std::abs(th) < 1e-6) return detail::se2_exp_coefficients_series(th);
+  const double s = std::sin(0.5 * th), c = std::cos(0.5 * th);
+  return detail::se2_exp_coefficients_from(th, s, 2.0 * s * c);
 }
 
 /// da/dθ and db/dθ of se2_exp_coefficients: a' = (cos θ − a)/θ, b' = (sin θ − b)/θ, by their Taylor
