@@ -2,6 +2,7 @@
 // The exact-arithmetic check of the same formulas is twin_exact_test.cpp.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <numbers>
 
 #include "relsafe/core/mirror_twin.hpp"
@@ -80,6 +81,35 @@ TEST(MirrorTwin, RandomLayoutsRangesAgreeAndTwinIsAnInvolution) {
     ASSERT_LT((back.head<2>() - x.head<2>()).norm(), 1e-12 * (1.0 + x.head<2>().norm()));
     ASSERT_LT(std::abs(wrap_angle(back(2) - x(2))), 1e-12);
   }
+}
+
+// Any number of tags (up to kMaxTags per robot): collinear layouts — on lines of any direction, off the
+// body origin — have the twin, with every range the same; a polygon on either robot has none.
+TEST(MirrorTwin, ManyCollinearTagsHaveTheTwinPolygonsHaveNone) {
+  Rng rng(17);
+  auto line_tags = [&](int n) {
+    const Vec2 a(rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2));
+    const double th = rng.uniform(-3.1, 3.1);
+    const Vec2 u(std::cos(th), std::sin(th));
+    TagMatrix t(2, n);
+    for (int k = 0; k < n; ++k) t.col(k) = a + (-0.3 + 0.6 * k / (n - 1)) * u;  // distinct, on a + s u
+    return t;
+  };
+  TagMatrix hexagon(2, 6);
+  for (int k = 0; k < 6; ++k) hexagon.col(k) = 0.16 * Vec2(std::cos(k * std::numbers::pi / 3), std::sin(k * std::numbers::pi / 3));
+  for (int trial = 0; trial < 500; ++trial) {
+    const int ns = 2 + trial % (kMaxTags - 1), no = 2 + (trial / 7) % (kMaxTags - 1);
+    const TagLayout l{line_tags(ns), line_tags(no)};
+    const TwinStructure ts = twin_structure(l);
+    ASSERT_TRUE(ts.exists()) << ns << " + " << no << " collinear tags";
+    const RelState x(rng.uniform(-6, 6), rng.uniform(-6, 6), rng.uniform(-3.1, 3.1));
+    const RangeVector dx = ranges(x, l), dt = ranges(mirror_twin(x, ts), l);
+    ASSERT_EQ(dx.size(), ns * no);
+    ASSERT_LT((dx - dt).cwiseAbs().maxCoeff(), 1e-12 * (1.0 + x.head<2>().norm()));
+    EXPECT_EQ(twin_structure(TagLayout{hexagon, l.other}).availability, TwinAvailability::self_not_collinear);
+    EXPECT_EQ(twin_structure(TagLayout{l.self, hexagon}).availability, TwinAvailability::other_not_collinear);
+  }
+  EXPECT_FALSE(twin_structure(TagLayout{hexagon, hexagon}).exists());
 }
 
 TEST(MirrorTwin, JacobianMatchesFiniteDifferences) {

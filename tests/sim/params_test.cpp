@@ -174,7 +174,8 @@ TEST(ParameterSetErrors, DuplicateTags) {
 }
 
 TEST(ParameterSetErrors, TooManyOrNoTags) {
-  expect_input_error(with("tags2: [[0.2, 0.0], [-0.2, 0.0]]", "tags2: [[0, 0], [1, 0], [2, 0], [3, 0], [4, 0]]"),
+  expect_input_error(with("tags2: [[0.2, 0.0], [-0.2, 0.0]]",
+                          "tags2: [[0, 0], [1, 0], [2, 0], [3, 0], [4, 0], [5, 0], [6, 0], [7, 0], [8, 0]]"),
                      "sensors.tags2");
   expect_input_error(with("tags2: [[0.2, 0.0], [-0.2, 0.0]]", "tags2: []"), "sensors.tags2");
 }

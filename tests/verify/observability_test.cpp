@@ -13,6 +13,7 @@
 #include <numbers>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "observability_kernel.hpp"  // internal (verify/src): cos_acos_third
 #include "relsafe/sim/input_error.hpp"
@@ -167,9 +168,9 @@ TEST(InformationSpectrum, ClosedFormMatchesIterativeSolverOnRandomAndNearDegener
       ASSERT_EQ(fast.rank(), svd_rank) << x.transpose();
     }
   };
-  // Random poses and layouts of 1 to 4 tags per robot (2 to 16 ranges).
+  // Random poses and layouts of 1 to 8 tags per robot (1 to 64 ranges).
   for (int trial = 0; trial < 20000; ++trial) {
-    const int ns = 1 + static_cast<int>(rng() % 4), no = 1 + static_cast<int>(rng() % 4);
+    const int ns = 1 + static_cast<int>(rng() % kMaxTags), no = 1 + static_cast<int>(rng() % kMaxTags);
     TagMatrix a(2, ns), b(2, no);
     for (int k = 0; k < ns; ++k) a.col(k) = Vec2(0.3 * U(rng), 0.3 * U(rng));
     for (int k = 0; k < no; ++k) b.col(k) = Vec2(0.3 * U(rng), 0.3 * U(rng));
@@ -413,16 +414,22 @@ TEST(ObservabilityMap, CellsMatchThePointwiseFunctions) {
 TEST(ObservabilityMap, CellsAreThePointwiseSpectrumOnTheSliceLayoutBitForBit) {
   // The map's vectorized row kernel (one loop over a row's cells, wider vectors where the CPU has
   // them) against information_spectrum_at on the slice's rotated layout, cell by cell and to the last
-  // bit — for the range counts the kernel unrolls (2, 3, 4 and 6) and for the generic path (9 ranges),
-  // on grids through coincident tags (a zero range: a zero Jacobian row) and collinear rows.
+  // bit — for the range counts the kernel unrolls (2, 3, 4, 6, 9, 36 and 64) and for the generic path
+  // (18 and 7 ranges), on grids through coincident tags (a zero range: a zero Jacobian row) and collinear
+  // rows. 36 ranges: six antennas per robot on a hexagon of radius 0.16 m.
   TagMatrix one(2, 1), two(2, 2), three(2, 3);
   one << 0.0, 0.0;
   two << 0.2, -0.2, 0.0, 0.0;
   three << 0.2, -0.1, -0.1, 0.0, 0.17, -0.17;
+  const TagMatrix hex = gen::regular_polygon_tags(6, 0.16), oct = gen::regular_polygon_tags(8, 0.2, 0.1);
+  const TagMatrix seven = gen::regular_polygon_tags(7, 0.2);
   const MapGrid g = parse_grid_spec("x=-0.4:0.4:17,y=-0.2:0.2:9,psi=0:330:12");  // x = ±0.4, y = 0: coincidences
+  const std::vector<TagLayout> layouts{TagLayout{two, one},  TagLayout{three, one},   gen::thesis_tag_layout(),
+                                       TagLayout{three, two}, TagLayout{two, three},  TagLayout{three, three},
+                                       TagLayout{hex, hex},   TagLayout{hex, three},  TagLayout{oct, oct},
+                                       TagLayout{seven, one}};
   std::size_t cells = 0, zero_rows = 0;
-  for (const TagLayout& L : {TagLayout{two, one}, TagLayout{three, one}, gen::thesis_tag_layout(), TagLayout{three, two},
-                             TagLayout{two, three}, TagLayout{three, three}}) {
+  for (const TagLayout& L : layouts) {
     const ObservabilityMap m = compute_observability_map(L, kVar, g, {.threads = 2});
     for (std::size_t k = 0; k < m.lambda1.size(); ++k) {
       const RelState x = m.pose(k);
@@ -438,7 +445,7 @@ TEST(ObservabilityMap, CellsAreThePointwiseSpectrumOnTheSliceLayoutBitForBit) {
       ++cells;
     }
   }
-  EXPECT_EQ(cells, 6u * g.size());
+  EXPECT_EQ(cells, layouts.size() * g.size());
   EXPECT_GT(zero_rows, 0u);  // the grid does reach zero ranges
 }
 

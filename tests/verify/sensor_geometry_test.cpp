@@ -56,7 +56,8 @@ TEST(LayoutFile, BadFilesNameTheKey) {
   expect_layout_error("layouts: [{name: a, tags1: [[0, 0]], tag2: [[0, 0]]}]\n", "layouts[0].tag2", "unknown key");
   expect_layout_error("layouts: [{name: a, tags1: [[0, 0]]}, {name: a, tags1: [[0, 0]]}]\n", "layouts[1].name",
                       "not used by another");
-  expect_layout_error("layouts: [{name: a, tags1: [[0,0],[1,0],[2,0],[3,0],[4,0]]}]\n", "layouts[0].tags1", "1 to 4");
+  expect_layout_error("layouts: [{name: a, tags1: [[0,0],[1,0],[2,0],[3,0],[4,0],[5,0],[6,0],[7,0],[8,0]]}]\n",
+                      "layouts[0].tags1", "1 to 8");
   expect_layout_error("layouts: [unclosed\n", "", "not valid YAML");
   EXPECT_THROW(load_layout_set("/nonexistent/layouts.yaml"), InputError);
 }

@@ -2,6 +2,7 @@
 // time is finite for motion across the tag line, infinite along it, and independent of the thread count.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "relsafe/verify/twin_maps.hpp"
@@ -51,6 +52,30 @@ TEST(TwinMaps, NoTwinNoDistance) {
   EXPECT_FALSE(m.twin.exists());
   EXPECT_EQ(*std::max_element(m.position_distance.begin(), m.position_distance.end()), 0.0);
   EXPECT_TRUE(twin_separation_llr(RelState(1, 2, 0), l, 0.1, TwinMotion{}).empty());
+}
+
+// Up to 8 tags per robot: eight collinear tags on each body x axis have the thesis layout's twin (2|y|)
+// and separate under motion across the line; six on a hexagon have no twin, so no map.
+TEST(TwinMaps, ManyTagsCollinearHaveTheTwinHexagonsHaveNone) {
+  TagLayout line;
+  line.self.resize(2, 8);
+  for (int k = 0; k < 8; ++k) line.self.col(k) = Vec2(-0.35 + 0.1 * k, 0.0);
+  line.other = line.self;
+  const MapGrid g = small_grid();
+  const TwinDistanceMap m = compute_twin_distance_map(line, g, 2);
+  ASSERT_TRUE(m.twin.exists());
+  for (int j = 0; j < g.y.n; ++j) ASSERT_NEAR(m.position_distance[g.index(3, j, 0)], 2.0 * std::abs(g.y.at(j)), 1e-12);
+  EXPECT_TRUE(std::isfinite(twin_separation_time(RelState(0.5, -4.0, M_PI), line, 0.083, TwinMotion{})));
+  TagLayout hex;
+  hex.self.resize(2, 6);
+  for (int k = 0; k < 6; ++k) hex.self.col(k) = 0.16 * Vec2(std::cos(k * M_PI / 3), std::sin(k * M_PI / 3));
+  hex.other = hex.self;
+  const TwinDistanceMap h = compute_twin_distance_map(hex, g, 2);
+  EXPECT_FALSE(h.twin.exists());
+  EXPECT_EQ(h.twin.availability, TwinAvailability::self_not_collinear);
+  EXPECT_EQ(*std::max_element(h.position_distance.begin(), h.position_distance.end()), 0.0);
+  const SeparationTimeMap st = compute_separation_time_map(hex, 0.083, g, TwinMotion{}, 2);
+  EXPECT_TRUE(std::all_of(st.time.begin(), st.time.end(), [](double t) { return std::isinf(t); }));
 }
 
 TEST(TwinMaps, MotionAcrossTheTagLineSeparatesAlongItDoesNot) {

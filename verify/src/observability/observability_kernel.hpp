@@ -56,14 +56,16 @@ inline void cauchy_binet_minors(const Rows& H, double& det, double& M01, double&
       }
 }
 
-/// The m > 6 branch of gram_invariants: Gram–Schmidt on H's columns h0, h1, h2 (m rows, m ≤ kMaxRanges),
-/// given the entries of A. Selects instead of branches (a quotient by a zero norm is computed and not
-/// used), so that it vectorizes when m is a compile-time constant.
-template <class Rows>
+/// The m > 6 branch of gram_invariants: Gram–Schmidt on H's columns h0, h1, h2 (m rows, m ≤ Cap ≤
+/// kMaxRanges), given the entries of A. Selects instead of branches (a quotient by a zero norm is computed
+/// and not used), so that it vectorizes when m is a compile-time constant (then Cap = m: the scratch
+/// columns are as long as H, not kMaxRanges).
+template <int Cap, class Rows>
 inline void gram_schmidt_minors(const Rows& H, int m, const GramInvariants& A, double& det, double& M01, double& M02,
                                 double& M12) {
+  static_assert(Cap >= 1 && Cap <= kMaxRanges);
   const double a00 = A.a00, a01 = A.a01, a02 = A.a02, a11 = A.a11, a12 = A.a12;
-  double r1[kMaxRanges] = {}, r2[kMaxRanges] = {};
+  double r1[Cap] = {}, r2[Cap] = {};
   double n1 = 0.0, n2p = 0.0, k2 = 0.0, d12 = 0.0;
   const double q01 = a01 / a00, q02 = a02 / a00, q12 = a12 / a11;
   const double f1 = a00 > 0.0 ? q01 : 0.0, f2 = a00 > 0.0 ? q02 : 0.0;
@@ -119,7 +121,7 @@ inline GramInvariants gram_invariants_fixed(const Rows& H) {
   if constexpr (M <= 6)
     cauchy_binet_minors<M>(H, det, M01, M02, M12);
   else
-    gram_schmidt_minors(H, M, G, det, M01, M02, M12);
+    gram_schmidt_minors<M>(H, M, G, det, M01, M02, M12);
   G.det = det;
   G.c1 = M01 + M02 + M12;
   G.cof_pp = M12 + M02;
@@ -141,7 +143,7 @@ inline GramInvariants gram_invariants(const RangeJacobian& H) {
   GramInvariants G;
   gram_entries(H, m, G);
   double det = 0.0, M01 = 0.0, M02 = 0.0, M12 = 0.0;  // m ≤ 1: no pair of rows, every minor is 0
-  if (m > 6) gram_schmidt_minors(H, m, G, det, M01, M02, M12);
+  if (m > 6) gram_schmidt_minors<kMaxRanges>(H, m, G, det, M01, M02, M12);
   G.det = det;
   G.c1 = M01 + M02 + M12;
   G.cof_pp = M12 + M02;

@@ -98,6 +98,8 @@ void row_spectra(const TagLayout& L, const double* xs, int nx, double y, double 
     case 9: return row_spectra<9>(g, xs, nx, variance, inv_variance, out);
     case 12: return row_spectra<12>(g, xs, nx, variance, inv_variance, out);
     case 16: return row_spectra<16>(g, xs, nx, variance, inv_variance, out);
+    case 36: return row_spectra<36>(g, xs, nx, variance, inv_variance, out);  // 6 + 6 tags (hexagons)
+    case 64: return row_spectra<64>(g, xs, nx, variance, inv_variance, out);  // 8 + 8 tags
     default: return row_spectra_any(L, xs, nx, y, variance, inv_variance, out);
   }
 }
