@@ -2,7 +2,9 @@
 // Monte Carlo of §5.2. Run: build/bench/bench/core_bench (see docs/performance.md).
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <string>
+#include <vector>
 
 #include "relsafe/core/ekf.hpp"
 #include "relsafe/core/random.hpp"
@@ -42,27 +44,76 @@ void BM_FilterCall(benchmark::State& state) {
 BENCHMARK(BM_FilterCall)->Arg(static_cast<int>(Family::cor1))->Arg(static_cast<int>(Family::prop1))
     ->Arg(static_cast<int>(Family::prop2))->Arg(static_cast<int>(Family::thm6));
 
-// One EKF step = predict (4.26)–(4.27) + update with 4 ranges (4.28)–(4.29).
-void BM_EkfStep(benchmark::State& state) {
+// A periodic recording for the EKF benchmarks: robot 1 spins in place once and robot 2 drives twice round a
+// circle of 2.5 m about it in kCycle steps, so the noisy ranges (computed once, outside the timed loop) can be
+// replayed in a loop without a jump. n tags per robot: 2 on a line (the thesis's), else a regular polygon.
+struct EkfRecording {
+  static constexpr int kCycle = 1024;
   TagLayout layout;
-  layout.self.resize(2, 2);
-  layout.self << 0.2, -0.2, 0.0, 0.0;
-  layout.other = layout.self;
-  EkfConfig cfg;
-  cfg.beta = static_cast<double>(state.range(0)) / 10.0;
-  RelState x(0.3, -2.5, 3.0);
-  RelativeEkf ekf(layout, cfg, x + RelState(0.1, 0.1, 0.05), 0.1 * Mat3::Identity());
-  const Twist2 u1{Vec2(0.1, -0.2), 0.01}, u2{Vec2(-0.1, 0.15), -0.02};
-  Rng rng(3);
-  for (auto _ : state) {
-    ekf.predict(u1, u2, 0.25);
-    x += 0.25 * relative_dynamics(x, u1, u2);
-    RangeVector d = ranges(x, layout);
-    for (Eigen::Index j = 0; j < d.size(); ++j) d(j) += 0.05 * rng.normal();
-    benchmark::DoNotOptimize(ekf.update(d));
+  std::vector<RangeVector> d;
+  Twist2 u1, u2;
+  double Ts = 0.25;
+  RelState x0;
+};
+
+EkfRecording ekf_recording(int tags) {
+  EkfRecording r;
+  TagMatrix t(2, tags);
+  for (int i = 0; i < tags; ++i) {
+    const double a = 2.0 * 3.14159265358979323846 * i / tags;
+    t.col(i) = tags == 2 ? Vec2(i == 0 ? 0.2 : -0.2, 0.0) : Vec2(0.16 * std::cos(a), 0.16 * std::sin(a));
   }
+  r.layout = TagLayout{t, t};
+  const double rate = 2.0 * 3.14159265358979323846 / (EkfRecording::kCycle * r.Ts);
+  r.u1 = Twist2{Vec2::Zero(), rate};
+  r.u2 = Twist2{Vec2(2.5 * 2.0 * rate, 0.0), 2.0 * rate};
+  Pose2 a{}, b{Vec2(2.5, 0.0), 1.5707963267948966};
+  r.x0 = relative_state(a, b);
+  Rng rng(3);
+  for (int k = 0; k < EkfRecording::kCycle; ++k) {
+    a = integrate_pose(a, r.u1, r.Ts);
+    b = integrate_pose(b, r.u2, r.Ts);
+    RangeVector d = ranges(relative_state(a, b), r.layout);
+    for (Eigen::Index j = 0; j < d.size(); ++j) d(j) += 0.05 * rng.normal();
+    r.d.push_back(d);
+  }
+  return r;
 }
-BENCHMARK(BM_EkfStep)->Arg(0)->Arg(5);
+
+// One EKF step = predict + update with the ranges of the next instant. Arguments: tags per robot (2: 4
+// ranges, 6: 36), and the estimator: 0 the thesis's (Euler step, per-step Q, one V, joint update: the
+// defaults), 1 the same with the DEKF term β = 0.5 (4.30), 2 exact prediction + continuous noise +
+// sequential update, 3 the same with a common-mode error, 4 exact + continuous with the joint update, 5 the
+// thesis's prediction and noise with the sequential update.
+void BM_EkfStep(benchmark::State& state) {
+  const EkfRecording rec = ekf_recording(static_cast<int>(state.range(0)));
+  const int form = static_cast<int>(state.range(1));
+  EkfConfig cfg;
+  if (form == 1) cfg.beta = 0.5;
+  if (form >= 2) {
+    cfg = EkfConfig::continuous_time({{{6.25e-4, 6.25e-4}, {6.25e-4, 6.25e-4}}});
+    cfg.range_variance = 0.0025;
+  }
+  if (form == 3) {
+    cfg.range_variance = 0.0015;
+    cfg.common_mode_variance = 0.001;
+  }
+  if (form == 4) cfg.update = EkfUpdate::joint;
+  if (form == 5) cfg.update = EkfUpdate::sequential;
+  RelativeEkf ekf(rec.layout, cfg, rec.x0 + RelState(0.1, 0.1, 0.05), 0.1 * Mat3::Identity());
+  std::size_t k = 0;
+  for (auto _ : state) {
+    ekf.predict(rec.u1, rec.u2, rec.Ts);
+    benchmark::DoNotOptimize(ekf.update(rec.d[k]));
+    k = (k + 1) & (EkfRecording::kCycle - 1);
+  }
+  static const char* const kForms[] = {"thesis", "thesis_dekf", "continuous_sequential", "continuous_common_mode",
+                                       "continuous_joint", "thesis_sequential"};
+  state.SetLabel(std::to_string(rec.layout.num_ranges()) + " ranges, " + kForms[form]);
+}
+BENCHMARK(BM_EkfStep)
+    ->Args({2, 0})->Args({2, 1})->Args({2, 2})->Args({2, 3})->Args({2, 4})->Args({2, 5})
+    ->Args({6, 0})->Args({6, 2})->Args({6, 3})->Args({6, 4})->Args({6, 5});
 
 // One closed-loop step of the §4.4.2 scenario (both robots: measurement, 2 EKF updates and
 // predictions, 2 controllers, 2 filters, plants), from a full run divided by its step count.

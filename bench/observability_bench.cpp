@@ -55,10 +55,15 @@ void BM_ObservabilityMapFresh(benchmark::State& state) {
 }
 BENCHMARK(BM_ObservabilityMapFresh)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-/// The same map for a 3 + 3 tag layout (9 ranges per pose).
+/// The same map for a 3 + 3 tag layout (9 ranges per pose), or (argument 6) six antennas per robot on a
+/// hexagon of radius 0.16 m (36 ranges per pose).
 void BM_ObservabilityMap3x3(benchmark::State& state) {
   TagMatrix t(2, 3);
   t << 0.2, -0.1, -0.1, 0.0, 0.17, -0.17;
+  if (state.range(0) == 6) {
+    t.resize(2, 6);
+    for (int k = 0; k < 6; ++k) t.col(k) = 0.16 * Vec2(std::cos(k * 1.0471975511965976), std::sin(k * 1.0471975511965976));
+  }
   const TagLayout L{t, t};
   const MapGrid g = parse_grid_spec("x=-4:4:401,y=-4:4:401,psi=0:315:8");
   MapOptions opt;
@@ -71,7 +76,7 @@ void BM_ObservabilityMap3x3(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(g.size()));
 }
-BENCHMARK(BM_ObservabilityMap3x3)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ObservabilityMap3x3)->Arg(3)->Arg(6)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // ---- parts of the per-pose kernel (one core) ------------------------------------------------------
 

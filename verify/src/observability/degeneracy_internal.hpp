@@ -35,10 +35,13 @@ inline std::uint8_t classify(const TagPoints& t, DegeneracyReport* report) {
   for (int i = 0; i < n; ++i) P[i] = exact_point(t.pt[static_cast<std::size_t>(i)]);
   std::uint8_t flags = kNoDegeneracy;
 
-  // Coincident own/other pairs (exact equality of the doubles).
-  bool same[2 * kMaxTags][2 * kMaxTags] = {};
-  for (int i = 0; i < n; ++i)
+  // Coincident own/other pairs (exact equality of the doubles). Only the n × n corner is written and
+  // read (no clearing of the whole kMaxTags-sized table).
+  bool same[2 * kMaxTags][2 * kMaxTags];
+  for (int i = 0; i < n; ++i) {
+    same[i][i] = true;
     for (int j = i + 1; j < n; ++j) same[i][j] = same[j][i] = (P[i] == P[j]);
+  }
   for (int a = 0; a < t.n_self; ++a)
     for (int b = t.n_self; b < n; ++b)
       if (same[a][b]) {

@@ -12,15 +12,16 @@
 ///   mode error σ_c² shared by all ranges of an update (V = diag(σ_k²) + σ_c²·11ᵀ, the positive
 ///   correlation across antenna pairs); a bias per pair, constant or affine in distance (RangeBias);
 /// - update: all ranges in one joint update (the form written in (4.29); LDLT of the m×m innovation
-///   covariance), or one scalar update per range (O(m), the same posterior in exact arithmetic).
+///   covariance), or sequential updates of one or two ranges each (O(m), the same posterior in exact
+///   arithmetic).
 ///
 /// The defaults are the thesis's (euler_thesis, per_step, one V, joint): the bundled thesis scenarios
 /// give the numbers they always gave.
 ///
 /// Invariant: the covariance stays symmetric positive definite — every posterior is computed in
-/// Joseph form (I − KH)P̌(I − KH)ᵀ + KVKᵀ (for the sequential update, per range), which equals the
-/// thesis's (I − KH)P̌ for the optimal gain but keeps P symmetric PSD under rounding; with β > 0 the
-/// DEKF term 2βP̌ is added (4.30). No heap allocation in predict(), update() or gate().
+/// Joseph form (I − KH)P̌(I − KH)ᵀ + KVKᵀ (for the sequential update, per step of one or two ranges),
+/// which equals the thesis's (I − KH)P̌ for the optimal gain but keeps P symmetric PSD under rounding;
+/// with β > 0 the DEKF term 2βP̌ is added (4.30). No heap allocation in predict(), update() or gate().
 #include <Eigen/Core>
 #include <array>
 
@@ -44,7 +45,7 @@ enum class ProcessNoise {
 /// How update() combines the ranges of one call.
 enum class EkfUpdate {
   joint,       ///< one update with all m ranges: S = HPHᵀ + V (m×m), LDLT, K = PHᵀS⁻¹ — (4.29) as written
-  sequential,  ///< one scalar update per range (with the common-mode error as a nuisance state): O(m)
+  sequential,  ///< updates of one or two ranges each, the common-mode error as a marginalized nuisance state: O(m)
 };
 
 struct EkfConfig {
