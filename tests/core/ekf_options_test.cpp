@@ -6,8 +6,6 @@
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
 
-#include <Eigen/Cholesky>
-#include <Eigen/LU>
 #include <cmath>
 #include <iostream>
 #include <numbers>
@@ -15,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "ekf_reference.hpp"
 #include "relsafe/core/ekf.hpp"
 #include "relsafe/core/random.hpp"
 #include "relsafe/testing/checkers.hpp"
@@ -25,6 +24,7 @@ using namespace relsafe;
 using relsafe::testing::is_symmetric_pd;
 using relsafe::testing::is_symmetric_psd;
 using relsafe::testing::matrices_close;
+using relsafe::testing::reference_update;
 namespace gen = relsafe::testing;
 constexpr double kPi = std::numbers::pi;
 
@@ -160,32 +160,6 @@ TEST(EkfRate, ContinuousNoiseIsPerSecondPerStepNoiseIsPerCall) {
 }
 
 // ---------------------------------------------------------------------------- update forms ----------------------
-
-/// The textbook update with a full V (written from (4.28)–(4.29) independently of the implementation).
-void reference_update(RelState& x, Mat3& P, const RangeVector& d, const std::vector<int>& rows, const TagLayout& layout,
-                      const std::vector<double>& var, double common, const RangeBias& bias) {
-  RangeVector d_pred = ranges(x, layout);
-  RangeJacobian H_full = relative_range_jacobian(x, layout);
-  for (Eigen::Index k = 0; k < d_pred.size(); ++k) {
-    const double c = bias.kind == RangeBias::Kind::none ? 0.0 : bias.offset(k);
-    const double s = bias.kind == RangeBias::Kind::affine ? bias.slope(k) : 0.0;
-    d_pred(k) = c + (1.0 + s) * d_pred(k);
-    H_full.row(k) *= 1.0 + s;
-  }
-  const int m = static_cast<int>(rows.size());
-  Eigen::MatrixXd H(m, 3), V = Eigen::MatrixXd::Constant(m, m, common);
-  Eigen::VectorXd nu(m);
-  for (int i = 0; i < m; ++i) {
-    H.row(i) = H_full.row(rows[static_cast<std::size_t>(i)]);
-    nu(i) = d(rows[static_cast<std::size_t>(i)]) - d_pred(rows[static_cast<std::size_t>(i)]);
-    V(i, i) += var[static_cast<std::size_t>(rows[static_cast<std::size_t>(i)])];
-  }
-  const Eigen::MatrixXd S = H * P * H.transpose() + V;
-  const Eigen::MatrixXd K = P * H.transpose() * S.inverse();
-  x += K * nu;
-  x(2) = wrap_angle(x(2));
-  P = ((Mat3::Identity() - K * H) * P).eval();
-}
 
 // Joint and sequential updates, with per-pair or per-row variances, a common-mode error and an affine
 // bias, on layouts of 1 to 8 tags per robot: both equal the textbook update with V = diag(σ_k²) + σ_c²11ᵀ,

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "ekf_reference.hpp"
 #include "relsafe/core/random.hpp"
 #include "relsafe/testing/checkers.hpp"
 #include "relsafe/testing/generators.hpp"
@@ -24,30 +25,11 @@ using namespace relsafe;
 using relsafe::testing::is_symmetric_pd;
 using relsafe::testing::is_symmetric_psd;
 using relsafe::testing::matrices_close;
+using relsafe::testing::reference_update;
 namespace gen = relsafe::testing;
 constexpr double kPi = std::numbers::pi;
 
 double wrapped_heading_error(const RelState& a, const RelState& b) { return wrap_angle(a(2) - b(2)); }
-
-// Textbook EKF update in the standard (non-Joseph) form with the rows `rows` of the measurement, written from
-// (4.28)-(4.29) independently of the implementation.
-void reference_update(RelState& x, Mat3& P, const RangeVector& d, const std::vector<int>& rows, const TagLayout& layout,
-                      double var) {
-  const RangeVector d_pred = ranges(x, layout);
-  const RangeJacobian H_full = relative_range_jacobian(x, layout);
-  const int m = static_cast<int>(rows.size());
-  Eigen::MatrixXd H(m, 3);
-  Eigen::VectorXd nu(m);
-  for (int i = 0; i < m; ++i) {
-    H.row(i) = H_full.row(rows[i]);
-    nu(i) = d(rows[i]) - d_pred(rows[i]);
-  }
-  const Eigen::MatrixXd S = H * P * H.transpose() + var * Eigen::MatrixXd::Identity(m, m);
-  const Eigen::MatrixXd K = P * H.transpose() * S.inverse();
-  x += K * nu;
-  x(2) = wrap_angle(x(2));
-  P = ((Mat3::Identity() - K * H) * P).eval();
-}
 
 TEST(Ekf, ConstructorWrapsHeadingAndSymmetrizes) {
   Mat3 P0 = 0.1 * Mat3::Identity();

@@ -154,9 +154,9 @@ Vec6 twists_vector(const Twist2& u1, const Twist2& u2) {
   return u;
 }
 
-void expect_exact_step_jacobians_match_fd(const RelState& x, const Twist2& u1, const Twist2& u2, double dt) {
-  SCOPED_TRACE(::testing::Message() << "x = " << x.transpose() << ", omega dt = " << u1.omega * dt << ", "
-                                    << u2.omega * dt << ", dt = " << dt);
+/// ∂x⁺/∂x and ∂x⁺/∂u of propagate_relative_state against central finite differences.
+::testing::AssertionResult exact_step_jacobians_match_fd(const RelState& x, const Twist2& u1, const Twist2& u2,
+                                                         double dt) {
   Mat3 Jx;
   Mat36 Ju;
   const RelState x1 = propagate_relative_state(x, u1, u2, dt, &Jx, &Ju);
@@ -168,8 +168,14 @@ void expect_exact_step_jacobians_match_fd(const RelState& x, const Twist2& u1, c
         return unwrapped_about(propagate_relative_state(x, a, b, dt), x1(2));
       },
       twists_vector(u1, u2), kStep);
-  EXPECT_TRUE(matrices_close(Jx, Jx_fd, kTol));
-  EXPECT_TRUE(matrices_close(Ju, Ju_fd, kTol));
+  if (auto r = matrices_close(Jx, Jx_fd, kTol); !r) return r << " (d x+/d x)";
+  if (auto r = matrices_close(Ju, Ju_fd, kTol); !r) return r << " (d x+/d u)";
+  return ::testing::AssertionSuccess();
+}
+
+void expect_exact_step_jacobians_match_fd(const RelState& x, const Twist2& u1, const Twist2& u2, double dt) {
+  EXPECT_TRUE(exact_step_jacobians_match_fd(x, u1, u2, dt))
+      << "x = " << x.transpose() << ", omega dt = " << u1.omega * dt << ", " << u2.omega * dt << ", dt = " << dt;
 }
 
 // The relative pose moved by the step is the relative pose of the two world poses the plant integrates.
@@ -215,18 +221,7 @@ RC_GTEST_PROP(ExactStepJacobian, MatchFiniteDifferences, ()) {
   const RelState x = *gen::relative_state(8.0);
   const Twist2 u1 = *gen::twist(1.5, 2.0), u2 = *gen::twist(1.5, 2.0);
   const double dt = *gen::real_in(0.0, 2.0);
-  Mat3 Jx;
-  Mat36 Ju;
-  const RelState x1 = propagate_relative_state(x, u1, u2, dt, &Jx, &Ju);
-  const Eigen::MatrixXd Jx_fd = central_difference_jacobian(
-      [&](const RelState& s) { return unwrapped_about(propagate_relative_state(s, u1, u2, dt), x1(2)); }, x, kStep);
-  const Eigen::MatrixXd Ju_fd = central_difference_jacobian(
-      [&](const Vec6& u) {
-        return unwrapped_about(propagate_relative_state(x, {u.segment<2>(0), u(2)}, {u.segment<2>(3), u(5)}, dt), x1(2));
-      },
-      twists_vector(u1, u2), kStep);
-  RELSAFE_RC_CHECK(matrices_close(Jx, Jx_fd, kTol));
-  RELSAFE_RC_CHECK(matrices_close(Ju, Ju_fd, kTol));
+  RELSAFE_RC_CHECK(exact_step_jacobians_match_fd(x, u1, u2, dt));
 }
 
 TEST(ExactStepJacobian, NamedEdgeCases) {

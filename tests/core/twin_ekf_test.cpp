@@ -29,30 +29,35 @@ RelState step(const RelState& x, const Twist2& u1, const Twist2& u2, double Ts) 
   return y;
 }
 
-TEST(TwinEkf, WithoutATwinItIsThePlainEkfBitForBit) {
-  TagLayout l = thesis_layout();
-  l.self.conservativeResize(2, 3);
-  l.self.col(2) = Vec2(0.0, 0.2);  // three non-collinear own tags: no twin
-  const EkfConfig cfg;
-  const RelState x0(0.3, -4.0, 3.0);
+/// Without a twin the bank is the plain EKF bit for bit: `steps` updates with the ranges of `truth` plus
+/// `noise` σ, each followed by a prediction over Ts with the twists held (truth moved by `move`).
+template <class Move>
+void expect_bank_is_the_plain_ekf(const TagLayout& l, const EkfConfig& cfg, const RelState& x0, RelState truth,
+                                  const Twist2& u1, const Twist2& u2, double Ts, double noise, int steps, Move move) {
   const Mat3 P0 = 0.1 * Mat3::Identity();
   TwinEkf bank(l, cfg, TwinEkfConfig{}, x0, P0);
   RelativeEkf ekf(l, cfg, x0, P0);
   ASSERT_EQ(bank.hypothesis_count(), 1);
   Rng rng(4);
-  RelState truth(0.0, -4.2, std::numbers::pi);
-  const Twist2 u1{Vec2(0.0, -0.2), 0.05}, u2{Vec2(0.0, -0.2), 0.0};
-  for (int k = 0; k < 100; ++k) {
+  for (int k = 0; k < steps; ++k) {
     RangeVector d = ranges(truth, l);
-    for (Eigen::Index j = 0; j < d.size(); ++j) d(j) += 0.1 * rng.normal();
+    for (Eigen::Index j = 0; j < d.size(); ++j) d(j) += noise * rng.normal();
     bank.update(d);
     ekf.update(d);
     ASSERT_EQ(bank.state(), ekf.state());
     ASSERT_EQ(bank.covariance(), ekf.covariance());
-    bank.predict(u1, u2, 0.25);
-    ekf.predict(u1, u2, 0.25);
-    truth = step(truth, u1, u2, 0.25);
+    bank.predict(u1, u2, Ts);
+    ekf.predict(u1, u2, Ts);
+    truth = move(truth, u1, u2, Ts);
   }
+}
+
+TEST(TwinEkf, WithoutATwinItIsThePlainEkfBitForBit) {
+  TagLayout l = thesis_layout();
+  l.self.conservativeResize(2, 3);
+  l.self.col(2) = Vec2(0.0, 0.2);  // three non-collinear own tags: no twin
+  expect_bank_is_the_plain_ekf(l, EkfConfig{}, RelState(0.3, -4.0, 3.0), RelState(0.0, -4.2, std::numbers::pi),
+                               {Vec2(0.0, -0.2), 0.05}, {Vec2(0.0, -0.2), 0.0}, 0.25, 0.1, 100, step);
 }
 
 TEST(TwinEkf, StartsWithThePriorAndItsMirror) {
@@ -199,29 +204,14 @@ TEST(TwinEkf, MixtureWhileUnresolvedCoversBothHypotheses) {
 TEST(TwinEkf, WithoutATwinItIsThePlainEkfForEveryOption) {
   TagMatrix hex(2, 6);
   for (int i = 0; i < 6; ++i) hex.col(i) = 0.16 * Vec2(std::cos(i * std::numbers::pi / 3), std::sin(i * std::numbers::pi / 3));
-  const TagLayout l{hex, hex};
   EkfConfig cfg = EkfConfig::continuous_time({{{1e-3, 1e-3}, {1e-3, 1e-3}}});
   cfg.common_mode_variance = 0.004;
   cfg.bias = RangeBias::affine(RangeVector::Constant(36, -0.2), RangeVector::Constant(36, 0.03));
-  const RelState x0(0.3, -2.0, 3.0);
-  TwinEkf bank(l, cfg, TwinEkfConfig{}, x0, 0.1 * Mat3::Identity());
-  RelativeEkf ekf(l, cfg, x0, 0.1 * Mat3::Identity());
-  ASSERT_EQ(bank.hypothesis_count(), 1);
-  Rng rng(5);
-  RelState truth(0.0, -2.2, std::numbers::pi);
-  const Twist2 u1{Vec2(0.0, -0.2), 0.5}, u2{Vec2(0.1, -0.2), -0.3};
-  for (int k = 0; k < 50; ++k) {
-    RangeVector d = ranges(truth, l);
-    for (Eigen::Index j = 0; j < d.size(); ++j) d(j) = -0.2 + 1.03 * d(j) + 0.05 * rng.normal();
-    bank.update(d);
-    ekf.update(d);
-    ASSERT_EQ(bank.state(), ekf.state());
-    ASSERT_EQ(bank.covariance(), ekf.covariance());
-    bank.predict(u1, u2, 1.0);
-    ekf.predict(u1, u2, 1.0);
-    truth = propagate_relative_state(truth, u1, u2, 1.0);
-  }
-  EXPECT_LT((ekf.state().head<2>() - truth.head<2>()).norm(), 0.1);
+  const auto exact = [](const RelState& x, const Twist2& a, const Twist2& b, double Ts) {
+    return propagate_relative_state(x, a, b, Ts);
+  };
+  expect_bank_is_the_plain_ekf(TagLayout{hex, hex}, cfg, RelState(0.3, -2.0, 3.0), RelState(0.0, -2.2, std::numbers::pi),
+                               {Vec2(0.0, -0.2), 0.5}, {Vec2(0.1, -0.2), -0.3}, 1.0, 0.05, 50, exact);
 }
 
 // The wrong-basin recovery with four collinear antennas per robot (a twin exists for any number of
