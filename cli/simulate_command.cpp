@@ -33,6 +33,15 @@ int run_simulate(const SimulateOptions& opt) {
   if (opt.gramian_window < 0 || opt.gramian_window > 100000)
     throw InputError("--gramian-window", "", fmt::format("expected 0 (off) to 100000 steps, got {}", opt.gramian_window));
   const GramianReportOptions gramian{opt.gramian_window, opt.gramian_poor};
+  if (robot_count(scenarios.front()) != 2) {  // the two-robot files: the UWB log and the Gramian along a run
+    if (opt.logs)
+      throw InputError("--log", "", fmt::format("expected a two-robot scenario (UWB logs hold one pair; {} has {} robots)",
+                                                opt.scenario, robot_count(scenarios.front())));
+    if (gramian.window > 0)
+      throw InputError("--gramian-window", "",
+                       fmt::format("expected 0 for a scenario of more than two robots ({} has {})", opt.scenario,
+                                   robot_count(scenarios.front())));
+  }
 
   StagedOutputDir out(opt.out, "--out", "simulate");  // validated before any simulation starts
   const bool show_progress = !opt.quiet && stderr_is_terminal();
@@ -81,6 +90,8 @@ int run_simulate(const SimulateOptions& opt) {
   j["seed"] = first.seed;
   j["runs"] = first.runs;
   j["collision_distance"] = 2.0 * first.params.R;
+  j["robots"] = robot_count(first);
+  j["robot_numbering"] = "robots are numbered from 1 in files and figures (robot i is index i - 1 in the library)";
   j["run_seed_rule"] = "run k uses relsafe::run_seed(seed, k) (splitmix64-derived xoshiro256** streams)";
   nlohmann::json vars = nlohmann::json::array();
   for (const auto& v : results) {
@@ -117,6 +128,16 @@ int run_simulate(const SimulateOptions& opt) {
                  fmt::format("{}/{}", t.runs_with_collision, t.runs), t.min_distance, t.mean_min_distance,
                  t.infeasible_steps, fmt::format("{}/{}", t.runs_reached_goal, t.runs), t.max_near_pos_error,
                  t.mean_nees, t.wrong_basin_steps);
+    }
+    if (robot_count(first) > 2) {
+      fmt::print("{:<12} {:>7} {:>16} {:>14} {:>12} {:>14}\n", "variant", "robots", "collision pairs", "at goal",
+                 "deadlocked", "moments < set");
+      for (const auto& v : results) {
+        const CampaignSummary& t = v.campaign.totals;
+        fmt::print("{:<12} {:>7} {:>16} {:>14} {:>12} {:>14}\n", v.dir_name, t.robots, t.collision_pairs,
+                   fmt::format("{}/{}", t.robots_at_goal, t.robots * t.runs), t.deadlocked_robots,
+                   t.moments_below_set_steps);
+      }
     }
     fmt::print("collision: true distance < 2R = {:g} m; 'collisions' counts runs with at least one such step.\n"
                "near |e|: largest estimation error while closer than the activation range (the empirical gamma).\n"
@@ -165,7 +186,7 @@ Command add_simulate_command(CLI::App& app) {
     bool no_plots = false;
   };
   auto st = std::make_shared<State>();
-  CLI::App* sub = app.add_subcommand("simulate", "closed-loop two-robot simulation / Monte Carlo of a scenario");
+  CLI::App* sub = app.add_subcommand("simulate", "closed-loop simulation / Monte Carlo of a scenario (two robots or a swarm)");
   sub->add_option("scenario", st->opt.scenario, "scenario file (YAML), e.g. examples/scenarios/s442_cor1_vs_prop2.yaml")
       ->required();
   sub->add_option("--filter", st->opt.filter, "run only this filter family: " + family_list());

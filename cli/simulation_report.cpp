@@ -99,24 +99,63 @@ std::string runs_table_header() {
                      "heading_error_rms_{0},nees_mean_{0},near_position_error_max_{0},near_position_error_p95_{0}",
                      i);
   h += ",wrong_basin_steps_1,wrong_basin_steps_2,wrong_basin_near_steps_1,wrong_basin_near_steps_2,"
-       "first_wrong_basin_time,unresolved_steps,twin_switches,checked_steps,true_violation_steps,c1_violation_steps\n";
+       "first_wrong_basin_time,unresolved_steps,twin_switches,checked_steps,true_violation_steps,c1_violation_steps,"
+       "robots,collision_pairs,robots_at_goal,deadlocked_robots,over_capacity_steps,moments_below_set_steps\n";
   return h;
 }
 
 std::string runs_table_row(int k, const RunSummary& s) {
+  // The per-robot columns are those of robots 1 and 2 (every robot is in summary.json).
+  double max_error = 0.0;
+  int wrong = 0;
+  for (const EstimationStats& e : s.estimation) max_error = std::max(max_error, e.max);
+  for (const int w : s.wrong_basin_steps) wrong += w;
   std::string row = fmt::format("{},{},{:.9g},{},{},{},{:.9g},{},{},{:.9g},{},{:.9g},{:.9g}", k, s.seed, s.min_distance,
-                                s.collision_steps, s.infeasible_steps, int(s.reached_goal),
-                                std::max(s.estimation[0].max, s.estimation[1].max),
-                                s.wrong_basin_steps[0] + s.wrong_basin_steps[1], s.steps, s.min_distance_time,
-                                s.active_steps, s.final_goal_error[0], s.final_goal_error[1]);
-  for (const EstimationStats& e : s.estimation)
+                                s.collision_steps, s.infeasible_steps, int(s.reached_goal), max_error, wrong, s.steps,
+                                s.min_distance_time, s.active_steps, s.final_goal_error[0], s.final_goal_error[1]);
+  for (std::size_t i = 0; i < 2; ++i) {
+    const EstimationStats& e = s.estimation[i];
     row += fmt::format(",{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}", e.mean, e.rms, e.max, e.p95,
                        e.heading_rms, e.nees_mean, e.near_max, e.near_p95);
-  row += fmt::format(",{},{},{},{},{:.9g},{},{},{},{},{}\n", s.wrong_basin_steps[0], s.wrong_basin_steps[1],
+  }
+  row += fmt::format(",{},{},{},{},{:.9g},{},{},{},{},{}", s.wrong_basin_steps[0], s.wrong_basin_steps[1],
                      s.wrong_basin_near_steps[0], s.wrong_basin_near_steps[1], s.first_wrong_basin_time,
                      s.unresolved_steps, s.twin_switches, s.checked_steps, s.true_violation_steps,
                      s.c1_violation_steps);
+  row += fmt::format(",{},{},{},{},{},{}\n", s.robots, s.collision_pairs, s.robots_at_goal, s.deadlocked_robots,
+                     s.over_capacity_steps, s.moments_below_set_steps);
   return row;
+}
+
+/// runs/run_NNN_robots.csv: one row per robot per step (robots numbered from 1, docs/simulate.md).
+std::string robots_csv_header() {
+  return "t,robot,x,y,psi,vref_x,vref_y,v_x,v_y,forward,omega,neighbours,enforced,active,infeasible,constraint,"
+         "nearest,max_position_error,goal_error,stalled\n";
+}
+
+std::string robots_csv_row(double t, int i, const RobotStep& r, bool last) {
+  CsvLine c;
+  c.number(t).integer(i + 1).number(r.pose.p.x()).number(r.pose.p.y()).number(r.pose.psi);
+  if (last) {
+    c.empty(11);
+  } else {
+    c.number(r.v_ref.x()).number(r.v_ref.y()).number(r.v.x()).number(r.v.y()).number(r.forward).number(r.omega);
+    c.integer(r.neighbours).integer(r.enforced).integer(r.active).integer(r.infeasible).number(r.constraint_value);
+  }
+  c.finite_or_empty(r.nearest).number(r.max_pos_error).number(r.goal_error);
+  if (last) c.empty();
+  else c.integer(r.stalled);
+  return c.take();
+}
+
+/// runs/run_NNN_pairs.csv: every pair's minimum distance over the run.
+void write_pairs_csv(const fs::path& path, const RunSummary& s) {
+  StreamedFile f(path);
+  f.write("robot_i,robot_j,min_distance\n");
+  for (int i = 0, p = 0; i < s.robots; ++i)
+    for (int j = i + 1; j < s.robots; ++j, ++p)
+      f.write(CsvLine().integer(i + 1).integer(j + 1).number(s.pair_min_distance[static_cast<std::size_t>(p)]).take());
+  f.close();
 }
 
 /// The files of one run with a time series, written as its steps arrive: runs/run_NNN.csv, the UWB
@@ -126,15 +165,40 @@ class RunFiles final : public StepSink {
   RunFiles(const fs::path& vdir, const Scenario& sc, int k, const VariantOutputOptions& opt, const std::string& params_ref,
            RunFigureFacts* facts, nlohmann::json* extra_out)
       : sc_(sc), k_(k), opt_(opt), params_ref_(params_ref), facts_(facts), extra_out_(extra_out),
-        csv_(vdir / "runs" / fmt::format("run_{:03d}.csv", k)) {
-    csv_.write(csv_header(sc));
+        robots_csv_(vdir / "runs" / fmt::format("run_{:03d}_robots.csv", k)),
+        swarm_csv_(vdir / "runs" / fmt::format("run_{:03d}_swarm.csv", k)) {
+    if (robot_count(sc) == 2) {
+      csv_.emplace(vdir / "runs" / fmt::format("run_{:03d}.csv", k));
+      csv_->write(csv_header(sc));
+    }
+    robots_csv_.write(robots_csv_header());
+    swarm_csv_.write("t,min_distance,closest_i,closest_j,colliding_pairs\n");
     if (opt.logs) log_.emplace(vdir / "logs" / fmt::format("run_{:03d}.uwb.csv", k));
+  }
+  void swarm_step(const SwarmStep& st, bool final) override {
+    swarm_csv_.write(CsvLine()
+                         .number(st.t)
+                         .number(st.min_distance)
+                         .integer(st.closest_pair[0] + 1)
+                         .integer(st.closest_pair[1] + 1)
+                         .integer(st.colliding_pairs)
+                         .take());
+    for (std::size_t i = 0; i < st.robots.size(); ++i) robots_csv_.write(robots_csv_row(st.t, static_cast<int>(i), st.robots[i], final));
+    if (facts_ && robot_count(sc_) > 2) {
+      facts_->swarm = true;
+      ++facts_->swarm_steps;
+      for (const RobotStep& r : st.robots) facts_->bounds.extend(r.pose.p);
+    }
+    if (!final) return;
+    robots_csv_.close();
+    swarm_csv_.close();
+    if (robot_count(sc_) > 2) finish_run();
   }
   void begin(const std::array<RelState, 2>& x0) override {
     if (log_) log_->write(uwb_log_run_header(sc_, x0[0], params_ref_));
   }
   void step(const StepRecord& rec, bool final) override {
-    csv_.write(csv_row(rec, final));
+    csv_->write(csv_row(rec, final));
     if (log_) log_->write(uwb_log_step_row(rec, final));
     if (opt_.extra) steps_.push_back(rec);
     if (facts_) {
@@ -149,10 +213,17 @@ class RunFiles final : public StepSink {
       facts_->wrong_basin_steps += int(rec.wrong_basin[0]) + int(rec.wrong_basin[1]);
     }
     if (!final) return;
-    csv_.close();
+    csv_->close();
+    finish_run();
+  }
+
+ private:
+  void finish_run() {
     if (log_) log_->close();
     if (opt_.extra) *extra_out_ = opt_.extra(k_, steps_, facts_);
   }
+
+ public:
 
  private:
   const Scenario& sc_;
@@ -161,7 +232,8 @@ class RunFiles final : public StepSink {
   const std::string& params_ref_;
   RunFigureFacts* facts_;
   nlohmann::json* extra_out_;
-  StreamedFile csv_;
+  std::optional<StreamedFile> csv_;  ///< the two-robot file (two robots only)
+  StreamedFile robots_csv_, swarm_csv_;
   std::optional<StreamedFile> log_;
   std::vector<StepRecord> steps_;
   double closest_ = std::numeric_limits<double>::infinity();
@@ -182,7 +254,7 @@ nlohmann::json run_summary_json(const RunSummary& s, int run_index) {
   j["reached_goal"] = s.reached_goal;
   j["final_goal_error"] = s.final_goal_error;
   nlohmann::json est = nlohmann::json::array();
-  for (int i = 0; i < 2; ++i) {
+  for (std::size_t i = 0; i < s.estimation.size(); ++i) {
     const EstimationStats& e = s.estimation[i];
     est.push_back({{"robot", i + 1},
                    {"position_error_mean", e.mean},
@@ -202,7 +274,19 @@ nlohmann::json run_summary_json(const RunSummary& s, int run_index) {
                 {"twin_switches", s.twin_switches},
                 {"checked_steps", s.checked_steps},
                 {"true_violation_steps", s.true_violation_steps},
-                {"c1_violation_steps", s.c1_violation_steps}};
+                {"c1_violation_steps", s.c1_violation_steps},
+                {"moments_below_set_steps", s.moments_below_set_steps}};
+  // Swarm metrics (docs/simulate.md, "Swarm metrics"); robots numbered from 1.
+  nlohmann::json deadlocked = nlohmann::json::array();
+  for (std::size_t i = 0; i < s.deadlock_time.size(); ++i)
+    if (s.deadlock_time[i] >= 0.0) deadlocked.push_back({{"robot", i + 1}, {"since", s.deadlock_time[i]}});
+  j["swarm"] = {{"robots", s.robots},
+                {"pairs", s.pair_min_distance.size()},
+                {"collision_pairs", s.collision_pairs},
+                {"robots_at_goal", s.robots_at_goal},
+                {"deadlocked_robots", s.deadlocked_robots},
+                {"deadlocks", deadlocked},
+                {"over_capacity_steps", s.over_capacity_steps}};
   return j;
 }
 
@@ -249,6 +333,13 @@ nlohmann::json campaign_totals_json(const CampaignSummary& t) {
           {"wrong_basin_near_steps", t.wrong_basin_near_steps},
           {"unresolved_steps", t.unresolved_steps},
           {"twin_switches", t.twin_switches},
+          {"robots", t.robots},
+          {"collision_pairs", t.collision_pairs},
+          {"robots_at_goal", t.robots_at_goal},
+          {"runs_with_deadlock", t.runs_with_deadlock},
+          {"deadlocked_robots", t.deadlocked_robots},
+          {"over_capacity_steps", t.over_capacity_steps},
+          {"moments_below_set_steps", t.moments_below_set_steps},
           {"nees", nees_json(t.nees)},
           {"violation", violation_json(t)}};
 }
@@ -288,6 +379,7 @@ void run_variant(const fs::path& dir, VariantResult& v, CampaignOptions co, cons
   co.on_run = [&](int k, const RunResult& r) {
     table.write(runs_table_row(k, r.summary));
     if (k >= v.series) return;
+    write_pairs_csv(vdir / "runs" / fmt::format("run_{:03d}_pairs.csv", k), r.summary);
     nlohmann::json j = run_summary_json(r.summary, k);
     if (opt.extra) j[opt.extra_key] = std::move(extras[static_cast<std::size_t>(k)]);
     v.run_json.push_back(std::move(j));
@@ -393,6 +485,76 @@ std::vector<std::string> write_figures(const fs::path& dir, const std::vector<Va
     }
     g << "\n";
     if (render_gnuplot(dir, "estimation_error", g.str(), 1000, 600)) made.push_back("estimation_error.png");
+  }
+
+  // Swarms (more than two robots): trajectories of every robot, the minimum pairwise distance over time,
+  // the per-pair minimum distances (run 0 of each variant; the long files of docs/simulate.md).
+  if (variants.front().run0.swarm) {
+    const int n = robot_count(sc0);
+    bool unicycles = false;
+    for (const RobotModel& m : sc0.swarm.model) unicycles = unicycles || m.kind == RobotModelKind::unicycle;
+    std::ostringstream g;
+    Eigen::AlignedBox2d bounds;
+    for (const auto& v : variants) bounds.extend(v.run0.bounds);
+    const double half = 0.5 * bounds.sizes().maxCoeff() + sc0.params.R + 0.3;
+    const Vec2 c = bounds.center();
+    g << "$goals << EOD\n";
+    for (int i = 0; i < n; ++i)
+      g << fmt::format("{:g} {:g} {}\n", sc0.tasks[static_cast<std::size_t>(i)].goal.p.x(),
+                       sc0.tasks[static_cast<std::size_t>(i)].goal.p.y(), i + 1);
+    g << "EOD\nset size ratio -1\nset xlabel 'x [m]'\nset ylabel 'y [m]'\nunset key\n";
+    g << fmt::format("set xrange [{:g}:{:g}]\nset yrange [{:g}:{:g}]\n", c.x() - half, c.x() + half, c.y() - half,
+                     c.y() + half);
+    g << fmt::format("set multiplot layout 1,{} title {} noenhanced\n", nv,
+                     gp_quote(fmt::format("{}: trajectories of the {} robots (run 0); dots: starts, circles: goals{}",
+                                          sc0.name, n, unicycles ? ", arrows: headings" : "")));
+    // Rows of robot k are k, k + N, k + 2N, ... of the long file (one row per robot per step).
+    const int stride = std::max(1, static_cast<int>(std::ceil(static_cast<double>(variants.front().run0.swarm_steps) / 2000.0)));
+    const int arrows = std::max(1, variants.front().run0.swarm_steps / 12);
+    for (const auto& v : variants) {
+      const std::string f = gp_quote(fig_path(v.dir_name, "runs/run_000_robots.csv"));
+      g << fmt::format("set title {} noenhanced\n", gp_quote(v.dir_name));
+      g << fmt::format("plot for [k=0:{0}] {1} skip 1 every {2}::k using 3:4 with lines lw 1.5 lc k+1, "
+                       "for [k=0:{0}] {1} skip 1 every ::k::k using 3:4 with points pt 7 ps 0.8 lc k+1, "
+                       "$goals using 1:2:3 with points pt 6 ps 1.2 lc variable",
+                       n - 1, f, n * stride);
+      if (unicycles)
+        g << fmt::format(", for [k=0:{0}] {1} skip 1 every {2}::k using 3:4:(0.3*cos($5)):(0.3*sin($5)) with vectors "
+                         "head size 0.08,20 lc k+1",
+                         n - 1, f, n * arrows);
+      g << "\n";
+    }
+    g << "unset multiplot\n";
+    if (render_gnuplot(dir, "swarm_trajectories", g.str(), 640 * nv + 80, 700)) made.push_back("swarm_trajectories.png");
+
+    std::ostringstream d;
+    d << "set xlabel 't [s]'\nset ylabel 'min_{i<j} |p_i - p_j| [m]'\nset key top right\nset yrange [0:*]\n";
+    d << fmt::format("set title {} noenhanced\n",
+                     gp_quote(sc0.name + ": minimum pairwise distance (run 0; collision distance 2R dashed)"));
+    d << fmt::format("plot {:g} with lines dt 2 lw 2 lc rgb 'black' title '2R = {:g} m'", two_R, two_R);
+    for (int i = 0; i < nv; ++i) {
+      const VariantResult& v = variants[static_cast<std::size_t>(i)];
+      d << fmt::format(", {} skip 1 using 1:2 with lines lw 1.5 lc rgb '{}' title {} noenhanced",
+                       gp_quote(fig_path(v.dir_name, "runs/run_000_swarm.csv")), color(i), gp_quote(v.dir_name));
+    }
+    d << "\n";
+    if (render_gnuplot(dir, "min_pairwise_distance", d.str(), 1000, 600)) made.push_back("min_pairwise_distance.png");
+
+    std::ostringstream h;
+    h << "set xlabel 'min_t |p_i - p_j| [m]'\nset ylabel 'pairs'\nset style fill transparent solid 0.5\n";
+    h << fmt::format("set title {} noenhanced\n",
+                     gp_quote(sc0.name + ": minimum distance of every pair (run 0; 2R dashed)"));
+    h << "binw = 0.1\nbin(x) = binw*floor(x/binw) + binw/2\nset boxwidth binw\nset yrange [0:*]\n";
+    h << fmt::format("set arrow from {0:g}, graph 0 to {0:g}, graph 1 nohead dt 2 lw 2 lc rgb 'black'\n", two_R);
+    h << "plot ";
+    for (int i = 0; i < nv; ++i) {
+      const VariantResult& v = variants[static_cast<std::size_t>(i)];
+      h << (i ? ", " : "")
+        << fmt::format("{} skip 1 using (bin($3)):(1.0) smooth frequency with boxes lc rgb '{}' title {} noenhanced",
+                       gp_quote(fig_path(v.dir_name, "runs/run_000_pairs.csv")), color(i), gp_quote(v.dir_name));
+    }
+    h << "\n";
+    if (render_gnuplot(dir, "pair_min_distance_hist", h.str(), 900, 600)) made.push_back("pair_min_distance_hist.png");
   }
 
   // Monte Carlo histogram of per-run minimum distance.

@@ -20,11 +20,13 @@ namespace relsafe::cli {
 struct RunFigureFacts {
   bool present = false;              ///< run 0 has a time series
   int rows = 0;                      ///< rows of runs/run_000.csv
-  Eigen::AlignedBox2d bounds;        ///< of both robots' positions
+  Eigen::AlignedBox2d bounds;        ///< of the robots' positions
   std::array<Vec2, 2> closest{};     ///< positions at the first closest approach
   double max_error1 = 0.0;           ///< robot 1's largest ‖e‖
   int wrong_basin_steps = 0;         ///< robot-steps in the wrong basin, both robots
   double gramian_lo = 0.0, gramian_hi = 0.0;  ///< smallest positive and largest λ_min of the Gramian (if recorded)
+  bool swarm = false;                ///< more than two robots: run 0 has the swarm files (runs/run_000_*.csv)
+  int swarm_steps = 0;               ///< rows per robot of runs/run_000_robots.csv
 };
 
 struct VariantResult {

@@ -77,20 +77,28 @@ NeighbourFilterOutput filter_velocity_neighbours(const FilterConfig& cfg, const 
   return out;
 }
 
+int select_filter_hypotheses(std::span<const HypothesisEstimate> hypotheses, double min_weight,
+                             std::array<int, kMaxFilterHypotheses>& selected) {
+  std::size_t heaviest = 0;
+  for (std::size_t i = 1; i < hypotheses.size(); ++i)
+    if (hypotheses[i].weight > hypotheses[heaviest].weight) heaviest = i;
+  int count = 0;
+  for (std::size_t i = 0; i < hypotheses.size() && count < kMaxFilterHypotheses; ++i) {
+    if (i != heaviest && !(hypotheses[i].weight >= min_weight)) continue;
+    selected[static_cast<std::size_t>(count++)] = static_cast<int>(i);
+  }
+  return count;
+}
+
 HypothesesFilterOutput filter_velocity_hypotheses(const FilterConfig& cfg, const Vec2& v_ref,
                                                   std::span<const HypothesisEstimate> hypotheses,
                                                   double min_measured_range, double min_weight) {
   HypothesesFilterOutput out;
-  std::size_t heaviest = 0;
-  for (std::size_t i = 1; i < hypotheses.size(); ++i)
-    if (hypotheses[i].weight > hypotheses[heaviest].weight) heaviest = i;
+  out.count = select_filter_hypotheses(hypotheses, min_weight, out.hypothesis);
   std::array<NeighbourEstimate, kMaxFilterHypotheses> selected;
-  for (std::size_t i = 0; i < hypotheses.size() && out.count < kMaxFilterHypotheses; ++i) {
-    const HypothesisEstimate& h = hypotheses[i];
-    if (i != heaviest && !(h.weight >= min_weight)) continue;
-    selected[static_cast<std::size_t>(out.count)] = {h.p_hat, h.P_pp, cfg.params.w, min_measured_range};
-    out.hypothesis[static_cast<std::size_t>(out.count)] = static_cast<int>(i);
-    ++out.count;
+  for (int k = 0; k < out.count; ++k) {
+    const HypothesisEstimate& h = hypotheses[static_cast<std::size_t>(out.hypothesis[static_cast<std::size_t>(k)])];
+    selected[static_cast<std::size_t>(k)] = {h.p_hat, h.P_pp, cfg.params.w, min_measured_range};
   }
   const auto n = static_cast<std::size_t>(out.count);
   const NeighbourFilterOutput fo = filter_velocity_neighbours(

@@ -1,5 +1,5 @@
 # relsafe::sim: parameter and scenario files (validation messages), UWB logs and replay, NEES
-# consistency, the statistics header, the neighbour grid; the thesis scenarios in closed loop (label `scenario`).
+# consistency, the statistics header, the neighbour grid, the N-robot simulator; the thesis scenarios in closed loop (label `scenario`).
 relsafe_add_test(NAME sim_unit_tests LABELS unit LIBS relsafe::sim fmt::fmt SOURCES
   consistency_test.cpp
   input_text_test.cpp
@@ -7,7 +7,8 @@ relsafe_add_test(NAME sim_unit_tests LABELS unit LIBS relsafe::sim fmt::fmt SOUR
   parameter_schema_test.cpp
   params_test.cpp
   replay_test.cpp
-  statistics_test.cpp)
+  statistics_test.cpp
+  swarm_simulation_test.cpp)
 relsafe_add_test(NAME sim_scenario_tests LABELS scenario LIBS relsafe::sim SOURCES
   thesis_scenarios_test.cpp
   twin_simulation_test.cpp)

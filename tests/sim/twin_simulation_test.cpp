@@ -111,7 +111,7 @@ TEST(TwinScenario, CountsFollowTheirDefinitions) {
   const Scenario sc = variant("scenarios/s442_twin_vs_ekf.yaml", "ekf_planted");
   const RunResult r = simulate_run(sc, 99, true);
   const TwinStructure ts = twin_structure(sc.params.layout_for(0));
-  std::array<int, 2> wrong{};
+  std::vector<int> wrong(2, 0);  // RunSummary::wrong_basin_steps has one entry per robot
   int checked = 0, true_viol = 0, c1_viol = 0;
   for (std::size_t k = 0; k < r.steps.size(); ++k) {
     const StepRecord& st = r.steps[k];

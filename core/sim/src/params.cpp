@@ -119,6 +119,14 @@ ParameterValue read_value(const ParameterKey& k, const Field& f) {
 
 }  // namespace
 
+TagMatrix read_tag_matrix(const Field& f) {
+  const ParameterValue v = read_value(*find_parameter_key("sensors.tags1"), f);
+  TagMatrix T(2, static_cast<Eigen::Index>(v.numbers.size() / 2));
+  for (Eigen::Index i = 0; i < T.cols(); ++i)
+    T.col(i) = Vec2(v.numbers[static_cast<std::size_t>(2 * i)], v.numbers[static_cast<std::size_t>(2 * i + 1)]);
+  return T;
+}
+
 NoiseModel read_noise(const Field& f, const char* scale_key_uniform, const char* scale_key_gaussian, double max_scale) {
   f.require_map();
   const std::string kind = f.child("kind").string();

@@ -3,7 +3,9 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <numbers>
 
 #include "params_internal.hpp"
 #include "relsafe/sim/input_text.hpp"
@@ -44,11 +46,204 @@ NoiseModel read_velocity_part(const Field& f, const char* key, NoiseModel::Kind 
                                                                                  : NoiseModel::none());
 }
 
+constexpr int kMaxRobots = 1000;
+
+/// `holonomic`, or {kind: holonomic | unicycle, offset: l} with 0 < l < R (the barrier's R = ρ + l).
+RobotModel read_model(const Field& f, double R) {
+  RobotModel m;
+  std::string kind;
+  if (f.node.IsScalar()) {
+    kind = f.string();
+  } else {
+    f.require_map();
+    f.allow_keys({"kind", "offset"});
+    kind = f.child("kind").string();
+  }
+  if (kind == "holonomic") {
+    if (f.child("offset").present()) f.child("offset").fail("no offset for a holonomic robot");
+    return m;
+  }
+  if (kind != "unicycle") (f.node.IsScalar() ? f : f.child("kind")).fail("one of holonomic, unicycle");
+  const Field l = f.child("offset");
+  if (!l.present()) l.fail(fmt::format("for a unicycle, the offset l of the filtered point, 0 < l < R = {:g} m", R));
+  m.kind = RobotModelKind::unicycle;
+  m.offset = l.number();
+  if (!(m.offset > 0.0 && m.offset < R))
+    l.fail(fmt::format("0 < l < R = {:g} m (the robots' radius is R - l, docs/swarm.md)", R));
+  return m;
+}
+
+/// `swarm: {layout: circle_swap, count, radius, center}` or `{layout: random_swap, count, region, seed,
+/// spacing}`: N robots and their goals, expanded deterministically (docs/swarm.md).
+void generate_swarm(const Field& f, Scenario& sc) {
+  f.require_map();
+  const std::string layout = f.child("layout").string();
+  const Field count = f.child("count");
+  const long long n = count.integer();
+  if (n < 2 || n > kMaxRobots) count.fail(fmt::format("an integer from 2 to {}", kMaxRobots));
+  const auto N = static_cast<std::size_t>(n);
+  sc.start.resize(N);
+  sc.tasks.assign(N, RobotTask{});
+  if (layout == "circle_swap") {
+    f.allow_keys({"layout", "count", "radius", "center", "tags", "model"});
+    const double radius = positive(f.child("radius"), f.child("radius").number());
+    Vec2 center = Vec2::Zero();
+    if (f.child("center").present()) {
+      const auto c = f.child("center").numbers(2);
+      center = Vec2(c[0], c[1]);
+    }
+    for (std::size_t k = 0; k < N; ++k) {
+      // Robot k at angle 2πk/N facing the centre; its goal is the antipode, same heading.
+      const double th = 2.0 * std::numbers::pi * static_cast<double>(k) / static_cast<double>(N);
+      const Vec2 u(std::cos(th), std::sin(th));
+      const double facing = wrap_angle(th + std::numbers::pi);
+      sc.start[k] = Pose2{center + radius * u, facing};
+      sc.tasks[k].goal = Pose2{center - radius * u, facing};
+    }
+  } else if (layout == "random_swap") {
+    f.allow_keys({"layout", "count", "region", "seed", "spacing", "tags", "model"});
+    const Field reg = f.child("region");
+    if (!reg.present() || !reg.node.IsSequence() || reg.node.size() != 2) reg.fail("[[x_lo, x_hi], [y_lo, y_hi]]");
+    std::array<std::array<double, 2>, 2> box{};
+    for (std::size_t a = 0; a < 2; ++a) {
+      const auto v = reg.at(a).numbers(2);
+      if (!(v[0] < v[1])) reg.at(a).fail("an interval [lo, hi] with lo < hi");
+      box[a] = {v[0], v[1]};
+    }
+    const Field sp = f.child("spacing");
+    const double spacing = sp.number_or(3.0 * sc.params.R);
+    if (!(spacing >= 2.0 * sc.params.R)) sp.fail(fmt::format("a spacing of at least 2R = {:g} m", 2.0 * sc.params.R));
+    const Field sd = f.child("seed");
+    const long long seed = sd.present() ? sd.integer() : 1;
+    if (seed < 0) sd.fail("an integer >= 0");
+    // Starts: uniform in the region, a draw kept when it is `spacing` away from every kept one; goals:
+    // the starts along one random cycle (every robot moves, to another robot's start).
+    Rng rng(static_cast<std::uint64_t>(seed));
+    const long long max_draws = 1000LL * n;
+    std::size_t placed = 0;
+    for (long long draw = 0; placed < N && draw < max_draws; ++draw) {
+      const Vec2 q(rng.uniform(box[0][0], box[0][1]), rng.uniform(box[1][0], box[1][1]));
+      bool ok = true;
+      for (std::size_t k = 0; k < placed && ok; ++k) ok = (sc.start[k].p - q).norm() >= spacing;
+      if (ok) sc.start[placed++] = Pose2{q, 0.0};
+    }
+    if (placed < N)
+      reg.fail(fmt::format("a region where {} robots fit {:g} m apart ({} placed in {} draws)", n, spacing, placed,
+                           max_draws));
+    std::vector<std::size_t> order(N);
+    for (std::size_t k = 0; k < N; ++k) order[k] = k;
+    for (std::size_t k = N - 1; k > 0; --k)
+      std::swap(order[k], order[static_cast<std::size_t>(rng.uniform01() * static_cast<double>(k + 1)) % (k + 1)]);
+    for (std::size_t k = 0; k < N; ++k) sc.tasks[order[k]].goal = sc.start[order[(k + 1) % N]];
+  } else {
+    f.child("layout").fail("one of circle_swap, random_swap");
+  }
+}
+
+/// Robots: a `robots:` list (any length N >= 2) or a `swarm:` generator; tags, models, sensing range
+/// and shares (docs/swarm.md, "Scenario format"). Indices in the file are 1-based.
+void read_robots(const Field& r, Scenario& sc) {
+  const Field robots = r.child("robots"), swarm = r.child("swarm");
+  const double R = sc.params.R;
+  RobotModel default_model;
+  if (const Field m = r.child("model"); m.present()) default_model = read_model(m, R);
+  std::vector<Field> tag_fields, model_fields;
+  if (robots.present() == swarm.present())
+    (robots.present() ? swarm : robots)
+        .fail("either a list of robots (each with start: [x, y, psi] and goal: [x, y, psi]) or a swarm: generator");
+  if (robots.present()) {
+    if (!robots.node.IsSequence() || robots.node.size() < 2 || robots.node.size() > kMaxRobots)
+      robots.fail(fmt::format("a list of 2 to {} robots, each with start: [x, y, psi] and goal: [x, y, psi]",
+                              kMaxRobots));
+    const std::size_t N = robots.node.size();
+    sc.start.resize(N);
+    sc.tasks.resize(N);
+    for (std::size_t i = 0; i < N; ++i) {
+      const Field rb = robots.at(i);
+      rb.allow_keys({"start", "goal", "circle_phase", "circle_direction", "tags", "model"});
+      sc.start[i] = read_pose(rb.child("start"));
+      sc.tasks[i].goal = rb.child("goal").present() ? read_pose(rb.child("goal")) : sc.start[i];
+      sc.tasks[i].circle_phase = rb.child("circle_phase").number_or(0.0);
+      sc.tasks[i].circle_direction = rb.child("circle_direction").number_or(1.0);
+      if (sc.tasks[i].circle_direction != 1.0 && sc.tasks[i].circle_direction != -1.0)
+        rb.child("circle_direction").fail("1 or -1");
+      tag_fields.push_back(rb.child("tags"));
+      model_fields.push_back(rb.child("model"));
+    }
+  } else {
+    generate_swarm(swarm, sc);
+    tag_fields.assign(sc.start.size(), swarm.child("tags"));
+    model_fields.assign(sc.start.size(), swarm.child("model"));
+  }
+  const std::size_t N = sc.start.size();
+  sc.swarm.tags.resize(N);
+  sc.swarm.model.assign(N, default_model);
+  for (std::size_t i = 0; i < N; ++i) {
+    const int role = parameter_role(static_cast<int>(i));
+    sc.swarm.tags[i] = tag_fields[i].present() ? detail::read_tag_matrix(tag_fields[i])
+                                               : (role == 0 ? sc.params.tags1 : sc.params.tags2);
+    if (model_fields[i].present()) sc.swarm.model[i] = read_model(model_fields[i], R);
+  }
+  // Initial conditions in C: every pair at least 2R apart (O(N²) once, at load).
+  const Field where = robots.present() ? robots : swarm;
+  for (std::size_t i = 0; i < N; ++i)
+    for (std::size_t j = i + 1; j < N; ++j)
+      if ((sc.start[i].p - sc.start[j].p).norm() < 2.0 * R)
+        (robots.present() ? robots.at(j).child("start") : where)
+            .fail(fmt::format("start positions at least 2R = {:g} apart (initial conditions in C; robots {} and {} "
+                              "start {:g} m apart)",
+                              2 * R, i + 1, j + 1, (sc.start[i].p - sc.start[j].p).norm()));
+
+  if (const Field sn = r.child("sensing"); sn.present()) {
+    sn.allow_keys({"range"});
+    const Field range = sn.child("range");
+    if (range.present() && !(range.node.IsScalar() && range.node.Scalar() == "inf"))
+      sc.swarm.sensing_range = positive(range, range.number());
+    if (N == 2 && std::isfinite(sc.swarm.sensing_range))
+      range.fail("inf for two robots (they always sense each other; the two-robot files hold the pair at every step)");
+  }
+  if (const Field sh = r.child("shares"); sh.present()) {
+    if (!sh.node.IsSequence()) sh.fail("a list of {pair: [i, j], w: [w_ij, w_ji]} (robots numbered from 1)");
+    for (std::size_t k = 0; k < sh.node.size(); ++k) {
+      const Field e = sh.at(k);
+      e.allow_keys({"pair", "w"});
+      const auto pr = e.child("pair").numbers(2);
+      std::array<int, 2> ij{};
+      for (std::size_t a = 0; a < 2; ++a) {
+        if (!(pr[a] >= 1 && pr[a] <= static_cast<double>(N) && pr[a] == std::floor(pr[a])))
+          e.child("pair").at(a).fail(fmt::format("a robot number from 1 to {}", N));
+        ij[a] = static_cast<int>(pr[a]) - 1;
+      }
+      if (ij[0] == ij[1]) e.child("pair").fail("two different robots");
+      const auto w = e.child("w").numbers(2);
+      for (std::size_t a = 0; a < 2; ++a)
+        if (!(w[a] >= 0.0 && w[a] <= 1.0)) e.child("w").at(a).fail("a share in [0, 1]");
+      if (std::abs(w[0] + w[1] - 1.0) > 1e-9)
+        e.child("w").fail(fmt::format("shares w_ij + w_ji = 1 (got {:g} + {:g})", w[0], w[1]));
+      for (const PairShare& p : sc.swarm.shares)
+        if ((p.i == ij[0] && p.j == ij[1]) || (p.i == ij[1] && p.j == ij[0]))
+          e.child("pair").fail("a pair listed once in shares");
+      sc.swarm.shares.push_back({ij[0], ij[1], w[0]});
+    }
+  }
+}
+
+/// The parts of a scenario that exist for two robots only.
+void check_two_robot_features(const Field& r, const Scenario& sc) {
+  if (robot_count(sc) == 2) return;
+  if (sc.filter.family == Family::centralized)
+    r.child("filter").child("family").fail("a decentralized family: centralized (Thm 4) is the two-robot reference");
+  if (sc.controller.kind == ControllerKind::flocking)
+    r.child("controller").child("kind").fail("proportional or circle: flocking follows the one other robot");
+  if (sc.estimator.kind == EstimatorKind::offset)
+    r.child("estimator").child("kind").fail("ekf or twin_ekf: offset replays a two-robot counterexample");
+}
+
 Scenario parse_scenario(const YAML::Node& root, const std::string& source, const std::string& params_source,
                         bool params_inline) {
   const Field r{root, source, ""};
-  r.allow_keys({"name", "description", "params", "set", "robots", "start_jitter", "controller", "estimator", "noise",
-                "disturbance", "filter", "simulation", "variants"});
+  r.allow_keys({"name", "description", "params", "set", "robots", "swarm", "sensing", "shares", "model",
+                "start_jitter", "controller", "estimator", "noise", "disturbance", "filter", "simulation", "variants"});
   Scenario sc;
   sc.source = source;
   sc.name = r.child("name").present() ? r.child("name").string() : std::filesystem::path(source).stem().string();
@@ -58,21 +253,7 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& source, const
   if (!p.present() || !p.node.IsMap()) p.fail("a parameter set (a mapping, or the path of a parameter-set file)");
   sc.params = detail::parse_parameter_set(Field{p.node, params_inline ? source : params_source, params_inline ? "params" : ""});
 
-  const Field robots = r.child("robots");
-  if (!robots.present() || !robots.node.IsSequence() || robots.node.size() != 2)
-    robots.fail("a list of two robots, each with start: [x, y, psi] and goal: [x, y, psi]");
-  for (std::size_t i = 0; i < 2; ++i) {
-    const Field rb = robots.at(i);
-    rb.allow_keys({"start", "goal", "circle_phase", "circle_direction"});
-    sc.start[i] = read_pose(rb.child("start"));
-    sc.tasks[i].goal = rb.child("goal").present() ? read_pose(rb.child("goal")) : sc.start[i];
-    sc.tasks[i].circle_phase = rb.child("circle_phase").number_or(0.0);
-    sc.tasks[i].circle_direction = rb.child("circle_direction").number_or(1.0);
-    if (sc.tasks[i].circle_direction != 1.0 && sc.tasks[i].circle_direction != -1.0)
-      rb.child("circle_direction").fail("1 or -1");
-  }
-  if ((sc.start[0].p - sc.start[1].p).norm() < 2.0 * sc.params.R)
-    robots.fail(fmt::format("start positions at least 2R = {:g} apart (initial conditions in C)", 2 * sc.params.R));
+  read_robots(r, sc);
   sc.start_jitter = nonnegative(r.child("start_jitter"), r.child("start_jitter").number_or(0.0));
 
   const Field c = r.child("controller");
@@ -197,7 +378,13 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& source, const
   }
 
   if (const Field s = r.child("simulation"); s.present()) {
-    s.allow_keys({"duration", "runs", "seed", "goal_tolerance"});
+    s.allow_keys({"duration", "runs", "seed", "goal_tolerance", "deadlock"});
+    if (const Field dl = s.child("deadlock"); dl.present()) {
+      dl.allow_keys({"progress", "time"});
+      sc.swarm.deadlock_progress =
+          positive(dl.child("progress"), dl.child("progress").number_or(sc.swarm.deadlock_progress));
+      sc.swarm.deadlock_time = positive(dl.child("time"), dl.child("time").number_or(sc.swarm.deadlock_time));
+    }
     sc.duration = positive(s.child("duration"), s.child("duration").number_or(150.0));
     if (s.child("runs").present()) {
       const long long runs = s.child("runs").integer();
@@ -211,6 +398,7 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& source, const
     }
     sc.goal_tolerance = positive(s.child("goal_tolerance"), s.child("goal_tolerance").number_or(0.25));
   }
+  check_two_robot_features(r, sc);
   // The simulator runs llround(duration / Ts) steps after the initial one.
   if (const double steps = sc.duration / sc.estimator.Ts; !(steps >= 0.5 && steps < kMaxStepsPerRun + 0.5))
     r.child("simulation").child("duration").fail(
@@ -277,6 +465,14 @@ std::vector<std::pair<std::string, std::string>> set_assignments(const Field& se
 }
 
 }  // namespace
+
+double pair_share(const Scenario& sc, int i, int j) {
+  for (const PairShare& p : sc.swarm.shares) {
+    if (p.i == i && p.j == j) return p.w_ij;
+    if (p.i == j && p.j == i) return 1.0 - p.w_ij;
+  }
+  return sc.params.w[static_cast<std::size_t>(i < j ? 0 : 1)];
+}
 
 std::vector<Scenario> load_scenario(const std::string& path, const ScenarioLoadOptions& opt) {
   return parse_scenario(read_input_file(path, "scenario"), path, opt);

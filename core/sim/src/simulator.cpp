@@ -13,11 +13,13 @@
 #include "relsafe/core/mirror_twin.hpp"
 #include "relsafe/core/safety_qp.hpp"
 #include "relsafe/core/twin_ekf.hpp"
+#include "relsafe/core/unicycle.hpp"
+#include "relsafe/sim/neighbour_grid.hpp"
 
 namespace relsafe {
 
 ConditionParams<double> condition_params_at(const Scenario& sc, int robot, double t) {
-  ConditionParams<double> c = sc.params.condition_params(robot);
+  ConditionParams<double> c = sc.params.condition_params(parameter_role(robot));
   if (sc.filter.iss_decay > 0.0) {
     c.M = sc.params.iss_M * std::exp(-sc.filter.iss_decay * t);
     c.Mdot = -sc.filter.iss_decay * c.M;
@@ -27,6 +29,107 @@ ConditionParams<double> condition_params_at(const Scenario& sc, int robot, doubl
 
 namespace {
 
+// ---------------------------------------------------------------------------------------------------
+// Estimators: one small interface over the EKF, the offset estimate and the twin-aware bank.
+
+/// Robot i's relative estimator of one neighbour j, with the tags it ranges with.
+class PairEstimator {
+ public:
+  explicit PairEstimator(const TagLayout& layout) : layout_(layout), twin_(twin_structure(layout)) {}
+  virtual ~PairEstimator() = default;
+  PairEstimator(const PairEstimator&) = delete;
+  PairEstimator& operator=(const PairEstimator&) = delete;
+
+  /// The step's measured ranges (layout order); `truth` is used by the offset estimate only.
+  /// Returns the twin bank's update info (zero for the others).
+  virtual TwinUpdateInfo update(const RangeVector& d, const RelState& truth) = 0;
+  virtual void predict(const Twist2& u_self_meas, const Twist2& u_other_meas, double Ts) = 0;
+  virtual const RelState& state() const = 0;
+  virtual Mat2 position_covariance() const = 0;
+  virtual double nees(const RelState& truth) const = 0;
+  virtual bool has_covariance() const { return true; }
+  /// The estimates a condition may be enforced at (several for the bank) and their weights; returns how many.
+  virtual int hypotheses(std::array<HypothesisEstimate, kMaxFilterHypotheses>& out) const {
+    out[0] = {state().head<2>(), position_covariance(), 1.0};
+    return 1;
+  }
+  /// Weight of the hypotheses in the basin of the truth (docs/trust.md).
+  virtual double truth_basin_weight(const RelState& truth) const {
+    return in_wrong_basin(state().head<2>(), truth, twin_) ? 0.0 : 1.0;
+  }
+  const TagLayout& layout() const { return layout_; }
+  const TwinStructure& twin() const { return twin_; }
+
+ private:
+  TagLayout layout_;
+  TwinStructure twin_;
+};
+
+class EkfEstimator final : public PairEstimator {
+ public:
+  EkfEstimator(const TagLayout& layout, const Scenario& sc, const RelState& x0)
+      : PairEstimator(layout), ekf_(layout, sc.estimator.ekf, x0, sc.estimator.P0) {}
+  TwinUpdateInfo update(const RangeVector& d, const RelState&) override {
+    ekf_.update(d);
+    return {};
+  }
+  void predict(const Twist2& a, const Twist2& b, double Ts) override { ekf_.predict(a, b, Ts); }
+  const RelState& state() const override { return ekf_.state(); }
+  Mat2 position_covariance() const override { return ekf_.position_covariance(); }
+  double nees(const RelState& truth) const override { return ekf_.nees(truth); }
+
+ private:
+  RelativeEkf ekf_;
+};
+
+/// p̂ = p − e with e fixed in robot i's frame (§4.3 convention e = p − p̂); heading known; no covariance.
+class OffsetEstimator final : public PairEstimator {
+ public:
+  OffsetEstimator(const TagLayout& layout, const Vec2& error) : PairEstimator(layout), error_(error) {}
+  TwinUpdateInfo update(const RangeVector&, const RelState& truth) override {
+    x_ = truth;
+    x_.head<2>() -= error_;
+    return {};
+  }
+  void predict(const Twist2&, const Twist2&, double) override {}
+  const RelState& state() const override { return x_; }
+  Mat2 position_covariance() const override { return Mat2::Zero(); }
+  double nees(const RelState&) const override { return 0.0; }
+  bool has_covariance() const override { return false; }
+
+ private:
+  Vec2 error_;
+  RelState x_ = RelState::Zero();
+};
+
+class TwinBankEstimator final : public PairEstimator {
+ public:
+  TwinBankEstimator(const TagLayout& layout, const Scenario& sc, const RelState& x0)
+      : PairEstimator(layout), bank_(layout, sc.estimator.ekf, sc.estimator.twin, x0, sc.estimator.P0) {}
+  TwinUpdateInfo update(const RangeVector& d, const RelState&) override { return bank_.update(d); }
+  void predict(const Twist2& a, const Twist2& b, double Ts) override { bank_.predict(a, b, Ts); }
+  const RelState& state() const override { return bank_.state(); }
+  Mat2 position_covariance() const override { return bank_.position_covariance(); }
+  double nees(const RelState& truth) const override { return bank_.nees(truth); }
+  int hypotheses(std::array<HypothesisEstimate, kMaxFilterHypotheses>& out) const override {
+    const int n = std::min(bank_.hypothesis_count(), kMaxFilterHypotheses);
+    for (int h = 0; h < n; ++h)
+      out[static_cast<std::size_t>(h)] = {bank_.hypothesis(h).state().head<2>(),
+                                          bank_.hypothesis(h).position_covariance(), bank_.constraint_weight(h)};
+    return n;
+  }
+  double truth_basin_weight(const RelState& truth) const override {
+    double w_true = 0.0;
+    for (int h = 0; h < bank_.hypothesis_count(); ++h)
+      if (!in_wrong_basin(bank_.hypothesis(h).state().head<2>(), truth, twin())) w_true += bank_.weight(h);
+    return w_true;
+  }
+
+ private:
+  TwinEkf bank_;
+};
+
+/// x̂_{0/−1} as estimator.init prescribes, from the run's stream (sampled and twin draw three normals).
 RelState initial_estimate(const Scenario& sc, const RelState& truth, Rng& rng, const TwinStructure& ts) {
   switch (sc.estimator.init) {
     case InitialEstimate::truth: return truth;
@@ -42,272 +145,703 @@ RelState initial_estimate(const Scenario& sc, const RelState& truth, Rng& rng, c
   return x;
 }
 
+/// The one place an estimator is made: robot i's of neighbour j, its prior drawn from `rng`.
+std::unique_ptr<PairEstimator> make_estimator(const Scenario& sc, int i, int j, const RelState& truth, Rng& rng,
+                                              RelState& prior) {
+  const TagLayout layout = pair_layout(sc, i, j);
+  prior = initial_estimate(sc, truth, rng, twin_structure(layout));
+  switch (sc.estimator.kind) {
+    case EstimatorKind::offset:
+      return std::make_unique<OffsetEstimator>(layout, sc.estimator.offset_error[static_cast<std::size_t>(i)]);
+    case EstimatorKind::twin_ekf: return std::make_unique<TwinBankEstimator>(layout, sc, prior);
+    case EstimatorKind::ekf: break;
+  }
+  return std::make_unique<EkfEstimator>(layout, sc, prior);
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Threads inside a run: each phase's robots are shared among the workers in fixed contiguous blocks.
+
+class RobotWorkers {
+ public:
+  explicit RobotWorkers(int threads) {
+    for (int t = 1; t < threads; ++t) pool_.emplace_back([this, t] { work(t); });
+  }
+  ~RobotWorkers() {
+    {
+      const std::lock_guard<std::mutex> lock(mu_);
+      stop_ = true;
+      ++generation_;
+    }
+    cv_.notify_all();
+    for (auto& th : pool_) th.join();
+  }
+  RobotWorkers(const RobotWorkers&) = delete;
+  RobotWorkers& operator=(const RobotWorkers&) = delete;
+
+  /// f(i) for i = 0..n−1; every call returns before this does.
+  template <class F>
+  void for_each(int n, F&& f) {
+    if (pool_.empty() || n < 2) {
+      for (int i = 0; i < n; ++i) f(i);
+      return;
+    }
+    auto body = [&f](int i) { f(i); };
+    {
+      const std::lock_guard<std::mutex> lock(mu_);
+      job_ = body;
+      n_ = n;
+      pending_ = static_cast<int>(pool_.size());
+      ++generation_;
+    }
+    cv_.notify_all();
+    run_block(0, n);
+    std::unique_lock<std::mutex> lock(mu_);
+    done_cv_.wait(lock, [&] { return pending_ == 0; });
+    job_ = nullptr;
+  }
+
+ private:
+  int threads() const { return static_cast<int>(pool_.size()) + 1; }
+  void run_block(int t, int n) {
+    const int b = n * t / threads(), e = n * (t + 1) / threads();
+    for (int i = b; i < e; ++i) job_(i);
+  }
+  void work(int t) {
+    std::uint64_t seen = 0;
+    for (;;) {
+      int n = 0;
+      {
+        std::unique_lock<std::mutex> lock(mu_);
+        cv_.wait(lock, [&] { return generation_ != seen; });
+        seen = generation_;
+        if (stop_) return;
+        n = n_;
+      }
+      run_block(t, n);
+      {
+        const std::lock_guard<std::mutex> lock(mu_);
+        --pending_;
+      }
+      done_cv_.notify_one();
+    }
+  }
+
+  std::vector<std::thread> pool_;
+  std::mutex mu_;
+  std::condition_variable cv_, done_cv_;
+  std::function<void(int)> job_;
+  int n_ = 0, pending_ = 0;
+  std::uint64_t generation_ = 0;
+  bool stop_ = false;
+};
+
+// ---------------------------------------------------------------------------------------------------
+// The run.
+
+/// Robot i's view of neighbour j in this step.
+struct PairView {
+  int j = 0;
+  RelState rel_true = RelState::Zero();
+  RelState rel_hat = RelState::Zero();
+  double distance = 0.0;  ///< true centre distance
+  double pos_error = 0.0, nees = 0.0, trace_Ppp = 0.0, min_range = 0.0;
+  bool wrong_basin = false;
+  double truth_basin_weight = 1.0;
+  std::size_t noise_at = 0;  ///< first of its range noises in the step's buffer
+  int num_ranges = 0;
+};
+
+/// Everything a robot carries from step to step and through one step (storage reserved once).
+struct Robot {
+  Pose2 pose{};
+  RobotModel model{};
+  FilterConfig cfg{};
+  std::vector<PairView> pairs;               ///< neighbours within the sensing range, by index
+  std::vector<NeighbourEstimate> filter_in;  ///< one per hypothesis of each neighbour
+  std::vector<HalfPlane<double>> halfplanes;
+  std::vector<int> filter_pair;              ///< the pair of each filter_in entry
+  std::array<double, kMaxRanges> ranges_first{};  ///< the measured ranges of pairs[0] (the two-robot file)
+  Twist2 u{}, u_meas{};
+  Vec2 fb_noise = Vec2::Zero();
+  RobotStep out{};
+  // Per-step outcomes folded serially into the summary.
+  int hypotheses = 1;
+  double true_constraint_value = 0.0, c1_value = 0.0;
+  bool checked = false, true_violation = false, c1_violation = false, unresolved = false, below_set = false;
+  bool over_capacity = false;
+  MomentSums moments{};
+  int twin_switches = 0, twin_reseeds = 0;
+  // Run statistics (bounded memory, statistics.hpp).
+  QuantileSketch errors, near_errors;
+  RunningStats err, head, nees;
+  double progress_ref = std::numeric_limits<double>::infinity();  ///< goal error at the last progress
+  double progress_time = 0.0;
+  double deadlock_time = -1.0;
+};
+
+class SwarmRun {
+ public:
+  SwarmRun(const Scenario& sc, std::uint64_t seed, StepSink* sink, int threads)
+      : sc_(sc), ps_(sc.params), rng_(seed), sink_(sink), n_(robot_count(sc)), workers_(std::max(threads, 1)),
+        Ts_(sc.estimator.Ts), n_steps_(static_cast<int>(std::llround(sc.duration / Ts_))),
+        decentralized_(sc.filter.family != Family::none && sc.filter.family != Family::centralized),
+        finite_range_(std::isfinite(sc.swarm.sensing_range)) {
+    const auto N = static_cast<std::size_t>(n_);
+    robots_.resize(N);
+    est_.resize(N * N);
+    priors_.assign(N * N, RelState::Zero());
+    pair_min_.assign(N * (N - 1) / 2, std::numeric_limits<double>::infinity());
+    pair_collided_.assign(pair_min_.size(), 0);
+    robot_steps_.resize(N);
+    positions_.resize(N);
+    Rt_.resize(N);
+    for (std::size_t i = 0; i < N; ++i) {
+      Robot& r = robots_[i];
+      r.pose = sc.start[i];
+      r.model = sc.swarm.model[i];
+      r.pairs.reserve(N - 1);
+      r.filter_in.reserve((N - 1) * kMaxFilterHypotheses);
+      r.halfplanes.reserve((N - 1) * kMaxFilterHypotheses);
+      r.filter_pair.reserve((N - 1) * kMaxFilterHypotheses);
+      r.cfg.family = sc.filter.family;
+      r.cfg.activation_range = sc.filter.activation_range;
+      r.cfg.moments_from_estimator = sc.estimator.kind != EstimatorKind::offset;  // else Thm 6 uses the set's moments
+      r.cfg.moment_inflation = sc.filter.moment_inflation;
+      r.cfg.box = r.model.kind == RobotModelKind::unicycle ? unicycle_box(ps_.limits, r.model.offset) : ps_.limits.v;
+    }
+    for (auto& r : robots_) {  // start jitter: x then y of each robot in order
+      r.pose.p.x() += rng_.uniform(-sc.start_jitter, sc.start_jitter);
+      r.pose.p.y() += rng_.uniform(-sc.start_jitter, sc.start_jitter);
+    }
+    RunSummary& s = res_.summary;
+    s.seed = seed;
+    s.robots = n_;
+    s.min_distance = std::numeric_limits<double>::infinity();
+    s.final_goal_error.assign(N, 0.0);
+    s.estimation.assign(N, EstimationStats{});
+    s.wrong_basin_steps.assign(N, 0);
+    s.wrong_basin_near_steps.assign(N, 0);
+    s.deadlock_time.assign(N, -1.0);
+  }
+
+  RunResult run() {
+    for (int k = 0; k <= n_steps_; ++k) {
+      t_ = k * Ts_;
+      find_neighbours();
+      update_estimators();
+      observe();
+      if (k == n_steps_) {
+        emit(true);
+        break;
+      }
+      control();
+      move(k);
+      emit(false);
+      workers_.for_each(n_, [&](int i) { predict(i); });
+    }
+    finish();
+    return std::move(res_);
+  }
+
+ private:
+  /// |v| ≤ v_max, |ω| ≤ ω_max of the parameter set's limits as the unicycle box (unicycle.hpp).
+  static VelocityBox unicycle_box(const InputLimits& lim, double l) {
+    const double v_max = std::min(-lim.v.lo.x(), lim.v.hi.x());
+    const double w_max = std::min(-lim.omega_lo, lim.omega_hi);
+    return unicycle_velocity_box(v_max, w_max, l);
+  }
+  /// The true centre distance of robots i and j, evaluated in the lower index's frame as relative_state
+  /// does (so that both robots of a pair, and every metric, see the same bits).
+  double centre_distance(int i, int j) const {
+    if (i > j) std::swap(i, j);
+    return (Rt_[static_cast<std::size_t>(i)] *
+            (robots_[static_cast<std::size_t>(j)].pose.p - robots_[static_cast<std::size_t>(i)].pose.p))
+        .norm();
+  }
+  PairEstimator* estimator(int i, int j) const {
+    return est_[static_cast<std::size_t>(i) * static_cast<std::size_t>(n_) + static_cast<std::size_t>(j)].get();
+  }
+  /// Robot i's goal position at time t (for circle tracking, its reference point then).
+  Vec2 goal_at(std::size_t i, double t) const {
+    Vec2 target = sc_.tasks[i].goal.p;
+    if (sc_.controller.kind == ControllerKind::circle) {
+      Vec2 vr;
+      circle_reference(sc_.controller, sc_.tasks[i], t, target, vr);
+    }
+    return target;
+  }
+  /// The point the controller and the filter steer (the offset point of a unicycle) and its goal error.
+  Vec2 controlled_point(const Robot& r) const {
+    return r.model.kind == RobotModelKind::unicycle ? offset_point(r.pose, r.model.offset) : r.pose.p;
+  }
+
+  /// Who is within the sensing range of whom (all the others when it is infinite), the true relative
+  /// states, then the estimators of the neighbours that came in range (priors drawn in (i, j) order) —
+  /// and none for those that left.
+  void find_neighbours() {
+    const auto N = static_cast<std::size_t>(n_);
+    for (std::size_t i = 0; i < N; ++i) {
+      positions_[i] = robots_[i].pose.p;
+      Rt_[i] = rotation(robots_[i].pose.psi).transpose();
+    }
+    if (finite_range_) grid_.build(positions_, sc_.swarm.sensing_range);
+    workers_.for_each(n_, [&](int i) {
+      Robot& r = robots_[static_cast<std::size_t>(i)];
+      r.pairs.clear();
+      auto add = [&](int j) {
+        PairView pv;
+        pv.j = j;
+        pv.rel_true = relative_state(r.pose, robots_[static_cast<std::size_t>(j)].pose);
+        pv.distance = centre_distance(i, j);
+        r.pairs.push_back(pv);
+      };
+      if (finite_range_) {
+        for (int j : grid_.neighbours(i)) add(j);
+      } else {
+        for (int j = 0; j < n_; ++j)
+          if (j != i) add(j);
+      }
+    });
+    for (int i = 0; i < n_; ++i) {
+      Robot& r = robots_[static_cast<std::size_t>(i)];
+      std::size_t next = 0;  // walks r.pairs (sorted) alongside j
+      for (int j = 0; j < n_; ++j) {
+        if (j == i) continue;
+        const bool in_range = next < r.pairs.size() && r.pairs[next].j == j;
+        auto& e = est_[static_cast<std::size_t>(i) * N + static_cast<std::size_t>(j)];
+        if (in_range && !e)
+          e = make_estimator(sc_, i, j, r.pairs[next].rel_true, rng_,
+                             priors_[static_cast<std::size_t>(i) * N + static_cast<std::size_t>(j)]);
+        else if (!in_range && e)
+          e.reset();
+        next += in_range ? 1 : 0;
+      }
+    }
+    if (!begun_) {
+      begun_ = true;
+      if (n_ == 2) res_.initial_estimate = {priors_[1], priors_[2]};
+      if (sink_ && n_ == 2) sink_->begin(res_.initial_estimate);
+    }
+  }
+
+  /// Ranges (each robot draws its own noise: robot by robot, neighbour by neighbour, in layout order), then
+  /// each estimator's update and the step's estimates.
+  void update_estimators() {
+    noise_.clear();
+    for (auto& r : robots_)
+      for (PairView& pv : r.pairs) {
+        pv.noise_at = noise_.size();
+        pv.num_ranges = estimator(static_cast<int>(&r - robots_.data()), pv.j)->layout().num_ranges();
+        for (int m = 0; m < pv.num_ranges; ++m) noise_.push_back(ps_.range_noise.sample(rng_));
+      }
+    workers_.for_each(n_, [&](int i) {
+      Robot& r = robots_[static_cast<std::size_t>(i)];
+      r.twin_switches = r.twin_reseeds = 0;
+      for (std::size_t q = 0; q < r.pairs.size(); ++q) {
+        PairView& pv = r.pairs[q];
+        PairEstimator& e = *estimator(i, pv.j);
+        RangeVector d = ranges(pv.rel_true, e.layout());
+        for (Eigen::Index m = 0; m < d.size(); ++m) d(m) += noise_[pv.noise_at + static_cast<std::size_t>(m)];
+        pv.min_range = d.minCoeff();
+        if (q == 0)
+          for (Eigen::Index m = 0; m < d.size(); ++m) r.ranges_first[static_cast<std::size_t>(m)] = d(m);
+        const TwinUpdateInfo tu = e.update(d, pv.rel_true);
+        r.twin_switches += tu.switched ? 1 : 0;
+        r.twin_reseeds += tu.reseeded ? 1 : 0;
+        pv.rel_hat = e.state();
+        pv.pos_error = (pv.rel_true.head<2>() - pv.rel_hat.head<2>()).norm();
+        pv.nees = e.has_covariance() ? e.nees(pv.rel_true) : 0.0;
+        pv.trace_Ppp = e.has_covariance() ? e.position_covariance().trace() : 0.0;
+        // Wrong basin (docs/trust.md): the estimate nearer the twin of the truth than the truth.
+        pv.wrong_basin = in_wrong_basin(pv.rel_hat.head<2>(), pv.rel_true, e.twin());
+        pv.truth_basin_weight = e.truth_basin_weight(pv.rel_true);
+      }
+    });
+  }
+
+  /// Estimation statistics, distances, collisions (serial: the sums in a fixed order).
+  void observe() {
+    RunSummary& s = res_.summary;
+    const double act = sc_.filter.activation_range;
+    for (std::size_t i = 0; i < robots_.size(); ++i) {
+      Robot& r = robots_[i];
+      r.out.pose = r.pose;
+      r.out.goal_error = (controlled_point(r) - goal_at(i, t_)).norm();
+      r.out.neighbours = static_cast<int>(r.pairs.size());
+      r.out.max_pos_error = 0.0;
+      for (const PairView& pv : r.pairs) {
+        if (pv.wrong_basin) {
+          ++s.wrong_basin_steps[i];
+          if (pv.distance < act) ++s.wrong_basin_near_steps[i];
+          if (s.first_wrong_basin_time < 0.0) s.first_wrong_basin_time = t_;
+        }
+        r.errors.add(pv.pos_error);
+        if (pv.distance < act) r.near_errors.add(pv.pos_error);
+        r.err.add(pv.pos_error);
+        r.head.add(wrap_angle(pv.rel_true(2) - pv.rel_hat(2)));
+        r.nees.add(pv.nees);
+        r.out.max_pos_error = std::max(r.out.max_pos_error, pv.pos_error);
+      }
+      s.twin_switches += r.twin_switches;
+      s.twin_reseeds += r.twin_reseeds;
+    }
+    // Every pair (not only those within range): the centre distance in the lower index's frame, as
+    // relative_state computes it.
+    step_min_ = std::numeric_limits<double>::infinity();
+    colliding_ = 0;
+    const double two_R = 2.0 * ps_.R;
+    for (int i = 0; i < n_; ++i) {
+      Robot& r = robots_[static_cast<std::size_t>(i)];
+      r.out.nearest = std::numeric_limits<double>::infinity();
+    }
+    for (int i = 0; i < n_; ++i) {
+      const Robot& a = robots_[static_cast<std::size_t>(i)];
+      for (int j = i + 1; j < n_; ++j) {
+        const Robot& b = robots_[static_cast<std::size_t>(j)];
+        const double d = centre_distance(i, j);
+        const std::size_t pi = pair_index(i, j, n_);
+        pair_min_[pi] = std::min(pair_min_[pi], d);
+        // Robots of radius R − l (a unicycle's barrier radius is inflated by its offset l).
+        if (d < two_R - a.model.offset - b.model.offset) {
+          ++colliding_;
+          pair_collided_[pi] = 1;
+        }
+        robots_[static_cast<std::size_t>(i)].out.nearest = std::min(a.out.nearest, d);
+        robots_[static_cast<std::size_t>(j)].out.nearest = std::min(b.out.nearest, d);
+        if (d < step_min_) {
+          step_min_ = d;
+          closest_ = {i, j};
+        }
+      }
+    }
+    if (step_min_ < s.min_distance) {
+      s.min_distance = step_min_;
+      s.min_distance_time = t_;
+    }
+    if (colliding_ > 0) ++s.collision_steps;
+  }
+
+  /// Nominal control, the safety filter and its bookkeeping, each robot on its own estimates.
+  void control() {
+    for (auto& r : robots_) {  // own-state feedback noise: x then y of each robot in order (§5.2)
+      r.fb_noise.x() = sc_.noise.position_feedback.sample(rng_);
+      r.fb_noise.y() = sc_.noise.position_feedback.sample(rng_);
+    }
+    if (sc_.filter.family == Family::centralized) {
+      workers_.for_each(n_, [&](int i) { nominal(i); });
+      centralized_filter();
+    } else {
+      workers_.for_each(n_, [&](int i) {
+        nominal(i);
+        filter(i);
+      });
+    }
+    RunSummary& s = res_.summary;
+    for (Robot& r : robots_) {
+      s.active_steps += r.out.active ? 1 : 0;
+      s.infeasible_steps += r.out.infeasible ? 1 : 0;
+      s.over_capacity_steps += r.over_capacity ? 1 : 0;
+      s.unresolved_steps += r.unresolved ? 1 : 0;
+      s.moments_below_set_steps += r.below_set ? 1 : 0;
+      if (decentralized_ && r.out.active) {
+        s.moments.n += r.moments.n;
+        s.moments.A += r.moments.A;
+        s.moments.B += r.moments.B;
+        s.moments.C += r.moments.C;
+        if (r.checked) {
+          ++s.checked_steps;
+          s.true_violation_steps += r.true_violation ? 1 : 0;
+          s.c1_violation_steps += r.c1_violation ? 1 : 0;
+        }
+      }
+    }
+  }
+
+  void nominal(int i) {
+    Robot& r = robots_[static_cast<std::size_t>(i)];
+    Pose2 fb = r.pose;
+    if (r.model.kind == RobotModelKind::unicycle) fb.p = offset_point(r.pose, r.model.offset);
+    fb.p += r.fb_noise;
+    // Flocking (two robots) follows the estimate of the other robot; the others do not use it.
+    const RelState& other = r.pairs.empty() ? kNoEstimate : r.pairs.front().rel_hat;
+    r.u = nominal_control(sc_.controller, sc_.tasks[static_cast<std::size_t>(i)], t_, fb, other, ps_.limits);
+    r.out.v_ref = r.u.v;
+  }
+
+  /// One QP over U_ad with one half-plane per hypothesis of each neighbour (filter_velocity_neighbours),
+  /// at the neighbours' offset points for unicycles; the Thm 6 bookkeeping at the true positions.
+  void filter(int i) {
+    Robot& r = robots_[static_cast<std::size_t>(i)];
+    r.cfg.params = condition_params_at(sc_, i, t_);
+    r.filter_in.clear();
+    r.filter_pair.clear();
+    r.unresolved = r.below_set = r.checked = r.true_violation = r.c1_violation = r.over_capacity = false;
+    r.moments = {};
+    r.hypotheses = 0;
+    const double l_i = r.model.offset;
+    std::array<HypothesisEstimate, kMaxFilterHypotheses> hyps{};
+    std::array<int, kMaxFilterHypotheses> sel{};
+    for (std::size_t q = 0; q < r.pairs.size(); ++q) {
+      const PairView& pv = r.pairs[q];
+      const double l_j = robots_[static_cast<std::size_t>(pv.j)].model.offset;
+      const PairEstimator& e = *estimator(i, pv.j);
+      const int nh = e.hypotheses(hyps);
+      const int ns = nh == 1 ? (sel[0] = 0, 1) : select_filter_hypotheses(
+                                                     std::span<const HypothesisEstimate>(hyps.data(), static_cast<std::size_t>(nh)),
+                                                     sc_.estimator.twin.constraint_weight, sel);
+      const double share = pair_share(sc_, i, pv.j);
+      for (int h = 0; h < ns; ++h) {
+        const HypothesisEstimate& he = hyps[static_cast<std::size_t>(sel[static_cast<std::size_t>(h)])];
+        RelState x = pv.rel_hat;
+        x.head<2>() = he.p_hat;
+        const Vec2 p_hat = l_i == 0.0 && l_j == 0.0 ? he.p_hat : offset_relative_position(x, l_i, l_j);
+        r.filter_in.push_back({p_hat, he.P_pp, share, pv.min_range});
+        r.filter_pair.push_back(static_cast<int>(q));
+      }
+      r.hypotheses += ns;
+    }
+    r.halfplanes.resize(r.filter_in.size());
+    const NeighbourFilterOutput fo = filter_velocity_neighbours(r.cfg, r.u.v, r.filter_in, r.halfplanes);
+    r.u.v = fo.v;
+    r.out.active = fo.active;
+    r.out.infeasible = fo.active && !fo.feasible;
+    r.over_capacity = fo.status == QpStatus::over_capacity;
+    r.out.enforced = fo.enforced;
+    r.unresolved = fo.active && r.hypotheses > static_cast<int>(r.pairs.size());
+    double cv = 0.0;  // every listed half-plane at the applied v (the two-robot filter's constraint_value)
+    for (std::size_t k = 0; k < r.halfplanes.size(); ++k)
+      cv = k == 0 ? -r.halfplanes[0].slack(fo.v) : std::max(cv, -r.halfplanes[k].slack(fo.v));
+    r.out.constraint_value = cv;
+
+    // Thm 6 bookkeeping at the TRUE p (docs/trust.md): the true constraint and the event C̄₁, for each
+    // neighbour the worst over the robots, the best over its hypotheses.
+    double true_all = -std::numeric_limits<double>::infinity(), true_enf = true_all;
+    double c1_all = -std::numeric_limits<double>::infinity(), c1_enf = c1_all;
+    const ErrorMoments set_moments{ps_.m1, ps_.m2};
+    for (std::size_t k = 0, q = 0; q < r.pairs.size(); ++q) {
+      const PairView& pv = r.pairs[q];
+      const double l_j = robots_[static_cast<std::size_t>(pv.j)].model.offset;
+      ConditionParams<double> c = r.cfg.params;
+      c.w = pair_share(sc_, i, static_cast<int>(pv.j));
+      const Vec2 p_true = l_i == 0.0 && l_j == 0.0 ? Vec2(pv.rel_true.head<2>())
+                                                   : offset_relative_position(pv.rel_true, l_i, l_j);
+      const double tv = -cor1_halfplane<double>(p_true, c).slack(fo.v);
+      double c1 = std::numeric_limits<double>::infinity();
+      const bool enforced = filter_enforces(r.cfg, pv.min_range);
+      for (; k < r.filter_in.size() && r.filter_pair[k] == static_cast<int>(q); ++k) {
+        ConditionParams<double> ce = c;
+        ce.gamma = (p_true - r.filter_in[k].p_hat).norm();
+        c1 = std::min(c1, -prop2_halfplane<double>(r.filter_in[k].p_hat, ce).slack(fo.v));
+        if (enforced && r.cfg.family == Family::thm6 && r.cfg.moments_from_estimator) {
+          const ErrorMoments m = moments_from_covariance(r.cfg.moment_inflation * r.filter_in[k].P_pp);
+          r.below_set = r.below_set || m.m1 < set_moments.m1 || m.m2 < set_moments.m2;
+        }
+      }
+      true_all = std::max(true_all, tv);
+      c1_all = std::max(c1_all, c1);
+      if (enforced) {
+        true_enf = std::max(true_enf, tv);
+        c1_enf = std::max(c1_enf, c1);
+        // E Γ₁ at m1 = √(κ tr P), m2 = κ tr P is A κ + B √κ (A, B its m2 and m1 parts); C is Γ₁ at the actual ‖e‖.
+        const double tr = std::max(pv.trace_Ppp, 0.0);
+        r.moments.n += 1;
+        r.moments.A += thm6_expected_gamma1(0.0, tr, c);
+        r.moments.B += thm6_expected_gamma1(std::sqrt(tr), 0.0, c);
+        r.moments.C += thm6_gamma1(pv.pos_error, c);
+      }
+    }
+    r.true_constraint_value = r.pairs.empty() ? 0.0 : true_all;
+    r.c1_value = r.pairs.empty() ? 0.0 : c1_all;
+    r.checked = decentralized_ && r.out.active && !r.out.infeasible;
+    r.true_violation = r.checked && true_enf > 0.0;
+    r.c1_violation = r.checked && c1_enf > 0.0;
+    if (r.model.kind == RobotModelKind::unicycle) {  // (v, ω) that realise the filtered offset-point velocity
+      const UnicycleInput ui = body_si_to_uni(fo.v, r.model.offset);
+      r.u = ui.twist();
+    }
+  }
+
+  /// Thm 4's centralized reference (two robots): one QP over both robots' inputs at the true state.
+  void centralized_filter() {
+    Robot& a = robots_[0];
+    Robot& b = robots_[1];
+    const HalfPlane4<double> hp =
+        centralized_halfplane<double>(a.pairs[0].rel_true.head<2>(), b.pairs[0].rel_true.head<2>(), ps_.R, ps_.alpha);
+    Eigen::Vector4d vr, lo, hi;
+    vr << a.u.v, b.u.v;
+    lo << ps_.limits.v.lo, ps_.limits.v.lo;
+    hi << ps_.limits.v.hi, ps_.limits.v.hi;
+    const bool active = std::min(a.pairs[0].min_range, b.pairs[0].min_range) < sc_.filter.activation_range;
+    Eigen::Vector4d v = vr.cwiseMax(lo).cwiseMin(hi);
+    bool feasible = true;
+    if (active) {
+      const QpResult<4> qp = solve_box_halfplane_qp<4>(vr, hp.a, hp.b, lo, hi);
+      v = qp.v;
+      feasible = qp.feasible;
+    }
+    for (int i = 0; i < 2; ++i) {
+      Robot& r = robots_[static_cast<std::size_t>(i)];
+      r.u.v = v.segment<2>(2 * i);
+      r.out.active = active;
+      r.out.infeasible = !feasible;
+      r.out.enforced = active ? 1 : 0;
+      r.out.constraint_value = hp.a.dot(v) - hp.b;
+      r.hypotheses = 0;
+      r.true_constraint_value = r.c1_value = 0.0;
+      r.checked = r.true_violation = r.c1_violation = r.unresolved = r.below_set = r.over_capacity = false;
+      r.moments = {};
+    }
+  }
+
+  /// Plants (exact ZOH integration of the true, disturbed body twist, §4.4.3), deadlock bookkeeping,
+  /// then the measured velocities ũ_i = u_i + w_i shared with the neighbours (vx, vy, ω of each robot in order).
+  void move(int k) {
+    const double dist = sc_.disturbance.amplitude * std::sin(sc_.disturbance.frequency * k * Ts_);
+    workers_.for_each(n_, [&](int i) {
+      Robot& r = robots_[static_cast<std::size_t>(i)];
+      r.out.v = r.model.kind == RobotModelKind::unicycle ? uni_to_body_si({r.u.v.x(), r.u.omega}, r.model.offset)
+                                                         : r.u.v;
+      r.out.forward = r.u.v.x();
+      r.out.omega = r.u.omega;
+      // Deadlock (docs/simulate.md): no progress of `deadlock_progress` towards the goal for deadlock_time
+      // while farther than the goal tolerance; it began when the last progress was made.
+      if (r.out.goal_error < r.progress_ref - sc_.swarm.deadlock_progress || r.out.goal_error <= sc_.goal_tolerance) {
+        r.progress_ref = r.out.goal_error;
+        r.progress_time = t_;
+      }
+      r.out.stalled = sc_.controller.kind != ControllerKind::circle &&  // a moving reference: no deadlock rule
+                      t_ - r.progress_time >= sc_.swarm.deadlock_time - 1e-9 * Ts_;
+      if (r.deadlock_time < 0.0 && r.out.stalled) r.deadlock_time = r.progress_time;
+      Twist2 u_true = r.u;
+      if (r.model.kind == RobotModelKind::unicycle) u_true.v.x() += dist;  // on the forward speed
+      else u_true.v += Vec2(dist, dist);
+      r.pose = integrate_pose(r.pose, u_true, Ts_);
+    });
+    for (auto& r : robots_) {
+      r.u_meas = r.u;
+      r.u_meas.v.x() += sc_.noise.velocity_linear.sample(rng_);
+      r.u_meas.v.y() += sc_.noise.velocity_linear.sample(rng_);
+      r.u_meas.omega += sc_.noise.velocity_angular.sample(rng_);
+    }
+  }
+
+  void predict(int i) {
+    Robot& r = robots_[static_cast<std::size_t>(i)];
+    for (const PairView& pv : r.pairs)
+      estimator(i, pv.j)->predict(r.u_meas, robots_[static_cast<std::size_t>(pv.j)].u_meas, Ts_);
+  }
+
+  /// The step to the sink: every robot (swarm_step), and for two robots the two-robot record.
+  void emit(bool final) {
+    if (!sink_) return;
+    for (std::size_t i = 0; i < robots_.size(); ++i) robot_steps_[i] = robots_[i].out;
+    SwarmStep st;
+    st.t = t_;
+    st.min_distance = step_min_;
+    st.closest_pair[0] = closest_[0];
+    st.closest_pair[1] = closest_[1];
+    st.colliding_pairs = colliding_;
+    st.robots = robot_steps_;
+    sink_->swarm_step(st, final);
+    if (n_ == 2 && robots_[0].pairs.size() == 1 && robots_[1].pairs.size() == 1) sink_->step(two_robot_record(final), final);
+  }
+
+  StepRecord two_robot_record(bool final) const {
+    StepRecord rec;
+    rec.t = t_;
+    for (int i = 0; i < 2; ++i) {
+      const Robot& r = robots_[static_cast<std::size_t>(i)];
+      const PairView& pv = r.pairs[0];
+      rec.pose[i] = r.out.pose;
+      rec.rel_true[i] = pv.rel_true;
+      rec.rel_hat[i] = pv.rel_hat;
+      rec.pos_error[i] = pv.pos_error;
+      rec.nees[i] = pv.nees;
+      rec.trace_Ppp[i] = pv.trace_Ppp;
+      rec.wrong_basin[i] = pv.wrong_basin;
+      rec.truth_basin_weight[i] = pv.truth_basin_weight;
+      if (final) continue;
+      rec.v_ref[i] = r.out.v_ref;
+      rec.v[i] = r.out.v;
+      rec.omega[i] = r.out.omega;
+      rec.u_meas[i] = r.u_meas;
+      rec.constraint_value[i] = r.out.constraint_value;
+      rec.active[i] = r.out.active;
+      rec.infeasible[i] = r.out.infeasible;
+      rec.hypotheses[i] = sc_.filter.family == Family::centralized ? 0 : r.hypotheses;
+      rec.true_constraint_value[i] = r.true_constraint_value;
+      rec.c1_value[i] = r.c1_value;
+    }
+    rec.distance = rec.rel_true[0].head<2>().norm();
+    rec.num_ranges = robots_[0].pairs[0].num_ranges;
+    for (int m = 0; m < rec.num_ranges; ++m)
+      rec.ranges1[static_cast<std::size_t>(m)] = robots_[0].ranges_first[static_cast<std::size_t>(m)];
+    return rec;
+  }
+
+  void finish() {
+    RunSummary& s = res_.summary;
+    s.steps = n_steps_;
+    bool reached = true;
+    for (std::size_t i = 0; i < robots_.size(); ++i) {
+      Robot& r = robots_[i];
+      s.final_goal_error[i] = (controlled_point(r) - goal_at(i, n_steps_ * Ts_)).norm();
+      const bool at_goal = s.final_goal_error[i] <= sc_.goal_tolerance;
+      reached = reached && at_goal;
+      s.robots_at_goal += at_goal ? 1 : 0;
+      s.deadlock_time[i] = r.deadlock_time;
+      s.deadlocked_robots += r.deadlock_time >= 0.0 ? 1 : 0;
+      EstimationStats& es = s.estimation[i];
+      es.mean = r.err.mean();
+      es.rms = r.err.rms();
+      es.max = r.err.max();
+      es.p95 = r.errors.quantile(0.95);
+      es.heading_rms = r.head.rms();
+      es.nees_mean = r.nees.mean();
+      if (r.near_errors.count() > 0) {
+        es.near_max = r.near_errors.max();
+        es.near_p95 = r.near_errors.quantile(0.95);
+      }
+    }
+    s.reached_goal = reached;
+    s.pair_min_distance = std::move(pair_min_);
+    for (const char c : pair_collided_) s.collision_pairs += c;
+  }
+
+  inline static const RelState kNoEstimate = RelState::Zero();
+
+  const Scenario& sc_;
+  const ParameterSet& ps_;
+  Rng rng_;
+  StepSink* sink_;
+  int n_;
+  RobotWorkers workers_;
+  double Ts_;
+  int n_steps_;
+  bool decentralized_, finite_range_;
+  bool begun_ = false;
+  double t_ = 0.0;
+  std::vector<Robot> robots_;
+  std::vector<std::unique_ptr<PairEstimator>> est_;  ///< robot i's of j at i·N + j, null when out of range
+  std::vector<RelState> priors_;
+  std::vector<double> pair_min_;
+  std::vector<char> pair_collided_;
+  std::vector<RobotStep> robot_steps_;
+  std::vector<Vec2> positions_;
+  std::vector<Mat2> Rt_;
+  std::vector<double> noise_;
+  NeighbourGrid grid_;
+  double step_min_ = 0.0;
+  std::array<int, 2> closest_{0, 1};
+  int colliding_ = 0;
+  RunResult res_;
+};
+
 }  // namespace
 
-RunResult simulate_run(const Scenario& sc, std::uint64_t seed, StepSink* sink) {
-  Rng rng(seed);
-  const ParameterSet& ps = sc.params;
-  const double Ts = sc.estimator.Ts;
-  const int n_steps = static_cast<int>(std::llround(sc.duration / Ts));
-
-  std::array<Pose2, 2> pose = sc.start;
-  for (auto& p : pose) {
-    p.p.x() += rng.uniform(-sc.start_jitter, sc.start_jitter);
-    p.p.y() += rng.uniform(-sc.start_jitter, sc.start_jitter);
-  }
-  const std::array<TagLayout, 2> layout{ps.layout_for(0), ps.layout_for(1)};
-  const std::array<TwinStructure, 2> twins{twin_structure(layout[0]), twin_structure(layout[1])};
-  RunResult res;
-  res.initial_estimate = {initial_estimate(sc, relative_state(pose[0], pose[1]), rng, twins[0]),
-                          initial_estimate(sc, relative_state(pose[1], pose[0]), rng, twins[1])};
-  if (sink) sink->begin(res.initial_estimate);
-  std::array<RelativeEkf, 2> ekf{RelativeEkf(layout[0], sc.estimator.ekf, res.initial_estimate[0], sc.estimator.P0),
-                                 RelativeEkf(layout[1], sc.estimator.ekf, res.initial_estimate[1], sc.estimator.P0)};
-  const bool offset_estimate = sc.estimator.kind == EstimatorKind::offset;
-  const bool twin_estimate = sc.estimator.kind == EstimatorKind::twin_ekf;
-  std::array<std::optional<TwinEkf>, 2> bank;  // the twin-aware estimator (twin_ekf.hpp), when chosen
-  if (twin_estimate)
-    for (int i = 0; i < 2; ++i)
-      bank[i].emplace(layout[i], sc.estimator.ekf, sc.estimator.twin, res.initial_estimate[i], sc.estimator.P0);
-  auto position_covariance = [&](int i) -> Mat2 {
-    return twin_estimate ? bank[i]->position_covariance() : ekf[i].position_covariance();
-  };
-  std::array<FilterConfig, 2> fcfg;
-  for (int i = 0; i < 2; ++i) {
-    fcfg[i].family = sc.filter.family;
-    fcfg[i].box = ps.limits.v;
-    fcfg[i].activation_range = sc.filter.activation_range;
-    fcfg[i].moments_from_estimator = !offset_estimate;  // no covariance without an EKF: Thm 6 uses the set's moments
-    fcfg[i].moment_inflation = sc.filter.moment_inflation;
-  }
-  const bool decentralized = sc.filter.family != Family::none && sc.filter.family != Family::centralized;
-
-  RunSummary& s = res.summary;
-  s.seed = seed;
-  s.min_distance = std::numeric_limits<double>::infinity();
-  std::array<QuantileSketch, 2> errors, near_errors;  // bounded memory (statistics.hpp)
-  std::array<RunningStats, 2> err, head, nees;
-
-  const double two_R = 2.0 * ps.R;
-  for (int k = 0; k <= n_steps; ++k) {
-    const double t = k * Ts;
-    StepRecord rec;
-    rec.t = t;
-    rec.pose = pose;
-    rec.rel_true = {relative_state(pose[0], pose[1]), relative_state(pose[1], pose[0])};
-    rec.distance = rec.rel_true[0].head<2>().norm();
-
-    // Measurement and update (each robot draws its own range noise).
-    std::array<double, 2> min_range{};
-    for (int i = 0; i < 2; ++i) {
-      RangeVector d = ranges(rec.rel_true[i], layout[i]);
-      for (Eigen::Index j = 0; j < d.size(); ++j) d(j) += ps.range_noise.sample(rng);
-      min_range[i] = d.minCoeff();
-      if (twin_estimate) {
-        const TwinUpdateInfo tu = bank[i]->update(d);
-        s.twin_switches += tu.switched ? 1 : 0;
-        s.twin_reseeds += tu.reseeded ? 1 : 0;
-      } else if (!offset_estimate) {
-        ekf[i].update(d);
-      }
-      if (i == 0) {
-        rec.num_ranges = static_cast<int>(d.size());
-        for (Eigen::Index j = 0; j < d.size(); ++j) rec.ranges1[static_cast<std::size_t>(j)] = d(j);
-      }
-      if (offset_estimate) {
-        // p̂ = p − e with e fixed in robot i's frame (§4.3 convention e = p − p̂); heading known.
-        rec.rel_hat[i] = rec.rel_true[i];
-        rec.rel_hat[i].head<2>() -= sc.estimator.offset_error[i];
-      } else {
-        rec.rel_hat[i] = twin_estimate ? bank[i]->state() : ekf[i].state();
-      }
-      rec.pos_error[i] = (rec.rel_true[i].head<2>() - rec.rel_hat[i].head<2>()).norm();
-      rec.nees[i] = offset_estimate ? 0.0 : (twin_estimate ? bank[i]->nees(rec.rel_true[i]) : ekf[i].nees(rec.rel_true[i]));
-      rec.trace_Ppp[i] = offset_estimate ? 0.0 : position_covariance(i).trace();
-      // Wrong basin (docs/trust.md): the estimate nearer the twin of the truth than the truth.
-      rec.wrong_basin[i] = in_wrong_basin(rec.rel_hat[i].head<2>(), rec.rel_true[i], twins[i]);
-      if (twin_estimate) {
-        double w_true = 0.0;
-        for (int h = 0; h < bank[i]->hypothesis_count(); ++h)
-          if (!in_wrong_basin(bank[i]->hypothesis(h).state().head<2>(), rec.rel_true[i], twins[i]))
-            w_true += bank[i]->weight(h);
-        rec.truth_basin_weight[i] = w_true;
-      } else {
-        rec.truth_basin_weight[i] = rec.wrong_basin[i] ? 0.0 : 1.0;
-      }
-      if (rec.wrong_basin[i]) {
-        ++s.wrong_basin_steps[i];
-        if (rec.distance < sc.filter.activation_range) ++s.wrong_basin_near_steps[i];
-        if (s.first_wrong_basin_time < 0.0) s.first_wrong_basin_time = t;
-      }
-      errors[i].add(rec.pos_error[i]);
-      if (rec.distance < sc.filter.activation_range) near_errors[i].add(rec.pos_error[i]);
-      err[i].add(rec.pos_error[i]);
-      head[i].add(wrap_angle(rec.rel_true[i](2) - rec.rel_hat[i](2)));
-      nees[i].add(rec.nees[i]);
-    }
-    if (rec.distance < s.min_distance) {
-      s.min_distance = rec.distance;
-      s.min_distance_time = t;
-    }
-    if (rec.distance < two_R) ++s.collision_steps;
-
-    if (k == n_steps) {
-      if (sink) sink->step(rec, true);
-      break;
-    }
-
-    // Nominal control from own-state feedback (possibly noisy, §5.2).
-    std::array<Twist2, 2> u;
-    for (int i = 0; i < 2; ++i) {
-      Pose2 fb = pose[i];
-      fb.p.x() += sc.noise.position_feedback.sample(rng);
-      fb.p.y() += sc.noise.position_feedback.sample(rng);
-      u[i] = nominal_control(sc.controller, sc.tasks[i], t, fb, rec.rel_hat[i], ps.limits);
-      rec.v_ref[i] = u[i].v;
-    }
-
-    // Safety filter: decentralized on each robot's own estimate, or the centralized reference.
-    if (sc.filter.family == Family::centralized) {
-      const HalfPlane4<double> hp =
-          centralized_halfplane<double>(rec.rel_true[0].head<2>(), rec.rel_true[1].head<2>(), ps.R, ps.alpha);
-      Eigen::Vector4d vr, lo, hi;
-      vr << u[0].v, u[1].v;
-      lo << ps.limits.v.lo, ps.limits.v.lo;
-      hi << ps.limits.v.hi, ps.limits.v.hi;
-      const bool active = std::min(min_range[0], min_range[1]) < sc.filter.activation_range;
-      Eigen::Vector4d v = vr.cwiseMax(lo).cwiseMin(hi);
-      bool feasible = true;
-      if (active) {
-        const QpResult<4> qp = solve_box_halfplane_qp<4>(vr, hp.a, hp.b, lo, hi);
-        v = qp.v;
-        feasible = qp.feasible;
-      }
-      for (int i = 0; i < 2; ++i) {
-        u[i].v = v.segment<2>(2 * i);
-        rec.active[i] = active;
-        rec.infeasible[i] = !feasible;
-        rec.constraint_value[i] = hp.a.dot(v) - hp.b;
-      }
-    } else {
-      for (int i = 0; i < 2; ++i) {
-        fcfg[i].params = condition_params_at(sc, i, t);
-        // The estimates the condition is enforced at: one, or every heavy hypothesis of the twin bank.
-        std::array<HypothesisEstimate, TwinEkf::kMaxHypotheses> hyps{};
-        int nh = 1;
-        if (twin_estimate) {
-          nh = bank[i]->hypothesis_count();
-          for (int h = 0; h < nh; ++h)
-            hyps[static_cast<std::size_t>(h)] = {bank[i]->hypothesis(h).state().head<2>(),
-                                                 bank[i]->hypothesis(h).position_covariance(),
-                                                 bank[i]->constraint_weight(h)};
-          const HypothesesFilterOutput fo = filter_velocity_hypotheses(
-              fcfg[i], u[i].v, std::span<const HypothesisEstimate>(hyps.data(), static_cast<std::size_t>(nh)),
-              min_range[i], sc.estimator.twin.constraint_weight);
-          u[i].v = fo.v;
-          rec.active[i] = fo.active;
-          rec.infeasible[i] = fo.active && !fo.feasible;
-          rec.constraint_value[i] = fo.constraint_value;
-          rec.hypotheses[i] = fo.count;
-          nh = fo.count;
-          for (int k = 0; k < fo.count; ++k)
-            hyps[static_cast<std::size_t>(k)].p_hat =
-                bank[i]->hypothesis(fo.hypothesis[static_cast<std::size_t>(k)]).state().head<2>();
-          s.unresolved_steps += (fo.active && fo.count > 1) ? 1 : 0;
-        } else {
-          const FilterOutput fo =
-              filter_velocity(fcfg[i], u[i].v, rec.rel_hat[i].head<2>(), min_range[i], position_covariance(i));
-          u[i].v = fo.v;
-          rec.active[i] = fo.active;
-          rec.infeasible[i] = fo.active && !fo.feasible;
-          rec.constraint_value[i] = fo.constraint_value;
-          rec.hypotheses[i] = 1;
-          hyps[0].p_hat = rec.rel_hat[i].head<2>();
-        }
-        // Thm 6 bookkeeping at the TRUE p (docs/trust.md): the true constraint and the event C̄₁.
-        const ConditionParams<double>& c = fcfg[i].params;
-        const Vec2 p_true = rec.rel_true[i].head<2>();
-        rec.true_constraint_value[i] = -cor1_halfplane<double>(p_true, c).slack(u[i].v);
-        double c1 = std::numeric_limits<double>::infinity();
-        for (int k = 0; k < nh; ++k) {
-          ConditionParams<double> ce = c;
-          ce.gamma = (p_true - hyps[static_cast<std::size_t>(k)].p_hat).norm();
-          c1 = std::min(c1, -prop2_halfplane<double>(hyps[static_cast<std::size_t>(k)].p_hat, ce).slack(u[i].v));
-        }
-        rec.c1_value[i] = c1;
-        if (decentralized && rec.active[i]) {
-          // E Γ₁ at m1 = √(κ tr P), m2 = κ tr P is A κ + B √κ (A, B its m2 and m1 parts); C is Γ₁ at the actual ‖e‖.
-          const double tr = std::max(rec.trace_Ppp[i], 0.0);
-          s.moments.n += 1;
-          s.moments.A += thm6_expected_gamma1(0.0, tr, c);
-          s.moments.B += thm6_expected_gamma1(std::sqrt(tr), 0.0, c);
-          s.moments.C += thm6_gamma1(rec.pos_error[i], c);
-          if (!rec.infeasible[i]) {
-            ++s.checked_steps;
-            s.true_violation_steps += rec.true_constraint_value[i] > 0.0 ? 1 : 0;
-            s.c1_violation_steps += rec.c1_value[i] > 0.0 ? 1 : 0;
-          }
-        }
-      }
-    }
-    for (int i = 0; i < 2; ++i) {
-      rec.v[i] = u[i].v;
-      rec.omega[i] = u[i].omega;
-      s.active_steps += rec.active[i] ? 1 : 0;
-      s.infeasible_steps += rec.infeasible[i] ? 1 : 0;
-    }
-
-    // Plant: exact ZOH integration of the true (disturbed) body twist (§4.4.3).
-    const double dist = sc.disturbance.amplitude * std::sin(sc.disturbance.frequency * k * Ts);
-    for (int i = 0; i < 2; ++i) {
-      Twist2 u_true = u[i];
-      u_true.v += Vec2(dist, dist);
-      pose[i] = integrate_pose(pose[i], u_true, Ts);
-    }
-
-    // Measured velocities ũ_i = u_i + w_i, shared between the robots; EKF predictions.
-    std::array<Twist2, 2> u_meas = u;
-    for (auto& um : u_meas) {
-      um.v.x() += sc.noise.velocity_linear.sample(rng);
-      um.v.y() += sc.noise.velocity_linear.sample(rng);
-      um.omega += sc.noise.velocity_angular.sample(rng);
-    }
-    rec.u_meas = u_meas;
-    if (sink) sink->step(rec, false);
-    if (twin_estimate) {
-      bank[0]->predict(u_meas[0], u_meas[1], Ts);
-      bank[1]->predict(u_meas[1], u_meas[0], Ts);
-    } else if (!offset_estimate) {
-      ekf[0].predict(u_meas[0], u_meas[1], Ts);
-      ekf[1].predict(u_meas[1], u_meas[0], Ts);
-    }
-  }
-
-  s.steps = n_steps;
-  const std::array<Pose2, 2>& final_pose = pose;  // the loop stops before moving past step n_steps
-  bool reached = true;
-  for (int i = 0; i < 2; ++i) {
-    Vec2 target = sc.tasks[i].goal.p;
-    if (sc.controller.kind == ControllerKind::circle) {
-      Vec2 vr;
-      circle_reference(sc.controller, sc.tasks[i], n_steps * Ts, target, vr);
-    }
-    s.final_goal_error[i] = (final_pose[i].p - target).norm();
-    reached = reached && s.final_goal_error[i] <= sc.goal_tolerance;
-    EstimationStats& es = s.estimation[i];
-    es.mean = err[i].mean();
-    es.rms = err[i].rms();
-    es.max = err[i].max();
-    es.p95 = errors[i].quantile(0.95);
-    es.heading_rms = head[i].rms();
-    es.nees_mean = nees[i].mean();
-    if (near_errors[i].count() > 0) {
-      es.near_max = near_errors[i].max();
-      es.near_p95 = near_errors[i].quantile(0.95);
-    }
-  }
-  s.reached_goal = reached;
-  return res;
+RunResult simulate_run(const Scenario& sc, std::uint64_t seed, StepSink* sink, int threads) {
+  return SwarmRun(sc, seed, sink, threads).run();
 }
 
 RunResult simulate_run(const Scenario& sc, std::uint64_t seed, bool record) {
@@ -342,6 +876,9 @@ class NeesRecorder final : public StepSink {
       for (int i = 0; i < 2; ++i) (*nees_)[static_cast<std::size_t>(i)].push_back(rec.nees[static_cast<std::size_t>(i)]);
     if (next_) next_->step(rec, final);
   }
+  void swarm_step(const SwarmStep& st, bool final) override {
+    if (next_) next_->swarm_step(st, final);
+  }
 
  private:
   StepSink* next_;
@@ -352,9 +889,12 @@ class NeesRecorder final : public StepSink {
 /// depend on which thread finished first).
 class CampaignFold {
  public:
-  CampaignFold(const Scenario& sc, int runs) : runs_(runs), with_nees_(sc.estimator.kind != EstimatorKind::offset) {
+  CampaignFold(const Scenario& sc, int runs)
+      : runs_(runs), robots_(robot_count(sc)),
+        with_nees_(sc.estimator.kind != EstimatorKind::offset && robot_count(sc) == 2) {
     CampaignSummary& t = out_.totals;
     t.runs = runs;
+    t.robots = robots_;
     t.min_distance = std::numeric_limits<double>::infinity();
     t.nominal_violation_rate = 0.5 * sc.params.eta;
   }
@@ -373,13 +913,20 @@ class CampaignFold {
     for (const auto& e : s.estimation) {
       t.max_pos_error = std::max(t.max_pos_error, e.max);
       t.max_near_pos_error = std::max(t.max_near_pos_error, e.near_max);
-      t.mean_p95_pos_error += e.p95 / (2.0 * runs_);
-      t.mean_nees += e.nees_mean / (2.0 * runs_);
+      t.mean_p95_pos_error += e.p95 / (static_cast<double>(robots_) * runs_);
+      t.mean_nees += e.nees_mean / (static_cast<double>(robots_) * runs_);
     }
-    const int wrong = s.wrong_basin_steps[0] + s.wrong_basin_steps[1];
+    int wrong = 0;
+    for (const int w : s.wrong_basin_steps) wrong += w;
     t.runs_with_wrong_basin += wrong > 0 ? 1 : 0;
     t.wrong_basin_steps += wrong;
-    t.wrong_basin_near_steps += s.wrong_basin_near_steps[0] + s.wrong_basin_near_steps[1];
+    for (const int w : s.wrong_basin_near_steps) t.wrong_basin_near_steps += w;
+    t.collision_pairs += s.collision_pairs;
+    t.robots_at_goal += s.robots_at_goal;
+    t.runs_with_deadlock += s.deadlocked_robots > 0 ? 1 : 0;
+    t.deadlocked_robots += s.deadlocked_robots;
+    t.over_capacity_steps += s.over_capacity_steps;
+    t.moments_below_set_steps += s.moments_below_set_steps;
     t.unresolved_steps += s.unresolved_steps;
     t.twin_switches += s.twin_switches;
     t.twin_reseeds += s.twin_reseeds;
@@ -411,6 +958,7 @@ class CampaignFold {
 
  private:
   int runs_;
+  int robots_;
   bool with_nees_;
   CampaignResult out_;
   RunningStats all_nees_;

@@ -137,6 +137,12 @@ struct HypothesesFilterOutput {
   bool feasible = true;
 };
 
+/// The hypotheses filter_velocity_hypotheses enforces: every one with weight ≥ `min_weight` and the
+/// heaviest one always, in order, at most kMaxFilterHypotheses; their indices go to `selected`. Returns
+/// how many.
+int select_filter_hypotheses(std::span<const HypothesisEstimate> hypotheses, double min_weight,
+                             std::array<int, kMaxFilterHypotheses>& selected);
+
 /// The filter while the estimate of the other robot has several hypotheses: every hypothesis with
 /// weight ≥ `min_weight` — the heaviest one always — is one neighbour of filter_velocity_neighbours
 /// (share cfg.params.w, range `min_measured_range`): its half-planes and activation rule, one exact QP.

@@ -79,4 +79,11 @@ inline Vec2 offset_relative_position(const RelState& x, double l) {
   return x.head<2>() + l * Vec2(std::cos(x(2)) - 1.0, std::sin(x(2)));
 }
 
+/// The same for offsets l_self (robot 1) and l_other (robot 2) that differ (0 for a holonomic robot):
+/// q₁₂¹ = p₁₂¹ + l_other R(ψ₁₂) e₁ − l_self e₁.
+inline Vec2 offset_relative_position(const RelState& x, double l_self, double l_other) {
+  if (l_self == l_other) return offset_relative_position(x, l_self);
+  return x.head<2>() + Vec2(l_other * std::cos(x(2)) - l_self, l_other * std::sin(x(2)));
+}
+
 }  // namespace relsafe

@@ -4,6 +4,7 @@
 /// noises and disturbances, the filter family, the horizon and the seed — and optional variants
 /// (named sets of overrides, e.g. Corollary 1 vs Proposition 2) run side by side.
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -62,25 +63,67 @@ struct FilterSettings {
   double moment_inflation = 1.0;  ///< Thm 6: κ in E‖e‖² ≈ κ tr P_pp, E‖e‖ ≤ √(κ tr P_pp) (docs/trust.md)
 };
 
+/// How a robot moves: holonomic (the filtered body velocity is applied as is) or a unicycle whose point
+/// `offset` l ahead of the wheel axis is filtered (unicycle.hpp; docs/swarm.md, "Differential-drive robots").
+enum class RobotModelKind { holonomic, unicycle };
+struct RobotModel {
+  RobotModelKind kind = RobotModelKind::holonomic;
+  double offset = 0.0;  ///< l > 0 for a unicycle, 0 for a holonomic robot
+};
+
+/// Robot i's share w_ij of the barrier of the pair (i, j) (indices 0-based), when the scenario lists it.
+struct PairShare {
+  int i = 0, j = 1;
+  double w_ij = 0.5;  ///< and w_ji = 1 − w_ij
+};
+
+/// The swarm side of a scenario (docs/swarm.md): who senses whom, the robots' tags, models and shares,
+/// and the deadlock rule. With two robots and the defaults, the two-robot simulation of the thesis.
+struct SwarmSettings {
+  double sensing_range = std::numeric_limits<double>::infinity();  ///< m; a pair farther apart has no estimator
+  std::vector<TagMatrix> tags;      ///< robot i's own tags (resolved at load: its `tags:` or the set's rule)
+  std::vector<RobotModel> model;    ///< per robot
+  std::vector<PairShare> shares;    ///< pairs whose shares differ from the default rule (pair_share)
+  /// A deadlock: a robot farther than the goal tolerance from its goal whose goal distance has not
+  /// decreased by `deadlock_progress` (m) over `deadlock_time` (s).
+  double deadlock_progress = 0.1;
+  double deadlock_time = 20.0;
+};
+
 struct Scenario {
   std::string name;
   std::string description;
   std::string source;
   std::string variant;  ///< name of the variant this instance is ("" when the scenario has none)
   ParameterSet params;
-  std::array<Pose2, 2> start{};
-  std::array<RobotTask, 2> tasks{};
+  std::vector<Pose2> start;       ///< one per robot (N >= 2), world frame
+  std::vector<RobotTask> tasks;   ///< one per robot
   double start_jitter = 0.0;  ///< uniform ±jitter (m) on each start coordinate, per run (seeded)
   ControllerConfig controller{};
   EstimatorSettings estimator{};
   NoiseSettings noise{};
   DisturbanceSettings disturbance{};
   FilterSettings filter{};
+  SwarmSettings swarm{};
   double duration = 150.0;        ///< s
   double goal_tolerance = 0.25;   ///< m, final distance to goal for `reached_goal`
   int runs = 1;
   std::uint64_t seed = 1;
 };
+
+/// Number of robots N.
+inline int robot_count(const Scenario& sc) { return static_cast<int>(sc.start.size()); }
+/// Which of the parameter set's two robot entries (safety.gamma, sensors.tags1/tags2) robot i takes:
+/// robot 1, 3, 5, ... (1-based) the first, robot 2, 4, ... the second — with two robots, each its own.
+inline int parameter_role(int robot) { return robot % 2; }
+/// Robot i's view of the tags it ranges with robot j: its own tags, then j's (TagLayout's order).
+inline TagLayout pair_layout(const Scenario& sc, int i, int j) {
+  return TagLayout{sc.swarm.tags[static_cast<std::size_t>(i)], sc.swarm.tags[static_cast<std::size_t>(j)]};
+}
+/// w_ij, robot i's share of the pair (i, j)'s barrier: the scenario's `shares:` entry of the pair, else
+/// safety.w of the parameter set, its first entry for the robot of the lower index (the two-robot case:
+/// each robot its own entry).
+double pair_share(const Scenario& sc, int i, int j);
 
 /// Most steps of one simulated run (duration / Ts): a run records every step.
 inline constexpr long long kMaxStepsPerRun = 10'000'000;

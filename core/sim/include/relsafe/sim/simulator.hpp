@@ -1,17 +1,23 @@
 #pragma once
 /// @file simulator.hpp
-/// Closed-loop simulation of the two robots, decentralized as in the thesis: each robot runs its own
-/// EKF on its own range measurements and its own safety filter on its own estimate (Fig. 2.1, §4.4).
+/// Closed-loop simulation of N >= 2 robots, decentralized as in the thesis: each robot keeps one relative
+/// estimator per neighbour within its sensing range, on its own range measurements, and runs one safety
+/// filter on its own estimates (Fig. 2.1, §4.4; docs/swarm.md). With two robots it is the thesis's
+/// two-robot simulation, bit for bit.
 ///
-/// Per step k (period T_s): ranges are measured at the true state, each EKF updates, each robot's
-/// nominal controller (own-state feedback, possibly noisy) gives u_ref, its filter gives u_k, the
-/// plants move exactly under the zero-order hold (plus any disturbance), and each EKF predicts with
-/// the noisy measured velocities ũ_k of both robots. A campaign runs independent seeded runs in
-/// parallel; its results do not depend on the thread count.
+/// Per step k (period T_s): estimators are created for the neighbours that came within the sensing range
+/// (and dropped for those that left), ranges are measured at the true state, each estimator updates, each
+/// robot's nominal controller (own-state feedback, possibly noisy) gives u_ref, its filter gives u_k (one
+/// QP with one half-plane per active neighbour), the plants move exactly under the zero-order hold (plus
+/// any disturbance), and each estimator predicts with the noisy measured velocities ũ_k of its two robots.
+/// Random numbers come from one stream per run in a fixed order (docs/swarm.md, "Random numbers"), drawn
+/// before each phase is computed, so that a run's results do not depend on the threads it uses; a
+/// campaign runs independent seeded runs in parallel, its results do not depend on the thread count.
 #include <array>
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "relsafe/sim/consistency.hpp"
@@ -19,6 +25,8 @@
 
 namespace relsafe {
 
+/// The two-robot view of a step (robots 1 and 2 and their estimates of each other): what the two-robot
+/// files (runs/run_NNN.csv, the UWB log) hold. Produced for two-robot scenarios only.
 struct StepRecord {
   double t = 0.0;
   std::array<Pose2, 2> pose{};         ///< world poses
@@ -77,20 +85,56 @@ struct MomentSums {
 /// equal the actual ΣΓ₁ (the root of A s² + B s = C, κ = s²), floored at 1; 1 when there is no data.
 double calibrated_moment_inflation(const MomentSums& s);
 
+/// One robot in a step of any swarm (the long per-run file, docs/simulate.md).
+struct RobotStep {
+  Pose2 pose{};                ///< world pose (of the wheel axis for a unicycle)
+  Vec2 v_ref = Vec2::Zero();   ///< nominal body-frame velocity (of the offset point for a unicycle)
+  Vec2 v = Vec2::Zero();       ///< filtered body-frame velocity (idem)
+  double forward = 0.0;        ///< applied forward speed v (a unicycle; v.x() for a holonomic robot)
+  double omega = 0.0;          ///< applied yaw rate
+  int neighbours = 0;          ///< neighbours within the sensing range (estimators kept)
+  int enforced = 0;            ///< half-planes the filter enforced
+  bool active = false;
+  bool infeasible = false;
+  double constraint_value = 0.0;  ///< largest aᵀv − b over the neighbours' half-planes at the applied v
+  double nearest = 0.0;        ///< true centre distance to the nearest other robot
+  double max_pos_error = 0.0;  ///< largest ‖p − p̂‖ over its estimates
+  double goal_error = 0.0;     ///< distance of the controlled point to its goal
+  bool stalled = false;        ///< no progress towards the goal for the deadlock time (a deadlock)
+};
+
+/// A step of the swarm: every robot, and the pair closest to each other.
+struct SwarmStep {
+  double t = 0.0;
+  double min_distance = 0.0;   ///< smallest true centre distance over the pairs
+  int closest_pair[2] = {0, 1};
+  int colliding_pairs = 0;     ///< pairs closer than their collision distance this step
+  std::span<const RobotStep> robots;
+};
+
 struct RunSummary {
   std::uint64_t seed = 0;
   int steps = 0;
-  double min_distance = 0.0;
+  int robots = 2;
+  double min_distance = 0.0;       ///< smallest true centre distance over the pairs and the run
   double min_distance_time = 0.0;
-  int collision_steps = 0;   ///< steps with ‖p‖ < 2R
+  int collision_steps = 0;   ///< steps with a pair closer than its collision distance (2R for holonomic robots)
   int infeasible_steps = 0;  ///< robot-steps where the QP had no admissible solution
   int active_steps = 0;      ///< robot-steps where the filter was active
-  bool reached_goal = false;
-  std::array<double, 2> final_goal_error{};
-  std::array<EstimationStats, 2> estimation{};
+  bool reached_goal = false;  ///< every robot within goal_tolerance of its goal at the end
+  std::vector<double> final_goal_error;
+  std::vector<EstimationStats> estimation;  ///< per robot, over its estimates of all its neighbours
+  // Swarm (docs/simulate.md, "Swarm metrics")
+  std::vector<double> pair_min_distance;  ///< per unordered pair (i < j, pair_index order), over the run
+  int collision_pairs = 0;     ///< pairs that came closer than their collision distance at least once
+  int robots_at_goal = 0;
+  std::vector<double> deadlock_time;  ///< per robot: when its deadlock began (s), −1 when none
+  int deadlocked_robots = 0;
+  int over_capacity_steps = 0;  ///< robot-steps with more active neighbours than the QP takes (kMaxQpHalfPlanes)
+  int moments_below_set_steps = 0;  ///< Thm 6 robot-steps that used moments below the set's (m1, m2) (docs/trust.md)
   // Trust (docs/trust.md)
-  std::array<int, 2> wrong_basin_steps{};       ///< steps whose estimate is in the wrong basin, per robot
-  std::array<int, 2> wrong_basin_near_steps{};  ///< of those, while the true distance is below the activation range
+  std::vector<int> wrong_basin_steps;       ///< steps whose estimate is in the wrong basin, per robot
+  std::vector<int> wrong_basin_near_steps;  ///< of those, while the true distance is below the activation range
   double first_wrong_basin_time = -1.0;         ///< s; −1 when never
   int unresolved_steps = 0;  ///< robot-steps the filter enforced more than one hypothesis (twin_ekf)
   int twin_switches = 0;     ///< changes of the dominant hypothesis (twin_ekf), both robots
@@ -107,20 +151,29 @@ struct RunResult {
   std::vector<StepRecord> steps;  ///< empty unless recorded (simulate_run with record = true)
 };
 
+/// Index of the unordered pair (i, j), i ≠ j, among the N(N − 1)/2 pairs ordered (0,1), (0,2), ..., (1,2), ...
+inline std::size_t pair_index(int i, int j, int n) {
+  if (i > j) std::swap(i, j);
+  return static_cast<std::size_t>(i) * static_cast<std::size_t>(2 * n - i - 1) / 2 + static_cast<std::size_t>(j - i - 1);
+}
+
 /// Receives a run's steps as simulate_run produces them, so that nothing has to be kept: the memory
 /// of a run does not grow with its steps (docs/simulate.md, "Memory").
 class StepSink {
  public:
   virtual ~StepSink() = default;
-  /// Once, before the first step: each EKF's prior x̂_{0/−1}.
+  /// Once, before the first step (two robots): each EKF's prior x̂_{0/−1}.
   virtual void begin(const std::array<RelState, 2>& initial_estimate) { (void)initial_estimate; }
   /// Steps k = 0..steps in order, each complete (with the input applied over [t_k, t_{k+1}));
-  /// `final` marks the last, the final state, which has no input.
-  virtual void step(const StepRecord& rec, bool final) = 0;
+  /// `final` marks the last, the final state, which has no input. Two-robot scenarios only.
+  virtual void step(const StepRecord& rec, bool final) { (void)rec, (void)final; }
+  /// The same steps for any N, every robot (called before step() for two robots).
+  virtual void swarm_step(const SwarmStep& st, bool final) { (void)st, (void)final; }
 };
 
 /// One closed-loop run with its own seed; each step goes to `sink` (may be null) as it is produced.
-RunResult simulate_run(const Scenario& sc, std::uint64_t seed, StepSink* sink);
+/// `threads` > 1 shares each step's robots among that many threads; the results are the same bits.
+RunResult simulate_run(const Scenario& sc, std::uint64_t seed, StepSink* sink, int threads = 1);
 /// The same, keeping every step in RunResult::steps when `record` (memory grows with the steps).
 RunResult simulate_run(const Scenario& sc, std::uint64_t seed, bool record = true);
 
@@ -151,6 +204,14 @@ struct CampaignSummary {
   double mean_min_distance = 0.0;
   double max_pos_error = 0.0;      ///< largest ‖e‖ seen by either robot over whole runs
   double max_near_pos_error = 0.0; ///< largest ‖e‖ while within the activation range: the empirical γ
+  // Swarm (docs/simulate.md, "Swarm metrics")
+  int robots = 2;
+  int collision_pairs = 0;         ///< summed over runs
+  int robots_at_goal = 0;          ///< robot-runs
+  int runs_with_deadlock = 0;
+  int deadlocked_robots = 0;       ///< robot-runs
+  int over_capacity_steps = 0;
+  int moments_below_set_steps = 0;
   double mean_p95_pos_error = 0.0;
   double mean_nees = 0.0;
   // Trust (docs/trust.md)
