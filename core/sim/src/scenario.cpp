@@ -93,12 +93,13 @@ void generate_swarm(const Field& f, Scenario& sc) {
       center = Vec2(c[0], c[1]);
     }
     for (std::size_t k = 0; k < N; ++k) {
-      // Robot k at angle 2πk/N facing the centre; its goal is the antipode, same heading.
+      // Robot k at angle 2πk/N, heading along the circle (tag lines along the body x axis lie across the
+      // line to the robot opposite, as in §4.4.2); its goal is the antipode, same heading.
       const double th = 2.0 * std::numbers::pi * static_cast<double>(k) / static_cast<double>(N);
       const Vec2 u(std::cos(th), std::sin(th));
-      const double facing = wrap_angle(th + std::numbers::pi);
-      sc.start[k] = Pose2{center + radius * u, facing};
-      sc.tasks[k].goal = Pose2{center - radius * u, facing};
+      const double heading = wrap_angle(th + 0.5 * std::numbers::pi);
+      sc.start[k] = Pose2{center + radius * u, heading};
+      sc.tasks[k].goal = Pose2{center - radius * u, heading};
     }
   } else if (layout == "random_swap") {
     f.allow_keys({"layout", "count", "region", "seed", "spacing", "tags", "model"});
@@ -116,16 +117,18 @@ void generate_swarm(const Field& f, Scenario& sc) {
     const Field sd = f.child("seed");
     const long long seed = sd.present() ? sd.integer() : 1;
     if (seed < 0) sd.fail("an integer >= 0");
-    // Starts: uniform in the region, a draw kept when it is `spacing` away from every kept one; goals:
-    // the starts along one random cycle (every robot moves, to another robot's start).
+    // Starts: uniform in the region with a uniform heading, a draw kept when it is `spacing` away from every
+    // kept one; goals: the starts along one random cycle (every robot moves, to another robot's start,
+    // keeping its heading).
     Rng rng(static_cast<std::uint64_t>(seed));
     const long long max_draws = 1000LL * n;
     std::size_t placed = 0;
     for (long long draw = 0; placed < N && draw < max_draws; ++draw) {
       const Vec2 q(rng.uniform(box[0][0], box[0][1]), rng.uniform(box[1][0], box[1][1]));
+      const double heading = rng.uniform(-std::numbers::pi, std::numbers::pi);
       bool ok = true;
       for (std::size_t k = 0; k < placed && ok; ++k) ok = (sc.start[k].p - q).norm() >= spacing;
-      if (ok) sc.start[placed++] = Pose2{q, 0.0};
+      if (ok) sc.start[placed++] = Pose2{q, heading};
     }
     if (placed < N)
       reg.fail(fmt::format("a region where {} robots fit {:g} m apart ({} placed in {} draws)", n, spacing, placed,
@@ -134,7 +137,8 @@ void generate_swarm(const Field& f, Scenario& sc) {
     for (std::size_t k = 0; k < N; ++k) order[k] = k;
     for (std::size_t k = N - 1; k > 0; --k)
       std::swap(order[k], order[static_cast<std::size_t>(rng.uniform01() * static_cast<double>(k + 1)) % (k + 1)]);
-    for (std::size_t k = 0; k < N; ++k) sc.tasks[order[k]].goal = sc.start[order[(k + 1) % N]];
+    for (std::size_t k = 0; k < N; ++k)
+      sc.tasks[order[k]].goal = Pose2{sc.start[order[(k + 1) % N]].p, sc.start[order[k]].psi};
   } else {
     f.child("layout").fail("one of circle_swap, random_swap");
   }

@@ -277,7 +277,6 @@ struct Robot {
   RunningStats err, head, nees;
   double progress_ref = std::numeric_limits<double>::infinity();  ///< goal error at the last progress
   double progress_time = 0.0;
-  double deadlock_time = -1.0;
 };
 
 class SwarmRun {
@@ -712,7 +711,6 @@ class SwarmRun {
       }
       r.out.stalled = sc_.controller.kind != ControllerKind::circle &&  // a moving reference: no deadlock rule
                       t_ - r.progress_time >= sc_.swarm.deadlock_time - 1e-9 * Ts_;
-      if (r.deadlock_time < 0.0 && r.out.stalled) r.deadlock_time = r.progress_time;
       Twist2 u_true = r.u;
       if (r.model.kind == RobotModelKind::unicycle) u_true.v.x() += dist;  // on the forward speed
       else u_true.v += Vec2(dist, dist);
@@ -790,8 +788,9 @@ class SwarmRun {
       const bool at_goal = s.final_goal_error[i] <= sc_.goal_tolerance;
       reached = reached && at_goal;
       s.robots_at_goal += at_goal ? 1 : 0;
-      s.deadlock_time[i] = r.deadlock_time;
-      s.deadlocked_robots += r.deadlock_time >= 0.0 ? 1 : 0;
+      // Deadlocked: stalled away from the goal at the end of the run (since its last progress).
+      s.deadlock_time[i] = !at_goal && r.out.stalled ? r.progress_time : -1.0;
+      s.deadlocked_robots += s.deadlock_time[i] >= 0.0 ? 1 : 0;
       EstimationStats& es = s.estimation[i];
       es.mean = r.err.mean();
       es.rms = r.err.rms();
