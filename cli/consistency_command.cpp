@@ -157,6 +157,10 @@ int run_consistency(const ConsistencyOptions& opt) {
   load.overrides = opt.overrides;
   load.only_variant = opt.variant;
   std::vector<Scenario> scenarios = load_scenario(opt.scenario, load);
+  if (robot_count(scenarios.front()) != 2)  // the per-step ANEES is that of the pair's two estimators
+    throw InputError(opt.scenario, "robots",
+                     fmt::format("expected a two-robot scenario for consistency (got {} robots)",
+                                 robot_count(scenarios.front())));
   for (Scenario& sc : scenarios) {
     if (opt.runs) sc.runs = *opt.runs;
     if (opt.seed) sc.seed = *opt.seed;

@@ -397,6 +397,24 @@ std::vector<std::string> write_figures(const fs::path& dir, const std::vector<Va
   const char* colors[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"};
   auto color = [&](int i) { return std::string(colors[i % 6]); };
   auto run0 = [&](const VariantResult& v) { return gp_quote(fig_path(v.dir_name, "runs/run_000.csv")); };
+  // A histogram of the distances in column 3 of each variant's `file`, bins of `binw`, 2R dashed.
+  auto distance_histogram = [&](const char* name, const char* xlabel, const char* ylabel, const std::string& title,
+                                double binw, const std::string& file) {
+    std::ostringstream g;
+    g << fmt::format("set xlabel '{}'\nset ylabel '{}'\nset style fill transparent solid 0.5\n", xlabel, ylabel);
+    g << fmt::format("set title {} noenhanced\n", gp_quote(sc0.name + title));
+    g << fmt::format("binw = {:g}\nbin(x) = binw*floor(x/binw) + binw/2\nset boxwidth binw\nset yrange [0:*]\n", binw);
+    g << fmt::format("set arrow from {0:g}, graph 0 to {0:g}, graph 1 nohead dt 2 lw 2 lc rgb 'black'\n", two_R);
+    g << "plot ";
+    for (int i = 0; i < nv; ++i) {
+      const VariantResult& v = variants[static_cast<std::size_t>(i)];
+      g << (i ? ", " : "")
+        << fmt::format("{} skip 1 using (bin($3)):(1.0) smooth frequency with boxes lc rgb '{}' title {} noenhanced",
+                       gp_quote(fig_path(v.dir_name, file)), color(i), gp_quote(v.dir_name));
+    }
+    g << "\n";
+    if (render_gnuplot(dir, name, g.str(), 900, 600)) made.push_back(std::string(name) + ".png");
+  };
 
   // The figures of the time series need run 0's CSV (none with --series 0); long runs are plotted
   // with a stride (plot_stride).
@@ -525,7 +543,7 @@ std::vector<std::string> write_figures(const fs::path& dir, const std::vector<Va
       g << "\n";
     }
     g << "unset multiplot\n";
-    if (render_gnuplot(dir, "swarm_trajectories", g.str(), 640 * nv + 80, 700)) made.push_back("swarm_trajectories.png");
+    if (render_gnuplot(dir, "swarm_trajectories", g.str(), std::max(1000, 640 * nv + 80), 700)) made.push_back("swarm_trajectories.png");
 
     std::ostringstream d;
     d << "set xlabel 't [s]'\nset ylabel 'min_{i<j} |p_i - p_j| [m]'\nset key top right\nset yrange [0:*]\n";
@@ -540,40 +558,14 @@ std::vector<std::string> write_figures(const fs::path& dir, const std::vector<Va
     d << "\n";
     if (render_gnuplot(dir, "min_pairwise_distance", d.str(), 1000, 600)) made.push_back("min_pairwise_distance.png");
 
-    std::ostringstream h;
-    h << "set xlabel 'min_t |p_i - p_j| [m]'\nset ylabel 'pairs'\nset style fill transparent solid 0.5\n";
-    h << fmt::format("set title {} noenhanced\n",
-                     gp_quote(sc0.name + ": minimum distance of every pair (run 0; 2R dashed)"));
-    h << "binw = 0.1\nbin(x) = binw*floor(x/binw) + binw/2\nset boxwidth binw\nset yrange [0:*]\n";
-    h << fmt::format("set arrow from {0:g}, graph 0 to {0:g}, graph 1 nohead dt 2 lw 2 lc rgb 'black'\n", two_R);
-    h << "plot ";
-    for (int i = 0; i < nv; ++i) {
-      const VariantResult& v = variants[static_cast<std::size_t>(i)];
-      h << (i ? ", " : "")
-        << fmt::format("{} skip 1 using (bin($3)):(1.0) smooth frequency with boxes lc rgb '{}' title {} noenhanced",
-                       gp_quote(fig_path(v.dir_name, "runs/run_000_pairs.csv")), color(i), gp_quote(v.dir_name));
-    }
-    h << "\n";
-    if (render_gnuplot(dir, "pair_min_distance_hist", h.str(), 900, 600)) made.push_back("pair_min_distance_hist.png");
+    distance_histogram("pair_min_distance_hist", "min_t |p_i - p_j| [m]", "pairs",
+                       ": minimum distance of every pair (run 0; 2R dashed)", 0.1, "runs/run_000_pairs.csv");
   }
 
   // Monte Carlo histogram of per-run minimum distance.
-  if (variants.front().campaign.totals.runs > 1) {
-    std::ostringstream g;
-    g << "set xlabel 'min_t |p_{12}| [m]'\nset ylabel 'runs'\nset style fill transparent solid 0.5\n";
-    g << fmt::format("set title {} noenhanced\n", gp_quote(sc0.name + ": minimum true distance per run (2R dashed)"));
-    g << "binw = 0.02\nbin(x) = binw*floor(x/binw) + binw/2\nset boxwidth binw\nset yrange [0:*]\n";
-    g << fmt::format("set arrow from {0:g}, graph 0 to {0:g}, graph 1 nohead dt 2 lw 2 lc rgb 'black'\n", two_R);
-    g << "plot ";
-    for (int i = 0; i < nv; ++i) {
-      const VariantResult& v = variants[static_cast<std::size_t>(i)];
-      g << (i ? ", " : "")
-        << fmt::format("{} skip 1 using (bin($3)):(1.0) smooth frequency with boxes lc rgb '{}' title {} noenhanced",
-                       gp_quote(fig_path(v.dir_name, "runs.csv")), color(i), gp_quote(v.dir_name));
-    }
-    g << "\n";
-    if (render_gnuplot(dir, "min_distance_hist", g.str(), 900, 600)) made.push_back("min_distance_hist.png");
-  }
+  if (variants.front().campaign.totals.runs > 1)
+    distance_histogram("min_distance_hist", "min_t |p_{12}| [m]", "runs", ": minimum true distance per run (2R dashed)",
+                       0.02, "runs.csv");
   return made;
 }
 

@@ -80,4 +80,11 @@ bad "robot without tags" "robots[1].tags" --set 'robots=[{start: [0, 0, 0]}, {st
 check "--log on a swarm: exit 2" test $? -eq 2
 check "--log on a swarm: nothing written" test ! -e "$work/bad"
 
+"$bin" consistency "$s8" --runs 2 --out "$work/bad" 2> "$work/err.txt"
+check "consistency on a swarm: exit 2" test $? -eq 2
+check "consistency on a swarm: nothing written" test ! -e "$work/bad"
+"$bin" simulate "$s8" --set swarm.count=300 --set 'swarm.radius=60' --set 'sensing=null' --out "$work/bad" -q 2> "$work/err.txt"
+check "300 robots without a sensing range: exit 2" test $? -eq 2
+check "300 robots without a sensing range: names sensing.range" contains "$work/err.txt" "sensing.range"
+
 finish swarm_cli

@@ -11,23 +11,16 @@
 #include "relsafe/sim/input_error.hpp"
 #include "relsafe/sim/scenario.hpp"
 #include "relsafe/sim/simulator.hpp"
+#include "relsafe/testing/bundled.hpp"
 
 namespace relsafe {
 namespace {
 
-const char* kParams = R"(
-params:
-  name: test
-  safety: {R: 0.5, alpha: 0.5, w: [0.5, 0.5], gamma: [0.3, 0.3], kb: 0.7072, eta: 0.5,
-           iss: {M: 0.1, Mdot: 0.0}, moments: {m1: 0.125, m2: 0.02}}
-  inputs: {v_box: [[-0.5, 0.5], [-0.5, 0.5]], omega: [-0.15, 0.15]}
-  domain: {rho_max: 8.0}
-  sensors: {tags1: [[0.2, 0.0], [-0.2, 0.0]], tags2: [[0.2, 0.0], [-0.2, 0.0]],
-            range_noise: {kind: uniform, half_width: 0.5}}
-)";
+/// The parameter set of §4.4 (R = 0.5 m, two tags per robot on its body x axis).
+std::string params_line() { return "params: " + testing::example_path("params/thesis-4.4.yaml") + "\n"; }
 
 Scenario one(const std::string& body, const std::string& name = "swarm_test.yaml") {
-  return parse_scenario(std::string(kParams) + body, name).front();
+  return parse_scenario(params_line() + body, name).front();
 }
 
 /// Every step of every robot, kept.
@@ -299,6 +292,8 @@ TEST(SwarmScenario, BadInputIsRefusedWithTheKey) {
   refused("swarm: {layout: circle_swap, count: 8, radius: 3}\nfilter: {family: centralized}\n", "filter.family",
           "two-robot");
   refused("robots: [{start: [0, 0, 0]}, {start: [3, 0, 0]}]\nsensing: {range: 4}\n", "sensing.range", "inf");
+  refused("swarm: {layout: random_swap, count: 300, region: [[-60, 60], [-60, 60]]}\n", "sensing.range",
+          "finite sensing range");
   refused("robots: [{start: [0, 0, 0]}, {start: [3, 0, 0]}]\nswarm: {layout: circle_swap, count: 8, radius: 3}\n",
           "swarm", "either");
 }

@@ -47,6 +47,7 @@ NoiseModel read_velocity_part(const Field& f, const char* key, NoiseModel::Kind 
 }
 
 constexpr int kMaxRobots = 1000;
+constexpr std::size_t kMaxRobotsWithoutRange = 200;
 
 /// `holonomic`, or {kind: holonomic | unicycle, offset: l} with 0 < l < R (the barrier's R = ρ + l).
 RobotModel read_model(const Field& f, double R) {
@@ -206,6 +207,12 @@ void read_robots(const Field& r, Scenario& sc) {
     if (N == 2 && std::isfinite(sc.swarm.sensing_range))
       range.fail("inf for two robots (they always sense each other; the two-robot files hold the pair at every step)");
   }
+  // Every robot keeps an estimator per neighbour in range: all N − 1 of them without a sensing range.
+  if (N > kMaxRobotsWithoutRange && !std::isfinite(sc.swarm.sensing_range))
+    r.child("sensing").child("range").fail(
+        fmt::format("a finite sensing range for more than {} robots (got {} robots; each keeps an estimator per "
+                    "neighbour in range)",
+                    kMaxRobotsWithoutRange, N));
   if (const Field sh = r.child("shares"); sh.present()) {
     if (!sh.node.IsSequence()) sh.fail("a list of {pair: [i, j], w: [w_ij, w_ji]} (robots numbered from 1)");
     for (std::size_t k = 0; k < sh.node.size(); ++k) {

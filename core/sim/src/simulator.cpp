@@ -298,7 +298,7 @@ class SwarmRun {
     for (std::size_t i = 0; i < N; ++i) {
       Robot& r = robots_[i];
       r.pose = sc.start[i];
-      r.model = sc.swarm.model[i];
+      r.model = robot_model(sc, static_cast<int>(i));
       r.pairs.reserve(N - 1);
       r.filter_in.reserve((N - 1) * kMaxFilterHypotheses);
       r.halfplanes.reserve((N - 1) * kMaxFilterHypotheses);

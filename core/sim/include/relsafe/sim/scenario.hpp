@@ -96,8 +96,8 @@ struct Scenario {
   std::string source;
   std::string variant;  ///< name of the variant this instance is ("" when the scenario has none)
   ParameterSet params;
-  std::vector<Pose2> start;       ///< one per robot (N >= 2), world frame
-  std::vector<RobotTask> tasks;   ///< one per robot
+  std::vector<Pose2> start = std::vector<Pose2>(2);        ///< one per robot (N >= 2), world frame
+  std::vector<RobotTask> tasks = std::vector<RobotTask>(2);  ///< one per robot
   double start_jitter = 0.0;  ///< uniform ±jitter (m) on each start coordinate, per run (seeded)
   ControllerConfig controller{};
   EstimatorSettings estimator{};
@@ -116,10 +116,19 @@ inline int robot_count(const Scenario& sc) { return static_cast<int>(sc.start.si
 /// Which of the parameter set's two robot entries (safety.gamma, sensors.tags1/tags2) robot i takes:
 /// robot 1, 3, 5, ... (1-based) the first, robot 2, 4, ... the second — with two robots, each its own.
 inline int parameter_role(int robot) { return robot % 2; }
-/// Robot i's view of the tags it ranges with robot j: its own tags, then j's (TagLayout's order).
-inline TagLayout pair_layout(const Scenario& sc, int i, int j) {
-  return TagLayout{sc.swarm.tags[static_cast<std::size_t>(i)], sc.swarm.tags[static_cast<std::size_t>(j)]};
+/// Robot i's own tags: its entry of swarm.tags, or (a scenario built in code without one) the parameter
+/// set's by parameter_role.
+inline const TagMatrix& robot_tags(const Scenario& sc, int i) {
+  if (static_cast<std::size_t>(i) < sc.swarm.tags.size()) return sc.swarm.tags[static_cast<std::size_t>(i)];
+  return parameter_role(i) == 0 ? sc.params.tags1 : sc.params.tags2;
 }
+/// Robot i's model (holonomic unless swarm.model says otherwise).
+inline RobotModel robot_model(const Scenario& sc, int i) {
+  return static_cast<std::size_t>(i) < sc.swarm.model.size() ? sc.swarm.model[static_cast<std::size_t>(i)]
+                                                             : RobotModel{};
+}
+/// Robot i's view of the tags it ranges with robot j: its own tags, then j's (TagLayout's order).
+inline TagLayout pair_layout(const Scenario& sc, int i, int j) { return TagLayout{robot_tags(sc, i), robot_tags(sc, j)}; }
 /// w_ij, robot i's share of the pair (i, j)'s barrier: the scenario's `shares:` entry of the pair, else
 /// safety.w of the parameter set, its first entry for the robot of the lower index (the two-robot case:
 /// each robot its own entry).
