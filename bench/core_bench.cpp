@@ -117,9 +117,11 @@ BENCHMARK(BM_EkfStep)
     ->Args({6, 0})->Args({6, 2})->Args({6, 3})->Args({6, 4})->Args({6, 5});
 
 // One closed-loop step of the §4.4.2 scenario (both robots: measurement, 2 EKF updates and
-// predictions, 2 controllers, 2 filters, plants), from a full run divided by its step count.
+// predictions, 2 controllers, 2 filters, plants), from a full run divided by its step count; /0 with
+// the thesis's EKF (the scenario's), /1 with the recommended EkfConfig::continuous_time.
 void BM_ClosedLoopStep(benchmark::State& state) {
-  const Scenario sc = load_scenario(example("scenarios/s442_cor1_vs_prop2.yaml"))[1];
+  Scenario sc = load_scenario(example("scenarios/s442_cor1_vs_prop2.yaml"))[1];
+  if (state.range(0) == 1) sc.estimator.ekf = EkfConfig::continuous_time({{{6.25e-4, 6.25e-4}, {6.25e-4, 6.25e-4}}});
   std::uint64_t seed = 1;
   int steps = 0;
   for (auto _ : state) {
@@ -131,7 +133,7 @@ void BM_ClosedLoopStep(benchmark::State& state) {
   state.counters["time_per_step"] =
       benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_ClosedLoopStep)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ClosedLoopStep)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // The 100-run Monte Carlo of §5.2 (600 steps each), on 1 and 2 threads, summaries only or with every
 // step handed to a sink (as `relsafe simulate` streams its time series).

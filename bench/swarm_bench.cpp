@@ -3,6 +3,9 @@
 // neighbours). BM_SwarmFilterStep/N: one whole-swarm step of the safety filters — for every robot, the
 // estimates of its neighbours (the truth: no estimator) and filter_velocity_neighbours over them — with the
 // neighbour lists given; BM_NeighbourSearch/N: the lists themselves (NeighbourGrid::build). One core.
+// BM_SwarmClosedLoopStep/N/threads: one step of the N-robot simulator (neighbours, an EKF per neighbour
+// within the 4 m sensing range, one filter per robot, plants) on a random swap at the density of
+// examples/scenarios/swarm50_random_swap.yaml (8 m² per robot), from a run divided by its steps.
 // Run: build/<dir>/bench/swarm_bench (numbers in docs/performance.md).
 #include <benchmark/benchmark.h>
 
@@ -13,6 +16,8 @@
 #include "relsafe/core/random.hpp"
 #include "relsafe/core/safety_filter.hpp"
 #include "relsafe/sim/neighbour_grid.hpp"
+#include "relsafe/sim/scenario.hpp"
+#include "relsafe/sim/simulator.hpp"
 
 namespace {
 using namespace relsafe;
@@ -113,5 +118,46 @@ void BM_NeighbourSearch(benchmark::State& state) {
   state.counters["pairs"] = static_cast<double>(grid.pair_count());
 }
 BENCHMARK(BM_NeighbourSearch)->Arg(2)->Arg(20)->Arg(100)->Arg(1000);
+
+/// A random swap of n robots at 8 m² per robot (two robots: the §4.4.2 pair), §4.4.2 noise, 20 s.
+Scenario swarm_scenario(int n) {
+  const double half = 0.5 * std::sqrt(8.0 * n);
+  const std::string robots =
+      n == 2 ? "robots:\n  - {start: [0.1, 3.0, 0.0], goal: [0.0, -3.0, 0.0]}\n"
+               "  - {start: [0.0, -3.0, 3.141592653589793], goal: [0.0, 3.0, 3.141592653589793]}\n"
+             : "swarm: {layout: random_swap, count: " + std::to_string(n) + ", region: [[" + std::to_string(-half) +
+                   ", " + std::to_string(half) + "], [" + std::to_string(-half) + ", " + std::to_string(half) +
+                   "]], spacing: 1.5, seed: 7}\nsensing: {range: 4.0}\n";
+  return parse_scenario("params: " RELSAFE_SOURCE_DIR "/examples/params/thesis-4.4.yaml\n" + robots + R"(
+controller: {kind: proportional, Kp: 0.05}
+estimator: {Ts: 0.25, Q: 0.0025, V: 0.01, P0: 0.1, init: {kind: sampled}}
+noise: {velocity: {kind: uniform, linear: 0.05, angular: 0.05}}
+filter: {family: prop2, activation_range: 2.0}
+simulation: {duration: 20}
+)",
+                        "bench").front();
+}
+
+void BM_SwarmClosedLoopStep(benchmark::State& state) {
+  const Scenario sc = swarm_scenario(static_cast<int>(state.range(0)));
+  const int threads = static_cast<int>(state.range(1));
+  std::uint64_t seed = 1;
+  int steps = 0;
+  for (auto _ : state) {
+    const RunResult r = simulate_run(sc, seed++, nullptr, threads);
+    steps += r.summary.steps;
+    benchmark::DoNotOptimize(r.summary.min_distance);
+  }
+  state.counters["time_per_step"] =
+      benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_SwarmClosedLoopStep)
+    ->Args({2, 1})
+    ->Args({20, 1})
+    ->Args({100, 1})
+    ->Args({20, 2})
+    ->Args({100, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace
