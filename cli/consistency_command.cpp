@@ -173,7 +173,7 @@ int run_consistency(const ConsistencyOptions& opt) {
   std::vector<VariantConsistency> results;
   for (const Scenario& sc : scenarios) {
     VariantConsistency v;
-    v.name = sc.variant.empty() ? std::string(family_name(sc.filter.family)) : sc.variant;
+    v.name = variant_name(sc);
     v.scenario = sc;
     v.before = campaign(sc, sc.runs, sc.seed, opt.threads, v.name, progress);
     if (opt.calibrate) {

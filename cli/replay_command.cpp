@@ -16,6 +16,7 @@
 #include "plot.hpp"
 #include "relsafe/sim/input_error.hpp"
 #include "relsafe/sim/replay.hpp"
+#include "relsafe/sim/summary_json.hpp"
 #include "streamed_file.hpp"
 #include "relsafe/version.hpp"
 
@@ -99,8 +100,6 @@ class ReplayFiles final : public ReplayStepSink {
   long long rows_ = 0, stride_ = 1;
   std::vector<std::pair<long long, std::string>> kept_;
 };
-
-nlohmann::json number_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
 
 std::vector<std::string> figures(const fs::path& dir, const ReplayReport& rep, const ReplayCliOptions& o,
                                  const std::string& csv) {
@@ -194,21 +193,10 @@ ReplayOptions replay_options(const ReplayCliOptions& o) {
 
 int run_replay(const ReplayCliOptions& o) {
   ReplayOptions ro = replay_options(o);
-  std::string params_path = o.params;
-  if (params_path.empty()) {
-    const std::string ref = uwb_log_params_file(o.log);
-    if (ref.empty())
-      throw InputError(o.log, "params", "expected --params PARAMS.yaml (the log has no '# params:' line)");
-    const fs::path p = fs::path(ref).is_absolute() ? fs::path(ref) : fs::path(o.log).parent_path() / ref;
-    params_path = p.lexically_normal().string();
-  }
+  const std::string params_path = replay_parameter_file(o.log, o.params, "--params");
   const ParameterSet ps = load_parameter_set(params_path);
   UwbLogReader log(o.log, ps);
-  // Each setting from the option, else the log's header (validated there), else the default.
-  ro.ekf.Q = o.Q.value_or(log.header().Q.value_or(0.0025)) * Mat6::Identity();
-  ro.ekf.range_variance = o.V.value_or(log.header().V.value_or(0.01));
-  ro.ekf.beta = o.beta.value_or(log.header().beta.value_or(0.0));
-  ro.P0 = o.P0.value_or(log.header().P0.value_or(0.1)) * Mat3::Identity();
+  set_replay_estimator(ro, log.header(), ReplayEstimatorChoice{o.Q, o.V, o.P0, o.beta});
 
   StagedOutputDir out(o.out, "--out", "replay");
   ReplayFiles files(out.path(), ro);
@@ -223,35 +211,9 @@ int run_replay(const ReplayCliOptions& o) {
   j["command"] = "replay";
   j["log"] = o.log;
   j["parameter_set"] = {{"name", ps.name}, {"file", params_path}};
-  j["estimator"] = {{"Q", ro.ekf.Q(0, 0)}, {"V", ro.ekf.range_variance}, {"P0", ro.P0(0, 0)}, {"beta", ro.ekf.beta},
-                    {"gate_sigma", ro.gate_sigma}, {"bias", ro.calibrate_bias ? "calibrated" : "none"}};
-  j["rows"] = rep.rows;
-  j["duration"] = rep.duration;
-  j["ground_truth_rows"] = rep.truth_rows;
-  j["position_rmse"] = number_or_null(rep.position_rmse);
-  j["heading_rmse"] = number_or_null(rep.heading_rmse);
-  j["nees"] = {{"mean", number_or_null(rep.nees_mean)},
-               {"band95", {number_or_null(rep.nees_band_lo), number_or_null(rep.nees_band_hi)}},
-               {"dof", 3}};
-  j["error_bound"] = {{"max", number_or_null(rep.error_max)}, {"p50", number_or_null(rep.error_p50)},
-                      {"p95", number_or_null(rep.error_p95)}, {"p99", number_or_null(rep.error_p99)}};
-  j["rejected_measurements"] = rep.rejected;
-  nlohmann::json pairs = nlohmann::json::array();
-  for (const auto& p : rep.pairs)
-    pairs.push_back({{"pair", p.name}, {"measured", p.measured}, {"used", p.used}, {"rejected", p.rejected},
-                     {"bias", p.bias}, {"bias_samples", p.bias_samples}, {"innovation_mean", p.innovation_mean},
-                     {"innovation_rms", p.innovation_rms},
-                     {"truth_residual_mean", p.truth_residual_mean ? nlohmann::json(*p.truth_residual_mean) : nullptr},
-                     {"truth_residual_std", p.truth_residual_std ? nlohmann::json(*p.truth_residual_std) : nullptr}});
-  j["pairs"] = pairs;
-  nlohmann::json fams = nlohmann::json::array();
-  for (const auto& f : rep.families)
-    fams.push_back({{"family", family_name(f.family)}, {"active_steps", f.active_steps},
-                    {"infeasible_steps", f.infeasible_steps}, {"true_violation_steps", f.true_violation_steps},
-                    {"max_constraint_value", number_or_null(f.max_constraint_value)}});
-  j["families"] = fams;
+  j["estimator"] = replay_estimator_json(ro);
+  j.update(replay_report_json(rep));
   j["input_for_families"] = log.has_vref() ? "vref1 (nominal) filtered by each family" : "logged v1";
-  j["error_bound_quantiles"] = rep.error_quantiles_exact ? "exact" : "histogram, at most 0.39 % above (docs/statistics.md)";
   j["figures"] = figs;
   j["figure_rows"] = {{"file", plotted}, {"stride", files.stride()}, {"rows", files.plotted()}};
   write_file_atomic(out.path() / "replay.json", j.dump(2) + "\n");

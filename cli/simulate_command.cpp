@@ -12,7 +12,6 @@
 #include "output_dir.hpp"
 #include "progress.hpp"
 #include "relsafe/sim/input_error.hpp"
-#include "relsafe/version.hpp"
 #include "simulation_report.hpp"
 #include "observability_report.hpp"  // the observability Gramian along each run (relsafe::verify)
 
@@ -47,7 +46,7 @@ int run_simulate(const SimulateOptions& opt) {
     if (opt.runs) sc.runs = *opt.runs;
     if (opt.seed) sc.seed = *opt.seed;
     VariantResult vr;
-    vr.dir_name = sc.variant.empty() ? std::string(family_name(sc.filter.family)) : sc.variant;
+    vr.dir_name = variant_name(sc);
     ProgressBar bar(vr.dir_name, show_progress);
     CampaignOptions co;
     co.runs = sc.runs;
@@ -71,31 +70,12 @@ int run_simulate(const SimulateOptions& opt) {
     for (const auto& f : write_gramian_figures(out.path(), results, gramian)) figures.push_back(f);
 
   const Scenario& first = results.front().scenario;
-  nlohmann::json j;
-  j["tool"] = "relsafe";
-  j["version"] = kVersion;
-  j["command"] = "simulate";
-  j["scenario"] = {{"file", opt.scenario}, {"name", first.name}, {"description", first.description}};
-  j["parameter_set"] = {{"name", first.params.name}, {"file", first.params.source}};
-  j["overrides"] = opt.overrides;
-  j["seed"] = first.seed;
-  j["runs"] = first.runs;
-  j["collision_distance"] = 2.0 * first.params.R;
-  j["run_seed_rule"] = "run k uses relsafe::run_seed(seed, k) (splitmix64-derived xoshiro256** streams)";
-  nlohmann::json vars = nlohmann::json::array();
+  nlohmann::json j = simulation_summary_json(opt.scenario, opt.overrides, first);
   for (const auto& v : results) {
-    vars.push_back({{"name", v.dir_name},
-                    {"filter", family_name(v.scenario.filter.family)},
-                    {"estimator", estimator_kind_name(v.scenario.estimator.kind)},
-                    {"estimator_beta", v.scenario.estimator.ekf.beta},
-                    {"moment_inflation", v.scenario.filter.moment_inflation},
-                    {"gamma", v.scenario.params.gamma},
-                    {"totals", campaign_totals_json(v.campaign.totals)},
-                    {"runs_table", v.dir_name + "/runs.csv"},
-                    {"series", v.series},
-                    {"runs", v.run_json}});
+    nlohmann::json entry = variant_summary_json(v.dir_name, v.scenario, v.campaign.totals, v.series, v.run_json);
+    entry["runs_table"] = v.dir_name + "/runs.csv";
+    j["variants"].push_back(std::move(entry));
   }
-  j["variants"] = vars;
   j["figures"] = figures;
   if (gramian.window > 0)
     j["gramian"] = {{"window_steps", gramian.window},

@@ -13,6 +13,7 @@
 
 #include "relsafe/sim/scenario.hpp"
 #include "relsafe/sim/simulator.hpp"
+#include "relsafe/sim/summary_json.hpp"
 
 namespace relsafe::cli {
 
@@ -49,12 +50,6 @@ struct VariantOutputOptions {
   std::function<nlohmann::json(int run, const std::vector<StepRecord>& steps, RunFigureFacts* run0)> extra;
   std::string extra_key;
 };
-
-nlohmann::json run_summary_json(const RunSummary& s, int run_index);
-nlohmann::json campaign_totals_json(const CampaignSummary& t);
-/// NEES over a campaign with its χ² band, and the Thm 6 violation rates (docs/trust.md).
-nlohmann::json nees_json(const NeesConsistency& n);
-nlohmann::json violation_json(const CampaignSummary& t);
 
 /// Runs the campaign of `v.scenario` with `co` (its step_sink and on_run are set here) and streams
 /// into `dir/<v.dir_name>`: runs/run_NNN.csv (and logs/run_NNN.uwb.csv with `logs`) for the first

@@ -13,6 +13,7 @@ add_library(relsafe_verify
   src/deadline.cpp
   src/verify_info.cpp
   src/claims/claims.cpp
+  src/claims/claims_json.cpp
   src/claims/counterexample.cpp
   src/claims/exact.cpp
   src/claims/falsifier.cpp
@@ -32,7 +33,7 @@ target_include_directories(relsafe_verify PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(relsafe_verify
-  PUBLIC relsafe::sim CGAL::CGAL
+  PUBLIC relsafe::sim CGAL::CGAL nlohmann_json::nlohmann_json
   PRIVATE CGAL::CGAL_Core NLopt::nlopt PkgConfig::IPOPT yaml-cpp fmt::fmt)
 relsafe_target_warnings(relsafe_verify)
 

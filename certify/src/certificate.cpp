@@ -265,6 +265,7 @@ Certificate certify_parameter_set(const ParameterSet& ps, const std::string& par
   std::mutex failure_mutex;
   auto worker = [&] {
     for (std::size_t i = next++; i < tasks.size(); i = next++) {
+      if (opt.stop && opt.stop->load()) return;
       try {
         const Task& t = tasks[i];
         CertificateEntry e;

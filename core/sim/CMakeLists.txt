@@ -11,6 +11,7 @@ add_library(relsafe_sim
   src/scenario.cpp
   src/simulator.cpp
   src/statistics.cpp
+  src/summary_json.cpp
   src/uwb_log.cpp
   src/yaml_fields.cpp)
 add_library(relsafe::sim ALIAS relsafe_sim)
@@ -18,7 +19,7 @@ set_target_properties(relsafe_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME relsafe
 target_include_directories(relsafe_sim PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(relsafe_sim PUBLIC relsafe::core Threads::Threads PRIVATE yaml-cpp fmt::fmt)
+target_link_libraries(relsafe_sim PUBLIC relsafe::core nlohmann_json::nlohmann_json Threads::Threads PRIVATE yaml-cpp fmt::fmt)
 relsafe_target_warnings(relsafe_sim)
 
 install(TARGETS relsafe_sim EXPORT relsafeTargets

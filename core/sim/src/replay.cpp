@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 
 #include "relsafe/sim/input_error.hpp"
 #include "relsafe/sim/statistics.hpp"
@@ -240,6 +241,23 @@ ReplayResult replay_log(const UwbLog& log, const ParameterSet& ps, const ReplayO
   out.report = replay_rows(rows, ps, opt, &collector);
   out.steps = std::move(collector.steps);
   return out;
+}
+
+void set_replay_estimator(ReplayOptions& ro, const UwbLogHeader& header, const ReplayEstimatorChoice& choice) {
+  ro.ekf.Q = choice.Q.value_or(header.Q.value_or(0.0025)) * Mat6::Identity();
+  ro.ekf.range_variance = choice.V.value_or(header.V.value_or(0.01));
+  ro.ekf.beta = choice.beta.value_or(header.beta.value_or(0.0));
+  ro.P0 = choice.P0.value_or(header.P0.value_or(0.1)) * Mat3::Identity();
+}
+
+std::string replay_parameter_file(const std::string& log_path, const std::string& params, const std::string& option) {
+  if (!params.empty()) return params;
+  const std::string ref = uwb_log_params_file(log_path);
+  if (ref.empty())
+    throw InputError(log_path, "params", "expected " + option + " PARAMS.yaml (the log has no '# params:' line)");
+  const std::filesystem::path p =
+      std::filesystem::path(ref).is_absolute() ? std::filesystem::path(ref) : std::filesystem::path(log_path).parent_path() / ref;
+  return p.lexically_normal().string();
 }
 
 }  // namespace relsafe

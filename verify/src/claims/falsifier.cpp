@@ -830,6 +830,7 @@ std::vector<ClaimResult> falsify_claims(const ParameterSet& ps, std::span<const 
   int done = 0;
   auto worker = [&] {
     for (std::size_t k = next++; k < claims.size(); k = next++) {
+      if (opt.stop && opt.stop->load()) return;
       results[k] = falsify(claims[k], opt);
       const std::lock_guard<std::mutex> lock(mu);
       ++done;

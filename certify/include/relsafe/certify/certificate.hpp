@@ -8,6 +8,7 @@
 ///              prover found violating);
 ///   unknown    the budget ran out first; `coverage` says how much of the domain was decided —
 /// plus the assumption checks and the QP-feasibility regions. JSON schema: docs/certify.md.
+#include <atomic>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -35,6 +36,9 @@ struct CertifyOptions {
   std::uint64_t seed = 1;            ///< seeds the witness search (verify::claim_seed per claim)
   int threads = 0;                   ///< claims decided in parallel (0: all cores); verdicts do not depend on it
   std::function<void(int done, int total)> progress;
+  /// When set and true, no further claim is started (the claims under way finish): for a caller that
+  /// interrupts the call and discards the incomplete certificate (the Python module's Ctrl-C).
+  const std::atomic<bool>* stop = nullptr;
 };
 
 struct CertificateEntry {

@@ -19,6 +19,7 @@
 /// `no_violation_found` — never "true". The budget running out is the normal end of a search. An
 /// optional wall-clock deadline (deadline.hpp) is a safety net: it stops the search early, and the
 /// result says so (stopped_by "time budget"); the verdict rules stay the same.
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -46,6 +47,9 @@ struct FalsifierOptions {
   std::optional<Mat2> covariance;  ///< thm6.markov: the estimate's position covariance (else the set's moments)
   Deadline deadline;          ///< wall-clock safety net (none by default), shared by every claim of falsify_claims
   std::function<void(int done, int total)> progress;  ///< falsify_claims: after each claim (serialized)
+  /// falsify_claims: when set and true, no further claim is started (the claims under way finish), for a
+  /// caller that interrupts the call and discards the incomplete results (the Python module's Ctrl-C).
+  const std::atomic<bool>* stop = nullptr;
 };
 
 /// Sup of |h(p) − h(q)| / ‖p − q‖^k over D with ‖p − q‖ ≥ δ, for decreasing δ (Lipschitz claims):

@@ -83,6 +83,17 @@ struct ReplayResult {
   std::vector<ReplayStep> steps;
 };
 
+/// Estimator settings chosen by the caller (unset: the log's header, else the thesis default).
+struct ReplayEstimatorChoice {
+  std::optional<double> Q, V, P0, beta;  ///< Q·I6, V·I, P0·I3, β
+};
+/// Sets ro.ekf.Q, ro.ekf.range_variance, ro.ekf.beta and ro.P0: each from `choice`, else the log's header
+/// (validated when read), else the thesis's 0.0025, 0.01, 0 and 0.1.
+void set_replay_estimator(ReplayOptions& ro, const UwbLogHeader& header, const ReplayEstimatorChoice& choice);
+/// The parameter-set file of a replay: `params` when not empty, else the log's `# params:` line (relative to
+/// the log's directory). Throws InputError (naming `option`) when neither is there.
+std::string replay_parameter_file(const std::string& log_path, const std::string& params, const std::string& option);
+
 /// Receives each replayed row as it is computed (the streamed replay keeps no rows).
 class ReplayStepSink {
  public:

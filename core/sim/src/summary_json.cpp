@@ -1,0 +1,167 @@
+#include "relsafe/sim/summary_json.hpp"
+
+#include <cmath>
+
+#include "relsafe/version.hpp"
+
+namespace relsafe {
+
+nlohmann::json run_summary_json(const RunSummary& s, int run_index) {
+  nlohmann::json j;
+  j["run"] = run_index;
+  j["seed"] = s.seed;
+  j["steps"] = s.steps;
+  j["min_distance"] = s.min_distance;
+  j["min_distance_time"] = s.min_distance_time;
+  j["collision_steps"] = s.collision_steps;
+  j["infeasible_steps"] = s.infeasible_steps;
+  j["active_steps"] = s.active_steps;
+  j["reached_goal"] = s.reached_goal;
+  j["final_goal_error"] = s.final_goal_error;
+  nlohmann::json est = nlohmann::json::array();
+  for (int i = 0; i < 2; ++i) {
+    const EstimationStats& e = s.estimation[i];
+    est.push_back({{"robot", i + 1},
+                   {"position_error_mean", e.mean},
+                   {"position_error_rms", e.rms},
+                   {"position_error_max", e.max},
+                   {"position_error_p95", e.p95},
+                   {"heading_error_rms", e.heading_rms},
+                   {"nees_mean", e.nees_mean},
+                   {"near_position_error_max", e.near_max},
+                   {"near_position_error_p95", e.near_p95}});
+  }
+  j["estimation"] = est;
+  j["trust"] = {{"wrong_basin_steps", s.wrong_basin_steps},
+                {"wrong_basin_near_steps", s.wrong_basin_near_steps},
+                {"first_wrong_basin_time", s.first_wrong_basin_time},
+                {"unresolved_steps", s.unresolved_steps},
+                {"twin_switches", s.twin_switches},
+                {"checked_steps", s.checked_steps},
+                {"true_violation_steps", s.true_violation_steps},
+                {"c1_violation_steps", s.c1_violation_steps}};
+  return j;
+}
+
+nlohmann::json nees_json(const NeesConsistency& n) {
+  return {{"dof", n.dof},
+          {"samples_per_step", n.samples},
+          {"steps", n.steps},
+          {"confidence", n.confidence},
+          {"band", {n.band_lo, n.band_hi}},
+          {"mean", n.mean},
+          {"median", n.median},
+          {"chi2_median", n.chi2_median},
+          {"fraction_in_band", n.fraction_in_band},
+          {"fraction_above_band", n.fraction_above_band},
+          {"fraction_below_band", n.fraction_below_band}};
+}
+
+nlohmann::json violation_json(const CampaignSummary& t) {
+  const double n = t.checked_steps > 0 ? static_cast<double>(t.checked_steps) : 1.0;
+  return {{"checked_steps", t.checked_steps},
+          {"true_violation_steps", t.true_violation_steps},
+          {"c1_violation_steps", t.c1_violation_steps},
+          {"true_violation_rate", t.checked_steps > 0 ? t.true_violation_steps / n : 0.0},
+          {"c1_violation_rate", t.checked_steps > 0 ? t.c1_violation_steps / n : 0.0},
+          {"nominal_rate", t.nominal_violation_rate},
+          {"calibrated_moment_inflation", calibrated_moment_inflation(t.moments)}};
+}
+
+nlohmann::json campaign_totals_json(const CampaignSummary& t) {
+  return {{"runs", t.runs},
+          {"runs_with_collision", t.runs_with_collision},
+          {"collision_steps", t.collision_steps},
+          {"runs_with_infeasible", t.runs_with_infeasible},
+          {"infeasible_steps", t.infeasible_steps},
+          {"runs_reached_goal", t.runs_reached_goal},
+          {"min_distance", t.min_distance},
+          {"mean_min_distance", t.mean_min_distance},
+          {"max_position_error", t.max_pos_error},
+          {"max_near_position_error", t.max_near_pos_error},
+          {"mean_p95_position_error", t.mean_p95_pos_error},
+          {"mean_nees", t.mean_nees},
+          {"runs_with_wrong_basin", t.runs_with_wrong_basin},
+          {"wrong_basin_steps", t.wrong_basin_steps},
+          {"wrong_basin_near_steps", t.wrong_basin_near_steps},
+          {"unresolved_steps", t.unresolved_steps},
+          {"twin_switches", t.twin_switches},
+          {"nees", nees_json(t.nees)},
+          {"violation", violation_json(t)}};
+}
+
+nlohmann::json simulation_summary_json(const std::string& scenario_file, const std::vector<std::string>& overrides,
+                                       const Scenario& first) {
+  nlohmann::json j;
+  j["tool"] = "relsafe";
+  j["version"] = kVersion;
+  j["command"] = "simulate";
+  j["scenario"] = {{"file", scenario_file}, {"name", first.name}, {"description", first.description}};
+  j["parameter_set"] = {{"name", first.params.name}, {"file", first.params.source}};
+  j["overrides"] = overrides;
+  j["seed"] = first.seed;
+  j["runs"] = first.runs;
+  j["collision_distance"] = 2.0 * first.params.R;
+  j["run_seed_rule"] = "run k uses relsafe::run_seed(seed, k) (splitmix64-derived xoshiro256** streams)";
+  j["variants"] = nlohmann::json::array();
+  return j;
+}
+
+nlohmann::json variant_summary_json(const std::string& name, const Scenario& sc, const CampaignSummary& totals,
+                                    int series, const std::vector<nlohmann::json>& runs) {
+  return {{"name", name},
+          {"filter", family_name(sc.filter.family)},
+          {"estimator", estimator_kind_name(sc.estimator.kind)},
+          {"estimator_beta", sc.estimator.ekf.beta},
+          {"moment_inflation", sc.filter.moment_inflation},
+          {"gamma", sc.params.gamma},
+          {"totals", campaign_totals_json(totals)},
+          {"series", series},
+          {"runs", runs}};
+}
+
+namespace {
+nlohmann::json number_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+}  // namespace
+
+nlohmann::json replay_report_json(const ReplayReport& rep) {
+  nlohmann::json j;
+  j["rows"] = rep.rows;
+  j["duration"] = rep.duration;
+  j["ground_truth_rows"] = rep.truth_rows;
+  j["position_rmse"] = number_or_null(rep.position_rmse);
+  j["heading_rmse"] = number_or_null(rep.heading_rmse);
+  j["nees"] = {{"mean", number_or_null(rep.nees_mean)},
+               {"band95", {number_or_null(rep.nees_band_lo), number_or_null(rep.nees_band_hi)}},
+               {"dof", 3}};
+  j["error_bound"] = {{"max", number_or_null(rep.error_max)}, {"p50", number_or_null(rep.error_p50)},
+                      {"p95", number_or_null(rep.error_p95)}, {"p99", number_or_null(rep.error_p99)}};
+  j["rejected_measurements"] = rep.rejected;
+  nlohmann::json pairs = nlohmann::json::array();
+  for (const auto& p : rep.pairs)
+    pairs.push_back({{"pair", p.name}, {"measured", p.measured}, {"used", p.used}, {"rejected", p.rejected},
+                     {"bias", p.bias}, {"bias_samples", p.bias_samples}, {"innovation_mean", p.innovation_mean},
+                     {"innovation_rms", p.innovation_rms},
+                     {"truth_residual_mean", p.truth_residual_mean ? nlohmann::json(*p.truth_residual_mean) : nullptr},
+                     {"truth_residual_std", p.truth_residual_std ? nlohmann::json(*p.truth_residual_std) : nullptr}});
+  j["pairs"] = pairs;
+  nlohmann::json fams = nlohmann::json::array();
+  for (const auto& f : rep.families)
+    fams.push_back({{"family", family_name(f.family)}, {"active_steps", f.active_steps},
+                    {"infeasible_steps", f.infeasible_steps}, {"true_violation_steps", f.true_violation_steps},
+                    {"max_constraint_value", number_or_null(f.max_constraint_value)}});
+  j["families"] = fams;
+  j["error_bound_quantiles"] = rep.error_quantiles_exact ? "exact" : "histogram, at most 0.39 % above (docs/statistics.md)";
+  return j;
+}
+
+nlohmann::json replay_estimator_json(const ReplayOptions& ro) {
+  return {{"Q", ro.ekf.Q(0, 0)}, {"V", ro.ekf.range_variance}, {"P0", ro.P0(0, 0)}, {"beta", ro.ekf.beta},
+          {"gate_sigma", ro.gate_sigma}, {"bias", ro.calibrate_bias ? "calibrated" : "none"}};
+}
+
+std::string variant_name(const Scenario& sc) {
+  return sc.variant.empty() ? std::string(family_name(sc.filter.family)) : sc.variant;
+}
+
+}  // namespace relsafe
