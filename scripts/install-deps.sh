@@ -18,6 +18,11 @@ packages=(
   libbenchmark-dev                       # bench/
   gnuplot-nox                            # figures (PNG via the pngcairo terminal)
   python3                                # Debian's interpreter: the CLI tests read JSON with it
+  python3-dev pybind11-dev               # the Python module relsafe (python/)
+  python3-pybind11                       # pybind11's Python side (its CMake files for other builds)
+  python3-numpy                          # the module's arrays in and out
+  python3-pytest                         # the Python test suite (python/tests, in ctest)
+  python3-matplotlib                     # the Python example's figures (examples/python)
 )
 
 missing=()

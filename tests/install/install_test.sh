@@ -9,3 +9,10 @@ cmake --install "$build" --prefix "$work/prefix" >/dev/null
 cmake -S "$src/tests/install/consumer" -B "$work/build" -G Ninja -DCMAKE_PREFIX_PATH="$work/prefix" >/dev/null
 cmake --build "$work/build" >/dev/null
 "$work/build/consumer"
+# The Python package, when built: importable from its install directory (docs/python.md), with the
+# interpreter CMake found.
+if [ -n "${RELSAFE_PYTHON:-}" ]; then
+  site=$(ls -d "$work"/prefix/lib/python3*/*-packages 2>/dev/null | head -n 1)
+  if [ -z "$site" ]; then echo "the Python package was not installed under $work/prefix/lib" >&2; exit 1; fi
+  (cd "$work" && PYTHONPATH="$site" "$RELSAFE_PYTHON" -c "import relsafe; assert relsafe.__file__.startswith('$site'), relsafe.__file__; print('python relsafe', relsafe.__version__)")
+fi

@@ -1,0 +1,147 @@
+"""relsafe.sim from Python: loaders and their messages, campaigns against `relsafe simulate`, Ctrl-C."""
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+import relsafe
+from conftest import read_json
+
+SCENARIO = "examples/scenarios/s442_cor1_vs_prop2.yaml"
+SHORT = ["simulation.duration=20"]
+
+
+def test_parameter_set_values(thesis_params):
+    ps = relsafe.load_parameter_set(thesis_params)
+    assert ps.R == 0.5 and list(ps.w) == [0.5, 0.5]
+    np.testing.assert_array_equal(ps.v_box, [[-0.5, 0.5], [-0.5, 0.5]])
+    c = ps.condition_params(1)
+    assert c.w == ps.w[1] and c.gamma == ps.gamma[1]
+    ps2 = relsafe.load_parameter_set(thesis_params, ["safety.R=0.25"])
+    assert ps2.R == 0.25
+
+
+def test_bad_parameter_file_raises_the_command_line_message(tmp_path, thesis_params, cli):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(open(thesis_params).read().replace("R: 0.5", "R: -1"))
+    with pytest.raises(ValueError) as err:
+        relsafe.load_parameter_set(str(bad))
+    message = str(err.value)
+    assert str(bad) in message and "key 'safety.R'" in message
+    assert isinstance(err.value, relsafe.InputError)
+    run = cli("certify", bad, "--json", tmp_path / "c.json", check=False)
+    assert run.returncode == 2
+    assert f"relsafe: error: {message}" in run.stderr
+
+
+def test_bad_scenario_override_raises(source_dir):
+    with pytest.raises(ValueError, match="key 'filter.family'"):
+        relsafe.load_scenario(str(source_dir / SCENARIO), ["filter.family=cor9"])
+    with pytest.raises(ValueError, match="runs: expected an integer from 1 to 1000000"):
+        relsafe.simulate(str(source_dir / SCENARIO), runs=0)
+
+
+def test_load_scenario_expands_the_variants(source_dir):
+    scs = relsafe.load_scenario(str(source_dir / SCENARIO))
+    assert [s.variant for s in scs] == ["cor1", "prop2"]
+    assert [s.family for s in scs] == ["cor1", "prop2"]
+    only = relsafe.load_scenario(str(source_dir / SCENARIO), variant="prop2")
+    assert len(only) == 1 and only[0].family == "prop2"
+
+
+def without_timing(summary):
+    return {k: v for k, v in summary.items() if k not in ("figures",)}
+
+
+def test_simulate_matches_the_command_line(tmp_path, source_dir, cli):
+    path = str(source_dir / SCENARIO)
+    got = relsafe.simulate(path, SHORT, runs=3, seed=11, series=2)
+    cli("simulate", path, "--set", SHORT[0], "--runs", 3, "--seed", 11, "--series", 2, "--no-plots", "--quiet",
+        "--out", tmp_path / "sim")
+    want = read_json(tmp_path / "sim" / "summary.json")
+    s = got["summary"]
+    assert s["seed"] == 11 and s["runs"] == 3
+    for v in want["variants"]:
+        v.pop("runs_table")
+    assert s["variants"] == want["variants"]
+    assert without_timing(s) == without_timing(want)
+
+
+def test_simulate_series_and_determinism(source_dir):
+    path = str(source_dir / SCENARIO)
+    a = relsafe.simulate(path, SHORT, runs=4, seed=5, series=1, threads=1, variant="prop2")
+    b = relsafe.simulate(path, SHORT, runs=4, seed=5, series=1, threads=2, variant="prop2")
+    assert a["summary"] == b["summary"]
+    runs = a["series"]["prop2"]
+    assert len(runs) == 1
+    r = runs[0]
+    n = len(r["t"])
+    assert n == 81 and r["pose"].shape == (n, 2, 3) and r["v"].shape == (n, 2, 2) and r["active"].dtype == bool
+    np.testing.assert_array_equal(r["t"], b["series"]["prop2"][0]["t"])
+    np.testing.assert_array_equal(r["v"], b["series"]["prop2"][0]["v"])
+    # the series agrees with the run's summary entry
+    entry = a["summary"]["variants"][0]["runs"][0]
+    assert entry["min_distance"] == pytest.approx(r["distance"].min(), rel=0, abs=0)
+
+
+def test_simulate_a_loaded_scenario(source_dir):
+    sc = relsafe.load_scenario(str(source_dir / SCENARIO), SHORT, variant="cor1")[0]
+    sc.runs = 2
+    got = relsafe.simulate(sc, seed=3)
+    want = relsafe.simulate(str(source_dir / SCENARIO), SHORT, runs=2, seed=3, variant="cor1")
+    assert got["summary"]["variants"] == want["summary"]["variants"]
+
+
+def test_ctrl_c_interrupts_a_campaign(source_dir):
+    code = (
+        "import sys, relsafe\n"
+        "print('started', flush=True)\n"
+        f"relsafe.simulate({str(source_dir / SCENARIO)!r}, runs=100000, threads=2)\n"
+        "print('finished', flush=True)\n"
+    )
+    env = dict(os.environ)
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env=env)
+    assert proc.stdout.readline().strip() == "started"
+    time.sleep(1.0)
+    t0 = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=30)
+    assert time.monotonic() - t0 < 5.0
+    assert "finished" not in out
+    assert "KeyboardInterrupt" in err
+    assert proc.returncode != 0
+
+
+def test_the_monte_carlo_example_runs(tmp_path, source_dir, python_exe):
+    out = tmp_path / "mc.png"
+    run = subprocess.run([python_exe, str(source_dir / "examples" / "python" / "monte_carlo.py"), "--runs", "3",
+                          "--duration", "20", "--out", str(out)], capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr
+    assert out.stat().st_size > 10000
+    assert "collisions" in run.stdout
+
+
+def test_replay_matches_the_command_line(tmp_path, source_dir, cli):
+    path = str(source_dir / SCENARIO)
+    cli("simulate", path, "--set", SHORT[0], "--variant", "prop2", "--runs", 1, "--log", "--no-plots", "--quiet",
+        "--out", tmp_path / "sim")
+    log = str(tmp_path / "sim" / "prop2" / "logs" / "run_000.uwb.csv")
+    got = relsafe.replay(log, gate_sigma=3, V=0.083)
+    cli("replay", log, "--gate", 3, "--V", 0.083, "--no-plots", "--quiet", "--out", tmp_path / "rep")
+    want = read_json(tmp_path / "rep" / "replay.json")
+    rep = got["report"]
+    for key in ("figures", "figure_rows"):
+        want.pop(key)
+    assert rep == want
+    steps = got["steps"]
+    assert len(steps["t"]) == rep["rows"] == 81
+    assert steps["v"].shape == (81, len(got["families"]), 2)
+    err = steps["pos_error"][np.isfinite(steps["pos_error"])]
+    assert err.max() == pytest.approx(rep["error_bound"]["max"], rel=1e-12)
+    with pytest.raises(ValueError, match="V: expected a finite number > 0"):
+        relsafe.replay(log, V=-1.0)
