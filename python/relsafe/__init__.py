@@ -16,6 +16,7 @@ from ._relsafe import (  # noqa: F401  (the public API)
     Scenario,
     SingleIntegratorCertificate,
     TagLayout,
+    UnicycleCertificate,
     __version__,
     certificate_claim_ids,
     certify,
@@ -42,7 +43,7 @@ SafetyFilter.from_parameter_set = classmethod(_filter_from_parameter_set)
 
 __all__ = [
     "ConditionParams", "InputError", "ParameterSet", "RelativeEkf", "SafetyFilter", "Scenario",
-    "SingleIntegratorCertificate", "TagLayout", "__version__", "certificate_claim_ids", "certify", "counterexample", "falsify", "families",
+    "SingleIntegratorCertificate", "TagLayout", "UnicycleCertificate", "__version__", "certificate_claim_ids", "certify", "counterexample", "falsify", "families",
     "halfplane", "load_parameter_set", "load_scenario", "observability_map", "parse_parameter_set", "ranges", "replay",
     "simulate",
 ]

@@ -1,6 +1,6 @@
 from ._relsafe import (ConditionParams as ConditionParams, InputError as InputError, ParameterSet as ParameterSet,
                        RelativeEkf as RelativeEkf, SafetyFilter as SafetyFilter, Scenario as Scenario,
-                       SingleIntegratorCertificate as SingleIntegratorCertificate, TagLayout as TagLayout,
+                       SingleIntegratorCertificate as SingleIntegratorCertificate, TagLayout as TagLayout, UnicycleCertificate as UnicycleCertificate,
                        __version__ as __version__, certificate_claim_ids as certificate_claim_ids, certify as certify, counterexample as counterexample, falsify as falsify,
                        families as families, halfplane as halfplane, load_parameter_set as load_parameter_set,
                        load_scenario as load_scenario, observability_map as observability_map,

@@ -59,6 +59,12 @@ class SingleIntegratorCertificate:
     def __call__(self, dxi: ArrayLike, x: ArrayLike, estimates: Optional[ArrayLike] = None,
                  covariances: Optional[ArrayLike] = None) -> NDArray: ...
 
+class UnicycleCertificate:
+    single_integrator: SingleIntegratorCertificate
+    projection_distance: float
+    def __init__(self, single_integrator: SingleIntegratorCertificate, projection_distance: float) -> None: ...
+    def __call__(self, dxu: ArrayLike, x: ArrayLike) -> NDArray: ...
+
 class TagLayout:
     tags_self: NDArray
     tags_other: NDArray

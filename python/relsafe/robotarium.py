@@ -14,9 +14,9 @@ relsafe's constants, and what differs from Robotarium's centralized certificate:
 """
 import math
 
-from ._relsafe import ConditionParams, SafetyFilter, SingleIntegratorCertificate
+from ._relsafe import ConditionParams, SafetyFilter, SingleIntegratorCertificate, UnicycleCertificate
 
-__all__ = ["create_si_barrier_certificate", "robotarium_alpha"]
+__all__ = ["create_si_barrier_certificate", "create_uni_barrier_certificate", "robotarium_alpha"]
 
 
 def robotarium_alpha(barrier_gain, safety_radius):
@@ -62,3 +62,18 @@ def create_si_barrier_certificate(barrier_gain=100, safety_radius=0.17, magnitud
 
     f.certificate = certificate
     return f
+
+
+def create_uni_barrier_certificate(barrier_gain=100, safety_radius=0.12, projection_distance=0.05, magnitude_limit=0.2,
+                                   **options):
+    """Returns f(dxu, x) -> dxu for (2, N) unicycle inputs [v; omega] and (3, N) poses, as Robotarium's
+    create_unicycle_barrier_certificate does: each robot's point at projection_distance l ahead of its wheel axis
+    is a single integrator (relsafe's unicycle.hpp), filtered by create_si_barrier_certificate with the safety
+    radius safety_radius + l (so that the robots stay safety_radius apart) and mapped back. ``options``: the
+    keywords of create_si_barrier_certificate except estimates and covariances (the true poses are used).
+    """
+    if "estimates" in options or "covariances" in options:
+        raise ValueError("the unicycle certificate uses the true poses: no estimates or covariances")
+    si = create_si_barrier_certificate(barrier_gain=barrier_gain, safety_radius=safety_radius + projection_distance,
+                                       magnitude_limit=magnitude_limit, **options)
+    return UnicycleCertificate(si, projection_distance)

@@ -16,6 +16,7 @@
 #include "relsafe/core/ekf.hpp"
 #include "relsafe/core/range_model.hpp"
 #include "relsafe/core/safety_filter.hpp"
+#include "relsafe/core/unicycle.hpp"
 #include "relsafe/sim/input_error.hpp"
 
 namespace relsafe::python {
@@ -243,6 +244,51 @@ class SingleIntegratorCertificate {
   bool last_feasible_ = true;
 };
 
+/// Robotarium's unicycle certificate: the offset point q_i = p_i + l (cos ψ_i, sin ψ_i) of each robot is a single
+/// integrator (unicycle.hpp); its velocity uni_to_si(u_i) is filtered by the single-integrator certificate at the
+/// points q and mapped back by si_to_uni. x: (3, N) poses, dxu: (2, N) forward speeds and yaw rates.
+class UnicycleCertificate {
+ public:
+  UnicycleCertificate(SingleIntegratorCertificate si, double l) : si_(std::move(si)), l_(l) {
+    if (!(l > 0.0 && std::isfinite(l))) throw InputError("projection_distance", "", "expected a distance > 0");
+  }
+
+  py::array_t<double> operator()(const Array& dxu_in, const Array& x_in) {
+    const py::ssize_t n = check_shape(x_in, {3, -1}, "x");
+    if (check_shape(dxu_in, {2, -1}, "dxu") != n) throw InputError("dxu", "", "expected the shape (2, N) of x's N");
+    const double* x = x_in.data();
+    const double* u = dxu_in.data();
+    Array q({py::ssize_t{2}, n}), q_dot({py::ssize_t{2}, n});
+    double* qs = q.mutable_data();
+    double* qd = q_dot.mutable_data();
+    for (py::ssize_t i = 0; i < n; ++i) {
+      const double psi = x[2 * n + i];
+      const Vec2 qi = offset_point(Pose2{Vec2(x[i], x[n + i]), psi}, l_);
+      const Vec2 vi = uni_to_si(UnicycleInput{u[i], u[n + i]}, psi, l_);
+      qs[i] = qi(0);
+      qs[n + i] = qi(1);
+      qd[i] = vi(0);
+      qd[n + i] = vi(1);
+    }
+    const py::array_t<double> filtered = si_(q_dot, q, std::nullopt, std::nullopt);
+    const double* f = filtered.data();
+    py::array_t<double> out({py::ssize_t{2}, n});
+    double* os = out.mutable_data();
+    for (py::ssize_t i = 0; i < n; ++i) {
+      const UnicycleInput ui = si_to_uni(Vec2(f[i], f[n + i]), x[2 * n + i], l_);
+      os[i] = ui.v;
+      os[n + i] = ui.omega;
+    }
+    return out;
+  }
+  const SingleIntegratorCertificate& single_integrator() const { return si_; }
+  double projection_distance() const { return l_; }
+
+ private:
+  SingleIntegratorCertificate si_;
+  double l_;
+};
+
 EkfPrediction prediction_argument(const std::string& s) {
   if (s == "euler_thesis") return EkfPrediction::euler_thesis;
   if (s == "exact_se2") return EkfPrediction::exact_se2;
@@ -389,6 +435,14 @@ void bind_core(py::module_& m) {
       .def_property_readonly("share", &SingleIntegratorCertificate::share)
       .def_property_readonly("last_feasible", &SingleIntegratorCertificate::last_feasible,
                              "Whether every robot's QP was feasible at the last call.");
+
+  py::class_<UnicycleCertificate>(m, "UnicycleCertificate",
+                                  "f(dxu, x) -> dxu for (2, N) unicycle inputs [v; omega] and (3, N) poses: the "
+                                  "single-integrator certificate at the offset points (relsafe.robotarium builds it).")
+      .def(py::init<SingleIntegratorCertificate, double>(), py::arg("single_integrator"), py::arg("projection_distance"))
+      .def("__call__", &UnicycleCertificate::operator(), py::arg("dxu"), py::arg("x"))
+      .def_property_readonly("single_integrator", &UnicycleCertificate::single_integrator)
+      .def_property_readonly("projection_distance", &UnicycleCertificate::projection_distance);
 
   py::class_<TagLayout>(m, "TagLayout", "Tag positions of both robots in their own body frames, (2, n) and (2, m).")
       .def(py::init([](const Eigen::MatrixXd& self, const Eigen::MatrixXd& other) {

@@ -103,3 +103,43 @@ def test_closed_loop_head_on_stays_apart():
         x = x + 0.033 * f(dxi, x)
         closest = min(closest, np.linalg.norm(x[:, 0] - x[:, 1]))
     assert closest >= 0.17
+
+
+def offset_points(x, l):
+    return x[:2] + l * np.stack([np.cos(x[2]), np.sin(x[2])])
+
+
+def uni_to_si(dxu, x, l):
+    c, s = np.cos(x[2]), np.sin(x[2])
+    return np.stack([c * dxu[0] - l * s * dxu[1], s * dxu[0] + l * c * dxu[1]])
+
+
+def test_unicycle_certificate_is_the_single_integrator_one_at_the_offset_points():
+    from relsafe.robotarium import create_uni_barrier_certificate
+    rng = np.random.default_rng(11)
+    g = create_uni_barrier_certificate()
+    l = g.projection_distance
+    assert l == 0.05 and g.single_integrator.filter.params.R == pytest.approx((0.12 + 0.05) / 2)
+    for n in (2, 5):
+        for _ in range(30):
+            p, _ = random_swarm(rng, n, 0.6)
+            x = np.vstack([p, rng.uniform(-np.pi, np.pi, n)])
+            dxu = np.vstack([rng.uniform(-0.2, 0.2, n), rng.uniform(-2, 2, n)])
+            out = g(dxu, x)
+            want = g.single_integrator(uni_to_si(dxu, x, l), offset_points(x, l))
+            np.testing.assert_allclose(uni_to_si(out, x, l), want, atol=1e-12)
+    with pytest.raises(ValueError, match=r"x: expected an array of shape \(3, n\)"):
+        g(np.zeros((2, 2)), np.zeros((2, 2)))
+
+
+def test_unicycles_head_on_stay_apart():
+    from relsafe.robotarium import create_uni_barrier_certificate
+    g = create_uni_barrier_certificate()
+    x = np.array([[-0.6, 0.6], [0.01, -0.01], [0.0, np.pi]])
+    closest = np.inf
+    for _ in range(1500):
+        dxu = np.array([[0.15, 0.15], [0.0, 0.0]])  # both drive straight at each other
+        u = g(dxu, x)
+        x = x + 0.033 * np.vstack([u[0] * np.cos(x[2]), u[0] * np.sin(x[2]), u[1]])
+        closest = min(closest, np.linalg.norm(x[:2, 0] - x[:2, 1]))
+    assert closest >= 0.12
