@@ -96,25 +96,31 @@ def test_simulate_a_loaded_scenario(source_dir):
     assert got["summary"]["variants"] == want["summary"]["variants"]
 
 
-def test_ctrl_c_interrupts_a_campaign(source_dir):
-    code = (
-        "import sys, relsafe\n"
-        "print('started', flush=True)\n"
-        f"relsafe.simulate({str(source_dir / SCENARIO)!r}, runs=100000, threads=2)\n"
-        "print('finished', flush=True)\n"
-    )
-    env = dict(os.environ)
-    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            env=env)
+def interrupt_after(code, delay, limit):
+    """Runs `code` in a new interpreter, sends SIGINT `delay` s after it printed 'started'; returns its stderr."""
+    proc = subprocess.Popen([sys.executable, "-c", "import relsafe\nprint('started', flush=True)\n" + code +
+                             "\nprint('finished', flush=True)\n"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
     assert proc.stdout.readline().strip() == "started"
-    time.sleep(1.0)
+    time.sleep(delay)
     t0 = time.monotonic()
     proc.send_signal(signal.SIGINT)
-    out, err = proc.communicate(timeout=30)
-    assert time.monotonic() - t0 < 5.0
+    out, err = proc.communicate(timeout=60)
+    assert time.monotonic() - t0 < limit
     assert "finished" not in out
-    assert "KeyboardInterrupt" in err
     assert proc.returncode != 0
+    return err
+
+
+def test_ctrl_c_interrupts_a_campaign(source_dir):
+    err = interrupt_after(f"relsafe.simulate({str(source_dir / SCENARIO)!r}, runs=100000, threads=2)", 1.0, 5.0)
+    assert "KeyboardInterrupt" in err
+
+
+def test_ctrl_c_interrupts_a_falsification(thesis_params):
+    # 21 claims x 2 robots of at most a second each on one thread: stopped after the claim under way
+    err = interrupt_after(f"relsafe.falsify({thesis_params!r}, threads=1)", 0.5, 10.0)
+    assert "KeyboardInterrupt" in err
 
 
 def test_the_monte_carlo_example_runs(tmp_path, source_dir, python_exe):
