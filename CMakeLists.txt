@@ -43,7 +43,7 @@ find_package(fmt REQUIRED)
 find_package(Threads REQUIRED)
 
 # The Python module (python/, docs/python.md) defaults to ON when pybind11 and Python's development files are
-# found; it links the static libraries into a shared module, so they are then compiled position-independent.
+# found; it links the static libraries into a shared module, so python/ compiles them position-independent.
 set(relsafe_python_default OFF)
 if(RELSAFE_TOP_LEVEL AND RELSAFE_BUILD_VERIFY)
   find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
@@ -60,7 +60,6 @@ if(RELSAFE_BUILD_PYTHON)
   if(NOT RELSAFE_BUILD_VERIFY)
     message(FATAL_ERROR "RELSAFE_BUILD_PYTHON needs RELSAFE_BUILD_VERIFY (the module has every layer)")
   endif()
-  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 endif()
 
 add_subdirectory(core)

@@ -4,6 +4,10 @@
 find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 2.10 REQUIRED CONFIG)
 
+# The static libraries go into a shared module: position-independent code (only these targets, so that the
+# executables, tests and benchmarks keep their usual flags).
+set_target_properties(relsafe_core relsafe_sim relsafe_verify relsafe_certify PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
 set(relsafe_python_package ${CMAKE_CURRENT_BINARY_DIR}/relsafe)
 pybind11_add_module(_relsafe
   src/module.cpp

@@ -17,6 +17,11 @@ def random_instances(rng, n):
     return v_ref, p_hat, cov
 
 
+def thesis_filter_and_instances(family, params_path, robot, seed, n):
+    ps = relsafe.load_parameter_set(params_path)
+    return ps, relsafe.SafetyFilter.from_parameter_set(family, ps, robot), random_instances(np.random.default_rng(seed), n)
+
+
 def test_version_matches_the_command_line(cli):
     assert relsafe.__version__ in cli("--version").stdout
 
@@ -31,10 +36,7 @@ def test_cor1_halfplane_is_the_formula():
 
 @pytest.mark.parametrize("family", FAMILIES)
 def test_filter_output_is_admissible_and_satisfies_the_halfplane(family, thesis_params):
-    ps = relsafe.load_parameter_set(thesis_params)
-    flt = relsafe.SafetyFilter.from_parameter_set(family, ps, 0)
-    rng = np.random.default_rng(16)
-    v_ref, p_hat, cov = random_instances(rng, 200)
+    ps, flt, (v_ref, p_hat, cov) = thesis_filter_and_instances(family, thesis_params, 0, 16, 200)
     box = ps.v_box
     for k in range(len(v_ref)):
         out = flt.filter(v_ref[k], p_hat[k], cov[k])
@@ -54,11 +56,8 @@ def test_filter_leaves_an_admitted_reference_alone():
 
 @pytest.mark.parametrize("family", FAMILIES)
 def test_vectorized_filter_equals_the_scalar_one(family, thesis_params):
-    ps = relsafe.load_parameter_set(thesis_params)
-    flt = relsafe.SafetyFilter.from_parameter_set(family, ps, 1)
-    rng = np.random.default_rng(7)
-    v_ref, p_hat, cov = random_instances(rng, 500)
-    ranges = rng.uniform(0.5, 3.0, 500)
+    _, flt, (v_ref, p_hat, cov) = thesis_filter_and_instances(family, thesis_params, 1, 7, 500)
+    ranges = np.random.default_rng(8).uniform(0.5, 3.0, 500)
     many = flt.filter_many(v_ref, p_hat, cov, ranges)
     assert many["v"].shape == (500, 2)
     for k in range(500):
@@ -72,10 +71,7 @@ def test_vectorized_filter_equals_the_scalar_one(family, thesis_params):
 
 
 def test_one_neighbour_is_the_two_robot_filter(thesis_params):
-    ps = relsafe.load_parameter_set(thesis_params)
-    flt = relsafe.SafetyFilter.from_parameter_set("prop2", ps)
-    rng = np.random.default_rng(3)
-    v_ref, p_hat, cov = random_instances(rng, 100)
+    ps, flt, (v_ref, p_hat, cov) = thesis_filter_and_instances("prop2", thesis_params, 0, 3, 100)
     for k in range(100):
         nb = flt.filter_neighbours(v_ref[k], p_hat[k][None, :], cov[k][None], share=ps.w[0])
         np.testing.assert_array_equal(nb["v"], flt.velocity(v_ref[k], p_hat[k], cov[k]))
