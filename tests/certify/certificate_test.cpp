@@ -9,6 +9,7 @@
 #include "relsafe/sim/parameter_schema.hpp"
 
 #include <algorithm>
+#include <atomic>
 
 namespace relsafe::certify {
 namespace {
@@ -25,6 +26,19 @@ TEST(Certificate, ExitStatusRule) {
   EXPECT_EQ(c.exit_status(), 3);
   c.entries[0].status = ProofStatus::falsified;
   EXPECT_EQ(c.exit_status(), 1);
+}
+
+TEST(Certificate, AStopFlagSetBeforehandDecidesNoClaim) {
+  std::atomic<bool> stop{true};
+  CertifyOptions o = quick({"assumption.kb_ball", "cor1.boundary"}, 2);
+  o.stop = &stop;
+  const Certificate c = certify_parameter_set(bundled("example1"), "example1.yaml", o);
+  for (const CertificateEntry& e : c.entries) {
+    EXPECT_EQ(e.status, ProofStatus::unknown);
+    EXPECT_TRUE(e.method.empty()) << e.id;
+  }
+  stop = false;
+  EXPECT_EQ(certify_parameter_set(bundled("example1"), "example1.yaml", o).count(ProofStatus::unknown), 0);
 }
 
 TEST(Certificate, JsonHasTheDocumentedFields) {

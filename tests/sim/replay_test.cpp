@@ -13,6 +13,7 @@
 #include "relsafe/sim/scenario.hpp"
 #include "relsafe/sim/simulator.hpp"
 #include "relsafe/sim/statistics.hpp"
+#include "relsafe/sim/summary_json.hpp"
 #include "relsafe/sim/uwb_log.hpp"
 #include "relsafe/testing/bundled.hpp"
 
@@ -310,6 +311,71 @@ TEST_F(ReplayTest, StreamedReplayEqualsTheReplayInMemory) {
   const NeesBand band = anees_band(3, static_cast<std::int64_t>(errors.size()));
   EXPECT_EQ(mem.report.nees_band_lo, band.lo);
   EXPECT_EQ(mem.report.nees_band_hi, band.hi);
+}
+
+}  // namespace
+}  // namespace relsafe
+
+namespace relsafe {
+namespace {
+
+TEST(ReplaySettings, EachEstimatorSettingFromTheChoiceElseTheHeaderElseTheThesis) {
+  UwbLogHeader h;
+  h.Q = 0.004;
+  h.V = 0.05;
+  ReplayOptions ro;
+  set_replay_estimator(ro, h, ReplayEstimatorChoice{std::nullopt, 0.2, std::nullopt, 0.5});
+  EXPECT_EQ(ro.ekf.Q, 0.004 * Mat6::Identity());  // the header's
+  EXPECT_EQ(ro.ekf.range_variance, 0.2);           // the choice beats the header
+  EXPECT_EQ(ro.P0, 0.1 * Mat3::Identity());         // neither: the thesis's
+  EXPECT_EQ(ro.ekf.beta, 0.5);
+  const nlohmann::json j = replay_estimator_json(ro);
+  EXPECT_EQ(j["Q"], 0.004);
+  EXPECT_EQ(j["V"], 0.2);
+  EXPECT_EQ(j["bias"], "none");
+}
+
+TEST(ReplaySettings, TheParameterFileComesFromTheOptionElseTheLogsParamsLine) {
+  const auto dir = std::filesystem::temp_directory_path() / "relsafe_replay_params_test";
+  std::filesystem::create_directories(dir / "logs");
+  const std::string log = (dir / "logs" / "run.uwb.csv").string();
+  std::ofstream(log) << "# params: ../p.yaml\nt,range_1_3\n0,1\n";
+  EXPECT_EQ(replay_parameter_file(log, "given.yaml", "--params"), "given.yaml");
+  EXPECT_EQ(replay_parameter_file(log, "", "--params"), (dir / "p.yaml").lexically_normal().string());
+  std::ofstream(log) << "t,range_1_3\n0,1\n";
+  try {
+    replay_parameter_file(log, "", "--params");
+    ADD_FAILURE() << "no # params: line accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "params");
+    EXPECT_NE(std::string(e.what()).find("expected --params PARAMS.yaml"), std::string::npos);
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(SummaryJson, TheDocumentHasTheHeaderAndOneEntryPerVariant) {
+  std::vector<Scenario> scs = load_scenario(testing::example_path("scenarios/s442_cor1_vs_prop2.yaml"),
+                                            {{"simulation.duration=5"}, "", ""});
+  ASSERT_EQ(scs.size(), 2u);
+  nlohmann::json j = simulation_summary_json("s.yaml", {"simulation.duration=5"}, scs.front());
+  EXPECT_EQ(j["command"], "simulate");
+  EXPECT_EQ(j["seed"], scs.front().seed);
+  EXPECT_EQ(j["collision_distance"], 2.0 * scs.front().params.R);
+  EXPECT_TRUE(j["variants"].is_array() && j["variants"].empty());
+  CampaignOptions co;
+  co.runs = 2;
+  co.seed = 3;
+  std::vector<nlohmann::json> runs;
+  co.on_run = [&](int k, const RunResult& r) { runs.push_back(run_summary_json(r.summary, k)); };
+  const CampaignResult res = run_campaign(scs[1], co);
+  const nlohmann::json v = variant_summary_json(variant_name(scs[1]), scs[1], res.totals, 2, runs);
+  EXPECT_EQ(v["name"], "prop2");
+  EXPECT_EQ(v["filter"], "prop2");
+  EXPECT_EQ(v["totals"]["runs"], 2);
+  EXPECT_EQ(v["totals"]["min_distance"], res.totals.min_distance);
+  ASSERT_EQ(v["runs"].size(), 2u);
+  EXPECT_EQ(v["runs"][1]["run"], 1);
+  EXPECT_EQ(v["runs"][1]["seed"], run_seed(3, 1));
 }
 
 }  // namespace

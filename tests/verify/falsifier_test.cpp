@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <string>
@@ -278,3 +279,15 @@ TEST(Falsifier, TimeBudgetIsASafetyNetNotAVerdict) {
 }
 
 }  // namespace
+
+TEST(Falsifier, AStopFlagSetBeforehandStartsNoClaim) {
+  const ParameterSet ps = bundled("thesis-4.4");
+  const std::vector<ClaimId> ids{ClaimId::cor1_boundary, ClaimId::prop2_boundary};
+  std::atomic<bool> stop{true};
+  FalsifierOptions o = small(2000);
+  o.threads = 2;
+  o.stop = &stop;
+  for (const ClaimResult& r : falsify_claims(ps, ids, o)) EXPECT_EQ(r.evaluations, 0);
+  stop = false;  // unset again: the claims are searched
+  for (const ClaimResult& r : falsify_claims(ps, ids, o)) EXPECT_GT(r.evaluations, 0);
+}
