@@ -9,7 +9,9 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <algorithm>
 #include <optional>
+#include <thread>
 #include <vector>
 
 #include "bindings.hpp"
@@ -140,13 +142,16 @@ py::dict filter_output_dict(const FilterOutput& o) {
   return d;
 }
 
-/// The filter over n instances (v_ref, p̂: (n, 2); covariance: (n, 2, 2) or none; min_range: (n,) or none).
+/// The filter over n instances (v_ref, p̂: (n, 2); covariance: (n, 2, 2) or none; min_range: (n,) or none), on
+/// `threads` workers (0: all cores) over contiguous blocks: every instance is independent, so the result does not
+/// depend on the count.
 py::dict filter_many(const FilterConfig& cfg, const Array& v_ref, const Array& p_hat, const std::optional<Array>& cov,
-                     const std::optional<Array>& min_range) {
+                     const std::optional<Array>& min_range, int threads) {
   const py::ssize_t n = check_shape(v_ref, {-1, 2}, "v_ref");
   if (check_shape(p_hat, {-1, 2}, "p_hat") != n) throw InputError("p_hat", "", "expected as many rows as v_ref");
   if (cov) check_shape(*cov, {n, 2, 2}, "covariance");
   if (min_range) check_shape(*min_range, {n}, "min_range");
+  if (threads < 0) throw InputError("threads", "", "expected a number of threads >= 0 (0: all cores)");
   py::array_t<double> v({n, py::ssize_t{2}});
   py::array_t<double> value(n);
   py::array_t<bool> active(n), feasible(n);
@@ -158,9 +163,8 @@ py::dict filter_many(const FilterConfig& cfg, const Array& v_ref, const Array& p
   double* co = value.mutable_data();
   bool* ao = active.mutable_data();
   bool* fo = feasible.mutable_data();
-  {
-    py::gil_scoped_release release;
-    for (py::ssize_t k = 0; k < n; ++k) {
+  auto block = [&](py::ssize_t begin, py::ssize_t end) {
+    for (py::ssize_t k = begin; k < end; ++k) {
       const Vec2 vk(vr[2 * k], vr[2 * k + 1]);
       const Vec2 pk(ph[2 * k], ph[2 * k + 1]);
       Mat2 Pk = Mat2::Zero();
@@ -172,6 +176,16 @@ py::dict filter_many(const FilterConfig& cfg, const Array& v_ref, const Array& p
       ao[k] = o.active;
       fo[k] = o.feasible;
     }
+  };
+  {
+    py::gil_scoped_release release;
+    constexpr py::ssize_t kMinBlock = 1 << 16;  // below this a thread costs more than it saves
+    const py::ssize_t cores = threads > 0 ? threads : static_cast<py::ssize_t>(std::max(1u, std::thread::hardware_concurrency()));
+    const py::ssize_t workers = std::max<py::ssize_t>(1, std::min(cores, n / kMinBlock));
+    std::vector<std::thread> pool;
+    for (py::ssize_t w = 1; w < workers; ++w) pool.emplace_back(block, n * w / workers, n * (w + 1) / workers);
+    block(0, n / workers);
+    for (auto& t : pool) t.join();
   }
   py::dict d;
   d["v"] = v;
@@ -392,9 +406,10 @@ void bind_core(py::module_& m) {
           py::arg("v_ref"), py::arg("p_hat"), py::arg("covariance") = py::none(), py::arg("min_range") = py::none(),
           "filter_velocity: dict with v, the half-plane a, b, constraint_value (a^T v - b), active, feasible.")
       .def("filter_many", &filter_many, py::arg("v_ref"), py::arg("p_hat"), py::arg("covariance") = py::none(),
-           py::arg("min_range") = py::none(),
+           py::arg("min_range") = py::none(), py::kw_only(), py::arg("threads") = 0,
            "The filter over n instances: v_ref, p_hat of shape (n, 2), covariance (n, 2, 2); dict of arrays v (n, 2), "
-           "constraint_value, active, feasible (n,). The GIL is released.")
+           "constraint_value, active, feasible (n,). The GIL is released; blocks of at least 65536 instances run on "
+           "`threads` workers (0: all cores), with the same result for any count.")
       .def(
           "filter_neighbours",
           [](const FilterConfig& cfg, const Vec2& v_ref, const Array& p_hat, const std::optional<Array>& cov,

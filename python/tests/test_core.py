@@ -145,3 +145,14 @@ def test_any_array_like_gives_the_same_answer():
         flt.velocity([1.0, 2.0, 3.0], [1.0, 0.0])
     with pytest.raises(ValueError, match="covariance: expected a 2 x 2 array"):
         flt.velocity([1.0, 2.0], [1.0, 0.0], np.eye(3))
+
+
+def test_vectorized_filter_gives_the_same_bits_on_any_thread_count(thesis_params):
+    _, flt, (v_ref, p_hat, cov) = thesis_filter_and_instances("thm6", thesis_params, 0, 21, 200_000)
+    one = flt.filter_many(v_ref, p_hat, cov, threads=1)
+    for threads in (2, 3):
+        many = flt.filter_many(v_ref, p_hat, cov, threads=threads)
+        for key in ("v", "constraint_value", "active", "feasible"):
+            np.testing.assert_array_equal(many[key], one[key])
+    with pytest.raises(ValueError, match="threads: expected a number of threads >= 0"):
+        flt.filter_many(v_ref, p_hat, cov, threads=-1)
