@@ -205,10 +205,12 @@ int run_replay(const ReplayCliOptions& o) {
   const ParameterSet ps = load_parameter_set(params_path);
   UwbLogReader log(o.log, ps);
   // Each setting from the option, else the log's header (validated there), else the default.
-  ro.ekf.Q = o.Q.value_or(log.header().Q.value_or(0.0025)) * Mat6::Identity();
-  ro.ekf.range_variance = o.V.value_or(log.header().V.value_or(0.01));
-  ro.ekf.beta = o.beta.value_or(log.header().beta.value_or(0.0));
-  ro.P0 = o.P0.value_or(log.header().P0.value_or(0.1)) * Mat3::Identity();
+  EstimatorSpec cli;
+  if (o.Q) cli.Q = Eigen::Matrix<double, 6, 1>::Constant(*o.Q);
+  if (o.V) cli.V = *o.V;
+  if (o.P0) cli.P0 = Vec3::Constant(*o.P0);
+  if (o.beta) cli.beta = *o.beta;
+  apply_estimator_spec(log.header().ekf.overridden_by(cli), log.num_ranges(), ro.ekf, ro.P0);
 
   StagedOutputDir out(o.out, "--out", "replay");
   ReplayFiles files(out.path(), ro);

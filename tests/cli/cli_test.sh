@@ -75,7 +75,7 @@ check "replay.json" contains "$work/rep/replay.json" '"position_rmse"'
 check "replay figures" test -s "$work/rep/errors.png"
 check "replay residual figure" test -s "$work/rep/residuals.png"
 check "replay finds the parameter set from the log" contains "$work/rep/replay.json" '"name": "thesis-4.4"'
-awk 'NR==7{$0="0.5,1,1,1,1,0,0,0,0,0,0,0,0,0,0,0"} {print}' "$work/sim/prop2/logs/run_000.uwb.csv" > "$work/bad.uwb.csv"
+awk 'NR==7{$0="0.5,1,1,1,1,0,0,0,0,0,0,0,0,0,0,0,0,0"} {print}' "$work/sim/prop2/logs/run_000.uwb.csv" > "$work/bad.uwb.csv"
 "$bin" replay "$work/bad.uwb.csv" --params "$src/examples/params/thesis-4.4.yaml" --out "$work/rep_bad" 2> "$work/err.txt"
 check "bad log: exit 2" test $? -eq 2
 check "bad log: line and column" contains "$work/err.txt" "bad.uwb.csv:8:1"

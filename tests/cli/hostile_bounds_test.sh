@@ -95,10 +95,10 @@ refused "--calibrate-bias with junk" "--calibrate-bias: expected 'all' or T0:T1"
 refused "falsify --covariance with junk" "--covariance: expected Pxx,Pxy,Pyy" \
   "$bin" falsify "$t44" --claims thm6.markov --covariance 1,0,1junk
 edit() { sed "$1" "$good" > "$work/edited.uwb.csv"; }
-edit 's/^# ekf: Q=[^ ]*/# ekf: Q=inf/'
-refused "header Q=inf" "edited.uwb.csv:3:10: key 'ekf.Q'" "$bin" replay "$work/edited.uwb.csv" --out "$work/bad"
+edit 's/ Q=[^ ]*/ Q=inf/'
+refused "header Q=inf" "edited.uwb.csv:3:57: key 'ekf.Q'" "$bin" replay "$work/edited.uwb.csv" --out "$work/bad"
 edit 's/^# ekf: \(.*\)$/# ekf: \1 Q=1/'
-refused "header Q twice" "key 'ekf.Q': expected each of Q, V, P0, beta at most once" \
+refused "header Q twice" "key 'ekf.Q': expected each key at most once" \
   "$bin" replay "$work/edited.uwb.csv" --out "$work/bad"
 edit 's/ V=[^ ]*/ V=0/'
 refused "header V=0 blamed on the file" "edited.uwb.csv:3:" "$bin" replay "$work/edited.uwb.csv" --out "$work/bad"

@@ -7,6 +7,7 @@ relsafe_add_test(NAME sim_unit_tests LABELS unit LIBS relsafe::sim fmt::fmt SOUR
   parameter_schema_test.cpp
   params_test.cpp
   replay_test.cpp
+  uwb_log_test.cpp
   statistics_test.cpp)
 relsafe_add_test(NAME sim_scenario_tests LABELS scenario LIBS relsafe::sim SOURCES
   thesis_scenarios_test.cpp

@@ -77,9 +77,7 @@ class ReplayTest : public ::testing::Test {
 
   ReplayOptions options_from(const UwbLog& log) const {
     ReplayOptions o;
-    o.ekf.Q = *log.header.Q * Mat6::Identity();
-    o.ekf.range_variance = *log.header.V;
-    o.P0 = *log.header.P0 * Mat3::Identity();
+    apply_estimator_spec(log.header.ekf, sc_.params.layout_for(0).num_ranges(), o.ekf, o.P0);
     return o;
   }
 
@@ -235,7 +233,7 @@ TEST_F(ReplayTest, HeaderLinesHaveOneFormAndEveryValueIsChecked) {
                         Case{"# ekf: Q=1junk\n", "log.csv:1:10", "key 'ekf.Q'"},
                         Case{"# init: 1,2,3junk\n", "log.csv:1:9", "three finite numbers"},
                         Case{"# params: a.yaml\n# params: b.yaml\n", "log.csv:2:3", "given twice (first on line 1)"},
-                        Case{"# relsafe-uwb-log 2\n", "log.csv:1", "expected version 1"}})
+                        Case{"# relsafe-uwb-log 3\n", "log.csv:1", "expected version 1 or 2"}})
     expect_log_error(*this, c.header + rows, c.where, c.what);
   expect_log_error(*this, rows + "# ekf: Q=1\n", "log.csv:3", "header lines go before the column line");
   expect_log_error(*this, std::string(kHead) + "0,-0.5,6,6,6,0,0,0,0,0,0\n", "log.csv:2:2", "expected a range >= 0");
@@ -244,7 +242,7 @@ TEST_F(ReplayTest, HeaderLinesHaveOneFormAndEveryValueIsChecked) {
   const UwbLog ok = log_of("# relsafe-uwb-log 1\n## recorded in the lab\n\n# ekf: Q=0 V=0.5 P0=0.1 beta=0\n" + rows +
                            "## end\n");
   EXPECT_EQ(ok.rows.size(), 1u);
-  EXPECT_EQ(*ok.header.V, 0.5);
+  EXPECT_EQ(*ok.header.ekf.V, 0.5);
 }
 
 TEST_F(ReplayTest, EndlessOrHugeInputsEndWithAnError) {

@@ -2,21 +2,26 @@
 /// @file uwb_log.hpp
 /// The UWB log format (docs/replay.md): CSV, one row per time stamp, after `#` header lines.
 ///
-///     # relsafe-uwb-log 1
+///     # relsafe-uwb-log 2
 ///     # params: thesis-4.4.yaml                    (optional: parameter set, relative to the log)
-///     # ekf: Q=0.0025 V=0.01 P0=0.1 beta=0        (optional: estimator settings that produced it)
+///     # ekf: prediction=exact_se2 process_noise=continuous linear=1e-3,1e-3 angular=1e-3,1e-3 V=0.01
+///                                                  (optional: estimator settings that produced it)
 ///     # init: 0.1,-6.0,3.14159                     (optional: robot 1's prior estimate x̂_0)
 ///     ## any free comment
-///     t,range_1_3,range_2_3,range_1_4,range_2_4,v1x,v1y,w1,v2x,v2y,w2[,p12x,p12y,psi12][,vref1x,vref1y]
+///     t,range_1_3,range_2_3,range_1_4,range_2_4,v1x,v1y,w1,v2x,v2y,w2[,std_1_3,...][,p12x,p12y,psi12]
+///       [,vref1x,vref1y][,vref2x,vref2y]
 ///
 /// Header lines come before the column line; each is the version line, `# key: value` with a known key
 /// (each key once), or a free comment `## ...` (which may also appear among the rows). Units: s, m,
 /// m/s, rad/s, rad. `range_n_m` is the range between tag n of robot 1 (n = 1..N1) and tag m of robot 2
-/// (m = N1+1..N1+N2), as measured by robot 1; an empty or NaN cell means "not measured". `v1x, v1y,
-/// w1` are robot 1's measured body-frame velocity over [t_k, t_{k+1}) (and likewise robot 2's). Ground
-/// truth, optional, is either `p12x, p12y, psi12` (robot 2 in robot 1's frame) or both world poses
-/// `x1, y1, psi1, x2, y2, psi2`. `vref1x, vref1y`, optional, is robot 1's nominal (unfiltered)
-/// velocity for the open-loop filter analysis.
+/// (m = N1+1..N1+N2), as measured by robot 1 — any layout of the parameter set's tags, up to kMaxTags
+/// each; an empty or NaN cell means "not measured". `std_n_m` (version 2, optional, per row) is the
+/// standard deviation of that range's error (m, > 0); an empty cell means "use the configured
+/// variance". `v1x, v1y, w1` are robot 1's measured body-frame velocity over [t_k, t_{k+1}) (and
+/// likewise robot 2's). Ground truth, optional, is either `p12x, p12y, psi12` (robot 2 in robot 1's
+/// frame) or both world poses `x1, y1, psi1, x2, y2, psi2`. `vref1x, vref1y` (and, version 2,
+/// `vref2x, vref2y`), optional, are the robots' nominal (unfiltered) velocities for the open-loop
+/// filter analysis. Version 1 logs (no std, no vref2, the `# ekf:` keys Q, V, P0, beta) read as before.
 ///
 /// A log is read row by row (UwbLogReader): its memory does not grow with its length. Lines longer
 /// than UwbLogLimits::max_line_bytes, more lines than max_lines or more bytes than max_bytes are
@@ -27,24 +32,39 @@
 #include <string>
 #include <vector>
 
-#include "relsafe/sim/params.hpp"
 #include "relsafe/core/range_model.hpp"
+#include "relsafe/sim/estimator_options.hpp"
+#include "relsafe/sim/params.hpp"
 #include "relsafe/sim/simulator.hpp"
 
 namespace relsafe {
 
 struct UwbLogRow {
   double t = 0.0;
-  RangeVector ranges;  ///< robot 1's view, layout order (index n + N1·m); NaN = missing
-  Twist2 u1, u2;       ///< measured velocities held until the next row
-  std::optional<RelState> truth;
-  std::optional<Vec2> vref1;
+  RangeVector ranges;     ///< robot 1's view, layout order (index n + N1·m); NaN = missing
+  RangeVector range_std;  ///< the std columns in layout order (NaN = not given); empty when the log has none
+  Twist2 u1, u2;          ///< measured velocities held until the next row
+  std::optional<RelState> truth;             ///< x₁₂¹ (from p12* or from the world poses)
+  std::optional<std::array<Pose2, 2>> poses; ///< the world poses, when the log gives them
+  std::optional<Vec2> vref1, vref2;
 };
 
+inline constexpr int kUwbLogVersion = 2;
+
 struct UwbLogHeader {
-  std::string params_file;  ///< as written (empty if absent)
-  std::optional<double> Q, V, P0, beta;
+  int version = kUwbLogVersion;  ///< the version line's (the current one when the log has none)
+  std::string params_file;       ///< as written (empty if absent)
+  bool has_ekf = false;          ///< an `# ekf:` line: the settings the log was filtered with
+  EstimatorSpec ekf;             ///< its entries (version 1: Q, V, P0, beta only)
   std::optional<RelState> init;
+};
+
+/// Which optional columns a log has (the writer's choice, the reader's finding).
+struct UwbLogColumns {
+  enum class Truth { none, relative, world };
+  Truth truth = Truth::none;
+  bool range_std = false;
+  bool vref1 = false, vref2 = false;
 };
 
 struct UwbLog {
@@ -52,8 +72,9 @@ struct UwbLog {
   UwbLogHeader header;
   std::vector<UwbLogRow> rows;
   std::vector<std::string> range_columns;  ///< names present, e.g. range_1_3
+  UwbLogColumns columns;
   bool has_truth = false;
-  bool has_vref = false;
+  bool has_vref = false;   ///< vref1 columns
 };
 
 /// Bounds on what a log may be.
@@ -66,8 +87,10 @@ struct UwbLogLimits {
 /// Reads a log one row at a time, validated against the parameter set's tag counts. Every error is an
 /// InputError naming the file, the line and, for a cell, the column (file:line:column), and the key:
 /// an unknown, repeated or malformed header line, unordered or duplicate time stamps, a wrong number
-/// of cells, a non-numeric, infinite or negative-range cell, an unknown column, a range column for a
-/// tag the parameter set does not have, a line or file beyond the limits, a directory.
+/// of cells, a non-numeric, infinite or negative-range cell, a std that is not a number > 0 (blank is
+/// allowed), an unknown column, a range or std column for a tag the parameter set does not have, a std
+/// column without its range column, a version 2 column or header entry in a log that says version 1,
+/// a line or file beyond the limits, a directory.
 class UwbLogReader {
  public:
   /// Opens `path` and reads its header lines and its column line.
@@ -79,8 +102,9 @@ class UwbLogReader {
   const std::string& source() const { return path_; }
   const UwbLogHeader& header() const { return header_; }
   const std::vector<std::string>& range_columns() const { return range_columns_; }
-  bool has_truth() const { return has_truth_; }
-  bool has_vref() const { return has_vref_; }
+  const UwbLogColumns& columns() const { return columns_; }
+  bool has_truth() const { return columns_.truth != UwbLogColumns::Truth::none; }
+  bool has_vref() const { return columns_.vref1; }
   int num_ranges() const { return num_ranges_; }
   /// The next row; false at the end of the log (InputError if it had no row at all).
   bool next(UwbLogRow& row);
@@ -92,7 +116,7 @@ class UwbLogReader {
   std::string path_;
   UwbLogHeader header_;
   std::vector<std::string> range_columns_;
-  bool has_truth_ = false, has_vref_ = false;
+  UwbLogColumns columns_;
   int num_ranges_ = 0;
   Impl* impl_ = nullptr;
 };
@@ -102,10 +126,13 @@ UwbLog read_uwb_log(const std::string& path, const ParameterSet& ps, const UwbLo
 /// The `# params:` line of a log, reading and validating its header lines only (to find the parameter set).
 std::string uwb_log_params_file(const std::string& path, const UwbLogLimits& limits = {});
 
-/// Writer: the header lines and the column line for a log with the given options.
-std::string uwb_log_header(const ParameterSet& ps, const UwbLogHeader& h, bool with_truth, bool with_vref);
-/// One row in the column order of uwb_log_header (absent truth / vref are written as empty cells).
-std::string uwb_log_row(const UwbLogRow& row, bool with_truth, bool with_vref);
+/// Writer: the header lines (version 2; the `# ekf:` line when h.has_ekf) and the column line for a log
+/// with the given columns.
+std::string uwb_log_header(const ParameterSet& ps, const UwbLogHeader& h, const UwbLogColumns& columns);
+/// One row in the column order of uwb_log_header (absent values are written as empty cells).
+std::string uwb_log_row(const UwbLogRow& row, const UwbLogColumns& columns);
+/// The `# ekf:` entries of a spec, as the header line writes them ("prediction=exact_se2 V=0.01 ...").
+std::string uwb_log_ekf_entries(const EstimatorSpec& spec);
 
 /// The log of a recorded simulation run as robot 1 saw it: its measured ranges, both robots'
 /// measured velocities ũ, ground truth, its nominal velocity, and the estimator settings and prior
