@@ -3,6 +3,7 @@
 # a swarm.
 add_library(relsafe_sim
   src/consistency.cpp
+  src/estimator_fields.cpp
   src/estimator_options.cpp
   src/input_text.cpp
   src/neighbour_grid.cpp

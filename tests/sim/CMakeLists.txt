@@ -2,6 +2,7 @@
 # consistency, the statistics header, the neighbour grid; the thesis scenarios in closed loop (label `scenario`).
 relsafe_add_test(NAME sim_unit_tests LABELS unit LIBS relsafe::sim fmt::fmt SOURCES
   consistency_test.cpp
+  estimator_options_test.cpp
   input_text_test.cpp
   neighbour_grid_test.cpp
   parameter_schema_test.cpp

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <filesystem>
 
+#include "estimator_fields.hpp"
 #include "params_internal.hpp"
 #include "relsafe/sim/input_text.hpp"
 #include "yaml_fields.hpp"
@@ -98,7 +99,9 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& source, const
 
   const Field e = r.child("estimator");
   if (e.present()) {
-    e.allow_keys({"kind", "error", "Ts", "Q", "V", "P0", "beta", "init", "twin"});
+    std::vector<std::string> keys{"kind", "error", "Ts", "Q", "V", "P0", "beta", "init", "twin"};
+    keys.insert(keys.end(), std::begin(detail::kEstimatorOptionKeys), std::end(detail::kEstimatorOptionKeys));
+    e.allow_keys(keys);
     const std::string kind = e.child("kind").present() ? e.child("kind").string() : "ekf";
     if (kind == "ekf") sc.estimator.kind = EstimatorKind::ekf;
     else if (kind == "offset") sc.estimator.kind = EstimatorKind::offset;
@@ -139,6 +142,9 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& source, const
     if (e.child("V").present()) sc.estimator.ekf.range_variance = positive(e.child("V"), e.child("V").number());
     if (e.child("P0").present()) sc.estimator.P0 = read_diagonal<3>(e.child("P0")).asDiagonal();
     sc.estimator.ekf.beta = nonnegative(e.child("beta"), e.child("beta").number_or(0.0));
+    const int num_ranges = sc.params.layout_for(0).num_ranges();
+    apply_estimator_spec(detail::read_estimator_options(e, num_ranges, e.child("Q").present()), num_ranges,
+                         sc.estimator.ekf, sc.estimator.P0);
     if (const Field in = e.child("init"); in.present()) {
       in.allow_keys({"kind", "scale"});
       const std::string k = in.child("kind").string();

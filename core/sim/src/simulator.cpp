@@ -61,14 +61,17 @@ RunResult simulate_run(const Scenario& sc, std::uint64_t seed, StepSink* sink) {
   res.initial_estimate = {initial_estimate(sc, relative_state(pose[0], pose[1]), rng, twins[0]),
                           initial_estimate(sc, relative_state(pose[1], pose[0]), rng, twins[1])};
   if (sink) sink->begin(res.initial_estimate);
-  std::array<RelativeEkf, 2> ekf{RelativeEkf(layout[0], sc.estimator.ekf, res.initial_estimate[0], sc.estimator.P0),
-                                 RelativeEkf(layout[1], sc.estimator.ekf, res.initial_estimate[1], sc.estimator.P0)};
+  // The scenario's estimator is written in robot 1's view; robot 2's is its swap (densities, per-pair vectors).
+  const std::array<EkfConfig, 2> ekf_cfg{sc.estimator.ekf, sc.estimator.ekf.swapped(layout[0])};
+  std::array<RelativeEkf, 2> ekf{RelativeEkf(layout[0], ekf_cfg[0], res.initial_estimate[0], sc.estimator.P0),
+                                 RelativeEkf(layout[1], ekf_cfg[1], res.initial_estimate[1], sc.estimator.P0)};
   const bool offset_estimate = sc.estimator.kind == EstimatorKind::offset;
   const bool twin_estimate = sc.estimator.kind == EstimatorKind::twin_ekf;
   std::array<std::optional<TwinEkf>, 2> bank;  // the twin-aware estimator (twin_ekf.hpp), when chosen
   if (twin_estimate)
     for (int i = 0; i < 2; ++i)
-      bank[i].emplace(layout[i], sc.estimator.ekf, sc.estimator.twin, res.initial_estimate[i], sc.estimator.P0);
+      bank[i].emplace(layout[i], ekf_cfg[static_cast<std::size_t>(i)], sc.estimator.twin, res.initial_estimate[i],
+                      sc.estimator.P0);
   auto position_covariance = [&](int i) -> Mat2 {
     return twin_estimate ? bank[i]->position_covariance() : ekf[i].position_covariance();
   };
