@@ -17,6 +17,7 @@ add_library(relsafe_cli_lib STATIC
   simulate_command.cpp
   simulation_report.cpp
   streamed_file.cpp
+  synth_log_command.cpp
   twin_report.cpp)
 target_include_directories(relsafe_cli_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(relsafe_cli_lib PUBLIC relsafe::certify relsafe::verify relsafe::sim

@@ -16,6 +16,7 @@ std::vector<Command> set_up_app(CLI::App& app) {
   commands.push_back(add_certify_command(app));
   commands.push_back(add_simulate_command(app));
   commands.push_back(add_replay_command(app));
+  commands.push_back(add_synth_log_command(app));
   commands.push_back(add_consistency_command(app));
   commands.push_back(add_observability_command(app));
   commands.push_back(add_falsify_command(app));

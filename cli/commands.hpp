@@ -18,6 +18,7 @@ struct Command {
 
 Command add_simulate_command(CLI::App& app);
 Command add_replay_command(CLI::App& app);
+Command add_synth_log_command(CLI::App& app);     // see synth_log_command.cpp
 Command add_consistency_command(CLI::App& app);  // see consistency_command.cpp (docs/trust.md)
 Command add_observability_command(CLI::App& app);  // verify layer, see observability_command.cpp
 Command add_falsify_command(CLI::App& app);        // verify layer, see falsify_command.cpp

@@ -26,7 +26,10 @@ namespace {
 
 struct ReplayCliOptions {
   std::string log, params, out = "out/replay", init, calibrate, families = "cor1,prop1,prop2,thm5,thm6";
-  double gate = 0.0;
+  std::string estimator = "ekf", ekf, view = "1", bias_model = "constant", range_std = "use", recovery = "reinit";
+  double gate = 0.0, burn_in = 0.0, lockout_fraction = 0.3;
+  int lockout_window = 20;
+  bool calibrate_noise = false;
   std::optional<double> Q, V, P0, beta;
   double activation = 2.0;
   bool plots = true, quiet = false;
@@ -61,7 +64,8 @@ std::string csv_row(const ReplayStep& s) {
 class ReplayFiles final : public ReplayStepSink {
  public:
   static constexpr std::size_t kMaxPlotRows = 20000;
-  ReplayFiles(const fs::path& dir, const ReplayOptions& o) : o_(o), csv_(dir / "replay.csv") {}
+  ReplayFiles(const fs::path& dir, const ReplayOptions& o, const std::string& name)
+      : o_(o), name_(name), csv_(dir / name) {}
   void begin(const ReplayReport& rep) override {
     header_ = csv_header(rep, o_);
     csv_.write(header_);
@@ -82,7 +86,7 @@ class ReplayFiles final : public ReplayStepSink {
   /// figures read.
   std::string finish(const fs::path& dir) {
     csv_.close();
-    if (stride_ == 1) return "replay.csv";
+    if (stride_ == 1) return name_;
     StreamedFile plot(dir / "replay_plot.csv");
     plot.write(header_);
     for (const auto& r : kept_) plot.write(r.second);
@@ -94,6 +98,7 @@ class ReplayFiles final : public ReplayStepSink {
 
  private:
   const ReplayOptions& o_;
+  std::string name_;
   StreamedFile csv_;
   std::string header_;
   long long rows_ = 0, stride_ = 1;
@@ -165,8 +170,27 @@ ReplayOptions replay_options(const ReplayCliOptions& o) {
     ro.init = RelState(x[0], x[1], x[2]);
   }
   ro.gate_sigma = o.gate;
+  require_finite("--burn-in", o.burn_in, 0.0, false, "seconds from the first row");
+  ro.burn_in = o.burn_in;
+  if (!(o.lockout_fraction > 0.0 && o.lockout_fraction < 1.0))
+    throw InputError("--lockout-fraction", "", fmt::format("expected a fraction in (0, 1), got {}", o.lockout_fraction));
+  ro.lockout_fraction = o.lockout_fraction;
+  ro.lockout_window = o.lockout_window;
+  if (o.recovery == "reinit") ro.lockout_recovery = LockoutRecovery::reinit;
+  else if (o.recovery == "none") ro.lockout_recovery = LockoutRecovery::none;
+  else throw InputError("--lockout-recovery", "", "expected reinit or none, got '" + o.recovery + "'");
+  if (o.estimator == "ekf") ro.estimator = EstimatorKind::ekf;
+  else if (o.estimator == "twin_ekf") ro.estimator = EstimatorKind::twin_ekf;
+  else throw InputError("--estimator", "", "expected ekf or twin_ekf, got '" + o.estimator + "'");
+  if (o.range_std == "use" || o.range_std == "ignore") ro.use_range_std = o.range_std == "use";
+  else throw InputError("--range-std", "", "expected use or ignore, got '" + o.range_std + "'");
+  if (o.bias_model != "constant" && o.bias_model != "affine")
+    throw InputError("--bias-model", "", "expected constant or affine, got '" + o.bias_model + "'");
+  if (o.calibrate_noise && o.calibrate.empty())
+    throw InputError("--calibrate-noise", "", "expected --calibrate-bias too (the noise is what the bias model leaves)");
+  ro.calibrate_noise = o.calibrate_noise;
   if (!o.calibrate.empty()) {
-    ro.calibrate_bias = true;
+    ro.calibrate_bias = o.bias_model == "affine" ? BiasCalibration::affine : BiasCalibration::constant;
     if (o.calibrate != "all") {
       const std::vector<double> w = parse_number_list(o.calibrate, "--calibrate-bias",
                                                       "'all' or T0:T1 (the ground-truth window, s)", {2}, -1e12, 1e12, ':');
@@ -192,8 +216,162 @@ ReplayOptions replay_options(const ReplayCliOptions& o) {
   return ro;
 }
 
+nlohmann::json accuracy_json(const AccuracyReport& a) {
+  return {{"rows", a.rows}, {"position_rmse", number_or_null(a.position_rmse)}, {"heading_rmse", number_or_null(a.heading_rmse)},
+          {"nees_mean", number_or_null(a.nees_mean)},
+          {"nees_band95", {number_or_null(a.nees_band_lo), number_or_null(a.nees_band_hi)}}};
+}
+
+nlohmann::json residual_json(const ResidualStats& r) {
+  return {{"samples", r.samples}, {"mean_before", number_or_null(r.mean_before)}, {"rms_before", number_or_null(r.rms_before)},
+          {"mean_after", number_or_null(r.mean_after)}, {"rms_after", number_or_null(r.rms_after)}};
+}
+
+nlohmann::json optional_json(const std::optional<double>& x) { return x ? number_or_null(*x) : nlohmann::json(nullptr); }
+
+/// One view's results (replay.json: at the top level for the first view, and under "views").
+nlohmann::json report_json(const ReplayReport& rep, const ReplayOptions& ro) {
+  nlohmann::json j;
+  j["view"] = rep.view;
+  j["rows"] = rep.rows;
+  j["duration"] = rep.duration;
+  j["burn_in_rows"] = rep.burn_in_rows;
+  j["ground_truth_rows"] = rep.truth_rows;
+  j["position_rmse"] = number_or_null(rep.position_rmse);
+  j["heading_rmse"] = number_or_null(rep.heading_rmse);
+  j["nees"] = {{"mean", number_or_null(rep.nees_mean)},
+               {"band95", {number_or_null(rep.nees_band_lo), number_or_null(rep.nees_band_hi)}},
+               {"dof", 3}};
+  j["error_bound"] = {{"max", number_or_null(rep.error_max)}, {"p50", number_or_null(rep.error_p50)},
+                      {"p95", number_or_null(rep.error_p95)}, {"p99", number_or_null(rep.error_p99)}};
+  j["error_bound_quantiles"] = rep.error_quantiles_exact ? "exact" : "histogram, at most 0.39 % above (docs/statistics.md)";
+  j["error_moments"] = {{"mean", number_or_null(rep.error_mean)}, {"mean_square", number_or_null(rep.error_mean_square)}};
+  j["error_sample"] = {{"stride_rows", rep.error_sample_stride}, {"values", rep.error_sample}};
+  j["closest_approach"] = {{"t", number_or_null(rep.closest_t)}, {"true_distance", number_or_null(rep.closest_true)},
+                           {"estimated_distance", number_or_null(rep.closest_estimated)},
+                           {"min_estimated_distance", number_or_null(rep.min_estimated)}};
+  j["wrong_basin_steps"] = rep.layout_has_twin ? nlohmann::json(rep.wrong_basin_steps) : nlohmann::json(nullptr);
+  j["layout_has_twin"] = rep.layout_has_twin;
+  j["rejected_measurements"] = rep.rejected;
+  nlohmann::json lock = nlohmann::json::array();
+  for (const auto& e : rep.lockouts)
+    lock.push_back({{"t", e.t}, {"rejected_fraction", e.rejected_fraction}, {"error_before", number_or_null(e.error_before)},
+                    {"error_after", number_or_null(e.error_after)},
+                    {"recovery", ro.lockout_recovery == LockoutRecovery::reinit ? "reinit" : "none"}});
+  j["gate_lockouts"] = lock;
+  if (rep.calibrated) {
+    j["calibration"] = {{"rows", rep.calibration_rows},
+                        {"common_mode_variance", number_or_null(rep.common_mode_variance)},
+                        {"in_sample", accuracy_json(rep.in_sample)},
+                        {"out_of_sample", accuracy_json(rep.out_of_sample)}};
+  }
+  nlohmann::json pairs = nlohmann::json::array();
+  for (const auto& p : rep.pairs) {
+    nlohmann::json pj = {{"pair", p.name}, {"measured", p.measured}, {"used", p.used}, {"rejected", p.rejected},
+                         {"bias", p.bias}, {"bias_slope", p.bias_slope}, {"bias_samples", p.bias_samples},
+                         {"innovation_mean", p.innovation_mean}, {"innovation_rms", p.innovation_rms},
+                         {"truth_residual_mean", optional_json(p.truth_residual_mean)},
+                         {"truth_residual_std", optional_json(p.truth_residual_std)}};
+    if (rep.calibrated) {
+      pj["noise_variance"] = number_or_null(p.noise_variance);
+      pj["in_sample"] = residual_json(p.in_sample);
+      pj["out_of_sample"] = residual_json(p.out_of_sample);
+    }
+    pairs.push_back(pj);
+  }
+  j["pairs"] = pairs;
+  nlohmann::json fams = nlohmann::json::array();
+  for (const auto& f : rep.families)
+    fams.push_back({{"family", family_name(f.family)}, {"active_steps", f.active_steps},
+                    {"infeasible_steps", f.infeasible_steps}, {"true_violation_steps", f.true_violation_steps},
+                    {"max_constraint_value", number_or_null(f.max_constraint_value)}});
+  j["families"] = fams;
+  return j;
+}
+
+/// Every option the replay ran with (replay.json "options").
+nlohmann::json options_json(const ReplayOptions& ro, const ReplayCliOptions& o, const std::string& prior_source,
+                            const std::string& estimator_source, int num_ranges, const std::vector<int>& views) {
+  EstimatorSpec spec = estimator_spec_of(ro.ekf, ro.P0);
+  nlohmann::json fams = nlohmann::json::array();
+  for (Family f : ro.families) fams.push_back(family_name(f));
+  nlohmann::json j;
+  j["estimator"] = estimator_kind_name(ro.estimator);
+  j["ekf"] = uwb_log_ekf_entries(spec);
+  j["ekf_source"] = estimator_source;
+  if (ro.estimator == EstimatorKind::twin_ekf)
+    j["twin"] = {{"prior_weight", ro.twin.prior_twin_weight}, {"weight_floor", ro.twin.weight_floor},
+                 {"resolve_weight", ro.twin.resolve_weight}, {"constraint_weight", ro.twin.constraint_weight},
+                 {"nis_window", ro.twin.nis_window}, {"motion_gate", ro.twin.motion_gate},
+                 {"release_updates", ro.twin.release_updates}};
+  j["prior"] = {{"source", prior_source},
+                {"x", ro.init ? nlohmann::json({(*ro.init)(0), (*ro.init)(1), (*ro.init)(2)}) : nlohmann::json(nullptr)},
+                {"P0_diagonal", {ro.P0(0, 0), ro.P0(1, 1), ro.P0(2, 2)}}};
+  j["views"] = views;
+  j["range_std"] = ro.use_range_std ? (ro.estimator == EstimatorKind::ekf ? "use" : "ignored (twin_ekf)") : "ignore";
+  j["burn_in"] = ro.burn_in;
+  j["gate"] = {{"sigma", ro.gate_sigma}, {"lockout_fraction", ro.lockout_fraction},
+               {"lockout_window_rows", ro.lockout_window},
+               {"lockout_recovery", ro.lockout_recovery == LockoutRecovery::reinit ? "reinit" : "none"}};
+  j["calibration"] = {{"bias_model", bias_calibration_name(ro.calibrate_bias)},
+                      {"noise", ro.calibrate_noise},
+                      {"window", o.calibrate.empty() ? nlohmann::json(nullptr)
+                                                     : nlohmann::json({number_or_null(ro.calib_t0), number_or_null(ro.calib_t1)})}};
+  j["families"] = fams;
+  j["activation_range"] = ro.activation_range;
+  j["num_ranges"] = num_ranges;
+  return j;
+}
+
+void print_report(const ReplayReport& rep, const ReplayCliOptions& o) {
+  fmt::print("view {} (robot {}'s estimate of robot {}):\n", rep.view, rep.view, 3 - rep.view);
+  if (rep.truth_rows > 0) {
+    fmt::print("  position RMSE {:.3f} m, heading RMSE {:.3f} rad, NEES {:.2f} (consistent: {:.2f}..{:.2f}) over {} rows{}\n",
+               rep.position_rmse, rep.heading_rmse, rep.nees_mean, rep.nees_band_lo, rep.nees_band_hi, rep.truth_rows,
+               rep.burn_in_rows > 0 ? fmt::format(" after a burn-in of {} rows", rep.burn_in_rows) : "");
+    fmt::print("  error bound |e|: max {:.3f} m, p99 {:.3f}, p95 {:.3f}, p50 {:.3f}  (the gamma of Prop 1 / 2); "
+               "E|e| {:.3f} m, E|e|^2 {:.4f} m^2\n",
+               rep.error_max, rep.error_p99, rep.error_p95, rep.error_p50, rep.error_mean, rep.error_mean_square);
+    fmt::print("  closest approach at t = {:.1f} s: true {:.3f} m, estimated {:.3f} m (smallest estimate {:.3f} m)\n",
+               rep.closest_t, rep.closest_true, rep.closest_estimated, rep.min_estimated);
+    if (rep.layout_has_twin) fmt::print("  wrong-basin rows (nearer the mirror twin): {}\n", rep.wrong_basin_steps);
+  } else {
+    fmt::print("  no ground truth: accuracy not assessed\n");
+  }
+  if (rep.calibrated) {
+    fmt::print("  calibration on {} rows with ground truth{}\n", rep.calibration_rows,
+               std::isfinite(rep.common_mode_variance) ? fmt::format(", common-mode variance {:.5f} m^2", rep.common_mode_variance) : "");
+    for (const auto& [name, a] : {std::pair{"in sample", rep.in_sample}, std::pair{"out of sample", rep.out_of_sample}})
+      if (a.rows > 0)
+        fmt::print("    {:<13} {:>6} rows: position RMSE {:.3f} m, NEES {:.2f} ({:.2f}..{:.2f})\n", name, a.rows,
+                   a.position_rmse, a.nees_mean, a.nees_band_lo, a.nees_band_hi);
+  }
+  fmt::print("  {:<10} {:>8} {:>6} {:>8} {:>9} {:>9} {:>9} {:>10}", "pair", "measured", "used", "rejected", "bias",
+             "slope", "innov rms", "truth std");
+  if (rep.calibrated) fmt::print("  {:>21}  {:>21}", "in: rms before/after", "out: rms before/after");
+  fmt::print("\n");
+  for (const auto& p : rep.pairs) {
+    fmt::print("  {:<10} {:>8} {:>6} {:>8} {:>9.4f} {:>9.4f} {:>9.4f} {:>10}", p.name, p.measured, p.used, p.rejected,
+               p.bias, p.bias_slope, p.innovation_rms,
+               p.truth_residual_std ? fmt::format("{:.4f}", *p.truth_residual_std) : "-");
+    if (rep.calibrated)
+      fmt::print("  {:>10.4f} {:>10.4f}  {:>10.4f} {:>10.4f}", p.in_sample.rms_before, p.in_sample.rms_after,
+                 p.out_of_sample.rms_before, p.out_of_sample.rms_after);
+    fmt::print("\n");
+  }
+  fmt::print("  {:<8} {:>7} {:>11} {:>15}\n", "family", "active", "infeasible", "true violation");
+  for (const auto& f : rep.families)
+    fmt::print("  {:<8} {:>7} {:>11} {:>15}\n", family_name(f.family), f.active_steps, f.infeasible_steps,
+               f.true_violation_steps);
+  (void)o;
+}
+
 int run_replay(const ReplayCliOptions& o) {
   ReplayOptions ro = replay_options(o);
+  std::vector<int> views;
+  if (o.view == "1" || o.view == "2") views = {o.view == "1" ? 1 : 2};
+  else if (o.view == "both") views = {1, 2};
+  else throw InputError("--view", "", "expected 1, 2 or both, got '" + o.view + "'");
   std::string params_path = o.params;
   if (params_path.empty()) {
     const std::string ref = uwb_log_params_file(o.log);
@@ -204,20 +382,39 @@ int run_replay(const ReplayCliOptions& o) {
   }
   const ParameterSet ps = load_parameter_set(params_path);
   UwbLogReader log(o.log, ps);
-  // Each setting from the option, else the log's header (validated there), else the default.
-  EstimatorSpec cli;
+  // Each setting from the options (--ekf, then --Q, --V, --P0, --beta), else the log's `# ekf:` line
+  // (validated there) over the thesis's defaults, else the recommended continuous-time estimator.
+  EstimatorSpec cli = o.ekf.empty() ? EstimatorSpec{} : parse_uwb_log_ekf_entries(o.ekf, "--ekf", log.num_ranges());
   if (o.Q) cli.Q = Eigen::Matrix<double, 6, 1>::Constant(*o.Q);
   if (o.V) cli.V = *o.V;
   if (o.P0) cli.P0 = Vec3::Constant(*o.P0);
   if (o.beta) cli.beta = *o.beta;
-  apply_estimator_spec(log.header().ekf.overridden_by(cli), log.num_ranges(), ro.ekf, ro.P0);
+  ro.ekf = log.header().has_ekf ? EkfConfig::thesis() : recommended_log_estimator();
+  const EstimatorSpec spec = log.header().ekf.overridden_by(cli);
+  if (const char* bad = spec.check_keys(ro.ekf.process_noise)) throw InputError("--ekf", "", bad);
+  if (const char* bad = spec.check_bias(log.num_ranges())) throw InputError("--ekf", "bias", fmt::format("expected {}", bad));
+  apply_estimator_spec(spec, log.num_ranges(), ro.ekf, ro.P0);
+  const std::string estimator_source =
+      std::string(log.header().has_ekf ? "the log's '# ekf:' line" : "the recommended continuous-time estimator") +
+      (cli.empty() ? "" : ", with the command line's options");
+  const std::string prior_source = ro.init ? "--init" : log.header().init ? "the log's '# init:' line" : "the first row's ground truth";
 
   StagedOutputDir out(o.out, "--out", "replay");
-  ReplayFiles files(out.path(), ro);
-  const ReplayReport rep = replay_log(log, ps, ro, &files);
-  const std::string plotted = files.finish(out.path());
+  std::vector<ReplayReport> reports;
   std::vector<std::string> figs;
-  if (o.plots) figs = figures(out.path(), rep, o, plotted);
+  nlohmann::json figure_rows;
+  for (std::size_t v = 0; v < views.size(); ++v) {
+    ro.view = views[v];
+    if (v > 0) log.rewind();
+    ReplayFiles files(out.path(), ro, v == 0 ? "replay.csv" : "replay_view2.csv");
+    reports.push_back(replay_log(log, ps, ro, &files));
+    const std::string plotted = files.finish(out.path());
+    if (v == 0) {
+      if (o.plots) figs = figures(out.path(), reports.back(), o, plotted);
+      figure_rows = {{"file", plotted}, {"stride", files.stride()}, {"rows", files.plotted()}};
+    }
+  }
+  ro.view = views.front();
 
   nlohmann::json j;
   j["tool"] = "relsafe";
@@ -225,59 +422,29 @@ int run_replay(const ReplayCliOptions& o) {
   j["command"] = "replay";
   j["log"] = o.log;
   j["parameter_set"] = {{"name", ps.name}, {"file", params_path}};
+  j["options"] = options_json(ro, o, prior_source, estimator_source, log.num_ranges(), views);
   j["estimator"] = {{"Q", ro.ekf.Q(0, 0)}, {"V", ro.ekf.range_variance}, {"P0", ro.P0(0, 0)}, {"beta", ro.ekf.beta},
-                    {"gate_sigma", ro.gate_sigma}, {"bias", ro.calibrate_bias ? "calibrated" : "none"}};
-  j["rows"] = rep.rows;
-  j["duration"] = rep.duration;
-  j["ground_truth_rows"] = rep.truth_rows;
-  j["position_rmse"] = number_or_null(rep.position_rmse);
-  j["heading_rmse"] = number_or_null(rep.heading_rmse);
-  j["nees"] = {{"mean", number_or_null(rep.nees_mean)},
-               {"band95", {number_or_null(rep.nees_band_lo), number_or_null(rep.nees_band_hi)}},
-               {"dof", 3}};
-  j["error_bound"] = {{"max", number_or_null(rep.error_max)}, {"p50", number_or_null(rep.error_p50)},
-                      {"p95", number_or_null(rep.error_p95)}, {"p99", number_or_null(rep.error_p99)}};
-  j["rejected_measurements"] = rep.rejected;
-  nlohmann::json pairs = nlohmann::json::array();
-  for (const auto& p : rep.pairs)
-    pairs.push_back({{"pair", p.name}, {"measured", p.measured}, {"used", p.used}, {"rejected", p.rejected},
-                     {"bias", p.bias}, {"bias_samples", p.bias_samples}, {"innovation_mean", p.innovation_mean},
-                     {"innovation_rms", p.innovation_rms},
-                     {"truth_residual_mean", p.truth_residual_mean ? nlohmann::json(*p.truth_residual_mean) : nullptr},
-                     {"truth_residual_std", p.truth_residual_std ? nlohmann::json(*p.truth_residual_std) : nullptr}});
-  j["pairs"] = pairs;
-  nlohmann::json fams = nlohmann::json::array();
-  for (const auto& f : rep.families)
-    fams.push_back({{"family", family_name(f.family)}, {"active_steps", f.active_steps},
-                    {"infeasible_steps", f.infeasible_steps}, {"true_violation_steps", f.true_violation_steps},
-                    {"max_constraint_value", number_or_null(f.max_constraint_value)}});
-  j["families"] = fams;
-  j["input_for_families"] = log.has_vref() ? "vref1 (nominal) filtered by each family" : "logged v1";
-  j["error_bound_quantiles"] = rep.error_quantiles_exact ? "exact" : "histogram, at most 0.39 % above (docs/statistics.md)";
+                    {"gate_sigma", ro.gate_sigma}, {"bias", bias_calibration_name(ro.calibrate_bias)}};
+  j.update(report_json(reports.front(), ro));
+  nlohmann::json per_view = nlohmann::json::array();
+  for (const auto& r : reports) per_view.push_back(report_json(r, ro));
+  j["views"] = per_view;
+  j["input_for_families"] = log.has_vref() ? "vref (nominal) filtered by each family" : "logged velocity";
   j["figures"] = figs;
-  j["figure_rows"] = {{"file", plotted}, {"stride", files.stride()}, {"rows", files.plotted()}};
+  j["figure_rows"] = figure_rows;
   write_file_atomic(out.path() / "replay.json", j.dump(2) + "\n");
   out.commit();
 
+  for (const auto& r : reports)
+    for (const auto& e : r.lockouts)
+      fmt::print(stderr, "relsafe: warning: view {}: gate lock-out at t = {:.2f} s: {:.0f} % of the ranges rejected over the "
+                         "last {} rows; {}\n",
+                 r.view, e.t, 100.0 * e.rejected_fraction, ro.lockout_window,
+                 ro.lockout_recovery == LockoutRecovery::reinit ? "re-initialised from the ranges" : "not recovered (--lockout-recovery none)");
   if (!o.quiet) {
-    fmt::print("replay of {} ({} rows, {:.1f} s) with parameter set {}\n", o.log, rep.rows, rep.duration, ps.name);
-    if (rep.truth_rows > 0) {
-      fmt::print("  position RMSE {:.3f} m, heading RMSE {:.3f} rad, NEES {:.2f} (consistent: {:.2f}..{:.2f})\n",
-                 rep.position_rmse, rep.heading_rmse, rep.nees_mean, rep.nees_band_lo, rep.nees_band_hi);
-      fmt::print("  error bound |e|: max {:.3f} m, p99 {:.3f}, p95 {:.3f}, p50 {:.3f}  (the gamma of Prop 1 / 2)\n",
-                 rep.error_max, rep.error_p99, rep.error_p95, rep.error_p50);
-    } else {
-      fmt::print("  no ground truth: accuracy not assessed\n");
-    }
-    fmt::print("  {:<10} {:>8} {:>6} {:>8} {:>9} {:>9} {:>10}\n", "pair", "measured", "used", "rejected", "bias",
-               "innov rms", "truth std");
-    for (const auto& p : rep.pairs)
-      fmt::print("  {:<10} {:>8} {:>6} {:>8} {:>9.4f} {:>9.4f} {:>10}\n", p.name, p.measured, p.used, p.rejected, p.bias,
-                 p.innovation_rms, p.truth_residual_std ? fmt::format("{:.4f}", *p.truth_residual_std) : "-");
-    fmt::print("  {:<8} {:>7} {:>11} {:>15}\n", "family", "active", "infeasible", "true violation");
-    for (const auto& f : rep.families)
-      fmt::print("  {:<8} {:>7} {:>11} {:>15}\n", family_name(f.family), f.active_steps, f.infeasible_steps,
-                 f.true_violation_steps);
+    fmt::print("replay of {} ({} rows, {:.1f} s) with parameter set {}; estimator {} ({})\n", o.log, reports.front().rows,
+               reports.front().duration, ps.name, estimator_kind_name(ro.estimator), estimator_source);
+    for (const auto& r : reports) print_report(r, o);
     fmt::print("wrote {}\n", out.target().string());
   }
   return 0;
@@ -298,8 +465,27 @@ Command add_replay_command(CLI::App& app) {
   sub->add_option("--gate", o->gate, "reject ranges whose innovation exceeds this many sigmas (0: off)")
       ->capture_default_str();
   sub->add_option("--calibrate-bias", o->calibrate,
-                  "estimate a constant bias per tag pair from ground truth: 'all' or a window T0:T1 (s)");
-  sub->add_option("--Q", *Q, "velocity-noise variance (times I6); default: the log's, else 0.0025");
+                  "fit a bias per tag pair to ground truth (--bias-model) on a window: 'all' or T0:T1 (s)");
+  sub->add_option("--bias-model", o->bias_model, "constant or affine (c + s d) per pair")->capture_default_str();
+  sub->add_flag("--calibrate-noise", o->calibrate_noise,
+                "also fit the common-mode variance and the per-pair variances on the calibration window");
+  sub->add_option("--estimator", o->estimator, "ekf or twin_ekf (the bank over the pose and its mirror twin)")
+      ->capture_default_str();
+  sub->add_option("--ekf", o->ekf,
+                  "estimator options as in a log's '# ekf:' line, e.g. 'prediction=exact_se2 update=sequential "
+                  "common_mode=0.002' (docs/replay.md); default: the log's, else the recommended continuous-time form");
+  sub->add_option("--view", o->view, "1 (robot 1's estimate), 2 (robot 2's, from the same log) or both")
+      ->capture_default_str();
+  sub->add_option("--burn-in", o->burn_in, "s from the first row left out of the statistics")->capture_default_str();
+  sub->add_option("--lockout-fraction", o->lockout_fraction,
+                  "gate lock-out: more than this fraction of the ranges rejected over --lockout-window rows")
+      ->capture_default_str();
+  sub->add_option("--lockout-window", o->lockout_window, "rows of the lock-out detector")
+      ->check(integer_in(1, 1000000))
+      ->capture_default_str();
+  sub->add_option("--lockout-recovery", o->recovery, "reinit (from the ranges) or none (warn only)")->capture_default_str();
+  sub->add_option("--range-std", o->range_std, "use or ignore the log's std_n_m columns")->capture_default_str();
+  sub->add_option("--Q", *Q, "per_step velocity-noise variance (times I6); default: the log's");
   sub->add_option("--V", *V, "range variance of the EKF; default: the log's, else 0.01");
   sub->add_option("--P0", *P0, "prior covariance (times I3); default: the log's, else 0.1");
   sub->add_option("--beta", *beta, "DEKF beta (4.30); default: the log's, else 0");

@@ -13,6 +13,7 @@ add_library(relsafe_sim
   src/scenario.cpp
   src/simulator.cpp
   src/statistics.cpp
+  src/synthetic_log.cpp
   src/uwb_log.cpp
   src/yaml_fields.cpp)
 add_library(relsafe::sim ALIAS relsafe_sim)

@@ -193,4 +193,18 @@ RC_GTEST_PROP(RelativeState, WorldTagRangesEqualRelativeModelRanges, ()) {
     }
 }
 
+// twist_between is the inverse of integrate_pose: the twist it finds moves the first pose to the second
+// (|ω dt| < π, where the wrapped heading change is the turned angle).
+RC_GTEST_PROP(Se2, TwistBetweenInvertsTheIntegration, ()) {
+  const Pose2 a = *gen::pose(10.0);
+  const double dt = *rc::gen::inRange(1, 2000) * 1e-3;
+  Twist2 u;
+  u.v = Vec2(*rc::gen::inRange(-2000, 2000) * 1e-3, *rc::gen::inRange(-2000, 2000) * 1e-3);
+  u.omega = *rc::gen::inRange(-3000, 3000) * 1e-3 / dt;
+  const Pose2 b = integrate_pose(a, u, dt);
+  const Twist2 w = twist_between(a, b, dt);
+  RC_ASSERT(std::abs(w.omega - u.omega) * dt < 1e-12);
+  RC_ASSERT((w.v - u.v).norm() * dt < 1e-11);
+}
+
 }  // namespace

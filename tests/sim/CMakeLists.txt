@@ -9,7 +9,8 @@ relsafe_add_test(NAME sim_unit_tests LABELS unit LIBS relsafe::sim fmt::fmt SOUR
   params_test.cpp
   replay_test.cpp
   uwb_log_test.cpp
-  statistics_test.cpp)
+  statistics_test.cpp
+  synthetic_log_test.cpp)
 relsafe_add_test(NAME sim_scenario_tests LABELS scenario LIBS relsafe::sim SOURCES
   thesis_scenarios_test.cpp
   twin_simulation_test.cpp)

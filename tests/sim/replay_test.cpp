@@ -111,7 +111,7 @@ TEST_F(ReplayTest, BiasCalibrationRecoversAPlantedBias) {
   });
   const UwbLog log = log_of(text);
   ReplayOptions o = options_from(log);
-  o.calibrate_bias = true;
+  o.calibrate_bias = BiasCalibration::constant;
   o.calib_t0 = 0.0;
   o.calib_t1 = 75.0;  // half the run
   const ReplayResult r = replay_log(log, sc_.params, o);
@@ -280,7 +280,7 @@ TEST_F(ReplayTest, StreamedReplayEqualsTheReplayInMemory) {
   const std::string path = write("log.csv", sim_log());
   const UwbLog log = read_uwb_log(path, sc_.params);
   ReplayOptions o = options_from(log);
-  o.calibrate_bias = true;
+  o.calibrate_bias = BiasCalibration::constant;
   o.gate_sigma = 3.0;
   const ReplayResult mem = replay_log(log, sc_.params, o);
   struct Sink final : ReplayStepSink {

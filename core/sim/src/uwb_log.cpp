@@ -37,6 +37,7 @@ void split_csv(std::string_view line, std::vector<std::string_view>& cells) {
 }
 
 std::string where(const std::string& path, int line, int col = 0) {
+  if (line <= 0) return col > 0 ? fmt::format("{} (character {})", path, col) : path;  // an option's value
   return col > 0 ? fmt::format("{}:{}:{}", path, line, col) : fmt::format("{}:{}", path, line);
 }
 
@@ -251,6 +252,17 @@ void parse_ekf_entries(std::string_view value, UwbLogHeader& h, const HeaderLine
   if (num_ranges > 0)
     if (const char* bad = e.check_bias(num_ranges)) throw InputError(hl.at(value), "ekf.bias", fmt::format("expected {}", bad));
 }
+
+}  // namespace
+
+EstimatorSpec parse_uwb_log_ekf_entries(std::string_view entries, const std::string& source, int num_ranges) {
+  UwbLogHeader h;
+  const HeaderLine hl{source, 0, entries};
+  parse_ekf_entries(entries, h, hl, num_ranges);
+  return h.ekf;
+}
+
+namespace {
 
 /// One header line (starting with '#', not '##').
 void parse_header_line(std::string_view line, UwbLogHeader& h, HeaderState& st, const std::string& path, int line_no) {

@@ -140,4 +140,19 @@ inline Pose2 integrate_pose(const Pose2& x, const Twist2& u, double dt, const Ve
   return out;
 }
 
+/// The SE(2) logarithm over a step: the constant body twist that integrate_pose takes from `from` to
+/// `to` in `dt` (θ = ψ_to − ψ_from wrapped, ω = θ/dt, v = V(θ)⁻¹ R(ψ_from)ᵀ (p_to − p_from)/dt) — the
+/// odometry that reproduces two ground-truth poses (docs/bring-your-own-data.md). Precondition: dt > 0.
+inline Twist2 twist_between(const Pose2& from, const Pose2& to, double dt) {
+  const double th = wrap_angle(to.psi - from.psi);
+  const Se2ExpCoefficients c = se2_exp_coefficients(th);
+  Mat2 V_inv;  // V(θ) = [a, −b; b, a] is a scaled rotation: V⁻¹ = Vᵀ / (a² + b²)
+  V_inv << c.a, c.b, -c.b, c.a;
+  V_inv /= c.a * c.a + c.b * c.b;
+  Twist2 u;
+  u.v = V_inv * (rotation(from.psi).transpose() * (to.p - from.p)) / dt;
+  u.omega = th / dt;
+  return u;
+}
+
 }  // namespace relsafe

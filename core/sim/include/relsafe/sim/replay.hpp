@@ -1,8 +1,10 @@
 #pragma once
 /// @file replay.hpp
-/// Runs robot 1's relative EKF over a recorded UWB log (irregular time steps, missing ranges),
-/// optionally with a constant per-pair range bias calibrated on ground truth and innovation gating,
-/// and evaluates every condition family open loop on the estimates.
+/// Runs a relative EKF (or the twin-aware bank) over a recorded UWB log (irregular time steps, missing
+/// ranges, per-row range std's), in robot 1's view or robot 2's, optionally with a range bias (constant
+/// or affine in distance per pair) and the range noise (common-mode and per-pair variances) calibrated
+/// on a ground-truth window, innovation gating with lock-out detection and recovery, a burn-in window,
+/// and evaluates every condition family open loop on the estimates (docs/replay.md).
 ///
 /// Order per row k (as in the simulator): predict from row k−1 with the velocities of row k−1 held
 /// over dt = t_k − t_{k−1} (4.29), then gate and update with the ranges of row k. So a log written by
@@ -14,23 +16,46 @@
 #include "relsafe/core/conditions.hpp"
 #include "relsafe/core/ekf.hpp"
 #include "relsafe/core/safety_filter.hpp"
+#include "relsafe/core/twin_ekf.hpp"
+#include "relsafe/sim/scenario.hpp"
 #include "relsafe/sim/uwb_log.hpp"
 
 namespace relsafe {
 
+/// A bias model fitted on ground truth: the residual r = d̃ − d(x_true) of each pair by least squares as
+/// a constant c_k or as c_k + s_k·d (RangeBias: d̃ = c + (1 + s)·d).
+enum class BiasCalibration { none, constant, affine };
+const char* bias_calibration_name(BiasCalibration b);
+
+/// After a lock-out is detected: nothing (warn only), or a re-initialisation from the row's ranges (a
+/// least-squares fix of the relative pose from the ranges alone, covariance back to the prior's) with
+/// the gate opened for one lock-out window.
+enum class LockoutRecovery { none, reinit };
+
 struct ReplayOptions {
-  EkfConfig ekf{};
+  EstimatorKind estimator = EstimatorKind::ekf;  ///< ekf or twin_ekf
+  TwinEkfConfig twin{};
+  EkfConfig ekf{};                 ///< robot 1's view (view 2 runs ekf.swapped(robot 1's layout))
   Mat3 P0 = 0.1 * Mat3::Identity();
-  std::optional<RelState> init;    ///< prior estimate; else the log's `# init:`, else its first ground truth
+  std::optional<RelState> init;    ///< robot 1's prior estimate; else the log's `# init:`, else the first ground truth
+  int view = 1;                    ///< 1: robot 1's estimate of robot 2; 2: robot 2's of robot 1 (the same log)
+  bool use_range_std = true;       ///< the log's std_n_m columns as per-row variances (ekf only)
+  double burn_in = 0.0;            ///< s from the first row: rows before it are filtered but not in the statistics
   double gate_sigma = 0.0;         ///< reject ranges with |innovation| > gate_sigma·√S_kk; 0 = no gating
-  bool calibrate_bias = false;     ///< estimate a constant bias per pair from rows with ground truth
-  double calib_t0 = -INFINITY, calib_t1 = INFINITY;  ///< calibration window (s)
+  /// Lock-out: the gate rejected more than lockout_fraction of the measured ranges over the last
+  /// lockout_window rows (checked once the window is full, and again a window after a recovery).
+  double lockout_fraction = 0.3;
+  int lockout_window = 20;
+  LockoutRecovery lockout_recovery = LockoutRecovery::reinit;
+  BiasCalibration calibrate_bias = BiasCalibration::none;
+  bool calibrate_noise = false;    ///< σ_c² and σ_k² from the calibration window (needs a bias model)
+  double calib_t0 = -INFINITY, calib_t1 = INFINITY;  ///< calibration window (s), both ends included
   std::vector<Family> families{Family::cor1, Family::prop1, Family::prop2, Family::thm5, Family::thm6};
   double activation_range = 2.0;
 };
 
 struct ReplayFamilyStep {
-  Vec2 v = Vec2::Zero();           ///< filtered input (from vref1), or the logged v1 without vref
+  Vec2 v = Vec2::Zero();           ///< filtered input (from vref), or the logged velocity without vref
   double constraint_value = 0.0;   ///< aᵀv − b at the estimate
   bool active = false, infeasible = false;
   bool true_violation = false;     ///< active and v breaks (4.5) at the true state: pᵀv > w α h(p)
@@ -42,18 +67,30 @@ struct ReplayStep {
   Mat3 P;
   std::optional<RelState> truth;
   double pos_error = NAN, heading_error = NAN, nees = NAN;
-  RangeVector innovation;  ///< d̃ − b̂ − d(x̂⁻) per pair (NaN when missing)
+  bool in_statistics = false;  ///< after the burn-in, with ground truth
+  bool wrong_basin = false;    ///< the estimate is nearer the truth's mirror twin than the truth
+  bool recovered = false;      ///< a lock-out was detected and recovered from at this row
+  RangeVector innovation;  ///< d̃ − d̂(x̂⁻) per pair, d̂ with the bias model (NaN when missing)
   RangeMask rejected;      ///< gated out
   std::vector<ReplayFamilyStep> family;
 };
 
+/// Residual d̃ − d(x_true) of one pair over a set of rows, without and with the bias model.
+struct ResidualStats {
+  int samples = 0;
+  double mean_before = NAN, rms_before = NAN, mean_after = NAN, rms_after = NAN;
+};
+
 struct PairReport {
-  std::string name;      ///< range_n_m
+  std::string name;      ///< range_n_m in this view's tag numbering
   int measured = 0, used = 0, rejected = 0;
-  double bias = 0.0;     ///< calibrated bias (0 without calibration)
+  double bias = 0.0;     ///< calibrated offset c_k (0 without calibration)
+  double bias_slope = 0.0;  ///< calibrated slope s_k (affine)
   int bias_samples = 0;
+  double noise_variance = NAN;  ///< calibrated σ_k² (calibrate_noise)
   double innovation_mean = 0.0, innovation_rms = 0.0;
-  std::optional<double> truth_residual_mean, truth_residual_std;  ///< of d̃ − d(x_true)
+  std::optional<double> truth_residual_mean, truth_residual_std;  ///< of d̃ − d(x_true), all rows
+  ResidualStats in_sample, out_of_sample;  ///< inside / outside the calibration window
 };
 
 struct FamilyReport {
@@ -62,18 +99,47 @@ struct FamilyReport {
   double max_constraint_value = -INFINITY;  ///< largest aᵀv − b at the estimate while active
 };
 
+/// The estimate's accuracy over a set of rows (with ground truth, after the burn-in).
+struct AccuracyReport {
+  int rows = 0;
+  double position_rmse = NAN, heading_rmse = NAN, nees_mean = NAN, nees_band_lo = NAN, nees_band_hi = NAN;
+};
+
+struct LockoutEvent {
+  double t = 0.0;
+  double rejected_fraction = 0.0;      ///< over the window that tripped the detector
+  double error_before = NAN, error_after = NAN;  ///< ‖e‖ before and after the recovery (with ground truth)
+};
+
 struct ReplayReport {
+  int view = 1;
   int rows = 0;
   double duration = 0.0;
   bool has_truth = false;
-  int truth_rows = 0;
+  int truth_rows = 0;              ///< rows with ground truth after the burn-in (the statistics' rows)
+  int burn_in_rows = 0;            ///< rows before the burn-in ended
   double position_rmse = NAN, heading_rmse = NAN;
   double nees_mean = NAN, nees_band_lo = NAN, nees_band_hi = NAN;  ///< 95% band of the mean (anees_band)
   /// Of ‖e‖ (the empirical γ): max, and the quantiles of statistics.hpp — exact up to
   /// QuantileSketch::kExactCapacity rows with ground truth, beyond that at most 0.39 % above.
   double error_max = NAN, error_p50 = NAN, error_p95 = NAN, error_p99 = NAN;
+  double error_mean = NAN, error_mean_square = NAN;  ///< E‖e‖, E‖e‖² over the statistics' rows
   bool error_quantiles_exact = true;
+  /// ‖e‖ of the statistics' rows in time order, every error_sample_stride-th (the stride doubles so that
+  /// at most kMaxErrorSample are kept): for order-statistic bounds that thin correlated rows.
+  std::vector<double> error_sample;
+  long long error_sample_stride = 1;
+  static constexpr std::size_t kMaxErrorSample = 8192;
+  bool calibrated = false;
+  int calibration_rows = 0;        ///< rows with ground truth in the calibration window
+  double common_mode_variance = NAN;  ///< calibrated σ_c² (calibrate_noise)
+  AccuracyReport in_sample, out_of_sample;  ///< the statistics' rows inside / outside the calibration window
+  /// At the row of the smallest true distance ‖p‖: the estimate's ‖p̂‖ there; and the smallest ‖p̂‖.
+  double closest_t = NAN, closest_true = NAN, closest_estimated = NAN, min_estimated = NAN;
+  int wrong_basin_steps = 0;       ///< statistics' rows in the wrong basin (in_wrong_basin)
+  bool layout_has_twin = false;
   int rejected = 0;
+  std::vector<LockoutEvent> lockouts;
   std::vector<PairReport> pairs;
   std::vector<FamilyReport> families;
 };
@@ -92,12 +158,20 @@ class ReplayStepSink {
   virtual void step(const ReplayStep& step) = 0;
 };
 
-/// Replays a log row by row as `log` reads it (twice when calibrating the bias); each row's result
-/// goes to `sink` (may be null). The memory does not grow with the rows (docs/replay.md).
-/// Throws InputError when no prior estimate can be found (no option, no header, no ground truth).
+/// Replays a log row by row as `log` reads it (once more per calibration pass); each row's result goes to
+/// `sink` (may be null). The memory does not grow with the rows (docs/replay.md).
+/// Throws InputError when no prior estimate can be found (no option, no header, no ground truth), when
+/// the calibration window holds no row of the log or no ground truth of a pair.
 ReplayReport replay_log(UwbLogReader& log, const ParameterSet& ps, const ReplayOptions& opt, ReplayStepSink* sink);
 
 /// The same over a log in memory, keeping every row's result.
 ReplayResult replay_log(const UwbLog& log, const ParameterSet& ps, const ReplayOptions& opt);
+
+/// A least-squares fix of the relative state from one row's ranges alone (Gauss–Newton on (3.6)–(3.7)
+/// from starting poses around the ring of radius mean(d̃), several headings; the smallest residual
+/// wins), `bias` the range model's. nullopt with fewer than 3 ranges. With collinear tags the fix is
+/// one of the pose and its mirror twin.
+std::optional<RelState> relative_state_from_ranges(const RangeVector& d, const RangeMask& valid, const TagLayout& layout,
+                                                   const RangeBias& bias);
 
 }  // namespace relsafe

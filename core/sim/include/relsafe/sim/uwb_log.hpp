@@ -30,6 +30,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "relsafe/core/range_model.hpp"
@@ -125,6 +126,10 @@ class UwbLogReader {
 UwbLog read_uwb_log(const std::string& path, const ParameterSet& ps, const UwbLogLimits& limits = {});
 /// The `# params:` line of a log, reading and validating its header lines only (to find the parameter set).
 std::string uwb_log_params_file(const std::string& path, const UwbLogLimits& limits = {});
+
+/// The entries of an `# ekf:` line (version 2) from another source, e.g. `relsafe replay --ekf`'s value:
+/// each entry validated as in a log, an error naming `source`, the character and the key.
+EstimatorSpec parse_uwb_log_ekf_entries(std::string_view entries, const std::string& source, int num_ranges);
 
 /// Writer: the header lines (version 2; the `# ekf:` line when h.has_ekf) and the column line for a log
 /// with the given columns.
