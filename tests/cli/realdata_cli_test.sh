@@ -1,0 +1,99 @@
+#!/usr/bin/env bash
+# End-to-end tests of real-recording support (docs/bring-your-own-data.md): `relsafe synth-log`, then
+# `relsafe replay` on its log with the affine bias, the noise calibration, both views and the twin-aware
+# estimator; the lock-out warning on a mis-modelled replay; bad inputs refused with exit 2, nothing written.
+# Usage: realdata_cli_test.sh RELSAFE_BINARY SOURCE_DIR
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"  # bin, src, work; check, contains, finish
+json() {  # json FILE PYTHON-EXPRESSION-ON-j
+  "$py" -c "import json,sys; j=json.load(open(sys.argv[1])); print($2)" "$1"
+}
+
+# A short recording (120 s) of the bundled spec, seeded.
+sed 's/^duration: .*/duration: 120/; s|^params: ../params/|params: '"$src"'/examples/params/|' \
+  "$src/examples/synthetic/two-robots-hexagon.yaml" > "$work/spec.yaml"
+"$bin" synth-log "$work/spec.yaml" --out "$work/log.csv" --seed 3 > "$work/synth.txt"
+check "synth-log: exit 0" test $? -eq 0
+check "synth-log: seed recorded in the log" contains "$work/log.csv" "seed 3"
+check "synth-log: 120 rows" test "$(grep -vc '^#' "$work/log.csv")" -eq 121
+check "synth-log: 36 ranges and std columns" bash -c "grep -v '^#' '$work/log.csv' | head -1 | grep -q 'range_6_12.*std_6_12'"
+"$bin" synth-log "$work/spec.yaml" --out "$work/log_again.csv" --seed 3 -q
+check "synth-log: same seed, same log" cmp -s "$work/log.csv" "$work/log_again.csv"
+
+# Replay with the recommended default, then with the affine bias and the noise calibrated on 0:60.
+"$bin" replay "$work/log.csv" --out "$work/raw" --no-plots -q
+check "replay: exit 0" test $? -eq 0
+check "replay: recommended estimator" contains "$work/raw/replay.json" '"ekf_source": "the recommended continuous-time estimator"'
+"$bin" replay "$work/log.csv" --out "$work/cal" --no-plots --calibrate-bias 0:60 --bias-model affine --calibrate-noise \
+  --view both --burn-in 5 > "$work/cal.txt"
+check "replay calibrated: exit 0" test $? -eq 0
+check "replay: in-sample and out-of-sample" contains "$work/cal.txt" "out of sample"
+check "replay: both views in the JSON" test "$(json "$work/cal/replay.json" "len(j['views'])")" -eq 2
+check "replay: robot 2's rows" test -s "$work/cal/replay_view2.csv"
+check "replay: options recorded" test "$(json "$work/cal/replay.json" \
+  "j['options']['calibration']['bias_model'] + ' ' + str(j['options']['burn_in']) + ' ' + str(j['options']['calibration']['window'])")" = "affine 5.0 [0.0, 60.0]"
+check "replay: the prior's source recorded" contains "$work/cal/replay.json" "the first row's ground truth"
+check "replay: burn-in rows left out" test "$(json "$work/cal/replay.json" "j['burn_in_rows']")" -eq 5
+check "replay: the affine model lowers the out-of-sample RMSE" "$py" -c "
+import json; a=json.load(open('$work/raw/replay.json')); b=json.load(open('$work/cal/replay.json'))
+assert b['calibration']['out_of_sample']['position_rmse'] < a['position_rmse'], (a['position_rmse'], b['calibration'])"
+check "replay: a common-mode variance found" "$py" -c "
+import json; b=json.load(open('$work/cal/replay.json')); assert 0.0005 < b['calibration']['common_mode_variance'] < 0.006"
+"$bin" replay "$work/log.csv" --out "$work/twin" --no-plots -q --estimator twin_ekf
+check "replay twin_ekf: exit 0" test $? -eq 0
+check "replay twin_ekf: recorded; hexagons have no twin" test "$(json "$work/twin/replay.json" \
+  "j['options']['estimator'] + ' ' + str(j['wrong_basin_steps'])")" = "twin_ekf None"
+
+# The thesis's form at 1 Hz with a 3-sigma gate locks out: warned, recorded, recovered.
+"$bin" replay "$work/log.csv" --out "$work/lock" --no-plots -q --gate 3 \
+  --ekf 'prediction=euler_thesis process_noise=per_step Q=0.0025 update=joint' 2> "$work/lock.txt"
+check "lock-out: exit 0" test $? -eq 0
+check "lock-out: warned" contains "$work/lock.txt" "gate lock-out at t ="
+check "lock-out: in replay.json" test "$(json "$work/lock/replay.json" "len(j['gate_lockouts']) > 0")" = True
+
+# Bad inputs: exit 2, the place named, nothing written.
+refused() {  # refused NAME EXPECTED-TEXT ARGS...: exit 2, the text on stderr, no output directory
+  local name="$1" text="$2"
+  shift 2
+  rm -rf "$work/bad"
+  "$bin" "$@" --out "$work/bad" > /dev/null 2> "$work/err.txt"
+  local rc=$?
+  check "$name: exit 2" test $rc -eq 2
+  check "$name: message" contains "$work/err.txt" "$text"
+  check "$name: nothing written" test ! -e "$work/bad"
+}
+refused "window outside the log" "expected a calibration window that holds rows of the log" \
+  replay "$work/log.csv" --calibrate-bias 500:600
+refused "more tags than the parameter set" "log.csv:4:2: key 'range_1_7'" \
+  replay "$work/log.csv" --params "$src/examples/params/thesis-4.4.yaml"
+"$py" - "$work/log.csv" "$work/nan_std.csv" "$work/neg_std.csv" "$work/back.csv" <<'PY'
+import sys
+lines = open(sys.argv[1]).read().split("\n")
+cols = next(l for l in lines if l and not l.startswith("#")).split(",")
+first = next(i for i, l in enumerate(lines) if l and not l.startswith("#")) + 1
+def edit(path, fn):
+    out = list(lines)
+    cells = out[first + 3].split(",")
+    fn(cells)
+    out[first + 3] = ",".join(cells)
+    open(path, "w").write("\n".join(out))
+k = cols.index("std_2_8")
+edit(sys.argv[2], lambda c: c.__setitem__(k, "nan"))
+edit(sys.argv[3], lambda c: c.__setitem__(k, "-0.1"))
+edit(sys.argv[4], lambda c: c.__setitem__(0, "0.25"))
+PY
+for f in nan_std neg_std back; do
+  case $f in nan_std|neg_std) text="key 'std_2_8'" ;; back) text="key 't'" ;; esac
+  refused "$f" "$text" replay "$work/$f.csv"
+done
+refused "a bad --ekf entry" "key 'ekf.update'" replay "$work/log.csv" --ekf 'update=batch'
+refused "a bad view" "--view" replay "$work/log.csv" --view 3
+rm -f "$work/none.csv"
+"$bin" synth-log "$work/spec.yaml" --out "$work/none.csv" --seed 3 --quiet 2> /dev/null
+check "synth-log: a valid spec writes" test -s "$work/none.csv"
+printf 'params: %s/examples/params/hexagon-6.yaml\nerror: {correlation: 1.5}\n' "$src" > "$work/bad_spec.yaml"
+"$bin" synth-log "$work/bad_spec.yaml" --out "$work/bad_log.csv" 2> "$work/err.txt"
+check "synth-log bad spec: exit 2" test $? -eq 2
+check "synth-log bad spec: key named" contains "$work/err.txt" "key 'error.correlation'"
+check "synth-log bad spec: nothing written" test ! -e "$work/bad_log.csv"
+
+finish realdata_cli
