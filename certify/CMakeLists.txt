@@ -5,6 +5,7 @@ add_library(relsafe_certify
   src/certificate.cpp
   src/feasibility.cpp
   src/lagrangian.cpp
+  src/measured_errors.cpp
   src/prover.cpp)
 add_library(relsafe::certify ALIAS relsafe_certify)
 set_target_properties(relsafe_certify PROPERTIES EXPORT_NAME certify OUTPUT_NAME relsafe_certify)

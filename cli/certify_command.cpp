@@ -13,6 +13,8 @@
 #include "plot.hpp"
 #include "progress.hpp"
 #include "relsafe/certify/certificate.hpp"
+#include "relsafe/certify/measured_errors.hpp"
+#include "relsafe/sim/input_text.hpp"
 #include "relsafe/sim/input_error.hpp"
 #include "relsafe/verify/claims.hpp"
 
@@ -31,7 +33,8 @@ struct CertifyCliOptions {
   long search_budget = 20000;
   std::uint64_t seed = 1;
   int threads = 0;
-  std::string json, report, out;
+  std::string json, report, out, errors;
+  MeasuredErrorOptions measured;
   bool json_given = false, report_given = false, out_given = false;  // an empty value is refused, not a default
   bool no_plots = false, quiet = false;
 };
@@ -151,7 +154,17 @@ int run_certify(const CertifyCliOptions& o) {
   co.seed = o.seed;
   co.threads = o.threads;
   // w1 + w2 = 1 is decided as `assumption.weights` rather than rejected
-  const ParameterSet ps = verify::load_parameter_set_or_scenario(o.params, ParameterSetChecks{.weights_sum_to_one = false});
+  const ParameterSet loaded = verify::load_parameter_set_or_scenario(o.params, ParameterSetChecks{.weights_sum_to_one = false});
+  // --errors: certify with the measured gamma and moments in place of the set's (measured_errors.hpp).
+  std::optional<MeasuredErrorReport> measured;
+  if (!o.errors.empty()) {
+    for (const auto& [name, x] : {std::pair{"--quantile", o.measured.quantile}, std::pair{"--confidence", o.measured.confidence}})
+      if (!(x > 0.0 && x < 1.0)) throw InputError(name, "", fmt::format("expected a number in (0, 1), got {}", x));
+    const nlohmann::json replay = nlohmann::json::parse(read_input_file(o.errors, "replay.json"), nullptr, false);
+    if (replay.is_discarded()) throw InputError(o.errors, "", "expected JSON (a replay.json written by relsafe replay)");
+    measured = report_measured_errors(loaded, measured_errors_from_replay(replay, o.errors, o.measured), o.errors, o.measured);
+  }
+  const ParameterSet ps = measured ? with_measured_errors(loaded, measured->views, o.errors) : loaded;
   // Prepare the output directory before the work, so a refused target costs nothing.
   const bool to_dir = o.out_given || (!o.json_given && !o.report_given);
   std::unique_ptr<StagedOutputDir> staged;
@@ -162,11 +175,16 @@ int run_certify(const CertifyCliOptions& o) {
   const Certificate cert = certify_parameter_set(ps, o.params, co);
   bar.finish();
 
-  const std::string json = to_json(cert).dump(2) + "\n";
+  nlohmann::json cert_json = to_json(cert);
+  if (measured) cert_json["measured_errors"] = to_json(*measured);
+  const std::string json = cert_json.dump(2) + "\n";
+  const auto markdown = [&](const std::string& figure) {
+    return to_markdown(cert, figure) + (measured ? to_markdown(*measured) : std::string());
+  };
   if (staged) {
     const std::string figure = write_figure(cert, staged->path(), "qp_feasibility", !o.no_plots);
     write_file_atomic(staged->path() / "certificate.json", json);
-    write_file_atomic(staged->path() / "report.md", to_markdown(cert, figure));
+    write_file_atomic(staged->path() / "report.md", markdown(figure));
     staged->commit();
   }
   if (o.json_given) write_file_atomic(o.json, json);
@@ -174,10 +192,12 @@ int run_certify(const CertifyCliOptions& o) {
     const fs::path report(o.report);
     fs::create_directories(fs::absolute(report).parent_path());
     const std::string figure = write_figure(cert, fs::absolute(report).parent_path(), report_figure_stem(report), !o.no_plots);
-    write_file_atomic(report, to_markdown(cert, figure));
+    write_file_atomic(report, markdown(figure));
   }
   if (!o.quiet) {
     print_summary(cert);
+    if (measured)
+      for (const auto& line : measured->sentences) fmt::print("{}\n", line);
     if (staged) fmt::print("report: {}\n", (staged->target() / "report.md").string());
     if (o.report_given) fmt::print("report: {}\n", o.report);
     if (o.json_given) fmt::print("certificate: {}\n", o.json);
@@ -208,6 +228,11 @@ Command add_certify_command(CLI::App& app) {
   sub->add_option("--out", st->out,
                   output_dir_help("output directory: certificate.json, report.md, qp_feasibility.{csv,gp,png} (default "
                                   "out/certify when neither --json nor --report is given)"));
+  sub->add_option("--errors", st->errors,
+                  "a replay.json: certify with the errors it measured (gamma at --quantile with a --confidence bound from "
+                  "order statistics, E|e| and E|e|^2 upper bounds) in place of the set's, and say what follows");
+  sub->add_option("--quantile", st->measured.quantile, "with --errors: the quantile of |e| taken as gamma")->capture_default_str();
+  sub->add_option("--confidence", st->measured.confidence, "with --errors: the confidence of every bound")->capture_default_str();
   sub->add_flag("--no-plots", st->no_plots, "do not render the figure");
   sub->add_flag("-q,--quiet", st->quiet, "no table, no progress bar");
   return {sub, [st, sub] {

@@ -7,6 +7,7 @@ relsafe_add_test(NAME certify_unit_tests LABELS unit LIBS relsafe::certify CGAL:
   feasibility_test.cpp
   interval_test.cpp
   lagrangian_test.cpp
+  measured_errors_test.cpp
   prover_test.cpp)
 # The scalar-conformance suite evaluates the families in verify's exact scalars (an internal header).
 target_include_directories(certify_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/verify/src/claims)

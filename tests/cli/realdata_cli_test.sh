@@ -50,6 +50,24 @@ check "lock-out: exit 0" test $? -eq 0
 check "lock-out: warned" contains "$work/lock.txt" "gate lock-out at t ="
 check "lock-out: in replay.json" test "$(json "$work/lock/replay.json" "len(j['gate_lockouts']) > 0")" = True
 
+# certify --errors: the measured gamma and moments, the statements, the provenance in the certificate.
+"$bin" certify "$src/examples/params/hexagon-6.yaml" --errors "$work/cal/replay.json" --quantile 0.8 --confidence 0.9 \
+  --claims qp.feasible.prop2,qp.feasible.thm6 --out "$work/cert" --no-plots > "$work/cert.txt"
+rc=$?
+check "certify --errors: a verdict (0, 1 or 3)" test $rc -eq 0 -o $rc -eq 1 -o $rc -eq 3
+check "certify --errors: the gamma statement" contains "$work/cert.txt" "Robot 1: the measured gamma (the 0.8-quantile of |e|"
+check "certify --errors: the source recorded" contains "$work/cert/certificate.json" '"source": "'"$work/cal/replay.json"'"'
+check "certify --errors: the method recorded" contains "$work/cert/certificate.json" "binomial order-statistic bound"
+check "certify --errors: gamma replaced" "$py" -c "
+import json; c=json.load(open('$work/cert/certificate.json')); m=c['measured_errors']['views'][0]['gamma']['upper_bound']
+assert abs(c['parameter_set']['safety']['gamma'][0] - m) < 1e-12, (c['parameter_set']['safety'], m)"
+check "certify --errors: the report section" contains "$work/cert/report.md" "## Measured errors"
+rm -rf "$work/bad"
+"$bin" certify "$src/examples/params/hexagon-6.yaml" --errors "$work/cal/replay.json" --out "$work/bad" 2> "$work/err.txt"
+check "certify --errors, too few values: exit 2" test $? -eq 2
+check "certify --errors, too few values: said" contains "$work/err.txt" "nearly independent errors for a 95 % bound"
+check "certify --errors, too few values: nothing written" test ! -e "$work/bad"
+
 # Bad inputs: exit 2, the place named, nothing written.
 refused() {  # refused NAME EXPECTED-TEXT ARGS...: exit 2, the text on stderr, no output directory
   local name="$1" text="$2"
