@@ -4,7 +4,7 @@
 # correlated across the antenna pairs (0.4), mocap truth and odometry derived from it.
 #   relsafe synth-log examples/synthetic/two-robots-hexagon.yaml --out log.csv
 params: ../params/hexagon-6.yaml
-duration: 600                     # s
+duration: 3600                    # s (an hour: enough nearly independent errors for a 95 % bound on the 0.99-quantile)
 seed: 7
 rows: {rate: 1.0, window: 1.0, sample_rate: 50}
 motion:
