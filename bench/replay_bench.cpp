@@ -7,6 +7,7 @@
 
 #include "relsafe/sim/replay.hpp"
 #include "relsafe/sim/scenario.hpp"
+#include "relsafe/sim/synthetic_log.hpp"
 #include "relsafe/sim/uwb_log.hpp"
 
 namespace {
@@ -39,13 +40,40 @@ void BM_ParseLog(benchmark::State& state) {
 }
 BENCHMARK(BM_ParseLog)->Unit(benchmark::kMillisecond);
 
+/// The synthetic hexagon recording (36 ranges per row, std columns, world truth), 10 000 rows.
+struct HexagonFixture {
+  ParameterSet ps;
+  UwbLog log;
+  HexagonFixture() {
+    SyntheticLogSpec spec =
+        load_synthetic_log_spec(std::string(RELSAFE_SOURCE_DIR) + "/examples/synthetic/two-robots-hexagon.yaml");
+    spec.duration = 10000.0;
+    ps = load_parameter_set(spec.params_file);
+    const std::string path = (std::filesystem::temp_directory_path() / "relsafe_replay_bench_hexagon.uwb.csv").string();
+    {
+      std::ofstream out(path);
+      write_synthetic_log(spec, ps, "", [&](const std::string& t) { out << t; });
+    }
+    log = read_uwb_log(path, ps);
+  }
+};
+HexagonFixture& hexagon() {
+  static HexagonFixture f;
+  return f;
+}
+
+// Arguments: gate (0: off, 1: 3 sigma), ranges per row (4: the thesis's simulated log with the thesis's
+// estimator; 36: the hexagon recording with the recommended continuous-time estimator).
 void BM_Replay(benchmark::State& state) {
-  Fixture& f = fixture();
   ReplayOptions o;
   o.gate_sigma = state.range(0) ? 3.0 : 0.0;
-  for (auto _ : state) benchmark::DoNotOptimize(replay_log(f.log, f.sc.params, o).report.position_rmse);
-  state.SetItemsProcessed(state.iterations() * static_cast<long>(f.log.rows.size()));
+  const bool hex = state.range(1) == 36;
+  if (hex) o.ekf = recommended_log_estimator();
+  const UwbLog& log = hex ? hexagon().log : fixture().log;
+  const ParameterSet& ps = hex ? hexagon().ps : fixture().sc.params;
+  for (auto _ : state) benchmark::DoNotOptimize(replay_log(log, ps, o).report.position_rmse);
+  state.SetItemsProcessed(state.iterations() * static_cast<long>(log.rows.size()));
 }
-BENCHMARK(BM_Replay)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Replay)->Args({0, 4})->Args({1, 4})->Args({0, 36})->Args({1, 36})->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -257,7 +257,9 @@ nlohmann::json report_json(const ReplayReport& rep, const ReplayOptions& ro) {
   for (const auto& e : rep.lockouts)
     lock.push_back({{"t", e.t}, {"rejected_fraction", e.rejected_fraction}, {"error_before", number_or_null(e.error_before)},
                     {"error_after", number_or_null(e.error_after)},
-                    {"recovery", ro.lockout_recovery == LockoutRecovery::reinit ? "reinit" : "none"}});
+                    {"recovery", ro.lockout_recovery == LockoutRecovery::none ? "none"
+                                 : e.reinitialised                                 ? "reinit"
+                                                                                   : "inflate"}});
   j["gate_lockouts"] = lock;
   if (rep.calibrated) {
     j["calibration"] = {{"rows", rep.calibration_rows},
@@ -440,7 +442,9 @@ int run_replay(const ReplayCliOptions& o) {
       fmt::print(stderr, "relsafe: warning: view {}: gate lock-out at t = {:.2f} s: {:.0f} % of the ranges rejected over the "
                          "last {} rows; {}\n",
                  r.view, e.t, 100.0 * e.rejected_fraction, ro.lockout_window,
-                 ro.lockout_recovery == LockoutRecovery::reinit ? "re-initialised from the ranges" : "not recovered (--lockout-recovery none)");
+                 ro.lockout_recovery == LockoutRecovery::none ? "not recovered (--lockout-recovery none)"
+                 : e.reinitialised ? "re-initialised from the ranges"
+                                   : "covariance inflated (the estimate fits the ranges; the gate is too tight)");
   if (!o.quiet) {
     fmt::print("replay of {} ({} rows, {:.1f} s) with parameter set {}; estimator {} ({})\n", o.log, reports.front().rows,
                reports.front().duration, ps.name, estimator_kind_name(ro.estimator), estimator_source);

@@ -90,6 +90,20 @@ RangeVector biased_ranges(const RelState& x, const TagLayout& layout, const Rang
   return d;
 }
 
+/// RMS of the range residuals d̃ − d̂(x) over the valid pairs.
+double range_residual_rms(const RelState& x, const RangeVector& d, const RangeMask& valid, const TagLayout& layout,
+                          const RangeBias& bias) {
+  const RangeVector r = d - biased_ranges(x, layout, bias);
+  double s = 0.0;
+  int n = 0;
+  for (Eigen::Index k = 0; k < r.size(); ++k)
+    if (valid(k) && std::isfinite(r(k))) {
+      s += r(k) * r(k);
+      ++n;
+    }
+  return n > 0 ? std::sqrt(s / n) : 0.0;
+}
+
 /// Pass 1: the bias per pair by least squares over the rows with ground truth in the window.
 template <class Rows>
 RangeBias calibrate_bias(Rows& rows, const TagLayout& layout, const ReplayOptions& opt, ReplayReport& rep) {
@@ -357,7 +371,7 @@ ReplayReport replay_rows(RawRows& raw, const ParameterSet& ps, const ReplayOptio
     // Range residuals against ground truth, before and after the bias model.
     if (row.truth) {
       const RangeVector d_true = ranges(*row.truth, layout);
-      const RangeVector d_model = biased_ranges(*row.truth, layout, cfg.bias);
+      const RangeVector d_model = rep.calibrated ? biased_ranges(*row.truth, layout, cfg.bias) : d_true;
       for (int k = 0; k < nr; ++k) {
         if (!std::isfinite(row.ranges(k))) continue;
         const auto uk = static_cast<std::size_t>(k);
@@ -395,13 +409,24 @@ ReplayReport replay_rows(RawRows& raw, const ParameterSet& ps, const ReplayOptio
         if (row.truth) ev.error_before = (row.truth->head<2>() - est.state().head<2>()).norm();
         lockout.clear();
         if (opt.lockout_recovery == LockoutRecovery::reinit) {
-          if (const auto fix = relative_state_from_ranges(d, measured, layout, cfg.bias)) {
+          // Re-initialise from the ranges when their fix explains them far better than the estimate
+          // (it has run away); otherwise the estimate fits the ranges about as well as any pose does
+          // (the gate is too tight for the noise): inflate its covariance by the prior's instead.
+          // A fix needs twice as many ranges as states to be worth more than the estimate.
+          const RelState now = est.state();
+          const auto fix = measured_count >= 6 ? relative_state_from_ranges(d, measured, layout, cfg.bias, &now) : std::nullopt;
+          const double floor = std::sqrt(cfg.pair_variance.size() > 0 ? cfg.pair_variance.minCoeff() : configured_variance);
+          if (fix && range_residual_rms(now, d, measured, layout, cfg.bias) >
+                         3.0 * std::max(range_residual_rms(*fix, d, measured, layout, cfg.bias), floor)) {
             est.reset(*fix, P0);
-            valid = measured;  // the gate stays open for a window
-            gate_open_until = row_index + opt.lockout_window;
-            st.recovered = true;
-            st.innovation = d - biased_ranges(est.state(), layout, cfg.bias);
+            ev.reinitialised = true;
+          } else {
+            est.reset(now, est.covariance() + P0);
           }
+          valid = measured;  // the gate stays open for a window
+          gate_open_until = row_index + opt.lockout_window;
+          st.recovered = true;
+          st.innovation = d - biased_ranges(est.state(), layout, cfg.bias);
         }
         rep.lockouts.push_back(ev);
       }
@@ -545,7 +570,7 @@ ReplayReport replay_rows(RawRows& raw, const ParameterSet& ps, const ReplayOptio
 }  // namespace
 
 std::optional<RelState> relative_state_from_ranges(const RangeVector& d, const RangeMask& valid, const TagLayout& layout,
-                                                   const RangeBias& bias) {
+                                                   const RangeBias& bias, const RelState* near) {
   const int nr = layout.num_ranges();
   int used = 0;
   double mean = 0.0;
@@ -572,15 +597,14 @@ std::optional<RelState> relative_state_from_ranges(const RangeVector& d, const R
     }
     return cost;
   };
-  std::optional<RelState> best;
-  double best_cost = INFINITY;
+  std::vector<std::pair<double, RelState>> fits;  // (cost, pose) of every start
   constexpr int kBearings = 12, kHeadings = 8, kIterations = 30;
   RangeVector r, r_try;
   RangeJacobian H, H_try;
-  for (int b = 0; b < kBearings; ++b)
-    for (int h = 0; h < kHeadings; ++h) {
+  for (int start = near ? -1 : 0; start < kBearings * kHeadings; ++start) {
+      const int b = start / kHeadings, h = start % kHeadings;
       const double th = 2.0 * M_PI * b / kBearings, psi = wrap_angle(2.0 * M_PI * h / kHeadings);
-      RelState x(std::max(mean, 0.05) * std::cos(th), std::max(mean, 0.05) * std::sin(th), psi);
+      RelState x = start < 0 ? *near : RelState(std::max(mean, 0.05) * std::cos(th), std::max(mean, 0.05) * std::sin(th), psi);
       double cost = residuals(x, r, H), lambda = 1e-3;
       for (int it = 0; it < kIterations; ++it) {  // Levenberg–Marquardt
         const Mat3 JtJ = H.transpose() * H;
@@ -602,11 +626,17 @@ std::optional<RelState> relative_state_from_ranges(const RangeVector& d, const R
           lambda *= 10.0;
         }
       }
-      if (cost < best_cost) {
-        best_cost = cost;
-        best = x;
-      }
-    }
+      fits.emplace_back(cost, x);
+  }
+  // The smallest cost; among fits as good (a pose and its mirror twin have the same ranges), the
+  // one nearest `near`.
+  double best_cost = INFINITY;
+  for (const auto& f : fits) best_cost = std::min(best_cost, f.first);
+  std::optional<RelState> best;
+  for (const auto& [cost, x] : fits) {
+    if (!(cost <= best_cost * (1.0 + 1e-6) + 1e-12)) continue;
+    if (!best || (near && (x.head<2>() - near->head<2>()).norm() < (best->head<2>() - near->head<2>()).norm())) best = x;
+  }
   return best;
 }
 

@@ -27,9 +27,12 @@ namespace relsafe {
 enum class BiasCalibration { none, constant, affine };
 const char* bias_calibration_name(BiasCalibration b);
 
-/// After a lock-out is detected: nothing (warn only), or a re-initialisation from the row's ranges (a
-/// least-squares fix of the relative pose from the ranges alone, covariance back to the prior's) with
-/// the gate opened for one lock-out window.
+/// After a lock-out is detected: nothing (warn only), or a recovery with the gate opened for one
+/// lock-out window: a re-initialisation from the row's ranges (a least-squares fix of the relative pose
+/// from the ranges alone, covariance back to the prior's) when the row has at least 6 ranges (twice the
+/// states) and the fix explains them more than three times better (RMS residual, at least the
+/// configured σ) than the estimate — it ran away — and
+/// otherwise an inflation of the covariance by the prior's (the gate was too tight for the noise).
 enum class LockoutRecovery { none, reinit };
 
 struct ReplayOptions {
@@ -109,6 +112,7 @@ struct LockoutEvent {
   double t = 0.0;
   double rejected_fraction = 0.0;      ///< over the window that tripped the detector
   double error_before = NAN, error_after = NAN;  ///< ‖e‖ before and after the recovery (with ground truth)
+  bool reinitialised = false;          ///< the recovery re-initialised from the ranges (else: inflated P)
 };
 
 struct ReplayReport {
@@ -169,9 +173,10 @@ ReplayResult replay_log(const UwbLog& log, const ParameterSet& ps, const ReplayO
 
 /// A least-squares fix of the relative state from one row's ranges alone (Gauss–Newton on (3.6)–(3.7)
 /// from starting poses around the ring of radius mean(d̃), several headings; the smallest residual
-/// wins), `bias` the range model's. nullopt with fewer than 3 ranges. With collinear tags the fix is
-/// one of the pose and its mirror twin.
+/// wins; among fits as good, the one nearest `near` when given, which is also a start), `bias` the range
+/// model's. nullopt with fewer than 3 ranges. With collinear tags the fix is one of the pose and its
+/// mirror twin (the one nearest `near`).
 std::optional<RelState> relative_state_from_ranges(const RangeVector& d, const RangeMask& valid, const TagLayout& layout,
-                                                   const RangeBias& bias);
+                                                   const RangeBias& bias, const RelState* near = nullptr);
 
 }  // namespace relsafe
