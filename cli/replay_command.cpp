@@ -325,7 +325,7 @@ nlohmann::json options_json(const ReplayOptions& ro, const ReplayCliOptions& o, 
   return j;
 }
 
-void print_report(const ReplayReport& rep, const ReplayCliOptions& o) {
+void print_report(const ReplayReport& rep) {
   fmt::print("view {} (robot {}'s estimate of robot {}):\n", rep.view, rep.view, 3 - rep.view);
   if (rep.truth_rows > 0) {
     fmt::print("  position RMSE {:.3f} m, heading RMSE {:.3f} rad, NEES {:.2f} (consistent: {:.2f}..{:.2f}) over {} rows{}\n",
@@ -365,7 +365,6 @@ void print_report(const ReplayReport& rep, const ReplayCliOptions& o) {
   for (const auto& f : rep.families)
     fmt::print("  {:<8} {:>7} {:>11} {:>15}\n", family_name(f.family), f.active_steps, f.infeasible_steps,
                f.true_violation_steps);
-  (void)o;
 }
 
 int run_replay(const ReplayCliOptions& o) {
@@ -448,7 +447,7 @@ int run_replay(const ReplayCliOptions& o) {
   if (!o.quiet) {
     fmt::print("replay of {} ({} rows, {:.1f} s) with parameter set {}; estimator {} ({})\n", o.log, reports.front().rows,
                reports.front().duration, ps.name, estimator_kind_name(ro.estimator), estimator_source);
-    for (const auto& r : reports) print_report(r, o);
+    for (const auto& r : reports) print_report(r);
     fmt::print("wrote {}\n", out.target().string());
   }
   return 0;

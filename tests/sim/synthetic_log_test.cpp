@@ -206,6 +206,16 @@ TEST_F(SyntheticLogTest, BurnInAndCalibrationWindowAreChecked) {
   }
 }
 
+/// A simulated run's log, read back through a scratch file of its own (`tag` names it).
+UwbLog log_of_run(const Scenario& sc, const RunResult& run, const std::string& tag) {
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("relsafe_" + tag + "_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + ".csv");
+  std::ofstream(path) << uwb_log_of_run(sc, run, "");
+  UwbLog log = read_uwb_log(path.string(), sc.params);
+  std::filesystem::remove(path);
+  return log;
+}
+
 // Robot 2's view of a noise-free simulated run's log reproduces the simulator's robot-2 estimates.
 TEST(ReplayViews, RobotTwosViewReproducesItsEstimates) {
   Scenario sc = load_scenario(testing::example_path("scenarios/s442_cor1_vs_prop2.yaml"), {{}, "prop2", ""}).front();
@@ -215,17 +225,15 @@ TEST(ReplayViews, RobotTwosViewReproducesItsEstimates) {
   sc.estimator.ekf.noise_density = {{{1e-4, 2e-4}, {3e-3, 4e-3}}};
   sc.estimator.ekf.process_noise = ProcessNoise::continuous;
   const RunResult run = simulate_run(sc, 5, true);
-  const auto path = std::filesystem::temp_directory_path() /
-                    ("relsafe_view2_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + ".csv");
-  std::ofstream(path) << uwb_log_of_run(sc, run, "");
-  const UwbLog log = read_uwb_log(path.string(), sc.params);
-  std::filesystem::remove(path);
+  const UwbLog log = log_of_run(sc, run, "view2");
   ReplayOptions o;
   apply_estimator_spec(log.header.ekf, 4, o.ekf, o.P0);
   o.view = 2;
-  // Robot 1's prior whose inverse is robot 2's prior in the run.
+  // Robot 1's prior whose inverse is robot 2's prior in the run: x₁₂ = [−R(ψ₂₁)ᵀ p₂₁; −ψ₂₁].
   const RelState x = run.initial_estimate[1];
-  o.init = RelState(-(rotation(x(2)).transpose() * x.head<2>())(0), -(rotation(x(2)).transpose() * x.head<2>())(1), -x(2));
+  o.init = RelState::Zero();
+  o.init->head<2>() = -(rotation(x(2)).transpose() * x.head<2>());
+  (*o.init)(2) = -x(2);
   const ReplayResult r = replay_log(log, sc.params, o);
   ASSERT_EQ(r.steps.size(), run.steps.size());
   double worst = 0.0, moved = 0.0;
@@ -250,11 +258,7 @@ TEST(ReplayViews, RobotTwosViewReproducesItsEstimates) {
 TEST(ReplayViews, WrongBasinStepsAreCounted) {
   Scenario sc = load_scenario(testing::example_path("scenarios/s442_cor1_vs_prop2.yaml"), {{}, "prop2", ""}).front();
   const RunResult run = simulate_run(sc, 11, true);
-  const auto path = std::filesystem::temp_directory_path() /
-                    ("relsafe_twin_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + ".csv");
-  std::ofstream(path) << uwb_log_of_run(sc, run, "");
-  const UwbLog log = read_uwb_log(path.string(), sc.params);
-  std::filesystem::remove(path);
+  const UwbLog log = log_of_run(sc, run, "twin");
   ReplayOptions o;
   apply_estimator_spec(log.header.ekf, 4, o.ekf, o.P0);
   const TwinStructure ts = twin_structure(sc.params.layout_for(0));
