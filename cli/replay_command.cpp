@@ -27,7 +27,10 @@ namespace {
 
 struct ReplayCliOptions {
   std::string log, params, out = "out/replay", init, calibrate, families = "cor1,prop1,prop2,thm5,thm6";
-  double gate = 0.0;
+  std::string estimator = "ekf", ekf, view = "1", bias_model = "constant", range_std = "use", recovery = "reinit";
+  double gate = 0.0, burn_in = 0.0, lockout_fraction = 0.3;
+  int lockout_window = 20;
+  bool calibrate_noise = false;
   std::optional<double> Q, V, P0, beta;
   double activation = 2.0;
   bool plots = true, quiet = false;
@@ -62,7 +65,8 @@ std::string csv_row(const ReplayStep& s) {
 class ReplayFiles final : public ReplayStepSink {
  public:
   static constexpr std::size_t kMaxPlotRows = 20000;
-  ReplayFiles(const fs::path& dir, const ReplayOptions& o) : o_(o), csv_(dir / "replay.csv") {}
+  ReplayFiles(const fs::path& dir, const ReplayOptions& o, const std::string& name)
+      : o_(o), name_(name), csv_(dir / name) {}
   void begin(const ReplayReport& rep) override {
     header_ = csv_header(rep, o_);
     csv_.write(header_);
@@ -83,7 +87,7 @@ class ReplayFiles final : public ReplayStepSink {
   /// figures read.
   std::string finish(const fs::path& dir) {
     csv_.close();
-    if (stride_ == 1) return "replay.csv";
+    if (stride_ == 1) return name_;
     StreamedFile plot(dir / "replay_plot.csv");
     plot.write(header_);
     for (const auto& r : kept_) plot.write(r.second);
@@ -95,11 +99,14 @@ class ReplayFiles final : public ReplayStepSink {
 
  private:
   const ReplayOptions& o_;
+  std::string name_;
   StreamedFile csv_;
   std::string header_;
   long long rows_ = 0, stride_ = 1;
   std::vector<std::pair<long long, std::string>> kept_;
 };
+
+nlohmann::json number_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
 
 std::vector<std::string> figures(const fs::path& dir, const ReplayReport& rep, const ReplayCliOptions& o,
                                  const std::string& csv) {
@@ -164,8 +171,27 @@ ReplayOptions replay_options(const ReplayCliOptions& o) {
     ro.init = RelState(x[0], x[1], x[2]);
   }
   ro.gate_sigma = o.gate;
+  require_finite("--burn-in", o.burn_in, 0.0, false, "seconds from the first row");
+  ro.burn_in = o.burn_in;
+  if (!(o.lockout_fraction > 0.0 && o.lockout_fraction < 1.0))
+    throw InputError("--lockout-fraction", "", fmt::format("expected a fraction in (0, 1), got {}", o.lockout_fraction));
+  ro.lockout_fraction = o.lockout_fraction;
+  ro.lockout_window = o.lockout_window;
+  if (o.recovery == "reinit") ro.lockout_recovery = LockoutRecovery::reinit;
+  else if (o.recovery == "none") ro.lockout_recovery = LockoutRecovery::none;
+  else throw InputError("--lockout-recovery", "", "expected reinit or none, got '" + o.recovery + "'");
+  if (o.estimator == "ekf") ro.estimator = EstimatorKind::ekf;
+  else if (o.estimator == "twin_ekf") ro.estimator = EstimatorKind::twin_ekf;
+  else throw InputError("--estimator", "", "expected ekf or twin_ekf, got '" + o.estimator + "'");
+  if (o.range_std == "use" || o.range_std == "ignore") ro.use_range_std = o.range_std == "use";
+  else throw InputError("--range-std", "", "expected use or ignore, got '" + o.range_std + "'");
+  if (o.bias_model != "constant" && o.bias_model != "affine")
+    throw InputError("--bias-model", "", "expected constant or affine, got '" + o.bias_model + "'");
+  if (o.calibrate_noise && o.calibrate.empty())
+    throw InputError("--calibrate-noise", "", "expected --calibrate-bias too (the noise is what the bias model leaves)");
+  ro.calibrate_noise = o.calibrate_noise;
   if (!o.calibrate.empty()) {
-    ro.calibrate_bias = true;
+    ro.calibrate_bias = o.bias_model == "affine" ? BiasCalibration::affine : BiasCalibration::constant;
     if (o.calibrate != "all") {
       const std::vector<double> w = parse_number_list(o.calibrate, "--calibrate-bias",
                                                       "'all' or T0:T1 (the ground-truth window, s)", {2}, -1e12, 1e12, ':');
@@ -191,19 +217,111 @@ ReplayOptions replay_options(const ReplayCliOptions& o) {
   return ro;
 }
 
+/// Every option the replay ran with (replay.json "options").
+nlohmann::json options_json(const ReplayOptions& ro, const ReplayCliOptions& o, const std::string& prior_source,
+                            const std::string& estimator_source, int num_ranges, const std::vector<int>& views) {
+  EstimatorSpec spec = estimator_spec_of(ro.ekf, ro.P0);
+  nlohmann::json fams = nlohmann::json::array();
+  for (Family f : ro.families) fams.push_back(family_name(f));
+  nlohmann::json j;
+  j["estimator"] = estimator_kind_name(ro.estimator);
+  j["ekf"] = uwb_log_ekf_entries(spec);
+  j["ekf_source"] = estimator_source;
+  if (ro.estimator == EstimatorKind::twin_ekf)
+    j["twin"] = {{"prior_weight", ro.twin.prior_twin_weight}, {"weight_floor", ro.twin.weight_floor},
+                 {"resolve_weight", ro.twin.resolve_weight}, {"constraint_weight", ro.twin.constraint_weight},
+                 {"nis_window", ro.twin.nis_window}, {"motion_gate", ro.twin.motion_gate},
+                 {"release_updates", ro.twin.release_updates}};
+  j["prior"] = {{"source", prior_source},
+                {"x", ro.init ? nlohmann::json({(*ro.init)(0), (*ro.init)(1), (*ro.init)(2)}) : nlohmann::json(nullptr)},
+                {"P0_diagonal", {ro.P0(0, 0), ro.P0(1, 1), ro.P0(2, 2)}}};
+  j["views"] = views;
+  j["range_std"] = ro.use_range_std ? (ro.estimator == EstimatorKind::ekf ? "use" : "ignored (twin_ekf)") : "ignore";
+  j["burn_in"] = ro.burn_in;
+  j["gate"] = {{"sigma", ro.gate_sigma}, {"lockout_fraction", ro.lockout_fraction},
+               {"lockout_window_rows", ro.lockout_window},
+               {"lockout_recovery", ro.lockout_recovery == LockoutRecovery::reinit ? "reinit" : "none"}};
+  j["calibration"] = {{"bias_model", bias_calibration_name(ro.calibrate_bias)},
+                      {"noise", ro.calibrate_noise},
+                      {"window", o.calibrate.empty() ? nlohmann::json(nullptr)
+                                                     : nlohmann::json({number_or_null(ro.calib_t0), number_or_null(ro.calib_t1)})}};
+  j["families"] = fams;
+  j["activation_range"] = ro.activation_range;
+  j["num_ranges"] = num_ranges;
+  return j;
+}
+
+void print_report(const ReplayReport& rep) {
+  fmt::print("view {} (robot {}'s estimate of robot {}):\n", rep.view, rep.view, 3 - rep.view);
+  if (rep.truth_rows > 0) {
+    fmt::print("  position RMSE {:.3f} m, heading RMSE {:.3f} rad, NEES {:.2f} (consistent: {:.2f}..{:.2f}) over {} rows{}\n",
+               rep.position_rmse, rep.heading_rmse, rep.nees_mean, rep.nees_band_lo, rep.nees_band_hi, rep.truth_rows,
+               rep.burn_in_rows > 0 ? fmt::format(" after a burn-in of {} rows", rep.burn_in_rows) : "");
+    fmt::print("  error bound |e|: max {:.3f} m, p99 {:.3f}, p95 {:.3f}, p50 {:.3f}  (the gamma of Prop 1 / 2); "
+               "E|e| {:.3f} m, E|e|^2 {:.4f} m^2\n",
+               rep.error_max, rep.error_p99, rep.error_p95, rep.error_p50, rep.error_mean, rep.error_mean_square);
+    fmt::print("  closest approach at t = {:.1f} s: true {:.3f} m, estimated {:.3f} m (smallest estimate {:.3f} m)\n",
+               rep.closest_t, rep.closest_true, rep.closest_estimated, rep.min_estimated);
+    if (rep.layout_has_twin) fmt::print("  wrong-basin rows (nearer the mirror twin): {}\n", rep.wrong_basin_steps);
+  } else {
+    fmt::print("  no ground truth: accuracy not assessed\n");
+  }
+  if (rep.calibrated) {
+    fmt::print("  calibration on {} rows with ground truth{}\n", rep.calibration_rows,
+               std::isfinite(rep.common_mode_variance) ? fmt::format(", common-mode variance {:.5f} m^2", rep.common_mode_variance) : "");
+    for (const auto& [name, a] : {std::pair{"in sample", rep.in_sample}, std::pair{"out of sample", rep.out_of_sample}})
+      if (a.rows > 0)
+        fmt::print("    {:<13} {:>6} rows: position RMSE {:.3f} m, NEES {:.2f} ({:.2f}..{:.2f})\n", name, a.rows,
+                   a.position_rmse, a.nees_mean, a.nees_band_lo, a.nees_band_hi);
+  }
+  fmt::print("  {:<10} {:>8} {:>6} {:>8} {:>9} {:>9} {:>9} {:>10}", "pair", "measured", "used", "rejected", "bias",
+             "slope", "innov rms", "truth std");
+  if (rep.calibrated) fmt::print("  {:>21}  {:>21}", "in: rms before/after", "out: rms before/after");
+  fmt::print("\n");
+  for (const auto& p : rep.pairs) {
+    fmt::print("  {:<10} {:>8} {:>6} {:>8} {:>9.4f} {:>9.4f} {:>9.4f} {:>10}", p.name, p.measured, p.used, p.rejected,
+               p.bias, p.bias_slope, p.innovation_rms,
+               p.truth_residual_std ? fmt::format("{:.4f}", *p.truth_residual_std) : "-");
+    if (rep.calibrated)
+      fmt::print("  {:>10.4f} {:>10.4f}  {:>10.4f} {:>10.4f}", p.in_sample.rms_before, p.in_sample.rms_after,
+                 p.out_of_sample.rms_before, p.out_of_sample.rms_after);
+    fmt::print("\n");
+  }
+  fmt::print("  {:<8} {:>7} {:>11} {:>15}\n", "family", "active", "infeasible", "true violation");
+  for (const auto& f : rep.families)
+    fmt::print("  {:<8} {:>7} {:>11} {:>15}\n", family_name(f.family), f.active_steps, f.infeasible_steps,
+               f.true_violation_steps);
+}
+
 int run_replay(const ReplayCliOptions& o) {
   ReplayOptions ro = replay_options(o);
+  std::vector<int> views;
+  if (o.view == "1" || o.view == "2") views = {o.view == "1" ? 1 : 2};
+  else if (o.view == "both") views = {1, 2};
+  else throw InputError("--view", "", "expected 1, 2 or both, got '" + o.view + "'");
   const std::string params_path = replay_parameter_file(o.log, o.params, "--params");
   const ParameterSet ps = load_parameter_set(params_path);
   UwbLogReader log(o.log, ps);
-  set_replay_estimator(ro, log.header(), ReplayEstimatorChoice{o.Q, o.V, o.P0, o.beta});
+  const std::string estimator_source =
+      set_replay_estimator(ro, log.header(), log.num_ranges(), ReplayEstimatorChoice{o.Q, o.V, o.P0, o.beta, o.ekf});
+  const std::string prior_source = ro.init ? "--init" : log.header().init ? "the log's '# init:' line" : "the first row's ground truth";
 
   StagedOutputDir out(o.out, "--out", "replay");
-  ReplayFiles files(out.path(), ro);
-  const ReplayReport rep = replay_log(log, ps, ro, &files);
-  const std::string plotted = files.finish(out.path());
+  std::vector<ReplayReport> reports;
   std::vector<std::string> figs;
-  if (o.plots) figs = figures(out.path(), rep, o, plotted);
+  nlohmann::json figure_rows;
+  for (std::size_t v = 0; v < views.size(); ++v) {
+    ro.view = views[v];
+    if (v > 0) log.rewind();
+    ReplayFiles files(out.path(), ro, v == 0 ? "replay.csv" : "replay_view2.csv");
+    reports.push_back(replay_log(log, ps, ro, &files));
+    const std::string plotted = files.finish(out.path());
+    if (v == 0) {
+      if (o.plots) figs = figures(out.path(), reports.back(), o, plotted);
+      figure_rows = {{"file", plotted}, {"stride", files.stride()}, {"rows", files.plotted()}};
+    }
+  }
+  ro.view = views.front();
 
   nlohmann::json j;
   j["tool"] = "relsafe";
@@ -211,33 +329,30 @@ int run_replay(const ReplayCliOptions& o) {
   j["command"] = "replay";
   j["log"] = o.log;
   j["parameter_set"] = {{"name", ps.name}, {"file", params_path}};
+  j["options"] = options_json(ro, o, prior_source, estimator_source, log.num_ranges(), views);
   j["estimator"] = replay_estimator_json(ro);
-  j.update(replay_report_json(rep));
-  j["input_for_families"] = log.has_vref() ? "vref1 (nominal) filtered by each family" : "logged v1";
+  j.update(replay_report_json(reports.front(), ro));
+  nlohmann::json per_view = nlohmann::json::array();
+  for (const auto& r : reports) per_view.push_back(replay_report_json(r, ro));
+  j["views"] = per_view;
+  j["input_for_families"] = log.has_vref() ? "vref (nominal) filtered by each family" : "logged velocity";
   j["figures"] = figs;
-  j["figure_rows"] = {{"file", plotted}, {"stride", files.stride()}, {"rows", files.plotted()}};
+  j["figure_rows"] = figure_rows;
   write_file_atomic(out.path() / "replay.json", j.dump(2) + "\n");
   out.commit();
 
+  for (const auto& r : reports)
+    for (const auto& e : r.lockouts)
+      fmt::print(stderr, "relsafe: warning: view {}: gate lock-out at t = {:.2f} s: {:.0f} % of the ranges rejected over the "
+                         "last {} rows; {}\n",
+                 r.view, e.t, 100.0 * e.rejected_fraction, ro.lockout_window,
+                 ro.lockout_recovery == LockoutRecovery::none ? "not recovered (--lockout-recovery none)"
+                 : e.reinitialised ? "re-initialised from the ranges"
+                                   : "covariance inflated (the estimate fits the ranges; the gate is too tight)");
   if (!o.quiet) {
-    fmt::print("replay of {} ({} rows, {:.1f} s) with parameter set {}\n", o.log, rep.rows, rep.duration, ps.name);
-    if (rep.truth_rows > 0) {
-      fmt::print("  position RMSE {:.3f} m, heading RMSE {:.3f} rad, NEES {:.2f} (consistent: {:.2f}..{:.2f})\n",
-                 rep.position_rmse, rep.heading_rmse, rep.nees_mean, rep.nees_band_lo, rep.nees_band_hi);
-      fmt::print("  error bound |e|: max {:.3f} m, p99 {:.3f}, p95 {:.3f}, p50 {:.3f}  (the gamma of Prop 1 / 2)\n",
-                 rep.error_max, rep.error_p99, rep.error_p95, rep.error_p50);
-    } else {
-      fmt::print("  no ground truth: accuracy not assessed\n");
-    }
-    fmt::print("  {:<10} {:>8} {:>6} {:>8} {:>9} {:>9} {:>10}\n", "pair", "measured", "used", "rejected", "bias",
-               "innov rms", "truth std");
-    for (const auto& p : rep.pairs)
-      fmt::print("  {:<10} {:>8} {:>6} {:>8} {:>9.4f} {:>9.4f} {:>10}\n", p.name, p.measured, p.used, p.rejected, p.bias,
-                 p.innovation_rms, p.truth_residual_std ? fmt::format("{:.4f}", *p.truth_residual_std) : "-");
-    fmt::print("  {:<8} {:>7} {:>11} {:>15}\n", "family", "active", "infeasible", "true violation");
-    for (const auto& f : rep.families)
-      fmt::print("  {:<8} {:>7} {:>11} {:>15}\n", family_name(f.family), f.active_steps, f.infeasible_steps,
-                 f.true_violation_steps);
+    fmt::print("replay of {} ({} rows, {:.1f} s) with parameter set {}; estimator {} ({})\n", o.log, reports.front().rows,
+               reports.front().duration, ps.name, estimator_kind_name(ro.estimator), estimator_source);
+    for (const auto& r : reports) print_report(r);
     fmt::print("wrote {}\n", out.target().string());
   }
   return 0;
@@ -258,8 +373,27 @@ Command add_replay_command(CLI::App& app) {
   sub->add_option("--gate", o->gate, "reject ranges whose innovation exceeds this many sigmas (0: off)")
       ->capture_default_str();
   sub->add_option("--calibrate-bias", o->calibrate,
-                  "estimate a constant bias per tag pair from ground truth: 'all' or a window T0:T1 (s)");
-  sub->add_option("--Q", *Q, "velocity-noise variance (times I6); default: the log's, else 0.0025");
+                  "fit a bias per tag pair to ground truth (--bias-model) on a window: 'all' or T0:T1 (s)");
+  sub->add_option("--bias-model", o->bias_model, "constant or affine (c + s d) per pair")->capture_default_str();
+  sub->add_flag("--calibrate-noise", o->calibrate_noise,
+                "also fit the common-mode variance and the per-pair variances on the calibration window");
+  sub->add_option("--estimator", o->estimator, "ekf or twin_ekf (the bank over the pose and its mirror twin)")
+      ->capture_default_str();
+  sub->add_option("--ekf", o->ekf,
+                  "estimator options as in a log's '# ekf:' line, e.g. 'prediction=exact_se2 update=sequential "
+                  "common_mode=0.002' (docs/replay.md); default: the log's, else the recommended continuous-time form");
+  sub->add_option("--view", o->view, "1 (robot 1's estimate), 2 (robot 2's, from the same log) or both")
+      ->capture_default_str();
+  sub->add_option("--burn-in", o->burn_in, "s from the first row left out of the statistics")->capture_default_str();
+  sub->add_option("--lockout-fraction", o->lockout_fraction,
+                  "gate lock-out: more than this fraction of the ranges rejected over --lockout-window rows")
+      ->capture_default_str();
+  sub->add_option("--lockout-window", o->lockout_window, "rows of the lock-out detector")
+      ->check(integer_in(1, 1000000))
+      ->capture_default_str();
+  sub->add_option("--lockout-recovery", o->recovery, "reinit (from the ranges) or none (warn only)")->capture_default_str();
+  sub->add_option("--range-std", o->range_std, "use or ignore the log's std_n_m columns")->capture_default_str();
+  sub->add_option("--Q", *Q, "per_step velocity-noise variance (times I6); default: the log's");
   sub->add_option("--V", *V, "range variance of the EKF; default: the log's, else 0.01");
   sub->add_option("--P0", *P0, "prior covariance (times I3); default: the log's, else 0.1");
   sub->add_option("--beta", *beta, "DEKF beta (4.30); default: the log's, else 0");

@@ -3,6 +3,8 @@
 # a swarm.
 add_library(relsafe_sim
   src/consistency.cpp
+  src/estimator_fields.cpp
+  src/estimator_options.cpp
   src/input_text.cpp
   src/neighbour_grid.cpp
   src/parameter_schema.cpp
@@ -12,6 +14,7 @@ add_library(relsafe_sim
   src/simulator.cpp
   src/statistics.cpp
   src/summary_json.cpp
+  src/synthetic_log.cpp
   src/uwb_log.cpp
   src/yaml_fields.cpp)
 add_library(relsafe::sim ALIAS relsafe_sim)

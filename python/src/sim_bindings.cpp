@@ -263,22 +263,22 @@ py::dict replay(const std::string& log_path, const std::string& params, const st
     }
   }
   const ReplayEstimatorChoice choice{variance_argument(Q, "Q", false), variance_argument(V, "V", true),
-                                     variance_argument(P0, "P0", true), variance_argument(beta, "beta", false)};
+                                     variance_argument(P0, "P0", true), variance_argument(beta, "beta", false), ""};
   const std::string params_path = replay_parameter_file(log_path, params, "params=");
   const ParameterSet ps = load_parameter_set(params_path);
   UwbLogReader log(log_path, ps);
-  set_replay_estimator(ro, log.header(), choice);
+  set_replay_estimator(ro, log.header(), log.num_ranges(), choice);
   StopFlag stop;
   ReplayCollector rows(stop);
   const ReplayReport rep = run_interruptible(stop, [&] { return replay_log(log, ps, ro, &rows); });
-  nlohmann::json j = replay_report_json(rep);
+  nlohmann::json j = replay_report_json(rep, ro);
   j["tool"] = "relsafe";
   j["version"] = kVersion;
   j["command"] = "replay";
   j["log"] = log_path;
   j["parameter_set"] = {{"name", ps.name}, {"file", params_path}};
   j["estimator"] = replay_estimator_json(ro);
-  j["input_for_families"] = log.has_vref() ? "vref1 (nominal) filtered by each family" : "logged v1";
+  j["input_for_families"] = log.has_vref() ? "vref (nominal) filtered by each family" : "logged velocity";
   py::list names;
   for (Family f : ro.families) names.append(std::string(family_name(f)));
   py::dict out;

@@ -2,13 +2,16 @@
 # consistency, the statistics header, the neighbour grid, the N-robot simulator; the thesis scenarios in closed loop (label `scenario`).
 relsafe_add_test(NAME sim_unit_tests LABELS unit LIBS relsafe::sim fmt::fmt SOURCES
   consistency_test.cpp
+  estimator_options_test.cpp
   input_text_test.cpp
   neighbour_grid_test.cpp
   parameter_schema_test.cpp
   params_test.cpp
   replay_test.cpp
+  uwb_log_test.cpp
   statistics_test.cpp
-  swarm_simulation_test.cpp)
+  swarm_simulation_test.cpp
+  synthetic_log_test.cpp)
 relsafe_add_test(NAME sim_scenario_tests LABELS scenario LIBS relsafe::sim SOURCES
   thesis_scenarios_test.cpp
   twin_simulation_test.cpp)

@@ -67,8 +67,8 @@ class PairEstimator {
 
 class EkfEstimator final : public PairEstimator {
  public:
-  EkfEstimator(const TagLayout& layout, const Scenario& sc, const RelState& x0)
-      : PairEstimator(layout), ekf_(layout, sc.estimator.ekf, x0, sc.estimator.P0) {}
+  EkfEstimator(const TagLayout& layout, const Scenario& sc, const EkfConfig& cfg, const RelState& x0)
+      : PairEstimator(layout), ekf_(layout, cfg, x0, sc.estimator.P0) {}
   TwinUpdateInfo update(const RangeVector& d, const RelState&) override {
     ekf_.update(d);
     return {};
@@ -104,8 +104,8 @@ class OffsetEstimator final : public PairEstimator {
 
 class TwinBankEstimator final : public PairEstimator {
  public:
-  TwinBankEstimator(const TagLayout& layout, const Scenario& sc, const RelState& x0)
-      : PairEstimator(layout), bank_(layout, sc.estimator.ekf, sc.estimator.twin, x0, sc.estimator.P0) {}
+  TwinBankEstimator(const TagLayout& layout, const Scenario& sc, const EkfConfig& cfg, const RelState& x0)
+      : PairEstimator(layout), bank_(layout, cfg, sc.estimator.twin, x0, sc.estimator.P0) {}
   TwinUpdateInfo update(const RangeVector& d, const RelState&) override { return bank_.update(d); }
   void predict(const Twist2& a, const Twist2& b, double Ts) override { bank_.predict(a, b, Ts); }
   const RelState& state() const override { return bank_.state(); }
@@ -150,13 +150,16 @@ std::unique_ptr<PairEstimator> make_estimator(const Scenario& sc, int i, int j, 
                                               RelState& prior) {
   const TagLayout layout = pair_layout(sc, i, j);
   prior = initial_estimate(sc, truth, rng, twin_structure(layout));
+  // The scenario's estimator is written in the view of a robot carrying `tags1` (robots 1, 3, …); a robot
+  // carrying `tags2` runs its swap (densities, per-pair vectors), as robot 2 does in the two-robot case.
+  const EkfConfig cfg = i % 2 == 0 ? sc.estimator.ekf : sc.estimator.ekf.swapped(pair_layout(sc, j, i));
   switch (sc.estimator.kind) {
     case EstimatorKind::offset:
       return std::make_unique<OffsetEstimator>(layout, sc.estimator.offset_error[static_cast<std::size_t>(i)]);
-    case EstimatorKind::twin_ekf: return std::make_unique<TwinBankEstimator>(layout, sc, prior);
+    case EstimatorKind::twin_ekf: return std::make_unique<TwinBankEstimator>(layout, sc, cfg, prior);
     case EstimatorKind::ekf: break;
   }
-  return std::make_unique<EkfEstimator>(layout, sc, prior);
+  return std::make_unique<EkfEstimator>(layout, sc, cfg, prior);
 }
 
 // ---------------------------------------------------------------------------------------------------

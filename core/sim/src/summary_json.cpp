@@ -145,10 +145,28 @@ namespace {
 nlohmann::json number_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
 }  // namespace
 
-nlohmann::json replay_report_json(const ReplayReport& rep) {
+namespace {
+nlohmann::json accuracy_json(const AccuracyReport& a) {
+  return {{"rows", a.rows}, {"position_rmse", number_or_null(a.position_rmse)}, {"heading_rmse", number_or_null(a.heading_rmse)},
+          {"nees_mean", number_or_null(a.nees_mean)},
+          {"nees_band95", {number_or_null(a.nees_band_lo), number_or_null(a.nees_band_hi)}}};
+}
+
+nlohmann::json residual_json(const ResidualStats& r) {
+  return {{"samples", r.samples}, {"mean_before", number_or_null(r.mean_before)}, {"rms_before", number_or_null(r.rms_before)},
+          {"mean_after", number_or_null(r.mean_after)}, {"rms_after", number_or_null(r.rms_after)}};
+}
+
+nlohmann::json optional_json(const std::optional<double>& x) { return x ? number_or_null(*x) : nlohmann::json(nullptr); }
+
+}  // namespace
+
+nlohmann::json replay_report_json(const ReplayReport& rep, const ReplayOptions& ro) {
   nlohmann::json j;
+  j["view"] = rep.view;
   j["rows"] = rep.rows;
   j["duration"] = rep.duration;
+  j["burn_in_rows"] = rep.burn_in_rows;
   j["ground_truth_rows"] = rep.truth_rows;
   j["position_rmse"] = number_or_null(rep.position_rmse);
   j["heading_rmse"] = number_or_null(rep.heading_rmse);
@@ -157,14 +175,43 @@ nlohmann::json replay_report_json(const ReplayReport& rep) {
                {"dof", 3}};
   j["error_bound"] = {{"max", number_or_null(rep.error_max)}, {"p50", number_or_null(rep.error_p50)},
                       {"p95", number_or_null(rep.error_p95)}, {"p99", number_or_null(rep.error_p99)}};
+  j["error_bound_quantiles"] = rep.error_quantiles_exact ? "exact" : "histogram, at most 0.39 % above (docs/statistics.md)";
+  j["error_moments"] = {{"mean", number_or_null(rep.error_mean)}, {"mean_square", number_or_null(rep.error_mean_square)}};
+  j["error_sample"] = {{"stride_rows", rep.error_sample_stride}, {"values", rep.error_sample}};
+  j["closest_approach"] = {{"t", number_or_null(rep.closest_t)}, {"true_distance", number_or_null(rep.closest_true)},
+                           {"estimated_distance", number_or_null(rep.closest_estimated)},
+                           {"min_estimated_distance", number_or_null(rep.min_estimated)}};
+  j["wrong_basin_steps"] = rep.layout_has_twin ? nlohmann::json(rep.wrong_basin_steps) : nlohmann::json(nullptr);
+  j["layout_has_twin"] = rep.layout_has_twin;
   j["rejected_measurements"] = rep.rejected;
+  nlohmann::json lock = nlohmann::json::array();
+  for (const auto& e : rep.lockouts)
+    lock.push_back({{"t", e.t}, {"rejected_fraction", e.rejected_fraction}, {"error_before", number_or_null(e.error_before)},
+                    {"error_after", number_or_null(e.error_after)},
+                    {"recovery", ro.lockout_recovery == LockoutRecovery::none ? "none"
+                                 : e.reinitialised                                 ? "reinit"
+                                                                                   : "inflate"}});
+  j["gate_lockouts"] = lock;
+  if (rep.calibrated) {
+    j["calibration"] = {{"rows", rep.calibration_rows},
+                        {"common_mode_variance", number_or_null(rep.common_mode_variance)},
+                        {"in_sample", accuracy_json(rep.in_sample)},
+                        {"out_of_sample", accuracy_json(rep.out_of_sample)}};
+  }
   nlohmann::json pairs = nlohmann::json::array();
-  for (const auto& p : rep.pairs)
-    pairs.push_back({{"pair", p.name}, {"measured", p.measured}, {"used", p.used}, {"rejected", p.rejected},
-                     {"bias", p.bias}, {"bias_samples", p.bias_samples}, {"innovation_mean", p.innovation_mean},
-                     {"innovation_rms", p.innovation_rms},
-                     {"truth_residual_mean", p.truth_residual_mean ? nlohmann::json(*p.truth_residual_mean) : nullptr},
-                     {"truth_residual_std", p.truth_residual_std ? nlohmann::json(*p.truth_residual_std) : nullptr}});
+  for (const auto& p : rep.pairs) {
+    nlohmann::json pj = {{"pair", p.name}, {"measured", p.measured}, {"used", p.used}, {"rejected", p.rejected},
+                         {"bias", p.bias}, {"bias_slope", p.bias_slope}, {"bias_samples", p.bias_samples},
+                         {"innovation_mean", p.innovation_mean}, {"innovation_rms", p.innovation_rms},
+                         {"truth_residual_mean", optional_json(p.truth_residual_mean)},
+                         {"truth_residual_std", optional_json(p.truth_residual_std)}};
+    if (rep.calibrated) {
+      pj["noise_variance"] = number_or_null(p.noise_variance);
+      pj["in_sample"] = residual_json(p.in_sample);
+      pj["out_of_sample"] = residual_json(p.out_of_sample);
+    }
+    pairs.push_back(pj);
+  }
   j["pairs"] = pairs;
   nlohmann::json fams = nlohmann::json::array();
   for (const auto& f : rep.families)
@@ -172,13 +219,12 @@ nlohmann::json replay_report_json(const ReplayReport& rep) {
                     {"infeasible_steps", f.infeasible_steps}, {"true_violation_steps", f.true_violation_steps},
                     {"max_constraint_value", number_or_null(f.max_constraint_value)}});
   j["families"] = fams;
-  j["error_bound_quantiles"] = rep.error_quantiles_exact ? "exact" : "histogram, at most 0.39 % above (docs/statistics.md)";
   return j;
 }
 
 nlohmann::json replay_estimator_json(const ReplayOptions& ro) {
   return {{"Q", ro.ekf.Q(0, 0)}, {"V", ro.ekf.range_variance}, {"P0", ro.P0(0, 0)}, {"beta", ro.ekf.beta},
-          {"gate_sigma", ro.gate_sigma}, {"bias", ro.calibrate_bias ? "calibrated" : "none"}};
+          {"gate_sigma", ro.gate_sigma}, {"bias", bias_calibration_name(ro.calibrate_bias)}};
 }
 
 std::string variant_name(const Scenario& sc) {

@@ -34,7 +34,8 @@ nlohmann::json variant_summary_json(const std::string& name, const Scenario& sc,
                                     int series, const std::vector<nlohmann::json>& runs);
 /// replay.json's report: rows, duration, ground truth rows, RMSEs, NEES with its band, the error bound's
 /// quantiles, rejected measurements, per pair and per family (non-finite numbers as null).
-nlohmann::json replay_report_json(const ReplayReport& rep);
+/// One view's results (replay.json: at the top level for the first view, and under "views").
+nlohmann::json replay_report_json(const ReplayReport& rep, const ReplayOptions& ro);
 /// replay.json's `estimator`: Q, V, P0, β, gate and bias of the replay.
 nlohmann::json replay_estimator_json(const ReplayOptions& ro);
 
