@@ -233,15 +233,20 @@ ProverResult prove(const BoxProblem& problem, const ProverOptions& opt) {
   double decided_volume = 0.0, unresolved_volume = 0.0;
   double sup_violation = -std::numeric_limits<double>::infinity();
   r.stopped_by = "complete";
+  // Only a pass that decided every box proves the claim and sets the margin: a stop ("margin not met",
+  // a budget) leaves the box it stopped at, and any boxes still stacked, undecided.
+  bool stopped_early = false;
   std::optional<RoundingGuard> guard(std::in_place);
   while (!stack.empty()) {
     if (r.boxes >= opt.max_boxes) {
       r.stopped_by = "box budget";
+      stopped_early = true;
       break;
     }
     if (opt.max_seconds > 0 && (r.boxes & 1023) == 0 &&
         std::chrono::duration<double>(clock::now() - t0).count() > opt.max_seconds) {
       r.stopped_by = "time budget";
+      stopped_early = true;
       break;
     }
     const Box box = stack.back();
@@ -274,6 +279,7 @@ ProverResult prove(const BoxProblem& problem, const ProverOptions& opt) {
       }
       if (widest < 1e-4) {
         r.stopped_by = "margin not met";
+        stopped_early = true;
         break;
       }
     }
@@ -345,7 +351,7 @@ ProverResult prove(const BoxProblem& problem, const ProverOptions& opt) {
   }
   guard.reset();
   r.coverage = std::min(1.0, decided_volume);
-  if (stack.empty() && unresolved_volume == 0.0) {
+  if (!stopped_early && stack.empty() && unresolved_volume == 0.0) {
     r.status = ProofStatus::proved;
     r.coverage = 1.0;
     // (unset when no point satisfies the hypotheses: the claim then holds vacuously)

@@ -123,3 +123,42 @@ TEST(Prover, PlantedFalseBoundaryClaimsAreNotProved) {
 
 }  // namespace
 }  // namespace relsafe::certify
+
+namespace relsafe::certify {
+namespace {
+
+TEST(Prover, MarginNotMetOnTheLastBoxIsNotAProof) {
+  // violation(x) = −1 + 0.9·max{0, (x − c)/(1 − c)} on [0, 1], c = 1 − 5·10⁻⁵: the claim holds with
+  // margin 0.1 (at x = 1), but the required margin 0.5 fails only on the last box of the depth-first
+  // order, [1 − 2⁻¹⁵, 1]. Stopping there must not report the claim proved with the margin of the
+  // boxes before it.
+  constexpr double c = 1.0 - 5e-5;
+  BoxProblem problem;
+  problem.lo = {0.0};
+  problem.hi = {1.0};
+  problem.can_falsify = false;
+  problem.evaluate = [](const Interval* x) {
+    verify::ClaimValues<Interval> v;
+    const Interval ramp = scalar_max(Interval((x[0] - Interval(c)) / Interval(1.0 - c)), Interval(0.0));
+    v.conclusion = {"ramp", false, Interval(0.9) * ramp, Interval(1.0)};
+    return v;
+  };
+  problem.confirm = [](std::span<const double>, std::optional<verify::ExactEvaluation>&) { return false; };
+  ProverOptions opt;
+  opt.required_margin = 0.5;
+  const ProverResult strict = prove(problem, opt);
+  EXPECT_EQ(strict.stopped_by, "margin not met");
+  EXPECT_NE(strict.status, ProofStatus::proved);
+  EXPECT_FALSE(strict.certified_margin.has_value());
+  EXPECT_LT(strict.coverage, 1.0);
+  // Without the required margin the same problem is proved, with a margin the last box does establish.
+  opt.required_margin = 0.0;
+  const ProverResult plain = prove(problem, opt);
+  ASSERT_EQ(plain.status, ProofStatus::proved) << plain.stopped_by;
+  ASSERT_TRUE(plain.certified_margin.has_value());
+  EXPECT_LE(*plain.certified_margin, 0.1 + 1e-12);
+  EXPECT_GE(*plain.certified_margin, 0.0);
+}
+
+}  // namespace
+}  // namespace relsafe::certify

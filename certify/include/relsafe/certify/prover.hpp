@@ -34,7 +34,8 @@ struct ProverOptions {
   double min_relative_width = 1e-9;  ///< a box narrower than this (relative to the domain) is not split further
   /// Prove the stronger claim "hypotheses ⇒ violation ≤ −required_margin" (a certified margin). The
   /// search stops early ("margin not met") at a box where the hypotheses certainly hold and the
-  /// violation may exceed −required_margin: the stronger claim is then not provable as stated.
+  /// violation may exceed −required_margin: the stronger claim is then not provable as stated, and the
+  /// result is `unknown` (with no margin) even when that box was the last one.
   double required_margin = 0.0;
 };
 
