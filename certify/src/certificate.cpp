@@ -36,6 +36,7 @@ struct Task {
 
 void take_witness(CertificateEntry& e, const verify::ExactEvaluation& ev) {
   e.witness = ev.quantities;
+  e.witness_decimal = ev.quantities_decimal;
   e.exact = ev;
 }
 
@@ -364,6 +365,12 @@ std::string label(const CertificateEntry& e) {
   return e.robot > 0 ? fmt::format("{} (robot {})", e.id, e.robot) : e.id;
 }
 
+/// One side of an inequality at a witness, for a reader: the decimal of an exact value (the exact value
+/// is in certificate.json), an interval enclosure as it is.
+std::string readable_side(const std::string& exact, double approx) {
+  return !exact.empty() && exact.front() == '[' ? exact : verify::decimal_text(approx);
+}
+
 std::string margin_text(const CertificateEntry& e) {
   if (!e.margin) return "-";
   const double m = *e.margin + 0.0;  // no "-0"
@@ -376,8 +383,9 @@ std::string margin_text(const CertificateEntry& e) {
 nlohmann::json to_json(const Certificate& c) {
   nlohmann::json claims = nlohmann::json::array();
   for (const auto& e : c.entries) {
-    nlohmann::json w = nlohmann::json::object();
+    nlohmann::json w = nlohmann::json::object(), wd = nlohmann::json::object();
     for (const auto& [k, v] : e.witness) w[k] = v;
+    for (const auto& [k, v] : e.witness_decimal) wd[k] = v;
     nlohmann::json j = {{"id", e.id},
                         {"robot", e.robot > 0 ? nlohmann::json(e.robot) : nlohmann::json(nullptr)},
                         {"status", std::string(proof_status_name(e.status))},
@@ -385,6 +393,7 @@ nlohmann::json to_json(const Certificate& c) {
                         {"margin", optional_number(e.margin)},
                         {"margin_observed", optional_number(e.margin_observed)},
                         {"witness", e.witness.empty() ? nlohmann::json(nullptr) : w},
+                        {"witness_decimal", e.witness_decimal.empty() ? nlohmann::json(nullptr) : wd},
                         {"coverage", e.coverage},
                         {"stopped_by", e.stopped_by},
                         {"boxes", e.boxes},
@@ -454,16 +463,19 @@ std::string to_markdown(const Certificate& c, const std::string& figure) {
                       100.0 * e.coverage, e.boxes, e.evaluations, e.seconds);
     if (!e.note.empty()) md += fmt::format("- note: {}\n", e.note);
     if (!e.witness.empty()) {
-      md += "- witness:";
-      for (const auto& [k, v] : e.witness) md += fmt::format(" `{} = {}`", k, v);
+      const bool decimals = !e.witness_decimal.empty();
+      md += decimals ? "- witness (decimals; the exact rationals are in certificate.json):" : "- witness:";
+      for (const auto& [k, v] : decimals ? e.witness_decimal : e.witness) md += fmt::format(" `{} = {}`", k, v);
       md += "\n";
     }
     if (e.exact) {
-      md += "\n| inequality at the witness | lhs | rhs | holds |\n|---|---|---|---|\n";
+      md += "\n| inequality at the witness | lhs | rhs | holds (decided exactly) |\n|---|---|---|---|\n";
       for (const auto& h : e.exact->hypotheses)
-        md += fmt::format("| {} | {} | {} | {} |\n", h.name, h.lhs, h.rhs, h.holds ? "yes" : "**no**");
+        md += fmt::format("| {} | {} | {} | {} |\n", h.name, readable_side(h.lhs, h.lhs_approx), readable_side(h.rhs, h.rhs_approx),
+                          h.holds ? "yes" : "**no**");
       const auto& k = e.exact->conclusion;
-      md += fmt::format("| conclusion: {} | {} | {} | {} |\n", k.name, k.lhs, k.rhs, k.holds ? "yes" : "**no**");
+      md += fmt::format("| conclusion: {} | {} | {} | {} |\n", k.name, readable_side(k.lhs, k.lhs_approx),
+                        readable_side(k.rhs, k.rhs_approx), k.holds ? "yes" : "**no**");
     }
     md += "\n";
   }

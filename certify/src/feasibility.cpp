@@ -151,6 +151,7 @@ verify::ExactEvaluation check_qp_feasibility_at(Family family, const ParameterSe
   ev.violation = -phi.hi();
   ev.violation_exact = interval_text(-phi);
   ev.quantities = {{"p_hat", fmt::format("({}, {})", p_hat(0), p_hat(1))}};
+  ev.quantities_decimal = {{"p_hat", fmt::format("({}, {})", verify::decimal_text(p_hat(0)), verify::decimal_text(p_hat(1)))}};
   ev.coordinates = {fmt::format("{}", p_hat(0)), fmt::format("{}", p_hat(1))};
   return ev;
 }

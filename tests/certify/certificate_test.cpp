@@ -8,7 +8,12 @@
 #include "relsafe/sim/input_error.hpp"
 #include "relsafe/sim/parameter_schema.hpp"
 
+#include <CGAL/Gmpq.h>
+#include <fmt/format.h>
+
 #include <algorithm>
+#include <cmath>
+#include <sstream>
 
 namespace relsafe::certify {
 namespace {
@@ -51,6 +56,48 @@ TEST(Certificate, JsonHasTheDocumentedFields) {
   const std::string md = to_markdown(c, "");
   EXPECT_NE(md.find("cor1.boundary"), std::string::npos);
   EXPECT_NE(md.find("falsified"), std::string::npos);
+}
+
+/// "(x, y)" → {x, y} as the strings between the parentheses.
+std::pair<std::string, std::string> point_texts(const std::string& s) {
+  const auto comma = s.find(", ");
+  EXPECT_TRUE(s.size() > 4 && s.front() == '(' && s.back() == ')' && comma != std::string::npos) << s;
+  return {s.substr(1, comma - 1), s.substr(comma + 2, s.size() - comma - 3)};
+}
+
+TEST(Certificate, WitnessesReadInDecimalsAndAgreeWithTheExactRationals) {
+  // Example 1's Corollary 1 counterexample: the report prints decimals, certificate.json keeps both.
+  const Certificate c = certify_parameter_set(bundled("example1"), "example1.yaml", quick({"cor1.boundary", "cor1.everywhere"}, 1));
+  const std::string md = to_markdown(c, "");
+  const nlohmann::json j = to_json(c);
+  for (std::size_t i = 0; i < c.entries.size(); ++i) {
+    const CertificateEntry& e = c.entries[i];
+    ASSERT_EQ(e.status, ProofStatus::falsified) << e.id;
+    ASSERT_EQ(e.witness_decimal.size(), e.witness.size());
+    ASSERT_FALSE(e.witness.empty());
+    for (std::size_t k = 0; k < e.witness.size(); ++k) {
+      EXPECT_EQ(e.witness[k].first, e.witness_decimal[k].first);
+      const auto [qx, qy] = point_texts(e.witness[k].second);
+      const auto [dx, dy] = point_texts(e.witness_decimal[k].second);
+      for (const auto& [q, d] : {std::pair{qx, dx}, std::pair{qy, dy}}) {
+        EXPECT_EQ(d.find('/'), std::string::npos) << d;
+        const double exact = CGAL::to_double(CGAL::Gmpq(q));
+        EXPECT_NEAR(std::stod(d), exact, 1e-8 * (1.0 + std::abs(exact))) << e.id << " " << q << " vs " << d;
+      }
+      EXPECT_NE(md.find(fmt::format("`{} = {}`", e.witness_decimal[k].first, e.witness_decimal[k].second)), std::string::npos);
+      EXPECT_EQ(j["claims"][i]["witness"][e.witness[k].first], e.witness[k].second);
+      EXPECT_EQ(j["claims"][i]["witness_decimal"][e.witness[k].first], e.witness_decimal[k].second);
+    }
+  }
+  // no rational with a long denominator in the report's witness lines and tables
+  std::istringstream lines(md);
+  for (std::string line; std::getline(lines, line);)
+    if (line.rfind("- witness", 0) == 0 || line.rfind("| ", 0) == 0) {
+      const auto slash = line.find('/');
+      if (slash == std::string::npos || line.find("certificate.json") != std::string::npos) continue;
+      EXPECT_FALSE(std::isdigit(static_cast<unsigned char>(line[slash + 1])) && std::isdigit(static_cast<unsigned char>(line[slash - 1])))
+          << line;
+    }
 }
 
 TEST(Certificate, UnknownClaimIdIsBadInput) {

@@ -107,6 +107,8 @@ std::string to_string(const ExactNumber& x) {
   return fmt::format("{}", x.approx);  // fmt prints the shortest round-trip representation
 }
 
+std::string decimal_text(double x) { return fmt::format("{:.9g}", x + 0.0); }  // (+ 0.0: no "-0")
+
 std::vector<ExactNumber> exact_numbers(std::span<const double> x) {
   std::vector<ExactNumber> out;
   for (double v : x) out.push_back(ExactNumber::of_double(v));
@@ -167,6 +169,8 @@ ExactEvaluation evaluate_exactly(const Claim& claim, std::span<const ExactNumber
       const auto& p = qv.quantities[static_cast<std::size_t>(q)];
       out.quantities.emplace_back(claim.quantity_names[static_cast<std::size_t>(q)],
                                   fmt::format("({}, {})", rational_string(p(0)), rational_string(p(1))));
+      out.quantities_decimal.emplace_back(claim.quantity_names[static_cast<std::size_t>(q)],
+                                          fmt::format("({}, {})", decimal_text(to_double(p(0))), decimal_text(to_double(p(1)))));
     }
   }
   if (claim_needs_sqrt(claim.id)) {

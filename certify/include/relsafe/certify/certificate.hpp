@@ -48,6 +48,7 @@ struct CertificateEntry {
   std::optional<double> margin;
   std::optional<double> margin_observed;  ///< the witness search's best: the true margin is at most this
   std::vector<std::pair<std::string, std::string>> witness;  ///< named exact values
+  std::vector<std::pair<std::string, std::string>> witness_decimal;  ///< the same in decimals (empty: as `witness`)
   std::optional<verify::ExactEvaluation> exact;               ///< sides of every inequality at the witness
   double coverage = 0.0;
   std::string stopped_by;  ///< the prover's last pass: "complete", "box budget", "time budget", ...

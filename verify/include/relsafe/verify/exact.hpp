@@ -35,6 +35,8 @@ struct ExactNumber {
 /// "3/4", "-2", or for a double the shortest decimal that reads back as the same double.
 std::string to_string(const ExactNumber& x);
 std::vector<ExactNumber> exact_numbers(std::span<const double> x);
+/// x in decimals for a reader: 9 significant digits, no trailing zeros ("0.5", "-1.41421356", "1e-12").
+std::string decimal_text(double x);
 std::vector<double> approximations(std::span<const ExactNumber> x);
 
 /// The simplest rational in [lo, hi] (lo ≤ hi): smallest denominator, then smallest |numerator|,
@@ -61,6 +63,9 @@ struct ExactEvaluation {
   std::vector<ExactSides> hypotheses;
   ExactSides conclusion;
   std::vector<std::pair<std::string, std::string>> quantities;  ///< name → "(x, y)" in exact rationals
+  /// The same points in decimals, for reading at a glance: each coordinate's nearest double printed
+  /// with 9 significant digits (decimal_text). The exact values above are the witness.
+  std::vector<std::pair<std::string, std::string>> quantities_decimal;
   std::vector<std::string> coordinates;                         ///< the coordinates, exactly
 
   /// A counterexample: hypotheses hold and the conclusion fails, both exactly.
