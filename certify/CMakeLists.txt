@@ -3,6 +3,7 @@
 add_library(relsafe_certify
   src/assumptions.cpp
   src/certificate.cpp
+  src/exact_multipliers.cpp
   src/feasibility.cpp
   src/lagrangian.cpp
   src/prover.cpp)

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "relsafe/certify/assumptions.hpp"
+#include "relsafe/certify/exact_multipliers.hpp"
 #include "relsafe/certify/lagrangian.hpp"
 #include "relsafe/sim/input_error.hpp"
 #include "relsafe/sim/parameter_schema.hpp"
@@ -92,6 +93,28 @@ CertificateEntry decide_pointwise(verify::ClaimId id, const ParameterSet& ps, in
     return e;
   }
 
+  if (verify::claim_form(id) == verify::ClaimForm::decrease) {
+    // True with no margin for thm5_decay (its condition is built so): the exact multipliers first.
+    const ExactMultiplierCertificate mc = exact_multiplier_certificate(claim);
+    const ProverResult exact = prove_by_exact_multipliers(claim);
+    if (exact.status == ProofStatus::proved) {
+      std::string lambdas;
+      for (const auto& [name, lambda] : mc.multipliers) lambdas += fmt::format("{}{} x [{}]", lambdas.empty() ? "" : " + ", lambda, name);
+      e.status = ProofStatus::proved;
+      e.method = fmt::format(
+          "exact multipliers: the claim's formula over exact polynomials (GMP rationals); violation = {} + r(p_hat) "
+          "identically, r = A|p_hat|^2 + B <= {} on D",
+          lambdas, mc.remainder_max);
+      e.margin = exact.certified_margin;
+      e.coverage = 1.0;
+      e.stopped_by = exact.stopped_by;
+      add_note(search_note);
+      e.seconds = since(t0);
+      return e;
+    }
+    add_note(fmt::format("exact multipliers {}", exact.stopped_by));
+  }
+
   ProverOptions po;
   auto remaining = [&] { return std::max(1e-3, seconds - since(t0)); };
   ProverResult result;
@@ -147,6 +170,14 @@ CertificateEntry decide_pointwise(verify::ClaimId id, const ParameterSet& ps, in
                           found.tightest_gamma_h->grows_without_bound ? " (grows without bound)" : "");
   e.seconds = since(t0);
   return e;
+}
+
+/// The inclusion along the set's decaying M(t), in words.
+std::string iss_decay_text(const ParameterSet& ps, const verify::InclusionOverDecay& d) {
+  return fmt::format(
+      "along M(t) = {:.6g} exp(-{:.6g} t) (Mdot = -lambda M, Remark 3's form) the inclusion (4.11) holds while M(t) >= "
+      "4R/(2 gamma_h - 1) = {:.6g} and first fails at t = {:.6g} s",
+      ps.iss_M, d.lambda, d.M_threshold, d.failure_time);
 }
 
 CertificateEntry decide_assumption(const std::string& id, const ParameterSet& ps) {
@@ -239,6 +270,7 @@ Certificate certify_parameter_set(const ParameterSet& ps, const std::string& par
   cert.parameter_file = parameter_file;
   cert.params = ps;
   cert.options = opt;
+  cert.iss_decay = verify::thm5_inclusion_over_decay(ps);
   const std::vector<std::string> all = certificate_claim_ids();
   std::vector<std::string> requested = opt.claims.empty() ? all : opt.claims;
   for (const auto& id : requested)
@@ -306,6 +338,10 @@ Certificate certify_parameter_set(const ParameterSet& ps, const std::string& par
   if (failure) std::rethrow_exception(failure);
   for (auto& r : regions)
     if (r) cert.feasibility.push_back(std::move(*r));
+  if (cert.iss_decay)
+    for (auto& e : cert.entries)
+      if (e.id == "thm5.inclusion")
+        e.note += (e.note.empty() ? "" : "; ") + iss_decay_text(ps, *cert.iss_decay);
   cert.seconds = since(t0);
   return cert;
 }
@@ -435,6 +471,12 @@ nlohmann::json to_json(const Certificate& c) {
             {"unknown", c.count(ProofStatus::unknown)}, {"exit_status", c.exit_status()}}},
           {"claims", claims},
           {"qp_feasibility", feas},
+          {"iss_decay", c.iss_decay ? nlohmann::json{{"M_of_t", "M exp(-lambda t)"},
+                                                      {"M", c.params.iss_M},
+                                                      {"lambda", c.iss_decay->lambda},
+                                                      {"inclusion_threshold_M", c.iss_decay->M_threshold},
+                                                      {"inclusion_failure_time", c.iss_decay->failure_time}}
+                                    : nlohmann::json(nullptr)},
           {"seconds", c.seconds}};
 }
 
@@ -450,6 +492,11 @@ std::string to_markdown(const Certificate& c, const std::string& figure) {
         "*unknown* — the budget ran out (coverage = the share of the domain decided). The margin is how far the claim "
         "is from failing, in the units of its conclusion (certified lower bound when proved; the witness's violation, "
         "negated, when falsified).\n\n";
+  if (c.iss_decay)
+    md += fmt::format("**Decaying ISS bound.** The set's Mdot < 0 is read as M(t) = {:.6g} exp(-{:.6g} t); the "
+                      "inclusion (4.11) behind Theorem 5 holds while M(t) >= 4R/(2 gamma_h - 1) = {:.6g} and first "
+                      "fails at **t = {:.6g} s** (`thm5.inclusion` is decided at t = 0).\n\n",
+                      c.params.iss_M, c.iss_decay->lambda, c.iss_decay->M_threshold, c.iss_decay->failure_time);
   md += "| claim | verdict | margin | coverage | method | s |\n|---|---|---|---|---|---|\n";
   for (const auto& e : c.entries)
     md += fmt::format("| `{}` | **{}** | {} | {:.4g}% | {} | {:.2f} |\n", label(e), proof_status_name(e.status), margin_text(e),

@@ -10,7 +10,7 @@
 namespace relsafe::certify {
 
 std::vector<Family> feasibility_families() {
-  return {Family::cor1, Family::prop1, Family::prop2, Family::thm5, Family::thm6};
+  return {Family::cor1, Family::prop1, Family::prop2, Family::thm5, Family::thm6, Family::thm5_decay};
 }
 
 ConditionParams<double> family_constants(Family family, const ParameterSet& ps, int robot) {

@@ -5,7 +5,7 @@
 
 namespace relsafe {
 namespace {
-constexpr std::array<std::pair<Family, std::string_view>, 7> kFamilyNames{{
+constexpr std::array<std::pair<Family, std::string_view>, 8> kFamilyNames{{
     {Family::none, "none"},
     {Family::centralized, "centralized"},
     {Family::cor1, "cor1"},
@@ -13,6 +13,7 @@ constexpr std::array<std::pair<Family, std::string_view>, 7> kFamilyNames{{
     {Family::prop2, "prop2"},
     {Family::thm5, "thm5"},
     {Family::thm6, "thm6"},
+    {Family::thm5_decay, "thm5_decay"},
 }};
 }  // namespace
 

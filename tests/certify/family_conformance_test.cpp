@@ -32,7 +32,8 @@ using verify::Algebraic;
 using verify::Rational;
 namespace gen = relsafe::testing;
 
-const std::vector<Family> kFamilies{Family::cor1, Family::prop1, Family::prop2, Family::thm5, Family::thm6};
+const std::vector<Family> kFamilies{Family::cor1, Family::prop1, Family::prop2, Family::thm5, Family::thm6,
+                                    Family::thm5_decay};
 
 /// How a conformance check reads a value of scalar T: as an enclosure [lo, hi] of the real number it
 /// stands for (a point for double and the exact types), and whether T decides order exactly.

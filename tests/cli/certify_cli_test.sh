@@ -85,4 +85,28 @@ check "weights: exit 1" test $? -eq 1
 check "weights falsified" test "$(status_of "$work/sh.json" assumption.weights)" = falsified
 check "weights witness exact" contains "$work/sh.json" '"11/10"'
 
+# 8. Remark 3's decaying bound: the printed condition's derivative step is falsified, the corrected one proved
+#    exactly; the certificate says when the inclusion first fails along M(t); witnesses read in decimals.
+rm3="$src/examples/params/thesis-remark3.yaml"
+"$bin" certify "$rm3" --claims thm5.decrease,thm5_decay.decrease,thm5.inclusion "${quick[@]}" \
+  --json "$work/rm3.json" --report "$work/rm3.md" -q
+check "remark 3: exit 1" test $? -eq 1
+check "thm5.decrease falsified" test "$(status_of "$work/rm3.json" thm5.decrease)" = falsified
+check "thm5_decay.decrease proved" test "$(status_of "$work/rm3.json" thm5_decay.decrease)" = proved
+check "proved by exact multipliers" test "$("$py" - "$work/rm3.json" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+c = next(c for c in j["claims"] if c["id"] == "thm5_decay.decrease")
+print(c["method"].startswith("exact multipliers") and c["margin"] == 0.0)
+PY
+)" = True
+check "inclusion failure time" test "$("$py" - "$work/rm3.json" <<'PY'
+import json, math, sys
+d = json.load(open(sys.argv[1]))["iss_decay"]
+print(abs(d["inclusion_failure_time"] - math.log(0.1 * 31 / 2) / 1.5) < 1e-9 and abs(d["lambda"] - 1.5) < 1e-12)
+PY
+)" = True
+check "report states the failure time" contains "$work/rm3.md" "first fails at **t = 0.29217"
+check "report witness in decimals" contains "$work/rm3.md" "- witness (decimals; the exact rationals are in certificate.json):"
+
 finish "certify CLI"

@@ -23,7 +23,8 @@ using relsafe::testing::near_rel;
 namespace gen = relsafe::testing;
 using Params = ConditionParams<double>;
 
-constexpr Family kDecentralized[] = {Family::cor1, Family::prop1, Family::prop2, Family::thm5, Family::thm6};
+constexpr Family kDecentralized[] = {Family::cor1, Family::prop1, Family::prop2, Family::thm5, Family::thm6,
+                                     Family::thm5_decay};
 
 // Example 1 (§4.1): R = 1/2, α(h) = 2h, w = 1/2; Prop 1/2 numbers use k_b = γ = 1.
 Params example1() {
@@ -202,6 +203,27 @@ RC_GTEST_PROP(Families, DispatchCallsTheFamilyFunction, ()) {
   RC_ASSERT(family_halfplane<double>(Family::prop2, p_hat, c).b == prop2_halfplane<double>(p_hat, c).b);
   RC_ASSERT(family_halfplane<double>(Family::thm5, p_hat, c).b == thm5_halfplane<double>(p_hat, c).b);
   RC_ASSERT(family_halfplane<double>(Family::thm6, p_hat, c).b == thm6_halfplane<double>(p_hat, c).b);
+  RC_ASSERT(family_halfplane<double>(Family::thm5_decay, p_hat, c).b == thm5_decay_halfplane<double>(p_hat, c).b);
+}
+
+RC_GTEST_PROP(Families, Thm5DecaySummedIsTheComparisonLemmasHypothesis, ()) {
+  // Both robots at their thm5_decay limits (shares w, 1 − w): Ḣ = −2(b₁ + b₂) − 4γ_h M Ṁ is −2αH, for every
+  // Ṁ; with the printed (4.12) the rate exceeds −2αH by 2γ_h·2M(αM + Ṁ), short of it when Ṁ < −αM.
+  const Vec2 p_hat = *gen::position_in_disk(10.0);
+  Params c = *gen::condition_params();
+  c.Mdot = *gen::real_in(-3.0, 3.0) * c.alpha * c.M;
+  Params c2 = c;
+  c2.w = 1.0 - c.w;
+  const double H = thm5_barrier_H<double>(p_hat, c);
+  auto rate_at_limits = [&](Family f) {
+    return -2.0 * (family_halfplane<double>(f, p_hat, c).b + family_halfplane<double>(f, Vec2(-p_hat), c2).b) -
+           4.0 * c.gamma_h * c.M * c.Mdot;
+  };
+  const double scale = 1.0 + std::abs(c.alpha * barrier_h(p_hat, c.R)) + c.alpha * c.gamma_h * c.M * c.M +
+                       c.gamma_h * c.M * std::abs(c.Mdot);
+  RC_ASSERT(std::abs(rate_at_limits(Family::thm5_decay) + 2.0 * c.alpha * H) <= 1e-12 * scale);
+  const double printed_excess = rate_at_limits(Family::thm5) + 2.0 * c.alpha * H;
+  RC_ASSERT(std::abs(printed_excess - 4.0 * c.gamma_h * c.M * (c.alpha * c.M + c.Mdot)) <= 1e-12 * scale);
 }
 
 RC_GTEST_PROP(Families, NoneAdmitsEverything, ()) {
@@ -331,7 +353,7 @@ RC_GTEST_PROP(Families, ScalarTypeDoesNotChangeTheFormula, ()) {
 
 TEST(FamilyNames, RoundTrip) {
   for (const Family f : {Family::none, Family::centralized, Family::cor1, Family::prop1, Family::prop2, Family::thm5,
-                         Family::thm6}) {
+                         Family::thm6, Family::thm5_decay}) {
     const auto back = family_from_name(family_name(f));
     ASSERT_TRUE(back.has_value()) << family_name(f);
     EXPECT_EQ(*back, f);
@@ -341,7 +363,7 @@ TEST(FamilyNames, RoundTrip) {
   EXPECT_FALSE(family_from_name("Cor1").has_value());
   EXPECT_FALSE(family_from_name("").has_value());
   EXPECT_FALSE(family_from_name("prop3").has_value());
-  EXPECT_EQ(family_list(), "none, centralized, cor1, prop1, prop2, thm5, thm6");
+  EXPECT_EQ(family_list(), "none, centralized, cor1, prop1, prop2, thm5, thm6, thm5_decay");
 }
 
 }  // namespace

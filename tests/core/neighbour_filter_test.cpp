@@ -15,7 +15,7 @@ using namespace relsafe;
 namespace gen = relsafe::testing;
 
 rc::Gen<Family> decentralized_family() {
-  return rc::gen::element(Family::cor1, Family::prop1, Family::prop2, Family::thm5, Family::thm6);
+  return rc::gen::element(Family::cor1, Family::prop1, Family::prop2, Family::thm5, Family::thm6, Family::thm5_decay);
 }
 
 FilterConfig random_config() {

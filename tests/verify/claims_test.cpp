@@ -29,7 +29,8 @@ TEST(ClaimIds, ExactlyTheIdsOfDesignMd) {
   const std::set<std::string> expected{
       "lipschitz.linear", "lipschitz.squared", "thm5.inclusion", "cor1.boundary",  "cor1.everywhere",
       "prop1.boundary",   "prop1.everywhere",  "prop2.boundary", "prop2.everywhere", "thm5.boundary",
-      "thm5.everywhere",  "thm6.boundary",     "thm6.everywhere", "thm6.markov"};
+      "thm5.everywhere",  "thm6.boundary",     "thm6.everywhere", "thm6.markov",     "thm5.decrease",
+      "thm5_decay.boundary", "thm5_decay.everywhere", "thm5_decay.decrease"};
   std::set<std::string> got;
   for (ClaimId id : all_claim_ids()) {
     const std::string name(claim_name(id));
@@ -148,7 +149,8 @@ Eigen::VectorXd sides(const Claim& claim, const Eigen::VectorXd& xv) {
 RC_GTEST_PROP(ClaimDerivatives, DualGradientsMatchCentralDifferences, ()) {
   const ParameterSet ps = *vt::parameter_set();
   const auto ids = all_claim_ids();
-  const ClaimId id = ids[static_cast<std::size_t>(*relsafe::testing::uniform_index(static_cast<int>(ids.size()) - 1))];
+  const ClaimId id = ids[static_cast<std::size_t>(*relsafe::testing::uniform_index(static_cast<int>(ids.size())))];
+  RC_PRE(id != ClaimId::thm6_markov);
   const Claim claim = make_claim(id, ps);
   std::vector<double> x;
   for (const auto& v : claim.variables) x.push_back(v.lo + (v.hi - v.lo) * (0.1 + 0.8 * *relsafe::testing::real_in(0.0, 1.0)));
@@ -257,7 +259,8 @@ RC_GTEST_PROP(TheoremClaims, InclusionHoldsWhenTheIssBoundIsLargeEnough, ()) {
 RC_GTEST_PROP(Generators, InstancesSatisfyTheHypotheses, ()) {
   const ParameterSet ps = *vt::parameter_set();
   const auto ids = all_claim_ids();
-  const ClaimId id = ids[static_cast<std::size_t>(*relsafe::testing::uniform_index(static_cast<int>(ids.size()) - 1))];
+  const ClaimId id = ids[static_cast<std::size_t>(*relsafe::testing::uniform_index(static_cast<int>(ids.size())))];
+  RC_PRE(id != ClaimId::thm6_markov);
   const Claim claim = make_claim(id, ps);
   const std::vector<double> x = *vt::claim_instance(claim);
   RC_ASSERT(vt::check_claim(claim, x, 0.0).hypotheses_hold);
@@ -266,8 +269,8 @@ RC_GTEST_PROP(Generators, InstancesSatisfyTheHypotheses, ()) {
 RC_GTEST_PROP(Generators, AdmittedInputsAreAdmissibleAndAdmitted, ()) {
   const ParameterSet ps = *vt::parameter_set();
   const Vec2 p_hat = *relsafe::testing::position_in_disk(3.0);
-  const auto fams = {Family::cor1, Family::prop1, Family::prop2, Family::thm5, Family::thm6};
-  const Family f = *(fams.begin() + *relsafe::testing::uniform_index(5));
+  const auto fams = {Family::cor1, Family::prop1, Family::prop2, Family::thm5, Family::thm6, Family::thm5_decay};
+  const Family f = *(fams.begin() + *relsafe::testing::uniform_index(6));
   const HalfPlane<double> hp = family_halfplane(f, p_hat, ps.condition_params(0));
   const std::optional<Vec2> v = *vt::admitted_input(hp, ps.limits.v, ps.kb);
   const std::optional<Vec2> best = vt::most_admissible_input(hp.a, ps.limits.v, ps.kb);

@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <string>
 
 #include "relsafe/core/random.hpp"
@@ -275,6 +276,57 @@ TEST(Falsifier, TimeBudgetIsASafetyNetNotAVerdict) {
   EXPECT_EQ(late.verdict, Verdict::no_violation_found);
   EXPECT_EQ(late.stopped_by, kStoppedByTime);
   EXPECT_LE(late.evaluations, 64);
+}
+
+}  // namespace
+
+namespace {
+using namespace relsafe;
+using namespace relsafe::verify;
+using relsafe::testing::bundled;
+
+TEST(Falsifier, Thm5DecreaseFailsExactlyWhenTheBoundDecaysFasterThanAlphaM) {
+  // Remark 3's set: Mdot = -(alpha + 1) M < -alpha M. The printed condition (4.12) does not give
+  // dH/dt >= -2 alpha H; the condition the proof needs (thm5_decay) does, with no margin (never falsified).
+  const ParameterSet decay = bundled("thesis-remark3");
+  ASSERT_LT(decay.iss_Mdot, -decay.alpha * decay.iss_M);
+  expect_exact_counterexample(falsify(make_claim(ClaimId::thm5_decrease, decay), small()));
+  const ClaimResult fixed = falsify(make_claim(ClaimId::thm5_decay_decrease, decay), small());
+  EXPECT_EQ(fixed.verdict, Verdict::no_violation_found) << fixed.note;
+  // Mdot = 0 (the other bundled sets) and Mdot = -alpha M exactly: the printed condition suffices.
+  for (const double mdot_over_alpha_m : {0.0, -1.0}) {
+    ParameterSet ps = bundled("thesis-4.4");
+    ps.iss_M = 0.125;
+    ps.iss_Mdot = mdot_over_alpha_m * ps.alpha * ps.iss_M;  // exact in binary: alpha = 1/2, M = 1/8
+    const ClaimResult r = falsify(make_claim(ClaimId::thm5_decrease, ps), small());
+    EXPECT_EQ(r.verdict, Verdict::no_violation_found) << mdot_over_alpha_m << ": " << r.note;
+  }
+  ParameterSet just_faster = bundled("thesis-4.4");
+  just_faster.iss_M = 0.125;
+  just_faster.iss_Mdot = -0.0625 * (1.0 + 1e-3);
+  expect_exact_counterexample(falsify(make_claim(ClaimId::thm5_decrease, just_faster), small()));
+}
+
+TEST(Falsifier, InclusionOverRemark3DecayFailsAtTheReportedTime) {
+  // M(t) = 0.1 exp(-1.5 t) on the Remark 3 set: the inclusion (4.11) first fails when M(t) < 4R/(2 gamma_h - 1)
+  // = 2/31, at t = ln(3.1/2)/1.5; the falsifier agrees on either side of that time.
+  const ParameterSet ps = bundled("thesis-remark3");
+  const std::optional<InclusionOverDecay> d = thm5_inclusion_over_decay(ps);
+  ASSERT_TRUE(d.has_value());
+  EXPECT_NEAR(d->lambda, ps.alpha + 1.0, 1e-12);
+  EXPECT_NEAR(d->M_threshold, 4.0 * ps.R / (4.0 * ps.rho_max - 1.0), 1e-15);
+  EXPECT_NEAR(d->failure_time, std::log(3.1 / 2.0) / 1.5, 1e-12);
+  EXPECT_NEAR(d->failure_time, 0.29217, 1e-5);
+  for (const double factor : {0.99, 1.01}) {
+    ParameterSet at = ps;
+    at.iss_M = ps.iss_M * std::exp(-d->lambda * factor * d->failure_time);
+    const ClaimResult r = falsify(make_claim(ClaimId::thm5_inclusion, at), small());
+    if (factor < 1.0)
+      EXPECT_EQ(r.verdict, Verdict::no_violation_found) << "M(t) = " << at.iss_M;
+    else
+      expect_exact_counterexample(r);
+  }
+  EXPECT_FALSE(thm5_inclusion_over_decay(bundled("thesis-4.4")).has_value());  // Mdot = 0: no decay
 }
 
 }  // namespace

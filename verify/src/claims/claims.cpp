@@ -10,6 +10,7 @@
 #include <array>
 #include <cassert>
 #include <cmath>
+#include <limits>
 
 namespace relsafe::verify {
 
@@ -22,7 +23,7 @@ struct ClaimRow {
   Family family;
 };
 
-constexpr std::array<ClaimRow, 14> kClaims{{
+constexpr std::array<ClaimRow, 18> kClaims{{
     {ClaimId::lipschitz_linear, "lipschitz.linear", ClaimForm::lipschitz_linear, Family::cor1},
     {ClaimId::lipschitz_squared, "lipschitz.squared", ClaimForm::lipschitz_squared, Family::cor1},
     {ClaimId::thm5_inclusion, "thm5.inclusion", ClaimForm::inclusion, Family::thm5},
@@ -37,13 +38,19 @@ constexpr std::array<ClaimRow, 14> kClaims{{
     {ClaimId::thm6_boundary, "thm6.boundary", ClaimForm::boundary, Family::thm6},
     {ClaimId::thm6_everywhere, "thm6.everywhere", ClaimForm::everywhere, Family::thm6},
     {ClaimId::thm6_markov, "thm6.markov", ClaimForm::markov, Family::thm6},
+    {ClaimId::thm5_decrease, "thm5.decrease", ClaimForm::decrease, Family::thm5},
+    {ClaimId::thm5_decay_boundary, "thm5_decay.boundary", ClaimForm::boundary, Family::thm5_decay},
+    {ClaimId::thm5_decay_everywhere, "thm5_decay.everywhere", ClaimForm::everywhere, Family::thm5_decay},
+    {ClaimId::thm5_decay_decrease, "thm5_decay.decrease", ClaimForm::decrease, Family::thm5_decay},
 }};
 
-constexpr std::array<ClaimId, 14> kIds{
+// (new claims go at the end: a claim's witness-search seed depends on its place here, claim_seed)
+constexpr std::array<ClaimId, 18> kIds{
     ClaimId::lipschitz_linear, ClaimId::lipschitz_squared, ClaimId::thm5_inclusion, ClaimId::cor1_boundary,
     ClaimId::cor1_everywhere,  ClaimId::prop1_boundary,    ClaimId::prop1_everywhere, ClaimId::prop2_boundary,
     ClaimId::prop2_everywhere, ClaimId::thm5_boundary,     ClaimId::thm5_everywhere, ClaimId::thm6_boundary,
-    ClaimId::thm6_everywhere,  ClaimId::thm6_markov};
+    ClaimId::thm6_everywhere,  ClaimId::thm6_markov,       ClaimId::thm5_decrease,   ClaimId::thm5_decay_boundary,
+    ClaimId::thm5_decay_everywhere, ClaimId::thm5_decay_decrease};
 
 const ClaimRow& row(ClaimId id) {
   for (const auto& r : kClaims)
@@ -61,6 +68,8 @@ std::string family_condition_text(Family f) {
       return "Proposition 2's condition, p_hat^T v + gamma kb <= w alpha (|p_hat|^2 - 4R^2 - 4R gamma - gamma^2),";
     case Family::thm5:
       return "Theorem 5's condition (4.12), p_hat^T v <= w alpha h(p_hat) - 2 alpha gamma_h M^2 - 2 gamma_h M Mdot,";
+    case Family::thm5_decay:
+      return "the condition Theorem 5's proof needs, p_hat^T v <= w alpha h(p_hat) - alpha gamma_h M^2 - gamma_h M Mdot,";
     case Family::thm6:
       return "Theorem 6's PrCBF condition (5.17), p_hat^T v + (2/eta)(kb E|e| + w alpha E[|e|^2 + 4R|e|]) <= "
              "w alpha (|p_hat|^2 - 4R^2),";
@@ -71,7 +80,7 @@ std::string family_condition_text(Family f) {
 }
 
 std::string error_bound_text(Family f) {
-  if (f == Family::thm5) return "|e| <= M (the ISS bound (4.7))";
+  if (f == Family::thm5 || f == Family::thm5_decay) return "|e| <= M (the ISS bound (4.7))";
   if (f == Family::thm6) return "|e| <= gamma (the deterministic form of Assumption 2's bound)";
   return "|e| <= gamma (Assumption 1)";
 }
@@ -101,6 +110,13 @@ std::string statement_of(ClaimId id) {
           "|v| <= kb (Assumption 1), p and p_hat = p - e are in D, and {} admits v at p_hat, then p^T v <= w "
           "alpha (|p|^2 - 4R^2) (4.5).",
           family_name(r.family), error_bound_text(r.family), family_condition_text(r.family));
+    case ClaimForm::decrease:
+      return fmt::format(
+          "The derivative step of Theorem 5's proof: if robot 1's input v1 and robot 2's input v2 satisfy {} with "
+          "shares w and 1 - w at the estimates p_hat (in D) and -p_hat (robot 2's frame aligned with robot 1's), "
+          "v_i in U_ad with |v_i| <= kb, and one ISS bound M, Mdot for both, then H (4.10) = h(p_hat) - 2 gamma_h "
+          "M^2 satisfies dH/dt >= -2 alpha H, where dH/dt = -2(p_hat^T v1 - p_hat^T v2) - 4 gamma_h M Mdot.",
+          family_condition_text(r.family));
     case ClaimForm::markov:
       return "Theorem 6's Markov step (proof of (5.7)): under the PrCBF constraint (5.17), P(Gamma_1 > z) <= eta/2 "
              "for every error distribution with E|e| = m1 and E|e|^2 = m2, where Gamma_1 = kb|e| + w alpha (|e|^2 + "
@@ -136,6 +152,13 @@ std::vector<Variable> variables_of(ClaimId id, const ParameterSet& ps, const Cla
     case ClaimForm::inclusion:
       append(point("p_hat", "[-rho_max, rho_max]"));
       append(e);
+      break;
+    case ClaimForm::decrease:
+      append(point("p_hat", "[-rho_max, rho_max]"));
+      out.push_back({"v1.x", v_lo(0), v_hi(0), v_meaning});
+      out.push_back({"v1.y", v_lo(1), v_hi(1), v_meaning});
+      out.push_back({"v2.x", v_lo(0), v_hi(0), v_meaning});
+      out.push_back({"v2.y", v_lo(1), v_hi(1), v_meaning});
       break;
     case ClaimForm::lipschitz_linear:
     case ClaimForm::lipschitz_squared:
@@ -186,7 +209,8 @@ std::string claim_list() {
 int claim_dimension(ClaimId id) {
   switch (claim_form(id)) {
     case ClaimForm::boundary: return 5;
-    case ClaimForm::everywhere: return 6;
+    case ClaimForm::everywhere:
+    case ClaimForm::decrease: return 6;
     case ClaimForm::inclusion:
     case ClaimForm::lipschitz_linear:
     case ClaimForm::lipschitz_squared: return 4;
@@ -211,8 +235,9 @@ ClaimConstants<double> claim_constants(ClaimId id, const ParameterSet& ps, int r
   k.speed_bound = ps.kb;
   k.rho_max = ps.rho_max;
   const ClaimForm form = claim_form(id);
-  const bool iss = form == ClaimForm::inclusion ||
-                   ((form == ClaimForm::boundary || form == ClaimForm::everywhere) && claim_family(id) == Family::thm5);
+  const bool iss = form == ClaimForm::inclusion || form == ClaimForm::decrease ||
+                   ((form == ClaimForm::boundary || form == ClaimForm::everywhere) &&
+                    (claim_family(id) == Family::thm5 || claim_family(id) == Family::thm5_decay));
   k.error_radius = iss ? ps.iss_M : k.condition.gamma;
   return k;
 }
@@ -238,6 +263,10 @@ Claim make_claim(ClaimId id, const ParameterSet& ps, int robot, const ClaimOptio
       c.domain_notes = {"v in U_ad (the box inputs.v_box) and |v_i| <= kb, by the coordinate intervals"};
       break;
     case ClaimForm::inclusion: c.quantity_names = {"p_hat", "e", "p"}; break;
+    case ClaimForm::decrease:
+      c.quantity_names = {"p_hat", "v1", "v2"};
+      c.domain_notes = {"v1, v2 in U_ad (the box inputs.v_box) and |v_i| <= kb, by the coordinate intervals"};
+      break;
     case ClaimForm::lipschitz_linear:
     case ClaimForm::lipschitz_squared: c.quantity_names = {"p", "q"}; break;
     case ClaimForm::markov:
@@ -254,6 +283,16 @@ Claim make_claim(ClaimId id, const ParameterSet& ps, int robot, const ClaimOptio
   c.conclusion = vals.conclusion.name;
   assert(static_cast<int>(c.quantity_names.size()) == vals.num_quantities);
   return c;
+}
+
+std::optional<InclusionOverDecay> thm5_inclusion_over_decay(const ParameterSet& ps) {
+  if (!(ps.iss_Mdot < 0.0 && ps.iss_M > 0.0)) return std::nullopt;
+  InclusionOverDecay d;
+  d.lambda = -ps.iss_Mdot / ps.iss_M;
+  const double slope = 2.0 * ps.gamma_h - 1.0;  // M(2γ_h − 1) ≥ 4R ⇔ the inclusion holds
+  d.M_threshold = slope > 0.0 ? 4.0 * ps.R / slope : std::numeric_limits<double>::infinity();
+  d.failure_time = ps.iss_M > d.M_threshold ? std::log(ps.iss_M / d.M_threshold) / d.lambda : 0.0;
+  return d;
 }
 
 ClaimValues<double> evaluate(const Claim& claim, std::span<const double> x) {

@@ -66,6 +66,8 @@ struct Certificate {
   double per_claim_seconds = 0.0;
   std::vector<CertificateEntry> entries;
   std::vector<FeasibilityRegion> feasibility;  ///< one per family and robot (when qp.feasible.* requested)
+  /// A decaying ISS bound (Ṁ < 0): M(t) = M e^{−λt} and when the inclusion (4.11) first fails along it.
+  std::optional<verify::InclusionOverDecay> iss_decay;
   double seconds = 0.0;
 
   int count(ProofStatus s) const;

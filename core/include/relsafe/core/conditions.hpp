@@ -90,6 +90,21 @@ HalfPlane<T> thm5_halfplane(const Vec2T<T>& p_hat, const ConditionParams<T>& c) 
                      T(2) * c.gamma_h * c.M * c.Mdot};
 }
 
+/// What the proof of Theorem 5 needs: p̂ᵀv ≤ w α h(p̂) − αγ_h M² − γ_h M Ṁ. Summing (4.12) and (4.13)
+/// gives only Ḣ ≥ −2αH + 2γ_h Σ_i M_i(αM_i + Ṁ_i) for H of (4.10), which is not Ḣ ≥ −2αH when
+/// Ṁ < −αM (Remark 3's own Ṁ = −(α + 1)M); summing this pair gives Ḣ ≥ −2αH for every Ṁ
+/// (docs/theory.md). Equal to (4.12) when Ṁ = −αM.
+template <class T>
+HalfPlane<T> thm5_decay_halfplane(const Vec2T<T>& p_hat, const ConditionParams<T>& c) {
+  return {p_hat, c.w * c.alpha * barrier_h(p_hat, c.R) - c.alpha * c.gamma_h * c.M * c.M - c.gamma_h * c.M * c.Mdot};
+}
+
+/// H = h(p̂) − γ_h M_δ1² − γ_h M_δ2² (4.10), with one ISS bound M for both robots.
+template <class T>
+T thm5_barrier_H(const Vec2T<T>& p_hat, const ConditionParams<T>& c) {
+  return barrier_h(p_hat, c.R) - c.gamma_h * c.M * c.M - c.gamma_h * c.M * c.M;
+}
+
 /// Γ₁(r) = k_b r + w α(r² + 4R r) at ‖e‖ = r: the most the estimation error can cost the barrier's
 /// derivative in the proof of Theorem 6, so that C̄₁ (5.11) is the event Γ₁ > wα h(p̂) − p̂ᵀv.
 template <class T>
@@ -111,11 +126,12 @@ HalfPlane<T> thm6_halfplane(const Vec2T<T>& p_hat, const ConditionParams<T>& c) 
 
 /// The decentralized families (one robot's half-plane), plus `none` (no filter) and `centralized`
 /// (Theorem 4, both robots' inputs chosen jointly; a reference, see centralized_halfplane).
-enum class Family { none, centralized, cor1, prop1, prop2, thm5, thm6 };
+/// `thm5_decay` is Theorem 5 with the condition its proof needs (thm5_decay_halfplane).
+enum class Family { none, centralized, cor1, prop1, prop2, thm5, thm6, thm5_decay };
 
 std::string_view family_name(Family f);
 std::optional<Family> family_from_name(std::string_view name);
-/// "none, centralized, cor1, prop1, prop2, thm5, thm6"
+/// "none, centralized, cor1, prop1, prop2, thm5, thm6, thm5_decay"
 std::string family_list();
 
 /// The half-plane of a decentralized family. `Family::none` admits everything (a = 0, b = 0);
@@ -128,6 +144,7 @@ HalfPlane<T> family_halfplane(Family f, const Vec2T<T>& p_hat, const ConditionPa
     case Family::prop2: return prop2_halfplane(p_hat, c);
     case Family::thm5: return thm5_halfplane(p_hat, c);
     case Family::thm6: return thm6_halfplane(p_hat, c);
+    case Family::thm5_decay: return thm5_decay_halfplane(p_hat, c);
     case Family::none:
     case Family::centralized: break;
   }

@@ -35,6 +35,10 @@ enum class ClaimId {
   thm6_boundary,
   thm6_everywhere,
   thm6_markov,  ///< Theorem 6's Markov step; a statement about distributions (markov.hpp), not pointwise
+  thm5_decrease,          ///< (4.12) and (4.13) ⇒ Ḣ ≥ −2αH, the derivative step of Theorem 5's proof
+  thm5_decay_boundary,    ///< the boundary form for the condition Theorem 5's proof needs
+  thm5_decay_everywhere,  ///< the everywhere form for it
+  thm5_decay_decrease,    ///< the derivative step for it
 };
 
 /// Shape of a claim's hypotheses and conclusion.
@@ -45,6 +49,7 @@ enum class ClaimForm {
   boundary,    ///< ‖p‖ = 2R, F admits v at p̂ ⇒ pᵀv ≤ 0 (4.19)
   everywhere,  ///< F admits v at p̂ ⇒ pᵀv ≤ wα(‖p‖² − 4R²) (4.5)
   markov,
+  decrease,    ///< both robots' F admit their inputs ⇒ Ḣ ≥ −2αH (H of (4.10)), the step of Theorem 5's proof
 };
 
 /// Everything a claim's formulas depend on, in the scalar type T. The conditions are evaluated with
@@ -255,6 +260,39 @@ ClaimValues<T> evaluate_inclusion_claim(const ClaimConstants<T>& k, const T* x) 
   return out;
 }
 
+/// thm5.decrease / thm5_decay.decrease, coordinates x = [p̂_x, p̂_y, v1_x, v1_y, v2_x, v2_y]: robot 1's
+/// estimate p̂ and input v1, robot 2's input v2 at its estimate −p̂ (its frame aligned with robot 1's:
+/// the proof of Theorem 5 sums (4.12) and (4.13) at one p̂^g, h and H being frame independent). Shares
+/// w and 1 − w (Theorem 5's w_1 + w_2 = 1), one ISS bound M, Ṁ for both robots. Hypotheses: ‖p̂‖ ≤ ρ_max,
+/// ‖v_i‖ ≤ k_b, F admits v1 at p̂ and v2 at −p̂. Conclusion: Ḣ ≥ −2αH, written −Ḣ ≤ 2αH, with
+/// Ḣ = ḣ(p̂) − 4γ_h M Ṁ the rate of (4.10) along the relative motion, ḣ = −2(p̂ᵀv1 + (−p̂)ᵀv2).
+template <class T>
+ClaimValues<T> evaluate_decrease_claim(Family family, const ClaimConstants<T>& k, const T* x) {
+  ClaimValues<T> out;
+  const Vec2T<T> p_hat(x[0], x[1]);
+  const Vec2T<T> q_hat(T(-x[0]), T(-x[1]));  // robot 2's estimate of robot 1, in its own (aligned) frame
+  const Vec2T<T> v1(x[2], x[3]);
+  const Vec2T<T> v2(x[4], x[5]);
+  const ConditionParams<T>& c1 = k.condition;
+  ConditionParams<T> c2 = c1;
+  c2.w = T(1) - c1.w;
+  const HalfPlane<T> f1 = family_halfplane(family, p_hat, c1);
+  const HalfPlane<T> f2 = family_halfplane(family, q_hat, c2);
+  out.hypothesis("|p_hat|^2 <= rho_max^2 (estimate in D)", squared_norm(p_hat), k.rho_max * k.rho_max);
+  out.hypothesis("|v1|^2 <= kb^2 (Assumption 1)", squared_norm(v1), k.speed_bound * k.speed_bound, false, true);
+  out.hypothesis("|v2|^2 <= kb^2 (Assumption 1)", squared_norm(v2), k.speed_bound * k.speed_bound, false, true);
+  out.hypothesis("F admits v1 at p_hat, share w (4.12)", dot(f1.a, v1), f1.b, false, true);
+  out.hypothesis("F admits v2 at -p_hat, share 1 - w (4.13)", dot(f2.a, v2), f2.b, false, true);
+  const T minus_h_dot = T(2) * (dot(p_hat, v1) + dot(q_hat, v2));
+  const T minus_H_dot = minus_h_dot + T(4) * c1.gamma_h * c1.M * c1.Mdot;
+  out.conclusion = {"-dH/dt <= 2 alpha H (H of (4.10): the comparison lemma's hypothesis)", false, minus_H_dot,
+                    T(2) * c1.alpha * thm5_barrier_H(p_hat, c1), true};
+  out.quantity(p_hat);
+  out.quantity(v1);
+  out.quantity(v2);
+  return out;
+}
+
 /// lipschitz.linear / lipschitz.squared, coordinates x = [p_x, p_y, q_x, q_y] with p, q ∈ D.
 /// Conclusion: |h(p) − h(q)| ≤ γ_h‖p − q‖ (§2.4.1) or ≤ γ_h‖p − q‖² (the form behind (4.10)–(4.11)).
 template <class T>
@@ -290,6 +328,7 @@ ClaimValues<T> evaluate_claim(ClaimId id, const ClaimConstants<T>& k, const Clai
     case ClaimForm::inclusion: return evaluate_inclusion_claim(k, x);
     case ClaimForm::lipschitz_linear: return evaluate_lipschitz_claim(false, k, x);
     case ClaimForm::lipschitz_squared: return evaluate_lipschitz_claim(true, k, x);
+    case ClaimForm::decrease: return evaluate_decrease_claim(claim_family(id), k, x);
     case ClaimForm::markov: break;
   }
   return {};

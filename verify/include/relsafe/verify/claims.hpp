@@ -72,6 +72,20 @@ ClaimConstants<double> claim_constants(ClaimId id, const ParameterSet& ps, int r
 /// Robots whose claims differ: {1} when w_1 = w_2 and γ_1 = γ_2, else {1, 2}.
 std::vector<int> distinct_robots(const ParameterSet& ps);
 
+/// Theorem 5's inclusion (4.11) along a decaying ISS bound. A set with Ṁ < 0 < M is read as Remark 3's
+/// form Ṁ = −λM for all t, i.e. M(t) = M e^{−λt} with λ = −Ṁ/M. With M_δ1 = M_δ2 = M(t) the inclusion
+/// holds exactly when M(t)(2γ_h − 1) ≥ 4R — the worst point is p̂ on ‖p̂‖² = 4R² + 2γ_h M², p = p̂ shrunk
+/// by M, which needs (‖p̂‖ − M)² ≥ 4R² (for γ_h = 2ρ_max: M ≥ 4R/(4ρ_max − 1)); the squared margin
+/// 2γ_h M² shrinks faster than the error M. So it first fails at t* = ln(M(2γ_h − 1)/(4R))/λ
+/// (0 when it fails from the start; the worst point lies in D while 4R² + 2γ_h M(t*)² ≤ ρ_max²).
+struct InclusionOverDecay {
+  double lambda = 0.0;        ///< decay rate −Ṁ/M, 1/s
+  double M_threshold = 0.0;   ///< 4R/(2γ_h − 1): the inclusion fails once M(t) < this (+∞ when 2γ_h ≤ 1)
+  double failure_time = 0.0;  ///< t*, s
+};
+/// Not set unless Ṁ < 0 < M.
+std::optional<InclusionOverDecay> thm5_inclusion_over_decay(const ParameterSet& ps);
+
 /// The claim evaluated in double at coordinates x (size claim_dimension).
 ClaimValues<double> evaluate(const Claim& claim, std::span<const double> x);
 

@@ -195,6 +195,16 @@ inline rc::Gen<std::vector<double>> claim_instance(const Claim& claim) {
         if (!v) return {};
         return boundary ? boundary_coordinates(p, e, *v) : everywhere_coordinates(p_hat, e, *v);
       }
+      case ClaimForm::decrease: {
+        const Vec2 p_hat = *relsafe::testing::position_in_disk(rho);
+        ConditionParams<double> c2 = k.condition;
+        c2.w = 1.0 - k.condition.w;
+        const Family f = claim_family(claim.id);
+        const std::optional<Vec2> v1 = *admitted_input(family_halfplane(f, p_hat, k.condition), box, k.speed_bound);
+        const std::optional<Vec2> v2 = *admitted_input(family_halfplane(f, Vec2(-p_hat), c2), box, k.speed_bound);
+        if (!v1 || !v2) return {};
+        return {p_hat(0), p_hat(1), (*v1)(0), (*v1)(1), (*v2)(0), (*v2)(1)};
+      }
       case ClaimForm::inclusion: {
         const Vec2 p_hat = *relsafe::testing::position_in_disk(rho);
         const Vec2 e = *error_in_ball(k.condition.M);

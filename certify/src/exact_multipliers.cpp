@@ -1,0 +1,236 @@
+#include "relsafe/certify/exact_multipliers.hpp"
+
+#include <fmt/format.h>
+
+#include <array>
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+#include "relsafe/verify/claim_functions.hpp"
+#include "relsafe/verify/exact_rational.hpp"
+
+namespace relsafe::certify {
+namespace exact_polynomial {
+
+using Q = CGAL::Gmpq;
+constexpr int kVars = 6;
+using Exponents = std::array<std::uint8_t, kVars>;
+
+/// An operation with no exact polynomial result (√, max of non-constants, division by a non-constant).
+struct NotPolynomial : std::domain_error {
+  NotPolynomial() : std::domain_error("not a polynomial operation") {}
+};
+
+/// A polynomial in up to six coordinates with exact rational coefficients: a scalar type the templated
+/// formulas can be evaluated in, exactly and symbolically.
+class Poly {
+ public:
+  Poly() = default;
+  Poly(double x) : Poly(verify::exact_rational(x)) {}  // NOLINT: implicit, so that T(2), T(0) work
+  Poly(int x) : Poly(Q(x)) {}                           // NOLINT
+  explicit Poly(const Q& c) {
+    if (c != 0) terms_[Exponents{}] = c;
+  }
+  static Poly variable(int i) {
+    Poly p;
+    Exponents e{};
+    e[static_cast<std::size_t>(i)] = 1;
+    p.terms_[e] = Q(1);
+    return p;
+  }
+  const std::map<Exponents, Q>& terms() const { return terms_; }
+  bool is_constant() const { return terms_.empty() || (terms_.size() == 1 && terms_.begin()->first == Exponents{}); }
+  Q constant() const {
+    const auto it = terms_.find(Exponents{});
+    return it == terms_.end() ? Q(0) : it->second;
+  }
+  Q coefficient(const Exponents& e) const {
+    const auto it = terms_.find(e);
+    return it == terms_.end() ? Q(0) : it->second;
+  }
+
+  Poly operator-() const {
+    Poly p = *this;
+    for (auto& [e, c] : p.terms_) c = -c;
+    return p;
+  }
+  Poly& operator+=(const Poly& o) {
+    for (const auto& [e, c] : o.terms_) add(e, c);
+    return *this;
+  }
+  Poly& operator-=(const Poly& o) {
+    for (const auto& [e, c] : o.terms_) add(e, -c);
+    return *this;
+  }
+  Poly& operator*=(const Poly& o) { return *this = *this * o; }
+  Poly& operator/=(const Poly& o) { return *this = *this / o; }
+  friend Poly operator+(Poly a, const Poly& b) { return a += b; }
+  friend Poly operator-(Poly a, const Poly& b) { return a -= b; }
+  friend Poly operator*(const Poly& a, const Poly& b) {
+    Poly p;
+    for (const auto& [ea, ca] : a.terms_)
+      for (const auto& [eb, cb] : b.terms_) {
+        Exponents e{};
+        for (std::size_t i = 0; i < e.size(); ++i) e[i] = static_cast<std::uint8_t>(ea[i] + eb[i]);
+        p.add(e, ca * cb);
+      }
+    return p;
+  }
+  friend Poly operator/(const Poly& a, const Poly& b) {
+    if (!b.is_constant() || b.constant() == 0) throw NotPolynomial();
+    return a * Poly(Q(1) / b.constant());
+  }
+  // Order is decided for constants only (the formulas compare only in `max` and the circle chart).
+  friend bool operator<(const Poly& a, const Poly& b) {
+    if (!a.is_constant() || !b.is_constant()) throw NotPolynomial();
+    return a.constant() < b.constant();
+  }
+  friend bool operator>(const Poly& a, const Poly& b) { return b < a; }
+  friend bool operator<=(const Poly& a, const Poly& b) { return !(b < a); }
+  friend bool operator>=(const Poly& a, const Poly& b) { return !(a < b); }
+
+ private:
+  void add(const Exponents& e, const Q& c) {
+    if (c == 0) return;
+    Q& t = terms_[e];
+    t += c;
+    if (t == 0) terms_.erase(e);
+  }
+  std::map<Exponents, Q> terms_;
+};
+
+}  // namespace exact_polynomial
+}  // namespace relsafe::certify
+
+namespace relsafe {
+template <>
+struct ScalarOps<certify::exact_polynomial::Poly> {
+  using Poly = certify::exact_polynomial::Poly;
+  static Poly sqrt(const Poly&) { throw certify::exact_polynomial::NotPolynomial(); }
+  static Poly max(const Poly& a, const Poly& b) { return a < b ? b : a; }
+};
+}  // namespace relsafe
+
+namespace Eigen {
+template <>
+struct NumTraits<relsafe::certify::exact_polynomial::Poly>
+    : relsafe::DoubleBasedNumTraits<relsafe::certify::exact_polynomial::Poly, 10, 100> {};
+}  // namespace Eigen
+
+namespace relsafe::certify {
+
+namespace {
+
+using exact_polynomial::Exponents;
+using exact_polynomial::Poly;
+using exact_polynomial::Q;
+
+std::string text(const Q& q) {
+  std::ostringstream os;
+  os << q.numerator();
+  if (q.denominator() != 1) os << "/" << q.denominator();
+  return os.str();
+}
+
+/// Total degree of e in the coordinates 2.. (the claim's input coordinates follow the position's two).
+int input_degree(const Exponents& e, int first_input) {
+  int d = 0;
+  for (int i = first_input; i < exact_polynomial::kVars; ++i) d += e[static_cast<std::size_t>(i)];
+  return d;
+}
+
+}  // namespace
+
+ExactMultiplierCertificate exact_multiplier_certificate(const verify::Claim& claim) {
+  ExactMultiplierCertificate out;
+  const int n = verify::claim_dimension(claim.id);
+  if (n < 2 || n > exact_polynomial::kVars) {
+    out.refusal = "refused: not a pointwise claim of 2 to 6 coordinates";
+    return out;
+  }
+  // The position p̂ is the first two coordinates of the claims this method fits; the rest is the input.
+  constexpr int kFirstInput = 2;
+  try {
+    std::array<Poly, exact_polynomial::kVars> x;
+    for (int i = 0; i < n; ++i) x[static_cast<std::size_t>(i)] = Poly::variable(i);
+    const verify::ClaimConstants<Poly> k = claim.constants.cast<Poly>();
+    const verify::ClaimValues<Poly> v = verify::evaluate_claim<Poly>(claim.id, k, claim.options, x.data());
+    Poly remainder = v.conclusion.lhs - v.conclusion.rhs;
+    bool disc = false;
+    const Q rho2 = verify::exact_rational(claim.constants.rho_max) * verify::exact_rational(claim.constants.rho_max);
+    const Poly disc_slack = x[0] * x[0] + x[1] * x[1] - Poly(rho2);
+    for (int i = 0; i < v.num_hypotheses; ++i) {
+      const auto& h = v.hypotheses[static_cast<std::size_t>(i)];
+      const Poly slack = h.lhs - h.rhs;
+      if (h.by_construction) continue;
+      const Poly diff = slack - disc_slack;
+      if (diff.terms().empty()) disc = true;
+      // the first monomial of the slack that involves the input fixes the multiplier
+      for (const auto& [e, c] : slack.terms()) {
+        if (input_degree(e, kFirstInput) == 0) continue;
+        const Q lambda = remainder.coefficient(e) / c;
+        if (lambda < 0) {
+          out.refusal = fmt::format("refused: negative multiplier for '{}'", h.name);
+          return out;
+        }
+        if (lambda != 0) {
+          remainder -= Poly(lambda) * slack;
+          out.multipliers.emplace_back(h.name, text(lambda));
+        }
+        break;
+      }
+    }
+    for (const auto& [e, c] : remainder.terms())
+      if (input_degree(e, kFirstInput) > 0) {
+        out.refusal = "refused: the multipliers leave input terms in the remainder";
+        return out;
+      }
+    if (!disc) {
+      out.refusal = "refused: no hypothesis |p_hat|^2 <= rho_max^2 bounds the position";
+      return out;
+    }
+    // r = A (x0² + x1²) + B exactly, else refuse
+    Exponents xx{}, yy{};
+    xx[0] = 2;
+    yy[1] = 2;
+    const Q A = remainder.coefficient(xx), B = remainder.constant();
+    const Poly radial = Poly(A) * (x[0] * x[0] + x[1] * x[1]) + Poly(B);
+    if (!(remainder - radial).terms().empty()) {
+      out.refusal = "refused: the remainder is not of the form A |p_hat|^2 + B";
+      return out;
+    }
+    const Q at_rim = A * rho2 + B;
+    const Q max = at_rim > B ? at_rim : B;
+    out.remainder_max = text(max);
+    if (max > 0) {
+      out.refusal = fmt::format("refused: the remainder reaches {} > 0 on D", text(max));
+      return out;
+    }
+    out.applies = true;
+  } catch (const exact_polynomial::NotPolynomial&) {
+    out.refusal = "refused: the claim's formula is not polynomial in its coordinates";
+  }
+  return out;
+}
+
+ProverResult prove_by_exact_multipliers(const verify::Claim& claim) {
+  const auto t0 = std::chrono::steady_clock::now();
+  ProverResult r;
+  const ExactMultiplierCertificate cert = exact_multiplier_certificate(claim);
+  if (cert.applies) {
+    r.status = ProofStatus::proved;
+    r.coverage = 1.0;
+    r.stopped_by = "complete";
+    // −max rounded down: a sound lower bound on the margin
+    r.certified_margin = -CGAL::to_interval(Q(cert.remainder_max)).second + 0.0;
+  } else {
+    r.stopped_by = cert.refusal;
+  }
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace relsafe::certify
