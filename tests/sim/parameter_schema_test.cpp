@@ -54,7 +54,7 @@ TEST(ParameterSchema, KeysAreUniqueAndFindable) {
 }
 
 TEST(ParameterSchema, WriterRoundTripsEveryBundledSet) {
-  for (const char* name : {"example1", "thesis-4.4", "thesis-5.2"}) {
+  for (const char* name : {"example1", "thesis-4.4", "thesis-5.2", "thesis-remark3"}) {
     SCOPED_TRACE(name);
     ParameterSet ps = relsafe::testing::bundled(name);
     ps.name = "a name: with \"quotes\", # and \\ backslash";
