@@ -10,7 +10,7 @@
 namespace relsafe::certify {
 
 std::vector<Family> feasibility_families() {
-  return {Family::cor1, Family::prop1, Family::prop2, Family::thm5, Family::thm6};
+  return {Family::cor1, Family::prop1, Family::prop2, Family::thm5, Family::thm6, Family::thm5_decay};
 }
 
 ConditionParams<double> family_constants(Family family, const ParameterSet& ps, int robot) {
@@ -151,6 +151,7 @@ verify::ExactEvaluation check_qp_feasibility_at(Family family, const ParameterSe
   ev.violation = -phi.hi();
   ev.violation_exact = interval_text(-phi);
   ev.quantities = {{"p_hat", fmt::format("({}, {})", p_hat(0), p_hat(1))}};
+  ev.quantities_decimal = {{"p_hat", fmt::format("({}, {})", verify::decimal_text(p_hat(0)), verify::decimal_text(p_hat(1)))}};
   ev.coordinates = {fmt::format("{}", p_hat(0)), fmt::format("{}", p_hat(1))};
   return ev;
 }

@@ -52,6 +52,7 @@ struct CertificateEntry {
   std::optional<double> margin;
   std::optional<double> margin_observed;  ///< the witness search's best: the true margin is at most this
   std::vector<std::pair<std::string, std::string>> witness;  ///< named exact values
+  std::vector<std::pair<std::string, std::string>> witness_decimal;  ///< the same in decimals (empty: as `witness`)
   std::optional<verify::ExactEvaluation> exact;               ///< sides of every inequality at the witness
   double coverage = 0.0;
   std::string stopped_by;  ///< the prover's last pass: "complete", "box budget", "time budget", ...
@@ -69,6 +70,8 @@ struct Certificate {
   double per_claim_seconds = 0.0;
   std::vector<CertificateEntry> entries;
   std::vector<FeasibilityRegion> feasibility;  ///< one per family and robot (when qp.feasible.* requested)
+  /// A decaying ISS bound (Ṁ < 0): M(t) = M e^{−λt} and when the inclusion (4.11) first fails along it.
+  std::optional<verify::InclusionOverDecay> iss_decay;
   double seconds = 0.0;
 
   int count(ProofStatus s) const;
