@@ -10,7 +10,5 @@ relsafe_add_test(NAME certify_unit_tests LABELS unit LIBS relsafe::certify CGAL:
   prover_test.cpp)
 # The scalar-conformance suite evaluates the families in verify's exact scalars (an internal header).
 target_include_directories(certify_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/verify/src/claims)
-# heavier proofs: optimized builds only (the asan preset runs the `unit` label and does not build them)
-if(NOT RELSAFE_SANITIZE)
-  relsafe_add_test(NAME certify_proof_tests LABELS proof LIBS relsafe::certify SOURCES proofs_test.cpp)
-endif()
+# The heavier proofs (label `proof`).
+relsafe_add_test(NAME certify_proof_tests LABELS proof LIBS relsafe::certify SOURCES proofs_test.cpp)

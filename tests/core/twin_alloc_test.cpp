@@ -14,6 +14,10 @@ namespace {
 std::atomic<long> g_allocations{0};
 }  // namespace
 
+// The replacement operator new takes its memory from malloc, so free is the matching release; g++ cannot see
+// the pairing through the replacement at -O1 and warns (-Wmismatched-new-delete).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(std::size_t n) {
   ++g_allocations;
   if (void* p = std::malloc(n ? n : 1)) return p;
@@ -21,6 +25,7 @@ void* operator new(std::size_t n) {
 }
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
 
 namespace relsafe {
 namespace {
