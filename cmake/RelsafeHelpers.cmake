@@ -8,6 +8,17 @@ function(relsafe_target_warnings target)
   endif()
 endfunction()
 
+# Test executables are not instrumented under RELSAFE_SANITIZE (they are linked with the sanitizer runtimes, so
+# the libraries and the CLI they exercise are checked): their own code is assertions, generators and oracles, and
+# instrumenting it doubled the sanitized build's compile time and slowed the test oracles several fold.
+# -DRELSAFE_SANITIZE_TESTS=ON instruments them too.
+option(RELSAFE_SANITIZE_TESTS "Under RELSAFE_SANITIZE, instrument the test executables' own code as well" OFF)
+function(relsafe_test_code target)
+  if(RELSAFE_SANITIZE AND NOT RELSAFE_SANITIZE_TESTS)
+    target_compile_options(${target} PRIVATE -fno-sanitize=all)
+  endif()
+endfunction()
+
 # Maintainer mode for coverage-guided fuzzing (clang only): everything instrumented for libFuzzer, ASan and
 # UBSan; tests/fuzz then builds one fuzz_<target> executable per target (docs/security.md, "Fuzzing").
 if(RELSAFE_FUZZ)
@@ -35,6 +46,7 @@ function(relsafe_add_test)
   target_precompile_headers(${T_NAME} PRIVATE <gtest/gtest.h> <rapidcheck.h> <rapidcheck/gtest.h> <Eigen/Core>
                                               <Eigen/Dense> ${T_PCH})
   relsafe_target_warnings(${T_NAME})
+  relsafe_test_code(${T_NAME})
   # Property tests draw their instances from RELSAFE_RC_SEED, so that a test run is reproducible (and CI
   # does not pass or fail by the draw); configure with -DRELSAFE_RC_SEED= for a new seed each run.
   # RapidCheck prints the seed it used either way, and RC_PARAMS="reproduce=..." replays a failure.

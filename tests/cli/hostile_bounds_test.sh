@@ -12,7 +12,9 @@ json() {  # json FILE PYTHON-EXPRESSION-ON-j
 # Maximum resident set size in kB of a command (empty when /usr/bin/time is missing).
 max_rss() {
   [ -x /usr/bin/time ] || return 0
-  /usr/bin/time -f '%M' -o "$work/rss.txt" "$@" > /dev/null 2>&1
+  # Under AddressSanitizer (the `ci` preset) freed memory is held in a quarantine that would count as growth.
+  ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}quarantine_size_mb=0:thread_local_quarantine_size_kb=0" \
+    /usr/bin/time -f '%M' -o "$work/rss.txt" "$@" > /dev/null 2>&1
   cat "$work/rss.txt"
 }
 # Exit status and stderr of a command expected to fail: refused NAME WHAT COMMAND...
