@@ -3,10 +3,12 @@
 set -euo pipefail
 build="$1"
 src="$2"
+flags="${3:-}"  # the sanitizer flags of the build, if any
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cmake --install "$build" --prefix "$work/prefix" >/dev/null
-cmake -S "$src/tests/install/consumer" -B "$work/build" -G Ninja -DCMAKE_PREFIX_PATH="$work/prefix" >/dev/null
+cmake -S "$src/tests/install/consumer" -B "$work/build" -G Ninja -DCMAKE_PREFIX_PATH="$work/prefix" \
+  -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="$flags" >/dev/null
 cmake --build "$work/build" >/dev/null
 "$work/build/consumer"
 # The Python package, when built: importable from its install directory (docs/python.md), with the
@@ -14,5 +16,6 @@ cmake --build "$work/build" >/dev/null
 if [ -n "${RELSAFE_PYTHON:-}" ]; then
   site=$(ls -d "$work"/prefix/lib/python3*/*-packages 2>/dev/null | head -n 1)
   if [ -z "$site" ]; then echo "the Python package was not installed under $work/prefix/lib" >&2; exit 1; fi
-  (cd "$work" && PYTHONPATH="$site" "$RELSAFE_PYTHON" -c "import relsafe; assert relsafe.__file__.startswith('$site'), relsafe.__file__; print('python relsafe', relsafe.__version__)")
+  # shellcheck disable=SC2086  # RELSAFE_PYTHON_ENV: VAR=value words (the sanitizer runtimes in a sanitized build)
+  (cd "$work" && env ${RELSAFE_PYTHON_ENV:-} PYTHONPATH="$site" "$RELSAFE_PYTHON" -c "import relsafe; assert relsafe.__file__.startswith('$site'), relsafe.__file__; print('python relsafe', relsafe.__version__)")
 fi
