@@ -4,6 +4,7 @@ add_library(relsafe_certify
   src/assumptions.cpp
   src/certificate.cpp
   src/feasibility.cpp
+  src/joint_feasibility.cpp
   src/lagrangian.cpp
   src/prover.cpp)
 add_library(relsafe::certify ALIAS relsafe_certify)

@@ -31,6 +31,9 @@ struct CertifyCliOptions {
   long search_budget = 20000;
   std::uint64_t seed = 1;
   int threads = 0;
+  int joint_k = 8;
+  double joint_distance = 0.0;
+  bool joint_distance_given = false;
   std::string json, report, out;
   bool json_given = false, report_given = false, out_given = false;  // an empty value is refused, not a default
   bool no_plots = false, quiet = false;
@@ -111,6 +114,11 @@ void print_summary(const Certificate& c) {
                "direction (2R = {:.3g}, 2R - gamma = {:.3g})\n",
                family_name(r.family), r.robot, r.infeasible_radius_worst, r.infeasible_radius_best, r.two_R,
                r.two_R_minus_gamma);
+  for (const auto& r : c.joint)
+    fmt::print("qp.joint.{} (robot {}): neighbours at >= {:.3g} m: largest k proved {} of {}{}; crowding limit d* = {}\n",
+               family_name(r.family), r.robot, r.distance, r.largest_proved_k, r.k_max,
+               r.failing_k ? fmt::format(", fails at k = {}", *r.failing_k) : std::string(),
+               r.crowding_limit ? fmt::format("{:.4g} m", *r.crowding_limit) : std::string("beyond rho_max"));
   fmt::print("{} proved, {} falsified, {} unknown in {:.1f} s -> exit status {}\n", c.count(ProofStatus::proved),
              c.count(ProofStatus::falsified), c.count(ProofStatus::unknown), c.seconds, c.exit_status());
   fmt::print("proved: sound proof over the whole domain; falsified: witness checked exactly; unknown: budget ran out.\n");
@@ -150,6 +158,8 @@ int run_certify(const CertifyCliOptions& o) {
   co.falsifier_budget = o.search_budget;
   co.seed = o.seed;
   co.threads = o.threads;
+  co.joint_k_max = o.joint_k;
+  if (o.joint_distance_given) co.joint_distance = o.joint_distance;
   // w1 + w2 = 1 is decided as `assumption.weights` rather than rejected
   const ParameterSet ps = verify::load_parameter_set_or_scenario(o.params, ParameterSetChecks{.weights_sum_to_one = false});
   // Prepare the output directory before the work, so a refused target costs nothing.
@@ -192,7 +202,10 @@ Command add_certify_command(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "certify", "certificate of a parameter set: every claim proved, falsified or unknown (exit 0 / 1 / 3; docs/certify.md)");
   sub->add_option("params", st->params, "parameter set (YAML), e.g. examples/params/thesis-4.4.yaml")->required();
-  sub->add_option("--claims", st->claims, "comma-separated claim ids (default: all): " + fmt::format("{}", fmt::join(certificate_claim_ids(), ", ")));
+  sub->add_option("--claims", st->claims, "comma-separated claim ids (default: all): " + fmt::format("{}", fmt::join(certificate_claim_ids(), ", ")) +
+                                              "; only when named: " + fmt::format("{}", fmt::join(selectable_claim_ids(), ", ")));
+  sub->add_option("--joint-k", st->joint_k, "qp.joint.*: largest number of neighbours asked about")->capture_default_str();
+  sub->add_option("--joint-distance", st->joint_distance, "qp.joint.*: the neighbours' smallest estimated distance d in m (default 2R)");
   sub->add_option("--budget", st->budget, "wall-clock safety net in seconds for the whole certificate, shared equally by the claims (verdicts are set by --max-boxes unless this binds)")
       ->capture_default_str();
   sub->add_option("--max-boxes", st->max_boxes, "prover boxes per pass of each claim (the deterministic budget)")->capture_default_str();
@@ -214,6 +227,7 @@ Command add_certify_command(CLI::App& app) {
             st->json_given = sub->count("--json") > 0;
             st->report_given = sub->count("--report") > 0;
             st->out_given = sub->count("--out") > 0;
+            st->joint_distance_given = sub->count("--joint-distance") > 0;
             return run_certify(*st);
           }};
 }

@@ -11,6 +11,7 @@
 
 #include "relsafe/certify/assumptions.hpp"
 #include "relsafe/certify/lagrangian.hpp"
+#include "relsafe/core/safety_qp.hpp"
 #include "relsafe/sim/input_error.hpp"
 #include "relsafe/sim/parameter_schema.hpp"
 #include "relsafe/verify/falsifier.hpp"
@@ -26,6 +27,7 @@ double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock:
 constexpr const char* kKbBall = "assumption.kb_ball";
 constexpr const char* kWeights = "assumption.weights";
 const std::string kFeasiblePrefix = "qp.feasible.";
+const std::string kJointPrefix = "qp.joint.";
 
 std::string feasible_id(Family f) { return kFeasiblePrefix + std::string(family_name(f)); }
 
@@ -211,7 +213,42 @@ CertificateEntry decide_feasibility(Family f, const ParameterSet& ps, int robot,
   return e;
 }
 
+CertificateEntry decide_joint(Family f, const ParameterSet& ps, int robot, const CertifyOptions& opt, double seconds,
+                              JointFeasibility& joint) {
+  const auto t0 = Clock::now();
+  ProverOptions po;
+  po.max_boxes = opt.max_boxes;
+  po.max_seconds = seconds;
+  joint = decide_joint_feasibility(f, ps, robot, {.k_max = opt.joint_k_max, .distance = opt.joint_distance}, po);
+  CertificateEntry e;
+  e.statement = fmt::format(
+      "with up to k = {} neighbours whose estimates all lie at distance >= d = {:.6g} (d <= |p_hat_j| <= rho_max, any "
+      "directions), the {} filter's QP keeps an admissible input: some v in U_ad satisfies every neighbour's half-plane "
+      "a(p_hat_j)^T v <= b(p_hat_j)",
+      joint.k_max, joint.distance, family_name(f));
+  e.status = joint.status;
+  e.method = joint.method;
+  e.margin = joint.margin;
+  e.coverage = joint.coverage;
+  e.stopped_by = joint.stopped_by;
+  e.boxes = joint.boxes;
+  if (joint.exact) take_witness(e, *joint.exact);
+  e.note = fmt::format("largest k proved: {}{}; crowding limit d* = {} (b(d*) = 0: closer neighbours on two opposite "
+                       "sides leave no admissible input)",
+                       joint.largest_proved_k,
+                       joint.failing_k ? fmt::format(", fails at k = {}", *joint.failing_k) : std::string(),
+                       joint.crowding_limit ? fmt::format("{:.6g}", *joint.crowding_limit) : std::string("beyond rho_max"));
+  e.seconds = since(t0);
+  return e;
+}
+
 }  // namespace
+
+std::vector<std::string> selectable_claim_ids() {
+  std::vector<std::string> ids;
+  for (Family f : feasibility_families()) ids.push_back(kJointPrefix + std::string(family_name(f)));
+  return ids;
+}
 
 std::vector<std::string> certificate_claim_ids() {
   std::vector<std::string> ids;
@@ -238,8 +275,9 @@ Certificate certify_parameter_set(const ParameterSet& ps, const std::string& par
   cert.parameter_file = parameter_file;
   cert.params = ps;
   cert.options = opt;
-  const std::vector<std::string> all = certificate_claim_ids();
+  std::vector<std::string> all = certificate_claim_ids();
   std::vector<std::string> requested = opt.claims.empty() ? all : opt.claims;
+  for (const auto& id : selectable_claim_ids()) all.push_back(id);
   for (const auto& id : requested)
     if (std::find(all.begin(), all.end(), id) == all.end())
       throw InputError("--claims", "", fmt::format("expected claim ids from: {}; got '{}'", fmt::join(all, ", "), id));
@@ -257,6 +295,12 @@ Certificate certify_parameter_set(const ParameterSet& ps, const std::string& par
   cert.per_claim_seconds = opt.budget_seconds / static_cast<double>(std::max<std::size_t>(1, tasks.size()));
   cert.entries.resize(tasks.size());
   std::vector<std::optional<FeasibilityRegion>> regions(tasks.size());
+  std::vector<std::optional<JointFeasibility>> joints(tasks.size());
+  if (!(opt.joint_k_max >= 1 && opt.joint_k_max <= kMaxQpHalfPlanes))
+    throw InputError("--joint-k", "", fmt::format("expected an integer from 1 to {}, got {}", kMaxQpHalfPlanes, opt.joint_k_max));
+  if (opt.joint_distance && !(*opt.joint_distance > 0 && *opt.joint_distance <= ps.rho_max))
+    throw InputError("--joint-distance", "",
+                     fmt::format("expected metres in (0, rho_max = {}], got {}", ps.rho_max, *opt.joint_distance));
 
   std::atomic<std::size_t> next{0};
   std::atomic<int> done{0};
@@ -275,6 +319,10 @@ Certificate certify_parameter_set(const ParameterSet& ps, const std::string& par
           FeasibilityRegion region;
           e = decide_feasibility(f, ps, t.robot, opt, cert.per_claim_seconds, region);
           regions[i] = region;
+        } else if (t.id.rfind(kJointPrefix, 0) == 0) {
+          JointFeasibility joint;
+          e = decide_joint(*family_from_name(t.id.substr(kJointPrefix.size())), ps, t.robot, opt, cert.per_claim_seconds, joint);
+          joints[i] = joint;
         } else {
           e = decide_pointwise(*verify::claim_from_name(t.id), ps, t.robot, opt, cert.per_claim_seconds);
         }
@@ -305,6 +353,8 @@ Certificate certify_parameter_set(const ParameterSet& ps, const std::string& par
   if (failure) std::rethrow_exception(failure);
   for (auto& r : regions)
     if (r) cert.feasibility.push_back(std::move(*r));
+  for (auto& j : joints)
+    if (j) cert.joint.push_back(std::move(*j));
   cert.seconds = since(t0);
   return cert;
 }
@@ -410,6 +460,20 @@ nlohmann::json to_json(const Certificate& c) {
                     {"two_R", r.two_R},
                     {"two_R_minus_gamma", r.two_R_minus_gamma},
                     {"directions_sampled", r.directions}});
+  nlohmann::json joint = nlohmann::json::array();
+  for (const auto& r : c.joint) {
+    nlohmann::json w = nlohmann::json::array();
+    for (const Vec2& p : r.witness) w.push_back({p(0), p(1)});
+    joint.push_back({{"family", std::string(family_name(r.family))},
+                     {"robot", r.robot},
+                     {"distance", r.distance},
+                     {"k_max", r.k_max},
+                     {"status", std::string(proof_status_name(r.status))},
+                     {"largest_proved_k", r.largest_proved_k},
+                     {"failing_k", r.failing_k ? nlohmann::json(*r.failing_k) : nlohmann::json(nullptr)},
+                     {"witness_neighbours", r.witness.empty() ? nlohmann::json(nullptr) : w},
+                     {"crowding_limit", optional_number(r.crowding_limit)}});
+  }
   return {{"schema", kCertificateSchema},
           {"tool", {{"name", "relsafe"}, {"version", kVersion}}},
           {"parameter_file", c.parameter_file},
@@ -426,6 +490,7 @@ nlohmann::json to_json(const Certificate& c) {
             {"unknown", c.count(ProofStatus::unknown)}, {"exit_status", c.exit_status()}}},
           {"claims", claims},
           {"qp_feasibility", feas},
+          {"qp_joint", joint},
           {"seconds", c.seconds}};
 }
 
@@ -484,6 +549,26 @@ std::string to_markdown(const Certificate& c, const std::string& figure) {
                         "b(p_hat) - min over U_ad of a(p_hat)^T v against |p_hat|, minimised and maximised over the direction; "
                         "the QP is infeasible where it is negative.\n",
                         figure);
+  }
+  if (!c.joint.empty()) {
+    md += "## Joint feasibility (crowding)\n\n";
+    md += "With k neighbours whose estimates all lie at distance >= d, in any directions, is some v in U_ad admitted by "
+          "every neighbour's half-plane? Where b >= 0 beyond d, v = 0 is (every k); where b < 0, two neighbours on "
+          "opposite sides leave no input (k = 2). The crowding limit d* solves b(d*) = 0.\n\n";
+    md += "| family | robot | d | verdict | largest k proved | fails at k | witness neighbours (p_hat_j) | crowding limit d* "
+          "|\n|---|---|---|---|---|---|---|---|\n";
+    for (const auto& r : c.joint) {
+      std::string w = "-";
+      if (!r.witness.empty()) {
+        w.clear();
+        for (const Vec2& p : r.witness) w += fmt::format("{}({:.6g}, {:.6g})", w.empty() ? "" : ", ", p(0), p(1));
+      }
+      md += fmt::format("| {} | {} | {:.4g} | **{}** | {} of {} | {} | {} | {} |\n", family_name(r.family), r.robot, r.distance,
+                        proof_status_name(r.status), r.largest_proved_k, r.k_max,
+                        r.failing_k ? fmt::format("{}", *r.failing_k) : std::string("-"), w,
+                        r.crowding_limit ? fmt::format("{:.6g} m", *r.crowding_limit) : std::string("beyond rho_max"));
+    }
+    md += "\n";
   }
   return md;
 }

@@ -107,11 +107,11 @@ namespace {
 
 template <class T>
 verify::ClaimValues<T> feasibility_claim(Family family, const ConditionParams<T>& c, const VelocityBox& box,
-                                         const T& rho_max, const T* x) {
+                                         const T& rho_max, const T& r_min, bool r_min_is_2R, const T* x) {
   verify::ClaimValues<T> out;
   const Vec2T<T> p_hat(x[0], x[1]);
-  const T two_R = T(2) * c.R;
-  out.hypothesis("4R^2 <= |p_hat|^2 (estimate outside the collision disc)", two_R * two_R, verify::squared_norm(p_hat));
+  out.hypothesis(r_min_is_2R ? "4R^2 <= |p_hat|^2 (estimate outside the collision disc)" : "d^2 <= |p_hat|^2 (neighbour at distance >= d)",
+                 r_min * r_min, verify::squared_norm(p_hat));
   out.hypothesis("|p_hat|^2 <= rho_max^2 (estimate in D)", verify::squared_norm(p_hat), rho_max * rho_max);
   out.conclusion = {"0 <= b(p_hat) - min_{v in U_ad} a(p_hat)^T v (the QP is feasible)", false, T(0),
                     qp_feasibility_margin(family, p_hat, c, box)};
@@ -126,14 +126,16 @@ std::string interval_text(const Interval& x) {
 
 }  // namespace
 
-verify::ExactEvaluation check_qp_feasibility_at(Family family, const ParameterSet& ps, int robot, const Vec2& p_hat) {
+verify::ExactEvaluation check_qp_feasibility_at(Family family, const ParameterSet& ps, int robot, const Vec2& p_hat,
+                                                std::optional<double> r_min) {
   const ConditionParams<Interval> ci = family_constants(family, ps, robot).cast<Interval>();
   const Interval rho(ps.rho_max);
   const Interval pt[2] = {Interval(p_hat(0)), Interval(p_hat(1))};
   verify::ClaimValues<Interval> v;
   {
     RoundingGuard guard;  // released before anything is printed
-    v = feasibility_claim(family, ci, ps.limits.v, rho, pt);
+    const Interval lower = r_min ? Interval(*r_min) : Interval(2) * ci.R;
+    v = feasibility_claim(family, ci, ps.limits.v, rho, lower, !r_min, pt);
   }
   verify::ExactEvaluation ev;
   ev.in_domain = std::abs(p_hat(0)) <= ps.rho_max && std::abs(p_hat(1)) <= ps.rho_max;
@@ -155,17 +157,26 @@ verify::ExactEvaluation check_qp_feasibility_at(Family family, const ParameterSe
   return ev;
 }
 
-ProverResult prove_qp_feasible(Family family, const ParameterSet& ps, int robot, const ProverOptions& opt) {
+ProverResult prove_qp_feasible(Family family, const ParameterSet& ps, int robot, const ProverOptions& opt,
+                               std::optional<double> r_min) {
   const ConditionParams<double> c = family_constants(family, ps, robot);
   const ConditionParams<Interval> ci = c.cast<Interval>();
   const VelocityBox box = ps.limits.v;
   const Interval rho(ps.rho_max);
+  Interval lower;
+  {
+    RoundingGuard guard;
+    lower = r_min ? Interval(*r_min) : Interval(2) * ci.R;
+  }
   BoxProblem problem;
   problem.lo = {-ps.rho_max, -ps.rho_max};
   problem.hi = {ps.rho_max, ps.rho_max};
-  problem.evaluate = [family, ci, box, rho](const Interval* x) { return feasibility_claim(family, ci, box, rho, x); };
-  problem.confirm = [family, &ps, robot](std::span<const double> x, std::optional<verify::ExactEvaluation>& exact) {
-    exact = check_qp_feasibility_at(family, ps, robot, Vec2(x[0], x[1]));
+  const bool is_2R = !r_min;
+  problem.evaluate = [family, ci, box, rho, lower, is_2R](const Interval* x) {
+    return feasibility_claim(family, ci, box, rho, lower, is_2R, x);
+  };
+  problem.confirm = [family, &ps, robot, r_min](std::span<const double> x, std::optional<verify::ExactEvaluation>& exact) {
+    exact = check_qp_feasibility_at(family, ps, robot, Vec2(x[0], x[1]), r_min);
     return exact->counterexample();
   };
   return prove(problem, opt);

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "relsafe/certify/feasibility.hpp"
+#include "relsafe/certify/joint_feasibility.hpp"
 #include "relsafe/certify/prover.hpp"
 #include "relsafe/sim/params.hpp"
 
@@ -26,6 +27,8 @@ inline constexpr const char* kCertificateSchema = "relsafe.certificate/1";
 /// Every claim id the certificate decides: verify's claims, then assumption.kb_ball,
 /// assumption.weights and qp.feasible.<family>.
 std::vector<std::string> certificate_claim_ids();
+/// Claim ids decided only when --claims names them: qp.joint.<family> (joint_feasibility.hpp).
+std::vector<std::string> selectable_claim_ids();
 
 struct CertifyOptions {
   std::vector<std::string> claims;   ///< ids to decide; empty = all
@@ -34,6 +37,8 @@ struct CertifyOptions {
   long falsifier_budget = 20000;     ///< claim evaluations of the witness search per claim
   std::uint64_t seed = 1;            ///< seeds the witness search (verify::claim_seed per claim)
   int threads = 0;                   ///< claims decided in parallel (0: all cores); verdicts do not depend on it
+  int joint_k_max = 8;                    ///< qp.joint.*: largest number of neighbours
+  std::optional<double> joint_distance;   ///< qp.joint.*: neighbours at distance >= d (default 2R)
   std::function<void(int done, int total)> progress;
 };
 
@@ -65,6 +70,7 @@ struct Certificate {
   double per_claim_seconds = 0.0;
   std::vector<CertificateEntry> entries;
   std::vector<FeasibilityRegion> feasibility;  ///< one per family and robot (when qp.feasible.* requested)
+  std::vector<JointFeasibility> joint;         ///< one per family and robot (when qp.joint.* requested)
   double seconds = 0.0;
 
   int count(ProofStatus s) const;

@@ -64,11 +64,14 @@ FeasibilityRegion analyze_qp_feasibility(Family family, const ParameterSet& ps, 
 
 /// The claim ∀ p̂ with 2R ≤ ‖p̂‖ ≤ ρ_max: φ(p̂) ≥ 0, by interval branch and bound over [−ρ_max, ρ_max]².
 /// A counterexample is confirmed by evaluating φ in interval arithmetic at the point (a rigorous sign).
-ProverResult prove_qp_feasible(Family family, const ParameterSet& ps, int robot, const ProverOptions& opt = {});
+/// With `r_min`, the claim over r_min ≤ ‖p̂‖ ≤ ρ_max instead (one neighbour at distance ≥ d: joint_feasibility.hpp).
+ProverResult prove_qp_feasible(Family family, const ParameterSet& ps, int robot, const ProverOptions& opt = {},
+                               std::optional<double> r_min = {});
 
 /// The feasibility claim at one estimate, in interval arithmetic at the point (rigorous signs):
 /// `counterexample()` when 2R <= ‖p̂‖ <= ρ_max certainly holds and φ(p̂) < 0 certainly.
-verify::ExactEvaluation check_qp_feasibility_at(Family family, const ParameterSet& ps, int robot, const Vec2& p_hat);
+verify::ExactEvaluation check_qp_feasibility_at(Family family, const ParameterSet& ps, int robot, const Vec2& p_hat,
+                                                std::optional<double> r_min = {});
 
 /// The robot's condition constants as the claims use them.
 ConditionParams<double> family_constants(Family family, const ParameterSet& ps, int robot);
