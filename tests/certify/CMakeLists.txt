@@ -5,6 +5,7 @@ relsafe_add_test(NAME certify_unit_tests LABELS unit LIBS relsafe::certify CGAL:
   certificate_test.cpp
   family_conformance_test.cpp
   feasibility_test.cpp
+  joint_feasibility_test.cpp
   interval_test.cpp
   lagrangian_test.cpp
   prover_test.cpp)

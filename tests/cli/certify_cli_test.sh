@@ -85,4 +85,34 @@ check "weights: exit 1" test $? -eq 1
 check "weights falsified" test "$(status_of "$work/sh.json" assumption.weights)" = falsified
 check "weights witness exact" contains "$work/sh.json" '"11/10"'
 
+# 8. Joint feasibility (qp.joint.*, only when named): prop2 on thesis-4.4 with neighbours at >= 2R is
+#    falsified by two opposite neighbours (one neighbour alone is proved); beyond its crowding limit
+#    d* = sqrt((2R + gamma)^2 + gamma kb / (w alpha)) it is proved for every k up to --joint-k.
+joint_field() { "$py" - "$1" "$2" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+print(j["qp_joint"][0][sys.argv[2]])
+PY
+}
+"$bin" certify "$t44" --claims qp.joint.prop2 --json "$work/joint.json" --report "$work/joint.md" --no-plots -q
+check "joint prop2: exit 1" test $? -eq 1
+check "joint prop2 falsified" test "$(status_of "$work/joint.json" qp.joint.prop2)" = falsified
+check "joint prop2: largest k proved 1" test "$(joint_field "$work/joint.json" largest_proved_k)" = 1
+check "joint prop2: fails at k = 2" test "$(joint_field "$work/joint.json" failing_k)" = 2
+check "joint prop2: d* is the closed form" "$py" -c "import json,math,sys; d=json.load(open('$work/joint.json'))['qp_joint'][0]['crowding_limit']; sys.exit(0 if abs(d - math.sqrt(1.3**2 + 0.3*0.7072/0.25)) < 1e-9 else 1)"
+check "joint prop2: the witness's two neighbours" contains "$work/joint.json" '"neighbour_2"'
+check "joint prop2: report section" contains "$work/joint.md" "## Joint feasibility (crowding)"
+"$bin" certify --help > "$work/help.txt"
+check "joint claims only when named" contains "$work/help.txt" "only when named: qp.joint.cor1"
+"$bin" certify "$t44" --claims qp.joint.prop2 --joint-distance 1.6 --joint-k 8 --json "$work/joint2.json" -q
+check "joint prop2 beyond d*: exit 0" test $? -eq 0
+check "joint prop2 beyond d*: largest k proved 8" test "$(joint_field "$work/joint2.json" largest_proved_k)" = 8
+"$bin" certify "$t44" --claims qp.joint.prop2 --joint-k 0 --out "$work/bad_joint" > "$work/bad5.txt" 2>&1
+check "bad --joint-k: exit 2" test $? -eq 2
+check "bad --joint-k: names the option" contains "$work/bad5.txt" "--joint-k"
+check "bad --joint-k: no output" test ! -e "$work/bad_joint"
+"$bin" certify "$t44" --claims qp.joint.prop2 --joint-distance 9 --out "$work/bad_joint" > "$work/bad6.txt" 2>&1
+check "bad --joint-distance: exit 2" test $? -eq 2
+check "bad --joint-distance: no output" test ! -e "$work/bad_joint"
+
 finish "certify CLI"
