@@ -31,6 +31,7 @@ struct CertifyCliOptions {
   long search_budget = 20000;
   std::uint64_t seed = 1;
   int threads = 0;
+  std::string shares;
   int joint_k = 8;
   double joint_distance = 0.0;
   bool joint_distance_given = false;
@@ -54,10 +55,30 @@ std::vector<std::string> split_claims(const std::string& list) {
   return out;
 }
 
+std::vector<double> split_shares(const std::string& list) {
+  std::vector<double> out;
+  std::stringstream ss(list);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    std::size_t used = 0;
+    double w = 0.0;
+    try {
+      w = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || item.find_first_not_of(' ', used) != std::string::npos)
+      throw InputError("--shares", "", fmt::format("expected comma-separated shares w in [0, 1], got '{}'", item));
+    out.push_back(w);
+  }
+  return out;
+}
+
 std::string feasibility_csv(const Certificate& c) {
   std::string csv = "radius";
   for (const auto& r : c.feasibility)
-    csv += fmt::format(",{0}_r{1}_min,{0}_r{1}_max", family_name(r.family), r.robot);
+    csv += fmt::format(",{0}_r{1}{2}_min,{0}_r{1}{2}_max", family_name(r.family), r.robot,
+                       r.share ? fmt::format("_w{}", *r.share) : std::string());
   csv += "\n";
   if (c.feasibility.empty()) return csv;
   for (std::size_t i = 0; i < c.feasibility.front().profile.size(); ++i) {
@@ -83,7 +104,8 @@ std::string feasibility_gnuplot(const Certificate& c, const std::string& csv_nam
   gp += "plot 0 with lines lc rgb 'black' lw 1 notitle";
   int col = 2, k = 1;
   for (const auto& r : c.feasibility) {
-    const std::string name = fmt::format("{}{}", family_name(r.family), c.feasibility.size() > 5 ? fmt::format(" r{}", r.robot) : "");
+    const std::string name = fmt::format("{}{}{}", family_name(r.family), c.feasibility.size() > 5 ? fmt::format(" r{}", r.robot) : "",
+                                         r.share ? fmt::format(" w = {}", *r.share) : std::string());
     gp += fmt::format(", {0} using 1:{1} every ::1 with lines lw 2 lc {3} title {2} noenhanced", gp_quote(csv_name), col,
                       gp_quote(name + ", worst direction"), k);
     gp += fmt::format(", {0} using 1:{1} every ::1 with lines lw 1 dt 2 lc {3} title {2} noenhanced", gp_quote(csv_name),
@@ -100,7 +122,8 @@ void print_summary(const Certificate& c) {
              c.options.seed);
   fmt::print("{:<26} {:<10} {:>12} {:>10} {:>8}\n", "claim", "verdict", "margin", "coverage", "seconds");
   for (const auto& e : c.entries) {
-    const std::string id = e.robot > 0 && c.entries.size() > 1 && e.robot == 2 ? e.id + " (r2)" : e.id;
+    std::string id = e.robot > 0 && c.entries.size() > 1 && e.robot == 2 ? e.id + " (r2)" : e.id;
+    if (e.share) id += fmt::format(" w={}", *e.share);
     std::string margin = "-";
     if (e.margin) {
       const double m = *e.margin + 0.0;  // no "-0"
@@ -110,13 +133,14 @@ void print_summary(const Certificate& c) {
                e.seconds);
   }
   for (const auto& r : c.feasibility)
-    fmt::print("qp.feasible.{} (robot {}): infeasible up to |p_hat| = {:.3g} m in the worst direction, {:.3g} m in every "
+    fmt::print("qp.feasible.{} (robot {}{}): infeasible up to |p_hat| = {:.3g} m in the worst direction, {:.3g} m in every "
                "direction (2R = {:.3g}, 2R - gamma = {:.3g})\n",
-               family_name(r.family), r.robot, r.infeasible_radius_worst, r.infeasible_radius_best, r.two_R,
+               family_name(r.family), r.robot, r.share ? fmt::format(", w = {}", *r.share) : std::string(), r.infeasible_radius_worst, r.infeasible_radius_best, r.two_R,
                r.two_R_minus_gamma);
   for (const auto& r : c.joint)
-    fmt::print("qp.joint.{} (robot {}): neighbours at >= {:.3g} m: largest k proved {} of {}{}; crowding limit d* = {}\n",
-               family_name(r.family), r.robot, r.distance, r.largest_proved_k, r.k_max,
+    fmt::print("qp.joint.{} (robot {}{}): neighbours at >= {:.3g} m: largest k proved {} of {}{}; crowding limit d* = {}\n",
+               family_name(r.family), r.robot, r.share ? fmt::format(", w = {}", *r.share) : std::string(), r.distance,
+               r.largest_proved_k, r.k_max,
                r.failing_k ? fmt::format(", fails at k = {}", *r.failing_k) : std::string(),
                r.crowding_limit ? fmt::format("{:.4g} m", *r.crowding_limit) : std::string("beyond rho_max"));
   fmt::print("{} proved, {} falsified, {} unknown in {:.1f} s -> exit status {}\n", c.count(ProofStatus::proved),
@@ -158,10 +182,12 @@ int run_certify(const CertifyCliOptions& o) {
   co.falsifier_budget = o.search_budget;
   co.seed = o.seed;
   co.threads = o.threads;
+  co.shares = split_shares(o.shares);
   co.joint_k_max = o.joint_k;
   if (o.joint_distance_given) co.joint_distance = o.joint_distance;
   // w1 + w2 = 1 is decided as `assumption.weights` rather than rejected
   const ParameterSet ps = verify::load_parameter_set_or_scenario(o.params, ParameterSetChecks{.weights_sum_to_one = false});
+  if (co.shares.empty()) co.shares = verify::scenario_pair_shares(o.params);  // a swarm scenario's `shares:`
   // Prepare the output directory before the work, so a refused target costs nothing.
   const bool to_dir = o.out_given || (!o.json_given && !o.report_given);
   std::unique_ptr<StagedOutputDir> staged;
@@ -204,6 +230,9 @@ Command add_certify_command(CLI::App& app) {
   sub->add_option("params", st->params, "parameter set (YAML), e.g. examples/params/thesis-4.4.yaml")->required();
   sub->add_option("--claims", st->claims, "comma-separated claim ids (default: all): " + fmt::format("{}", fmt::join(certificate_claim_ids(), ", ")) +
                                               "; only when named: " + fmt::format("{}", fmt::join(selectable_claim_ids(), ", ")));
+  sub->add_option("--shares", st->shares,
+                  "comma-separated per-pair shares w (e.g. 0.25,0.5,0.75): each claim that depends on the robot's share is "
+                  "decided once per distinct w, the pair's other robot having 1 - w (default: a swarm scenario's shares:, else safety.w)");
   sub->add_option("--joint-k", st->joint_k, "qp.joint.*: largest number of neighbours asked about")->capture_default_str();
   sub->add_option("--joint-distance", st->joint_distance, "qp.joint.*: the neighbours' smallest estimated distance d in m (default 2R)");
   sub->add_option("--budget", st->budget, "wall-clock safety net in seconds for the whole certificate, shared equally by the claims (verdicts are set by --max-boxes unless this binds)")

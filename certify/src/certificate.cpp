@@ -34,7 +34,29 @@ std::string feasible_id(Family f) { return kFeasiblePrefix + std::string(family_
 struct Task {
   std::string id;
   int robot = 1;
+  std::optional<double> share;  ///< --shares: the robot's share w replaced by this one
 };
+
+/// Claims whose constants contain the robot's share w: the families' boundary, everywhere and Markov
+/// claims, qp.feasible.* and qp.joint.* (not the Lipschitz bounds, (4.11)'s inclusion or the assumptions).
+bool depends_on_share(const std::string& id) {
+  if (id.rfind(kFeasiblePrefix, 0) == 0 || id.rfind(kJointPrefix, 0) == 0) return true;
+  const auto claim = verify::claim_from_name(id);
+  if (!claim) return false;
+  const verify::ClaimForm form = verify::claim_form(*claim);
+  return form == verify::ClaimForm::boundary || form == verify::ClaimForm::everywhere || form == verify::ClaimForm::markov;
+}
+
+/// The parameter set as robot `robot` of a pair with shares (w, 1 − w) sees it.
+ParameterSet with_share(const ParameterSet& ps, int robot, double w) {
+  ParameterSet out = ps;
+  const std::size_t own = static_cast<std::size_t>(robot - 1), other = 1 - own;
+  out.w[own] = w;
+  out.w[other] = 1.0 - w;
+  out.w_text[own] = fmt::format("{}", out.w[own]);
+  out.w_text[other] = fmt::format("{}", out.w[other]);
+  return out;
+}
 
 void take_witness(CertificateEntry& e, const verify::ExactEvaluation& ev) {
   e.witness = ev.quantities;
@@ -282,15 +304,28 @@ Certificate certify_parameter_set(const ParameterSet& ps, const std::string& par
     if (std::find(all.begin(), all.end(), id) == all.end())
       throw InputError("--claims", "", fmt::format("expected claim ids from: {}; got '{}'", fmt::join(all, ", "), id));
 
+  std::vector<double> shares;  // distinct, in the order given
+  for (double w : opt.shares) {
+    if (!(w >= 0.0 && w <= 1.0))
+      throw InputError("--shares", "", fmt::format("expected shares w in [0, 1] (the robot's w_ij; w_ji = 1 - w), got {}", w));
+    if (std::find(shares.begin(), shares.end(), w) == shares.end()) shares.push_back(w);
+  }
   std::vector<Task> tasks;
-  const std::vector<int> robots = verify::distinct_robots(ps);
+  // With shares, a robot's share is set per task, so robots differ only by their error bound.
+  const std::vector<int> robots = shares.empty() || ps.gamma[0] != ps.gamma[1] ? verify::distinct_robots(ps) : std::vector<int>{1};
   for (const auto& id : all) {
     if (std::find(requested.begin(), requested.end(), id) == requested.end()) continue;
     if (id == kKbBall || id == kWeights) {
-      tasks.push_back({id, 0});
+      tasks.push_back({id, 0, {}});
       continue;
     }
-    for (int robot : robots) tasks.push_back({id, robot});
+    for (int robot : robots) {
+      if (shares.empty() || !depends_on_share(id)) {
+        tasks.push_back({id, robot, {}});
+        continue;
+      }
+      for (double w : shares) tasks.push_back({id, robot, w});
+    }
   }
   cert.per_claim_seconds = opt.budget_seconds / static_cast<double>(std::max<std::size_t>(1, tasks.size()));
   cert.entries.resize(tasks.size());
@@ -311,23 +346,27 @@ Certificate certify_parameter_set(const ParameterSet& ps, const std::string& par
     for (std::size_t i = next++; i < tasks.size(); i = next++) {
       try {
         const Task& t = tasks[i];
+        const ParameterSet pst = t.share ? with_share(ps, t.robot, *t.share) : ps;  // the task's view of the set
         CertificateEntry e;
         if (t.id == kKbBall || t.id == kWeights) {
-          e = decide_assumption(t.id, ps);
+          e = decide_assumption(t.id, pst);
         } else if (t.id.rfind(kFeasiblePrefix, 0) == 0) {
           const Family f = *family_from_name(t.id.substr(kFeasiblePrefix.size()));
           FeasibilityRegion region;
-          e = decide_feasibility(f, ps, t.robot, opt, cert.per_claim_seconds, region);
+          e = decide_feasibility(f, pst, t.robot, opt, cert.per_claim_seconds, region);
+          region.share = t.share;
           regions[i] = region;
         } else if (t.id.rfind(kJointPrefix, 0) == 0) {
           JointFeasibility joint;
-          e = decide_joint(*family_from_name(t.id.substr(kJointPrefix.size())), ps, t.robot, opt, cert.per_claim_seconds, joint);
+          e = decide_joint(*family_from_name(t.id.substr(kJointPrefix.size())), pst, t.robot, opt, cert.per_claim_seconds, joint);
+          joint.share = t.share;
           joints[i] = joint;
         } else {
-          e = decide_pointwise(*verify::claim_from_name(t.id), ps, t.robot, opt, cert.per_claim_seconds);
+          e = decide_pointwise(*verify::claim_from_name(t.id), pst, t.robot, opt, cert.per_claim_seconds);
         }
         e.id = t.id;
         e.robot = t.robot;
+        e.share = t.share;
         cert.entries[i] = std::move(e);
       } catch (...) {
         std::lock_guard lock(failure_mutex);
@@ -411,7 +450,12 @@ std::string statuses_line(const Certificate& c) {
 }
 
 std::string label(const CertificateEntry& e) {
-  return e.robot > 0 ? fmt::format("{} (robot {})", e.id, e.robot) : e.id;
+  if (e.robot <= 0) return e.id;
+  return e.share ? fmt::format("{} (robot {}, w = {})", e.id, e.robot, *e.share) : fmt::format("{} (robot {})", e.id, e.robot);
+}
+
+std::string robot_text(int robot, const std::optional<double>& share) {
+  return share ? fmt::format("{} (w = {})", robot, *share) : fmt::format("{}", robot);
 }
 
 std::string margin_text(const CertificateEntry& e) {
@@ -430,6 +474,7 @@ nlohmann::json to_json(const Certificate& c) {
     for (const auto& [k, v] : e.witness) w[k] = v;
     nlohmann::json j = {{"id", e.id},
                         {"robot", e.robot > 0 ? nlohmann::json(e.robot) : nlohmann::json(nullptr)},
+                        {"share", optional_number(e.share)},
                         {"status", std::string(proof_status_name(e.status))},
                         {"method", e.method},
                         {"margin", optional_number(e.margin)},
@@ -455,6 +500,7 @@ nlohmann::json to_json(const Certificate& c) {
   for (const auto& r : c.feasibility)
     feas.push_back({{"family", std::string(family_name(r.family))},
                     {"robot", r.robot},
+                    {"share", optional_number(r.share)},
                     {"infeasible_radius", {{"worst", r.infeasible_radius_worst}, {"worst_direction_deg", r.worst_direction_deg},
                                            {"best", r.infeasible_radius_best}, {"best_direction_deg", r.best_direction_deg}}},
                     {"two_R", r.two_R},
@@ -466,6 +512,7 @@ nlohmann::json to_json(const Certificate& c) {
     for (const Vec2& p : r.witness) w.push_back({p(0), p(1)});
     joint.push_back({{"family", std::string(family_name(r.family))},
                      {"robot", r.robot},
+                     {"share", optional_number(r.share)},
                      {"distance", r.distance},
                      {"k_max", r.k_max},
                      {"status", std::string(proof_status_name(r.status))},
@@ -484,7 +531,8 @@ nlohmann::json to_json(const Certificate& c) {
             {"per_claim_seconds", c.per_claim_seconds},
             {"max_boxes_per_claim", c.options.max_boxes},
             {"falsifier_budget", c.options.falsifier_budget},
-            {"seed", c.options.seed}}},
+            {"seed", c.options.seed},
+            {"shares", c.options.shares}}},
           {"summary",
            {{"proved", c.count(ProofStatus::proved)}, {"falsified", c.count(ProofStatus::falsified)},
             {"unknown", c.count(ProofStatus::unknown)}, {"exit_status", c.exit_status()}}},
@@ -541,7 +589,7 @@ std::string to_markdown(const Certificate& c, const std::string& figure) {
           "before flight.\n\n";
     md += "| family | robot | infeasible radius, worst (direction) | every direction up to | 2R | 2R - gamma |\n|---|---|---|---|---|---|\n";
     for (const auto& r : c.feasibility)
-      md += fmt::format("| {} | {} | {:.4g} m ({:.1f} deg) | {:.4g} m | {:.4g} | {:.4g} |\n", family_name(r.family), r.robot,
+      md += fmt::format("| {} | {} | {:.4g} m ({:.1f} deg) | {:.4g} m | {:.4g} | {:.4g} |\n", family_name(r.family), robot_text(r.robot, r.share),
                         r.infeasible_radius_worst, r.worst_direction_deg, r.infeasible_radius_best, r.two_R,
                         r.two_R_minus_gamma);
     if (!figure.empty())
@@ -563,7 +611,8 @@ std::string to_markdown(const Certificate& c, const std::string& figure) {
         w.clear();
         for (const Vec2& p : r.witness) w += fmt::format("{}({:.6g}, {:.6g})", w.empty() ? "" : ", ", p(0), p(1));
       }
-      md += fmt::format("| {} | {} | {:.4g} | **{}** | {} of {} | {} | {} | {} |\n", family_name(r.family), r.robot, r.distance,
+      md += fmt::format("| {} | {} | {:.4g} | **{}** | {} of {} | {} | {} | {} |\n", family_name(r.family),
+                        robot_text(r.robot, r.share), r.distance,
                         proof_status_name(r.status), r.largest_proved_k, r.k_max,
                         r.failing_k ? fmt::format("{}", *r.failing_k) : std::string("-"), w,
                         r.crowding_limit ? fmt::format("{:.6g} m", *r.crowding_limit) : std::string("beyond rho_max"));

@@ -184,5 +184,32 @@ TEST(JointFeasibility, CertificateReportsItOnlyWhenNamed) {
   EXPECT_THROW(certify_parameter_set(ps, "thesis-4.4.yaml", opt), InputError);
 }
 
+TEST(JointFeasibility, SharesAreCertifiedOncePerDistinctShare) {
+  const ParameterSet ps = bundled("thesis-4.4");
+  CertifyOptions opt;
+  opt.claims = {"qp.joint.prop2", "thm5.inclusion"};
+  opt.shares = {0.25, 0.75, 0.25};
+  opt.threads = 1;
+  opt.falsifier_budget = 500;
+  const Certificate cert = certify_parameter_set(ps, "thesis-4.4.yaml", opt);
+  ASSERT_EQ(cert.entries.size(), 3u);  // the inclusion does not depend on w: once
+  EXPECT_FALSE(cert.entries[0].share.has_value());
+  ASSERT_EQ(cert.joint.size(), 2u);
+  for (const JointFeasibility& j : cert.joint) {
+    ASSERT_TRUE(j.share.has_value());
+    ParameterSet with_w = ps;
+    with_w.w = {*j.share, 1 - *j.share};
+    // d* moves with the share, as the closed form with that w says
+    EXPECT_NEAR(j.crowding_limit.value(), closed_form_crowding_limit(Family::prop2, family_constants(Family::prop2, with_w, 1)),
+                1e-9);
+  }
+  EXPECT_EQ(*cert.joint[0].share, 0.25);
+  EXPECT_EQ(*cert.joint[1].share, 0.75);
+  EXPECT_GT(*cert.joint[0].crowding_limit, *cert.joint[1].crowding_limit);  // a smaller share crowds sooner
+  EXPECT_EQ(to_json(cert)["claims"][1]["share"], 0.25);
+  opt.shares = {1.5};
+  EXPECT_THROW(certify_parameter_set(ps, "thesis-4.4.yaml", opt), InputError);
+}
+
 }  // namespace
 }  // namespace relsafe::certify

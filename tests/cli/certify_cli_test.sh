@@ -115,4 +115,24 @@ check "bad --joint-k: no output" test ! -e "$work/bad_joint"
 check "bad --joint-distance: exit 2" test $? -eq 2
 check "bad --joint-distance: no output" test ! -e "$work/bad_joint"
 
+# 9. Per-pair shares: --shares, or a swarm scenario's shares:, certify each distinct w once.
+share_list() { "$py" - "$1" "$2" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+print(",".join(str(c["share"]) for c in j["claims"] if c["id"] == sys.argv[2]))
+PY
+}
+"$bin" certify "$t44" --claims qp.joint.prop2,thm5.inclusion --shares 0.25,0.5,0.25 --search-budget 500 --json "$work/sh2.json" -q
+check "shares: each distinct w once" test "$(share_list "$work/sh2.json" qp.joint.prop2)" = "0.25,0.5"
+check "shares: a claim without w once" test "$(share_list "$work/sh2.json" thm5.inclusion)" = "None"
+sed -e "s#^params: .*#params: $t44#" -e 's#^sensing: {range: 6.0}#sensing: {range: 6.0}\nshares: [{pair: [1, 3], w: [0.25, 0.75]}]#' \
+  "$src/examples/scenarios/swarm8_circle_swap.yaml" > "$work/swarm_shares.yaml"
+"$bin" certify "$work/swarm_shares.yaml" --claims qp.joint.prop2 --json "$work/sh3.json" -q
+check "swarm scenario: exit 1" test $? -eq 1
+check "swarm scenario's shares (and safety.w for the other pairs)" test "$(share_list "$work/sh3.json" qp.joint.prop2)" = "0.25,0.5,0.75"
+"$bin" certify "$t44" --claims qp.joint.prop2 --shares 0.5,x --out "$work/bad_sh" > "$work/bad7.txt" 2>&1
+check "bad --shares: exit 2" test $? -eq 2
+check "bad --shares: names the option" contains "$work/bad7.txt" "--shares"
+check "bad --shares: no output" test ! -e "$work/bad_sh"
+
 finish "certify CLI"

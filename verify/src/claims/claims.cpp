@@ -149,17 +149,41 @@ std::vector<Variable> variables_of(ClaimId id, const ParameterSet& ps, const Cla
 
 }  // namespace
 
-ParameterSet load_parameter_set_or_scenario(const std::string& path, const ParameterSetChecks& checks) {
-  bool scenario = false;
-  const std::string text = read_input_file(path, "parameter set or scenario");
+namespace {
+bool is_scenario_text(const std::string& text) {
   try {
     const YAML::Node root = YAML::Load(text);
-    scenario = root.IsMap() && root["params"].IsDefined() && root["robots"].IsDefined();
+    return root.IsMap() && root["params"].IsDefined() && (root["robots"].IsDefined() || root["swarm"].IsDefined());
   } catch (const YAML::Exception&) {
-    // not YAML: load_parameter_set reports it with the file name
+    return false;  // not YAML: load_parameter_set reports it with the file name
   }
-  if (scenario) return parse_scenario(text, path).front().params;
+}
+}  // namespace
+
+ParameterSet load_parameter_set_or_scenario(const std::string& path, const ParameterSetChecks& checks) {
+  const std::string text = read_input_file(path, "parameter set or scenario");
+  if (is_scenario_text(text)) return parse_scenario(text, path).front().params;
   return load_parameter_set(path, {}, checks);
+}
+
+std::vector<double> scenario_pair_shares(const std::string& path) {
+  const std::string text = read_input_file(path, "parameter set or scenario");
+  if (!is_scenario_text(text)) return {};
+  const Scenario sc = parse_scenario(text, path).front();
+  if (sc.swarm.shares.empty()) return {};
+  std::vector<double> w;
+  for (const PairShare& p : sc.swarm.shares) {
+    w.push_back(p.w_ij);
+    w.push_back(1.0 - p.w_ij);
+  }
+  const long long n = robot_count(sc), pairs = n * (n - 1) / 2;
+  if (static_cast<long long>(sc.swarm.shares.size()) < pairs) {  // some pair takes safety.w (pair_share's rule)
+    w.push_back(sc.params.w[0]);
+    w.push_back(sc.params.w[1]);
+  }
+  std::sort(w.begin(), w.end());
+  w.erase(std::unique(w.begin(), w.end()), w.end());
+  return w;
 }
 
 ClaimForm claim_form(ClaimId id) { return row(id).form; }

@@ -39,12 +39,16 @@ struct CertifyOptions {
   int threads = 0;                   ///< claims decided in parallel (0: all cores); verdicts do not depend on it
   int joint_k_max = 8;                    ///< qp.joint.*: largest number of neighbours
   std::optional<double> joint_distance;   ///< qp.joint.*: neighbours at distance >= d (default 2R)
+  /// Per-pair shares: each claim that depends on the robot's share w is decided once per distinct w
+  /// here (the pair's other robot then has 1 − w); empty = the parameter set's safety.w.
+  std::vector<double> shares;
   std::function<void(int done, int total)> progress;
 };
 
 struct CertificateEntry {
   std::string id;
   int robot = 1;
+  std::optional<double> share;  ///< the robot's share w when --shares set it (else safety.w)
   std::string statement;
   ProofStatus status = ProofStatus::unknown;
   std::string method;

@@ -46,6 +46,7 @@ struct RadialProfileRow {
 struct FeasibilityRegion {
   Family family = Family::cor1;
   int robot = 1;
+  std::optional<double> share;  ///< the robot's share w when the certificate's --shares set it
   /// Largest ‖p̂‖ at which some direction is infeasible (0 if none), and that direction [deg].
   double infeasible_radius_worst = 0.0;
   double worst_direction_deg = 0.0;

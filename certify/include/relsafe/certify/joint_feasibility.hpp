@@ -32,6 +32,7 @@ struct JointFeasibilityOptions {
 struct JointFeasibility {
   Family family = Family::cor1;
   int robot = 1;
+  std::optional<double> share;  ///< the robot's share w when the certificate's --shares set it
   double distance = 0.0;  ///< d used
   int k_max = 8;
   /// Verdict of "k_max neighbours at distance ≥ d always leave an admissible input".

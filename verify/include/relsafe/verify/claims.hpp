@@ -60,6 +60,9 @@ struct Claim {
 /// schema). Validated as by load_parameter_set / load_scenario (`checks` apply to a parameter-set
 /// file); throws InputError.
 ParameterSet load_parameter_set_or_scenario(const std::string& path, const ParameterSetChecks& checks = {});
+/// The distinct shares w_ij (ascending) of a swarm scenario that lists `shares:` (pair_share over every
+/// pair); empty for a parameter-set file or a scenario without `shares:`.
+std::vector<double> scenario_pair_shares(const std::string& path);
 
 /// The claim `id` for robot `robot` (1 or 2) of the parameter set. Coordinates: see claim_functions.hpp
 /// (boundary form [c, e, v], everywhere form [p̂, e, v], inclusion [p̂, e], Lipschitz [p, q]); v ranges
