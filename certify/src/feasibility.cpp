@@ -119,12 +119,12 @@ verify::ClaimValues<T> feasibility_claim(Family family, const ConditionParams<T>
   return out;
 }
 
+}  // namespace
+
 std::string interval_text(const Interval& x) {
   if (x.lo() == x.hi()) return fmt::format("{}", x.lo());
   return fmt::format("[{}, {}]", x.lo(), x.hi());
 }
-
-}  // namespace
 
 verify::ExactEvaluation check_qp_feasibility_at(Family family, const ParameterSet& ps, int robot, const Vec2& p_hat,
                                                 std::optional<double> r_min) {

@@ -10,11 +10,6 @@ namespace relsafe::certify {
 
 namespace {
 
-std::string interval_text(const Interval& x) {
-  if (x.lo() == x.hi()) return fmt::format("{}", x.lo());
-  return fmt::format("[{}, {}]", x.lo(), x.hi());
-}
-
 /// "v = 0 is admitted by a neighbour at p̂ with d ≤ ‖p̂‖ ≤ ρ_max": 0 ≤ b(p̂) (case 1).
 template <class T>
 verify::ClaimValues<T> zero_admitted_claim(Family family, const ConditionParams<T>& c, const T& rho_max, const T& d,

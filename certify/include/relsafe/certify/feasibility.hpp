@@ -74,6 +74,9 @@ ProverResult prove_qp_feasible(Family family, const ParameterSet& ps, int robot,
 verify::ExactEvaluation check_qp_feasibility_at(Family family, const ParameterSet& ps, int robot, const Vec2& p_hat,
                                                 std::optional<double> r_min = {});
 
+/// A point interval as its double, else "[lo, hi]": how a sign checked at a point is printed.
+std::string interval_text(const Interval& x);
+
 /// The robot's condition constants as the claims use them.
 ConditionParams<double> family_constants(Family family, const ParameterSet& ps, int robot);
 
