@@ -5,6 +5,7 @@ add_library(relsafe_certify
   src/certificate.cpp
   src/exact_multipliers.cpp
   src/feasibility.cpp
+  src/joint_feasibility.cpp
   src/lagrangian.cpp
   src/measured_errors.cpp
   src/prover.cpp)

@@ -12,6 +12,7 @@
 #include "relsafe/certify/assumptions.hpp"
 #include "relsafe/certify/exact_multipliers.hpp"
 #include "relsafe/certify/lagrangian.hpp"
+#include "relsafe/core/safety_qp.hpp"
 #include "relsafe/sim/input_error.hpp"
 #include "relsafe/sim/parameter_schema.hpp"
 #include "relsafe/verify/falsifier.hpp"
@@ -27,13 +28,36 @@ double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock:
 constexpr const char* kKbBall = "assumption.kb_ball";
 constexpr const char* kWeights = "assumption.weights";
 const std::string kFeasiblePrefix = "qp.feasible.";
+const std::string kJointPrefix = "qp.joint.";
 
 std::string feasible_id(Family f) { return kFeasiblePrefix + std::string(family_name(f)); }
 
 struct Task {
   std::string id;
   int robot = 1;
+  std::optional<double> share;  ///< --shares: the robot's share w replaced by this one
 };
+
+/// Claims whose constants contain the robot's share w: the families' boundary, everywhere and Markov
+/// claims, qp.feasible.* and qp.joint.* (not the Lipschitz bounds, (4.11)'s inclusion or the assumptions).
+bool depends_on_share(const std::string& id) {
+  if (id.rfind(kFeasiblePrefix, 0) == 0 || id.rfind(kJointPrefix, 0) == 0) return true;
+  const auto claim = verify::claim_from_name(id);
+  if (!claim) return false;
+  const verify::ClaimForm form = verify::claim_form(*claim);
+  return form == verify::ClaimForm::boundary || form == verify::ClaimForm::everywhere || form == verify::ClaimForm::markov;
+}
+
+/// The parameter set as robot `robot` of a pair with shares (w, 1 − w) sees it.
+ParameterSet with_share(const ParameterSet& ps, int robot, double w) {
+  ParameterSet out = ps;
+  const std::size_t own = static_cast<std::size_t>(robot - 1), other = 1 - own;
+  out.w[own] = w;
+  out.w[other] = 1.0 - w;
+  out.w_text[own] = fmt::format("{}", out.w[own]);
+  out.w_text[other] = fmt::format("{}", out.w[other]);
+  return out;
+}
 
 void take_witness(CertificateEntry& e, const verify::ExactEvaluation& ev) {
   e.witness = ev.quantities;
@@ -243,7 +267,42 @@ CertificateEntry decide_feasibility(Family f, const ParameterSet& ps, int robot,
   return e;
 }
 
+CertificateEntry decide_joint(Family f, const ParameterSet& ps, int robot, const CertifyOptions& opt, double seconds,
+                              JointFeasibility& joint) {
+  const auto t0 = Clock::now();
+  ProverOptions po;
+  po.max_boxes = opt.max_boxes;
+  po.max_seconds = seconds;
+  joint = decide_joint_feasibility(f, ps, robot, {.k_max = opt.joint_k_max, .distance = opt.joint_distance}, po);
+  CertificateEntry e;
+  e.statement = fmt::format(
+      "with up to k = {} neighbours whose estimates all lie at distance >= d = {:.6g} (d <= |p_hat_j| <= rho_max, any "
+      "directions), the {} filter's QP keeps an admissible input: some v in U_ad satisfies every neighbour's half-plane "
+      "a(p_hat_j)^T v <= b(p_hat_j)",
+      joint.k_max, joint.distance, family_name(f));
+  e.status = joint.status;
+  e.method = joint.method;
+  e.margin = joint.margin;
+  e.coverage = joint.coverage;
+  e.stopped_by = joint.stopped_by;
+  e.boxes = joint.boxes;
+  if (joint.exact) take_witness(e, *joint.exact);
+  e.note = fmt::format("largest k proved: {}{}; crowding limit d* = {} (b(d*) = 0: closer neighbours on two opposite "
+                       "sides leave no admissible input)",
+                       joint.largest_proved_k,
+                       joint.failing_k ? fmt::format(", fails at k = {}", *joint.failing_k) : std::string(),
+                       joint.crowding_limit ? fmt::format("{:.6g}", *joint.crowding_limit) : std::string("beyond rho_max"));
+  e.seconds = since(t0);
+  return e;
+}
+
 }  // namespace
+
+std::vector<std::string> selectable_claim_ids() {
+  std::vector<std::string> ids;
+  for (Family f : feasibility_families()) ids.push_back(kJointPrefix + std::string(family_name(f)));
+  return ids;
+}
 
 std::vector<std::string> certificate_claim_ids() {
   std::vector<std::string> ids;
@@ -271,25 +330,45 @@ Certificate certify_parameter_set(const ParameterSet& ps, const std::string& par
   cert.params = ps;
   cert.options = opt;
   cert.iss_decay = verify::thm5_inclusion_over_decay(ps);
-  const std::vector<std::string> all = certificate_claim_ids();
+  std::vector<std::string> all = certificate_claim_ids();
   std::vector<std::string> requested = opt.claims.empty() ? all : opt.claims;
+  for (const auto& id : selectable_claim_ids()) all.push_back(id);
   for (const auto& id : requested)
     if (std::find(all.begin(), all.end(), id) == all.end())
       throw InputError("--claims", "", fmt::format("expected claim ids from: {}; got '{}'", fmt::join(all, ", "), id));
 
+  std::vector<double> shares;  // distinct, in the order given
+  for (double w : opt.shares) {
+    if (!(w >= 0.0 && w <= 1.0))
+      throw InputError("--shares", "", fmt::format("expected shares w in [0, 1] (the robot's w_ij; w_ji = 1 - w), got {}", w));
+    if (std::find(shares.begin(), shares.end(), w) == shares.end()) shares.push_back(w);
+  }
   std::vector<Task> tasks;
-  const std::vector<int> robots = verify::distinct_robots(ps);
+  // With shares, a robot's share is set per task, so robots differ only by their error bound.
+  const std::vector<int> robots = shares.empty() || ps.gamma[0] != ps.gamma[1] ? verify::distinct_robots(ps) : std::vector<int>{1};
   for (const auto& id : all) {
     if (std::find(requested.begin(), requested.end(), id) == requested.end()) continue;
     if (id == kKbBall || id == kWeights) {
-      tasks.push_back({id, 0});
+      tasks.push_back({id, 0, {}});
       continue;
     }
-    for (int robot : robots) tasks.push_back({id, robot});
+    for (int robot : robots) {
+      if (shares.empty() || !depends_on_share(id)) {
+        tasks.push_back({id, robot, {}});
+        continue;
+      }
+      for (double w : shares) tasks.push_back({id, robot, w});
+    }
   }
   cert.per_claim_seconds = opt.budget_seconds / static_cast<double>(std::max<std::size_t>(1, tasks.size()));
   cert.entries.resize(tasks.size());
   std::vector<std::optional<FeasibilityRegion>> regions(tasks.size());
+  std::vector<std::optional<JointFeasibility>> joints(tasks.size());
+  if (!(opt.joint_k_max >= 1 && opt.joint_k_max <= kMaxQpHalfPlanes))
+    throw InputError("--joint-k", "", fmt::format("expected an integer from 1 to {}, got {}", kMaxQpHalfPlanes, opt.joint_k_max));
+  if (opt.joint_distance && !(*opt.joint_distance > 0 && *opt.joint_distance <= ps.rho_max))
+    throw InputError("--joint-distance", "",
+                     fmt::format("expected metres in (0, rho_max = {}], got {}", ps.rho_max, *opt.joint_distance));
 
   std::atomic<std::size_t> next{0};
   std::atomic<int> done{0};
@@ -301,19 +380,27 @@ Certificate certify_parameter_set(const ParameterSet& ps, const std::string& par
       if (opt.stop && opt.stop->load()) return;
       try {
         const Task& t = tasks[i];
+        const ParameterSet pst = t.share ? with_share(ps, t.robot, *t.share) : ps;  // the task's view of the set
         CertificateEntry e;
         if (t.id == kKbBall || t.id == kWeights) {
-          e = decide_assumption(t.id, ps);
+          e = decide_assumption(t.id, pst);
         } else if (t.id.rfind(kFeasiblePrefix, 0) == 0) {
           const Family f = *family_from_name(t.id.substr(kFeasiblePrefix.size()));
           FeasibilityRegion region;
-          e = decide_feasibility(f, ps, t.robot, opt, cert.per_claim_seconds, region);
+          e = decide_feasibility(f, pst, t.robot, opt, cert.per_claim_seconds, region);
+          region.share = t.share;
           regions[i] = region;
+        } else if (t.id.rfind(kJointPrefix, 0) == 0) {
+          JointFeasibility joint;
+          e = decide_joint(*family_from_name(t.id.substr(kJointPrefix.size())), pst, t.robot, opt, cert.per_claim_seconds, joint);
+          joint.share = t.share;
+          joints[i] = joint;
         } else {
-          e = decide_pointwise(*verify::claim_from_name(t.id), ps, t.robot, opt, cert.per_claim_seconds);
+          e = decide_pointwise(*verify::claim_from_name(t.id), pst, t.robot, opt, cert.per_claim_seconds);
         }
         e.id = t.id;
         e.robot = t.robot;
+        e.share = t.share;
         cert.entries[i] = std::move(e);
       } catch (...) {
         std::lock_guard lock(failure_mutex);
@@ -343,6 +430,8 @@ Certificate certify_parameter_set(const ParameterSet& ps, const std::string& par
     for (auto& e : cert.entries)
       if (e.id == "thm5.inclusion")
         e.note += (e.note.empty() ? "" : "; ") + iss_decay_text(ps, *cert.iss_decay);
+  for (auto& j : joints)
+    if (j) cert.joint.push_back(std::move(*j));
   cert.seconds = since(t0);
   return cert;
 }
@@ -399,7 +488,12 @@ std::string statuses_line(const Certificate& c) {
 }
 
 std::string label(const CertificateEntry& e) {
-  return e.robot > 0 ? fmt::format("{} (robot {})", e.id, e.robot) : e.id;
+  if (e.robot <= 0) return e.id;
+  return e.share ? fmt::format("{} (robot {}, w = {})", e.id, e.robot, *e.share) : fmt::format("{} (robot {})", e.id, e.robot);
+}
+
+std::string robot_text(int robot, const std::optional<double>& share) {
+  return share ? fmt::format("{} (w = {})", robot, *share) : fmt::format("{}", robot);
 }
 
 /// One side of an inequality at a witness, for a reader: the decimal of an exact value (the exact value
@@ -425,6 +519,7 @@ nlohmann::json to_json(const Certificate& c) {
     for (const auto& [k, v] : e.witness_decimal) wd[k] = v;
     nlohmann::json j = {{"id", e.id},
                         {"robot", e.robot > 0 ? nlohmann::json(e.robot) : nlohmann::json(nullptr)},
+                        {"share", optional_number(e.share)},
                         {"status", std::string(proof_status_name(e.status))},
                         {"method", e.method},
                         {"margin", optional_number(e.margin)},
@@ -451,11 +546,27 @@ nlohmann::json to_json(const Certificate& c) {
   for (const auto& r : c.feasibility)
     feas.push_back({{"family", std::string(family_name(r.family))},
                     {"robot", r.robot},
+                    {"share", optional_number(r.share)},
                     {"infeasible_radius", {{"worst", r.infeasible_radius_worst}, {"worst_direction_deg", r.worst_direction_deg},
                                            {"best", r.infeasible_radius_best}, {"best_direction_deg", r.best_direction_deg}}},
                     {"two_R", r.two_R},
                     {"two_R_minus_gamma", r.two_R_minus_gamma},
                     {"directions_sampled", r.directions}});
+  nlohmann::json joint = nlohmann::json::array();
+  for (const auto& r : c.joint) {
+    nlohmann::json w = nlohmann::json::array();
+    for (const Vec2& p : r.witness) w.push_back({p(0), p(1)});
+    joint.push_back({{"family", std::string(family_name(r.family))},
+                     {"robot", r.robot},
+                     {"share", optional_number(r.share)},
+                     {"distance", r.distance},
+                     {"k_max", r.k_max},
+                     {"status", std::string(proof_status_name(r.status))},
+                     {"largest_proved_k", r.largest_proved_k},
+                     {"failing_k", r.failing_k ? nlohmann::json(*r.failing_k) : nlohmann::json(nullptr)},
+                     {"witness_neighbours", r.witness.empty() ? nlohmann::json(nullptr) : w},
+                     {"crowding_limit", optional_number(r.crowding_limit)}});
+  }
   return {{"schema", kCertificateSchema},
           {"tool", {{"name", "relsafe"}, {"version", kVersion}}},
           {"parameter_file", c.parameter_file},
@@ -466,7 +577,8 @@ nlohmann::json to_json(const Certificate& c) {
             {"per_claim_seconds", c.per_claim_seconds},
             {"max_boxes_per_claim", c.options.max_boxes},
             {"falsifier_budget", c.options.falsifier_budget},
-            {"seed", c.options.seed}}},
+            {"seed", c.options.seed},
+            {"shares", c.options.shares}}},
           {"summary",
            {{"proved", c.count(ProofStatus::proved)}, {"falsified", c.count(ProofStatus::falsified)},
             {"unknown", c.count(ProofStatus::unknown)}, {"exit_status", c.exit_status()}}},
@@ -478,6 +590,7 @@ nlohmann::json to_json(const Certificate& c) {
                                                       {"inclusion_threshold_M", c.iss_decay->M_threshold},
                                                       {"inclusion_failure_time", c.iss_decay->failure_time}}
                                     : nlohmann::json(nullptr)},
+          {"qp_joint", joint},
           {"seconds", c.seconds}};
 }
 
@@ -536,7 +649,7 @@ std::string to_markdown(const Certificate& c, const std::string& figure) {
           "before flight.\n\n";
     md += "| family | robot | infeasible radius, worst (direction) | every direction up to | 2R | 2R - gamma |\n|---|---|---|---|---|---|\n";
     for (const auto& r : c.feasibility)
-      md += fmt::format("| {} | {} | {:.4g} m ({:.1f} deg) | {:.4g} m | {:.4g} | {:.4g} |\n", family_name(r.family), r.robot,
+      md += fmt::format("| {} | {} | {:.4g} m ({:.1f} deg) | {:.4g} m | {:.4g} | {:.4g} |\n", family_name(r.family), robot_text(r.robot, r.share),
                         r.infeasible_radius_worst, r.worst_direction_deg, r.infeasible_radius_best, r.two_R,
                         r.two_R_minus_gamma);
     if (!figure.empty())
@@ -544,6 +657,27 @@ std::string to_markdown(const Certificate& c, const std::string& figure) {
                         "b(p_hat) - min over U_ad of a(p_hat)^T v against |p_hat|, minimised and maximised over the direction; "
                         "the QP is infeasible where it is negative.\n",
                         figure);
+  }
+  if (!c.joint.empty()) {
+    md += "## Joint feasibility (crowding)\n\n";
+    md += "With k neighbours whose estimates all lie at distance >= d, in any directions, is some v in U_ad admitted by "
+          "every neighbour's half-plane? Where b >= 0 beyond d, v = 0 is (every k); where b < 0, two neighbours on "
+          "opposite sides leave no input (k = 2). The crowding limit d* solves b(d*) = 0.\n\n";
+    md += "| family | robot | d | verdict | largest k proved | fails at k | witness neighbours (p_hat_j) | crowding limit d* "
+          "|\n|---|---|---|---|---|---|---|---|\n";
+    for (const auto& r : c.joint) {
+      std::string w = "-";
+      if (!r.witness.empty()) {
+        w.clear();
+        for (const Vec2& p : r.witness) w += fmt::format("{}({:.6g}, {:.6g})", w.empty() ? "" : ", ", p(0), p(1));
+      }
+      md += fmt::format("| {} | {} | {:.4g} | **{}** | {} of {} | {} | {} | {} |\n", family_name(r.family),
+                        robot_text(r.robot, r.share), r.distance,
+                        proof_status_name(r.status), r.largest_proved_k, r.k_max,
+                        r.failing_k ? fmt::format("{}", *r.failing_k) : std::string("-"), w,
+                        r.crowding_limit ? fmt::format("{:.6g} m", *r.crowding_limit) : std::string("beyond rho_max"));
+    }
+    md += "\n";
   }
   return md;
 }

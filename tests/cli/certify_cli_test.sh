@@ -109,4 +109,54 @@ PY
 check "report states the failure time" contains "$work/rm3.md" "first fails at **t = 0.29217"
 check "report witness in decimals" contains "$work/rm3.md" "- witness (decimals; the exact rationals are in certificate.json):"
 
+# 9. Joint feasibility (qp.joint.*, only when named): prop2 on thesis-4.4 with neighbours at >= 2R is
+#    falsified by two opposite neighbours (one neighbour alone is proved); beyond its crowding limit
+#    d* = sqrt((2R + gamma)^2 + gamma kb / (w alpha)) it is proved for every k up to --joint-k.
+joint_field() { "$py" - "$1" "$2" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+print(j["qp_joint"][0][sys.argv[2]])
+PY
+}
+"$bin" certify "$t44" --claims qp.joint.prop2 --json "$work/joint.json" --report "$work/joint.md" --no-plots -q
+check "joint prop2: exit 1" test $? -eq 1
+check "joint prop2 falsified" test "$(status_of "$work/joint.json" qp.joint.prop2)" = falsified
+check "joint prop2: largest k proved 1" test "$(joint_field "$work/joint.json" largest_proved_k)" = 1
+check "joint prop2: fails at k = 2" test "$(joint_field "$work/joint.json" failing_k)" = 2
+check "joint prop2: d* is the closed form" "$py" -c "import json,math,sys; d=json.load(open('$work/joint.json'))['qp_joint'][0]['crowding_limit']; sys.exit(0 if abs(d - math.sqrt(1.3**2 + 0.3*0.7072/0.25)) < 1e-9 else 1)"
+check "joint prop2: the witness's two neighbours" contains "$work/joint.json" '"neighbour_2"'
+check "joint prop2: report section" contains "$work/joint.md" "## Joint feasibility (crowding)"
+"$bin" certify --help > "$work/help.txt"
+check "joint claims only when named" contains "$work/help.txt" "only when named: qp.joint.cor1"
+"$bin" certify "$t44" --claims qp.joint.prop2 --joint-distance 1.6 --joint-k 8 --json "$work/joint2.json" -q
+check "joint prop2 beyond d*: exit 0" test $? -eq 0
+check "joint prop2 beyond d*: largest k proved 8" test "$(joint_field "$work/joint2.json" largest_proved_k)" = 8
+"$bin" certify "$t44" --claims qp.joint.prop2 --joint-k 0 --out "$work/bad_joint" > "$work/bad5.txt" 2>&1
+check "bad --joint-k: exit 2" test $? -eq 2
+check "bad --joint-k: names the option" contains "$work/bad5.txt" "--joint-k"
+check "bad --joint-k: no output" test ! -e "$work/bad_joint"
+"$bin" certify "$t44" --claims qp.joint.prop2 --joint-distance 9 --out "$work/bad_joint" > "$work/bad6.txt" 2>&1
+check "bad --joint-distance: exit 2" test $? -eq 2
+check "bad --joint-distance: no output" test ! -e "$work/bad_joint"
+
+# 10. Per-pair shares: --shares, or a swarm scenario's shares:, certify each distinct w once.
+share_list() { "$py" - "$1" "$2" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+print(",".join(str(c["share"]) for c in j["claims"] if c["id"] == sys.argv[2]))
+PY
+}
+"$bin" certify "$t44" --claims qp.joint.prop2,thm5.inclusion --shares 0.25,0.5,0.25 --search-budget 500 --json "$work/sh2.json" -q
+check "shares: each distinct w once" test "$(share_list "$work/sh2.json" qp.joint.prop2)" = "0.25,0.5"
+check "shares: a claim without w once" test "$(share_list "$work/sh2.json" thm5.inclusion)" = "None"
+sed -e "s#^params: .*#params: $t44#" -e 's#^sensing: {range: 6.0}#sensing: {range: 6.0}\nshares: [{pair: [1, 3], w: [0.25, 0.75]}]#' \
+  "$src/examples/scenarios/swarm8_circle_swap.yaml" > "$work/swarm_shares.yaml"
+"$bin" certify "$work/swarm_shares.yaml" --claims qp.joint.prop2 --json "$work/sh3.json" -q
+check "swarm scenario: exit 1" test $? -eq 1
+check "swarm scenario's shares (and safety.w for the other pairs)" test "$(share_list "$work/sh3.json" qp.joint.prop2)" = "0.25,0.5,0.75"
+"$bin" certify "$t44" --claims qp.joint.prop2 --shares 0.5,x --out "$work/bad_sh" > "$work/bad7.txt" 2>&1
+check "bad --shares: exit 2" test $? -eq 2
+check "bad --shares: names the option" contains "$work/bad7.txt" "--shares"
+check "bad --shares: no output" test ! -e "$work/bad_sh"
+
 finish "certify CLI"

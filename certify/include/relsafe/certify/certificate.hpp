@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "relsafe/certify/feasibility.hpp"
+#include "relsafe/certify/joint_feasibility.hpp"
 #include "relsafe/certify/prover.hpp"
 #include "relsafe/sim/params.hpp"
 
@@ -27,6 +28,8 @@ inline constexpr const char* kCertificateSchema = "relsafe.certificate/1";
 /// Every claim id the certificate decides: verify's claims, then assumption.kb_ball,
 /// assumption.weights and qp.feasible.<family>.
 std::vector<std::string> certificate_claim_ids();
+/// Claim ids decided only when --claims names them: qp.joint.<family> (joint_feasibility.hpp).
+std::vector<std::string> selectable_claim_ids();
 
 struct CertifyOptions {
   std::vector<std::string> claims;   ///< ids to decide; empty = all
@@ -35,6 +38,11 @@ struct CertifyOptions {
   long falsifier_budget = 20000;     ///< claim evaluations of the witness search per claim
   std::uint64_t seed = 1;            ///< seeds the witness search (verify::claim_seed per claim)
   int threads = 0;                   ///< claims decided in parallel (0: all cores); verdicts do not depend on it
+  int joint_k_max = 8;                    ///< qp.joint.*: largest number of neighbours
+  std::optional<double> joint_distance;   ///< qp.joint.*: neighbours at distance >= d (default 2R)
+  /// Per-pair shares: each claim that depends on the robot's share w is decided once per distinct w
+  /// here (the pair's other robot then has 1 − w); empty = the parameter set's safety.w.
+  std::vector<double> shares;
   std::function<void(int done, int total)> progress;
   /// When set and true, no further claim is started (the claims under way finish): for a caller that
   /// interrupts the call and discards the incomplete certificate (the Python module's Ctrl-C).
@@ -44,6 +52,7 @@ struct CertifyOptions {
 struct CertificateEntry {
   std::string id;
   int robot = 1;
+  std::optional<double> share;  ///< the robot's share w when --shares set it (else safety.w)
   std::string statement;
   ProofStatus status = ProofStatus::unknown;
   std::string method;
@@ -72,6 +81,7 @@ struct Certificate {
   std::vector<FeasibilityRegion> feasibility;  ///< one per family and robot (when qp.feasible.* requested)
   /// A decaying ISS bound (Ṁ < 0): M(t) = M e^{−λt} and when the inclusion (4.11) first fails along it.
   std::optional<verify::InclusionOverDecay> iss_decay;
+  std::vector<JointFeasibility> joint;         ///< one per family and robot (when qp.joint.* requested)
   double seconds = 0.0;
 
   int count(ProofStatus s) const;

@@ -46,6 +46,7 @@ struct RadialProfileRow {
 struct FeasibilityRegion {
   Family family = Family::cor1;
   int robot = 1;
+  std::optional<double> share;  ///< the robot's share w when the certificate's --shares set it
   /// Largest ‖p̂‖ at which some direction is infeasible (0 if none), and that direction [deg].
   double infeasible_radius_worst = 0.0;
   double worst_direction_deg = 0.0;
@@ -64,11 +65,17 @@ FeasibilityRegion analyze_qp_feasibility(Family family, const ParameterSet& ps, 
 
 /// The claim ∀ p̂ with 2R ≤ ‖p̂‖ ≤ ρ_max: φ(p̂) ≥ 0, by interval branch and bound over [−ρ_max, ρ_max]².
 /// A counterexample is confirmed by evaluating φ in interval arithmetic at the point (a rigorous sign).
-ProverResult prove_qp_feasible(Family family, const ParameterSet& ps, int robot, const ProverOptions& opt = {});
+/// With `r_min`, the claim over r_min ≤ ‖p̂‖ ≤ ρ_max instead (one neighbour at distance ≥ d: joint_feasibility.hpp).
+ProverResult prove_qp_feasible(Family family, const ParameterSet& ps, int robot, const ProverOptions& opt = {},
+                               std::optional<double> r_min = {});
 
 /// The feasibility claim at one estimate, in interval arithmetic at the point (rigorous signs):
 /// `counterexample()` when 2R <= ‖p̂‖ <= ρ_max certainly holds and φ(p̂) < 0 certainly.
-verify::ExactEvaluation check_qp_feasibility_at(Family family, const ParameterSet& ps, int robot, const Vec2& p_hat);
+verify::ExactEvaluation check_qp_feasibility_at(Family family, const ParameterSet& ps, int robot, const Vec2& p_hat,
+                                                std::optional<double> r_min = {});
+
+/// A point interval as its double, else "[lo, hi]": how a sign checked at a point is printed.
+std::string interval_text(const Interval& x);
 
 /// The robot's condition constants as the claims use them.
 ConditionParams<double> family_constants(Family family, const ParameterSet& ps, int robot);
