@@ -296,6 +296,9 @@ TEST(SwarmScenario, BadInputIsRefusedWithTheKey) {
           "finite sensing range");
   refused("robots: [{start: [0, 0, 0]}, {start: [3, 0, 0]}]\nswarm: {layout: circle_swap, count: 8, radius: 3}\n",
           "swarm", "either");
+  refused("swarm: {layout: circle_swap, count: 8, radius: 3}\n"
+          "estimator: {bias: {kind: constant, offset: [0.1, 0.1, 0.1, 0.1]}}\n",
+          "estimator.bias", "more than two robots");
 }
 
 }  // namespace

@@ -249,6 +249,11 @@ void check_two_robot_features(const Field& r, const Scenario& sc) {
     r.child("controller").child("kind").fail("proportional or circle: flocking follows the one other robot");
   if (sc.estimator.kind == EstimatorKind::offset)
     r.child("estimator").child("kind").fail("ekf or twin_ekf: offset replays a two-robot counterexample");
+  // Per-pair lists follow one pair's layout (tags1 × tags2); two robots of the same parity have another.
+  if (sc.estimator.ekf.bias.kind != RangeBias::Kind::none)
+    r.child("estimator").child("bias").fail("no per-pair range bias with more than two robots (it lists one pair's antenna pairs)");
+  if (sc.estimator.ekf.pair_variance.size() > 0)
+    r.child("estimator").fail("no per-pair range variances with more than two robots (they list one pair's antenna pairs)");
 }
 
 Scenario parse_scenario(const YAML::Node& root, const std::string& source, const std::string& params_source,
