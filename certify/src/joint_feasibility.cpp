@@ -42,6 +42,7 @@ bool radial_rhs(Family family) {
     case Family::prop1:
     case Family::prop2:
     case Family::thm5:
+    case Family::thm5_decay:
     case Family::thm6: return true;
     default: return false;
   }

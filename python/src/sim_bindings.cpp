@@ -245,11 +245,11 @@ py::dict replay(const std::string& log_path, const std::string& params, const st
   ro.activation_range = activation_range;
   if (init) ro.init = *init;
   if (py::isinstance<py::bool_>(calibrate_bias)) {
-    ro.calibrate_bias = calibrate_bias.cast<bool>();
+    ro.calibrate_bias = calibrate_bias.cast<bool>() ? BiasCalibration::constant : BiasCalibration::none;
   } else if (!calibrate_bias.is_none()) {
     const auto window = calibrate_bias.cast<std::array<double, 2>>();
     if (!(window[0] < window[1])) throw InputError("calibrate_bias", "", "expected True or (t0, t1) with t0 < t1");
-    ro.calibrate_bias = true;
+    ro.calibrate_bias = BiasCalibration::constant;  // a constant bias per pair, as the CLI's --calibrate-bias
     ro.calib_t0 = window[0];
     ro.calib_t1 = window[1];
   }

@@ -141,7 +141,9 @@ def test_replay_matches_the_command_line(tmp_path, source_dir, cli):
     cli("replay", log, "--gate", 3, "--V", 0.083, "--no-plots", "--quiet", "--out", tmp_path / "rep")
     want = read_json(tmp_path / "rep" / "replay.json")
     rep = got["report"]
-    for key in ("figures", "figure_rows"):
+    # the command line's own: its figures, its options (Python takes them as arguments) and its views
+    # (Python replays robot 1's view, the document's top level)
+    for key in ("figures", "figure_rows", "options", "views"):
         want.pop(key)
     assert rep == want
     steps = got["steps"]

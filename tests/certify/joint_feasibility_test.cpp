@@ -29,6 +29,8 @@ double closed_form_crowding_limit(Family f, const ConditionParams<double>& c) {
     case Family::prop2: return std::sqrt((2 * R + g) * (2 * R + g) + g * c.kb / wa);
     case Family::thm5:
       return std::sqrt(4 * R * R + (2 * c.alpha * c.gamma_h * c.M * c.M + 2 * c.gamma_h * c.M * c.Mdot) / wa);
+    case Family::thm5_decay:  // the corrected condition: half of (4.12)'s margin (docs/theory.md)
+      return std::sqrt(4 * R * R + (c.alpha * c.gamma_h * c.M * c.M + c.gamma_h * c.M * c.Mdot) / wa);
     case Family::thm6: return std::sqrt(4 * R * R + 2 / c.eta * thm6_expected_gamma1(c.m1, c.m2, c) / wa);
     default: return NAN;
   }

@@ -9,6 +9,7 @@
 
 #include "relsafe/sim/input_error.hpp"
 #include "relsafe/core/random.hpp"
+#include "relsafe/sim/estimator_options.hpp"
 #include "relsafe/sim/replay.hpp"
 #include "relsafe/sim/scenario.hpp"
 #include "relsafe/sim/simulator.hpp"
@@ -317,20 +318,32 @@ TEST_F(ReplayTest, StreamedReplayEqualsTheReplayInMemory) {
 namespace relsafe {
 namespace {
 
-TEST(ReplaySettings, EachEstimatorSettingFromTheChoiceElseTheHeaderElseTheThesis) {
+TEST(ReplaySettings, EachEstimatorSettingFromTheChoiceElseTheHeaderElseTheDefault) {
   UwbLogHeader h;
-  h.Q = 0.004;
-  h.V = 0.05;
+  h.has_ekf = true;  // a log filtered with the thesis's form, Q and V given
+  h.ekf.Q = Eigen::Matrix<double, 6, 1>::Constant(0.004);
+  h.ekf.V = 0.05;
   ReplayOptions ro;
-  set_replay_estimator(ro, h, ReplayEstimatorChoice{std::nullopt, 0.2, std::nullopt, 0.5});
+  const std::string source =
+      set_replay_estimator(ro, h, 4, ReplayEstimatorChoice{std::nullopt, 0.2, std::nullopt, 0.5, ""});
+  EXPECT_EQ(ro.ekf.process_noise, ProcessNoise::per_step);
   EXPECT_EQ(ro.ekf.Q, 0.004 * Mat6::Identity());  // the header's
   EXPECT_EQ(ro.ekf.range_variance, 0.2);           // the choice beats the header
-  EXPECT_EQ(ro.P0, 0.1 * Mat3::Identity());         // neither: the thesis's
+  EXPECT_EQ(ro.P0, 0.1 * Mat3::Identity());         // neither: the default
   EXPECT_EQ(ro.ekf.beta, 0.5);
+  EXPECT_NE(source.find("'# ekf:' line"), std::string::npos) << source;
   const nlohmann::json j = replay_estimator_json(ro);
   EXPECT_EQ(j["Q"], 0.004);
   EXPECT_EQ(j["V"], 0.2);
   EXPECT_EQ(j["bias"], "none");
+  // A log without an `# ekf:` line: the recommended continuous-time estimator, the choice on top.
+  ReplayOptions fresh;
+  set_replay_estimator(fresh, UwbLogHeader{}, 4, ReplayEstimatorChoice{std::nullopt, 0.2, std::nullopt, std::nullopt, ""});
+  EXPECT_EQ(fresh.ekf.process_noise, recommended_log_estimator().process_noise);
+  EXPECT_EQ(fresh.ekf.range_variance, 0.2);
+  // A per-step Q does not fit a continuous-time estimator: refused, naming the option.
+  EXPECT_THROW(set_replay_estimator(fresh, UwbLogHeader{}, 4, ReplayEstimatorChoice{0.01, std::nullopt, std::nullopt, std::nullopt, ""}),
+               InputError);
 }
 
 TEST(ReplaySettings, TheParameterFileComesFromTheOptionElseTheLogsParamsLine) {

@@ -30,15 +30,16 @@ namespace relsafe {
 struct StepRecord {
   double t = 0.0;
   std::array<Pose2, 2> pose{};         ///< world poses
-  std::array<RelState, 2> rel_true{};  ///< x_12^1 and x_21^2
-  std::array<RelState, 2> rel_hat{};   ///< each robot's estimate
+  // Eigen vectors are not zeroed by {}: every Eigen member is initialized explicitly (the final step has no input).
+  std::array<RelState, 2> rel_true{RelState::Zero(), RelState::Zero()};  ///< x_12^1 and x_21^2
+  std::array<RelState, 2> rel_hat{RelState::Zero(), RelState::Zero()};   ///< each robot's estimate
   std::array<double, 2> pos_error{};   ///< ‖p − p̂‖ per robot
   std::array<double, 2> nees{};        ///< full-state NEES per robot
   std::array<double, 2> trace_Ppp{};   ///< tr P_pp per robot
   std::array<double, kMaxRanges> ranges1{};  ///< robot 1's measured ranges (layout order)
   int num_ranges = 0;
-  std::array<Vec2, 2> v_ref{};
-  std::array<Vec2, 2> v{};
+  std::array<Vec2, 2> v_ref{Vec2::Zero(), Vec2::Zero()};
+  std::array<Vec2, 2> v{Vec2::Zero(), Vec2::Zero()};
   std::array<double, 2> omega{};      ///< applied yaw rates
   std::array<Twist2, 2> u_meas{};     ///< measured velocities ũ = u + w shared after this step (EKF inputs)
   std::array<double, 2> constraint_value{};  ///< aᵀv − b of each robot's condition at the applied v
