@@ -2,6 +2,7 @@
 # assumption checks and the certificate (JSON + Markdown). See docs/certify.md.
 add_library(relsafe_certify
   src/assumptions.cpp
+  src/attained_margin.cpp
   src/certificate.cpp
   src/exact_multipliers.cpp
   src/feasibility.cpp

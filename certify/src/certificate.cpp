@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "relsafe/certify/assumptions.hpp"
+#include "relsafe/certify/attained_margin.hpp"
 #include "relsafe/certify/exact_multipliers.hpp"
 #include "relsafe/certify/lagrangian.hpp"
 #include "relsafe/core/safety_qp.hpp"
@@ -139,6 +140,26 @@ CertificateEntry decide_pointwise(verify::ClaimId id, const ParameterSet& ps, in
     add_note(fmt::format("exact multipliers {}", exact.stopped_by));
   }
 
+  if (verify::claim_form(id) == verify::ClaimForm::lipschitz_linear || verify::claim_form(id) == verify::ClaimForm::everywhere) {
+    // True with the margin attained (lipschitz.linear at p = q, prop1.everywhere on a curve of tight
+    // positions): the exact attained-margin proof first; branch and bound cannot close such claims.
+    const AttainedMarginCertificate ac = attained_margin_certificate(claim);
+    if (ac.applies) {
+      std::string steps;
+      for (const std::string& s : ac.steps) steps += (steps.empty() ? "" : "; ") + s;
+      e.status = ProofStatus::proved;
+      e.method = fmt::format("attained margin ({}): the claim's formula over exact polynomials (GMP rationals); {}", ac.method, steps);
+      e.margin = 0.0;
+      e.coverage = 1.0;
+      e.stopped_by = "complete";
+      add_note("the margin is attained: no positive margin can be certified");
+      add_note(search_note);
+      e.seconds = since(t0);
+      return e;
+    }
+    if (verify::claim_form(id) == verify::ClaimForm::lipschitz_linear) add_note(fmt::format("attained margin {}", ac.refusal));
+  }
+
   ProverOptions po;
   auto remaining = [&] { return std::max(1e-3, seconds - since(t0)); };
   ProverResult result;
@@ -185,7 +206,7 @@ CertificateEntry decide_pointwise(verify::ClaimId id, const ParameterSet& ps, in
     }
   } else {
     e.method = "interval branch and bound (budget exhausted) and witness search (no violation found)";
-    e.note = fmt::format("stopped by the {}; {:.4f}% of the domain decided", result.stopped_by, 100.0 * result.coverage);
+    add_note(fmt::format("stopped by the {}; {:.4f}% of the domain decided", result.stopped_by, 100.0 * result.coverage));
   }
   add_note(search_note);
   if (found.tightest_gamma_h)

@@ -4,121 +4,12 @@
 
 #include <array>
 #include <chrono>
-#include <cstdint>
-#include <map>
 #include <sstream>
-#include <stdexcept>
 
 #include "relsafe/verify/claim_functions.hpp"
 #include "relsafe/verify/exact_rational.hpp"
 
-namespace relsafe::certify {
-namespace exact_polynomial {
-
-using Q = CGAL::Gmpq;
-constexpr int kVars = 6;
-using Exponents = std::array<std::uint8_t, kVars>;
-
-/// An operation with no exact polynomial result (√, max of non-constants, division by a non-constant).
-struct NotPolynomial : std::domain_error {
-  NotPolynomial() : std::domain_error("not a polynomial operation") {}
-};
-
-/// A polynomial in up to six coordinates with exact rational coefficients: a scalar type the templated
-/// formulas can be evaluated in, exactly and symbolically.
-class Poly {
- public:
-  Poly() = default;
-  Poly(double x) : Poly(verify::exact_rational(x)) {}  // NOLINT: implicit, so that T(2), T(0) work
-  Poly(int x) : Poly(Q(x)) {}                           // NOLINT
-  explicit Poly(const Q& c) {
-    if (c != 0) terms_[Exponents{}] = c;
-  }
-  static Poly variable(int i) {
-    Poly p;
-    Exponents e{};
-    e[static_cast<std::size_t>(i)] = 1;
-    p.terms_[e] = Q(1);
-    return p;
-  }
-  const std::map<Exponents, Q>& terms() const { return terms_; }
-  bool is_constant() const { return terms_.empty() || (terms_.size() == 1 && terms_.begin()->first == Exponents{}); }
-  Q constant() const {
-    const auto it = terms_.find(Exponents{});
-    return it == terms_.end() ? Q(0) : it->second;
-  }
-  Q coefficient(const Exponents& e) const {
-    const auto it = terms_.find(e);
-    return it == terms_.end() ? Q(0) : it->second;
-  }
-
-  Poly operator-() const {
-    Poly p = *this;
-    for (auto& [e, c] : p.terms_) c = -c;
-    return p;
-  }
-  Poly& operator+=(const Poly& o) {
-    for (const auto& [e, c] : o.terms_) add(e, c);
-    return *this;
-  }
-  Poly& operator-=(const Poly& o) {
-    for (const auto& [e, c] : o.terms_) add(e, -c);
-    return *this;
-  }
-  Poly& operator*=(const Poly& o) { return *this = *this * o; }
-  Poly& operator/=(const Poly& o) { return *this = *this / o; }
-  friend Poly operator+(Poly a, const Poly& b) { return a += b; }
-  friend Poly operator-(Poly a, const Poly& b) { return a -= b; }
-  friend Poly operator*(const Poly& a, const Poly& b) {
-    Poly p;
-    for (const auto& [ea, ca] : a.terms_)
-      for (const auto& [eb, cb] : b.terms_) {
-        Exponents e{};
-        for (std::size_t i = 0; i < e.size(); ++i) e[i] = static_cast<std::uint8_t>(ea[i] + eb[i]);
-        p.add(e, ca * cb);
-      }
-    return p;
-  }
-  friend Poly operator/(const Poly& a, const Poly& b) {
-    if (!b.is_constant() || b.constant() == 0) throw NotPolynomial();
-    return a * Poly(Q(1) / b.constant());
-  }
-  // Order is decided for constants only (the formulas compare only in `max` and the circle chart).
-  friend bool operator<(const Poly& a, const Poly& b) {
-    if (!a.is_constant() || !b.is_constant()) throw NotPolynomial();
-    return a.constant() < b.constant();
-  }
-  friend bool operator>(const Poly& a, const Poly& b) { return b < a; }
-  friend bool operator<=(const Poly& a, const Poly& b) { return !(b < a); }
-  friend bool operator>=(const Poly& a, const Poly& b) { return !(a < b); }
-
- private:
-  void add(const Exponents& e, const Q& c) {
-    if (c == 0) return;
-    Q& t = terms_[e];
-    t += c;
-    if (t == 0) terms_.erase(e);
-  }
-  std::map<Exponents, Q> terms_;
-};
-
-}  // namespace exact_polynomial
-}  // namespace relsafe::certify
-
-namespace relsafe {
-template <>
-struct ScalarOps<certify::exact_polynomial::Poly> {
-  using Poly = certify::exact_polynomial::Poly;
-  static Poly sqrt(const Poly&) { throw certify::exact_polynomial::NotPolynomial(); }
-  static Poly max(const Poly& a, const Poly& b) { return a < b ? b : a; }
-};
-}  // namespace relsafe
-
-namespace Eigen {
-template <>
-struct NumTraits<relsafe::certify::exact_polynomial::Poly>
-    : relsafe::DoubleBasedNumTraits<relsafe::certify::exact_polynomial::Poly, 10, 100> {};
-}  // namespace Eigen
+#include "exact_polynomial.hpp"
 
 namespace relsafe::certify {
 

@@ -2,6 +2,7 @@
 # the certificate.
 relsafe_add_test(NAME certify_unit_tests LABELS unit LIBS relsafe::certify CGAL::CGAL_Core SOURCES
   assumptions_test.cpp
+  attained_margin_test.cpp
   certificate_test.cpp
   exact_multipliers_test.cpp
   family_conformance_test.cpp

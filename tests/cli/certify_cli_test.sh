@@ -43,9 +43,9 @@ check "cor1.boundary falsified" test "$(status_of "$work/ex1.json" cor1.boundary
 check "witness recorded" contains "$work/ex1.json" '"p_hat": "('
 
 # 3. Budget too small for a proof -> unknown -> exit 3, coverage below 100 %.
-"$bin" certify "$t44" --claims prop1.everywhere --max-boxes 1000 --search-budget 500 --json "$work/unk.json" -q
+"$bin" certify "$t44" --claims prop2.everywhere --max-boxes 1000 --search-budget 500 --json "$work/unk.json" -q
 check "unknown: exit 3" test $? -eq 3
-check "unknown status" test "$(status_of "$work/unk.json" prop1.everywhere)" = unknown
+check "unknown status" test "$(status_of "$work/unk.json" prop2.everywhere)" = unknown
 check "coverage reported" "$py" -c "import json,sys; c=json.load(open('$work/unk.json'))['claims'][0]; sys.exit(0 if 0 <= c['coverage'] < 1 else 1)"
 
 # 4. Default output directory: certificate.json, report.md and the figure, atomically.
