@@ -4,7 +4,6 @@
 
 #include <array>
 #include <chrono>
-#include <sstream>
 
 #include "relsafe/verify/claim_functions.hpp"
 #include "relsafe/verify/exact_rational.hpp"
@@ -15,20 +14,7 @@ namespace relsafe::certify {
 
 namespace {
 
-using exact_polynomial::Exponents;
-using exact_polynomial::Poly;
-using exact_polynomial::Q;
-using exact_polynomial::RulesScope;
-using exact_polynomial::SymbolRules;
-using exact_polynomial::UndecidedMax;
-constexpr int kVars = exact_polynomial::kVars;
-
-std::string text(const Q& q) {
-  std::ostringstream os;
-  os << q.numerator();
-  if (q.denominator() != 1) os << "/" << q.denominator();
-  return os.str();
-}
+using namespace exact_polynomial;  // Poly, Q, the symbol rules, text
 
 int degree(const Exponents& e) {
   int d = 0;
@@ -286,18 +272,8 @@ AttainedMarginCertificate attained_margin_certificate(const verify::Claim& claim
 
 ProverResult prove_attained_margin(const verify::Claim& claim) {
   const auto t0 = std::chrono::steady_clock::now();
-  ProverResult r;
   const AttainedMarginCertificate cert = attained_margin_certificate(claim);
-  if (cert.applies) {
-    r.status = ProofStatus::proved;
-    r.coverage = 1.0;
-    r.stopped_by = "complete";
-    r.certified_margin = 0.0;
-  } else {
-    r.stopped_by = cert.refusal;
-  }
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return r;
+  return exact_polynomial::exact_proof_result(cert.applies ? std::optional<double>(0.0) : std::nullopt, cert.refusal, t0);
 }
 
 }  // namespace relsafe::certify

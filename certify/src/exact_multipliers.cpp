@@ -4,7 +4,6 @@
 
 #include <array>
 #include <chrono>
-#include <sstream>
 
 #include "relsafe/verify/claim_functions.hpp"
 #include "relsafe/verify/exact_rational.hpp"
@@ -18,13 +17,7 @@ namespace {
 using exact_polynomial::Exponents;
 using exact_polynomial::Poly;
 using exact_polynomial::Q;
-
-std::string text(const Q& q) {
-  std::ostringstream os;
-  os << q.numerator();
-  if (q.denominator() != 1) os << "/" << q.denominator();
-  return os.str();
-}
+using exact_polynomial::text;
 
 /// Total degree of e in the coordinates 2.. (the claim's input coordinates follow the position's two).
 int input_degree(const Exponents& e, int first_input) {
@@ -109,19 +102,11 @@ ExactMultiplierCertificate exact_multiplier_certificate(const verify::Claim& cla
 
 ProverResult prove_by_exact_multipliers(const verify::Claim& claim) {
   const auto t0 = std::chrono::steady_clock::now();
-  ProverResult r;
   const ExactMultiplierCertificate cert = exact_multiplier_certificate(claim);
-  if (cert.applies) {
-    r.status = ProofStatus::proved;
-    r.coverage = 1.0;
-    r.stopped_by = "complete";
-    // −max rounded down: a sound lower bound on the margin
-    r.certified_margin = -CGAL::to_interval(Q(cert.remainder_max)).second + 0.0;
-  } else {
-    r.stopped_by = cert.refusal;
-  }
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return r;
+  // −max rounded down: a sound lower bound on the margin
+  return exact_polynomial::exact_proof_result(
+      cert.applies ? std::optional<double>(-CGAL::to_interval(Q(cert.remainder_max)).second + 0.0) : std::nullopt,
+      cert.refusal, t0);
 }
 
 }  // namespace relsafe::certify

@@ -7,15 +7,19 @@
 /// rational perfect square; max(a, b) is decided when a − b is a constant or is declared of one sign on
 /// the case being proved (up to a rational factor). Anything else throws NotPolynomial (or UndecidedMax, which names the branch).
 #include <array>
+#include <chrono>
 #include <cstdint>
 #include <map>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
+#include <string>
 #include <utility>
 #include <vector>
 
 #include <CGAL/Gmpq.h>
 
+#include "relsafe/certify/prover.hpp"
 #include "relsafe/core/scalar.hpp"
 #include "relsafe/verify/exact_rational.hpp"
 
@@ -174,6 +178,31 @@ inline std::optional<Q> exact_root(const Q& q) {
   mpz_sqrt(rn.mpz(), num.mpz());
   mpz_sqrt(rd.mpz(), den.mpz());
   return Q(rn, rd);
+}
+
+/// q as "n" or "n/d".
+inline std::string text(const Q& q) {
+  std::ostringstream os;
+  os << q.numerator();
+  if (q.denominator() != 1) os << "/" << q.denominator();
+  return os.str();
+}
+
+/// The result of an exact proof started at t0: proved with `margin` (coverage 1, "complete") when it
+/// is set, else unknown with the refusal in stopped_by.
+inline ProverResult exact_proof_result(const std::optional<double>& margin, const std::string& refusal,
+                                       std::chrono::steady_clock::time_point t0) {
+  ProverResult r;
+  if (margin) {
+    r.status = ProofStatus::proved;
+    r.coverage = 1.0;
+    r.stopped_by = "complete";
+    r.certified_margin = margin;
+  } else {
+    r.stopped_by = refusal;
+  }
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
 }
 
 }  // namespace exact_polynomial
