@@ -44,13 +44,7 @@ struct ConsistencyOptions {
 struct VariantConsistency {
   std::string name;
   Scenario scenario;
-  CampaignResult before;
-  bool calibrated = false;
-  std::uint64_t calibration_seed = 0;
-  int calibration_runs = 0;
-  MomentSums calibration_sums{};
-  double kappa = 1.0;
-  CampaignResult after;
+  CalibratedCampaign campaign;
 };
 
 double rate(int k, int n) { return n > 0 ? static_cast<double>(k) / n : 0.0; }
@@ -67,28 +61,41 @@ nlohmann::json outcome_json(const CampaignSummary& t) {
           {"violation", violation_json(t)}};
 }
 
-CampaignResult campaign(const Scenario& sc, int runs, std::uint64_t seed, int threads, const std::string& label,
-                        bool progress) {
-  ProgressBar bar(label, progress);
-  CampaignOptions co;
-  co.runs = runs;
-  co.seed = seed;
-  co.threads = threads;
-  co.progress = [&bar](int done, int total) { bar.update(done, total); };
-  CampaignResult r = run_campaign(sc, co);
-  bar.finish();
-  return r;
-}
+/// One progress bar per stage of the calibrated campaign.
+class StageBars {
+ public:
+  StageBars(std::string name, bool enabled) : name_(std::move(name)), enabled_(enabled) {}
+  ~StageBars() { finish(); }
+  void update(CampaignStage stage, int done, int total) {
+    if (!bar_ || stage != stage_) {
+      finish();
+      stage_ = stage;
+      static constexpr const char* kSuffix[] = {"", " (cal)", " (after)"};
+      bar_.emplace(name_ + kSuffix[static_cast<int>(stage)], enabled_);
+    }
+    bar_->update(done, total);
+  }
+  void finish() {
+    if (bar_) bar_->finish();
+    bar_.reset();
+  }
+
+ private:
+  std::string name_;
+  bool enabled_;
+  CampaignStage stage_ = CampaignStage::evaluation;
+  std::optional<ProgressBar> bar_;
+};
 
 std::string nees_csv(const VariantConsistency& v) {
   std::string out = "t,anees,band_lo,band_hi";
-  if (v.calibrated) out += ",anees_calibrated";
+  if (v.campaign.calibrated) out += ",anees_calibrated";
   out += "\n";
   const double Ts = v.scenario.estimator.Ts;
-  for (std::size_t k = 0; k < v.before.anees.size(); ++k) {
-    out += fmt::format("{:.9g},{:.9g},{:.9g},{:.9g}", static_cast<double>(k) * Ts, v.before.anees[k],
-                       v.before.totals.nees.band_lo, v.before.totals.nees.band_hi);
-    if (v.calibrated) out += fmt::format(",{:.9g}", k < v.after.anees.size() ? v.after.anees[k] : 0.0);
+  for (std::size_t k = 0; k < v.campaign.before.anees.size(); ++k) {
+    out += fmt::format("{:.9g},{:.9g},{:.9g},{:.9g}", static_cast<double>(k) * Ts, v.campaign.before.anees[k],
+                       v.campaign.before.totals.nees.band_lo, v.campaign.before.totals.nees.band_hi);
+    if (v.campaign.calibrated) out += fmt::format(",{:.9g}", k < v.campaign.after.anees.size() ? v.campaign.after.anees[k] : 0.0);
     out += "\n";
   }
   return out;
@@ -100,12 +107,12 @@ std::vector<std::string> write_consistency_figures(const fs::path& dir, const st
   const char* colors[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"};
   {
     std::ostringstream g;
-    const NeesConsistency& n0 = vs.front().before.totals.nees;
+    const NeesConsistency& n0 = vs.front().campaign.before.totals.nees;
     g << "set logscale y\nset xlabel 't [s]'\nset ylabel 'ANEES (mean NEES over runs and robots)'\n";
     g << "set key top right\nset format y '10^{%L}'\n";
     g << fmt::format("set title {} noenhanced\n",
                      gp_quote(fmt::format("{}: NEES over {} runs x 2 robots; 95% χ² band [{:.2f}, {:.2f}] shaded",
-                                          vs.front().scenario.name, vs.front().before.totals.runs, n0.band_lo,
+                                          vs.front().scenario.name, vs.front().campaign.before.totals.runs, n0.band_lo,
                                           n0.band_hi)));
     g << fmt::format("set object 1 rect from graph 0, first {:g} to graph 1, first {:g} fc rgb '#999999' "
                      "fs transparent solid 0.35 noborder behind\n",
@@ -121,8 +128,8 @@ std::vector<std::string> write_consistency_figures(const fs::path& dir, const st
     // Achieved vs nominal violation rates (before / after calibration).
     std::string csv = "variant,nominal,c1,true,c1_calibrated,true_calibrated\n";
     for (const auto& v : vs) {
-      const CampaignSummary& b = v.before.totals;
-      const CampaignSummary& a = v.calibrated ? v.after.totals : v.before.totals;
+      const CampaignSummary& b = v.campaign.before.totals;
+      const CampaignSummary& a = v.campaign.calibrated ? v.campaign.after.totals : v.campaign.before.totals;
       csv += fmt::format("{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n", v.name, b.nominal_violation_rate,
                          rate(b.c1_violation_steps, b.checked_steps), rate(b.true_violation_steps, b.checked_steps),
                          rate(a.c1_violation_steps, a.checked_steps), rate(a.true_violation_steps, a.checked_steps));
@@ -137,7 +144,7 @@ std::vector<std::string> write_consistency_figures(const fs::path& dir, const st
     g << "plot 'violation_rates.csv' skip 1 using 2:xtic(1) title 'nominal eta/2' lc rgb '#444444', "
          "'' skip 1 using 3 title 'C1bar' lc rgb '#d62728', '' skip 1 using 4 title 'true' lc rgb '#ff7f0e'";
     bool any_cal = false;
-    for (const auto& v : vs) any_cal |= v.calibrated;
+    for (const auto& v : vs) any_cal |= v.campaign.calibrated;
     if (any_cal)
       g << ", '' skip 1 using 5 title 'C1bar, calibrated' lc rgb '#1f77b4', "
            "'' skip 1 using 6 title 'true, calibrated' lc rgb '#2ca02c'";
@@ -179,18 +186,16 @@ int run_consistency(const ConsistencyOptions& opt) {
     VariantConsistency v;
     v.name = variant_name(sc);
     v.scenario = sc;
-    v.before = campaign(sc, sc.runs, sc.seed, opt.threads, v.name, progress);
-    if (opt.calibrate) {
-      v.calibrated = true;
-      v.calibration_seed = cal_seed;
-      v.calibration_runs = opt.calibration_runs ? *opt.calibration_runs : sc.runs;
-      const CampaignResult cal = campaign(sc, v.calibration_runs, cal_seed, opt.threads, v.name + " (cal)", progress);
-      v.calibration_sums = cal.totals.moments;
-      v.kappa = calibrated_moment_inflation(cal.totals.moments);
-      Scenario calibrated = sc;
-      calibrated.filter.moment_inflation = v.kappa;
-      v.after = campaign(calibrated, sc.runs, sc.seed, opt.threads, v.name + " (after)", progress);
-    }
+    CampaignOptions eval;
+    eval.runs = sc.runs;
+    eval.seed = sc.seed;
+    eval.threads = opt.threads;
+    std::optional<CalibrationCampaign> cal;
+    if (opt.calibrate) cal = CalibrationCampaign{opt.calibration_runs ? *opt.calibration_runs : sc.runs, cal_seed};
+    StageBars bars(v.name, progress);
+    v.campaign = run_calibrated_campaign(sc, eval, cal,
+                                         [&bars](CampaignStage st, int done, int total) { bars.update(st, done, total); });
+    bars.finish();
     fs::create_directories(out.path() / v.name);
     write_file_atomic(out.path() / v.name / "nees.csv", nees_csv(v));
     results.push_back(std::move(v));
@@ -225,19 +230,19 @@ int run_consistency(const ConsistencyOptions& opt) {
                          {"filter", family_name(v.scenario.filter.family)},
                          {"moment_inflation", v.scenario.filter.moment_inflation},
                          {"eta", v.scenario.params.eta},
-                         {"evaluation", outcome_json(v.before.totals)}};
-    if (v.calibrated) {
-      jv["calibration"] = {{"seed", v.calibration_seed},
-                           {"runs", v.calibration_runs},
-                           {"active_robot_steps", v.calibration_sums.n},
-                           {"sum_walpha_trP", v.calibration_sums.A},
-                           {"sum_kb_4Rwalpha_sqrt_trP", v.calibration_sums.B},
-                           {"sum_Gamma1", v.calibration_sums.C},
-                           {"moment_inflation", v.kappa},
+                         {"evaluation", outcome_json(v.campaign.before.totals)}};
+    if (v.campaign.calibrated) {
+      jv["calibration"] = {{"seed", v.campaign.calibration.seed},
+                           {"runs", v.campaign.calibration.runs},
+                           {"active_robot_steps", v.campaign.calibration_sums.n},
+                           {"sum_walpha_trP", v.campaign.calibration_sums.A},
+                           {"sum_kb_4Rwalpha_sqrt_trP", v.campaign.calibration_sums.B},
+                           {"sum_Gamma1", v.campaign.calibration_sums.C},
+                           {"moment_inflation", v.campaign.kappa},
                            {"applies", v.scenario.filter.family == Family::thm6
                                            ? "filter.family thm6: the PrCBF moments"
                                            : "only filter.family thm6 uses the moments; the evaluation is unchanged"}};
-      jv["calibrated_evaluation"] = outcome_json(v.after.totals);
+      jv["calibrated_evaluation"] = outcome_json(v.campaign.after.totals);
     }
     vars.push_back(jv);
   }
@@ -251,7 +256,7 @@ int run_consistency(const ConsistencyOptions& opt) {
     fmt::print("{:<14} {:>9} {:>9} {:>9} {:>8} {:>11} {:>9} {:>9} {:>8} {:>10}\n", "variant", "estimator", "ANEES",
                "median", "in band", "wrong basin", "C1bar", "true", "nominal", "collisions");
     for (const auto& v : results) {
-      const CampaignSummary& t = v.before.totals;
+      const CampaignSummary& t = v.campaign.before.totals;
       fmt::print("{:<14} {:>9} {:>9.1f} {:>9.2f} {:>8.2f} {:>11} {:>9.4f} {:>9.4f} {:>8.3f} {:>10}\n", v.name,
                  estimator_kind_name(v.scenario.estimator.kind), t.nees.mean, t.nees.median, t.nees.fraction_in_band,
                  t.wrong_basin_steps, rate(t.c1_violation_steps, t.checked_steps),
@@ -259,15 +264,15 @@ int run_consistency(const ConsistencyOptions& opt) {
                  fmt::format("{}/{}", t.runs_with_collision, t.runs));
     }
     fmt::print("NEES band (95%): [{:.2f}, {:.2f}] per step; 'in band': fraction of steps inside it.\n",
-               results.front().before.totals.nees.band_lo, results.front().before.totals.nees.band_hi);
+               results.front().campaign.before.totals.nees.band_lo, results.front().campaign.before.totals.nees.band_hi);
     if (opt.calibrate) {
       fmt::print("\ncalibration: seed {}, kappa from the calibration campaign, evaluated at seed {}\n", cal_seed,
                  eval_seed);
       fmt::print("{:<14} {:>9} {:>12} {:>12} {:>11} {:>11} {:>10}\n", "variant", "kappa", "C1bar before",
                  "C1bar after", "true after", "infeasible", "collisions");
       for (const auto& v : results) {
-        const CampaignSummary &b = v.before.totals, &a = v.after.totals;
-        fmt::print("{:<14} {:>9.2f} {:>12.4f} {:>12.4f} {:>11.4f} {:>11} {:>10}\n", v.name, v.kappa,
+        const CampaignSummary &b = v.campaign.before.totals, &a = v.campaign.after.totals;
+        fmt::print("{:<14} {:>9.2f} {:>12.4f} {:>12.4f} {:>11.4f} {:>11} {:>10}\n", v.name, v.campaign.kappa,
                    rate(b.c1_violation_steps, b.checked_steps), rate(a.c1_violation_steps, a.checked_steps),
                    rate(a.true_violation_steps, a.checked_steps),
                    fmt::format("{}->{}", b.infeasible_steps, a.infeasible_steps),

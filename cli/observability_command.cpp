@@ -228,21 +228,11 @@ int run_observability(const ObservabilityOptions& opt) {
   }
 
   nlohmann::json slices = nlohmann::json::array();
-  const std::size_t per_slice = static_cast<std::size_t>(grid.x.n) * static_cast<std::size_t>(grid.y.n);
   for (int s = 0; s < grid.psi_deg.n; ++s) {
-    double lmin = std::numeric_limits<double>::infinity();
-    std::size_t deficient = 0;
-    for (std::size_t c = 0; c < per_slice; ++c) {
-      const std::size_t k = static_cast<std::size_t>(s) * per_slice + c;
-      const RelState x = map.pose(k);
-      const double r = x.head<2>().norm();
-      if (r < two_R || r > ps.rho_max) continue;
-      lmin = std::min(lmin, map.lambda1[k]);
-      deficient += map.rank[k] < 3 ? 1 : 0;
-    }
+    const verify::MapStatistics slice = verify::map_statistics(map, two_R, ps.rho_max, s);
     slices.push_back({{"psi_deg", grid.psi_deg.at(s)},
-                      {"min_lambda1", json_number(lmin)},
-                      {"rank_deficient", deficient},
+                      {"min_lambda1", json_number(slice.min_lambda1)},
+                      {"rank_deficient", slice.rank_deficient},
                       {"figure", opt.plots ? slice_figure_name(grid.psi_deg.at(s)) + ".png" : ""}});
   }
 

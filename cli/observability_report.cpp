@@ -328,30 +328,6 @@ double gramian_threshold(const Scenario& sc, int robot, const GramianReportOptio
   return opt.poor_threshold >= 0.0 ? opt.poor_threshold : verify::default_poor_threshold(sc.params.gamma[static_cast<std::size_t>(robot)]);
 }
 
-std::array<std::vector<verify::GramianSample>, 2> run_gramians(const Scenario& sc, std::span<const StepRecord> steps,
-                                                               const GramianReportOptions& opt) {
-  std::array<std::vector<verify::GramianSample>, 2> out;
-  if (opt.window < 1 || steps.empty()) return out;
-  const double var = verify::range_variance(sc.params.range_noise).value;
-  verify::GramianOptions go;
-  go.window = opt.window;
-  go.Ts = sc.estimator.Ts;
-  go.t0 = steps.front().t;
-  for (int i = 0; i < 2; ++i) {
-    std::vector<verify::TrajectoryStep> traj;
-    traj.reserve(steps.size());
-    for (const StepRecord& r : steps) {
-      verify::TrajectoryStep st;
-      st.x = r.rel_true[static_cast<std::size_t>(i)];
-      st.u_self = Twist2{r.v[static_cast<std::size_t>(i)], r.omega[static_cast<std::size_t>(i)]};
-      st.u_other = Twist2{r.v[static_cast<std::size_t>(1 - i)], r.omega[static_cast<std::size_t>(1 - i)]};
-      traj.push_back(st);
-    }
-    out[static_cast<std::size_t>(i)] = verify::sliding_observability_gramian(traj, sc.params.layout_for(i), var, go);
-  }
-  return out;
-}
-
 nlohmann::json write_run_gramian(const fs::path& dir, const std::string& dir_name, const Scenario& sc, int k,
                                  std::span<const StepRecord> steps, const GramianReportOptions& opt,
                                  RunFigureFacts* run0) {
@@ -359,7 +335,7 @@ nlohmann::json write_run_gramian(const fs::path& dir, const std::string& dir_nam
   go.window = opt.window;
   go.Ts = sc.estimator.Ts;
   {
-    const auto g = run_gramians(sc, steps, opt);
+    const auto g = verify::simulated_run_gramians(sc, steps, go);
     std::string csv =
         "t,k,x1,y1,x2,y2,gram_lmin1,gram_cond1,gram_rank1,snap_lmin1,snap_rank1,poor1,"
         "gram_lmin2,gram_cond2,gram_rank2,snap_lmin2,snap_rank2,poor2\n";
@@ -392,32 +368,22 @@ nlohmann::json write_run_gramian(const fs::path& dir, const std::string& dir_nam
     nlohmann::json robots = nlohmann::json::array();
     for (int i = 0; i < 2; ++i) {
       const auto& samples = g[static_cast<std::size_t>(i)];
-      const auto poor = verify::poor_windows(samples, thr[static_cast<std::size_t>(i)], go);
+      const verify::GramianRunSummary st =
+          verify::summarize_gramian_run(samples, thr[static_cast<std::size_t>(i)], sc.filter.activation_range, go);
       nlohmann::json pw = nlohmann::json::array();
-      for (const auto& w : poor)
+      for (const auto& w : st.poor)
         pw.push_back({{"from", w.t_from}, {"to", w.t_to}, {"windows", w.samples}, {"min_lambda_min", w.min_lambda},
                       {"at", w.t_min}, {"min_distance", w.min_distance},
                       {"near", w.min_distance < sc.filter.activation_range}});
-      double lmin = std::numeric_limits<double>::infinity();
-      int restored = 0, snapshot_deficient = 0, poor_near = 0;
-      for (const auto& s : samples) {
-        poor_near += (s.gramian.lambda_min() < thr[static_cast<std::size_t>(i)] &&
-                      s.min_distance < sc.filter.activation_range) ? 1 : 0;
-        lmin = std::min(lmin, s.gramian.lambda_min());
-        snapshot_deficient += s.snapshot_rank < 3 ? 1 : 0;
-        restored += (s.snapshot_rank < 3 && s.gramian_rank == 3) ? 1 : 0;
-      }
       robots.push_back({{"robot", i + 1},
-                        {"poor_threshold", thr[static_cast<std::size_t>(i)]},
-                        {"windows", samples.size()},
-                        {"poor_windows", samples.empty() ? 0 : static_cast<int>(std::count_if(samples.begin(), samples.end(), [&](const verify::GramianSample& s) {
-                                                              return s.gramian.lambda_min() < thr[static_cast<std::size_t>(i)];
-                                                            }))},
-                        {"poor_windows_near", poor_near},
+                        {"poor_threshold", st.threshold},
+                        {"windows", st.windows},
+                        {"poor_windows", st.poor_windows},
+                        {"poor_windows_near", st.poor_windows_near},
                         {"activation_range", sc.filter.activation_range},
-                        {"min_lambda_min", json_number(lmin)},
-                        {"snapshot_rank_deficient_steps", snapshot_deficient},
-                        {"restored_by_motion_steps", restored},
+                        {"min_lambda_min", json_number(st.min_lambda_min)},
+                        {"snapshot_rank_deficient_steps", st.snapshot_rank_deficient_steps},
+                        {"restored_by_motion_steps", st.restored_by_motion_steps},
                         {"poor", pw}});
     }
     return {{"window_steps", opt.window},

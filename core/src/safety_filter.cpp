@@ -24,6 +24,7 @@ FilterOutput filter_velocity(const FilterConfig& cfg, const Vec2& v_ref, const V
 NeighbourFilterOutput filter_velocity_neighbours(const FilterConfig& cfg, const Vec2& v_ref,
                                                  std::span<const NeighbourEstimate> neighbours,
                                                  std::span<HalfPlane<double>> halfplanes) {
+  RELSAFE_ASSERT(halfplanes.empty() || halfplanes.size() >= neighbours.size());
   NeighbourFilterOutput out;
   const bool keep_all = !halfplanes.empty();
   std::array<HalfPlane<double>, kMaxQpHalfPlanes> enforced;  // filled up to out.enforced

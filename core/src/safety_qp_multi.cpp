@@ -199,6 +199,7 @@ std::string_view qp_status_name(QpStatus s) {
 
 MultiQpResult solve_box_halfplanes_qp(const Eigen::Vector2d& v_ref, std::span<const HalfPlane<double>> planes,
                                       const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
+  RELSAFE_ASSERT((lo.array() <= hi.array()).all());  // a box (NaN bounds fail too)
   MultiQpResult r;
   r.v = v_ref.cwiseMax(lo).cwiseMin(hi);
   const int k = static_cast<int>(planes.size());

@@ -5,6 +5,7 @@
 find_package(NLopt REQUIRED)  # general NLP solver: the oracle for the exact safety QPs
 relsafe_add_test(NAME core_unit_tests LABELS unit LIBS relsafe::core NLopt::nlopt SOURCES
   conditions_test.cpp
+  contracts_test.cpp
   ekf_options_test.cpp
   ekf_test.cpp
   generators_test.cpp

@@ -2,6 +2,7 @@
 // against a general NLP solver (NLopt SLSQP), its KKT conditions, and the least-violation answer when the box
 // misses the half-plane (against the 2^N box corners).
 #include "relsafe/core/safety_qp.hpp"
+#include "relsafe/core/safety_filter.hpp"
 
 #include <gtest/gtest.h>
 #include <nlopt.hpp>
@@ -173,6 +174,21 @@ RC_GTEST_PROP(SafetyQp, ActiveConstraintFeasibleInstances, ()) {
   RELSAFE_RC_CHECK(satisfies_kkt<2>(q.v_ref, q.a, q.b, q.lo, q.hi, r.v, r.lambda, 1e-9));
   RC_ASSERT(std::abs(r.violation) < 1e-9);  // active: on the line
   check_against_oracle<2>(q);
+}
+
+// The QP's feasibility test is the core's one definition of feasibility, φ = b − min_{U_ad} aᵀv ≥ 0
+// (halfplane_feasibility_margin, which certify proves over the domain): they agree on every instance, and the
+// least violation of an infeasible QP is −φ, also on instances placed exactly on the boundary φ = 0.
+RC_GTEST_PROP(SafetyQp, FeasibilityIsTheMarginOfTheCoreDefinition, ()) {
+  Instance<2> q = random_instance<2>();
+  const VelocityBox box{q.lo, q.hi};
+  if (*gen::uniform_index(4) == 0) q.b = -halfplane_feasibility_margin(HalfPlane<double>{q.a, 0.0}, box);  // φ = 0
+  const HalfPlane<double> hq{q.a, q.b};
+  const double phi = halfplane_feasibility_margin(hq, box);
+  const QpResult<2> r = solve_box_halfplane_qp<2>(q.v_ref, q.a, q.b, q.lo, q.hi);
+  RC_TAG(phi == 0.0 ? "on the boundary" : (phi > 0.0 ? "feasible" : "infeasible"));
+  RC_ASSERT(r.feasible == (phi >= 0.0));
+  if (!r.feasible) RC_ASSERT(r.violation == -phi);
 }
 
 // --------------------------------------------------------------------------- named cases -------------------------

@@ -165,24 +165,42 @@ TEST(TwinScenario, ThesisTunedEkfIsOverconfidentMatchedOneIsNearConsistent) {
 }
 
 // Theorem 6 moments: the calibrated inflation κ makes the believed ΣΓ₁ equal the actual one, and
-// evaluating with it (another seed) lowers the rate of the event C̄₁ of the proof.
+// evaluating with it (another seed) lowers the rate of the event C̄₁ of the proof. The workflow is the
+// library's run_calibrated_campaign (what `relsafe consistency --calibrate` runs).
 TEST(TwinScenario, MomentCalibrationMatchesTheBelievedGammaToTheActual) {
   Scenario sc = variant("scenarios/s52_twin_vs_ekf.yaml", "ekf");
-  const testing::CollectedCampaign cal = campaign(sc, 16, 5201);
-  const MomentSums& m = cal.totals.moments;
+  CampaignOptions eval;
+  eval.runs = 16;
+  eval.seed = 5202;
+  int calls = 0;
+  const CalibratedCampaign r = run_calibrated_campaign(sc, eval, CalibrationCampaign{16, 5201},
+                                                       [&calls](CampaignStage, int, int) { ++calls; });
+  EXPECT_EQ(calls, 3 * 16);
+  ASSERT_TRUE(r.calibrated);
+  const MomentSums& m = r.calibration_sums;
   ASSERT_GT(m.n, 100);
   const double kappa = calibrated_moment_inflation(m);
+  EXPECT_EQ(r.kappa, kappa);
   EXPECT_GT(kappa, 2.0) << "the thesis-tuned EKF understates its error";
   const double s = std::sqrt(kappa);
   EXPECT_NEAR(m.A * kappa + m.B * s, m.C, 1e-9 * m.C);
-  const testing::CollectedCampaign before = campaign(sc, 16, 5202);
-  sc.filter.moment_inflation = kappa;
-  const testing::CollectedCampaign after = campaign(sc, 16, 5202);
-  const double rb = static_cast<double>(before.totals.c1_violation_steps) / before.totals.checked_steps;
-  const double ra = static_cast<double>(after.totals.c1_violation_steps) / std::max(1, after.totals.checked_steps);
-  EXPECT_GT(rb, before.totals.nominal_violation_rate) << "uncalibrated: C̄₁ more frequent than η/2";
+  EXPECT_EQ(m.n, campaign(sc, 16, 5201).totals.moments.n) << "the calibration campaign has its own seed";
+  // The calibrated evaluation is the evaluation campaign with moment_inflation = κ.
+  Scenario calibrated = sc;
+  calibrated.filter.moment_inflation = kappa;
+  const testing::CollectedCampaign after = campaign(calibrated, 16, 5202);
+  EXPECT_EQ(after.anees, r.after.anees);
+  EXPECT_EQ(after.totals.c1_violation_steps, r.after.totals.c1_violation_steps);
+  const CampaignSummary &b = r.before.totals, &a = r.after.totals;
+  const double rb = static_cast<double>(b.c1_violation_steps) / b.checked_steps;
+  const double ra = static_cast<double>(a.c1_violation_steps) / std::max(1, a.checked_steps);
+  EXPECT_GT(rb, b.nominal_violation_rate) << "uncalibrated: C̄₁ more frequent than η/2";
   EXPECT_LT(ra, rb);
   EXPECT_EQ(calibrated_moment_inflation(MomentSums{}), 1.0);
+  CampaignOptions two = eval;
+  two.runs = 2;
+  EXPECT_FALSE(run_calibrated_campaign(sc, two, std::nullopt).calibrated);
+  EXPECT_THROW(run_calibrated_campaign(sc, eval, CalibrationCampaign{2, 5202}), std::invalid_argument);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <Eigen/SVD>
 #include <cmath>
 #include <cstdio>
+#include <algorithm>
 #include <limits>
 #include <numbers>
 #include <random>
@@ -490,6 +491,19 @@ TEST(ObservabilityMap, WorstOverHeadingAndStatistics) {
   EXPECT_EQ(st.min_lambda1, 0.0);
   EXPECT_GT(st.all_collinear, 0u);
   EXPECT_EQ(st.rank_deficient, st.all_collinear);
+  // Per heading slice: the slices partition the cells, and the worst slice attains the map's minimum.
+  std::size_t cells = 0, deficient = 0;
+  double lmin = std::numeric_limits<double>::infinity();
+  for (int s = 0; s < m.grid.psi_deg.n; ++s) {
+    const MapStatistics sl = map_statistics(m, 1.0, 3.0, s);
+    cells += sl.cells;
+    deficient += sl.rank_deficient;
+    lmin = std::min(lmin, sl.min_lambda1);
+    EXPECT_EQ(sl.argmin / (61u * 61u), static_cast<std::size_t>(s));
+  }
+  EXPECT_EQ(cells, st.cells);
+  EXPECT_EQ(deficient, st.rank_deficient);
+  EXPECT_EQ(lmin, st.min_lambda1);
 }
 
 TEST(ObservabilityMap, SingleTagRobotNeverHasFullRank) {
@@ -608,6 +622,25 @@ TEST(Gramian, SlidingWindowsAndPoorRuns) {
   EXPECT_DOUBLE_EQ(poor.front().t_from, 0.0);
   EXPECT_EQ(poor.front().min_lambda, 0.0);
   EXPECT_TRUE(poor_windows(samples, -1.0, go).empty());
+
+  // The run summary counts what the samples say; "near" is the distance of the window's closest step.
+  const GramianRunSummary all_near = summarize_gramian_run(samples, 1.0, 100.0, go);
+  EXPECT_EQ(all_near.windows, samples.size());
+  int poor_count = 0, deficient = 0, restored = 0;
+  for (const auto& smp : samples) {
+    poor_count += smp.gramian.lambda_min() < 1.0 ? 1 : 0;
+    deficient += smp.snapshot_rank < 3 ? 1 : 0;
+    restored += (smp.snapshot_rank < 3 && smp.gramian_rank == 3) ? 1 : 0;
+  }
+  EXPECT_GT(poor_count, 0);
+  EXPECT_EQ(all_near.poor_windows, poor_count);
+  EXPECT_EQ(all_near.poor_windows_near, poor_count);
+  EXPECT_EQ(all_near.snapshot_rank_deficient_steps, deficient);
+  EXPECT_EQ(all_near.restored_by_motion_steps, restored);
+  EXPECT_EQ(all_near.min_lambda_min, 0.0);
+  EXPECT_EQ(all_near.poor.size(), poor.size());
+  EXPECT_EQ(summarize_gramian_run(samples, 1.0, 0.5, go).poor_windows_near, 0);  // every window stays ≥ 2 m apart
+  EXPECT_EQ(summarize_gramian_run({}, 1.0, 1.0, go).min_lambda_min, std::numeric_limits<double>::infinity());
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <mutex>
 #include <thread>
 
+#include "relsafe/core/contracts.hpp"
 #include "relsafe/core/mirror_twin.hpp"
 #include "relsafe/core/safety_qp.hpp"
 #include "relsafe/core/twin_ekf.hpp"
@@ -970,6 +971,7 @@ class CampaignFold {
 }  // namespace
 
 CampaignResult run_campaign(const Scenario& sc, const CampaignOptions& opt) {
+  RELSAFE_DEMAND(opt.runs >= 0, "the number of runs must be >= 0");
   int threads = opt.threads > 0 ? opt.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   threads = std::min(threads, std::max(opt.runs, 1));
   const int window = opt.reorder_window > 0 ? opt.reorder_window : 4 * threads;
@@ -1019,6 +1021,31 @@ CampaignResult run_campaign(const Scenario& sc, const CampaignOptions& opt) {
   for (auto& th : pool) th.join();
   if (failure) std::rethrow_exception(failure);
   return fold.finish();
+}
+
+CalibratedCampaign run_calibrated_campaign(const Scenario& sc, const CampaignOptions& evaluation,
+                                           const std::optional<CalibrationCampaign>& calibration,
+                                           const std::function<void(CampaignStage, int, int)>& progress) {
+  RELSAFE_DEMAND(!calibration || calibration->seed != evaluation.seed,
+                 "the calibration seed must differ from the evaluation seed");
+  const auto stage = [&](CampaignOptions o, CampaignStage st) {
+    if (progress) o.progress = [&progress, st](int done, int total) { progress(st, done, total); };
+    return o;
+  };
+  CalibratedCampaign r;
+  r.before = run_campaign(sc, stage(evaluation, CampaignStage::evaluation));
+  if (!calibration) return r;
+  r.calibrated = true;
+  r.calibration = *calibration;
+  CampaignOptions cal = evaluation;
+  cal.runs = calibration->runs;
+  cal.seed = calibration->seed;
+  r.calibration_sums = run_campaign(sc, stage(cal, CampaignStage::calibration)).totals.moments;
+  r.kappa = calibrated_moment_inflation(r.calibration_sums);
+  Scenario calibrated = sc;
+  calibrated.filter.moment_inflation = r.kappa;
+  r.after = run_campaign(calibrated, stage(evaluation, CampaignStage::calibrated_evaluation));
+  return r;
 }
 
 double calibrated_moment_inflation(const MomentSums& s) {

@@ -225,13 +225,14 @@ WorstOverHeading worst_over_heading(const ObservabilityMap& map) {
   return w;
 }
 
-MapStatistics map_statistics(const ObservabilityMap& map, double r_min, double r_max) {
+MapStatistics map_statistics(const ObservabilityMap& map, double r_min, double r_max, int slice) {
   MapStatistics st;
   std::vector<double> l1, crlb;
   st.min_lambda1 = std::numeric_limits<double>::infinity();
-  const std::size_t N = map.lambda1.size();
   const std::size_t nx = static_cast<std::size_t>(map.grid.x.n), ny = static_cast<std::size_t>(map.grid.y.n);
-  for (std::size_t k = 0; k < N; ++k) {
+  const std::size_t first = slice >= 0 ? static_cast<std::size_t>(slice) * nx * ny : 0;
+  const std::size_t last = slice >= 0 ? std::min(first + nx * ny, map.lambda1.size()) : map.lambda1.size();
+  for (std::size_t k = first; k < last; ++k) {
     const double x = map.grid.x.at(static_cast<int>(k % nx)), y = map.grid.y.at(static_cast<int>((k / nx) % ny));
     const double r = std::hypot(x, y);
     if (r < r_min || r > r_max) continue;

@@ -5,6 +5,8 @@
 #include <stdexcept>
 
 #include "observability_kernel.hpp"
+#include "relsafe/sim/scenario.hpp"
+#include "relsafe/sim/simulator.hpp"
 
 namespace relsafe::verify {
 
@@ -76,6 +78,45 @@ std::vector<PoorWindow> poor_windows(const std::vector<GramianSample>& samples, 
       w.min_lambda = s.gramian.lambda_min();
       w.t_min = s.t;
     }
+  }
+  return out;
+}
+
+GramianRunSummary summarize_gramian_run(const std::vector<GramianSample>& samples, double threshold,
+                                        double near_range, const GramianOptions& opt) {
+  GramianRunSummary r;
+  r.threshold = threshold;
+  r.windows = samples.size();
+  for (const GramianSample& s : samples) {
+    const bool poor = s.gramian.lambda_min() < threshold;
+    r.poor_windows += poor ? 1 : 0;
+    r.poor_windows_near += (poor && s.min_distance < near_range) ? 1 : 0;
+    r.min_lambda_min = std::min(r.min_lambda_min, s.gramian.lambda_min());
+    r.snapshot_rank_deficient_steps += s.snapshot_rank < 3 ? 1 : 0;
+    r.restored_by_motion_steps += (s.snapshot_rank < 3 && s.gramian_rank == 3) ? 1 : 0;
+  }
+  r.poor = poor_windows(samples, threshold, opt);
+  return r;
+}
+
+std::array<std::vector<GramianSample>, 2> simulated_run_gramians(const Scenario& sc, std::span<const StepRecord> steps,
+                                                                 GramianOptions opt) {
+  std::array<std::vector<GramianSample>, 2> out;
+  if (opt.window < 1 || steps.empty()) return out;
+  const double var = range_variance(sc.params.range_noise).value;
+  opt.Ts = sc.estimator.Ts;
+  opt.t0 = steps.front().t;
+  for (std::size_t i = 0; i < 2; ++i) {
+    std::vector<TrajectoryStep> traj;
+    traj.reserve(steps.size());
+    for (const StepRecord& r : steps) {
+      TrajectoryStep st;
+      st.x = r.rel_true[i];
+      st.u_self = Twist2{r.v[i], r.omega[i]};
+      st.u_other = Twist2{r.v[1 - i], r.omega[1 - i]};
+      traj.push_back(st);
+    }
+    out[i] = sliding_observability_gramian(traj, sc.params.layout_for(static_cast<int>(i)), var, opt);
   }
   return out;
 }

@@ -15,23 +15,17 @@
 
 #include "relsafe/certify/prover.hpp"
 #include "relsafe/core/conditions.hpp"
+#include "relsafe/core/safety_filter.hpp"
 #include "relsafe/sim/params.hpp"
 #include "relsafe/verify/exact.hpp"
 
 namespace relsafe::certify {
 
-/// The support function of the box U_ad: σ(q) = max_{v ∈ U_ad} qᵀv = Σᵢ max(qᵢ loᵢ, qᵢ hiᵢ).
-template <class T>
-T box_support(const Vec2T<T>& q, const VelocityBox& box) {
-  return scalar_max(T(q(0) * T(box.lo(0))), T(q(0) * T(box.hi(0)))) +
-         scalar_max(T(q(1) * T(box.lo(1))), T(q(1) * T(box.hi(1))));
-}
-
-/// φ(p̂) = b(p̂) − min_{v ∈ U_ad} a(p̂)ᵀv = b(p̂) + σ(−a(p̂)).
+/// φ(p̂) = b(p̂) − min_{v ∈ U_ad} a(p̂)ᵀv = b(p̂) + σ(−a(p̂)) for the family's half-plane: the core's one
+/// definition of the QP's feasibility (halfplane_feasibility_margin, safety_filter.hpp).
 template <class T>
 T qp_feasibility_margin(Family family, const Vec2T<T>& p_hat, const ConditionParams<T>& c, const VelocityBox& box) {
-  const HalfPlane<T> h = family_halfplane(family, p_hat, c);
-  return h.b + box_support(Vec2T<T>(T(-h.a(0)), T(-h.a(1))), box);
+  return halfplane_feasibility_margin(family_halfplane(family, p_hat, c), box);
 }
 
 /// The decentralized families checked for feasibility (cor1, prop1, prop2, thm5, thm6).

@@ -24,6 +24,23 @@ struct VelocityBox {
   bool contains(const Vec2& v) const { return (v.array() >= lo.array()).all() && (v.array() <= hi.array()).all(); }
 };
 
+/// The support function of the box U_ad: σ(q) = max_{v ∈ U_ad} qᵀv = Σᵢ max(qᵢ loᵢ, qᵢ hiᵢ) (any scalar:
+/// in intervals it encloses σ over q's box).
+template <class T>
+T box_support(const Vec2T<T>& q, const VelocityBox& box) {
+  return scalar_max(T(q(0) * T(box.lo(0))), T(q(0) * T(box.hi(0)))) +
+         scalar_max(T(q(1) * T(box.lo(1))), T(q(1) * T(box.hi(1))));
+}
+
+/// The feasibility margin of the QP min ‖v − v_ref‖² s.t. aᵀv ≤ b, v ∈ U_ad: φ = b − min_{v ∈ U_ad} aᵀv =
+/// b + σ(−a). The QP is feasible exactly when φ ≥ 0: solve_box_halfplane_qp's test a·v_min − b > 0 is −φ in
+/// the same floating-point operations (tests/core/safety_qp_test.cpp checks that they agree bit for bit), and
+/// certify's `qp.feasible.<family>` claims prove φ ≥ 0 over the domain with this function in intervals.
+template <class T>
+T halfplane_feasibility_margin(const HalfPlane<T>& h, const VelocityBox& box) {
+  return h.b + box_support(Vec2T<T>(T(-h.a(0)), T(-h.a(1))), box);
+}
+
 /// E‖e‖ and E‖e‖² of the position error from the estimator's covariance of the position block,
 /// as fed to Theorem 6: E‖e‖² ≈ tr P_pp (exact if the estimate is unbiased with that covariance) and
 /// E‖e‖ ≤ √(E‖e‖²) = √tr P_pp (Jensen), so the bound used is conservative for a consistent filter.

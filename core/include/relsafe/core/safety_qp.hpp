@@ -25,6 +25,7 @@
 #include <utility>
 
 #include "relsafe/core/conditions.hpp"
+#include "relsafe/core/contracts.hpp"
 
 namespace relsafe {
 
@@ -75,6 +76,7 @@ QpResult<N> solve_box_halfplane_qp(const Eigen::Matrix<double, N, 1>& v_ref, con
                                    double b, const Eigen::Matrix<double, N, 1>& lo,
                                    const Eigen::Matrix<double, N, 1>& hi) {
   using VecN = Eigen::Matrix<double, N, 1>;
+  RELSAFE_ASSERT((lo.array() <= hi.array()).all());  // a box (NaN bounds fail too)
   QpResult<N> r;
   const VecN v0 = v_ref.cwiseMax(lo).cwiseMin(hi);
   const double g0 = a.dot(v0) - b;

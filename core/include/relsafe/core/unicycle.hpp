@@ -19,8 +19,8 @@
 /// The estimates the filter needs are those of the other robot's offset point in this robot's offset
 /// frame (offset_relative_position of the relative pose). The yaw rate is that of the body; the small l
 /// that keeps the inflation small makes ω = q̇ᵇ_y / l large: l trades the radius against the turn rate.
-#include <cassert>
 
+#include "relsafe/core/contracts.hpp"
 #include "relsafe/core/relative_dynamics.hpp"
 #include "relsafe/core/safety_filter.hpp"
 #include "relsafe/core/se2.hpp"
@@ -47,7 +47,7 @@ inline Mat2 J_offset_rate_input(double psi, double l) {
 
 /// The input whose offset point moves with the world-frame velocity q̇ (Robotarium's si_to_uni).
 inline UnicycleInput si_to_uni(const Vec2& q_dot, double psi, double l) {
-  assert(l > 0.0);
+  RELSAFE_ASSERT(l > 0.0);
   const double c = std::cos(psi), s = std::sin(psi);
   return {c * q_dot.x() + s * q_dot.y(), (-s * q_dot.x() + c * q_dot.y()) / l};
 }
@@ -60,7 +60,7 @@ inline Vec2 uni_to_si(const UnicycleInput& u, double psi, double l) {
 
 /// The same maps in the robot's frame, where the filter works: q̇ᵇ = (v, l ω).
 inline UnicycleInput body_si_to_uni(const Vec2& q_dot_body, double l) {
-  assert(l > 0.0);
+  RELSAFE_ASSERT(l > 0.0);
   return {q_dot_body.x(), q_dot_body.y() / l};
 }
 inline Vec2 uni_to_body_si(const UnicycleInput& u, double l) { return Vec2(u.v, l * u.omega); }

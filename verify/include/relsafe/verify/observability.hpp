@@ -186,6 +186,7 @@ struct MapStatistics {
   double p95_crlb_position = 0.0;   ///< 95th percentile (may be +∞)
   double max_condition = 0.0;
 };
-MapStatistics map_statistics(const ObservabilityMap& map, double r_min, double r_max);
+/// With `slice` ≥ 0, over that heading slice only (ψ = grid.psi_deg.at(slice)); the cells of all slices otherwise.
+MapStatistics map_statistics(const ObservabilityMap& map, double r_min, double r_max, int slice = -1);
 
 }  // namespace relsafe::verify

@@ -9,12 +9,19 @@
 /// (4.28) at x_j, V = σ² I. W is the Fisher information about the state at the window start carried
 /// by the window's ranges through the known motion (process noise and prior ignored): a snapshot
 /// (N = 1) lacks what the motion restores, e.g. the heading or the lateral offset at collinear poses.
+#include <array>
+#include <limits>
 #include <span>
 #include <vector>
 
 #include "relsafe/core/range_model.hpp"
 #include "relsafe/core/relative_dynamics.hpp"
 #include "relsafe/verify/observability.hpp"
+
+namespace relsafe {
+struct Scenario;
+struct StepRecord;
+}  // namespace relsafe
 
 namespace relsafe::verify {
 
@@ -67,6 +74,27 @@ struct PoorWindow {
 /// Runs of samples with λ_min(W) < threshold (a window is "poor").
 std::vector<PoorWindow> poor_windows(const std::vector<GramianSample>& samples, double threshold,
                                      const GramianOptions& opt);
+
+/// What one robot's sliding Gramians along a run say about its estimator (summary.json of `simulate --gramian`).
+struct GramianRunSummary {
+  double threshold = 0.0;                 ///< a window is poor when λ_min(W) < threshold
+  std::size_t windows = 0;                ///< samples
+  int poor_windows = 0;                   ///< poor samples
+  int poor_windows_near = 0;              ///< poor samples whose window came closer than `near_range`
+  double min_lambda_min = std::numeric_limits<double>::infinity();  ///< smallest λ_min(W); +∞ without samples
+  int snapshot_rank_deficient_steps = 0;  ///< samples whose snapshot information H_kᵀV⁻¹H_k has rank < 3
+  int restored_by_motion_steps = 0;       ///< of those, the samples whose window Gramian has rank 3
+  std::vector<PoorWindow> poor;           ///< poor_windows(samples, threshold, opt)
+};
+GramianRunSummary summarize_gramian_run(const std::vector<GramianSample>& samples, double threshold,
+                                        double near_range, const GramianOptions& opt);
+
+/// The sliding Gramians of both robots' own estimators along a simulated two-robot run: robot i's relative
+/// state x_ij^i and the twists it and the other robot applied, with the scenario's range variance, layouts
+/// and T_s (opt.Ts and opt.t0 are taken from the scenario and the run; opt.window is kept). Empty for a
+/// window < 1 or no steps.
+std::array<std::vector<GramianSample>, 2> simulated_run_gramians(const Scenario& sc, std::span<const StepRecord> steps,
+                                                                 GramianOptions opt);
 
 /// Default poor-window threshold 1/γ²: below it the window's ranges alone cannot pin the state to a
 /// standard deviation of γ in its least-informed direction (Cramér–Rao, prior ignored), γ being the

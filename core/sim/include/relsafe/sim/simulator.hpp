@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -240,6 +241,28 @@ struct CampaignResult {
 /// Runs the campaign on `threads` workers; totals are folded in run order, so they are the same bits
 /// for every thread count and window.
 CampaignResult run_campaign(const Scenario& sc, const CampaignOptions& opt);
+
+/// The calibration workflow of Theorem 6's moments (`relsafe consistency --calibrate`, docs/trust.md): the
+/// evaluation campaign as given; then, with a calibration, a separate campaign on its own seed chooses
+/// κ = calibrated_moment_inflation of its moment sums, and the evaluation campaign runs again with
+/// filter.moment_inflation = κ (same seed, so the two evaluations differ only by κ).
+struct CalibrationCampaign {
+  int runs = 1;
+  std::uint64_t seed = 2;  ///< must differ from the evaluation seed (std::invalid_argument otherwise)
+};
+struct CalibratedCampaign {
+  CampaignResult before;        ///< the evaluation campaign with the scenario's own moment_inflation
+  bool calibrated = false;
+  CalibrationCampaign calibration{};
+  MomentSums calibration_sums{};
+  double kappa = 1.0;           ///< the chosen moment_inflation
+  CampaignResult after;         ///< the evaluation campaign with moment_inflation = κ (when calibrated)
+};
+enum class CampaignStage { evaluation, calibration, calibrated_evaluation };
+/// `progress(stage, done, total)` is called as CampaignOptions::progress of each stage's campaign.
+CalibratedCampaign run_calibrated_campaign(const Scenario& sc, const CampaignOptions& evaluation,
+                                           const std::optional<CalibrationCampaign>& calibration,
+                                           const std::function<void(CampaignStage, int, int)>& progress = {});
 
 /// Condition constants of robot i at time t (Thm 5's M(t), Ṁ(t) follow filter.iss_decay).
 ConditionParams<double> condition_params_at(const Scenario& sc, int robot, double t);
