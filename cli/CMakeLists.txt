@@ -23,6 +23,12 @@ target_include_directories(relsafe_cli_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(relsafe_cli_lib PUBLIC relsafe::certify relsafe::verify relsafe::sim
                                              nlohmann_json::nlohmann_json fmt::fmt CLI11::CLI11)
 relsafe_target_warnings(relsafe_cli_lib)
+# Unity build in batches of six files: CLI11 (header-only), nlohmann/json and fmt are parsed and their inline
+# functions compiled once per batch instead of once per file (the CLI's compile time: 300 -> 170 CPU-s under the
+# `ci` preset, docs/performance.md). Names at namespace scope in the .cpp files must therefore be unique across
+# the CLI's files (anonymous namespaces included), and no .cpp file may open a namespace with `using namespace`
+# in a way that makes another file's names ambiguous.
+set_target_properties(relsafe_cli_lib PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 6)
 
 add_executable(relsafe main.cpp)
 target_link_libraries(relsafe PRIVATE relsafe_cli_lib)

@@ -182,7 +182,7 @@ struct CounterexampleCliOptions {
   bool plots = true;
 };
 
-std::string replay_csv(const ReplayResult& rr) {
+std::string replay_csv(const verify::ReplayResult& rr) {
   std::string out =
       "t,distance,x1,y1,x2,y2,v1x,v1y,v2x,v2y,pTv_1,pTv_2,cor1_rhs_1,cor1_rhs_2,estimate_constraint_1,estimate_constraint_2\n";
   for (const auto& r : rr.rows)
@@ -193,7 +193,7 @@ std::string replay_csv(const ReplayResult& rr) {
   return out;
 }
 
-std::vector<std::string> replay_figures(const fs::path& dir, const ReplayResult& rr, double two_R, const std::string& title) {
+std::vector<std::string> replay_figures(const fs::path& dir, const verify::ReplayResult& rr, double two_R, const std::string& title) {
   std::vector<std::string> made;
   const std::string t = gp_quote(title);
   double top = two_R;
@@ -247,9 +247,9 @@ int run_counterexample(const CounterexampleCliOptions& o) {
     return 0;
   }
   if (!out) return 0;
-  ReplayOptions ro;
+  verify::ReplayOptions ro;
   ro.duration = o.duration;
-  const ReplayResult rr = replay_counterexample(cx, ps, ro);
+  const verify::ReplayResult rr = replay_counterexample(cx, ps, ro);
   if (rr.rows.empty()) {
     fmt::print("{}\n", rr.summary);
     return 0;

@@ -28,8 +28,6 @@ namespace fs = std::filesystem;
 namespace relsafe::cli {
 namespace {
 
-constexpr double kRadToDeg = 180.0 / std::numbers::pi;
-
 struct ObservabilityOptions {
   std::string params;
   std::string grid;                    ///< --grid SPEC

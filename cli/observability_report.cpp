@@ -18,8 +18,6 @@ namespace fs = std::filesystem;
 namespace relsafe::cli {
 namespace {
 
-constexpr double kRadToDeg = 180.0 / std::numbers::pi;
-
 /// A CSV field of free text: quoted, a quote written twice, a line break as a space (RFC 4180).
 std::string csv_text(const std::string& s) {
   std::string out = "\"";

@@ -3,6 +3,7 @@
 // `relsafe simulate --gramian-window` (per-step Gramian CSV, coloured trajectory figure, poor windows).
 // Holds no math: everything is computed by relsafe::verify; this formats and plots it.
 #include <filesystem>
+#include <numbers>
 #include <span>
 #include <string>
 #include <vector>
@@ -16,6 +17,9 @@
 #include "simulation_report.hpp"
 
 namespace relsafe::cli {
+
+/// Degrees per radian (the CSV and JSON outputs give ψ in degrees).
+inline constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
 /// A finite double, or null in JSON (for +∞ condition numbers and bounds).
 nlohmann::json json_number(double v);
