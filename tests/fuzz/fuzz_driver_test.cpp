@@ -3,7 +3,7 @@
 // duplicate ranges, splices, and tokens from a dictionary of YAML syntax, keys, options and hostile
 // numbers and bytes). In label `unit`, so CI runs it under ASan + UBSan. An exception other than the
 // documented refusals fails the test and writes the input to a file, which becomes a corpus entry once fixed.
-//   RELSAFE_FUZZ_SECONDS  mutation time per target (default 15)
+//   RELSAFE_FUZZ_SECONDS  mutation time per target (default: the CMake cache variable of the same name)
 //   RELSAFE_FUZZ_SEED     seed of the mutator (default 20261214; the same seed mutates the same way)
 #include <gtest/gtest.h>
 
@@ -138,7 +138,7 @@ void fuzz(const std::string& target, Target fn) {
   ASSERT_FALSE(corpus.empty()) << "no corpus for " << target;
   for (std::size_t i = 0; i < corpus.size(); ++i)
     if (!survives(fn, target, corpus[i], "corpus entry " + std::to_string(i))) return;
-  const double seconds = env_number("RELSAFE_FUZZ_SECONDS", 15.0);
+  const double seconds = env_number("RELSAFE_FUZZ_SECONDS", RELSAFE_FUZZ_DEFAULT_SECONDS);
   std::mt19937_64 rng(static_cast<std::uint64_t>(env_number("RELSAFE_FUZZ_SEED", 20261214)));
   const std::vector<std::string> dict = dictionary(target == "cli");
   const auto t0 = std::chrono::steady_clock::now();
