@@ -25,9 +25,9 @@ target_link_libraries(relsafe_cli_lib PUBLIC relsafe::certify relsafe::verify re
 relsafe_target_warnings(relsafe_cli_lib)
 # Unity build in batches of six files: CLI11 (header-only), nlohmann/json and fmt are parsed and their inline
 # functions compiled once per batch instead of once per file (the CLI's compile time: 300 -> 170 CPU-s under the
-# `ci` preset, docs/performance.md). Names at namespace scope in the .cpp files must therefore be unique across
-# the CLI's files (anonymous namespaces included), and no .cpp file may open a namespace with `using namespace`
-# in a way that makes another file's names ambiguous.
+# `ci` preset, docs/performance.md). So names at namespace scope must be unique across the CLI's .cpp files
+# (anonymous namespaces included), and a file's `using namespace` reaches the files after it in its batch:
+# qualify a name that two relsafe namespaces declare (verify::ReplayResult, sim::ReplayResult).
 set_target_properties(relsafe_cli_lib PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 6)
 
 add_executable(relsafe main.cpp)
