@@ -31,7 +31,7 @@ struct ReplayCliOptions {
   double gate = 0.0, burn_in = 0.0, lockout_fraction = 0.3;
   int lockout_window = 20;
   bool calibrate_noise = false;
-  std::optional<double> Q, V, P0, beta;
+  std::optional<double> Q, V, P0, beta, unicycle;
   double activation = 2.0;
   bool plots = true, quiet = false;
 };
@@ -42,11 +42,12 @@ std::string csv_header(const ReplayReport& rep, const ReplayOptions& o) {
   for (Family f : o.families) {
     const std::string n(family_name(f));
     out += fmt::format(",{0}_vx,{0}_vy,{0}_constraint,{0}_active,{0}_infeasible,{0}_true_violation", n);
+    if (o.unicycle_offset > 0.0) out += fmt::format(",{0}_v,{0}_omega", n);
   }
   return out + "\n";
 }
 
-std::string csv_row(const ReplayStep& s) {
+std::string csv_row(const ReplayStep& s, bool unicycle) {
   CsvLine c;
   c.finite_or_empty(s.t);
   for (int i = 0; i < 3; ++i) c.finite_or_empty(s.x_hat(i));
@@ -54,9 +55,11 @@ std::string csv_row(const ReplayStep& s) {
   for (int i = 0; i < 3; ++i) c.finite_or_empty(s.truth ? (*s.truth)(i) : NAN);
   c.finite_or_empty(s.pos_error).finite_or_empty(s.heading_error).finite_or_empty(s.nees);
   for (Eigen::Index k = 0; k < s.innovation.size(); ++k) c.finite_or_empty(s.innovation(k)).integer(s.rejected(k));
-  for (const auto& f : s.family)
+  for (const auto& f : s.family) {
     c.finite_or_empty(f.v.x()).finite_or_empty(f.v.y()).finite_or_empty(f.constraint_value)
         .integer(f.active).integer(f.infeasible).integer(f.true_violation);
+    if (unicycle) c.finite_or_empty(f.unicycle.v).finite_or_empty(f.unicycle.omega);
+  }
   return c.take();
 }
 
@@ -72,7 +75,7 @@ class ReplayFiles final : public ReplayStepSink {
     csv_.write(header_);
   }
   void step(const ReplayStep& s) override {
-    std::string line = csv_row(s);
+    std::string line = csv_row(s, o_.unicycle_offset > 0.0);
     csv_.write(line);
     if (rows_ % stride_ == 0) {
       kept_.emplace_back(rows_, std::move(line));
@@ -214,6 +217,11 @@ ReplayOptions replay_options(const ReplayCliOptions& o) {
     start = comma + 1;
   }
   ro.activation_range = o.activation;
+  if (o.unicycle) {
+    if (!(*o.unicycle > 0.0))
+      throw InputError("--unicycle", "", fmt::format("expected the offset l > 0 (m) of the point a unicycle steers, got {}", *o.unicycle));
+    ro.unicycle_offset = *o.unicycle;  // l < R: checked against the parameter set by replay_log
+  }
   return ro;
 }
 
@@ -247,6 +255,8 @@ nlohmann::json options_json(const ReplayOptions& ro, const ReplayCliOptions& o, 
                                                      : nlohmann::json({number_or_null(ro.calib_t0), number_or_null(ro.calib_t1)})}};
   j["families"] = fams;
   j["activation_range"] = ro.activation_range;
+  j["robots"] = ro.unicycle_offset > 0.0 ? nlohmann::json({{"model", "unicycle"}, {"offset", ro.unicycle_offset}})
+                                         : nlohmann::json({{"model", "holonomic"}});
   j["num_ranges"] = num_ranges;
   return j;
 }
@@ -287,10 +297,21 @@ void print_report(const ReplayReport& rep) {
                  p.out_of_sample.rms_before, p.out_of_sample.rms_after);
     fmt::print("\n");
   }
-  fmt::print("  {:<8} {:>7} {:>11} {:>15}\n", "family", "active", "infeasible", "true violation");
-  for (const auto& f : rep.families)
-    fmt::print("  {:<8} {:>7} {:>11} {:>15}\n", family_name(f.family), f.active_steps, f.infeasible_steps,
+  fmt::print("  {:<8} {:>7} {:>11} {:>15}", "family", "active", "infeasible", "true violation");
+  const bool unicycle = rep.unicycle_offset > 0.0;
+  if (unicycle) fmt::print(" {:>12} {:>9} {:>9}", "turn-limited", "reversals", "max |w|");
+  fmt::print("\n");
+  for (const auto& f : rep.families) {
+    fmt::print("  {:<8} {:>7} {:>11} {:>15}", family_name(f.family), f.active_steps, f.infeasible_steps,
                f.true_violation_steps);
+    if (unicycle) fmt::print(" {:>12} {:>9} {:>9.3f}", f.turn_limited_steps, f.reversal_steps, f.max_abs_omega);
+    fmt::print("\n");
+  }
+  if (unicycle)
+    fmt::print("  unicycles with offset {:g} m (turn-rate limit {:g} rad/s): logged lateral velocity RMS {:.4f} m/s, "
+               "forward {:.4f} m/s{}\n",
+               rep.unicycle_offset, rep.turn_rate_limit, rep.lateral_speed_rms, rep.forward_speed_rms,
+               rep.lateral_velocity_suspect ? " (not a unicycle's: check the log's velocity frame)" : "");
 }
 
 int run_replay(const ReplayCliOptions& o) {
@@ -341,6 +362,11 @@ int run_replay(const ReplayCliOptions& o) {
   write_file_atomic(out.path() / "replay.json", j.dump(2) + "\n");
   out.commit();
 
+  for (const auto& r : reports)
+    if (r.lateral_velocity_suspect)
+      fmt::print(stderr, "relsafe: warning: view {}: --unicycle: the logged lateral velocity (RMS {:.4f} m/s) is more than "
+                         "{:g} of the forward velocity's (RMS {:.4f} m/s): not a unicycle's, or not in the body frame\n",
+                 r.view, r.lateral_speed_rms, ReplayReport::kMaxLateralShare, r.forward_speed_rms);
   for (const auto& r : reports)
     for (const auto& e : r.lockouts)
       fmt::print(stderr, "relsafe: warning: view {}: gate lock-out at t = {:.2f} s: {:.0f} % of the ranges rejected over the "
@@ -400,6 +426,8 @@ Command add_replay_command(CLI::App& app) {
   sub->add_option("--families", o->families, "families for the open-loop analysis")->capture_default_str();
   sub->add_option("--activation-range", o->activation, "m; filter activation below this measured range")
       ->capture_default_str();
+  sub->add_option("--unicycle", o->unicycle,
+                  "m: the robots are unicycles (differential drive) steering the point this far ahead of the wheel axis");
   sub->add_flag("--no-plots", *no_plots, "do not render figures");
   sub->add_flag("-q,--quiet", o->quiet, "no report on the terminal");
   return {sub, [=] {

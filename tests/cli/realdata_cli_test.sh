@@ -43,6 +43,19 @@ check "replay twin_ekf: exit 0" test $? -eq 0
 check "replay twin_ekf: recorded; hexagons have no twin" test "$(json "$work/twin/replay.json" \
   "j['options']['estimator'] + ' ' + str(j['wrong_basin_steps'])")" = "twin_ekf None"
 
+# Differential-drive robots: the open-loop analysis at the offset point, in (v, omega).
+"$bin" replay "$work/log.csv" --out "$work/uni" --no-plots --unicycle 0.1 > "$work/uni.txt" 2> "$work/uni_err.txt"
+check "replay --unicycle: exit 0" test $? -eq 0
+check "replay --unicycle: recorded" test "$(json "$work/uni/replay.json" \
+  "j['options']['robots']['model'] + ' ' + str(j['options']['robots']['offset']) + ' ' + str(j['unicycle']['offset'])")" = "unicycle 0.1 0.1"
+check "replay --unicycle: the synthetic robots drive like unicycles" test "$(json "$work/uni/replay.json" \
+  "not j['unicycle']['lateral_velocity_suspect']")" = True
+check "replay --unicycle: no lateral-velocity warning" test ! -s "$work/uni_err.txt"
+check "replay --unicycle: per-family turn rates" test "$(json "$work/uni/replay.json" \
+  "all('turn_limited_steps' in f['unicycle'] for f in j['families'])")" = True
+check "replay --unicycle: (v, omega) columns" bash -c "head -1 '$work/uni/replay.csv' | grep -q 'thm6_v,thm6_omega'"
+check "replay --unicycle: the report's table" contains "$work/uni.txt" "turn-limited"
+
 # The thesis's form at 1 Hz with a 3-sigma gate locks out: warned, recorded, recovered.
 "$bin" replay "$work/log.csv" --out "$work/lock" --no-plots -q --gate 3 \
   --ekf 'prediction=euler_thesis process_noise=per_step Q=0.0025 update=joint' 2> "$work/lock.txt"
@@ -105,6 +118,8 @@ for f in nan_std neg_std back; do
 done
 refused "a bad --ekf entry" "key 'ekf.update'" replay "$work/log.csv" --ekf 'update=batch'
 refused "a bad view" "--view" replay "$work/log.csv" --view 3
+refused "a unicycle offset of 0" "--unicycle" replay "$work/log.csv" --unicycle 0
+refused "a unicycle offset beyond R" "0 < l < R" replay "$work/log.csv" --unicycle 5
 rm -f "$work/none.csv"
 "$bin" synth-log "$work/spec.yaml" --out "$work/none.csv" --seed 3 --quiet 2> /dev/null
 check "synth-log: a valid spec writes" test -s "$work/none.csv"

@@ -312,6 +312,64 @@ TEST_F(ReplayTest, StreamedReplayEqualsTheReplayInMemory) {
   EXPECT_EQ(mem.report.nees_band_hi, band.hi);
 }
 
+TEST_F(ReplayTest, UnicyclesAreAnalysedAtTheirOffsetPointsAsTheSimulatorFiltersThem) {
+  // Both robots unicycles with l = 0.1 m, no velocity noise (a unicycle's logged lateral velocity is 0).
+  const double l = 0.1;
+  const Scenario sc = load_scenario(example("scenarios/s442_cor1_vs_prop2.yaml"),
+                                    {{"model={kind: unicycle, offset: 0.1}", "noise.velocity={kind: none}"}, "prop2", ""})
+                          .front();
+  const RunResult run = simulate_run(sc, 4242, true);
+  const UwbLog log = log_of(uwb_log_of_run(sc, run, ""));
+  ReplayOptions o = options_from(log);
+  o.unicycle_offset = l;
+  const ReplayResult r = replay_log(log, sc.params, o);
+  ASSERT_EQ(r.steps.size(), run.steps.size());
+  ASSERT_EQ(r.report.families[2].family, Family::prop2);
+  // The simulator's own filter at the offset points, and its (v, ω), reproduced open loop from vref1.
+  int active = 0;
+  for (std::size_t k = 0; k + 1 < r.steps.size(); ++k) {
+    const ReplayFamilyStep& f = r.steps[k].family[2];
+    EXPECT_LE((f.v - run.steps[k].v[0]).norm(), 1e-12) << "step " << k;
+    EXPECT_NEAR(f.unicycle.v, run.steps[k].v[0].x(), 1e-12) << "step " << k;
+    EXPECT_NEAR(f.unicycle.omega, run.steps[k].omega[0], 1e-12) << "step " << k;
+    EXPECT_EQ(f.active, run.steps[k].active[0]) << "step " << k;
+    active += f.active;
+  }
+  EXPECT_GT(active, 0);
+  // Every family's (v, ω) is within the unicycle's limits (the filter's box), and (4.5) is checked at
+  // the offset points: the counts are bounded by the active rows.
+  const double w_max = unicycle_turn_rate_limit(sc.params.limits);
+  EXPECT_EQ(r.report.turn_rate_limit, w_max);
+  for (const auto& fr : r.report.families) {
+    EXPECT_LE(fr.max_abs_omega, w_max + 1e-12) << family_name(fr.family);
+    EXPECT_LE(fr.max_abs_forward, unicycle_speed_limit(sc.params.limits) + 1e-12) << family_name(fr.family);
+    EXPECT_LE(fr.turn_limited_steps, fr.active_steps);
+  }
+  // The lateral-velocity check: 0 for unicycles; the holonomic run's log drives sideways.
+  EXPECT_EQ(r.report.lateral_speed_rms, 0.0);
+  EXPECT_GT(r.report.forward_speed_rms, 0.0);
+  EXPECT_FALSE(r.report.lateral_velocity_suspect);
+  const ReplayResult holonomic = replay_log(log_of(sim_log()), sc_.params, o);
+  EXPECT_GT(holonomic.report.lateral_speed_rms, ReplayReport::kMaxLateralShare * holonomic.report.forward_speed_rms);
+  EXPECT_TRUE(holonomic.report.lateral_velocity_suspect);
+  // Without the option nothing is mapped.
+  o.unicycle_offset = 0.0;
+  const ReplayResult plain = replay_log(log, sc.params, o);
+  EXPECT_EQ(plain.report.unicycle_offset, 0.0);
+  EXPECT_EQ(plain.steps[1].family[2].unicycle.omega, 0.0);
+  // A bad l is refused with the option's name: ≤ 0 is holonomic (0) or negative, l ≥ R is too far.
+  for (double bad : {-0.1, sc.params.R, 2.0, double(NAN)}) {
+    o.unicycle_offset = bad;
+    try {
+      replay_log(log, sc.params, o);
+      ADD_FAILURE() << "l = " << bad << " was accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("--unicycle"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("0 < l < R"), std::string::npos) << e.what();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace relsafe
 

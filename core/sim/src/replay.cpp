@@ -317,6 +317,13 @@ ReplayReport replay_rows(RawRows& raw, const ParameterSet& ps, const ReplayOptio
   rep.has_truth = raw.has_truth();
   const TwinStructure twin = twin_structure(layout);
   rep.layout_has_twin = twin.exists();
+  const double l = opt.unicycle_offset;
+  const bool unicycle = l != 0.0;
+  if (!(l >= 0.0 && l < ps.R))
+    throw InputError("--unicycle", "", fmt::format("expected the unicycles' offset l of the steered point, 0 < l < R = {:g} m (0: holonomic robots), got {}", ps.R, l));
+  rep.unicycle_offset = l;
+  if (unicycle) rep.turn_rate_limit = unicycle_turn_rate_limit(ps.limits);
+  RunningStats lateral_speed, forward_speed;
 
   // Pair names as the log writes them (robot 1's tag numbering), in this view's layout order.
   rep.pairs.resize(static_cast<std::size_t>(nr));
@@ -483,18 +490,23 @@ ReplayReport replay_rows(RawRows& raw, const ParameterSet& ps, const ReplayOptio
       if (!(estimated >= rep.min_estimated)) rep.min_estimated = estimated;
     }
 
-    // Open-loop analysis of each family at this estimate.
+    // Open-loop analysis of each family at this estimate; for unicycles at the offset points, as the
+    // simulator's filter (the estimate's offset point, the unicycle box, v ↦ (v, ω)).
     double min_range = INFINITY;
     for (int k = 0; k < nr; ++k)
       if (valid(k)) min_range = std::min(min_range, d(k));
+    if (unicycle && after_burn_in) {
+      lateral_speed.add(row.u1.v.y());
+      forward_speed.add(row.u1.v.x());
+    }
+    const Vec2 p_hat = unicycle ? offset_relative_position(st.x_hat, l) : Vec2(st.x_hat.head<2>());
     for (std::size_t f = 0; f < opt.families.size(); ++f) {
       FilterConfig fc;
       fc.family = opt.families[f];
       fc.params = ps.condition_params(opt.view - 1);
-      fc.box = ps.limits.v;
+      fc.box = unicycle ? unicycle_velocity_box(ps.limits, l) : ps.limits.v;
       fc.activation_range = opt.activation_range;
       ReplayFamilyStep fs;
-      const Vec2 p_hat = st.x_hat.head<2>();
       if (row.vref1) {
         const FilterOutput fo = filter_velocity(fc, *row.vref1, p_hat, min_range, est.position_covariance());
         fs.v = fo.v;
@@ -502,7 +514,8 @@ ReplayReport replay_rows(RawRows& raw, const ParameterSet& ps, const ReplayOptio
         fs.infeasible = fo.active && !fo.feasible;
         fs.constraint_value = fo.constraint_value;
       } else {
-        fs.v = row.u1.v;
+        // The logged motion; a unicycle's offset point moves with (v, l ω) (its lateral velocity is 0).
+        fs.v = unicycle ? uni_to_body_si({row.u1.v.x(), row.u1.omega}, l) : row.u1.v;
         ConditionParams<double> c = fc.params;
         if (fc.family == Family::thm6) {
           const ErrorMoments mom = moments_from_covariance(est.position_covariance());
@@ -513,15 +526,23 @@ ReplayReport replay_rows(RawRows& raw, const ParameterSet& ps, const ReplayOptio
         fs.active = min_range < opt.activation_range;
       }
       if (fs.active && row.truth) {
-        const Vec2 p = row.truth->head<2>();
+        const Vec2 p = unicycle ? offset_relative_position(*row.truth, l) : Vec2(row.truth->head<2>());
         fs.true_violation = cor1_halfplane<double>(p, fc.params).slack(fs.v) < 0.0;  // (4.5) at the truth
       }
+      if (unicycle) fs.unicycle = body_si_to_uni(fs.v, l);
       if (after_burn_in) {
         FamilyReport& fr = rep.families[f];
         fr.active_steps += fs.active;
         fr.infeasible_steps += fs.infeasible;
         fr.true_violation_steps += fs.true_violation;
         if (fs.active) fr.max_constraint_value = std::max(fr.max_constraint_value, fs.constraint_value);
+        if (unicycle) {
+          const double w = std::abs(fs.unicycle.omega);
+          fr.turn_limited_steps += fs.active && w >= rep.turn_rate_limit * (1.0 - 1e-9);
+          fr.reversal_steps += row.vref1 && row.vref1->x() > 0.0 && fs.unicycle.v < 0.0;
+          fr.max_abs_omega = std::max(fr.max_abs_omega, w);
+          fr.max_abs_forward = std::max(fr.max_abs_forward, std::abs(fs.unicycle.v));
+        }
       }
       st.family[f] = fs;
     }
@@ -546,6 +567,11 @@ ReplayReport replay_rows(RawRows& raw, const ParameterSet& ps, const ReplayOptio
     }
     pr.in_sample = res_in[uk].report();
     pr.out_of_sample = res_out[uk].report();
+  }
+  if (lateral_speed.count() > 0) {
+    rep.lateral_speed_rms = lateral_speed.rms();
+    rep.forward_speed_rms = forward_speed.rms();
+    rep.lateral_velocity_suspect = rep.lateral_speed_rms > ReplayReport::kMaxLateralShare * rep.forward_speed_rms;
   }
   const AccuracyReport a = all.report();
   rep.truth_rows = a.rows;

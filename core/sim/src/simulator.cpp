@@ -310,7 +310,7 @@ class SwarmRun {
       r.cfg.activation_range = sc.filter.activation_range;
       r.cfg.moments_from_estimator = sc.estimator.kind != EstimatorKind::offset;  // else Thm 6 uses the set's moments
       r.cfg.moment_inflation = sc.filter.moment_inflation;
-      r.cfg.box = r.model.kind == RobotModelKind::unicycle ? unicycle_box(ps_.limits, r.model.offset) : ps_.limits.v;
+      r.cfg.box = r.model.kind == RobotModelKind::unicycle ? unicycle_velocity_box(ps_.limits, r.model.offset) : ps_.limits.v;
     }
     for (auto& r : robots_) {  // start jitter: x then y of each robot in order
       r.pose.p.x() += rng_.uniform(-sc.start_jitter, sc.start_jitter);
@@ -347,12 +347,6 @@ class SwarmRun {
   }
 
  private:
-  /// |v| ≤ v_max, |ω| ≤ ω_max of the parameter set's limits as the unicycle box (unicycle.hpp).
-  static VelocityBox unicycle_box(const InputLimits& lim, double l) {
-    const double v_max = std::min(-lim.v.lo.x(), lim.v.hi.x());
-    const double w_max = std::min(-lim.omega_lo, lim.omega_hi);
-    return unicycle_velocity_box(v_max, w_max, l);
-  }
   /// The true centre distance of robots i and j, evaluated in the lower index's frame as relative_state
   /// does (so that both robots of a pair, and every metric, see the same bits).
   double centre_distance(int i, int j) const {

@@ -214,11 +214,21 @@ nlohmann::json replay_report_json(const ReplayReport& rep, const ReplayOptions& 
   }
   j["pairs"] = pairs;
   nlohmann::json fams = nlohmann::json::array();
-  for (const auto& f : rep.families)
-    fams.push_back({{"family", family_name(f.family)}, {"active_steps", f.active_steps},
-                    {"infeasible_steps", f.infeasible_steps}, {"true_violation_steps", f.true_violation_steps},
-                    {"max_constraint_value", number_or_null(f.max_constraint_value)}});
+  for (const auto& f : rep.families) {
+    nlohmann::json fj = {{"family", family_name(f.family)}, {"active_steps", f.active_steps},
+                         {"infeasible_steps", f.infeasible_steps}, {"true_violation_steps", f.true_violation_steps},
+                         {"max_constraint_value", number_or_null(f.max_constraint_value)}};
+    if (rep.unicycle_offset > 0.0)
+      fj["unicycle"] = {{"turn_limited_steps", f.turn_limited_steps}, {"reversal_steps", f.reversal_steps},
+                        {"max_abs_omega", f.max_abs_omega}, {"max_abs_forward_speed", f.max_abs_forward}};
+    fams.push_back(fj);
+  }
   j["families"] = fams;
+  if (rep.unicycle_offset > 0.0)
+    j["unicycle"] = {{"offset", rep.unicycle_offset}, {"turn_rate_limit", number_or_null(rep.turn_rate_limit)},
+                     {"lateral_speed_rms", number_or_null(rep.lateral_speed_rms)},
+                     {"forward_speed_rms", number_or_null(rep.forward_speed_rms)},
+                     {"lateral_velocity_suspect", rep.lateral_velocity_suspect}};
   return j;
 }
 

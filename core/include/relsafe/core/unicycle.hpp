@@ -19,8 +19,10 @@
 /// The estimates the filter needs are those of the other robot's offset point in this robot's offset
 /// frame (offset_relative_position of the relative pose). The yaw rate is that of the body; the small l
 /// that keeps the inflation small makes ω = q̇ᵇ_y / l large: l trades the radius against the turn rate.
+#include <algorithm>
 #include <cassert>
 
+#include "relsafe/core/controllers.hpp"
 #include "relsafe/core/relative_dynamics.hpp"
 #include "relsafe/core/safety_filter.hpp"
 #include "relsafe/core/se2.hpp"
@@ -68,6 +70,12 @@ inline Vec2 uni_to_body_si(const UnicycleInput& u, double l) { return Vec2(u.v, 
 /// The box of body-frame offset-point velocities that |v| ≤ v_max, |ω| ≤ ω_max allow (file comment).
 inline VelocityBox unicycle_velocity_box(double v_max, double omega_max, double l) {
   return VelocityBox{Vec2(-v_max, -l * omega_max), Vec2(v_max, l * omega_max)};
+}
+/// The same from a parameter set's limits: v_max and ω_max the smaller magnitude of each interval.
+inline double unicycle_speed_limit(const InputLimits& lim) { return std::min(-lim.v.lo.x(), lim.v.hi.x()); }
+inline double unicycle_turn_rate_limit(const InputLimits& lim) { return std::min(-lim.omega_lo, lim.omega_hi); }
+inline VelocityBox unicycle_velocity_box(const InputLimits& lim, double l) {
+  return unicycle_velocity_box(unicycle_speed_limit(lim), unicycle_turn_rate_limit(lim), l);
 }
 
 /// The radius the barrier must use for robots of radius ρ with offset l: R = ρ + l.

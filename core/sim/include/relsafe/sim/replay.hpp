@@ -17,6 +17,7 @@
 #include "relsafe/core/ekf.hpp"
 #include "relsafe/core/safety_filter.hpp"
 #include "relsafe/core/twin_ekf.hpp"
+#include "relsafe/core/unicycle.hpp"
 #include "relsafe/sim/scenario.hpp"
 #include "relsafe/sim/uwb_log.hpp"
 
@@ -55,6 +56,11 @@ struct ReplayOptions {
   double calib_t0 = -INFINITY, calib_t1 = INFINITY;  ///< calibration window (s), both ends included
   std::vector<Family> families{Family::cor1, Family::prop1, Family::prop2, Family::thm5, Family::thm6};
   double activation_range = 2.0;
+  /// l > 0: both robots are unicycles (differential drive) steering the point l ahead of the wheel axis
+  /// (unicycle.hpp), as the simulator's `model: {kind: unicycle, offset: l}`: the open-loop analysis
+  /// filters the offset points in the unicycle box of the set's limits and maps the result to (v, ω).
+  /// 0: holonomic robots.
+  double unicycle_offset = 0.0;
 };
 
 struct ReplayFamilyStep {
@@ -62,6 +68,9 @@ struct ReplayFamilyStep {
   double constraint_value = 0.0;   ///< aᵀv − b at the estimate
   bool active = false, infeasible = false;
   bool true_violation = false;     ///< active and v breaks (4.5) at the true state: pᵀv > w α h(p)
+  /// Unicycles (unicycle_offset > 0): the (v, ω) that realise v (body_si_to_uni); v and the half-planes
+  /// are then those of the offset points, and true_violation is (4.5) at the true offset points.
+  UnicycleInput unicycle{};
 };
 
 struct ReplayStep {
@@ -100,6 +109,11 @@ struct FamilyReport {
   Family family;
   int active_steps = 0, infeasible_steps = 0, true_violation_steps = 0;
   double max_constraint_value = -INFINITY;  ///< largest aᵀv − b at the estimate while active
+  /// Unicycles: rows where the filter is active and |ω| reaches the turn-rate limit ω_max (the correction
+  /// needs at least ω_max), rows where it reverses the robot (v < 0 for a reference with forward speed
+  /// > 0), and the largest |ω| and |v| over the rows after the burn-in.
+  int turn_limited_steps = 0, reversal_steps = 0;
+  double max_abs_omega = 0.0, max_abs_forward = 0.0;
 };
 
 /// The estimate's accuracy over a set of rows (with ground truth, after the burn-in).
@@ -146,6 +160,16 @@ struct ReplayReport {
   std::vector<LockoutEvent> lockouts;
   std::vector<PairReport> pairs;
   std::vector<FamilyReport> families;
+  /// Unicycles (unicycle_offset > 0): the offset l, the turn-rate limit ω_max of the set's limits, and
+  /// the check that the log's robot (this view's) drives like one: RMS of its logged lateral and forward
+  /// velocities over the rows after the burn-in (a unicycle's lateral velocity is 0).
+  double unicycle_offset = 0.0, turn_rate_limit = NAN;
+  double lateral_speed_rms = NAN, forward_speed_rms = NAN;
+  /// The lateral RMS exceeds kMaxLateralShare of the forward RMS: not a unicycle, or a wrong frame. (Odometry
+  /// from poses a window apart has a lateral part even for a unicycle: the chord of an arc turned by ωΔt
+  /// leaves the heading by ωΔt/2, tan(0.7 rad/2) ≈ 0.36 at 80°/s and 1 Hz at the peaks.)
+  bool lateral_velocity_suspect = false;
+  static constexpr double kMaxLateralShare = 0.3;
 };
 
 struct ReplayResult {
