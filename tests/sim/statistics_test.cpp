@@ -128,5 +128,39 @@ TEST(Chi2, BandOfALongLogIsTheNormalLimit) {
   EXPECT_LT(b.lo, b.hi);
 }
 
+TEST(BinomialInterval, ClopperPearsonHasClosedFormsAtTheEnds) {
+  // k = 0: hi = 1 − (α/2)^{1/n}; k = n: lo = (α/2)^{1/n} (both tails are one binomial term).
+  for (const std::int64_t n : {1, 10, 250}) {
+    const double a2 = 0.025, root = std::pow(a2, 1.0 / static_cast<double>(n));
+    const auto none = binomial_interval(0, n, 0.95, BinomialIntervalMethod::clopper_pearson);
+    EXPECT_EQ(none.lo, 0.0);
+    EXPECT_NEAR(none.hi, 1.0 - root, 1e-12) << n;
+    const auto all = binomial_interval(n, n, 0.95, BinomialIntervalMethod::clopper_pearson);
+    EXPECT_NEAR(all.lo, root, 1e-12) << n;
+    EXPECT_EQ(all.hi, 1.0);
+  }
+  // Reference: 3 of 20 at 95 % is [0.03207, 0.37893] (R's binom.test).
+  const auto mid = binomial_interval(3, 20, 0.95, BinomialIntervalMethod::clopper_pearson);
+  EXPECT_NEAR(mid.lo, 0.032071, 1e-6);
+  EXPECT_NEAR(mid.hi, 0.378927, 1e-6);
+}
+
+TEST(BinomialInterval, WilsonMatchesTheScoreFormula) {
+  // 5 of 10 at 95 %: centre 1/2, half-width z √(2.5 + z²/4) / (10 + z²) with z = 1.959964.
+  const double z = 1.959963984540054, z2 = z * z;
+  const auto w = binomial_interval(5, 10, 0.95, BinomialIntervalMethod::wilson);
+  const double half = z * std::sqrt(2.5 + 0.25 * z2) / (10.0 + z2);
+  EXPECT_NEAR(w.lo, 0.5 - half, 1e-9);
+  EXPECT_NEAR(w.hi, 0.5 + half, 1e-9);
+  for (const std::int64_t k : {0, 1, 7, 40}) {
+    const auto c = binomial_interval(k, 40, 0.9, BinomialIntervalMethod::wilson);
+    const double p = static_cast<double>(k) / 40.0;
+    EXPECT_LE(c.lo, p);
+    EXPECT_GE(c.hi, p);
+  }
+  EXPECT_THROW(binomial_interval(3, 2, 0.95, BinomialIntervalMethod::wilson), std::invalid_argument);
+  EXPECT_THROW(binomial_interval(0, 0, 0.95, BinomialIntervalMethod::clopper_pearson), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace relsafe

@@ -155,6 +155,57 @@ double chi2_quantile(double p, double dof) {
   return 0.5 * (lo + hi);
 }
 
+namespace {
+
+/// P(X >= k) for X ~ Bin(n, p), summed in log space from the terms' largest.
+double binomial_upper_tail(std::int64_t k, std::int64_t n, double p) {
+  if (k <= 0) return 1.0;
+  if (k > n) return 0.0;
+  if (p <= 0.0) return 0.0;
+  if (p >= 1.0) return 1.0;
+  const double nd = static_cast<double>(n), lp = std::log(p), lq = std::log1p(-p);
+  const auto log_term = [&](std::int64_t j) {
+    const double jd = static_cast<double>(j);
+    return std::lgamma(nd + 1) - std::lgamma(jd + 1) - std::lgamma(nd - jd + 1) + jd * lp + (nd - jd) * lq;
+  };
+  double top = -std::numeric_limits<double>::infinity();
+  for (std::int64_t j = k; j <= n; ++j) top = std::max(top, log_term(j));
+  double sum = 0.0;
+  for (std::int64_t j = k; j <= n; ++j) sum += std::exp(log_term(j) - top);
+  return std::min(1.0, std::exp(top) * sum);
+}
+
+/// The p in [0, 1] where the increasing function f(p) crosses `target`, by bisection.
+template <class F>
+double bisect_increasing(F f, double target) {
+  double lo = 0.0, hi = 1.0;
+  for (int i = 0; i < 200 && hi - lo > 1e-14; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (f(mid) < target ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+}  // namespace
+
+ProportionInterval binomial_interval(std::int64_t k, std::int64_t n, double confidence, BinomialIntervalMethod method) {
+  if (n < 1 || k < 0 || k > n || !(confidence > 0.0 && confidence < 1.0))
+    throw std::invalid_argument("binomial_interval: need 0 <= k <= n, n >= 1, 0 < confidence < 1");
+  const double tail = 0.5 * (1.0 - confidence);
+  if (method == BinomialIntervalMethod::wilson) {
+    const double z2 = chi2_quantile(confidence, 1.0), z = std::sqrt(z2);
+    const double kd = static_cast<double>(k), nd = static_cast<double>(n);
+    const double centre = kd + 0.5 * z2, half = z * std::sqrt(kd * (nd - kd) / nd + 0.25 * z2);
+    // k = 0 and k = n put an end exactly at 0 or 1 (the formula would leave a rounding residue there)
+    return {k == 0 ? 0.0 : std::max(0.0, (centre - half) / (nd + z2)), k == n ? 1.0 : std::min(1.0, (centre + half) / (nd + z2))};
+  }
+  ProportionInterval out;
+  // P(X >= k | p) increases with p; P(X <= k | p) = 1 − P(X >= k + 1 | p) decreases.
+  if (k > 0) out.lo = bisect_increasing([&](double p) { return binomial_upper_tail(k, n, p); }, tail);
+  if (k < n) out.hi = bisect_increasing([&](double p) { return binomial_upper_tail(k + 1, n, p); }, 1.0 - tail);
+  return out;
+}
+
 NeesBand anees_band(int dof, std::int64_t samples, double confidence) {
   if (dof < 1 || samples < 1 || !(confidence > 0.0 && confidence < 1.0))
     throw std::invalid_argument("anees_band: need dof >= 1, samples >= 1, 0 < confidence < 1");

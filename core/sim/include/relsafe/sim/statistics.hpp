@@ -12,6 +12,8 @@
 /// - **the χ² band of an average NEES** (anees_band): the two-sided band in which the mean of M
 ///   independent χ²(n) values lies with a given confidence, from the exact χ² quantiles (Bar-Shalom,
 ///   Li & Kirubarajan, "Estimation with Applications to Tracking and Navigation", §5.4.2).
+/// - **a binomial proportion's confidence interval** (binomial_interval): k events in n trials, either
+///   Clopper–Pearson (exact: the p whose binomial tails equal (1 − c)/2) or Wilson (score interval).
 #include <cstddef>
 #include <cstdint>
 #include <limits>
@@ -93,6 +95,20 @@ double regularized_gamma_p(double a, double x);
 double chi2_cdf(double x, double dof);
 /// The p-quantile of χ²(dof), p ∈ (0, 1), by bisection on chi2_cdf to 1e-12 relative.
 double chi2_quantile(double p, double dof);
+
+/// How binomial_interval bounds a proportion.
+enum class BinomialIntervalMethod { clopper_pearson, wilson };
+
+struct ProportionInterval {
+  double lo = 0.0;
+  double hi = 1.0;
+};
+
+/// Two-sided interval at `confidence` ∈ (0, 1) for the proportion of k events in n ≥ 1 trials (0 ≤ k ≤ n).
+/// Clopper–Pearson: lo solves P(X ≥ k | lo) = (1 − c)/2 (lo = 0 for k = 0), hi solves P(X ≤ k | hi) =
+/// (1 − c)/2 (hi = 1 for k = n), X ~ Bin(n, p), by bisection on the binomial tails to 1e-14. Wilson:
+/// (k + z²/2 ± z √(k(n − k)/n + z²/4)) / (n + z²) with z the normal (1 + c)/2-quantile, z² = χ²₁ quantile.
+ProportionInterval binomial_interval(std::int64_t k, std::int64_t n, double confidence, BinomialIntervalMethod method);
 
 struct NeesBand {
   double lo = 0.0;
