@@ -172,7 +172,6 @@ std::vector<Variable> variables_of(ClaimId id, const ParameterSet& ps, const Cla
 
 }  // namespace
 
-namespace {
 bool is_scenario_text(const std::string& text) {
   try {
     const YAML::Node root = YAML::Load(text);
@@ -181,7 +180,6 @@ bool is_scenario_text(const std::string& text) {
     return false;  // not YAML: load_parameter_set reports it with the file name
   }
 }
-}  // namespace
 
 ParameterSet load_parameter_set_or_scenario(const std::string& path, const ParameterSetChecks& checks) {
   const std::string text = read_input_file(path, "parameter set or scenario");

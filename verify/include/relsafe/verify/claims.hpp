@@ -56,6 +56,8 @@ struct Claim {
   ClaimOptions options{};
 };
 
+/// True when YAML text is a scenario (a map with `params` and `robots` or `swarm`), not a parameter set.
+bool is_scenario_text(const std::string& text);
 /// A parameter-set file, or a scenario file (the set it embeds or references: both share one
 /// schema). Validated as by load_parameter_set / load_scenario (`checks` apply to a parameter-set
 /// file); throws InputError.
