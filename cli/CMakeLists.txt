@@ -2,6 +2,7 @@
 # parses, dispatches to the libraries and writes files; it holds no math.
 find_package(CLI11 REQUIRED)
 add_library(relsafe_cli_lib STATIC
+  cell_scheduler.cpp
   certify_command.cpp
   commands.cpp
   consistency_command.cpp
@@ -17,8 +18,24 @@ add_library(relsafe_cli_lib STATIC
   simulate_command.cpp
   simulation_report.cpp
   streamed_file.cpp
+  sweep_command.cpp
+  sweep_report.cpp
   synth_log_command.cpp
   twin_report.cpp)
+# The sweep's cell scheduler: MPI when the build finds it (docs/sweep.md), else one process with threads.
+option(RELSAFE_WITH_MPI "Distribute `relsafe sweep` over MPI ranks when MPI is found" ON)
+if(RELSAFE_WITH_MPI)
+  set(MPI_CXX_SKIP_MPICXX ON)  # the C API only
+  find_package(MPI COMPONENTS CXX)
+endif()
+if(RELSAFE_WITH_MPI AND MPI_CXX_FOUND)
+  target_sources(relsafe_cli_lib PRIVATE cell_scheduler_mpi.cpp)
+  target_link_libraries(relsafe_cli_lib PRIVATE MPI::MPI_CXX)
+  set(RELSAFE_SWEEP_MPI ON CACHE INTERNAL "relsafe sweep is built with MPI")
+else()
+  target_sources(relsafe_cli_lib PRIVATE cell_scheduler_single.cpp)
+  set(RELSAFE_SWEEP_MPI OFF CACHE INTERNAL "relsafe sweep is built with MPI")
+endif()
 target_include_directories(relsafe_cli_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(relsafe_cli_lib PUBLIC relsafe::certify relsafe::verify relsafe::sim
                                              nlohmann_json::nlohmann_json fmt::fmt CLI11::CLI11)

@@ -17,6 +17,7 @@ packages=(
   libcgal-dev libgmp-dev libmpfr-dev     # exact rationals, sound intervals, exact geometric predicates
   libbenchmark-dev                       # bench/
   gnuplot-nox                            # figures (PNG via the pngcairo terminal)
+  openmpi-bin libopenmpi-dev             # `relsafe sweep` under mpirun (optional: without it, threads and --shard)
   python3                                # Debian's interpreter: the CLI tests read JSON with it
   python3-dev pybind11-dev               # the Python module relsafe (python/)
   python3-pybind11                       # pybind11's Python side (its CMake files for other builds)
