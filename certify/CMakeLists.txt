@@ -10,6 +10,7 @@ add_library(relsafe_certify
   src/measured_errors.cpp
   src/prover.cpp
   src/sweep/cell.cpp
+  src/sweep/report.cpp
   src/sweep/spec.cpp)
 add_library(relsafe::certify ALIAS relsafe_certify)
 set_target_properties(relsafe_certify PROPERTIES EXPORT_NAME certify OUTPUT_NAME relsafe_certify)

@@ -186,5 +186,39 @@ TEST_F(SweepSpecTest, CellFilesDetectDamageAndForeignSpecs) {
   EXPECT_NE(load_sweep_spec(spec(std::string("axes: [{key: safety.R, values: [0.5, 0.7]}]\n") + kQuick)).hash, s.hash);
 }
 
+TEST_F(SweepSpecTest, TheReportStatesTheRegionAsABoxWhenItIsOne) {
+  const SweepSpec s = load_sweep_spec(spec(
+      std::string("axes: [{key: safety.gamma, values: [0.1, 0.2, 0.3]}, {key: safety.kb, values: [0.8, 0.9]}]\n") + kQuick));
+  // cor1.boundary proved where gamma <= 0.2 (made-up verdicts: the report's words, not the prover, are tested)
+  std::vector<std::string> records;
+  for (long long i = 0; i < sweep_cell_count(s); ++i) {
+    const auto v = sweep_cell_values(s, i);
+    const bool proved = v[0] <= 0.2;
+    nlohmann::json rec{{"index", i}, {"values", v}, {"seeds", nlohmann::json::object()}};
+    rec["claims"]["cor1.boundary"] = {{"verdict", proved ? "proved" : "falsified"},
+                                      {"margin", proved ? 0.01 * static_cast<double>(i + 1) : -0.5}};
+    records.push_back(rec.dump());
+  }
+  const std::string md = sweep_report_markdown(s, records, {{"cor1.boundary", "heatmaps/x.png"}});
+  EXPECT_NE(md.find("cor1.boundary is **proved** for every cell with safety.gamma <= 0.2 (4 cells), and no other"), std::string::npos) << md;
+  EXPECT_NE(md.find("cor1.boundary is **falsified** for every cell with safety.gamma = 0.3 (2 cells)"), std::string::npos) << md;
+  EXPECT_NE(md.find("smallest certified margin is 0.01, at cell 0"), std::string::npos) << md;
+  EXPECT_NE(md.find("![cor1.boundary](heatmaps/x.png)"), std::string::npos);
+  // one proved cell in the middle of falsified ones is not a box
+  nlohmann::json odd = nlohmann::json::parse(records[5]);
+  odd["claims"]["cor1.boundary"] = {{"verdict", "proved"}, {"margin", 0.2}};
+  records[5] = odd.dump();
+  nlohmann::json hole = nlohmann::json::parse(records[1]);
+  hole["claims"]["cor1.boundary"] = {{"verdict", "unknown"}, {"margin", nullptr}};
+  records[1] = hole.dump();
+  EXPECT_NE(sweep_report_markdown(s, records, {}).find("not one box"), std::string::npos);
+  // the heat map: one row per (gamma, kb), worst verdict
+  const auto maps = sweep_heatmaps(s, records);
+  ASSERT_EQ(maps.size(), 1u);
+  EXPECT_EQ(maps[0].stem, "cor1.boundary__safety.gamma__safety.kb");
+  EXPECT_NE(maps[0].csv.find("0.1,0.9,1,\n"), std::string::npos) << maps[0].csv;
+  EXPECT_NE(maps[0].csv.find("0.3,0.8,2,-0.5\n"), std::string::npos) << maps[0].csv;
+}
+
 }  // namespace
 }  // namespace relsafe::certify

@@ -31,6 +31,14 @@ c = j['counts']['prop2.boundary']
 sys.exit(0 if sum(c.values()) == 6 and len(j['cells']) == 6 and j['spec_hash'] else 1)"
 check "example: summary" contains ex.txt "prop2.boundary"
 check "example: one cell file per cell" test "$(ls ex/cells | wc -l)" -eq 6
+check "example: report states the region" contains ex/report.md "prop2.boundary is **proved**"
+check "example: report says cor1 is falsified" contains ex/report.md "cor1.boundary is **falsified**"
+check "example: heat map data" test -s ex/heatmaps/prop2.boundary__safety.gamma__safety.kb.csv
+check "example: heat map script" test -s ex/heatmaps/prop2.boundary__safety.gamma__safety.kb.gp
+if command -v gnuplot > /dev/null; then
+  check "example: heat map" test -s ex/heatmaps/prop2.boundary__safety.gamma__safety.kb.png
+  check "example: report shows it" contains ex/report.md "(heatmaps/prop2.boundary__safety.gamma__safety.kb.png)"
+fi
 
 # 2. Threads do not change a byte.
 "$bin" sweep quick.yaml --out serial -q

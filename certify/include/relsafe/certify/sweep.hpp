@@ -128,3 +128,26 @@ struct SweepShard {
 SweepShard parse_sweep_shard(const std::string& text, const std::string& option);
 
 }  // namespace relsafe::certify
+
+namespace relsafe::certify {
+
+/// The data of one heat map: claim `claim` over the swept keys x and y (indices into sweep_keys). CSV
+/// columns x, y, verdict (0 proved, 1 unknown, 2 falsified), margin (empty when unknown); one row per
+/// distinct (x, y), the worst verdict and the smallest margin over the other keys' values.
+struct SweepHeatmap {
+  std::string claim;
+  std::size_t x = 0, y = 0;
+  std::string stem;  ///< "<claim>__<key x>__<key y>"
+  std::string csv;
+};
+/// One heat map per claim and pair of swept keys (none with a single key).
+std::vector<SweepHeatmap> sweep_heatmaps(const SweepSpec& spec, const std::vector<std::string>& records);
+
+/// report.md: per claim, the counts, and the region in words — the box spanned by the proved cells'
+/// values and whether every cell in it is proved ("prop2.boundary is proved for every cell with
+/// safety.gamma <= 0.3 and safety.kb >= 0.8"), the same for falsified, and the smallest proved margin;
+/// `figures` are the heat maps' PNG paths relative to the report (listed under their claim).
+std::string sweep_report_markdown(const SweepSpec& spec, const std::vector<std::string>& records,
+                                  const std::vector<std::pair<std::string, std::string>>& figures);
+
+}  // namespace relsafe::certify
