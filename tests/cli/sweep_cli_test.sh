@@ -162,4 +162,26 @@ check "another spec in a used directory: exit 2" test $? -eq 2
 check "another spec: said" contains other.err "another spec"
 check "another spec: the directory untouched" cmp -s serial/sweep.csv threads/sweep.csv
 
+# 8. A scenario base: Monte Carlo per cell, the collision rate with its interval; variants must be chosen.
+cat > mc.yaml <<YAML
+base: $src/examples/scenarios/s442_cor1_vs_prop2.yaml
+variant: prop2
+axes: [{key: params.safety.gamma, values: [0.1, 0.3]}]
+compute: {claims: [cor1.boundary], max_boxes: 1000, search_budget: 100, monte_carlo: {runs: 3, seed: 4, interval: wilson}}
+YAML
+"$bin" sweep mc.yaml --out mc -q --no-plots
+check "monte carlo: exit 0" test $? -eq 0
+check "monte carlo: columns" contains mc/sweep.csv "mc.runs,mc.collisions,mc.rate,mc.lo,mc.hi"
+check "monte carlo: 3 runs per cell, rate within its interval" "$py" -c "
+import csv, sys
+rows = list(csv.DictReader(open('mc/sweep.csv')))
+ok = len(rows) == 2 and all(r['mc.runs'] == '3' and float(r['mc.lo']) <= float(r['mc.rate']) <= float(r['mc.hi']) for r in rows)
+sys.exit(0 if ok else 1)"
+check "monte carlo: seeds recorded" contains mc/sweep.json '"monte_carlo": '
+grep -v '^variant:' mc.yaml > novariant.yaml
+"$bin" sweep novariant.yaml --out novariant -q 2> novariant.err
+check "scenario with variants, none named: exit 2" test $? -eq 2
+check "scenario with variants: says to name one" contains novariant.err "name one"
+check "scenario with variants: nothing written" test ! -e novariant
+
 finish sweep_cli
