@@ -1,5 +1,5 @@
-// The heavier proofs of the certify layer (label `proof`: run by the ci preset in an optimized build,
-// not under the sanitizers): certified margins, the thesis's propositions proved by duality and checked by
+// The heavier proofs of the certify layer (label `proof`: run by the ci preset, the certify library under
+// the sanitizers like every library): certified margins, the thesis's propositions proved by duality and checked by
 // dense sampling, planted false claims never proved with a budget that proves the true ones, and the
 // certificate's verdicts on the thesis set for 1 and 2 threads.
 #include <gtest/gtest.h>
