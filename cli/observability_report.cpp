@@ -332,6 +332,7 @@ nlohmann::json write_run_gramian(const fs::path& dir, const std::string& dir_nam
   verify::GramianOptions go;
   go.window = opt.window;
   go.Ts = sc.estimator.Ts;
+  go.t0 = steps.empty() ? 0.0 : steps.front().t;
   {
     const auto g = verify::simulated_run_gramians(sc, steps, go);
     std::string csv =
@@ -352,7 +353,6 @@ nlohmann::json write_run_gramian(const fs::path& dir, const std::string& dir_nam
       csv += '\n';
     }
     write_file_atomic(dir / dir_name / "runs" / fmt::format("run_{:03d}_gramian.csv", k), csv);
-    go.t0 = steps.empty() ? 0.0 : steps.front().t;
     if (run0) {  // the colour range of the figure
       double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
       for (const auto& gi : g)
