@@ -21,6 +21,7 @@ target_include_directories(relsafe_certify PUBLIC
 # CGAL::CGAL carries -frounding-math, which CGAL's interval arithmetic requires of every file using it.
 target_link_libraries(relsafe_certify PUBLIC relsafe::verify CGAL::CGAL PRIVATE nlohmann_json::nlohmann_json fmt::fmt yaml-cpp Threads::Threads)
 relsafe_target_warnings(relsafe_certify)
+relsafe_unity_build(relsafe_certify 8)
 
 install(TARGETS relsafe_certify EXPORT relsafeTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

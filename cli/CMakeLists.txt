@@ -40,12 +40,11 @@ target_include_directories(relsafe_cli_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(relsafe_cli_lib PUBLIC relsafe::certify relsafe::verify relsafe::sim
                                              nlohmann_json::nlohmann_json fmt::fmt CLI11::CLI11)
 relsafe_target_warnings(relsafe_cli_lib)
-# Unity build in batches of six files: CLI11 (header-only), nlohmann/json and fmt are parsed and their inline
-# functions compiled once per batch instead of once per file (the CLI's compile time: 300 -> 170 CPU-s under the
-# `ci` preset, docs/performance.md). So names at namespace scope must be unique across the CLI's .cpp files
-# (anonymous namespaces included), and a file's `using namespace` reaches the files after it in its batch:
-# qualify a name that two relsafe namespaces declare (verify::ReplayResult, sim::ReplayResult).
-set_target_properties(relsafe_cli_lib PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 6)
+# Unity build in batches of six files (relsafe_unity_build): CLI11 (header-only), nlohmann/json and fmt are parsed
+# and their inline functions compiled once per batch instead of once per file (300 -> 170 CPU-s under the `ci`
+# preset, docs/performance.md). Qualify a name that two relsafe namespaces declare (verify::ReplayResult,
+# sim::ReplayResult): a file's `using namespace` reaches the files after it in its batch.
+relsafe_unity_build(relsafe_cli_lib 6)
 
 add_executable(relsafe main.cpp)
 target_link_libraries(relsafe PRIVATE relsafe_cli_lib)

@@ -8,6 +8,25 @@ function(relsafe_target_warnings target)
   endif()
 endfunction()
 
+# Unity builds (RELSAFE_UNITY_BUILD, on by default): each library, test executable, the CLI and the Python module
+# compile their .cpp files in batches, so that the headers they share (Eigen, the relsafe headers, nlohmann/json,
+# GoogleTest, RapidCheck) are parsed and their templates instantiated once per batch instead of once per file — the
+# largest cut of a build from scratch (docs/performance.md, "Build and CI time"). Names at namespace scope must
+# therefore be unique across a target's files, anonymous namespaces included, and a file's `using namespace` reaches
+# the files after it in its batch. -DRELSAFE_UNITY_BUILD=OFF (the `debug` preset) compiles file by file: the
+# incremental build for development, and the check that every file includes what it uses.
+option(RELSAFE_UNITY_BUILD "Compile relsafe's targets as unity builds (batches of source files)" ON)
+function(relsafe_unity_build target batch_size)
+  if(RELSAFE_UNITY_BUILD)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${batch_size})
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      # In a batch every .cpp but the first is an included file, for which GCC warns that a class using a type of
+      # the file's anonymous namespace has internal linkage: true of each .cpp compiled alone, so not a defect.
+      target_compile_options(${target} PRIVATE -Wno-subobject-linkage)
+    endif()
+  endif()
+endfunction()
+
 # Test executables are not instrumented under RELSAFE_SANITIZE (they are linked with the sanitizer runtimes, so
 # the libraries and the CLI they exercise are checked): their own code is assertions, generators and oracles, and
 # instrumenting it doubled the sanitized build's compile time and slowed the test oracles several fold.
@@ -52,19 +71,24 @@ else()
   set(RELSAFE_INTERPRETER_SANITIZER_ENV)
 endif()
 
-# relsafe_add_test(NAME name SOURCES a_test.cpp ... LIBS lib ... [LABELS l ...] [PCH header ...])
-# One test executable per layer and kind, its tests registered with ctest through gtest_discover_tests.
-# GoogleTest, RapidCheck and Eigen (plus the PCH headers given) are precompiled once per executable.
+# relsafe_add_test(NAME name SOURCES a_test.cpp ... LIBS lib ... [LABELS l ...])
+# One test executable per layer and kind, its tests registered with ctest through gtest_discover_tests, compiled
+# as a unity build. A precompiled header (GoogleTest, RapidCheck, Eigen) only when the files are compiled one by one
+# (RELSAFE_UNITY_BUILD=OFF): a test file's time is its template instantiation and code generation, not parsing —
+# the header saved about 1 s of a 27 s file and cost 8 s per executable to build (docs/performance.md).
 function(relsafe_add_test)
-  cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS;LABELS;PCH" ${ARGN})
+  cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main rapidcheck rapidcheck_gtest)
   target_include_directories(${T_NAME} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   target_compile_definitions(${T_NAME} PRIVATE RELSAFE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  target_precompile_headers(${T_NAME} PRIVATE <gtest/gtest.h> <rapidcheck.h> <rapidcheck/gtest.h> <Eigen/Core>
-                                              <Eigen/Dense> ${T_PCH})
+  if(NOT RELSAFE_UNITY_BUILD)
+    target_precompile_headers(${T_NAME} PRIVATE <gtest/gtest.h> <rapidcheck.h> <rapidcheck/gtest.h> <Eigen/Core>
+                                                <Eigen/Dense>)
+  endif()
   relsafe_target_warnings(${T_NAME})
   relsafe_test_code(${T_NAME})
+  relsafe_unity_build(${T_NAME} 8)
   # Property tests draw their instances from RELSAFE_RC_SEED, so that a test run is reproducible (and CI
   # does not pass or fail by the draw); configure with -DRELSAFE_RC_SEED= for a new seed each run.
   # RapidCheck prints the seed it used either way, and RC_PARAMS="reproduce=..." replays a failure.

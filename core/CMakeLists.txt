@@ -20,6 +20,7 @@ target_include_directories(relsafe_core PUBLIC
 target_compile_features(relsafe_core PUBLIC cxx_std_20)
 target_link_libraries(relsafe_core PUBLIC Eigen3::Eigen PRIVATE fmt::fmt)
 relsafe_target_warnings(relsafe_core)
+relsafe_unity_build(relsafe_core 8)
 
 install(TARGETS relsafe_core EXPORT relsafeTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -18,6 +18,13 @@ pybind11_add_module(_relsafe
 target_link_libraries(_relsafe PRIVATE relsafe::certify relsafe::verify relsafe::sim nlohmann_json::nlohmann_json)
 set_target_properties(_relsafe PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${relsafe_python_package})
 relsafe_target_warnings(_relsafe)
+relsafe_unity_build(_relsafe 3)
+if(RELSAFE_UNITY_BUILD AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # GCC 12 inlines pybind11's Eigen casters across the batch and then warns that a fixed-size Eigen vector it has
+  # just default-constructed "may be used uninitialized" in its own copy (Eigen/src/Core/PlainObjectBase.h): a
+  # false positive of the flow analysis, not of our code, which compiles clean file by file.
+  target_compile_options(_relsafe PRIVATE -Wno-maybe-uninitialized)
+endif()
 
 # The pure-Python files next to the module, so that the build tree is an importable package.
 set(relsafe_python_files __init__.py robotarium.py __init__.pyi robotarium.pyi _relsafe.pyi py.typed)

@@ -36,6 +36,7 @@ target_link_libraries(relsafe_verify
   PUBLIC relsafe::sim CGAL::CGAL nlohmann_json::nlohmann_json
   PRIVATE CGAL::CGAL_Core NLopt::nlopt PkgConfig::IPOPT yaml-cpp fmt::fmt)
 relsafe_target_warnings(relsafe_verify)
+relsafe_unity_build(relsafe_verify 8)
 
 # The map's row kernel (no CGAL in it) is compiled without -frounding-math (CGAL's, needed by its
 # interval filters; it makes sqrt an opaque call) and with -fno-math-errno and -fno-trapping-math, so

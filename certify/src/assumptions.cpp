@@ -2,6 +2,7 @@
 
 #include <CGAL/Gmpq.h>
 
+#include "exact_polynomial.hpp"
 #include "relsafe/verify/exact_rational.hpp"
 #include <fmt/format.h>
 
@@ -15,12 +16,7 @@ namespace {
 using Rational = CGAL::Gmpq;
 using verify::exact_rational;
 
-std::string text(const Rational& q) {
-  std::ostringstream os;
-  os << q.numerator();
-  if (q.denominator() != 1) os << "/" << q.denominator();
-  return os.str();
-}
+using exact_polynomial::text;  // q as "n" or "n/d"
 
 Rational decimal_rational(const std::string& s) {
   std::size_t i = 0;

@@ -14,10 +14,7 @@ namespace relsafe::certify {
 
 namespace {
 
-using exact_polynomial::Exponents;
-using exact_polynomial::Poly;
-using exact_polynomial::Q;
-using exact_polynomial::text;
+using namespace exact_polynomial;  // Exponents, Poly, Q, text
 
 /// Total degree of e in the coordinates 2.. (the claim's input coordinates follow the position's two).
 int input_degree(const Exponents& e, int first_input) {

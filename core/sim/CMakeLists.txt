@@ -24,6 +24,7 @@ target_include_directories(relsafe_sim PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(relsafe_sim PUBLIC relsafe::core nlohmann_json::nlohmann_json Threads::Threads PRIVATE yaml-cpp fmt::fmt)
 relsafe_target_warnings(relsafe_sim)
+relsafe_unity_build(relsafe_sim 8)
 
 install(TARGETS relsafe_sim EXPORT relsafeTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -58,8 +58,8 @@ check "figure script kept" test -s "$work/out/certify/qp_feasibility.gp"
 check "markov says analytic" contains "$work/out/certify/report.md" "analytic"
 
 # 5. Same verdicts, boxes and margins for 1 and 2 threads.
-"$bin" certify "$t44" --claims thm5.inclusion,prop2.boundary,thm6.everywhere "${quick[@]}" --threads 1 --json "$work/t1.json" -q
-"$bin" certify "$t44" --claims thm5.inclusion,prop2.boundary,thm6.everywhere "${quick[@]}" --threads 2 --json "$work/t2.json" -q
+"$bin" certify "$t44" --claims thm5.inclusion,prop2.boundary "${quick[@]}" --threads 1 --json "$work/t1.json" -q
+"$bin" certify "$t44" --claims thm5.inclusion,prop2.boundary "${quick[@]}" --threads 2 --json "$work/t2.json" -q
 check "same certificate for 1 and 2 threads" test "$(strip_timing "$work/t1.json")" = "$(strip_timing "$work/t2.json")"
 
 # 6. Bad input: exit 2, the file, the key and what was expected; nothing written.

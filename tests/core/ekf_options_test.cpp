@@ -26,7 +26,7 @@ using relsafe::testing::is_symmetric_psd;
 using relsafe::testing::matrices_close;
 using relsafe::testing::reference_update;
 namespace gen = relsafe::testing;
-constexpr double kPi = std::numbers::pi;
+using relsafe::testing::kPi;
 
 /// Six antennas per robot on a hexagon of radius 0.16 m (36 ranges).
 TagLayout hexagon_layout() {

@@ -27,7 +27,7 @@ using relsafe::testing::is_symmetric_psd;
 using relsafe::testing::matrices_close;
 using relsafe::testing::reference_update;
 namespace gen = relsafe::testing;
-constexpr double kPi = std::numbers::pi;
+using relsafe::testing::kPi;
 
 double wrapped_heading_error(const RelState& a, const RelState& b) { return wrap_angle(a(2) - b(2)); }
 

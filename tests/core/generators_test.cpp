@@ -15,7 +15,7 @@ namespace {
 using namespace relsafe;
 namespace gen = relsafe::testing;
 using namespace relsafe::testing;
-constexpr double kPi = std::numbers::pi;
+using relsafe::testing::kPi;
 
 RC_GTEST_PROP(Generators, RealInIsHalfOpen, ()) {
   const double lo = *gen::symmetric_real(10.0);

@@ -16,7 +16,7 @@ using namespace relsafe;
 using relsafe::testing::central_difference_jacobian;
 using relsafe::testing::matrices_close;
 namespace gen = relsafe::testing;
-constexpr double kPi = std::numbers::pi;
+using relsafe::testing::kPi;
 
 Eigen::MatrixXd range_fd(const RelState& x, const TagLayout& layout, double h) {
   return central_difference_jacobian([&](const RelState& s) { return Eigen::VectorXd(ranges(s, layout)); }, x, h);

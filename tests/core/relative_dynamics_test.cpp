@@ -20,7 +20,7 @@ using relsafe::testing::is_symmetric_psd;
 using relsafe::testing::matrices_close;
 namespace gen = relsafe::testing;
 using Vec6 = Eigen::Matrix<double, 6, 1>;
-constexpr double kPi = std::numbers::pi;
+using relsafe::testing::kPi;
 constexpr double kStep = 1e-6;
 constexpr double kTol = 1e-6;
 

@@ -16,7 +16,7 @@ using relsafe::testing::near_rel;
 namespace gen = relsafe::testing;
 
 
-rc::Gen<Family> decentralized_family() {
+rc::Gen<Family> any_decentralized_family() {
   return rc::gen::element(Family::cor1, Family::prop1, Family::prop2, Family::thm5, Family::thm6, Family::thm5_decay);
 }
 
@@ -27,7 +27,7 @@ Mat2 random_covariance() {
   return L * L.transpose() + 1e-6 * Mat2::Identity();
 }
 
-FilterConfig random_config(Family f) {
+FilterConfig random_filter_config(Family f) {
   FilterConfig cfg;
   cfg.family = f;
   cfg.params = *gen::condition_params();
@@ -70,7 +70,7 @@ RC_GTEST_PROP(ErrorMoments, TraceAndSqrtTraceWithJensen, ()) {
 }
 
 RC_GTEST_PROP(SafetyFilter, InactiveAboveTheActivationRangeClipsTheReference, ()) {
-  const FilterConfig cfg = random_config(*decentralized_family());
+  const FilterConfig cfg = random_filter_config(*any_decentralized_family());
   const Vec2 v_ref = *gen::position_in_disk(3.0);
   const Vec2 p_hat = *gen::position_in_disk(5.0);
   const double range = cfg.activation_range + *gen::real_in(0.0, 5.0);  // includes range == activation_range
@@ -82,7 +82,7 @@ RC_GTEST_PROP(SafetyFilter, InactiveAboveTheActivationRangeClipsTheReference, ()
 }
 
 RC_GTEST_PROP(SafetyFilter, ActiveBelowTheActivationRangeSolvesTheQp, ()) {
-  const FilterConfig cfg = random_config(*decentralized_family());
+  const FilterConfig cfg = random_filter_config(*any_decentralized_family());
   const Vec2 v_ref = *gen::position_in_disk(3.0);
   const Vec2 p_hat = *gen::position_in_disk(5.0);
   const double range = cfg.activation_range * *gen::real_in(0.0, 1.0);
@@ -107,8 +107,8 @@ RC_GTEST_PROP(SafetyFilter, ActiveBelowTheActivationRangeSolvesTheQp, ()) {
 }
 
 RC_GTEST_PROP(SafetyFilter, ConstraintIsTheFamilyHalfPlane, ()) {
-  const Family f = *decentralized_family();
-  const FilterConfig cfg = random_config(f);
+  const Family f = *any_decentralized_family();
+  const FilterConfig cfg = random_filter_config(f);
   const Vec2 p_hat = *gen::position_in_disk(5.0);
   const Mat2 P = random_covariance();
   const FilterOutput out = filter_velocity(cfg, Vec2::Zero(), p_hat, 0.0, P);
@@ -190,7 +190,7 @@ TEST(SafetyFilter, InfeasibleReportsAndStaysInTheBox) {
 
 RC_GTEST_PROP(SafetyFilter, NoneAndCentralizedNeverFilter, ()) {
   const Family f = *rc::gen::element(Family::none, Family::centralized);
-  const FilterConfig cfg = random_config(f);
+  const FilterConfig cfg = random_filter_config(f);
   const Vec2 v_ref = *gen::position_in_disk(3.0);
   const FilterOutput out = filter_velocity(cfg, v_ref, *gen::position_in_disk(5.0), 0.0, random_covariance());
   RC_ASSERT(!out.active);

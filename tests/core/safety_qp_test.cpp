@@ -28,13 +28,13 @@ template <int N>
 using VecN = Eigen::Matrix<double, N, 1>;
 
 template <int N>
-struct Instance {
+struct BoxQpInstance {
   VecN<N> v_ref, a, lo, hi;
   double b = 0.0;
 };
 
 template <int N>
-void showValue(const Instance<N>& q, std::ostream& os) {
+void showValue(const BoxQpInstance<N>& q, std::ostream& os) {
   os << "v_ref = " << q.v_ref.transpose() << "; a = " << q.a.transpose() << "; b = " << q.b
      << "; lo = " << q.lo.transpose() << "; hi = " << q.hi.transpose();
 }
@@ -42,8 +42,8 @@ void showValue(const Instance<N>& q, std::ostream& os) {
 // Random instance: lo < hi, v_ref often outside the box, a with zero components (probability 1/4 each), b of either
 // sign, so that a fair share of instances is infeasible.
 template <int N>
-Instance<N> random_instance() {
-  Instance<N> q;
+BoxQpInstance<N> random_box_qp() {
+  BoxQpInstance<N> q;
   for (int i = 0; i < N; ++i) {
     q.lo(i) = *gen::real_in(-2.0, 1.0);
     q.hi(i) = q.lo(i) + *gen::real_in(0.01, 2.0);
@@ -57,7 +57,7 @@ Instance<N> random_instance() {
 // Oracle: NLopt's SLSQP on the same problem, started from the clipped reference.
 template <int N>
 struct NloptData {
-  const Instance<N>* q;
+  const BoxQpInstance<N>* q;
 };
 template <int N>
 double objective(unsigned n, const double* x, double* grad, void* data) {
@@ -81,7 +81,7 @@ double constraint(unsigned n, const double* x, double* grad, void* data) {
   return g;
 }
 template <int N>
-VecN<N> nlopt_solve(const Instance<N>& q) {
+VecN<N> nlopt_box_qp(const BoxQpInstance<N>& q) {
   NloptData<N> data{&q};
   nlopt::opt opt(nlopt::LD_SLSQP, N);
   std::vector<double> lo(q.lo.data(), q.lo.data() + N), hi(q.hi.data(), q.hi.data() + N);
@@ -112,7 +112,7 @@ VecN<N> nlopt_solve(const Instance<N>& q) {
 }
 
 template <int N>
-void check_against_oracle(const Instance<N>& q) {
+void check_against_oracle(const BoxQpInstance<N>& q) {
   {
     std::ostringstream os;
     os.precision(17);
@@ -134,7 +134,7 @@ void check_against_oracle(const Instance<N>& q) {
     // Skip NLopt on near-degenerate feasible sets (a sliver of the box), where SLSQP's own accuracy is the issue.
     const double width = q.b - best_corner;
     if (width > 1e-3 && q.a.cwiseAbs().maxCoeff() > 0.0) {
-      const VecN<N> v_nl = nlopt_solve<N>(q);
+      const VecN<N> v_nl = nlopt_box_qp<N>(q);
       RC_LOG() << "exact " << r.v.transpose() << " nlopt " << v_nl.transpose();
       // f(v) = ‖v − v_ref‖² is strongly convex with modulus 2 and ∇f(v*) = −2λa − (box terms) at the optimum v*
       // (v* = v_ref − λa inside the box), so for every v in the box f(v) − f(v*) ≥ ‖v − v*‖² − 2λ (a·v − b)⁺.
@@ -156,13 +156,13 @@ void check_against_oracle(const Instance<N>& q) {
   }
 }
 
-RC_GTEST_PROP(SafetyQp, MatchesNloptAndKktTwoVariables, ()) { check_against_oracle<2>(random_instance<2>()); }
+RC_GTEST_PROP(SafetyQp, MatchesNloptAndKktTwoVariables, ()) { check_against_oracle<2>(random_box_qp<2>()); }
 
-RC_GTEST_PROP(SafetyQp, MatchesNloptAndKktFourVariables, ()) { check_against_oracle<4>(random_instance<4>()); }
+RC_GTEST_PROP(SafetyQp, MatchesNloptAndKktFourVariables, ()) { check_against_oracle<4>(random_box_qp<4>()); }
 
 // Instances built to be feasible with an active constraint (the interesting case for the breakpoint search).
 RC_GTEST_PROP(SafetyQp, ActiveConstraintFeasibleInstances, ()) {
-  Instance<2> q = random_instance<2>();
+  BoxQpInstance<2> q = random_box_qp<2>();
   const VecN<2> v0 = q.v_ref.cwiseMax(q.lo).cwiseMin(q.hi);
   const double lo_val = min_over_box_corners<2>(q.a, q.lo, q.hi), v0_val = q.a.dot(v0);
   RC_PRE(v0_val > lo_val);
@@ -180,7 +180,7 @@ RC_GTEST_PROP(SafetyQp, ActiveConstraintFeasibleInstances, ()) {
 // (halfplane_feasibility_margin, which certify proves over the domain): they agree on every instance, and the
 // least violation of an infeasible QP is −φ, also on instances placed exactly on the boundary φ = 0.
 RC_GTEST_PROP(SafetyQp, FeasibilityIsTheMarginOfTheCoreDefinition, ()) {
-  Instance<2> q = random_instance<2>();
+  BoxQpInstance<2> q = random_box_qp<2>();
   const VelocityBox box{q.lo, q.hi};
   if (*gen::uniform_index(4) == 0) q.b = -halfplane_feasibility_margin(HalfPlane<double>{q.a, 0.0}, box);  // φ = 0
   const HalfPlane<double> hq{q.a, q.b};

@@ -18,7 +18,7 @@ using namespace relsafe;
 using relsafe::testing::matrices_close;
 using relsafe::testing::near_rel;
 namespace gen = relsafe::testing;
-constexpr double kPi = std::numbers::pi;
+using relsafe::testing::kPi;
 
 // Reference integrator for (3.1): classical RK4 on [p; ψ] with ṗ = R(ψ) v, ψ̇ = ω.
 Pose2 rk4_integrate(const Pose2& x0, const Twist2& u, double dt, int steps) {

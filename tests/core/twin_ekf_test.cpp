@@ -12,7 +12,7 @@
 namespace relsafe {
 namespace {
 
-TagLayout thesis_layout() {
+TagLayout thesis_tag_layout() {
   TagLayout l;
   l.self.resize(2, 2);
   l.other.resize(2, 2);
@@ -53,7 +53,7 @@ void expect_bank_is_the_plain_ekf(const TagLayout& l, const EkfConfig& cfg, cons
 }
 
 TEST(TwinEkf, WithoutATwinItIsThePlainEkfBitForBit) {
-  TagLayout l = thesis_layout();
+  TagLayout l = thesis_tag_layout();
   l.self.conservativeResize(2, 3);
   l.self.col(2) = Vec2(0.0, 0.2);  // three non-collinear own tags: no twin
   expect_bank_is_the_plain_ekf(l, EkfConfig{}, RelState(0.3, -4.0, 3.0), RelState(0.0, -4.2, std::numbers::pi),
@@ -61,7 +61,7 @@ TEST(TwinEkf, WithoutATwinItIsThePlainEkfBitForBit) {
 }
 
 TEST(TwinEkf, StartsWithThePriorAndItsMirror) {
-  const TagLayout l = thesis_layout();
+  const TagLayout l = thesis_tag_layout();
   const RelState x0(0.5, -3.0, 2.5);
   TwinEkfConfig tc;
   tc.prior_twin_weight = 0.2;
@@ -76,7 +76,7 @@ TEST(TwinEkf, StartsWithThePriorAndItsMirror) {
 
 // No motion, no noise: the ranges of a pose and its twin are identical, so nothing may move the weights.
 TEST(TwinEkf, NothingSeparatesTheHypothesesWithoutMotion) {
-  const TagLayout l = thesis_layout();
+  const TagLayout l = thesis_tag_layout();
   const RelState truth(0.4, -3.0, 2.8);
   EkfConfig cfg;
   cfg.Q.setZero();
@@ -92,7 +92,7 @@ TEST(TwinEkf, NothingSeparatesTheHypothesesWithoutMotion) {
 
 // Motion along the own tag line with no rotation is mirror-symmetric: it cannot separate the twins either.
 TEST(TwinEkf, MotionAlongTheTagLineDoesNotSeparate) {
-  const TagLayout l = thesis_layout();
+  const TagLayout l = thesis_tag_layout();
   RelState truth(0.4, -3.0, 2.8);
   EkfConfig cfg;
   cfg.Q = 1e-6 * Mat6::Identity();
@@ -109,7 +109,7 @@ TEST(TwinEkf, MotionAlongTheTagLineDoesNotSeparate) {
 // A planted wrong-basin start — the prior is the mirror twin of the truth and trusted (weight 0.99) —
 // is overturned by motion across the tag line: the bank switches and its output ends at the truth.
 TEST(TwinEkf, RecoversFromAWrongBasinStartWhenTheMotionSeparates) {
-  const TagLayout l = thesis_layout();
+  const TagLayout l = thesis_tag_layout();
   const TwinStructure ts = twin_structure(l);
   RelState truth(0.1, -5.0, std::numbers::pi);
   TwinEkfConfig tc;
@@ -147,7 +147,7 @@ TEST(TwinEkf, RecoversFromAWrongBasinStartWhenTheMotionSeparates) {
 // run independently, so hypothesis 0 is the plain EKF bit for bit. With release_updates 0 the filter
 // sees the bare weights (the behaviour that let §5.2 drop the twin's constraint after a few updates).
 TEST(TwinEkf, KeepsTheTwinConstrainedUntilReleased) {
-  const TagLayout l = thesis_layout();
+  const TagLayout l = thesis_tag_layout();
   RelState truth(0.1, -5.0, std::numbers::pi);
   TwinEkfConfig tc;
   tc.release_updates = 30;
@@ -190,7 +190,7 @@ TEST(TwinEkf, KeepsTheTwinConstrainedUntilReleased) {
 }
 
 TEST(TwinEkf, MixtureWhileUnresolvedCoversBothHypotheses) {
-  const TagLayout l = thesis_layout();
+  const TagLayout l = thesis_tag_layout();
   const RelState x0(0.0, -3.0, std::numbers::pi);
   const TwinEkf bank(l, EkfConfig{}, TwinEkfConfig{}, x0, 0.01 * Mat3::Identity());
   // Equal weights: the mean is on the mirror line and the covariance spans ±3 m in y.
@@ -246,7 +246,7 @@ TEST(TwinEkf, RecoversFromAWrongBasinStartWithFourCollinearTagsAndTheContinuousM
 // The motion evidence compares the motion with the velocity noise of the step: independent of Ts for the
 // per-step Q, proportional to Ts for white noise (Q_step = Q_c / Ts: a longer step averages more noise away).
 TEST(TwinEkf, MotionEvidenceFollowsTheNoiseModel) {
-  const TagLayout l = thesis_layout();
+  const TagLayout l = thesis_tag_layout();
   const RelState x(0.4, -2.0, 2.5);
   const Twist2 u1{Vec2(0.1, -0.2), 0.1}, u2{Vec2(0.0, -0.2), -0.05};
   const TwinEkf per_step(l, EkfConfig{}, TwinEkfConfig{}, x, 0.1 * Mat3::Identity());

@@ -21,18 +21,11 @@ namespace {
 using namespace relsafe;
 namespace fs = std::filesystem;
 
-std::string read(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+const std::string kParams = relsafe::testing::read_file(relsafe::testing::example_path("params/thesis-4.4.yaml"));
 
-const std::string kParams = read(relsafe::testing::example_path("params/thesis-4.4.yaml"));
-
-/// `text` with its first `from` replaced by `to`.
-std::string with(const std::string& from, const std::string& to, std::string text = kParams) {
-  const auto at = text.find(from);
-  if (at == std::string::npos) throw std::logic_error("test bug: '" + from + "' not in the text");
-  return text.replace(at, from.size(), to);
+/// `text` (the bundled set's by default) with its first `from` replaced by `to`.
+std::string text_with(const std::string& from, const std::string& to, std::string text = kParams) {
+  return relsafe::testing::replace_first(std::move(text), from, to);
 }
 
 /// The InputError `f` throws (a failure if it throws nothing or something else).
@@ -73,11 +66,11 @@ class ScratchDir : public ::testing::Test {
 
 TEST(StrictYaml, DuplicateKeysAreRefusedAtEveryLevel) {
   // the first would win silently: R = 0.5 loaded, R = -1 ignored
-  InputError e = params_error(with("  R: 0.5\n", "  R: 0.5\n  R: -1\n"));
+  InputError e = params_error(text_with("  R: 0.5\n", "  R: 0.5\n  R: -1\n"));
   EXPECT_EQ(e.key(), "safety.R");
   EXPECT_NE(std::string(e.what()).find("again at line"), std::string::npos) << e.what();
   EXPECT_EQ(params_error(kParams + "name: again\n").key(), "name");
-  EXPECT_EQ(params_error(with("{M: 0.1, Mdot: 0.0}", "{M: 0.1, M: 0.2}")).key(), "safety.iss.M");
+  EXPECT_EQ(params_error(text_with("{M: 0.1, Mdot: 0.0}", "{M: 0.1, M: 0.2}")).key(), "safety.iss.M");
   EXPECT_EQ(params_error(kParams + "safety: {R: 1}\n").key(), "safety");
   // inside a list
   EXPECT_NO_THROW(require_strict_yaml("a: [{x: 1}, {x: 2}]\n", "t"));
@@ -107,7 +100,7 @@ TEST(StrictYaml, AliasesAreNotExpandedByTheCheck) {
 }
 
 TEST(Utf8, InvalidBytesAreRefusedWithTheirPlace) {
-  const InputError e = params_error(with("name: thesis-4.4", "name: th\xE9sis"));
+  const InputError e = params_error(text_with("name: thesis-4.4", "name: th\xE9sis"));
   EXPECT_EQ(e.source(), "p.yaml");
   const std::string what = e.what();
   EXPECT_NE(what.find("UTF-8"), std::string::npos) << what;
@@ -137,30 +130,30 @@ TEST_F(ScratchDir, DirectoriesDevicesAndLargeFilesAreRefused) {
 
 // ------------------------------------------------------------------ scenarios -----------------------------------
 
-const std::string kScenario = read(relsafe::testing::example_path("scenarios/s442_cor1_vs_prop2.yaml"));
+const std::string kScenario = relsafe::testing::read_file(relsafe::testing::example_path("scenarios/s442_cor1_vs_prop2.yaml"));
 
 TEST_F(ScratchDir, ScenarioOwnSetIsBlamedOnTheScenario) {
   write("params.yaml", kParams);
-  const std::string s = write("s.yaml", with("params: ../params/thesis-4.4.yaml",
+  const std::string s = write("s.yaml", text_with("params: ../params/thesis-4.4.yaml",
                                              "params: params.yaml\nset:\n  params.safety.R: -1", kScenario));
   const InputError e = input_error_of([&] { load_scenario(s); });
   EXPECT_EQ(e.source(), s);
   EXPECT_EQ(e.key(), "set.params.safety.R");
   EXPECT_NE(std::string(e.what()).find("expected a number > 0"), std::string::npos) << e.what();
   // a whole mapping set at once: the error names the key below it
-  const std::string m = write("m.yaml", with("params: ../params/thesis-4.4.yaml",
+  const std::string m = write("m.yaml", text_with("params: ../params/thesis-4.4.yaml",
                                              "params: params.yaml\nset:\n  params.sensors.range_noise: {kind: uniform, half_width: -1}",
                                              kScenario));
   EXPECT_EQ(input_error_of([&] { load_scenario(m); }).key(), "set.params.sensors.range_noise.half_width");
   // a variant's set
-  const std::string v = write("v.yaml", with("{name: prop2, set: {filter.family: prop2}}",
+  const std::string v = write("v.yaml", text_with("{name: prop2, set: {filter.family: prop2}}",
                                              "{name: prop2, set: {filter.family: prop3}}",
-                                             with("params: ../params/thesis-4.4.yaml", "params: params.yaml", kScenario)));
+                                             text_with("params: ../params/thesis-4.4.yaml", "params: params.yaml", kScenario)));
   const InputError ve = input_error_of([&] { load_scenario(v); });
   EXPECT_EQ(ve.key(), "variants[1].set.filter.family");
   // an error in the referenced file itself stays the file's
-  const std::string bad_params = write("bad.yaml", with("R: 0.5", "R: -2"));
-  const std::string b = write("b.yaml", with("params: ../params/thesis-4.4.yaml", "params: bad.yaml", kScenario));
+  const std::string bad_params = write("bad.yaml", text_with("R: 0.5", "R: -2"));
+  const std::string b = write("b.yaml", text_with("params: ../params/thesis-4.4.yaml", "params: bad.yaml", kScenario));
   const InputError be = input_error_of([&] { load_scenario(b); });
   EXPECT_EQ(be.source(), bad_params);
   EXPECT_EQ(be.key(), "safety.R");
@@ -168,15 +161,15 @@ TEST_F(ScratchDir, ScenarioOwnSetIsBlamedOnTheScenario) {
 
 TEST_F(ScratchDir, ScenarioTextEntryPointAndDescriptions) {
   write("params.yaml", kParams);
-  const std::string text = with("params: ../params/thesis-4.4.yaml", "params: params.yaml", kScenario);
+  const std::string text = text_with("params: ../params/thesis-4.4.yaml", "params: params.yaml", kScenario);
   const std::string source = (dir_ / "inline.yaml").string();
   EXPECT_EQ(parse_scenario(text, source).size(), 2u);
   EXPECT_EQ(input_error_of([&] {
-              parse_scenario(with("{name: cor1, set:", "{name: cor1, description: [a, b], set:", text), source);
+              parse_scenario(text_with("{name: cor1, set:", "{name: cor1, description: [a, b], set:", text), source);
             }).key(),
             "variants[0].description");
   const std::string line = text.substr(text.find("\ndescription:") + 1, text.find('\n', text.find("\ndescription:") + 1) - text.find("\ndescription:") - 1);
-  const InputError d = input_error_of([&] { parse_scenario(with(line, "description: {a: 1}", text), source); });
+  const InputError d = input_error_of([&] { parse_scenario(text_with(line, "description: {a: 1}", text), source); });
   EXPECT_EQ(d.source(), source);
   EXPECT_EQ(d.key(), "description");
 }

@@ -16,11 +16,6 @@
 namespace {
 using namespace relsafe;
 
-std::string read(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
 /// The row docs/parameters.md must hold for `k` (the rendering rule of its "Keys" table).
 std::string docs_row(const ParameterKey& k) {
   std::string range = "free text";
@@ -38,7 +33,7 @@ std::string docs_row(const ParameterKey& k) {
 TEST(ParameterSchema, DocsTableHasEveryKeyAsTheSchemaSaysIt) {
   std::string path(RELSAFE_SOURCE_DIR);
   path.append("/docs/parameters.md");
-  const std::string docs = read(path);
+  const std::string docs = relsafe::testing::read_file(path);
   ASSERT_FALSE(docs.empty());
   for (const ParameterKey& k : parameter_schema())
     EXPECT_NE(docs.find(docs_row(k) + "\n"), std::string::npos) << "docs/parameters.md lacks the row\n" << docs_row(k);
@@ -69,7 +64,7 @@ TEST(ParameterSchema, WriterRoundTripsEveryBundledSet) {
 
 TEST(ParameterSchema, StatedDefaultsAreTheLoadedValues) {
   // thesis-4.4 without its optional keys
-  std::string text = read(relsafe::testing::example_path("params/thesis-4.4.yaml"));
+  std::string text = relsafe::testing::read_file(relsafe::testing::example_path("params/thesis-4.4.yaml"));
   for (const char* line : {"  eta: 0.5\n", "  iss: {M: 0.1, Mdot: 0.0}\n", "  moments: {m1: 0.125, m2: 0.02}\n",
                            "description: Simulation parameters of thesis \xC2\xA7" "4.4 (bounded noise)\n", "name: thesis-4.4\n"}) {
     const auto at = text.find(line);
@@ -140,7 +135,7 @@ TEST(ParameterSchema, DerivedMagnitudesAreBoundedAndNamed) {
 }
 
 TEST(ParameterSchema, OverflowingValuesOfTheHostileInputReportAreRefusedByKey) {
-  const std::string text = read(relsafe::testing::example_path("params/thesis-4.4.yaml"));
+  const std::string text = relsafe::testing::read_file(relsafe::testing::example_path("params/thesis-4.4.yaml"));
   auto key_of = [&](const std::string& from, const std::string& to) {
     std::string t = text;
     t.replace(t.find(from), from.size(), to);

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "relsafe/sim/input_error.hpp"
+#include "relsafe/testing/bundled.hpp"
 
 namespace {
 using namespace relsafe;
@@ -34,10 +35,7 @@ sensors:
 
 // kValid with the first occurrence of `from` replaced by `to` (the replacement must apply).
 std::string with(const std::string& from, const std::string& to, std::string text = kValid) {
-  const auto at = text.find(from);
-  if (at == std::string::npos) throw std::logic_error("test bug: '" + from + "' not in the YAML");
-  text.replace(at, from.size(), to);
-  return text;
+  return relsafe::testing::replace_first(std::move(text), from, to);
 }
 
 void expect_input_error(const std::string& yaml, const std::string& key, const std::string& what_also = "") {

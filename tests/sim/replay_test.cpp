@@ -21,7 +21,6 @@
 namespace relsafe {
 namespace {
 
-std::string example(const std::string& rel) { return testing::example_path(rel); }
 std::string fmt_double(double x) {
   std::ostringstream s;
   s.precision(17);
@@ -35,7 +34,7 @@ class ReplayTest : public ::testing::Test {
 
  protected:
   void SetUp() override {
-    sc_ = load_scenario(example("scenarios/s442_cor1_vs_prop2.yaml"), {{}, "prop2", ""}).front();
+    sc_ = load_scenario(testing::example_path("scenarios/s442_cor1_vs_prop2.yaml"), {{}, "prop2", ""}).front();
     run_ = simulate_run(sc_, 4242, true);
     dir_ = std::filesystem::temp_directory_path() /
            ("relsafe_replay_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "_" +
@@ -315,7 +314,7 @@ TEST_F(ReplayTest, StreamedReplayEqualsTheReplayInMemory) {
 TEST_F(ReplayTest, UnicyclesAreAnalysedAtTheirOffsetPointsAsTheSimulatorFiltersThem) {
   // Both robots unicycles with l = 0.1 m, no velocity noise (a unicycle's logged lateral velocity is 0).
   const double l = 0.1;
-  const Scenario sc = load_scenario(example("scenarios/s442_cor1_vs_prop2.yaml"),
+  const Scenario sc = load_scenario(testing::example_path("scenarios/s442_cor1_vs_prop2.yaml"),
                                     {{"model={kind: unicycle, offset: 0.1}", "noise.velocity={kind: none}"}, "prop2", ""})
                           .front();
   const RunResult run = simulate_run(sc, 4242, true);

@@ -17,8 +17,6 @@
 namespace relsafe {
 namespace {
 
-std::string example(const std::string& rel) { return testing::example_path(rel); }
-
 Scenario variant(const std::vector<Scenario>& all, const std::string& name) {
   for (const auto& s : all)
     if (s.variant == name) return s;
@@ -26,13 +24,9 @@ Scenario variant(const std::vector<Scenario>& all, const std::string& name) {
   return all.front();
 }
 
-testing::CollectedCampaign campaign(const Scenario& sc, int runs, std::uint64_t seed, int threads = 2) {
-  return testing::collect_campaign(sc, runs, seed, threads);
-}
-
 TEST(BundledExamples, EveryScenarioLoads) {
   int count = 0;
-  for (const auto& e : std::filesystem::directory_iterator(example("scenarios"))) {
+  for (const auto& e : std::filesystem::directory_iterator(testing::example_path("scenarios"))) {
     if (e.path().extension() != ".yaml") continue;
     SCOPED_TRACE(e.path().string());
     EXPECT_NO_THROW({
@@ -42,7 +36,7 @@ TEST(BundledExamples, EveryScenarioLoads) {
     ++count;
   }
   EXPECT_GE(count, 5);
-  for (const auto& e : std::filesystem::directory_iterator(example("params"))) {
+  for (const auto& e : std::filesystem::directory_iterator(testing::example_path("params"))) {
     SCOPED_TRACE(e.path().string());
     EXPECT_NO_THROW(load_parameter_set(e.path().string()));
   }
@@ -51,9 +45,9 @@ TEST(BundledExamples, EveryScenarioLoads) {
 // §4.4.2, Fig. 4.3: "the safe set cannot be preserved for Corollary 1" while Proposition 2 keeps it,
 // and the robots reach their goals under both constraints (Fig. 4.2).
 TEST(Thesis442, Corollary1LosesTheSafeSetProposition2KeepsIt) {
-  const auto all = load_scenario(example("scenarios/s442_cor1_vs_prop2.yaml"));
-  const testing::CollectedCampaign cor1 = campaign(variant(all, "cor1"), 30, 9001);
-  const testing::CollectedCampaign prop2 = campaign(variant(all, "prop2"), 30, 9001);
+  const auto all = load_scenario(testing::example_path("scenarios/s442_cor1_vs_prop2.yaml"));
+  const testing::CollectedCampaign cor1 = testing::collect_campaign(variant(all, "cor1"), 30, 9001);
+  const testing::CollectedCampaign prop2 = testing::collect_campaign(variant(all, "prop2"), 30, 9001);
   EXPECT_GE(cor1.totals.runs_with_collision, 27) << "Corollary 1 should lose the safe set in (nearly) every run";
   EXPECT_LT(cor1.totals.min_distance, 1.0);
   EXPECT_EQ(prop2.totals.runs_with_collision, 0);
@@ -65,7 +59,7 @@ TEST(Thesis442, Corollary1LosesTheSafeSetProposition2KeepsIt) {
 
 // §4.4.1, Fig. 4.1: with the DEKF and beta = 0.5, Corollary 1 keeps the desired distance (noiseless).
 TEST(Thesis441, DekfWithBetaHalfKeepsTheDistance) {
-  const auto all = load_scenario(example("scenarios/s441_dekf_beta.yaml"));
+  const auto all = load_scenario(testing::example_path("scenarios/s441_dekf_beta.yaml"));
   const RunResult r = simulate_run(variant(all, "beta0.5"), 1, false);
   EXPECT_EQ(r.summary.collision_steps, 0);
   EXPECT_GT(r.summary.min_distance, 1.0 - 1e-3);
@@ -77,24 +71,24 @@ TEST(Thesis441, DekfWithBetaHalfKeepsTheDistance) {
 // closest approach of 0.958 m < 2R), so the test asserts the reproducible part: collisions are rare
 // under PrCBF while Corollary 1, in the same noise, collides in nearly every run.
 TEST(Thesis52, PrcbfMonteCarloRarelyCollidesWhereCorollary1Fails) {
-  const auto all = load_scenario(example("scenarios/s52_prcbf_montecarlo.yaml"));
+  const auto all = load_scenario(testing::example_path("scenarios/s52_prcbf_montecarlo.yaml"));
   Scenario prcbf = all.front();
   ASSERT_EQ(prcbf.filter.family, Family::thm6);
-  const testing::CollectedCampaign pr = campaign(prcbf, 100, 5200);
+  const testing::CollectedCampaign pr = testing::collect_campaign(prcbf, 100, 5200);
   Scenario cor1 = prcbf;
   cor1.filter.family = Family::cor1;
-  const testing::CollectedCampaign c1 = campaign(cor1, 100, 5200);
+  const testing::CollectedCampaign c1 = testing::collect_campaign(cor1, 100, 5200);
   EXPECT_LE(pr.totals.runs_with_collision, 2);
   EXPECT_GE(c1.totals.runs_with_collision, 90);
   EXPECT_GT(pr.totals.mean_min_distance, 1.2);
 }
 
 TEST(Campaign, SameSeedSameNumbersWhateverTheThreadCount) {
-  const auto all = load_scenario(example("scenarios/s443_disturbance.yaml"));
+  const auto all = load_scenario(testing::example_path("scenarios/s443_disturbance.yaml"));
   const Scenario sc = variant(all, "prop2");
-  const testing::CollectedCampaign a = campaign(sc, 8, 77, 1);
-  const testing::CollectedCampaign b = campaign(sc, 8, 77, 2);
-  const testing::CollectedCampaign c = campaign(sc, 8, 78, 2);
+  const testing::CollectedCampaign a = testing::collect_campaign(sc, 8, 77, 1);
+  const testing::CollectedCampaign b = testing::collect_campaign(sc, 8, 77, 2);
+  const testing::CollectedCampaign c = testing::collect_campaign(sc, 8, 78, 2);
   ASSERT_EQ(a.runs.size(), b.runs.size());
   bool any_difference_with_other_seed = false;
   for (std::size_t k = 0; k < a.runs.size(); ++k) {
@@ -110,7 +104,7 @@ TEST(Campaign, SameSeedSameNumbersWhateverTheThreadCount) {
 }
 
 TEST(Campaign, RecordedTimeSeriesMatchesSummary) {
-  const auto all = load_scenario(example("scenarios/s442_cor1_vs_prop2.yaml"));
+  const auto all = load_scenario(testing::example_path("scenarios/s442_cor1_vs_prop2.yaml"));
   const Scenario sc = variant(all, "cor1");
   const RunResult r = simulate_run(sc, 123, true);
   ASSERT_EQ(static_cast<int>(r.steps.size()), r.summary.steps + 1);
@@ -136,7 +130,7 @@ TEST(Campaign, RecordedTimeSeriesMatchesSummary) {
 // Infeasibility is counted and handled, never a NaN: Prop 1 with a large error bound asks for more
 // than the box can give near the other robot.
 TEST(Campaign, InfeasibleStepsAreCountedAndInputsStayAdmissible) {
-  auto all = load_scenario(example("scenarios/s442_cor1_vs_prop2.yaml"),
+  auto all = load_scenario(testing::example_path("scenarios/s442_cor1_vs_prop2.yaml"),
                            {{"params.safety.gamma=[2.0,2.0]"}, "prop1", ""});
   ASSERT_EQ(all.size(), 1u);
   const RunResult r = simulate_run(all.front(), 5, true);
@@ -150,7 +144,7 @@ TEST(Campaign, InfeasibleStepsAreCountedAndInputsStayAdmissible) {
 
 // A StepSink sees exactly the steps a recorded run keeps, in order, the last one marked final.
 TEST(Campaign, StreamedStepsAreTheRecordedSteps) {
-  const auto all = load_scenario(example("scenarios/s442_cor1_vs_prop2.yaml"));
+  const auto all = load_scenario(testing::example_path("scenarios/s442_cor1_vs_prop2.yaml"));
   const Scenario sc = variant(all, "prop2");
   struct Sink final : StepSink {
     int begun = 0, finals = 0;
@@ -187,7 +181,7 @@ TEST(Campaign, StreamedStepsAreTheRecordedSteps) {
 // of `reorder_window` runs, so its sums are the same bits for 1 and 2 threads even when the campaign
 // is much larger than the buffer. The per-step ANEES is the mean of the recorded runs' NEES.
 TEST(Campaign, FoldsInRunOrderThroughASmallBuffer) {
-  const auto all = load_scenario(example("scenarios/s442_cor1_vs_prop2.yaml"), {{"simulation.duration=20"}, "", "cor1"});
+  const auto all = load_scenario(testing::example_path("scenarios/s442_cor1_vs_prop2.yaml"), {{"simulation.duration=20"}, "", "cor1"});
   const Scenario sc = all.front();
   CampaignOptions o;
   o.runs = 24;
@@ -232,7 +226,7 @@ TEST(Campaign, FoldsInRunOrderThroughASmallBuffer) {
 
 // A failing sink (e.g. a full disk) ends the campaign with its exception, on any thread.
 TEST(Campaign, ASinkFailureIsRethrown) {
-  const auto all = load_scenario(example("scenarios/s442_cor1_vs_prop2.yaml"), {{"simulation.duration=10"}, "", "cor1"});
+  const auto all = load_scenario(testing::example_path("scenarios/s442_cor1_vs_prop2.yaml"), {{"simulation.duration=10"}, "", "cor1"});
   struct Failing final : StepSink {
     void step(const StepRecord& r, bool) override {
       if (r.t > 5.0) throw std::runtime_error("disk full");
@@ -250,8 +244,8 @@ TEST(Campaign, ASinkFailureIsRethrown) {
 
 // Theorem 4 with the true state (centralized reference) keeps the safe set.
 TEST(Campaign, CentralizedReferenceIsSafe) {
-  const auto all = load_scenario(example("scenarios/s442_cor1_vs_prop2.yaml"), {{}, "centralized", ""});
-  const testing::CollectedCampaign r = campaign(all.front(), 10, 31);
+  const auto all = load_scenario(testing::example_path("scenarios/s442_cor1_vs_prop2.yaml"), {{}, "centralized", ""});
+  const testing::CollectedCampaign r = testing::collect_campaign(all.front(), 10, 31);
   EXPECT_EQ(r.totals.runs_with_collision, 0);
   EXPECT_GT(r.totals.min_distance, 1.0 - 0.02);
 }

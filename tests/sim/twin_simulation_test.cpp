@@ -14,21 +14,15 @@
 namespace relsafe {
 namespace {
 
-std::string example(const std::string& rel) { return testing::example_path(rel); }
-
 Scenario variant(const std::string& file, const std::string& name) {
-  for (const auto& s : load_scenario(example(file)))
+  for (const auto& s : load_scenario(testing::example_path(file)))
     if (s.variant == name) return s;
   ADD_FAILURE() << "no variant " << name;
   return {};
 }
 
-testing::CollectedCampaign campaign(const Scenario& sc, int runs, std::uint64_t seed, int threads = 2) {
-  return testing::collect_campaign(sc, runs, seed, threads);
-}
-
 TEST(TwinScenario, FilesLoadWithTheirEstimators) {
-  const auto all = load_scenario(example("scenarios/s52_twin_vs_ekf.yaml"));
+  const auto all = load_scenario(testing::example_path("scenarios/s52_twin_vs_ekf.yaml"));
   ASSERT_EQ(all.size(), 4u);
   EXPECT_EQ(all[0].estimator.kind, EstimatorKind::ekf);
   EXPECT_EQ(all[1].estimator.kind, EstimatorKind::twin_ekf);
@@ -37,7 +31,7 @@ TEST(TwinScenario, FilesLoadWithTheirEstimators) {
   EXPECT_EQ(all[3].estimator.init, InitialEstimate::twin);
   ScenarioLoadOptions bad;
   bad.overrides = {"estimator.init.kind=twin", "params.sensors.tags1=[[0.2,0],[-0.2,0],[0,0.2]]"};
-  EXPECT_THROW(load_scenario(example("scenarios/s442_cor1_vs_prop2.yaml"), bad), InputError)
+  EXPECT_THROW(load_scenario(testing::example_path("scenarios/s442_cor1_vs_prop2.yaml"), bad), InputError)
       << "a planted twin start needs a layout with a twin";
 }
 
@@ -48,8 +42,8 @@ TEST(TwinScenario, PlantedWrongBasinStartIsDetectedAndRecovered) {
   const Scenario plain = variant("scenarios/s442_twin_vs_ekf.yaml", "ekf_planted");
   Scenario twin = variant("scenarios/s442_twin_vs_ekf.yaml", "twin_planted");
   twin.estimator.twin.prior_twin_weight = 0.01;  // the bank trusts the planted (wrong) prior: it must be overturned
-  const testing::CollectedCampaign a = campaign(plain, 12, 4401);
-  const testing::CollectedCampaign b = campaign(twin, 12, 4401);
+  const testing::CollectedCampaign a = testing::collect_campaign(plain, 12, 4401);
+  const testing::CollectedCampaign b = testing::collect_campaign(twin, 12, 4401);
   EXPECT_GE(a.totals.runs_with_collision, 10);
   EXPECT_EQ(b.totals.runs_with_collision, 0);
   EXPECT_GT(b.totals.min_distance, 1.0);
@@ -74,8 +68,8 @@ TEST(TwinScenario, PlantedWrongBasinStartIsDetectedAndRecovered) {
 
 // With a normal start the twin bank costs little on §4.4.2: no collision, wrong-basin steps of the same order.
 TEST(TwinScenario, NormalStartMatchesThePlainEkfOnProp2) {
-  const testing::CollectedCampaign a = campaign(variant("scenarios/s442_twin_vs_ekf.yaml", "ekf"), 12, 4402);
-  const testing::CollectedCampaign b = campaign(variant("scenarios/s442_twin_vs_ekf.yaml", "twin_ekf"), 12, 4402);
+  const testing::CollectedCampaign a = testing::collect_campaign(variant("scenarios/s442_twin_vs_ekf.yaml", "ekf"), 12, 4402);
+  const testing::CollectedCampaign b = testing::collect_campaign(variant("scenarios/s442_twin_vs_ekf.yaml", "twin_ekf"), 12, 4402);
   EXPECT_EQ(a.totals.runs_with_collision, 0);
   EXPECT_EQ(b.totals.runs_with_collision, 0);
   EXPECT_LE(b.totals.wrong_basin_steps, 3 * a.totals.wrong_basin_steps + 50);
@@ -91,9 +85,9 @@ TEST(TwinScenario, ConfidentWrongBasinDoesNotDropTheTwinConstraint) {
   Scenario bare = twin;
   bare.estimator.twin.nis_warmup = false;
   bare.estimator.twin.release_updates = 0;
-  const testing::CollectedCampaign p = campaign(plain, 60, 52);
-  const testing::CollectedCampaign b = campaign(bare, 60, 52);
-  const testing::CollectedCampaign t = campaign(twin, 60, 52);
+  const testing::CollectedCampaign p = testing::collect_campaign(plain, 60, 52);
+  const testing::CollectedCampaign b = testing::collect_campaign(bare, 60, 52);
+  const testing::CollectedCampaign t = testing::collect_campaign(twin, 60, 52);
   EXPECT_GE(b.totals.runs_with_collision, p.totals.runs_with_collision + 1) << "the regression this test guards";
   EXPECT_LE(t.totals.runs_with_collision, p.totals.runs_with_collision);
   EXPECT_LT(t.totals.infeasible_steps, b.totals.infeasible_steps) << "kept constraints must not make it useless";
@@ -139,8 +133,8 @@ TEST(TwinScenario, CountsFollowTheirDefinitions) {
 
 TEST(TwinScenario, SameNumbersWhateverTheThreadCount) {
   const Scenario sc = variant("scenarios/s52_twin_vs_ekf.yaml", "twin_ekf");
-  const testing::CollectedCampaign a = campaign(sc, 6, 5, 1);
-  const testing::CollectedCampaign b = campaign(sc, 6, 5, 2);
+  const testing::CollectedCampaign a = testing::collect_campaign(sc, 6, 5, 1);
+  const testing::CollectedCampaign b = testing::collect_campaign(sc, 6, 5, 2);
   for (std::size_t k = 0; k < a.runs.size(); ++k) {
     EXPECT_EQ(a.runs[k].summary.min_distance, b.runs[k].summary.min_distance);
     EXPECT_EQ(a.runs[k].summary.wrong_basin_steps, b.runs[k].summary.wrong_basin_steps);
@@ -154,12 +148,12 @@ TEST(TwinScenario, SameNumbersWhateverTheThreadCount) {
 // its NEES sits far above the χ² band; with V matched to the noise it comes close to the band.
 TEST(TwinScenario, ThesisTunedEkfIsOverconfidentMatchedOneIsNearConsistent) {
   Scenario sc = variant("scenarios/s442_twin_vs_ekf.yaml", "ekf");
-  const testing::CollectedCampaign thesis = campaign(sc, 10, 4403);
+  const testing::CollectedCampaign thesis = testing::collect_campaign(sc, 10, 4403);
   EXPECT_GT(thesis.totals.nees.mean, 3.0 * thesis.totals.nees.band_hi);
   EXPECT_GT(thesis.totals.nees.fraction_above_band, 0.9);
   sc.estimator.ekf.range_variance = 0.25 / 3.0;  // uniform ±0.5: w²/3
   sc.estimator.ekf.Q = (0.05 * 0.05 / 3.0) * Mat6::Identity();
-  const testing::CollectedCampaign matched = campaign(sc, 10, 4403);
+  const testing::CollectedCampaign matched = testing::collect_campaign(sc, 10, 4403);
   EXPECT_LT(matched.totals.nees.mean, 4.0);
   EXPECT_GT(matched.totals.nees.mean, 1.0);
 }
@@ -184,11 +178,11 @@ TEST(TwinScenario, MomentCalibrationMatchesTheBelievedGammaToTheActual) {
   EXPECT_GT(kappa, 2.0) << "the thesis-tuned EKF understates its error";
   const double s = std::sqrt(kappa);
   EXPECT_NEAR(m.A * kappa + m.B * s, m.C, 1e-9 * m.C);
-  EXPECT_EQ(m.n, campaign(sc, 16, 5201).totals.moments.n) << "the calibration campaign has its own seed";
+  EXPECT_EQ(m.n, testing::collect_campaign(sc, 16, 5201).totals.moments.n) << "the calibration campaign has its own seed";
   // The calibrated evaluation is the evaluation campaign with moment_inflation = κ.
   Scenario calibrated = sc;
   calibrated.filter.moment_inflation = kappa;
-  const testing::CollectedCampaign after = campaign(calibrated, 16, 5202);
+  const testing::CollectedCampaign after = testing::collect_campaign(calibrated, 16, 5202);
   EXPECT_EQ(after.anees, r.after.anees);
   EXPECT_EQ(after.totals.c1_violation_steps, r.after.totals.c1_violation_steps);
   const CampaignSummary &b = r.before.totals, &a = r.after.totals;

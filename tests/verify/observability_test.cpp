@@ -30,7 +30,7 @@ using relsafe::testing::central_difference_jacobian;
 using relsafe::testing::matrices_close;
 using relsafe::testing::near_rel;
 namespace gen = relsafe::testing;
-constexpr double kPi = std::numbers::pi;
+using relsafe::testing::kPi;
 constexpr double kVar = 0.25 * 0.25;  // a range variance for the tests
 
 /// The information at (p, ψ in degrees) as the map computes it: core's Jacobian on the rotated layout.

@@ -13,7 +13,7 @@ namespace {
 using namespace relsafe;
 using namespace relsafe::verify;
 namespace gen = relsafe::testing;
-constexpr double kVar = 0.25 / 3.0;  // thesis-4.4: uniform half-width 0.5
+constexpr double kUniformRangeVar = 0.25 / 3.0;  // thesis-4.4: uniform half-width 0.5
 
 const char* kLayouts = R"(
 name: test layouts
@@ -79,7 +79,7 @@ GeometrySearchOptions pose_search() {
 
 TEST(GeometrySearch, FindsTheCollinearPosesOfTheThesisLayout) {
   // The least informative pose of the thesis layout: all four tags (nearly) on one line.
-  const GeometrySearchResult r = search_sensor_geometry(gen::thesis_tag_layout(), kVar, pose_search());
+  const GeometrySearchResult r = search_sensor_geometry(gen::thesis_tag_layout(), kUniformRangeVar, pose_search());
   ASSERT_FALSE(r.best.empty());
   const GeometryWitness& w = r.best.front();
   EXPECT_TRUE(w.feasible);
@@ -94,11 +94,11 @@ TEST(GeometrySearch, SameSeedSameResultForAnyThreadCount) {
   o.search_layout = true;
   o.collinearity_margin = 0.05;
   o.threads = 1;
-  const GeometrySearchResult a = search_sensor_geometry(TagLayout{}, kVar, o);
+  const GeometrySearchResult a = search_sensor_geometry(TagLayout{}, kUniformRangeVar, o);
   o.threads = 2;
-  const GeometrySearchResult b = search_sensor_geometry(TagLayout{}, kVar, o);
+  const GeometrySearchResult b = search_sensor_geometry(TagLayout{}, kUniformRangeVar, o);
   o.threads = 5;
-  const GeometrySearchResult c = search_sensor_geometry(TagLayout{}, kVar, o);
+  const GeometrySearchResult c = search_sensor_geometry(TagLayout{}, kUniformRangeVar, o);
   ASSERT_EQ(a.best.size(), b.best.size());
   ASSERT_EQ(a.best.size(), c.best.size());
   for (std::size_t i = 0; i < a.best.size(); ++i) {
@@ -109,7 +109,7 @@ TEST(GeometrySearch, SameSeedSameResultForAnyThreadCount) {
   }
   EXPECT_EQ(a.evaluations, c.evaluations);
   o.seed = 8;
-  const GeometrySearchResult d = search_sensor_geometry(TagLayout{}, kVar, o);
+  const GeometrySearchResult d = search_sensor_geometry(TagLayout{}, kUniformRangeVar, o);
   EXPECT_NE(a.best.front().objective, d.best.front().objective);
 }
 
@@ -120,7 +120,7 @@ TEST(GeometrySearch, JointSearchRespectsReachSeparationAndMargin) {
   o.min_separation = 0.1;
   o.collinearity_margin = 0.05;
   o.keep = 3;
-  const GeometrySearchResult r = search_sensor_geometry(TagLayout{}, kVar, o);
+  const GeometrySearchResult r = search_sensor_geometry(TagLayout{}, kUniformRangeVar, o);
   ASSERT_FALSE(r.best.empty());
   for (const GeometryWitness& w : r.best) {
     if (!w.feasible) continue;
@@ -134,7 +134,7 @@ TEST(GeometrySearch, JointSearchRespectsReachSeparationAndMargin) {
   }
   // Without the margin the adversary reaches the collinear degeneracy.
   o.collinearity_margin = 0.0;
-  const GeometrySearchResult z = search_sensor_geometry(TagLayout{}, kVar, o);
+  const GeometrySearchResult z = search_sensor_geometry(TagLayout{}, kUniformRangeVar, o);
   EXPECT_LT(z.best.front().objective, r.best.front().objective);
 }
 
@@ -142,19 +142,19 @@ TEST(GeometrySearch, RejectsInconsistentOptions) {
   GeometrySearchOptions o = pose_search();
   o.r_min = 5.0;
   o.r_max = 1.0;
-  EXPECT_THROW(search_sensor_geometry(gen::thesis_tag_layout(), kVar, o), std::invalid_argument);
+  EXPECT_THROW(search_sensor_geometry(gen::thesis_tag_layout(), kUniformRangeVar, o), std::invalid_argument);
   // Beyond about 1e154 COBYLA's internal arithmetic overflows and it loops without calling back.
   o.r_min = 1.0;
   o.r_max = 1e308;
-  EXPECT_THROW(search_sensor_geometry(gen::thesis_tag_layout(), kVar, o), InputError);
+  EXPECT_THROW(search_sensor_geometry(gen::thesis_tag_layout(), kUniformRangeVar, o), InputError);
 }
 
 // A generous time budget changes nothing; a passed one starts nothing and says so.
 TEST(GeometrySearch, TimeBudgetStopsBetweenStarts) {
   GeometrySearchOptions o = pose_search();
-  const GeometrySearchResult a = search_sensor_geometry(gen::thesis_tag_layout(), kVar, o);
+  const GeometrySearchResult a = search_sensor_geometry(gen::thesis_tag_layout(), kUniformRangeVar, o);
   o.deadline = Deadline::after(3600.0);
-  const GeometrySearchResult b = search_sensor_geometry(gen::thesis_tag_layout(), kVar, o);
+  const GeometrySearchResult b = search_sensor_geometry(gen::thesis_tag_layout(), kUniformRangeVar, o);
   EXPECT_EQ(a.stopped_by, kStoppedByEvaluations);
   EXPECT_EQ(b.stopped_by, kStoppedByEvaluations);
   EXPECT_EQ(b.starts_run, o.starts);
@@ -162,7 +162,7 @@ TEST(GeometrySearch, TimeBudgetStopsBetweenStarts) {
   EXPECT_EQ(a.best.front().objective, b.best.front().objective);
   o.starts = 100000;
   o.deadline = Deadline::after(1e-9);
-  const GeometrySearchResult c = search_sensor_geometry(gen::thesis_tag_layout(), kVar, o);
+  const GeometrySearchResult c = search_sensor_geometry(gen::thesis_tag_layout(), kUniformRangeVar, o);
   EXPECT_EQ(c.stopped_by, kStoppedByTime);
   EXPECT_LT(c.starts_run, 10);
   EXPECT_LE(c.best.size(), static_cast<std::size_t>(c.starts_run));
@@ -177,7 +177,7 @@ TEST(LayoutComparison, TriangleBeatsTheThesisLayoutInTheWorstCase) {
   o.r_max = 4.0;
   o.search = pose_search();
   std::vector<ObservabilityMap> maps;
-  const auto scores = compare_layouts(s, kVar, o, &maps);
+  const auto scores = compare_layouts(s, kUniformRangeVar, o, &maps);
   ASSERT_EQ(scores.size(), 2u);
   ASSERT_EQ(maps.size(), 2u);
   EXPECT_GT(scores[0].stats.all_collinear, 0u);

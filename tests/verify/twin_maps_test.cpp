@@ -19,7 +19,7 @@ TagLayout thesis_layout() {
   return l;
 }
 
-MapGrid small_grid() {
+MapGrid small_twin_grid() {
   MapGrid g;
   g.x = {-4.0, 4.0, 17};
   g.y = {-4.0, 4.0, 17};
@@ -28,7 +28,7 @@ MapGrid small_grid() {
 }
 
 TEST(TwinMaps, ThesisLayoutTwinDistanceIsTwiceTheLateralOffset) {
-  const MapGrid g = small_grid();
+  const MapGrid g = small_twin_grid();
   const TwinDistanceMap m = compute_twin_distance_map(thesis_layout(), g, 2);
   ASSERT_TRUE(m.twin.exists());
   for (int s = 0; s < g.psi_deg.n; ++s)
@@ -48,7 +48,7 @@ TEST(TwinMaps, NoTwinNoDistance) {
   TagLayout l = thesis_layout();
   l.other.conservativeResize(2, 3);
   l.other.col(2) = Vec2(0.0, 0.2);
-  const TwinDistanceMap m = compute_twin_distance_map(l, small_grid(), 1);
+  const TwinDistanceMap m = compute_twin_distance_map(l, small_twin_grid(), 1);
   EXPECT_FALSE(m.twin.exists());
   EXPECT_EQ(*std::max_element(m.position_distance.begin(), m.position_distance.end()), 0.0);
   EXPECT_TRUE(twin_separation_llr(RelState(1, 2, 0), l, 0.1, TwinMotion{}).empty());
@@ -61,7 +61,7 @@ TEST(TwinMaps, ManyTagsCollinearHaveTheTwinHexagonsHaveNone) {
   line.self.resize(2, 8);
   for (int k = 0; k < 8; ++k) line.self.col(k) = Vec2(-0.35 + 0.1 * k, 0.0);
   line.other = line.self;
-  const MapGrid g = small_grid();
+  const MapGrid g = small_twin_grid();
   const TwinDistanceMap m = compute_twin_distance_map(line, g, 2);
   ASSERT_TRUE(m.twin.exists());
   for (int j = 0; j < g.y.n; ++j) ASSERT_NEAR(m.position_distance[g.index(3, j, 0)], 2.0 * std::abs(g.y.at(j)), 1e-12);
@@ -101,7 +101,7 @@ TEST(TwinMaps, MotionAcrossTheTagLineSeparatesAlongItDoesNot) {
 }
 
 TEST(TwinMaps, SeparationMapIsThreadIndependent) {
-  const MapGrid g = small_grid();
+  const MapGrid g = small_twin_grid();
   const SeparationTimeMap a = compute_separation_time_map(thesis_layout(), 0.083, g, TwinMotion{}, 1);
   const SeparationTimeMap b = compute_separation_time_map(thesis_layout(), 0.083, g, TwinMotion{}, 2);
   EXPECT_EQ(a.time, b.time);

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <sstream>
 #include <string>
 
@@ -22,6 +23,9 @@
   } while (false)
 
 namespace relsafe::testing {
+
+/// π, for the tests' angles (one definition: the tests are compiled in batches).
+inline constexpr double kPi = std::numbers::pi;
 
 namespace detail {
 inline std::string show_matrix(const Eigen::MatrixXd& M) {
