@@ -5,6 +5,7 @@ add_library(relsafe_core
   src/conditions.cpp
   src/controllers.cpp
   src/ekf.cpp
+  src/ekf_joint.cpp
   src/mirror_twin.cpp
   src/random.cpp
   src/safety_filter.cpp

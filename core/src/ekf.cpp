@@ -1,5 +1,7 @@
 #include "relsafe/core/ekf.hpp"
 
+#include "ekf_joint.hpp"
+
 #include <Eigen/Cholesky>
 #include <array>
 #include <cmath>
@@ -14,9 +16,6 @@
 
 namespace relsafe {
 namespace {
-using InnovCov = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxRanges, kMaxRanges>;
-using GainT = Eigen::Matrix<double, Eigen::Dynamic, 3, 0, kMaxRanges, 3>;  // Kᵀ
-
 void symmetrize(Mat3& P) { P = 0.5 * (P + P.transpose()).eval(); }
 
 /// Φ P Φᵀ for a transition Φ = [M, c; 0, 0, 1] (both predictions' ∂x⁺/∂x have this form), P symmetric:
@@ -249,49 +248,28 @@ EkfUpdateInfo RelativeEkf::update_joint(const RangeVector& d, const RangeMask& v
   RangeJacobian H_full;
   ranges_and_jacobian(x_.head<2>(), rotation_of_state(), layout_, d_pred, H_full);  // (4.28) at x̂_{k+1/k}
   cfg_.bias.apply(d_pred, H_full);
-  RangeJacobian H(nr, 3);
-  RangeVector nu(nr), r(nr);
+  detail::JointRows rows;
+  rows.H.resize(nr, 3);
+  rows.nu.resize(nr);
+  rows.r.resize(nr);
   int m = 0;
   for (int k = 0; k < nr; ++k) {
     if (!is_usable(d, valid, k)) continue;
-    H.row(m) = H_full.row(k);
-    nu(m) = d(k) - d_pred(k);
-    r(m) = variance_of(k, row_variance);
+    rows.H.row(m) = H_full.row(k);
+    rows.nu(m) = d(k) - d_pred(k);
+    rows.r(m) = variance_of(k, row_variance);
     ++m;
   }
+  rows.m = m;
   EkfUpdateInfo info;
   info.used = m;
   if (m == 0) return info;
-  H.conservativeResize(m, 3);
-  nu.conservativeResize(m);
-  r.conservativeResize(m);
   // One V for every range and no common-mode term: V = V·I, computed as the thesis's form always was.
-  const bool scalar_V = row_variance == nullptr && cfg_.pair_variance.size() == 0 && cfg_.common_mode_variance == 0.0;
-
-  InnovCov S = H * P_ * H.transpose();
-  InnovCov V;
-  if (scalar_V) {
-    S.diagonal().array() += cfg_.range_variance;  // S_{k+1} = HPHᵀ + V
-  } else {
-    V = InnovCov::Constant(m, m, cfg_.common_mode_variance);  // σ_c² 11ᵀ + diag(σ_k²)
-    V.diagonal() += r;
-    S += V;
-  }
-  const Eigen::LDLT<InnovCov> ldlt(S);
-  const GainT KT = ldlt.solve(H * P_);  // Kᵀ = S⁻¹ H P (P symmetric)
-  const Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxRanges> K = KT.transpose();
-  info.nis = nu.dot(ldlt.solve(nu));
-  info.log_det_S = ldlt.vectorD().array().log().sum();
-
+  rows.scalar_V = row_variance == nullptr && cfg_.pair_variance.size() == 0 && cfg_.common_mode_variance == 0.0;
   const Mat3 P_prior = P_;
-  x_ += K * nu;
+  detail::joint_posterior(rows, cfg_, x_, P_, info);
   x_(2) = wrap_angle(x_(2));
   R_valid_ = false;
-  const Mat3 IKH = Mat3::Identity() - K * H;
-  if (scalar_V)
-    P_ = IKH * P_prior * IKH.transpose() + cfg_.range_variance * (K * K.transpose());  // Joseph form of (4.29)
-  else
-    P_ = IKH * P_prior * IKH.transpose() + K * V * K.transpose();
   if (cfg_.beta != 0.0) P_ += 2.0 * cfg_.beta * P_prior;  // DEKF (4.30)
   symmetrize(P_);
   return info;
