@@ -369,6 +369,13 @@ ReplayReport replay_rows(RawRows& raw, const ParameterSet& ps, const ReplayOptio
   const double t_first = row.t;
   ReplayStep st;
   st.family.resize(opt.families.size());
+  std::vector<FilterConfig> filters(opt.families.size());  // the same for every row
+  for (std::size_t f = 0; f < opt.families.size(); ++f) {
+    filters[f].family = opt.families[f];
+    filters[f].params = ps.condition_params(opt.view - 1);
+    filters[f].box = unicycle ? unicycle_velocity_box(ps.limits, l) : ps.limits.v;
+    filters[f].activation_range = opt.activation_range;
+  }
   for (bool first = true;; first = false, ++row_index) {
     if (!first) est.predict(prev.u1, prev.u2, row.t - prev.t);  // ZOH of the previous row's velocities
     ++rep.rows;
@@ -501,11 +508,7 @@ ReplayReport replay_rows(RawRows& raw, const ParameterSet& ps, const ReplayOptio
     }
     const Vec2 p_hat = unicycle ? offset_relative_position(st.x_hat, l) : Vec2(st.x_hat.head<2>());
     for (std::size_t f = 0; f < opt.families.size(); ++f) {
-      FilterConfig fc;
-      fc.family = opt.families[f];
-      fc.params = ps.condition_params(opt.view - 1);
-      fc.box = unicycle ? unicycle_velocity_box(ps.limits, l) : ps.limits.v;
-      fc.activation_range = opt.activation_range;
+      const FilterConfig& fc = filters[f];
       ReplayFamilyStep fs;
       if (row.vref1) {
         const FilterOutput fo = filter_velocity(fc, *row.vref1, p_hat, min_range, est.position_covariance());
