@@ -217,11 +217,6 @@ ReplayOptions replay_options(const ReplayCliOptions& o) {
     start = comma + 1;
   }
   ro.activation_range = o.activation;
-  if (o.unicycle) {
-    if (!(*o.unicycle > 0.0))
-      throw InputError("--unicycle", "", fmt::format("expected the offset l > 0 (m) of the point a unicycle steers, got {}", *o.unicycle));
-    ro.unicycle_offset = *o.unicycle;  // l < R: checked against the parameter set by replay_log
-  }
   return ro;
 }
 
@@ -255,8 +250,7 @@ nlohmann::json options_json(const ReplayOptions& ro, const ReplayCliOptions& o, 
                                                      : nlohmann::json({number_or_null(ro.calib_t0), number_or_null(ro.calib_t1)})}};
   j["families"] = fams;
   j["activation_range"] = ro.activation_range;
-  j["robots"] = ro.unicycle_offset > 0.0 ? nlohmann::json({{"model", "unicycle"}, {"offset", ro.unicycle_offset}})
-                                         : nlohmann::json({{"model", "holonomic"}});
+  j["robots"] = replay_robots_json(ro, o.unicycle.has_value());
   j["num_ranges"] = num_ranges;
   return j;
 }
@@ -325,6 +319,7 @@ int run_replay(const ReplayCliOptions& o) {
   UwbLogReader log(o.log, ps);
   const std::string estimator_source =
       set_replay_estimator(ro, log.header(), log.num_ranges(), ReplayEstimatorChoice{o.Q, o.V, o.P0, o.beta, o.ekf});
+  ro.unicycle_offset = replay_unicycle_offset(o.unicycle, log.header(), "--unicycle");  // l < R: checked by replay_log
   const std::string prior_source = ro.init ? "--init" : log.header().init ? "the log's '# init:' line" : "the first row's ground truth";
 
   StagedOutputDir out(o.out, "--out", "replay");

@@ -133,7 +133,8 @@ def simulate(scenario: Union[str, Scenario, Sequence[Scenario]], overrides: Sequ
 def replay(log: str, params: str = "", *, Q: Optional[float] = None, V: Optional[float] = None,
            P0: Optional[float] = None, beta: Optional[float] = None, gate_sigma: float = 0.0,
            calibrate_bias: Union[bool, tuple[float, float]] = False, families: Optional[Sequence[str]] = None,
-           activation_range: float = 2.0, init: Optional[ArrayLike] = None) -> dict[str, Any]: ...
+           activation_range: float = 2.0, init: Optional[ArrayLike] = None,
+           unicycle: Optional[float] = None) -> dict[str, Any]: ...
 
 def certificate_claim_ids() -> list[str]: ...
 def certify(params: Union[str, ParameterSet], claims: Optional[Sequence[str]] = None, *, budget_seconds: float = 1200.0,

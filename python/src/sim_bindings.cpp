@@ -183,7 +183,10 @@ py::dict simulate(const py::object& scenario, const std::vector<std::string>& ov
 class ReplayCollector final : public ReplayStepSink {
  public:
   explicit ReplayCollector(const StopFlag& stop) : stop_(stop) {}
-  void begin(const ReplayReport& report) override { families_ = report.families.size(); }
+  void begin(const ReplayReport& report) override {
+    families_ = report.families.size();
+    unicycle_ = report.unicycle_offset > 0.0;
+  }
   void step(const ReplayStep& s) override {
     stop_.throw_if_requested();
     t_.push_back(s.t);
@@ -200,6 +203,7 @@ class ReplayCollector final : public ReplayStepSink {
       active_.push_back(fs.active);
       infeasible_.push_back(fs.infeasible);
       violation_.push_back(fs.true_violation);
+      if (unicycle_) unicycle_input_.insert(unicycle_input_.end(), {fs.unicycle.v, fs.unicycle.omega});
     }
   }
   py::dict to_python() const {
@@ -217,13 +221,15 @@ class ReplayCollector final : public ReplayStepSink {
     d["active"] = SeriesBuffer::flags(active_, {n, f});
     d["infeasible"] = SeriesBuffer::flags(infeasible_, {n, f});
     d["true_violation"] = SeriesBuffer::flags(violation_, {n, f});
+    if (unicycle_) d["unicycle"] = SeriesBuffer::array(unicycle_input_, {n, f, 2});  // (v, ω) per family
     return d;
   }
 
  private:
   const StopFlag& stop_;
   std::size_t families_ = 0;
-  std::vector<double> t_, x_hat_, P_, truth_, pos_error_, nees_, v_, value_;
+  bool unicycle_ = false;
+  std::vector<double> t_, x_hat_, P_, truth_, pos_error_, nees_, v_, value_, unicycle_input_;
   std::vector<std::uint8_t> active_, infeasible_, violation_;
 };
 
@@ -236,7 +242,8 @@ std::optional<double> variance_argument(const std::optional<double>& x, const ch
 py::dict replay(const std::string& log_path, const std::string& params, const std::optional<double>& Q,
                 const std::optional<double>& V, const std::optional<double>& P0, const std::optional<double>& beta,
                 double gate_sigma, const py::object& calibrate_bias, const std::optional<std::vector<std::string>>& families,
-                double activation_range, const std::optional<Eigen::Vector3d>& init) {
+                double activation_range, const std::optional<Eigen::Vector3d>& init,
+                const std::optional<double>& unicycle) {
   ReplayOptions ro;
   if (!(std::isfinite(gate_sigma) && gate_sigma >= 0.0)) throw InputError("gate_sigma", "", "expected a number >= 0");
   ro.gate_sigma = gate_sigma;
@@ -268,6 +275,7 @@ py::dict replay(const std::string& log_path, const std::string& params, const st
   const ParameterSet ps = load_parameter_set(params_path);
   UwbLogReader log(log_path, ps);
   set_replay_estimator(ro, log.header(), log.num_ranges(), choice);
+  ro.unicycle_offset = replay_unicycle_offset(unicycle, log.header(), "unicycle");  // l < R: checked by replay_log
   StopFlag stop;
   ReplayCollector rows(stop);
   const ReplayReport rep = run_interruptible(stop, [&] { return replay_log(log, ps, ro, &rows); });
@@ -278,6 +286,7 @@ py::dict replay(const std::string& log_path, const std::string& params, const st
   j["log"] = log_path;
   j["parameter_set"] = {{"name", ps.name}, {"file", params_path}};
   j["estimator"] = replay_estimator_json(ro);
+  j["options"] = {{"robots", replay_robots_json(ro, unicycle.has_value())}};
   j["input_for_families"] = log.has_vref() ? "vref (nominal) filtered by each family" : "logged velocity";
   py::list names;
   for (Family f : ro.families) names.append(std::string(family_name(f)));
@@ -366,12 +375,14 @@ void bind_sim(py::module_& m) {
   m.def("replay", &replay, py::arg("log"), py::arg("params") = "", py::kw_only(), py::arg("Q") = py::none(),
         py::arg("V") = py::none(), py::arg("P0") = py::none(), py::arg("beta") = py::none(), py::arg("gate_sigma") = 0.0,
         py::arg("calibrate_bias") = false, py::arg("families") = py::none(), py::arg("activation_range") = 2.0,
-        py::arg("init") = py::none(),
+        py::arg("init") = py::none(), py::arg("unicycle") = py::none(),
         "Robot 1's EKF over a recorded UWB log and every family open loop (docs/replay.md): {'report': the "
         "replay.json document (without its file names), 'steps': arrays per row (t, x_hat, P, truth, pos_error, "
-        "nees; v, constraint_value, active, infeasible, true_violation per family), 'families': their names}. "
+        "nees; v, constraint_value, active, infeasible, true_violation per family; unicycle: (v, omega) per family for "
+        "unicycles), 'families': their names}. "
         "Settings not given come from the log's header, else the thesis defaults; params: the log's '# params:' "
-        "line when empty. Releases the GIL; Ctrl-C raises KeyboardInterrupt.");
+        "line when empty; unicycle: the offset l (m) of the point unicycles steer, as the CLI's --unicycle (default: "
+        "the log's '# unicycle:' line, else holonomic robots). Releases the GIL; Ctrl-C raises KeyboardInterrupt.");
 }
 
 }  // namespace relsafe::python

@@ -143,8 +143,9 @@ def test_replay_matches_the_command_line(tmp_path, source_dir, cli):
     rep = got["report"]
     # the command line's own: its figures, its options (Python takes them as arguments) and its views
     # (Python replays robot 1's view, the document's top level)
-    for key in ("figures", "figure_rows", "options", "views"):
+    for key in ("figures", "figure_rows", "views"):
         want.pop(key)
+    assert rep.pop("options")["robots"] == want.pop("options")["robots"] == {"model": "holonomic"}
     assert rep == want
     steps = got["steps"]
     assert len(steps["t"]) == rep["rows"] == 81
@@ -153,3 +154,29 @@ def test_replay_matches_the_command_line(tmp_path, source_dir, cli):
     assert err.max() == pytest.approx(rep["error_bound"]["max"], rel=1e-12)
     with pytest.raises(ValueError, match="V: expected a finite number > 0"):
         relsafe.replay(log, V=-1.0)
+
+
+def test_replay_of_unicycles_matches_the_command_line(tmp_path, source_dir, cli):
+    path = str(source_dir / SCENARIO)
+    cli("simulate", path, "--set", SHORT[0], "--set", "model={kind: unicycle, offset: 0.1}", "--variant", "prop2",
+        "--runs", 1, "--log", "--no-plots", "--quiet", "--out", tmp_path / "sim")
+    log = str(tmp_path / "sim" / "prop2" / "logs" / "run_000.uwb.csv")
+    for option, args, offset, source in ((None, (), 0.1, "the log's '# unicycle:' line"),
+                                         (0.2, ("--unicycle", 0.2), 0.2, "option")):
+        got = relsafe.replay(log, unicycle=option)
+        out = tmp_path / f"rep_{offset}"
+        cli("replay", log, *args, "--no-plots", "--quiet", "--out", out)
+        want = read_json(out / "replay.json")
+        rep = got["report"]
+        for key in ("figures", "figure_rows", "views"):
+            want.pop(key)
+        robots = rep.pop("options")["robots"]
+        assert robots == want.pop("options")["robots"]
+        assert robots == {"model": "unicycle", "offset": offset, "offset_source": source}
+        assert rep == want
+        assert rep["unicycle"]["offset"] == offset
+        assert got["steps"]["unicycle"].shape == (rep["rows"], len(got["families"]), 2)
+    with pytest.raises(ValueError, match="unicycle: expected the offset l > 0"):
+        relsafe.replay(log, unicycle=0.0)
+    with pytest.raises(ValueError, match="0 < l < R"):
+        relsafe.replay(log, unicycle=5.0)

@@ -107,7 +107,7 @@ refused "header V=0 blamed on the file" "edited.uwb.csv:3:" "$bin" replay "$work
 check "header V=0: the key, not --V" contains "$work/err.txt" "key 'ekf.V'"
 edit 's/^# ekf:/# ekff:/'
 refused "header key typo" "key 'ekff': unknown header key" "$bin" replay "$work/edited.uwb.csv" --out "$work/bad"
-check "header key typo: lists the keys" contains "$work/err.txt" "params, ekf or init"
+check "header key typo: lists the keys" contains "$work/err.txt" "params, ekf, init or unicycle"
 edit '8s/^\([^,]*\),[^,]*/\1,-2/'
 refused "negative range" "edited.uwb.csv:8:2: key 'range_1_3': expected a range >= 0" \
   "$bin" replay "$work/edited.uwb.csv" --out "$work/bad"

@@ -120,6 +120,24 @@ refused "a bad --ekf entry" "key 'ekf.update'" replay "$work/log.csv" --ekf 'upd
 refused "a bad view" "--view" replay "$work/log.csv" --view 3
 refused "a unicycle offset of 0" "--unicycle" replay "$work/log.csv" --unicycle 0
 refused "a unicycle offset beyond R" "0 < l < R" replay "$work/log.csv" --unicycle 5
+
+# A simulated pair of unicycles: its log says so (`# unicycle: l`), replay reads it, --unicycle overrides it.
+"$bin" simulate "$src/examples/scenarios/s442_cor1_vs_prop2.yaml" --variant prop2 --runs 1 --log --no-plots -q \
+  --set simulation.duration=10 --set 'model={kind: unicycle, offset: 0.1}' --out "$work/unisim"
+check "simulate --log of unicycles: exit 0" test $? -eq 0
+unilog="$work/unisim/prop2/logs/run_000.uwb.csv"
+check "simulate --log of unicycles: the header line" grep -qx '# unicycle: 0.1' "$unilog"
+"$bin" replay "$unilog" --out "$work/unihead" --no-plots -q
+check "replay: the offset from the log's header" test "$(json "$work/unihead/replay.json" \
+  "str(j['unicycle']['offset']) + ' ' + j['options']['robots']['offset_source']")" = "0.1 the log's '# unicycle:' line"
+"$bin" replay "$unilog" --out "$work/uniopt" --no-plots -q --unicycle 0.2
+check "replay: --unicycle overrides the header" test "$(json "$work/uniopt/replay.json" \
+  "str(j['unicycle']['offset']) + ' ' + j['options']['robots']['offset_source']")" = "0.2 option"
+sed 's/^# unicycle: .*/# unicycle: -0.1/' "$unilog" > "$work/uni_bad.csv"
+refused "a bad '# unicycle:' line" "uni_bad.csv:5:13: key 'unicycle': expected the unicycles' offset l > 0" \
+  replay "$work/uni_bad.csv"
+sed 's/^# unicycle: .*/# unicycle: 5/' "$unilog" > "$work/uni_big.csv"
+refused "a '# unicycle:' offset beyond R" "0 < l < R" replay "$work/uni_big.csv"
 rm -f "$work/none.csv"
 "$bin" synth-log "$work/spec.yaml" --out "$work/none.csv" --seed 3 --quiet 2> /dev/null
 check "synth-log: a valid spec writes" test -s "$work/none.csv"

@@ -225,7 +225,7 @@ TEST_F(ReplayTest, HeaderLinesHaveOneFormAndEveryValueIsChecked) {
     const char* what;
   };
   for (const Case& c : {Case{"# ekff: Q=1\n", "log.csv:1:3", "unknown header key"},
-                        Case{"# ekff: Q=1\n", "log.csv", "params, ekf or init"},
+                        Case{"# ekff: Q=1\n", "log.csv", "params, ekf, init or unicycle"},
                         Case{"# a free comment\n", "log.csv:1", "free comments start with '##'"},
                         Case{"# ekf: Q=inf\n", "log.csv:1:10", "key 'ekf.Q'"},
                         Case{"# ekf: Q=1 Q=2\n", "log.csv:1:12", "at most once"},

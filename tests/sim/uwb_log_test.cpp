@@ -198,5 +198,23 @@ TEST_F(UwbLogV2, EkfHeaderEntriesAreChecked) {
     expect_error(c.header + rows, c.where, c.what);
 }
 
+TEST_F(UwbLogV2, UnicycleHeaderLineGivesTheOffsetAndIsChecked) {
+  const std::string rows = "t,range_1_7,v1x,v1y,w1,v2x,v2y,w2\n0,1,0,0,0,0,0,0\n";
+  EXPECT_FALSE(read_uwb_log(write(rows), ps_).header.unicycle_offset.has_value());
+  EXPECT_EQ(read_uwb_log(write("# unicycle: 0.125\n" + rows), ps_).header.unicycle_offset, 0.125);
+  // Written and read back to the bit.
+  UwbLogHeader h;
+  h.unicycle_offset = 0.1 / 3.0;
+  const std::string written = uwb_log_header(ps_, h, UwbLogColumns{});
+  EXPECT_NE(written.find("# unicycle: "), std::string::npos);
+  EXPECT_EQ(read_uwb_log(write(written + "0" + std::string(36, ',') + ",0,0,0,0,0,0\n"), ps_).header.unicycle_offset,
+            0.1 / 3.0);
+  for (const char* bad : {"0", "-0.1", "nan", "inf", "0.1m", "0.1,0.2"})
+    expect_error(std::string("# unicycle: ") + bad + "\n" + rows, "log.csv:1:13",
+                 "key 'unicycle': expected the unicycles' offset l > 0 (m) of the steered point");
+  expect_error("# unicycle:\n" + rows, "log.csv:1:3", "key 'unicycle'");
+  expect_error("# unicycle: 0.1\n# unicycle: 0.1\n" + rows, "log.csv:2:3", "given twice");
+}
+
 }  // namespace
 }  // namespace relsafe

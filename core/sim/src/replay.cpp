@@ -705,6 +705,12 @@ std::string set_replay_estimator(ReplayOptions& ro, const UwbLogHeader& header, 
          (given.empty() ? "" : ", with the caller's options");
 }
 
+double replay_unicycle_offset(const std::optional<double>& option, const UwbLogHeader& header, const std::string& option_name) {
+  if (option && !(std::isfinite(*option) && *option > 0.0))
+    throw InputError(option_name, "", fmt::format("expected the offset l > 0 (m) of the point a unicycle steers, got {}", *option));
+  return option ? *option : header.unicycle_offset.value_or(0.0);
+}
+
 std::string replay_parameter_file(const std::string& log_path, const std::string& params, const std::string& option) {
   if (!params.empty()) return params;
   const std::string ref = uwb_log_params_file(log_path);

@@ -232,6 +232,12 @@ nlohmann::json replay_report_json(const ReplayReport& rep, const ReplayOptions& 
   return j;
 }
 
+nlohmann::json replay_robots_json(const ReplayOptions& ro, bool offset_from_option) {
+  if (!(ro.unicycle_offset > 0.0)) return {{"model", "holonomic"}};
+  return {{"model", "unicycle"}, {"offset", ro.unicycle_offset},
+          {"offset_source", offset_from_option ? "option" : "the log's '# unicycle:' line"}};
+}
+
 nlohmann::json replay_estimator_json(const ReplayOptions& ro) {
   return {{"Q", ro.ekf.Q(0, 0)}, {"V", ro.ekf.range_variance}, {"P0", ro.P0(0, 0)}, {"beta", ro.ekf.beta},
           {"gate_sigma", ro.gate_sigma}, {"bias", bias_calibration_name(ro.calibrate_bias)}};

@@ -58,7 +58,7 @@ bool is_word(std::string_view s) {
 
 constexpr const char* kVersionTag = "relsafe-uwb-log";
 constexpr const char* kHeaderForms =
-    "a header line is '# key: value' with key params, ekf or init, or the version line '# relsafe-uwb-log 2' "
+    "a header line is '# key: value' with key params, ekf, init or unicycle, or the version line '# relsafe-uwb-log 2' "
     "(or 1); free comments start with '##'";
 
 /// Lines of a log within the limits: line length, number of lines, bytes.
@@ -283,7 +283,7 @@ void parse_header_line(std::string_view line, UwbLogHeader& h, HeaderState& st, 
   const std::string_view key = colon == std::string_view::npos ? std::string_view() : trim(text.substr(0, colon));
   if (!is_word(key))
     throw InputError(where(path, line_no), "", fmt::format("expected a header line, got '{}': {}", line, kHeaderForms));
-  if (key != "params" && key != "ekf" && key != "init")
+  if (key != "params" && key != "ekf" && key != "init" && key != "unicycle")
     throw InputError(hl.at(key), std::string(key), fmt::format("unknown header key: {}", kHeaderForms));
   if (const auto it = st.seen.find(key); it != st.seen.end())
     throw InputError(hl.at(key), std::string(key), fmt::format("given twice (first on line {})", it->second));
@@ -295,6 +295,12 @@ void parse_header_line(std::string_view line, UwbLogHeader& h, HeaderState& st, 
   } else if (key == "ekf") {
     st.ekf_line = std::string(line);
     st.ekf_line_no = line_no;
+  } else if (key == "unicycle") {
+    double l = 0.0;
+    if (!parse_double(value, l) || !(l > 0.0))
+      throw InputError(value.empty() ? hl.at(key) : hl.at(value), "unicycle",
+                       fmt::format("expected the unicycles' offset l > 0 (m) of the steered point, got '{}'", value));
+    h.unicycle_offset = l;
   } else {
     std::vector<std::string_view> cells;
     split_csv(value, cells);
@@ -589,6 +595,7 @@ std::string uwb_log_header(const ParameterSet& ps, const UwbLogHeader& h, const 
   if (!h.params_file.empty()) out += "# params: " + h.params_file + "\n";
   if (h.has_ekf) out += "# ekf: " + uwb_log_ekf_entries(h.ekf) + "\n";
   if (h.init) out += fmt::format("# init: {:.17g},{:.17g},{:.17g}\n", (*h.init)(0), (*h.init)(1), (*h.init)(2));
+  if (h.unicycle_offset) out += fmt::format("# unicycle: {}\n", *h.unicycle_offset);  // shortest round trip
   out += "t";
   const int n1 = static_cast<int>(ps.tags1.cols()), n2 = static_cast<int>(ps.tags2.cols());
   for (int m = 0; m < n2; ++m)
@@ -646,6 +653,10 @@ std::string uwb_log_run_header(const Scenario& sc, const RelState& initial_estim
   h.has_ekf = true;
   h.ekf = estimator_spec_of(sc.estimator.ekf, sc.estimator.P0);
   h.init = initial_estimate;
+  // The logged pair (robots 1 and 2) as unicycles of one offset, as replay's open-loop analysis models them.
+  const RobotModel m1 = robot_model(sc, 0), m2 = robot_model(sc, 1);
+  if (m1.kind == RobotModelKind::unicycle && m2.kind == RobotModelKind::unicycle && m1.offset == m2.offset)
+    h.unicycle_offset = m1.offset;
   return uwb_log_header(sc.params, h, kRunColumns);
 }
 

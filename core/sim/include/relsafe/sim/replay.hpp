@@ -186,6 +186,10 @@ struct ReplayEstimatorChoice {
 /// else (a log without that line) the recommended continuous-time estimator. Returns where they came from.
 std::string set_replay_estimator(ReplayOptions& ro, const UwbLogHeader& header, int num_ranges,
                                  const ReplayEstimatorChoice& choice);
+/// The unicycle offset of a replay (ReplayOptions::unicycle_offset): `option` when given (it must be a number
+/// > 0: InputError naming `option_name`), else the log's `# unicycle:` line, else 0 (holonomic robots).
+/// replay_log checks l < R against the parameter set.
+double replay_unicycle_offset(const std::optional<double>& option, const UwbLogHeader& header, const std::string& option_name);
 /// The parameter-set file of a replay: `params` when not empty, else the log's `# params:` line (relative to
 /// the log's directory). Throws InputError (naming `option`) when neither is there.
 std::string replay_parameter_file(const std::string& log_path, const std::string& params, const std::string& option);

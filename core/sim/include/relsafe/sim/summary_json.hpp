@@ -36,6 +36,9 @@ nlohmann::json variant_summary_json(const std::string& name, const Scenario& sc,
 /// quantiles, rejected measurements, per pair and per family (non-finite numbers as null).
 /// One view's results (replay.json: at the top level for the first view, and under "views").
 nlohmann::json replay_report_json(const ReplayReport& rep, const ReplayOptions& ro);
+/// replay.json's `options.robots`: {model: holonomic} or {model: unicycle, offset, offset_source} (the
+/// caller's option when `offset_from_option`, else the log's `# unicycle:` line).
+nlohmann::json replay_robots_json(const ReplayOptions& ro, bool offset_from_option);
 /// replay.json's `estimator`: Q, V, P0, β, gate and bias of the replay.
 nlohmann::json replay_estimator_json(const ReplayOptions& ro);
 

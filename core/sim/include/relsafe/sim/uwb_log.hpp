@@ -7,6 +7,8 @@
 ///     # ekf: prediction=exact_se2 process_noise=continuous linear=1e-3,1e-3 angular=1e-3,1e-3 V=0.01
 ///                                                  (optional: estimator settings that produced it)
 ///     # init: 0.1,-6.0,3.14159                     (optional: robot 1's prior estimate x̂_0)
+///     # unicycle: 0.1                              (optional: both robots are unicycles steering the point
+///                                                   l = 0.1 m ahead of the wheel axis; replay's default)
 ///     ## any free comment
 ///     t,range_1_3,range_2_3,range_1_4,range_2_4,v1x,v1y,w1,v2x,v2y,w2[,std_1_3,...][,p12x,p12y,psi12]
 ///       [,vref1x,vref1y][,vref2x,vref2y]
@@ -58,6 +60,7 @@ struct UwbLogHeader {
   bool has_ekf = false;          ///< an `# ekf:` line: the settings the log was filtered with
   EstimatorSpec ekf;             ///< its entries (version 1: Q, V, P0, beta only)
   std::optional<RelState> init;
+  std::optional<double> unicycle_offset;  ///< `# unicycle: l` (l > 0): the robots are unicycles (replay's --unicycle)
 };
 
 /// Which optional columns a log has (the writer's choice, the reader's finding).
