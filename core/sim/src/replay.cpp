@@ -369,6 +369,13 @@ ReplayReport replay_rows(RawRows& raw, const ParameterSet& ps, const ReplayOptio
   const double t_first = row.t;
   ReplayStep st;
   st.family.resize(opt.families.size());
+  std::vector<FilterConfig> filters(opt.families.size());  // the same for every row
+  for (std::size_t f = 0; f < opt.families.size(); ++f) {
+    filters[f].family = opt.families[f];
+    filters[f].params = ps.condition_params(opt.view - 1);
+    filters[f].box = unicycle ? unicycle_velocity_box(ps.limits, l) : ps.limits.v;
+    filters[f].activation_range = opt.activation_range;
+  }
   for (bool first = true;; first = false, ++row_index) {
     if (!first) est.predict(prev.u1, prev.u2, row.t - prev.t);  // ZOH of the previous row's velocities
     ++rep.rows;
@@ -501,11 +508,7 @@ ReplayReport replay_rows(RawRows& raw, const ParameterSet& ps, const ReplayOptio
     }
     const Vec2 p_hat = unicycle ? offset_relative_position(st.x_hat, l) : Vec2(st.x_hat.head<2>());
     for (std::size_t f = 0; f < opt.families.size(); ++f) {
-      FilterConfig fc;
-      fc.family = opt.families[f];
-      fc.params = ps.condition_params(opt.view - 1);
-      fc.box = unicycle ? unicycle_velocity_box(ps.limits, l) : ps.limits.v;
-      fc.activation_range = opt.activation_range;
+      const FilterConfig& fc = filters[f];
       ReplayFamilyStep fs;
       if (row.vref1) {
         const FilterOutput fo = filter_velocity(fc, *row.vref1, p_hat, min_range, est.position_covariance());
@@ -700,6 +703,12 @@ std::string set_replay_estimator(ReplayOptions& ro, const UwbLogHeader& header, 
   apply_estimator_spec(spec, num_ranges, ro.ekf, ro.P0);
   return std::string(header.has_ekf ? "the log's '# ekf:' line" : "the recommended continuous-time estimator") +
          (given.empty() ? "" : ", with the caller's options");
+}
+
+double replay_unicycle_offset(const std::optional<double>& option, const UwbLogHeader& header, const std::string& option_name) {
+  if (option && !(std::isfinite(*option) && *option > 0.0))
+    throw InputError(option_name, "", fmt::format("expected the offset l > 0 (m) of the point a unicycle steers, got {}", *option));
+  return option ? *option : header.unicycle_offset.value_or(0.0);
 }
 
 std::string replay_parameter_file(const std::string& log_path, const std::string& params, const std::string& option) {
