@@ -3,11 +3,14 @@
 /// Exact solution of the safety QP   min ‖v − v_ref‖²  s.t.  aᵀv ≤ b,  lo ≤ v ≤ hi   in N variables
 /// (N = 2 for one robot's filter, N = 4 for the centralized reference of Theorem 4).
 ///
-/// Method (an active-set enumeration specialised to one half-plane and a box): the KKT conditions
-/// give v(λ) = clip(v_ref − λa, lo, hi) for the multiplier λ ≥ 0 of the half-plane, and
-/// g(λ) = aᵀv(λ) − b is continuous, piecewise linear and non-increasing, with breakpoints where a
-/// coordinate enters or leaves its bound. The optimum is λ = 0 when v(0) is feasible, otherwise the
-/// root of g, found exactly on the piece where it changes sign. The cost is O(N log N) flops.
+/// Method. λ ≥ 0 is the multiplier of the half-plane. The optimum is clip(v_ref) when that point satisfies
+/// aᵀv ≤ b; the QP is infeasible when the box misses the half-plane (φ < 0, halfplane_feasibility_margin).
+/// Otherwise the constraint is active at the optimum, which is then
+///  - N = 2: the point of the segment {aᵀv = b} ∩ box nearest v_ref, in closed form (detail::solve_active_2d):
+///    a few dozen flops;
+///  - N > 2: v(λ) = clip(v_ref − λa) at the root of g(λ) = aᵀv(λ) − b, which is continuous, piecewise linear
+///    and non-increasing, with breakpoints where a coordinate enters or leaves its bound; the root is found
+///    exactly on the piece where g changes sign: O(N log N) flops.
 ///
 /// Contract (checked by tests/core/safety_qp_test.cpp against a general NLP solver):
 ///  - feasible ⇔ the box meets the half-plane; then v is the unique minimizer, lo ≤ v ≤ hi and
@@ -44,30 +47,71 @@ inline double select(bool c, double x, double y) {
   const std::uint64_t m = std::uint64_t{0} - static_cast<std::uint64_t>(c);
   return std::bit_cast<double>((std::bit_cast<std::uint64_t>(x) & m) | (std::bit_cast<std::uint64_t>(y) & ~m));
 }
-/// Σ_{free i} a_i² in two variables, in the walk's order of operations (0 + a_0²) + a_1².
-inline double free_slope(const Eigen::Vector2d& a, bool free0, bool free1) {
-  return (0.0 + select(free0, a(0) * a(0), 0.0)) + select(free1, a(1) * a(1), 0.0);
-}
 /// t when t > 0, else +∞ (also for NaN).
 inline double positive_or_inf(double t) { return select(t > 0.0, t, std::numeric_limits<double>::infinity()); }
-/// Ascending order: a sorting network of min/max for 4 entries (N = 2), insertion sort otherwise.
+/// Ascending order (insertion sort: 2N ≤ 8 entries).
 template <std::size_t M>
 void sort_breakpoints(std::array<double, M>& t) {
-  if constexpr (M == 4) {
-    const auto cx = [&t](std::size_t i, std::size_t j) {
-      const double lo = std::min(t[i], t[j]), hi = std::max(t[i], t[j]);
-      t[i] = lo;
-      t[j] = hi;
-    };
-    cx(0, 1);
-    cx(2, 3);
-    cx(0, 2);
-    cx(1, 3);
-    cx(1, 2);
-  } else {
-    for (std::size_t i = 1; i < M; ++i)
-      for (std::size_t j = i; j > 0 && t[j - 1] > t[j]; --j) std::swap(t[j - 1], t[j]);
+  for (std::size_t i = 1; i < M; ++i)
+    for (std::size_t j = i; j > 0 && t[j - 1] > t[j]; --j) std::swap(t[j - 1], t[j]);
+}
+
+/// The two-variable QP when its constraint is active: clip(v_ref) violates aᵀv ≤ b (so a ≠ 0) and the box
+/// meets the half-plane (φ ≥ 0).
+///
+/// Why the optimum v* lies on the line L = {aᵀv = b}: if aᵀv* < b, the half-plane is inactive at v*, so v* is a
+/// local, hence (convexity) the global, minimizer of ‖v − v_ref‖² over the box alone, which is clip(v_ref) —
+/// infeasible, a contradiction. So v* minimizes ‖v − v_ref‖² over the segment S = L ∩ box (non-empty since
+/// φ ≥ 0). Parametrize L by v = w + t d with w = v_ref − λ₀a, λ₀ = (aᵀv_ref − b)/‖a‖², the projection of
+/// v_ref onto L, and d = (−a₁, a₀) ⊥ a: ‖w + t d − v_ref‖² = ‖λ₀a‖² + t²‖d‖², so v* = w + t* d with t* the
+/// point of S's interval [t_lo, t_hi] nearest 0 (a convex function of one variable over an interval).
+/// Multipliers: v_ref − v* = λa + μ with box multipliers μ (μ_i ≤ 0 at lo_i, ≥ 0 at hi_i, 0 in between).
+/// When t* = 0, μ = 0 and λ = λ₀. Otherwise v* is an end of S, where a coordinate k sits at a bound and the
+/// other, j, has a_j = ±d_k ≠ 0; a coordinate i at lo_i (hi_i) admits every λ with v_ref,i − λa_i ≤ lo_i
+/// (≥ hi_i), a half-line ending at λ_i = (v_ref,i − v*_i)/a_i, and a free one only λ = λ_i. The set of
+/// valid λ ≥ 0 is not empty (KKT holds at the optimum of a convex QP with linear constraints), and its
+/// least element is the largest of 0 and the λ_i that bound it from below: that is the λ returned.
+inline void solve_active_2d(const Eigen::Vector2d& v_ref, const Eigen::Vector2d& a, double b,
+                            const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, QpResult<2>& r) {
+  const auto in_box = [&](const Eigen::Vector2d& v) {
+    return (v(0) >= lo(0)) & (v(0) <= hi(0)) & (v(1) >= lo(1)) & (v(1) <= hi(1));
+  };
+  const double lam0 = (a(0) * v_ref(0) + a(1) * v_ref(1) - b) / (a(0) * a(0) + a(1) * a(1));
+  const Eigen::Vector2d w = v_ref - lam0 * a;
+  if (in_box(w)) {  // t* = 0, most active calls
+    r.v = w;
+    r.lambda = std::max(lam0, 0.0);
+    return;
   }
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  const Eigen::Vector2d d(-a(1), a(0));
+  double t_enter[2], t_leave[2];  // coordinate i is in [lo_i, hi_i] for t in [t_enter[i], t_leave[i]]
+  for (int i = 0; i < 2; ++i) {
+    const double p = (lo(i) - w(i)) / d(i), q = (hi(i) - w(i)) / d(i);
+    t_enter[i] = select(d(i) != 0.0, std::min(p, q), -inf);
+    t_leave[i] = select(d(i) != 0.0, std::max(p, q), inf);
+  }
+  const double t_lo = std::max(t_enter[0], t_enter[1]), t_hi = std::min(t_leave[0], t_leave[1]);
+  if (!(t_lo > 0.0) && !(t_hi < 0.0)) {  // w is in the box up to rounding
+    r.v = w.cwiseMax(lo).cwiseMin(hi);
+    r.lambda = std::max(lam0, 0.0);
+    return;
+  }
+  // The end of S nearest t = 0: coordinate k reaches its bound there; the other coordinate follows from L.
+  const bool near_end_is_lo = t_lo > 0.0;
+  const int k = near_end_is_lo ? (t_enter[0] >= t_enter[1] ? 0 : 1) : (t_leave[0] <= t_leave[1] ? 0 : 1);
+  const int j = 1 - k;
+  const bool at_lo = near_end_is_lo == (d(k) > 0.0);
+  r.v(k) = at_lo ? lo(k) : hi(k);
+  r.v(j) = std::clamp((b - a(k) * r.v(k)) / a(j), lo(j), hi(j));
+  double lam = 0.0;
+  for (int i = 0; i < 2; ++i) {
+    if (a(i) == 0.0) continue;
+    const bool on_lo = r.v(i) == lo(i), on_hi = r.v(i) == hi(i);
+    const bool bounds_below = (on_lo == on_hi) ? !on_lo : (on_lo == (a(i) > 0.0));  // free, or the sign rule
+    if (bounds_below) lam = std::max(lam, (v_ref(i) - r.v(i)) / a(i));
+  }
+  r.lambda = lam;
 }
 }  // namespace detail
 
@@ -85,31 +129,6 @@ QpResult<N> solve_box_halfplane_qp(const Eigen::Matrix<double, N, 1>& v_ref, con
     r.violation = g0;
     return r;
   }
-  if constexpr (N == 2) {
-    // Fast path, most active calls: v_ref well inside the box and so is v_ref − λa with λ = g0/‖a‖². Then
-    // the box meets the half-plane and the walk below takes its first piece with both coordinates free,
-    // returning this λ and v — the same floating-point operations, without the breakpoints. "Well
-    // inside" is a margin of 2⁻²⁴ of the box's width, far above every rounding error involved, given a
-    // box not thin compared with its distance from 0 (width ≥ 2⁻⁸ max|bound|) and no 0 < |a_i| <
-    // 2⁻¹⁰ ‖a‖∞ (for the rounding of g at the first breakpoint). Bit-identity with the walk is tested.
-    const double lam = 0.0 + g0 / detail::free_slope(a, true, true);
-    const VecN v_try = v_ref - lam * a;
-    const double bound = std::max(std::max(std::abs(lo(0)), std::abs(lo(1))), std::max(std::abs(hi(0)), std::abs(hi(1))));
-    const double a_max = std::max(std::abs(a(0)), std::abs(a(1)));
-    bool interior = true;
-    for (int i = 0; i < 2; ++i) {
-      const double width = hi(i) - lo(i), m = 0x1p-24 * width;
-      interior = interior & (width >= 0x1p-8 * bound) & ((a(i) == 0.0) | (std::abs(a(i)) >= 0x1p-10 * a_max)) &
-                 (v_ref(i) > lo(i) + m) & (v_ref(i) < hi(i) - m) & (v_try(i) >= lo(i) + m) & (v_try(i) <= hi(i) - m);
-    }
-    if (interior) {
-      r.constraint_active = true;
-      r.lambda = lam;
-      r.v = v_try;  // inside the box: its own clip
-      r.violation = a.dot(r.v) - b;
-      return r;
-    }
-  }
   // Least value of aᵀv over the box; coordinates with a_i = 0 stay at the clipped reference.
   VecN v_min;
   for (int i = 0; i < N; ++i) v_min(i) = detail::select(a(i) > 0.0, lo(i), detail::select(a(i) < 0.0, hi(i), v0(i)));
@@ -121,6 +140,11 @@ QpResult<N> solve_box_halfplane_qp(const Eigen::Matrix<double, N, 1>& v_ref, con
     return r;
   }
   r.constraint_active = true;
+  if constexpr (N == 2) {
+    detail::solve_active_2d(v_ref, a, b, lo, hi, r);
+    r.violation = a.dot(r.v) - b;
+    return r;
+  }
   // Breakpoints of λ ↦ clip(v_ref − λa): where coordinate i reaches a bound. The non-positive ones are
   // replaced by +∞ (as is a_i = 0, whose quotient is ±∞ or NaN) and sort last: the loops below have no
   // data-dependent branch until the piece walk (a selection, not a branch; this is the hot path).
@@ -142,13 +166,8 @@ QpResult<N> solve_box_halfplane_qp(const Eigen::Matrix<double, N, 1>& v_ref, con
       // On (lam_prev, lam_next) the free coordinates move with slope −a_i: g is linear there.
       const double lam_mid = last ? lam_prev + 1.0 : 0.5 * (lam_prev + lam_next);
       const VecN v_mid = v_ref - lam_mid * a;
-      double slope;  // −dg/dλ = Σ_{free i} a_i²
-      if constexpr (N == 2) {
-        slope = detail::free_slope(a, v_mid(0) > lo(0) && v_mid(0) < hi(0), v_mid(1) > lo(1) && v_mid(1) < hi(1));
-      } else {
-        slope = 0.0;
-        for (int i = 0; i < N; ++i) slope += detail::select(v_mid(i) > lo(i) && v_mid(i) < hi(i), a(i) * a(i), 0.0);
-      }
+      double slope = 0.0;  // −dg/dλ = Σ_{free i} a_i²
+      for (int i = 0; i < N; ++i) slope += detail::select(v_mid(i) > lo(i) && v_mid(i) < hi(i), a(i) * a(i), 0.0);
       double lam = detail::select(slope > 0.0, lam_prev + g_prev / slope, lam_prev);
       if (!last) lam = std::min(std::max(lam, lam_prev), lam_next);  // clamp to the piece
       r.lambda = lam;
