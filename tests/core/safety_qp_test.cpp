@@ -160,7 +160,7 @@ RC_GTEST_PROP(SafetyQp, MatchesNloptAndKktTwoVariables, ()) { check_against_orac
 
 RC_GTEST_PROP(SafetyQp, MatchesNloptAndKktFourVariables, ()) { check_against_oracle<4>(random_instance<4>()); }
 
-// Instances built to be feasible with an active constraint (the interesting case for the breakpoint search).
+// Instances built to be feasible with an active constraint (the projection onto the line, clamped to the box).
 RC_GTEST_PROP(SafetyQp, ActiveConstraintFeasibleInstances, ()) {
   Instance<2> q = random_instance<2>();
   const VecN<2> v0 = q.v_ref.cwiseMax(q.lo).cwiseMin(q.hi);
