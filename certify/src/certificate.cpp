@@ -46,7 +46,8 @@ bool depends_on_share(const std::string& id) {
   const auto claim = verify::claim_from_name(id);
   if (!claim) return false;
   const verify::ClaimForm form = verify::claim_form(*claim);
-  return form == verify::ClaimForm::boundary || form == verify::ClaimForm::everywhere || form == verify::ClaimForm::markov;
+  return form == verify::ClaimForm::boundary || form == verify::ClaimForm::everywhere || form == verify::ClaimForm::markov ||
+         form == verify::ClaimForm::sampled;
 }
 
 /// The parameter set as robot `robot` of a pair with shares (w, 1 − w) sees it.
@@ -215,6 +216,149 @@ CertificateEntry decide_pointwise(verify::ClaimId id, const ParameterSet& ps, in
                           found.tightest_gamma_h->grows_without_bound ? " (grows without bound)" : "");
   e.seconds = since(t0);
   return e;
+}
+
+/// `<family>.everywhere` of a family.
+verify::ClaimId everywhere_claim_of(Family f) {
+  for (verify::ClaimId id : verify::all_claim_ids())
+    if (verify::claim_form(id) == verify::ClaimForm::everywhere && verify::claim_family(id) == f) return id;
+  return verify::ClaimId::cor1_everywhere;
+}
+
+/// The share lemma of `<family>.sampled` for every robot whose constants differ, at hold time T: the
+/// family's everywhere claim with the truth in C and the conclusion 2T pᵀv ≤ w h(p) (claim_functions.hpp,
+/// sampled_share_halfplane). Both robots' lemmas give h(p(τ)) ≥ 0 for τ ∈ [0, T], whatever their headings
+/// and errors (docs/theory.md, "Safety between samples"). Proved by duality, or not at all.
+bool share_lemmas_hold(Family f, const ParameterSet& ps, double hold, long max_boxes, double seconds, long& boxes) {
+  for (int robot : verify::distinct_robots(ps)) {
+    verify::Claim lemma = verify::make_claim(everywhere_claim_of(f), ps, robot, {.truth_in_safe_set = true});
+    lemma.constants.share_hold_time = hold;
+    ProverOptions po;
+    po.max_boxes = max_boxes;
+    po.max_seconds = std::max(1e-3, seconds);
+    const ProverResult r = prove_by_duality(lemma, po);
+    boxes += r.boxes;
+    if (r.status != ProofStatus::proved) return false;
+  }
+  return true;
+}
+
+/// `<family>.sampled`: the witness search over the mirrored pair (a witness is a configuration and a τ at
+/// which the true distance drops below 2R, checked exactly); the proof by the share lemmas at the set's T_s;
+/// then how long the inputs may be held: the closed form 1/(2α) and a bisection of the share lemmas.
+CertificateEntry decide_sampled(verify::ClaimId id, const ParameterSet& ps, int robot, const CertifyOptions& opt,
+                                double seconds) {
+  const auto t0 = Clock::now();
+  auto remaining = [&] { return std::max(1e-3, seconds - since(t0)); };
+  CertificateEntry e;
+  const verify::Claim claim = verify::make_claim(id, ps, robot);
+  const Family f = verify::claim_family(id);
+  e.statement = claim.statement;
+  verify::FalsifierOptions fo;
+  fo.budget = opt.falsifier_budget;
+  fo.seed = verify::claim_seed(opt.seed, id, robot);
+  fo.threads = 1;
+  fo.deadline = verify::Deadline::after(0.5 * seconds);
+  const verify::ClaimResult found = verify::falsify(claim, fo);
+  e.seed = fo.seed;
+  e.evaluations = found.evaluations;
+  const bool falsified = found.verdict == verify::Verdict::falsified && found.exact;
+  if (found.max_violation) e.margin_observed = -*found.max_violation;
+  // The hold time: the closed form and a bisection with a small budget per step (kSteps halvings).
+  constexpr int kSteps = 5;
+  const long step_boxes = std::min<long>(opt.max_boxes, 100'000);
+  HoldTime ht;
+  ht.Ts = ps.Ts;
+  ht.closed_form = 1.0 / (2.0 * ps.alpha);
+  ht.closed_form_confirmed = share_lemmas_hold(f, ps, ht.closed_form, step_boxes, remaining(), e.boxes);
+  std::string closed_form_how = "by the share lemmas' branch and bound";
+  if (!ht.closed_form_confirmed) {
+    // At T = 1/(2α) the share lemma is the everywhere form with the truth in C, divided by α: 2T pᵀv − w h(p) =
+    // (pᵀv − wα h(p))/α identically. So an attained-margin proof of `<family>.everywhere` confirms it too.
+    bool all = true;
+    for (int r : verify::distinct_robots(ps))
+      all = all && attained_margin_certificate(verify::make_claim(everywhere_claim_of(f), ps, r)).applies;
+    ht.closed_form_confirmed = all;
+    closed_form_how = "by the attained-margin proof of the everywhere form (the share lemma at 1/(2 alpha) is it divided by alpha)";
+  }
+  // The share lemma is monotone in T (for pᵀv > 0 a smaller T only helps; for pᵀv ≤ 0 it holds as h(p) ≥ 0):
+  // proved at the closed form, it is proved at every T_s ≤ 1/(2α).
+  const bool by_closed_form = !falsified && ht.closed_form_confirmed && ht.closed_form >= ps.Ts;
+  const bool proved_at_Ts =
+      by_closed_form || (!falsified && share_lemmas_hold(f, ps, ps.Ts, step_boxes, remaining(), e.boxes));
+  double lo = proved_at_Ts ? ps.Ts : 0.0;
+  double hi = falsified || !proved_at_Ts ? ps.Ts : 2.0 * std::max(ps.Ts, ht.closed_form);
+  if (ht.closed_form_confirmed && ht.closed_form > lo && ht.closed_form < hi) lo = ht.closed_form;
+  if (!ht.closed_form_confirmed && ht.closed_form > lo && ht.closed_form < hi) hi = ht.closed_form;
+  for (; ht.bisection_steps < kSteps && hi > lo; ++ht.bisection_steps) {
+    const double mid = 0.5 * (lo + hi);
+    (share_lemmas_hold(f, ps, mid, step_boxes, remaining(), e.boxes) ? lo : hi) = mid;
+  }
+  ht.largest_proved = lo;
+  ht.smallest_unproved = hi;
+  e.hold_time = ht;
+  const std::string reach =
+      fmt::format("held inputs: proved for T_s <= {:.6g} s (bisection of the share lemmas, {} steps, unproved at {:.6g} s); "
+                  "closed form 1/(2 alpha) = {:.6g} s {}",
+                  ht.largest_proved, ht.bisection_steps, ht.smallest_unproved, ht.closed_form,
+                  ht.closed_form_confirmed ? "proved " + closed_form_how : std::string("not proved"));
+  if (falsified) {
+    e.status = ProofStatus::falsified;
+    e.method = fmt::format("witness search ({}) over the mirrored pair, checked in exact arithmetic", found.found_by);
+    e.margin = -found.max_violation.value_or(0.0);
+    take_witness(e, *found.exact);
+    // τ is a coordinate, not a quantity: the witness names it too
+    const std::size_t tau = claim.variables.size() - 1;
+    e.witness.emplace_back("tau", found.exact->coordinates.at(tau));
+    e.witness_decimal.emplace_back("tau", verify::decimal_text(found.witness.at(tau).approx));
+  } else if (proved_at_Ts) {
+    e.status = ProofStatus::proved;
+    e.method = fmt::format(
+        "share lemmas: each robot's 2 T p^T v <= w h(p) under its condition, the truth in C and any heading, proved {}; "
+        "their sum bounds h(p(tau)) = h(p) + tau dh/dt(0) + tau^2 |v2 - v1|^2 from below by 0 ({} boxes)",
+        by_closed_form ? "at T = 1/(2 alpha) >= Ts (monotone in T) " + closed_form_how
+                       : std::string("at T = Ts by interval branch and bound with v eliminated by duality"),
+        e.boxes);
+    e.margin = 0.0;
+    e.coverage = 1.0;
+    e.stopped_by = "complete";
+    e.note = "the margin is attained (tau = 0 on the boundary of C)";
+  } else {
+    e.method = "share lemmas not proved within the budget and witness search (no violation found)";
+    e.stopped_by = "box budget";
+  }
+  e.note += (e.note.empty() ? "" : "; ") + reach;
+  e.seconds = since(t0);
+  return e;
+}
+
+/// A `<family>.sampled` entry left unknown whose family's `.everywhere` claim this certificate proved (same
+/// robot and share) is proved by the closed form when T_s ≤ 1/(2α): there the share lemma follows from the
+/// everywhere form, 2T_s pᵀv ≤ pᵀv/α ≤ w h(p) for pᵀv > 0 (h(p) ≥ 0), and the two lemmas sum to h(p(τ)) ≥ 0.
+void close_sampled_by_everywhere(Certificate& cert) {
+  for (CertificateEntry& e : cert.entries) {
+    if (!e.hold_time || e.status != ProofStatus::unknown) continue;
+    const Family f = verify::claim_family(*verify::claim_from_name(e.id));
+    const std::string everywhere(verify::claim_name(everywhere_claim_of(f)));
+    const auto proved = std::find_if(cert.entries.begin(), cert.entries.end(), [&](const CertificateEntry& o) {
+      return o.id == everywhere && o.robot == e.robot && o.share == e.share && o.status == ProofStatus::proved;
+    });
+    HoldTime& ht = *e.hold_time;
+    if (proved == cert.entries.end() || ht.Ts > ht.closed_form) continue;
+    e.status = ProofStatus::proved;
+    e.method = fmt::format("share lemmas at T = 1/(2 alpha) >= Ts (monotone in T), from `{}` proved in this certificate "
+                           "({}); their sum bounds h(p(tau)) from below by 0",
+                           everywhere, proved->method);
+    e.margin = 0.0;
+    e.coverage = 1.0;
+    e.stopped_by = "complete";
+    ht.closed_form_confirmed = true;
+    if (ht.largest_proved < ht.closed_form) ht.largest_proved = ht.closed_form;
+    if (ht.smallest_unproved <= ht.largest_proved) ht.smallest_unproved = 2.0 * ht.largest_proved;  // not tried
+    e.note = fmt::format("the margin is attained (tau = 0 on the boundary of C); held inputs: proved for T_s <= {:.6g} s "
+                         "(the closed form 1/(2 alpha), by `{}`)",
+                         ht.largest_proved, everywhere);
+  }
 }
 
 /// The inclusion along the set's decaying M(t), in words.
@@ -416,6 +560,8 @@ Certificate certify_parameter_set(const ParameterSet& ps, const std::string& par
           e = decide_joint(*family_from_name(t.id.substr(kJointPrefix.size())), pst, t.robot, opt, cert.per_claim_seconds, joint);
           joint.share = t.share;
           joints[i] = joint;
+        } else if (verify::claim_form(*verify::claim_from_name(t.id)) == verify::ClaimForm::sampled) {
+          e = decide_sampled(*verify::claim_from_name(t.id), pst, t.robot, opt, cert.per_claim_seconds);
         } else {
           e = decide_pointwise(*verify::claim_from_name(t.id), pst, t.robot, opt, cert.per_claim_seconds);
         }
@@ -453,6 +599,7 @@ Certificate certify_parameter_set(const ParameterSet& ps, const std::string& par
         e.note += (e.note.empty() ? "" : "; ") + iss_decay_text(ps, *cert.iss_decay);
   for (auto& j : joints)
     if (j) cert.joint.push_back(std::move(*j));
+  close_sampled_by_everywhere(cert);
   cert.seconds = since(t0);
   return cert;
 }
@@ -555,6 +702,13 @@ nlohmann::json to_json(const Certificate& c) {
                         {"seconds", e.seconds},
                         {"statement", e.statement},
                         {"note", e.note}};
+    if (e.hold_time)
+      j["hold_time"] = {{"Ts", e.hold_time->Ts},
+                        {"closed_form", e.hold_time->closed_form},
+                        {"closed_form_confirmed", e.hold_time->closed_form_confirmed},
+                        {"largest_proved", e.hold_time->largest_proved},
+                        {"smallest_unproved", e.hold_time->smallest_unproved},
+                        {"bisection_steps", e.hold_time->bisection_steps}};
     if (e.exact) {
       nlohmann::json hyps = nlohmann::json::array();
       for (const auto& h : e.exact->hypotheses) hyps.push_back(sides_json(h));
@@ -636,6 +790,21 @@ std::string to_markdown(const Certificate& c, const std::string& figure) {
   for (const auto& e : c.entries)
     md += fmt::format("| `{}` | **{}** | {} | {:.4g}% | {} | {:.2f} |\n", label(e), proof_status_name(e.status), margin_text(e),
                       100.0 * e.coverage, e.method, e.seconds);
+  bool any_hold = false;
+  for (const auto& e : c.entries) any_hold = any_hold || e.hold_time.has_value();
+  if (any_hold) {
+    md += fmt::format("\n## Safety between samples\n\nInputs held over [t, t + T_s]; the verdicts above are at the set's T_s = "
+                      "{:g} s. Largest T_s proved: both robots' share lemmas proved there (a bisection between the closed "
+                      "form 1/(2 alpha), the set's T_s and their doubles; the last two columns bracket the bisection's "
+                      "resolution, and the true limit may lie above the unproved end).\n\n",
+                      c.params.Ts);
+    md += "| claim | verdict at T_s | largest T_s proved | unproved at | 1/(2 alpha) |\n|---|---|---|---|---|\n";
+    for (const auto& e : c.entries)
+      if (e.hold_time)
+        md += fmt::format("| `{}` | {} | {:.6g} s | {:.6g} s | {:.6g} s ({}) |\n", label(e), proof_status_name(e.status),
+                          e.hold_time->largest_proved, e.hold_time->smallest_unproved, e.hold_time->closed_form,
+                          e.hold_time->closed_form_confirmed ? "proved" : "not proved");
+  }
   md += "\n## Claims\n\n";
   for (const auto& e : c.entries) {
     md += fmt::format("### `{}` — {}\n\n{}\n\n", label(e), proof_status_name(e.status), e.statement);

@@ -120,3 +120,44 @@ TEST(Certificate, UnknownClaimIdIsBadInput) {
 
 }  // namespace
 }  // namespace relsafe::certify
+
+namespace relsafe::certify {
+namespace {
+
+using namespace relsafe::certify::test_support;
+
+TEST(SampledCertificate, ProvesAShortHoldAndReportsHowLongInputsMayBeHeld) {
+  // Proposition 1 on thesis-4.4 held for 0.1 s <= 1/(2 alpha) = 1 s: proved by the closed form (the share
+  // lemma at 1/(2 alpha) is prop1.everywhere divided by alpha, proved with its attained margin); a planted
+  // 40 s hold is falsified with a witness (tau, configuration) checked exactly.
+  ParameterSet ps = bundled("thesis-4.4");
+  ps.Ts = 0.1;
+  const Certificate c = certify_parameter_set(ps, "thesis-4.4.yaml", quick({"prop1.sampled"}, 1));
+  ASSERT_EQ(c.entries.size(), 1u);
+  const CertificateEntry& e = c.entries[0];
+  EXPECT_EQ(e.status, ProofStatus::proved) << e.method << " " << e.note;
+  ASSERT_TRUE(e.hold_time.has_value());
+  EXPECT_TRUE(e.hold_time->closed_form_confirmed);
+  EXPECT_DOUBLE_EQ(e.hold_time->closed_form, 1.0 / (2.0 * ps.alpha));
+  EXPECT_GE(e.hold_time->largest_proved, e.hold_time->closed_form);
+  EXPECT_GT(e.hold_time->smallest_unproved, e.hold_time->largest_proved);
+  const nlohmann::json j = to_json(c);
+  EXPECT_EQ(j["claims"][0]["hold_time"]["largest_proved"], e.hold_time->largest_proved);
+  EXPECT_NE(to_markdown(c, "").find("Safety between samples"), std::string::npos);
+
+  ps.Ts = 40.0;
+  const Certificate f = certify_parameter_set(ps, "thesis-4.4.yaml", quick({"prop1.sampled"}, 1));
+  const CertificateEntry& g = f.entries[0];
+  ASSERT_EQ(g.status, ProofStatus::falsified) << g.method;
+  ASSERT_TRUE(g.exact.has_value());
+  EXPECT_TRUE(g.exact->counterexample());
+  const auto tau = std::find_if(g.witness_decimal.begin(), g.witness_decimal.end(), [](const auto& kv) { return kv.first == "tau"; });
+  ASSERT_NE(tau, g.witness_decimal.end());
+  EXPECT_LE(std::stod(tau->second), 40.0);
+  // A hold proved safe is shorter than one falsified.
+  EXPECT_LT(g.hold_time->largest_proved, 40.0);
+  EXPECT_GE(g.hold_time->largest_proved, g.hold_time->closed_form);
+}
+
+}  // namespace
+}  // namespace relsafe::certify

@@ -74,6 +74,9 @@ TEST(Prover, EnclosureContainsTheExactSidesAtRandomPoints) {
   Rng rng(7);
   for (verify::ClaimId id : verify::all_claim_ids()) {
     if (id == ClaimId::thm6_markov) continue;
+    // The `.sampled` claims (7 coordinates) are proved through their share lemmas, everywhere claims
+    // (certificate.cpp), not by this branch and bound.
+    if (verify::claim_form(id) == verify::ClaimForm::sampled) continue;
     const Claim claim = verify::make_claim(id, ps);
     for (int trial = 0; trial < 200; ++trial) {
       std::vector<double> lo, hi, x;

@@ -1,6 +1,7 @@
 # relsafe::sim: parameter and scenario files (validation messages), UWB logs and replay, NEES
 # consistency, the statistics header, the neighbour grid, the N-robot simulator; the thesis scenarios in closed loop (label `scenario`).
 relsafe_add_test(NAME sim_unit_tests LABELS unit LIBS relsafe::sim fmt::fmt SOURCES
+  between_samples_test.cpp
   consistency_test.cpp
   estimator_options_test.cpp
   input_text_test.cpp

@@ -6,6 +6,7 @@ relsafe_add_test(NAME verify_unit_tests LABELS unit LIBS relsafe::verify SOURCES
   exact_test.cpp
   falsifier_test.cpp
   markov_test.cpp
+  sampled_test.cpp
   observability_test.cpp
   sensor_geometry_test.cpp
   twin_maps_test.cpp)

@@ -30,7 +30,8 @@ TEST(ClaimIds, ExactlyTheIdsOfDesignMd) {
       "lipschitz.linear", "lipschitz.squared", "thm5.inclusion", "cor1.boundary",  "cor1.everywhere",
       "prop1.boundary",   "prop1.everywhere",  "prop2.boundary", "prop2.everywhere", "thm5.boundary",
       "thm5.everywhere",  "thm6.boundary",     "thm6.everywhere", "thm6.markov",     "thm5.decrease",
-      "thm5_decay.boundary", "thm5_decay.everywhere", "thm5_decay.decrease"};
+      "thm5_decay.boundary", "thm5_decay.everywhere", "thm5_decay.decrease", "cor1.sampled", "prop1.sampled",
+      "prop2.sampled", "thm5.sampled", "thm6.sampled"};
   std::set<std::string> got;
   for (ClaimId id : all_claim_ids()) {
     const std::string name(claim_name(id));
@@ -164,7 +165,9 @@ RC_GTEST_PROP(ClaimDerivatives, DualGradientsMatchCentralDifferences, ()) {
   if (claim_family(id) == Family::prop1 && claim_dimension(id) == 5)
     RC_PRE(std::abs(v0.quantities[0].norm() - ps.gamma[0]) > 1e-3);
 
-  using D = verify::detail::Dual<6>;
+  if (claim_family(id) == Family::prop1 && claim_form(id) == ClaimForm::sampled)
+    RC_PRE(std::abs(Vec2(x[0], x[1]).norm() - ps.gamma[0]) > 1e-3);
+  using D = verify::detail::Dual<7>;
   const std::vector<D> xd = seeded<D>(x);
   const ClaimValues<D> vd = evaluate_claim<D>(id, claim.constants.cast<D>(), claim.options, xd.data());
   const Eigen::VectorXd x0 = Eigen::Map<const Eigen::VectorXd>(x.data(), static_cast<Eigen::Index>(x.size()));

@@ -99,6 +99,9 @@ const std::array kSchema{
   ParameterKey{"safety.gamma_h", Shape::number, "m", open_closed(0, 10 * kLength), Presence::optional, "2 rho_max",
     "Lipschitz constant of h on the domain (Thm 5)", "",
     [](const ParameterSet& p) { return number(p.gamma_h); }, [](ParameterSet& p, const ParameterValue& v) { p.gamma_h = v.numbers.at(0); }},
+  ParameterKey{"safety.Ts", Shape::number, "s", open_closed(0, 60), Presence::optional, "0.25",
+    "sample period T_s: each robot holds its filtered input over [t, t + T_s] (the <family>.sampled claims)", "",
+    [](const ParameterSet& p) { return number(p.Ts); }, [](ParameterSet& p, const ParameterValue& v) { p.Ts = v.numbers.at(0); }},
   ParameterKey{"inputs.v_box", Shape::box, "m/s", closed(-kSpeed, kSpeed), Presence::required, "",
     "U_ad: box of admissible body-frame velocities (vx, vy)", "lo < hi on each axis",
     [](const ParameterSet& p) {

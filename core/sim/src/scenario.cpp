@@ -388,7 +388,8 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& source, const
   }
 
   if (const Field f = r.child("filter"); f.present()) {
-    f.allow_keys({"family", "activation_range", "iss_decay", "moment_inflation"});
+    f.allow_keys({"family", "activation_range", "iss_decay", "moment_inflation", "sampled_data"});
+    if (f.child("sampled_data").present()) sc.filter.sampled_data = f.child("sampled_data").boolean();
     if (f.child("family").present()) {
       const auto fam = family_from_name(f.child("family").string());
       if (!fam) f.child("family").fail("one of " + family_list());

@@ -15,12 +15,14 @@
 #include "relsafe/core/safety_qp.hpp"
 #include "relsafe/core/twin_ekf.hpp"
 #include "relsafe/core/unicycle.hpp"
+#include "relsafe/sim/between_samples.hpp"
 #include "relsafe/sim/neighbour_grid.hpp"
 
 namespace relsafe {
 
 ConditionParams<double> condition_params_at(const Scenario& sc, int robot, double t) {
   ConditionParams<double> c = sc.params.condition_params(parameter_role(robot));
+  if (sc.filter.sampled_data) c.alpha = sampled_data_alpha(c.alpha, sc.estimator.Ts);
   if (sc.filter.iss_decay > 0.0) {
     c.M = sc.params.iss_M * std::exp(-sc.filter.iss_decay * t);
     c.Mdot = -sc.filter.iss_decay * c.M;
@@ -267,6 +269,8 @@ struct Robot {
   std::vector<int> filter_pair;              ///< the pair of each filter_in entry
   std::array<double, kMaxRanges> ranges_first{};  ///< the measured ranges of pairs[0] (the two-robot file)
   Twist2 u{}, u_meas{};
+  Pose2 pose_at_sample{};  ///< the pose at the start of the last held step, and its true (disturbed) twist
+  Twist2 u_held{};
   Vec2 fb_noise = Vec2::Zero();
   RobotStep out{};
   // Per-step outcomes folded serially into the summary.
@@ -321,6 +325,7 @@ class SwarmRun {
     s.seed = seed;
     s.robots = n_;
     s.min_distance = std::numeric_limits<double>::infinity();
+    s.min_distance_between_samples = std::numeric_limits<double>::infinity();
     s.final_goal_error.assign(N, 0.0);
     s.estimation.assign(N, EstimationStats{});
     s.wrong_basin_steps.assign(N, 0);
@@ -517,6 +522,26 @@ class SwarmRun {
       s.min_distance_time = t_;
     }
     if (colliding_ > 0) ++s.collision_steps;
+    if (t_ > 0.0) observe_between_samples();
+  }
+
+  /// The held step that just ended, for every pair: the minimum distance over [t − T_s, t] (exact on the
+  /// chord of the relative positions when neither robot turned, else less both arcs' deviation bounds).
+  void observe_between_samples() {
+    RunSummary& s = res_.summary;
+    bool colliding = false;
+    for (int i = 0; i < n_; ++i) {
+      const Robot& a = robots_[static_cast<std::size_t>(i)];
+      for (int j = i + 1; j < n_; ++j) {
+        const Robot& b = robots_[static_cast<std::size_t>(j)];
+        const double d = held_step_min_distance(a.pose_at_sample.p, b.pose_at_sample.p, a.pose.p, b.pose.p, a.u_held,
+                                                b.u_held, Ts_);
+        if (a.u_held.omega != 0.0 || b.u_held.omega != 0.0) s.between_samples_exact = false;
+        s.min_distance_between_samples = std::min(s.min_distance_between_samples, std::max(0.0, d));
+        colliding = colliding || d < 2.0 * ps_.R - a.model.offset - b.model.offset;
+      }
+    }
+    if (colliding) ++s.collision_steps_between_samples;
   }
 
   /// Nominal control, the safety filter and its bookkeeping, each robot on its own estimates.
@@ -712,6 +737,8 @@ class SwarmRun {
       Twist2 u_true = r.u;
       if (r.model.kind == RobotModelKind::unicycle) u_true.v.x() += dist;  // on the forward speed
       else u_true.v += Vec2(dist, dist);
+      r.pose_at_sample = r.pose;
+      r.u_held = u_true;
       r.pose = integrate_pose(r.pose, u_true, Ts_);
     });
     for (auto& r : robots_) {
@@ -893,6 +920,7 @@ class CampaignFold {
     t.runs = runs;
     t.robots = robots_;
     t.min_distance = std::numeric_limits<double>::infinity();
+    t.min_distance_between_samples = std::numeric_limits<double>::infinity();
     t.nominal_violation_rate = 0.5 * sc.params.eta;
   }
   bool with_nees() const { return with_nees_; }
@@ -907,6 +935,8 @@ class CampaignFold {
     t.runs_reached_goal += s.reached_goal ? 1 : 0;
     t.min_distance = std::min(t.min_distance, s.min_distance);
     t.mean_min_distance += s.min_distance / runs_;
+    t.min_distance_between_samples = std::min(t.min_distance_between_samples, s.min_distance_between_samples);
+    t.collision_steps_between_samples += s.collision_steps_between_samples;
     for (const auto& e : s.estimation) {
       t.max_pos_error = std::max(t.max_pos_error, e.max);
       t.max_near_pos_error = std::max(t.max_near_pos_error, e.near_max);

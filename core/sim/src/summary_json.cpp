@@ -14,6 +14,11 @@ nlohmann::json run_summary_json(const RunSummary& s, int run_index) {
   j["min_distance"] = s.min_distance;
   j["min_distance_time"] = s.min_distance_time;
   j["collision_steps"] = s.collision_steps;
+  // between samples (docs/simulate.md): null when the run has no held step
+  j["min_distance_between_samples"] =
+      std::isfinite(s.min_distance_between_samples) ? nlohmann::json(s.min_distance_between_samples) : nlohmann::json(nullptr);
+  j["min_distance_between_samples_exact"] = s.between_samples_exact;
+  j["collision_steps_between_samples"] = s.collision_steps_between_samples;
   j["infeasible_steps"] = s.infeasible_steps;
   j["active_steps"] = s.active_steps;
   j["reached_goal"] = s.reached_goal;
@@ -89,6 +94,9 @@ nlohmann::json campaign_totals_json(const CampaignSummary& t) {
           {"runs_reached_goal", t.runs_reached_goal},
           {"min_distance", t.min_distance},
           {"mean_min_distance", t.mean_min_distance},
+          {"min_distance_between_samples",
+           std::isfinite(t.min_distance_between_samples) ? nlohmann::json(t.min_distance_between_samples) : nlohmann::json(nullptr)},
+          {"collision_steps_between_samples", t.collision_steps_between_samples},
           {"max_position_error", t.max_pos_error},
           {"max_near_position_error", t.max_near_pos_error},
           {"mean_p95_position_error", t.mean_p95_pos_error},

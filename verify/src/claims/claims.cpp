@@ -23,7 +23,7 @@ struct ClaimRow {
   Family family;
 };
 
-constexpr std::array<ClaimRow, 18> kClaims{{
+constexpr std::array<ClaimRow, 23> kClaims{{
     {ClaimId::lipschitz_linear, "lipschitz.linear", ClaimForm::lipschitz_linear, Family::cor1},
     {ClaimId::lipschitz_squared, "lipschitz.squared", ClaimForm::lipschitz_squared, Family::cor1},
     {ClaimId::thm5_inclusion, "thm5.inclusion", ClaimForm::inclusion, Family::thm5},
@@ -42,15 +42,21 @@ constexpr std::array<ClaimRow, 18> kClaims{{
     {ClaimId::thm5_decay_boundary, "thm5_decay.boundary", ClaimForm::boundary, Family::thm5_decay},
     {ClaimId::thm5_decay_everywhere, "thm5_decay.everywhere", ClaimForm::everywhere, Family::thm5_decay},
     {ClaimId::thm5_decay_decrease, "thm5_decay.decrease", ClaimForm::decrease, Family::thm5_decay},
+    {ClaimId::cor1_sampled, "cor1.sampled", ClaimForm::sampled, Family::cor1},
+    {ClaimId::prop1_sampled, "prop1.sampled", ClaimForm::sampled, Family::prop1},
+    {ClaimId::prop2_sampled, "prop2.sampled", ClaimForm::sampled, Family::prop2},
+    {ClaimId::thm5_sampled, "thm5.sampled", ClaimForm::sampled, Family::thm5},
+    {ClaimId::thm6_sampled, "thm6.sampled", ClaimForm::sampled, Family::thm6},
 }};
 
 // (new claims go at the end: a claim's witness-search seed depends on its place here, claim_seed)
-constexpr std::array<ClaimId, 18> kIds{
+constexpr std::array<ClaimId, 23> kIds{
     ClaimId::lipschitz_linear, ClaimId::lipschitz_squared, ClaimId::thm5_inclusion, ClaimId::cor1_boundary,
     ClaimId::cor1_everywhere,  ClaimId::prop1_boundary,    ClaimId::prop1_everywhere, ClaimId::prop2_boundary,
     ClaimId::prop2_everywhere, ClaimId::thm5_boundary,     ClaimId::thm5_everywhere, ClaimId::thm6_boundary,
     ClaimId::thm6_everywhere,  ClaimId::thm6_markov,       ClaimId::thm5_decrease,   ClaimId::thm5_decay_boundary,
-    ClaimId::thm5_decay_everywhere, ClaimId::thm5_decay_decrease};
+    ClaimId::thm5_decay_everywhere, ClaimId::thm5_decay_decrease, ClaimId::cor1_sampled, ClaimId::prop1_sampled,
+    ClaimId::prop2_sampled, ClaimId::thm5_sampled, ClaimId::thm6_sampled};
 
 const ClaimRow& row(ClaimId id) {
   for (const auto& r : kClaims)
@@ -117,6 +123,14 @@ std::string statement_of(ClaimId id) {
           "v_i in U_ad with |v_i| <= kb, and one ISS bound M, Mdot for both, then H (4.10) = h(p_hat) - 2 gamma_h "
           "M^2 satisfies dH/dt >= -2 alpha H, where dH/dt = -2(p_hat^T v1 - p_hat^T v2) - 4 gamma_h M Mdot.",
           family_condition_text(r.family));
+    case ClaimForm::sampled:
+      return fmt::format(
+          "Safety between samples: both robots compute their input at the sample with {} at their own estimates "
+          "(robot 1 at p_hat with share w, robot 2 at -p_hat with share 1 - w, frames aligned, {}, v_i in U_ad with "
+          "|v_i| <= kb) and hold it for tau in [0, Ts]; if the truth p = p_hat + e is in C (h(p) >= 0) and p, p_hat "
+          "are in D, the relative position p(tau) = p + tau (v2 - v1) keeps h(p(tau)) >= 0: the distance stays >= 2R "
+          "over the hold (here v2 = -v1: the mirrored pair).",
+          family_condition_text(r.family), error_bound_text(r.family));
     case ClaimForm::markov:
       return "Theorem 6's Markov step (proof of (5.7)): under the PrCBF constraint (5.17), P(Gamma_1 > z) <= eta/2 "
              "for every error distribution with E|e| = m1 and E|e|^2 = m2, where Gamma_1 = kb|e| + w alpha (|e|^2 + "
@@ -160,6 +174,12 @@ std::vector<Variable> variables_of(ClaimId id, const ParameterSet& ps, const Cla
       out.push_back({"v2.x", v_lo(0), v_hi(0), v_meaning});
       out.push_back({"v2.y", v_lo(1), v_hi(1), v_meaning});
       break;
+    case ClaimForm::sampled:
+      append(point("p_hat", "[-rho_max, rho_max]"));
+      append(e);
+      append(v);
+      out.push_back({"tau", 0.0, ps.Ts, "[0, Ts]: time since the sample, inputs held"});
+      break;
     case ClaimForm::lipschitz_linear:
     case ClaimForm::lipschitz_squared:
       append(point("p", "[-rho_max, rho_max]"));
@@ -183,8 +203,13 @@ bool is_scenario_text(const std::string& text) {
 
 ParameterSet load_parameter_set_or_scenario(const std::string& path, const ParameterSetChecks& checks) {
   const std::string text = read_input_file(path, "parameter set or scenario");
-  if (is_scenario_text(text)) return parse_scenario(text, path).front().params;
-  return load_parameter_set(path, {}, checks);
+  if (!is_scenario_text(text)) return load_parameter_set(path, {}, checks);
+  // A scenario's claims are those of its loop: inputs held for its T_s, with the filter's gain.
+  const Scenario sc = parse_scenario(text, path).front();
+  ParameterSet ps = sc.params;
+  ps.Ts = sc.estimator.Ts;
+  if (sc.filter.sampled_data) ps.alpha = sampled_data_alpha(ps.alpha, ps.Ts);
+  return ps;
 }
 
 std::vector<double> scenario_pair_shares(const std::string& path) {
@@ -231,6 +256,7 @@ std::string claim_list() {
 int claim_dimension(ClaimId id) {
   switch (claim_form(id)) {
     case ClaimForm::boundary: return 5;
+    case ClaimForm::sampled: return 7;
     case ClaimForm::everywhere:
     case ClaimForm::decrease: return 6;
     case ClaimForm::inclusion:
@@ -242,8 +268,10 @@ int claim_dimension(ClaimId id) {
 }
 
 bool claim_needs_sqrt(ClaimId id) {
-  return id == ClaimId::lipschitz_linear || ((claim_form(id) == ClaimForm::boundary || claim_form(id) == ClaimForm::everywhere) &&
-                                             claim_family(id) == Family::prop1);
+  const ClaimForm form = claim_form(id);
+  return id == ClaimId::lipschitz_linear ||
+         ((form == ClaimForm::boundary || form == ClaimForm::everywhere || form == ClaimForm::sampled) &&
+          claim_family(id) == Family::prop1);
 }
 
 bool claim_is_smooth(ClaimId id) {
@@ -258,9 +286,11 @@ ClaimConstants<double> claim_constants(ClaimId id, const ParameterSet& ps, int r
   k.rho_max = ps.rho_max;
   const ClaimForm form = claim_form(id);
   const bool iss = form == ClaimForm::inclusion || form == ClaimForm::decrease ||
-                   ((form == ClaimForm::boundary || form == ClaimForm::everywhere) &&
+                   ((form == ClaimForm::boundary || form == ClaimForm::everywhere || form == ClaimForm::sampled) &&
                     (claim_family(id) == Family::thm5 || claim_family(id) == Family::thm5_decay));
   k.error_radius = iss ? ps.iss_M : k.condition.gamma;
+  // The mirrored pair of `.sampled` gives both robots errors of the same norm: within both bounds.
+  if (form == ClaimForm::sampled && !iss) k.error_radius = std::min(ps.gamma[0], ps.gamma[1]);
   return k;
 }
 
@@ -285,6 +315,11 @@ Claim make_claim(ClaimId id, const ParameterSet& ps, int robot, const ClaimOptio
       c.domain_notes = {"v in U_ad (the box inputs.v_box) and |v_i| <= kb, by the coordinate intervals"};
       break;
     case ClaimForm::inclusion: c.quantity_names = {"p_hat", "e", "p"}; break;
+    case ClaimForm::sampled:
+      c.quantity_names = {"p_hat", "e", "p", "v"};
+      c.domain_notes = {"v in U_ad (the box inputs.v_box) and |v| <= kb, by the coordinate intervals",
+                        "tau in [0, Ts] (safety.Ts)"};
+      break;
     case ClaimForm::decrease:
       c.quantity_names = {"p_hat", "v1", "v2"};
       c.domain_notes = {"v1, v2 in U_ad (the box inputs.v_box) and |v_i| <= kb, by the coordinate intervals"};

@@ -30,7 +30,7 @@ std::uint64_t claim_seed(std::uint64_t seed, ClaimId id, int robot) {
 
 namespace {
 
-constexpr int kN = 6;  // largest claim dimension
+constexpr int kN = 7;  // largest claim dimension (the `.sampled` claims)
 using D1 = detail::Dual<kN>;
 using D2 = detail::Dual2<kN>;
 constexpr int kMaxH = ClaimValues<double>::kMaxHypotheses;

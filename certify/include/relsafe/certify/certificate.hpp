@@ -49,6 +49,16 @@ struct CertifyOptions {
   const std::atomic<bool>* stop = nullptr;
 };
 
+/// `<family>.sampled`: how long the inputs may be held (docs/theory.md, "Safety between samples").
+struct HoldTime {
+  double Ts = 0.0;                     ///< the set's sample period (safety.Ts), at which the verdict is given
+  double closed_form = 0.0;            ///< 1/(2 alpha): the share lemma is the everywhere form (4.5) divided by alpha
+  bool closed_form_confirmed = false;  ///< the share lemma proved at that value
+  double largest_proved = 0.0;         ///< largest T_s at which both robots' share lemmas were proved (0: none)
+  double smallest_unproved = 0.0;      ///< the bisection's upper end: not proved (or falsified) there
+  int bisection_steps = 0;
+};
+
 struct CertificateEntry {
   std::string id;
   int robot = 1;
@@ -70,6 +80,7 @@ struct CertificateEntry {
   std::uint64_t seed = 0;
   double seconds = 0.0;
   std::string note;
+  std::optional<HoldTime> hold_time;  ///< `<family>.sampled` only
 };
 
 struct Certificate {

@@ -39,6 +39,11 @@ enum class ClaimId {
   thm5_decay_boundary,    ///< the boundary form for the condition Theorem 5's proof needs
   thm5_decay_everywhere,  ///< the everywhere form for it
   thm5_decay_decrease,    ///< the derivative step for it
+  cor1_sampled,   ///< inputs held over [t, t + T_s] from estimates keep h(p(τ)) ≥ 0 (docs/theory.md, "Safety between samples")
+  prop1_sampled,
+  prop2_sampled,
+  thm5_sampled,
+  thm6_sampled,
 };
 
 /// Shape of a claim's hypotheses and conclusion.
@@ -50,6 +55,7 @@ enum class ClaimForm {
   everywhere,  ///< F admits v at p̂ ⇒ pᵀv ≤ wα(‖p‖² − 4R²) (4.5)
   markov,
   decrease,    ///< both robots' F admit their inputs ⇒ Ḣ ≥ −2αH (H of (4.10)), the step of Theorem 5's proof
+  sampled,     ///< p ∈ C, both robots' F admit their inputs at the sample, held over τ ∈ [0, T_s] ⇒ h(p(τ)) ≥ 0
 };
 
 /// Everything a claim's formulas depend on, in the scalar type T. The conditions are evaluated with
@@ -63,10 +69,13 @@ struct ClaimConstants {
   T error_radius;                ///< ‖e‖ ≤ error_radius: γ (Assumption 1; thm6 deterministic forms), M for thm5
   T speed_bound;                 ///< ‖v‖ ≤ k_b (Assumption 1)
   T rho_max;                     ///< the domain D = {‖p‖ ≤ rho_max} for the truth and the estimate
+  /// Everywhere form only: 0 for its conclusion (4.5); T_s > 0 replaces it by the robot's share of the
+  /// inter-sample budget, 2T_s pᵀv ≤ w h(p) (the share lemma of the `<family>.sampled` proof, docs/theory.md).
+  double share_hold_time = 0.0;
 
   template <class U>
   ClaimConstants<U> cast() const {
-    return {condition.template cast<U>(), U(error_radius), U(speed_bound), U(rho_max)};
+    return {condition.template cast<U>(), U(error_radius), U(speed_bound), U(rho_max), share_hold_time};
   }
 };
 
@@ -136,6 +145,22 @@ Vec2T<T> circle_point(const T& c, const T& radius) {
   return Vec2T<T>(mirrored ? T(-x) : x, y);
 }
 
+
+/// The relative position of robot j in robot i's frame after both robots held their body-frame velocities
+/// v_i, v_j (frames aligned, no rotation) for a time τ: p + τ(v_j − v_i) (3.4 with ω = 0).
+template <class T>
+Vec2T<T> held_input_relative_position(const Vec2T<T>& p, const Vec2T<T>& v_i, const Vec2T<T>& v_j, const T& tau) {
+  return Vec2T<T>(p(0) + tau * (v_j(0) - v_i(0)), p(1) + tau * (v_j(1) - v_i(1)));
+}
+
+/// One robot's share of the inter-sample budget, as a half-plane in its held input v: 2T_s pᵀv ≤ w h(p).
+/// Summed over both robots (w_1 + w_2 = 1) it gives h(p) + τḣ(0) ≥ 0 for τ ∈ [0, T_s] (ḣ(0) = −2(p₁₂ᵀv₁ +
+/// p₂₁ᵀv₂)), hence h(p(τ)) = h(p) + τḣ(0) + τ²‖v₂ − v₁‖² ≥ 0 over the hold (docs/theory.md, "Safety between samples").
+template <class T>
+HalfPlane<T> sampled_share_halfplane(const Vec2T<T>& p, const T& hold_time, const ConditionParams<T>& c) {
+  const T twice = T(2) * hold_time;
+  return {Vec2T<T>(twice * p(0), twice * p(1)), T(c.w * barrier_h(p, c.R))};
+}
 
 /// The family claims are linear in the velocity v: for fixed coordinates of the position part, F admits v
 /// at p̂ iff a_Fᵀv ≤ b_F (F's half-plane, conditions.hpp) and the conclusion is a_cᵀv ≤ b_c. This is that
@@ -213,6 +238,7 @@ ClaimInInput<T> everywhere_claim_in_input(Family family, const ClaimConstants<T>
   s.p = s.p_hat + s.e;
   s.admitted = family_halfplane(family, s.p_hat, k.condition);
   s.conclusion = cor1_halfplane(s.p, k.condition);  // Corollary 1's condition (4.5) at the true position
+  if (k.share_hold_time > 0.0) s.conclusion = sampled_share_halfplane(s.p, T(k.share_hold_time), k.condition);
   return s;
 }
 
@@ -260,6 +286,15 @@ ClaimValues<T> evaluate_inclusion_claim(const ClaimConstants<T>& k, const T* x) 
   return out;
 }
 
+/// The two robots' half-planes of a pair with aligned frames: robot 1's at its estimate p̂ with share w,
+/// robot 2's at its estimate −p̂ of robot 1 with share 1 − w (w_1 + w_2 = 1), the other constants shared.
+template <class T>
+std::array<HalfPlane<T>, 2> aligned_pair_halfplanes(Family family, const Vec2T<T>& p_hat, const ConditionParams<T>& c1) {
+  ConditionParams<T> c2 = c1;
+  c2.w = T(1) - c1.w;
+  return {family_halfplane(family, p_hat, c1), family_halfplane(family, Vec2T<T>(T(-p_hat(0)), T(-p_hat(1))), c2)};
+}
+
 /// thm5.decrease / thm5_decay.decrease, coordinates x = [p̂_x, p̂_y, v1_x, v1_y, v2_x, v2_y]: robot 1's
 /// estimate p̂ and input v1, robot 2's input v2 at its estimate −p̂ (its frame aligned with robot 1's:
 /// the proof of Theorem 5 sums (4.12) and (4.13) at one p̂^g, h and H being frame independent). Shares
@@ -274,10 +309,7 @@ ClaimValues<T> evaluate_decrease_claim(Family family, const ClaimConstants<T>& k
   const Vec2T<T> v1(x[2], x[3]);
   const Vec2T<T> v2(x[4], x[5]);
   const ConditionParams<T>& c1 = k.condition;
-  ConditionParams<T> c2 = c1;
-  c2.w = T(1) - c1.w;
-  const HalfPlane<T> f1 = family_halfplane(family, p_hat, c1);
-  const HalfPlane<T> f2 = family_halfplane(family, q_hat, c2);
+  const auto [f1, f2] = aligned_pair_halfplanes(family, p_hat, c1);
   out.hypothesis("|p_hat|^2 <= rho_max^2 (estimate in D)", squared_norm(p_hat), k.rho_max * k.rho_max);
   out.hypothesis("|v1|^2 <= kb^2 (Assumption 1)", squared_norm(v1), k.speed_bound * k.speed_bound, false, true);
   out.hypothesis("|v2|^2 <= kb^2 (Assumption 1)", squared_norm(v2), k.speed_bound * k.speed_bound, false, true);
@@ -290,6 +322,40 @@ ClaimValues<T> evaluate_decrease_claim(Family family, const ClaimConstants<T>& k
   out.quantity(p_hat);
   out.quantity(v1);
   out.quantity(v2);
+  return out;
+}
+
+/// `<family>.sampled`, coordinates x = [p̂_x, p̂_y, e_x, e_y, v_x, v_y, τ]: robot 1's estimate p̂, its error
+/// e (p = p̂ + e) and its filtered input v at the sample; robot 2, its frame aligned with robot 1's, estimates
+/// −p̂ (error −e in its frame) and applies −v with share 1 − w (the mirrored pair: any such instance is an
+/// instance of the two-robot claim, so a witness here is a witness there). Both inputs are held for
+/// τ ∈ [0, T_s]: the relative position is p(τ) = p + τ(v_2 − v_1) = p − 2τv. Hypotheses: ‖e‖ ≤ r, ‖p̂‖,
+/// ‖p‖ ≤ ρ_max, p ∈ C (the family's safe set, h(p) ≥ 0), ‖v‖ ≤ k_b, F admits v at p̂ and −v at −p̂.
+/// Conclusion: h(p(τ)) ≥ 0 — the true distance stays ≥ 2R over the hold.
+template <class T>
+ClaimValues<T> evaluate_sampled_claim(Family family, const ClaimConstants<T>& k, const T* x) {
+  ClaimValues<T> out;
+  const Vec2T<T> p_hat(x[0], x[1]);
+  const Vec2T<T> e(x[2], x[3]);
+  const Vec2T<T> p = p_hat + e;
+  const Vec2T<T> v1(x[4], x[5]);
+  const Vec2T<T> v2(T(-x[4]), T(-x[5]));
+  const T& tau = x[6];
+  const ConditionParams<T>& c1 = k.condition;
+  const auto [f1, f2] = aligned_pair_halfplanes(family, p_hat, c1);
+  out.hypothesis("|e|^2 <= r^2 (error bound: gamma, or M for thm5)", squared_norm(e), k.error_radius * k.error_radius);
+  out.hypothesis("|p_hat|^2 <= rho_max^2 (estimate in D)", squared_norm(p_hat), k.rho_max * k.rho_max);
+  out.hypothesis("|p|^2 <= rho_max^2 (truth in D)", squared_norm(p), k.rho_max * k.rho_max);
+  out.hypothesis("0 <= h(p) (truth in C at the sample)", T(0), barrier_h(p, c1.R));
+  out.hypothesis("|v|^2 <= kb^2 (Assumption 1)", squared_norm(v1), k.speed_bound * k.speed_bound, false, true);
+  out.hypothesis("F admits v1 = v at p_hat, share w", dot(f1.a, v1), f1.b, false, true);
+  out.hypothesis("F admits v2 = -v at -p_hat, share 1 - w", dot(f2.a, v2), f2.b, false, true);
+  out.conclusion = {"0 <= h(p + tau (v2 - v1)) (distance >= 2R while the inputs are held)", false, T(0),
+                    barrier_h(held_input_relative_position(p, v1, v2, tau), c1.R), true};
+  out.quantity(p_hat);
+  out.quantity(e);
+  out.quantity(p);
+  out.quantity(v1);
   return out;
 }
 
@@ -329,6 +395,7 @@ ClaimValues<T> evaluate_claim(ClaimId id, const ClaimConstants<T>& k, const Clai
     case ClaimForm::lipschitz_linear: return evaluate_lipschitz_claim(false, k, x);
     case ClaimForm::lipschitz_squared: return evaluate_lipschitz_claim(true, k, x);
     case ClaimForm::decrease: return evaluate_decrease_claim(claim_family(id), k, x);
+    case ClaimForm::sampled: return evaluate_sampled_claim(claim_family(id), k, x);
     case ClaimForm::markov: break;
   }
   return {};

@@ -32,6 +32,7 @@ struct ParameterSet {
   double m1 = 0.125;
   double m2 = 0.02;
   double gamma_h = 16.0;  ///< Lipschitz constant of h on the domain; default 2·rho_max (tightest linear one)
+  double Ts = 0.25;       ///< sample period: inputs are held over [t, t + T_s] (the `<family>.sampled` claims; §4.4: 0.25 s)
   // inputs
   InputLimits limits{};
   // domain

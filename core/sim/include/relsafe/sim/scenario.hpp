@@ -1,4 +1,5 @@
 #pragma once
+#include <algorithm>
 /// @file scenario.hpp
 /// A simulation scenario: a parameter set plus the robots' tasks, the controller, the estimator, the
 /// noises and disturbances, the filter family, the horizon and the seed — and optional variants
@@ -61,7 +62,15 @@ struct FilterSettings {
   double activation_range = 2.0;  ///< m, against the smallest measured range (§4.4)
   double iss_decay = 0.0;         ///< Thm 5: M(t) = M·e^{−decay·t}, Ṁ = −decay·M(t) when > 0
   double moment_inflation = 1.0;  ///< Thm 6: κ in E‖e‖² ≈ κ tr P_pp, E‖e‖ ≤ √(κ tr P_pp) (docs/trust.md)
+  /// The sampled-data variant: the family's gain α is replaced by sampled_data_alpha(α, T_s), which makes
+  /// its `<family>.sampled` claim hold at the loop's T_s wherever its `.everywhere` claim holds.
+  bool sampled_data = false;
 };
+
+/// The sampled-data gain α_sd = min(α, 1/(2T_s)) (docs/theory.md, "Safety between samples"): with it the
+/// family's ḣ ≥ −2α_sd h gives h(t + T_s) ≥ (1 − 2α_sd T_s) h(t) ≥ 0 over each held step — the
+/// discrete-time CBF condition with decay 2α_sd T_s ≤ 1 (Agrawal & Sreenath 2017).
+inline double sampled_data_alpha(double alpha, double Ts) { return std::min(alpha, 1.0 / (2.0 * Ts)); }
 
 /// How a robot moves: holonomic (the filtered body velocity is applied as is) or a unicycle whose point
 /// `offset` l ahead of the wheel axis is filtered (unicycle.hpp; docs/swarm.md, "Differential-drive robots").

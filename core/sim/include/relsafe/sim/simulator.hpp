@@ -121,6 +121,12 @@ struct RunSummary {
   double min_distance = 0.0;       ///< smallest true centre distance over the pairs and the run
   double min_distance_time = 0.0;
   int collision_steps = 0;   ///< steps with a pair closer than its collision distance (2R for holonomic robots)
+  /// Between samples (docs/simulate.md, "Between samples"): the smallest centre distance over every held step
+  /// [t, t + T_s] — exact (closed form on the chord) for steps where no robot turned, else a certified lower
+  /// bound (the chord's minimum less both arcs' deviation bounds); between_samples_exact says which.
+  double min_distance_between_samples = 0.0;
+  bool between_samples_exact = true;
+  int collision_steps_between_samples = 0;  ///< held steps during which a pair may come closer than its collision distance
   int infeasible_steps = 0;  ///< robot-steps where the QP had no admissible solution
   int active_steps = 0;      ///< robot-steps where the filter was active
   bool reached_goal = false;  ///< every robot within goal_tolerance of its goal at the end
@@ -204,6 +210,8 @@ struct CampaignSummary {
   int runs_reached_goal = 0;
   double min_distance = 0.0;       ///< smallest over runs
   double mean_min_distance = 0.0;
+  double min_distance_between_samples = 0.0;  ///< smallest over runs (RunSummary's field)
+  int collision_steps_between_samples = 0;    ///< summed over runs
   double max_pos_error = 0.0;      ///< largest ‖e‖ seen by either robot over whole runs
   double max_near_pos_error = 0.0; ///< largest ‖e‖ while within the activation range: the empirical γ
   // Swarm (docs/simulate.md, "Swarm metrics")

@@ -205,6 +205,16 @@ inline rc::Gen<std::vector<double>> claim_instance(const Claim& claim) {
         if (!v1 || !v2) return {};
         return {p_hat(0), p_hat(1), (*v1)(0), (*v1)(1), (*v2)(0), (*v2)(1)};
       }
+      case ClaimForm::sampled: {  // [p̂, e, v, τ]: the input box is coordinates 4 and 5
+        const VelocityBox vbox{Vec2(claim.variables[4].lo, claim.variables[5].lo), Vec2(claim.variables[4].hi, claim.variables[5].hi)};
+        const Vec2 p_hat = *relsafe::testing::position_in_disk(rho);
+        const Vec2 e = *error_in_ball(k.error_radius);
+        const HalfPlane<double> hp = family_halfplane(claim_family(claim.id), p_hat, k.condition);
+        const std::optional<Vec2> v = *admitted_input(hp, vbox, k.speed_bound);
+        if (!v) return {};
+        const double tau = *relsafe::testing::real_in(0.0, claim.variables[6].hi);
+        return {p_hat(0), p_hat(1), e(0), e(1), (*v)(0), (*v)(1), tau};
+      }
       case ClaimForm::inclusion: {
         const Vec2 p_hat = *relsafe::testing::position_in_disk(rho);
         const Vec2 e = *error_in_ball(k.condition.M);
