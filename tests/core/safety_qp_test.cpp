@@ -222,6 +222,21 @@ TEST(SafetyQp, ProjectionOntoTheLineInsideTheBox) {
   EXPECT_NEAR(r.lambda, 1.0, 1e-15);
 }
 
+TEST(SafetyQp, NormalsTooSmallToSquareGiveNoNaN) {
+  // The instance above with a scaled by 1e-170: ‖a‖² underflows to 0, so the closed form would divide by zero;
+  // the walk answers, with finite numbers and a violation at the scale of a.
+  const Eigen::Vector2d v_ref(1.0, 1.0), lo(-5, -5), hi(5, 5);
+  for (const double scale : {1e-150, 1e-160, 1e-170, 1e-300}) {
+    const Eigen::Vector2d a = scale * Eigen::Vector2d(1.0, 1.0);
+    const QpResult<2> r = solve_box_halfplane_qp<2>(v_ref, a, 0.0, lo, hi);
+    SCOPED_TRACE(scale);
+    EXPECT_TRUE(r.v.allFinite());
+    EXPECT_TRUE(std::isfinite(r.lambda));
+    EXPECT_TRUE(r.feasible);
+    EXPECT_LE(r.violation, 10 * scale);
+  }
+}
+
 TEST(SafetyQp, ProjectionThatHitsABoxFace) {
   // v_ref = (0.4, 0), a = (1, 2), b = −0.6, box [−0.5, 0.5]²: the unconstrained projection is (0.2, −0.4) (λ = 0.2),
   // inside the box. Shrink the box in y to [−0.3, 0.5]: then y sticks at −0.3 and x + 2(−0.3) = −0.6 gives x = 0,

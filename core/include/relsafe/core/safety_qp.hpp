@@ -141,9 +141,13 @@ QpResult<N> solve_box_halfplane_qp(const Eigen::Matrix<double, N, 1>& v_ref, con
   }
   r.constraint_active = true;
   if constexpr (N == 2) {
-    detail::solve_active_2d(v_ref, a, b, lo, hi, r);
-    r.violation = a.dot(r.v) - b;
-    return r;
+    // The closed form divides by ‖a‖²; below the smallest normal double (|a| < 1e-154) that square loses its
+    // digits or underflows to 0, and the walk below, which divides by the a_i themselves, answers instead.
+    if (a(0) * a(0) + a(1) * a(1) >= std::numeric_limits<double>::min()) {
+      detail::solve_active_2d(v_ref, a, b, lo, hi, r);
+      r.violation = a.dot(r.v) - b;
+      return r;
+    }
   }
   // Breakpoints of λ ↦ clip(v_ref − λa): where coordinate i reaches a bound. The non-positive ones are
   // replaced by +∞ (as is a_i = 0, whose quotient is ±∞ or NaN) and sort last: the loops below have no
