@@ -642,7 +642,7 @@ nlohmann::json parameter_json(const ParameterKey& k, const ParameterValue& v) {
 nlohmann::json params_json(const ParameterSet& ps) {
   nlohmann::json j = nlohmann::json::object();
   for (const ParameterKey& k : parameter_schema()) {
-    std::string pointer = "/" + std::string(k.key);
+    std::string pointer = fmt::format("/{}", k.key);  // (not "/" + string: GCC 12's -Wrestrict misfires on it)
     std::replace(pointer.begin(), pointer.end(), '.', '/');
     j[nlohmann::json::json_pointer(pointer)] = parameter_json(k, k.get(ps));
   }

@@ -102,7 +102,10 @@ std::string sweep_csv_header(const SweepSpec& spec) {
 std::string sweep_csv_row(const SweepSpec& spec, const std::string& record) {
   const nlohmann::json rec = nlohmann::json::parse(record);
   std::string row = fmt::format("{}", rec.at("index").get<long long>());
-  for (const auto& v : rec.at("values")) row += "," + number_text(v);
+  for (const auto& v : rec.at("values")) {
+    row += ',';
+    row += number_text(v);  // (not "," + text: GCC 12's -Wrestrict misfires on that in an optimized build)
+  }
   for (const auto& id : spec.claims) {
     const auto& c = rec.at("claims").at(id);
     row += fmt::format(",{},{}", c.at("verdict").get<std::string>(), number_text(c.at("margin")));
