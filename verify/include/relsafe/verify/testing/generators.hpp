@@ -26,6 +26,7 @@
 #include <array>
 #include <cmath>
 #include <optional>
+#include <ostream>
 #include <vector>
 
 #include "relsafe/sim/params.hpp"
@@ -236,3 +237,13 @@ inline rc::Gen<std::vector<double>> claim_instance(const Claim& claim) {
 }
 
 }  // namespace relsafe::verify::testing
+
+namespace relsafe {
+/// How RapidCheck prints a generated parameter set in a counterexample (found by argument-dependent lookup).
+inline void showValue(const ParameterSet& ps, std::ostream& os) {
+  os << "ParameterSet{R=" << ps.R << ", alpha=" << ps.alpha << ", w=(" << ps.w[0] << ", " << ps.w[1] << "), gamma=("
+     << ps.gamma[0] << ", " << ps.gamma[1] << "), kb=" << ps.kb << ", v box=[" << ps.limits.v.lo(0) << ", "
+     << ps.limits.v.hi(0) << "] x [" << ps.limits.v.lo(1) << ", " << ps.limits.v.hi(1) << "], M=" << ps.iss_M
+     << ", Mdot=" << ps.iss_Mdot << ", m1=" << ps.m1 << ", m2=" << ps.m2 << ", rho_max=" << ps.rho_max << "}";
+}
+}  // namespace relsafe
