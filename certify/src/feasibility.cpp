@@ -22,8 +22,9 @@ ConditionParams<double> family_constants(Family family, const ParameterSet& ps, 
 
 namespace {
 
-double margin_at(Family family, double r, double theta, const ConditionParams<double>& c, const VelocityBox& box) {
-  return qp_feasibility_margin<double>(family, Vec2(r * std::cos(theta), r * std::sin(theta)), c, box);
+/// The margin at the estimate r·u, u = (cos θ, sin θ) of a sampled direction (computed once per direction).
+double margin_at(Family family, double r, const Vec2& u, const ConditionParams<double>& c, const VelocityBox& box) {
+  return qp_feasibility_margin<double>(family, Vec2(r * u(0), r * u(1)), c, box);
 }
 
 /// Largest radius in [lo, hi] with pred(r) true, given pred(lo) true and pred(hi) false (bisection).
@@ -48,12 +49,20 @@ FeasibilityRegion analyze_qp_feasibility(Family family, const ParameterSet& ps, 
   out.two_R = 2 * c.R;
   out.two_R_minus_gamma = 2 * c.R - c.gamma;
   std::vector<double> thetas(static_cast<std::size_t>(directions));
-  for (int j = 0; j < directions; ++j) thetas[static_cast<std::size_t>(j)] = 2 * std::numbers::pi * j / directions;
+  std::vector<Vec2> units(static_cast<std::size_t>(directions));
+  for (int j = 0; j < directions; ++j) {
+    const auto sj = static_cast<std::size_t>(j);
+    thetas[sj] = 2 * std::numbers::pi * j / directions;
+    units[sj] = Vec2(std::cos(thetas[sj]), std::sin(thetas[sj]));
+  }
+  // The sampled margins, radius-major: the radial profile and the per-direction search read the same grid.
+  std::vector<double> margins(static_cast<std::size_t>(radii + 1) * units.size());
+  auto grid = [&](int i, int j) -> double& { return margins[static_cast<std::size_t>(i) * units.size() + static_cast<std::size_t>(j)]; };
   for (int i = 0; i <= radii; ++i) {
     const double r = ps.rho_max * i / radii;
     RadialProfileRow row{r, std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
-    for (double th : thetas) {
-      const double m = margin_at(family, r, th, c, box);
+    for (int j = 0; j < directions; ++j) {
+      const double m = grid(i, j) = margin_at(family, r, units[static_cast<std::size_t>(j)], c, box);
       row.margin_min = std::min(row.margin_min, m);
       row.margin_max = std::max(row.margin_max, m);
     }
@@ -61,17 +70,18 @@ FeasibilityRegion analyze_qp_feasibility(Family family, const ParameterSet& ps, 
   }
   // worst direction: per direction, the largest sampled radius that is infeasible, refined by bisection
   const double dr = ps.rho_max / radii;
-  for (double th : thetas) {
+  for (int j = 0; j < directions; ++j) {
+    const Vec2& u = units[static_cast<std::size_t>(j)];
     int last = -1;
     for (int i = 0; i <= radii; ++i)
-      if (margin_at(family, ps.rho_max * i / radii, th, c, box) < 0) last = i;
+      if (grid(i, j) < 0) last = i;
     if (last < 0) continue;
     double r = ps.rho_max * last / radii;
     if (last < radii)
-      r = last_true(r, r + dr, [&](double x) { return margin_at(family, x, th, c, box) < 0; });
+      r = last_true(r, r + dr, [&](double x) { return margin_at(family, x, u, c, box) < 0; });
     if (r > out.infeasible_radius_worst) {
       out.infeasible_radius_worst = r;
-      out.worst_direction_deg = th * 180 / std::numbers::pi;
+      out.worst_direction_deg = thetas[static_cast<std::size_t>(j)] * 180 / std::numbers::pi;
     }
   }
   // best direction: every direction infeasible for all radii up to r
@@ -85,18 +95,18 @@ FeasibilityRegion analyze_qp_feasibility(Family family, const ParameterSet& ps, 
   if (all_infeasible >= 0) {
     double r = ps.rho_max * all_infeasible / radii;
     auto every = [&](double x) {
-      for (double th : thetas)
-        if (margin_at(family, x, th, c, box) >= 0) return false;
+      for (const Vec2& u : units)
+        if (margin_at(family, x, u, c, box) >= 0) return false;
       return true;
     };
     if (all_infeasible < radii) r = last_true(r, r + dr, every);
     out.infeasible_radius_best = r;
     double best_margin = -std::numeric_limits<double>::infinity();
-    for (double th : thetas) {
-      const double m = margin_at(family, r + 1e-9, th, c, box);
+    for (int j = 0; j < directions; ++j) {
+      const double m = margin_at(family, r + 1e-9, units[static_cast<std::size_t>(j)], c, box);
       if (m > best_margin) {
         best_margin = m;
-        out.best_direction_deg = th * 180 / std::numbers::pi;
+        out.best_direction_deg = thetas[static_cast<std::size_t>(j)] * 180 / std::numbers::pi;
       }
     }
   }

@@ -132,7 +132,11 @@ TEST(SampledCertificate, ProvesAShortHoldAndReportsHowLongInputsMayBeHeld) {
   // 40 s hold is falsified with a witness (tau, configuration) checked exactly.
   ParameterSet ps = bundled("thesis-4.4");
   ps.Ts = 0.1;
-  const Certificate c = certify_parameter_set(ps, "thesis-4.4.yaml", quick({"prop1.sampled"}, 1));
+  // A small box budget: the closed form is confirmed by the attained-margin proof whatever the budget, and the
+  // bisection's steps beyond it are unprovable (each would spend its whole budget).
+  CertifyOptions opt = quick({"prop1.sampled"}, 1);
+  opt.max_boxes = 20000;
+  const Certificate c = certify_parameter_set(ps, "thesis-4.4.yaml", opt);
   ASSERT_EQ(c.entries.size(), 1u);
   const CertificateEntry& e = c.entries[0];
   EXPECT_EQ(e.status, ProofStatus::proved) << e.method << " " << e.note;
@@ -146,7 +150,7 @@ TEST(SampledCertificate, ProvesAShortHoldAndReportsHowLongInputsMayBeHeld) {
   EXPECT_NE(to_markdown(c, "").find("Safety between samples"), std::string::npos);
 
   ps.Ts = 40.0;
-  const Certificate f = certify_parameter_set(ps, "thesis-4.4.yaml", quick({"prop1.sampled"}, 1));
+  const Certificate f = certify_parameter_set(ps, "thesis-4.4.yaml", opt);
   const CertificateEntry& g = f.entries[0];
   ASSERT_EQ(g.status, ProofStatus::falsified) << g.method;
   ASSERT_TRUE(g.exact.has_value());

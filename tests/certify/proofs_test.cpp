@@ -40,9 +40,13 @@ TEST(Prover, CertifiesAMarginBelowTheObservedOne) {
   ASSERT_EQ(r.status, ProofStatus::proved) << r.stopped_by << " after " << r.boxes << " boxes, coverage " << r.coverage;
   EXPECT_GE(*r.certified_margin, 0.03);
   expect_dense_samples_agree(claim, 0.03);
+  // Four times the boxes that proved 0.03: a prover that accepted an unattainable margin would have done so
+  // within them (a pass that ends on the budget or on "margin not met" sets no margin).
   opt.required_margin = 0.1;
-  opt.max_boxes = 2'000'000;
-  EXPECT_NE(prove(claim, opt).status, ProofStatus::proved);
+  opt.max_boxes = 4 * r.boxes;
+  const ProverResult too_much = prove(claim, opt);
+  EXPECT_NE(too_much.status, ProofStatus::proved);
+  EXPECT_FALSE(too_much.certified_margin.has_value());
 }
 
 TEST(Prover, PlantedFalseClaimsAreNeverProved) {

@@ -10,6 +10,7 @@
 #include "relsafe/certify/sweep.hpp"
 #include "relsafe/core/random.hpp"
 #include "relsafe/sim/simulator.hpp"
+#include "relsafe/verify/claims.hpp"
 #include "sweep_internal.hpp"
 
 namespace relsafe::certify {
@@ -62,7 +63,7 @@ std::string evaluate_sweep_cell(const SweepSpec& spec, long long index) {
     nlohmann::json f = nlohmann::json::object();
     for (Family fam : feasibility_families()) {
       double worst = 0.0, best = 0.0;
-      for (int robot : {1, 2}) {  // the larger radius of the two robots
+      for (int robot : verify::distinct_robots(ps)) {  // the larger radius of the two robots (one when they are alike)
         const FeasibilityRegion r = analyze_qp_feasibility(fam, ps, robot);
         worst = std::max(worst, r.infeasible_radius_worst);
         best = std::max(best, r.infeasible_radius_best);
