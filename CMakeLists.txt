@@ -15,7 +15,7 @@ option(RELSAFE_BUILD_VERIFY "Build the analysis layers relsafe::verify and relsa
 option(RELSAFE_BUILD_CLI "Build the relsafe command-line tool (needs RELSAFE_BUILD_VERIFY)" ${RELSAFE_TOP_LEVEL})
 option(RELSAFE_BUILD_TESTS "Build the test suite" ${RELSAFE_TOP_LEVEL})
 option(RELSAFE_BUILD_BENCH "Build the Google Benchmark suites" OFF)
-option(RELSAFE_WERROR "Treat warnings as errors (-Wall -Wextra -Werror)" OFF)
+option(RELSAFE_WERROR "Treat warnings as errors (-Wall -Wextra -Wpedantic -Wshadow -Werror)" OFF)
 option(RELSAFE_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(RELSAFE_FUZZ "Build the libFuzzer executables of tests/fuzz (clang; instruments everything for libFuzzer + ASan + UBSan)" OFF)
 set(RELSAFE_RC_SEED "20261214" CACHE STRING

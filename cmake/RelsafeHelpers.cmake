@@ -1,7 +1,7 @@
 # Warnings for relsafe's own targets only (never imposed on a project that embeds relsafe).
 function(relsafe_target_warnings target)
   if(RELSAFE_TOP_LEVEL)
-    target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
+    target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow)
     if(RELSAFE_WERROR)
       target_compile_options(${target} PRIVATE -Werror)
     endif()

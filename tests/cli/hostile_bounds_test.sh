@@ -29,7 +29,7 @@ refused() {
 
 sc="$src/examples/scenarios/s442_cor1_vs_prop2.yaml"
 t44="$src/examples/params/thesis-4.4.yaml"
-short=(--variant cor1 --set simulation.duration=20 --no-plots -q)
+short=(--variant cor1 --set simulation.duration=5 --no-plots -q)  # 20 steps a run: the run count is what these checks vary
 
 # 1. simulate: the memory of a campaign does not grow with its runs.
 rss_small=$(max_rss "$bin" simulate "$sc" "${short[@]}" --threads 2 --runs 50 --out "$work/m50")

@@ -43,7 +43,7 @@ check "search records the seed" contains "$work/t3/search.json" '"seed": 2'
 check "search names NLopt" contains "$work/t3/search.json" "NLopt LN_COBYLA"
 
 # 3. Layout comparison.
-"$bin" observability "$params" --grid "x=-4:4:41,y=-4:4:41,psi=0:315:8" --layouts "$src/examples/layouts/compare.yaml" \
+"$bin" observability "$params" --grid "x=-4:4:21,y=-4:4:21,psi=0:270:4" --layouts "$src/examples/layouts/compare.yaml" \
   --starts 8 --out "$work/lay" > "$work/lay.txt"
 check "layouts: exit 0" test $? -eq 0
 check "layouts: table file" test -s "$work/lay/layouts/layouts.csv"

@@ -153,8 +153,8 @@ V2 nlopt_solve(const Instance& q) {
   opt.set_upper_bounds({q.hi.x(), q.hi.y()});
   opt.set_min_objective(
       [](unsigned, const double* x, double* grad, void* data) {
-        const Instance* q = static_cast<const Instance*>(data);
-        const double dx = x[0] - q->v_ref.x(), dy = x[1] - q->v_ref.y();
+        const Instance* instance = static_cast<const Instance*>(data);
+        const double dx = x[0] - instance->v_ref.x(), dy = x[1] - instance->v_ref.y();
         if (grad) {
           grad[0] = 2 * dx;
           grad[1] = 2 * dy;
@@ -165,8 +165,8 @@ V2 nlopt_solve(const Instance& q) {
   for (Data& d : rows)
     opt.add_inequality_constraint(
         [](unsigned, const double* x, double* grad, void* data) {
-          const auto* d = static_cast<const Data*>(data);
-          const Row& h = d->q->planes[d->i];
+          const auto* row = static_cast<const Data*>(data);
+          const Row& h = row->q->planes[row->i];
           if (grad) {
             grad[0] = h.a.x();
             grad[1] = h.a.y();
