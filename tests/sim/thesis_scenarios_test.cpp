@@ -3,6 +3,7 @@
 // The seeds used here differ from the files' own seeds, so the files were not tuned to these tests.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <memory>
 #include <stdexcept>
@@ -64,6 +65,30 @@ TEST(Thesis441, DekfWithBetaHalfKeepsTheDistance) {
   EXPECT_EQ(r.summary.collision_steps, 0);
   EXPECT_GT(r.summary.min_distance, 1.0 - 1e-3);
   EXPECT_TRUE(r.summary.reached_goal);
+}
+
+// §4.4.1, Fig. 4.1, in the in-line geometry (headings -pi/2 and pi/2: all four tags on the approach line, the
+// rank-deficient layout of docs/observability.md): beta = 0 loses the desired distance, beta = 0.5 keeps it,
+// and the difference is the estimate near the other robot (docs/scenarios.md, "Which geometry").
+double near_error(const RunResult& r) {
+  return std::max(r.summary.estimation[0].near_max, r.summary.estimation[1].near_max);
+}
+
+TEST(Thesis441, InLineTagsBetaZeroLosesTheDistanceBetaHalfKeepsIt) {
+  const auto all = load_scenario(testing::example_path("scenarios/s441_dekf_beta_inline.yaml"));
+  const RunResult beta0 = simulate_run(variant(all, "beta0"), 1, false);
+  const RunResult beta_half = simulate_run(variant(all, "beta0.5"), 1, false);
+  // beta = 0 comes millimetres inside 2R for many steps; beta = 0.5 keeps 2R to within 0.1 mm (a few steps at
+  // tens of micrometres below it: the filter's boundary, reached with an essentially exact estimate).
+  EXPECT_LT(beta0.summary.min_distance, 1.0 - 2e-3) << "beta = 0 should lose the desired distance 2R";
+  EXPECT_GE(beta0.summary.collision_steps, 10);
+  EXPECT_GT(beta_half.summary.min_distance, 1.0 - 1e-4);
+  EXPECT_LT(beta_half.summary.collision_steps, beta0.summary.collision_steps / 2);
+  EXPECT_TRUE(beta_half.summary.reached_goal);
+  EXPECT_GT(near_error(beta0), 5.0 * near_error(beta_half)) << "the estimate near the other robot makes the difference";
+  // The across geometry (headings 0 and pi) keeps the distance with either beta: the layout is what matters.
+  const auto across = load_scenario(testing::example_path("scenarios/s441_dekf_beta.yaml"));
+  EXPECT_EQ(simulate_run(variant(across, "beta0"), 1, false).summary.collision_steps, 0);
 }
 
 // §5.2, Fig. 5.1: PrCBF (eta = 0.5) over a 100-run Monte Carlo. The thesis reports no collision in
