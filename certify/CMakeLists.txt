@@ -1,6 +1,7 @@
 # relsafe::certify — interval branch-and-bound prover over verify's claims, QP-feasibility regions,
 # assumption checks, the certificate (JSON + Markdown) and design-space sweeps. See docs/certify.md, docs/sweep.md.
 add_library(relsafe_certify
+  src/activation_room.cpp
   src/assumptions.cpp
   src/attained_margin.cpp
   src/certificate.cpp

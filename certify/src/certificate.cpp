@@ -6,7 +6,9 @@
 #include <atomic>
 #include <chrono>
 #include <mutex>
+#include <limits>
 #include <numbers>
+#include <span>
 #include <thread>
 
 #include "relsafe/certify/assumptions.hpp"
@@ -16,6 +18,7 @@
 #include "relsafe/core/safety_qp.hpp"
 #include "relsafe/sim/input_error.hpp"
 #include "relsafe/sim/parameter_schema.hpp"
+#include "relsafe/verify/exact.hpp"
 #include "relsafe/verify/falsifier.hpp"
 #include "relsafe/version.hpp"
 
@@ -361,6 +364,77 @@ void close_sampled_by_everywhere(Certificate& cert) {
   }
 }
 
+/// `activation.range`: the witness search, then the closed form r* = 2R + eps + 2 s Ts decided exactly (its worst
+/// case is the witness when it fails), confirmed on the claim by the prover at r* + 1 cm and the search at r* - 1 cm.
+CertificateEntry decide_activation(const ParameterSet& ps, int robot, const CertifyOptions& opt, double seconds) {
+  const auto t0 = Clock::now();
+  constexpr double kResolution = 0.01;  // m
+  CertificateEntry e;
+  const verify::Claim claim = verify::make_claim(verify::ClaimId::activation_range, ps, robot);
+  e.statement = claim.statement;
+  verify::FalsifierOptions fo;
+  fo.budget = opt.falsifier_budget;
+  fo.seed = verify::claim_seed(opt.seed, claim.id, robot);
+  fo.threads = 1;
+  fo.deadline = verify::Deadline::after(0.5 * seconds);
+  const verify::ClaimResult found = verify::falsify(claim, fo);
+  e.seed = fo.seed;
+  e.evaluations = found.evaluations;
+  if (found.max_violation) e.margin_observed = -*found.max_violation;
+  ProverOptions po;
+  po.max_boxes = std::min<long>(opt.max_boxes, 400'000);
+  po.max_seconds = std::max(1e-3, 0.5 * seconds);
+  const ActivationRoom room = analyze_activation_room(ps, robot, kResolution, po, opt.falsifier_budget, fo.seed + 1);
+  e.activation = room;
+  e.boxes = room.boxes;
+  const double d = verify::activation_closest_distance(claim.constants, ps.Ts);
+  const std::string closed = fmt::format(
+      "smallest safe activation range r* = 2R + eps + 2 s Ts = {:.6g} m (eps = {:.6g} m: {}; lever {:.6g} m: {}; s = {:.6g} m/s) "
+      "against r_act = {:.6g} m; the prover {} the claim at r* + {:g} m and the witness search {} it at r* - {:g} m",
+      room.smallest_safe, room.range_error, room.noise_text, room.lever, room.lever_text, room.speed, room.activation_range,
+      room.above == ProofStatus::proved ? "proves" : "does not prove", kResolution,
+      room.below == ProofStatus::falsified ? "breaks" : "does not break", kResolution);
+  std::optional<verify::ExactEvaluation> worst;
+  if (!room.holds) {
+    // The closed form's worst case: measured range r_act with the error eps, both robots closing at s for Ts.
+    double rho = std::max(0.0, ps.activation_range - claim.constants.error_radius);
+    const double u = 2.0 * claim.constants.speed_bound;
+    for (int tries = 0; tries < 8; ++tries, rho = std::nextafter(rho, std::numeric_limits<double>::infinity())) {
+      const double tau = std::min(ps.Ts, rho / u);
+      const std::array<double, 5> x{rho, claim.constants.error_radius, -u, 0.0, tau};
+      verify::ExactEvaluation ev = verify::evaluate_exactly(claim, std::span<const double>(x));
+      if (ev.counterexample()) {
+        worst = std::move(ev);
+        break;
+      }
+    }
+  }
+  if (found.verdict == verify::Verdict::falsified && found.exact) {
+    e.status = ProofStatus::falsified;
+    e.method = fmt::format("witness search ({}), checked in exact arithmetic", found.found_by);
+    e.margin = -found.max_violation.value_or(0.0);
+    take_witness(e, *found.exact);
+  } else if (worst) {
+    e.status = ProofStatus::falsified;
+    e.method = "closed form (triangle inequality) decided in exact rational arithmetic (GMP); its worst case checked exactly";
+    e.margin = -worst->violation;
+    take_witness(e, *worst);
+  } else if (room.holds) {
+    e.status = ProofStatus::proved;
+    e.method = "closed form (triangle inequality: |p + tau u| >= rho - tau |u| >= r_act - eps - 2 s Ts) decided in exact "
+               "rational arithmetic (GMP)";
+    e.margin = d * d - 4.0 * ps.R * ps.R;
+    if (d - 2.0 * ps.R <= 1e-12) e.note = "the margin is attained (r_act = r*)";
+    e.coverage = 1.0;
+    e.stopped_by = "complete";
+  } else {
+    e.method = "closed form fails but its worst case was not confirmed exactly";
+  }
+  e.note += (e.note.empty() ? "" : "; ") + closed;
+  e.seconds = since(t0);
+  return e;
+}
+
 /// The inclusion along the set's decaying M(t), in words.
 std::string iss_decay_text(const ParameterSet& ps, const verify::InclusionOverDecay& d) {
   return fmt::format(
@@ -560,6 +634,8 @@ Certificate certify_parameter_set(const ParameterSet& ps, const std::string& par
           e = decide_joint(*family_from_name(t.id.substr(kJointPrefix.size())), pst, t.robot, opt, cert.per_claim_seconds, joint);
           joint.share = t.share;
           joints[i] = joint;
+        } else if (t.id == verify::claim_name(verify::ClaimId::activation_range)) {
+          e = decide_activation(pst, t.robot, opt, cert.per_claim_seconds);
         } else if (verify::claim_form(*verify::claim_from_name(t.id)) == verify::ClaimForm::sampled) {
           e = decide_sampled(*verify::claim_from_name(t.id), pst, t.robot, opt, cert.per_claim_seconds);
         } else {
@@ -709,6 +785,19 @@ nlohmann::json to_json(const Certificate& c) {
                         {"largest_proved", e.hold_time->largest_proved},
                         {"smallest_unproved", e.hold_time->smallest_unproved},
                         {"bisection_steps", e.hold_time->bisection_steps}};
+    if (e.activation)
+      j["activation"] = {{"activation_range", e.activation->activation_range},
+                         {"smallest_safe", e.activation->smallest_safe},
+                         {"holds", e.activation->holds},
+                         {"range_error", e.activation->range_error},
+                         {"range_noise", e.activation->noise},
+                         {"range_noise_bounded", e.activation->noise_bounded},
+                         {"tag_lever", e.activation->lever},
+                         {"speed", e.activation->speed},
+                         {"Ts", e.activation->Ts},
+                         {"resolution", e.activation->resolution},
+                         {"proved_above", e.activation->above == ProofStatus::proved},
+                         {"falsified_below", e.activation->below == ProofStatus::falsified}};
     if (e.exact) {
       nlohmann::json hyps = nlohmann::json::array();
       for (const auto& h : e.exact->hypotheses) hyps.push_back(sides_json(h));
@@ -805,6 +894,17 @@ std::string to_markdown(const Certificate& c, const std::string& figure) {
                           e.hold_time->largest_proved, e.hold_time->smallest_unproved, e.hold_time->closed_form,
                           e.hold_time->closed_form_confirmed ? "proved" : "not proved");
   }
+  for (const auto& e : c.entries)
+    if (e.activation)
+      md += fmt::format("\n## Activation range\n\nThe filters act below a measured range r_act = {:.6g} m. With them "
+                        "inactive over one T_s = {:g} s (both robots at up to s = {:.6g} m/s, any headings) and the worst "
+                        "range error eps = {:.6g} m, the smallest safe activation range is **r* = 2R + eps + 2 s T_s = "
+                        "{:.6g} m**: r_act is {} (`{}` {}; r* confirmed to +/- {:g} m: {} above, {} below).\n",
+                        e.activation->activation_range, e.activation->Ts, e.activation->speed, e.activation->range_error,
+                        e.activation->smallest_safe, e.activation->holds ? "enough" : "**not** enough", label(e),
+                        proof_status_name(e.status), e.activation->resolution,
+                        e.activation->above == ProofStatus::proved ? "proved" : "not proved",
+                        e.activation->below == ProofStatus::falsified ? "falsified" : "not falsified");
   md += "\n## Claims\n\n";
   for (const auto& e : c.entries) {
     md += fmt::format("### `{}` — {}\n\n{}\n\n", label(e), proof_status_name(e.status), e.statement);

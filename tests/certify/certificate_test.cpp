@@ -161,3 +161,46 @@ TEST(SampledCertificate, ProvesAShortHoldAndReportsHowLongInputsMayBeHeld) {
 
 }  // namespace
 }  // namespace relsafe::certify
+
+namespace relsafe::certify {
+namespace {
+
+using namespace relsafe::certify::test_support;
+
+TEST(ActivationCertificate, ReportsTheSmallestSafeActivationRangeConfirmedByTheProver) {
+  // thesis-4.4: r* = 2R + eps + 2 s Ts = 1 + 0.5 + 2 sqrt(0.5) 0.25 = 1.854 m <= r_act = 2 m: proved by the closed
+  // form with a positive margin; the prover proves the claim at r* + 1 cm, the witness search breaks it at r* - 1 cm.
+  const ParameterSet ps = bundled("thesis-4.4");
+  const Certificate c = certify_parameter_set(ps, "thesis-4.4.yaml", quick({"activation.range"}, 1));
+  ASSERT_EQ(c.entries.size(), 1u);
+  const CertificateEntry& e = c.entries[0];
+  EXPECT_EQ(e.status, ProofStatus::proved) << e.method << " " << e.note;
+  ASSERT_TRUE(e.activation.has_value());
+  EXPECT_NEAR(e.activation->smallest_safe, 1.0 + 0.5 + 0.5 * std::sqrt(0.5), 1e-12);
+  EXPECT_TRUE(e.activation->holds);
+  EXPECT_EQ(e.activation->above, ProofStatus::proved);
+  EXPECT_EQ(e.activation->below, ProofStatus::falsified);
+  ASSERT_TRUE(e.margin.has_value());
+  EXPECT_GT(*e.margin, 0.0);
+  const nlohmann::json j = to_json(c);
+  EXPECT_EQ(j["claims"][0]["activation"]["smallest_safe"], e.activation->smallest_safe);
+  EXPECT_NE(to_markdown(c, "").find("Activation range"), std::string::npos);
+
+  // A planted activation range just above 2R is falsified with a witness checked exactly.
+  ParameterSet close = ps;
+  close.activation_range = 2.0 * ps.R + 0.01;
+  const CertificateEntry f = certify_parameter_set(close, "planted.yaml", quick({"activation.range"}, 1)).entries.at(0);
+  EXPECT_EQ(f.status, ProofStatus::falsified) << f.method;
+  ASSERT_TRUE(f.exact.has_value());
+  EXPECT_TRUE(f.exact->counterexample());
+  EXPECT_FALSE(f.activation->holds);
+
+  // Exactly at r* (example1: 1 + 0.5 + 2 * 1 * 0.25 = 2 m) the closed form proves it with the margin attained.
+  const CertificateEntry g = certify_parameter_set(bundled("example1"), "example1.yaml", quick({"activation.range"}, 1)).entries.at(0);
+  EXPECT_EQ(g.status, ProofStatus::proved) << g.method << " " << g.note;
+  EXPECT_EQ(g.activation->smallest_safe, 2.0);
+  EXPECT_EQ(*g.margin, 0.0);
+}
+
+}  // namespace
+}  // namespace relsafe::certify

@@ -1,6 +1,7 @@
 # relsafe::verify: claims, falsifier, exact re-check, Markov step, counterexamples (docs/claims.md);
 # observability maps, the Gramian and the sensor-geometry search (docs/observability.md); twin maps.
 relsafe_add_test(NAME verify_unit_tests LABELS unit LIBS relsafe::verify SOURCES
+  activation_test.cpp
   claims_test.cpp
   counterexample_test.cpp
   exact_test.cpp

@@ -102,6 +102,10 @@ const std::array kSchema{
   ParameterKey{"safety.Ts", Shape::number, "s", open_closed(0, 60), Presence::optional, "0.25",
     "sample period T_s: each robot holds its filtered input over [t, t + T_s] (the <family>.sampled claims)", "",
     [](const ParameterSet& p) { return number(p.Ts); }, [](ParameterSet& p, const ParameterValue& v) { p.Ts = v.numbers.at(0); }},
+  ParameterKey{"safety.activation_range", Shape::number, "m", open_closed(0, kLength), Presence::optional, "2",
+    "measured range below which the filters act (the activation.range claim; a scenario's filter.activation_range)", "",
+    [](const ParameterSet& p) { return number(p.activation_range); },
+    [](ParameterSet& p, const ParameterValue& v) { p.activation_range = v.numbers.at(0); }},
   ParameterKey{"inputs.v_box", Shape::box, "m/s", closed(-kSpeed, kSpeed), Presence::required, "",
     "U_ad: box of admissible body-frame velocities (vx, vy)", "lo < hi on each axis",
     [](const ParameterSet& p) {

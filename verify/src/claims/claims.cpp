@@ -23,7 +23,7 @@ struct ClaimRow {
   Family family;
 };
 
-constexpr std::array<ClaimRow, 23> kClaims{{
+constexpr std::array<ClaimRow, 24> kClaims{{
     {ClaimId::lipschitz_linear, "lipschitz.linear", ClaimForm::lipschitz_linear, Family::cor1},
     {ClaimId::lipschitz_squared, "lipschitz.squared", ClaimForm::lipschitz_squared, Family::cor1},
     {ClaimId::thm5_inclusion, "thm5.inclusion", ClaimForm::inclusion, Family::thm5},
@@ -47,16 +47,17 @@ constexpr std::array<ClaimRow, 23> kClaims{{
     {ClaimId::prop2_sampled, "prop2.sampled", ClaimForm::sampled, Family::prop2},
     {ClaimId::thm5_sampled, "thm5.sampled", ClaimForm::sampled, Family::thm5},
     {ClaimId::thm6_sampled, "thm6.sampled", ClaimForm::sampled, Family::thm6},
+    {ClaimId::activation_range, "activation.range", ClaimForm::activation, Family::none},
 }};
 
 // (new claims go at the end: a claim's witness-search seed depends on its place here, claim_seed)
-constexpr std::array<ClaimId, 23> kIds{
+constexpr std::array<ClaimId, 24> kIds{
     ClaimId::lipschitz_linear, ClaimId::lipschitz_squared, ClaimId::thm5_inclusion, ClaimId::cor1_boundary,
     ClaimId::cor1_everywhere,  ClaimId::prop1_boundary,    ClaimId::prop1_everywhere, ClaimId::prop2_boundary,
     ClaimId::prop2_everywhere, ClaimId::thm5_boundary,     ClaimId::thm5_everywhere, ClaimId::thm6_boundary,
     ClaimId::thm6_everywhere,  ClaimId::thm6_markov,       ClaimId::thm5_decrease,   ClaimId::thm5_decay_boundary,
     ClaimId::thm5_decay_everywhere, ClaimId::thm5_decay_decrease, ClaimId::cor1_sampled, ClaimId::prop1_sampled,
-    ClaimId::prop2_sampled, ClaimId::thm5_sampled, ClaimId::thm6_sampled};
+    ClaimId::prop2_sampled, ClaimId::thm5_sampled, ClaimId::thm6_sampled, ClaimId::activation_range};
 
 const ClaimRow& row(ClaimId id) {
   for (const auto& r : kClaims)
@@ -131,6 +132,13 @@ std::string statement_of(ClaimId id) {
           "are in D, the relative position p(tau) = p + tau (v2 - v1) keeps h(p(tau)) >= 0: the distance stays >= 2R "
           "over the hold (here v2 = -v1: the mirrored pair).",
           family_condition_text(r.family), error_bound_text(r.family));
+    case ClaimForm::activation:
+      return "The activation range leaves room: if at a sample the smallest measured range is not below r_act "
+             "(safety.activation_range), the range error being at most eps (the range noise's bound plus the tags' "
+             "lever), the filters stay inactive and both robots may hold any input v_i in U_ad with |v_i| <= kb for "
+             "tau in [0, Ts], at any headings and yaw rates; then the true distance stays >= 2R (h(p(tau)) >= 0) "
+             "until the next sample, where the filter acts. The relative position moves at a rate |u| <= 2s, s the "
+             "largest admissible speed; p = (rho, 0) by rotation invariance.";
     case ClaimForm::markov:
       return "Theorem 6's Markov step (proof of (5.7)): under the PrCBF constraint (5.17), P(Gamma_1 > z) <= eta/2 "
              "for every error distribution with E|e| = m1 and E|e|^2 = m2, where Gamma_1 = kb|e| + w alpha (|e|^2 + "
@@ -180,6 +188,15 @@ std::vector<Variable> variables_of(ClaimId id, const ParameterSet& ps, const Cla
       append(v);
       out.push_back({"tau", 0.0, ps.Ts, "[0, Ts]: time since the sample, inputs held"});
       break;
+    case ClaimForm::activation: {
+      const double u = 2.0 * k.speed_bound;
+      out.push_back({"rho", 0.0, rho, "[0, rho_max]: true centre distance at the sample, p = (rho, 0)"});
+      out.push_back({"delta", -r, r, "[-eps, eps]: smallest measured range minus the centre distance"});
+      out.push_back({"u.x", -u, u, "[-2s, 2s]: rate of the relative position"});
+      out.push_back({"u.y", -u, u, "[-2s, 2s]: rate of the relative position"});
+      out.push_back({"tau", 0.0, ps.Ts, "[0, Ts]: time since the sample, filters inactive"});
+      break;
+    }
     case ClaimForm::lipschitz_linear:
     case ClaimForm::lipschitz_squared:
       append(point("p", "[-rho_max, rho_max]"));
@@ -208,6 +225,7 @@ ParameterSet load_parameter_set_or_scenario(const std::string& path, const Param
   const Scenario sc = parse_scenario(text, path).front();
   ParameterSet ps = sc.params;
   ps.Ts = sc.estimator.Ts;
+  ps.activation_range = sc.filter.activation_range;
   if (sc.filter.sampled_data) ps.alpha = sampled_data_alpha(ps.alpha, ps.Ts);
   return ps;
 }
@@ -257,6 +275,7 @@ int claim_dimension(ClaimId id) {
   switch (claim_form(id)) {
     case ClaimForm::boundary: return 5;
     case ClaimForm::sampled: return 7;
+    case ClaimForm::activation: return 5;
     case ClaimForm::everywhere:
     case ClaimForm::decrease: return 6;
     case ClaimForm::inclusion:
@@ -291,6 +310,11 @@ ClaimConstants<double> claim_constants(ClaimId id, const ParameterSet& ps, int r
   k.error_radius = iss ? ps.iss_M : k.condition.gamma;
   // The mirrored pair of `.sampled` gives both robots errors of the same norm: within both bounds.
   if (form == ClaimForm::sampled && !iss) k.error_radius = std::min(ps.gamma[0], ps.gamma[1]);
+  if (form == ClaimForm::activation) {
+    k.error_radius = activation_range_error(ps).total;
+    k.speed_bound = largest_admissible_speed(ps);
+    k.activation_range = ps.activation_range;
+  }
   return k;
 }
 
@@ -320,6 +344,11 @@ Claim make_claim(ClaimId id, const ParameterSet& ps, int robot, const ClaimOptio
       c.domain_notes = {"v in U_ad (the box inputs.v_box) and |v| <= kb, by the coordinate intervals",
                         "tau in [0, Ts] (safety.Ts)"};
       break;
+    case ClaimForm::activation:
+      c.quantity_names = {"p", "u", "p_tau"};
+      c.domain_notes = {"u = rate of the relative position: |u| <= |v_1| + |v_2| <= 2s whatever the headings",
+                        "tau in [0, Ts] (safety.Ts)"};
+      break;
     case ClaimForm::decrease:
       c.quantity_names = {"p_hat", "v1", "v2"};
       c.domain_notes = {"v1, v2 in U_ad (the box inputs.v_box) and |v_i| <= kb, by the coordinate intervals"};
@@ -340,6 +369,52 @@ Claim make_claim(ClaimId id, const ParameterSet& ps, int robot, const ClaimOptio
   c.conclusion = vals.conclusion.name;
   assert(static_cast<int>(c.quantity_names.size()) == vals.num_quantities);
   return c;
+}
+
+double largest_admissible_speed(const ParameterSet& ps) {
+  // The box's farthest corner from 0 (U_ad ∩ {|v| <= kb} is convex: every norm up to min(kb, corner) is taken).
+  const Vec2 far = ps.limits.v.lo.cwiseAbs().cwiseMax(ps.limits.v.hi.cwiseAbs());
+  const double corner = std::sqrt(far.squaredNorm());
+  // rounded up: the claim is then over a (slightly) larger set of inputs, never a smaller one
+  return std::min(ps.kb, std::nextafter(corner, std::numeric_limits<double>::infinity()));
+}
+
+ActivationRangeError activation_range_error(const ParameterSet& ps) {
+  ActivationRangeError out;
+  switch (ps.range_noise.kind) {
+    case NoiseModel::Kind::none: out.noise = 0.0; out.noise_text = "no range noise"; break;
+    case NoiseModel::Kind::uniform:
+      out.noise = ps.range_noise.scale;
+      out.noise_text = fmt::format("uniform range noise: half-width {:g} m", out.noise);
+      break;
+    case NoiseModel::Kind::gaussian:
+      out.noise = 3.0 * ps.range_noise.scale;
+      out.bounded = false;
+      out.noise_text = fmt::format("Gaussian range noise has no bound: 3 sigma = {:g} m stands in (99.7 % of the draws)", out.noise);
+      break;
+  }
+  // The tags' lever: min over tag pairs of d_nm <= d_n*m* <= |p| + |r_n*| + |r_m*| for the pair of shortest arms.
+  auto shortest_arm = [](const TagMatrix& tags) {
+    double s = std::numeric_limits<double>::infinity();
+    for (Eigen::Index i = 0; i < tags.cols(); ++i) s = std::min(s, tags.col(i).norm());
+    return s;
+  };
+  // Two tags per robot at r, -r and s, -s with |r| = |s|: a = s - r and b = s + r are orthogonal and, when
+  // |p| >= |r|, one of p +- a, p +- b is no longer than p, so the smallest range is at most |p|; when
+  // |p| < |r| it is below 3|r| <= 2R, below any activation range the claim can prove (docs/theory.md).
+  const TagMatrix& t1 = ps.tags1;
+  const TagMatrix& t2 = ps.tags2;
+  const bool symmetric_pairs = t1.cols() == 2 && t2.cols() == 2 && t1.col(0) == -t1.col(1) && t2.col(0) == -t2.col(1) &&
+                               t1.col(0).squaredNorm() == t2.col(0).squaredNorm() && 3.0 * t1.col(0).norm() <= 2.0 * ps.R;
+  if (symmetric_pairs) {
+    out.lever = 0.0;
+    out.lever_text = "two tags per robot symmetric about the centre with equal arms: the smallest range is at most |p|";
+  } else {
+    out.lever = shortest_arm(t1) + shortest_arm(t2);
+    out.lever_text = fmt::format("the shortest tag arms on both robots: {:g} m", out.lever);
+  }
+  out.total = out.noise + out.lever;
+  return out;
 }
 
 std::optional<InclusionOverDecay> thm5_inclusion_over_decay(const ParameterSet& ps) {

@@ -49,10 +49,10 @@ ClaimConstants<T> exact_constants(const ClaimConstants<double>& k) {
   const ConditionParams<double>& c = k.condition;
   if constexpr (std::is_same_v<T, Algebraic>) {
     auto A = [](double v) { return to_algebraic(exact_rational(v)); };
-    return {c.cast<T>(A), A(k.error_radius), A(k.speed_bound), A(k.rho_max), k.share_hold_time};
+    return {c.cast<T>(A), A(k.error_radius), A(k.speed_bound), A(k.rho_max), k.share_hold_time, k.activation_range};
   } else {
     auto X = [](double v) { return T(exact_rational(v)); };
-    return {c.cast<T>(X), X(k.error_radius), X(k.speed_bound), X(k.rho_max), k.share_hold_time};
+    return {c.cast<T>(X), X(k.error_radius), X(k.speed_bound), X(k.rho_max), k.share_hold_time, k.activation_range};
   }
 }
 

@@ -16,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "relsafe/certify/activation_room.hpp"
 #include "relsafe/certify/feasibility.hpp"
 #include "relsafe/certify/joint_feasibility.hpp"
 #include "relsafe/certify/prover.hpp"
@@ -81,6 +82,7 @@ struct CertificateEntry {
   double seconds = 0.0;
   std::string note;
   std::optional<HoldTime> hold_time;  ///< `<family>.sampled` only
+  std::optional<ActivationRoom> activation;  ///< `activation.range` only
 };
 
 struct Certificate {

@@ -44,6 +44,7 @@ enum class ClaimId {
   prop2_sampled,
   thm5_sampled,
   thm6_sampled,
+  activation_range,  ///< inactive filters over one T_s from the activation range cannot bring the robots to 2R
 };
 
 /// Shape of a claim's hypotheses and conclusion.
@@ -56,6 +57,7 @@ enum class ClaimForm {
   markov,
   decrease,    ///< both robots' F admit their inputs ⇒ Ḣ ≥ −2αH (H of (4.10)), the step of Theorem 5's proof
   sampled,     ///< p ∈ C, both robots' F admit their inputs at the sample, held over τ ∈ [0, T_s] ⇒ h(p(τ)) ≥ 0
+  activation,  ///< measured range ≥ r_act, any admissible inputs held over τ ∈ [0, T_s] ⇒ h(p(τ)) ≥ 0
 };
 
 /// Everything a claim's formulas depend on, in the scalar type T. The conditions are evaluated with
@@ -66,16 +68,19 @@ enum class ClaimForm {
 template <class T>
 struct ClaimConstants {
   ConditionParams<T> condition;  ///< the robot's constants fed to the half-plane and to h
-  T error_radius;                ///< ‖e‖ ≤ error_radius: γ (Assumption 1; thm6 deterministic forms), M for thm5
-  T speed_bound;                 ///< ‖v‖ ≤ k_b (Assumption 1)
+  T error_radius;                ///< ‖e‖ ≤ error_radius: γ (Assumption 1; thm6 deterministic forms), M for thm5;
+                                 ///< activation.range: the worst range error ε
+  T speed_bound;                 ///< ‖v‖ ≤ k_b (Assumption 1); activation.range: the largest admissible speed s
   T rho_max;                     ///< the domain D = {‖p‖ ≤ rho_max} for the truth and the estimate
   /// Everywhere form only: 0 for its conclusion (4.5); T_s > 0 replaces it by the robot's share of the
   /// inter-sample budget, 2T_s pᵀv ≤ w h(p) (the share lemma of the `<family>.sampled` proof, docs/theory.md).
   double share_hold_time = 0.0;
+  /// activation.range only: the measured range r_act below which the filters act (safety.activation_range).
+  double activation_range = 0.0;
 
   template <class U>
   ClaimConstants<U> cast() const {
-    return {condition.template cast<U>(), U(error_radius), U(speed_bound), U(rho_max), share_hold_time};
+    return {condition.template cast<U>(), U(error_radius), U(speed_bound), U(rho_max), share_hold_time, activation_range};
   }
 };
 
@@ -359,6 +364,49 @@ ClaimValues<T> evaluate_sampled_claim(Family family, const ClaimConstants<T>& k,
   return out;
 }
 
+/// activation.range, coordinates x = [ρ, δ, u_x, u_y, τ]: at a sample the true centre distance is ρ and the
+/// smallest measured range is ρ + δ with |δ| ≤ ε (the worst range error: the range noise's bound plus the tags'
+/// lever, docs/theory.md "Activation range"). The filters act only below r_act, so with ρ + δ ≥ r_act they are
+/// inactive and both robots may apply any admissible input over the hold: whatever the headings and yaw rates,
+/// the relative position moves at a rate of norm ≤ ‖v_1‖ + ‖v_2‖ ≤ 2s (s the largest speed in U_ad ∩ {‖v‖ ≤ k_b}),
+/// so p(τ) ∈ p + τ·{‖u‖ ≤ 2s}, and the disc being rotation invariant p = (ρ, 0) loses nothing. Hypotheses:
+/// r_act ≤ ρ + δ, ‖u‖² ≤ (2s)². Conclusion: h(p + τu) ≥ 0 (4.1) — the distance stays ≥ 2R until the next sample,
+/// where the filter acts.
+template <class T>
+ClaimValues<T> evaluate_activation_claim(const ClaimConstants<T>& k, const T* x) {
+  ClaimValues<T> out;
+  const T& rho = x[0];
+  const T& delta = x[1];
+  const Vec2T<T> u(x[2], x[3]);
+  const T& tau = x[4];
+  const Vec2T<T> p(rho, T(0));
+  const T closing = T(2) * k.speed_bound;
+  out.hypothesis("r_act <= rho + delta (filters inactive: smallest measured range not below r_act)",
+                 T(k.activation_range), T(rho + delta));
+  out.hypothesis("|u|^2 <= (2 s)^2 (both robots at admissible speeds, any headings)", squared_norm(u), closing * closing,
+                 false, true);
+  const Vec2T<T> p_tau(p(0) + tau * u(0), p(1) + tau * u(1));
+  out.conclusion = {"0 <= h(p + tau u) (distance >= 2R until the filter acts)", false, T(0),
+                    barrier_h(p_tau, k.condition.R), true};
+  out.quantity(p);
+  out.quantity(u);
+  out.quantity(p_tau);
+  return out;
+}
+
+/// activation.range in closed form: the claim holds exactly when r_act − ε − 2sT_s ≥ 2R (the triangle inequality
+/// ‖p + τu‖ ≥ ρ − τ‖u‖ ≥ r_act − ε − 2sT_s, attained at δ = ε, u = −2s e_x, τ = T_s). Returns
+/// r_act − ε − 2sT_s, the smallest distance the claim's hypotheses allow over the hold; the smallest safe
+/// activation range is 2R + ε + 2sT_s.
+template <class T>
+T activation_closest_distance(const ClaimConstants<T>& k, const T& hold_time) {
+  return T(k.activation_range) - k.error_radius - T(2) * k.speed_bound * hold_time;
+}
+template <class T>
+T smallest_safe_activation_range(const ClaimConstants<T>& k, const T& hold_time) {
+  return T(2) * k.condition.R + k.error_radius + T(2) * k.speed_bound * hold_time;
+}
+
 /// lipschitz.linear / lipschitz.squared, coordinates x = [p_x, p_y, q_x, q_y] with p, q ∈ D.
 /// Conclusion: |h(p) − h(q)| ≤ γ_h‖p − q‖ (§2.4.1) or ≤ γ_h‖p − q‖² (the form behind (4.10)–(4.11)).
 template <class T>
@@ -396,6 +444,7 @@ ClaimValues<T> evaluate_claim(ClaimId id, const ClaimConstants<T>& k, const Clai
     case ClaimForm::lipschitz_squared: return evaluate_lipschitz_claim(true, k, x);
     case ClaimForm::decrease: return evaluate_decrease_claim(claim_family(id), k, x);
     case ClaimForm::sampled: return evaluate_sampled_claim(claim_family(id), k, x);
+    case ClaimForm::activation: return evaluate_activation_claim(k, x);
     case ClaimForm::markov: break;
   }
   return {};

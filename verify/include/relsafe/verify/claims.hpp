@@ -77,6 +77,19 @@ ClaimConstants<double> claim_constants(ClaimId id, const ParameterSet& ps, int r
 /// Robots whose claims differ: {1} when w_1 = w_2 and γ_1 = γ_2, else {1, 2}.
 std::vector<int> distinct_robots(const ParameterSet& ps);
 
+/// The largest speed in U_ad ∩ {‖v‖ ≤ k_b}: min(k_b, the box's farthest corner), rounded up (activation.range).
+double largest_admissible_speed(const ParameterSet& ps);
+
+/// The worst range error ε of activation.range: how much the smallest measured range may exceed the true
+/// centre distance — the range noise's bound (uniform: its half-width; Gaussian: 3σ, not a bound) plus the
+/// tags' lever (how much the smallest true tag-to-tag range may exceed the centre distance).
+struct ActivationRangeError {
+  double noise = 0.0, lever = 0.0, total = 0.0;
+  bool bounded = true;  ///< false for Gaussian noise (3σ stands in)
+  std::string noise_text, lever_text;
+};
+ActivationRangeError activation_range_error(const ParameterSet& ps);
+
 /// Theorem 5's inclusion (4.11) along a decaying ISS bound. A set with Ṁ < 0 < M is read as Remark 3's
 /// form Ṁ = −λM for all t, i.e. M(t) = M e^{−λt} with λ = −Ṁ/M. With M_δ1 = M_δ2 = M(t) the inclusion
 /// holds exactly when M(t)(2γ_h − 1) ≥ 4R — the worst point is p̂ on ‖p̂‖² = 4R² + 2γ_h M², p = p̂ shrunk

@@ -58,6 +58,7 @@ inline rc::Gen<ParameterSet> parameter_set() {
     ps.limits.v = *relsafe::testing::velocity_box(1.5);
     ps.rho_max = *relsafe::testing::real_in(2.0 * ps.R + 1.0, 10.0);
     ps.gamma_h = 2.0 * ps.rho_max;
+    ps.activation_range = 2.0 * ps.R + *relsafe::testing::real_in(0.0, 2.0);
     ps.tags1 = ps.tags2 = relsafe::testing::thesis_tag_layout().self;
     return ps;
   });
@@ -225,6 +226,15 @@ inline rc::Gen<std::vector<double>> claim_instance(const Claim& claim) {
         const Vec2 p = *relsafe::testing::position_in_disk(rho);
         const Vec2 q = *relsafe::testing::position_in_disk(rho);
         return {p(0), p(1), q(0), q(1)};
+      }
+      case ClaimForm::activation: {  // [ρ, δ, u, τ]: filters inactive (ρ + δ ≥ r_act), ‖u‖ ≤ 2s
+        const double eps = k.error_radius;
+        const double rho_lo = std::clamp(k.activation_range - eps, 0.0, rho);
+        const double r = *relsafe::testing::real_in(rho_lo, rho);
+        const double delta = *relsafe::testing::real_in(std::clamp(k.activation_range - r, -eps, eps), eps);
+        const Vec2 u = *relsafe::testing::position_in_disk(2.0 * k.speed_bound);
+        const double tau = *relsafe::testing::real_in(0.0, claim.variables[4].hi);
+        return {r, delta, u(0), u(1), tau};
       }
       case ClaimForm::markov: break;
     }
