@@ -2,6 +2,7 @@
 # observability maps, the Gramian and the sensor-geometry search (docs/observability.md); twin maps.
 relsafe_add_test(NAME verify_unit_tests LABELS unit LIBS relsafe::verify SOURCES
   activation_test.cpp
+  centralized_test.cpp
   claims_test.cpp
   counterexample_test.cpp
   exact_test.cpp

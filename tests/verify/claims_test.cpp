@@ -31,7 +31,8 @@ TEST(ClaimIds, ExactlyTheIdsOfDesignMd) {
       "prop1.boundary",   "prop1.everywhere",  "prop2.boundary", "prop2.everywhere", "thm5.boundary",
       "thm5.everywhere",  "thm6.boundary",     "thm6.everywhere", "thm6.markov",     "thm5.decrease",
       "thm5_decay.boundary", "thm5_decay.everywhere", "thm5_decay.decrease", "cor1.sampled", "prop1.sampled",
-      "prop2.sampled", "thm5.sampled", "thm6.sampled", "activation.range"};
+      "prop2.sampled", "thm5.sampled", "thm6.sampled", "activation.range", "centralized.boundary",
+      "centralized.everywhere"};
   std::set<std::string> got;
   for (ClaimId id : all_claim_ids()) {
     const std::string name(claim_name(id));

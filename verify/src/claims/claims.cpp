@@ -23,7 +23,7 @@ struct ClaimRow {
   Family family;
 };
 
-constexpr std::array<ClaimRow, 24> kClaims{{
+constexpr std::array<ClaimRow, 26> kClaims{{
     {ClaimId::lipschitz_linear, "lipschitz.linear", ClaimForm::lipschitz_linear, Family::cor1},
     {ClaimId::lipschitz_squared, "lipschitz.squared", ClaimForm::lipschitz_squared, Family::cor1},
     {ClaimId::thm5_inclusion, "thm5.inclusion", ClaimForm::inclusion, Family::thm5},
@@ -48,16 +48,19 @@ constexpr std::array<ClaimRow, 24> kClaims{{
     {ClaimId::thm5_sampled, "thm5.sampled", ClaimForm::sampled, Family::thm5},
     {ClaimId::thm6_sampled, "thm6.sampled", ClaimForm::sampled, Family::thm6},
     {ClaimId::activation_range, "activation.range", ClaimForm::activation, Family::none},
+    {ClaimId::centralized_boundary, "centralized.boundary", ClaimForm::boundary, Family::centralized},
+    {ClaimId::centralized_everywhere, "centralized.everywhere", ClaimForm::everywhere, Family::centralized},
 }};
 
 // (new claims go at the end: a claim's witness-search seed depends on its place here, claim_seed)
-constexpr std::array<ClaimId, 24> kIds{
+constexpr std::array<ClaimId, 26> kIds{
     ClaimId::lipschitz_linear, ClaimId::lipschitz_squared, ClaimId::thm5_inclusion, ClaimId::cor1_boundary,
     ClaimId::cor1_everywhere,  ClaimId::prop1_boundary,    ClaimId::prop1_everywhere, ClaimId::prop2_boundary,
     ClaimId::prop2_everywhere, ClaimId::thm5_boundary,     ClaimId::thm5_everywhere, ClaimId::thm6_boundary,
     ClaimId::thm6_everywhere,  ClaimId::thm6_markov,       ClaimId::thm5_decrease,   ClaimId::thm5_decay_boundary,
     ClaimId::thm5_decay_everywhere, ClaimId::thm5_decay_decrease, ClaimId::cor1_sampled, ClaimId::prop1_sampled,
-    ClaimId::prop2_sampled, ClaimId::thm5_sampled, ClaimId::thm6_sampled, ClaimId::activation_range};
+    ClaimId::prop2_sampled, ClaimId::thm5_sampled, ClaimId::thm6_sampled, ClaimId::activation_range,
+    ClaimId::centralized_boundary, ClaimId::centralized_everywhere};
 
 const ClaimRow& row(ClaimId id) {
   for (const auto& r : kClaims)
@@ -80,8 +83,10 @@ std::string family_condition_text(Family f) {
     case Family::thm6:
       return "Theorem 6's PrCBF condition (5.17), p_hat^T v + (2/eta)(kb E|e| + w alpha E[|e|^2 + 4R|e|]) <= "
              "w alpha (|p_hat|^2 - 4R^2),";
-    case Family::none:
-    case Family::centralized: break;
+    case Family::centralized:
+      return "Theorem 4's centralized condition (4.3) for the pair, p12^T v1 + p21^T v2 <= alpha h(p_hat), with robot 2 "
+             "mirrored (frames aligned, p21 = -p_hat, v2 = -v: 2 p_hat^T v <= alpha h(p_hat)),";
+    case Family::none: break;
   }
   return "";
 }
@@ -112,6 +117,12 @@ std::string statement_of(ClaimId id) {
           "p^T v <= 0 (4.19).",
           family_name(r.family), error_bound_text(r.family), family_condition_text(r.family));
     case ClaimForm::everywhere:
+      if (r.family == Family::centralized)
+        return fmt::format(
+            "centralized applied at the estimate implies it at the truth (Theorem 4 assumes the true state): if {}, v "
+            "is in U_ad with |v| <= kb (Assumption 1), p and p_hat = p - e are in D, and {} admits v at p_hat, then "
+            "2 p^T v <= alpha (|p|^2 - 4R^2), (4.3) at the truth.",
+            error_bound_text(r.family), family_condition_text(r.family));
       return fmt::format(
           "{} applied at the estimate implies Corollary 1's condition at the truth: if {}, v is in U_ad with "
           "|v| <= kb (Assumption 1), p and p_hat = p - e are in D, and {} admits v at p_hat, then p^T v <= w "

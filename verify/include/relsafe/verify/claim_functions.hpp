@@ -45,6 +45,8 @@ enum class ClaimId {
   thm5_sampled,
   thm6_sampled,
   activation_range,  ///< inactive filters over one T_s from the activation range cannot bring the robots to 2R
+  centralized_boundary,    ///< Theorem 4's condition (4.3) at the estimate, boundary form
+  centralized_everywhere,  ///< Theorem 4's condition (4.3) at the estimate ⇒ (4.3) at the truth
 };
 
 /// Shape of a claim's hypotheses and conclusion.
@@ -167,6 +169,22 @@ HalfPlane<T> sampled_share_halfplane(const Vec2T<T>& p, const T& hold_time, cons
   return {Vec2T<T>(twice * p(0), twice * p(1)), T(c.w * barrier_h(p, c.R))};
 }
 
+/// Theorem 4's centralized condition (4.3), p₁₂ᵀv₁ + p₂₁ᵀv₂ ≤ α h(p₁₂) (core's centralized_halfplane), for the
+/// mirrored pair — robot 2's frame aligned with robot 1's, p₂₁ = −p₁₂ and v₂ = −v₁ — as a half-plane in robot 1's
+/// v: (p₁₂ + p₁₂)ᵀv ≤ αh. With aligned frames the condition depends on v₁ − v₂ only, and for U_ad ∩ {‖v‖ ≤ k_b}
+/// symmetric about 0 (every bundled set) {v₁ − v₂} = {2v}: the mirrored pair then covers every pair of inputs.
+template <class T>
+HalfPlane<T> centralized_mirrored_halfplane(const Vec2T<T>& p12, const ConditionParams<T>& c) {
+  const HalfPlane4<T> hp = centralized_halfplane(p12, Vec2T<T>(T(-p12(0)), T(-p12(1))), c.R, c.alpha);
+  return {Vec2T<T>(T(hp.a(0) - hp.a(2)), T(hp.a(1) - hp.a(3))), hp.b};
+}
+
+/// The half-plane a family claim admits v with: the family's (conditions.hpp), or (4.3) for the mirrored pair.
+template <class T>
+HalfPlane<T> claim_family_halfplane(Family family, const Vec2T<T>& p_hat, const ConditionParams<T>& c) {
+  return family == Family::centralized ? centralized_mirrored_halfplane(p_hat, c) : family_halfplane(family, p_hat, c);
+}
+
 /// The family claims are linear in the velocity v: for fixed coordinates of the position part, F admits v
 /// at p̂ iff a_Fᵀv ≤ b_F (F's half-plane, conditions.hpp) and the conclusion is a_cᵀv ≤ b_c. This is that
 /// structure, built once here and used by the claims below and by the prover, which eliminates v by
@@ -194,7 +212,7 @@ ClaimInInput<T> boundary_claim_in_input(Family family, const ClaimConstants<T>& 
   s.p = circle_point(x[0], T(T(2) * k.condition.R));
   s.e = Vec2T<T>(x[1], x[2]);
   s.p_hat = s.p - s.e;
-  s.admitted = family_halfplane(family, s.p_hat, k.condition);
+  s.admitted = claim_family_halfplane(family, s.p_hat, k.condition);
   s.conclusion = {s.p, T(0)};
   return s;
 }
@@ -241,8 +259,9 @@ ClaimInInput<T> everywhere_claim_in_input(Family family, const ClaimConstants<T>
   s.p_hat = Vec2T<T>(x[0], x[1]);
   s.e = Vec2T<T>(x[2], x[3]);
   s.p = s.p_hat + s.e;
-  s.admitted = family_halfplane(family, s.p_hat, k.condition);
+  s.admitted = claim_family_halfplane(family, s.p_hat, k.condition);
   s.conclusion = cor1_halfplane(s.p, k.condition);  // Corollary 1's condition (4.5) at the true position
+  if (family == Family::centralized) s.conclusion = centralized_mirrored_halfplane(s.p, k.condition);  // (4.3) at the truth
   if (k.share_hold_time > 0.0) s.conclusion = sampled_share_halfplane(s.p, T(k.share_hold_time), k.condition);
   return s;
 }
@@ -265,7 +284,9 @@ ClaimValues<T> evaluate_everywhere_claim(Family family, const ClaimConstants<T>&
   const ClaimInInput<T> s = everywhere_claim_in_input(family, k, x);
   const Vec2T<T> v(x[4], x[5]);
   add_everywhere_position_hypotheses(out, k, opt, s);
-  add_input_hypotheses_and_conclusion(out, k, s, v, "p^T v <= w alpha (|p|^2 - 4R^2) (4.5)");
+  add_input_hypotheses_and_conclusion(out, k, s, v,
+                                      family == Family::centralized ? "2 p^T v <= alpha (|p|^2 - 4R^2) ((4.3) at the truth)"
+                                                                    : "p^T v <= w alpha (|p|^2 - 4R^2) (4.5)");
   return out;
 }
 

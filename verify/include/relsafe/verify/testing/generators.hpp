@@ -191,7 +191,7 @@ inline rc::Gen<std::vector<double>> claim_instance(const Claim& claim) {
         const Vec2 p = boundary ? *truth_on_boundary(k.condition.R) : *relsafe::testing::position_in_disk(rho);
         const Vec2 e = *error_in_ball(k.error_radius);
         const Vec2 p_hat = p - e;
-        const HalfPlane<double> hp = family_halfplane(claim_family(claim.id), p_hat, k.condition);
+        const HalfPlane<double> hp = claim_family_halfplane(claim_family(claim.id), p_hat, k.condition);
         const std::optional<Vec2> v = *admitted_input(hp, box, k.speed_bound);
         if (!v) return {};
         return boundary ? boundary_coordinates(p, e, *v) : everywhere_coordinates(p_hat, e, *v);
