@@ -9,6 +9,7 @@ add_library(relsafe_certify
   src/joint_feasibility.cpp
   src/lagrangian.cpp
   src/measured_errors.cpp
+  src/proof_export.cpp
   src/prover.cpp
   src/sweep/cell.cpp
   src/sweep/report.cpp
@@ -26,3 +27,4 @@ relsafe_unity_build(relsafe_certify 8)
 install(TARGETS relsafe_certify EXPORT relsafeTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
+add_subdirectory(check)

@@ -4,6 +4,7 @@ find_package(CLI11 REQUIRED)
 add_library(relsafe_cli_lib STATIC
   cell_scheduler.cpp
   certify_command.cpp
+  check_proof_command.cpp
   commands.cpp
   consistency_command.cpp
   falsify_command.cpp
@@ -37,7 +38,7 @@ else()
   set(RELSAFE_SWEEP_MPI OFF CACHE INTERNAL "relsafe sweep is built with MPI")
 endif()
 target_include_directories(relsafe_cli_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(relsafe_cli_lib PUBLIC relsafe::certify relsafe::verify relsafe::sim
+target_link_libraries(relsafe_cli_lib PUBLIC relsafe::certify relsafe::proofcheck relsafe::verify relsafe::sim
                                              nlohmann_json::nlohmann_json fmt::fmt CLI11::CLI11)
 relsafe_target_warnings(relsafe_cli_lib)
 # Unity build in batches of six files (relsafe_unity_build): CLI11 (header-only), nlohmann/json and fmt are parsed

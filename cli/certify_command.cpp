@@ -14,6 +14,7 @@
 #include "progress.hpp"
 #include "relsafe/certify/certificate.hpp"
 #include "relsafe/certify/measured_errors.hpp"
+#include "relsafe/certify/proof_export.hpp"
 #include "relsafe/sim/input_text.hpp"
 #include "relsafe/sim/input_error.hpp"
 #include "relsafe/verify/claims.hpp"
@@ -37,9 +38,9 @@ struct CertifyCliOptions {
   int joint_k = 8;
   double joint_distance = 0.0;
   bool joint_distance_given = false;
-  std::string json, report, out, errors;
+  std::string json, report, out, errors, proof;
   MeasuredErrorOptions measured;
-  bool json_given = false, report_given = false, out_given = false;  // an empty value is refused, not a default
+  bool json_given = false, report_given = false, out_given = false, proof_given = false;  // an empty value is refused, not a default
   bool no_plots = false, quiet = false;
 };
 
@@ -205,6 +206,9 @@ int run_certify(const CertifyCliOptions& o) {
   const bool to_dir = o.out_given || (!o.json_given && !o.report_given);
   std::unique_ptr<StagedOutputDir> staged;
   if (to_dir) staged = std::make_unique<StagedOutputDir>(o.out_given ? o.out : "out/certify", "--out", "certify");
+  std::unique_ptr<StagedOutputDir> proofs;
+  if (o.proof_given) proofs = std::make_unique<StagedOutputDir>(o.proof, "--proof", "certify");
+  co.record_proofs = o.proof_given;
 
   ProgressBar bar("certify", !o.quiet && stderr_is_terminal());
   co.progress = [&bar](int done, int total) { bar.update(done, total); };
@@ -222,6 +226,12 @@ int run_certify(const CertifyCliOptions& o) {
     write_file_atomic(staged->path() / "certificate.json", json);
     write_file_atomic(staged->path() / "report.md", markdown(figure));
     staged->commit();
+  }
+  if (proofs) {  // one file per proved claim (docs/certify.md, "Proofs anyone can check")
+    for (const CertificateEntry& e : cert.entries)
+      if (e.status == ProofStatus::proved)
+        write_file_atomic(proofs->path() / proof_file_name(e), proof_json(cert, e).dump(1) + "\n");
+    proofs->commit();
   }
   if (o.json_given) write_file_atomic(o.json, json);
   if (o.report_given) {
@@ -275,12 +285,16 @@ Command add_certify_command(CLI::App& app) {
                   "order statistics, E|e| and E|e|^2 upper bounds) in place of the set's, and say what follows");
   sub->add_option("--quantile", st->measured.quantile, "with --errors: the quantile of |e| taken as gamma")->capture_default_str();
   sub->add_option("--confidence", st->measured.confidence, "with --errors: the confidence of every bound")->capture_default_str();
+  sub->add_option("--proof", st->proof,
+                  output_dir_help("write the proof of every proved claim here, one <claim>.json each, for `relsafe "
+                                  "check-proof` (docs/certify.md)"));
   sub->add_flag("--no-plots", st->no_plots, "do not render the figure");
   sub->add_flag("-q,--quiet", st->quiet, "no table, no progress bar");
   return {sub, [st, sub] {
             st->json_given = sub->count("--json") > 0;
             st->report_given = sub->count("--report") > 0;
             st->out_given = sub->count("--out") > 0;
+            st->proof_given = sub->count("--proof") > 0;
             st->joint_distance_given = sub->count("--joint-distance") > 0;
             return run_certify(*st);
           }};

@@ -14,6 +14,7 @@ std::vector<Command> set_up_app(CLI::App& app) {
   app.require_subcommand(1);
   std::vector<Command> commands;
   commands.push_back(add_certify_command(app));
+  commands.push_back(add_check_proof_command(app));
   commands.push_back(add_sweep_command(app));
   commands.push_back(add_sweep_merge_command(app));
   commands.push_back(add_simulate_command(app));

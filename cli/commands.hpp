@@ -26,6 +26,7 @@ Command add_counterexample_command(CLI::App& app);
 Command add_certify_command(CLI::App& app);        // certify layer, see certify_command.cpp
 Command add_sweep_command(CLI::App& app);          // certify layer, see sweep_command.cpp (docs/sweep.md)
 Command add_sweep_merge_command(CLI::App& app);
+Command add_check_proof_command(CLI::App& app);    // proofcheck, see check_proof_command.cpp
 
 /// Sets up the top-level app (version flag, one subcommand required) and registers every command. Parsing
 /// the app runs nothing: main.cpp then runs the parsed command (and the CLI fuzz target only parses).

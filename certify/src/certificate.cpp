@@ -178,10 +178,22 @@ CertificateEntry decide_pointwise(verify::ClaimId id, const ParameterSet& ps, in
     passes.emplace_back(false, 0.5 * *e.margin_observed);
   }
   passes.emplace_back(false, 0.0);
+  std::shared_ptr<ClaimProof> proof;
   for (std::size_t k = 0; k < passes.size() && !have; ++k) {
     po.required_margin = passes[k].second;
     po.max_boxes = opt.max_boxes;  // per pass
     po.max_seconds = remaining();  // the claim's share of the wall-clock budget, a safety net
+    if (opt.record_proofs) {
+      proof = std::make_shared<ClaimProof>();
+      proof->kind = passes[k].first ? "duality" : "box";
+      proof->id = id;
+      proof->constants = claim.constants;
+      proof->options = claim.options;
+      proof->v_box = ps.limits.v;
+      proof->Ts = ps.Ts;
+      proof->required_margin = po.required_margin;
+      po.record = &proof->record;
+    }
     result = passes[k].first ? prove_by_duality(claim, po) : prove(claim, po);
     e.boxes += result.boxes;
     have = result.status == ProofStatus::proved || result.status == ProofStatus::falsified;
@@ -198,6 +210,7 @@ CertificateEntry decide_pointwise(verify::ClaimId id, const ParameterSet& ps, in
   if (result.status == ProofStatus::proved) {
     e.method = fmt::format("{}, {} boxes", how, e.boxes);
     e.margin = result.certified_margin;
+    e.proof = proof;
     if (!e.margin) e.note = "no point of the domain satisfies the hypotheses: the claim holds vacuously";
   } else if (result.status == ProofStatus::falsified) {
     e.method = "interval branch and bound found a box of counterexamples; its midpoint checked in exact arithmetic";
@@ -397,7 +410,20 @@ CertificateEntry decide_feasibility(Family f, const ParameterSet& ps, int robot,
   ProverOptions po;
   po.max_boxes = opt.max_boxes;
   po.max_seconds = seconds;
+  std::shared_ptr<ClaimProof> proof;
+  if (opt.record_proofs) {
+    proof = std::make_shared<ClaimProof>();
+    proof->kind = "qp-feasible";
+    proof->family = f;
+    proof->constants.condition = family_constants(f, ps, robot);
+    proof->constants.rho_max = ps.rho_max;
+    proof->constants.speed_bound = ps.kb;
+    proof->v_box = ps.limits.v;
+    proof->Ts = ps.Ts;
+    po.record = &proof->record;
+  }
   const ProverResult r = prove_qp_feasible(f, ps, robot, po);
+  if (r.status == ProofStatus::proved) e.proof = proof;
   e.status = r.status;
   e.coverage = r.coverage;
   e.stopped_by = r.stopped_by;

@@ -103,23 +103,6 @@ FeasibilityRegion analyze_qp_feasibility(Family family, const ParameterSet& ps, 
   return out;
 }
 
-namespace {
-
-template <class T>
-verify::ClaimValues<T> feasibility_claim(Family family, const ConditionParams<T>& c, const VelocityBox& box,
-                                         const T& rho_max, const T& r_min, bool r_min_is_2R, const T* x) {
-  verify::ClaimValues<T> out;
-  const Vec2T<T> p_hat(x[0], x[1]);
-  out.hypothesis(r_min_is_2R ? "4R^2 <= |p_hat|^2 (estimate outside the collision disc)" : "d^2 <= |p_hat|^2 (neighbour at distance >= d)",
-                 r_min * r_min, verify::squared_norm(p_hat));
-  out.hypothesis("|p_hat|^2 <= rho_max^2 (estimate in D)", verify::squared_norm(p_hat), rho_max * rho_max);
-  out.conclusion = {"0 <= b(p_hat) - min_{v in U_ad} a(p_hat)^T v (the QP is feasible)", false, T(0),
-                    qp_feasibility_margin(family, p_hat, c, box)};
-  out.quantity(p_hat);
-  return out;
-}
-
-}  // namespace
 
 std::string interval_text(const Interval& x) {
   if (x.lo() == x.hi()) return fmt::format("{}", x.lo());

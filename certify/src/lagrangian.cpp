@@ -7,6 +7,7 @@
 
 #include "relsafe/certify/feasibility.hpp"
 #include "relsafe/certify/interval_dual.hpp"
+#include "relsafe/certify/reduced_claims.hpp"
 #include "relsafe/verify/claim_functions.hpp"
 
 namespace relsafe::certify {
@@ -48,38 +49,6 @@ double golden_minimum(F f, double lo, double hi) {
 double mid_of(const Interval& x) { return x.lo() + 0.5 * (x.hi() - x.lo()); }
 double mid_of(const detail::IntervalDual& x) { return mid_of(x.v); }
 
-
-template <class T>
-verify::ClaimInInput<T> in_input(const verify::Claim& claim, const verify::ClaimConstants<T>& k, const T* y) {
-  const Family f = verify::claim_family(claim.id);
-  return verify::claim_form(claim.id) == verify::ClaimForm::boundary ? verify::boundary_claim_in_input(f, k, y)
-                                                                     : verify::everywhere_claim_in_input(f, k, y);
-}
-
-/// The reduced claim at position coordinates y: the claim's hypotheses that do not involve v, and the
-/// dual conclusion λ b_F + min(σ_box, k_b‖·‖)(a_c − λ a_F) ≤ b_c.
-template <class T>
-verify::ClaimValues<T> dual_claim(const verify::Claim& claim, const verify::ClaimConstants<T>& k, const VelocityBox& box,
-                                  double lambda, const T* y) {
-  verify::ClaimValues<T> out;
-  const verify::ClaimInInput<T> s = in_input(claim, k, y);
-  if (verify::claim_form(claim.id) == verify::ClaimForm::boundary)
-    verify::add_boundary_position_hypotheses(out, k, s);
-  else
-    verify::add_everywhere_position_hypotheses(out, k, claim.options, s);
-  // Implied by "v in U_ad and F admits v": the family's QP is feasible at p̂ (feasibility.hpp). Stated so
-  // that estimates where F admits no admissible v are discharged as vacuous without any λ.
-  out.hypothesis("0 <= b_F(p_hat) - min_{v in U_ad} a_F(p_hat)^T v (F admits some v)", T(0),
-                 qp_feasibility_margin(verify::claim_family(claim.id), s.p_hat, k.condition, box));
-  const T lam(lambda);
-  const Vec2T<T> q(T(s.conclusion.a(0) - lam * s.admitted.a(0)), T(s.conclusion.a(1) - lam * s.admitted.a(1)));
-  const T by_box = box_support(q, box);
-  const T by_ball = k.speed_bound * scalar_sqrt(verify::squared_norm(q));
-  const T sigma = -scalar_max(T(-by_box), T(-by_ball));
-  out.conclusion = {"lambda b_F + sigma_V(a_c - lambda a_F) <= b_c (v eliminated by duality)", false,
-                    T(lam * s.admitted.b + sigma), s.conclusion.b};
-  return out;
-}
 
 }  // namespace
 
@@ -146,18 +115,19 @@ ProverResult prove_by_duality(const verify::Claim& claim, const ProverOptions& o
     std::array<double, 6> m{};
     for (int i = 0; i < n; ++i) m[static_cast<std::size_t>(i)] = mid_of(y[i]);
     if (cache->valid && cache->mid == m) return cache->lambda;
-    const verify::ClaimInInput<double> s = in_input(claim, kd, m.data());
+    const verify::ClaimInInput<double> s = claim_in_input(claim.id, kd, m.data());
     cache->mid = m;
     cache->lambda = dual_multiplier(s.conclusion.a, s.admitted.a, s.admitted.b, box, kd.speed_bound);
     cache->valid = true;
     return cache->lambda;
   };
   problem.evaluate = [&claim, ki, box, lambda_at](const Interval* y) {
-    return dual_claim(claim, ki, box, lambda_at(y), y);
+    return dual_claim(claim.id, claim.options, ki, box, lambda_at(y), y);
   };
   problem.evaluate_gradient = [&claim, kg, box, lambda_at](const detail::IntervalDual* y) {
-    return dual_claim(claim, kg, box, lambda_at(y), y);
+    return dual_claim(claim.id, claim.options, kg, box, lambda_at(y), y);
   };
+  problem.multiplier = [cache] { return cache->lambda; };
   problem.confirm = [](std::span<const double>, std::optional<verify::ExactEvaluation>&) { return false; };
   return prove(problem, opt);
 }

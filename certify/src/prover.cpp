@@ -28,6 +28,7 @@ constexpr int kMaxDim = 6;
 
 struct Box {
   std::array<double, kMaxDim> lo{}, hi{};
+  int node = -1;  ///< its node in the proof record (when recording)
 };
 
 enum class BoxOutcome { vacuous, holds, violates, margin_not_met, split };
@@ -37,6 +38,9 @@ struct Evaluated {
   double violation_hi = 0.0;  ///< upper bound of the violation on the box (outcome holds)
   std::array<double, kMaxDim> smear{};
   bool has_smear = false;
+  int hypothesis = -1;      ///< outcome vacuous: the hypothesis certainly violated
+  double slack_lo = 0.0;    ///< its slack's lower bound
+  bool mean_value = false;  ///< decided with the centred form
 };
 
 /// Enclosures of every hypothesis's slack (lhs − rhs) and of the violation on one box.
@@ -115,7 +119,12 @@ Evaluated classify(const Enclosures& e, double required_margin) {
   for (int i = 0; i < e.num_hypotheses; ++i) {
     const auto s = static_cast<std::size_t>(i);
     if (e.by_construction[s]) continue;  // an identity of the coordinates (e.g. |p| = 2R on the circle chart)
-    if (e.slack[s].lo() > 0.0) return {BoxOutcome::vacuous, 0.0};
+    if (e.slack[s].lo() > 0.0) {
+      Evaluated out{BoxOutcome::vacuous, 0.0};
+      out.hypothesis = i;
+      out.slack_lo = e.slack[s].lo();
+      return out;
+    }
     if (!(e.slack[s].hi() <= 0.0)) all_hold = false;
   }
   const Interval& violation = e.violation;
@@ -133,6 +142,7 @@ Evaluated decide(const BoxProblem& problem, const Box& box, int n, double requir
   if (out.outcome != BoxOutcome::split && out.outcome != BoxOutcome::margin_not_met) return out;
   centre(problem, box, n, e);
   out = classify(e, required_margin);
+  out.mean_value = true;
   out.smear = e.smear;
   out.has_smear = e.has_smear;
   return out;
@@ -221,10 +231,28 @@ ProverResult prove(const BoxProblem& problem, const ProverOptions& opt) {
     cuts.push_back(root.hi[0]);
     std::vector<Box> pieces;
     double from = root.lo[0];
+    int rest = 0;  // the record's node of [from, hi]: each cut splits it in two
+    if (opt.record) {
+      *opt.record = ProofRecord{};
+      opt.record->lo = problem.lo;
+      opt.record->hi = problem.hi;
+      opt.record->nodes.emplace_back();
+    }
     for (double c : cuts) {
       Box b = root;
       b.lo[0] = from;
       b.hi[0] = c;
+      if (opt.record && c != root.hi[0]) {
+        auto& nodes = opt.record->nodes;
+        const int low = static_cast<int>(nodes.size()), high = low + 1;
+        nodes[static_cast<std::size_t>(rest)] = {0, c, low, high, -1};
+        nodes.emplace_back();
+        nodes.emplace_back();
+        b.node = low;
+        rest = high;
+      } else {
+        b.node = rest;
+      }
       pieces.push_back(b);
       from = c;
     }
@@ -258,6 +286,12 @@ ProverResult prove(const BoxProblem& problem, const ProverOptions& opt) {
     } catch (const UndecidedBranch&) {
       ++r.undecided_branches;
       e.outcome = BoxOutcome::split;
+    }
+    if (opt.record && (e.outcome == BoxOutcome::vacuous || e.outcome == BoxOutcome::holds)) {
+      ProofLeaf leaf{box.node, e.hypothesis, e.mean_value, e.outcome == BoxOutcome::vacuous ? e.slack_lo : e.violation_hi, {}};
+      if (problem.multiplier) leaf.lambda = problem.multiplier();
+      opt.record->nodes[static_cast<std::size_t>(box.node)].leaf = static_cast<int>(opt.record->leaves.size());
+      opt.record->leaves.push_back(leaf);
     }
     if (e.outcome == BoxOutcome::vacuous) {
       ++r.discharged_by_hypotheses;
@@ -346,6 +380,14 @@ ProverResult prove(const BoxProblem& problem, const ProverOptions& opt) {
     Box left = box, right = box;
     left.hi[s] = mid;
     right.lo[s] = mid;
+    if (opt.record) {
+      auto& nodes = opt.record->nodes;
+      left.node = static_cast<int>(nodes.size());
+      right.node = left.node + 1;
+      nodes[static_cast<std::size_t>(box.node)] = {best, mid, left.node, right.node, -1};
+      nodes.emplace_back();
+      nodes.emplace_back();
+    }
     stack.push_back(right);
     stack.push_back(left);
   }

@@ -1,6 +1,6 @@
 # relsafe::certify: the interval type, the prover (soundness first), QP feasibility, assumption checks,
-# the certificate.
-relsafe_add_test(NAME certify_unit_tests LABELS unit LIBS relsafe::certify CGAL::CGAL_Core SOURCES
+# the certificate, the proof checker's rational intervals.
+relsafe_add_test(NAME certify_unit_tests LABELS unit LIBS relsafe::certify relsafe::proofcheck CGAL::CGAL_Core SOURCES
   assumptions_test.cpp
   attained_margin_test.cpp
   certificate_test.cpp
@@ -11,6 +11,7 @@ relsafe_add_test(NAME certify_unit_tests LABELS unit LIBS relsafe::certify CGAL:
   interval_test.cpp
   lagrangian_test.cpp
   measured_errors_test.cpp
+  proofcheck_test.cpp
   prover_test.cpp
   sweep_test.cpp)
 # The scalar-conformance suite evaluates the families in verify's exact scalars (an internal header).

@@ -3,7 +3,7 @@
 # outputs and figures that nothing in an input can subvert, memory and time bounds.
 # The scripts read JSON with the Python interpreter CMake found (RELSAFE_PYTHON), never a bare python3.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
-foreach(t cli certify_cli sweep_cli falsify_cli observability_cli twin_cli swarm_cli realdata_cli hostile_inputs hostile_outputs hostile_bounds)
+foreach(t cli certify_cli proof_cli sweep_cli falsify_cli observability_cli twin_cli swarm_cli realdata_cli hostile_inputs hostile_outputs hostile_bounds)
   add_test(NAME ${t} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${t}_test.sh $<TARGET_FILE:relsafe> ${PROJECT_SOURCE_DIR})
   set_tests_properties(${t} PROPERTIES LABELS cli TIMEOUT 600 ENVIRONMENT "RELSAFE_PYTHON=${Python3_EXECUTABLE}")
 endforeach()

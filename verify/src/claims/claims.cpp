@@ -16,39 +16,6 @@ namespace relsafe::verify {
 
 namespace {
 
-struct ClaimRow {
-  ClaimId id;
-  std::string_view name;
-  ClaimForm form;
-  Family family;
-};
-
-constexpr std::array<ClaimRow, 23> kClaims{{
-    {ClaimId::lipschitz_linear, "lipschitz.linear", ClaimForm::lipschitz_linear, Family::cor1},
-    {ClaimId::lipschitz_squared, "lipschitz.squared", ClaimForm::lipschitz_squared, Family::cor1},
-    {ClaimId::thm5_inclusion, "thm5.inclusion", ClaimForm::inclusion, Family::thm5},
-    {ClaimId::cor1_boundary, "cor1.boundary", ClaimForm::boundary, Family::cor1},
-    {ClaimId::cor1_everywhere, "cor1.everywhere", ClaimForm::everywhere, Family::cor1},
-    {ClaimId::prop1_boundary, "prop1.boundary", ClaimForm::boundary, Family::prop1},
-    {ClaimId::prop1_everywhere, "prop1.everywhere", ClaimForm::everywhere, Family::prop1},
-    {ClaimId::prop2_boundary, "prop2.boundary", ClaimForm::boundary, Family::prop2},
-    {ClaimId::prop2_everywhere, "prop2.everywhere", ClaimForm::everywhere, Family::prop2},
-    {ClaimId::thm5_boundary, "thm5.boundary", ClaimForm::boundary, Family::thm5},
-    {ClaimId::thm5_everywhere, "thm5.everywhere", ClaimForm::everywhere, Family::thm5},
-    {ClaimId::thm6_boundary, "thm6.boundary", ClaimForm::boundary, Family::thm6},
-    {ClaimId::thm6_everywhere, "thm6.everywhere", ClaimForm::everywhere, Family::thm6},
-    {ClaimId::thm6_markov, "thm6.markov", ClaimForm::markov, Family::thm6},
-    {ClaimId::thm5_decrease, "thm5.decrease", ClaimForm::decrease, Family::thm5},
-    {ClaimId::thm5_decay_boundary, "thm5_decay.boundary", ClaimForm::boundary, Family::thm5_decay},
-    {ClaimId::thm5_decay_everywhere, "thm5_decay.everywhere", ClaimForm::everywhere, Family::thm5_decay},
-    {ClaimId::thm5_decay_decrease, "thm5_decay.decrease", ClaimForm::decrease, Family::thm5_decay},
-    {ClaimId::cor1_sampled, "cor1.sampled", ClaimForm::sampled, Family::cor1},
-    {ClaimId::prop1_sampled, "prop1.sampled", ClaimForm::sampled, Family::prop1},
-    {ClaimId::prop2_sampled, "prop2.sampled", ClaimForm::sampled, Family::prop2},
-    {ClaimId::thm5_sampled, "thm5.sampled", ClaimForm::sampled, Family::thm5},
-    {ClaimId::thm6_sampled, "thm6.sampled", ClaimForm::sampled, Family::thm6},
-}};
-
 // (new claims go at the end: a claim's witness-search seed depends on its place here, claim_seed)
 constexpr std::array<ClaimId, 23> kIds{
     ClaimId::lipschitz_linear, ClaimId::lipschitz_squared, ClaimId::thm5_inclusion, ClaimId::cor1_boundary,
@@ -58,11 +25,7 @@ constexpr std::array<ClaimId, 23> kIds{
     ClaimId::thm5_decay_everywhere, ClaimId::thm5_decay_decrease, ClaimId::cor1_sampled, ClaimId::prop1_sampled,
     ClaimId::prop2_sampled, ClaimId::thm5_sampled, ClaimId::thm6_sampled};
 
-const ClaimRow& row(ClaimId id) {
-  for (const auto& r : kClaims)
-    if (r.id == id) return r;
-  return kClaims[0];
-}
+const ClaimRow& row(ClaimId id) { return claim_row(id); }
 
 /// The condition of a family in words, with its equation.
 std::string family_condition_text(Family f) {
@@ -140,53 +103,39 @@ std::string statement_of(ClaimId id) {
 }
 
 std::vector<Variable> variables_of(ClaimId id, const ParameterSet& ps, const ClaimConstants<double>& k) {
-  const double rho = ps.rho_max;
-  const double r = k.error_radius;
-  const Vec2 v_lo = ps.limits.v.lo.cwiseMax(Vec2::Constant(-k.speed_bound));
-  const Vec2 v_hi = ps.limits.v.hi.cwiseMin(Vec2::Constant(k.speed_bound));
-  const std::string v_meaning = "U_ad intersected with [-kb, kb]";
-  auto point = [&](const char* name, const char* what) {
-    return std::vector<Variable>{{fmt::format("{}.x", name), -rho, rho, what}, {fmt::format("{}.y", name), -rho, rho, what}};
+  const ClaimBox<double> box = claim_domain(id, k, ps.limits.v.lo, ps.limits.v.hi, ps.Ts);
+  const char* v_meaning = "U_ad intersected with [-kb, kb]";
+  const char* e_meaning = "[-r, r], r the error radius";
+  std::vector<std::pair<std::string, const char*>> named;
+  auto point = [&](const char* name) {
+    named.emplace_back(fmt::format("{}.x", name), "[-rho_max, rho_max]");
+    named.emplace_back(fmt::format("{}.y", name), "[-rho_max, rho_max]");
   };
-  std::vector<Variable> out;
-  auto append = [&](std::vector<Variable> v) { out.insert(out.end(), v.begin(), v.end()); };
-  const std::vector<Variable> e{{"e.x", -r, r, "[-r, r], r the error radius"}, {"e.y", -r, r, "[-r, r], r the error radius"}};
-  const std::vector<Variable> v{{"v.x", v_lo(0), v_hi(0), v_meaning}, {"v.y", v_lo(1), v_hi(1), v_meaning}};
+  auto pair = [&](const char* name, const char* what) {
+    named.emplace_back(fmt::format("{}.x", name), what);
+    named.emplace_back(fmt::format("{}.y", name), what);
+  };
   switch (claim_form(id)) {
     case ClaimForm::boundary:
-      out.push_back({"c", -2.0, 2.0, "circle chart: p = circle_point(c, 2R), |p| = 2R exactly for rational c"});
-      append(e);
-      append(v);
+      named.emplace_back("c", "circle chart: p = circle_point(c, 2R), |p| = 2R exactly for rational c");
+      pair("e", e_meaning), pair("v", v_meaning);
       break;
-    case ClaimForm::everywhere:
-      append(point("p_hat", "[-rho_max, rho_max]"));
-      append(e);
-      append(v);
-      break;
-    case ClaimForm::inclusion:
-      append(point("p_hat", "[-rho_max, rho_max]"));
-      append(e);
-      break;
-    case ClaimForm::decrease:
-      append(point("p_hat", "[-rho_max, rho_max]"));
-      out.push_back({"v1.x", v_lo(0), v_hi(0), v_meaning});
-      out.push_back({"v1.y", v_lo(1), v_hi(1), v_meaning});
-      out.push_back({"v2.x", v_lo(0), v_hi(0), v_meaning});
-      out.push_back({"v2.y", v_lo(1), v_hi(1), v_meaning});
-      break;
+    case ClaimForm::everywhere: point("p_hat"), pair("e", e_meaning), pair("v", v_meaning); break;
+    case ClaimForm::inclusion: point("p_hat"), pair("e", e_meaning); break;
+    case ClaimForm::decrease: point("p_hat"), pair("v1", v_meaning), pair("v2", v_meaning); break;
     case ClaimForm::sampled:
-      append(point("p_hat", "[-rho_max, rho_max]"));
-      append(e);
-      append(v);
-      out.push_back({"tau", 0.0, ps.Ts, "[0, Ts]: time since the sample, inputs held"});
+      point("p_hat"), pair("e", e_meaning), pair("v", v_meaning);
+      named.emplace_back("tau", "[0, Ts]: time since the sample, inputs held");
       break;
     case ClaimForm::lipschitz_linear:
-    case ClaimForm::lipschitz_squared:
-      append(point("p", "[-rho_max, rho_max]"));
-      append(point("q", "[-rho_max, rho_max]"));
-      break;
+    case ClaimForm::lipschitz_squared: point("p"), point("q"); break;
     case ClaimForm::markov: break;
   }
+  assert(static_cast<int>(named.size()) == box.n);
+  std::vector<Variable> out;
+  for (int i = 0; i < box.n; ++i)
+    out.push_back({named[static_cast<std::size_t>(i)].first, box.lo[static_cast<std::size_t>(i)], box.hi[static_cast<std::size_t>(i)],
+                   named[static_cast<std::size_t>(i)].second});
   return out;
 }
 
@@ -232,15 +181,6 @@ std::vector<double> scenario_pair_shares(const std::string& path) {
   return w;
 }
 
-ClaimForm claim_form(ClaimId id) { return row(id).form; }
-Family claim_family(ClaimId id) { return row(id).family; }
-std::string_view claim_name(ClaimId id) { return row(id).name; }
-
-std::optional<ClaimId> claim_from_name(std::string_view name) {
-  for (const auto& r : kClaims)
-    if (r.name == name) return r.id;
-  return std::nullopt;
-}
 
 std::span<const ClaimId> all_claim_ids() { return kIds; }
 
@@ -253,19 +193,6 @@ std::string claim_list() {
   return s;
 }
 
-int claim_dimension(ClaimId id) {
-  switch (claim_form(id)) {
-    case ClaimForm::boundary: return 5;
-    case ClaimForm::sampled: return 7;
-    case ClaimForm::everywhere:
-    case ClaimForm::decrease: return 6;
-    case ClaimForm::inclusion:
-    case ClaimForm::lipschitz_linear:
-    case ClaimForm::lipschitz_squared: return 4;
-    case ClaimForm::markov: break;
-  }
-  return 0;
-}
 
 bool claim_needs_sqrt(ClaimId id) {
   const ClaimForm form = claim_form(id);

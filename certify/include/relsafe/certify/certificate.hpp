@@ -10,6 +10,7 @@
 /// plus the assumption checks and the QP-feasibility regions. JSON schema: docs/certify.md.
 #include <atomic>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -47,6 +48,21 @@ struct CertifyOptions {
   /// When set and true, no further claim is started (the claims under way finish): for a caller that
   /// interrupts the call and discards the incomplete certificate (the Python module's Ctrl-C).
   const std::atomic<bool>* stop = nullptr;
+  /// Keep the proof of every claim the branch and bound proves (CertificateEntry::proof; proof_export.hpp).
+  bool record_proofs = false;
+};
+
+/// What a proof file needs besides the split tree: the claim as the prover decided it.
+struct ClaimProof {
+  std::string kind;  ///< "box" (the claim's function), "duality" (dual_claim), "qp-feasible" (feasibility_claim)
+  verify::ClaimId id = verify::ClaimId::cor1_boundary;  ///< box, duality
+  Family family = Family::cor1;                          ///< qp-feasible
+  verify::ClaimConstants<double> constants{};           ///< qp-feasible: the condition and rho_max only
+  verify::ClaimOptions options;
+  VelocityBox v_box;   ///< the parameter set's U_ad (inputs.v_box)
+  double Ts = 0.0;     ///< safety.Ts
+  double required_margin = 0.0;
+  ProofRecord record;
 };
 
 /// `<family>.sampled`: how long the inputs may be held (docs/theory.md, "Safety between samples").
@@ -81,6 +97,7 @@ struct CertificateEntry {
   double seconds = 0.0;
   std::string note;
   std::optional<HoldTime> hold_time;  ///< `<family>.sampled` only
+  std::shared_ptr<const ClaimProof> proof;  ///< proved by the branch and bound with CertifyOptions::record_proofs
 };
 
 struct Certificate {

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "relsafe/certify/prover.hpp"
+#include "relsafe/certify/reduced_claims.hpp"
 #include "relsafe/core/conditions.hpp"
 #include "relsafe/core/safety_filter.hpp"
 #include "relsafe/sim/params.hpp"
@@ -21,12 +22,6 @@
 
 namespace relsafe::certify {
 
-/// φ(p̂) = b(p̂) − min_{v ∈ U_ad} a(p̂)ᵀv = b(p̂) + σ(−a(p̂)) for the family's half-plane: the core's one
-/// definition of the QP's feasibility (halfplane_feasibility_margin, safety_filter.hpp).
-template <class T>
-T qp_feasibility_margin(Family family, const Vec2T<T>& p_hat, const ConditionParams<T>& c, const VelocityBox& box) {
-  return halfplane_feasibility_margin(family_halfplane(family, p_hat, c), box);
-}
 
 /// The decentralized families checked for feasibility (cor1, prop1, prop2, thm5, thm6).
 std::vector<Family> feasibility_families();

@@ -28,6 +28,28 @@ namespace relsafe::certify {
 enum class ProofStatus { proved, falsified, unknown };
 std::string_view proof_status_name(ProofStatus s);  ///< "proved", "falsified", "unknown"
 
+/// The proof a complete pass found, as it ran (ProverOptions::record): the tree of splits of the domain
+/// (node 0 is the domain; a split node halves its box at `at` along `coordinate`, its low part first) and,
+/// per leaf in the order they were decided (depth first, low part first), how it was discharged. Written
+/// by proof_export.hpp; re-validated in exact arithmetic by relsafe::proofcheck.
+struct ProofLeaf {
+  int node = 0;
+  int hypothesis = -1;       ///< index of the hypothesis certainly violated on the box; −1: the conclusion holds
+  bool mean_value = false;   ///< decided by natural ∩ mean-value enclosures (else the natural one alone)
+  double bound = 0.0;        ///< hypothesis: lower bound of its slack (> 0); conclusion: upper bound of the violation
+  std::optional<double> lambda;  ///< the multiplier of the duality step (lagrangian.hpp), when one was used
+};
+struct ProofNode {
+  int coordinate = -1;  ///< −1: a leaf
+  double at = 0.0;
+  int low = -1, high = -1, leaf = -1;
+};
+struct ProofRecord {
+  std::vector<double> lo, hi;  ///< the domain
+  std::vector<ProofNode> nodes;
+  std::vector<ProofLeaf> leaves;
+};
+
 struct ProverOptions {
   long max_boxes = 4'000'000;        ///< sub-boxes examined (the deterministic budget)
   double max_seconds = 0.0;          ///< wall-clock budget; 0 = none (results then never depend on timing)
@@ -37,6 +59,9 @@ struct ProverOptions {
   /// violation may exceed −required_margin: the stronger claim is then not provable as stated, and the
   /// result is `unknown` (with no margin) even when that box was the last one.
   double required_margin = 0.0;
+  /// When set, the pass records its split tree and every decided box here (cleared first); the record is
+  /// a proof when the result is `proved`. Null (the default): nothing is recorded.
+  ProofRecord* record = nullptr;
 };
 
 struct ProverResult {
@@ -71,6 +96,8 @@ struct BoxProblem {
   /// How to choose the coordinate to split: empty = by smear (width × |gradient|, from the mean-value
   /// form), else the coordinate of largest width × split_scale[i] (e.g. metres per unit of the coordinate).
   std::vector<double> split_scale;
+  /// Optional: the multiplier λ of the duality step the last evaluation used (recorded in proofs).
+  std::function<double()> multiplier;
   /// False for a relaxation (a box that violates it proves nothing): such boxes are split, never confirmed.
   bool can_falsify = true;
 };

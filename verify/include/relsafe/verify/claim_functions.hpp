@@ -14,6 +14,8 @@
 /// sound interval type (the certify layer). `T` needs +, −, ×, ÷, the comparisons and
 /// relsafe::ScalarOps<T> (sqrt, max); comparisons only appear in the circle chart and in `max`.
 #include <array>
+#include <optional>
+#include <string_view>
 
 #include "relsafe/core/conditions.hpp"
 
@@ -381,9 +383,107 @@ ClaimValues<T> evaluate_lipschitz_claim(bool squared, const ClaimConstants<T>& k
   return out;
 }
 
-ClaimForm claim_form(ClaimId id);
+/// The claim table: each id's stable name, form and family (header-only, so that the proof checker,
+/// which links no analysis library, reads the same table).
+struct ClaimRow {
+  ClaimId id;
+  std::string_view name;
+  ClaimForm form;
+  Family family;
+};
+
+inline constexpr std::array<ClaimRow, 23> kClaims{{
+    {ClaimId::lipschitz_linear, "lipschitz.linear", ClaimForm::lipschitz_linear, Family::cor1},
+    {ClaimId::lipschitz_squared, "lipschitz.squared", ClaimForm::lipschitz_squared, Family::cor1},
+    {ClaimId::thm5_inclusion, "thm5.inclusion", ClaimForm::inclusion, Family::thm5},
+    {ClaimId::cor1_boundary, "cor1.boundary", ClaimForm::boundary, Family::cor1},
+    {ClaimId::cor1_everywhere, "cor1.everywhere", ClaimForm::everywhere, Family::cor1},
+    {ClaimId::prop1_boundary, "prop1.boundary", ClaimForm::boundary, Family::prop1},
+    {ClaimId::prop1_everywhere, "prop1.everywhere", ClaimForm::everywhere, Family::prop1},
+    {ClaimId::prop2_boundary, "prop2.boundary", ClaimForm::boundary, Family::prop2},
+    {ClaimId::prop2_everywhere, "prop2.everywhere", ClaimForm::everywhere, Family::prop2},
+    {ClaimId::thm5_boundary, "thm5.boundary", ClaimForm::boundary, Family::thm5},
+    {ClaimId::thm5_everywhere, "thm5.everywhere", ClaimForm::everywhere, Family::thm5},
+    {ClaimId::thm6_boundary, "thm6.boundary", ClaimForm::boundary, Family::thm6},
+    {ClaimId::thm6_everywhere, "thm6.everywhere", ClaimForm::everywhere, Family::thm6},
+    {ClaimId::thm6_markov, "thm6.markov", ClaimForm::markov, Family::thm6},
+    {ClaimId::thm5_decrease, "thm5.decrease", ClaimForm::decrease, Family::thm5},
+    {ClaimId::thm5_decay_boundary, "thm5_decay.boundary", ClaimForm::boundary, Family::thm5_decay},
+    {ClaimId::thm5_decay_everywhere, "thm5_decay.everywhere", ClaimForm::everywhere, Family::thm5_decay},
+    {ClaimId::thm5_decay_decrease, "thm5_decay.decrease", ClaimForm::decrease, Family::thm5_decay},
+    {ClaimId::cor1_sampled, "cor1.sampled", ClaimForm::sampled, Family::cor1},
+    {ClaimId::prop1_sampled, "prop1.sampled", ClaimForm::sampled, Family::prop1},
+    {ClaimId::prop2_sampled, "prop2.sampled", ClaimForm::sampled, Family::prop2},
+    {ClaimId::thm5_sampled, "thm5.sampled", ClaimForm::sampled, Family::thm5},
+    {ClaimId::thm6_sampled, "thm6.sampled", ClaimForm::sampled, Family::thm6},
+}};
+
+inline const ClaimRow& claim_row(ClaimId id) {
+  for (const auto& r : kClaims)
+    if (r.id == id) return r;
+  return kClaims[0];
+}
+inline ClaimForm claim_form(ClaimId id) { return claim_row(id).form; }
 /// The family a `<family>.boundary` / `<family>.everywhere` claim is about (cor1 for the others).
-Family claim_family(ClaimId id);
+inline Family claim_family(ClaimId id) { return claim_row(id).family; }
+/// "lipschitz.linear", "cor1.boundary", ... (DESIGN.md).
+inline std::string_view claim_name(ClaimId id) { return claim_row(id).name; }
+inline std::optional<ClaimId> claim_from_name(std::string_view name) {
+  for (const auto& r : kClaims)
+    if (r.name == name) return r.id;
+  return std::nullopt;
+}
+/// Number of coordinates of a pointwise claim (0 for thm6.markov).
+inline int claim_dimension(ClaimId id) {
+  switch (claim_form(id)) {
+    case ClaimForm::boundary: return 5;
+    case ClaimForm::sampled: return 7;
+    case ClaimForm::everywhere:
+    case ClaimForm::decrease: return 6;
+    case ClaimForm::inclusion:
+    case ClaimForm::lipschitz_linear:
+    case ClaimForm::lipschitz_squared: return 4;
+    case ClaimForm::markov: break;
+  }
+  return 0;
+}
+
+
+/// The box of a claim's coordinates, in the order of its function above: positions in [−ρ_max, ρ_max]²,
+/// errors in [−r, r]² (r = error_radius), velocities in U_ad ∩ [−k_b, k_b]², the circle chart c ∈ [−2, 2]
+/// and τ ∈ [0, T_s]. verify::make_claim names these coordinates; the proof checker rebuilds the box.
+template <class T>
+struct ClaimBox {
+  int n = 0;
+  std::array<T, 7> lo{}, hi{};
+  void add(const T& l, const T& h) {
+    lo[static_cast<std::size_t>(n)] = l;
+    hi[static_cast<std::size_t>(n++)] = h;
+  }
+};
+
+template <class T>
+ClaimBox<T> claim_domain(ClaimId id, const ClaimConstants<T>& k, const Vec2T<T>& v_box_lo, const Vec2T<T>& v_box_hi,
+                         const T& Ts) {
+  ClaimBox<T> b;
+  const T rho = k.rho_max, r = k.error_radius, kb = k.speed_bound;
+  const T v_lo[2] = {scalar_max(v_box_lo(0), T(-kb)), scalar_max(v_box_lo(1), T(-kb))};
+  const T v_hi[2] = {T(-scalar_max(T(-v_box_hi(0)), T(-kb))), T(-scalar_max(T(-v_box_hi(1)), T(-kb)))};
+  auto point = [&] { b.add(T(-rho), rho), b.add(T(-rho), rho); };
+  auto error = [&] { b.add(T(-r), r), b.add(T(-r), r); };
+  auto velocity = [&] { b.add(v_lo[0], v_hi[0]), b.add(v_lo[1], v_hi[1]); };
+  switch (claim_form(id)) {
+    case ClaimForm::boundary: b.add(T(-2), T(2)), error(), velocity(); break;
+    case ClaimForm::everywhere: point(), error(), velocity(); break;
+    case ClaimForm::inclusion: point(), error(); break;
+    case ClaimForm::decrease: point(), velocity(), velocity(); break;
+    case ClaimForm::sampled: point(), error(), velocity(), b.add(T(0), Ts); break;
+    case ClaimForm::lipschitz_linear:
+    case ClaimForm::lipschitz_squared: point(), point(); break;
+    case ClaimForm::markov: break;
+  }
+  return b;
+}
 
 /// Dispatch: the claim `id` at coordinates x (claim_dimension(id) of them). Not for thm6.markov.
 template <class T>

@@ -16,15 +16,10 @@
 
 namespace relsafe::verify {
 
-/// "lipschitz.linear", "cor1.boundary", ... (DESIGN.md).
-std::string_view claim_name(ClaimId id);
-std::optional<ClaimId> claim_from_name(std::string_view name);
 /// Every claim id this module decides, in the order of DESIGN.md.
 std::span<const ClaimId> all_claim_ids();
 /// "lipschitz.linear, lipschitz.squared, ..." for messages.
 std::string claim_list();
-/// Number of coordinates of a pointwise claim (0 for thm6.markov).
-int claim_dimension(ClaimId id);
 /// The exact re-check needs square roots (prop1's ‖p̂‖, lipschitz.linear's ‖p − q‖).
 bool claim_needs_sqrt(ClaimId id);
 /// Hypotheses and conclusion are smooth (C²) functions of the coordinates: Ipopt may refine.

@@ -1,0 +1,76 @@
+// `relsafe check-proof DIR`: re-validates the proof files `relsafe certify --proof DIR` wrote, with the
+// independent exact checker relsafe::proofcheck (docs/certify.md, "Proofs anyone can check"). Parses, calls
+// the checker, prints; no math here.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <memory>
+
+#include "commands.hpp"
+#include "relsafe/proofcheck/proof_check.hpp"
+#include "relsafe/sim/input_error.hpp"
+#include "relsafe/sim/input_text.hpp"
+
+namespace fs = std::filesystem;
+
+namespace relsafe::cli {
+namespace {
+
+/// 0 every proof valid; 1 some proof rejected; 3 none rejected, some not checkable (the method is not exportable).
+int run_check_proof(const std::string& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw InputError(dir, "", "expected a directory of proof files (relsafe certify --proof DIR)");
+  std::vector<fs::path> files;
+  for (const auto& entry : fs::directory_iterator(dir))
+    if (entry.is_regular_file() && entry.path().extension() == ".json") files.push_back(entry.path());
+  std::sort(files.begin(), files.end());
+  if (files.empty()) throw InputError(dir, "", "expected proof files <claim>.json (relsafe certify --proof DIR)");
+  // Every file is read and parsed before any is checked: bad input stops the run before a verdict.
+  std::vector<std::pair<fs::path, nlohmann::json>> proofs;
+  for (const fs::path& f : files) {
+    nlohmann::json j = nlohmann::json::parse(read_input_file(f.string(), "proof file"), nullptr, false);
+    if (j.is_discarded()) throw InputError(f.string(), "", "expected JSON (a proof file written by relsafe certify --proof)");
+    proofs.emplace_back(f, std::move(j));
+  }
+  int valid = 0, rejected = 0, not_checkable = 0;
+  for (const auto& [file, json] : proofs) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const proofcheck::ProofCheck c = proofcheck::check_proof(json, file.string());
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const std::string name = file.filename().string();
+    switch (c.verdict) {
+      case proofcheck::ProofVerdict::valid:
+        ++valid;
+        fmt::print("{}: {}: valid ({} method, {} boxes{}, {:.2f} s)\n", name, c.claim, c.method, c.boxes,
+                   c.margin ? ", margin >= " + *c.margin : std::string(), seconds);
+        break;
+      case proofcheck::ProofVerdict::not_checkable:
+        ++not_checkable;
+        fmt::print("{}: {}: not checkable: {}\n", name, c.claim, c.method);
+        break;
+      case proofcheck::ProofVerdict::rejected:
+        ++rejected;
+        fmt::print("{}: {}: REJECTED{}: {}\n", name, c.claim, c.box ? fmt::format(" at box {}", *c.box) : std::string(), c.reason);
+        break;
+    }
+  }
+  fmt::print("{} valid, {} rejected, {} not checkable\n", valid, rejected, not_checkable);
+  if (rejected > 0) return 1;
+  return not_checkable > 0 ? 3 : 0;
+}
+
+}  // namespace
+
+Command add_check_proof_command(CLI::App& app) {
+  auto dir = std::make_shared<std::string>();
+  CLI::App* sub = app.add_subcommand(
+      "check-proof",
+      "re-validate the proofs of `relsafe certify --proof DIR` in exact rational arithmetic (exit 0 all valid, 1 a proof "
+      "rejected, 2 bad input, 3 some not checkable; docs/certify.md)");
+  sub->add_option("dir", *dir, "directory of proof files")->required();
+  return {sub, [dir] { return run_check_proof(*dir); }};
+}
+
+}  // namespace relsafe::cli

@@ -1,0 +1,87 @@
+#!/usr/bin/env bash
+# End-to-end tests of proofs anyone can check: `relsafe certify --proof DIR` and `relsafe check-proof DIR`.
+# Usage: proof_cli_test.sh RELSAFE_BINARY SOURCE_DIR
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"  # bin, src, work; check, contains, finish
+cd "$work" || exit 1
+t44="$src/examples/params/thesis-4.4.yaml"
+claims=thm5.inclusion,prop2.boundary,qp.feasible.prop2,thm6.markov,assumption.kb_ball
+# tamper FILE KIND: rewrites a proof file in place; prints the index of the box it altered (or that follows the split)
+tamper() { "$py" - "$1" "$2" <<'PY'
+import json, sys
+path, kind = sys.argv[1], sys.argv[2]
+p = json.load(open(path))
+boxes = p["boxes"]
+if kind == "remove":
+    k = 3
+    del boxes[k]
+elif kind == "bound":
+    k = 2
+    lo = float.fromhex(boxes[k]["lo"][1]); hi = float.fromhex(boxes[k]["hi"][1])
+    boxes[k]["lo"][1] = (lo + (hi - lo) / 4).hex()
+elif kind == "split":
+    # the first split whose low part is a leaf: that leaf no longer matches its recorded bounds
+    t = next(i for i, x in enumerate(p["tree"]) if isinstance(x, list) and isinstance(p["tree"][i + 1], int))
+    c, at = p["tree"][t][0], float.fromhex(p["tree"][t][1])
+    k = p["tree"][t + 1]
+    lo, hi = float.fromhex(boxes[k]["lo"][c]), float.fromhex(boxes[k]["hi"][c])
+    p["tree"][t][1] = (lo + (at - lo) / 2).hex()
+elif kind == "lambda":
+    k = next(i for i, b in enumerate(boxes) if b["discharged_by"] == "conclusion" and float.fromhex(b["lambda"]) > 0)
+    boxes[k]["lambda"] = (float.fromhex(boxes[k]["lambda"]) * 50 + 10).hex()
+json.dump(p, open(path, "w"))
+print(k)
+PY
+}
+
+# 1. Proofs of several claims, by three methods, all valid; the methods without export say so.
+"$bin" certify "$t44" --claims "$claims" --search-budget 3000 --threads 1 --proof "$work/proof" --json "$work/cert.json" -q
+check "certify --proof: exit 0" test $? -eq 0
+for c in thm5.inclusion prop2.boundary qp.feasible.prop2 thm6.markov assumption.kb_ball; do
+  check "proof file $c" test -s "$work/proof/$c.json"
+done
+check "box method recorded" contains "$work/proof/thm5.inclusion.json" '"method": "box"'
+check "duality method recorded" contains "$work/proof/prop2.boundary.json" '"method": "duality"'
+check "lambda recorded" contains "$work/proof/prop2.boundary.json" '"lambda": "0x'
+check "mean-value form recorded" contains "$work/proof/prop2.boundary.json" '"form": "mean-value"'
+check "markov not exportable" contains "$work/proof/thm6.markov.json" '"checkable": false'
+"$bin" check-proof "$work/proof" > "$work/check.txt"
+check "check-proof: exit 3 (valid, some not checkable)" test $? -eq 3
+check "inclusion valid" contains "$work/check.txt" "thm5.inclusion.json: thm5.inclusion: valid"
+check "duality valid" contains "$work/check.txt" "prop2.boundary.json: prop2.boundary: valid"
+check "qp valid" contains "$work/check.txt" "qp.feasible.prop2.json: qp.feasible.prop2: valid"
+check "markov not checkable" contains "$work/check.txt" "thm6.markov: not checkable: analytic"
+check "never valid when not checkable" test "$(grep -c 'markov: valid' "$work/check.txt")" -eq 0
+check "counts" contains "$work/check.txt" "3 valid, 0 rejected, 2 not checkable"
+mkdir "$work/checkable"
+cp "$work/proof/thm5.inclusion.json" "$work/proof/qp.feasible.prop2.json" "$work/checkable/"
+"$bin" check-proof "$work/checkable" > /dev/null
+check "all valid: exit 0" test $? -eq 0
+
+# 2. The same bytes whatever the thread count.
+"$bin" certify "$t44" --claims "$claims" --search-budget 3000 --threads 2 --proof "$work/proof2" --json "$work/cert2.json" -q
+check "2 threads: same proof files" diff -r -x .relsafe-output "$work/proof" "$work/proof2"
+
+# 3. Tampered proofs are rejected, naming the box, exit 1.
+for kind in remove bound split lambda; do
+  d="$work/t-$kind"
+  mkdir "$d"
+  file=prop2.boundary.json
+  [ "$kind" = bound ] && file=thm5.inclusion.json
+  cp "$work/proof/$file" "$d/"
+  k=$(tamper "$d/$file" "$kind")
+  "$bin" check-proof "$d" > "$d/out.txt"
+  check "tampered ($kind): exit 1" test $? -eq 1
+  check "tampered ($kind): box $k named" contains "$d/out.txt" "REJECTED at box $k:"
+done
+
+# 4. Bad input: exit 2, `relsafe: error:`, no verdict.
+"$bin" check-proof "$work/nowhere" 2> "$work/err.txt"
+check "missing dir: exit 2" test $? -eq 2
+check "missing dir: message" contains "$work/err.txt" "relsafe: error:"
+mkdir "$work/bad" && echo "{not json" > "$work/bad/x.json"
+"$bin" check-proof "$work/bad" > "$work/bad.txt" 2>&1
+check "not JSON: exit 2" test $? -eq 2
+echo '{"schema": "relsafe.certificate/1"}' > "$work/bad/x.json"
+"$bin" check-proof "$work/bad" > "$work/bad.txt" 2>&1
+check "not a proof: exit 2" test $? -eq 2
+finish proof_cli
