@@ -21,6 +21,7 @@ set_tests_properties(hostile_bounds PROPERTIES COST 15)
 set_tests_properties(hostile_outputs PROPERTIES COST 10)
 set_tests_properties(observability_cli PROPERTIES COST 9)
 set_tests_properties(certify_cli PROPERTIES COST 8)
+set_tests_properties(proof_cli PROPERTIES COST 12)
 set_tests_properties(sweep_cli PROPERTIES COST 60)
 set_tests_properties(sweep_mpi_cli PROPERTIES COST 30)
 # The failure-to-status mapping of the command line.

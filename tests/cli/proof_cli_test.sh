@@ -4,7 +4,7 @@
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"  # bin, src, work; check, contains, finish
 cd "$work" || exit 1
 t44="$src/examples/params/thesis-4.4.yaml"
-claims=thm5.inclusion,prop2.boundary,qp.feasible.prop2,thm6.markov,assumption.kb_ball
+claims=thm5.inclusion,thm6.boundary,qp.feasible.prop2,thm6.markov,assumption.kb_ball
 # tamper FILE KIND: rewrites a proof file in place; prints the index of the box it altered (or that follows the split)
 tamper() { "$py" - "$1" "$2" <<'PY'
 import json, sys
@@ -36,18 +36,18 @@ PY
 # 1. Proofs of several claims, by three methods, all valid; the methods without export say so.
 "$bin" certify "$t44" --claims "$claims" --search-budget 3000 --threads 1 --proof "$work/proof" --json "$work/cert.json" -q
 check "certify --proof: exit 0" test $? -eq 0
-for c in thm5.inclusion prop2.boundary qp.feasible.prop2 thm6.markov assumption.kb_ball; do
+for c in thm5.inclusion thm6.boundary qp.feasible.prop2 thm6.markov assumption.kb_ball; do
   check "proof file $c" test -s "$work/proof/$c.json"
 done
 check "box method recorded" contains "$work/proof/thm5.inclusion.json" '"method": "box"'
-check "duality method recorded" contains "$work/proof/prop2.boundary.json" '"method": "duality"'
-check "lambda recorded" contains "$work/proof/prop2.boundary.json" '"lambda": "0x'
-check "mean-value form recorded" contains "$work/proof/prop2.boundary.json" '"form": "mean-value"'
+check "duality method recorded" contains "$work/proof/thm6.boundary.json" '"method": "duality"'
+check "lambda recorded" contains "$work/proof/thm6.boundary.json" '"lambda": "0x'
+check "mean-value form recorded" contains "$work/proof/thm6.boundary.json" '"form": "mean-value"'
 check "markov not exportable" contains "$work/proof/thm6.markov.json" '"checkable": false'
 "$bin" check-proof "$work/proof" > "$work/check.txt"
 check "check-proof: exit 3 (valid, some not checkable)" test $? -eq 3
 check "inclusion valid" contains "$work/check.txt" "thm5.inclusion.json: thm5.inclusion: valid"
-check "duality valid" contains "$work/check.txt" "prop2.boundary.json: prop2.boundary: valid"
+check "duality valid" contains "$work/check.txt" "thm6.boundary.json: thm6.boundary: valid"
 check "qp valid" contains "$work/check.txt" "qp.feasible.prop2.json: qp.feasible.prop2: valid"
 check "markov not checkable" contains "$work/check.txt" "thm6.markov: not checkable: analytic"
 check "never valid when not checkable" test "$(grep -c 'markov: valid' "$work/check.txt")" -eq 0
@@ -65,7 +65,7 @@ check "2 threads: same proof files" diff -r -x .relsafe-output "$work/proof" "$w
 for kind in remove bound split lambda; do
   d="$work/t-$kind"
   mkdir "$d"
-  file=prop2.boundary.json
+  file=thm6.boundary.json
   [ "$kind" = bound ] && file=thm5.inclusion.json
   cp "$work/proof/$file" "$d/"
   k=$(tamper "$d/$file" "$kind")

@@ -89,13 +89,7 @@ std::optional<mpq_class> parse_hex(const std::string& s) {
   }
   if (exp_negative) exponent = -exponent;
   exponent -= 4 * fraction_digits;
-  mpq_class q(negative ? mpz_class(-mantissa) : mantissa);
-  if (exponent >= 0)
-    q.get_num() <<= static_cast<mp_bitcnt_t>(exponent);
-  else
-    q.get_den() <<= static_cast<mp_bitcnt_t>(-exponent);
-  q.canonicalize();
-  return q;
+  return times_power_of_two(negative ? mpz_class(-mantissa) : mantissa, exponent);
 }
 
 mpq_class hex_value(const Json& j, const std::string& source, const char* key) {

@@ -20,17 +20,6 @@ long floor_log2(const mpq_class& q) {
   return lhs >= rhs ? e : e - 1;
 }
 
-/// m / 2^k as a rational (k of either sign).
-mpq_class dyadic(const mpz_class& m, long k) {
-  mpq_class r(m);
-  if (k >= 0)
-    r.get_den() <<= static_cast<mp_bitcnt_t>(k);
-  else
-    r.get_num() <<= static_cast<mp_bitcnt_t>(-k);
-  r.canonicalize();
-  return r;
-}
-
 bool contains_zero(const RationalInterval& x) { return x.lo() <= 0 && x.hi() >= 0; }
 
 RationalInterval outward(const mpq_class& lo, const mpq_class& hi) {
@@ -38,6 +27,16 @@ RationalInterval outward(const mpq_class& lo, const mpq_class& hi) {
 }
 
 }  // namespace
+
+mpq_class times_power_of_two(const mpz_class& m, long e) {
+  mpq_class r(m);
+  if (e >= 0)
+    r.get_num() <<= static_cast<mp_bitcnt_t>(e);
+  else
+    r.get_den() <<= static_cast<mp_bitcnt_t>(-e);
+  r.canonicalize();
+  return r;
+}
 
 mpq_class round_dyadic(const mpq_class& q, int bits, bool up) {
   if (sgn(q) == 0) return q;
@@ -56,7 +55,7 @@ mpq_class round_dyadic(const mpq_class& q, int bits, bool up) {
     mpz_cdiv_q(m.get_mpz_t(), scaled_num.get_mpz_t(), scaled_den.get_mpz_t());
   else
     mpz_fdiv_q(m.get_mpz_t(), scaled_num.get_mpz_t(), scaled_den.get_mpz_t());
-  return dyadic(m, k);
+  return times_power_of_two(m, -k);
 }
 
 namespace {
@@ -77,7 +76,7 @@ std::pair<mpz_class, long> scaled_root(const mpq_class& q, int bits) {
 mpq_class sqrt_lower(const mpq_class& q, int bits) {
   if (sgn(q) <= 0) return mpq_class(0);
   const auto [r, k] = scaled_root(q, bits);
-  mpq_class lo = dyadic(r, k) / q.get_den();
+  mpq_class lo = times_power_of_two(r, -k) / q.get_den();
   if (lo * lo > q) throw std::logic_error("proofcheck: square-root lower bound failed its check");
   return round_dyadic(lo, bits, false);
 }
@@ -85,7 +84,7 @@ mpq_class sqrt_lower(const mpq_class& q, int bits) {
 mpq_class sqrt_upper(const mpq_class& q, int bits) {
   if (sgn(q) <= 0) return mpq_class(0);
   const auto [r, k] = scaled_root(q, bits);
-  mpq_class hi = dyadic(mpz_class(r + 1), k) / q.get_den();
+  mpq_class hi = times_power_of_two(mpz_class(r + 1), -k) / q.get_den();
   if (hi * hi < q) throw std::logic_error("proofcheck: square-root upper bound failed its check");
   return round_dyadic(hi, bits, true);
 }

@@ -25,6 +25,8 @@ struct UndecidedComparison : std::runtime_error {
   UndecidedComparison() : std::runtime_error("a comparison of the formula is undecided on the box") {}
 };
 
+/// m · 2^e, exactly.
+mpq_class times_power_of_two(const mpz_class& m, long e);
 /// q rounded down (up = false) or up to a dyadic rational m·2^k with |m| < 2^bits (exact when q is one).
 mpq_class round_dyadic(const mpq_class& q, int bits, bool up);
 /// Rational bounds lo ≤ √q ≤ hi (q ≥ 0), checked by squaring, with about `bits` significant bits.
