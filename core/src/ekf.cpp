@@ -1,6 +1,7 @@
 #include "relsafe/core/ekf.hpp"
 
 #include "ekf_joint.hpp"
+#include "relsafe/core/ldlt3.hpp"
 
 #include <Eigen/Cholesky>
 #include <array>
@@ -355,7 +356,7 @@ int RelativeEkf::gate(const RangeVector& d, RangeMask& valid, double gate_sigma,
 double RelativeEkf::nees(const RelState& truth) const {
   RelState e = truth - x_;
   e(2) = wrap_angle(e(2));
-  return e.dot(P_.ldlt().solve(e));
+  return e.dot(ldlt_solve3(P_, e));
 }
 
 double RelativeEkf::position_nees(const Vec2& p_true) const {

@@ -88,8 +88,7 @@ double twin_position_distance(const RelState& x, const TwinStructure& ts) {
 
 bool in_wrong_basin(const Vec2& p_hat, const RelState& truth, const TwinStructure& ts) {
   if (!ts.exists()) return false;
-  const Vec2 p_twin = mirror_twin(truth, ts).head<2>();
-  return (p_hat - p_twin).squaredNorm() < (p_hat - truth.head<2>()).squaredNorm();
+  return BasinTest(truth, rotation(truth(2)), ts).wrong(p_hat);
 }
 
 }  // namespace relsafe

@@ -5,6 +5,8 @@
 #include <limits>
 #include <numbers>
 
+#include "relsafe/core/ldlt3.hpp"
+
 namespace relsafe {
 namespace {
 
@@ -48,7 +50,7 @@ double TwinEkf::motion_evidence(const RelState& x, const Twist2& u_self_meas, co
   // Pseudo-inverse through a small ridge: directions where the noise cannot act (mirror-symmetric ones)
   // carry no δ either.
   Sigma.diagonal().array() += 1e-12 * tr;
-  return delta.dot(Sigma.ldlt().solve(delta));
+  return delta.dot(ldlt_solve3(Sigma, delta));
 }
 
 void TwinEkf::predict(const Twist2& u_self_meas, const Twist2& u_other_meas, double Ts) {
@@ -172,7 +174,7 @@ void TwinEkf::refresh_output() {
 double TwinEkf::nees(const RelState& truth) const {
   RelState e = truth - x_out_;
   e(2) = wrap_angle(e(2));
-  return e.dot(P_out_.ldlt().solve(e));
+  return e.dot(ldlt_solve3(P_out_, e));
 }
 
 }  // namespace relsafe

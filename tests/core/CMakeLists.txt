@@ -10,6 +10,7 @@ relsafe_add_test(NAME core_unit_tests LABELS unit LIBS relsafe::core NLopt::nlop
   ekf_test.cpp
   generators_test.cpp
   hypotheses_filter_test.cpp
+  ldlt3_test.cpp
   mirror_twin_test.cpp
   multi_qp_test.cpp
   neighbour_filter_test.cpp

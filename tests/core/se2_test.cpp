@@ -6,6 +6,7 @@
 #include <rapidcheck/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "relsafe/core/range_model.hpp"
@@ -83,6 +84,35 @@ RC_GTEST_PROP(WrapAngle, RangeAndSameDirection, ()) {
   RC_ASSERT(angle_distance(w, a) < 1e-12);
   // idempotent on its range
   RC_ASSERT(wrap_angle(w) == w || angle_distance(wrap_angle(w), w) < 1e-15);
+}
+
+// wrap_angle's form through std::fmod for every argument: the one-subtraction branch must keep its bits.
+double wrap_angle_by_fmod(double a) {
+  a = std::fmod(a + kPi, 2.0 * kPi);
+  if (a <= 0.0) a += 2.0 * kPi;
+  return a - kPi;
+}
+
+TEST(WrapAngle, SameBitsAsTheFmodFormAtTheBranchEdges) {
+  const double two_pi = 2.0 * kPi;
+  for (const double b : {-two_pi, 0.0, -0.0, two_pi, 2.0 * two_pi}) {
+    double a = std::nextafter(std::nextafter(b - kPi, -1e9), -1e9);  // two ulps below the edge, up to two above
+    for (int k = 0; k < 5; ++k, a = std::nextafter(a, 1e9)) {
+      const double w = wrap_angle(a), ref = wrap_angle_by_fmod(a);
+      EXPECT_EQ(std::signbit(w), std::signbit(ref)) << a;
+      EXPECT_EQ(w, ref) << a;
+    }
+  }
+  EXPECT_TRUE(std::isnan(wrap_angle(std::numeric_limits<double>::quiet_NaN())));
+  EXPECT_TRUE(std::isnan(wrap_angle(std::numeric_limits<double>::infinity())));
+}
+
+RC_GTEST_PROP(WrapAngle, SameBitsAsTheFmodForm, ()) {
+  const double scale = *rc::gen::element(1e-12, 1.0, 3.0, 3.0 * kPi, 10.0, 1e6);
+  const double a = *gen::symmetric_real(scale);
+  const double w = wrap_angle(a), ref = wrap_angle_by_fmod(a);
+  RC_ASSERT(std::signbit(w) == std::signbit(ref));
+  RC_ASSERT(w == ref);
 }
 
 RC_GTEST_PROP(PoseRate, IsGTimesU, ()) {

@@ -56,10 +56,8 @@ class PairEstimator {
     out[0] = {state().head<2>(), position_covariance(), 1.0};
     return 1;
   }
-  /// Weight of the hypotheses in the basin of the truth (docs/trust.md).
-  virtual double truth_basin_weight(const RelState& truth) const {
-    return in_wrong_basin(state().head<2>(), truth, twin_) ? 0.0 : 1.0;
-  }
+  /// Weight of the hypotheses in the basin of the truth (docs/trust.md); `basin` is the truth's test.
+  virtual double truth_basin_weight(const BasinTest& basin) const { return basin.wrong(state().head<2>()) ? 0.0 : 1.0; }
   const TagLayout& layout() const { return layout_; }
   const TwinStructure& twin() const { return twin_; }
 
@@ -121,10 +119,10 @@ class TwinBankEstimator final : public PairEstimator {
                                           bank_.hypothesis(h).position_covariance(), bank_.constraint_weight(h)};
     return n;
   }
-  double truth_basin_weight(const RelState& truth) const override {
+  double truth_basin_weight(const BasinTest& basin) const override {
     double w_true = 0.0;
     for (int h = 0; h < bank_.hypothesis_count(); ++h)
-      if (!in_wrong_basin(bank_.hypothesis(h).state().head<2>(), truth, twin())) w_true += bank_.weight(h);
+      if (!basin.wrong(bank_.hypothesis(h).state().head<2>())) w_true += bank_.weight(h);
     return w_true;
   }
 
@@ -394,8 +392,8 @@ class SwarmRun {
       auto add = [&](int j) {
         PairView pv;
         pv.j = j;
-        pv.rel_true = relative_state(r.pose, robots_[static_cast<std::size_t>(j)].pose);
-        pv.distance = centre_distance(i, j);
+        pv.rel_true = relative_state(r.pose, robots_[static_cast<std::size_t>(j)].pose, Rt_[static_cast<std::size_t>(i)]);
+        pv.distance = i < j ? pv.rel_true.head<2>().norm() : centre_distance(i, j);  // the same bits
         r.pairs.push_back(pv);
       };
       if (finite_range_) {
@@ -443,7 +441,8 @@ class SwarmRun {
       for (std::size_t q = 0; q < r.pairs.size(); ++q) {
         PairView& pv = r.pairs[q];
         PairEstimator& e = *estimator(i, pv.j);
-        RangeVector d = ranges(pv.rel_true, e.layout());
+        const Mat2 R_rel = rotation(pv.rel_true(2));  // R_j^i, for the ranges and the twin of the truth
+        RangeVector d = ranges(pv.rel_true.head<2>(), R_rel, e.layout());
         for (Eigen::Index m = 0; m < d.size(); ++m) d(m) += noise_[pv.noise_at + static_cast<std::size_t>(m)];
         pv.min_range = d.minCoeff();
         if (q == 0)
@@ -456,8 +455,9 @@ class SwarmRun {
         pv.nees = e.has_covariance() ? e.nees(pv.rel_true) : 0.0;
         pv.trace_Ppp = e.has_covariance() ? e.position_covariance().trace() : 0.0;
         // Wrong basin (docs/trust.md): the estimate nearer the twin of the truth than the truth.
-        pv.wrong_basin = in_wrong_basin(pv.rel_hat.head<2>(), pv.rel_true, e.twin());
-        pv.truth_basin_weight = e.truth_basin_weight(pv.rel_true);
+        const BasinTest basin(pv.rel_true, R_rel, e.twin());
+        pv.wrong_basin = basin.wrong(pv.rel_hat.head<2>());
+        pv.truth_basin_weight = e.truth_basin_weight(basin);
       }
     });
   }

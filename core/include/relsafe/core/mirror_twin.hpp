@@ -68,6 +68,17 @@ Vec2T<T> reflect_point(const Vec2T<T>& x, const MirrorLineT<T>& line) {
   return line.a + reflection_matrix(line.u) * Vec2T<T>(x - line.a);
 }
 
+/// The twin's position alone, p' = a₁ + Ref₁ (p + R(ψ) τ(0) − a₁) with τ(0) = a₂ − Ref₂ a₂ (file comment),
+/// without the twin's rotation (the wrong-basin test needs no more).
+template <class T>
+Vec2T<T> mirror_twin_position(const RigidMotionT<T>& x, const MirrorLineT<T>& self_line,
+                              const MirrorLineT<T>& other_line) {
+  const Mat2T<T> Ref1 = reflection_matrix(self_line.u);
+  const Mat2T<T> Ref2 = reflection_matrix(other_line.u);
+  const Vec2T<T> c = other_line.a - Ref2 * other_line.a;  // τ(0)
+  return self_line.a + Ref1 * Vec2T<T>(x.p + x.R * c - self_line.a);
+}
+
 /// The twin T' = σ_self ∘ T ∘ τ_other (file comment): `self_line` is L₁ in frame 1, `other_line` L₂ in
 /// frame 2.
 template <class T>
@@ -75,10 +86,9 @@ RigidMotionT<T> mirror_twin_motion(const RigidMotionT<T>& x, const MirrorLineT<T
                                    const MirrorLineT<T>& other_line) {
   const Mat2T<T> Ref1 = reflection_matrix(self_line.u);
   const Mat2T<T> Ref2 = reflection_matrix(other_line.u);
-  const Vec2T<T> c = other_line.a - Ref2 * other_line.a;  // τ(0) = a₂ − Ref₂ a₂
   RigidMotionT<T> out;
   out.R = Ref1 * x.R * Ref2;
-  out.p = self_line.a + Ref1 * Vec2T<T>(x.p + x.R * c - self_line.a);
+  out.p = mirror_twin_position(x, self_line, other_line);
   return out;
 }
 
@@ -152,5 +162,23 @@ double twin_position_distance(const RelState& x, const TwinStructure& ts);
 /// Wrong basin: the estimate's position is strictly nearer the twin of the truth than the truth,
 /// ‖p̂ − p'‖ < ‖p̂ − p‖. Never true when the layout has no twin or the twin coincides with the truth.
 bool in_wrong_basin(const Vec2& p_hat, const RelState& truth, const TwinStructure& ts);
+
+/// The truth's position and its twin's, for the wrong-basin test of several estimates of one truth
+/// (the twin is built once); in_wrong_basin(p̂, truth, ts) is `BasinTest(truth, R(ψ), ts).wrong(p̂)`.
+class BasinTest {
+ public:
+  /// `R` = rotation(truth(2)), when the caller has it.
+  BasinTest(const RelState& truth, const Mat2& R, const TwinStructure& ts)
+      : p_(truth.head<2>()), exists_(ts.exists()),
+        p_twin_(exists_ ? mirror_twin_position(RigidMotionT<double>{p_, R}, ts.self_line, ts.other_line) : p_) {}
+  bool wrong(const Vec2& p_hat) const {
+    return exists_ && (p_hat - p_twin_).squaredNorm() < (p_hat - p_).squaredNorm();
+  }
+
+ private:
+  Vec2 p_;
+  bool exists_;
+  Vec2 p_twin_;
+};
 
 }  // namespace relsafe

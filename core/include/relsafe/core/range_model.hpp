@@ -49,14 +49,23 @@ T tag_range(const Vec2T<T>& p, const T& psi, const Vec2T<T>& r_n, const Vec2T<T>
   return scalar_sqrt(T(d(0) * d(0) + d(1) * d(1)));
 }
 
+/// All noiseless ranges d(x) in the layout's order, with R = R(ψ) given: tag_range's operations (3.7) with
+/// one rotation for all tag pairs, so the same bits when R = rotation(ψ).
+inline RangeVector ranges(const Vec2& p, const Mat2& R, const TagLayout& layout) {
+  RangeVector d(layout.num_ranges());
+  for (int m = 0; m < layout.other.cols(); ++m) {
+    const Vec2 Rr_m = R * layout.other.col(m);
+    for (int n = 0; n < layout.self.cols(); ++n) {
+      const double lx = (p(0) + Rr_m(0)) - layout.self(0, n), ly = (p(1) + Rr_m(1)) - layout.self(1, n);
+      d(layout.range_index(n, m)) = std::sqrt(lx * lx + ly * ly);
+    }
+  }
+  return d;
+}
+
 /// All noiseless ranges d(x) in the layout's order.
 inline RangeVector ranges(const RelState& x, const TagLayout& layout) {
-  RangeVector d(layout.num_ranges());
-  const Vec2 p = x.head<2>();
-  for (int m = 0; m < layout.other.cols(); ++m)
-    for (int n = 0; n < layout.self.cols(); ++n)
-      d(layout.range_index(n, m)) = tag_range<double>(p, x(2), layout.self.col(n), layout.other.col(m));
-  return d;
+  return ranges(x.head<2>(), rotation(x(2)), layout);
 }
 
 /// One row of H (4.28) from the lever arm l = p + R r_m − r_n and w = R [1]_× r_m: [uᵀ, uᵀ w] with

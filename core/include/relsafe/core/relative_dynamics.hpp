@@ -19,9 +19,17 @@ using RelState = Eigen::Vector3d;       ///< x_12^1 = [p_12^1; ψ_12]
 using Mat36 = Eigen::Matrix<double, 3, 6>;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
 
+/// relative_state with R_self_t = R(ψ_self)ᵀ = (R_1^g)ᵀ already computed (the same bits).
+inline RelState relative_state(const Pose2& self, const Pose2& other, const Mat2& R_self_t) {
+  RelState x;
+  x.head<2>() = R_self_t * (other.p - self.p);
+  x(2) = wrap_angle(other.psi - self.psi);
+  return x;
+}
+
 /// x_12^1 from the two world poses: p_12^1 = (R_1^g)^T (p_2^g − p_1^g), ψ_12 = ψ_2 − ψ_1 (wrapped).
 inline RelState relative_state(const Pose2& self, const Pose2& other) {
-  RelState x;
+  RelState x;  // the overload's operations (a Mat2 built from the transpose trips GCC 12's -Wmaybe-uninitialized)
   x.head<2>() = rotation(self.psi).transpose() * (other.p - self.p);
   x(2) = wrap_angle(other.psi - self.psi);
   return x;

@@ -38,11 +38,19 @@ inline Mat2 unit_skew() {
 }
 
 /// Wraps an angle to (−π, π].
+/// Within (−3π, 3π), where the callers' angles are (a difference or sum of two wrapped angles), one
+/// subtraction replaces std::fmod with the same bits: fmod(b, 2π) is b itself for |b| < 2π and b − 2π,
+/// exact by Sterbenz's lemma, for 2π ≤ b < 4π.
 inline double wrap_angle(double a) {
   constexpr double two_pi = 2.0 * std::numbers::pi;
-  a = std::fmod(a + std::numbers::pi, two_pi);
-  if (a <= 0.0) a += two_pi;
-  return a - std::numbers::pi;
+  double b = a + std::numbers::pi;
+  if (b > -two_pi && b < 2.0 * two_pi) {
+    if (b >= two_pi) b -= two_pi;
+  } else {
+    b = std::fmod(b, two_pi);
+  }
+  if (b <= 0.0) b += two_pi;
+  return b - std::numbers::pi;
 }
 
 /// Pose of a robot in the fixed frame: x_i^g = [p_i^g; ψ_i].
