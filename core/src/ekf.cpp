@@ -198,12 +198,14 @@ RelativeEkf::RelativeEkf(const TagLayout& layout, const EkfConfig& cfg, const Re
 
 void RelativeEkf::predict(const Twist2& u_self_meas, const Twist2& u_other_meas, double Ts) {
   const bool euler = cfg_.prediction == EkfPrediction::euler_thesis;
-  R_valid_ = !euler;
+  R_valid_ = true;  // R(ψ̂⁺) for the update, the gate and the innovation
+  R_is_heading_ = euler;
   if (euler && cfg_.process_noise == ProcessNoise::per_step) {  // the thesis's (4.29), as it has always been computed
     const Mat3 A = discrete_transition_jacobian(x_, u_self_meas, u_other_meas, Ts);  // (4.26)
     const Mat36 B = discrete_noise_jacobian(x_, Ts);                                  // (4.27)
     x_ += Ts * relative_dynamics(x_, u_self_meas, u_other_meas);                     // (4.29) x̂_{k+1/k}
     x_(2) = wrap_angle(x_(2));
+    R_ = rotation(x_(2));
     P_ = A * P_ * A.transpose() + B * cfg_.Q * B.transpose();  // (4.29) P̂_{k+1/k}
     symmetrize(P_);
     return;
@@ -214,6 +216,7 @@ void RelativeEkf::predict(const Twist2& u_self_meas, const Twist2& u_other_meas,
     Qd = process_noise_covariance_first_order(x_, Ts, cfg_.noise_density[0], cfg_.noise_density[1]);
     x_ += Ts * relative_dynamics(x_, u_self_meas, u_other_meas);
     x_(2) = wrap_angle(x_(2));
+    R_ = rotation(x_(2));
   } else {  // exact constant-twist motion
     const detail::RelativeMotion mo = detail::relative_motion(x_, u_self_meas, u_other_meas, Ts);
     if (cfg_.process_noise == ProcessNoise::per_step) {
@@ -270,7 +273,7 @@ EkfUpdateInfo RelativeEkf::update_joint(const RangeVector& d, const RangeMask& v
   const Mat3 P_prior = P_;
   detail::joint_posterior(rows, cfg_, x_, P_, info);
   x_(2) = wrap_angle(x_(2));
-  R_valid_ = false;
+  R_valid_ = R_is_heading_ = false;
   if (cfg_.beta != 0.0) P_ += 2.0 * cfg_.beta * P_prior;  // DEKF (4.30)
   symmetrize(P_);
   return info;
@@ -293,7 +296,7 @@ EkfUpdateInfo RelativeEkf::update_sequential(const RangeVector& d, const RangeMa
       for (int j = 0; j < 3; ++j) P_(i, j) = 0.5 * (su.P[i][j] + su.P[j][i]);  // symmetrized
     }
     x_(2) = wrap_angle(x_(2));
-    R_valid_ = false;
+    R_valid_ = R_is_heading_ = false;
     if (cfg_.beta != 0.0) P_ += 2.0 * cfg_.beta * P_prior;  // DEKF (4.30)
     info.nis = su.nis;
     info.log_det_S = su.log_det;

@@ -104,6 +104,28 @@ TEST_F(ReplayTest, RoundTripReproducesTheSimulatorsEstimates) {
     EXPECT_LE((r.steps[k].family[2].v - run_.steps[k].v[0]).norm(), 1e-12) << "step " << k;
 }
 
+// A family may be listed more than once, up to the fixed room of a kept step; one more is refused.
+TEST_F(ReplayTest, FamiliesBeyondTheStepsRoomAreRefused) {
+  const UwbLog log = log_of(sim_log());
+  ReplayOptions o = options_from(log);
+  o.families.assign(kMaxReplayFamilies, Family::cor1);
+  o.families.back() = Family::prop2;
+  const ReplayResult r = replay_log(log, sc_.params, o);
+  ASSERT_EQ(r.steps.front().family.size(), kMaxReplayFamilies);
+  const ReplayResult r5 = replay_log(log, sc_.params, options_from(log));
+  for (std::size_t k = 0; k < r.steps.size(); ++k) {
+    ASSERT_EQ(r.steps[k].family[0].v, r5.steps[k].family[0].v) << k;                       // cor1
+    ASSERT_EQ(r.steps[k].family[kMaxReplayFamilies - 1].v, r5.steps[k].family[2].v) << k;  // prop2
+  }
+  o.families.push_back(Family::thm6);
+  try {
+    replay_log(log, sc_.params, o);
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--families"), std::string::npos) << e.what();
+  }
+}
+
 TEST_F(ReplayTest, BiasCalibrationRecoversAPlantedBias) {
   const double planted[4] = {0.30, -0.20, 0.0, 0.45};
   const std::string text = edit_rows(sim_log(), [&](int, std::vector<std::string>& c) {

@@ -82,13 +82,18 @@ class ViewRows {
 
 bool in_window(double t, const ReplayOptions& o) { return t >= o.calib_t0 && t <= o.calib_t1; }
 
-/// d̂ = c + (1 + s)·d(x), the range model with its bias.
-RangeVector biased_ranges(const RelState& x, const TagLayout& layout, const RangeBias& bias) {
-  RangeVector d = ranges(x, layout);
+/// d̂ = c + (1 + s)·d(x), the range model with its bias, R = R(ψ) given.
+RangeVector biased_ranges(const Vec2& p, const Mat2& R, const TagLayout& layout, const RangeBias& bias) {
+  RangeVector d = ranges(p, R, layout);
+  if (bias.kind == RangeBias::Kind::none) return d;
   RangeJacobian H(d.size(), 3);
   H.setZero();
   bias.apply(d, H);
   return d;
+}
+
+RangeVector biased_ranges(const RelState& x, const TagLayout& layout, const RangeBias& bias) {
+  return biased_ranges(x.head<2>(), rotation(x(2)), layout, bias);
 }
 
 /// RMS of the range residuals d̃ − d̂(x) over the valid pairs.
@@ -227,6 +232,8 @@ class Estimator {
     else ekf_->update(d, valid);
   }
   const RelState& state() const { return twin_ ? twin_->state() : ekf_->state(); }
+  /// rotation(ψ̂), bit for bit (the EKF keeps the one of its Euler prediction).
+  Mat2 heading_rotation() const { return twin_ ? rotation(twin_->state()(2)) : ekf_->heading_rotation(); }
   const Mat3& covariance() const { return twin_ ? twin_->covariance() : ekf_->covariance(); }
   Mat2 position_covariance() const { return covariance().topLeftCorner<2, 2>(); }
   double nees(const RelState& truth) const { return twin_ ? twin_->nees(truth) : ekf_->nees(truth); }
@@ -308,6 +315,8 @@ class LockoutDetector {
 template <class RawRows>
 ReplayReport replay_rows(RawRows& raw, const ParameterSet& ps, const ReplayOptions& opt, ReplayStepSink* sink) {
   if (opt.view != 1 && opt.view != 2) throw InputError("--view", "", "expected 1 or 2");
+  if (opt.families.size() > kMaxReplayFamilies)
+    throw InputError("--families", "", fmt::format("expected at most {} families, got {}", kMaxReplayFamilies, opt.families.size()));
   const TagLayout layout1 = ps.layout_for(0);
   const TagLayout layout = ps.layout_for(opt.view - 1);
   ViewRows<RawRows> rows(raw, opt.view, layout1);
@@ -345,7 +354,11 @@ ReplayReport replay_rows(RawRows& raw, const ParameterSet& ps, const ReplayOptio
   for (Family f : opt.families) rep.families.push_back(FamilyReport{f});
   if (sink) sink->begin(rep);
 
-  UwbLogRow row, prev;
+  UwbLogRow row;
+  struct {
+    double t = 0.0;
+    Twist2 u1, u2;
+  } prev;  // what the next row's prediction holds (not the whole row: its range storage is large)
   if (!rows.next(row)) throw InputError(rows.source(), "", "expected at least one data row");
   // Prior estimate (robot 2's: the inverse of robot 1's prior).
   std::optional<RelState> prior = opt.init ? opt.init : raw.header().init;
@@ -384,9 +397,10 @@ ReplayReport replay_rows(RawRows& raw, const ParameterSet& ps, const ReplayOptio
     const bool after_burn_in = row.t - t_first >= opt.burn_in;
     if (!after_burn_in) ++rep.burn_in_rows;
     // Range residuals against ground truth, before and after the bias model.
+    const Mat2 R_true = row.truth ? rotation((*row.truth)(2)) : Mat2::Identity();  // for the ranges and the twin
     if (row.truth) {
-      const RangeVector d_true = ranges(*row.truth, layout);
-      const RangeVector d_model = rep.calibrated ? biased_ranges(*row.truth, layout, cfg.bias) : d_true;
+      const RangeVector d_true = ranges(row.truth->head<2>(), R_true, layout);
+      const RangeVector d_model = rep.calibrated ? biased_ranges(row.truth->head<2>(), R_true, layout, cfg.bias) : d_true;
       for (int k = 0; k < nr; ++k) {
         if (!std::isfinite(row.ranges(k))) continue;
         const auto uk = static_cast<std::size_t>(k);
@@ -410,7 +424,7 @@ ReplayReport replay_rows(RawRows& raw, const ParameterSet& ps, const ReplayOptio
                               ? row.range_std(k) * row.range_std(k)
                               : (cfg.pair_variance.size() > 0 ? cfg.pair_variance(k) : configured_variance);
     }
-    st.innovation = d - biased_ranges(est.state(), layout, cfg.bias);
+    st.innovation = d - biased_ranges(est.state().head<2>(), est.heading_rotation(), layout, cfg.bias);
     st.rejected = RangeMask::Constant(nr, false);
     st.recovered = false;
     const RangeMask measured = valid;
@@ -470,7 +484,7 @@ ReplayReport replay_rows(RawRows& raw, const ParameterSet& ps, const ReplayOptio
       st.pos_error = (row.truth->head<2>() - st.x_hat.head<2>()).norm();
       st.heading_error = wrap_angle((*row.truth)(2) - st.x_hat(2));
       st.nees = est.nees(*row.truth);
-      st.wrong_basin = in_wrong_basin(st.x_hat.head<2>(), *row.truth, twin);
+      st.wrong_basin = BasinTest(*row.truth, R_true, twin).wrong(st.x_hat.head<2>());
       if (st.recovered && !rep.lockouts.empty()) rep.lockouts.back().error_after = st.pos_error;
     }
     if (st.in_statistics) {
@@ -550,7 +564,7 @@ ReplayReport replay_rows(RawRows& raw, const ParameterSet& ps, const ReplayOptio
       st.family[f] = fs;
     }
     if (sink) sink->step(st);
-    std::swap(prev, row);
+    prev = {row.t, row.u1, row.u2};
     if (!rows.next(row)) break;
   }
 

@@ -116,6 +116,8 @@ class RelativeEkf {
            const RangeVector& row_variance = RangeVector()) const;
 
   const RelState& state() const { return x_; }
+  /// rotation(ψ̂) of the current estimate, bit for bit (kept from an Euler prediction, else computed).
+  Mat2 heading_rotation() const { return R_is_heading_ ? R_ : rotation(x_(2)); }
   const Mat3& covariance() const { return P_; }
   Mat2 position_covariance() const { return P_.topLeftCorner<2, 2>(); }
   const TagLayout& layout() const { return layout_; }
@@ -140,8 +142,9 @@ class RelativeEkf {
   EkfConfig cfg_;
   RelState x_;
   Mat3 P_;
-  Mat2 R_ = Mat2::Identity();  ///< R(ψ̂) after an exact prediction (valid while R_valid_)
+  Mat2 R_ = Mat2::Identity();  ///< R(ψ̂) after a prediction (valid while R_valid_)
   bool R_valid_ = false;
+  bool R_is_heading_ = false;  ///< R_ = rotation(ψ̂) exactly (an Euler prediction; the exact one composes R(ψ⁺))
 };
 
 }  // namespace relsafe

@@ -9,6 +9,9 @@
 /// Order per row k (as in the simulator): predict from row k−1 with the velocities of row k−1 held
 /// over dt = t_k − t_{k−1} (4.29), then gate and update with the ranges of row k. So a log written by
 /// `relsafe simulate --log` replays to the simulator's own estimates.
+#include <algorithm>
+#include <array>
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <vector>
@@ -73,6 +76,28 @@ struct ReplayFamilyStep {
   UnicycleInput unicycle{};
 };
 
+/// The most families one replay evaluates (ReplayOptions::families; the five decentralized ones, a
+/// family listed more than once counting each time).
+inline constexpr std::size_t kMaxReplayFamilies = 8;
+
+/// One row's ReplayFamilyStep per family, in ReplayOptions::families order, in fixed storage: a kept step
+/// costs no heap allocation.
+class ReplayFamilySteps {
+ public:
+  std::size_t size() const { return n_; }
+  bool empty() const { return n_ == 0; }
+  /// Precondition: n ≤ kMaxReplayFamilies (replay_log checks the options).
+  void resize(std::size_t n) { n_ = std::min(n, kMaxReplayFamilies); }
+  ReplayFamilyStep& operator[](std::size_t f) { return steps_[f]; }
+  const ReplayFamilyStep& operator[](std::size_t f) const { return steps_[f]; }
+  const ReplayFamilyStep* begin() const { return steps_.data(); }
+  const ReplayFamilyStep* end() const { return steps_.data() + n_; }
+
+ private:
+  std::array<ReplayFamilyStep, kMaxReplayFamilies> steps_{};
+  std::size_t n_ = 0;
+};
+
 struct ReplayStep {
   double t = 0.0;
   RelState x_hat;
@@ -84,7 +109,7 @@ struct ReplayStep {
   bool recovered = false;      ///< a lock-out was detected and recovered from at this row
   RangeVector innovation;  ///< d̃ − d̂(x̂⁻) per pair, d̂ with the bias model (NaN when missing)
   RangeMask rejected;      ///< gated out
-  std::vector<ReplayFamilyStep> family;
+  ReplayFamilySteps family;
 };
 
 /// Residual d̃ − d(x_true) of one pair over a set of rows, without and with the bias model.
