@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <condition_variable>
 #include <exception>
@@ -9,6 +10,7 @@
 #include <map>
 #include <mutex>
 #include <thread>
+#include <type_traits>
 
 #include "relsafe/core/contracts.hpp"
 #include "relsafe/core/mirror_twin.hpp"
@@ -164,20 +166,18 @@ std::unique_ptr<PairEstimator> make_estimator(const Scenario& sc, int i, int j, 
 }
 
 // ---------------------------------------------------------------------------------------------------
-// Threads inside a run: each phase's robots are shared among the workers in fixed contiguous blocks.
+// Threads inside a run: each phase's robots are claimed in chunks from an atomic counter by the calling
+// thread and the workers; a robot's work in a phase writes only its own state, so who runs it changes no bit.
 
 class RobotWorkers {
  public:
   explicit RobotWorkers(int threads) {
-    for (int t = 1; t < threads; ++t) pool_.emplace_back([this, t] { work(t); });
+    for (int t = 1; t < threads; ++t) pool_.emplace_back([this] { work(); });
   }
   ~RobotWorkers() {
-    {
-      const std::lock_guard<std::mutex> lock(mu_);
-      stop_ = true;
-      ++generation_;
-    }
-    cv_.notify_all();
+    stop_.store(true, std::memory_order_relaxed);
+    generation_.fetch_add(1, std::memory_order_release);
+    generation_.notify_all();
     for (auto& th : pool_) th.join();
   }
   RobotWorkers(const RobotWorkers&) = delete;
@@ -186,58 +186,71 @@ class RobotWorkers {
   /// f(i) for i = 0..n−1; every call returns before this does.
   template <class F>
   void for_each(int n, F&& f) {
-    if (pool_.empty() || n < 2) {
+    if (pool_.empty() || n < 2 || n > kMaxCount) {
       for (int i = 0; i < n; ++i) f(i);
       return;
     }
-    auto body = [&f](int i) { f(i); };
-    {
-      const std::lock_guard<std::mutex> lock(mu_);
-      job_ = body;
-      n_ = n;
-      pending_ = static_cast<int>(pool_.size());
-      ++generation_;
-    }
-    cv_.notify_all();
-    run_block(0, n);
-    std::unique_lock<std::mutex> lock(mu_);
-    done_cv_.wait(lock, [&] { return pending_ == 0; });
-    job_ = nullptr;
+    using Fn = std::remove_reference_t<F>;
+    job_ = [](void* fn, int i) { (*static_cast<Fn*>(fn))(i); };
+    fn_ = const_cast<void*>(static_cast<const void*>(&f));
+    done_.store(0, std::memory_order_relaxed);
+    phase_ = (phase_ + 1) & kPhaseMask;
+    next_.store(phase_ << 40 | static_cast<std::uint64_t>(n) << 20, std::memory_order_release);
+    generation_.fetch_add(1, std::memory_order_release);
+    generation_.notify_all();
+    run_chunks();
+    // Wait for the robots the workers claimed: a short spin, then block.
+    int done = 0;
+    for (int spin = 0; (done = done_.load(std::memory_order_acquire)) != n && spin < kSpin; ++spin) pause();
+    while ((done = done_.load(std::memory_order_acquire)) != n) done_.wait(done, std::memory_order_acquire);
   }
 
  private:
-  int threads() const { return static_cast<int>(pool_.size()) + 1; }
-  void run_block(int t, int n) {
-    const int b = n * t / threads(), e = n * (t + 1) / threads();
-    for (int i = b; i < e; ++i) job_(i);
+  // The claim counter: the phase's number (24 bits), its robot count n and the next robot (20 bits each), so
+  // that a worker still waking from an earlier phase can claim nothing of this one.
+  static constexpr int kMaxCount = (1 << 20) - 1;
+  static constexpr std::uint64_t kPhaseMask = (std::uint64_t{1} << 24) - 1, kField = (std::uint64_t{1} << 20) - 1;
+  static constexpr int kSpin = 4000;
+  static void pause() {
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#endif
   }
-  void work(int t) {
+  int threads() const { return static_cast<int>(pool_.size()) + 1; }
+  /// Claims and runs chunks of the current phase until none is left (a few chunks per thread).
+  void run_chunks() {
+    std::uint64_t cur = next_.load(std::memory_order_acquire);
+    for (;;) {
+      const int n = static_cast<int>(cur >> 20 & kField), b = static_cast<int>(cur & kField);
+      if (b >= n) return;
+      const int e = std::min(n, b + std::max(1, n / (8 * threads())));
+      if (!next_.compare_exchange_weak(cur, (cur & ~kField) | static_cast<std::uint64_t>(e), std::memory_order_acq_rel,
+                                       std::memory_order_acquire))
+        continue;
+      for (int i = b; i < e; ++i) job_(fn_, i);
+      if (done_.fetch_add(e - b, std::memory_order_acq_rel) + (e - b) == n) done_.notify_one();
+      cur = next_.load(std::memory_order_acquire);
+    }
+  }
+  void work() {
     std::uint64_t seen = 0;
     for (;;) {
-      int n = 0;
-      {
-        std::unique_lock<std::mutex> lock(mu_);
-        cv_.wait(lock, [&] { return generation_ != seen; });
-        seen = generation_;
-        if (stop_) return;
-        n = n_;
-      }
-      run_block(t, n);
-      {
-        const std::lock_guard<std::mutex> lock(mu_);
-        --pending_;
-      }
-      done_cv_.notify_one();
+      std::uint64_t g = 0;
+      for (int spin = 0; (g = generation_.load(std::memory_order_acquire)) == seen && spin < kSpin; ++spin) pause();
+      while ((g = generation_.load(std::memory_order_acquire)) == seen) generation_.wait(seen, std::memory_order_acquire);
+      seen = g;
+      if (stop_.load(std::memory_order_relaxed)) return;
+      run_chunks();
     }
   }
 
   std::vector<std::thread> pool_;
-  std::mutex mu_;
-  std::condition_variable cv_, done_cv_;
-  std::function<void(int)> job_;
-  int n_ = 0, pending_ = 0;
-  std::uint64_t generation_ = 0;
-  bool stop_ = false;
+  void (*job_)(void*, int) = nullptr;  ///< written before the phase is published, read after a claim
+  void* fn_ = nullptr;
+  std::uint64_t phase_ = 0;
+  std::atomic<std::uint64_t> next_{0}, generation_{0};
+  std::atomic<int> done_{0};
+  std::atomic<bool> stop_{false};
 };
 
 // ---------------------------------------------------------------------------------------------------
@@ -283,6 +296,13 @@ struct Robot {
   RunningStats err, head, nees;
   double progress_ref = std::numeric_limits<double>::infinity();  ///< goal error at the last progress
   double progress_time = 0.0;
+  std::vector<int> tracked;  ///< the neighbours it has an estimator of, in increasing index order
+  bool any_wrong_basin = false;
+  // Its row of the every-pair metrics, pairs (i, j) with j > i, folded in row order by observe().
+  double row_min = 0.0;  ///< the smallest centre distance of the row and the first j at it (−1: none)
+  int row_argmin = -1, row_colliding = 0;
+  double row_min_between = 0.0;  ///< the smallest distance between the samples of the held step that ended
+  bool row_turned = false, row_colliding_between = false;
 };
 
 class SwarmRun {
@@ -297,6 +317,7 @@ class SwarmRun {
     est_.resize(N * N);
     priors_.assign(N * N, RelState::Zero());
     pair_min_.assign(N * (N - 1) / 2, std::numeric_limits<double>::infinity());
+    pair_distance_.assign(pair_min_.size(), 0.0);
     pair_collided_.assign(pair_min_.size(), 0);
     robot_steps_.resize(N);
     positions_.resize(N);
@@ -402,21 +423,29 @@ class SwarmRun {
         for (int j = 0; j < n_; ++j)
           if (j != i) add(j);
       }
+      pair_row(i);
     });
+    // Estimators for the neighbours that came in range, none for those that left: the merge of the sorted
+    // lists of the last step and this one, so the priors are drawn in (i, j) order.
     for (int i = 0; i < n_; ++i) {
       Robot& r = robots_[static_cast<std::size_t>(i)];
-      std::size_t next = 0;  // walks r.pairs (sorted) alongside j
-      for (int j = 0; j < n_; ++j) {
-        if (j == i) continue;
-        const bool in_range = next < r.pairs.size() && r.pairs[next].j == j;
-        auto& e = est_[static_cast<std::size_t>(i) * N + static_cast<std::size_t>(j)];
-        if (in_range && !e)
-          e = make_estimator(sc_, i, j, r.pairs[next].rel_true, rng_,
-                             priors_[static_cast<std::size_t>(i) * N + static_cast<std::size_t>(j)]);
-        else if (!in_range && e)
-          e.reset();
-        next += in_range ? 1 : 0;
+      std::size_t a = 0, b = 0;  // r.tracked, r.pairs
+      while (a < r.tracked.size() || b < r.pairs.size()) {
+        const int j_old = a < r.tracked.size() ? r.tracked[a] : n_, j_new = b < r.pairs.size() ? r.pairs[b].j : n_;
+        const auto at = static_cast<std::size_t>(i) * N + static_cast<std::size_t>(std::min(j_old, j_new));
+        if (j_new < j_old) {
+          est_[at] = make_estimator(sc_, i, j_new, r.pairs[b].rel_true, rng_, priors_[at]);
+          ++b;
+        } else if (j_old < j_new) {
+          est_[at].reset();
+          ++a;
+        } else {
+          ++a;
+          ++b;
+        }
       }
+      r.tracked.clear();
+      for (const PairView& pv : r.pairs) r.tracked.push_back(pv.j);
     }
     if (!begun_) {
       begun_ = true;
@@ -462,21 +491,62 @@ class SwarmRun {
     });
   }
 
-  /// Estimation statistics, distances, collisions (serial: the sums in a fixed order).
+  /// Robot i's row of the every-pair metrics (every pair, not only those within range), j > i: the centre
+  /// distance in the lower index's frame, as relative_state computes it, the pair's minimum and collision,
+  /// and the minimum distance over the held step that just ended. Writes only row i's entries.
+  void pair_row(int i) {
+    Robot& a = robots_[static_cast<std::size_t>(i)];
+    const double two_R = 2.0 * ps_.R;
+    a.row_min = std::numeric_limits<double>::infinity();
+    a.row_argmin = -1;
+    a.row_colliding = 0;
+    a.row_min_between = std::numeric_limits<double>::infinity();
+    a.row_turned = a.row_colliding_between = false;
+    const bool between = t_ > 0.0;
+    for (int j = i + 1; j < n_; ++j) {
+      const Robot& b = robots_[static_cast<std::size_t>(j)];
+      const double d = centre_distance(i, j);
+      const std::size_t pi = pair_index(i, j, n_);
+      pair_distance_[pi] = d;
+      pair_min_[pi] = std::min(pair_min_[pi], d);
+      // Robots of radius R − l (a unicycle's barrier radius is inflated by its offset l).
+      const double contact = two_R - a.model.offset - b.model.offset;
+      if (d < contact) {
+        ++a.row_colliding;
+        pair_collided_[pi] = 1;
+      }
+      if (d < a.row_min) {
+        a.row_min = d;
+        a.row_argmin = j;
+      }
+      if (!between) continue;
+      // The minimum distance over [t − T_s, t] (exact on the chord of the relative positions when neither
+      // robot turned, else less both arcs' deviation bounds).
+      const double db = held_step_min_distance(a.pose_at_sample.p, b.pose_at_sample.p, a.pose.p, b.pose.p, a.u_held,
+                                               b.u_held, Ts_);
+      a.row_turned = a.row_turned || a.u_held.omega != 0.0 || b.u_held.omega != 0.0;
+      a.row_min_between = std::min(a.row_min_between, std::max(0.0, db));
+      a.row_colliding_between = a.row_colliding_between || db < contact;
+    }
+  }
+
+  /// Estimation statistics (each robot's on the workers), distances, collisions: the rows of pair_row
+  /// folded in row order, so the first closest pair is the one of the (i, j) order.
   void observe() {
     RunSummary& s = res_.summary;
     const double act = sc_.filter.activation_range;
-    for (std::size_t i = 0; i < robots_.size(); ++i) {
-      Robot& r = robots_[i];
+    workers_.for_each(n_, [&](int i) {
+      Robot& r = robots_[static_cast<std::size_t>(i)];
       r.out.pose = r.pose;
-      r.out.goal_error = (controlled_point(r) - goal_at(i, t_)).norm();
+      r.out.goal_error = (controlled_point(r) - goal_at(static_cast<std::size_t>(i), t_)).norm();
       r.out.neighbours = static_cast<int>(r.pairs.size());
       r.out.max_pos_error = 0.0;
+      r.any_wrong_basin = false;
       for (const PairView& pv : r.pairs) {
         if (pv.wrong_basin) {
-          ++s.wrong_basin_steps[i];
-          if (pv.distance < act) ++s.wrong_basin_near_steps[i];
-          if (s.first_wrong_basin_time < 0.0) s.first_wrong_basin_time = t_;
+          ++s.wrong_basin_steps[static_cast<std::size_t>(i)];
+          if (pv.distance < act) ++s.wrong_basin_near_steps[static_cast<std::size_t>(i)];
+          r.any_wrong_basin = true;
         }
         r.errors.add(pv.pos_error);
         if (pv.distance < act) r.near_errors.add(pv.pos_error);
@@ -485,36 +555,28 @@ class SwarmRun {
         r.nees.add(pv.nees);
         r.out.max_pos_error = std::max(r.out.max_pos_error, pv.pos_error);
       }
-      s.twin_switches += r.twin_switches;
-      s.twin_reseeds += r.twin_reseeds;
-    }
-    // Every pair (not only those within range): the centre distance in the lower index's frame, as
-    // relative_state computes it.
+      double nearest = std::numeric_limits<double>::infinity();
+      for (int j = 0; j < n_; ++j)
+        if (j != i) nearest = std::min(nearest, pair_distance_[pair_index(i, j, n_)]);
+      r.out.nearest = nearest;
+    });
     step_min_ = std::numeric_limits<double>::infinity();
     colliding_ = 0;
-    const double two_R = 2.0 * ps_.R;
+    bool colliding_between = false;
     for (int i = 0; i < n_; ++i) {
-      Robot& r = robots_[static_cast<std::size_t>(i)];
-      r.out.nearest = std::numeric_limits<double>::infinity();
-    }
-    for (int i = 0; i < n_; ++i) {
-      const Robot& a = robots_[static_cast<std::size_t>(i)];
-      for (int j = i + 1; j < n_; ++j) {
-        const Robot& b = robots_[static_cast<std::size_t>(j)];
-        const double d = centre_distance(i, j);
-        const std::size_t pi = pair_index(i, j, n_);
-        pair_min_[pi] = std::min(pair_min_[pi], d);
-        // Robots of radius R − l (a unicycle's barrier radius is inflated by its offset l).
-        if (d < two_R - a.model.offset - b.model.offset) {
-          ++colliding_;
-          pair_collided_[pi] = 1;
-        }
-        robots_[static_cast<std::size_t>(i)].out.nearest = std::min(a.out.nearest, d);
-        robots_[static_cast<std::size_t>(j)].out.nearest = std::min(b.out.nearest, d);
-        if (d < step_min_) {
-          step_min_ = d;
-          closest_ = {i, j};
-        }
+      const Robot& r = robots_[static_cast<std::size_t>(i)];
+      if (r.any_wrong_basin && s.first_wrong_basin_time < 0.0) s.first_wrong_basin_time = t_;
+      s.twin_switches += r.twin_switches;
+      s.twin_reseeds += r.twin_reseeds;
+      colliding_ += r.row_colliding;
+      if (r.row_argmin >= 0 && r.row_min < step_min_) {
+        step_min_ = r.row_min;
+        closest_ = {i, r.row_argmin};
+      }
+      if (t_ > 0.0) {
+        if (r.row_turned) s.between_samples_exact = false;
+        s.min_distance_between_samples = std::min(s.min_distance_between_samples, r.row_min_between);
+        colliding_between = colliding_between || r.row_colliding_between;
       }
     }
     if (step_min_ < s.min_distance) {
@@ -522,26 +584,7 @@ class SwarmRun {
       s.min_distance_time = t_;
     }
     if (colliding_ > 0) ++s.collision_steps;
-    if (t_ > 0.0) observe_between_samples();
-  }
-
-  /// The held step that just ended, for every pair: the minimum distance over [t − T_s, t] (exact on the
-  /// chord of the relative positions when neither robot turned, else less both arcs' deviation bounds).
-  void observe_between_samples() {
-    RunSummary& s = res_.summary;
-    bool colliding = false;
-    for (int i = 0; i < n_; ++i) {
-      const Robot& a = robots_[static_cast<std::size_t>(i)];
-      for (int j = i + 1; j < n_; ++j) {
-        const Robot& b = robots_[static_cast<std::size_t>(j)];
-        const double d = held_step_min_distance(a.pose_at_sample.p, b.pose_at_sample.p, a.pose.p, b.pose.p, a.u_held,
-                                                b.u_held, Ts_);
-        if (a.u_held.omega != 0.0 || b.u_held.omega != 0.0) s.between_samples_exact = false;
-        s.min_distance_between_samples = std::min(s.min_distance_between_samples, std::max(0.0, d));
-        colliding = colliding || d < 2.0 * ps_.R - a.model.offset - b.model.offset;
-      }
-    }
-    if (colliding) ++s.collision_steps_between_samples;
+    if (colliding_between) ++s.collision_steps_between_samples;
   }
 
   /// Nominal control, the safety filter and its bookkeeping, each robot on its own estimates.
@@ -850,6 +893,7 @@ class SwarmRun {
   std::vector<std::unique_ptr<PairEstimator>> est_;  ///< robot i's of j at i·N + j, null when out of range
   std::vector<RelState> priors_;
   std::vector<double> pair_min_;
+  std::vector<double> pair_distance_;  ///< this step's centre distances, pair_index order
   std::vector<char> pair_collided_;
   std::vector<RobotStep> robot_steps_;
   std::vector<Vec2> positions_;
