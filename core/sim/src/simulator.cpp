@@ -327,6 +327,7 @@ class SwarmRun {
       r.pose = sc.start[i];
       r.model = robot_model(sc, static_cast<int>(i));
       r.pairs.reserve(N - 1);
+      r.tracked.reserve(N - 1);
       r.filter_in.reserve((N - 1) * kMaxFilterHypotheses);
       r.halfplanes.reserve((N - 1) * kMaxFilterHypotheses);
       r.filter_pair.reserve((N - 1) * kMaxFilterHypotheses);
