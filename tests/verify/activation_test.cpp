@@ -24,11 +24,7 @@ RC_GTEST_PROP(ActivationClaim, DoubleMarginAgreesWithTheExactRecheckAndNoInstanc
   ps.Ts = *relsafe::testing::real_in(0.01, 2.0);
   const Claim claim = make_claim(ClaimId::activation_range, ps);
   const std::vector<double> x = *vt::claim_instance(claim);
-  const ClaimValues<double> v = evaluate(claim, x);
-  const ExactEvaluation ev = evaluate_exactly(claim, x);
-  const double scale = 1.0 + std::abs(v.conclusion.lhs) + std::abs(v.conclusion.rhs);
-  RC_ASSERT(std::abs(v.violation() - ev.violation) <= 1e-9 * scale);
-  if (std::abs(v.violation()) > 1e-9 * scale) RC_ASSERT(ev.violated == (v.violation() > 0.0));
+  const ClaimValues<double> v = vt::rc_assert_double_agrees_with_exact(claim, x);
   // ‖p(τ)‖ ≥ r_act − ε − 2sT_s: the closed form is a lower bound at every instance
   RC_ASSERT(v.quantities[2].norm() >= activation_closest_distance(claim.constants, ps.Ts) - 1e-9);
 }

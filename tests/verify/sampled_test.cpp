@@ -48,11 +48,7 @@ RC_GTEST_PROP(SampledClaims, DoubleMarginAgreesWithTheExactRecheck, ()) {
   const ClaimId id = kSampled[*relsafe::testing::uniform_index(5)];
   const Claim claim = make_claim(id, ps);
   const std::vector<double> x = *vt::claim_instance(claim);
-  const ClaimValues<double> v = evaluate(claim, x);
-  const ExactEvaluation ev = evaluate_exactly(claim, x);
-  const double scale = 1.0 + std::abs(v.conclusion.lhs) + std::abs(v.conclusion.rhs);
-  RC_ASSERT(std::abs(v.violation() - ev.violation) <= 1e-9 * scale);
-  if (std::abs(v.violation()) > 1e-9 * scale) RC_ASSERT(ev.violated == (v.violation() > 0.0));
+  vt::rc_assert_double_agrees_with_exact(claim, x);
 }
 
 RC_GTEST_PROP(SampledClaims, HeldDistanceIsTheQuadraticOfTheShareArgument, ()) {

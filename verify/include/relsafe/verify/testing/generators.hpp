@@ -173,6 +173,19 @@ inline ClaimCheck check_claim_exactly(const Claim& claim, const std::vector<doub
   return {ev.hypotheses_hold, !ev.violated, ev.violation};
 }
 
+/// Inside a RapidCheck property: the claim's margin in double agrees with the exact re-check at x (to `rel`
+/// relative to the sides' size), and so does its sign wherever the double margin is clear of 0. Returns the
+/// double evaluation for further checks.
+inline ClaimValues<double> rc_assert_double_agrees_with_exact(const Claim& claim, const std::vector<double>& x,
+                                                              double rel = 1e-9) {
+  const ClaimValues<double> v = evaluate(claim, x);
+  const ExactEvaluation ev = evaluate_exactly(claim, x);
+  const double scale = 1.0 + std::abs(v.conclusion.lhs) + std::abs(v.conclusion.rhs);
+  RC_ASSERT(std::abs(v.violation() - ev.violation) <= rel * scale);
+  if (std::abs(v.violation()) > rel * scale) RC_ASSERT(ev.violated == (v.violation() > 0.0));
+  return v;
+}
+
 /// Coordinates of a pointwise claim whose hypotheses hold in double: the truth/estimate pair from the
 /// error ball, the input admitted by the claim's family at the estimate. Discards (rc::gen::suchThat)
 /// the draws where the hypotheses cannot be met (e.g. no admissible input is admitted).
