@@ -71,7 +71,7 @@ class StageBars {
       finish();
       stage_ = stage;
       static constexpr const char* kSuffix[] = {"", " (cal)", " (after)"};
-      bar_.emplace(name_ + kSuffix[static_cast<int>(stage)], enabled_);
+      bar_ = std::make_unique<ProgressBar>(name_ + kSuffix[static_cast<int>(stage)], enabled_);
     }
     bar_->update(done, total);
   }
@@ -84,7 +84,7 @@ class StageBars {
   std::string name_;
   bool enabled_;
   CampaignStage stage_ = CampaignStage::evaluation;
-  std::optional<ProgressBar> bar_;
+  std::unique_ptr<ProgressBar> bar_;  // not std::optional: GCC 12 -O2 warns maybe-uninitialized on it
 };
 
 std::string nees_csv(const VariantConsistency& v) {

@@ -362,6 +362,13 @@ int run_replay(const ReplayCliOptions& o) {
       fmt::print(stderr, "relsafe: warning: view {}: --unicycle: the logged lateral velocity (RMS {:.4f} m/s) is more than "
                          "{:g} of the forward velocity's (RMS {:.4f} m/s): not a unicycle's, or not in the body frame\n",
                  r.view, r.lateral_speed_rms, ReplayReport::kMaxLateralShare, r.forward_speed_rms);
+  for (const auto& r : reports) {
+    int negative = 0;
+    for (const auto& p : r.pairs) negative += p.negative;
+    if (negative > 0)
+      fmt::print(stderr, "relsafe: warning: view {}: {} measured range(s) below 0 m, used as measured (replay.json: "
+                         "pairs[].negative)\n", r.view, negative);
+  }
   for (const auto& r : reports)
     for (const auto& e : r.lockouts)
       fmt::print(stderr, "relsafe: warning: view {}: gate lock-out at t = {:.2f} s: {:.0f} % of the ranges rejected over the "

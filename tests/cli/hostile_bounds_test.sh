@@ -109,8 +109,11 @@ edit 's/^# ekf:/# ekff:/'
 refused "header key typo" "key 'ekff': unknown header key" "$bin" replay "$work/edited.uwb.csv" --out "$work/bad"
 check "header key typo: lists the keys" contains "$work/err.txt" "params, ekf, init or unicycle"
 edit '8s/^\([^,]*\),[^,]*/\1,-2/'
-refused "negative range" "edited.uwb.csv:8:2: key 'range_1_3': expected a range >= 0" \
-  "$bin" replay "$work/edited.uwb.csv" --out "$work/bad"
+"$bin" replay "$work/edited.uwb.csv" --no-plots -q --out "$work/rep_negative" 2>"$work/err.txt"
+check "a negative range is replayed" test $? -eq 0
+check "a negative range: warned" contains "$work/err.txt" "1 measured range(s) below 0 m"
+check "a negative range: counted" "$py" -c "import json,sys; j=json.load(open(sys.argv[1])); \
+sys.exit(0 if sum(p['negative'] for v in j['views'] for p in v['pairs']) == 1 else 1)" "$work/rep_negative/replay.json"
 edit '3a ## recorded by the simulator'
 "$bin" replay "$work/edited.uwb.csv" --no-plots -q --out "$work/rep_comment"
 check "a '##' comment is fine" test $? -eq 0

@@ -259,13 +259,16 @@ TEST_F(ReplayTest, HeaderLinesHaveOneFormAndEveryValueIsChecked) {
                         Case{"# relsafe-uwb-log 3\n", "log.csv:1", "expected version 1 or 2"}})
     expect_log_error(*this, c.header + rows, c.where, c.what);
   expect_log_error(*this, rows + "# ekf: Q=1\n", "log.csv:3", "header lines go before the column line");
-  expect_log_error(*this, std::string(kHead) + "0,-0.5,6,6,6,0,0,0,0,0,0\n", "log.csv:2:2", "expected a range >= 0");
   expect_log_error(*this, std::string(kHead) + "0,6,6,6,6,0,inf,0,0,0,0\n", "log.csv:2:7", "finite");
   // Free comments, blank lines and the version line are fine anywhere they are allowed.
   const UwbLog ok = log_of("# relsafe-uwb-log 1\n## recorded in the lab\n\n# ekf: Q=0 V=0.5 P0=0.1 beta=0\n" + rows +
                            "## end\n");
   EXPECT_EQ(ok.rows.size(), 1u);
   EXPECT_EQ(*ok.header.ekf.V, 0.5);
+  // A negative range is a measurement (a calibrated radio near 0 m, range noise), read as it is.
+  const UwbLog negative = log_of(std::string(kHead) + "0,-0.5,6,6,6,0,0,0,0,0,0\n");
+  ASSERT_EQ(negative.rows.size(), 1u);
+  EXPECT_EQ(negative.rows[0].ranges(0), -0.5);
 }
 
 TEST_F(ReplayTest, EndlessOrHugeInputsEndWithAnError) {

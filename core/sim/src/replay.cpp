@@ -464,6 +464,7 @@ ReplayReport replay_rows(RawRows& raw, const ParameterSet& ps, const ReplayOptio
       PairReport& pr = rep.pairs[static_cast<std::size_t>(k)];
       if (!measured(k)) continue;
       ++pr.measured;
+      if (d(k) < 0.0) ++pr.negative;
       if (!valid(k)) {
         st.rejected(k) = true;
         ++pr.rejected;

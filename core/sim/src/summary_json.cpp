@@ -209,6 +209,7 @@ nlohmann::json replay_report_json(const ReplayReport& rep, const ReplayOptions& 
   nlohmann::json pairs = nlohmann::json::array();
   for (const auto& p : rep.pairs) {
     nlohmann::json pj = {{"pair", p.name}, {"measured", p.measured}, {"used", p.used}, {"rejected", p.rejected},
+                         {"negative", p.negative},
                          {"bias", p.bias}, {"bias_slope", p.bias_slope}, {"bias_samples", p.bias_samples},
                          {"innovation_mean", p.innovation_mean}, {"innovation_rms", p.innovation_rms},
                          {"truth_residual_mean", optional_json(p.truth_residual_mean)},

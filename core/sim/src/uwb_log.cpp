@@ -508,9 +508,7 @@ bool UwbLogReader::next(UwbLogRow& row) {
     if (!blank && !parse_double(cell, x))
       throw InputError(where(path_, line_no, col), m.names[c],
                        fmt::format("expected a number, finite (or an empty cell for a missing range), got '{}'", cell));
-    if (role == range) {
-      if (x < 0.0)
-        throw InputError(where(path_, line_no, col), m.names[c], fmt::format("expected a range >= 0 m, got '{}'", cell));
+    if (role == range) {  // a negative range is a measurement too (a calibrated radio near 0 m, or range noise)
       row.ranges(m.range_index[c]) = x;
       continue;
     }

@@ -121,6 +121,7 @@ struct ResidualStats {
 struct PairReport {
   std::string name;      ///< range_n_m in this view's tag numbering
   int measured = 0, used = 0, rejected = 0;
+  int negative = 0;      ///< measured ranges below 0 m (used as measured: the noise model allows them)
   double bias = 0.0;     ///< calibrated offset c_k (0 without calibration)
   double bias_slope = 0.0;  ///< calibrated slope s_k (affine)
   int bias_samples = 0;

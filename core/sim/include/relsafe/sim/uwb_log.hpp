@@ -91,7 +91,7 @@ struct UwbLogLimits {
 /// Reads a log one row at a time, validated against the parameter set's tag counts. Every error is an
 /// InputError naming the file, the line and, for a cell, the column (file:line:column), and the key:
 /// an unknown, repeated or malformed header line, unordered or duplicate time stamps, a wrong number
-/// of cells, a non-numeric, infinite or negative-range cell, a std that is not a number > 0 (blank is
+/// of cells, a non-numeric or infinite cell (a negative range is read as measured), a std that is not a number > 0 (blank is
 /// allowed), an unknown column, a range or std column for a tag the parameter set does not have, a std
 /// column without its range column, a version 2 column or header entry in a log that says version 1,
 /// a line or file beyond the limits, a directory.
