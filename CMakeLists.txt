@@ -64,6 +64,7 @@ endif()
 
 add_subdirectory(core)
 if(RELSAFE_BUILD_VERIFY)
+  include(cmake/RelsafeGMP.cmake)  # GMP::gmp, GMP::gmpxx for relsafe::proofcheck, visible to every directory below
   add_subdirectory(verify)
   add_subdirectory(certify)
 endif()

@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "relsafe/certify/reduced_claims.hpp"
-#include "relsafe/proofcheck/rational_interval.hpp"
+#include "relsafe/proofcheck/dyadic_interval.hpp"
 #include "relsafe/sim/input_error.hpp"
 #include "relsafe/verify/claim_functions.hpp"
 
@@ -12,7 +12,7 @@ namespace relsafe::proofcheck {
 
 namespace {
 
-using RI = RationalInterval;
+using RI = DyadicInterval;
 using Json = nlohmann::json;
 
 constexpr const char* kSchema = "relsafe.proof/1";  // certify/proof_export.hpp's kProofSchema
@@ -31,6 +31,46 @@ std::string text(const Json& j, const char* key, const std::string& source) {
   const Json& v = member(j, key, source);
   if (!v.is_string()) throw InputError(source, key, "expected a string");
   return v.get<std::string>();
+}
+
+/// m · 2^e, exactly.
+mpq_class times_power_of_two(const mpz_class& m, long e) {
+  mpq_class r(m);
+  if (e >= 0)
+    r.get_num() <<= static_cast<mp_bitcnt_t>(e);
+  else
+    r.get_den() <<= static_cast<mp_bitcnt_t>(-e);
+  r.canonicalize();
+  return r;
+}
+
+/// floor(log2 |q|) for q ≠ 0.
+long floor_log2(const mpq_class& q) {
+  const mpz_class num = abs(q.get_num());
+  const mpz_class& den = q.get_den();
+  long e = static_cast<long>(mpz_sizeinbase(num.get_mpz_t(), 2)) - static_cast<long>(mpz_sizeinbase(den.get_mpz_t(), 2));
+  // |q| ≥ 2^e ⇔ num ≥ den·2^e
+  mpz_class lhs = num, rhs = den;
+  if (e >= 0)
+    rhs <<= static_cast<mp_bitcnt_t>(e);
+  else
+    lhs <<= static_cast<mp_bitcnt_t>(-e);
+  return lhs >= rhs ? e : e - 1;
+}
+
+/// q rounded up to a dyadic rational m·2^k with |m| < 2^bits (exact when q is one): a double's rounding
+/// upward when bits = 53 and q is in double's normal range.
+mpq_class round_up_dyadic(const mpq_class& q, int bits) {
+  if (sgn(q) == 0) return q;
+  const long k = bits - 1 - floor_log2(q);  // |q|·2^k ∈ [2^(bits−1), 2^bits)
+  mpz_class scaled_num = q.get_num(), scaled_den = q.get_den();
+  if (k >= 0)
+    scaled_num <<= static_cast<mp_bitcnt_t>(k);
+  else
+    scaled_den <<= static_cast<mp_bitcnt_t>(-k);
+  mpz_class m;
+  mpz_cdiv_q(m.get_mpz_t(), scaled_num.get_mpz_t(), scaled_den.get_mpz_t());
+  return times_power_of_two(m, -k);
 }
 
 /// "n", "-n" or "n/d" (d > 0), exactly.
@@ -137,8 +177,8 @@ T difference(const verify::ClaimValues<T>& v, int h) {
 /// The prover's midpoint lo + 0.5 (hi − lo), evaluated as it does in doubles rounded upward (certify's
 /// mean-value form), exactly reproduced in rationals: each result rounded up to 53 significant bits.
 mpq_class prover_midpoint(const mpq_class& lo, const mpq_class& hi) {
-  const mpq_class width = round_dyadic(mpq_class(hi - lo), 53, true);
-  return round_dyadic(mpq_class(lo + width / 2), 53, true);
+  const mpq_class width = round_up_dyadic(mpq_class(hi - lo), 53);
+  return round_up_dyadic(mpq_class(lo + width / 2), 53);
 }
 
 Setup setup_of(const Json& proof, const std::string& claim, const std::string& source) {
@@ -194,13 +234,13 @@ Setup setup_of(const Json& proof, const std::string& claim, const std::string& s
     const verify::ClaimBox<RI> d = verify::claim_domain(s.id, s.k, v_lo, v_hi, Ts);
     s.n = s.kind == "duality" ? d.n - 2 : d.n;
     for (int i = 0; i < s.n; ++i) {
-      s.lo.push_back(d.lo[static_cast<std::size_t>(i)].lo());
-      s.hi.push_back(d.hi[static_cast<std::size_t>(i)].lo());
+      s.lo.push_back(d.lo[static_cast<std::size_t>(i)].lo().to_mpq());
+      s.hi.push_back(d.hi[static_cast<std::size_t>(i)].lo().to_mpq());
     }
     if (s.kind == "duality") {  // v ranges over the claim's last two coordinates: U_ad ∩ [−k_b, k_b]²
       const auto at = [&](int i, bool upper) {
         const RI& e = upper ? d.hi[static_cast<std::size_t>(i)] : d.lo[static_cast<std::size_t>(i)];
-        return exact_double(e.lo()).value_or(0.0);
+        return exact_double(e.lo().to_mpq()).value_or(0.0);
       };
       s.dual_box.lo = Vec2(at(d.n - 2, false), at(d.n - 1, false));
       s.dual_box.hi = Vec2(at(d.n - 2, true), at(d.n - 1, true));
@@ -211,43 +251,49 @@ Setup setup_of(const Json& proof, const std::string& claim, const std::string& s
     if (!f) throw InputError(source, "claim", "expected qp.feasible.<family> for the method qp-feasible, got '" + claim + "'");
     s.family = *f;
     s.n = 2;
-    s.lo.assign(2, mpq_class(-s.k.rho_max.lo()));
-    s.hi.assign(2, s.k.rho_max.lo());
+    s.lo.assign(2, mpq_class(-s.k.rho_max.lo().to_mpq()));
+    s.hi.assign(2, s.k.rho_max.lo().to_mpq());
   } else {
     throw InputError(source, "method", "expected box, duality or qp-feasible, got '" + s.kind + "'");
   }
   return s;
 }
 
-/// The leaf's enclosure of the quantity that discharged it, in its form; nullopt when the form's
-/// gradient is unbounded on the box (then the natural enclosure alone).
+/// The leaf's enclosure of the quantity that discharged it, in its form: natural, or natural ∩ mean-value
+/// (the natural enclosure alone where the gradient is unbounded on the box).
 RI enclosure(const Setup& s, const std::vector<mpq_class>& lo, const std::vector<mpq_class>& hi, int h, bool mean_value,
              double lambda, bool& by_construction, int& hypotheses) {
-  std::vector<RI> x;
-  for (int i = 0; i < s.n; ++i) x.emplace_back(lo[static_cast<std::size_t>(i)], hi[static_cast<std::size_t>(i)]);
-  const verify::ClaimValues<RI> natural = evaluate(s, s.k, lambda, x.data());
-  hypotheses = natural.num_hypotheses;
-  if (h >= natural.num_hypotheses) return RI();
-  by_construction = h >= 0 && natural.hypotheses[static_cast<std::size_t>(h)].by_construction;
-  RI value = difference(natural, h);
-  if (!mean_value) return value;
-  // Mean-value form at the prover's midpoint m: f(m) + Σ_j ∇_j f(X) (X_j − m_j).
-  std::vector<RI> mid;
-  std::vector<RationalDual> xd;
-  for (int i = 0; i < s.n; ++i) {
-    mid.emplace_back(prover_midpoint(lo[static_cast<std::size_t>(i)], hi[static_cast<std::size_t>(i)]));
-    xd.push_back(RationalDual::variable(x[static_cast<std::size_t>(i)], i, s.n));
+  std::array<RI, DyadicDual::kDim> x;
+  for (int i = 0; i < s.n; ++i) x[static_cast<std::size_t>(i)] = RI(lo[static_cast<std::size_t>(i)], hi[static_cast<std::size_t>(i)]);
+  if (!mean_value) {
+    const verify::ClaimValues<RI> natural = evaluate(s, s.k, lambda, x.data());
+    hypotheses = natural.num_hypotheses;
+    if (h >= natural.num_hypotheses) return RI();
+    by_construction = h >= 0 && natural.hypotheses[static_cast<std::size_t>(h)].by_construction;
+    return difference(natural, h);
   }
-  const verify::ClaimValues<RI> at_mid = evaluate(s, s.k, lambda, mid.data());
-  const verify::ClaimValues<RationalDual> grad = evaluate(s, s.k.cast<RationalDual>(), lambda, xd.data());
-  const verify::Sides<RationalDual>& g = h < 0 ? grad.conclusion : grad.hypotheses[static_cast<std::size_t>(h)];
+  // One evaluation in forward-mode derivatives gives both the natural enclosure (its values: the same
+  // operations on the same intervals) and the gradient on the box.
+  std::array<DyadicDual, DyadicDual::kDim> xd;
+  for (int i = 0; i < s.n; ++i) xd[static_cast<std::size_t>(i)] = DyadicDual::variable(x[static_cast<std::size_t>(i)], i, s.n);
+  const verify::ClaimValues<DyadicDual> grad = evaluate(s, s.k.cast<DyadicDual>(), lambda, xd.data());
+  hypotheses = grad.num_hypotheses;
+  if (h >= grad.num_hypotheses) return RI();
+  by_construction = h >= 0 && grad.hypotheses[static_cast<std::size_t>(h)].by_construction;
+  const verify::Sides<DyadicDual>& g = h < 0 ? grad.conclusion : grad.hypotheses[static_cast<std::size_t>(h)];
+  const RI value = g.lhs.v - g.rhs.v;
   if (g.lhs.unbounded || g.rhs.unbounded) return value;
+  // Mean-value form at the prover's midpoint m: f(m) + Σ_j ∇_j f(X) (X_j − m_j).
+  std::array<RI, DyadicDual::kDim> mid;
+  for (int i = 0; i < s.n; ++i)
+    mid[static_cast<std::size_t>(i)] = RI(prover_midpoint(lo[static_cast<std::size_t>(i)], hi[static_cast<std::size_t>(i)]));
+  const verify::ClaimValues<RI> at_mid = evaluate(s, s.k, lambda, mid.data());
   RI centred = difference(at_mid, h);
   for (int j = 0; j < s.n; ++j) {
     const auto u = static_cast<std::size_t>(j);
-    const RationalInterval zero;
-    const RationalInterval& gl = j < g.lhs.n ? g.lhs.d[u] : zero;
-    const RationalInterval& gr = j < g.rhs.n ? g.rhs.d[u] : zero;
+    const RI zero;
+    const RI& gl = j < g.lhs.n ? g.lhs.d[u] : zero;
+    const RI& gr = j < g.rhs.n ? g.rhs.d[u] : zero;
     centred += (gl - gr) * (x[u] - mid[u]);
   }
   return intersect(value, centred);
@@ -291,16 +337,16 @@ std::optional<std::string> check_leaf(const Setup& s, const std::vector<mpq_clas
   if (h >= 0) {
     if (by_construction) return "hypothesis " + std::to_string(h) + " holds by construction and cannot fail";
     if (!(sgn(bound) > 0)) return "the recorded bound of hypothesis " + std::to_string(h) + "'s slack is not > 0";
-    if (e.lo() < bound)
+    if (const mpq_class slack = e.lo().to_mpq(); slack < bound)
       return "hypothesis " + std::to_string(h) + " is not certainly violated with the recorded bound: its slack's lower bound is " +
-             text_of(e.lo()) + " (" + std::to_string(e.lo().get_d()) + "), recorded " + text_of(bound);
+             text_of(slack) + " (" + std::to_string(slack.get_d()) + "), recorded " + text_of(bound);
     return std::nullopt;
   }
   if (bound > -s.required_margin)
     return "the recorded bound " + text_of(bound) + " of the violation does not meet the required margin " + text_of(s.required_margin);
-  if (e.hi() > bound)
-    return "the conclusion's violation is not certainly <= the recorded bound: its upper bound is " + text_of(e.hi()) + " (" +
-           std::to_string(e.hi().get_d()) + "), recorded " + text_of(bound) + " (" + std::to_string(bound.get_d()) + ")";
+  if (const mpq_class violation = e.hi().to_mpq(); violation > bound)
+    return "the conclusion's violation is not certainly <= the recorded bound: its upper bound is " + text_of(violation) + " (" +
+           std::to_string(violation.get_d()) + "), recorded " + text_of(bound) + " (" + std::to_string(bound.get_d()) + ")";
   if (!max_bound || bound > *max_bound) max_bound = bound;
   return std::nullopt;
 }
