@@ -18,6 +18,10 @@ namespace fs = std::filesystem;
 namespace relsafe::cli {
 namespace {
 
+/// Largest proof file read (1 GiB): a proof holds every leaf box of its branch and bound, and the bundled sets'
+/// largest, thm6.everywhere's on thesis-4.4, is 120 MiB (docs/security.md, "Inputs and limits").
+constexpr std::size_t kMaxProofFileBytes = std::size_t{1} << 30;
+
 /// 0 every proof valid; 1 some proof rejected; 3 none rejected, some not checkable (the method is not exportable).
 int run_check_proof(const std::string& dir) {
   std::error_code ec;
@@ -27,15 +31,14 @@ int run_check_proof(const std::string& dir) {
     if (entry.is_regular_file() && entry.path().extension() == ".json") files.push_back(entry.path());
   std::sort(files.begin(), files.end());
   if (files.empty()) throw InputError(dir, "", "expected proof files <claim>.json (relsafe certify --proof DIR)");
-  // Every file is read and parsed before any is checked: bad input stops the run before a verdict.
-  std::vector<std::pair<fs::path, nlohmann::json>> proofs;
-  for (const fs::path& f : files) {
-    nlohmann::json j = nlohmann::json::parse(read_input_file(f.string(), "proof file"), nullptr, false);
-    if (j.is_discarded()) throw InputError(f.string(), "", "expected JSON (a proof file written by relsafe certify --proof)");
-    proofs.emplace_back(f, std::move(j));
-  }
+  // Every file is read and validated as JSON (without building it) before any is checked: bad input stops the
+  // run before a verdict. Then each is parsed and checked in turn, so that only one proof is held in memory.
+  for (const fs::path& f : files)
+    if (!nlohmann::json::accept(read_input_file(f.string(), "proof file", kMaxProofFileBytes)))
+      throw InputError(f.string(), "", "expected JSON (a proof file written by relsafe certify --proof)");
   int valid = 0, rejected = 0, not_checkable = 0;
-  for (const auto& [file, json] : proofs) {
+  for (const fs::path& file : files) {
+    const nlohmann::json json = nlohmann::json::parse(read_input_file(file.string(), "proof file", kMaxProofFileBytes));
     const auto t0 = std::chrono::steady_clock::now();
     const proofcheck::ProofCheck c = proofcheck::check_proof(json, file.string());
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
