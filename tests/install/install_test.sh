@@ -10,7 +10,10 @@ cmake --install "$build" --prefix "$work/prefix" >/dev/null
 cmake -S "$src/tests/install/consumer" -B "$work/build" -G Ninja -DCMAKE_PREFIX_PATH="$work/prefix" \
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="$flags" >/dev/null
 cmake --build "$work/build" >/dev/null
-"$work/build/consumer"
+# The consumer checks a proof the installed `relsafe` writes (relsafe::proofcheck, docs/certify.md).
+"$work/prefix/bin/relsafe" certify "$src/examples/params/thesis-4.4.yaml" --claims qp.feasible.prop2 --search-budget 500 \
+  --threads 1 --proof "$work/proof" --json "$work/certificate.json" -q
+"$work/build/consumer" "$work/proof/qp.feasible.prop2.json"
 # The property-test example (examples/property-test): a user's own filter tested with the installed
 # generators and checkers and Debian's RapidCheck; it exits 0 only when its correct filter passes and
 # its naive one is caught.
