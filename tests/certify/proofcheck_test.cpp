@@ -15,34 +15,27 @@
 namespace relsafe::proofcheck {
 namespace {
 
-/// A dyadic rational k·2^s over a wide range of magnitudes (so that sums of far-apart numbers are drawn), or
-/// a rational with a small odd denominator (not dyadic: rounded outward on entry).
+/// k·2^s, exactly.
+mpq_class scaled(long k, int s) {
+  mpq_class q(k);
+  if (s >= 0)
+    q.get_num() <<= static_cast<mp_bitcnt_t>(s);
+  else
+    q.get_den() <<= static_cast<mp_bitcnt_t>(-s);
+  q.canonicalize();
+  return q;
+}
+
+/// A dyadic rational k·2^s, with short or long mantissas over a wide range of magnitudes (so that sums of
+/// far-apart numbers are drawn), or a rational with a small odd denominator (not dyadic: rounded outward on entry).
 rc::Gen<mpq_class> number() {
-  return rc::gen::oneOf(
-      rc::gen::map(rc::gen::tuple(rc::gen::inRange<long>(-2'000'000, 2'000'000), rc::gen::inRange<int>(-40, 24)),
-                   [](const std::tuple<long, int>& ks) {
-                     mpq_class q(std::get<0>(ks));
-                     const int s = std::get<1>(ks);
-                     if (s >= 0)
-                       q.get_den() <<= static_cast<mp_bitcnt_t>(s);
-                     else
-                       q.get_num() <<= static_cast<mp_bitcnt_t>(-s);
-                     q.canonicalize();
-                     return q;
-                   }),
-      rc::gen::map(rc::gen::tuple(rc::gen::inRange<long>(-(1L << 62), 1L << 62), rc::gen::inRange<int>(-300, 300)),
-                   [](const std::tuple<long, int>& ks) {
-                     mpq_class q(std::get<0>(ks));
-                     const int s = std::get<1>(ks);
-                     if (s >= 0)
-                       q.get_den() <<= static_cast<mp_bitcnt_t>(s);
-                     else
-                       q.get_num() <<= static_cast<mp_bitcnt_t>(-s);
-                     q.canonicalize();
-                     return q;
-                   }),
-      rc::gen::map(rc::gen::pair(rc::gen::inRange<long>(-1000, 1000), rc::gen::element<long>(3, 5, 7, 10, 1001)),
-                   [](const std::pair<long, long>& nd) { return mpq_class(nd.first, nd.second); }));
+  const auto dyadic = [](long k_max, int s_min, int s_max) {
+    return rc::gen::map(rc::gen::pair(rc::gen::inRange<long>(-k_max, k_max), rc::gen::inRange<int>(s_min, s_max)),
+                        [](const std::pair<long, int>& ks) { return scaled(ks.first, ks.second); });
+  };
+  return rc::gen::oneOf(dyadic(2'000'000, -24, 40), dyadic(1L << 62, -300, 300),
+                        rc::gen::map(rc::gen::pair(rc::gen::inRange<long>(-1000, 1000), rc::gen::element<long>(3, 5, 7, 10, 1001)),
+                                     [](const std::pair<long, long>& nd) { return mpq_class(nd.first, nd.second); }));
 }
 
 bool encloses(const DyadicInterval& x, const mpq_class& v) { return x.lo().to_mpq() <= v && v <= x.hi().to_mpq(); }
@@ -144,14 +137,20 @@ RC_GTEST_PROP(DyadicInterval, ClaimFunctionsOnABoxEncloseTheExactValuesAtItsPoin
   std::vector<verify::Rational> point;
   for (std::size_t i = 0; i < n; ++i) {
     const mpq_class lo(claim.variables[i].lo), width(claim.variables[i].hi - claim.variables[i].lo);
-    const int a = *rc::gen::inRange(0, 1024), w = *rc::gen::inRange(1, 64), t = *rc::gen::inRange(0, 65);
-    const mpq_class from = lo + width * a / 1088, to = from + width * w / 1088;
+    // Dyadic sub-boxes, as the prover's are (the claim's bounds are doubles).
+    const int a = *rc::gen::inRange(0, 960), w = *rc::gen::inRange(1, 64), t = *rc::gen::inRange(0, 65);
+    const mpq_class from = lo + width * a / 1024, to = from + width * w / 1024;
     box.emplace_back(from, to);
     point.emplace_back(mpq_class(from + (to - from) * t / 64).get_mpq_t());
   }
   const auto ki = claim.constants.cast<DyadicInterval>();
   const auto kq = claim.constants.cast<verify::Rational>();
-  const verify::ClaimValues<DyadicInterval> on_box = verify::evaluate_claim(id, ki, claim.options, box.data());
+  verify::ClaimValues<DyadicInterval> on_box;
+  try {
+    on_box = verify::evaluate_claim(id, ki, claim.options, box.data());
+  } catch (const UndecidedComparison&) {
+    RC_DISCARD("a branch of the formula is undecided on the box (the checker rejects such a leaf)");
+  }
   const verify::ClaimValues<verify::Rational> at_point = verify::evaluate_claim(id, kq, claim.options, point.data());
   auto as_mpq = [](const verify::Rational& x) { return mpq_class(x.mpq()); };
   for (int h = 0; h < on_box.num_hypotheses; ++h) {
