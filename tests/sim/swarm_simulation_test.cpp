@@ -86,10 +86,21 @@ simulation: {duration: 60}
 }
 
 TEST(SwarmSimulation, SameBitsForAnyThreadCountInsideARun) {
-  const Scenario sc = one(kCircle8);
+  // 40 robots: a run of fewer keeps its phases on one thread (the hand-over costs more than it saves).
+  const Scenario crowd = one(R"(
+swarm: {layout: random_swap, count: 40, region: [[-9, 9], [-9, 9]], spacing: 1.5, seed: 3}
+sensing: {range: 4.0}
+start_jitter: 0.05
+controller: {kind: proportional, Kp: 0.1}
+estimator: {Ts: 0.25, Q: 0.0025, V: 0.01, P0: 0.1}
+noise: {velocity: {kind: uniform, linear: 0.05, angular: 0.05}}
+filter: {family: thm6, activation_range: 2.0}
+simulation: {duration: 8}
+)");
   SwarmCollector a, b;
-  const RunResult ra = simulate_run(sc, 3, &a, 1);
-  const RunResult rb = simulate_run(sc, 3, &b, 3);
+  const RunResult ra = simulate_run(crowd, 3, &a, 1);
+  const RunResult rb = simulate_run(crowd, 3, &b, 3);
+  EXPECT_GT(ra.summary.active_steps, 0);  // the filters acted: their outputs are compared
   ASSERT_EQ(a.robots.size(), b.robots.size());
   for (std::size_t k = 0; k < a.robots.size(); ++k)
     for (std::size_t i = 0; i < a.robots[k].size(); ++i) {
@@ -102,6 +113,7 @@ TEST(SwarmSimulation, SameBitsForAnyThreadCountInsideARun) {
   EXPECT_EQ(ra.summary.estimation[5].rms, rb.summary.estimation[5].rms);
   EXPECT_EQ(ra.summary.pair_min_distance, rb.summary.pair_min_distance);
   // A campaign: the same totals for 1 and 2 workers.
+  const Scenario sc = one(kCircle8);
   CampaignOptions o1, o2;
   o1.runs = o2.runs = 3;
   o1.threads = 1;

@@ -168,9 +168,12 @@ std::unique_ptr<PairEstimator> make_estimator(const Scenario& sc, int i, int j, 
 // ---------------------------------------------------------------------------------------------------
 // Threads inside a run: each phase's robots are claimed in chunks from an atomic counter by the calling
 // thread and the workers; a robot's work in a phase writes only its own state, so who runs it changes no bit.
+// A run of fewer than kMinParallelRobots robots starts no worker: its phases (tens of µs at 20 robots) are
+// too short to pay for the hand-over.
 
 class RobotWorkers {
  public:
+  static constexpr int kMinParallelRobots = 32;
   explicit RobotWorkers(int threads) {
     for (int t = 1; t < threads; ++t) pool_.emplace_back([this] { work(); });
   }
@@ -186,7 +189,7 @@ class RobotWorkers {
   /// f(i) for i = 0..n−1; every call returns before this does.
   template <class F>
   void for_each(int n, F&& f) {
-    if (pool_.empty() || n < 2 || n > kMaxCount) {
+    if (pool_.empty() || n < kMinParallelRobots || n > kMaxCount) {
       for (int i = 0; i < n; ++i) f(i);
       return;
     }
@@ -211,6 +214,7 @@ class RobotWorkers {
   static constexpr int kMaxCount = (1 << 20) - 1;
   static constexpr std::uint64_t kPhaseMask = (std::uint64_t{1} << 24) - 1, kField = (std::uint64_t{1} << 20) - 1;
   static constexpr int kSpin = 4000;
+  static constexpr int kChunksPerThread = 16;
   static void pause() {
 #if defined(__x86_64__) || defined(__i386__)
     __builtin_ia32_pause();
@@ -223,7 +227,7 @@ class RobotWorkers {
     for (;;) {
       const int n = static_cast<int>(cur >> 20 & kField), b = static_cast<int>(cur & kField);
       if (b >= n) return;
-      const int e = std::min(n, b + std::max(1, n / (8 * threads())));
+      const int e = std::min(n, b + std::max(1, n / (kChunksPerThread * threads())));
       if (!next_.compare_exchange_weak(cur, (cur & ~kField) | static_cast<std::uint64_t>(e), std::memory_order_acq_rel,
                                        std::memory_order_acquire))
         continue;
@@ -308,7 +312,8 @@ struct Robot {
 class SwarmRun {
  public:
   SwarmRun(const Scenario& sc, std::uint64_t seed, StepSink* sink, int threads)
-      : sc_(sc), ps_(sc.params), rng_(seed), sink_(sink), n_(robot_count(sc)), workers_(std::max(threads, 1)),
+      : sc_(sc), ps_(sc.params), rng_(seed), sink_(sink), n_(robot_count(sc)),
+        workers_(n_ < RobotWorkers::kMinParallelRobots ? 1 : std::max(threads, 1)),
         Ts_(sc.estimator.Ts), n_steps_(static_cast<int>(std::llround(sc.duration / Ts_))),
         decentralized_(sc.filter.family != Family::none && sc.filter.family != Family::centralized),
         finite_range_(std::isfinite(sc.swarm.sensing_range)) {
@@ -341,6 +346,7 @@ class SwarmRun {
       r.pose.p.x() += rng_.uniform(-sc.start_jitter, sc.start_jitter);
       r.pose.p.y() += rng_.uniform(-sc.start_jitter, sc.start_jitter);
     }
+    for (int i = 0; i < n_; ++i) locate(i);
     RunSummary& s = res_.summary;
     s.seed = seed;
     s.robots = n_;
@@ -353,26 +359,54 @@ class SwarmRun {
     s.deadlock_time.assign(N, -1.0);
   }
 
+  /// Two phases a step on the workers, each robot's work in them touching only its own state: (A) the
+  /// held step's predictions, then the neighbours and the true relative states; (B) the estimators'
+  /// updates, the step's statistics, the nominal control, the filter and the plant. The random draws
+  /// stay serial between them, in the order of one stream (priors, ranges, feedback noise, then the
+  /// measured velocities), so the threads change no bit. The serial parts are kept out of line
+  /// ([[gnu::noinline]]) so that a profile names them.
   RunResult run() {
     for (int k = 0; k <= n_steps_; ++k) {
       t_ = k * Ts_;
-      find_neighbours();
-      update_estimators();
-      observe();
-      if (k == n_steps_) {
+      const bool last = k == n_steps_;
+      find_neighbours(k > 0);
+      draw_ranges_and_feedback_noise(!last);
+      const double dist = sc_.disturbance.amplitude * std::sin(sc_.disturbance.frequency * k * Ts_);
+      if (sc_.filter.family == Family::centralized && !last) {  // Thm 4 (two robots): one QP over both
+        workers_.for_each(n_, [&](int i) {
+          update_estimators(i);
+          observe(i);
+          nominal(i);
+        });
+        centralized_filter();
+        workers_.for_each(n_, [&](int i) { move(i, dist); });
+      } else {
+        workers_.for_each(n_, [&](int i) { step_robot(i, last, dist); });
+      }
+      fold_observation();
+      if (last) {
         emit(true);
         break;
       }
-      control();
-      move(k);
+      fold_control();
+      draw_measured_velocities();
       emit(false);
-      workers_.for_each(n_, [&](int i) { predict(i); });
     }
     finish();
     return std::move(res_);
   }
 
  private:
+  /// Robot i's part of phase B (out of line, as the serial parts: a profile tells them apart).
+  [[gnu::noinline]] void step_robot(int i, bool last, double dist) {
+    update_estimators(i);
+    observe(i);
+    if (last) return;
+    nominal(i);
+    filter(i);
+    move(i, dist);
+  }
+
   /// The true centre distance of robots i and j, evaluated in the lower index's frame as relative_state
   /// does (so that both robots of a pair, and every metric, see the same bits).
   double centre_distance(int i, int j) const {
@@ -398,17 +432,13 @@ class SwarmRun {
     return r.model.kind == RobotModelKind::unicycle ? offset_point(r.pose, r.model.offset) : r.pose.p;
   }
 
-  /// Who is within the sensing range of whom (all the others when it is infinite), the true relative
-  /// states, then the estimators of the neighbours that came in range (priors drawn in (i, j) order) —
-  /// and none for those that left.
-  void find_neighbours() {
-    const auto N = static_cast<std::size_t>(n_);
-    for (std::size_t i = 0; i < N; ++i) {
-      positions_[i] = robots_[i].pose.p;
-      Rt_[i] = rotation(robots_[i].pose.psi).transpose();
-    }
+  /// The held step's predictions (after the first step), who is within the sensing range of whom (all the
+  /// others when it is infinite), the true relative states, then the estimators of the neighbours that came
+  /// in range (priors drawn in (i, j) order) — and none for those that left.
+  void find_neighbours(bool predict_held_step) {
     if (finite_range_) grid_.build(positions_, sc_.swarm.sensing_range);
     workers_.for_each(n_, [&](int i) {
+      if (predict_held_step) predict(i);  // over the last step's neighbours, before their list is rebuilt
       Robot& r = robots_[static_cast<std::size_t>(i)];
       r.pairs.clear();
       auto add = [&](int j) {
@@ -426,8 +456,13 @@ class SwarmRun {
       }
       pair_row(i);
     });
-    // Estimators for the neighbours that came in range, none for those that left: the merge of the sorted
-    // lists of the last step and this one, so the priors are drawn in (i, j) order.
+    track_neighbours();
+  }
+
+  /// Estimators for the neighbours that came in range, none for those that left: the merge of the sorted
+  /// lists of the last step and this one, so the priors are drawn in (i, j) order.
+  [[gnu::noinline]] void track_neighbours() {
+    const auto N = static_cast<std::size_t>(n_);
     for (int i = 0; i < n_; ++i) {
       Robot& r = robots_[static_cast<std::size_t>(i)];
       std::size_t a = 0, b = 0;  // r.tracked, r.pairs
@@ -455,41 +490,51 @@ class SwarmRun {
     }
   }
 
-  /// Ranges (each robot draws its own noise: robot by robot, neighbour by neighbour, in layout order), then
-  /// each estimator's update and the step's estimates.
-  void update_estimators() {
-    noise_.clear();
+  /// The step's noises: the ranges' (each robot draws its own: robot by robot, neighbour by neighbour, in
+  /// layout order), then, when the robots are controlled this step, the own-state feedback noise (x then y
+  /// of each robot in order, §5.2).
+  [[gnu::noinline]] void draw_ranges_and_feedback_noise(bool control) {
+    std::size_t count = 0;
     for (auto& r : robots_)
       for (PairView& pv : r.pairs) {
-        pv.noise_at = noise_.size();
+        pv.noise_at = count;
         pv.num_ranges = estimator(static_cast<int>(&r - robots_.data()), pv.j)->layout().num_ranges();
-        for (int m = 0; m < pv.num_ranges; ++m) noise_.push_back(ps_.range_noise.sample(rng_));
+        count += static_cast<std::size_t>(pv.num_ranges);
       }
-    workers_.for_each(n_, [&](int i) {
-      Robot& r = robots_[static_cast<std::size_t>(i)];
-      r.twin_switches = r.twin_reseeds = 0;
-      for (std::size_t q = 0; q < r.pairs.size(); ++q) {
-        PairView& pv = r.pairs[q];
-        PairEstimator& e = *estimator(i, pv.j);
-        const Mat2 R_rel = rotation(pv.rel_true(2));  // R_j^i, for the ranges and the twin of the truth
-        RangeVector d = ranges(pv.rel_true.head<2>(), R_rel, e.layout());
-        for (Eigen::Index m = 0; m < d.size(); ++m) d(m) += noise_[pv.noise_at + static_cast<std::size_t>(m)];
-        pv.min_range = d.minCoeff();
-        if (q == 0)
-          for (Eigen::Index m = 0; m < d.size(); ++m) r.ranges_first[static_cast<std::size_t>(m)] = d(m);
-        const TwinUpdateInfo tu = e.update(d, pv.rel_true);
-        r.twin_switches += tu.switched ? 1 : 0;
-        r.twin_reseeds += tu.reseeded ? 1 : 0;
-        pv.rel_hat = e.state();
-        pv.pos_error = (pv.rel_true.head<2>() - pv.rel_hat.head<2>()).norm();
-        pv.nees = e.has_covariance() ? e.nees(pv.rel_true) : 0.0;
-        pv.trace_Ppp = e.has_covariance() ? e.position_covariance().trace() : 0.0;
-        // Wrong basin (docs/trust.md): the estimate nearer the twin of the truth than the truth.
-        const BasinTest basin(pv.rel_true, R_rel, e.twin());
-        pv.wrong_basin = basin.wrong(pv.rel_hat.head<2>());
-        pv.truth_basin_weight = e.truth_basin_weight(basin);
-      }
-    });
+    noise_.resize(count);
+    for (double& w : noise_) w = ps_.range_noise.sample(rng_);
+    if (!control) return;
+    for (auto& r : robots_) {
+      r.fb_noise.x() = sc_.noise.position_feedback.sample(rng_);
+      r.fb_noise.y() = sc_.noise.position_feedback.sample(rng_);
+    }
+  }
+
+  /// Robot i's ranges with their drawn noise, each of its estimators' update and the step's estimates.
+  void update_estimators(int i) {
+    Robot& r = robots_[static_cast<std::size_t>(i)];
+    r.twin_switches = r.twin_reseeds = 0;
+    for (std::size_t q = 0; q < r.pairs.size(); ++q) {
+      PairView& pv = r.pairs[q];
+      PairEstimator& e = *estimator(i, pv.j);
+      const Mat2 R_rel = rotation(pv.rel_true(2));  // R_j^i, for the ranges and the twin of the truth
+      RangeVector d = ranges(pv.rel_true.head<2>(), R_rel, e.layout());
+      for (Eigen::Index m = 0; m < d.size(); ++m) d(m) += noise_[pv.noise_at + static_cast<std::size_t>(m)];
+      pv.min_range = d.minCoeff();
+      if (q == 0)
+        for (Eigen::Index m = 0; m < d.size(); ++m) r.ranges_first[static_cast<std::size_t>(m)] = d(m);
+      const TwinUpdateInfo tu = e.update(d, pv.rel_true);
+      r.twin_switches += tu.switched ? 1 : 0;
+      r.twin_reseeds += tu.reseeded ? 1 : 0;
+      pv.rel_hat = e.state();
+      pv.pos_error = (pv.rel_true.head<2>() - pv.rel_hat.head<2>()).norm();
+      pv.nees = e.has_covariance() ? e.nees(pv.rel_true) : 0.0;
+      pv.trace_Ppp = e.has_covariance() ? e.position_covariance().trace() : 0.0;
+      // Wrong basin (docs/trust.md): the estimate nearer the twin of the truth than the truth.
+      const BasinTest basin(pv.rel_true, R_rel, e.twin());
+      pv.wrong_basin = basin.wrong(pv.rel_hat.head<2>());
+      pv.truth_basin_weight = e.truth_basin_weight(basin);
+    }
   }
 
   /// Robot i's row of the every-pair metrics (every pair, not only those within range), j > i: the centre
@@ -531,36 +576,39 @@ class SwarmRun {
     }
   }
 
-  /// Estimation statistics (each robot's on the workers), distances, collisions: the rows of pair_row
-  /// folded in row order, so the first closest pair is the one of the (i, j) order.
-  void observe() {
+  /// Robot i's estimation statistics and its nearest distance.
+  void observe(int i) {
     RunSummary& s = res_.summary;
     const double act = sc_.filter.activation_range;
-    workers_.for_each(n_, [&](int i) {
-      Robot& r = robots_[static_cast<std::size_t>(i)];
-      r.out.pose = r.pose;
-      r.out.goal_error = (controlled_point(r) - goal_at(static_cast<std::size_t>(i), t_)).norm();
-      r.out.neighbours = static_cast<int>(r.pairs.size());
-      r.out.max_pos_error = 0.0;
-      r.any_wrong_basin = false;
-      for (const PairView& pv : r.pairs) {
-        if (pv.wrong_basin) {
-          ++s.wrong_basin_steps[static_cast<std::size_t>(i)];
-          if (pv.distance < act) ++s.wrong_basin_near_steps[static_cast<std::size_t>(i)];
-          r.any_wrong_basin = true;
-        }
-        r.errors.add(pv.pos_error);
-        if (pv.distance < act) r.near_errors.add(pv.pos_error);
-        r.err.add(pv.pos_error);
-        r.head.add(wrap_angle(pv.rel_true(2) - pv.rel_hat(2)));
-        r.nees.add(pv.nees);
-        r.out.max_pos_error = std::max(r.out.max_pos_error, pv.pos_error);
+    Robot& r = robots_[static_cast<std::size_t>(i)];
+    r.out.pose = r.pose;
+    r.out.goal_error = (controlled_point(r) - goal_at(static_cast<std::size_t>(i), t_)).norm();
+    r.out.neighbours = static_cast<int>(r.pairs.size());
+    r.out.max_pos_error = 0.0;
+    r.any_wrong_basin = false;
+    for (const PairView& pv : r.pairs) {
+      if (pv.wrong_basin) {
+        ++s.wrong_basin_steps[static_cast<std::size_t>(i)];
+        if (pv.distance < act) ++s.wrong_basin_near_steps[static_cast<std::size_t>(i)];
+        r.any_wrong_basin = true;
       }
-      double nearest = std::numeric_limits<double>::infinity();
-      for (int j = 0; j < n_; ++j)
-        if (j != i) nearest = std::min(nearest, pair_distance_[pair_index(i, j, n_)]);
-      r.out.nearest = nearest;
-    });
+      r.errors.add(pv.pos_error);
+      if (pv.distance < act) r.near_errors.add(pv.pos_error);
+      r.err.add(pv.pos_error);
+      r.head.add(wrap_angle(pv.rel_true(2) - pv.rel_hat(2)));
+      r.nees.add(pv.nees);
+      r.out.max_pos_error = std::max(r.out.max_pos_error, pv.pos_error);
+    }
+    double nearest = std::numeric_limits<double>::infinity();
+    for (int j = 0; j < n_; ++j)
+      if (j != i) nearest = std::min(nearest, pair_distance_[pair_index(i, j, n_)]);
+    r.out.nearest = nearest;
+  }
+
+  /// The step's distances and collisions: the rows of pair_row folded in row order, so the first closest
+  /// pair is the one of the (i, j) order; the robots' wrong-basin and twin counts.
+  [[gnu::noinline]] void fold_observation() {
+    RunSummary& s = res_.summary;
     step_min_ = std::numeric_limits<double>::infinity();
     colliding_ = 0;
     bool colliding_between = false;
@@ -588,21 +636,8 @@ class SwarmRun {
     if (colliding_between) ++s.collision_steps_between_samples;
   }
 
-  /// Nominal control, the safety filter and its bookkeeping, each robot on its own estimates.
-  void control() {
-    for (auto& r : robots_) {  // own-state feedback noise: x then y of each robot in order (§5.2)
-      r.fb_noise.x() = sc_.noise.position_feedback.sample(rng_);
-      r.fb_noise.y() = sc_.noise.position_feedback.sample(rng_);
-    }
-    if (sc_.filter.family == Family::centralized) {
-      workers_.for_each(n_, [&](int i) { nominal(i); });
-      centralized_filter();
-    } else {
-      workers_.for_each(n_, [&](int i) {
-        nominal(i);
-        filter(i);
-      });
-    }
+  /// The safety filters' outcomes folded into the summary (nominal control and filter: nominal(), filter()).
+  [[gnu::noinline]] void fold_control() {
     RunSummary& s = res_.summary;
     for (Robot& r : robots_) {
       s.active_steps += r.out.active ? 1 : 0;
@@ -760,31 +795,40 @@ class SwarmRun {
     }
   }
 
-  /// Plants (exact ZOH integration of the true, disturbed body twist, §4.4.3), deadlock bookkeeping,
-  /// then the measured velocities ũ_i = u_i + w_i shared with the neighbours (vx, vy, ω of each robot in order).
-  void move(int k) {
-    const double dist = sc_.disturbance.amplitude * std::sin(sc_.disturbance.frequency * k * Ts_);
-    workers_.for_each(n_, [&](int i) {
-      Robot& r = robots_[static_cast<std::size_t>(i)];
-      r.out.v = r.model.kind == RobotModelKind::unicycle ? uni_to_body_si({r.u.v.x(), r.u.omega}, r.model.offset)
-                                                         : r.u.v;
-      r.out.forward = r.u.v.x();
-      r.out.omega = r.u.omega;
-      // Deadlock (docs/simulate.md): no progress of `deadlock_progress` towards the goal for deadlock_time
-      // while farther than the goal tolerance; it began when the last progress was made.
-      if (r.out.goal_error < r.progress_ref - sc_.swarm.deadlock_progress || r.out.goal_error <= sc_.goal_tolerance) {
-        r.progress_ref = r.out.goal_error;
-        r.progress_time = t_;
-      }
-      r.out.stalled = sc_.controller.kind != ControllerKind::circle &&  // a moving reference: no deadlock rule
-                      t_ - r.progress_time >= sc_.swarm.deadlock_time - 1e-9 * Ts_;
-      Twist2 u_true = r.u;
-      if (r.model.kind == RobotModelKind::unicycle) u_true.v.x() += dist;  // on the forward speed
-      else u_true.v += Vec2(dist, dist);
-      r.pose_at_sample = r.pose;
-      r.u_held = u_true;
-      r.pose = integrate_pose(r.pose, u_true, Ts_);
-    });
+  /// Robot i's plant (exact ZOH integration of the true, disturbed body twist, §4.4.3) and its deadlock
+  /// bookkeeping.
+  void move(int i, double dist) {
+    Robot& r = robots_[static_cast<std::size_t>(i)];
+    r.out.v = r.model.kind == RobotModelKind::unicycle ? uni_to_body_si({r.u.v.x(), r.u.omega}, r.model.offset)
+                                                       : r.u.v;
+    r.out.forward = r.u.v.x();
+    r.out.omega = r.u.omega;
+    // Deadlock (docs/simulate.md): no progress of `deadlock_progress` towards the goal for deadlock_time
+    // while farther than the goal tolerance; it began when the last progress was made.
+    if (r.out.goal_error < r.progress_ref - sc_.swarm.deadlock_progress || r.out.goal_error <= sc_.goal_tolerance) {
+      r.progress_ref = r.out.goal_error;
+      r.progress_time = t_;
+    }
+    r.out.stalled = sc_.controller.kind != ControllerKind::circle &&  // a moving reference: no deadlock rule
+                    t_ - r.progress_time >= sc_.swarm.deadlock_time - 1e-9 * Ts_;
+    Twist2 u_true = r.u;
+    if (r.model.kind == RobotModelKind::unicycle) u_true.v.x() += dist;  // on the forward speed
+    else u_true.v += Vec2(dist, dist);
+    r.pose_at_sample = r.pose;
+    r.u_held = u_true;
+    r.pose = integrate_pose(r.pose, u_true, Ts_);
+    locate(i);
+  }
+
+  /// Robot i's position and R(ψ_i)ᵀ, for the neighbour search and the relative states of the next step.
+  void locate(int i) {
+    const Robot& r = robots_[static_cast<std::size_t>(i)];
+    positions_[static_cast<std::size_t>(i)] = r.pose.p;
+    Rt_[static_cast<std::size_t>(i)] = rotation(r.pose.psi).transpose();
+  }
+
+  /// The measured velocities ũ_i = u_i + w_i shared with the neighbours (vx, vy, ω of each robot in order).
+  [[gnu::noinline]] void draw_measured_velocities() {
     for (auto& r : robots_) {
       r.u_meas = r.u;
       r.u_meas.v.x() += sc_.noise.velocity_linear.sample(rng_);
