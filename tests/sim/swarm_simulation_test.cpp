@@ -34,8 +34,8 @@ struct SwarmCollector final : StepSink {
   }
 };
 
-const char* kCircle8 = R"(
-swarm: {layout: circle_swap, count: 8, radius: 3.0}
+/// A swarm's settings after its `swarm:` line: §4.4.2 noise, Prop 2, 20 s.
+const std::string kSwarmSettings = R"(
 sensing: {range: 4.0}
 start_jitter: 0.05
 controller: {kind: proportional, Kp: 0.1}
@@ -44,6 +44,7 @@ noise: {velocity: {kind: uniform, linear: 0.05, angular: 0.05}}
 filter: {family: prop2, activation_range: 2.0}
 simulation: {duration: 20}
 )";
+const std::string kCircle8 = "swarm: {layout: circle_swap, count: 8, radius: 3.0}" + kSwarmSettings;
 
 TEST(SwarmSimulation, TwoRobotsFollowTheTwoRobotFilterExactly) {
   // Robot 1's filtered velocity at every step is filter_velocity at its own estimate and smallest range.
@@ -87,16 +88,10 @@ simulation: {duration: 60}
 
 TEST(SwarmSimulation, SameBitsForAnyThreadCountInsideARun) {
   // 40 robots: a run of fewer keeps its phases on one thread (the hand-over costs more than it saves).
-  const Scenario crowd = one(R"(
-swarm: {layout: random_swap, count: 40, region: [[-9, 9], [-9, 9]], spacing: 1.5, seed: 3}
-sensing: {range: 4.0}
-start_jitter: 0.05
-controller: {kind: proportional, Kp: 0.1}
-estimator: {Ts: 0.25, Q: 0.0025, V: 0.01, P0: 0.1}
-noise: {velocity: {kind: uniform, linear: 0.05, angular: 0.05}}
-filter: {family: thm6, activation_range: 2.0}
-simulation: {duration: 8}
-)");
+  Scenario crowd = one("swarm: {layout: random_swap, count: 40, region: [[-9, 9], [-9, 9]], spacing: 1.5, seed: 3}" +
+                       kSwarmSettings);
+  crowd.filter.family = Family::thm6;
+  crowd.duration = 8.0;
   SwarmCollector a, b;
   const RunResult ra = simulate_run(crowd, 3, &a, 1);
   const RunResult rb = simulate_run(crowd, 3, &b, 3);
