@@ -5,10 +5,14 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <functional>
+#include <utility>
 
 #include "relsafe/certify/feasibility.hpp"
+#include "relsafe/certify/interval_dual.hpp"
+#include "relsafe/certify/reduced_claims.hpp"
 #include "relsafe/core/random.hpp"
 #include "relsafe/testing/bundled.hpp"
 
@@ -41,6 +45,50 @@ TEST(Duality, DualBoundIsAnUpperBoundOnTheAdmittedMaximum) {
 }
 
 
+
+TEST(Duality, DerivativesDoNotDependOnHowManyComponentsAreLive) {
+  // interval_dual.hpp computes only the components below the highest variable's index: the duality prover's
+  // 4-coordinate boxes pay for 4 of 6. The same reduced claim with its coordinates placed at components 2..5
+  // (every component live, as before that saving) must give the same gradient bit for bit.
+  Rng rng(5);
+  int reduced = 0;
+  for (const char* set : {"thesis-4.4", "hexagon-6"}) {
+    const verify::Claim claim = verify::make_claim(ClaimId::prop2_everywhere, bundled(set));
+    const auto k = claim.constants.cast<detail::IntervalDual>();
+    const VelocityBox box{Vec2(claim.variables[4].lo, claim.variables[5].lo), Vec2(claim.variables[4].hi, claim.variables[5].hi)};
+    for (int trial = 0; trial < 50; ++trial) {
+      std::array<detail::IntervalDual, 4> low, high;
+      RoundingGuard guard;
+      for (int i = 0; i < 4; ++i) {
+        const auto& var = claim.variables[static_cast<std::size_t>(i)];
+        const double a = rng.uniform(var.lo, var.hi), w = 0.05 * (var.hi - var.lo) * rng.uniform(0, 1);
+        low[static_cast<std::size_t>(i)] = detail::IntervalDual::variable(Interval(a, a + w), i);
+        high[static_cast<std::size_t>(i)] = detail::IntervalDual::variable(Interval(a, a + w), i + 2);
+      }
+      const double lambda = rng.uniform(0, 2);
+      const auto gl = dual_claim(claim.id, claim.options, k, box, lambda, low.data());
+      const auto gh = dual_claim(claim.id, claim.options, k, box, lambda, high.data());
+      ASSERT_EQ(gh.conclusion.lhs.n, 6);
+      // 6 also for the low placement where a square root touched 0 (its gradient marked unbounded in full)
+      const bool saved = gl.conclusion.lhs.n == 4;
+      reduced += saved ? 1 : 0;
+      for (const auto& [l, h] : {std::pair{gl.conclusion.lhs, gh.conclusion.lhs}, std::pair{gl.conclusion.rhs, gh.conclusion.rhs}}) {
+        ASSERT_EQ(l.v.lo(), h.v.lo());
+        ASSERT_EQ(l.v.hi(), h.v.hi());
+        for (std::size_t j = 0; j < 4; ++j) {
+          ASSERT_EQ(l.d[j].lo(), h.d[j + 2].lo()) << set << " component " << j;
+          ASSERT_EQ(l.d[j].hi(), h.d[j + 2].hi()) << set << " component " << j;
+        }
+        if (saved) {
+          for (std::size_t j = 0; j < 2; ++j) {
+            ASSERT_TRUE(h.d[j].lo() == 0.0 && h.d[j].hi() == 0.0);
+          }
+        }
+      }
+    }
+  }
+  EXPECT_GT(reduced, 50);  // most boxes keep 4 live components
+}
 
 TEST(Duality, OnlyFamilyClaims) {
   EXPECT_TRUE(is_linear_in_input(ClaimId::thm6_everywhere));
