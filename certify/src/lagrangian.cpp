@@ -1,5 +1,6 @@
 #include "relsafe/certify/lagrangian.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <memory>
@@ -20,27 +21,17 @@ bool is_linear_in_input(verify::ClaimId id) {
 namespace {
 
 
-template <class F>
-double golden_minimum(F f, double lo, double hi) {
-  const double r = 0.5 * (std::sqrt(5.0) - 1.0);
-  double a = lo, b = hi, c = b - r * (b - a), d = a + r * (b - a);
-  double fc = f(c), fd = f(d);
-  for (int it = 0; it < 24; ++it) {  // 0.618^24 ≈ 1e-5 of the bracket: any λ ≥ 0 is sound, this one is close
-    if (fc < fd) {
-      b = d;
-      d = c;
-      fd = fc;
-      c = b - r * (b - a);
-      fc = f(c);
-    } else {
-      a = c;
-      c = d;
-      fc = fd;
-      d = a + r * (b - a);
-      fd = f(d);
-    }
-  }
-  return 0.5 * (a + b);
+/// argmin over λ ∈ [0, λ_max] of λ b + k_b‖a_c − λ a_F‖, in closed form: with A = ‖a_F‖², B = a_cᵀa_F and
+/// D = ‖a_c‖² − B²/A ≥ 0, ‖a_c − λ a_F‖² = A μ² + D for μ = λ − B/A, and the derivative b + k_b A μ/√(Aμ² + D)
+/// vanishes at μ = −b √(D / (A (k_b² A − b²))) when |b| < k_b √A (the function is convex in λ). Otherwise it
+/// is monotone: increasing for b ≥ k_b √A (λ = 0), decreasing for b ≤ −k_b √A (λ = λ_max).
+double ball_minimum(const Vec2& a_c, const Vec2& a_f, double b, double kb, double lam_max) {
+  const double A = a_f.squaredNorm(), B = a_c.dot(a_f);
+  const double D = std::max(0.0, a_c.squaredNorm() - B * B / A);
+  const double room = kb * kb * A - b * b;
+  if (!(room > 0.0)) return b > 0.0 ? 0.0 : lam_max;
+  const double lam = B / A - b * std::sqrt(D / (A * room));
+  return std::clamp(lam, 0.0, lam_max);
 }
 
 // The midpoint exactly as the prover's mean-value form computes it (prover.cpp, `centre`), so that a box
@@ -60,14 +51,15 @@ double dual_multiplier(const Vec2& a_c, const Vec2& a_f, double b_f, const Veloc
   const double scale = a_f.norm();
   if (!(scale > 0.0) || !std::isfinite(scale)) return 0.0;
   const double lam_max = 4.0 * (a_c.norm() + 1.0) / scale;
-  std::array<double, 6> candidates{0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  // φ is the smaller of two convex functions of λ: the box piece λ b_F + σ_box(a_c − λ a_F), piecewise linear with
+  // its minimum at 0, λ_max or a breakpoint a_c,i / a_F,i, and the ball piece, minimized in closed form. The
+  // candidates are those points.
+  std::array<double, 5> candidates{0.0, 0.0, 0.0, 0.0, 0.0};
   int nc = 1;
   for (int i = 0; i < 2; ++i)
     if (a_f(i) != 0.0 && a_c(i) / a_f(i) > 0.0) candidates[static_cast<std::size_t>(nc++)] = a_c(i) / a_f(i);
-  candidates[static_cast<std::size_t>(nc++)] =
-      golden_minimum([&](double l) { return l * b_f + box_support<double>(Vec2(a_c - l * a_f), box); }, 0.0, lam_max);
-  candidates[static_cast<std::size_t>(nc++)] =
-      golden_minimum([&](double l) { return l * b_f + kb * (a_c - l * a_f).norm(); }, 0.0, lam_max);
+  candidates[static_cast<std::size_t>(nc++)] = lam_max;
+  candidates[static_cast<std::size_t>(nc++)] = ball_minimum(a_c, a_f, b_f, kb, lam_max);
   double best = 0.0, best_value = phi(0.0);
   for (int i = 1; i < nc; ++i) {
     const double l = candidates[static_cast<std::size_t>(i)];

@@ -23,7 +23,7 @@ bool is_linear_in_input(verify::ClaimId id);
 ProverResult prove_by_duality(const verify::Claim& claim, const ProverOptions& opt = {});
 
 /// The λ ≥ 0 that (approximately) minimizes λ b_F + min(σ_box, k_b‖·‖)(a_c − λ a_F): candidates 0, the
-/// breakpoints of σ_box and golden-section minimizers of both convex pieces.
+/// breakpoints of σ_box, the bracket's end λ_max and the closed-form minimizer of the ball piece.
 double dual_multiplier(const Vec2& a_c, const Vec2& a_f, double b_f, const VelocityBox& box, double kb);
 
 }  // namespace relsafe::certify
