@@ -16,15 +16,7 @@ namespace relsafe::proofcheck {
 namespace {
 
 /// k·2^s, exactly.
-mpq_class scaled(long k, int s) {
-  mpq_class q(k);
-  if (s >= 0)
-    q.get_num() <<= static_cast<mp_bitcnt_t>(s);
-  else
-    q.get_den() <<= static_cast<mp_bitcnt_t>(-s);
-  q.canonicalize();
-  return q;
-}
+mpq_class scaled(long k, int s) { return times_power_of_two(mpz_class(k), s); }
 
 /// A dyadic rational k·2^s, with short or long mantissas over a wide range of magnitudes (so that sums of
 /// far-apart numbers are drawn), or a rational with a small odd denominator (not dyadic: rounded outward on entry).

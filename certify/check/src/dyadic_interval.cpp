@@ -103,15 +103,17 @@ mpz_class Dyadic::mantissa() const {
   return mpz_class(view(v));
 }
 
-mpq_class Dyadic::to_mpq() const {
-  mpq_class q(mantissa());
-  if (exp_ >= 0)
-    q.get_num() <<= static_cast<mp_bitcnt_t>(exp_);
+mpq_class times_power_of_two(const mpz_class& m, long e) {
+  mpq_class q(m);
+  if (e >= 0)
+    q.get_num() <<= static_cast<mp_bitcnt_t>(e);
   else
-    q.get_den() <<= static_cast<mp_bitcnt_t>(-exp_);
+    q.get_den() <<= static_cast<mp_bitcnt_t>(-e);
   q.canonicalize();
   return q;
 }
+
+mpq_class Dyadic::to_mpq() const { return times_power_of_two(mantissa(), exp_); }
 
 namespace {
 /// The top of |x|: 2^(t−1) ≤ |x| < 2^t for x ≠ 0.

@@ -33,17 +33,6 @@ std::string text(const Json& j, const char* key, const std::string& source) {
   return v.get<std::string>();
 }
 
-/// m · 2^e, exactly.
-mpq_class times_power_of_two(const mpz_class& m, long e) {
-  mpq_class r(m);
-  if (e >= 0)
-    r.get_num() <<= static_cast<mp_bitcnt_t>(e);
-  else
-    r.get_den() <<= static_cast<mp_bitcnt_t>(-e);
-  r.canonicalize();
-  return r;
-}
-
 /// floor(log2 |q|) for q ≠ 0.
 long floor_log2(const mpq_class& q) {
   const mpz_class num = abs(q.get_num());

@@ -33,6 +33,9 @@ struct UndecidedComparison : std::runtime_error {
 /// Which way a result that is not representable is rounded: down (towards −∞) or up (towards +∞).
 enum class Round { down, up };
 
+/// m·2^e as an exact rational.
+mpq_class times_power_of_two(const mpz_class& m, long e);
+
 /// m·2^e with |m| ≤ 2^kPrecisionBits, m in GMP's signed-magnitude limb form (trivially copyable).
 class Dyadic {
  public:
