@@ -49,6 +49,7 @@ if(RELSAFE_BUILD_TESTS)
   add_test(NAME python_tests
            COMMAND ${Python3_EXECUTABLE} -m pytest ${CMAKE_CURRENT_SOURCE_DIR}/tests -q -p no:cacheprovider
            WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-  set_tests_properties(python_tests PROPERTIES LABELS python TIMEOUT 300
+  # COST: its seconds under the `ci` preset, so that a fresh build tree (no cost data) does not end on it
+  set_tests_properties(python_tests PROPERTIES LABELS python TIMEOUT 300 COST 12
     ENVIRONMENT "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};RELSAFE_SOURCE_DIR=${PROJECT_SOURCE_DIR};RELSAFE_CLI=$<$<TARGET_EXISTS:relsafe>:$<TARGET_FILE:relsafe>>;PYTHONDONTWRITEBYTECODE=1;${RELSAFE_INTERPRETER_SANITIZER_ENV}")
 endif()

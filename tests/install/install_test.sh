@@ -3,19 +3,22 @@
 set -euo pipefail
 build="$1"
 src="$2"
-flags="${3:-}"  # the sanitizer flags of the build, if any
+# The sanitizer flags of the build, if any: the consumers link the sanitizer runtimes that the installed (instrumented)
+# libraries need, and compile their own code uninstrumented, as the tree's test executables do (the property-test
+# example: 36 -> 15 CPU-s to compile at -O2).
+link_flags="${3:-}"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cmake --install "$build" --prefix "$work/prefix" >/dev/null
 cmake -S "$src/tests/install/consumer" -B "$work/build" -G Ninja -DCMAKE_PREFIX_PATH="$work/prefix" \
-  -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="$flags" >/dev/null
+  -DCMAKE_EXE_LINKER_FLAGS="$link_flags" >/dev/null
 cmake --build "$work/build" >/dev/null
 "$work/build/consumer"
 # The property-test example (examples/property-test): a user's own filter tested with the installed
 # generators and checkers and Debian's RapidCheck; it exits 0 only when its correct filter passes and
 # its naive one is caught.
 cmake -S "$src/examples/property-test" -B "$work/property-test" -G Ninja -DCMAKE_PREFIX_PATH="$work/prefix" \
-  -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="$flags" >/dev/null
+  -DCMAKE_EXE_LINKER_FLAGS="$link_flags" >/dev/null
 cmake --build "$work/property-test" >/dev/null
 RC_PARAMS="seed=20261214" "$work/property-test/my_filter_properties"  # a fixed draw, as for the tree's own property tests
 # The Python package, when built: importable from its install directory (docs/python.md), with the
