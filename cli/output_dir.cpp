@@ -130,7 +130,7 @@ void check_output_file(const std::string& option, const fs::path& path) {
   probe_writable(option, existing_directory_above(option, abs.parent_path()), abs);
 }
 
-StagedOutputDir::StagedOutputDir(fs::path target, std::string option, std::string command)
+StagedOutputDir::StagedOutputDir(fs::path target, const std::string& option, std::string command)
     : target_(std::move(target)), command_(std::move(command)) {
   check_path_text(option, target_);
   const fs::path abs = absolute_normal(option, target_);

@@ -29,7 +29,7 @@ class StagedOutputDir {
   /// Refuses (InputError) a target that is not a directory, and an existing non-empty directory
   /// that is not marked as an earlier relsafe output; removes stale staging directories of `target`
   /// that belonged to processes which no longer exist.
-  StagedOutputDir(std::filesystem::path target, std::string option, std::string command);
+  StagedOutputDir(std::filesystem::path target, const std::string& option, std::string command);
   ~StagedOutputDir();  ///< removes the staging directory unless committed
   StagedOutputDir(const StagedOutputDir&) = delete;
   StagedOutputDir& operator=(const StagedOutputDir&) = delete;
