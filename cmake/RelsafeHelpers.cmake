@@ -71,13 +71,13 @@ else()
   set(RELSAFE_INTERPRETER_SANITIZER_ENV)
 endif()
 
-# relsafe_add_test(NAME name SOURCES a_test.cpp ... LIBS lib ... [LABELS l ...])
+# relsafe_add_test(NAME name SOURCES a_test.cpp ... LIBS lib ... [LABELS l ...] [COST c])
 # One test executable per layer and kind, its tests registered with ctest through gtest_discover_tests, compiled
 # as a unity build. A precompiled header (GoogleTest, RapidCheck, Eigen) only when the files are compiled one by one
 # (RELSAFE_UNITY_BUILD=OFF): a test file's time is its template instantiation and code generation, not parsing —
 # the header saved about 1 s of a 27 s file and cost 8 s per executable to build (docs/performance.md).
 function(relsafe_add_test)
-  cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "" "NAME;COST" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main rapidcheck rapidcheck_gtest)
   target_include_directories(${T_NAME} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
@@ -95,6 +95,11 @@ function(relsafe_add_test)
   set(env_props)
   if(NOT RELSAFE_RC_SEED STREQUAL "")
     set(env_props ENVIRONMENT "RC_PARAMS=seed=${RELSAFE_RC_SEED}")
+  endif()
+  # COST: ctest's order on a tree without timing data yet (a fresh clone), slowest first, so that a long
+  # test does not start last and run alone.
+  if(T_COST)
+    list(APPEND env_props COST ${T_COST})
   endif()
   gtest_discover_tests(${T_NAME} PROPERTIES LABELS "${T_LABELS}" ${env_props} DISCOVERY_TIMEOUT 120)
 endfunction()

@@ -17,4 +17,4 @@ relsafe_add_test(NAME certify_unit_tests LABELS unit LIBS relsafe::certify relsa
 # The scalar-conformance suite evaluates the families in verify's exact scalars (an internal header).
 target_include_directories(certify_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/verify/src/claims)
 # The heavier proofs (label `proof`).
-relsafe_add_test(NAME certify_proof_tests LABELS proof LIBS relsafe::certify SOURCES proofs_test.cpp)
+relsafe_add_test(NAME certify_proof_tests LABELS proof COST 100 LIBS relsafe::certify SOURCES proofs_test.cpp)
