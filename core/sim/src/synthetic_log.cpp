@@ -234,7 +234,7 @@ SyntheticLogSummary write_synthetic_log(const SyntheticLogSpec& s, const Paramet
     if (t >= row_time(j) - 0.5 * s.window) {  // a sample inside row j's window
       const RangeVector d = ranges(relative_state(robot[0].pose, robot[1].pose), layout);
       for (int k = 0; k < nr; ++k) {
-        // A radio reports no negative range.
+        // Clamped at 0, as the window-averaged logs this imitates report (replay itself accepts negative ranges).
         const double m =
             std::max(d(k) + distance_bias(s, d(k)) + offset(k) + common + unique(k) + s.sample_sigma * rng.normal(), 0.0);
         acc(k) += m;
