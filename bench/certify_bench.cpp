@@ -6,6 +6,7 @@
 
 #include <string>
 
+#include "relsafe/testing/source_dir.hpp"
 #include "relsafe/certify/certificate.hpp"
 #include "relsafe/certify/prover.hpp"
 
@@ -14,7 +15,7 @@ using namespace relsafe;
 using namespace relsafe::certify;
 
 ParameterSet bundled(const std::string& name) {
-  return load_parameter_set(std::string(RELSAFE_SOURCE_DIR) + "/examples/params/" + name + ".yaml");
+  return load_parameter_set(relsafe::testing::source_dir() + "/examples/params/" + name + ".yaml");
 }
 
 void BM_ProveProp2Boundary_Thesis44(benchmark::State& state) {

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "relsafe/testing/source_dir.hpp"
 #include "relsafe/core/ekf.hpp"
 #include "relsafe/core/random.hpp"
 #include "relsafe/core/safety_filter.hpp"
@@ -16,7 +17,7 @@
 namespace {
 using namespace relsafe;
 
-std::string example(const char* rel) { return std::string(RELSAFE_SOURCE_DIR) + "/examples/" + rel; }
+std::string example(const char* rel) { return relsafe::testing::source_dir() + "/examples/" + rel; }
 
 // Random active filter instances (the QP is active and the reference infeasible for the constraint
 // in most of them), cycled so that branch prediction does not learn one case.

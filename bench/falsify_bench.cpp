@@ -6,6 +6,7 @@
 
 #include <string>
 
+#include "relsafe/testing/source_dir.hpp"
 #include "relsafe/verify/exact.hpp"
 #include "relsafe/verify/falsifier.hpp"
 
@@ -14,7 +15,7 @@ using namespace relsafe;
 using namespace relsafe::verify;
 
 ParameterSet bundled(const std::string& name) {
-  return load_parameter_set(std::string(RELSAFE_SOURCE_DIR) + "/examples/params/" + name + ".yaml");
+  return load_parameter_set(relsafe::testing::source_dir() + "/examples/params/" + name + ".yaml");
 }
 
 void BM_FirstExactCounterexample_Cor1Boundary_Example1(benchmark::State& state) {

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <vector>
 
+#include "relsafe/testing/source_dir.hpp"
 #include "relsafe/sim/params.hpp"
 #include "relsafe/core/range_model.hpp"
 #include "relsafe/verify/degeneracy.hpp"
@@ -19,7 +20,7 @@ using namespace relsafe;
 using namespace relsafe::verify;
 
 TagLayout thesis_layout() {
-  const ParameterSet ps = load_parameter_set(std::string(RELSAFE_SOURCE_DIR) + "/examples/params/thesis-4.4.yaml");
+  const ParameterSet ps = load_parameter_set(relsafe::testing::source_dir() + "/examples/params/thesis-4.4.yaml");
   return ps.layout_for(0);
 }
 

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "relsafe/testing/source_dir.hpp"
 #include "relsafe/sim/replay.hpp"
 #include "relsafe/sim/scenario.hpp"
 #include "relsafe/sim/synthetic_log.hpp"
@@ -18,7 +19,7 @@ struct Fixture {
   std::string path;
   UwbLog log;
   Fixture() {
-    sc = load_scenario(std::string(RELSAFE_SOURCE_DIR) + "/examples/scenarios/s442_cor1_vs_prop2.yaml",
+    sc = load_scenario(relsafe::testing::source_dir() + "/examples/scenarios/s442_cor1_vs_prop2.yaml",
                        {{}, "prop2", ""})
              .front();
     sc.duration = 2500.0;  // 10 001 rows
@@ -46,7 +47,7 @@ struct HexagonFixture {
   UwbLog log;
   HexagonFixture() {
     SyntheticLogSpec spec =
-        load_synthetic_log_spec(std::string(RELSAFE_SOURCE_DIR) + "/examples/synthetic/two-robots-hexagon.yaml");
+        load_synthetic_log_spec(relsafe::testing::source_dir() + "/examples/synthetic/two-robots-hexagon.yaml");
     spec.duration = 10000.0;
     ps = load_parameter_set(spec.params_file);
     const std::string path = (std::filesystem::temp_directory_path() / "relsafe_replay_bench_hexagon.uwb.csv").string();

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <vector>
 
+#include "relsafe/testing/source_dir.hpp"
 #include "relsafe/core/random.hpp"
 #include "relsafe/core/safety_filter.hpp"
 #include "relsafe/sim/neighbour_grid.hpp"
@@ -128,7 +129,7 @@ Scenario swarm_scenario(int n) {
              : "swarm: {layout: random_swap, count: " + std::to_string(n) + ", region: [[" + std::to_string(-half) +
                    ", " + std::to_string(half) + "], [" + std::to_string(-half) + ", " + std::to_string(half) +
                    "]], spacing: 1.5, seed: 7}\nsensing: {range: 4.0}\n";
-  return parse_scenario("params: " RELSAFE_SOURCE_DIR "/examples/params/thesis-4.4.yaml\n" + robots + R"(
+  return parse_scenario("params: " + relsafe::testing::source_dir() + "/examples/params/thesis-4.4.yaml\n" + robots + R"(
 controller: {kind: proportional, Kp: 0.05}
 estimator: {Ts: 0.25, Q: 0.0025, V: 0.01, P0: 0.1, init: {kind: sampled}}
 noise: {velocity: {kind: uniform, linear: 0.05, angular: 0.05}}

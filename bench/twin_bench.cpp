@@ -6,6 +6,7 @@
 
 #include <string>
 
+#include "relsafe/testing/source_dir.hpp"
 #include "relsafe/core/ekf.hpp"
 #include "relsafe/core/random.hpp"
 #include "relsafe/core/safety_filter.hpp"
@@ -118,7 +119,7 @@ BENCHMARK(BM_MultiQpTwoHalfPlanes);
 
 // The §5.2 Monte Carlo (100 runs × 600 steps, both robots) with each estimator, one thread.
 void BM_Montecarlo52(benchmark::State& state) {
-  const auto all = load_scenario(std::string(RELSAFE_SOURCE_DIR) + "/examples/scenarios/s52_twin_vs_ekf.yaml");
+  const auto all = load_scenario(relsafe::testing::source_dir() + "/examples/scenarios/s52_twin_vs_ekf.yaml");
   const Scenario& sc = all[static_cast<std::size_t>(state.range(0))];
   CampaignOptions o;
   o.runs = 100;

@@ -79,9 +79,8 @@ endif()
 function(relsafe_add_test)
   cmake_parse_arguments(T "" "NAME;COST" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
-  target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main rapidcheck rapidcheck_gtest)
-  target_include_directories(${T_NAME} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
-  target_compile_definitions(${T_NAME} PRIVATE RELSAFE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main rapidcheck rapidcheck_gtest
+                                          relsafe_source_dir)
   if(NOT RELSAFE_UNITY_BUILD)
     target_precompile_headers(${T_NAME} PRIVATE <gtest/gtest.h> <rapidcheck.h> <rapidcheck/gtest.h> <Eigen/Core>
                                                 <Eigen/Dense>)

@@ -19,13 +19,14 @@
 
 #include "fuzz_targets.hpp"
 #include "relsafe/sim/parameter_schema.hpp"
+#include "relsafe/testing/source_dir.hpp"
 
 namespace {
 namespace fs = std::filesystem;
 using Target = int (*)(const std::uint8_t*, std::size_t);
 
 std::vector<std::string> corpus_of(const std::string& target) {
-  std::string dir(RELSAFE_SOURCE_DIR);
+  std::string dir = relsafe::testing::source_dir();
   dir.append("/tests/fuzz/corpus/").append(target);
   std::vector<fs::path> files;
   for (const auto& e : fs::directory_iterator(dir))

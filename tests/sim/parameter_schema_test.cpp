@@ -31,7 +31,7 @@ std::string docs_row(const ParameterKey& k) {
 }
 
 TEST(ParameterSchema, DocsTableHasEveryKeyAsTheSchemaSaysIt) {
-  std::string path(RELSAFE_SOURCE_DIR);
+  std::string path = relsafe::testing::source_dir();
   path.append("/docs/parameters.md");
   const std::string docs = relsafe::testing::read_file(path);
   ASSERT_FALSE(docs.empty());

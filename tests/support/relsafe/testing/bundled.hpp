@@ -7,12 +7,13 @@
 #include <string_view>
 
 #include "relsafe/sim/params.hpp"
+#include "relsafe/testing/source_dir.hpp"
 
 namespace relsafe::testing {
 
-/// RELSAFE_SOURCE_DIR/examples/<rel>, e.g. example_path("scenarios/s442_cor1_vs_prop2.yaml").
+/// <source tree>/examples/<rel>, e.g. example_path("scenarios/s442_cor1_vs_prop2.yaml").
 inline std::string example_path(std::string_view rel) {
-  std::string path(RELSAFE_SOURCE_DIR);
+  std::string path = source_dir();
   path.append("/examples/").append(rel);
   return path;
 }
