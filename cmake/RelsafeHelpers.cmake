@@ -44,6 +44,23 @@ function(relsafe_test_code target)
   endif()
 endfunction()
 
+# The command line (relsafe_cli_lib, the relsafe executable) and the Python module's bindings are glue: options,
+# file formats, reports and type conversion, no math (cli/CMakeLists.txt). Under RELSAFE_SANITIZE they
+# are compiled as the tests' own code is: uninstrumented and at -g0, linked with the sanitizer runtimes. The
+# libraries they call stay instrumented, so the math a `cli` or `python` test runs is checked; every heap block,
+# the glue's own included, comes from ASan's allocator (double and invalid frees are caught) and is in the leak
+# check. Not checked: a bad access or undefined behaviour in the glue's own lines and in the inline library code
+# (std::, CLI11, fmt, nlohmann/json) whose copy the linker takes from the glue, as with the tests; the `fuzz`
+# preset instruments everything (docs/security.md).
+# Instrumented, they were a quarter of the sanitized build's compile time (docs/performance.md, "Build and test
+# time (CI)"). -DRELSAFE_SANITIZE_GLUE=ON instruments them too.
+option(RELSAFE_SANITIZE_GLUE "Under RELSAFE_SANITIZE, instrument the command line and the Python module as well" OFF)
+function(relsafe_glue_code target)
+  if(RELSAFE_SANITIZE AND NOT RELSAFE_SANITIZE_GLUE)
+    target_compile_options(${target} PRIVATE -fno-sanitize=all -g0)
+  endif()
+endfunction()
+
 # Maintainer mode for coverage-guided fuzzing (clang only): everything instrumented for libFuzzer, ASan and
 # UBSan; tests/fuzz then builds one fuzz_<target> executable per target (docs/security.md, "Fuzzing").
 if(RELSAFE_FUZZ)

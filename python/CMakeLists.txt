@@ -18,6 +18,7 @@ pybind11_add_module(_relsafe
 target_link_libraries(_relsafe PRIVATE relsafe::certify relsafe::verify relsafe::sim nlohmann_json::nlohmann_json)
 set_target_properties(_relsafe PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${relsafe_python_package})
 relsafe_target_warnings(_relsafe)
+relsafe_glue_code(_relsafe)  # uninstrumented under the `ci` preset (cmake/RelsafeHelpers.cmake)
 relsafe_unity_build(_relsafe 3)
 if(RELSAFE_UNITY_BUILD AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   # GCC 12 inlines pybind11's Eigen casters across the batch and then warns that a fixed-size Eigen vector it has
