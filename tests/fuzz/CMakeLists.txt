@@ -21,7 +21,8 @@ endif()
 
 # The mutation time per target when RELSAFE_FUZZ_SECONDS is not set in the environment (the `ci` preset: 5 s).
 set(RELSAFE_FUZZ_SECONDS "15" CACHE STRING "Seconds of seeded mutation per target in fuzz_tests (a smoke run; docs/security.md)")
-relsafe_add_test(NAME fuzz_tests LABELS unit LIBS ${fuzz_libs} SOURCES fuzz_driver_test.cpp ${fuzz_sources})
+# COST: each target mutates for RELSAFE_FUZZ_SECONDS, so a fresh build tree starts them before the short unit tests
+relsafe_add_test(NAME fuzz_tests LABELS unit COST 5 LIBS ${fuzz_libs} SOURCES fuzz_driver_test.cpp ${fuzz_sources})
 target_compile_definitions(fuzz_tests PRIVATE ${fuzz_defs} RELSAFE_FUZZ_DEFAULT_SECONDS=${RELSAFE_FUZZ_SECONDS})
 
 if(RELSAFE_FUZZ)
