@@ -112,7 +112,7 @@ bool lexicographic_min(const V2& v_ref, const V2& g, const Rows& rows, int m, co
   }
   bool nonempty = true;
   for (int j = 0; j < m; ++j) {
-    const Row hj = rows(j);
+    const Row& hj = rows(j);  // a reference where rows(j) returns one, the temporary otherwise
     if (!violates(hj.a, hj.b, v)) continue;
     const double nn = hj.a.squaredNorm();
     if (nn == 0.0) {  // a zero row with b < 0: nothing satisfies it
