@@ -319,7 +319,27 @@ TEST_F(ReplayTest, StreamedReplayEqualsTheReplayInMemory) {
   const ReplayReport streamed = replay_log(reader, sc_.params, o, &sink);
   EXPECT_EQ(sink.begun, 1);
   ASSERT_EQ(sink.steps.size(), mem.steps.size());
-  for (std::size_t k = 0; k < mem.steps.size(); ++k) EXPECT_EQ(sink.steps[k].x_hat, mem.steps[k].x_hat) << k;
+  // The kept steps (flat per-pair and per-family storage) hold what the sink received.
+  int rejected = 0;
+  for (std::size_t k = 0; k < mem.steps.size(); ++k) {
+    const ReplayStep& a = sink.steps[k];
+    const ReplayStep b = mem.steps[k];
+    EXPECT_EQ(a.x_hat, b.x_hat) << k;
+    EXPECT_EQ(a.P, b.P) << k;
+    EXPECT_EQ(a.t, b.t) << k;
+    ASSERT_EQ(b.innovation.size(), 4) << k;
+    for (int j = 0; j < 4; ++j)
+      EXPECT_TRUE(a.innovation(j) == b.innovation(j) || (std::isnan(a.innovation(j)) && std::isnan(b.innovation(j)))) << k;
+    EXPECT_EQ(a.rejected, b.rejected) << k;
+    rejected += static_cast<int>(b.rejected.count());
+    ASSERT_EQ(b.family.size(), o.families.size()) << k;
+    for (std::size_t f = 0; f < o.families.size(); ++f) {
+      EXPECT_EQ(a.family[f].v, b.family[f].v) << k;
+      EXPECT_EQ(a.family[f].constraint_value, b.family[f].constraint_value) << k;
+      EXPECT_EQ(a.family[f].active, b.family[f].active) << k;
+    }
+  }
+  EXPECT_EQ(rejected, mem.report.rejected);
   EXPECT_EQ(streamed.rows, mem.report.rows);
   EXPECT_EQ(streamed.position_rmse, mem.report.position_rmse);
   EXPECT_EQ(streamed.error_p95, mem.report.error_p95);
@@ -352,7 +372,8 @@ TEST_F(ReplayTest, UnicyclesAreAnalysedAtTheirOffsetPointsAsTheSimulatorFiltersT
   // The simulator's own filter at the offset points, and its (v, ω), reproduced open loop from vref1.
   int active = 0;
   for (std::size_t k = 0; k + 1 < r.steps.size(); ++k) {
-    const ReplayFamilyStep& f = r.steps[k].family[2];
+    const ReplayStep step = r.steps[k];
+    const ReplayFamilyStep& f = step.family[2];
     EXPECT_LE((f.v - run.steps[k].v[0]).norm(), 1e-12) << "step " << k;
     EXPECT_NEAR(f.unicycle.v, run.steps[k].v[0].x(), 1e-12) << "step " << k;
     EXPECT_NEAR(f.unicycle.omega, run.steps[k].omega[0], 1e-12) << "step " << k;

@@ -101,6 +101,55 @@ TEST_F(UwbLogV2, HexagonLayoutWithStdColumnsAndWorldTruthRoundTrips) {
   }
 }
 
+// A log in memory keeps its rows' pairs in one flat array: rows read back as written, a row without std's
+// among rows with them reads back as "not given", and a row of another pair count is refused.
+TEST(UwbLogRows, RowsReadBackAsWritten) {
+  UwbLogRows rows;
+  Rng rng(11);
+  std::vector<UwbLogRow> written;
+  for (int k = 0; k < 7; ++k) {
+    UwbLogRow r;
+    r.t = 0.1 * k;
+    r.ranges = RangeVector(6);
+    for (int j = 0; j < 6; ++j) r.ranges(j) = rng.uniform(0.0, 5.0);
+    if (k >= 2) r.range_std = RangeVector::Constant(6, 0.01 * k);
+    r.u1 = Twist2{Vec2(rng.uniform(-1, 1), 0.0), rng.uniform(-1, 1)};
+    if (k % 2) r.truth = RelState(rng.uniform(-3, 3), rng.uniform(-3, 3), 0.5);
+    if (k == 3) r.vref2 = Vec2(0.2, -0.1);
+    rows.push_back(r);
+    written.push_back(r);
+  }
+  ASSERT_EQ(rows.size(), written.size());
+  EXPECT_EQ(rows.num_ranges(), 6);
+  UwbLogRow b;
+  for (std::size_t k = 0; k < written.size(); ++k) {
+    const UwbLogRow& a = written[k];
+    rows.get(k, b);
+    EXPECT_EQ(b.t, a.t);
+    EXPECT_EQ(b.ranges, a.ranges) << k;
+    ASSERT_EQ(b.range_std.size(), 6) << k;
+    if (k >= 2) {
+      EXPECT_EQ(b.range_std, a.range_std) << k;
+    } else {
+      EXPECT_TRUE(b.range_std.array().isNaN().all()) << k;
+    }
+    EXPECT_EQ(b.u1.v, a.u1.v);
+    EXPECT_EQ(b.truth.has_value(), a.truth.has_value());
+    if (a.truth) {
+      EXPECT_EQ(*b.truth, *a.truth);
+    }
+    EXPECT_EQ(b.vref2.has_value(), k == 3);
+  }
+  EXPECT_EQ(rows.back().ranges, written.back().ranges);
+  UwbLogRow other;
+  other.ranges = RangeVector::Zero(4);
+  EXPECT_THROW(rows.push_back(other), std::invalid_argument);
+  other.ranges = RangeVector::Zero(6);
+  other.range_std = RangeVector::Zero(5);
+  EXPECT_THROW(rows.push_back(other), std::invalid_argument);
+  EXPECT_EQ(rows.size(), written.size());
+}
+
 TEST_F(UwbLogV2, StdCellsMustBePositiveNumbersOrBlank) {
   // Column 44 is std_1_7 (t, 36 ranges, 6 velocities, then the std columns).
   const UwbLog blank = read_uwb_log(write(one_row([](auto& c) { c[43] = ""; })), ps_);

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <stdexcept>
 
 #include "relsafe/core/mirror_twin.hpp"
 #include "relsafe/sim/input_error.hpp"
@@ -36,7 +37,7 @@ class MemoryRows {
       if (log_.rows.empty()) throw InputError(log_.source, "", "expected at least one data row");
       return false;
     }
-    row = log_.rows[next_++];
+    log_.rows.get(next_++, row);
     return true;
   }
   void rewind() { next_ = 0; }
@@ -689,9 +690,39 @@ ReplayReport replay_log(UwbLogReader& log, const ParameterSet& ps, const ReplayO
   return replay_rows(log, ps, opt, sink);
 }
 
+void ReplaySteps::reserve(std::size_t n) { fields_.reserve(n); }
+
+void ReplaySteps::push_back(const ReplayStep& step) {
+  const auto nr = static_cast<std::size_t>(step.innovation.size());
+  if (fields_.empty()) {  // the first step sets the pairs and families (and the room the reserved steps need)
+    num_ranges_ = static_cast<int>(nr);
+    num_families_ = step.family.size();
+    innovation_.reserve(fields_.capacity() * nr);
+    rejected_.reserve(fields_.capacity() * nr);
+    family_.reserve(fields_.capacity() * num_families_);
+  }
+  if (step.innovation.size() != num_ranges_ || step.rejected.size() != num_ranges_ || step.family.size() != num_families_)
+    throw std::invalid_argument(fmt::format("ReplaySteps: a step of {} pairs and {} families among steps of {} and {}", nr,
+                                            step.family.size(), num_ranges_, num_families_));
+  fields_.push_back(step);
+  innovation_.insert(innovation_.end(), step.innovation.data(), step.innovation.data() + nr);
+  rejected_.insert(rejected_.end(), step.rejected.data(), step.rejected.data() + nr);
+  family_.insert(family_.end(), step.family.begin(), step.family.end());
+}
+
+void ReplaySteps::get(std::size_t i, ReplayStep& step) const {
+  static_cast<ReplayStepFields&>(step) = fields_[i];
+  const std::size_t at = i * static_cast<std::size_t>(num_ranges_);
+  step.innovation = Eigen::Map<const Eigen::VectorXd>(innovation_.data() + at, num_ranges_);
+  step.rejected.resize(num_ranges_);
+  for (int k = 0; k < num_ranges_; ++k) step.rejected(k) = rejected_[at + static_cast<std::size_t>(k)] != 0;
+  step.family.resize(num_families_);
+  for (std::size_t f = 0; f < num_families_; ++f) step.family[f] = family_[i * num_families_ + f];
+}
+
 ReplayResult replay_log(const UwbLog& log, const ParameterSet& ps, const ReplayOptions& opt) {
   struct Collector final : ReplayStepSink {
-    std::vector<ReplayStep> steps;
+    ReplaySteps steps;
     void step(const ReplayStep& s) override { steps.push_back(s); }
   } collector;
   collector.steps.reserve(log.rows.size());

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <stdexcept>
 #include <string_view>
 
 #include "relsafe/sim/input_error.hpp"
@@ -536,6 +537,38 @@ bool UwbLogReader::next(UwbLogRow& row) {
   if (columns_.vref1 && std::isfinite(v[vref1x]) && std::isfinite(v[vref1y])) row.vref1 = Vec2(v[vref1x], v[vref1y]);
   if (columns_.vref2 && std::isfinite(v[vref2x]) && std::isfinite(v[vref2y])) row.vref2 = Vec2(v[vref2x], v[vref2y]);
   return true;
+}
+
+void UwbLogRows::reserve(std::size_t n) {
+  fields_.reserve(n);
+  ranges_.reserve(n * static_cast<std::size_t>(num_ranges_));
+}
+
+void UwbLogRows::push_back(const UwbLogRow& row) {
+  const auto nr = static_cast<std::size_t>(row.ranges.size());
+  if (fields_.empty() && ranges_.empty()) num_ranges_ = static_cast<int>(nr);
+  if (row.ranges.size() != num_ranges_)
+    throw std::invalid_argument(fmt::format("UwbLogRows: a row with {} ranges in a log of {}", nr, num_ranges_));
+  if (row.range_std.size() != 0 && row.range_std.size() != num_ranges_)
+    throw std::invalid_argument(fmt::format("UwbLogRows: a row with {} std's in a log of {} ranges", row.range_std.size(), nr));
+  if (row.range_std.size() != 0 && !has_std_) {  // the rows before had none: NaN, "not given"
+    has_std_ = true;
+    range_std_.assign(ranges_.size(), NAN);
+  }
+  fields_.push_back(row);
+  ranges_.insert(ranges_.end(), row.ranges.data(), row.ranges.data() + nr);
+  if (has_std_) {
+    if (row.range_std.size() != 0) range_std_.insert(range_std_.end(), row.range_std.data(), row.range_std.data() + nr);
+    else range_std_.resize(range_std_.size() + nr, NAN);
+  }
+}
+
+void UwbLogRows::get(std::size_t i, UwbLogRow& row) const {
+  static_cast<UwbLogRowFields&>(row) = fields_[i];
+  const std::size_t at = i * static_cast<std::size_t>(num_ranges_);
+  row.ranges = Eigen::Map<const Eigen::VectorXd>(ranges_.data() + at, num_ranges_);
+  if (has_std_) row.range_std = Eigen::Map<const Eigen::VectorXd>(range_std_.data() + at, num_ranges_);
+  else row.range_std.resize(0);
 }
 
 UwbLog read_uwb_log(const std::string& path, const ParameterSet& ps, const UwbLogLimits& limits) {

@@ -98,7 +98,8 @@ class ReplayFamilySteps {
   std::size_t n_ = 0;
 };
 
-struct ReplayStep {
+/// A replayed row's values other than its per-pair and per-family ones (fixed size).
+struct ReplayStepFields {
   double t = 0.0;
   RelState x_hat;
   Mat3 P;
@@ -107,9 +108,62 @@ struct ReplayStep {
   bool in_statistics = false;  ///< after the burn-in, with ground truth
   bool wrong_basin = false;    ///< the estimate is nearer the truth's mirror twin than the truth
   bool recovered = false;      ///< a lock-out was detected and recovered from at this row
+};
+
+/// One replayed row as a ReplayStepSink receives it (room for kMaxRanges pairs and kMaxReplayFamilies families).
+struct ReplayStep : ReplayStepFields {
   RangeVector innovation;  ///< d̃ − d̂(x̂⁻) per pair, d̂ with the bias model (NaN when missing)
   RangeMask rejected;      ///< gated out
   ReplayFamilySteps family;
+};
+
+/// The kept rows of a replay: each row's fixed fields, and its innovations, gate flags and family steps in flat
+/// arrays of the replay's pairs and families per row (not kMaxRanges and kMaxReplayFamilies).
+class ReplaySteps {
+ public:
+  std::size_t size() const { return fields_.size(); }
+  bool empty() const { return fields_.empty(); }
+  void reserve(std::size_t n);
+  /// Appends a copy of `step`. Every step has the first one's numbers of pairs and families (std::invalid_argument
+  /// otherwise).
+  void push_back(const ReplayStep& step);
+  /// Step i into `step` (no allocation). Precondition: i < size().
+  void get(std::size_t i, ReplayStep& step) const;
+  ReplayStep operator[](std::size_t i) const {
+    ReplayStep step;
+    get(i, step);
+    return step;
+  }
+  ReplayStep front() const { return (*this)[0]; }
+  ReplayStep back() const { return (*this)[size() - 1]; }
+  const ReplayStepFields& fields(std::size_t i) const { return fields_[i]; }
+
+  /// Iterates the steps by value (each a copy, as operator[]).
+  class const_iterator {
+   public:
+    const_iterator(const ReplaySteps* s, std::size_t i) : s_(s), i_(i) {}
+    ReplayStep operator*() const { return (*s_)[i_]; }
+    const_iterator& operator++() {
+      ++i_;
+      return *this;
+    }
+    bool operator==(const const_iterator& o) const { return i_ == o.i_; }
+    bool operator!=(const const_iterator& o) const { return i_ != o.i_; }
+
+   private:
+    const ReplaySteps* s_;
+    std::size_t i_;
+  };
+  const_iterator begin() const { return {this, 0}; }
+  const_iterator end() const { return {this, size()}; }
+
+ private:
+  int num_ranges_ = 0;
+  std::size_t num_families_ = 0;
+  std::vector<ReplayStepFields> fields_;
+  std::vector<double> innovation_;        ///< step i's pairs at [i·num_ranges_, (i + 1)·num_ranges_)
+  std::vector<unsigned char> rejected_;   ///< likewise
+  std::vector<ReplayFamilyStep> family_;  ///< step i's families at [i·num_families_, (i + 1)·num_families_)
 };
 
 /// Residual d̃ − d(x_true) of one pair over a set of rows, without and with the bias model.
@@ -200,7 +254,7 @@ struct ReplayReport {
 
 struct ReplayResult {
   ReplayReport report;
-  std::vector<ReplayStep> steps;
+  ReplaySteps steps;
 };
 
 /// Estimator settings chosen by the caller (unset: the log's header, else the default).

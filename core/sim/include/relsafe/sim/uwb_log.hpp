@@ -42,14 +42,49 @@
 
 namespace relsafe {
 
-struct UwbLogRow {
+/// A row's values other than its ranges: what a log in memory keeps per row at a fixed size.
+struct UwbLogRowFields {
   double t = 0.0;
-  RangeVector ranges;     ///< robot 1's view, layout order (index n + N1·m); NaN = missing
-  RangeVector range_std;  ///< the std columns in layout order (NaN = not given); empty when the log has none
   Twist2 u1, u2;          ///< measured velocities held until the next row
   std::optional<RelState> truth;             ///< x₁₂¹ (from p12* or from the world poses)
   std::optional<std::array<Pose2, 2>> poses; ///< the world poses, when the log gives them
   std::optional<Vec2> vref1, vref2;
+};
+
+/// One row as the reader hands it over (room for kMaxRanges pairs: one such row is reused per log).
+struct UwbLogRow : UwbLogRowFields {
+  RangeVector ranges;     ///< robot 1's view, layout order (index n + N1·m); NaN = missing
+  RangeVector range_std;  ///< the std columns in layout order (NaN = not given); empty when the log has none
+};
+
+/// The rows of a log in memory: each row's fixed fields, and the ranges (and std's) of all rows in one flat
+/// array per log, num_ranges() per row — a row takes the room of the log's pairs, not of kMaxRanges.
+class UwbLogRows {
+ public:
+  std::size_t size() const { return fields_.size(); }
+  bool empty() const { return fields_.empty(); }
+  void reserve(std::size_t n);
+  /// The pairs per row (set by the first row; 0 before it).
+  int num_ranges() const { return num_ranges_; }
+  /// Appends a copy of `row`. Every row has the first row's number of ranges (std::invalid_argument otherwise) and
+  /// a range_std of that size or none (a row without std's among rows with them reads back as NaN std's).
+  void push_back(const UwbLogRow& row);
+  /// Row i into `row` (its pairs only: no allocation). Precondition: i < size().
+  void get(std::size_t i, UwbLogRow& row) const;
+  UwbLogRow operator[](std::size_t i) const {
+    UwbLogRow row;
+    get(i, row);
+    return row;
+  }
+  UwbLogRow front() const { return (*this)[0]; }
+  UwbLogRow back() const { return (*this)[size() - 1]; }
+  const UwbLogRowFields& fields(std::size_t i) const { return fields_[i]; }
+
+ private:
+  int num_ranges_ = 0;
+  bool has_std_ = false;
+  std::vector<UwbLogRowFields> fields_;
+  std::vector<double> ranges_, range_std_;  ///< row i's pairs at [i·num_ranges_, (i + 1)·num_ranges_)
 };
 
 inline constexpr int kUwbLogVersion = 2;
@@ -74,7 +109,7 @@ struct UwbLogColumns {
 struct UwbLog {
   std::string source;
   UwbLogHeader header;
-  std::vector<UwbLogRow> rows;
+  UwbLogRows rows;
   std::vector<std::string> range_columns;  ///< names present, e.g. range_1_3
   UwbLogColumns columns;
   bool has_truth = false;
