@@ -201,9 +201,10 @@ void RelativeEkf::predict(const Twist2& u_self_meas, const Twist2& u_other_meas,
   R_valid_ = true;  // R(ψ̂⁺) for the update, the gate and the innovation
   R_is_heading_ = euler;
   if (euler && cfg_.process_noise == ProcessNoise::per_step) {  // the thesis's (4.29), as it has always been computed
-    const Mat3 A = discrete_transition_jacobian(x_, u_self_meas, u_other_meas, Ts);  // (4.26)
-    const Mat36 B = discrete_noise_jacobian(x_, Ts);                                  // (4.27)
-    x_ += Ts * relative_dynamics(x_, u_self_meas, u_other_meas);                     // (4.29) x̂_{k+1/k}
+    const Mat2 R_k = rotation(x_(2));  // R(ψ̂_k), one sincos for the three
+    const Mat3 A = discrete_transition_jacobian(R_k, u_self_meas, u_other_meas, Ts);  // (4.26)
+    const Mat36 B = discrete_noise_jacobian(x_, R_k, Ts);                              // (4.27)
+    x_ += Ts * relative_dynamics(x_, R_k, u_self_meas, u_other_meas);                 // (4.29) x̂_{k+1/k}
     x_(2) = wrap_angle(x_(2));
     R_ = rotation(x_(2));
     P_ = A * P_ * A.transpose() + B * cfg_.Q * B.transpose();  // (4.29) P̂_{k+1/k}
@@ -212,9 +213,10 @@ void RelativeEkf::predict(const Twist2& u_self_meas, const Twist2& u_other_meas,
   }
   Mat3 Phi, Qd;
   if (euler) {  // Euler step with the first-order discretization of the continuous noise
-    Phi = discrete_transition_jacobian(x_, u_self_meas, u_other_meas, Ts);
+    const Mat2 R_k = rotation(x_(2));
+    Phi = discrete_transition_jacobian(R_k, u_self_meas, u_other_meas, Ts);
     Qd = process_noise_covariance_first_order(x_, Ts, cfg_.noise_density[0], cfg_.noise_density[1]);
-    x_ += Ts * relative_dynamics(x_, u_self_meas, u_other_meas);
+    x_ += Ts * relative_dynamics(x_, R_k, u_self_meas, u_other_meas);
     x_(2) = wrap_angle(x_(2));
     R_ = rotation(x_(2));
   } else {  // exact constant-twist motion

@@ -104,6 +104,22 @@ RC_GTEST_PROP(RelativeDynamicsJacobian, NoiseJacobianMatchesFiniteDifferences, (
   RELSAFE_RC_CHECK(matrices_close(J_relative_dynamics_w(x), fd, kTol));
 }
 
+// The overloads given R = R(ψ₁₂) (one sincos shared by the EKF's prediction) are the same bits as those computing it.
+RC_GTEST_PROP(RelativeDynamics, OverloadsGivenTheRotationAreBitIdentical, ()) {
+  const RelState x = *gen::relative_state(10.0);
+  const Twist2 u1 = *gen::twist(2.0, 2.0), u2 = *gen::twist(2.0, 2.0);
+  const double Ts = *gen::real_in(0.001, 1.0);
+  const Mat2 R = rotation(x(2));
+  RC_ASSERT(relative_dynamics(x, R, u1, u2) == relative_dynamics(x, u1, u2));
+  RC_ASSERT(J_relative_dynamics_x(R, u1, u2) == J_relative_dynamics_x(x, u1, u2));
+  RC_ASSERT(J_relative_dynamics_w(x, R) == J_relative_dynamics_w(x));
+  RC_ASSERT(discrete_transition_jacobian(R, u1, u2, Ts) == discrete_transition_jacobian(x, u1, u2, Ts));
+  RC_ASSERT(discrete_noise_jacobian(x, R, Ts) == discrete_noise_jacobian(x, Ts));
+  // A different rotation gives different dynamics (the overload uses the R it is given).
+  const Mat2 R_other = rotation(x(2) + 0.5);
+  RC_ASSERT(relative_dynamics(x, R_other, u1, u2) != relative_dynamics(x, u1, u2) || u2.v.norm() == 0.0);
+}
+
 RC_GTEST_PROP(RelativeDynamicsJacobian, DiscreteJacobiansAreEulerSteps, ()) {
   const RelState x = *gen::relative_state(10.0);
   const Twist2 u1 = *gen::twist(2.0, 2.0), u2 = *gen::twist(2.0, 2.0);

@@ -35,41 +35,55 @@ inline RelState relative_state(const Pose2& self, const Pose2& other) {
   return x;
 }
 
-/// (3.4): d/dt x_12^1 = [−[ω_1]_× p_12^1 + R_2^1 v_2 − v_1; ω_2 − ω_1].
-inline RelState relative_dynamics(const RelState& x, const Twist2& u_self, const Twist2& u_other) {
+/// (3.4): d/dt x_12^1 = [−[ω_1]_× p_12^1 + R_2^1 v_2 − v_1; ω_2 − ω_1], R_2^1 = rotation(x(2)) given (the
+/// overloads with R take it from a caller that needs it more than once, bit for bit the same).
+inline RelState relative_dynamics(const RelState& x, const Mat2& R_21, const Twist2& u_self, const Twist2& u_other) {
   const Vec2 p = x.head<2>();
   RelState xdot;
-  xdot.head<2>() = -u_self.omega * (unit_skew() * p) + rotation(x(2)) * u_other.v - u_self.v;
+  xdot.head<2>() = -u_self.omega * (unit_skew() * p) + R_21 * u_other.v - u_self.v;
   xdot(2) = u_other.omega - u_self.omega;
   return xdot;
 }
+inline RelState relative_dynamics(const RelState& x, const Twist2& u_self, const Twist2& u_other) {
+  return relative_dynamics(x, rotation(x(2)), u_self, u_other);
+}
 
 /// ∂f/∂x of (3.4): [−[ω_1]_×, R_2^1 [1]_× v_2; 0, 0] (continuous-time part of (4.26)).
-inline Mat3 J_relative_dynamics_x(const RelState& x, const Twist2& u_self, const Twist2& u_other) {
+inline Mat3 J_relative_dynamics_x(const Mat2& R_21, const Twist2& u_self, const Twist2& u_other) {
   Mat3 A = Mat3::Zero();
   A.topLeftCorner<2, 2>() = -u_self.omega * unit_skew();
-  A.block<2, 1>(0, 2) = rotation(x(2)) * unit_skew() * u_other.v;
+  A.block<2, 1>(0, 2) = R_21 * unit_skew() * u_other.v;
   return A;
+}
+inline Mat3 J_relative_dynamics_x(const RelState& x, const Twist2& u_self, const Twist2& u_other) {
+  return J_relative_dynamics_x(rotation(x(2)), u_self, u_other);
 }
 
 /// ∂f/∂w of (3.4) with w = [w_v1; w_ω1; w_v2; w_ω2]: [−I_2, −[1]_× p, R_2^1, 0; 0, −1, 0, 1] ((4.27) / T_s).
-inline Mat36 J_relative_dynamics_w(const RelState& x) {
+inline Mat36 J_relative_dynamics_w(const RelState& x, const Mat2& R_21) {
   Mat36 B = Mat36::Zero();
   B.block<2, 2>(0, 0) = -Mat2::Identity();
   B.block<2, 1>(0, 2) = -unit_skew() * x.head<2>();
-  B.block<2, 2>(0, 3) = rotation(x(2));
+  B.block<2, 2>(0, 3) = R_21;
   B(2, 2) = -1.0;
   B(2, 5) = 1.0;
   return B;
 }
+inline Mat36 J_relative_dynamics_w(const RelState& x) { return J_relative_dynamics_w(x, rotation(x(2))); }
 
 /// A_k = I_3 + T_s ∂f/∂x (4.26).
+inline Mat3 discrete_transition_jacobian(const Mat2& R_21, const Twist2& u_self, const Twist2& u_other, double Ts) {
+  return Mat3::Identity() + Ts * J_relative_dynamics_x(R_21, u_self, u_other);
+}
 inline Mat3 discrete_transition_jacobian(const RelState& x, const Twist2& u_self, const Twist2& u_other, double Ts) {
-  return Mat3::Identity() + Ts * J_relative_dynamics_x(x, u_self, u_other);
+  return discrete_transition_jacobian(rotation(x(2)), u_self, u_other, Ts);
 }
 
 /// B_k = T_s ∂f/∂w (4.27).
-inline Mat36 discrete_noise_jacobian(const RelState& x, double Ts) { return Ts * J_relative_dynamics_w(x); }
+inline Mat36 discrete_noise_jacobian(const RelState& x, const Mat2& R_21, double Ts) {
+  return Ts * J_relative_dynamics_w(x, R_21);
+}
+inline Mat36 discrete_noise_jacobian(const RelState& x, double Ts) { return discrete_noise_jacobian(x, rotation(x(2)), Ts); }
 
 namespace detail {
 
