@@ -197,6 +197,13 @@ RelativeEkf::RelativeEkf(const TagLayout& layout, const EkfConfig& cfg, const Re
 }
 
 void RelativeEkf::predict(const Twist2& u_self_meas, const Twist2& u_other_meas, double Ts) {
+  if (cfg_.prediction == EkfPrediction::euler_thesis) predict(StepTwist{u_self_meas}, StepTwist{u_other_meas}, Ts);
+  else predict(step_twist(u_self_meas, Ts), step_twist(u_other_meas, Ts), Ts);
+}
+
+void RelativeEkf::predict(const StepTwist& self_meas, const StepTwist& other_meas, double Ts) {
+  const Twist2& u_self_meas = self_meas.u;
+  const Twist2& u_other_meas = other_meas.u;
   const bool euler = cfg_.prediction == EkfPrediction::euler_thesis;
   R_valid_ = true;  // R(ψ̂⁺) for the update, the gate and the innovation
   R_is_heading_ = euler;
@@ -218,7 +225,7 @@ void RelativeEkf::predict(const Twist2& u_self_meas, const Twist2& u_other_meas,
     x_(2) = wrap_angle(x_(2));
     R_ = rotation(x_(2));
   } else {  // exact constant-twist motion
-    const detail::RelativeMotion mo = detail::relative_motion(x_, u_self_meas, u_other_meas, Ts);
+    const detail::RelativeMotion mo = detail::relative_motion(x_, self_meas, other_meas, Ts);
     if (cfg_.process_noise == ProcessNoise::per_step) {
       Mat36 Ju;  // the velocity error of the step held over it: δx⁺ = (∂x⁺/∂u) w
       detail::relative_motion_jacobians(mo, u_self_meas, u_other_meas, Ts, &Phi, &Ju);

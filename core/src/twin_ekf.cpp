@@ -60,6 +60,13 @@ void TwinEkf::predict(const Twist2& u_self_meas, const Twist2& u_other_meas, dou
   refresh_output();
 }
 
+void TwinEkf::predict(const StepTwist& self_meas, const StepTwist& other_meas, double Ts) {
+  motion_evidence_ =
+      motion_evidence(h_[static_cast<std::size_t>(dominant())].state(), self_meas.u, other_meas.u, Ts);
+  for (int i = 0; i < count_; ++i) h_[static_cast<std::size_t>(i)].predict(self_meas, other_meas, Ts);
+  refresh_output();
+}
+
 TwinUpdateInfo TwinEkf::update(const RangeVector& d, const RangeMask& valid) {
   TwinUpdateInfo info;
   const int before = dominant();

@@ -48,7 +48,7 @@ class PairEstimator {
   /// The step's measured ranges (layout order); `truth` is used by the offset estimate only.
   /// Returns the twin bank's update info (zero for the others).
   virtual TwinUpdateInfo update(const RangeVector& d, const RelState& truth) = 0;
-  virtual void predict(const Twist2& u_self_meas, const Twist2& u_other_meas, double Ts) = 0;
+  virtual void predict(const StepTwist& self_meas, const StepTwist& other_meas, double Ts) = 0;
   virtual const RelState& state() const = 0;
   virtual Mat2 position_covariance() const = 0;
   virtual double nees(const RelState& truth) const = 0;
@@ -76,7 +76,7 @@ class EkfEstimator final : public PairEstimator {
     ekf_.update(d);
     return {};
   }
-  void predict(const Twist2& a, const Twist2& b, double Ts) override { ekf_.predict(a, b, Ts); }
+  void predict(const StepTwist& a, const StepTwist& b, double Ts) override { ekf_.predict(a, b, Ts); }
   const RelState& state() const override { return ekf_.state(); }
   Mat2 position_covariance() const override { return ekf_.position_covariance(); }
   double nees(const RelState& truth) const override { return ekf_.nees(truth); }
@@ -94,7 +94,7 @@ class OffsetEstimator final : public PairEstimator {
     x_.head<2>() -= error_;
     return {};
   }
-  void predict(const Twist2&, const Twist2&, double) override {}
+  void predict(const StepTwist&, const StepTwist&, double) override {}
   const RelState& state() const override { return x_; }
   Mat2 position_covariance() const override { return Mat2::Zero(); }
   double nees(const RelState&) const override { return 0.0; }
@@ -110,7 +110,7 @@ class TwinBankEstimator final : public PairEstimator {
   TwinBankEstimator(const TagLayout& layout, const Scenario& sc, const EkfConfig& cfg, const RelState& x0)
       : PairEstimator(layout), bank_(layout, cfg, sc.estimator.twin, x0, sc.estimator.P0) {}
   TwinUpdateInfo update(const RangeVector& d, const RelState&) override { return bank_.update(d); }
-  void predict(const Twist2& a, const Twist2& b, double Ts) override { bank_.predict(a, b, Ts); }
+  void predict(const StepTwist& a, const StepTwist& b, double Ts) override { bank_.predict(a, b, Ts); }
   const RelState& state() const override { return bank_.state(); }
   Mat2 position_covariance() const override { return bank_.position_covariance(); }
   double nees(const RelState& truth) const override { return bank_.nees(truth); }
@@ -282,8 +282,12 @@ struct Robot {
   std::vector<NeighbourEstimate> filter_in;  ///< one per hypothesis of each neighbour
   std::vector<HalfPlane<double>> halfplanes;
   std::vector<int> filter_pair;              ///< the pair of each filter_in entry
+  std::array<HypothesisEstimate, kMaxFilterHypotheses> hypothesis_scratch{};  ///< filter(): one neighbour's
+  std::array<int, kMaxFilterHypotheses> selected_scratch{};
   std::array<double, kMaxRanges> ranges_first{};  ///< the measured ranges of pairs[0] (the two-robot file)
-  Twist2 u{}, u_meas{};
+  Twist2 u{};
+  StepTwist u_meas{};  ///< ũ_i = u_i + w_i shared with the neighbours, and its step_twist for their predictions
+  Vec3 velocity_noise = Vec3::Zero();  ///< w_i: vx, vy, ω
   Pose2 pose_at_sample{};  ///< the pose at the start of the last held step, and its true (disturbed) twist
   Twist2 u_held{};
   Vec2 fb_noise = Vec2::Zero();
@@ -316,7 +320,8 @@ class SwarmRun {
         workers_(n_ < RobotWorkers::kMinParallelRobots ? 1 : std::max(threads, 1)),
         Ts_(sc.estimator.Ts), n_steps_(static_cast<int>(std::llround(sc.duration / Ts_))),
         decentralized_(sc.filter.family != Family::none && sc.filter.family != Family::centralized),
-        finite_range_(std::isfinite(sc.swarm.sensing_range)) {
+        finite_range_(std::isfinite(sc.swarm.sensing_range)),
+        exact_prediction_(sc.estimator.kind != EstimatorKind::offset && sc.estimator.ekf.prediction == EkfPrediction::exact_se2) {
     const auto N = static_cast<std::size_t>(n_);
     robots_.resize(N);
     est_.resize(N * N);
@@ -370,7 +375,7 @@ class SwarmRun {
       t_ = k * Ts_;
       const bool last = k == n_steps_;
       find_neighbours(k > 0);
-      draw_ranges_and_feedback_noise(!last);
+      draw_noise(!last);
       const double dist = sc_.disturbance.amplitude * std::sin(sc_.disturbance.frequency * k * Ts_);
       if (sc_.filter.family == Family::centralized && !last) {  // Thm 4 (two robots): one QP over both
         workers_.for_each(n_, [&](int i) {
@@ -389,7 +394,6 @@ class SwarmRun {
         break;
       }
       fold_control();
-      draw_measured_velocities();
       emit(false);
     }
     finish();
@@ -492,8 +496,10 @@ class SwarmRun {
 
   /// The step's noises: the ranges' (each robot draws its own: robot by robot, neighbour by neighbour, in
   /// layout order), then, when the robots are controlled this step, the own-state feedback noise (x then y
-  /// of each robot in order, §5.2).
-  [[gnu::noinline]] void draw_ranges_and_feedback_noise(bool control) {
+  /// of each robot in order, §5.2) and the noise of the measured velocities (vx, vy, ω of each robot in
+  /// order; move() adds it, after the control, to the velocities the neighbours' next predictions use).
+  /// Nothing draws between these and the next step's priors, so that order is the one stream's.
+  [[gnu::noinline]] void draw_noise(bool control) {
     std::size_t count = 0;
     for (auto& r : robots_)
       for (PairView& pv : r.pairs) {
@@ -502,11 +508,19 @@ class SwarmRun {
         count += static_cast<std::size_t>(pv.num_ranges);
       }
     noise_.resize(count);
-    for (double& w : noise_) w = ps_.range_noise.sample(rng_);
+    const NoiseModel range = ps_.range_noise;  // a local copy: not reloaded after each draw
+    for (double& w : noise_) w = range.sample(rng_);
     if (!control) return;
+    const NoiseModel feedback = sc_.noise.position_feedback, linear = sc_.noise.velocity_linear,
+                     angular = sc_.noise.velocity_angular;  // local copies: not reloaded after each draw
     for (auto& r : robots_) {
-      r.fb_noise.x() = sc_.noise.position_feedback.sample(rng_);
-      r.fb_noise.y() = sc_.noise.position_feedback.sample(rng_);
+      r.fb_noise.x() = feedback.sample(rng_);
+      r.fb_noise.y() = feedback.sample(rng_);
+    }
+    for (auto& r : robots_) {
+      r.velocity_noise(0) = linear.sample(rng_);
+      r.velocity_noise(1) = linear.sample(rng_);
+      r.velocity_noise(2) = angular.sample(rng_);
     }
   }
 
@@ -681,8 +695,8 @@ class SwarmRun {
     r.moments = {};
     r.hypotheses = 0;
     const double l_i = r.model.offset;
-    std::array<HypothesisEstimate, kMaxFilterHypotheses> hyps{};
-    std::array<int, kMaxFilterHypotheses> sel{};
+    auto& hyps = r.hypothesis_scratch;  // entries [0, nh) written by hypotheses() before they are read
+    auto& sel = r.selected_scratch;
     for (std::size_t q = 0; q < r.pairs.size(); ++q) {
       const PairView& pv = r.pairs[q];
       const double l_j = robots_[static_cast<std::size_t>(pv.j)].model.offset;
@@ -816,8 +830,15 @@ class SwarmRun {
     else u_true.v += Vec2(dist, dist);
     r.pose_at_sample = r.pose;
     r.u_held = u_true;
-    r.pose = integrate_pose(r.pose, u_true, Ts_);
+    r.pose = integrate_pose(r.pose, Rt_[static_cast<std::size_t>(i)].transpose(), u_true, Ts_);  // R(ψ_i): locate()'s
     locate(i);
+    // The measured velocities ũ_i = u_i + w_i (draw_noise) and, for an exact prediction, their SE(2)
+    // coefficients, once for all the predictions robot i takes part in.
+    Twist2 u_meas = r.u;
+    u_meas.v.x() += r.velocity_noise(0);
+    u_meas.v.y() += r.velocity_noise(1);
+    u_meas.omega += r.velocity_noise(2);
+    r.u_meas = exact_prediction_ ? step_twist(u_meas, Ts_) : StepTwist{u_meas};
   }
 
   /// Robot i's position and R(ψ_i)ᵀ, for the neighbour search and the relative states of the next step.
@@ -827,15 +848,6 @@ class SwarmRun {
     Rt_[static_cast<std::size_t>(i)] = rotation(r.pose.psi).transpose();
   }
 
-  /// The measured velocities ũ_i = u_i + w_i shared with the neighbours (vx, vy, ω of each robot in order).
-  [[gnu::noinline]] void draw_measured_velocities() {
-    for (auto& r : robots_) {
-      r.u_meas = r.u;
-      r.u_meas.v.x() += sc_.noise.velocity_linear.sample(rng_);
-      r.u_meas.v.y() += sc_.noise.velocity_linear.sample(rng_);
-      r.u_meas.omega += sc_.noise.velocity_angular.sample(rng_);
-    }
-  }
 
   void predict(int i) {
     Robot& r = robots_[static_cast<std::size_t>(i)];
@@ -876,7 +888,7 @@ class SwarmRun {
       rec.v_ref[i] = r.out.v_ref;
       rec.v[i] = r.out.v;
       rec.omega[i] = r.out.omega;
-      rec.u_meas[i] = r.u_meas;
+      rec.u_meas[i] = r.u_meas.u;
       rec.constraint_value[i] = r.out.constraint_value;
       rec.active[i] = r.out.active;
       rec.infeasible[i] = r.out.infeasible;
@@ -932,6 +944,7 @@ class SwarmRun {
   double Ts_;
   int n_steps_;
   bool decentralized_, finite_range_;
+  bool exact_prediction_;  ///< the estimators' prediction reads the twists' SE(2) coefficients
   bool begun_ = false;
   double t_ = 0.0;
   std::vector<Robot> robots_;

@@ -99,6 +99,9 @@ class RelativeEkf {
   /// euler_thesis + per_step is (4.29) with the Euler step x̂ + T_s f(x̂, ũ_self, ũ_other) and A_k, B_k
   /// of (4.26)–(4.27).
   void predict(const Twist2& u_self_meas, const Twist2& u_other_meas, double Ts);
+  /// The same with the twists' step_twist(ũ, Ts) computed by the caller (a robot's, once per step for all
+  /// its pairs); bit for bit the prediction above.
+  void predict(const StepTwist& self_meas, const StepTwist& other_meas, double Ts);
 
   /// Measurement update of (4.29)/(4.30) with the ranges `d` (layout order). Entries whose `valid`
   /// flag is false (or all entries when `valid` is empty) are skipped when missing (non-finite).

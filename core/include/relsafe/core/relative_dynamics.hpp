@@ -71,6 +71,15 @@ inline Mat3 discrete_transition_jacobian(const RelState& x, const Twist2& u_self
 /// B_k = T_s ∂f/∂w (4.27).
 inline Mat36 discrete_noise_jacobian(const RelState& x, double Ts) { return Ts * J_relative_dynamics_w(x); }
 
+/// One robot's measured twist held over a step of dt and, for the exact prediction, the coefficients of its
+/// SE(2) exponential at θ = ω dt (se2_exp_coefficients_half_angle): computed once per robot and step, they
+/// serve every relative prediction the robot takes part in, as own twist or as the other's.
+struct StepTwist {
+  Twist2 u{};
+  Se2ExpCoefficients c{};  ///< read by the exact prediction only
+};
+inline StepTwist step_twist(const Twist2& u, double dt) { return {u, se2_exp_coefficients_half_angle(u.omega * dt)}; }
+
 namespace detail {
 
 /// The pieces of one constant-twist step of the relative pose (propagate_relative_state), shared by the
@@ -85,11 +94,14 @@ struct RelativeMotion {
   RelState x_end;             ///< x⁺
 };
 
-inline RelativeMotion relative_motion(const RelState& x, const Twist2& u_self, const Twist2& u_other, double dt) {
+/// `self` and `other` are step_twist(u, dt) of the two robots' twists.
+inline RelativeMotion relative_motion(const RelState& x, const StepTwist& self, const StepTwist& other, double dt) {
   RelativeMotion m;
+  const Twist2& u_self = self.u;
+  const Twist2& u_other = other.u;
   const double th1 = u_self.omega * dt, th2 = u_other.omega * dt;
-  m.c1 = se2_exp_coefficients_half_angle(th1);
-  m.c2 = se2_exp_coefficients_half_angle(th2);
+  m.c1 = self.c;
+  m.c2 = other.c;
   m.V1 << m.c1.a, -m.c1.b, m.c1.b, m.c1.a;
   m.V2 << m.c2.a, -m.c2.b, m.c2.b, m.c2.a;
   m.R1t << m.c1.cos_th, m.c1.sin_th, -m.c1.sin_th, m.c1.cos_th;
@@ -102,6 +114,9 @@ inline RelativeMotion relative_motion(const RelState& x, const Twist2& u_self, c
   m.x_end.head<2>() = m.R1t * (x.head<2>() + m.R_psi * m.t2 - m.t1);
   m.x_end(2) = wrap_angle(x(2) + th2 - th1);
   return m;
+}
+inline RelativeMotion relative_motion(const RelState& x, const Twist2& u_self, const Twist2& u_other, double dt) {
+  return relative_motion(x, step_twist(u_self, dt), step_twist(u_other, dt), dt);
 }
 
 inline void relative_motion_jacobians(const RelativeMotion& m, const Twist2& u_self, const Twist2& u_other, double dt,

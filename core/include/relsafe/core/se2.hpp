@@ -137,15 +137,20 @@ inline Se2ExpCoefficientDerivatives se2_exp_coefficient_derivatives(double th, c
 /// the SE(2) exponential. The plant is always integrated exactly; the EKF's prediction is exact too
 /// with EkfPrediction::exact_se2, one Euler step with the thesis's euler_thesis (§4.4).
 /// @param v_world_extra a fixed-frame velocity added over the step (disturbance, §4.4.3).
-inline Pose2 integrate_pose(const Pose2& x, const Twist2& u, double dt, const Vec2& v_world_extra = Vec2::Zero()) {
+/// @param R_psi rotation(x.psi), when the caller has it already (the same bits, one sincos less).
+inline Pose2 integrate_pose(const Pose2& x, const Mat2& R_psi, const Twist2& u, double dt,
+                            const Vec2& v_world_extra = Vec2::Zero()) {
   const double th = u.omega * dt;
   const Se2ExpCoefficients c = se2_exp_coefficients(th);
   Mat2 V;
   V << c.a, -c.b, c.b, c.a;
   Pose2 out;
-  out.p = x.p + rotation(x.psi) * (V * (u.v * dt)) + v_world_extra * dt;
+  out.p = x.p + R_psi * (V * (u.v * dt)) + v_world_extra * dt;
   out.psi = wrap_angle(x.psi + th);
   return out;
+}
+inline Pose2 integrate_pose(const Pose2& x, const Twist2& u, double dt, const Vec2& v_world_extra = Vec2::Zero()) {
+  return integrate_pose(x, rotation(x.psi), u, dt, v_world_extra);
 }
 
 /// The SE(2) logarithm over a step: the constant body twist that integrate_pose takes from `from` to

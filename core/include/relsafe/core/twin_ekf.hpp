@@ -85,6 +85,8 @@ class TwinEkf {
           const Mat3& P0);
 
   void predict(const Twist2& u_self_meas, const Twist2& u_other_meas, double Ts);
+  /// The same with the twists' step_twist computed by the caller (RelativeEkf::predict's overload).
+  void predict(const StepTwist& self_meas, const StepTwist& other_meas, double Ts);
   TwinUpdateInfo update(const RangeVector& d, const RangeMask& valid = RangeMask());
 
   /// The output estimate and covariance (file comment).
