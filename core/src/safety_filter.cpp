@@ -5,8 +5,11 @@
 
 namespace relsafe {
 
-FilterOutput filter_velocity(const FilterConfig& cfg, const Vec2& v_ref, const Vec2& p_hat, double min_measured_range,
-                             const Mat2& P_pp) {
+// The one-neighbour call is the hot path of the two-robot filter: its QP is inlined (flatten), so that the
+// half-plane's square root and division (Thm 6) overlap the QP's work that does not need b, and QpResult
+// does not go through the stack. The same operations, so the same bits.
+[[gnu::flatten]] FilterOutput filter_velocity(const FilterConfig& cfg, const Vec2& v_ref, const Vec2& p_hat,
+                                              double min_measured_range, const Mat2& P_pp) {
   FilterOutput out;
   out.constraint = estimate_halfplane(cfg, p_hat, P_pp, cfg.params.w);
   out.active = filter_enforces(cfg, min_measured_range);
