@@ -170,7 +170,9 @@ CertificateEntry decide_pointwise(verify::ClaimId id, const ParameterSet& ps, in
   bool have = false;
   std::string how = "interval branch and bound (CGAL Interval_nt, natural and mean-value forms)";
   // 1. With v eliminated by duality (family claims): fewer coordinates, proves or gives up.
-  //    First aim at half the margin the witness search saw (a certified margin), then at the claim.
+  //    First aim at half the margin the witness search saw (a certified margin) — going on with the same
+  //    tree at margin 0 where that margin is not met within the budget — then, should that fail, at the
+  //    claim from scratch.
   // 2. The branch and bound over every coordinate, which can also find a box of counterexamples.
   std::vector<std::pair<bool, double>> passes;  // (by duality, required margin)
   const bool observed = e.margin_observed && *e.margin_observed > 1e-9;
@@ -184,7 +186,8 @@ CertificateEntry decide_pointwise(verify::ClaimId id, const ParameterSet& ps, in
   std::shared_ptr<ClaimProof> proof;
   for (std::size_t k = 0; k < passes.size() && !have; ++k) {
     po.required_margin = passes[k].second;
-    po.max_boxes = opt.max_boxes;  // per pass
+    po.fall_back_to_zero_margin = passes[k].first;  // duality passes only: the full branch and bound keeps its two
+    po.max_boxes = opt.max_boxes;  // per pass (and per margin, after a fall-back to margin 0)
     po.max_seconds = remaining();  // the claim's share of the wall-clock budget, a safety net
     if (opt.record_proofs) {
       proof = std::make_shared<ClaimProof>();
@@ -201,7 +204,9 @@ CertificateEntry decide_pointwise(verify::ClaimId id, const ParameterSet& ps, in
     e.boxes += result.boxes;
     have = result.status == ProofStatus::proved || result.status == ProofStatus::falsified;
     if (result.status == ProofStatus::proved) {
-      if (po.required_margin > 0) result.certified_margin = std::max(po.required_margin, result.certified_margin.value_or(0.0));
+      if (proof) proof->required_margin = result.required_margin;
+      if (result.required_margin > 0)
+        result.certified_margin = std::max(result.required_margin, result.certified_margin.value_or(0.0));
       if (passes[k].first)
         how = "interval branch and bound over the position coordinates with v eliminated by duality (lambda per box; CGAL "
               "Interval_nt, natural and mean-value forms)";

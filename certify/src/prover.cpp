@@ -264,9 +264,19 @@ ProverResult prove(const BoxProblem& problem, const ProverOptions& opt) {
   // Only a pass that decided every box proves the claim and sets the margin: a stop ("margin not met",
   // a budget) leaves the box it stopped at, and any boxes still stacked, undecided.
   bool stopped_early = false;
+  double required_margin = opt.required_margin;
+  long box_limit = opt.max_boxes;
+  // Goes on at margin 0 with a fresh budget (ProverOptions::fall_back_to_zero_margin); false when it cannot.
+  auto fall_back = [&] {
+    if (!opt.fall_back_to_zero_margin || r.fell_back || !(required_margin > 0.0)) return false;
+    r.fell_back = true;
+    required_margin = 0.0;
+    box_limit = r.boxes + opt.max_boxes;
+    return true;
+  };
   std::optional<RoundingGuard> guard(std::in_place);
   while (!stack.empty()) {
-    if (r.boxes >= opt.max_boxes) {
+    if (r.boxes >= box_limit && !fall_back()) {
       r.stopped_by = "box budget";
       stopped_early = true;
       break;
@@ -282,7 +292,7 @@ ProverResult prove(const BoxProblem& problem, const ProverOptions& opt) {
     ++r.boxes;
     Evaluated e;
     try {
-      e = decide(problem, box, n, opt.required_margin);
+      e = decide(problem, box, n, required_margin);
     } catch (const UndecidedBranch&) {
       ++r.undecided_branches;
       e.outcome = BoxOutcome::split;
@@ -310,6 +320,10 @@ ProverResult prove(const BoxProblem& problem, const ProverOptions& opt) {
       for (int i = 0; i < n; ++i) {
         const auto s = static_cast<std::size_t>(i);
         if (domain_width[s] > 0) widest = std::max(widest, (box.hi[s] - box.lo[s]) / domain_width[s]);
+      }
+      if (widest < 1e-4 && fall_back()) {
+        stack.push_back(box);  // decided again at margin 0
+        continue;
       }
       if (widest < 1e-4) {
         r.stopped_by = "margin not met";
@@ -392,6 +406,7 @@ ProverResult prove(const BoxProblem& problem, const ProverOptions& opt) {
     stack.push_back(left);
   }
   guard.reset();
+  r.required_margin = required_margin;
   r.coverage = std::min(1.0, decided_volume);
   if (!stopped_early && stack.empty() && unresolved_volume == 0.0) {
     r.status = ProofStatus::proved;

@@ -130,23 +130,43 @@ TEST(Prover, PlantedFalseBoundaryClaimsAreNotProved) {
 namespace relsafe::certify {
 namespace {
 
+/// The claim "lhs(x) ≤ rhs" on [0, 1], no hypotheses, as a relaxation (never confirmed as a witness).
+BoxProblem problem_on_unit_interval(const char* name, double rhs, std::function<Interval(const Interval&)> lhs) {
+  BoxProblem problem;
+  problem.lo = {0.0};
+  problem.hi = {1.0};
+  problem.can_falsify = false;
+  problem.evaluate = [name, rhs, lhs](const Interval* x) {
+    verify::ClaimValues<Interval> v;
+    v.conclusion = {name, false, lhs(x[0]), Interval(rhs)};
+    return v;
+  };
+  problem.confirm = [](std::span<const double>, std::optional<verify::ExactEvaluation>&) { return false; };
+  return problem;
+}
+
+/// Runs `problem` with the fall-back to margin 0 (recording the proof) and checks what every such pass must
+/// show: proved, fallen back, margin 0 met, a certified margin set.
+ProverResult prove_falling_back(const BoxProblem& problem, ProverOptions opt, ProofRecord& record) {
+  opt.fall_back_to_zero_margin = true;
+  opt.record = &record;
+  const ProverResult r = prove(problem, opt);
+  EXPECT_EQ(r.status, ProofStatus::proved) << r.stopped_by;
+  EXPECT_TRUE(r.fell_back);
+  EXPECT_EQ(r.required_margin, 0.0);
+  EXPECT_TRUE(r.certified_margin.has_value());
+  return r;
+}
+
 TEST(Prover, MarginNotMetOnTheLastBoxIsNotAProof) {
   // violation(x) = −1 + 0.9·max{0, (x − c)/(1 − c)} on [0, 1], c = 1 − 5·10⁻⁵: the claim holds with
   // margin 0.1 (at x = 1), but the required margin 0.5 fails only on the last box of the depth-first
   // order, [1 − 2⁻¹⁵, 1]. Stopping there must not report the claim proved with the margin of the
   // boxes before it.
   constexpr double c = 1.0 - 5e-5;
-  BoxProblem problem;
-  problem.lo = {0.0};
-  problem.hi = {1.0};
-  problem.can_falsify = false;
-  problem.evaluate = [](const Interval* x) {
-    verify::ClaimValues<Interval> v;
-    const Interval ramp = scalar_max(Interval((x[0] - Interval(c)) / Interval(1.0 - c)), Interval(0.0));
-    v.conclusion = {"ramp", false, Interval(0.9) * ramp, Interval(1.0)};
-    return v;
-  };
-  problem.confirm = [](std::span<const double>, std::optional<verify::ExactEvaluation>&) { return false; };
+  const BoxProblem problem = problem_on_unit_interval("ramp", 1.0, [](const Interval& x) {
+    return Interval(0.9) * scalar_max(Interval((x - Interval(c)) / Interval(1.0 - c)), Interval(0.0));
+  });
   ProverOptions opt;
   opt.required_margin = 0.5;
   const ProverResult strict = prove(problem, opt);
@@ -161,6 +181,49 @@ TEST(Prover, MarginNotMetOnTheLastBoxIsNotAProof) {
   ASSERT_TRUE(plain.certified_margin.has_value());
   EXPECT_LE(*plain.certified_margin, 0.1 + 1e-12);
   EXPECT_GE(*plain.certified_margin, 0.0);
+  // With the fall-back the pass that stopped goes on at margin 0 in the same tree: proved, the margin 0 met.
+  opt.required_margin = 0.5;
+  ProofRecord record;
+  const ProverResult fell = prove_falling_back(problem, opt, record);
+  ASSERT_TRUE(fell.certified_margin.has_value());
+  EXPECT_LE(*fell.certified_margin, 0.1 + 1e-12);
+  EXPECT_LE(fell.boxes, strict.boxes + plain.boxes);
+  for (const ProofLeaf& leaf : record.leaves) EXPECT_LE(leaf.bound, -*fell.certified_margin);
+}
+
+/// violation(x) = x² − x − 0.01 on [0, 1] (largest value −0.01, at both ends): the natural enclosure needs
+/// boxes of width about √(0.01 − m) at the ends to certify a margin m.
+BoxProblem quadratic_problem() {
+  return problem_on_unit_interval("quadratic", 0.01, [](const Interval& x) { return Interval(x * x - x); });
+}
+
+TEST(Prover, FallBackToZeroMarginAfterTheBoxBudget) {
+  const BoxProblem problem = quadratic_problem();
+  ProverOptions opt;
+  opt.required_margin = 0.0099999;  // true (the margin is 0.01), but it needs boxes of width 3e-4 at both ends
+  opt.max_boxes = 40;
+  const ProverResult strict = prove(problem, opt);
+  ASSERT_EQ(strict.stopped_by, "box budget");
+  ASSERT_NE(strict.status, ProofStatus::proved);
+  ProofRecord record;
+  const ProverResult fell = prove_falling_back(problem, opt, record);
+  EXPECT_GT(fell.boxes, opt.max_boxes);  // a fresh budget for the margin 0
+  EXPECT_LE(fell.boxes, 2 * opt.max_boxes);
+  ASSERT_TRUE(fell.certified_margin.has_value());
+  EXPECT_GE(*fell.certified_margin, 0.0);
+  EXPECT_LE(*fell.certified_margin, 0.01 + 1e-12);
+  // every leaf met margin 0, the ones decided before the fall-back the required margin
+  ASSERT_FALSE(record.leaves.empty());
+  EXPECT_LE(record.leaves.front().bound, -0.0099999);
+  for (const ProofLeaf& leaf : record.leaves) EXPECT_LE(leaf.bound, 0.0);
+  // A pass that met its margin does not fall back.
+  opt.required_margin = 0.005;
+  opt.max_boxes = 4000;
+  opt.fall_back_to_zero_margin = true;
+  const ProverResult met = prove(problem, opt);
+  ASSERT_EQ(met.status, ProofStatus::proved);
+  EXPECT_FALSE(met.fell_back);
+  EXPECT_EQ(met.required_margin, 0.005);
 }
 
 }  // namespace

@@ -59,6 +59,11 @@ struct ProverOptions {
   /// violation may exceed −required_margin: the stronger claim is then not provable as stated, and the
   /// result is `unknown` (with no margin) even when that box was the last one.
   double required_margin = 0.0;
+  /// With a required margin > 0: when the pass cannot finish at that margin (its box budget spent, or a
+  /// margin not met), it goes on with the same tree at margin 0 and a fresh budget of max_boxes boxes,
+  /// instead of giving up. The boxes already discharged keep their bounds (≤ −required_margin ≤ 0), so a
+  /// completed pass proves the claim as stated; ProverResult::required_margin says which margin it met.
+  bool fall_back_to_zero_margin = false;
   /// When set, the pass records its split tree and every decided box here (cleared first); the record is
   /// a proof when the result is `proved`. Null (the default): nothing is recorded.
   ProofRecord* record = nullptr;
@@ -75,6 +80,9 @@ struct ProverResult {
   std::vector<verify::ExactNumber> witness;          ///< falsified: the exact-checked point
   std::optional<verify::ExactEvaluation> exact;      ///< falsified: its exact evaluation
   std::string stopped_by;       ///< "complete", "box budget", "time budget", "resolution limit"
+  /// The margin every discharged box met: ProverOptions::required_margin, or 0 after a fall-back to it.
+  double required_margin = 0.0;
+  bool fell_back = false;       ///< the pass went on at margin 0 (ProverOptions::fall_back_to_zero_margin)
   double seconds = 0.0;
 };
 
