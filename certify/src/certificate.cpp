@@ -170,9 +170,9 @@ CertificateEntry decide_pointwise(verify::ClaimId id, const ParameterSet& ps, in
   bool have = false;
   std::string how = "interval branch and bound (CGAL Interval_nt, natural and mean-value forms)";
   // 1. With v eliminated by duality (family claims): fewer coordinates, proves or gives up.
-  //    First aim at half the margin the witness search saw (a certified margin) — going on with the same
-  //    tree at margin 0 where that margin is not met within the budget — then, should that fail, at the
-  //    claim from scratch.
+  //    First aim at half the margin the witness search saw (a certified margin) — with
+  //    CertifyOptions::fall_back_to_zero_margin going on in the same tree at margin 0 where that margin is
+  //    not met within the budget — then at the claim from scratch.
   // 2. The branch and bound over every coordinate, which can also find a box of counterexamples.
   std::vector<std::pair<bool, double>> passes;  // (by duality, required margin)
   const bool observed = e.margin_observed && *e.margin_observed > 1e-9;
@@ -186,7 +186,7 @@ CertificateEntry decide_pointwise(verify::ClaimId id, const ParameterSet& ps, in
   std::shared_ptr<ClaimProof> proof;
   for (std::size_t k = 0; k < passes.size() && !have; ++k) {
     po.required_margin = passes[k].second;
-    po.fall_back_to_zero_margin = passes[k].first;  // duality passes only: the full branch and bound keeps its two
+    po.fall_back_to_zero_margin = opt.fall_back_to_zero_margin && passes[k].first;  // the full branch and bound keeps its two
     po.max_boxes = opt.max_boxes;  // per pass (and per margin, after a fall-back to margin 0)
     po.max_seconds = remaining();  // the claim's share of the wall-clock budget, a safety net
     if (opt.record_proofs) {

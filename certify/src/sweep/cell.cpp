@@ -43,6 +43,7 @@ std::string evaluate_sweep_cell(const SweepSpec& spec, long long index) {
     co.falsifier_budget = spec.search_budget;
     co.seed = run_seed(spec.seed, static_cast<std::uint64_t>(index));
     co.threads = 1;
+    co.fall_back_to_zero_margin = true;  // fewer boxes; a sweep records no proofs (docs/certify.md, 4.)
     seeds["certificate"] = co.seed;
     const Certificate cert = certify_parameter_set(ps, spec.base_path, co);
     nlohmann::json claims = nlohmann::json::object();

@@ -51,6 +51,10 @@ struct CertifyOptions {
   const std::atomic<bool>* stop = nullptr;
   /// Keep the proof of every claim the branch and bound proves (CertificateEntry::proof; proof_export.hpp).
   bool record_proofs = false;
+  /// A duality pass at half the observed margin that cannot finish goes on at margin 0 in its own tree
+  /// (ProverOptions::fall_back_to_zero_margin) instead of a pass from scratch: fewer boxes, but a proof
+  /// that keeps the leaves decided at the margin (larger files). Set by the sweep, which records no proofs.
+  bool fall_back_to_zero_margin = false;
 };
 
 /// What a proof file needs besides the split tree: the claim as the prover decided it.
