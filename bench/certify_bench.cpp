@@ -28,7 +28,8 @@ void BM_ProveProp2Boundary_Thesis44(benchmark::State& state) {
     benchmark::DoNotOptimize(r);
   }
   state.counters["boxes"] = static_cast<double>(boxes);
-  state.counters["boxes_per_second"] = benchmark::Counter(static_cast<double>(boxes) * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["boxes_per_second"] =
+      benchmark::Counter(static_cast<double>(boxes) * state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_ProveProp2Boundary_Thesis44)->Unit(benchmark::kMillisecond)->UseRealTime();
 

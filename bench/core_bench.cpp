@@ -43,8 +43,11 @@ void BM_FilterCall(benchmark::State& state) {
   }
   state.SetLabel(std::string(family_name(fam)));
 }
-BENCHMARK(BM_FilterCall)->Arg(static_cast<int>(Family::cor1))->Arg(static_cast<int>(Family::prop1))
-    ->Arg(static_cast<int>(Family::prop2))->Arg(static_cast<int>(Family::thm6));
+BENCHMARK(BM_FilterCall)
+    ->Arg(static_cast<int>(Family::cor1))
+    ->Arg(static_cast<int>(Family::prop1))
+    ->Arg(static_cast<int>(Family::prop2))
+    ->Arg(static_cast<int>(Family::thm6));
 
 // A periodic recording for the EKF benchmarks: robot 1 spins in place once and robot 2 drives twice round a
 // circle of 2.5 m about it in kCycle steps, so the noisy ranges (computed once, outside the timed loop) can be
@@ -109,13 +112,23 @@ void BM_EkfStep(benchmark::State& state) {
     benchmark::DoNotOptimize(ekf.update(rec.d[k]));
     k = (k + 1) & (EkfRecording::kCycle - 1);
   }
-  static const char* const kForms[] = {"thesis", "thesis_dekf", "continuous_sequential", "continuous_common_mode",
-                                       "continuous_joint", "thesis_sequential"};
+  static const char* const kForms[] = {
+      "thesis",           "thesis_dekf",      "continuous_sequential", "continuous_common_mode",
+      "continuous_joint", "thesis_sequential"};
   state.SetLabel(std::to_string(rec.layout.num_ranges()) + " ranges, " + kForms[form]);
 }
 BENCHMARK(BM_EkfStep)
-    ->Args({2, 0})->Args({2, 1})->Args({2, 2})->Args({2, 3})->Args({2, 4})->Args({2, 5})
-    ->Args({6, 0})->Args({6, 2})->Args({6, 3})->Args({6, 4})->Args({6, 5});
+    ->Args({2, 0})
+    ->Args({2, 1})
+    ->Args({2, 2})
+    ->Args({2, 3})
+    ->Args({2, 4})
+    ->Args({2, 5})
+    ->Args({6, 0})
+    ->Args({6, 2})
+    ->Args({6, 3})
+    ->Args({6, 4})
+    ->Args({6, 5});
 
 // One closed-loop step of the §4.4.2 scenario (both robots: measurement, 2 EKF updates and
 // predictions, 2 controllers, 2 filters, plants), from a full run divided by its step count; /0 with

@@ -47,7 +47,11 @@ void BM_FalsifyEveryClaim(benchmark::State& state, const char* set) {
   state.counters["claims"] = static_cast<double>(ids.size());
   state.counters["falsified"] = falsified;
 }
-BENCHMARK_CAPTURE(BM_FalsifyEveryClaim, thesis_4_4, "thesis-4.4")->Arg(1)->Arg(2)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_FalsifyEveryClaim, thesis_4_4, "thesis-4.4")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1);
 BENCHMARK_CAPTURE(BM_FalsifyEveryClaim, example1, "example1")->Arg(1)->Arg(2)->Unit(benchmark::kSecond)->Iterations(1);
 
 void BM_ClaimEvaluationDouble(benchmark::State& state) {
@@ -70,6 +74,7 @@ void BM_ExactRecheck(benchmark::State& state, ClaimId id) {
   for (auto _ : state) benchmark::DoNotOptimize(evaluate_exactly(claim, r.witness));
 }
 BENCHMARK_CAPTURE(BM_ExactRecheck, cor1_boundary_rational, ClaimId::cor1_boundary)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_ExactRecheck, prop1_everywhere_algebraic, ClaimId::prop1_everywhere)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ExactRecheck, prop1_everywhere_algebraic, ClaimId::prop1_everywhere)
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace

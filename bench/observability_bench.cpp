@@ -63,7 +63,8 @@ void BM_ObservabilityMap3x3(benchmark::State& state) {
   t << 0.2, -0.1, -0.1, 0.0, 0.17, -0.17;
   if (state.range(0) == 6) {
     t.resize(2, 6);
-    for (int k = 0; k < 6; ++k) t.col(k) = 0.16 * Vec2(std::cos(k * 1.0471975511965976), std::sin(k * 1.0471975511965976));
+    for (int k = 0; k < 6; ++k)
+      t.col(k) = 0.16 * Vec2(std::cos(k * 1.0471975511965976), std::sin(k * 1.0471975511965976));
   }
   const TagLayout L{t, t};
   const MapGrid g = parse_grid_spec("x=-4:4:401,y=-4:4:401,psi=0:315:8");

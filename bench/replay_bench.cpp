@@ -19,9 +19,9 @@ struct Fixture {
   std::string path;
   UwbLog log;
   Fixture() {
-    sc = load_scenario(relsafe::testing::source_dir() + "/examples/scenarios/s442_cor1_vs_prop2.yaml",
-                       {{}, "prop2", ""})
-             .front();
+    sc =
+        load_scenario(relsafe::testing::source_dir() + "/examples/scenarios/s442_cor1_vs_prop2.yaml", {{}, "prop2", ""})
+            .front();
     sc.duration = 2500.0;  // 10 001 rows
     const RunResult run = simulate_run(sc, 1, true);
     path = (std::filesystem::temp_directory_path() / "relsafe_replay_bench.uwb.csv").string();

@@ -23,8 +23,8 @@
 namespace {
 using namespace relsafe;
 
-constexpr double kR = 0.5;            // safety radius: collision iff ‖p_ij‖ < 2R
-constexpr double kActivation = 2.0;   // = the sensing range of the neighbour search
+constexpr double kR = 0.5;           // safety radius: collision iff ‖p_ij‖ < 2R
+constexpr double kActivation = 2.0;  // = the sensing range of the neighbour search
 
 struct Swarm {
   std::vector<Pose2> x;
@@ -49,7 +49,8 @@ Swarm crowded_swarm(int n, std::uint64_t seed) {
   for (const Pose2& xi : s.x) {
     const Vec2 to_centre = centre - xi.p;
     const Vec2 dir = to_centre.norm() > 1e-9 ? Vec2(to_centre.normalized()) : Vec2(1.0, 0.0);
-    s.v_ref.push_back(rotation(xi.psi).transpose() * (0.4 * dir) + Vec2(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1)));
+    s.v_ref.push_back(rotation(xi.psi).transpose() * (0.4 * dir) +
+                      Vec2(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1)));
   }
   return s;
 }
@@ -96,8 +97,8 @@ void swarm_filter_step(benchmark::State& state, Family f) {
   }
   state.counters["neighbours_per_robot"] = static_cast<double>(2 * grid.pair_count()) / n;
   state.counters["infeasible_robots"] = infeasible;
-  state.counters["per_robot"] =
-      benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["per_robot"] = benchmark::Counter(
+      static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
 void BM_SwarmFilterStep(benchmark::State& state) { swarm_filter_step(state, Family::cor1); }
@@ -129,14 +130,16 @@ Scenario swarm_scenario(int n) {
              : "swarm: {layout: random_swap, count: " + std::to_string(n) + ", region: [[" + std::to_string(-half) +
                    ", " + std::to_string(half) + "], [" + std::to_string(-half) + ", " + std::to_string(half) +
                    "]], spacing: 1.5, seed: 7}\nsensing: {range: 4.0}\n";
-  return parse_scenario("params: " + relsafe::testing::source_dir() + "/examples/params/thesis-4.4.yaml\n" + robots + R"(
+  return parse_scenario(
+             "params: " + relsafe::testing::source_dir() + "/examples/params/thesis-4.4.yaml\n" + robots + R"(
 controller: {kind: proportional, Kp: 0.05}
 estimator: {Ts: 0.25, Q: 0.0025, V: 0.01, P0: 0.1, init: {kind: sampled}}
 noise: {velocity: {kind: uniform, linear: 0.05, angular: 0.05}}
 filter: {family: prop2, activation_range: 2.0}
 simulation: {duration: 20}
 )",
-                        "bench").front();
+             "bench")
+      .front();
 }
 
 void BM_SwarmClosedLoopStep(benchmark::State& state) {

@@ -16,15 +16,20 @@ namespace {
 class LocalScheduler final : public CellScheduler {
  public:
   bool coordinator() const override { return true; }
-  std::string describe(int threads) const override { return fmt::format("1 process, {} thread{}", threads, threads == 1 ? "" : "s"); }
+  std::string describe(int threads) const override {
+    return fmt::format("1 process, {} thread{}", threads, threads == 1 ? "" : "s");
+  }
   bool go_ahead(bool ok) override { return ok; }
   void run(const std::vector<long long>& pending, int threads, const std::string&, const EvaluateCell& evaluate,
            const StoreCell& store) override {
     std::size_t k = 0;
-    run_local_cells(threads, [&]() -> std::optional<long long> {
-      if (k == pending.size()) return std::nullopt;
-      return pending[k++];
-    }, evaluate, store);
+    run_local_cells(
+        threads,
+        [&]() -> std::optional<long long> {
+          if (k == pending.size()) return std::nullopt;
+          return pending[k++];
+        },
+        evaluate, store);
   }
 };
 

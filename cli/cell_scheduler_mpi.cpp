@@ -45,7 +45,8 @@ class MpiScheduler final : public CellScheduler {
 
   bool coordinator() const override { return rank_ == 0; }
   std::string describe(int threads) const override {
-    return fmt::format("{} MPI rank{}, {} thread{} each", size_, size_ == 1 ? "" : "s", threads, threads == 1 ? "" : "s");
+    return fmt::format("{} MPI rank{}, {} thread{} each", size_, size_ == 1 ? "" : "s", threads,
+                       threads == 1 ? "" : "s");
   }
   bool go_ahead(bool ok) override {
     int flag = ok ? 1 : 0;
@@ -53,8 +54,8 @@ class MpiScheduler final : public CellScheduler {
     return flag == 1;
   }
 
-  void run(const std::vector<long long>& pending, int threads, const std::string& spec_hash, const EvaluateCell& evaluate,
-           const StoreCell& store) override {
+  void run(const std::vector<long long>& pending, int threads, const std::string& spec_hash,
+           const EvaluateCell& evaluate, const StoreCell& store) override {
     if (rank_ == 0) {
       try {
         coordinate(pending, threads, spec_hash, evaluate, store);
@@ -88,8 +89,10 @@ class MpiScheduler final : public CellScheduler {
         if (msg.empty()) throw std::runtime_error(fmt::format("empty message from rank {}", worker));
         if (msg[0] == 'E') throw InputError(fmt::format("rank {}", worker), "", msg.substr(1));
         if (msg[0] == 'H' && msg.substr(1) != spec_hash)
-          throw InputError("mpirun", "", fmt::format("rank {} read a different spec (hash {}, rank 0: {}): every rank must see "
-                                                     "the same spec and base files", worker, msg.substr(1), spec_hash));
+          throw InputError("mpirun", "",
+                           fmt::format("rank {} read a different spec (hash {}, rank 0: {}): every rank must see "
+                                       "the same spec and base files",
+                                       worker, msg.substr(1), spec_hash));
         if (msg[0] == 'R') {
           const auto nl = msg.find('\n');
           store(std::stoll(msg.substr(1, nl - 1)), msg.substr(nl + 1));

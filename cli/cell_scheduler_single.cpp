@@ -8,10 +8,11 @@
 namespace relsafe::cli {
 std::unique_ptr<CellScheduler> make_cell_scheduler() {
   if (const int n = launcher_world_size(); n > 1)
-    throw InputError("mpirun", "",
-                     fmt::format("this relsafe was built without MPI, so {} processes would each run the whole sweep into the "
-                                 "same directory; run one process (--threads T), or --shard i/N per process and sweep-merge",
-                                 n));
+    throw InputError(
+        "mpirun", "",
+        fmt::format("this relsafe was built without MPI, so {} processes would each run the whole sweep into the "
+                    "same directory; run one process (--threads T), or --shard i/N per process and sweep-merge",
+                    n));
   return make_local_scheduler();
 }
 

@@ -40,7 +40,8 @@ struct CertifyCliOptions {
   bool joint_distance_given = false;
   std::string json, report, out, errors, proof;
   MeasuredErrorOptions measured;
-  bool json_given = false, report_given = false, out_given = false, proof_given = false;  // an empty value is refused, not a default
+  bool json_given = false, report_given = false, out_given = false,
+       proof_given = false;  // an empty value is refused, not a default
   bool no_plots = false, quiet = false;
 };
 
@@ -55,7 +56,8 @@ std::vector<std::string> split_claims(const std::string& list) {
     if (std::find(out.begin(), out.end(), id) == out.end()) out.push_back(id);
   }
   if (!list.empty() && out.empty())
-    throw InputError("--claims", "", fmt::format("expected claim ids from: {}", fmt::join(certificate_claim_ids(), ", ")));
+    throw InputError("--claims", "",
+                     fmt::format("expected claim ids from: {}", fmt::join(certificate_claim_ids(), ", ")));
   return out;
 }
 
@@ -97,8 +99,9 @@ std::string feasibility_csv(const Certificate& c) {
 std::string feasibility_gnuplot(const Certificate& c, const std::string& csv_name) {
   const auto& f0 = c.feasibility.front();
   std::string gp = "set datafile separator ','\nset key bottom right box opaque\nset grid\n";
-  gp += fmt::format("set title {} noenhanced\n",
-                    gp_quote(fmt::format("{}: QP feasibility margin by |p_hat| (the QP is infeasible below 0)", c.params.name)));
+  gp += fmt::format(
+      "set title {} noenhanced\n",
+      gp_quote(fmt::format("{}: QP feasibility margin by |p_hat| (the QP is infeasible below 0)", c.params.name)));
   gp += "set xlabel '|p\\_hat| [m]'\nset ylabel 'b(p\\_hat) - min_{v in U_{ad}} a(p\\_hat)^T v'\n";
   gp += fmt::format("set arrow from {0},graph 0 to {0},graph 1 nohead dt 2 lc rgb 'black'\n", f0.two_R);
   gp += fmt::format("set label '2R' at {},graph 0.95 offset 0.5,0\n", f0.two_R);
@@ -108,12 +111,13 @@ std::string feasibility_gnuplot(const Certificate& c, const std::string& csv_nam
   gp += "plot 0 with lines lc rgb 'black' lw 1 notitle";
   int col = 2, k = 1;
   for (const auto& r : c.feasibility) {
-    const std::string name = fmt::format("{}{}{}", family_name(r.family), c.feasibility.size() > 5 ? fmt::format(" r{}", r.robot) : "",
-                                         r.share ? fmt::format(" w = {}", *r.share) : std::string());
-    gp += fmt::format(", {0} using 1:{1} every ::1 with lines lw 2 lc {3} title {2} noenhanced", gp_quote(csv_name), col,
-                      gp_quote(name + ", worst direction"), k);
-    gp += fmt::format(", {0} using 1:{1} every ::1 with lines lw 1 dt 2 lc {3} title {2} noenhanced", gp_quote(csv_name),
-                      col + 1, gp_quote(name + ", best direction"), k);
+    const std::string name =
+        fmt::format("{}{}{}", family_name(r.family), c.feasibility.size() > 5 ? fmt::format(" r{}", r.robot) : "",
+                    r.share ? fmt::format(" w = {}", *r.share) : std::string());
+    gp += fmt::format(", {0} using 1:{1} every ::1 with lines lw 2 lc {3} title {2} noenhanced", gp_quote(csv_name),
+                      col, gp_quote(name + ", worst direction"), k);
+    gp += fmt::format(", {0} using 1:{1} every ::1 with lines lw 1 dt 2 lc {3} title {2} noenhanced",
+                      gp_quote(csv_name), col + 1, gp_quote(name + ", best direction"), k);
     col += 2;
     ++k;
   }
@@ -122,8 +126,8 @@ std::string feasibility_gnuplot(const Certificate& c, const std::string& csv_nam
 }
 
 void print_summary(const Certificate& c) {
-  fmt::print("relsafe certify: {} ({}), budget {:g} s, seed {}\n", c.params.name, c.parameter_file, c.options.budget_seconds,
-             c.options.seed);
+  fmt::print("relsafe certify: {} ({}), budget {:g} s, seed {}\n", c.params.name, c.parameter_file,
+             c.options.budget_seconds, c.options.seed);
   fmt::print("{:<26} {:<10} {:>12} {:>10} {:>8}\n", "claim", "verdict", "margin", "coverage", "seconds");
   for (const auto& e : c.entries) {
     std::string id = e.robot > 0 && c.entries.size() > 1 && e.robot == 2 ? e.id + " (r2)" : e.id;
@@ -137,19 +141,21 @@ void print_summary(const Certificate& c) {
                e.seconds);
   }
   for (const auto& r : c.feasibility)
-    fmt::print("qp.feasible.{} (robot {}{}): infeasible up to |p_hat| = {:.3g} m in the worst direction, {:.3g} m in every "
-               "direction (2R = {:.3g}, 2R - gamma = {:.3g})\n",
-               family_name(r.family), r.robot, r.share ? fmt::format(", w = {}", *r.share) : std::string(), r.infeasible_radius_worst, r.infeasible_radius_best, r.two_R,
-               r.two_R_minus_gamma);
+    fmt::print(
+        "qp.feasible.{} (robot {}{}): infeasible up to |p_hat| = {:.3g} m in the worst direction, {:.3g} m in every "
+        "direction (2R = {:.3g}, 2R - gamma = {:.3g})\n",
+        family_name(r.family), r.robot, r.share ? fmt::format(", w = {}", *r.share) : std::string(),
+        r.infeasible_radius_worst, r.infeasible_radius_best, r.two_R, r.two_R_minus_gamma);
   for (const auto& r : c.joint)
-    fmt::print("qp.joint.{} (robot {}{}): neighbours at >= {:.3g} m: largest k proved {} of {}{}; crowding limit d* = {}\n",
-               family_name(r.family), r.robot, r.share ? fmt::format(", w = {}", *r.share) : std::string(), r.distance,
-               r.largest_proved_k, r.k_max,
-               r.failing_k ? fmt::format(", fails at k = {}", *r.failing_k) : std::string(),
-               r.crowding_limit ? fmt::format("{:.4g} m", *r.crowding_limit) : std::string("beyond rho_max"));
+    fmt::print(
+        "qp.joint.{} (robot {}{}): neighbours at >= {:.3g} m: largest k proved {} of {}{}; crowding limit d* = {}\n",
+        family_name(r.family), r.robot, r.share ? fmt::format(", w = {}", *r.share) : std::string(), r.distance,
+        r.largest_proved_k, r.k_max, r.failing_k ? fmt::format(", fails at k = {}", *r.failing_k) : std::string(),
+        r.crowding_limit ? fmt::format("{:.4g} m", *r.crowding_limit) : std::string("beyond rho_max"));
   fmt::print("{} proved, {} falsified, {} unknown in {:.1f} s -> exit status {}\n", c.count(ProofStatus::proved),
              c.count(ProofStatus::falsified), c.count(ProofStatus::unknown), c.seconds, c.exit_status());
-  fmt::print("proved: sound proof over the whole domain; falsified: witness checked exactly; unknown: budget ran out.\n");
+  fmt::print(
+      "proved: sound proof over the whole domain; falsified: witness checked exactly; unknown: budget ran out.\n");
 }
 
 /// The file stem of the figure written beside a --report file.
@@ -168,15 +174,18 @@ int run_certify(const CertifyCliOptions& o) {
   if (!(o.budget > 0 && o.budget <= 86400))
     throw InputError("--budget", "", fmt::format("expected seconds in (0, 86400], got {}", o.budget));
   if (o.max_boxes < 1000 || o.max_boxes > 4'000'000'000L)
-    throw InputError("--max-boxes", "", fmt::format("expected an integer from 1000 to 4000000000, got {}", o.max_boxes));
+    throw InputError("--max-boxes", "",
+                     fmt::format("expected an integer from 1000 to 4000000000, got {}", o.max_boxes));
   if (o.search_budget < 100 || o.search_budget > 100000000)
-    throw InputError("--search-budget", "", fmt::format("expected an integer from 100 to 100000000, got {}", o.search_budget));
+    throw InputError("--search-budget", "",
+                     fmt::format("expected an integer from 100 to 100000000, got {}", o.search_budget));
   if (o.threads < 0) throw InputError("--threads", "", fmt::format("expected an integer >= 0, got {}", o.threads));
   if (o.json_given) check_output_file("--json", o.json);
   if (o.report_given) {
     check_output_file("--report", o.report);
     const fs::path dir = fs::path(o.report).parent_path(), stem = report_figure_stem(o.report);
-    for (const char* ext : {".csv", ".gp", ".png", ".gp.log"}) check_output_file("--report", dir / (stem.string() + ext));
+    for (const char* ext : {".csv", ".gp", ".png", ".gp.log"})
+      check_output_file("--report", dir / (stem.string() + ext));
   }
 
   CertifyOptions co;
@@ -190,15 +199,19 @@ int run_certify(const CertifyCliOptions& o) {
   co.joint_k_max = o.joint_k;
   if (o.joint_distance_given) co.joint_distance = o.joint_distance;
   // w1 + w2 = 1 is decided as `assumption.weights` rather than rejected
-  const ParameterSet loaded = verify::load_parameter_set_or_scenario(o.params, ParameterSetChecks{.weights_sum_to_one = false});
+  const ParameterSet loaded =
+      verify::load_parameter_set_or_scenario(o.params, ParameterSetChecks{.weights_sum_to_one = false});
   // --errors: certify with the measured gamma and moments in place of the set's (measured_errors.hpp).
   std::optional<MeasuredErrorReport> measured;
   if (!o.errors.empty()) {
-    for (const auto& [name, x] : {std::pair{"--quantile", o.measured.quantile}, std::pair{"--confidence", o.measured.confidence}})
+    for (const auto& [name, x] :
+         {std::pair{"--quantile", o.measured.quantile}, std::pair{"--confidence", o.measured.confidence}})
       if (!(x > 0.0 && x < 1.0)) throw InputError(name, "", fmt::format("expected a number in (0, 1), got {}", x));
     const nlohmann::json replay = nlohmann::json::parse(read_input_file(o.errors, "replay.json"), nullptr, false);
-    if (replay.is_discarded()) throw InputError(o.errors, "", "expected JSON (a replay.json written by relsafe replay)");
-    measured = report_measured_errors(loaded, measured_errors_from_replay(replay, o.errors, o.measured), o.errors, o.measured);
+    if (replay.is_discarded())
+      throw InputError(o.errors, "", "expected JSON (a replay.json written by relsafe replay)");
+    measured =
+        report_measured_errors(loaded, measured_errors_from_replay(replay, o.errors, o.measured), o.errors, o.measured);
   }
   const ParameterSet ps = measured ? with_measured_errors(loaded, measured->views, o.errors) : loaded;
   if (co.shares.empty()) co.shares = verify::scenario_pair_shares(o.params);  // a swarm scenario's `shares:`
@@ -237,7 +250,8 @@ int run_certify(const CertifyCliOptions& o) {
   if (o.report_given) {
     const fs::path report(o.report);
     fs::create_directories(fs::absolute(report).parent_path());
-    const std::string figure = write_figure(cert, fs::absolute(report).parent_path(), report_figure_stem(report), !o.no_plots);
+    const std::string figure =
+        write_figure(cert, fs::absolute(report).parent_path(), report_figure_stem(report), !o.no_plots);
     write_file_atomic(report, markdown(figure));
   }
   if (!o.quiet) {
@@ -256,19 +270,29 @@ int run_certify(const CertifyCliOptions& o) {
 Command add_certify_command(CLI::App& app) {
   auto st = std::make_shared<CertifyCliOptions>();
   CLI::App* sub = app.add_subcommand(
-      "certify", "certificate of a parameter set: every claim proved, falsified or unknown (exit 0 / 1 / 3; docs/certify.md)");
+      "certify",
+      "certificate of a parameter set: every claim proved, falsified or unknown (exit 0 / 1 / 3; docs/certify.md)");
   sub->add_option("params", st->params, "parameter set (YAML), e.g. examples/params/thesis-4.4.yaml")->required();
-  sub->add_option("--claims", st->claims, "comma-separated claim ids (default: all): " + fmt::format("{}", fmt::join(certificate_claim_ids(), ", ")) +
-                                              "; only when named: " + fmt::format("{}", fmt::join(selectable_claim_ids(), ", ")));
-  sub->add_option("--shares", st->shares,
-                  "comma-separated per-pair shares w (e.g. 0.25,0.5,0.75): each claim that depends on the robot's share is "
-                  "decided once per distinct w, the pair's other robot having 1 - w (default: a swarm scenario's shares:, else safety.w)");
-  sub->add_option("--joint-k", st->joint_k, "qp.joint.*: largest number of neighbours asked about")->capture_default_str();
-  sub->add_option("--joint-distance", st->joint_distance, "qp.joint.*: the neighbours' smallest estimated distance d in m (default 2R)");
-  sub->add_option("--budget", st->budget, "wall-clock safety net in seconds for the whole certificate, shared equally by the claims (verdicts are set by --max-boxes unless this binds)")
+  sub->add_option(
+      "--claims", st->claims,
+      "comma-separated claim ids (default: all): " + fmt::format("{}", fmt::join(certificate_claim_ids(), ", ")) +
+          "; only when named: " + fmt::format("{}", fmt::join(selectable_claim_ids(), ", ")));
+  sub->add_option(
+      "--shares", st->shares,
+      "comma-separated per-pair shares w (e.g. 0.25,0.5,0.75): each claim that depends on the robot's share is "
+      "decided once per distinct w, the pair's other robot having 1 - w (default: a swarm scenario's shares:, else safety.w)");
+  sub->add_option("--joint-k", st->joint_k, "qp.joint.*: largest number of neighbours asked about")
       ->capture_default_str();
-  sub->add_option("--max-boxes", st->max_boxes, "prover boxes per pass of each claim (the deterministic budget)")->capture_default_str();
-  sub->add_option("--search-budget", st->search_budget, "claim evaluations of the witness search per claim")->capture_default_str();
+  sub->add_option("--joint-distance", st->joint_distance,
+                  "qp.joint.*: the neighbours' smallest estimated distance d in m (default 2R)");
+  sub->add_option(
+         "--budget", st->budget,
+         "wall-clock safety net in seconds for the whole certificate, shared equally by the claims (verdicts are set by --max-boxes unless this binds)")
+      ->capture_default_str();
+  sub->add_option("--max-boxes", st->max_boxes, "prover boxes per pass of each claim (the deterministic budget)")
+      ->capture_default_str();
+  sub->add_option("--search-budget", st->search_budget, "claim evaluations of the witness search per claim")
+      ->capture_default_str();
   sub->add_option("--seed", st->seed, "seed of the witness search (recorded in the certificate)")
       ->capture_default_str()
       ->check(seed_value());
@@ -280,11 +304,14 @@ Command add_certify_command(CLI::App& app) {
   sub->add_option("--out", st->out,
                   output_dir_help("output directory: certificate.json, report.md, qp_feasibility.{csv,gp,png} (default "
                                   "out/certify when neither --json nor --report is given)"));
-  sub->add_option("--errors", st->errors,
-                  "a replay.json: certify with the errors it measured (gamma at --quantile with a --confidence bound from "
-                  "order statistics, E|e| and E|e|^2 upper bounds) in place of the set's, and say what follows");
-  sub->add_option("--quantile", st->measured.quantile, "with --errors: the quantile of |e| taken as gamma")->capture_default_str();
-  sub->add_option("--confidence", st->measured.confidence, "with --errors: the confidence of every bound")->capture_default_str();
+  sub->add_option(
+      "--errors", st->errors,
+      "a replay.json: certify with the errors it measured (gamma at --quantile with a --confidence bound from "
+      "order statistics, E|e| and E|e|^2 upper bounds) in place of the set's, and say what follows");
+  sub->add_option("--quantile", st->measured.quantile, "with --errors: the quantile of |e| taken as gamma")
+      ->capture_default_str();
+  sub->add_option("--confidence", st->measured.confidence, "with --errors: the confidence of every bound")
+      ->capture_default_str();
   sub->add_option("--proof", st->proof,
                   output_dir_help("write the proof of every proved claim here, one <claim>.json each, for `relsafe "
                                   "check-proof` (docs/certify.md)"));

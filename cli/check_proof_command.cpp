@@ -25,7 +25,8 @@ constexpr std::size_t kMaxProofFileBytes = std::size_t{1} << 30;
 /// 0 every proof valid; 1 some proof rejected; 3 none rejected, some not checkable (the method is not exportable).
 int run_check_proof(const std::string& dir) {
   std::error_code ec;
-  if (!fs::is_directory(dir, ec)) throw InputError(dir, "", "expected a directory of proof files (relsafe certify --proof DIR)");
+  if (!fs::is_directory(dir, ec))
+    throw InputError(dir, "", "expected a directory of proof files (relsafe certify --proof DIR)");
   std::vector<fs::path> files;
   for (const auto& entry : fs::directory_iterator(dir))
     if (entry.is_regular_file() && entry.path().extension() == ".json") files.push_back(entry.path());
@@ -55,7 +56,8 @@ int run_check_proof(const std::string& dir) {
         break;
       case proofcheck::ProofVerdict::rejected:
         ++rejected;
-        fmt::print("{}: {}: REJECTED{}: {}\n", name, c.claim, c.box ? fmt::format(" at box {}", *c.box) : std::string(), c.reason);
+        fmt::print("{}: {}: REJECTED{}: {}\n", name, c.claim, c.box ? fmt::format(" at box {}", *c.box) : std::string(),
+                   c.reason);
         break;
     }
   }

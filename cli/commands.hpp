@@ -18,15 +18,15 @@ struct Command {
 
 Command add_simulate_command(CLI::App& app);
 Command add_replay_command(CLI::App& app);
-Command add_synth_log_command(CLI::App& app);     // see synth_log_command.cpp
-Command add_consistency_command(CLI::App& app);  // see consistency_command.cpp (docs/trust.md)
+Command add_synth_log_command(CLI::App& app);      // see synth_log_command.cpp
+Command add_consistency_command(CLI::App& app);    // see consistency_command.cpp (docs/trust.md)
 Command add_observability_command(CLI::App& app);  // verify layer, see observability_command.cpp
 Command add_falsify_command(CLI::App& app);        // verify layer, see falsify_command.cpp
 Command add_counterexample_command(CLI::App& app);
-Command add_certify_command(CLI::App& app);        // certify layer, see certify_command.cpp
-Command add_sweep_command(CLI::App& app);          // certify layer, see sweep_command.cpp (docs/sweep.md)
+Command add_certify_command(CLI::App& app);  // certify layer, see certify_command.cpp
+Command add_sweep_command(CLI::App& app);    // certify layer, see sweep_command.cpp (docs/sweep.md)
 Command add_sweep_merge_command(CLI::App& app);
-Command add_check_proof_command(CLI::App& app);    // proofcheck, see check_proof_command.cpp
+Command add_check_proof_command(CLI::App& app);  // proofcheck, see check_proof_command.cpp
 
 /// Sets up the top-level app (version flag, one subcommand required) and registers every command. Parsing
 /// the app runs nothing: main.cpp then runs the parsed command (and the CLI fuzz target only parses).

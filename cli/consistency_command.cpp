@@ -95,7 +95,8 @@ std::string nees_csv(const VariantConsistency& v) {
   for (std::size_t k = 0; k < v.campaign.before.anees.size(); ++k) {
     out += fmt::format("{:.9g},{:.9g},{:.9g},{:.9g}", static_cast<double>(k) * Ts, v.campaign.before.anees[k],
                        v.campaign.before.totals.nees.band_lo, v.campaign.before.totals.nees.band_hi);
-    if (v.campaign.calibrated) out += fmt::format(",{:.9g}", k < v.campaign.after.anees.size() ? v.campaign.after.anees[k] : 0.0);
+    if (v.campaign.calibrated)
+      out += fmt::format(",{:.9g}", k < v.campaign.after.anees.size() ? v.campaign.after.anees[k] : 0.0);
     out += "\n";
   }
   return out;
@@ -114,9 +115,10 @@ std::vector<std::string> write_consistency_figures(const fs::path& dir, const st
                      gp_quote(fmt::format("{}: NEES over {} runs x 2 robots; 95% χ² band [{:.2f}, {:.2f}] shaded",
                                           vs.front().scenario.name, vs.front().campaign.before.totals.runs, n0.band_lo,
                                           n0.band_hi)));
-    g << fmt::format("set object 1 rect from graph 0, first {:g} to graph 1, first {:g} fc rgb '#999999' "
-                     "fs transparent solid 0.35 noborder behind\n",
-                     n0.band_lo, n0.band_hi);
+    g << fmt::format(
+        "set object 1 rect from graph 0, first {:g} to graph 1, first {:g} fc rgb '#999999' "
+        "fs transparent solid 0.35 noborder behind\n",
+        n0.band_lo, n0.band_hi);
     g << "plot 3 with lines dt 2 lc rgb 'black' title 'expected (3)'";
     for (std::size_t i = 0; i < vs.size(); ++i)
       g << fmt::format(", {} skip 1 using 1:2 with lines lw 2 lc rgb '{}' title {} noenhanced",
@@ -165,9 +167,9 @@ int run_consistency(const ConsistencyOptions& opt) {
   load.only_variant = opt.variant;
   std::vector<Scenario> scenarios = load_scenario(opt.scenario, load);
   if (robot_count(scenarios.front()) != 2)  // the per-step ANEES is that of the pair's two estimators
-    throw InputError(opt.scenario, "robots",
-                     fmt::format("expected a two-robot scenario for consistency (got {} robots)",
-                                 robot_count(scenarios.front())));
+    throw InputError(
+        opt.scenario, "robots",
+        fmt::format("expected a two-robot scenario for consistency (got {} robots)", robot_count(scenarios.front())));
   for (Scenario& sc : scenarios) {
     if (opt.runs) sc.runs = *opt.runs;
     if (opt.seed) sc.seed = *opt.seed;
@@ -193,8 +195,8 @@ int run_consistency(const ConsistencyOptions& opt) {
     std::optional<CalibrationCampaign> cal;
     if (opt.calibrate) cal = CalibrationCampaign{opt.calibration_runs ? *opt.calibration_runs : sc.runs, cal_seed};
     StageBars bars(v.name, progress);
-    v.campaign = run_calibrated_campaign(sc, eval, cal,
-                                         [&bars](CampaignStage st, int done, int total) { bars.update(st, done, total); });
+    v.campaign = run_calibrated_campaign(
+        sc, eval, cal, [&bars](CampaignStage st, int done, int total) { bars.update(st, done, total); });
     bars.finish();
     fs::create_directories(out.path() / v.name);
     write_file_atomic(out.path() / v.name / "nees.csv", nees_csv(v));
@@ -213,16 +215,19 @@ int run_consistency(const ConsistencyOptions& opt) {
   j["seed"] = eval_seed;
   j["runs"] = scenarios.front().runs;
   j["definitions"] = {
-      {"nees", "e^T P^-1 e of the full state [p; psi] (heading wrapped), per step averaged over runs and both robots; "
-               "band: [chi2_{3M}(0.025)/M, chi2_{3M}(0.975)/M], M = 2 runs"},
+      {"nees",
+       "e^T P^-1 e of the full state [p; psi] (heading wrapped), per step averaged over runs and both robots; "
+       "band: [chi2_{3M}(0.025)/M, chi2_{3M}(0.975)/M], M = 2 runs"},
       {"checked_steps", "robot-steps where the filter was active and its QP feasible (the premise of Thm 6)"},
-      {"c1_violation", "the event C1bar of Thm 6's proof at the applied v: min over enforced hypotheses of "
-                       "p_hat^T v - w alpha h(p_hat) + |e| k_b + w alpha (|e|^2 + 4R|e|) > 0, with the actual e"},
+      {"c1_violation",
+       "the event C1bar of Thm 6's proof at the applied v: min over enforced hypotheses of "
+       "p_hat^T v - w alpha h(p_hat) + |e| k_b + w alpha (|e|^2 + 4R|e|) > 0, with the actual e"},
       {"true_violation", "p^T v > w alpha (|p|^2 - 4R^2) at the true p (implied by C1, so its rate is <= C1bar's)"},
       {"nominal_rate", "eta/2: Thm 6's Markov bound on P(C1bar) per robot"},
-      {"calibration", "kappa >= 1 solves sum[k_b sqrt(kappa trP) + w alpha (kappa trP + 4R sqrt(kappa trP))] = "
-                      "sum Gamma_1 over the active robot-steps of the calibration campaign; the evaluation campaign "
-                      "uses filter.moment_inflation = kappa"}};
+      {"calibration",
+       "kappa >= 1 solves sum[k_b sqrt(kappa trP) + w alpha (kappa trP + 4R sqrt(kappa trP))] = "
+       "sum Gamma_1 over the active robot-steps of the calibration campaign; the evaluation campaign "
+       "uses filter.moment_inflation = kappa"}};
   nlohmann::json vars = nlohmann::json::array();
   for (const auto& v : results) {
     nlohmann::json jv = {{"name", v.name},
@@ -264,12 +269,13 @@ int run_consistency(const ConsistencyOptions& opt) {
                  fmt::format("{}/{}", t.runs_with_collision, t.runs));
     }
     fmt::print("NEES band (95%): [{:.2f}, {:.2f}] per step; 'in band': fraction of steps inside it.\n",
-               results.front().campaign.before.totals.nees.band_lo, results.front().campaign.before.totals.nees.band_hi);
+               results.front().campaign.before.totals.nees.band_lo,
+               results.front().campaign.before.totals.nees.band_hi);
     if (opt.calibrate) {
       fmt::print("\ncalibration: seed {}, kappa from the calibration campaign, evaluated at seed {}\n", cal_seed,
                  eval_seed);
-      fmt::print("{:<14} {:>9} {:>12} {:>12} {:>11} {:>11} {:>10}\n", "variant", "kappa", "C1bar before",
-                 "C1bar after", "true after", "infeasible", "collisions");
+      fmt::print("{:<14} {:>9} {:>12} {:>12} {:>11} {:>11} {:>10}\n", "variant", "kappa", "C1bar before", "C1bar after",
+                 "true after", "infeasible", "collisions");
       for (const auto& v : results) {
         const CampaignSummary &b = v.campaign.before.totals, &a = v.campaign.after.totals;
         fmt::print("{:<14} {:>9.2f} {:>12.4f} {:>12.4f} {:>11.4f} {:>11} {:>10}\n", v.name, v.campaign.kappa,
@@ -295,16 +301,18 @@ Command add_consistency_command(CLI::App& app) {
     bool no_plots = false;
   };
   auto st = std::make_shared<State>();
-  CLI::App* sub = app.add_subcommand(
-      "consistency", "NEES with its chi^2 band, wrong-basin steps, achieved vs nominal Thm 6 violation rates, "
-                     "moment calibration (docs/trust.md)");
+  CLI::App* sub =
+      app.add_subcommand("consistency",
+                         "NEES with its chi^2 band, wrong-basin steps, achieved vs nominal Thm 6 violation rates, "
+                         "moment calibration (docs/trust.md)");
   sub->add_option("scenario", st->opt.scenario, "scenario file (YAML), e.g. examples/scenarios/s52_twin_vs_ekf.yaml")
       ->required();
   sub->add_option("--variant", st->opt.variant, "run only this variant of the scenario");
   sub->add_option("--runs", st->runs, "Monte Carlo runs per campaign (default: the scenario's, at least 2)");
   sub->add_option("--seed", st->seed, "evaluation seed (default: the scenario's)")->check(seed_value());
-  CLI::Option* calibrate = sub->add_flag("--calibrate", st->opt.calibrate,
-                                         "choose filter.moment_inflation on a calibration campaign and re-evaluate with it");
+  CLI::Option* calibrate =
+      sub->add_flag("--calibrate", st->opt.calibrate,
+                    "choose filter.moment_inflation on a calibration campaign and re-evaluate with it");
   sub->add_option("--calibration-runs", st->cal_runs, "runs of the calibration campaign (default: --runs)")
       ->needs(calibrate);
   sub->add_option("--calibration-seed", st->cal_seed, "seed of the calibration campaign (default: seed + 1)")

@@ -57,7 +57,8 @@ Mat2 parse_covariance(const std::string& s) {
   const std::string form = "Pxx,Pxy,Pyy of a positive semidefinite 2x2 covariance (m^2)";
   const std::vector<double> v = parse_number_list(s, "--covariance", form, {3}, -kMaxCovariance, kMaxCovariance);
   const double a = v[0], b = v[1], c = v[2];
-  if (a < 0 || c < 0 || a * c - b * b < 0) throw InputError("--covariance", "", "expected " + form + ", got '" + s + "'");
+  if (a < 0 || c < 0 || a * c - b * b < 0)
+    throw InputError("--covariance", "", "expected " + form + ", got '" + s + "'");
   Mat2 P;
   P << a, b, b, c;
   return P;
@@ -72,7 +73,8 @@ std::string short_number(double v) { return fmt::format("{:.4g}", v); }
 
 std::string witness_summary(const Claim& claim, const ClaimResult& r) {
   if (r.id == ClaimId::thm6_markov && r.markov)
-    return fmt::format("worst case P = {} vs eta/2 = {}", short_number(r.markov->worst_case.sup), short_number(r.markov->eta_half));
+    return fmt::format("worst case P = {} vs eta/2 = {}", short_number(r.markov->worst_case.sup),
+                       short_number(r.markov->eta_half));
   if (r.witness.empty()) return "-";
   const ClaimValues<double> v = evaluate(claim, approximations(r.witness));
   std::string s;
@@ -99,7 +101,8 @@ struct FalsifyCliOptions {
 std::string timed_out_claims(const std::vector<ClaimResult>& results) {
   std::string ids;
   for (const auto& r : results)
-    if (r.stopped_by == kStoppedByTime) ids += (ids.empty() ? "" : ", ") + fmt::format("{} (robot {})", claim_name(r.id), r.robot);
+    if (r.stopped_by == kStoppedByTime)
+      ids += (ids.empty() ? "" : ", ") + fmt::format("{} (robot {})", claim_name(r.id), r.robot);
   return ids;
 }
 
@@ -136,14 +139,14 @@ int run_falsify(const FalsifyCliOptions& o) {
     const bool robots = distinct_robots(ps).size() > 1;
     fmt::print("relsafe falsify: {} ({}), seed {}, budget {} evaluations per claim\n", ps.name, o.params, o.seed,
                o.budget);
-    fmt::print("{:<18}{} {:<19} {:>14} {:>11} {:>8}  {}\n", "claim", robots ? " robot" : "", "verdict",
-               "max violation", "evaluations", "seconds", "witness");
+    fmt::print("{:<18}{} {:<19} {:>14} {:>11} {:>8}  {}\n", "claim", robots ? " robot" : "", "verdict", "max violation",
+               "evaluations", "seconds", "witness");
     for (std::size_t k = 0; k < results.size(); ++k) {
       const ClaimResult& r = results[k];
       const std::string viol = r.max_violation ? short_number(*r.max_violation) : "-";
       fmt::print("{:<18}{} {:<19} {:>14} {:>11} {:>8.3f}  {}\n", claim_name(r.id),
-                 robots ? fmt::format(" {:>5}", r.robot) : "", verdict_name(r.verdict), viol, r.evaluations,
-                 r.seconds, witness_summary(claims[k], r));
+                 robots ? fmt::format(" {:>5}", r.robot) : "", verdict_name(r.verdict), viol, r.evaluations, r.seconds,
+                 witness_summary(claims[k], r));
     }
     for (const auto& r : results) {
       if (r.tightest_gamma_h && !r.tightest_gamma_h->ratios.empty())
@@ -153,19 +156,22 @@ int run_falsify(const FalsifyCliOptions& o) {
                    r.tightest_gamma_h->grows_without_bound ? "; it grows like 1/|p-q|: no finite gamma_h" : "");
       if (r.markov) {
         const MarkovReport& m = *r.markov;
-        fmt::print("thm6.markov: at z* = {}: Markov bound {} (= eta/2), worst case {} ({}, {}x below), Gaussian {} "
-                   "(+/- {:.1e}, {}x below)\n",
-                   short_number(m.z), short_number(m.markov_bound), short_number(m.worst_case.sup), m.worst_case.regime,
-                   short_number(m.conservatism_worst_case), short_number(m.gaussian.value), m.gaussian.error_bound,
-                   short_number(m.conservatism_gaussian));
+        fmt::print(
+            "thm6.markov: at z* = {}: Markov bound {} (= eta/2), worst case {} ({}, {}x below), Gaussian {} "
+            "(+/- {:.1e}, {}x below)\n",
+            short_number(m.z), short_number(m.markov_bound), short_number(m.worst_case.sup), m.worst_case.regime,
+            short_number(m.conservatism_worst_case), short_number(m.gaussian.value), m.gaussian.error_bound,
+            short_number(m.conservatism_gaussian));
       }
     }
     if (const std::string late = timed_out_claims(results); !late.empty())
-      fmt::print("time budget ({:g} s) reached before the evaluation budget: {}; their searches are incomplete "
-                 "(no_violation_found there says less; falsified still has an exactly re-checked witness)\n",
-                 o.time_budget, late);
-    fmt::print("falsified: witness re-checked in exact arithmetic. no_violation_found: the search found none; "
-               "not a proof.\n");
+      fmt::print(
+          "time budget ({:g} s) reached before the evaluation budget: {}; their searches are incomplete "
+          "(no_violation_found there says less; falsified still has an exactly re-checked witness)\n",
+          o.time_budget, late);
+    fmt::print(
+        "falsified: witness re-checked in exact arithmetic. no_violation_found: the search found none; "
+        "not a proof.\n");
     fmt::print("{:.2f} s{}\n", seconds, o.json_given ? fmt::format(", wrote {}", o.json) : "");
   }
   return 0;
@@ -193,7 +199,8 @@ std::string replay_csv(const verify::ReplayResult& rr) {
   return out;
 }
 
-std::vector<std::string> replay_figures(const fs::path& dir, const verify::ReplayResult& rr, double two_R, const std::string& title) {
+std::vector<std::string> replay_figures(const fs::path& dir, const verify::ReplayResult& rr, double two_R,
+                                        const std::string& title) {
   std::vector<std::string> made;
   const std::string t = gp_quote(title);
   double top = two_R;
@@ -205,12 +212,13 @@ std::vector<std::string> replay_figures(const fs::path& dir, const verify::Repla
                                  "{} with lines dt 2 lw 2 lc rgb 'red' title '2R (collision below)'\n",
                                  t, 1.2 * top, two_R)))
     made.push_back("distance.png");
-  if (render_gnuplot(dir, "boundary_condition",
-                     fmt::format("set title {} noenhanced\nset xlabel 't [s]'\nset ylabel 'm^2/s'\n"
-                                 "plot 'replay.csv' every ::1 using 1:11 with lines lw 2 title 'p^T v (robot 1)', "
-                                 "'replay.csv' every ::1 using 1:13 with lines lw 2 title 'w alpha (|p|^2 - 4R^2) (robot 1)', "
-                                 "0 with lines dt 2 lc rgb 'black' notitle\n",
-                                 t)))
+  if (render_gnuplot(
+          dir, "boundary_condition",
+          fmt::format("set title {} noenhanced\nset xlabel 't [s]'\nset ylabel 'm^2/s'\n"
+                      "plot 'replay.csv' every ::1 using 1:11 with lines lw 2 title 'p^T v (robot 1)', "
+                      "'replay.csv' every ::1 using 1:13 with lines lw 2 title 'w alpha (|p|^2 - 4R^2) (robot 1)', "
+                      "0 with lines dt 2 lc rgb 'black' notitle\n",
+                      t)))
     made.push_back("boundary_condition.png");
   if (render_gnuplot(dir, "trajectories",
                      fmt::format("set title {} noenhanced\nset xlabel 'x [m]'\nset ylabel 'y [m]'\nset size ratio -1\n"
@@ -231,7 +239,8 @@ int run_counterexample(const CounterexampleCliOptions& o) {
     throw InputError("--duration", "", fmt::format("expected seconds in (0, 600], got {}", o.duration));
   const ParameterSet ps = load_parameter_set_or_scenario(o.params);
   std::unique_ptr<StagedOutputDir> out;
-  if (o.replay_given) out = std::make_unique<StagedOutputDir>(o.replay, "--replay", "counterexample");  // validated first
+  if (o.replay_given)
+    out = std::make_unique<StagedOutputDir>(o.replay, "--replay", "counterexample");  // validated first
 
   CounterexampleOptions co;
   co.search.budget = o.budget;
@@ -243,7 +252,8 @@ int run_counterexample(const CounterexampleCliOptions& o) {
   if (cx.search.stopped_by == kStoppedByTime)
     fmt::print("time budget ({:g} s) reached before the evaluation budget: the search is incomplete\n", o.time_budget);
   if (!cx.found) {
-    if (out) fmt::print("nothing replayed: no counterexample (the search reported {})\n", verdict_name(cx.search.verdict));
+    if (out)
+      fmt::print("nothing replayed: no counterexample (the search reported {})\n", verdict_name(cx.search.verdict));
     return 0;
   }
   if (!out) return 0;
@@ -276,7 +286,8 @@ int run_counterexample(const CounterexampleCliOptions& o) {
   out->commit();
   fmt::print("replay: {}\n", rr.summary);
   fmt::print("wrote {} (scenario.yaml re-runs with `relsafe simulate`)\n", out->target().string());
-  if (o.plots && figures.empty()) fmt::print("figures skipped: gnuplot not found (the .gp scripts are in the output directory)\n");
+  if (o.plots && figures.empty())
+    fmt::print("figures skipped: gnuplot not found (the .gp scripts are in the output directory)\n");
   for (const auto& f : figures) fmt::print("  figure: {}\n", (out->target() / f).string());
   return 0;
 }
@@ -285,15 +296,19 @@ int run_counterexample(const CounterexampleCliOptions& o) {
 
 Command add_falsify_command(CLI::App& app) {
   auto st = std::make_shared<FalsifyCliOptions>();
-  CLI::App* sub = app.add_subcommand("falsify", "search for counterexamples to the thesis's inequalities (docs/claims.md)");
-  sub->add_option("params", st->params, "parameter set or scenario (YAML), e.g. examples/params/example1.yaml")->required();
+  CLI::App* sub =
+      app.add_subcommand("falsify", "search for counterexamples to the thesis's inequalities (docs/claims.md)");
+  sub->add_option("params", st->params, "parameter set or scenario (YAML), e.g. examples/params/example1.yaml")
+      ->required();
   sub->add_option("--claims", st->claims, "comma-separated claim ids (default: all): " + claim_list());
   sub->add_option("--budget", st->budget, "claim evaluations per claim")->capture_default_str();
   sub->add_option("--seed", st->seed, "seed; recorded in the JSON (same seed, same result for any --threads)")
       ->capture_default_str()
       ->check(seed_value());
   sub->add_option("--json", st->json, "write the results as JSON (schema in docs/claims.md)");
-  sub->add_option("--threads", st->threads, "worker threads (0: all cores)")->capture_default_str()->check(thread_count());
+  sub->add_option("--threads", st->threads, "worker threads (0: all cores)")
+      ->capture_default_str()
+      ->check(thread_count());
   sub->add_option("--covariance", st->covariance, "thm6.markov: estimate position covariance Pxx,Pxy,Pyy");
   sub->add_option("--time-budget", st->time_budget,
                   "wall-clock safety net in seconds for all claims (the evaluation budget decides unless this binds)")
@@ -308,8 +323,8 @@ Command add_falsify_command(CLI::App& app) {
 
 Command add_counterexample_command(CLI::App& app) {
   auto st = std::make_shared<CounterexampleCliOptions>();
-  CLI::App* sub =
-      app.add_subcommand("counterexample", "a small exact counterexample to a claim (like Example 1), optionally replayed");
+  CLI::App* sub = app.add_subcommand("counterexample",
+                                     "a small exact counterexample to a claim (like Example 1), optionally replayed");
   sub->add_option("params", st->params, "parameter set or scenario (YAML)")->required();
   sub->add_option("--claim", st->claim, "claim id: " + claim_list())->required();
   sub->add_option("--robot", st->robot, "robot whose w_i, gamma_i are used (1 or 2)")->capture_default_str();

@@ -30,13 +30,13 @@ namespace {
 
 struct ObservabilityOptions {
   std::string params;
-  std::string grid;                    ///< --grid SPEC
+  std::string grid;  ///< --grid SPEC
   std::string out = "out/observability";
   std::vector<std::string> overrides;  ///< --set key=value (parameter-set keys)
   int threads = 0;
   double rank_tol = verify::kDefaultRankTolerance;
-  std::string layouts;                 ///< --layouts FILE
-  bool search = false;                 ///< --search: joint tag-and-pose search
+  std::string layouts;  ///< --layouts FILE
+  bool search = false;  ///< --search: joint tag-and-pose search
   std::uint64_t seed = 1;
   int starts = 32;
   double time_budget = kDefaultTimeBudget;  ///< --time-budget: wall-clock safety net of the searches
@@ -45,8 +45,8 @@ struct ObservabilityOptions {
   double margin = 0.05;
   bool plots = true;
   bool quiet = false;
-  bool twin = true;            ///< mirror-twin maps (docs/trust.md); --no-twin turns them off
-  std::string twin_motion;     ///< --twin-motion "vx,vy,omega[,vx2,vy2,omega2]"
+  bool twin = true;         ///< mirror-twin maps (docs/trust.md); --no-twin turns them off
+  std::string twin_motion;  ///< --twin-motion "vx,vy,omega[,vx2,vy2,omega2]"
 };
 
 /// Default grid: x, y over ±rho_max/2 (161 points each), 8 headings 0..315 deg.
@@ -71,9 +71,9 @@ void validate(const ObservabilityOptions& o) {
   if (!(o.reach > 0.0 && o.reach < 10.0))
     throw InputError("--reach", "", fmt::format("expected a tag reach in (0, 10) m, got {:g}", o.reach));
   if (!(o.min_separation >= 0.0 && o.min_separation <= 2.0 * o.reach))
-    throw InputError("--min-separation", "",
-                     fmt::format("expected a separation from 0 to 2 x reach = {:g} m, got {:g}", 2 * o.reach,
-                                 o.min_separation));
+    throw InputError(
+        "--min-separation", "",
+        fmt::format("expected a separation from 0 to 2 x reach = {:g} m, got {:g}", 2 * o.reach, o.min_separation));
   if (!(o.margin >= 0.0 && o.margin < 10.0))
     throw InputError("--margin", "", fmt::format("expected a collinearity margin in [0, 10) m, got {:g}", o.margin));
 }
@@ -172,13 +172,14 @@ int run_observability(const ObservabilityOptions& opt) {
     for (const auto& f : lf) figures.push_back("layouts/" + f);
     nlohmann::json arr = nlohmann::json::array();
     for (const auto& sc : scores)
-      arr.push_back({{"name", sc.layout.name},
-                     {"description", sc.layout.description},
-                     {"layout", layout_json(sc.layout.layout)},
-                     {"layout_properties", sc.structural.notes},
-                     {"grid", stats_json(sc.stats, maps.empty() ? map : maps[static_cast<std::size_t>(&sc - scores.data())])},
-                     {"adversarial", witness_json(sc.adversarial)},
-                     {"search_stopped_by", sc.search_stopped_by}});
+      arr.push_back(
+          {{"name", sc.layout.name},
+           {"description", sc.layout.description},
+           {"layout", layout_json(sc.layout.layout)},
+           {"layout_properties", sc.structural.notes},
+           {"grid", stats_json(sc.stats, maps.empty() ? map : maps[static_cast<std::size_t>(&sc - scores.data())])},
+           {"adversarial", witness_json(sc.adversarial)},
+           {"search_stopped_by", sc.search_stopped_by}});
     layouts_json = {{"file", opt.layouts}, {"name", layouts.name}, {"table", "layouts/layouts.csv"}, {"layouts", arr}};
   }
 
@@ -271,23 +272,26 @@ int run_observability(const ObservabilityOptions& opt) {
     fmt::print("layout: robot 1 tags {}; robot 2 tags {}\n", tag_list(layout.self), tag_list(layout.other));
     for (const auto& note : verify::layout_degeneracy(layout).notes) fmt::print("  note: {}\n", note);
     fmt::print("V = sigma^2 I: {}\n", var.description);
-    fmt::print("grid: x {:g}..{:g} ({}), y {:g}..{:g} ({}), psi {:g}..{:g} deg ({}) = {} poses, {:.3f} s on {} thread(s)\n",
-               grid.x.lo, grid.x.hi, grid.x.n, grid.y.lo, grid.y.hi, grid.y.n, grid.psi_deg.lo, grid.psi_deg.hi,
-               grid.psi_deg.n, grid.size(), map_seconds, threads);
+    fmt::print(
+        "grid: x {:g}..{:g} ({}), y {:g}..{:g} ({}), psi {:g}..{:g} deg ({}) = {} poses, {:.3f} s on {} thread(s)\n",
+        grid.x.lo, grid.x.hi, grid.x.n, grid.y.lo, grid.y.hi, grid.y.n, grid.psi_deg.lo, grid.psi_deg.hi,
+        grid.psi_deg.n, grid.size(), map_seconds, threads);
     fmt::print("region 2R = {:g} m <= |p| <= rho_max = {:g} m: {} poses\n", two_R, ps.rho_max, stats.cells);
     fmt::print("{:>10} {:>14} {:>9}\n", "psi [deg]", "min lambda1", "rank < 3");
     for (const auto& s : slices)
       fmt::print("{:>10g} {:>14.4g} {:>9}\n", s["psi_deg"].get<double>(),
                  s["min_lambda1"].is_null() ? std::nan("") : s["min_lambda1"].get<double>(),
                  s["rank_deficient"].get<std::size_t>());
-    fmt::print("median lambda1 {:.4g}; median position CRLB {:.3g} m (95th percentile {:.3g} m); rank < 3 at {} poses\n",
-               stats.median_lambda1, stats.median_crlb_position, stats.p95_crlb_position, stats.rank_deficient);
-    fmt::print("exact flags (CGAL): {} all collinear, {} three collinear, {} coincident (region); all flagged poses in "
-               "flags.json\n",
-               stats.all_collinear, stats.three_collinear, stats.coincident);
-    fmt::print("adversarial pose search (seed {}): lambda_min = {:.3g} at {} (rank {}, width of the tag strip {:.2g} m)\n",
-               opt.seed, adversarial.objective, pose_text(adversarial.pose), adversarial.rank,
-               adversarial.collinearity_width);
+    fmt::print(
+        "median lambda1 {:.4g}; median position CRLB {:.3g} m (95th percentile {:.3g} m); rank < 3 at {} poses\n",
+        stats.median_lambda1, stats.median_crlb_position, stats.p95_crlb_position, stats.rank_deficient);
+    fmt::print(
+        "exact flags (CGAL): {} all collinear, {} three collinear, {} coincident (region); all flagged poses in "
+        "flags.json\n",
+        stats.all_collinear, stats.three_collinear, stats.coincident);
+    fmt::print(
+        "adversarial pose search (seed {}): lambda_min = {:.3g} at {} (rank {}, width of the tag strip {:.2g} m)\n",
+        opt.seed, adversarial.objective, pose_text(adversarial.pose), adversarial.rank, adversarial.collinearity_width);
     std::vector<std::string> late;
     if (own_score.front().search_stopped_by == verify::kStoppedByTime) late.push_back("adversarial pose search");
     for (const auto& sc : scores)
@@ -295,17 +299,19 @@ int run_observability(const ObservabilityOptions& opt) {
     if (opt.search && joint.stopped_by == verify::kStoppedByTime)
       late.push_back(fmt::format("joint search ({} of {} starts)", joint.starts_run, opt.starts));
     if (!late.empty())
-      fmt::print("time budget ({:g} s) reached: {} stopped before all their starts; the least informative pose "
-                 "found is an upper bound on the worst case\n",
-                 opt.time_budget, fmt::join(late, ", "));
+      fmt::print(
+          "time budget ({:g} s) reached: {} stopped before all their starts; the least informative pose "
+          "found is an upper bound on the worst case\n",
+          opt.time_budget, fmt::join(late, ", "));
     fmt::print("{}", twin_summary);
     if (!scores.empty()) fmt::print("\nlayouts ({}):\n{}", opt.layouts, layout_comparison_table(scores));
     if (opt.search && !joint.best.empty()) {
       const auto& w = joint.best.front();
-      fmt::print("\njoint tag-and-pose search (seed {}, {} starts, {} evaluations; reach {:g} m, separation {:g} m, "
-                 "margin {:g} m):\n  least informative: lambda_min = {:.3g} at {}\n  tags1 {}; tags2 {}\n",
-                 opt.seed, opt.starts, joint.evaluations, opt.reach, opt.min_separation, opt.margin, w.objective,
-                 pose_text(w.pose), tag_list(w.layout.self), tag_list(w.layout.other));
+      fmt::print(
+          "\njoint tag-and-pose search (seed {}, {} starts, {} evaluations; reach {:g} m, separation {:g} m, "
+          "margin {:g} m):\n  least informative: lambda_min = {:.3g} at {}\n  tags1 {}; tags2 {}\n",
+          opt.seed, opt.starts, joint.evaluations, opt.reach, opt.min_separation, opt.margin, w.objective,
+          pose_text(w.pose), tag_list(w.layout.self), tag_list(w.layout.other));
     }
     fmt::print("wrote {}\n", out.target().string());
     if (opt.plots && figures.empty())
@@ -331,7 +337,8 @@ Command add_observability_command(CLI::App& app) {
                   "grid 'x=LO:HI:N,y=LO:HI:N,psi=LO:HI:N' (psi in degrees; default x, y over +-rho_max/2 with 161 "
                   "points, psi=0:315:8)");
   sub->add_option("--out", st->opt.out, output_dir_help("output directory"))->capture_default_str();
-  sub->add_option("--set", st->opt.overrides, "override a parameter-set key, e.g. --set sensors.tags2=[[0,0.2],[0,-0.2]]");
+  sub->add_option("--set", st->opt.overrides,
+                  "override a parameter-set key, e.g. --set sensors.tags2=[[0,0.2],[0,-0.2]]");
   sub->add_option("--threads", st->opt.threads, "worker threads (0: all cores; results do not depend on it)")
       ->capture_default_str()
       ->check(thread_count());

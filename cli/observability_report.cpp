@@ -41,23 +41,27 @@ std::string map_decorations(const TagLayout& layout, double two_R) {
   g += "unset object\n";
   g += fmt::format("set object 1 circle at 0,0 size {:g} front fs empty border lc rgb 'white' lw 2 dt 2\n", two_R);
   for (Eigen::Index n = 0; n < layout.self.cols(); ++n)
-    g += fmt::format("set object {} circle at {:g},{:g} size 0.04 front fs solid 1.0 border lc rgb 'black' fc rgb 'white'\n",
-                     10 + n, layout.self(0, n), layout.self(1, n));
+    g += fmt::format(
+        "set object {} circle at {:g},{:g} size 0.04 front fs solid 1.0 border lc rgb 'black' fc rgb 'white'\n", 10 + n,
+        layout.self(0, n), layout.self(1, n));
   return g;
 }
 
 /// `plot` clauses marking flagged cells of a CSV whose flag bitmask is in column `fcol`.
 std::string flag_markers(const std::string& file, const std::string& every, int fcol) {
   std::string g;
-  g += fmt::format(", {0} skip 1 {1} using 1:((int(${2}) & 2) && !(int(${2}) & 1) ? $2 : 1/0) with points pt 7 ps 0.25 "
-                   "lc rgb '#bbbbbb' title 'three tags collinear'",
-                   gp_quote(file), every, fcol);
-  g += fmt::format(", {0} skip 1 {1} using 1:((int(${2}) & 1) ? $2 : 1/0) with points pt 7 ps 0.45 lc rgb 'black' "
-                   "title 'all tags collinear (rank loss)'",
-                   gp_quote(file), every, fcol);
-  g += fmt::format(", {0} skip 1 {1} using 1:((int(${2}) & 4) ? $2 : 1/0) with points pt 2 ps 0.9 lw 2 lc rgb 'red' "
-                   "title 'coincident tags'",
-                   gp_quote(file), every, fcol);
+  g += fmt::format(
+      ", {0} skip 1 {1} using 1:((int(${2}) & 2) && !(int(${2}) & 1) ? $2 : 1/0) with points pt 7 ps 0.25 "
+      "lc rgb '#bbbbbb' title 'three tags collinear'",
+      gp_quote(file), every, fcol);
+  g += fmt::format(
+      ", {0} skip 1 {1} using 1:((int(${2}) & 1) ? $2 : 1/0) with points pt 7 ps 0.45 lc rgb 'black' "
+      "title 'all tags collinear (rank loss)'",
+      gp_quote(file), every, fcol);
+  g += fmt::format(
+      ", {0} skip 1 {1} using 1:((int(${2}) & 4) ? $2 : 1/0) with points pt 2 ps 0.9 lw 2 lc rgb 'red' "
+      "title 'coincident tags'",
+      gp_quote(file), every, fcol);
   g += ", 1/0 with points pt 6 ps 1.2 lc rgb 'black' title \"robot 1's tags\"";
   g += ", 1/0 with lines dt 2 lw 2 lc rgb 'black' title '2R disc'";
   return g;
@@ -122,9 +126,10 @@ std::string observability_worst_csv(const verify::ObservabilityMap& m, const ver
   for (int j = 0; j < w.ny; ++j)
     for (int i = 0; i < w.nx; ++i) {
       const std::size_t c = static_cast<std::size_t>(j) * static_cast<std::size_t>(w.nx) + static_cast<std::size_t>(i);
-      fmt::format_to(std::back_inserter(out), "{:.6g},{:.6g},{},{},{},{},{},{},{:.6g}\n", m.grid.x.at(i), m.grid.y.at(j),
-                     csv_num(w.lambda1[c]), csv_num(w.condition[c]), csv_num(w.crlb_position[c]), int(w.rank[c]),
-                     int(w.flags[c]), verify::degeneracy_label(w.flags[c]), m.grid.psi_deg.at(w.worst_slice[c]));
+      fmt::format_to(std::back_inserter(out), "{:.6g},{:.6g},{},{},{},{},{},{},{:.6g}\n", m.grid.x.at(i),
+                     m.grid.y.at(j), csv_num(w.lambda1[c]), csv_num(w.condition[c]), csv_num(w.crlb_position[c]),
+                     int(w.rank[c]), int(w.flags[c]), verify::degeneracy_label(w.flags[c]),
+                     m.grid.psi_deg.at(w.worst_slice[c]));
     }
   return out;
 }
@@ -210,12 +215,13 @@ std::vector<std::string> write_observability_figures(const fs::path& dir, const 
       std::ostringstream g;
       g << map_decorations(m.layout, two_R) << colour_setup(range, lam_label);
       g << fmt::format("set title {} noenhanced\n", gp_quote(fmt::format("{}: smallest eigenvalue of the information, "
-                                                                         "ψ₁₂ = {:g} deg", title, psi)));
+                                                                         "ψ₁₂ = {:g} deg",
+                                                                         title, psi)));
       g << fmt::format("set xrange [{:g}:{:g}]\nset yrange [{:g}:{:g}]\n", m.grid.x.lo, m.grid.x.hi, m.grid.y.lo,
                        m.grid.y.hi);
       g << "set key below horizontal\nfloor = " << fmt::format("{:.6g}", floor) << "\n";
-      g << fmt::format("plot {0} skip 1 {1} using 1:2:($4 > floor ? $4 : floor) with image notitle", gp_quote("grid.csv"),
-                       every)
+      g << fmt::format("plot {0} skip 1 {1} using 1:2:($4 > floor ? $4 : floor) with image notitle",
+                       gp_quote("grid.csv"), every)
         << flag_markers("grid.csv", every, 10) << "\n";
       if (render_gnuplot(dir, name, g.str(), 760, 720)) made.push_back(name + ".png");
     }
@@ -238,9 +244,10 @@ std::vector<std::string> write_observability_figures(const fs::path& dir, const 
     for (std::size_t k = 0; k < m.lambda1.size(); ++k)
       if (std::isfinite(m.condition(k))) kmax = std::max(kmax, m.condition(k));
     kmax = std::min(kmax * 10.0, 1e16);
-    g << fmt::format("set cbrange [1:{:.6g}]\nset cblabel 'max over {{/Symbol y}} of condition number {{/Symbol k}} "
-                     "(singular: top of the scale)'\nkcap = {:.6g}\n",
-                     kmax, kmax);
+    g << fmt::format(
+        "set cbrange [1:{:.6g}]\nset cblabel 'max over {{/Symbol y}} of condition number {{/Symbol k}} "
+        "(singular: top of the scale)'\nkcap = {:.6g}\n",
+        kmax, kmax);
     g << "set palette defined (0 '#fcfdbf', 1 '#fe9f6d', 2 '#de4968', 3 '#8c2981', 4 '#3b0f70', 5 '#000004')\n";
     g << "set title 'condition number {/Symbol l}_{max} / {/Symbol l}_{min}'\n";
     g << "plot 'worst.csv' skip 1 using 1:2:(strcol(4) eq 'inf' || $4 > kcap ? kcap : $4) with image notitle"
@@ -300,9 +307,10 @@ std::vector<std::string> write_layout_comparison(const fs::path& dir, const std:
                      gp_quote(fmt::format("{}: worst {:.2g}, median {:.2g}, rank < 3 at {}", sc.layout.name,
                                           sc.stats.min_lambda1, sc.stats.median_lambda1, sc.stats.rank_deficient)));
     const std::string f = fmt::format("worst_{}.csv", k);
-    g << fmt::format("plot {0} skip 1 using 1:2:($3 > floor ? $3 : floor) with image, "
-                     "{0} skip 1 using 1:((int($7) & 1) ? $2 : 1/0) with points pt 7 ps 0.3 lc rgb 'black'\n",
-                     gp_quote(f));
+    g << fmt::format(
+        "plot {0} skip 1 using 1:2:($3 > floor ? $3 : floor) with image, "
+        "{0} skip 1 using 1:((int($7) & 1) ? $2 : 1/0) with points pt 7 ps 0.3 lc rgb 'black'\n",
+        gp_quote(f));
   }
   g << "unset multiplot\n";
   if (render_gnuplot(dir, "layouts", g.str(), 470 * cols + 60, 450 * rows + 50)) made.push_back("layouts.png");
@@ -323,7 +331,8 @@ std::string layout_comparison_table(const std::vector<verify::LayoutScore>& scor
 // ---- simulate: the Gramian -----------------------------------------------------------------------
 
 double gramian_threshold(const Scenario& sc, int robot, const GramianReportOptions& opt) {
-  return opt.poor_threshold >= 0.0 ? opt.poor_threshold : verify::default_poor_threshold(sc.params.gamma[static_cast<std::size_t>(robot)]);
+  return opt.poor_threshold >= 0.0 ? opt.poor_threshold
+                                   : verify::default_poor_threshold(sc.params.gamma[static_cast<std::size_t>(robot)]);
 }
 
 nlohmann::json write_run_gramian(const fs::path& dir, const std::string& dir_name, const Scenario& sc, int k,
@@ -370,8 +379,12 @@ nlohmann::json write_run_gramian(const fs::path& dir, const std::string& dir_nam
           verify::summarize_gramian_run(samples, thr[static_cast<std::size_t>(i)], sc.filter.activation_range, go);
       nlohmann::json pw = nlohmann::json::array();
       for (const auto& w : st.poor)
-        pw.push_back({{"from", w.t_from}, {"to", w.t_to}, {"windows", w.samples}, {"min_lambda_min", w.min_lambda},
-                      {"at", w.t_min}, {"min_distance", w.min_distance},
+        pw.push_back({{"from", w.t_from},
+                      {"to", w.t_to},
+                      {"windows", w.samples},
+                      {"min_lambda_min", w.min_lambda},
+                      {"at", w.t_min},
+                      {"min_distance", w.min_distance},
                       {"near", w.min_distance < sc.filter.activation_range}});
       robots.push_back({{"robot", i + 1},
                         {"poor_threshold", st.threshold},
@@ -440,7 +453,8 @@ std::vector<std::string> write_gramian_figures(const fs::path& dir, const std::v
         f);
   }
   g << "unset multiplot\n";
-  if (render_gnuplot(dir, "gramian_trajectories", g.str(), 560 * nv + 120, 700)) made.push_back("gramian_trajectories.png");
+  if (render_gnuplot(dir, "gramian_trajectories", g.str(), 560 * nv + 120, 700))
+    made.push_back("gramian_trajectories.png");
   return made;
 }
 

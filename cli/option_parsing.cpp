@@ -90,9 +90,9 @@ long long parse_count(const std::string& option, const std::string& text, long l
   if (all_value >= 0 && t == "all") return all_value;
   long long n = 0;
   if (!parse_whole(t, n) || n < lo || n > hi)
-    throw InputError(option, "",
-                     fmt::format("expected an integer from {} to {}{}, got '{}'", lo, hi, all_value >= 0 ? " or 'all'" : "",
-                                 text));
+    throw InputError(
+        option, "",
+        fmt::format("expected an integer from {} to {}{}, got '{}'", lo, hi, all_value >= 0 ? " or 'all'" : "", text));
   return n;
 }
 
@@ -103,8 +103,8 @@ void check_time_budget(const std::string& option, double seconds) {
 
 void require_finite(const std::string& option, double value, double lo, bool strict, const std::string& what) {
   if (std::isfinite(value) && (strict ? value > lo : value >= lo)) return;
-  throw InputError(option, "", fmt::format("expected {} (a finite number {} {:g}), got {}", what, strict ? ">" : ">=", lo,
-                                           value));
+  throw InputError(option, "",
+                   fmt::format("expected {} (a finite number {} {:g}), got {}", what, strict ? ">" : ">=", lo, value));
 }
 
 }  // namespace relsafe::cli

@@ -46,8 +46,9 @@ void check_path_text(const std::string& option, const fs::path& path) {
       throw InputError(option, "", "expected a path without control characters (newline, tab, ...), got " + shown(s));
   const std::string leaf = fs::path(s).lexically_normal().filename().string();
   if (leaf.size() + kSuffixRoom > kNameMax)
-    throw InputError(option, "", fmt::format("expected a last path component of at most {} characters, got {}",
-                                             kNameMax - kSuffixRoom, leaf.size()));
+    throw InputError(option, "",
+                     fmt::format("expected a last path component of at most {} characters, got {}",
+                                 kNameMax - kSuffixRoom, leaf.size()));
 }
 
 fs::path absolute_normal(const std::string& option, const fs::path& p) {
@@ -64,7 +65,8 @@ fs::path existing_directory_above(const std::string& option, const fs::path& dir
   std::error_code ec;
   while (!fs::exists(fs::status(p, ec)) && p.has_relative_path()) p = p.parent_path();
   if (!fs::is_directory(fs::status(p, ec)))
-    throw InputError(option, "", "expected a path inside a directory, but " + shown(p.string()) + " is not a directory");
+    throw InputError(option, "",
+                     "expected a path inside a directory, but " + shown(p.string()) + " is not a directory");
   return p;
 }
 
@@ -77,7 +79,8 @@ fs::path temp_file_name(const fs::path& dir, const fs::path& path) {
 void probe_writable(const std::string& option, const fs::path& dir, const fs::path& path) {
   const fs::path probe = temp_file_name(dir, path);
   const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
-  if (fd < 0) throw InputError(option, "", "cannot write into " + shown(dir.string()) + " (" + std::strerror(errno) + ")");
+  if (fd < 0)
+    throw InputError(option, "", "cannot write into " + shown(dir.string()) + " (" + std::strerror(errno) + ")");
   ::close(fd);
   ::unlink(probe.c_str());
 }
@@ -113,13 +116,14 @@ void remove_stale_staging(const fs::path& parent, const std::string& leaf) {
 }  // namespace
 
 std::string output_dir_help(const std::string& what) {
-  return what + "; a new or empty directory, or an earlier relsafe output (marked by its " + std::string(kOutputMarker) +
-         " file), replaced atomically; any other existing directory is refused";
+  return what + "; a new or empty directory, or an earlier relsafe output (marked by its " +
+         std::string(kOutputMarker) + " file), replaced atomically; any other existing directory is refused";
 }
 
 void check_output_file(const std::string& option, const fs::path& path) {
   check_path_text(option, path);
-  if (!path.has_filename()) throw InputError(option, "", "expected a file name, got the directory " + shown(path.string()));
+  if (!path.has_filename())
+    throw InputError(option, "", "expected a file name, got the directory " + shown(path.string()));
   const fs::path abs = absolute_normal(option, path);
   std::error_code ec;
   const fs::file_status st = fs::status(abs, ec);
@@ -141,19 +145,22 @@ StagedOutputDir::StagedOutputDir(fs::path target, const std::string& option, std
     if (!fs::is_directory(st))
       throw InputError(option, "", "expected a directory, but " + shown(target_.string()) + " is a file");
     const bool empty = fs::is_empty(abs, ec);
-    if (ec) throw InputError(option, "", "cannot read the directory " + shown(target_.string()) + " (" + ec.message() + ")");
+    if (ec)
+      throw InputError(option, "", "cannot read the directory " + shown(target_.string()) + " (" + ec.message() + ")");
     if (!empty && !has_marker(abs))
       throw InputError(option, "",
                        fmt::format("expected a new or empty directory, or an earlier relsafe output (marked by {}); {} "
                                    "holds other files and is left untouched",
                                    kOutputMarker, shown(target_.string())));
   } else if (fs::is_symlink(fs::symlink_status(abs, ec))) {
-    throw InputError(option, "", "expected a directory, but " + shown(target_.string()) + " is a dangling symbolic link");
+    throw InputError(option, "",
+                     "expected a directory, but " + shown(target_.string()) + " is a dangling symbolic link");
   }
   const fs::path parent = abs.parent_path();
   existing_directory_above(option, parent);
   fs::create_directories(parent, ec);
-  if (ec) throw InputError(option, "", "cannot create the directory " + shown(parent.string()) + " (" + ec.message() + ")");
+  if (ec)
+    throw InputError(option, "", "cannot create the directory " + shown(parent.string()) + " (" + ec.message() + ")");
   const std::string leaf = abs.filename().string();
   remove_stale_staging(parent, leaf);
   staging_ = parent / ("." + leaf + ".partial-" + std::to_string(::getpid()));

@@ -14,8 +14,8 @@ bool gnuplot_available();
 /// Writes `dir/name.gp` (prefixed with the terminal setup for `name.png`) and runs gnuplot in `dir`
 /// (killed after two minutes). Returns false (and leaves the script, and gnuplot's messages in
 /// `name.gp.log`) if gnuplot is missing or fails.
-bool render_gnuplot(const std::filesystem::path& dir, const std::string& name, const std::string& body,
-                    int width = 900, int height = 700);
+bool render_gnuplot(const std::filesystem::path& dir, const std::string& name, const std::string& body, int width = 900,
+                    int height = 700);
 
 /// `s` as a gnuplot single-quoted string literal, the only form in which gnuplot substitutes
 /// nothing (no `command` backquotes, no @macros): ' is doubled, control characters become spaces

@@ -56,8 +56,12 @@ std::string csv_row(const ReplayStep& s, bool unicycle) {
   c.finite_or_empty(s.pos_error).finite_or_empty(s.heading_error).finite_or_empty(s.nees);
   for (Eigen::Index k = 0; k < s.innovation.size(); ++k) c.finite_or_empty(s.innovation(k)).integer(s.rejected(k));
   for (const auto& f : s.family) {
-    c.finite_or_empty(f.v.x()).finite_or_empty(f.v.y()).finite_or_empty(f.constraint_value)
-        .integer(f.active).integer(f.infeasible).integer(f.true_violation);
+    c.finite_or_empty(f.v.x())
+        .finite_or_empty(f.v.y())
+        .finite_or_empty(f.constraint_value)
+        .integer(f.active)
+        .integer(f.infeasible)
+        .integer(f.true_violation);
     if (unicycle) c.finite_or_empty(f.unicycle.v).finite_or_empty(f.unicycle.omega);
   }
   return c.take();
@@ -119,7 +123,8 @@ std::vector<std::string> figures(const fs::path& dir, const ReplayReport& rep, c
   {
     std::ostringstream g;
     g << "set size ratio -1\nset xlabel 'x in robot 1 frame [m]'\nset ylabel 'y in robot 1 frame [m]'\n";
-    g << fmt::format("set title {} noenhanced\n", gp_quote("relative position of robot 2 in robot 1's frame: " + o.log));
+    g << fmt::format("set title {} noenhanced\n",
+                     gp_quote("relative position of robot 2 in robot 1's frame: " + o.log));
     g << "plot " << file << " skip 1 using 2:3 with lines lw 2 lc rgb '#d62728' title 'estimate'";
     if (truth) g << ", '' skip 1 using 8:9 with lines lw 2 lc rgb 'black' title 'ground truth'";
     g << "\n";
@@ -129,10 +134,12 @@ std::vector<std::string> figures(const fs::path& dir, const ReplayReport& rep, c
     std::ostringstream g;
     g << "set multiplot layout 2,1\nset xlabel 't [s]'\nset key top right\n";
     g << "set ylabel '|e| [m]'\nset title 'position error and 3 (sigma_x^2 + sigma_y^2)^{1/2}'\n";
-    g << "plot " << file << " skip 1 using 1:11 with lines lw 2 lc rgb '#1f77b4' title '|e|', "
+    g << "plot " << file
+      << " skip 1 using 1:11 with lines lw 2 lc rgb '#1f77b4' title '|e|', "
          "'' skip 1 using 1:(3*sqrt($5**2+$6**2)) with lines dt 2 lc rgb 'black' title '3{/Symbol s}'\n";
     g << "set ylabel 'heading error [rad]'\nset title 'heading error with {/Symbol \\261}3{/Symbol s}_{/Symbol y}'\n";
-    g << "plot " << file << " skip 1 using 1:12 with lines lw 2 lc rgb '#1f77b4' title 'e_{/Symbol y}', "
+    g << "plot " << file
+      << " skip 1 using 1:12 with lines lw 2 lc rgb '#1f77b4' title 'e_{/Symbol y}', "
          "'' skip 1 using 1:(3*$7) with lines dt 2 lc rgb 'black' title '+3{/Symbol s}', "
          "'' skip 1 using 1:(-3*$7) with lines dt 2 lc rgb 'black' notitle\n";
     g << "unset multiplot\n";
@@ -149,10 +156,11 @@ std::vector<std::string> figures(const fs::path& dir, const ReplayReport& rep, c
       const int col = 14 + 2 * k;
       const std::string& name = rep.pairs[static_cast<std::size_t>(k)].name;
       g << fmt::format("set title {} noenhanced\n", gp_quote("tag pair " + name.substr(6, 1) + "-" + name.substr(8)));
-      g << fmt::format("plot {2} skip 1 using 1:(${1}==0 ? ${0} : 1/0) with points pt 7 ps 0.3 "
-                       "lc rgb '#1f77b4' title 'used', '' skip 1 using 1:(${1}==1 ? ${0} : 1/0) with points pt 2 "
-                       "ps 0.6 lc rgb '#d62728' title 'rejected'\n",
-                       col, col + 1, file);
+      g << fmt::format(
+          "plot {2} skip 1 using 1:(${1}==0 ? ${0} : 1/0) with points pt 7 ps 0.3 "
+          "lc rgb '#1f77b4' title 'used', '' skip 1 using 1:(${1}==1 ? ${0} : 1/0) with points pt 2 "
+          "ps 0.6 lc rgb '#d62728' title 'rejected'\n",
+          col, col + 1, file);
     }
     g << "unset multiplot\n";
     if (render_gnuplot(dir, "residuals", g.str(), 1100, 300 * rows + 100)) made.push_back("residuals.png");
@@ -169,15 +177,16 @@ ReplayOptions replay_options(const ReplayCliOptions& o) {
   require_finite("--gate", o.gate, 0.0, false, "a number of standard deviations, 0 for no gate");
   require_finite("--activation-range", o.activation, 0.0, false, "a range in m");
   if (!o.init.empty()) {
-    const std::vector<double> x = parse_number_list(o.init, "--init", "'x,y,psi' (the prior relative state: m, m, rad)",
-                                                    {3}, -1e4, 1e4);
+    const std::vector<double> x =
+        parse_number_list(o.init, "--init", "'x,y,psi' (the prior relative state: m, m, rad)", {3}, -1e4, 1e4);
     ro.init = RelState(x[0], x[1], x[2]);
   }
   ro.gate_sigma = o.gate;
   require_finite("--burn-in", o.burn_in, 0.0, false, "seconds from the first row");
   ro.burn_in = o.burn_in;
   if (!(o.lockout_fraction > 0.0 && o.lockout_fraction < 1.0))
-    throw InputError("--lockout-fraction", "", fmt::format("expected a fraction in (0, 1), got {}", o.lockout_fraction));
+    throw InputError("--lockout-fraction", "",
+                     fmt::format("expected a fraction in (0, 1), got {}", o.lockout_fraction));
   ro.lockout_fraction = o.lockout_fraction;
   ro.lockout_window = o.lockout_window;
   if (o.recovery == "reinit") ro.lockout_recovery = LockoutRecovery::reinit;
@@ -191,13 +200,14 @@ ReplayOptions replay_options(const ReplayCliOptions& o) {
   if (o.bias_model != "constant" && o.bias_model != "affine")
     throw InputError("--bias-model", "", "expected constant or affine, got '" + o.bias_model + "'");
   if (o.calibrate_noise && o.calibrate.empty())
-    throw InputError("--calibrate-noise", "", "expected --calibrate-bias too (the noise is what the bias model leaves)");
+    throw InputError("--calibrate-noise", "",
+                     "expected --calibrate-bias too (the noise is what the bias model leaves)");
   ro.calibrate_noise = o.calibrate_noise;
   if (!o.calibrate.empty()) {
     ro.calibrate_bias = o.bias_model == "affine" ? BiasCalibration::affine : BiasCalibration::constant;
     if (o.calibrate != "all") {
-      const std::vector<double> w = parse_number_list(o.calibrate, "--calibrate-bias",
-                                                      "'all' or T0:T1 (the ground-truth window, s)", {2}, -1e12, 1e12, ':');
+      const std::vector<double> w = parse_number_list(
+          o.calibrate, "--calibrate-bias", "'all' or T0:T1 (the ground-truth window, s)", {2}, -1e12, 1e12, ':');
       ro.calib_t0 = w[0];
       ro.calib_t1 = w[1];
       if (!(ro.calib_t0 < ro.calib_t1))
@@ -232,22 +242,25 @@ nlohmann::json options_json(const ReplayOptions& ro, const ReplayCliOptions& o, 
   j["ekf_source"] = estimator_source;
   if (ro.estimator == EstimatorKind::twin_ekf)
     j["twin"] = {{"prior_weight", ro.twin.prior_twin_weight}, {"weight_floor", ro.twin.weight_floor},
-                 {"resolve_weight", ro.twin.resolve_weight}, {"constraint_weight", ro.twin.constraint_weight},
-                 {"nis_window", ro.twin.nis_window}, {"motion_gate", ro.twin.motion_gate},
+                 {"resolve_weight", ro.twin.resolve_weight},  {"constraint_weight", ro.twin.constraint_weight},
+                 {"nis_window", ro.twin.nis_window},          {"motion_gate", ro.twin.motion_gate},
                  {"release_updates", ro.twin.release_updates}};
-  j["prior"] = {{"source", prior_source},
-                {"x", ro.init ? nlohmann::json({(*ro.init)(0), (*ro.init)(1), (*ro.init)(2)}) : nlohmann::json(nullptr)},
-                {"P0_diagonal", {ro.P0(0, 0), ro.P0(1, 1), ro.P0(2, 2)}}};
+  j["prior"] = {
+      {"source", prior_source},
+      {"x", ro.init ? nlohmann::json({(*ro.init)(0), (*ro.init)(1), (*ro.init)(2)}) : nlohmann::json(nullptr)},
+      {"P0_diagonal", {ro.P0(0, 0), ro.P0(1, 1), ro.P0(2, 2)}}};
   j["views"] = views;
   j["range_std"] = ro.use_range_std ? (ro.estimator == EstimatorKind::ekf ? "use" : "ignored (twin_ekf)") : "ignore";
   j["burn_in"] = ro.burn_in;
-  j["gate"] = {{"sigma", ro.gate_sigma}, {"lockout_fraction", ro.lockout_fraction},
+  j["gate"] = {{"sigma", ro.gate_sigma},
+               {"lockout_fraction", ro.lockout_fraction},
                {"lockout_window_rows", ro.lockout_window},
                {"lockout_recovery", ro.lockout_recovery == LockoutRecovery::reinit ? "reinit" : "none"}};
-  j["calibration"] = {{"bias_model", bias_calibration_name(ro.calibrate_bias)},
-                      {"noise", ro.calibrate_noise},
-                      {"window", o.calibrate.empty() ? nlohmann::json(nullptr)
-                                                     : nlohmann::json({number_or_null(ro.calib_t0), number_or_null(ro.calib_t1)})}};
+  j["calibration"] = {
+      {"bias_model", bias_calibration_name(ro.calibrate_bias)},
+      {"noise", ro.calibrate_noise},
+      {"window", o.calibrate.empty() ? nlohmann::json(nullptr)
+                                     : nlohmann::json({number_or_null(ro.calib_t0), number_or_null(ro.calib_t1)})}};
   j["families"] = fams;
   j["activation_range"] = ro.activation_range;
   j["robots"] = replay_robots_json(ro, o.unicycle.has_value());
@@ -258,12 +271,14 @@ nlohmann::json options_json(const ReplayOptions& ro, const ReplayCliOptions& o, 
 void print_report(const ReplayReport& rep) {
   fmt::print("view {} (robot {}'s estimate of robot {}):\n", rep.view, rep.view, 3 - rep.view);
   if (rep.truth_rows > 0) {
-    fmt::print("  position RMSE {:.3f} m, heading RMSE {:.3f} rad, NEES {:.2f} (consistent: {:.2f}..{:.2f}) over {} rows{}\n",
-               rep.position_rmse, rep.heading_rmse, rep.nees_mean, rep.nees_band_lo, rep.nees_band_hi, rep.truth_rows,
-               rep.burn_in_rows > 0 ? fmt::format(" after a burn-in of {} rows", rep.burn_in_rows) : "");
-    fmt::print("  error bound |e|: max {:.3f} m, p99 {:.3f}, p95 {:.3f}, p50 {:.3f}  (the gamma of Prop 1 / 2); "
-               "E|e| {:.3f} m, E|e|^2 {:.4f} m^2\n",
-               rep.error_max, rep.error_p99, rep.error_p95, rep.error_p50, rep.error_mean, rep.error_mean_square);
+    fmt::print(
+        "  position RMSE {:.3f} m, heading RMSE {:.3f} rad, NEES {:.2f} (consistent: {:.2f}..{:.2f}) over {} rows{}\n",
+        rep.position_rmse, rep.heading_rmse, rep.nees_mean, rep.nees_band_lo, rep.nees_band_hi, rep.truth_rows,
+        rep.burn_in_rows > 0 ? fmt::format(" after a burn-in of {} rows", rep.burn_in_rows) : "");
+    fmt::print(
+        "  error bound |e|: max {:.3f} m, p99 {:.3f}, p95 {:.3f}, p50 {:.3f}  (the gamma of Prop 1 / 2); "
+        "E|e| {:.3f} m, E|e|^2 {:.4f} m^2\n",
+        rep.error_max, rep.error_p99, rep.error_p95, rep.error_p50, rep.error_mean, rep.error_mean_square);
     fmt::print("  closest approach at t = {:.1f} s: true {:.3f} m, estimated {:.3f} m (smallest estimate {:.3f} m)\n",
                rep.closest_t, rep.closest_true, rep.closest_estimated, rep.min_estimated);
     if (rep.layout_has_twin) fmt::print("  wrong-basin rows (nearer the mirror twin): {}\n", rep.wrong_basin_steps);
@@ -272,7 +287,9 @@ void print_report(const ReplayReport& rep) {
   }
   if (rep.calibrated) {
     fmt::print("  calibration on {} rows with ground truth{}\n", rep.calibration_rows,
-               std::isfinite(rep.common_mode_variance) ? fmt::format(", common-mode variance {:.5f} m^2", rep.common_mode_variance) : "");
+               std::isfinite(rep.common_mode_variance)
+                   ? fmt::format(", common-mode variance {:.5f} m^2", rep.common_mode_variance)
+                   : "");
     for (const auto& [name, a] : {std::pair{"in sample", rep.in_sample}, std::pair{"out of sample", rep.out_of_sample}})
       if (a.rows > 0)
         fmt::print("    {:<13} {:>6} rows: position RMSE {:.3f} m, NEES {:.2f} ({:.2f}..{:.2f})\n", name, a.rows,
@@ -302,10 +319,11 @@ void print_report(const ReplayReport& rep) {
     fmt::print("\n");
   }
   if (unicycle)
-    fmt::print("  unicycles with offset {:g} m (turn-rate limit {:g} rad/s): logged lateral velocity RMS {:.4f} m/s, "
-               "forward {:.4f} m/s{}\n",
-               rep.unicycle_offset, rep.turn_rate_limit, rep.lateral_speed_rms, rep.forward_speed_rms,
-               rep.lateral_velocity_suspect ? " (not a unicycle's: check the log's velocity frame)" : "");
+    fmt::print(
+        "  unicycles with offset {:g} m (turn-rate limit {:g} rad/s): logged lateral velocity RMS {:.4f} m/s, "
+        "forward {:.4f} m/s{}\n",
+        rep.unicycle_offset, rep.turn_rate_limit, rep.lateral_speed_rms, rep.forward_speed_rms,
+        rep.lateral_velocity_suspect ? " (not a unicycle's: check the log's velocity frame)" : "");
 }
 
 int run_replay(const ReplayCliOptions& o) {
@@ -320,7 +338,9 @@ int run_replay(const ReplayCliOptions& o) {
   const std::string estimator_source =
       set_replay_estimator(ro, log.header(), log.num_ranges(), ReplayEstimatorChoice{o.Q, o.V, o.P0, o.beta, o.ekf});
   ro.unicycle_offset = replay_unicycle_offset(o.unicycle, log.header(), "--unicycle");  // l < R: checked by replay_log
-  const std::string prior_source = ro.init ? "--init" : log.header().init ? "the log's '# init:' line" : "the first row's ground truth";
+  const std::string prior_source = ro.init             ? "--init"
+                                   : log.header().init ? "the log's '# init:' line"
+                                                       : "the first row's ground truth";
 
   StagedOutputDir out(o.out, "--out", "replay");
   std::vector<ReplayReport> reports;
@@ -359,27 +379,32 @@ int run_replay(const ReplayCliOptions& o) {
 
   for (const auto& r : reports)
     if (r.lateral_velocity_suspect)
-      fmt::print(stderr, "relsafe: warning: view {}: --unicycle: the logged lateral velocity (RMS {:.4f} m/s) is more than "
-                         "{:g} of the forward velocity's (RMS {:.4f} m/s): not a unicycle's, or not in the body frame\n",
+      fmt::print(stderr,
+                 "relsafe: warning: view {}: --unicycle: the logged lateral velocity (RMS {:.4f} m/s) is more than "
+                 "{:g} of the forward velocity's (RMS {:.4f} m/s): not a unicycle's, or not in the body frame\n",
                  r.view, r.lateral_speed_rms, ReplayReport::kMaxLateralShare, r.forward_speed_rms);
   for (const auto& r : reports) {
     int negative = 0;
     for (const auto& p : r.pairs) negative += p.negative;
     if (negative > 0)
-      fmt::print(stderr, "relsafe: warning: view {}: {} measured range(s) below 0 m, used as measured (replay.json: "
-                         "pairs[].negative)\n", r.view, negative);
+      fmt::print(stderr,
+                 "relsafe: warning: view {}: {} measured range(s) below 0 m, used as measured (replay.json: "
+                 "pairs[].negative)\n",
+                 r.view, negative);
   }
   for (const auto& r : reports)
     for (const auto& e : r.lockouts)
-      fmt::print(stderr, "relsafe: warning: view {}: gate lock-out at t = {:.2f} s: {:.0f} % of the ranges rejected over the "
-                         "last {} rows; {}\n",
+      fmt::print(stderr,
+                 "relsafe: warning: view {}: gate lock-out at t = {:.2f} s: {:.0f} % of the ranges rejected over the "
+                 "last {} rows; {}\n",
                  r.view, e.t, 100.0 * e.rejected_fraction, ro.lockout_window,
                  ro.lockout_recovery == LockoutRecovery::none ? "not recovered (--lockout-recovery none)"
-                 : e.reinitialised ? "re-initialised from the ranges"
+                 : e.reinitialised                            ? "re-initialised from the ranges"
                                    : "covariance inflated (the estimate fits the ranges; the gate is too tight)");
   if (!o.quiet) {
-    fmt::print("replay of {} ({} rows, {:.1f} s) with parameter set {}; estimator {} ({})\n", o.log, reports.front().rows,
-               reports.front().duration, ps.name, estimator_kind_name(ro.estimator), estimator_source);
+    fmt::print("replay of {} ({} rows, {:.1f} s) with parameter set {}; estimator {} ({})\n", o.log,
+               reports.front().rows, reports.front().duration, ps.name, estimator_kind_name(ro.estimator),
+               estimator_source);
     for (const auto& r : reports) print_report(r);
     fmt::print("wrote {}\n", out.target().string());
   }
@@ -393,7 +418,8 @@ Command add_replay_command(CLI::App& app) {
   auto Q = std::make_shared<double>(), V = std::make_shared<double>(), P0 = std::make_shared<double>(),
        beta = std::make_shared<double>();
   auto no_plots = std::make_shared<bool>(false);
-  CLI::App* sub = app.add_subcommand("replay", "run a recorded UWB log through the relative EKF and the safety filters");
+  CLI::App* sub =
+      app.add_subcommand("replay", "run a recorded UWB log through the relative EKF and the safety filters");
   sub->add_option("log", o->log, "log file (CSV, docs/replay.md), e.g. from relsafe simulate --log")->required();
   sub->add_option("--params", o->params, "parameter set (default: the log's '# params:' line)");
   sub->add_option("--out", o->out, output_dir_help("output directory"))->capture_default_str();
@@ -419,7 +445,8 @@ Command add_replay_command(CLI::App& app) {
   sub->add_option("--lockout-window", o->lockout_window, "rows of the lock-out detector")
       ->check(integer_in(1, 1000000))
       ->capture_default_str();
-  sub->add_option("--lockout-recovery", o->recovery, "reinit (from the ranges) or none (warn only)")->capture_default_str();
+  sub->add_option("--lockout-recovery", o->recovery, "reinit (from the ranges) or none (warn only)")
+      ->capture_default_str();
   sub->add_option("--range-std", o->range_std, "use or ignore the log's std_n_m columns")->capture_default_str();
   sub->add_option("--Q", *Q, "per_step velocity-noise variance (times I6); default: the log's");
   sub->add_option("--V", *V, "range variance of the EKF; default: the log's, else 0.01");
@@ -428,8 +455,9 @@ Command add_replay_command(CLI::App& app) {
   sub->add_option("--families", o->families, "families for the open-loop analysis")->capture_default_str();
   sub->add_option("--activation-range", o->activation, "m; filter activation below this measured range")
       ->capture_default_str();
-  sub->add_option("--unicycle", o->unicycle,
-                  "m: the robots are unicycles (differential drive) steering the point this far ahead of the wheel axis");
+  sub->add_option(
+      "--unicycle", o->unicycle,
+      "m: the robots are unicycles (differential drive) steering the point this far ahead of the wheel axis");
   sub->add_flag("--no-plots", *no_plots, "do not render figures");
   sub->add_flag("-q,--quiet", o->quiet, "no report on the terminal");
   return {sub, [=] {

@@ -30,12 +30,14 @@ int run_simulate(const SimulateOptions& opt) {
     throw InputError("--runs", "", fmt::format("expected an integer from 1 to 1000000, got {}", *opt.runs));
   std::vector<Scenario> scenarios = load_scenario(opt.scenario, load);
   if (opt.gramian_window < 0 || opt.gramian_window > 100000)
-    throw InputError("--gramian-window", "", fmt::format("expected 0 (off) to 100000 steps, got {}", opt.gramian_window));
+    throw InputError("--gramian-window", "",
+                     fmt::format("expected 0 (off) to 100000 steps, got {}", opt.gramian_window));
   const GramianReportOptions gramian{opt.gramian_window, opt.gramian_poor};
   if (robot_count(scenarios.front()) != 2) {  // the two-robot files: the UWB log and the Gramian along a run
     if (opt.logs)
-      throw InputError("--log", "", fmt::format("expected a two-robot scenario (UWB logs hold one pair; {} has {} robots)",
-                                                opt.scenario, robot_count(scenarios.front())));
+      throw InputError("--log", "",
+                       fmt::format("expected a two-robot scenario (UWB logs hold one pair; {} has {} robots)",
+                                   opt.scenario, robot_count(scenarios.front())));
     if (gramian.window > 0)
       throw InputError("--gramian-window", "",
                        fmt::format("expected 0 for a scenario of more than two robots ({} has {})", opt.scenario,
@@ -88,9 +90,10 @@ int run_simulate(const SimulateOptions& opt) {
   j["figures"] = figures;
   if (gramian.window > 0)
     j["gramian"] = {{"window_steps", gramian.window},
-                    {"definition", "W = sum_j Phi_j^T H_j^T V^-1 H_j Phi_j over the window ending at each step, "
-                                   "Phi from (4.26) with the applied inputs, H (4.28) at the true relative state, "
-                                   "V = sigma^2 I from sensors.range_noise"},
+                    {"definition",
+                     "W = sum_j Phi_j^T H_j^T V^-1 H_j Phi_j over the window ending at each step, "
+                     "Phi from (4.26) with the applied inputs, H (4.28) at the true relative state, "
+                     "V = sigma^2 I from sensors.range_noise"},
                     {"poor_threshold", gramian.poor_threshold >= 0.0 ? nlohmann::json(gramian.poor_threshold)
                                                                      : nlohmann::json("1/gamma_i^2 per robot")}};
   write_file_atomic(out.path() / "summary.json", j.dump(2) + "\n");
@@ -117,18 +120,20 @@ int run_simulate(const SimulateOptions& opt) {
                    t.moments_below_set_steps);
       }
     }
-    fmt::print("collision: true distance < 2R = {:g} m; 'collisions' counts runs with at least one such step.\n"
-               "near |e|: largest estimation error while closer than the activation range (the empirical gamma).\n"
-               "wrong basin: robot-steps whose estimate is nearer the mirror twin of the truth (docs/trust.md).\n",
-               2.0 * first.params.R);
+    fmt::print(
+        "collision: true distance < 2R = {:g} m; 'collisions' counts runs with at least one such step.\n"
+        "near |e|: largest estimation error while closer than the activation range (the empirical gamma).\n"
+        "wrong basin: robot-steps whose estimate is nearer the mirror twin of the truth (docs/trust.md).\n",
+        2.0 * first.params.R);
     fmt::print("wrote {} ({} variant(s), {:.2f} s)\n", out.target().string(), results.size(), seconds);
     if (opt.plots && figures.empty())
       fmt::print("figures skipped: gnuplot not found (the .gp scripts are in the output directory)\n");
     for (const auto& f : figures) fmt::print("  figure: {}\n", (out.target() / f).string());
     if (gramian.window > 0) {
-      fmt::print("observability Gramian over {} steps (run 0; poor: lambda_min(W) below the threshold; listed: poor "
-                 "while within the activation range):\n",
-                 gramian.window);
+      fmt::print(
+          "observability Gramian over {} steps (run 0; poor: lambda_min(W) below the threshold; listed: poor "
+          "while within the activation range):\n",
+          gramian.window);
       for (std::size_t v = 0; v < results.size(); ++v) {
         if (results[v].run_json.empty()) continue;
         for (const auto& r : results[v].run_json.front()["gramian"]["robots"]) {
@@ -164,7 +169,8 @@ Command add_simulate_command(CLI::App& app) {
     bool no_plots = false;
   };
   auto st = std::make_shared<State>();
-  CLI::App* sub = app.add_subcommand("simulate", "closed-loop simulation / Monte Carlo of a scenario (two robots or a swarm)");
+  CLI::App* sub =
+      app.add_subcommand("simulate", "closed-loop simulation / Monte Carlo of a scenario (two robots or a swarm)");
   sub->add_option("scenario", st->opt.scenario, "scenario file (YAML), e.g. examples/scenarios/s442_cor1_vs_prop2.yaml")
       ->required();
   sub->add_option("--filter", st->opt.filter, "run only this filter family: " + family_list());
@@ -188,8 +194,9 @@ Command add_simulate_command(CLI::App& app) {
                   "runs (the first N, or all) with a time series runs/run_NNN.csv and a summary.json entry; every run "
                   "has a row in runs.csv")
       ->capture_default_str();
-  sub->add_flag("--log", st->opt.logs,
-                "also write the UWB log of each run with a time series (<variant>/logs/run_NNN.uwb.csv) for relsafe replay");
+  sub->add_flag(
+      "--log", st->opt.logs,
+      "also write the UWB log of each run with a time series (<variant>/logs/run_NNN.uwb.csv) for relsafe replay");
   sub->add_flag("-q,--quiet", st->opt.quiet, "no table, no progress bar");
   return {sub, [st, sub] {
             if (sub->count("--runs")) st->opt.runs = st->runs;

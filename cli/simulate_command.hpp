@@ -20,8 +20,8 @@ struct SimulateOptions {
   bool plots = true;                   ///< --no-plots turns figures off
   bool logs = false;                   ///< --log: also write each run's UWB log (docs/replay.md)
   int series = 100;                    ///< --series N|all: runs with a time series and a summary.json entry
-  int gramian_window = 0;              ///< --gramian-window N: observability Gramian over N steps (docs/observability.md)
-  double gramian_poor = -1.0;          ///< --gramian-poor X: poor-window threshold on λ_min(W) (< 0: 1/γ² per robot)
+  int gramian_window = 0;      ///< --gramian-window N: observability Gramian over N steps (docs/observability.md)
+  double gramian_poor = -1.0;  ///< --gramian-poor X: poor-window threshold on λ_min(W) (< 0: 1/γ² per robot)
   bool quiet = false;
 };
 

@@ -19,11 +19,10 @@ namespace relsafe::cli {
 namespace {
 
 std::vector<std::string> csv_columns(const Scenario& sc) {
-  std::vector<std::string> cols = {"t",        "x1",        "y1",        "psi1",      "x2",       "y2",
-                                   "psi2",     "distance",  "p12x",      "p12y",      "psi12",    "p12x_hat",
-                                   "p12y_hat", "psi12_hat", "p21x",      "p21y",      "psi21",    "p21x_hat",
-                                   "p21y_hat", "psi21_hat", "err1",      "err2",      "nees1",    "nees2",
-                                   "trP1",     "trP2"};
+  std::vector<std::string> cols = {"t",        "x1",    "y1",    "psi1",     "x2",       "y2",        "psi2",
+                                   "distance", "p12x",  "p12y",  "psi12",    "p12x_hat", "p12y_hat",  "psi12_hat",
+                                   "p21x",     "p21y",  "psi21", "p21x_hat", "p21y_hat", "psi21_hat", "err1",
+                                   "err2",     "nees1", "nees2", "trP1",     "trP2"};
   const int n1 = static_cast<int>(sc.params.tags1.cols()), n2 = static_cast<int>(sc.params.tags2.cols());
   for (int m = 0; m < n2; ++m)
     for (int n = 0; n < n1; ++n) cols.push_back(fmt::format("range_{}_{}", n + 1, n1 + m + 1));
@@ -32,8 +31,8 @@ std::vector<std::string> csv_columns(const Scenario& sc) {
     cols.emplace_back(c);
   // Trust (docs/trust.md): wrong basin and truth-basin weight per state; enforced hypotheses, the true
   // constraint and the event C̄₁ per applied input.
-  for (const char* c : {"wrong1", "wrong2", "wtrue1", "wtrue2", "hyp1", "hyp2", "true_constraint1",
-                        "true_constraint2", "c1_1", "c1_2"})
+  for (const char* c :
+       {"wrong1", "wrong2", "wtrue1", "wtrue2", "hyp1", "hyp2", "true_constraint1", "true_constraint2", "c1_1", "c1_2"})
     cols.emplace_back(c);
   return cols;
 }
@@ -95,9 +94,10 @@ std::string runs_table_header() {
       "run,seed,min_distance,collision_steps,infeasible_steps,reached_goal,max_position_error,wrong_basin_steps,"
       "steps,min_distance_time,active_steps,final_goal_error_1,final_goal_error_2";
   for (int i = 1; i <= 2; ++i)
-    h += fmt::format(",position_error_mean_{0},position_error_rms_{0},position_error_max_{0},position_error_p95_{0},"
-                     "heading_error_rms_{0},nees_mean_{0},near_position_error_max_{0},near_position_error_p95_{0}",
-                     i);
+    h += fmt::format(
+        ",position_error_mean_{0},position_error_rms_{0},position_error_max_{0},position_error_p95_{0},"
+        "heading_error_rms_{0},nees_mean_{0},near_position_error_max_{0},near_position_error_p95_{0}",
+        i);
   h += ",wrong_basin_steps_1,wrong_basin_steps_2,wrong_basin_near_steps_1,wrong_basin_near_steps_2,"
        "first_wrong_basin_time,unresolved_steps,twin_switches,checked_steps,true_violation_steps,c1_violation_steps,"
        "robots,collision_pairs,robots_at_goal,deadlocked_robots,over_capacity_steps,moments_below_set_steps\n";
@@ -118,10 +118,10 @@ std::string runs_table_row(int k, const RunSummary& s) {
     row += fmt::format(",{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}", e.mean, e.rms, e.max, e.p95,
                        e.heading_rms, e.nees_mean, e.near_max, e.near_p95);
   }
-  row += fmt::format(",{},{},{},{},{:.9g},{},{},{},{},{}", s.wrong_basin_steps[0], s.wrong_basin_steps[1],
-                     s.wrong_basin_near_steps[0], s.wrong_basin_near_steps[1], s.first_wrong_basin_time,
-                     s.unresolved_steps, s.twin_switches, s.checked_steps, s.true_violation_steps,
-                     s.c1_violation_steps);
+  row +=
+      fmt::format(",{},{},{},{},{:.9g},{},{},{},{},{}", s.wrong_basin_steps[0], s.wrong_basin_steps[1],
+                  s.wrong_basin_near_steps[0], s.wrong_basin_near_steps[1], s.first_wrong_basin_time,
+                  s.unresolved_steps, s.twin_switches, s.checked_steps, s.true_violation_steps, s.c1_violation_steps);
   row += fmt::format(",{},{},{},{},{},{}\n", s.robots, s.collision_pairs, s.robots_at_goal, s.deadlocked_robots,
                      s.over_capacity_steps, s.moments_below_set_steps);
   return row;
@@ -162,8 +162,8 @@ void write_pairs_csv(const fs::path& path, const RunSummary& s) {
 /// log (optional), and the figure facts of run 0. Keeps the steps only when `extra` needs them.
 class RunFiles final : public StepSink {
  public:
-  RunFiles(const fs::path& vdir, const Scenario& sc, int k, const VariantOutputOptions& opt, const std::string& params_ref,
-           RunFigureFacts* facts, nlohmann::json* extra_out)
+  RunFiles(const fs::path& vdir, const Scenario& sc, int k, const VariantOutputOptions& opt,
+           const std::string& params_ref, RunFigureFacts* facts, nlohmann::json* extra_out)
       : sc_(sc), k_(k), opt_(opt), params_ref_(params_ref), facts_(facts), extra_out_(extra_out),
         robots_csv_(vdir / "runs" / fmt::format("run_{:03d}_robots.csv", k)),
         swarm_csv_(vdir / "runs" / fmt::format("run_{:03d}_swarm.csv", k)) {
@@ -183,7 +183,8 @@ class RunFiles final : public StepSink {
                          .integer(st.closest_pair[1] + 1)
                          .integer(st.colliding_pairs)
                          .take());
-    for (std::size_t i = 0; i < st.robots.size(); ++i) robots_csv_.write(robots_csv_row(st.t, static_cast<int>(i), st.robots[i], final));
+    for (std::size_t i = 0; i < st.robots.size(); ++i)
+      robots_csv_.write(robots_csv_row(st.t, static_cast<int>(i), st.robots[i], final));
     if (facts_ && robot_count(sc_) > 2) {
       facts_->swarm = true;
       ++facts_->swarm_steps;
@@ -224,7 +225,6 @@ class RunFiles final : public StepSink {
   }
 
  public:
-
  private:
   const Scenario& sc_;
   int k_;
@@ -370,10 +370,11 @@ std::vector<std::string> write_figures(const fs::path& dir, const std::vector<Va
                      two_R);
     for (int i = 0; i < nv; ++i) {
       const VariantResult& v = variants[static_cast<std::size_t>(i)];
-      g << fmt::format(", for [k=0:{}] sprintf({}, k) skip 1 {}using {}:{} with lines lw 1 lc rgb '{}' title "
-                       "(k==0 ? {} : '') noenhanced",
-                       v.series - 1, gp_quote(v.dir_name + "/runs/run_%03d.csv"), plot_stride(v.run0.rows), t, d,
-                       color(i), gp_quote(v.dir_name));
+      g << fmt::format(
+          ", for [k=0:{}] sprintf({}, k) skip 1 {}using {}:{} with lines lw 1 lc rgb '{}' title "
+          "(k==0 ? {} : '') noenhanced",
+          v.series - 1, gp_quote(v.dir_name + "/runs/run_%03d.csv"), plot_stride(v.run0.rows), t, d, color(i),
+          gp_quote(v.dir_name));
     }
     g << "\n";
     if (render_gnuplot(dir, "distance", g.str(), 1000, 600)) made.push_back("distance.png");
@@ -388,15 +389,17 @@ std::vector<std::string> write_figures(const fs::path& dir, const std::vector<Va
     // The 3σ envelope can grow far beyond the error (e.g. the DEKF with β > 0): clip the axis to the error.
     g << fmt::format("set yrange [0:{:g}]\n", std::max(2.0 * emax, 0.05));
     g << "set xlabel 't [s]'\nset ylabel '|e_{12}| [m]'\nset key top right\n";
-    g << fmt::format("set title {} noenhanced\n", gp_quote(sc0.name + ": robot 1 position error (run 0) and 3 sqrt(tr P_pp)"));
+    g << fmt::format("set title {} noenhanced\n",
+                     gp_quote(sc0.name + ": robot 1 position error (run 0) and 3 sqrt(tr P_pp)"));
     g << "plot ";
     for (int i = 0; i < nv; ++i) {
       const VariantResult& v = variants[static_cast<std::size_t>(i)];
       g << (i ? ", " : "")
-        << fmt::format("{0} skip 1 {7}using {1}:{2} with lines lw 2 lc rgb '{3}' title {4} noenhanced, "
-                       "'' skip 1 {7}using {1}:(3*sqrt(${5})) with lines dt 3 lc rgb '{3}' title {6} noenhanced",
-                       run0(v), t, e, color(i), gp_quote(v.dir_name + " |e|"), tr,
-                       gp_quote(v.dir_name + " 3σ"), plot_stride(v.run0.rows));
+        << fmt::format(
+               "{0} skip 1 {7}using {1}:{2} with lines lw 2 lc rgb '{3}' title {4} noenhanced, "
+               "'' skip 1 {7}using {1}:(3*sqrt(${5})) with lines dt 3 lc rgb '{3}' title {6} noenhanced",
+               run0(v), t, e, color(i), gp_quote(v.dir_name + " |e|"), tr, gp_quote(v.dir_name + " 3σ"),
+               plot_stride(v.run0.rows));
     }
     g << "\n";
     if (render_gnuplot(dir, "estimation_error", g.str(), 1000, 600)) made.push_back("estimation_error.png");
@@ -424,23 +427,27 @@ std::vector<std::string> write_figures(const fs::path& dir, const std::vector<Va
                      gp_quote(fmt::format("{}: trajectories of the {} robots (run 0); dots: starts, circles: goals{}",
                                           sc0.name, n, unicycles ? ", arrows: headings" : "")));
     // Rows of robot k are k, k + N, k + 2N, ... of the long file (one row per robot per step).
-    const int stride = std::max(1, static_cast<int>(std::ceil(static_cast<double>(variants.front().run0.swarm_steps) / 2000.0)));
+    const int stride =
+        std::max(1, static_cast<int>(std::ceil(static_cast<double>(variants.front().run0.swarm_steps) / 2000.0)));
     const int arrows = std::max(1, variants.front().run0.swarm_steps / 12);
     for (const auto& v : variants) {
       const std::string f = gp_quote(fig_path(v.dir_name, "runs/run_000_robots.csv"));
       g << fmt::format("set title {} noenhanced\n", gp_quote(v.dir_name));
-      g << fmt::format("plot for [k=0:{0}] {1} skip 1 every {2}::k using 3:4 with lines lw 1.5 lc k+1, "
-                       "for [k=0:{0}] {1} skip 1 every ::k::k using 3:4 with points pt 7 ps 0.8 lc k+1, "
-                       "$goals using 1:2:3 with points pt 6 ps 1.2 lc variable",
-                       n - 1, f, n * stride);
+      g << fmt::format(
+          "plot for [k=0:{0}] {1} skip 1 every {2}::k using 3:4 with lines lw 1.5 lc k+1, "
+          "for [k=0:{0}] {1} skip 1 every ::k::k using 3:4 with points pt 7 ps 0.8 lc k+1, "
+          "$goals using 1:2:3 with points pt 6 ps 1.2 lc variable",
+          n - 1, f, n * stride);
       if (unicycles)
-        g << fmt::format(", for [k=0:{0}] {1} skip 1 every {2}::k using 3:4:(0.3*cos($5)):(0.3*sin($5)) with vectors "
-                         "head size 0.08,20 lc k+1",
-                         n - 1, f, n * arrows);
+        g << fmt::format(
+            ", for [k=0:{0}] {1} skip 1 every {2}::k using 3:4:(0.3*cos($5)):(0.3*sin($5)) with vectors "
+            "head size 0.08,20 lc k+1",
+            n - 1, f, n * arrows);
       g << "\n";
     }
     g << "unset multiplot\n";
-    if (render_gnuplot(dir, "swarm_trajectories", g.str(), std::max(1000, 640 * nv + 80), 700)) made.push_back("swarm_trajectories.png");
+    if (render_gnuplot(dir, "swarm_trajectories", g.str(), std::max(1000, 640 * nv + 80), 700))
+      made.push_back("swarm_trajectories.png");
 
     std::ostringstream d;
     d << "set xlabel 't [s]'\nset ylabel 'min_{i<j} |p_i - p_j| [m]'\nset key top right\nset yrange [0:*]\n";

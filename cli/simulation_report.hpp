@@ -19,15 +19,15 @@ namespace relsafe::cli {
 
 /// What the figures need of run 0 of a variant, gathered while its steps stream by.
 struct RunFigureFacts {
-  bool present = false;              ///< run 0 has a time series
-  int rows = 0;                      ///< rows of runs/run_000.csv
-  Eigen::AlignedBox2d bounds;        ///< of the robots' positions
-  std::array<Vec2, 2> closest{};     ///< positions at the first closest approach
-  double max_error1 = 0.0;           ///< robot 1's largest ‖e‖
-  int wrong_basin_steps = 0;         ///< robot-steps in the wrong basin, both robots
+  bool present = false;                       ///< run 0 has a time series
+  int rows = 0;                               ///< rows of runs/run_000.csv
+  Eigen::AlignedBox2d bounds;                 ///< of the robots' positions
+  std::array<Vec2, 2> closest{};              ///< positions at the first closest approach
+  double max_error1 = 0.0;                    ///< robot 1's largest ‖e‖
+  int wrong_basin_steps = 0;                  ///< robot-steps in the wrong basin, both robots
   double gramian_lo = 0.0, gramian_hi = 0.0;  ///< smallest positive and largest λ_min of the Gramian (if recorded)
-  bool swarm = false;                ///< more than two robots: run 0 has the swarm files (runs/run_000_*.csv)
-  int swarm_steps = 0;               ///< rows per robot of runs/run_000_robots.csv
+  bool swarm = false;                         ///< more than two robots: run 0 has the swarm files (runs/run_000_*.csv)
+  int swarm_steps = 0;                        ///< rows per robot of runs/run_000_robots.csv
 };
 
 struct VariantResult {
@@ -43,9 +43,9 @@ struct VariantResult {
 inline constexpr int kDefaultSeries = 100;
 
 struct VariantOutputOptions {
-  int series = kDefaultSeries;        ///< first runs with per-run files and summary.json entries
-  bool logs = false;                  ///< also their UWB logs (<variant>/logs/run_NNN.uwb.csv)
-  std::filesystem::path final_dir;    ///< where the output directory is renamed to (the logs' # params: line)
+  int series = kDefaultSeries;      ///< first runs with per-run files and summary.json entries
+  bool logs = false;                ///< also their UWB logs (<variant>/logs/run_NNN.uwb.csv)
+  std::filesystem::path final_dir;  ///< where the output directory is renamed to (the logs' # params: line)
   /// For a run with a time series, with all its steps once it has finished (called by the worker
   /// thread, concurrently for different runs; `run0` is v.run0 for run 0, else null): a JSON block
   /// added to its summary.json entry under `extra_key`. Unset: the steps are not kept.

@@ -54,20 +54,23 @@ void check_sweep_dir(const fs::path& dir, const SweepSpec& spec) {
   std::error_code ec;
   const auto st = fs::symlink_status(dir, ec);
   if (!fs::exists(st)) return;
-  if (!fs::is_directory(st)) throw InputError("--out", "", fmt::format("{} exists and is not a directory", dir.string()));
+  if (!fs::is_directory(st))
+    throw InputError("--out", "", fmt::format("{} exists and is not a directory", dir.string()));
   const fs::path manifest = dir / kManifestName;
   if (!fs::exists(manifest)) {
     if (!fs::is_empty(dir, ec))
-      throw InputError("--out", "", fmt::format("{} is not empty and holds no sweep ({} missing): use a new directory", dir.string(),
-                                                kManifestName));
+      throw InputError("--out", "",
+                       fmt::format("{} is not empty and holds no sweep ({} missing): use a new directory", dir.string(),
+                                   kManifestName));
     return;
   }
   const auto text = slurp(manifest);
   const auto hash = text ? sweep_manifest_hash(*text) : std::nullopt;
   if (!hash) throw InputError("--out", "", fmt::format("{} is not a sweep manifest", manifest.string()));
   if (*hash != spec.hash)
-    throw InputError("--out", "", fmt::format("{} holds a sweep of another spec (spec hash {}, this spec {}): use a new directory",
-                                              dir.string(), *hash, spec.hash));
+    throw InputError("--out", "",
+                     fmt::format("{} holds a sweep of another spec (spec hash {}, this spec {}): use a new directory",
+                                 dir.string(), *hash, spec.hash));
 }
 
 /// The records of the finished cells of `dir` that `wanted` selects; damaged cell files are removed.
@@ -106,7 +109,8 @@ std::vector<std::string> in_order(const std::map<long long, std::string>& cells)
 
 int run_sweep(const SweepCliOptions& o) {
   const std::unique_ptr<CellScheduler> scheduler = make_cell_scheduler();
-  if (o.threads < 1 || o.threads > 1024) throw InputError("--threads", "", fmt::format("expected 1 to 1024, got {}", o.threads));
+  if (o.threads < 1 || o.threads > 1024)
+    throw InputError("--threads", "", fmt::format("expected 1 to 1024, got {}", o.threads));
   const SweepShard shard = parse_sweep_shard(o.shard, "--shard");
   const SweepSpec spec = load_sweep_spec(o.spec, o.force);
   const fs::path dir(o.out);
@@ -120,7 +124,8 @@ int run_sweep(const SweepCliOptions& o) {
       check_sweep_dir(dir, spec);
       fs::create_directories(dir / "cells");
       if (!fs::exists(dir / kManifestName)) write_file_atomic(dir / kManifestName, sweep_manifest_text(spec));
-      finished = read_finished_cells(dir, spec, [&](long long i) { return shard.owns(i); }, &damaged);
+      finished = read_finished_cells(
+          dir, spec, [&](long long i) { return shard.owns(i); }, &damaged);
       for (long long i = shard.index; i < n; i += shard.count)
         if (!finished.contains(i)) pending.push_back(i);
     } catch (...) {
@@ -140,17 +145,18 @@ int run_sweep(const SweepCliOptions& o) {
     bar.update(static_cast<int>(finished.size()), static_cast<int>(total));
   };
   if (scheduler->coordinator() && !o.quiet)
-    fmt::print("relsafe sweep: {} ({} cells{}), {} finished before, {} damaged and recomputed, {} to compute on {}\n", o.spec, n,
-               shard.count > 1 ? fmt::format(", shard {}/{}", shard.index, shard.count) : "", finished.size(), damaged,
-               pending.size(), scheduler->describe(o.threads));
-  scheduler->run(pending, o.threads, spec.hash, [&spec](long long i) { return evaluate_sweep_cell(spec, i); }, store);
+    fmt::print("relsafe sweep: {} ({} cells{}), {} finished before, {} damaged and recomputed, {} to compute on {}\n",
+               o.spec, n, shard.count > 1 ? fmt::format(", shard {}/{}", shard.index, shard.count) : "",
+               finished.size(), damaged, pending.size(), scheduler->describe(o.threads));
+  scheduler->run(
+      pending, o.threads, spec.hash, [&spec](long long i) { return evaluate_sweep_cell(spec, i); }, store);
   bar.finish();
   if (!scheduler->coordinator()) return 0;
 
   if (shard.count > 1) {
     if (!o.quiet)
-      fmt::print("shard {}/{}: {} cells in {}/cells; combine the shards with relsafe sweep-merge\n", shard.index, shard.count,
-                 finished.size(), dir.string());
+      fmt::print("shard {}/{}: {} cells in {}/cells; combine the shards with relsafe sweep-merge\n", shard.index,
+                 shard.count, finished.size(), dir.string());
     return 0;
   }
   write_sweep_outputs(dir, spec, in_order(finished), !o.no_plots);
@@ -171,29 +177,35 @@ int run_sweep_merge(const MergeCliOptions& o) {
       spec = std::move(s);
       first = d;
     } else if (s.hash != spec->hash) {
-      throw InputError(d, "", fmt::format("is a sweep of another spec (hash {}, {} has {})", s.hash, first, spec->hash));
+      throw InputError(d, "",
+                       fmt::format("is a sweep of another spec (hash {}, {} has {})", s.hash, first, spec->hash));
     }
   }
   std::map<long long, std::string> cells;
   std::map<long long, std::string> from;
   for (const auto& d : o.dirs) {
     long long damaged = 0;
-    for (auto& [index, record] : read_finished_cells(d, *spec, [](long long) { return true; }, &damaged)) {
+    for (auto& [index, record] : read_finished_cells(
+             d, *spec, [](long long) { return true; }, &damaged)) {
       if (cells.contains(index))
         throw InputError(d, "", fmt::format("cell {} is also in {}: the shards overlap", index, from[index]));
       cells.emplace(index, std::move(record));
       from.emplace(index, d);
     }
     if (damaged > 0)
-      throw InputError(d, "", fmt::format("{} damaged cell file(s) (removed): rerun that shard's relsafe sweep to recompute them", damaged));
+      throw InputError(
+          d, "",
+          fmt::format("{} damaged cell file(s) (removed): rerun that shard's relsafe sweep to recompute them",
+                      damaged));
   }
   const long long n = sweep_cell_count(*spec);
   if (static_cast<long long>(cells.size()) != n) {
     std::vector<long long> missing;
     for (long long i = 0; i < n && missing.size() < 5; ++i)
       if (!cells.contains(i)) missing.push_back(i);
-    throw InputError("sweep-merge", "", fmt::format("the shards hold {} of {} cells (missing e.g. {}): a shard is incomplete or absent",
-                                                    cells.size(), n, fmt::join(missing, ", ")));
+    throw InputError("sweep-merge", "",
+                     fmt::format("the shards hold {} of {} cells (missing e.g. {}): a shard is incomplete or absent",
+                                 cells.size(), n, fmt::join(missing, ", ")));
   }
   StagedOutputDir staged(o.out, "--out", "sweep-merge");
   write_file_atomic(staged.path() / kManifestName, sweep_manifest_text(*spec));
@@ -210,15 +222,18 @@ int run_sweep_merge(const MergeCliOptions& o) {
 Command add_sweep_command(CLI::App& app) {
   auto st = std::make_shared<SweepCliOptions>();
   CLI::App* sub = app.add_subcommand(
-      "sweep", "design-space sweep: a certificate (and QP-feasibility radii, a Monte Carlo campaign) per cell (docs/sweep.md)");
+      "sweep",
+      "design-space sweep: a certificate (and QP-feasibility radii, a Monte Carlo campaign) per cell (docs/sweep.md)");
   sub->add_option("spec", st->spec, "sweep spec (YAML), e.g. examples/sweeps/thesis-gamma-kb.yaml")->required();
-  sub->add_option("--out", st->out,
-                  "sweep directory: cells/, sweep.csv, sweep.json, report.md, heatmaps/ (a rerun on it resumes; another "
-                  "spec's directory is refused)")
+  sub->add_option(
+         "--out", st->out,
+         "sweep directory: cells/, sweep.csv, sweep.json, report.md, heatmaps/ (a rerun on it resumes; another "
+         "spec's directory is refused)")
       ->capture_default_str();
   sub->add_option("--threads", st->threads, "cells computed in parallel by this process (results do not depend on it)")
       ->capture_default_str();
-  sub->add_option("--shard", st->shard, "compute the cells with index = i mod N only (combine with sweep-merge)")->capture_default_str();
+  sub->add_option("--shard", st->shard, "compute the cells with index = i mod N only (combine with sweep-merge)")
+      ->capture_default_str();
   sub->add_flag("--force", st->force, fmt::format("allow more than {} cells", kMaxSweepCells));
   sub->add_flag("--no-plots", st->no_plots, "do not render the heat maps (their CSV and scripts are still written)");
   sub->add_flag("-q,--quiet", st->quiet, "no summary, no progress bar");
@@ -227,7 +242,8 @@ Command add_sweep_command(CLI::App& app) {
 
 Command add_sweep_merge_command(CLI::App& app) {
   auto st = std::make_shared<MergeCliOptions>();
-  CLI::App* sub = app.add_subcommand("sweep-merge", "combine the shards of a sweep (--shard i/N) into one sweep directory (docs/sweep.md)");
+  CLI::App* sub = app.add_subcommand(
+      "sweep-merge", "combine the shards of a sweep (--shard i/N) into one sweep directory (docs/sweep.md)");
   sub->add_option("dirs", st->dirs, "the shards' sweep directories")->required();
   sub->add_option("--out", st->out, output_dir_help("merged sweep directory"))->required();
   sub->add_flag("--no-plots", st->no_plots, "do not render the heat maps");

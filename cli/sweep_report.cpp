@@ -29,8 +29,8 @@ std::string heatmap_gnuplot(const SweepHeatmap& h, const std::string& xkey, cons
 
 }  // namespace
 
-void write_sweep_outputs(const std::filesystem::path& dir, const SweepSpec& spec, const std::vector<std::string>& records,
-                         bool plots) {
+void write_sweep_outputs(const std::filesystem::path& dir, const SweepSpec& spec,
+                         const std::vector<std::string>& records, bool plots) {
   write_file_atomic(dir / "sweep.csv", sweep_csv(spec, records));
   write_file_atomic(dir / "sweep.json", sweep_json(spec, records).dump(2) + "\n");
   const std::vector<std::string> keys = sweep_keys(spec);
@@ -43,7 +43,8 @@ void write_sweep_outputs(const std::filesystem::path& dir, const SweepSpec& spec
   write_file_atomic(dir / "report.md", sweep_report_markdown(spec, records, figures));
 }
 
-void print_sweep_summary(const std::filesystem::path& dir, const SweepSpec& spec, const std::vector<std::string>& records) {
+void print_sweep_summary(const std::filesystem::path& dir, const SweepSpec& spec,
+                         const std::vector<std::string>& records) {
   const nlohmann::json j = sweep_json(spec, records);
   for (const auto& id : spec.claims) {
     const auto& c = j["counts"][id];

@@ -9,9 +9,10 @@
 namespace relsafe::cli {
 
 /// Writes the outputs of a complete sweep (records[i] is cell i's) into `dir`, each file atomically.
-void write_sweep_outputs(const std::filesystem::path& dir, const certify::SweepSpec& spec, const std::vector<std::string>& records,
-                         bool plots);
+void write_sweep_outputs(const std::filesystem::path& dir, const certify::SweepSpec& spec,
+                         const std::vector<std::string>& records, bool plots);
 /// The counts per claim and verdict, and where the outputs are.
-void print_sweep_summary(const std::filesystem::path& dir, const certify::SweepSpec& spec, const std::vector<std::string>& records);
+void print_sweep_summary(const std::filesystem::path& dir, const certify::SweepSpec& spec,
+                         const std::vector<std::string>& records);
 
 }  // namespace relsafe::cli

@@ -38,10 +38,11 @@ int run_synth_log(const SynthLogCliOptions& o) {
       write_synthetic_log(spec, ps, params_ref, [&](const std::string& text) { file.write(text); });
   file.close();
   if (!o.quiet)
-    fmt::print("wrote {}: {} rows over {:.0f} s (seed {}), {} ranges per row; closest approach {:.3f} m at t = {:.1f} s; "
-               "turn rates up to {:.0f} deg/s\n",
-               o.out, sum.rows, spec.duration, spec.seed, ps.layout_for(0).num_ranges(), sum.closest_distance,
-               sum.closest_t, sum.max_turn_rate * 180.0 / M_PI);
+    fmt::print(
+        "wrote {}: {} rows over {:.0f} s (seed {}), {} ranges per row; closest approach {:.3f} m at t = {:.1f} s; "
+        "turn rates up to {:.0f} deg/s\n",
+        o.out, sum.rows, spec.duration, spec.seed, ps.layout_for(0).num_ranges(), sum.closest_distance, sum.closest_t,
+        sum.max_turn_rate * 180.0 / M_PI);
   return 0;
 }
 
@@ -50,8 +51,9 @@ int run_synth_log(const SynthLogCliOptions& o) {
 Command add_synth_log_command(CLI::App& app) {
   auto o = std::make_shared<SynthLogCliOptions>();
   auto seed = std::make_shared<std::uint64_t>();
-  CLI::App* sub = app.add_subcommand("synth-log", "write a synthetic UWB log (two robots, N antennas, biased and "
-                                                  "correlated window-averaged ranges, mocap truth, odometry)");
+  CLI::App* sub = app.add_subcommand("synth-log",
+                                     "write a synthetic UWB log (two robots, N antennas, biased and "
+                                     "correlated window-averaged ranges, mocap truth, odometry)");
   sub->add_option("spec", o->spec, "spec file (YAML, docs/bring-your-own-data.md)")->required();
   sub->add_option("--out", o->out, "the log file to write (CSV)")->required();
   sub->add_option("--seed", *seed, "seed of every random draw (default: the spec's, else 1)")->check(seed_value());

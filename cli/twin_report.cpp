@@ -27,9 +27,9 @@ verify::TwinMotion parse_twin_motion(const std::string& spec) {
   verify::TwinMotion m;
   if (spec.empty()) return m;
   constexpr double kMaxTwist = 1e3;  // m/s and rad/s, the parameter schema's speed limit
-  const std::vector<double> v =
-      parse_number_list(spec, "--twin-motion", "'vx,vy,omega' or 'vx,vy,omega,vx2,vy2,omega2' (robot 1's body twist, then robot 2's)",
-                        {3, 6}, -kMaxTwist, kMaxTwist);
+  const std::vector<double> v = parse_number_list(
+      spec, "--twin-motion", "'vx,vy,omega' or 'vx,vy,omega,vx2,vy2,omega2' (robot 1's body twist, then robot 2's)",
+      {3, 6}, -kMaxTwist, kMaxTwist);
   m.u_self = Twist2{Vec2(v[0], v[1]), v[2]};
   if (v.size() == 6) m.u_other = Twist2{Vec2(v[3], v[4]), v[5]};
   return m;
@@ -91,8 +91,9 @@ TwinSection write_twin_section(const fs::path& dir, const ParameterSet& ps, cons
   if (plots && dist.twin.exists()) {
     std::ostringstream g;
     g << "set size ratio -1\nset xlabel 'x of p_{12}^1 [m]'\nset ylabel 'y of p_{12}^1 [m]'\nset palette rgb 33,13,10\n";
-    g << fmt::format("set title {} noenhanced\n",
-                     gp_quote(fmt::format("{}: distance |p - p'| to the mirror twin (min over psi); circle 2R", ps.name)));
+    g << fmt::format(
+        "set title {} noenhanced\n",
+        gp_quote(fmt::format("{}: distance |p - p'| to the mirror twin (min over psi); circle 2R", ps.name)));
     g << "set cblabel '|p - p''| [m]'\n" << circle_objects(two_R);
     g << fmt::format("set xrange [{:g}:{:g}]\nset yrange [{:g}:{:g}]\n", grid.x.lo, grid.x.hi, grid.y.lo, grid.y.hi);
     g << "plot 'twin_worst_distance.csv' skip 1 using 1:2:3 with image notitle\n";
@@ -104,7 +105,8 @@ TwinSection write_twin_section(const fs::path& dir, const ParameterSet& ps, cons
     // is no newline, so the newline is a double-quoted literal of its own that holds no user text.
     h << fmt::format(
         "set title {}.\"\\n\".{} noenhanced\n",
-        gp_quote(fmt::format("{}: twin separation time (expected log-likelihood ratio reaches ln 99), max over psi", ps.name)),
+        gp_quote(fmt::format("{}: twin separation time (expected log-likelihood ratio reaches ln 99), max over psi",
+                             ps.name)),
         gp_quote(fmt::format("robot 1 twist ({:g}, {:g}, {:g}), robot 2 ({:g}, {:g}, {:g}); {:g} s = not within the "
                              "horizon",
                              opt.motion.u_self.v.x(), opt.motion.u_self.v.y(), opt.motion.u_self.omega,

@@ -24,9 +24,13 @@ ActivationRoom analyze_activation_room(const ParameterSet& ps, int robot, double
   out.resolution = resolution;
   out.smallest_safe = verify::smallest_safe_activation_range(k, ps.Ts);
   // Exactly: r_act − ε − 2sT_s ≥ 2R, with the constants' binary values.
-  const verify::ClaimConstants<CGAL::Gmpq> kq{k.condition.cast<CGAL::Gmpq>([](double v) { return verify::exact_rational(v); }),
-                                             verify::exact_rational(k.error_radius), verify::exact_rational(k.speed_bound),
-                                             verify::exact_rational(k.rho_max), 0.0, k.activation_range};
+  const verify::ClaimConstants<CGAL::Gmpq> kq{
+      k.condition.cast<CGAL::Gmpq>([](double v) { return verify::exact_rational(v); }),
+      verify::exact_rational(k.error_radius),
+      verify::exact_rational(k.speed_bound),
+      verify::exact_rational(k.rho_max),
+      0.0,
+      k.activation_range};
   out.holds = verify::activation_closest_distance(kq, verify::exact_rational(ps.Ts)) >=
               CGAL::Gmpq(2) * verify::exact_rational(k.condition.R);
   // The prover on the claim itself just above r*, the witness search just below.
@@ -42,7 +46,8 @@ ActivationRoom analyze_activation_room(const ParameterSet& ps, int robot, double
   fo.seed = seed;
   fo.threads = 1;
   const verify::ClaimResult found = verify::falsify(below, fo);
-  out.below = found.verdict == verify::Verdict::falsified && found.exact ? ProofStatus::falsified : ProofStatus::unknown;
+  out.below =
+      found.verdict == verify::Verdict::falsified && found.exact ? ProofStatus::falsified : ProofStatus::unknown;
   return out;
 }
 

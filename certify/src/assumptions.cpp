@@ -61,8 +61,9 @@ std::string exact_decimal(const std::string& literal) { return text(decimal_rati
 
 AssumptionResult check_kb_ball(const ParameterSet& ps) {
   AssumptionResult r;
-  r.statement = "U_ad lies inside the kb ball (Assumption 1): every v in the box inputs.v_box has |v| <= kb; "
-                "the box is the convex hull of its corners, so the corners decide it";
+  r.statement =
+      "U_ad lies inside the kb ball (Assumption 1): every v in the box inputs.v_box has |v| <= kb; "
+      "the box is the convex hull of its corners, so the corners decide it";
   const Rational kb(ps.kb);
   const Rational kb2 = kb * kb;
   const auto& box = ps.limits.v;
@@ -85,9 +86,10 @@ AssumptionResult check_kb_ball(const ParameterSet& ps) {
       }
     }
   r.margin = (kb2 - worst).to_double();
-  r.evidence = fmt::format("largest corner |v|^2 = {:.17g} at {} {} kb^2 = {:.17g} (compared exactly, in the rationals "
-                           "of the file's doubles)",
-                           worst.to_double(), worst_corner, worst <= kb2 ? "<=" : ">", kb2.to_double());
+  r.evidence = fmt::format(
+      "largest corner |v|^2 = {:.17g} at {} {} kb^2 = {:.17g} (compared exactly, in the rationals "
+      "of the file's doubles)",
+      worst.to_double(), worst_corner, worst <= kb2 ? "<=" : ">", kb2.to_double());
   return r;
 }
 

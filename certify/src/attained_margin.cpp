@@ -50,10 +50,10 @@ Quadratic quadratic_part(const Poly& f, bool pure) {
       if (e[static_cast<std::size_t>(i)] == 2) j = k = i;
       if (e[static_cast<std::size_t>(i)] == 1) (j < 0 ? j : k) = i;
     }
-    if (j == k)
-      q.d[static_cast<std::size_t>(j)] = c;
+    if (j == k) q.d[static_cast<std::size_t>(j)] = c;
     else
-      q.o[static_cast<std::size_t>(j)][static_cast<std::size_t>(k)] = q.o[static_cast<std::size_t>(k)][static_cast<std::size_t>(j)] = c / 2;
+      q.o[static_cast<std::size_t>(j)][static_cast<std::size_t>(k)] =
+          q.o[static_cast<std::size_t>(k)][static_cast<std::size_t>(j)] = c / 2;
   }
   return q;
 }
@@ -116,12 +116,15 @@ Q quadratic_bound(const Poly& f, const std::vector<Ball>& balls, std::vector<std
   for (int j = 0; j < kVars; ++j) {
     const Q& djj = qr.d[static_cast<std::size_t>(j)];
     if (djj > 0 || Q(-djj) < row_radius(qr, j))
-      throw Refusal{fmt::format("the remainder's quadratic form is not diagonally dominant with a non-positive diagonal "
-                                "(coordinate {})", j)};
+      throw Refusal{
+          fmt::format("the remainder's quadratic form is not diagonally dominant with a non-positive diagonal "
+                      "(coordinate {})",
+                      j)};
   }
-  steps.push_back(fmt::format("identically f = {}{}x^T A x + {}, A diagonally dominant with a non-positive diagonal "
-                              "(negative semidefinite)",
-                              lambdas, lambdas.empty() ? "" : " + ", text(r.constant())));
+  steps.push_back(
+      fmt::format("identically f = {}{}x^T A x + {}, A diagonally dominant with a non-positive diagonal "
+                  "(negative semidefinite)",
+                  lambdas, lambdas.empty() ? "" : " + ", text(r.constant())));
   return r.constant();
 }
 
@@ -139,7 +142,8 @@ AttainedMarginCertificate difference_quotient(const verify::Claim& claim) {
   const Vec2T<Poly> pq = p - q;
   if (!(dh == pq(0) * g(0) + pq(1) * g(1)))
     throw Refusal{"h(p) - h(q) is not (p - q)^T grad h((p + q)/2) identically (h is not quadratic)"};
-  out.steps.push_back("h(p) - h(q) = (p - q)^T g identically, g = grad h((p + q)/2) = p + q (the core's h and its gradient)");
+  out.steps.push_back(
+      "h(p) - h(q) = (p - q)^T g identically, g = grad h((p + q)/2) = p + q (the core's h and its gradient)");
   // The claim's own conclusion, on both branches of |h(p) - h(q)|: lhs = +-(h(p) - h(q)), rhs = gamma_h d.
   std::vector<Ball> balls;
   for (const int sign : {1, -1}) {
@@ -159,12 +163,14 @@ AttainedMarginCertificate difference_quotient(const verify::Claim& claim) {
   }
   const Q gamma_h = verify::exact_rational(claim.constants.condition.gamma_h);
   if (gamma_h < 0) throw Refusal{"gamma_h < 0"};
-  out.steps.push_back("|h(p) - h(q)| <= |p - q| |g| (Cauchy-Schwarz), so the claim holds where |g|^2 <= gamma_h^2 (gamma_h >= 0)");
+  out.steps.push_back(
+      "|h(p) - h(q)| <= |p - q| |g| (Cauchy-Schwarz), so the claim holds where |g|^2 <= gamma_h^2 (gamma_h >= 0)");
   const Poly f = sq(g) - Poly(gamma_h * gamma_h);
   const Q c = quadratic_bound(f, balls, out.steps);
   out.steps.back().replace(out.steps.back().find("f ="), 3, "|g|^2 - gamma_h^2 =");
   if (c > 0) throw Refusal{fmt::format("|g|^2 - gamma_h^2 is bounded only by {} > 0 on D x D", text(c))};
-  out.steps.push_back(fmt::format("so |g|^2 - gamma_h^2 <= {} (<= 0) on D x D: |h(p) - h(q)| <= gamma_h |p - q|, with equality at p = q", text(c)));
+  out.steps.push_back(fmt::format(
+      "so |g|^2 - gamma_h^2 <= {} (<= 0) on D x D: |h(p) - h(q)| <= gamma_h |p - q|, with equality at p = q", text(c)));
   out.applies = true;
   return out;
 }
@@ -211,7 +217,8 @@ AttainedMarginCertificate shrunk_norm(const verify::Claim& claim) {
         std::vector<Poly> more = signs;
         more.push_back(Poly(s) * u.difference);
         pending.push_back(more);
-        labels.push_back(label + (s > 0 ? "max(a, b) = a, a >= b" : "max(a, b) = b, a <= b") + (signs.empty() ? "" : " within "));
+        labels.push_back(label + (s > 0 ? "max(a, b) = a, a >= b" : "max(a, b) = b, a <= b") +
+                         (signs.empty() ? "" : " within "));
       }
       continue;
     }
@@ -273,7 +280,8 @@ AttainedMarginCertificate attained_margin_certificate(const verify::Claim& claim
 ProverResult prove_attained_margin(const verify::Claim& claim) {
   const auto t0 = std::chrono::steady_clock::now();
   const AttainedMarginCertificate cert = attained_margin_certificate(claim);
-  return exact_polynomial::exact_proof_result(cert.applies ? std::optional<double>(0.0) : std::nullopt, cert.refusal, t0);
+  return exact_polynomial::exact_proof_result(cert.applies ? std::optional<double>(0.0) : std::nullopt, cert.refusal,
+                                              t0);
 }
 
 }  // namespace relsafe::certify

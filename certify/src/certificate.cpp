@@ -49,8 +49,8 @@ bool depends_on_share(const std::string& id) {
   const auto claim = verify::claim_from_name(id);
   if (!claim) return false;
   const verify::ClaimForm form = verify::claim_form(*claim);
-  return form == verify::ClaimForm::boundary || form == verify::ClaimForm::everywhere || form == verify::ClaimForm::markov ||
-         form == verify::ClaimForm::sampled;
+  return form == verify::ClaimForm::boundary || form == verify::ClaimForm::everywhere ||
+         form == verify::ClaimForm::markov || form == verify::ClaimForm::sampled;
 }
 
 /// The parameter set as robot `robot` of a pair with shares (w, 1 − w) sees it.
@@ -84,9 +84,9 @@ CertificateEntry decide_pointwise(verify::ClaimId id, const ParameterSet& ps, in
   fo.threads = 1;
   fo.deadline = verify::Deadline::after(seconds);  // the claim's share of the wall-clock budget, a safety net
   const verify::ClaimResult found = verify::falsify(claim, fo);
-  const std::string search_note =
-      found.stopped_by == verify::kStoppedByTime ? "the time budget stopped the witness search before its evaluation budget"
-                                                 : "";
+  const std::string search_note = found.stopped_by == verify::kStoppedByTime
+                                      ? "the time budget stopped the witness search before its evaluation budget"
+                                      : "";
   e.seed = fo.seed;
   e.evaluations = found.evaluations;
   if (found.verdict == verify::Verdict::falsified && found.exact) {
@@ -128,7 +128,8 @@ CertificateEntry decide_pointwise(verify::ClaimId id, const ParameterSet& ps, in
     const ProverResult exact = prove_by_exact_multipliers(claim);
     if (exact.status == ProofStatus::proved) {
       std::string lambdas;
-      for (const auto& [name, lambda] : mc.multipliers) lambdas += fmt::format("{}{} x [{}]", lambdas.empty() ? "" : " + ", lambda, name);
+      for (const auto& [name, lambda] : mc.multipliers)
+        lambdas += fmt::format("{}{} x [{}]", lambdas.empty() ? "" : " + ", lambda, name);
       e.status = ProofStatus::proved;
       e.method = fmt::format(
           "exact multipliers: the claim's formula over exact polynomials (GMP rationals); violation = {} + r(p_hat) "
@@ -144,7 +145,8 @@ CertificateEntry decide_pointwise(verify::ClaimId id, const ParameterSet& ps, in
     add_note(fmt::format("exact multipliers {}", exact.stopped_by));
   }
 
-  if (verify::claim_form(id) == verify::ClaimForm::lipschitz_linear || verify::claim_form(id) == verify::ClaimForm::everywhere) {
+  if (verify::claim_form(id) == verify::ClaimForm::lipschitz_linear ||
+      verify::claim_form(id) == verify::ClaimForm::everywhere) {
     // True with the margin attained (lipschitz.linear at p = q, prop1.everywhere on a curve of tight
     // positions): the exact attained-margin proof first; branch and bound cannot close such claims.
     const AttainedMarginCertificate ac = attained_margin_certificate(claim);
@@ -152,7 +154,8 @@ CertificateEntry decide_pointwise(verify::ClaimId id, const ParameterSet& ps, in
       std::string steps;
       for (const std::string& s : ac.steps) steps += (steps.empty() ? "" : "; ") + s;
       e.status = ProofStatus::proved;
-      e.method = fmt::format("attained margin ({}): the claim's formula over exact polynomials (GMP rationals); {}", ac.method, steps);
+      e.method = fmt::format("attained margin ({}): the claim's formula over exact polynomials (GMP rationals); {}",
+                             ac.method, steps);
       e.margin = 0.0;
       e.coverage = 1.0;
       e.stopped_by = "complete";
@@ -161,7 +164,8 @@ CertificateEntry decide_pointwise(verify::ClaimId id, const ParameterSet& ps, in
       e.seconds = since(t0);
       return e;
     }
-    if (verify::claim_form(id) == verify::ClaimForm::lipschitz_linear) add_note(fmt::format("attained margin {}", ac.refusal));
+    if (verify::claim_form(id) == verify::ClaimForm::lipschitz_linear)
+      add_note(fmt::format("attained margin {}", ac.refusal));
   }
 
   ProverOptions po;
@@ -186,9 +190,10 @@ CertificateEntry decide_pointwise(verify::ClaimId id, const ParameterSet& ps, in
   std::shared_ptr<ClaimProof> proof;
   for (std::size_t k = 0; k < passes.size() && !have; ++k) {
     po.required_margin = passes[k].second;
-    po.fall_back_to_zero_margin = opt.fall_back_to_zero_margin && passes[k].first;  // the full branch and bound keeps its two
-    po.max_boxes = opt.max_boxes;  // per pass (and per margin, after a fall-back to margin 0)
-    po.max_seconds = remaining();  // the claim's share of the wall-clock budget, a safety net
+    po.fall_back_to_zero_margin =
+        opt.fall_back_to_zero_margin && passes[k].first;  // the full branch and bound keeps its two
+    po.max_boxes = opt.max_boxes;                         // per pass (and per margin, after a fall-back to margin 0)
+    po.max_seconds = remaining();                         // the claim's share of the wall-clock budget, a safety net
     if (opt.record_proofs) {
       proof = std::make_shared<ClaimProof>();
       proof->kind = passes[k].first ? "duality" : "box";
@@ -208,8 +213,9 @@ CertificateEntry decide_pointwise(verify::ClaimId id, const ParameterSet& ps, in
       if (result.required_margin > 0)
         result.certified_margin = std::max(result.required_margin, result.certified_margin.value_or(0.0));
       if (passes[k].first)
-        how = "interval branch and bound over the position coordinates with v eliminated by duality (lambda per box; CGAL "
-              "Interval_nt, natural and mean-value forms)";
+        how =
+            "interval branch and bound over the position coordinates with v eliminated by duality (lambda per box; CGAL "
+            "Interval_nt, natural and mean-value forms)";
     }
   }
   e.status = result.status;
@@ -228,7 +234,8 @@ CertificateEntry decide_pointwise(verify::ClaimId id, const ParameterSet& ps, in
     }
   } else {
     e.method = "interval branch and bound (budget exhausted) and witness search (no violation found)";
-    add_note(fmt::format("stopped by the {}; {:.4f}% of the domain decided", result.stopped_by, 100.0 * result.coverage));
+    add_note(
+        fmt::format("stopped by the {}; {:.4f}% of the domain decided", result.stopped_by, 100.0 * result.coverage));
   }
   add_note(search_note);
   if (found.tightest_gamma_h)
@@ -300,7 +307,8 @@ CertificateEntry decide_sampled(verify::ClaimId id, const ParameterSet& ps, int 
     for (int r : verify::distinct_robots(ps))
       all = all && attained_margin_certificate(verify::make_claim(everywhere_claim_of(f), ps, r)).applies;
     ht.closed_form_confirmed = all;
-    closed_form_how = "by the attained-margin proof of the everywhere form (the share lemma at 1/(2 alpha) is it divided by alpha)";
+    closed_form_how =
+        "by the attained-margin proof of the everywhere form (the share lemma at 1/(2 alpha) is it divided by alpha)";
   }
   // The share lemma is monotone in T (for pᵀv > 0 a smaller T only helps; for pᵀv ≤ 0 it holds as h(p) ≥ 0):
   // proved at the closed form, it is proved at every T_s ≤ 1/(2α).
@@ -318,11 +326,11 @@ CertificateEntry decide_sampled(verify::ClaimId id, const ParameterSet& ps, int 
   ht.largest_proved = lo;
   ht.smallest_unproved = hi;
   e.hold_time = ht;
-  const std::string reach =
-      fmt::format("held inputs: proved for T_s <= {:.6g} s (bisection of the share lemmas, {} steps, unproved at {:.6g} s); "
-                  "closed form 1/(2 alpha) = {:.6g} s {}",
-                  ht.largest_proved, ht.bisection_steps, ht.smallest_unproved, ht.closed_form,
-                  ht.closed_form_confirmed ? "proved " + closed_form_how : std::string("not proved"));
+  const std::string reach = fmt::format(
+      "held inputs: proved for T_s <= {:.6g} s (bisection of the share lemmas, {} steps, unproved at {:.6g} s); "
+      "closed form 1/(2 alpha) = {:.6g} s {}",
+      ht.largest_proved, ht.bisection_steps, ht.smallest_unproved, ht.closed_form,
+      ht.closed_form_confirmed ? "proved " + closed_form_how : std::string("not proved"));
   if (falsified) {
     e.status = ProofStatus::falsified;
     e.method = fmt::format("witness search ({}) over the mirrored pair, checked in exact arithmetic", found.found_by);
@@ -367,18 +375,20 @@ void close_sampled_by_everywhere(Certificate& cert) {
     HoldTime& ht = *e.hold_time;
     if (proved == cert.entries.end() || ht.Ts > ht.closed_form) continue;
     e.status = ProofStatus::proved;
-    e.method = fmt::format("share lemmas at T = 1/(2 alpha) >= Ts (monotone in T), from `{}` proved in this certificate "
-                           "({}); their sum bounds h(p(tau)) from below by 0",
-                           everywhere, proved->method);
+    e.method = fmt::format(
+        "share lemmas at T = 1/(2 alpha) >= Ts (monotone in T), from `{}` proved in this certificate "
+        "({}); their sum bounds h(p(tau)) from below by 0",
+        everywhere, proved->method);
     e.margin = 0.0;
     e.coverage = 1.0;
     e.stopped_by = "complete";
     ht.closed_form_confirmed = true;
     if (ht.largest_proved < ht.closed_form) ht.largest_proved = ht.closed_form;
     if (ht.smallest_unproved <= ht.largest_proved) ht.smallest_unproved = 2.0 * ht.largest_proved;  // not tried
-    e.note = fmt::format("the margin is attained (tau = 0 on the boundary of C); held inputs: proved for T_s <= {:.6g} s "
-                         "(the closed form 1/(2 alpha), by `{}`)",
-                         ht.largest_proved, everywhere);
+    e.note = fmt::format(
+        "the margin is attained (tau = 0 on the boundary of C); held inputs: proved for T_s <= {:.6g} s "
+        "(the closed form 1/(2 alpha), by `{}`)",
+        ht.largest_proved, everywhere);
   }
 }
 
@@ -409,8 +419,8 @@ CertificateEntry decide_activation(const ParameterSet& ps, int robot, const Cert
   const std::string closed = fmt::format(
       "smallest safe activation range r* = 2R + eps + 2 s Ts = {:.6g} m (eps = {:.6g} m: {}; lever {:.6g} m: {}; s = {:.6g} m/s) "
       "against r_act = {:.6g} m; the prover {} the claim at r* + {:g} m and the witness search {} it at r* - {:g} m",
-      room.smallest_safe, room.range_error, room.noise_text, room.lever, room.lever_text, room.speed, room.activation_range,
-      room.above == ProofStatus::proved ? "proves" : "does not prove", kResolution,
+      room.smallest_safe, room.range_error, room.noise_text, room.lever, room.lever_text, room.speed,
+      room.activation_range, room.above == ProofStatus::proved ? "proves" : "does not prove", kResolution,
       room.below == ProofStatus::falsified ? "breaks" : "does not break", kResolution);
   std::optional<verify::ExactEvaluation> worst;
   if (!room.holds) {
@@ -434,13 +444,15 @@ CertificateEntry decide_activation(const ParameterSet& ps, int robot, const Cert
     take_witness(e, *found.exact);
   } else if (worst) {
     e.status = ProofStatus::falsified;
-    e.method = "closed form (triangle inequality) decided in exact rational arithmetic (GMP); its worst case checked exactly";
+    e.method =
+        "closed form (triangle inequality) decided in exact rational arithmetic (GMP); its worst case checked exactly";
     e.margin = -worst->violation;
     take_witness(e, *worst);
   } else if (room.holds) {
     e.status = ProofStatus::proved;
-    e.method = "closed form (triangle inequality: |p + tau u| >= rho - tau |u| >= r_act - eps - 2 s Ts) decided in exact "
-               "rational arithmetic (GMP)";
+    e.method =
+        "closed form (triangle inequality: |p + tau u| >= rho - tau |u| >= r_act - eps - 2 s Ts) decided in exact "
+        "rational arithmetic (GMP)";
     e.margin = d * d - 4.0 * ps.R * ps.R;
     if (d - 2.0 * ps.R <= 1e-12) e.note = "the margin is attained (r_act = r*)";
     e.coverage = 1.0;
@@ -477,8 +489,8 @@ CertificateEntry decide_assumption(const std::string& id, const ParameterSet& ps
   return e;
 }
 
-CertificateEntry decide_feasibility(Family f, const ParameterSet& ps, int robot, const CertifyOptions& opt, double seconds,
-                                    FeasibilityRegion& region) {
+CertificateEntry decide_feasibility(Family f, const ParameterSet& ps, int robot, const CertifyOptions& opt,
+                                    double seconds, FeasibilityRegion& region) {
   const auto t0 = Clock::now();
   CertificateEntry e;
   region = analyze_qp_feasibility(f, ps, robot);
@@ -520,7 +532,8 @@ CertificateEntry decide_feasibility(Family f, const ParameterSet& ps, int robot,
     // in the worst direction, where the margin is most negative (checked the same way).
     const double th = region.worst_direction_deg * std::numbers::pi / 180.0;
     const double r2 = region.two_R * (1.0 + 1e-12);
-    const verify::ExactEvaluation at_disc = check_qp_feasibility_at(f, ps, robot, Vec2(r2 * std::cos(th), r2 * std::sin(th)));
+    const verify::ExactEvaluation at_disc =
+        check_qp_feasibility_at(f, ps, robot, Vec2(r2 * std::cos(th), r2 * std::sin(th)));
     if (at_disc.counterexample() && (!e.margin || -at_disc.violation < *e.margin)) {
       take_witness(e, at_disc);
       e.margin = -at_disc.violation;
@@ -557,11 +570,11 @@ CertificateEntry decide_joint(Family f, const ParameterSet& ps, int robot, const
   e.stopped_by = joint.stopped_by;
   e.boxes = joint.boxes;
   if (joint.exact) take_witness(e, *joint.exact);
-  e.note = fmt::format("largest k proved: {}{}; crowding limit d* = {} (b(d*) = 0: closer neighbours on two opposite "
-                       "sides leave no admissible input)",
-                       joint.largest_proved_k,
-                       joint.failing_k ? fmt::format(", fails at k = {}", *joint.failing_k) : std::string(),
-                       joint.crowding_limit ? fmt::format("{:.6g}", *joint.crowding_limit) : std::string("beyond rho_max"));
+  e.note = fmt::format(
+      "largest k proved: {}{}; crowding limit d* = {} (b(d*) = 0: closer neighbours on two opposite "
+      "sides leave no admissible input)",
+      joint.largest_proved_k, joint.failing_k ? fmt::format(", fails at k = {}", *joint.failing_k) : std::string(),
+      joint.crowding_limit ? fmt::format("{:.6g}", *joint.crowding_limit) : std::string("beyond rho_max"));
   e.seconds = since(t0);
   return e;
 }
@@ -593,7 +606,8 @@ int Certificate::exit_status() const {
   return 0;
 }
 
-Certificate certify_parameter_set(const ParameterSet& ps, const std::string& parameter_file, const CertifyOptions& opt) {
+Certificate certify_parameter_set(const ParameterSet& ps, const std::string& parameter_file,
+                                  const CertifyOptions& opt) {
   const auto t0 = Clock::now();
   Certificate cert;
   cert.parameter_file = parameter_file;
@@ -610,12 +624,14 @@ Certificate certify_parameter_set(const ParameterSet& ps, const std::string& par
   std::vector<double> shares;  // distinct, in the order given
   for (double w : opt.shares) {
     if (!(w >= 0.0 && w <= 1.0))
-      throw InputError("--shares", "", fmt::format("expected shares w in [0, 1] (the robot's w_ij; w_ji = 1 - w), got {}", w));
+      throw InputError("--shares", "",
+                       fmt::format("expected shares w in [0, 1] (the robot's w_ij; w_ji = 1 - w), got {}", w));
     if (std::find(shares.begin(), shares.end(), w) == shares.end()) shares.push_back(w);
   }
   std::vector<Task> tasks;
   // With shares, a robot's share is set per task, so robots differ only by their error bound.
-  const std::vector<int> robots = shares.empty() || ps.gamma[0] != ps.gamma[1] ? verify::distinct_robots(ps) : std::vector<int>{1};
+  const std::vector<int> robots =
+      shares.empty() || ps.gamma[0] != ps.gamma[1] ? verify::distinct_robots(ps) : std::vector<int>{1};
   for (const auto& id : all) {
     if (std::find(requested.begin(), requested.end(), id) == requested.end()) continue;
     if (id == kKbBall || id == kWeights) {
@@ -635,7 +651,8 @@ Certificate certify_parameter_set(const ParameterSet& ps, const std::string& par
   std::vector<std::optional<FeasibilityRegion>> regions(tasks.size());
   std::vector<std::optional<JointFeasibility>> joints(tasks.size());
   if (!(opt.joint_k_max >= 1 && opt.joint_k_max <= kMaxQpHalfPlanes))
-    throw InputError("--joint-k", "", fmt::format("expected an integer from 1 to {}, got {}", kMaxQpHalfPlanes, opt.joint_k_max));
+    throw InputError("--joint-k", "",
+                     fmt::format("expected an integer from 1 to {}, got {}", kMaxQpHalfPlanes, opt.joint_k_max));
   if (opt.joint_distance && !(*opt.joint_distance > 0 && *opt.joint_distance <= ps.rho_max))
     throw InputError("--joint-distance", "",
                      fmt::format("expected metres in (0, rho_max = {}], got {}", ps.rho_max, *opt.joint_distance));
@@ -662,7 +679,8 @@ Certificate certify_parameter_set(const ParameterSet& ps, const std::string& par
           regions[i] = region;
         } else if (t.id.rfind(kJointPrefix, 0) == 0) {
           JointFeasibility joint;
-          e = decide_joint(*family_from_name(t.id.substr(kJointPrefix.size())), pst, t.robot, opt, cert.per_claim_seconds, joint);
+          e = decide_joint(*family_from_name(t.id.substr(kJointPrefix.size())), pst, t.robot, opt,
+                           cert.per_claim_seconds, joint);
           joint.share = t.share;
           joints[i] = joint;
         } else if (t.id == verify::claim_name(verify::ClaimId::activation_range)) {
@@ -702,8 +720,7 @@ Certificate certify_parameter_set(const ParameterSet& ps, const std::string& par
     if (r) cert.feasibility.push_back(std::move(*r));
   if (cert.iss_decay)
     for (auto& e : cert.entries)
-      if (e.id == "thm5.inclusion")
-        e.note += (e.note.empty() ? "" : "; ") + iss_decay_text(ps, *cert.iss_decay);
+      if (e.id == "thm5.inclusion") e.note += (e.note.empty() ? "" : "; ") + iss_decay_text(ps, *cert.iss_decay);
   for (auto& j : joints)
     if (j) cert.joint.push_back(std::move(*j));
   close_sampled_by_everywhere(cert);
@@ -716,7 +733,9 @@ Certificate certify_parameter_set(const ParameterSet& ps, const std::string& par
 
 namespace {
 
-nlohmann::json optional_number(const std::optional<double>& x) { return x ? nlohmann::json(*x) : nlohmann::json(nullptr); }
+nlohmann::json optional_number(const std::optional<double>& x) {
+  return x ? nlohmann::json(*x) : nlohmann::json(nullptr);
+}
 
 nlohmann::json sides_json(const verify::ExactSides& s) {
   return {{"name", s.name}, {"lhs", s.lhs}, {"rhs", s.rhs}, {"holds", s.holds}, {"by_construction", s.by_construction}};
@@ -758,13 +777,14 @@ nlohmann::json params_json(const ParameterSet& ps) {
 }
 
 std::string statuses_line(const Certificate& c) {
-  return fmt::format("{} proved, {} falsified, {} unknown", c.count(ProofStatus::proved), c.count(ProofStatus::falsified),
-                     c.count(ProofStatus::unknown));
+  return fmt::format("{} proved, {} falsified, {} unknown", c.count(ProofStatus::proved),
+                     c.count(ProofStatus::falsified), c.count(ProofStatus::unknown));
 }
 
 std::string label(const CertificateEntry& e) {
   if (e.robot <= 0) return e.id;
-  return e.share ? fmt::format("{} (robot {}, w = {})", e.id, e.robot, *e.share) : fmt::format("{} (robot {})", e.id, e.robot);
+  return e.share ? fmt::format("{} (robot {}, w = {})", e.id, e.robot, *e.share)
+                 : fmt::format("{} (robot {})", e.id, e.robot);
 }
 
 std::string robot_text(int robot, const std::optional<double>& share) {
@@ -832,7 +852,8 @@ nlohmann::json to_json(const Certificate& c) {
     if (e.exact) {
       nlohmann::json hyps = nlohmann::json::array();
       for (const auto& h : e.exact->hypotheses) hyps.push_back(sides_json(h));
-      j["witness_check"] = {{"hypotheses", hyps}, {"conclusion", sides_json(e.exact->conclusion)},
+      j["witness_check"] = {{"hypotheses", hyps},
+                            {"conclusion", sides_json(e.exact->conclusion)},
                             {"violation", e.exact->violation_exact}};
     }
     claims.push_back(j);
@@ -842,8 +863,11 @@ nlohmann::json to_json(const Certificate& c) {
     feas.push_back({{"family", std::string(family_name(r.family))},
                     {"robot", r.robot},
                     {"share", optional_number(r.share)},
-                    {"infeasible_radius", {{"worst", r.infeasible_radius_worst}, {"worst_direction_deg", r.worst_direction_deg},
-                                           {"best", r.infeasible_radius_best}, {"best_direction_deg", r.best_direction_deg}}},
+                    {"infeasible_radius",
+                     {{"worst", r.infeasible_radius_worst},
+                      {"worst_direction_deg", r.worst_direction_deg},
+                      {"best", r.infeasible_radius_best},
+                      {"best_direction_deg", r.best_direction_deg}}},
                     {"two_R", r.two_R},
                     {"two_R_minus_gamma", r.two_R_minus_gamma},
                     {"directions_sampled", r.directions}});
@@ -875,15 +899,17 @@ nlohmann::json to_json(const Certificate& c) {
             {"seed", c.options.seed},
             {"shares", c.options.shares}}},
           {"summary",
-           {{"proved", c.count(ProofStatus::proved)}, {"falsified", c.count(ProofStatus::falsified)},
-            {"unknown", c.count(ProofStatus::unknown)}, {"exit_status", c.exit_status()}}},
+           {{"proved", c.count(ProofStatus::proved)},
+            {"falsified", c.count(ProofStatus::falsified)},
+            {"unknown", c.count(ProofStatus::unknown)},
+            {"exit_status", c.exit_status()}}},
           {"claims", claims},
           {"qp_feasibility", feas},
           {"iss_decay", c.iss_decay ? nlohmann::json{{"M_of_t", "M exp(-lambda t)"},
-                                                      {"M", c.params.iss_M},
-                                                      {"lambda", c.iss_decay->lambda},
-                                                      {"inclusion_threshold_M", c.iss_decay->M_threshold},
-                                                      {"inclusion_failure_time", c.iss_decay->failure_time}}
+                                                     {"M", c.params.iss_M},
+                                                     {"lambda", c.iss_decay->lambda},
+                                                     {"inclusion_threshold_M", c.iss_decay->M_threshold},
+                                                     {"inclusion_failure_time", c.iss_decay->failure_time}}
                                     : nlohmann::json(nullptr)},
           {"qp_joint", joint},
           {"seconds", c.seconds}};
@@ -892,50 +918,56 @@ nlohmann::json to_json(const Certificate& c) {
 std::string to_markdown(const Certificate& c, const std::string& figure) {
   std::string md;
   md += fmt::format("# Certificate: {}\n\n", c.params.name);
-  md += fmt::format("Parameter file `{}`, relsafe {}, schema `{}`.  \n", c.parameter_file, kVersion, kCertificateSchema);
-  md += fmt::format("Budget {:g} s ({:.3g} s per claim, at most {} prover boxes per pass of a claim), witness-search seed {}, "
-                    "{:.1f} s in all.\n\n",
-                    c.options.budget_seconds, c.per_claim_seconds, c.options.max_boxes, c.options.seed, c.seconds);
+  md +=
+      fmt::format("Parameter file `{}`, relsafe {}, schema `{}`.  \n", c.parameter_file, kVersion, kCertificateSchema);
+  md += fmt::format(
+      "Budget {:g} s ({:.3g} s per claim, at most {} prover boxes per pass of a claim), witness-search seed {}, "
+      "{:.1f} s in all.\n\n",
+      c.options.budget_seconds, c.per_claim_seconds, c.options.max_boxes, c.options.seed, c.seconds);
   md += fmt::format("**{}** — exit status {}.\n\n", statuses_line(c), c.exit_status());
-  md += "Verdicts: *proved* — soundly, over the whole domain; *falsified* — a witness checked in exact arithmetic; "
-        "*unknown* — the budget ran out (coverage = the share of the domain decided). The margin is how far the claim "
-        "is from failing, in the units of its conclusion (certified lower bound when proved; the witness's violation, "
-        "negated, when falsified).\n\n";
+  md +=
+      "Verdicts: *proved* — soundly, over the whole domain; *falsified* — a witness checked in exact arithmetic; "
+      "*unknown* — the budget ran out (coverage = the share of the domain decided). The margin is how far the claim "
+      "is from failing, in the units of its conclusion (certified lower bound when proved; the witness's violation, "
+      "negated, when falsified).\n\n";
   if (c.iss_decay)
-    md += fmt::format("**Decaying ISS bound.** The set's Mdot < 0 is read as M(t) = {:.6g} exp(-{:.6g} t); the "
-                      "inclusion (4.11) behind Theorem 5 holds while M(t) >= 4R/(2 gamma_h - 1) = {:.6g} and first "
-                      "fails at **t = {:.6g} s** (`thm5.inclusion` is decided at t = 0).\n\n",
-                      c.params.iss_M, c.iss_decay->lambda, c.iss_decay->M_threshold, c.iss_decay->failure_time);
+    md += fmt::format(
+        "**Decaying ISS bound.** The set's Mdot < 0 is read as M(t) = {:.6g} exp(-{:.6g} t); the "
+        "inclusion (4.11) behind Theorem 5 holds while M(t) >= 4R/(2 gamma_h - 1) = {:.6g} and first "
+        "fails at **t = {:.6g} s** (`thm5.inclusion` is decided at t = 0).\n\n",
+        c.params.iss_M, c.iss_decay->lambda, c.iss_decay->M_threshold, c.iss_decay->failure_time);
   md += "| claim | verdict | margin | coverage | method | s |\n|---|---|---|---|---|---|\n";
   for (const auto& e : c.entries)
-    md += fmt::format("| `{}` | **{}** | {} | {:.4g}% | {} | {:.2f} |\n", label(e), proof_status_name(e.status), margin_text(e),
-                      100.0 * e.coverage, e.method, e.seconds);
+    md += fmt::format("| `{}` | **{}** | {} | {:.4g}% | {} | {:.2f} |\n", label(e), proof_status_name(e.status),
+                      margin_text(e), 100.0 * e.coverage, e.method, e.seconds);
   bool any_hold = false;
   for (const auto& e : c.entries) any_hold = any_hold || e.hold_time.has_value();
   if (any_hold) {
-    md += fmt::format("\n## Safety between samples\n\nInputs held over [t, t + T_s]; the verdicts above are at the set's T_s = "
-                      "{:g} s. Largest T_s proved: both robots' share lemmas proved there (a bisection between the closed "
-                      "form 1/(2 alpha), the set's T_s and their doubles; the last two columns bracket the bisection's "
-                      "resolution, and the true limit may lie above the unproved end).\n\n",
-                      c.params.Ts);
+    md += fmt::format(
+        "\n## Safety between samples\n\nInputs held over [t, t + T_s]; the verdicts above are at the set's T_s = "
+        "{:g} s. Largest T_s proved: both robots' share lemmas proved there (a bisection between the closed "
+        "form 1/(2 alpha), the set's T_s and their doubles; the last two columns bracket the bisection's "
+        "resolution, and the true limit may lie above the unproved end).\n\n",
+        c.params.Ts);
     md += "| claim | verdict at T_s | largest T_s proved | unproved at | 1/(2 alpha) |\n|---|---|---|---|---|\n";
     for (const auto& e : c.entries)
       if (e.hold_time)
-        md += fmt::format("| `{}` | {} | {:.6g} s | {:.6g} s | {:.6g} s ({}) |\n", label(e), proof_status_name(e.status),
-                          e.hold_time->largest_proved, e.hold_time->smallest_unproved, e.hold_time->closed_form,
-                          e.hold_time->closed_form_confirmed ? "proved" : "not proved");
+        md += fmt::format("| `{}` | {} | {:.6g} s | {:.6g} s | {:.6g} s ({}) |\n", label(e),
+                          proof_status_name(e.status), e.hold_time->largest_proved, e.hold_time->smallest_unproved,
+                          e.hold_time->closed_form, e.hold_time->closed_form_confirmed ? "proved" : "not proved");
   }
   for (const auto& e : c.entries)
     if (e.activation)
-      md += fmt::format("\n## Activation range\n\nThe filters act below a measured range r_act = {:.6g} m. With them "
-                        "inactive over one T_s = {:g} s (both robots at up to s = {:.6g} m/s, any headings) and the worst "
-                        "range error eps = {:.6g} m, the smallest safe activation range is **r* = 2R + eps + 2 s T_s = "
-                        "{:.6g} m**: r_act is {} (`{}` {}; r* confirmed to +/- {:g} m: {} above, {} below).\n",
-                        e.activation->activation_range, e.activation->Ts, e.activation->speed, e.activation->range_error,
-                        e.activation->smallest_safe, e.activation->holds ? "enough" : "**not** enough", label(e),
-                        proof_status_name(e.status), e.activation->resolution,
-                        e.activation->above == ProofStatus::proved ? "proved" : "not proved",
-                        e.activation->below == ProofStatus::falsified ? "falsified" : "not falsified");
+      md += fmt::format(
+          "\n## Activation range\n\nThe filters act below a measured range r_act = {:.6g} m. With them "
+          "inactive over one T_s = {:g} s (both robots at up to s = {:.6g} m/s, any headings) and the worst "
+          "range error eps = {:.6g} m, the smallest safe activation range is **r* = 2R + eps + 2 s T_s = "
+          "{:.6g} m**: r_act is {} (`{}` {}; r* confirmed to +/- {:g} m: {} above, {} below).\n",
+          e.activation->activation_range, e.activation->Ts, e.activation->speed, e.activation->range_error,
+          e.activation->smallest_safe, e.activation->holds ? "enough" : "**not** enough", label(e),
+          proof_status_name(e.status), e.activation->resolution,
+          e.activation->above == ProofStatus::proved ? "proved" : "not proved",
+          e.activation->below == ProofStatus::falsified ? "falsified" : "not falsified");
   md += "\n## Claims\n\n";
   for (const auto& e : c.entries) {
     md += fmt::format("### `{}` — {}\n\n{}\n\n", label(e), proof_status_name(e.status), e.statement);
@@ -953,8 +985,8 @@ std::string to_markdown(const Certificate& c, const std::string& figure) {
     if (e.exact) {
       md += "\n| inequality at the witness | lhs | rhs | holds (decided exactly) |\n|---|---|---|---|\n";
       for (const auto& h : e.exact->hypotheses)
-        md += fmt::format("| {} | {} | {} | {} |\n", h.name, readable_side(h.lhs, h.lhs_approx), readable_side(h.rhs, h.rhs_approx),
-                          h.holds ? "yes" : "**no**");
+        md += fmt::format("| {} | {} | {} | {} |\n", h.name, readable_side(h.lhs, h.lhs_approx),
+                          readable_side(h.rhs, h.rhs_approx), h.holds ? "yes" : "**no**");
       const auto& k = e.exact->conclusion;
       md += fmt::format("| conclusion: {} | {} | {} | {} |\n", k.name, readable_side(k.lhs, k.lhs_approx),
                         readable_side(k.rhs, k.rhs_approx), k.holds ? "yes" : "**no**");
@@ -963,29 +995,34 @@ std::string to_markdown(const Certificate& c, const std::string& figure) {
   }
   if (!c.feasibility.empty()) {
     md += "## QP feasibility\n\n";
-    md += "Where no admissible velocity satisfies a family's half-plane, the filter has no answer. The families are "
-          "rotation invariant up to the box U_ad, so the infeasible region is given by radius: *worst* — the largest "
-          "|p_hat| at which some direction is infeasible; *best* — the largest |p_hat| up to which every direction is. "
-          "An estimate outside the collision disc (|p_hat| >= 2R) with no admissible input is what must not happen "
-          "before flight.\n\n";
-    md += "| family | robot | infeasible radius, worst (direction) | every direction up to | 2R | 2R - gamma |\n|---|---|---|---|---|---|\n";
+    md +=
+        "Where no admissible velocity satisfies a family's half-plane, the filter has no answer. The families are "
+        "rotation invariant up to the box U_ad, so the infeasible region is given by radius: *worst* — the largest "
+        "|p_hat| at which some direction is infeasible; *best* — the largest |p_hat| up to which every direction is. "
+        "An estimate outside the collision disc (|p_hat| >= 2R) with no admissible input is what must not happen "
+        "before flight.\n\n";
+    md +=
+        "| family | robot | infeasible radius, worst (direction) | every direction up to | 2R | 2R - gamma |\n|---|---|---|---|---|---|\n";
     for (const auto& r : c.feasibility)
-      md += fmt::format("| {} | {} | {:.4g} m ({:.1f} deg) | {:.4g} m | {:.4g} | {:.4g} |\n", family_name(r.family), robot_text(r.robot, r.share),
-                        r.infeasible_radius_worst, r.worst_direction_deg, r.infeasible_radius_best, r.two_R,
-                        r.two_R_minus_gamma);
+      md += fmt::format("| {} | {} | {:.4g} m ({:.1f} deg) | {:.4g} m | {:.4g} | {:.4g} |\n", family_name(r.family),
+                        robot_text(r.robot, r.share), r.infeasible_radius_worst, r.worst_direction_deg,
+                        r.infeasible_radius_best, r.two_R, r.two_R_minus_gamma);
     if (!figure.empty())
-      md += fmt::format("\n![feasibility margin by radius]({})\n\nThe figure plots, for each family, the feasibility margin "
-                        "b(p_hat) - min over U_ad of a(p_hat)^T v against |p_hat|, minimised and maximised over the direction; "
-                        "the QP is infeasible where it is negative.\n",
-                        figure);
+      md += fmt::format(
+          "\n![feasibility margin by radius]({})\n\nThe figure plots, for each family, the feasibility margin "
+          "b(p_hat) - min over U_ad of a(p_hat)^T v against |p_hat|, minimised and maximised over the direction; "
+          "the QP is infeasible where it is negative.\n",
+          figure);
   }
   if (!c.joint.empty()) {
     md += "## Joint feasibility (crowding)\n\n";
-    md += "With k neighbours whose estimates all lie at distance >= d, in any directions, is some v in U_ad admitted by "
-          "every neighbour's half-plane? Where b >= 0 beyond d, v = 0 is (every k); where b < 0, two neighbours on "
-          "opposite sides leave no input (k = 2). The crowding limit d* solves b(d*) = 0.\n\n";
-    md += "| family | robot | d | verdict | largest k proved | fails at k | witness neighbours (p_hat_j) | crowding limit d* "
-          "|\n|---|---|---|---|---|---|---|---|\n";
+    md +=
+        "With k neighbours whose estimates all lie at distance >= d, in any directions, is some v in U_ad admitted by "
+        "every neighbour's half-plane? Where b >= 0 beyond d, v = 0 is (every k); where b < 0, two neighbours on "
+        "opposite sides leave no input (k = 2). The crowding limit d* solves b(d*) = 0.\n\n";
+    md +=
+        "| family | robot | d | verdict | largest k proved | fails at k | witness neighbours (p_hat_j) | crowding limit d* "
+        "|\n|---|---|---|---|---|---|---|---|\n";
     for (const auto& r : c.joint) {
       std::string w = "-";
       if (!r.witness.empty()) {
@@ -993,9 +1030,8 @@ std::string to_markdown(const Certificate& c, const std::string& figure) {
         for (const Vec2& p : r.witness) w += fmt::format("{}({:.6g}, {:.6g})", w.empty() ? "" : ", ", p(0), p(1));
       }
       md += fmt::format("| {} | {} | {:.4g} | **{}** | {} of {} | {} | {} | {} |\n", family_name(r.family),
-                        robot_text(r.robot, r.share), r.distance,
-                        proof_status_name(r.status), r.largest_proved_k, r.k_max,
-                        r.failing_k ? fmt::format("{}", *r.failing_k) : std::string("-"), w,
+                        robot_text(r.robot, r.share), r.distance, proof_status_name(r.status), r.largest_proved_k,
+                        r.k_max, r.failing_k ? fmt::format("{}", *r.failing_k) : std::string("-"), w,
                         r.crowding_limit ? fmt::format("{:.6g} m", *r.crowding_limit) : std::string("beyond rho_max"));
     }
     md += "\n";

@@ -40,7 +40,7 @@ class Poly {
  public:
   Poly() = default;
   Poly(double x) : Poly(verify::exact_rational(x)) {}  // NOLINT: implicit, so that T(2), T(0) work
-  Poly(int x) : Poly(Q(x)) {}                           // NOLINT
+  Poly(int x) : Poly(Q(x)) {}                          // NOLINT
   explicit Poly(const Q& c) {
     if (c != 0) terms_[Exponents{}] = c;
   }
@@ -153,7 +153,7 @@ struct UndecidedMax : NotPolynomial {
 /// What an evaluation may assume; the caller proves it holds wherever it uses the result.
 struct SymbolRules {
   std::vector<std::pair<Poly, Poly>> roots;  ///< (P, s): √P is s (s ≥ 0 and s² = P on the case)
-  std::vector<Poly> nonnegative;             ///< polynomials ≥ 0 on the case: decide max(a, b) when ±(a − b) is one
+  std::vector<Poly> nonnegative;  ///< polynomials ≥ 0 on the case: decide max(a, b) when ±(a − b) is one
 };
 
 /// The rules in force for evaluations on this thread (none by default), set by RulesScope.

@@ -57,7 +57,9 @@ FeasibilityRegion analyze_qp_feasibility(Family family, const ParameterSet& ps, 
   }
   // The sampled margins, radius-major: the radial profile and the per-direction search read the same grid.
   std::vector<double> margins(static_cast<std::size_t>(radii + 1) * units.size());
-  auto grid = [&](int i, int j) -> double& { return margins[static_cast<std::size_t>(i) * units.size() + static_cast<std::size_t>(j)]; };
+  auto grid = [&](int i, int j) -> double& {
+    return margins[static_cast<std::size_t>(i) * units.size() + static_cast<std::size_t>(j)];
+  };
   for (int i = 0; i <= radii; ++i) {
     const double r = ps.rho_max * i / radii;
     RadialProfileRow row{r, std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
@@ -77,8 +79,7 @@ FeasibilityRegion analyze_qp_feasibility(Family family, const ParameterSet& ps, 
       if (grid(i, j) < 0) last = i;
     if (last < 0) continue;
     double r = ps.rho_max * last / radii;
-    if (last < radii)
-      r = last_true(r, r + dr, [&](double x) { return margin_at(family, x, u, c, box) < 0; });
+    if (last < radii) r = last_true(r, r + dr, [&](double x) { return margin_at(family, x, u, c, box) < 0; });
     if (r > out.infeasible_radius_worst) {
       out.infeasible_radius_worst = r;
       out.worst_direction_deg = thetas[static_cast<std::size_t>(j)] * 180 / std::numbers::pi;
@@ -87,10 +88,8 @@ FeasibilityRegion analyze_qp_feasibility(Family family, const ParameterSet& ps, 
   // best direction: every direction infeasible for all radii up to r
   int all_infeasible = -1;
   for (int i = 0; i <= radii; ++i) {
-    if (out.profile[static_cast<std::size_t>(i)].margin_max < 0)
-      all_infeasible = i;
-    else
-      break;
+    if (out.profile[static_cast<std::size_t>(i)].margin_max < 0) all_infeasible = i;
+    else break;
   }
   if (all_infeasible >= 0) {
     double r = ps.rho_max * all_infeasible / radii;
@@ -113,7 +112,6 @@ FeasibilityRegion analyze_qp_feasibility(Family family, const ParameterSet& ps, 
   return out;
 }
 
-
 std::string interval_text(const Interval& x) {
   if (x.lo() == x.hi()) return fmt::format("{}", x.lo());
   return fmt::format("[{}, {}]", x.lo(), x.hi());
@@ -135,8 +133,8 @@ verify::ExactEvaluation check_qp_feasibility_at(Family family, const ParameterSe
   ev.hypotheses_hold = ev.in_domain;
   for (int i = 0; i < v.num_hypotheses; ++i) {
     const auto& h = v.hypotheses[static_cast<std::size_t>(i)];
-    verify::ExactSides s{h.name, false, interval_text(h.lhs), interval_text(h.rhs), h.lhs.lo(), h.rhs.lo(),
-                         certainly_le(h.lhs, h.rhs)};
+    verify::ExactSides s{h.name,     false,      interval_text(h.lhs),      interval_text(h.rhs),
+                         h.lhs.lo(), h.rhs.lo(), certainly_le(h.lhs, h.rhs)};
     ev.hypotheses_hold = ev.hypotheses_hold && s.holds;
     ev.hypotheses.push_back(s);
   }
@@ -146,7 +144,8 @@ verify::ExactEvaluation check_qp_feasibility_at(Family family, const ParameterSe
   ev.violation = -phi.hi();
   ev.violation_exact = interval_text(-phi);
   ev.quantities = {{"p_hat", fmt::format("({}, {})", p_hat(0), p_hat(1))}};
-  ev.quantities_decimal = {{"p_hat", fmt::format("({}, {})", verify::decimal_text(p_hat(0)), verify::decimal_text(p_hat(1)))}};
+  ev.quantities_decimal = {
+      {"p_hat", fmt::format("({}, {})", verify::decimal_text(p_hat(0)), verify::decimal_text(p_hat(1)))}};
   ev.coordinates = {fmt::format("{}", p_hat(0)), fmt::format("{}", p_hat(1))};
   return ev;
 }
@@ -169,7 +168,8 @@ ProverResult prove_qp_feasible(Family family, const ParameterSet& ps, int robot,
   problem.evaluate = [family, ci, box, rho, lower, is_2R](const Interval* x) {
     return feasibility_claim(family, ci, box, rho, lower, is_2R, x);
   };
-  problem.confirm = [family, &ps, robot, r_min](std::span<const double> x, std::optional<verify::ExactEvaluation>& exact) {
+  problem.confirm = [family, &ps, robot, r_min](std::span<const double> x,
+                                                std::optional<verify::ExactEvaluation>& exact) {
     exact = check_qp_feasibility_at(family, ps, robot, Vec2(x[0], x[1]), r_min);
     return exact->counterexample();
   };

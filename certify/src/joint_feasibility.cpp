@@ -18,7 +18,8 @@ verify::ClaimValues<T> zero_admitted_claim(Family family, const ConditionParams<
   const Vec2T<T> p_hat(x[0], x[1]);
   out.hypothesis("d^2 <= |p_hat|^2 (neighbour at distance >= d)", d * d, verify::squared_norm(p_hat));
   out.hypothesis("|p_hat|^2 <= rho_max^2 (estimate in D)", verify::squared_norm(p_hat), rho_max * rho_max);
-  out.conclusion = {"0 <= b(p_hat) (v = 0 satisfies the half-plane)", false, T(0), family_halfplane(family, p_hat, c).b};
+  out.conclusion = {"0 <= b(p_hat) (v = 0 satisfies the half-plane)", false, T(0),
+                    family_halfplane(family, p_hat, c).b};
   out.quantity(p_hat);
   return out;
 }
@@ -30,7 +31,8 @@ verify::ClaimValues<T> zero_admitted_on_ray(Family family, const ConditionParams
   verify::ClaimValues<T> out;
   const Vec2T<T> p_hat(x[0], T(0));
   out.hypothesis("d <= |p_hat| (neighbour at distance >= d)", d, x[0]);
-  out.conclusion = {"0 <= b(p_hat) (v = 0 satisfies the half-plane)", false, T(0), family_halfplane(family, p_hat, c).b};
+  out.conclusion = {"0 <= b(p_hat) (v = 0 satisfies the half-plane)", false, T(0),
+                    family_halfplane(family, p_hat, c).b};
   out.quantity(p_hat);
   return out;
 }
@@ -51,7 +53,8 @@ bool radial_rhs(Family family) {
 std::string point_text(const Vec2& p) { return fmt::format("({}, {})", p(0), p(1)); }
 
 /// The candidate with the largest checked violation (a counterexample first).
-void keep_worst(std::optional<verify::ExactEvaluation>& best, Vec2& best_at, const verify::ExactEvaluation& ev, const Vec2& at) {
+void keep_worst(std::optional<verify::ExactEvaluation>& best, Vec2& best_at, const verify::ExactEvaluation& ev,
+                const Vec2& at) {
   if (!ev.counterexample()) return;
   if (!best || !best->counterexample() || ev.violation > best->violation) {
     best = ev;
@@ -72,7 +75,9 @@ bool box_contains_zero(const VelocityBox& box) {
 
 }  // namespace
 
-double default_joint_distance(const ParameterSet& ps, int robot) { return 2 * family_constants(Family::cor1, ps, robot).R; }
+double default_joint_distance(const ParameterSet& ps, int robot) {
+  return 2 * family_constants(Family::cor1, ps, robot).R;
+}
 
 std::optional<double> crowding_limit(Family family, const ParameterSet& ps, int robot) {
   const ConditionParams<double> c = family_constants(family, ps, robot);
@@ -113,8 +118,13 @@ verify::ExactEvaluation check_opposite_neighbours(Family family, const Parameter
     add("a_1 + a_2 = 0 (opposite normals)", Interval(0), Interval(0), opposite);
     b_sum = h1.b + h2.b;
   }
-  ev.conclusion = {"0 <= b_1 + b_2 (else a_1^T v <= b_1 and a_2^T v = -a_1^T v <= b_2 have no common v)", false, "0",
-                   interval_text(b_sum), 0.0, b_sum.lo(), b_sum.lo() >= 0.0};
+  ev.conclusion = {"0 <= b_1 + b_2 (else a_1^T v <= b_1 and a_2^T v = -a_1^T v <= b_2 have no common v)",
+                   false,
+                   "0",
+                   interval_text(b_sum),
+                   0.0,
+                   b_sum.lo(),
+                   b_sum.lo() >= 0.0};
   ev.violated = b_sum.hi() < 0.0;
   ev.violation = -b_sum.hi();
   ev.violation_exact = interval_text(-b_sum);
@@ -146,7 +156,9 @@ JointFeasibility decide_joint_feasibility(Family family, const ParameterSet& ps,
     } else {
       problem.lo = {-ps.rho_max, -ps.rho_max};
       problem.hi = {ps.rho_max, ps.rho_max};
-      problem.evaluate = [family, ci, rho, di](const Interval* x) { return zero_admitted_claim(family, ci, rho, di, x); };
+      problem.evaluate = [family, ci, rho, di](const Interval* x) {
+        return zero_admitted_claim(family, ci, rho, di, x);
+      };
     }
     problem.confirm = [&](std::span<const double> x, std::optional<verify::ExactEvaluation>& exact) {
       exact = check_opposite_neighbours(family, ps, robot, d, Vec2(x[0], x.size() > 1 ? x[1] : 0.0));
@@ -173,10 +185,12 @@ JointFeasibility decide_joint_feasibility(Family family, const ParameterSet& ps,
       const std::vector<double> w = verify::approximations(r.witness);
       Vec2 p0(w[0], w.size() > 1 ? w[1] : 0.0);
       keep_worst(out.exact, p0, *r.exact, p0);
-      for (const Vec2& at : axis_points(d)) keep_worst(out.exact, p0, check_opposite_neighbours(family, ps, robot, d, at), at);
+      for (const Vec2& at : axis_points(d))
+        keep_worst(out.exact, p0, check_opposite_neighbours(family, ps, robot, d, at), at);
       out.witness = {p0, Vec2(-p0 + Vec2::Zero())};
       out.margin = -out.exact->violation;
-      case1 = "two neighbours on opposite sides (a_2 = -a_1) with b_1 + b_2 < 0, checked in interval arithmetic at the point";
+      case1 =
+          "two neighbours on opposite sides (a_2 = -a_1) with b_1 + b_2 < 0, checked in interval arithmetic at the point";
     } else if (r.status == ProofStatus::proved) {
       case1 = "0 <= b(p_hat) on the annulus is proved but v = 0 is not in U_ad: the argument does not apply";
     } else {
@@ -196,11 +210,13 @@ JointFeasibility decide_joint_feasibility(Family family, const ParameterSet& ps,
     out.exact.reset();
     Vec2 p0(verify::approximations(one.witness)[0], verify::approximations(one.witness)[1]);
     keep_worst(out.exact, p0, *one.exact, p0);
-    for (const Vec2& at : axis_points(d)) keep_worst(out.exact, p0, check_qp_feasibility_at(family, ps, robot, at, d), at);
+    for (const Vec2& at : axis_points(d))
+      keep_worst(out.exact, p0, check_qp_feasibility_at(family, ps, robot, at, d), at);
     out.witness = {p0};
     out.margin = -out.exact->violation;
-    case1 = "one neighbour already leaves no admissible input: b(p_hat) - min over U_ad of p_hat^T v < 0, checked in "
-            "interval arithmetic at the point";
+    case1 =
+        "one neighbour already leaves no admissible input: b(p_hat) - min over U_ad of p_hat^T v < 0, checked in "
+        "interval arithmetic at the point";
   }
   if (jo.k_max == 1) {
     out.status = one.status == ProofStatus::falsified && !one.exact ? ProofStatus::unknown : one.status;
@@ -208,9 +224,10 @@ JointFeasibility decide_joint_feasibility(Family family, const ParameterSet& ps,
     out.stopped_by = one.stopped_by;
     if (out.status == ProofStatus::proved) out.margin = one.certified_margin;
   }
-  out.method = fmt::format("{}{}one neighbour: interval branch and bound over p_hat of b(p_hat) - min over U_ad of "
-                           "p_hat^T v >= 0 ({}, {} boxes)",
-                           case1, case1.empty() ? "" : "; ", proof_status_name(one.status), one.boxes);
+  out.method = fmt::format(
+      "{}{}one neighbour: interval branch and bound over p_hat of b(p_hat) - min over U_ad of "
+      "p_hat^T v >= 0 ({}, {} boxes)",
+      case1, case1.empty() ? "" : "; ", proof_status_name(one.status), one.boxes);
   return out;
 }
 

@@ -20,7 +20,6 @@ bool is_linear_in_input(verify::ClaimId id) {
 
 namespace {
 
-
 /// argmin over λ ∈ [0, λ_max] of λ b + k_b‖a_c − λ a_F‖, in closed form: with A = ‖a_F‖², B = a_cᵀa_F and
 /// D = ‖a_c‖² − B²/A ≥ 0, ‖a_c − λ a_F‖² = A μ² + D for μ = λ − B/A, and the derivative b + k_b A μ/√(Aμ² + D)
 /// vanishes at μ = −b √(D / (A (k_b² A − b²))) when |b| < k_b √A (the function is convex in λ). Otherwise it
@@ -39,7 +38,6 @@ double ball_minimum(const Vec2& a_c, const Vec2& a_f, double b, double kb, doubl
 // [m, m] gives m.
 double mid_of(const Interval& x) { return x.lo() + 0.5 * (x.hi() - x.lo()); }
 double mid_of(const detail::IntervalDual& x) { return mid_of(x.v); }
-
 
 }  // namespace
 
@@ -74,10 +72,12 @@ double dual_multiplier(const Vec2& a_c, const Vec2& a_f, double b_f, const Veloc
 
 ProverResult prove_by_duality(const verify::Claim& claim, const ProverOptions& opt) {
   if (!is_linear_in_input(claim.id))
-    throw std::invalid_argument("certify::prove_by_duality: not a family claim: " + std::string(verify::claim_name(claim.id)));
+    throw std::invalid_argument("certify::prove_by_duality: not a family claim: " +
+                                std::string(verify::claim_name(claim.id)));
   const int n = verify::claim_dimension(claim.id) - 2;
-  const VelocityBox box{Vec2(claim.variables[static_cast<std::size_t>(n)].lo, claim.variables[static_cast<std::size_t>(n + 1)].lo),
-                        Vec2(claim.variables[static_cast<std::size_t>(n)].hi, claim.variables[static_cast<std::size_t>(n + 1)].hi)};
+  const VelocityBox box{
+      Vec2(claim.variables[static_cast<std::size_t>(n)].lo, claim.variables[static_cast<std::size_t>(n + 1)].lo),
+      Vec2(claim.variables[static_cast<std::size_t>(n)].hi, claim.variables[static_cast<std::size_t>(n + 1)].hi)};
   BoxProblem problem;
   for (int i = 0; i < n; ++i) {
     problem.lo.push_back(claim.variables[static_cast<std::size_t>(i)].lo);

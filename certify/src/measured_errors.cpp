@@ -35,7 +35,8 @@ double autocorrelation(const std::vector<double>& x, std::size_t lag) {
   return c0 > 0.0 ? c / c0 : 0.0;
 }
 
-const nlohmann::json& member(const nlohmann::json& j, const char* key, const std::string& source, const std::string& path) {
+const nlohmann::json& member(const nlohmann::json& j, const char* key, const std::string& source,
+                             const std::string& path) {
   if (!j.is_object() || !j.contains(key))
     throw InputError(source, path + key, "expected this entry of a relsafe replay.json (relsafe replay writes it)");
   return j.at(key);
@@ -43,7 +44,8 @@ const nlohmann::json& member(const nlohmann::json& j, const char* key, const std
 
 double number(const nlohmann::json& j, const char* key, const std::string& source, const std::string& path) {
   const nlohmann::json& v = member(j, key, source, path);
-  if (!v.is_number() || !std::isfinite(v.get<double>())) throw InputError(source, path + key, "expected a finite number");
+  if (!v.is_number() || !std::isfinite(v.get<double>()))
+    throw InputError(source, path + key, "expected a finite number");
   return v.get<double>();
 }
 
@@ -66,7 +68,8 @@ MeasuredErrors view_errors(const nlohmann::json& v, const std::string& source, c
     x.push_back(e.get<double>());
   }
   m.sample = static_cast<long long>(x.size());
-  if (x.empty()) throw InputError(source, path + "error_sample.values", "expected errors: replay a log with ground truth");
+  if (x.empty())
+    throw InputError(source, path + "error_sample.values", "expected errors: replay a log with ground truth");
   m.lag1_autocorrelation = autocorrelation(x, 1);
   // The first lag whose autocorrelation is down to the threshold, or to 2/√n (the noise of the estimate
   // for independent values, below which a lag cannot be told from independence).
@@ -130,15 +133,17 @@ std::vector<MeasuredErrors> measured_errors_from_replay(const nlohmann::json& re
   return out;
 }
 
-ParameterSet with_measured_errors(const ParameterSet& ps, const std::vector<MeasuredErrors>& m, const std::string& source) {
+ParameterSet with_measured_errors(const ParameterSet& ps, const std::vector<MeasuredErrors>& m,
+                                  const std::string& source) {
   ParameterSet out = ps;
   double m1 = 0.0, m2 = 0.0;
   for (const MeasuredErrors& v : m) {
     if (v.order_k == 0)
-      throw InputError(source, fmt::format("views[{}].error_sample", v.view - 1),
-                       fmt::format("expected at least {} nearly independent errors for a {:g} % bound on the {:g}-quantile "
-                                   "(the sample thins to {}): replay a longer log, or lower --quantile",
-                                   v.min_values_for_bound, 100.0 * v.confidence, v.quantile, v.n));
+      throw InputError(
+          source, fmt::format("views[{}].error_sample", v.view - 1),
+          fmt::format("expected at least {} nearly independent errors for a {:g} % bound on the {:g}-quantile "
+                      "(the sample thins to {}): replay a longer log, or lower --quantile",
+                      v.min_values_for_bound, 100.0 * v.confidence, v.quantile, v.n));
     out.gamma[static_cast<std::size_t>(v.view - 1)] = v.gamma_upper;
     m1 = std::max(m1, v.m1_upper);
     m2 = std::max(m2, v.m2_upper);
@@ -161,8 +166,8 @@ MeasuredErrorReport report_measured_errors(const ParameterSet& original, const s
     r.sentences.push_back(fmt::format(
         "Robot {}: the measured gamma (the {:g}-quantile of |e|, at most {:.4g} m with confidence {:g} %, from {} nearly "
         "independent errors) {} the set's gamma {:.4g} m.",
-        v.view, v.quantile, v.gamma_upper, 100.0 * v.confidence, v.n, v.gamma_upper > set_gamma ? "exceeds" : "is within",
-        set_gamma));
+        v.view, v.quantile, v.gamma_upper, 100.0 * v.confidence, v.n,
+        v.gamma_upper > set_gamma ? "exceeds" : "is within", set_gamma));
     for (Family f : {Family::prop1, Family::prop2, Family::thm6}) {
       const FeasibilityRegion reg = analyze_qp_feasibility(f, measured, v.view);
       MeasuredErrorFinding fd;
@@ -173,13 +178,15 @@ MeasuredErrorReport report_measured_errors(const ParameterSet& original, const s
       fd.cannot_keep_2R = reg.infeasible_radius_worst > reg.two_R;
       r.findings.push_back(fd);
       if (fd.cannot_keep_2R)
-        r.sentences.push_back(fmt::format("With the errors you measured, {} cannot keep 2R: its QP has no admissible input "
-                                          "below {:.3f} m (robot {}, 2R = {:.3f} m).",
-                                          family_name(f), fd.infeasible_radius, v.view, fd.two_R));
+        r.sentences.push_back(
+            fmt::format("With the errors you measured, {} cannot keep 2R: its QP has no admissible input "
+                        "below {:.3f} m (robot {}, 2R = {:.3f} m).",
+                        family_name(f), fd.infeasible_radius, v.view, fd.two_R));
       else
-        r.sentences.push_back(fmt::format("With the errors you measured, {} keeps a feasible QP down to 2R = {:.3f} m "
-                                          "(infeasible only below {:.3f} m; robot {}).",
-                                          family_name(f), fd.two_R, fd.infeasible_radius, v.view));
+        r.sentences.push_back(
+            fmt::format("With the errors you measured, {} keeps a feasible QP down to 2R = {:.3f} m "
+                        "(infeasible only below {:.3f} m; robot {}).",
+                        family_name(f), fd.two_R, fd.infeasible_radius, v.view));
     }
   }
   return r;
@@ -194,36 +201,47 @@ nlohmann::json to_json(const MeasuredErrorReport& r) {
                      {"lag1_autocorrelation", v.lag1_autocorrelation},
                      {"thinning_lag", v.thinning_lag},
                      {"n", v.n},
-                     {"gamma", {{"quantile", v.quantile}, {"empirical", v.gamma_empirical}, {"order_statistic_k", v.order_k},
-                                {"upper_bound", v.gamma_upper}, {"min_values_for_bound", v.min_values_for_bound}}},
+                     {"gamma",
+                      {{"quantile", v.quantile},
+                       {"empirical", v.gamma_empirical},
+                       {"order_statistic_k", v.order_k},
+                       {"upper_bound", v.gamma_upper},
+                       {"min_values_for_bound", v.min_values_for_bound}}},
                      {"m1", {{"mean", v.m1}, {"upper_bound", v.m1_upper}}},
                      {"m2", {{"mean", v.m2}, {"upper_bound", v.m2_upper}}}});
   nlohmann::json findings = nlohmann::json::array();
   for (const auto& f : r.findings)
-    findings.push_back({{"family", family_name(f.family)}, {"robot", f.robot}, {"infeasible_radius", f.infeasible_radius},
-                        {"two_R", f.two_R}, {"cannot_keep_2R", f.cannot_keep_2R}});
-  return {{"source", r.source},
-          {"confidence", r.options.confidence},
-          {"quantile", r.options.quantile},
-          {"gamma_method",
-           "binomial order-statistic bound: X_(k) with the smallest k such that P(Binomial(n, q) < k) >= confidence, over the "
-           "error sample thinned to every thinning_lag-th value (the first lag where its autocorrelation is at most max(" +
-               fmt::format("{:g}", r.options.max_autocorrelation) + ", 2/sqrt(values))), the thinned values taken as independent"},
-          {"moments_method",
-           "one-sided upper confidence limits mean + z * s / sqrt(n) (central limit theorem) over the same thinned values"},
-          {"views", views},
-          {"findings", findings},
-          {"statements", r.sentences}};
+    findings.push_back({{"family", family_name(f.family)},
+                        {"robot", f.robot},
+                        {"infeasible_radius", f.infeasible_radius},
+                        {"two_R", f.two_R},
+                        {"cannot_keep_2R", f.cannot_keep_2R}});
+  return {
+      {"source", r.source},
+      {"confidence", r.options.confidence},
+      {"quantile", r.options.quantile},
+      {"gamma_method",
+       "binomial order-statistic bound: X_(k) with the smallest k such that P(Binomial(n, q) < k) >= confidence, over the "
+       "error sample thinned to every thinning_lag-th value (the first lag where its autocorrelation is at most max(" +
+           fmt::format("{:g}", r.options.max_autocorrelation) +
+           ", 2/sqrt(values))), the thinned values taken as independent"},
+      {"moments_method",
+       "one-sided upper confidence limits mean + z * s / sqrt(n) (central limit theorem) over the same thinned values"},
+      {"views", views},
+      {"findings", findings},
+      {"statements", r.sentences}};
 }
 
 std::string to_markdown(const MeasuredErrorReport& r) {
-  std::string md = fmt::format("\n## Measured errors\n\nFrom `{}` (relsafe replay), confidence {:g} %, gamma at the {:g}-quantile.\n\n",
-                               r.source, 100.0 * r.options.confidence, r.options.quantile);
-  md += "| robot | rows | lag-1 autocorrelation | thinning | n | gamma (empirical) | gamma bound | E|e| bound | E|e|^2 bound |\n";
+  std::string md = fmt::format(
+      "\n## Measured errors\n\nFrom `{}` (relsafe replay), confidence {:g} %, gamma at the {:g}-quantile.\n\n",
+      r.source, 100.0 * r.options.confidence, r.options.quantile);
+  md +=
+      "| robot | rows | lag-1 autocorrelation | thinning | n | gamma (empirical) | gamma bound | E|e| bound | E|e|^2 bound |\n";
   md += "|---|---|---|---|---|---|---|---|---|\n";
   for (const MeasuredErrors& v : r.views)
-    md += fmt::format("| {} | {} | {:.3f} | every {} | {} | {:.4g} m | {:.4g} m (k = {}) | {:.4g} m | {:.4g} m^2 |\n", v.view,
-                      v.rows, v.lag1_autocorrelation, v.thinning_lag * v.sample_stride, v.n, v.gamma_empirical,
+    md += fmt::format("| {} | {} | {:.3f} | every {} | {} | {:.4g} m | {:.4g} m (k = {}) | {:.4g} m | {:.4g} m^2 |\n",
+                      v.view, v.rows, v.lag1_autocorrelation, v.thinning_lag * v.sample_stride, v.n, v.gamma_empirical,
                       v.gamma_upper, v.order_k, v.m1_upper, v.m2_upper);
   md += "\n";
   for (const auto& s : r.sentences) md += "- " + s + "\n";

@@ -115,15 +115,17 @@ nlohmann::json boxes_json(const ProofRecord& r, const std::vector<std::string>& 
 std::vector<std::string> hypothesis_names(const ClaimProof& p) {
   const int n = static_cast<int>(p.record.lo.size());
   std::vector<double> mid(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) mid[static_cast<std::size_t>(i)] = 0.5 * (p.record.lo[static_cast<std::size_t>(i)] + p.record.hi[static_cast<std::size_t>(i)]);
+  for (int i = 0; i < n; ++i)
+    mid[static_cast<std::size_t>(i)] =
+        0.5 * (p.record.lo[static_cast<std::size_t>(i)] + p.record.hi[static_cast<std::size_t>(i)]);
   verify::ClaimValues<double> v;
   if (p.kind == "box") {
     v = verify::evaluate_claim(p.id, p.constants, p.options, mid.data());
   } else if (p.kind == "duality") {
     v = dual_claim(p.id, p.options, p.constants, p.v_box, 0.0, mid.data());
   } else {
-    v = feasibility_claim(p.family, p.constants.condition, p.v_box, p.constants.rho_max, 2.0 * p.constants.condition.R, true,
-                          mid.data());
+    v = feasibility_claim(p.family, p.constants.condition, p.v_box, p.constants.rho_max, 2.0 * p.constants.condition.R,
+                          true, mid.data());
   }
   std::vector<std::string> names;
   for (int i = 0; i < v.num_hypotheses; ++i) names.emplace_back(v.hypotheses[static_cast<std::size_t>(i)].name);
@@ -160,7 +162,8 @@ nlohmann::json proof_json(const Certificate& cert, const CertificateEntry& e) {
   j["required_margin"] = rational(p.required_margin);
   j["margin"] = e.margin ? nlohmann::json(rational(*e.margin)) : nlohmann::json();
   nlohmann::json domain = nlohmann::json::array();
-  for (std::size_t i = 0; i < p.record.lo.size(); ++i) domain.push_back({rational(p.record.lo[i]), rational(p.record.hi[i])});
+  for (std::size_t i = 0; i < p.record.lo.size(); ++i)
+    domain.push_back({rational(p.record.lo[i]), rational(p.record.hi[i])});
   j["domain"] = domain;
   j["tree"] = tree_json(p.record);
   j["boxes"] = boxes_json(p.record, hypothesis_names(p));

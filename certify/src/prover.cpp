@@ -63,7 +63,8 @@ Interval intersect(const Interval& a, const Interval& b) {
 /// Natural interval extension of the claim on the box. Must run under a RoundingGuard.
 Enclosures natural_enclosures(const BoxProblem& problem, const Box& box, int n) {
   std::array<Interval, kMaxDim> x;
-  for (int i = 0; i < n; ++i) x[static_cast<std::size_t>(i)] = Interval(box.lo[static_cast<std::size_t>(i)], box.hi[static_cast<std::size_t>(i)]);
+  for (int i = 0; i < n; ++i)
+    x[static_cast<std::size_t>(i)] = Interval(box.lo[static_cast<std::size_t>(i)], box.hi[static_cast<std::size_t>(i)]);
   const verify::ClaimValues<Interval> v = problem.evaluate(x.data());
   Enclosures e;
   e.num_hypotheses = v.num_hypotheses;
@@ -102,7 +103,9 @@ void centre(const BoxProblem& problem, const Box& box, int n, Enclosures& e) {
       sm[s] = std::max(std::abs(g.lo()), std::abs(g.hi())) * (box.hi[s] - box.lo[s]);
     }
     target = intersect(target, r);
-    for (int j = 0; j < n; ++j) e.smear[static_cast<std::size_t>(j)] = std::max(e.smear[static_cast<std::size_t>(j)], sm[static_cast<std::size_t>(j)]);
+    for (int j = 0; j < n; ++j)
+      e.smear[static_cast<std::size_t>(j)] =
+          std::max(e.smear[static_cast<std::size_t>(j)], sm[static_cast<std::size_t>(j)]);
     e.has_smear = true;
   };
   for (int i = 0; i < e.num_hypotheses; ++i) {
@@ -174,7 +177,8 @@ BoxProblem claim_problem(const verify::Claim& claim) {
 BoxEnclosure enclose(const verify::Claim& claim, const std::vector<double>& lo, const std::vector<double>& hi) {
   const int n = verify::claim_dimension(claim.id);
   if (n <= 0 || n > kMaxDim || static_cast<int>(lo.size()) != n || static_cast<int>(hi.size()) != n)
-    throw std::invalid_argument("certify::enclose: box of the wrong dimension for " + std::string(verify::claim_name(claim.id)));
+    throw std::invalid_argument("certify::enclose: box of the wrong dimension for " +
+                                std::string(verify::claim_name(claim.id)));
   const BoxProblem problem = claim_problem(claim);
   Box box;
   for (int i = 0; i < n; ++i) {
@@ -189,7 +193,8 @@ BoxEnclosure enclose(const verify::Claim& claim, const std::vector<double>& lo, 
   }
   BoxEnclosure out;
   for (int i = 0; i < e.num_hypotheses; ++i)
-    out.hypothesis_slack.emplace_back(e.slack[static_cast<std::size_t>(i)].lo(), e.slack[static_cast<std::size_t>(i)].hi());
+    out.hypothesis_slack.emplace_back(e.slack[static_cast<std::size_t>(i)].lo(),
+                                      e.slack[static_cast<std::size_t>(i)].hi());
   out.violation = {e.violation.lo(), e.violation.hi()};
   return out;
 }
@@ -298,7 +303,8 @@ ProverResult prove(const BoxProblem& problem, const ProverOptions& opt) {
       e.outcome = BoxOutcome::split;
     }
     if (opt.record && (e.outcome == BoxOutcome::vacuous || e.outcome == BoxOutcome::holds)) {
-      ProofLeaf leaf{box.node, e.hypothesis, e.mean_value, e.outcome == BoxOutcome::vacuous ? e.slack_lo : e.violation_hi, {}};
+      ProofLeaf leaf{
+          box.node, e.hypothesis, e.mean_value, e.outcome == BoxOutcome::vacuous ? e.slack_lo : e.violation_hi, {}};
       if (problem.multiplier) leaf.lambda = problem.multiplier();
       opt.record->nodes[static_cast<std::size_t>(box.node)].leaf = static_cast<int>(opt.record->leaves.size());
       opt.record->leaves.push_back(leaf);
@@ -337,7 +343,8 @@ ProverResult prove(const BoxProblem& problem, const ProverOptions& opt) {
       guard.reset();
       std::vector<double> mid(static_cast<std::size_t>(n));
       for (int i = 0; i < n; ++i)
-        mid[static_cast<std::size_t>(i)] = 0.5 * (box.lo[static_cast<std::size_t>(i)] + box.hi[static_cast<std::size_t>(i)]);
+        mid[static_cast<std::size_t>(i)] =
+            0.5 * (box.lo[static_cast<std::size_t>(i)] + box.hi[static_cast<std::size_t>(i)]);
       std::optional<verify::ExactEvaluation> ev;
       if (problem.confirm(std::span<const double>(mid), ev)) {
         r.status = ProofStatus::falsified;
@@ -417,7 +424,6 @@ ProverResult prove(const BoxProblem& problem, const ProverOptions& opt) {
   r.seconds = std::chrono::duration<double>(clock::now() - t0).count();
   return r;
 }
-
 
 ProverResult prove(const verify::Claim& claim, const ProverOptions& opt) {
   const int n = verify::claim_dimension(claim.id);

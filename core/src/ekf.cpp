@@ -208,9 +208,9 @@ void RelativeEkf::predict(const StepTwist& self_meas, const StepTwist& other_mea
   R_valid_ = true;  // R(ψ̂⁺) for the update, the gate and the innovation
   R_is_heading_ = euler;
   if (euler && cfg_.process_noise == ProcessNoise::per_step) {  // the thesis's (4.29), as it has always been computed
-    const Mat2 R_k = rotation(x_(2));  // R(ψ̂_k), one sincos for the three
+    const Mat2 R_k = rotation(x_(2));                           // R(ψ̂_k), one sincos for the three
     const Mat3 A = discrete_transition_jacobian(R_k, u_self_meas, u_other_meas, Ts);  // (4.26)
-    const Mat36 B = discrete_noise_jacobian(x_, R_k, Ts);                              // (4.27)
+    const Mat36 B = discrete_noise_jacobian(x_, R_k, Ts);                             // (4.27)
     x_ += Ts * relative_dynamics(x_, R_k, u_self_meas, u_other_meas);                 // (4.29) x̂_{k+1/k}
     x_(2) = wrap_angle(x_(2));
     R_ = rotation(x_(2));
@@ -343,7 +343,8 @@ EkfUpdateInfo RelativeEkf::update_sequential(const RangeVector& d, const RangeMa
   return info;
 }
 
-int RelativeEkf::gate(const RangeVector& d, RangeMask& valid, double gate_sigma, const RangeVector& row_variance) const {
+int RelativeEkf::gate(const RangeVector& d, RangeMask& valid, double gate_sigma,
+                      const RangeVector& row_variance) const {
   if (row_variance.size() != 0 && row_variance.size() != layout_.num_ranges())
     throw std::invalid_argument("RelativeEkf::gate: row_variance needs one variance per range pair (or none)");
   RangeVector d_pred;

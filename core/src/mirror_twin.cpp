@@ -48,10 +48,8 @@ TwinStructure twin_structure(const TagLayout& layout) {
   if (o == TwinAvailability::self_not_collinear) o = TwinAvailability::other_not_collinear;
   if (s == TwinAvailability::single_tag || o == TwinAvailability::single_tag)
     ts.availability = TwinAvailability::single_tag;
-  else if (s != TwinAvailability::exists)
-    ts.availability = s;
-  else
-    ts.availability = o;
+  else if (s != TwinAvailability::exists) ts.availability = s;
+  else ts.availability = o;
   return ts;
 }
 

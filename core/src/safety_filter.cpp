@@ -112,8 +112,8 @@ HypothesesFilterOutput filter_velocity_hypotheses(const FilterConfig& cfg, const
   out.feasible = fo.feasible;
   out.constraint_value = 0.0;
   for (std::size_t k = 0; k < n; ++k)
-    out.constraint_value = k == 0 ? -out.constraints[0].slack(out.v)
-                                  : std::max(out.constraint_value, -out.constraints[k].slack(out.v));
+    out.constraint_value =
+        k == 0 ? -out.constraints[0].slack(out.v) : std::max(out.constraint_value, -out.constraints[k].slack(out.v));
   return out;
 }
 

@@ -22,9 +22,7 @@ constexpr int kMax = kMaxQpHalfPlanes;
 
 // ---- the processing orders: for each k ≤ kMax a fixed pseudo-random permutation of 0..k−1 -------------
 
-constexpr std::size_t order_offset(int k) {
-  return static_cast<std::size_t>(k) * static_cast<std::size_t>(k - 1) / 2;
-}
+constexpr std::size_t order_offset(int k) { return static_cast<std::size_t>(k) * static_cast<std::size_t>(k - 1) / 2; }
 
 struct ProcessingOrders {
   std::array<std::uint8_t, order_offset(kMax + 1)> index{};
@@ -135,10 +133,8 @@ bool lexicographic_min(const V2& v_ref, const V2& g, const Rows& rows, int m, co
       tau = 0.5 * (I.lo + I.hi);  // a single point up to rounding (or, when empty, the least bad one)
     } else if constexpr (kLinear) {
       const double gd = g.dot(d);
-      if (std::abs(gd) <= kRound * (std::abs(g.x()) + std::abs(g.y())))
-        tau = std::clamp(d.dot(v_ref - p0), I.lo, I.hi);
-      else
-        tau = gd > 0.0 ? I.lo : I.hi;
+      if (std::abs(gd) <= kRound * (std::abs(g.x()) + std::abs(g.y()))) tau = std::clamp(d.dot(v_ref - p0), I.lo, I.hi);
+      else tau = gd > 0.0 ? I.lo : I.hi;
     } else {
       tau = std::clamp(d.dot(v_ref - p0), I.lo, I.hi);
     }
@@ -180,7 +176,8 @@ std::uint64_t active_mask(std::span<const Row> planes, const V2& v) {
   for (std::size_t i = 0; i < planes.size(); ++i) {
     const Row& h = planes[i];
     const double ax = h.a.x() * v.x(), ay = h.a.y() * v.y();
-    const double tol = kRound * (std::abs(h.b) + std::abs(ax) + std::abs(ay)) + 1e-12 * (std::abs(h.a.x()) + std::abs(h.a.y()));
+    const double tol =
+        kRound * (std::abs(h.b) + std::abs(ax) + std::abs(ay)) + 1e-12 * (std::abs(h.a.x()) + std::abs(h.a.y()));
     if (std::abs(ax + ay - h.b) <= tol) mask |= std::uint64_t{1} << i;
   }
   return mask;

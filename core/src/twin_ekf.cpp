@@ -21,10 +21,8 @@ RelativeEkf twin_member(const TagLayout& layout, const EkfConfig& ekf, const Twi
 
 TwinEkf::TwinEkf(const TagLayout& layout, const EkfConfig& ekf, const TwinEkfConfig& cfg, const RelState& x0,
                  const Mat3& P0)
-    : ts_(twin_structure(layout)),
-      cfg_(cfg),
-      ekf_(ekf),
-      h_{RelativeEkf(layout, ekf, x0, P0), twin_member(layout, ekf, ts_, x0, P0)} {
+    : ts_(twin_structure(layout)), cfg_(cfg),
+      ekf_(ekf), h_{RelativeEkf(layout, ekf, x0, P0), twin_member(layout, ekf, ts_, x0, P0)} {
   if (ts_.exists()) {
     count_ = 2;
     const double w1 = std::clamp(cfg_.prior_twin_weight, cfg_.weight_floor, 1.0 - cfg_.weight_floor);
@@ -54,15 +52,13 @@ double TwinEkf::motion_evidence(const RelState& x, const Twist2& u_self_meas, co
 }
 
 void TwinEkf::predict(const Twist2& u_self_meas, const Twist2& u_other_meas, double Ts) {
-  motion_evidence_ =
-      motion_evidence(h_[static_cast<std::size_t>(dominant())].state(), u_self_meas, u_other_meas, Ts);
+  motion_evidence_ = motion_evidence(h_[static_cast<std::size_t>(dominant())].state(), u_self_meas, u_other_meas, Ts);
   for (int i = 0; i < count_; ++i) h_[static_cast<std::size_t>(i)].predict(u_self_meas, u_other_meas, Ts);
   refresh_output();
 }
 
 void TwinEkf::predict(const StepTwist& self_meas, const StepTwist& other_meas, double Ts) {
-  motion_evidence_ =
-      motion_evidence(h_[static_cast<std::size_t>(dominant())].state(), self_meas.u, other_meas.u, Ts);
+  motion_evidence_ = motion_evidence(h_[static_cast<std::size_t>(dominant())].state(), self_meas.u, other_meas.u, Ts);
   for (int i = 0; i < count_; ++i) h_[static_cast<std::size_t>(i)].predict(self_meas, other_meas, Ts);
   refresh_output();
 }
@@ -76,8 +72,7 @@ TwinUpdateInfo TwinEkf::update(const RangeVector& d, const RangeMask& valid) {
     const EkfUpdateInfo u = h_[k].update(d, valid);
     info.used = u.used;
     nis[k] = u.nis;
-    if (u.used > 0)
-      info.log_likelihood[k] = -0.5 * (u.nis + u.log_det_S + u.used * std::log(2.0 * std::numbers::pi));
+    if (u.used > 0) info.log_likelihood[k] = -0.5 * (u.nis + u.log_det_S + u.used * std::log(2.0 * std::numbers::pi));
   }
   if (info.used > 0 && cfg_.nis_window > 0) {
     // Running mean of NIS/m of the heavier hypothesis: how much larger the innovations are than S says.
@@ -128,8 +123,7 @@ bool TwinEkf::maybe_reseed() {
   if ((p_m - dom.state().head<2>()).squaredNorm() > (p_m - twin_d.head<2>()).squaredNorm()) return false;
   if ((twin_d.head<2>() - dom.state().head<2>()).squaredNorm() == 0.0) return false;  // on the mirror line
   const Mat3 J = J_mirror_twin_x(dom.state(), ts_);
-  h_[static_cast<std::size_t>(m)] =
-      RelativeEkf(dom.layout(), ekf_, twin_d, J * dom.covariance() * J.transpose());
+  h_[static_cast<std::size_t>(m)] = RelativeEkf(dom.layout(), ekf_, twin_d, J * dom.covariance() * J.transpose());
   ++reseeds_;
   return true;
 }

@@ -22,7 +22,8 @@ using relsafe::Vec2;
 /// The user's filter: among admissible inputs on a grid over U_ad ∩ {‖v‖ ≤ k_b}, the one closest to v_ref
 /// that satisfies aᵀv ≤ b; nullopt when no grid input does. The half-plane is written here from the thesis,
 /// independently of relsafe's own conditions.
-std::optional<Vec2> grid_filter(const Vec2& a, double b, const Vec2& v_ref, const relsafe::VelocityBox& box, double kb) {
+std::optional<Vec2> grid_filter(const Vec2& a, double b, const Vec2& v_ref, const relsafe::VelocityBox& box,
+                                double kb) {
   constexpr int kSteps = 40;
   std::optional<Vec2> best;
   for (int i = 0; i <= kSteps; ++i)
@@ -71,8 +72,8 @@ bool keeps_boundary(const char* description, relsafe::verify::ClaimId id, Filter
 
 int main() {
   using relsafe::verify::ClaimId;
-  const bool prop2_holds = keeps_boundary("Prop 2 grid filter keeps the true boundary condition",
-                                          ClaimId::prop2_boundary, my_prop2_filter);
+  const bool prop2_holds =
+      keeps_boundary("Prop 2 grid filter keeps the true boundary condition", ClaimId::prop2_boundary, my_prop2_filter);
   const bool naive_holds = keeps_boundary("naive (Cor 1) grid filter keeps the true boundary condition",
                                           ClaimId::cor1_boundary, my_naive_filter);
   std::printf("\nProp 2 filter: %s; naive filter: %s\n", prop2_holds ? "holds" : "BROKEN",

@@ -49,7 +49,8 @@ py::ssize_t check_shape(const Array& a, std::initializer_list<py::ssize_t> shape
   }
   if (!ok) {
     std::string want = "(";
-    for (py::ssize_t extent : shape) want += (want.size() > 1 ? ", " : "") + (extent < 0 ? std::string("n") : std::to_string(extent));
+    for (py::ssize_t extent : shape)
+      want += (want.size() > 1 ? ", " : "") + (extent < 0 ? std::string("n") : std::to_string(extent));
     throw InputError(what, "", "expected an array of shape " + want + ")");
   }
   return free_extent;
@@ -61,8 +62,7 @@ const double* float64_data(py::handle h, py::ssize_t size) {
   if (!py::array::check_(h)) return nullptr;
   const auto* a = py::detail::array_proxy(h.ptr());
   const auto* d = py::detail::array_descriptor_proxy(a->descr);
-  if (d->type_num != py::detail::npy_api::NPY_DOUBLE_ ||
-      (a->flags & py::detail::npy_api::NPY_ARRAY_C_CONTIGUOUS_) == 0)
+  if (d->type_num != py::detail::npy_api::NPY_DOUBLE_ || (a->flags & py::detail::npy_api::NPY_ARRAY_C_CONTIGUOUS_) == 0)
     return nullptr;
   py::ssize_t n = 1;
   for (int k = 0; k < a->nd; ++k) n *= a->dimensions[k];
@@ -71,7 +71,8 @@ const double* float64_data(py::handle h, py::ssize_t size) {
 
 /// The `size` doubles of any array-like, row-major (a float64 array in place; otherwise a converted copy that
 /// `keep` holds), or an InputError naming `what`.
-const double* doubles_argument(py::handle h, py::ssize_t size, py::object& keep, const char* what, const char* expected) {
+const double* doubles_argument(py::handle h, py::ssize_t size, py::object& keep, const char* what,
+                               const char* expected) {
   if (const double* d = float64_data(h, size)) return d;
   const Array converted = Array::ensure(h);
   if (!converted || converted.size() != size) {
@@ -95,9 +96,7 @@ Mat2 mat2_argument(py::handle h, const char* what) {
   return m;
 }
 /// The smallest measured range of the activation rule: the given one, else ‖p̂‖ (no range sensor in the loop).
-double min_range_argument(py::handle h, const Vec2& p_hat) {
-  return h.is_none() ? p_hat.norm() : h.cast<double>();
-}
+double min_range_argument(py::handle h, const Vec2& p_hat) { return h.is_none() ? p_hat.norm() : h.cast<double>(); }
 py::array_t<double> vec2_array(const Vec2& v) {
   py::array_t<double> out(2);
   double* d = out.mutable_data();
@@ -180,7 +179,8 @@ py::dict filter_many(const FilterConfig& cfg, const Array& v_ref, const Array& p
   {
     py::gil_scoped_release release;
     constexpr py::ssize_t kMinBlock = 1 << 16;  // below this a thread costs more than it saves
-    const py::ssize_t cores = threads > 0 ? threads : static_cast<py::ssize_t>(std::max(1u, std::thread::hardware_concurrency()));
+    const py::ssize_t cores =
+        threads > 0 ? threads : static_cast<py::ssize_t>(std::max(1u, std::thread::hardware_concurrency()));
     const py::ssize_t workers = std::max<py::ssize_t>(1, std::min(cores, n / kMinBlock));
     std::vector<std::thread> pool;
     for (py::ssize_t w = 1; w < workers; ++w) pool.emplace_back(block, n * w / workers, n * (w + 1) / workers);
@@ -231,12 +231,9 @@ class SingleIntegratorCertificate {
         const py::ssize_t ij = i * n + j;
         if (est && std::isfinite(est[2 * ij]) && std::isfinite(est[2 * ij + 1]))
           e.p_hat = Vec2(est[2 * ij], est[2 * ij + 1]);
-        else
-          e.p_hat = position(j) - position(i);
-        if (cov)
-          e.P_pp << cov[4 * ij], cov[4 * ij + 1], cov[4 * ij + 2], cov[4 * ij + 3];
-        else
-          e.P_pp.setZero();
+        else e.p_hat = position(j) - position(i);
+        if (cov) e.P_pp << cov[4 * ij], cov[4 * ij + 1], cov[4 * ij + 2], cov[4 * ij + 3];
+        else e.P_pp.setZero();
         e.share = share_;
         e.min_range = e.p_hat.norm();
       }
@@ -321,7 +318,8 @@ TagMatrix tags_argument(const Eigen::MatrixXd& tags, const char* what) {
 }
 
 RangeVector ranges_argument(const Eigen::VectorXd& d, int expected, const char* what) {
-  if (d.size() != expected) throw InputError(what, "", "expected " + std::to_string(expected) + " entries (layout order)");
+  if (d.size() != expected)
+    throw InputError(what, "", "expected " + std::to_string(expected) + " entries (layout order)");
   return d;
 }
 
@@ -352,12 +350,14 @@ void bind_core(py::module_& m) {
       .def_readwrite("m1", &ConditionParams<double>::m1)
       .def_readwrite("m2", &ConditionParams<double>::m2)
       .def("__repr__", [](const ConditionParams<double>& c) {
-        return py::str("ConditionParams(R={}, alpha={}, w={}, gamma={}, kb={}, eta={}, M={}, Mdot={}, gamma_h={}, "
-                       "m1={}, m2={})")
+        return py::str(
+                   "ConditionParams(R={}, alpha={}, w={}, gamma={}, kb={}, eta={}, M={}, Mdot={}, gamma_h={}, "
+                   "m1={}, m2={})")
             .format(c.R, c.alpha, c.w, c.gamma, c.kb, c.eta, c.M, c.Mdot, c.gamma_h, c.m1, c.m2);
       });
 
-  m.def("families", [] { return family_list(); }, "The family names: none, centralized, cor1, prop1, prop2, thm5, thm6.");
+  m.def(
+      "families", [] { return family_list(); }, "The family names: none, centralized, cor1, prop1, prop2, thm5, thm6.");
   m.def(
       "halfplane",
       [](const std::string& family, const ConditionParams<double>& params, const Vec2& p_hat) {
@@ -439,9 +439,10 @@ void bind_core(py::module_& m) {
           py::arg("min_range") = py::none(),
           "filter_velocity_neighbours: one exact QP with the half-plane of every neighbour (p_hat: (k, 2)).");
 
-  py::class_<SingleIntegratorCertificate>(m, "SingleIntegratorCertificate",
-                                          "f(dxi, x) -> dxi over (2, N) arrays: every robot's filter_velocity_neighbours "
-                                          "with its own estimates (relsafe.robotarium builds it).")
+  py::class_<SingleIntegratorCertificate>(
+      m, "SingleIntegratorCertificate",
+      "f(dxi, x) -> dxi over (2, N) arrays: every robot's filter_velocity_neighbours "
+      "with its own estimates (relsafe.robotarium builds it).")
       .def(py::init([](const FilterConfig& cfg, double share) { return SingleIntegratorCertificate(cfg, share); }),
            py::arg("filter"), py::arg("share") = 0.5)
       .def("__call__", &SingleIntegratorCertificate::operator(), py::arg("dxi"), py::arg("x"),
@@ -454,7 +455,8 @@ void bind_core(py::module_& m) {
   py::class_<UnicycleCertificate>(m, "UnicycleCertificate",
                                   "f(dxu, x) -> dxu for (2, N) unicycle inputs [v; omega] and (3, N) poses: the "
                                   "single-integrator certificate at the offset points (relsafe.robotarium builds it).")
-      .def(py::init<SingleIntegratorCertificate, double>(), py::arg("single_integrator"), py::arg("projection_distance"))
+      .def(py::init<SingleIntegratorCertificate, double>(), py::arg("single_integrator"),
+           py::arg("projection_distance"))
       .def("__call__", &UnicycleCertificate::operator(), py::arg("dxu"), py::arg("x"))
       .def_property_readonly("single_integrator", &UnicycleCertificate::single_integrator)
       .def_property_readonly("projection_distance", &UnicycleCertificate::projection_distance);
@@ -500,7 +502,8 @@ void bind_core(py::module_& m) {
             const RangeVector r = ranges_argument(d, ekf.layout().num_ranges(), "ranges");
             RangeMask mask;
             if (valid) {
-              if (static_cast<int>(valid->size()) != r.size()) throw InputError("valid", "", "expected one flag per range");
+              if (static_cast<int>(valid->size()) != r.size())
+                throw InputError("valid", "", "expected one flag per range");
               mask.resize(r.size());
               for (int k = 0; k < r.size(); ++k) mask(k) = (*valid)[static_cast<std::size_t>(k)];
             }

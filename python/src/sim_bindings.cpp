@@ -153,7 +153,8 @@ py::dict simulate(const py::object& scenario, const std::vector<std::string>& ov
       co.seed = sc.seed;
       co.threads = threads;
       co.step_sink = [&](int run) -> std::unique_ptr<StepSink> {
-        return std::make_unique<PythonStepSink>(stop, run < kept ? &out.series[static_cast<std::size_t>(run)] : nullptr);
+        return std::make_unique<PythonStepSink>(stop,
+                                                run < kept ? &out.series[static_cast<std::size_t>(run)] : nullptr);
       };
       co.on_run = [&](int run, const RunResult& r) {
         if (run < kept) out.run_json.push_back(run_summary_json(r.summary, run));
@@ -241,9 +242,9 @@ std::optional<double> variance_argument(const std::optional<double>& x, const ch
 
 py::dict replay(const std::string& log_path, const std::string& params, const std::optional<double>& Q,
                 const std::optional<double>& V, const std::optional<double>& P0, const std::optional<double>& beta,
-                double gate_sigma, const py::object& calibrate_bias, const std::optional<std::vector<std::string>>& families,
-                double activation_range, const std::optional<Eigen::Vector3d>& init,
-                const std::optional<double>& unicycle) {
+                double gate_sigma, const py::object& calibrate_bias,
+                const std::optional<std::vector<std::string>>& families, double activation_range,
+                const std::optional<Eigen::Vector3d>& init, const std::optional<double>& unicycle) {
   ReplayOptions ro;
   if (!(std::isfinite(gate_sigma) && gate_sigma >= 0.0)) throw InputError("gate_sigma", "", "expected a number >= 0");
   ro.gate_sigma = gate_sigma;
@@ -318,21 +319,26 @@ void bind_sim(py::module_& m) {
       .def_readonly("m2", &ParameterSet::m2)
       .def_readonly("gamma_h", &ParameterSet::gamma_h)
       .def_readonly("rho_max", &ParameterSet::rho_max)
-      .def_property_readonly("v_box", [](const ParameterSet& ps) { return box_matrix(ps.limits.v); },
-                             "U_ad as [[vx_lo, vx_hi], [vy_lo, vy_hi]].")
-      .def_property_readonly("omega", [](const ParameterSet& ps) {
-        return std::array<double, 2>{ps.limits.omega_lo, ps.limits.omega_hi};
-      })
+      .def_property_readonly(
+          "v_box", [](const ParameterSet& ps) { return box_matrix(ps.limits.v); },
+          "U_ad as [[vx_lo, vx_hi], [vy_lo, vy_hi]].")
+      .def_property_readonly("omega",
+                             [](const ParameterSet& ps) {
+                               return std::array<double, 2>{ps.limits.omega_lo, ps.limits.omega_hi};
+                             })
       .def_property_readonly("tags1", [](const ParameterSet& ps) { return Eigen::MatrixXd(ps.tags1); })
       .def_property_readonly("tags2", [](const ParameterSet& ps) { return Eigen::MatrixXd(ps.tags2); })
       .def("condition_params", &ParameterSet::condition_params, py::arg("robot") = 0,
            "Robot i's (0 or 1) condition constants: its own w_i and gamma_i.")
       .def("layout_for", &ParameterSet::layout_for, py::arg("robot") = 0, "Robot i's view of the tags (own first).")
-      .def("__repr__", [](const ParameterSet& ps) { return "ParameterSet('" + ps.name + "', source='" + ps.source + "')"; });
+      .def("__repr__",
+           [](const ParameterSet& ps) { return "ParameterSet('" + ps.name + "', source='" + ps.source + "')"; });
 
   m.def(
       "load_parameter_set",
-      [](const std::string& path, const std::vector<std::string>& overrides) { return load_parameter_set(path, overrides); },
+      [](const std::string& path, const std::vector<std::string>& overrides) {
+        return load_parameter_set(path, overrides);
+      },
       py::arg("path"), py::arg("overrides") = std::vector<std::string>{},
       "Loads and validates a parameter-set file (overrides: 'dotted.key=yaml-value'). Raises InputError (a "
       "ValueError) naming the file and the key.");
@@ -350,7 +356,8 @@ void bind_sim(py::module_& m) {
       .def_readonly("duration", &Scenario::duration)
       .def_property_readonly("Ts", [](const Scenario& sc) { return sc.estimator.Ts; })
       .def_property_readonly("family", [](const Scenario& sc) { return std::string(family_name(sc.filter.family)); })
-      .def_property_readonly("estimator", [](const Scenario& sc) { return std::string(estimator_kind_name(sc.estimator.kind)); })
+      .def_property_readonly("estimator",
+                             [](const Scenario& sc) { return std::string(estimator_kind_name(sc.estimator.kind)); })
       .def("__repr__", [](const Scenario& sc) { return "Scenario('" + sc.name + "', variant='" + sc.variant + "')"; });
 
   m.def(
@@ -373,9 +380,9 @@ void bind_sim(py::module_& m) {
         "per run, for the first `series` runs]}}. Releases the GIL; Ctrl-C raises KeyboardInterrupt.");
 
   m.def("replay", &replay, py::arg("log"), py::arg("params") = "", py::kw_only(), py::arg("Q") = py::none(),
-        py::arg("V") = py::none(), py::arg("P0") = py::none(), py::arg("beta") = py::none(), py::arg("gate_sigma") = 0.0,
-        py::arg("calibrate_bias") = false, py::arg("families") = py::none(), py::arg("activation_range") = 2.0,
-        py::arg("init") = py::none(), py::arg("unicycle") = py::none(),
+        py::arg("V") = py::none(), py::arg("P0") = py::none(), py::arg("beta") = py::none(),
+        py::arg("gate_sigma") = 0.0, py::arg("calibrate_bias") = false, py::arg("families") = py::none(),
+        py::arg("activation_range") = 2.0, py::arg("init") = py::none(), py::arg("unicycle") = py::none(),
         "Robot 1's EKF over a recorded UWB log and every family open loop (docs/replay.md): {'report': the "
         "replay.json document (without its file names), 'steps': arrays per row (t, x_hat, P, truth, pos_error, "
         "nees; v, constraint_value, active, infeasible, true_violation per family; unicycle: (v, omega) per family for "

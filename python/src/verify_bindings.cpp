@@ -25,9 +25,9 @@ namespace {
 
 template <class T>
 py::array_t<T> grid_array(const std::vector<T>& v, const verify::MapGrid& g) {
-  return py::array_t<T>({static_cast<py::ssize_t>(g.psi_deg.n), static_cast<py::ssize_t>(g.y.n),
-                         static_cast<py::ssize_t>(g.x.n)},
-                        v.data());
+  return py::array_t<T>(
+      {static_cast<py::ssize_t>(g.psi_deg.n), static_cast<py::ssize_t>(g.y.n), static_cast<py::ssize_t>(g.x.n)},
+      v.data());
 }
 
 py::array_t<double> axis_values(const verify::GridAxis& a) {
@@ -78,8 +78,8 @@ void bind_verify(py::module_& m) {
             run_interruptible(stop, [&] { return verify::falsify_claims(ps, ids, fo); });
         return to_python(verify::falsify_json(ps, file, fo, time_budget, results));
       },
-      py::arg("params"), py::arg("claims") = py::none(), py::kw_only(), py::arg("budget") = 20000L,
-      py::arg("seed") = 1, py::arg("threads") = 0, py::arg("time_budget") = 300.0, py::arg("use_ipopt") = true,
+      py::arg("params"), py::arg("claims") = py::none(), py::kw_only(), py::arg("budget") = 20000L, py::arg("seed") = 1,
+      py::arg("threads") = 0, py::arg("time_budget") = 300.0, py::arg("use_ipopt") = true,
       py::arg("covariance") = py::none(),
       "Adversarial search for counterexamples to the claims (ids; None: all) of a parameter set (a ParameterSet or "
       "a file path): the `relsafe falsify --json` document (docs/claims.md). Releases the GIL; Ctrl-C raises "
@@ -119,8 +119,8 @@ void bind_verify(py::module_& m) {
         mo.threads = threads;
         mo.rank_tolerance = rank_tolerance;
         StopFlag stop;  // the map has no hook to stop at; it is computed in one piece (fast)
-        const verify::ObservabilityMap map =
-            run_interruptible(stop, [&] { return verify::compute_observability_map(ps.layout_for(0), variance, g, mo); });
+        const verify::ObservabilityMap map = run_interruptible(
+            stop, [&] { return verify::compute_observability_map(ps.layout_for(0), variance, g, mo); });
         py::dict d;
         d["x"] = axis_values(g.x);
         d["y"] = axis_values(g.y);

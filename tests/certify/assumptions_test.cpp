@@ -47,9 +47,7 @@ TEST(Assumptions, LenientLoadingLetsTheWeightsBeDecided) {
       "sensors: {tags1: [[0.2, 0.0], [-0.2, 0.0]], tags2: [[0.2, 0.0], [-0.2, 0.0]], range_noise: {kind: uniform, half_width: 0.5}}\n";
   EXPECT_THROW(parse_parameter_set(text, "bad.yaml"), InputError);
   const std::string path = ::testing::TempDir() + "/relsafe_bad_shares_" + std::to_string(::getpid()) + ".yaml";
-  {
-    std::ofstream(path) << text;
-  }
+  { std::ofstream(path) << text; }
   EXPECT_THROW(load_parameter_set(path), InputError);
   const ParameterSet ps = load_parameter_set(path, {}, ParameterSetChecks{.weights_sum_to_one = false});
   EXPECT_FALSE(check_weights(ps).holds);

@@ -43,7 +43,8 @@ TEST(AttainedMargin, LipschitzLinearProvedOnEveryBundledSetByTheDifferenceQuotie
     EXPECT_EQ(c.method, "difference quotient");
     // the multipliers 2 on both disc hypotheses: |p + q|^2 = 2|p|^2 + 2|q|^2 - |p - q|^2
     ASSERT_GE(c.steps.size(), 3u);
-    EXPECT_NE(c.steps[2].find("2 x [|p|^2 <= rho_max^2 (p in D)] + 2 x [|q|^2 <= rho_max^2 (q in D)]"), std::string::npos)
+    EXPECT_NE(c.steps[2].find("2 x [|p|^2 <= rho_max^2 (p in D)] + 2 x [|q|^2 <= rho_max^2 (q in D)]"),
+              std::string::npos)
         << c.steps[2];
     expect_dense_samples_agree(claim, 0.0, 50000);
   }
@@ -113,9 +114,8 @@ RC_GTEST_PROP(AttainedMargin, Prop1NeverProvedWhenTheConditionsErrorIsBelowTheTr
   ps.w = {*relsafe::testing::real_in(0.05, 0.95), 0.0};
   ps.w[1] = 1.0 - ps.w[0];
   const double offset = *rc::gen::element(-0.5, -1e-6, -1e-12, -1e-16, 0.0);
-  const Claim claim = planted(ClaimId::prop1_everywhere, ps, [&](ClaimConstants<double>& k) {
-    k.condition.gamma = k.error_radius * (1.0 + offset);
-  });
+  const Claim claim = planted(ClaimId::prop1_everywhere, ps,
+                              [&](ClaimConstants<double>& k) { k.condition.gamma = k.error_radius * (1.0 + offset); });
   const ProverResult r = prove_attained_margin(claim);
   const bool same = exact_rational(claim.constants.condition.gamma) == exact_rational(claim.constants.error_radius);
   RC_ASSERT((r.status == ProofStatus::proved) == same);
@@ -124,8 +124,8 @@ RC_GTEST_PROP(AttainedMargin, Prop1NeverProvedWhenTheConditionsErrorIsBelowTheTr
 TEST(AttainedMargin, RefusesClaimsItDoesNotFit) {
   const ParameterSet ex1 = bundled("example1"), t44 = bundled("thesis-4.4");
   for (const auto& [id, ps] : std::vector<std::pair<ClaimId, ParameterSet>>{
-           {ClaimId::cor1_everywhere, ex1},    // false on Example 1
-           {ClaimId::prop2_everywhere, t44},   // true with a margin: the branch and bound's job
+           {ClaimId::cor1_everywhere, ex1},   // false on Example 1
+           {ClaimId::prop2_everywhere, t44},  // true with a margin: the branch and bound's job
            {ClaimId::thm5_everywhere, t44},
            {ClaimId::lipschitz_squared, t44},  // false
            {ClaimId::prop1_boundary, t44},     // no method for the form
@@ -136,7 +136,8 @@ TEST(AttainedMargin, RefusesClaimsItDoesNotFit) {
 }
 
 TEST(AttainedMargin, CertificateNamesTheMethod) {
-  const Certificate c = certify_parameter_set(bundled("thesis-4.4"), "p", quick({"lipschitz.linear", "prop1.everywhere"}, 1));
+  const Certificate c =
+      certify_parameter_set(bundled("thesis-4.4"), "p", quick({"lipschitz.linear", "prop1.everywhere"}, 1));
   ASSERT_EQ(c.entries.size(), 2u);
   for (const auto& e : c.entries) {
     EXPECT_EQ(e.status, ProofStatus::proved) << e.id;

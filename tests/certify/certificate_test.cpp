@@ -47,7 +47,8 @@ TEST(Certificate, AStopFlagSetBeforehandDecidesNoClaim) {
 }
 
 TEST(Certificate, JsonHasTheDocumentedFields) {
-  const Certificate c = certify_parameter_set(bundled("example1"), "example1.yaml", quick({"cor1.boundary", "prop2.boundary"}, 1));
+  const Certificate c =
+      certify_parameter_set(bundled("example1"), "example1.yaml", quick({"cor1.boundary", "prop2.boundary"}, 1));
   const nlohmann::json j = to_json(c);
   EXPECT_EQ(j["schema"], kCertificateSchema);
   EXPECT_EQ(j["tool"]["name"], "relsafe");
@@ -81,7 +82,8 @@ std::pair<std::string, std::string> point_texts(const std::string& s) {
 
 TEST(Certificate, WitnessesReadInDecimalsAndAgreeWithTheExactRationals) {
   // Example 1's Corollary 1 counterexample: the report prints decimals, certificate.json keeps both.
-  const Certificate c = certify_parameter_set(bundled("example1"), "example1.yaml", quick({"cor1.boundary", "cor1.everywhere"}, 1));
+  const Certificate c =
+      certify_parameter_set(bundled("example1"), "example1.yaml", quick({"cor1.boundary", "cor1.everywhere"}, 1));
   const std::string md = to_markdown(c, "");
   const nlohmann::json j = to_json(c);
   for (std::size_t i = 0; i < c.entries.size(); ++i) {
@@ -98,7 +100,8 @@ TEST(Certificate, WitnessesReadInDecimalsAndAgreeWithTheExactRationals) {
         const double exact = CGAL::to_double(CGAL::Gmpq(q));
         EXPECT_NEAR(std::stod(d), exact, 1e-8 * (1.0 + std::abs(exact))) << e.id << " " << q << " vs " << d;
       }
-      EXPECT_NE(md.find(fmt::format("`{} = {}`", e.witness_decimal[k].first, e.witness_decimal[k].second)), std::string::npos);
+      EXPECT_NE(md.find(fmt::format("`{} = {}`", e.witness_decimal[k].first, e.witness_decimal[k].second)),
+                std::string::npos);
       EXPECT_EQ(j["claims"][i]["witness"][e.witness[k].first], e.witness[k].second);
       EXPECT_EQ(j["claims"][i]["witness_decimal"][e.witness[k].first], e.witness_decimal[k].second);
     }
@@ -109,7 +112,8 @@ TEST(Certificate, WitnessesReadInDecimalsAndAgreeWithTheExactRationals) {
     if (line.rfind("- witness", 0) == 0 || line.rfind("| ", 0) == 0) {
       const auto slash = line.find('/');
       if (slash == std::string::npos || line.find("certificate.json") != std::string::npos) continue;
-      EXPECT_FALSE(std::isdigit(static_cast<unsigned char>(line[slash + 1])) && std::isdigit(static_cast<unsigned char>(line[slash - 1])))
+      EXPECT_FALSE(std::isdigit(static_cast<unsigned char>(line[slash + 1])) &&
+                   std::isdigit(static_cast<unsigned char>(line[slash - 1])))
           << line;
     }
 }
@@ -155,7 +159,8 @@ TEST(SampledCertificate, ProvesAShortHoldAndReportsHowLongInputsMayBeHeld) {
   ASSERT_EQ(g.status, ProofStatus::falsified) << g.method;
   ASSERT_TRUE(g.exact.has_value());
   EXPECT_TRUE(g.exact->counterexample());
-  const auto tau = std::find_if(g.witness_decimal.begin(), g.witness_decimal.end(), [](const auto& kv) { return kv.first == "tau"; });
+  const auto tau = std::find_if(g.witness_decimal.begin(), g.witness_decimal.end(),
+                                [](const auto& kv) { return kv.first == "tau"; });
   ASSERT_NE(tau, g.witness_decimal.end());
   EXPECT_LE(std::stod(tau->second), 40.0);
   // A hold proved safe is shorter than one falsified.
@@ -200,7 +205,8 @@ TEST(ActivationCertificate, ReportsTheSmallestSafeActivationRangeConfirmedByTheP
   EXPECT_FALSE(f.activation->holds);
 
   // Exactly at r* (example1: 1 + 0.5 + 2 * 1 * 0.25 = 2 m) the closed form proves it with the margin attained.
-  const CertificateEntry g = certify_parameter_set(bundled("example1"), "example1.yaml", quick({"activation.range"}, 1)).entries.at(0);
+  const CertificateEntry g =
+      certify_parameter_set(bundled("example1"), "example1.yaml", quick({"activation.range"}, 1)).entries.at(0);
   EXPECT_EQ(g.status, ProofStatus::proved) << g.method << " " << g.note;
   EXPECT_EQ(g.activation->smallest_safe, 2.0);
   EXPECT_EQ(*g.margin, 0.0);

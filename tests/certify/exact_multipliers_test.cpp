@@ -25,7 +25,8 @@ TEST(ExactMultipliers, ProveTheDecayConditionsDerivativeStepWithNoMargin) {
   ASSERT_EQ(r.status, ProofStatus::proved) << r.stopped_by;
   ASSERT_TRUE(r.certified_margin.has_value());
   EXPECT_EQ(*r.certified_margin, 0.0);  // Hdot = -2 alpha H exactly at both robots' limits
-  const ExactMultiplierCertificate c = exact_multiplier_certificate(verify::make_claim(ClaimId::thm5_decay_decrease, ps));
+  const ExactMultiplierCertificate c =
+      exact_multiplier_certificate(verify::make_claim(ClaimId::thm5_decay_decrease, ps));
   ASSERT_EQ(c.multipliers.size(), 2u);
   EXPECT_EQ(c.multipliers[0].second, "2");
   EXPECT_EQ(c.multipliers[1].second, "2");
@@ -47,9 +48,9 @@ TEST(ExactMultipliers, PrintedConditionHasTheMarginFourGammaHMTimesAlphaMPlusMdo
 
 TEST(ExactMultipliers, RefuseClaimsTheyDoNotFit) {
   const ParameterSet ps = bundled("example1");
-  for (ClaimId id : {ClaimId::cor1_everywhere,     // false on Example 1 (and input terms remain: e^T v)
-                     ClaimId::prop1_everywhere,    // sqrt: not polynomial
-                     ClaimId::lipschitz_linear,    // sqrt, no input
+  for (ClaimId id : {ClaimId::cor1_everywhere,   // false on Example 1 (and input terms remain: e^T v)
+                     ClaimId::prop1_everywhere,  // sqrt: not polynomial
+                     ClaimId::lipschitz_linear,  // sqrt, no input
                      ClaimId::thm5_inclusion, ClaimId::cor1_boundary}) {
     const ProverResult r = prove_by_exact_multipliers(verify::make_claim(id, ps));
     EXPECT_EQ(r.status, ProofStatus::unknown) << verify::claim_name(id);

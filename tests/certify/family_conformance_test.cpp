@@ -32,8 +32,8 @@ using verify::Algebraic;
 using verify::Rational;
 namespace gen = relsafe::testing;
 
-const std::vector<Family> kFamilies{Family::cor1, Family::prop1, Family::prop2, Family::thm5, Family::thm6,
-                                    Family::thm5_decay};
+const std::vector<Family> kFamilies{Family::cor1, Family::prop1, Family::prop2,
+                                    Family::thm5, Family::thm6,  Family::thm5_decay};
 
 /// How a conformance check reads a value of scalar T: as an enclosure [lo, hi] of the real number it
 /// stands for (a point for double and the exact types), and whether T decides order exactly.
@@ -119,8 +119,8 @@ ConditionParams<double> with_error_scaled(ConditionParams<double> c, double s) {
 /// of a double evaluation of any family's b.
 double magnitude_of_terms(const Vec2& p_hat, const ConditionParams<double>& c) {
   const double wa = c.w * c.alpha;
-  return 1.0 + wa * (p_hat.squaredNorm() + 4.0 * c.R * c.R + 4.0 * c.R * c.gamma + c.gamma * c.gamma) +
-         c.gamma * c.kb + 2.0 * c.gamma_h * c.M * (c.alpha * c.M + std::abs(c.Mdot)) +
+  return 1.0 + wa * (p_hat.squaredNorm() + 4.0 * c.R * c.R + 4.0 * c.R * c.gamma + c.gamma * c.gamma) + c.gamma * c.kb +
+         2.0 * c.gamma_h * c.M * (c.alpha * c.M + std::abs(c.Mdot)) +
          2.0 / c.eta * (c.kb * c.m1 + wa * (c.m2 + 4.0 * c.R * c.m1));
 }
 

@@ -82,7 +82,8 @@ TEST(JointFeasibility, FalsifiedBelowTheCrowdingLimitByTwoOppositeNeighbours) {
     for (const Vec2& p : j.witness) EXPECT_GE(p.norm(), d);
     // The core's exact QP, the one filter_velocity_neighbours runs, agrees: no admissible input.
     const auto planes = halfplanes(f, ps, 1, j.witness);
-    EXPECT_EQ(solve_box_halfplanes_qp(Vec2(0.1, 0.2), planes, ps.limits.v.lo, ps.limits.v.hi).status, QpStatus::infeasible);
+    EXPECT_EQ(solve_box_halfplanes_qp(Vec2(0.1, 0.2), planes, ps.limits.v.lo, ps.limits.v.hi).status,
+              QpStatus::infeasible);
     if (*j.failing_k == 2) {
       ++two_opposite;
       EXPECT_EQ(j.witness[1], -j.witness[0]);
@@ -150,8 +151,9 @@ TEST(JointFeasibility, OneNeighbourIsTheFeasibilityClaimBeyondD) {
   ASSERT_EQ(thm6.status, ProofStatus::falsified);
   ASSERT_EQ(thm6.failing_k, 1);
   EXPECT_TRUE(thm6.exact->counterexample());
-  EXPECT_LT(qp_feasibility_margin<double>(Family::thm6, thm6.witness[0], family_constants(Family::thm6, ps, 1), ps.limits.v),
-            0.0);
+  EXPECT_LT(
+      qp_feasibility_margin<double>(Family::thm6, thm6.witness[0], family_constants(Family::thm6, ps, 1), ps.limits.v),
+      0.0);
 }
 
 TEST(JointFeasibility, OppositeNeighboursCheckRefusesNonWitnesses) {
@@ -202,8 +204,8 @@ TEST(JointFeasibility, SharesAreCertifiedOncePerDistinctShare) {
     ParameterSet with_w = ps;
     with_w.w = {*j.share, 1 - *j.share};
     // d* moves with the share, as the closed form with that w says
-    EXPECT_NEAR(j.crowding_limit.value(), closed_form_crowding_limit(Family::prop2, family_constants(Family::prop2, with_w, 1)),
-                1e-9);
+    EXPECT_NEAR(j.crowding_limit.value(),
+                closed_form_crowding_limit(Family::prop2, family_constants(Family::prop2, with_w, 1)), 1e-9);
   }
   EXPECT_EQ(*cert.joint[0].share, 0.25);
   EXPECT_EQ(*cert.joint[1].share, 0.75);

@@ -24,7 +24,6 @@ using verify::ClaimId;
 
 using relsafe::testing::bundled;
 
-
 TEST(Duality, DualBoundIsAnUpperBoundOnTheAdmittedMaximum) {
   Rng rng(3);
   const VelocityBox box{Vec2(-0.5, -0.5), Vec2(0.5, 0.5)};
@@ -44,8 +43,6 @@ TEST(Duality, DualBoundIsAnUpperBoundOnTheAdmittedMaximum) {
   }
 }
 
-
-
 TEST(Duality, DerivativesDoNotDependOnHowManyComponentsAreLive) {
   // interval_dual.hpp computes only the components below the highest variable's index: the duality prover's
   // 4-coordinate boxes pay for 4 of 6. The same reduced claim with its coordinates placed at components 2..5
@@ -55,7 +52,8 @@ TEST(Duality, DerivativesDoNotDependOnHowManyComponentsAreLive) {
   for (const char* set : {"thesis-4.4", "hexagon-6"}) {
     const verify::Claim claim = verify::make_claim(ClaimId::prop2_everywhere, bundled(set));
     const auto k = claim.constants.cast<detail::IntervalDual>();
-    const VelocityBox box{Vec2(claim.variables[4].lo, claim.variables[5].lo), Vec2(claim.variables[4].hi, claim.variables[5].hi)};
+    const VelocityBox box{Vec2(claim.variables[4].lo, claim.variables[5].lo),
+                          Vec2(claim.variables[4].hi, claim.variables[5].hi)};
     for (int trial = 0; trial < 50; ++trial) {
       std::array<detail::IntervalDual, 4> low, high;
       RoundingGuard guard;
@@ -72,7 +70,8 @@ TEST(Duality, DerivativesDoNotDependOnHowManyComponentsAreLive) {
       // 6 also for the low placement where a square root touched 0 (its gradient marked unbounded in full)
       const bool saved = gl.conclusion.lhs.n == 4;
       reduced += saved ? 1 : 0;
-      for (const auto& [l, h] : {std::pair{gl.conclusion.lhs, gh.conclusion.lhs}, std::pair{gl.conclusion.rhs, gh.conclusion.rhs}}) {
+      for (const auto& [l, h] :
+           {std::pair{gl.conclusion.lhs, gh.conclusion.lhs}, std::pair{gl.conclusion.rhs, gh.conclusion.rhs}}) {
         ASSERT_EQ(l.v.lo(), h.v.lo());
         ASSERT_EQ(l.v.hi(), h.v.hi());
         for (std::size_t j = 0; j < 4; ++j) {
@@ -93,7 +92,8 @@ TEST(Duality, DerivativesDoNotDependOnHowManyComponentsAreLive) {
 TEST(Duality, OnlyFamilyClaims) {
   EXPECT_TRUE(is_linear_in_input(ClaimId::thm6_everywhere));
   EXPECT_FALSE(is_linear_in_input(ClaimId::thm5_inclusion));
-  EXPECT_THROW(prove_by_duality(verify::make_claim(ClaimId::lipschitz_linear, bundled("example1"))), std::invalid_argument);
+  EXPECT_THROW(prove_by_duality(verify::make_claim(ClaimId::lipschitz_linear, bundled("example1"))),
+               std::invalid_argument);
 }
 
 }  // namespace

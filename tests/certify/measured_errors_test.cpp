@@ -24,8 +24,8 @@ double binomial_cdf_below(long long n, double q, long long k) {
 }
 
 TEST(MeasuredErrors, OrderStatisticRankIsTheSmallestThatHolds) {
-  for (const auto& [n, q, c] : {std::tuple{100LL, 0.9, 0.95}, std::tuple{1000LL, 0.99, 0.95}, std::tuple{500LL, 0.5, 0.99},
-                                std::tuple{5000LL, 0.99, 0.9}}) {
+  for (const auto& [n, q, c] : {std::tuple{100LL, 0.9, 0.95}, std::tuple{1000LL, 0.99, 0.95},
+                                std::tuple{500LL, 0.5, 0.99}, std::tuple{5000LL, 0.99, 0.9}}) {
     const long long k = binomial_order_statistic_rank(n, q, c);
     ASSERT_LE(k, n);
     EXPECT_GE(binomial_cdf_below(n, q, k), c - 1e-12);
@@ -38,7 +38,8 @@ TEST(MeasuredErrors, OrderStatisticRankIsTheSmallestThatHolds) {
 
 /// A replay.json with one view whose error sample is `x`.
 nlohmann::json replay_with(const std::vector<double>& x) {
-  nlohmann::json v = {{"view", 1}, {"ground_truth_rows", x.size()}, {"error_sample", {{"stride_rows", 1}, {"values", x}}}};
+  nlohmann::json v = {
+      {"view", 1}, {"ground_truth_rows", x.size()}, {"error_sample", {{"stride_rows", 1}, {"values", x}}}};
   return {{"command", "replay"}, {"views", {v}}};
 }
 
@@ -94,7 +95,8 @@ TEST(MeasuredErrors, TheSetTakesTheNumbersAndSaysWhatFollows) {
   EXPECT_NE(to_json(r).dump().find("cannot keep 2R: its QP has no admissible input below"), std::string::npos);
   // Too few values for the bound: refused with the key named.
   try {
-    with_measured_errors(ps, measured_errors_from_replay(replay_with(std::vector<double>(50, 0.1)), "r.json", {}), "r.json");
+    with_measured_errors(ps, measured_errors_from_replay(replay_with(std::vector<double>(50, 0.1)), "r.json", {}),
+                         "r.json");
     ADD_FAILURE() << "no error";
   } catch (const InputError& e) {
     EXPECT_EQ(e.key(), "views[0].error_sample");

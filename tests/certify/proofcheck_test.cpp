@@ -25,9 +25,10 @@ rc::Gen<mpq_class> number() {
     return rc::gen::map(rc::gen::pair(rc::gen::inRange<long>(-k_max, k_max), rc::gen::inRange<int>(s_min, s_max)),
                         [](const std::pair<long, int>& ks) { return scaled(ks.first, ks.second); });
   };
-  return rc::gen::oneOf(dyadic(2'000'000, -24, 40), dyadic(1L << 62, -300, 300),
-                        rc::gen::map(rc::gen::pair(rc::gen::inRange<long>(-1000, 1000), rc::gen::element<long>(3, 5, 7, 10, 1001)),
-                                     [](const std::pair<long, long>& nd) { return mpq_class(nd.first, nd.second); }));
+  return rc::gen::oneOf(
+      dyadic(2'000'000, -24, 40), dyadic(1L << 62, -300, 300),
+      rc::gen::map(rc::gen::pair(rc::gen::inRange<long>(-1000, 1000), rc::gen::element<long>(3, 5, 7, 10, 1001)),
+                   [](const std::pair<long, long>& nd) { return mpq_class(nd.first, nd.second); }));
 }
 
 bool encloses(const DyadicInterval& x, const mpq_class& v) { return x.lo().to_mpq() <= v && v <= x.hi().to_mpq(); }
@@ -38,11 +39,12 @@ struct Drawn {
   mpq_class point;
 };
 rc::Gen<Drawn> drawn() {
-  return rc::gen::map(rc::gen::tuple(number(), number(), rc::gen::inRange(0, 65)), [](const std::tuple<mpq_class, mpq_class, int>& t) {
-    const auto& [a, b, k] = t;
-    const mpq_class lo = std::min(a, b), hi = std::max(a, b);
-    return Drawn{DyadicInterval(lo, hi), mpq_class(lo + (hi - lo) * k / 64)};
-  });
+  return rc::gen::map(rc::gen::tuple(number(), number(), rc::gen::inRange(0, 65)),
+                      [](const std::tuple<mpq_class, mpq_class, int>& t) {
+                        const auto& [a, b, k] = t;
+                        const mpq_class lo = std::min(a, b), hi = std::max(a, b);
+                        return Drawn{DyadicInterval(lo, hi), mpq_class(lo + (hi - lo) * k / 64)};
+                      });
 }
 
 /// |m| ≤ 2^kPrecisionBits: what every result's mantissa must satisfy.
@@ -65,10 +67,11 @@ TEST(Dyadic, RoundsARationalOutwardAndKeepsADyadicExact) {
   const Dyadic lo = Dyadic::of(third, Round::down), hi = Dyadic::of(third, Round::up);
   EXPECT_LT(lo.to_mpq(), third);
   EXPECT_GT(hi.to_mpq(), third);
-  EXPECT_EQ(hi.to_mpq() - lo.to_mpq(), mpq_class(mpz_class(1), mpz_class(1) << (kPrecisionBits + 1)));  // one unit at 2^−2
+  EXPECT_EQ(hi.to_mpq() - lo.to_mpq(),
+            mpq_class(mpz_class(1), mpz_class(1) << (kPrecisionBits + 1)));     // one unit at 2^−2
   EXPECT_EQ(Dyadic::of(mpq_class(3, 4), Round::up).to_mpq(), mpq_class(3, 4));  // exact stays exact
   EXPECT_EQ(Dyadic(0.1).to_mpq(), mpq_class(0.1));                              // a double, exactly
-  EXPECT_EQ(Dyadic::of(mpq_class(-1, 3), Round::up).to_mpq(), -lo.to_mpq());   // rounding up a negative goes towards 0
+  EXPECT_EQ(Dyadic::of(mpq_class(-1, 3), Round::up).to_mpq(), -lo.to_mpq());    // rounding up a negative goes towards 0
   EXPECT_THROW(Dyadic(std::nan("")), std::invalid_argument);
 }
 

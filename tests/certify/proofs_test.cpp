@@ -56,12 +56,12 @@ TEST(Prover, PlantedFalseClaimsAreNeverProved) {
     ProverOptions opt;
     opt.max_boxes = 200000;
     const std::vector<std::pair<ClaimId, std::function<void(ClaimConstants<double>&)>>> planted_claims = {
-        {ClaimId::prop2_boundary, [](ClaimConstants<double>& k) { k.condition.kb = 0.0; }},       // γk_b dropped
+        {ClaimId::prop2_boundary, [](ClaimConstants<double>& k) { k.condition.kb = 0.0; }},  // γk_b dropped
         {ClaimId::prop1_boundary, [](ClaimConstants<double>& k) { k.condition.kb = 0.0; }},
         {ClaimId::prop2_boundary, [](ClaimConstants<double>& k) { k.condition.gamma = -k.condition.gamma; }},  // sign
-        {ClaimId::prop2_boundary, [](ClaimConstants<double>& k) { k.condition.gamma *= 0.5; }},   // margin shrunk
+        {ClaimId::prop2_boundary, [](ClaimConstants<double>& k) { k.condition.gamma *= 0.5; }},  // margin shrunk
         {ClaimId::prop2_everywhere, [](ClaimConstants<double>& k) { k.condition.gamma *= 0.5; }},
-        {ClaimId::thm5_boundary, [](ClaimConstants<double>& k) { k.condition.M = 0.0; }},         // no ISS margin
+        {ClaimId::thm5_boundary, [](ClaimConstants<double>& k) { k.condition.M = 0.0; }},  // no ISS margin
     };
     for (const auto& [id, mutate] : planted_claims) {
       const ProverResult r = prove(planted(id, ps, mutate), opt);
@@ -78,8 +78,8 @@ TEST(Prover, PlantedFalseClaimsAreNeverProved) {
 TEST(Duality, ProvesTheThesisPropositionsWithAMargin) {
   ParameterSet ps = bundled("thesis-4.4");
   ps.rho_max = 3.0;  // a smaller domain keeps the test fast; the certificate runs on the file's 8 m
-  for (ClaimId id : {ClaimId::prop2_boundary, ClaimId::prop2_everywhere, ClaimId::prop1_boundary, ClaimId::thm5_boundary,
-                     ClaimId::thm6_boundary, ClaimId::thm6_everywhere}) {
+  for (ClaimId id : {ClaimId::prop2_boundary, ClaimId::prop2_everywhere, ClaimId::prop1_boundary,
+                     ClaimId::thm5_boundary, ClaimId::thm6_boundary, ClaimId::thm6_everywhere}) {
     const verify::Claim claim = verify::make_claim(id, ps);
     SCOPED_TRACE(std::string(verify::claim_name(id)));
     const ProverResult r = prove_by_duality(claim);
@@ -118,8 +118,9 @@ TEST(Duality, PlantedFalseClaimsAreNeverProved) {
 }
 
 TEST(Certificate, VerdictsOnTheThesisSet) {
-  const std::vector<std::string> ids = {"cor1.boundary", "thm6.boundary", "thm6.markov", "assumption.kb_ball",
-                                        "assumption.weights", "qp.feasible.cor1", "qp.feasible.thm6"};
+  const std::vector<std::string> ids = {"cor1.boundary",      "thm6.boundary",      "thm6.markov",
+                                        "assumption.kb_ball", "assumption.weights", "qp.feasible.cor1",
+                                        "qp.feasible.thm6"};
   const Certificate c = certify_parameter_set(bundled("thesis-4.4"), "thesis-4.4.yaml", quick(ids, 2));
   ASSERT_EQ(c.entries.size(), ids.size());
   EXPECT_EQ(entry(c, "cor1.boundary").status, ProofStatus::falsified);  // the thesis's Example 1 point

@@ -33,7 +33,6 @@ TEST(Prover, ProvesProposition2BoundaryOnTheThesisSet) {
   expect_dense_samples_agree(claim, *r.certified_margin);
 }
 
-
 TEST(Prover, FindsAnExactCounterexampleToCorollary1OnExample1) {
   // The prover alone (no falsifier): a box on which Corollary 1's boundary claim certainly fails.
   const Claim claim = verify::make_claim(ClaimId::cor1_boundary, bundled("example1"));
@@ -109,7 +108,6 @@ TEST(Prover, EnclosureContainsTheExactSidesAtRandomPoints) {
     }
   }
 }
-
 
 TEST(Prover, PlantedFalseBoundaryClaimsAreNotProved) {
   // A light version of proofs_test's planted suite (that one runs with the budgets that prove the true

@@ -23,8 +23,8 @@ namespace {
 class SweepSpecTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("relsafe_sweep_test_" + std::to_string(::getpid()) + "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() / ("relsafe_sweep_test_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -57,7 +57,8 @@ constexpr const char* kQuick = "compute: {claims: [cor1.boundary], max_boxes: 10
 TEST_F(SweepSpecTest, RefusesUnknownKeysAtEveryLevel) {
   expect_refused(std::string("axes: [{key: safety.R, values: [0.5]}]\n") + kQuick + "colour: red\n", "colour");
   expect_refused(std::string("axes: [{key: safety.R, values: [0.5], step: 1}]\n") + kQuick, "step");
-  expect_refused("axes: [{key: safety.R, values: [0.5]}]\ncompute: {claims: [cor1.boundary], boxes: 5}\n", "compute.boxes");
+  expect_refused("axes: [{key: safety.R, values: [0.5]}]\ncompute: {claims: [cor1.boundary], boxes: 5}\n",
+                 "compute.boxes");
   expect_refused("axes: [{key: safety.R, values: [0.5]}]\ncompute: {claims: [no.such.claim]}\n", "no.such.claim");
 }
 
@@ -79,13 +80,17 @@ TEST_F(SweepSpecTest, RefusesKeysAndValuesTheBaseRefuses) {
 }
 
 TEST_F(SweepSpecTest, RefusesWhatContradictsAParameterSetBase) {
-  expect_refused(std::string("axes: [{key: estimator.Ts, values: [0.1]}]\n") + kQuick, "scenario key needs a scenario base");
+  expect_refused(std::string("axes: [{key: estimator.Ts, values: [0.1]}]\n") + kQuick,
+                 "scenario key needs a scenario base");
   expect_refused("axes: [{key: safety.R, values: [0.5]}]\ncompute: {monte_carlo: {runs: 4}}\n", "compute.monte_carlo");
   expect_refused(std::string("variant: a\naxes: [{key: safety.R, values: [0.5]}]\n") + kQuick, "variant");
 }
 
 TEST_F(SweepSpecTest, RefusesMoreCellsThanTheLimitUnlessForced) {
-  const std::string big = std::string("axes: [{key: safety.alpha, linspace: [0.1, 1, 400]}, {key: safety.R, linspace: [0.4, 0.6, 400]}]\n") + kQuick;
+  const std::string big =
+      std::string(
+          "axes: [{key: safety.alpha, linspace: [0.1, 1, 400]}, {key: safety.R, linspace: [0.4, 0.6, 400]}]\n") +
+      kQuick;
   expect_refused(big, "--force");
   EXPECT_EQ(sweep_cell_count(load_sweep_spec(spec(big), true)), 160000);
 }
@@ -99,7 +104,8 @@ TEST_F(SweepSpecTest, RefusesABadShard) {
 
 TEST_F(SweepSpecTest, GridCellsAreTheMixedRadixOfTheIndexLastAxisFastest) {
   const SweepSpec s = load_sweep_spec(
-      spec(std::string("axes: [{key: safety.alpha, values: [0.25, 0.5]}, {key: safety.R, linspace: [0.4, 0.6, 3]}]\n") + kQuick));
+      spec(std::string("axes: [{key: safety.alpha, values: [0.25, 0.5]}, {key: safety.R, linspace: [0.4, 0.6, 3]}]\n") +
+           kQuick));
   ASSERT_EQ(sweep_cell_count(s), 6);
   EXPECT_EQ(sweep_keys(s), (std::vector<std::string>{"safety.alpha", "safety.R"}));
   std::set<std::vector<double>> seen;
@@ -113,14 +119,16 @@ TEST_F(SweepSpecTest, GridCellsAreTheMixedRadixOfTheIndexLastAxisFastest) {
   EXPECT_EQ(s.axes[1].values.front(), 0.4);  // ends exactly as written
   EXPECT_EQ(s.axes[1].values.back(), 0.6);
   // a pair key takes the value for both robots
-  const SweepSpec g = load_sweep_spec(spec(std::string("axes: [{key: safety.gamma, logspace: [0.1, 0.4, 3]}]\n") + kQuick));
+  const SweepSpec g =
+      load_sweep_spec(spec(std::string("axes: [{key: safety.gamma, logspace: [0.1, 0.4, 3]}]\n") + kQuick));
   EXPECT_NEAR(g.axes[0].values[1], 0.2, 1e-15);
   EXPECT_EQ(sweep_cell_overrides(g, 2), (std::vector<std::string>{"safety.gamma=[0.4, 0.4]"}));
 }
 
 TEST_F(SweepSpecTest, HaltonPointsAreRadicalInversesWithTheSeedsRotation) {
-  const SweepSpec s = load_sweep_spec(
-      spec(std::string("sample: {method: halton, count: 8, seed: 0, box: {safety.alpha: [1, 2], safety.R: [0.4, 0.7]}}\n") + kQuick));
+  const SweepSpec s = load_sweep_spec(spec(
+      std::string("sample: {method: halton, count: 8, seed: 0, box: {safety.alpha: [1, 2], safety.R: [0.4, 0.7]}}\n") +
+      kQuick));
   ASSERT_EQ(sweep_cell_count(s), 8);
   // index 0 is point 1: 1/2 in base 2, 1/3 in base 3; index 2 is point 3: 3/4, 1/9
   EXPECT_EQ(sweep_cell_values(s, 0)[0], 1.5);
@@ -187,8 +195,9 @@ TEST_F(SweepSpecTest, CellFilesDetectDamageAndForeignSpecs) {
 }
 
 TEST_F(SweepSpecTest, TheReportStatesTheRegionAsABoxWhenItIsOne) {
-  const SweepSpec s = load_sweep_spec(spec(
-      std::string("axes: [{key: safety.gamma, values: [0.1, 0.2, 0.3]}, {key: safety.kb, values: [0.8, 0.9]}]\n") + kQuick));
+  const SweepSpec s = load_sweep_spec(
+      spec(std::string("axes: [{key: safety.gamma, values: [0.1, 0.2, 0.3]}, {key: safety.kb, values: [0.8, 0.9]}]\n") +
+           kQuick));
   // cor1.boundary proved where gamma <= 0.2 (made-up verdicts: the report's words, not the prover, are tested)
   std::vector<std::string> records;
   for (long long i = 0; i < sweep_cell_count(s); ++i) {
@@ -200,8 +209,12 @@ TEST_F(SweepSpecTest, TheReportStatesTheRegionAsABoxWhenItIsOne) {
     records.push_back(rec.dump());
   }
   const std::string md = sweep_report_markdown(s, records, {{"cor1.boundary", "heatmaps/x.png"}});
-  EXPECT_NE(md.find("cor1.boundary is **proved** for every cell with safety.gamma <= 0.2 (4 cells), and no other"), std::string::npos) << md;
-  EXPECT_NE(md.find("cor1.boundary is **falsified** for every cell with safety.gamma = 0.3 (2 cells)"), std::string::npos) << md;
+  EXPECT_NE(md.find("cor1.boundary is **proved** for every cell with safety.gamma <= 0.2 (4 cells), and no other"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("cor1.boundary is **falsified** for every cell with safety.gamma = 0.3 (2 cells)"),
+            std::string::npos)
+      << md;
   EXPECT_NE(md.find("smallest certified margin is 0.01, at cell 0"), std::string::npos) << md;
   EXPECT_NE(md.find("![cor1.boundary](heatmaps/x.png)"), std::string::npos);
   // one proved cell in the middle of falsified ones is not a box

@@ -23,8 +23,8 @@ using relsafe::testing::near_rel;
 namespace gen = relsafe::testing;
 using Params = ConditionParams<double>;
 
-constexpr Family kDecentralized[] = {Family::cor1, Family::prop1, Family::prop2, Family::thm5, Family::thm6,
-                                     Family::thm5_decay};
+constexpr Family kDecentralized[] = {Family::cor1, Family::prop1, Family::prop2,
+                                     Family::thm5, Family::thm6,  Family::thm5_decay};
 
 // Example 1 (§4.1): R = 1/2, α(h) = 2h, w = 1/2; Prop 1/2 numbers use k_b = γ = 1.
 Params example1() {
@@ -88,8 +88,8 @@ TEST(Example1, Cor1AtTheEstimateAdmitsForwardMotion) {
   const Params c = example1();
   const HalfPlane<double> hp = cor1_halfplane<double>(Vec2(2.0, 0.0), c);
   EXPECT_EQ(hp.a, Vec2(2.0, 0.0));
-  EXPECT_DOUBLE_EQ(hp.b, 3.0);                     // w α (‖p̂‖² − 4R²) = ½·2·(4 − 1)
-  EXPECT_GE(hp.slack(Vec2(1.0, 0.0)), 0.0);        // 2·1 ≤ 3
+  EXPECT_DOUBLE_EQ(hp.b, 3.0);               // w α (‖p̂‖² − 4R²) = ½·2·(4 − 1)
+  EXPECT_GE(hp.slack(Vec2(1.0, 0.0)), 0.0);  // 2·1 ≤ 3
   EXPECT_DOUBLE_EQ(hp.slack(Vec2(1.0, 0.0)), 1.0);
 }
 

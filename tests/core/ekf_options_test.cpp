@@ -66,12 +66,10 @@ RC_GTEST_PROP(EkfPredict, EveryFormIsItsFormula, ()) {
       } else {
         x1 = propagate_relative_state(x0, u1, u2, Ts, &Phi, &Ju);
       }
-      if (noise == ProcessNoise::per_step)
-        Qd = Ju * cfg.Q * Ju.transpose();
+      if (noise == ProcessNoise::per_step) Qd = Ju * cfg.Q * Ju.transpose();
       else if (pred == EkfPrediction::euler_thesis)
         Qd = process_noise_covariance_first_order(x0, Ts, cfg.noise_density[0], cfg.noise_density[1]);
-      else
-        Qd = process_noise_covariance(x0, u1, u2, Ts, cfg.noise_density[0], cfg.noise_density[1]);
+      else Qd = process_noise_covariance(x0, u1, u2, Ts, cfg.noise_density[0], cfg.noise_density[1]);
       RC_ASSERT((ekf.state().head<2>() - x1.head<2>()).cwiseAbs().maxCoeff() < 1e-13);
       RC_ASSERT(std::abs(heading_error(ekf.state(), x1)) < 1e-13);
       RELSAFE_RC_CHECK(matrices_close(ekf.covariance(), Mat3(Phi * P0 * Phi.transpose() + Qd), 1e-13));
@@ -169,7 +167,8 @@ RC_GTEST_PROP(EkfUpdateForms, JointAndSequentialAreTheTextbookUpdate, ()) {
   const int nr = layout.num_ranges();
   RC_TAG(nr);
   const RelState x_true = *gen::relative_state_in_annulus(1.0, 4.0);
-  const RelState x0 = x_true + RelState(*gen::symmetric_real(0.2), *gen::symmetric_real(0.2), *gen::symmetric_real(0.2));
+  const RelState x0 =
+      x_true + RelState(*gen::symmetric_real(0.2), *gen::symmetric_real(0.2), *gen::symmetric_real(0.2));
   Mat3 P0 = *gen::real_in(0.01, 0.3) * Mat3::Identity();
   P0(0, 1) = P0(1, 0) = 0.3 * P0(0, 0);
   EkfConfig cfg;
@@ -185,7 +184,9 @@ RC_GTEST_PROP(EkfUpdateForms, JointAndSequentialAreTheTextbookUpdate, ()) {
     slope(k) = *gen::symmetric_real(0.05);
   }
   const int bias_kind = *rc::gen::inRange(0, 3);
-  cfg.bias = bias_kind == 0 ? RangeBias::none() : bias_kind == 1 ? RangeBias::constant(offset) : RangeBias::affine(offset, slope);
+  cfg.bias = bias_kind == 0   ? RangeBias::none()
+             : bias_kind == 1 ? RangeBias::constant(offset)
+                              : RangeBias::affine(offset, slope);
   RangeVector d = ranges(x_true, layout);
   for (int k = 0; k < nr; ++k) d(k) = offset(k) + (1.0 + slope(k)) * d(k);
   RangeMask valid = RangeMask::Constant(nr, true);
@@ -208,8 +209,8 @@ RC_GTEST_PROP(EkfUpdateForms, JointAndSequentialAreTheTextbookUpdate, ()) {
     EkfConfig c = cfg;
     c.update = f == 0 ? EkfUpdate::joint : EkfUpdate::sequential;
     ekf[static_cast<std::size_t>(f)] = RelativeEkf(layout, c, x0, P0);
-    info[static_cast<std::size_t>(f)] =
-        per_row ? ekf[static_cast<std::size_t>(f)].update(d, valid, row) : ekf[static_cast<std::size_t>(f)].update(d, valid);
+    info[static_cast<std::size_t>(f)] = per_row ? ekf[static_cast<std::size_t>(f)].update(d, valid, row)
+                                                : ekf[static_cast<std::size_t>(f)].update(d, valid);
     const RelativeEkf& e = ekf[static_cast<std::size_t>(f)];
     RC_ASSERT(info[static_cast<std::size_t>(f)].used == static_cast<int>(rows.size()));
     RC_ASSERT((e.state().head<2>() - x.head<2>()).cwiseAbs().maxCoeff() < 1e-9);
@@ -278,7 +279,8 @@ TEST(EkfUpdateForms, RowVarianceWeighsTheRow) {
 RC_GTEST_PROP(EkfUpdateForms, SequentialDekfAddsTwoBetaTimesThePrior, ()) {
   const TagLayout layout = *gen::tag_layout(*rc::gen::inRange(1, 9), *rc::gen::inRange(1, 9));
   const RelState x_true = *gen::relative_state_in_annulus(1.0, 4.0);
-  const RelState x0 = x_true + RelState(*gen::symmetric_real(0.2), *gen::symmetric_real(0.2), *gen::symmetric_real(0.2));
+  const RelState x0 =
+      x_true + RelState(*gen::symmetric_real(0.2), *gen::symmetric_real(0.2), *gen::symmetric_real(0.2));
   const double beta = *gen::real_in(0.01, 1.0);
   EkfConfig c0;
   c0.update = EkfUpdate::sequential;
@@ -393,8 +395,8 @@ TEST(EkfCorrelatedRanges, CommonModeTermKeepsNeesInItsBandThePlainModelDoesNot) 
   EkfConfig joint = common;
   joint.update = EkfUpdate::joint;
   const double nees_joint = mean_nees_with_correlated_ranges(joint, sigma2, sigma_c2, 100);
-  std::cout << "mean NEES with correlated ranges (36 pairs, correlation 0.4): plain " << nees_plain
-            << ", common-mode " << nees_common << "\n";
+  std::cout << "mean NEES with correlated ranges (36 pairs, correlation 0.4): plain " << nees_plain << ", common-mode "
+            << nees_common << "\n";
   RecordProperty("nees_plain", std::to_string(nees_plain));
   RecordProperty("nees_common_mode", std::to_string(nees_common));
   EXPECT_GT(nees_plain, 3.6 * 2);
@@ -438,7 +440,7 @@ TEST(EkfRangeBias, PlantedAffineBiasIsRemoved) {
   const double r = truth.head<2>().norm();
   EXPECT_LT((affine.head<2>() - truth.head<2>()).norm(), 0.01);
   EXPECT_LT(std::abs(heading_error(affine, truth)), 0.05);
-  EXPECT_LT(none.head<2>().norm(), r - 0.15);  // pulled inwards at the closest approach
+  EXPECT_LT(none.head<2>().norm(), r - 0.15);         // pulled inwards at the closest approach
   EXPECT_LT(constant_far.head<2>().norm(), r - 0.1);  // a constant fitted far away does not remove it
 }
 
@@ -449,7 +451,8 @@ TEST(EkfRangeBias, GateJudgesTheBiasCorrectedInnovation) {
   d.array() -= 0.5;  // every range 0.5 m short (5σ), as the bias says
   EkfConfig with, without;
   with.bias = RangeBias::constant(RangeVector::Constant(4, -0.5));
-  const RelativeEkf e_with(layout, with, x, 1e-4 * Mat3::Identity()), e_without(layout, without, x, 1e-4 * Mat3::Identity());
+  const RelativeEkf e_with(layout, with, x, 1e-4 * Mat3::Identity()),
+      e_without(layout, without, x, 1e-4 * Mat3::Identity());
   RangeMask v1 = RangeMask::Constant(4, true), v2 = v1;
   EXPECT_EQ(e_with.gate(d, v1, 3.0), 0);
   EXPECT_EQ(e_without.gate(d, v2, 3.0), 4);

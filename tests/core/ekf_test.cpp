@@ -64,7 +64,8 @@ RC_GTEST_PROP(Ekf, PredictIsTheEulerStepAndCovariancePropagation, ()) {
 RC_GTEST_PROP(Ekf, UpdateMatchesTheTextbookUpdate, ()) {
   const TagLayout layout = *gen::tag_layout_any_count();
   const RelState x_true = *gen::relative_state_in_annulus(1.0, 4.0);
-  const RelState x0 = x_true + RelState(*gen::symmetric_real(0.2), *gen::symmetric_real(0.2), *gen::symmetric_real(0.2));
+  const RelState x0 =
+      x_true + RelState(*gen::symmetric_real(0.2), *gen::symmetric_real(0.2), *gen::symmetric_real(0.2));
   const double s = *gen::real_in(0.01, 0.3);
   const Mat3 P0 = s * Mat3::Identity();
   EkfConfig cfg;
@@ -109,7 +110,7 @@ TEST(Ekf, NisIsTheNormalizedInnovation) {
   RangeVector d(1);
   d << 2.2;
   const EkfUpdateInfo info = ekf.update(d);
-  EXPECT_NEAR(info.nis, 0.04 / 0.04, 1e-12);  // ν² / S = 0.2² / (0.03 + 0.01)
+  EXPECT_NEAR(info.nis, 0.04 / 0.04, 1e-12);             // ν² / S = 0.2² / (0.03 + 0.01)
   EXPECT_NEAR(ekf.state()(0), 2.0 + 0.75 * 0.2, 1e-12);  // K = 0.03 / 0.04
   EXPECT_NEAR(ekf.covariance()(0, 0), 0.03 * 0.25, 1e-15);
 }
@@ -226,7 +227,8 @@ TEST(EkfLongRun, DISABLED_DekfWithThesisRangeNoiseStaysFinite) { long_run(0.5, N
 RC_GTEST_PROP(Ekf, DekfAddsTwoBetaTimesThePrior, ()) {
   const TagLayout layout = *gen::tag_layout(2, 2);
   const RelState x_true = *gen::relative_state_in_annulus(1.0, 4.0);
-  const RelState x0 = x_true + RelState(*gen::symmetric_real(0.2), *gen::symmetric_real(0.2), *gen::symmetric_real(0.2));
+  const RelState x0 =
+      x_true + RelState(*gen::symmetric_real(0.2), *gen::symmetric_real(0.2), *gen::symmetric_real(0.2));
   const Twist2 u1 = *gen::twist(0.5, 0.3), u2 = *gen::twist(0.5, 0.3);
   const double beta = *gen::real_in(0.01, 1.0);
   EkfConfig c0, cb;
@@ -238,7 +240,8 @@ RC_GTEST_PROP(Ekf, DekfAddsTwoBetaTimesThePrior, ()) {
   e0.update(d);
   eb.update(d);
   RC_ASSERT(eb.covariance().trace() > e0.covariance().trace());
-  RELSAFE_RC_CHECK(matrices_close(Mat3(eb.covariance() - e0.covariance()), Mat3(2.0 * beta * prior.covariance()), 1e-12));
+  RELSAFE_RC_CHECK(
+      matrices_close(Mat3(eb.covariance() - e0.covariance()), Mat3(2.0 * beta * prior.covariance()), 1e-12));
   RC_ASSERT((eb.state() - e0.state()).cwiseAbs().maxCoeff() == 0.0);
 }
 
@@ -363,7 +366,8 @@ TEST(EkfConsistency, AverageNeesIsNearThree) {
   }
   const double mean = sum / runs, mean_pos = sum_pos / runs, mean_nis_per_range = sum_nis / n_nis;
   RecordProperty("mean_nees", std::to_string(mean));
-  std::cout << "mean NEES " << mean << " (position " << mean_pos << ", NIS per range " << mean_nis_per_range << ") over " << runs << " runs\n";
+  std::cout << "mean NEES " << mean << " (position " << mean_pos << ", NIS per range " << mean_nis_per_range
+            << ") over " << runs << " runs\n";
   EXPECT_GE(mean, 2.5);
   EXPECT_LE(mean, 3.6);
   EXPECT_GE(mean_pos, 1.6);  // χ²(2): mean 2, standard error 0.045

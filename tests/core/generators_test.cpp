@@ -53,7 +53,8 @@ TEST(Generators, HeadingCoversTheCircle) {
 
 RC_GTEST_PROP(Generators, PositionsAndStates, ()) {
   const double r = *gen::real_in(0.1, 10.0);
-  RC_ASSERT(gen::position_in_disk(r)(rc::Random(*rc::gen::arbitrary<std::uint64_t>()), 100).value().norm() < r * (1 + 1e-12));
+  RC_ASSERT(gen::position_in_disk(r)(rc::Random(*rc::gen::arbitrary<std::uint64_t>()), 100).value().norm() <
+            r * (1 + 1e-12));
   const Vec2 p = *gen::position_in_annulus(0.5 * r, r);
   RC_ASSERT(p.norm() >= 0.5 * r * (1 - 1e-12));
   RC_ASSERT(p.norm() < r * (1 + 1e-12));
@@ -130,8 +131,8 @@ TEST(Checkers, SymmetricPsd) {
 TEST(Checkers, CentralDifferenceOfAKnownFunction) {
   // f(x, y) = (x² y, sin x) has Jacobian [2xy, x²; cos x, 0]
   const Vec2 x(0.7, -1.3);
-  const Eigen::MatrixXd J = central_difference_jacobian(
-      [](const Vec2& z) { return Vec2(z(0) * z(0) * z(1), std::sin(z(0))); }, x, 1e-6);
+  const Eigen::MatrixXd J =
+      central_difference_jacobian([](const Vec2& z) { return Vec2(z(0) * z(0) * z(1), std::sin(z(0))); }, x, 1e-6);
   Mat2 expected;
   expected << 2 * 0.7 * -1.3, 0.49, std::cos(0.7), 0.0;
   EXPECT_TRUE(matrices_close(J, expected, 1e-8));
@@ -143,10 +144,10 @@ TEST(Checkers, KktAcceptsTheOptimumAndRejectsOthers) {
   // min ‖v − (1, 1)‖² s.t. v_x + v_y ≤ 0 in [−5, 5]²: v* = (0, 0), λ = 1.
   const Eigen::Vector2d v_ref(1, 1), a(1, 1), lo(-5, -5), hi(5, 5);
   EXPECT_TRUE(satisfies_kkt<2>(v_ref, a, 0.0, lo, hi, Eigen::Vector2d(0, 0), 1.0, 1e-12));
-  EXPECT_FALSE(satisfies_kkt<2>(v_ref, a, 0.0, lo, hi, Eigen::Vector2d(0, 0), 0.5, 1e-12));    // wrong multiplier
-  EXPECT_FALSE(satisfies_kkt<2>(v_ref, a, 0.0, lo, hi, Eigen::Vector2d(-1, 1), 1.0, 1e-12));   // feasible, not optimal
-  EXPECT_FALSE(satisfies_kkt<2>(v_ref, a, 0.0, lo, hi, Eigen::Vector2d(1, 1), 0.0, 1e-12));    // infeasible
-  EXPECT_FALSE(satisfies_kkt<2>(v_ref, a, 0.0, lo, hi, Eigen::Vector2d(3, 3), -2.0, 1e-12));   // negative multiplier
+  EXPECT_FALSE(satisfies_kkt<2>(v_ref, a, 0.0, lo, hi, Eigen::Vector2d(0, 0), 0.5, 1e-12));   // wrong multiplier
+  EXPECT_FALSE(satisfies_kkt<2>(v_ref, a, 0.0, lo, hi, Eigen::Vector2d(-1, 1), 1.0, 1e-12));  // feasible, not optimal
+  EXPECT_FALSE(satisfies_kkt<2>(v_ref, a, 0.0, lo, hi, Eigen::Vector2d(1, 1), 0.0, 1e-12));   // infeasible
+  EXPECT_FALSE(satisfies_kkt<2>(v_ref, a, 0.0, lo, hi, Eigen::Vector2d(3, 3), -2.0, 1e-12));  // negative multiplier
   // slack constraint with a positive multiplier violates complementary slackness
   EXPECT_FALSE(satisfies_kkt<2>(Eigen::Vector2d(-1, -1), a, 10.0, lo, hi, Eigen::Vector2d(-2, -2), 1.0, 1e-12));
   // box-active optimum: v_ref outside the box, constraint inactive

@@ -15,7 +15,9 @@
 namespace {
 using namespace relsafe;
 
-bool same_bits(const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return std::memcmp(a.data(), b.data(), sizeof(double) * 3) == 0; }
+bool same_bits(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::memcmp(a.data(), b.data(), sizeof(double) * 3) == 0;
+}
 
 // L D Lᵀ with random unit-lower L and D spread over `decades` decades, permuted: every pivot order.
 Eigen::Matrix3d random_covariance(Rng& rng, double decades) {
@@ -28,7 +30,8 @@ Eigen::Matrix3d random_covariance(Rng& rng, double decades) {
   Eigen::Matrix3d A = L * d.asDiagonal() * L.transpose();
   A = (0.5 * (A + A.transpose())).eval();  // exactly symmetric, as the EKF keeps P
   Eigen::Vector3i perm(0, 1, 2);
-  for (int i = 2; i > 0; --i) std::swap(perm(i), perm(static_cast<int>(rng.next_u64() % static_cast<std::uint64_t>(i + 1))));
+  for (int i = 2; i > 0; --i)
+    std::swap(perm(i), perm(static_cast<int>(rng.next_u64() % static_cast<std::uint64_t>(i + 1))));
   Eigen::Matrix3d B;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) B(i, j) = A(perm(i), perm(j));
@@ -44,7 +47,8 @@ TEST(Ldlt3, SameBitsAsEigensLdltOnCovariances) {
       const Eigen::Vector3d b(rng.normal(), rng.normal(), rng.normal());
       const Eigen::Vector3d ref = A.ldlt().solve(b);
       const Eigen::Vector3d x = ldlt_solve3(A, b);
-      ASSERT_TRUE(same_bits(x, ref)) << "A =\n" << A << "\nb = " << b.transpose() << "\nx = " << x.transpose()
+      ASSERT_TRUE(same_bits(x, ref)) << "A =\n"
+                                     << A << "\nb = " << b.transpose() << "\nx = " << x.transpose()
                                      << "\nEigen: " << ref.transpose();
       ++checked;
     }
@@ -75,7 +79,9 @@ TEST(Ldlt3, SameBitsOnTiesDiagonalSingularIndefiniteAndNonFinite) {
     const Eigen::Vector3d ref = M.ldlt().solve(b), x = ldlt_solve3(M, b);
     for (int i = 0; i < 3; ++i) {
       if (std::isnan(ref(i))) EXPECT_TRUE(std::isnan(x(i))) << M;
-      else EXPECT_EQ(std::memcmp(&x(i), &ref(i), sizeof(double)), 0) << M << "\n" << x.transpose() << " vs " << ref.transpose();
+      else
+        EXPECT_EQ(std::memcmp(&x(i), &ref(i), sizeof(double)), 0) << M << "\n"
+                                                                  << x.transpose() << " vs " << ref.transpose();
     }
   }
 }

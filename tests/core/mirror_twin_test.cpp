@@ -35,9 +35,9 @@ TEST(TwinStructure, CollinearityDecidesExistence) {
             TwinAvailability::single_tag);
   EXPECT_EQ(twin_structure(layout_of({{0.2, 0.0}, {-0.2, 0.0}}, {{0.0, 0.0}})).availability,
             TwinAvailability::single_tag);
-  EXPECT_FALSE(mirror_twin(RelState(1.0, 2.0, 0.3), layout_of({{0.2, 0.0}, {-0.2, 0.0}, {0.0, 0.2}},
-                                                              {{0.2, 0.0}, {-0.2, 0.0}}))
-                   .has_value());
+  EXPECT_FALSE(
+      mirror_twin(RelState(1.0, 2.0, 0.3), layout_of({{0.2, 0.0}, {-0.2, 0.0}, {0.0, 0.2}}, {{0.2, 0.0}, {-0.2, 0.0}}))
+          .has_value());
 }
 
 // Thesis layout (tags on the body x axes through the centres): the twin is (p_x, −p_y, −ψ).
@@ -96,7 +96,8 @@ TEST(MirrorTwin, ManyCollinearTagsHaveTheTwinPolygonsHaveNone) {
     return t;
   };
   TagMatrix hexagon(2, 6);
-  for (int k = 0; k < 6; ++k) hexagon.col(k) = 0.16 * Vec2(std::cos(k * std::numbers::pi / 3), std::sin(k * std::numbers::pi / 3));
+  for (int k = 0; k < 6; ++k)
+    hexagon.col(k) = 0.16 * Vec2(std::cos(k * std::numbers::pi / 3), std::sin(k * std::numbers::pi / 3));
   for (int trial = 0; trial < 500; ++trial) {
     const int ns = 2 + trial % (kMaxTags - 1), no = 2 + (trial / 7) % (kMaxTags - 1);
     const TagLayout l{line_tags(ns), line_tags(no)};

@@ -327,7 +327,7 @@ Instance random_instance(int k) {
       if (kind == 1) q.planes.push_back({s * p.a, around_c ? s * p.b : s * p.b + *gen::symmetric_real(0.5)});
       if (kind == 2) q.planes.push_back({-s * p.a, offset(-s * p.a)});  // opposite: a strip (or nothing)
       if (kind == 3 && !around_c) q.planes.push_back({-s * p.a, -s * p.b - *gen::real_in(0.0, 0.5)});  // nothing
-      if (kind == 3 && around_c) q.planes.push_back({s * p.a, s * p.b + *gen::real_in(0.0, 0.5)});  // looser
+      if (kind == 3 && around_c) q.planes.push_back({s * p.a, s * p.b + *gen::real_in(0.0, 0.5)});     // looser
       continue;
     }
     if (kind == 4) {
@@ -415,7 +415,8 @@ Instance seeded_instance(Rng& rng, int k) {
   q.lo = V2(rng.uniform(-1.0, -0.1), rng.uniform(-1.0, -0.1));
   q.hi = V2(rng.uniform(0.1, 1.0), rng.uniform(0.1, 1.0));
   q.v_ref = V2(rng.uniform(-1.5, 1.5), rng.uniform(-1.5, 1.5));
-  for (int i = 0; i < k; ++i) q.planes.push_back({V2(rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0)), rng.uniform(-1.0, 1.0)});
+  for (int i = 0; i < k; ++i)
+    q.planes.push_back({V2(rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0)), rng.uniform(-1.0, 1.0)});
   return q;
 }
 
@@ -593,7 +594,7 @@ TEST(MultiHalfPlaneQp, TinyBoxes) {
     const MultiQpResult r = q.solve();
     EXPECT_TRUE(r.feasible()) << w;
     EXPECT_TRUE(in_box(q, r.v)) << w;
-    EXPECT_EQ(r.v, q.hi) << w;  // the box's corner nearest v_ref is admissible
+    EXPECT_EQ(r.v, q.hi) << w;            // the box's corner nearest v_ref is admissible
     q.planes.push_back({V2(1, 0), 0.0});  // x ≤ 0 misses the box: infeasible, x at the box's left side
     const MultiQpResult s = q.solve();
     EXPECT_FALSE(s.feasible()) << w;

@@ -87,7 +87,8 @@ RC_GTEST_PROP(NeighbourFilter, ActiveNeighboursAreTheFamilyHalfPlanesInOneQp, ()
   }
   RC_ASSERT(out.feasible == (out.status == QpStatus::optimal));
   if (out.feasible) {
-    for (const HalfPlane<double>& h : enforced) RC_ASSERT(h.slack(out.v) >= -1e-12 * (1.0 + h.a.norm() + std::abs(h.b)));
+    for (const HalfPlane<double>& h : enforced)
+      RC_ASSERT(h.slack(out.v) >= -1e-12 * (1.0 + h.a.norm() + std::abs(h.b)));
   } else {
     RC_ASSERT(out.constraint_value > 0.0);
   }
@@ -142,7 +143,8 @@ RC_GTEST_PROP(NeighbourFilter, PairSharesAddUpToTheCentralizedCondition, ()) {
     for (int j = i + 1; j < n; ++j) {
       if (!ok[static_cast<std::size_t>(i)] || !ok[static_cast<std::size_t>(j)]) continue;
       const Pose2 &xi = x[static_cast<std::size_t>(i)], &xj = x[static_cast<std::size_t>(j)];
-      const Vec2 p_ij = rotation(xi.psi).transpose() * (xj.p - xi.p), p_ji = rotation(xj.psi).transpose() * (xi.p - xj.p);
+      const Vec2 p_ij = rotation(xi.psi).transpose() * (xj.p - xi.p),
+                 p_ji = rotation(xj.psi).transpose() * (xi.p - xj.p);
       const HalfPlane4<double> c = centralized_halfplane<double>(p_ij, p_ji, cfg.params.R, cfg.params.alpha);
       Eigen::Vector4d vv;
       vv << v[static_cast<std::size_t>(i)], v[static_cast<std::size_t>(j)];
@@ -153,13 +155,15 @@ RC_GTEST_PROP(NeighbourFilter, PairSharesAddUpToTheCentralizedCondition, ()) {
 TEST(NeighbourFilter, NoneEnforcedClipsAndCoincidentRobotsAreNoNaN) {
   FilterConfig cfg;  // cor1, activation 2 m
   cfg.params = ConditionParams<double>{0.5, 0.5, 0.5, 0.3, 0.7072, 0.5, 0.1, 0.0, 16.0, 0.125, 0.02};
-  const std::vector<NeighbourEstimate> far{{Vec2(3.0, 0.0), Mat2::Zero(), 0.5, 3.0}, {Vec2(0.0, 5.0), Mat2::Zero(), 0.5, 5.0}};
+  const std::vector<NeighbourEstimate> far{{Vec2(3.0, 0.0), Mat2::Zero(), 0.5, 3.0},
+                                           {Vec2(0.0, 5.0), Mat2::Zero(), 0.5, 5.0}};
   const NeighbourFilterOutput a = filter_velocity_neighbours(cfg, Vec2(2.0, 0.1), far);
   EXPECT_FALSE(a.active);
   EXPECT_EQ(a.v, Vec2(0.5, 0.1));
   EXPECT_EQ(a.constraint_value, 0.0);
   // Two neighbours, one at p̂ = 0 (a zero row with b = −wα4R² < 0): infeasible, never a NaN.
-  const std::vector<NeighbourEstimate> bad{{Vec2::Zero(), Mat2::Zero(), 0.5, 0.0}, {Vec2(1.5, 0.0), Mat2::Zero(), 0.5, 1.5}};
+  const std::vector<NeighbourEstimate> bad{{Vec2::Zero(), Mat2::Zero(), 0.5, 0.0},
+                                           {Vec2(1.5, 0.0), Mat2::Zero(), 0.5, 1.5}};
   const NeighbourFilterOutput b = filter_velocity_neighbours(cfg, Vec2(0.4, 0.0), bad);
   EXPECT_TRUE(b.v.allFinite());
   EXPECT_FALSE(b.feasible);

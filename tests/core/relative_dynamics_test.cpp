@@ -35,8 +35,8 @@ void expect_jacobians_match_fd(const RelState& x, const Twist2& u1, const Twist2
   const Eigen::MatrixXd Jx_fd =
       central_difference_jacobian([&](const RelState& s) { return relative_dynamics(s, u1, u2); }, x, kStep);
   EXPECT_TRUE(matrices_close(J_relative_dynamics_x(x, u1, u2), Jx_fd, kTol));
-  const Eigen::MatrixXd Jw_fd =
-      central_difference_jacobian([&](const Vec6& w) { return f_with_noise(x, u1, u2, w); }, Vec6::Zero().eval(), kStep);
+  const Eigen::MatrixXd Jw_fd = central_difference_jacobian([&](const Vec6& w) { return f_with_noise(x, u1, u2, w); },
+                                                            Vec6::Zero().eval(), kStep);
   EXPECT_TRUE(matrices_close(J_relative_dynamics_w(x), Jw_fd, kTol));
 }
 
@@ -99,8 +99,8 @@ RC_GTEST_PROP(RelativeDynamicsJacobian, StateJacobianMatchesFiniteDifferences, (
 RC_GTEST_PROP(RelativeDynamicsJacobian, NoiseJacobianMatchesFiniteDifferences, ()) {
   const RelState x = *gen::relative_state(10.0);
   const Twist2 u1 = *gen::twist(2.0, 2.0), u2 = *gen::twist(2.0, 2.0);
-  const Eigen::MatrixXd fd =
-      central_difference_jacobian([&](const Vec6& w) { return f_with_noise(x, u1, u2, w); }, Vec6::Zero().eval(), kStep);
+  const Eigen::MatrixXd fd = central_difference_jacobian([&](const Vec6& w) { return f_with_noise(x, u1, u2, w); },
+                                                         Vec6::Zero().eval(), kStep);
   RELSAFE_RC_CHECK(matrices_close(J_relative_dynamics_w(x), fd, kTol));
 }
 
@@ -128,8 +128,8 @@ RC_GTEST_PROP(RelativeDynamicsJacobian, DiscreteJacobiansAreEulerSteps, ()) {
   const Eigen::MatrixXd A_fd = central_difference_jacobian(
       [&](const RelState& s) { return RelState(s + Ts * relative_dynamics(s, u1, u2)); }, x, kStep);
   RELSAFE_RC_CHECK(matrices_close(discrete_transition_jacobian(x, u1, u2, Ts), A_fd, kTol));
-  RELSAFE_RC_CHECK(
-      matrices_close(discrete_transition_jacobian(x, u1, u2, Ts), Mat3(Mat3::Identity() + Ts * J_relative_dynamics_x(x, u1, u2)), 1e-15));
+  RELSAFE_RC_CHECK(matrices_close(discrete_transition_jacobian(x, u1, u2, Ts),
+                                  Mat3(Mat3::Identity() + Ts * J_relative_dynamics_x(x, u1, u2)), 1e-15));
   // B_k = T_s ∂f/∂w (4.27)
   const Eigen::MatrixXd B_fd = central_difference_jacobian(
       [&](const Vec6& w) { return RelState(x + Ts * f_with_noise(x, u1, u2, w)); }, Vec6::Zero().eval(), kStep);
@@ -138,11 +138,11 @@ RC_GTEST_PROP(RelativeDynamicsJacobian, DiscreteJacobiansAreEulerSteps, ()) {
 
 TEST(RelativeDynamicsJacobian, NamedEdgeCases) {
   const Twist2 u1{Vec2(0.3, -0.2), 0.15}, u2{Vec2(-0.5, 0.4), -0.1};
-  expect_jacobians_match_fd(RelState(2.0, 0.0, kPi), u1, u2);             // heading exactly π (Example 1)
-  expect_jacobians_match_fd(RelState(2.0, 0.0, -kPi + 1e-12), u1, u2);    // just across the wrap
-  expect_jacobians_match_fd(RelState(0.0, 0.0, 0.0), u1, u2);             // coincident origins
+  expect_jacobians_match_fd(RelState(2.0, 0.0, kPi), u1, u2);                 // heading exactly π (Example 1)
+  expect_jacobians_match_fd(RelState(2.0, 0.0, -kPi + 1e-12), u1, u2);        // just across the wrap
+  expect_jacobians_match_fd(RelState(0.0, 0.0, 0.0), u1, u2);                 // coincident origins
   expect_jacobians_match_fd(RelState(1e-7, -1e-7, 0.5), Twist2{}, Twist2{});  // no motion at all
-  expect_jacobians_match_fd(RelState(-7.0, 6.5, kPi / 2), u1, u2);        // far away
+  expect_jacobians_match_fd(RelState(-7.0, 6.5, kPi / 2), u1, u2);            // far away
 }
 
 TEST(RelativeDynamicsJacobian, ThesisStructure) {
@@ -251,7 +251,7 @@ TEST(ExactStepJacobian, NamedEdgeCases) {
     expect_exact_step_jacobians_match_fd(x, {v1, th}, {v2, th}, dt);    // both, same rate
   }
   expect_exact_step_jacobians_match_fd(RelState(2.0, 0.0, kPi), {v1, 1.4}, {v2, -1.4}, 1.0);  // heading at the wrap
-  expect_exact_step_jacobians_match_fd(RelState(0.0, 0.0, 0.0), {v1, 0.8}, {v2, 0.1}, 0.7);  // coincident origins
+  expect_exact_step_jacobians_match_fd(RelState(0.0, 0.0, 0.0), {v1, 0.8}, {v2, 0.1}, 0.7);   // coincident origins
   expect_exact_step_jacobians_match_fd(x, Twist2{}, Twist2{}, 1.0);                           // no motion
 }
 
@@ -273,7 +273,8 @@ TEST(ExactStep, SeriesAndClosedFormAgreeAcrossTheSwitch) {
   for (const double th0 : {1e-6, 0.5}) {
     const double lo = std::nextafter(th0, 0.0), hi = th0;
     const Se2ExpCoefficients a = se2_exp_coefficients(lo), b = se2_exp_coefficients(hi);
-    const Se2ExpCoefficientDerivatives da = se2_exp_coefficient_derivatives(lo, a), db = se2_exp_coefficient_derivatives(hi, b);
+    const Se2ExpCoefficientDerivatives da = se2_exp_coefficient_derivatives(lo, a),
+                                       db = se2_exp_coefficient_derivatives(hi, b);
     EXPECT_NEAR(a.a, b.a, 1e-15);
     EXPECT_NEAR(a.b, b.b, 1e-15);
     EXPECT_NEAR(da.da, db.da, 2e-15);

@@ -15,7 +15,6 @@ using namespace relsafe;
 using relsafe::testing::near_rel;
 namespace gen = relsafe::testing;
 
-
 rc::Gen<Family> any_decentralized_family() {
   return rc::gen::element(Family::cor1, Family::prop1, Family::prop2, Family::thm5, Family::thm6, Family::thm5_decay);
 }

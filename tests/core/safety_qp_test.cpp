@@ -242,12 +242,14 @@ TEST(SafetyQp, ProjectionThatHitsABoxFace) {
   // inside the box. Shrink the box in y to [−0.3, 0.5]: then y sticks at −0.3 and x + 2(−0.3) = −0.6 gives x = 0,
   // with λ = 0.4 (x = 0.4 − λ).
   const Eigen::Vector2d v_ref(0.4, 0.0), a(1.0, 2.0);
-  const QpResult<2> r1 = solve_box_halfplane_qp<2>(v_ref, a, -0.6, Eigen::Vector2d(-0.5, -0.5), Eigen::Vector2d(0.5, 0.5));
+  const QpResult<2> r1 =
+      solve_box_halfplane_qp<2>(v_ref, a, -0.6, Eigen::Vector2d(-0.5, -0.5), Eigen::Vector2d(0.5, 0.5));
   EXPECT_TRUE(r1.feasible);
   EXPECT_NEAR(r1.v(0), 0.2, 1e-15);
   EXPECT_NEAR(r1.v(1), -0.4, 1e-15);
   EXPECT_NEAR(r1.lambda, 0.2, 1e-15);
-  const QpResult<2> r2 = solve_box_halfplane_qp<2>(v_ref, a, -0.6, Eigen::Vector2d(-0.5, -0.3), Eigen::Vector2d(0.5, 0.5));
+  const QpResult<2> r2 =
+      solve_box_halfplane_qp<2>(v_ref, a, -0.6, Eigen::Vector2d(-0.5, -0.3), Eigen::Vector2d(0.5, 0.5));
   EXPECT_TRUE(r2.feasible);
   EXPECT_NEAR(r2.v(0), 0.0, 1e-15);
   EXPECT_NEAR(r2.v(1), -0.3, 1e-15);
@@ -277,8 +279,8 @@ TEST(SafetyQp, ZeroNormalWithNegativeBoundIsInfeasible) {
 TEST(SafetyQp, ConstraintTouchingTheBoxAtOneCorner) {
   // x + y ≤ −1 over [−0.5, 0.5]²: the only feasible point is the corner (−0.5, −0.5).
   const Eigen::Vector2d a(1.0, 1.0), lo(-0.5, -0.5), hi(0.5, 0.5);
-  for (const Eigen::Vector2d& v_ref : {Eigen::Vector2d(0.3, 0.1), Eigen::Vector2d(5, 5), Eigen::Vector2d(-3, 0.4),
-                                      Eigen::Vector2d(-0.5, -0.5)}) {
+  for (const Eigen::Vector2d& v_ref :
+       {Eigen::Vector2d(0.3, 0.1), Eigen::Vector2d(5, 5), Eigen::Vector2d(-3, 0.4), Eigen::Vector2d(-0.5, -0.5)}) {
     const QpResult<2> r = solve_box_halfplane_qp<2>(v_ref, a, -1.0, lo, hi);
     EXPECT_TRUE(r.feasible) << v_ref.transpose();
     EXPECT_NEAR(r.v(0), -0.5, 1e-15) << v_ref.transpose();

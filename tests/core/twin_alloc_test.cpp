@@ -51,8 +51,8 @@ TEST(TwinAllocation, StepAndFilterDoNotAllocate) {
     for (int h = 0; h < bank.hypothesis_count(); ++h)
       hs[static_cast<std::size_t>(h)] = {bank.hypothesis(h).state().head<2>(), bank.hypothesis(h).position_covariance(),
                                          bank.weight(h)};
-    const HypothesesFilterOutput out = filter_velocity_hypotheses(
-        fc, Vec2(0.0, -0.3), std::span<const HypothesisEstimate>(hs.data(), 2), 1.0, 0.0);
+    const HypothesesFilterOutput out =
+        filter_velocity_hypotheses(fc, Vec2(0.0, -0.3), std::span<const HypothesisEstimate>(hs.data(), 2), 1.0, 0.0);
     sink += out.v.x();
   }
   EXPECT_EQ(g_allocations.load() - before, 0);

@@ -203,15 +203,17 @@ TEST(TwinEkf, MixtureWhileUnresolvedCoversBothHypotheses) {
 // bit for bit with the continuous-time model, a common-mode term and an affine bias.
 TEST(TwinEkf, WithoutATwinItIsThePlainEkfForEveryOption) {
   TagMatrix hex(2, 6);
-  for (int i = 0; i < 6; ++i) hex.col(i) = 0.16 * Vec2(std::cos(i * std::numbers::pi / 3), std::sin(i * std::numbers::pi / 3));
+  for (int i = 0; i < 6; ++i)
+    hex.col(i) = 0.16 * Vec2(std::cos(i * std::numbers::pi / 3), std::sin(i * std::numbers::pi / 3));
   EkfConfig cfg = EkfConfig::continuous_time({{{1e-3, 1e-3}, {1e-3, 1e-3}}});
   cfg.common_mode_variance = 0.004;
   cfg.bias = RangeBias::affine(RangeVector::Constant(36, -0.2), RangeVector::Constant(36, 0.03));
   const auto exact = [](const RelState& x, const Twist2& a, const Twist2& b, double Ts) {
     return propagate_relative_state(x, a, b, Ts);
   };
-  expect_bank_is_the_plain_ekf(TagLayout{hex, hex}, cfg, RelState(0.3, -2.0, 3.0), RelState(0.0, -2.2, std::numbers::pi),
-                               {Vec2(0.0, -0.2), 0.5}, {Vec2(0.1, -0.2), -0.3}, 1.0, 0.05, 50, exact);
+  expect_bank_is_the_plain_ekf(TagLayout{hex, hex}, cfg, RelState(0.3, -2.0, 3.0),
+                               RelState(0.0, -2.2, std::numbers::pi), {Vec2(0.0, -0.2), 0.5}, {Vec2(0.1, -0.2), -0.3},
+                               1.0, 0.05, 50, exact);
 }
 
 // The wrong-basin recovery with four collinear antennas per robot (a twin exists for any number of

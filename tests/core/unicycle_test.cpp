@@ -32,13 +32,14 @@ RC_GTEST_PROP(Unicycle, OffsetPointMovesWithUniToSi, ()) {
   const double l = *gen::real_in(0.01, 0.5);
   const UnicycleInput u{*gen::symmetric_real(1.0), *gen::symmetric_real(2.0)};
   const double dt = 1e-5;
-  const Vec2 rate = (offset_point(integrate_pose(x, u.twist(), dt), l) -
-                     offset_point(integrate_pose(x, u.twist(), -dt), l)) / (2.0 * dt);
+  const Vec2 rate =
+      (offset_point(integrate_pose(x, u.twist(), dt), l) - offset_point(integrate_pose(x, u.twist(), -dt), l)) /
+      (2.0 * dt);
   RELSAFE_RC_CHECK(matrices_close(rate, uni_to_si(u, x.psi, l), 1e-8));
   // and the Jacobian of (v, ω) ↦ q̇ is J(ψ) (it is linear: the difference quotient is exact up to rounding)
   const auto q_rate = [&](const Vec2& vw) { return uni_to_si(UnicycleInput{vw.x(), vw.y()}, x.psi, l); };
-  RELSAFE_RC_CHECK(matrices_close(central_difference_jacobian(q_rate, Vec2(u.v, u.omega)),
-                                  J_offset_rate_input(x.psi, l), 1e-8));
+  RELSAFE_RC_CHECK(
+      matrices_close(central_difference_jacobian(q_rate, Vec2(u.v, u.omega)), J_offset_rate_input(x.psi, l), 1e-8));
   RC_ASSERT(std::abs(J_offset_rate_input(x.psi, l).determinant() - l) <= 1e-15);
 }
 

@@ -49,8 +49,8 @@ std::vector<std::string> dictionary(bool command_line) {
   std::vector<std::string> d = {
       "\n", ": ", "- ", "[", "]", "{", "}", ", ", "---\n", "...\n", "&a ", "*a", "? ", "!!str ", "!!map ", "\"", "'",
       "#", "~", "null", "|\n", ">\n", "  ", "\t", "0", "-1", "1", "2", "0.5", "1e308", "-1e308", "1e-300", "4.9e-324",
-      "nan", ".nan", ".inf", "-.inf", "18446744073709551616", "9007199254740993", "0x10", "1_000", "+1", "true",
-      "\xff", "\xc0\xaf", "\xed\xa0\x80", "\xf4\x90\x80\x80", std::string(1, '\0'), "\xc3\xa9",
+      "nan", ".nan", ".inf", "-.inf", "18446744073709551616", "9007199254740993", "0x10", "1_000", "+1", "true", "\xff",
+      "\xc0\xaf", "\xed\xa0\x80", "\xf4\x90\x80\x80", std::string(1, '\0'), "\xc3\xa9",
       // scenario keys
       "params", "set", "robots", "start", "goal", "controller", "estimator", "kind", "Ts", "Q", "V", "P0", "beta",
       "init", "twin", "noise", "velocity", "filter", "family", "simulation", "duration", "runs", "seed", "variants",
@@ -65,12 +65,46 @@ std::vector<std::string> dictionary(bool command_line) {
     }
   }
   if (command_line)
-    for (const char* o : {"simulate", "replay", "consistency", "observability", "falsify", "counterexample",
-                          "certify", "--seed", "--threads", "--runs", "--set", "--filter", "--variant", "--out",
-                          "--budget", "--covariance", "--twin-motion", "--grid", "--calibrate", "--calibration-runs",
-                          "--calibration-seed", "--gramian-poor", "--gramian-window", "--duration", "--robot",
-                          "--claim", "--claims", "--max-boxes", "--search-budget", "--rank-tol", "--reach",
-                          "--margin", "--min-separation", "--starts", "--help", "--version", "-q", "--", "=", ","})
+    for (const char* o : {"simulate",
+                          "replay",
+                          "consistency",
+                          "observability",
+                          "falsify",
+                          "counterexample",
+                          "certify",
+                          "--seed",
+                          "--threads",
+                          "--runs",
+                          "--set",
+                          "--filter",
+                          "--variant",
+                          "--out",
+                          "--budget",
+                          "--covariance",
+                          "--twin-motion",
+                          "--grid",
+                          "--calibrate",
+                          "--calibration-runs",
+                          "--calibration-seed",
+                          "--gramian-poor",
+                          "--gramian-window",
+                          "--duration",
+                          "--robot",
+                          "--claim",
+                          "--claims",
+                          "--max-boxes",
+                          "--search-budget",
+                          "--rank-tol",
+                          "--reach",
+                          "--margin",
+                          "--min-separation",
+                          "--starts",
+                          "--help",
+                          "--version",
+                          "-q",
+                          "--",
+                          "=",
+                          ","})
       d.emplace_back(o);
   return d;
 }
@@ -126,7 +160,8 @@ bool survives(Target fn, const std::string& target, const std::string& x, const 
     const fs::path crash = fs::temp_directory_path() / ("relsafe_fuzz_" + target + "_finding.bin");
     std::ofstream(crash, std::ios::binary) << x;
     ADD_FAILURE() << target << ": " << what << ": exception escaped: " << e.what() << "\ninput (written to "
-                  << crash.string() << "):\n" << preview(x);
+                  << crash.string() << "):\n"
+                  << preview(x);
     return false;
   } catch (...) {
     ADD_FAILURE() << target << ": " << what << ": a non-standard exception escaped; input:\n" << preview(x);
@@ -151,7 +186,8 @@ void fuzz(const std::string& target, Target fn) {
     if (!survives(fn, target, x, "mutation " + std::to_string(iterations))) return;
     ++iterations;
   }
-  std::printf("%s: %zu corpus entries, %ld mutated inputs in %.0f s\n", target.c_str(), corpus.size(), iterations, seconds);
+  std::printf("%s: %zu corpus entries, %ld mutated inputs in %.0f s\n", target.c_str(), corpus.size(), iterations,
+              seconds);
 }
 
 TEST(Fuzz, ParameterSetParser) { fuzz("parameter_set", relsafe::fuzz::parameter_set); }

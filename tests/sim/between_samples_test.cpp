@@ -33,7 +33,8 @@ RC_GTEST_PROP(BetweenSamples, ClosedFormIsTheMinimumWhenNoRobotTurns, ()) {
   const Pose2 b{*testing::position_in_disk(3.0), *testing::heading()};
   const Twist2 ua{*testing::position_in_disk(2.0), 0.0}, ub{*testing::position_in_disk(2.0), 0.0};
   const double dt = *testing::real_in(0.01, 2.0);
-  const double closed = held_step_min_distance(a.p, b.p, integrate_pose(a, ua, dt).p, integrate_pose(b, ub, dt).p, ua, ub, dt);
+  const double closed =
+      held_step_min_distance(a.p, b.p, integrate_pose(a, ua, dt).p, integrate_pose(b, ub, dt).p, ua, ub, dt);
   const double dense = densely_sampled_min(a, b, ua, ub, dt);
   RC_ASSERT(closed <= dense + 1e-12);  // a minimum over the whole step, not over the samples
   // dense sampling misses the true minimum by at most the motion in half a sampling interval
@@ -47,7 +48,8 @@ RC_GTEST_PROP(BetweenSamples, ChordLessTheArcBoundsIsALowerBoundUnderConstantTwi
   const Twist2 ua{*testing::position_in_disk(1.0), *testing::real_in(-2.0, 2.0)};
   const Twist2 ub{*testing::position_in_disk(1.0), *testing::real_in(-2.0, 2.0)};
   const double dt = *testing::real_in(0.01, 1.0);
-  const double bound = held_step_min_distance(a.p, b.p, integrate_pose(a, ua, dt).p, integrate_pose(b, ub, dt).p, ua, ub, dt);
+  const double bound =
+      held_step_min_distance(a.p, b.p, integrate_pose(a, ua, dt).p, integrate_pose(b, ub, dt).p, ua, ub, dt);
   RC_ASSERT(bound <= densely_sampled_min(a, b, ua, ub, dt) + 1e-12);
 }
 
@@ -56,7 +58,8 @@ TEST(BetweenSamples, HeadOnPassBetweenSamplesIsSeenOnlyBetweenThem) {
   // held step sees 0.
   const Pose2 a{Vec2(-0.5, 0.0), 0.0}, b{Vec2(0.5, 0.0), 0.0};
   const Twist2 ua{Vec2(1.0, 0.0), 0.0}, ub{Vec2(-1.0, 0.0), 0.0};
-  const double d = held_step_min_distance(a.p, b.p, integrate_pose(a, ua, 1.0).p, integrate_pose(b, ub, 1.0).p, ua, ub, 1.0);
+  const double d =
+      held_step_min_distance(a.p, b.p, integrate_pose(a, ua, 1.0).p, integrate_pose(b, ub, 1.0).p, ua, ub, 1.0);
   EXPECT_DOUBLE_EQ((integrate_pose(b, ub, 1.0).p - integrate_pose(a, ua, 1.0).p).norm(), 1.0);
   EXPECT_DOUBLE_EQ(d, 0.0);
 }
@@ -64,7 +67,8 @@ TEST(BetweenSamples, HeadOnPassBetweenSamplesIsSeenOnlyBetweenThem) {
 TEST(BetweenSamples, RunReportsItBesideTheSampledMinimum) {
   // §4.4.2's Proposition 2 pair (one run)
   const auto all = load_scenario(testing::example_path("scenarios/s442_cor1_vs_prop2.yaml"));
-  const Scenario& sc = *std::find_if(all.begin(), all.end(), [](const Scenario& v) { return v.filter.family == Family::prop2; });
+  const Scenario& sc =
+      *std::find_if(all.begin(), all.end(), [](const Scenario& v) { return v.filter.family == Family::prop2; });
   const RunResult r = simulate_run(sc, 7, true);
   const RunSummary& s = r.summary;
   EXPECT_LE(s.min_distance_between_samples, s.min_distance);

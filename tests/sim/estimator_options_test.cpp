@@ -13,9 +13,10 @@ namespace relsafe {
 namespace {
 
 /// A scenario over the bundled §4.4 parameter set with `estimator` as given (flow YAML).
-std::string scenario_text(const std::string& estimator, const std::string& robots =
-                                                            "[{start: [0.1, 3.0, 0.0], goal: [0.0, -3.0, 0.0]}, "
-                                                            "{start: [0.0, -3.0, 3.14159], goal: [0.0, 3.0, 3.14159]}]") {
+std::string scenario_text(const std::string& estimator,
+                          const std::string& robots =
+                              "[{start: [0.1, 3.0, 0.0], goal: [0.0, -3.0, 0.0]}, "
+                              "{start: [0.0, -3.0, 3.14159], goal: [0.0, 3.0, 3.14159]}]") {
   return "name: t\nparams: " + testing::example_path("params/thesis-4.4.yaml") + "\nrobots: " + robots +
          "\nestimator: " + estimator + "\nsimulation: {duration: 20}\n";
 }
@@ -46,9 +47,11 @@ TEST(ScenarioEstimatorOptions, DefaultIsTheThesisForm) {
 }
 
 TEST(ScenarioEstimatorOptions, EveryKeyIsRead) {
-  const EkfConfig c = estimator_of(
-      "{prediction: exact_se2, process_noise: {kind: continuous, linear: [0.001, 0.002], angular: 0.003}, "
-      "update: sequential, common_mode: 0.004, bias: {kind: affine, offset: [0.1, 0.2, 0.3, 0.4], slope: -0.02}}").ekf;
+  const EkfConfig c =
+      estimator_of(
+          "{prediction: exact_se2, process_noise: {kind: continuous, linear: [0.001, 0.002], angular: 0.003}, "
+          "update: sequential, common_mode: 0.004, bias: {kind: affine, offset: [0.1, 0.2, 0.3, 0.4], slope: -0.02}}")
+          .ekf;
   EXPECT_EQ(c.prediction, EkfPrediction::exact_se2);
   EXPECT_EQ(c.process_noise, ProcessNoise::continuous);
   EXPECT_EQ(c.noise_density[0].linear, 0.001);
@@ -86,8 +89,9 @@ TEST(ScenarioEstimatorOptions, EveryKeyIsValidated) {
 // Robot 2's EKF gets robot 1's settings swapped: two runs with the robots exchanged, and the per-robot
 // densities exchanged with them, give robot 1's estimates of the first as robot 2's of the second.
 TEST(ScenarioEstimatorOptions, RobotTwoRunsTheSwappedConfiguration) {
-  const std::string est = "{Ts: 0.5, P0: 0.1, init: {kind: scaled, scale: 0.8}, prediction: exact_se2, update: sequential, "
-                          "process_noise: {kind: continuous, linear: [%A, %B], angular: [%B, %A]}}";
+  const std::string est =
+      "{Ts: 0.5, P0: 0.1, init: {kind: scaled, scale: 0.8}, prediction: exact_se2, update: sequential, "
+      "process_noise: {kind: continuous, linear: [%A, %B], angular: [%B, %A]}}";
   auto text = [&](bool exchanged) {
     std::string e = est;
     const std::string a = exchanged ? "0.02" : "0.0001", b = exchanged ? "0.0001" : "0.02";
@@ -95,7 +99,8 @@ TEST(ScenarioEstimatorOptions, RobotTwoRunsTheSwappedConfiguration) {
     e.replace(e.find("%B"), 2, b);
     e.replace(e.find("%B"), 2, b);
     e.replace(e.find("%A"), 2, a);
-    const std::string r1 = "{start: [0.3, 3.0, 0.2], goal: [0.0, -3.0, 0.0]}", r2 = "{start: [0.0, -3.0, 3.0], goal: [0.5, 3.0, 3.1]}";
+    const std::string r1 = "{start: [0.3, 3.0, 0.2], goal: [0.0, -3.0, 0.0]}",
+                      r2 = "{start: [0.0, -3.0, 3.0], goal: [0.5, 3.0, 3.1]}";
     return scenario_text(e, exchanged ? "[" + r2 + ", " + r1 + "]" : "[" + r1 + ", " + r2 + "]") +
            "noise: {velocity: {kind: none}}\nset: {params.sensors.range_noise: {kind: none}}\n";
   };

@@ -50,9 +50,8 @@ InputError params_error(const std::string& text) {
 class ScratchDir : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("relsafe_input_text_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() / ("relsafe_input_text_test_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(dir_);
   }
   void TearDown() override { fs::remove_all(dir_); }
@@ -92,7 +91,8 @@ TEST(StrictYaml, AliasesAreNotExpandedByTheCheck) {
   // a "billion laughs" document: the check walks events, so it is instant; loading refuses the set quickly
   std::string bomb = "a: &a [x, x, x, x, x, x, x, x, x, x]\n";
   for (char c = 'b'; c <= 'j'; ++c)
-    bomb += fmt::format("{0}: &{0} [*{1}, *{1}, *{1}, *{1}, *{1}, *{1}, *{1}, *{1}, *{1}, *{1}]\n", c, static_cast<char>(c - 1));
+    bomb += fmt::format("{0}: &{0} [*{1}, *{1}, *{1}, *{1}, *{1}, *{1}, *{1}, *{1}, *{1}, *{1}]\n", c,
+                        static_cast<char>(c - 1));
   const auto t0 = std::chrono::steady_clock::now();
   EXPECT_NO_THROW(require_strict_yaml(bomb, "bomb.yaml"));
   EXPECT_THROW(parse_parameter_set(bomb, "bomb.yaml"), InputError);
@@ -105,7 +105,8 @@ TEST(Utf8, InvalidBytesAreRefusedWithTheirPlace) {
   const std::string what = e.what();
   EXPECT_NE(what.find("UTF-8"), std::string::npos) << what;
   EXPECT_NE(what.find("0xE9"), std::string::npos) << what;
-  const auto name_line = 1 + std::count(kParams.begin(), kParams.begin() + static_cast<long>(kParams.find("name:")), '\n');
+  const auto name_line =
+      1 + std::count(kParams.begin(), kParams.begin() + static_cast<long>(kParams.find("name:")), '\n');
   EXPECT_NE(what.find(fmt::format("line {}, column 9", name_line)), std::string::npos) << what;
   for (const char* bad : {"\xC0\xAF", "\xED\xA0\x80", "\xF4\x90\x80\x80", "\x80", "\xE2\x82", "\xFF"})
     EXPECT_THROW(require_utf8(std::string("ok ") + bad + " ok", "t"), InputError) << "accepted " << bad;
@@ -130,25 +131,27 @@ TEST_F(ScratchDir, DirectoriesDevicesAndLargeFilesAreRefused) {
 
 // ------------------------------------------------------------------ scenarios -----------------------------------
 
-const std::string kScenario = relsafe::testing::read_file(relsafe::testing::example_path("scenarios/s442_cor1_vs_prop2.yaml"));
+const std::string kScenario =
+    relsafe::testing::read_file(relsafe::testing::example_path("scenarios/s442_cor1_vs_prop2.yaml"));
 
 TEST_F(ScratchDir, ScenarioOwnSetIsBlamedOnTheScenario) {
   write("params.yaml", kParams);
   const std::string s = write("s.yaml", text_with("params: ../params/thesis-4.4.yaml",
-                                             "params: params.yaml\nset:\n  params.safety.R: -1", kScenario));
+                                                  "params: params.yaml\nset:\n  params.safety.R: -1", kScenario));
   const InputError e = input_error_of([&] { load_scenario(s); });
   EXPECT_EQ(e.source(), s);
   EXPECT_EQ(e.key(), "set.params.safety.R");
   EXPECT_NE(std::string(e.what()).find("expected a number > 0"), std::string::npos) << e.what();
   // a whole mapping set at once: the error names the key below it
-  const std::string m = write("m.yaml", text_with("params: ../params/thesis-4.4.yaml",
-                                             "params: params.yaml\nset:\n  params.sensors.range_noise: {kind: uniform, half_width: -1}",
-                                             kScenario));
+  const std::string m = write(
+      "m.yaml",
+      text_with("params: ../params/thesis-4.4.yaml",
+                "params: params.yaml\nset:\n  params.sensors.range_noise: {kind: uniform, half_width: -1}", kScenario));
   EXPECT_EQ(input_error_of([&] { load_scenario(m); }).key(), "set.params.sensors.range_noise.half_width");
   // a variant's set
-  const std::string v = write("v.yaml", text_with("{name: prop2, set: {filter.family: prop2}}",
-                                             "{name: prop2, set: {filter.family: prop3}}",
-                                             text_with("params: ../params/thesis-4.4.yaml", "params: params.yaml", kScenario)));
+  const std::string v = write(
+      "v.yaml", text_with("{name: prop2, set: {filter.family: prop2}}", "{name: prop2, set: {filter.family: prop3}}",
+                          text_with("params: ../params/thesis-4.4.yaml", "params: params.yaml", kScenario)));
   const InputError ve = input_error_of([&] { load_scenario(v); });
   EXPECT_EQ(ve.key(), "variants[1].set.filter.family");
   // an error in the referenced file itself stays the file's
@@ -168,7 +171,9 @@ TEST_F(ScratchDir, ScenarioTextEntryPointAndDescriptions) {
               parse_scenario(text_with("{name: cor1, set:", "{name: cor1, description: [a, b], set:", text), source);
             }).key(),
             "variants[0].description");
-  const std::string line = text.substr(text.find("\ndescription:") + 1, text.find('\n', text.find("\ndescription:") + 1) - text.find("\ndescription:") - 1);
+  const std::string line =
+      text.substr(text.find("\ndescription:") + 1,
+                  text.find('\n', text.find("\ndescription:") + 1) - text.find("\ndescription:") - 1);
   const InputError d = input_error_of([&] { parse_scenario(text_with(line, "description: {a: 1}", text), source); });
   EXPECT_EQ(d.source(), source);
   EXPECT_EQ(d.key(), "description");

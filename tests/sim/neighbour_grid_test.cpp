@@ -31,8 +31,8 @@ std::vector<std::vector<int>> brute_force(const std::vector<Vec2>& p, double r) 
   for (std::size_t i = 0; i < p.size(); ++i) {
     const std::span<const int> got = grid.neighbours(static_cast<int>(i));
     if (!std::equal(got.begin(), got.end(), expected[i].begin(), expected[i].end()))
-      return ::testing::AssertionFailure() << "robot " << i << ": " << got.size() << " neighbours, expected "
-                                           << expected[i].size();
+      return ::testing::AssertionFailure()
+             << "robot " << i << ": " << got.size() << " neighbours, expected " << expected[i].size();
     pairs += got.size();
   }
   if (grid.pair_count() * 2 != pairs) return ::testing::AssertionFailure() << "pair count";
@@ -51,7 +51,8 @@ RC_GTEST_PROP(NeighbourGrid, EqualsTheBruteForceScan, ()) {
       const Vec2& q = p[static_cast<std::size_t>(*gen::uniform_index(static_cast<int>(p.size())))];
       p.push_back(q + Vec2(*rc::gen::element(r, -r), 0.0));
     } else if (kind == 1) {  // on a cell boundary (a multiple of r from the origin)
-      p.push_back(origin + r * Vec2(static_cast<double>(*gen::uniform_index(10)), static_cast<double>(*gen::uniform_index(10))));
+      p.push_back(origin +
+                  r * Vec2(static_cast<double>(*gen::uniform_index(10)), static_cast<double>(*gen::uniform_index(10))));
     } else if (kind == 2 && !p.empty()) {  // coincident with an earlier robot
       p.push_back(p[static_cast<std::size_t>(*gen::uniform_index(static_cast<int>(p.size())))]);
     } else {
@@ -94,7 +95,7 @@ TEST(NeighbourGrid, CandidatesGrowWithTheSwarmNotItsSquare) {
     NeighbourGrid g;
     g.build(p, 1.2);
     EXPECT_LE(g.candidate_count(), 12u * p.size()) << side;  // about 9 · (1.2/1.1)² per robot, for any size
-    EXPECT_EQ(g.neighbours(side + 1).size(), 4u);  // an interior robot: its 4 lattice neighbours at 1.1
+    EXPECT_EQ(g.neighbours(side + 1).size(), 4u);            // an interior robot: its 4 lattice neighbours at 1.1
   }
 }
 

@@ -201,14 +201,18 @@ TEST_F(ReplayTest, WorldPoseGroundTruthIsTheSameAsRelative) {
     const StepRecord& s = run_.steps[static_cast<std::size_t>(k)];
     text += fmt_double(s.t);
     for (int j = 0; j < 4; ++j) text += "," + fmt_double(s.ranges1[static_cast<std::size_t>(j)]);
-    for (const auto& u : s.u_meas) text += "," + fmt_double(u.v.x()) + "," + fmt_double(u.v.y()) + "," + fmt_double(u.omega);
-    for (const auto& p : s.pose) text += "," + fmt_double(p.p.x()) + "," + fmt_double(p.p.y()) + "," + fmt_double(p.psi);
+    for (const auto& u : s.u_meas)
+      text += "," + fmt_double(u.v.x()) + "," + fmt_double(u.v.y()) + "," + fmt_double(u.omega);
+    for (const auto& p : s.pose)
+      text += "," + fmt_double(p.p.x()) + "," + fmt_double(p.p.y()) + "," + fmt_double(p.psi);
     text += "\n";
   }
   const UwbLog log = log_of(text);
   ASSERT_TRUE(log.has_truth);
   for (int k = 0; k < 5; ++k)
-    EXPECT_LE((*log.rows[static_cast<std::size_t>(k)].truth - run_.steps[static_cast<std::size_t>(k)].rel_true[0]).norm(), 1e-12);
+    EXPECT_LE(
+        (*log.rows[static_cast<std::size_t>(k)].truth - run_.steps[static_cast<std::size_t>(k)].rel_true[0]).norm(),
+        1e-12);
 }
 
 void expect_log_error(ReplayTest& t, const std::string& text, const std::string& where, const std::string& what) {
@@ -245,24 +249,24 @@ TEST_F(ReplayTest, HeaderLinesHaveOneFormAndEveryValueIsChecked) {
     const char* where;
     const char* what;
   };
-  for (const Case& c : {Case{"# ekff: Q=1\n", "log.csv:1:3", "unknown header key"},
-                        Case{"# ekff: Q=1\n", "log.csv", "params, ekf, init or unicycle"},
-                        Case{"# a free comment\n", "log.csv:1", "free comments start with '##'"},
-                        Case{"# ekf: Q=inf\n", "log.csv:1:10", "key 'ekf.Q'"},
-                        Case{"# ekf: Q=1 Q=2\n", "log.csv:1:12", "at most once"},
-                        Case{"# ekf: V=0\n", "log.csv:1:10", "key 'ekf.V': expected a finite number > 0"},
-                        Case{"# ekf: P0=-1\n", "log.csv:1:11", "key 'ekf.P0'"},
-                        Case{"# ekf: beta=nan\n", "log.csv:1:13", "key 'ekf.beta'"},
-                        Case{"# ekf: Q=1junk\n", "log.csv:1:10", "key 'ekf.Q'"},
-                        Case{"# init: 1,2,3junk\n", "log.csv:1:9", "three finite numbers"},
-                        Case{"# params: a.yaml\n# params: b.yaml\n", "log.csv:2:3", "given twice (first on line 1)"},
-                        Case{"# relsafe-uwb-log 3\n", "log.csv:1", "expected version 1 or 2"}})
+  for (const Case& c :
+       {Case{"# ekff: Q=1\n", "log.csv:1:3", "unknown header key"},
+        Case{"# ekff: Q=1\n", "log.csv", "params, ekf, init or unicycle"},
+        Case{"# a free comment\n", "log.csv:1", "free comments start with '##'"},
+        Case{"# ekf: Q=inf\n", "log.csv:1:10", "key 'ekf.Q'"}, Case{"# ekf: Q=1 Q=2\n", "log.csv:1:12", "at most once"},
+        Case{"# ekf: V=0\n", "log.csv:1:10", "key 'ekf.V': expected a finite number > 0"},
+        Case{"# ekf: P0=-1\n", "log.csv:1:11", "key 'ekf.P0'"},
+        Case{"# ekf: beta=nan\n", "log.csv:1:13", "key 'ekf.beta'"},
+        Case{"# ekf: Q=1junk\n", "log.csv:1:10", "key 'ekf.Q'"},
+        Case{"# init: 1,2,3junk\n", "log.csv:1:9", "three finite numbers"},
+        Case{"# params: a.yaml\n# params: b.yaml\n", "log.csv:2:3", "given twice (first on line 1)"},
+        Case{"# relsafe-uwb-log 3\n", "log.csv:1", "expected version 1 or 2"}})
     expect_log_error(*this, c.header + rows, c.where, c.what);
   expect_log_error(*this, rows + "# ekf: Q=1\n", "log.csv:3", "header lines go before the column line");
   expect_log_error(*this, std::string(kHead) + "0,6,6,6,6,0,inf,0,0,0,0\n", "log.csv:2:7", "finite");
   // Free comments, blank lines and the version line are fine anywhere they are allowed.
-  const UwbLog ok = log_of("# relsafe-uwb-log 1\n## recorded in the lab\n\n# ekf: Q=0 V=0.5 P0=0.1 beta=0\n" + rows +
-                           "## end\n");
+  const UwbLog ok =
+      log_of("# relsafe-uwb-log 1\n## recorded in the lab\n\n# ekf: Q=0 V=0.5 P0=0.1 beta=0\n" + rows + "## end\n");
   EXPECT_EQ(ok.rows.size(), 1u);
   EXPECT_EQ(*ok.header.ekf.V, 0.5);
   // A negative range is a measurement (a calibrated radio near 0 m, range noise), read as it is.
@@ -329,7 +333,8 @@ TEST_F(ReplayTest, StreamedReplayEqualsTheReplayInMemory) {
     EXPECT_EQ(a.t, b.t) << k;
     ASSERT_EQ(b.innovation.size(), 4) << k;
     for (int j = 0; j < 4; ++j)
-      EXPECT_TRUE(a.innovation(j) == b.innovation(j) || (std::isnan(a.innovation(j)) && std::isnan(b.innovation(j)))) << k;
+      EXPECT_TRUE(a.innovation(j) == b.innovation(j) || (std::isnan(a.innovation(j)) && std::isnan(b.innovation(j))))
+          << k;
     EXPECT_EQ(a.rejected, b.rejected) << k;
     rejected += static_cast<int>(b.rejected.count());
     ASSERT_EQ(b.family.size(), o.families.size()) << k;
@@ -359,9 +364,10 @@ TEST_F(ReplayTest, StreamedReplayEqualsTheReplayInMemory) {
 TEST_F(ReplayTest, UnicyclesAreAnalysedAtTheirOffsetPointsAsTheSimulatorFiltersThem) {
   // Both robots unicycles with l = 0.1 m, no velocity noise (a unicycle's logged lateral velocity is 0).
   const double l = 0.1;
-  const Scenario sc = load_scenario(testing::example_path("scenarios/s442_cor1_vs_prop2.yaml"),
-                                    {{"model={kind: unicycle, offset: 0.1}", "noise.velocity={kind: none}"}, "prop2", ""})
-                          .front();
+  const Scenario sc =
+      load_scenario(testing::example_path("scenarios/s442_cor1_vs_prop2.yaml"),
+                    {{"model={kind: unicycle, offset: 0.1}", "noise.velocity={kind: none}"}, "prop2", ""})
+          .front();
   const RunResult run = simulate_run(sc, 4242, true);
   const UwbLog log = log_of(uwb_log_of_run(sc, run, ""));
   ReplayOptions o = options_from(log);
@@ -431,8 +437,8 @@ TEST(ReplaySettings, EachEstimatorSettingFromTheChoiceElseTheHeaderElseTheDefaul
       set_replay_estimator(ro, h, 4, ReplayEstimatorChoice{std::nullopt, 0.2, std::nullopt, 0.5, ""});
   EXPECT_EQ(ro.ekf.process_noise, ProcessNoise::per_step);
   EXPECT_EQ(ro.ekf.Q, 0.004 * Mat6::Identity());  // the header's
-  EXPECT_EQ(ro.ekf.range_variance, 0.2);           // the choice beats the header
-  EXPECT_EQ(ro.P0, 0.1 * Mat3::Identity());         // neither: the default
+  EXPECT_EQ(ro.ekf.range_variance, 0.2);          // the choice beats the header
+  EXPECT_EQ(ro.P0, 0.1 * Mat3::Identity());       // neither: the default
   EXPECT_EQ(ro.ekf.beta, 0.5);
   EXPECT_NE(source.find("'# ekf:' line"), std::string::npos) << source;
   const nlohmann::json j = replay_estimator_json(ro);
@@ -441,11 +447,13 @@ TEST(ReplaySettings, EachEstimatorSettingFromTheChoiceElseTheHeaderElseTheDefaul
   EXPECT_EQ(j["bias"], "none");
   // A log without an `# ekf:` line: the recommended continuous-time estimator, the choice on top.
   ReplayOptions fresh;
-  set_replay_estimator(fresh, UwbLogHeader{}, 4, ReplayEstimatorChoice{std::nullopt, 0.2, std::nullopt, std::nullopt, ""});
+  set_replay_estimator(fresh, UwbLogHeader{}, 4,
+                       ReplayEstimatorChoice{std::nullopt, 0.2, std::nullopt, std::nullopt, ""});
   EXPECT_EQ(fresh.ekf.process_noise, recommended_log_estimator().process_noise);
   EXPECT_EQ(fresh.ekf.range_variance, 0.2);
   // A per-step Q does not fit a continuous-time estimator: refused, naming the option.
-  EXPECT_THROW(set_replay_estimator(fresh, UwbLogHeader{}, 4, ReplayEstimatorChoice{0.01, std::nullopt, std::nullopt, std::nullopt, ""}),
+  EXPECT_THROW(set_replay_estimator(fresh, UwbLogHeader{}, 4,
+                                    ReplayEstimatorChoice{0.01, std::nullopt, std::nullopt, std::nullopt, ""}),
                InputError);
 }
 
@@ -468,8 +476,8 @@ TEST(ReplaySettings, TheParameterFileComesFromTheOptionElseTheLogsParamsLine) {
 }
 
 TEST(SummaryJson, TheDocumentHasTheHeaderAndOneEntryPerVariant) {
-  std::vector<Scenario> scs = load_scenario(testing::example_path("scenarios/s442_cor1_vs_prop2.yaml"),
-                                            {{"simulation.duration=5"}, "", ""});
+  std::vector<Scenario> scs =
+      load_scenario(testing::example_path("scenarios/s442_cor1_vs_prop2.yaml"), {{"simulation.duration=5"}, "", ""});
   ASSERT_EQ(scs.size(), 2u);
   nlohmann::json j = simulation_summary_json("s.yaml", {"simulation.duration=5"}, scs.front());
   EXPECT_EQ(j["command"], "simulate");

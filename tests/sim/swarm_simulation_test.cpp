@@ -56,7 +56,8 @@ robots:
 controller: {kind: proportional, Kp: 0.05}
 estimator: {Ts: 0.25, Q: 0.0025, V: 0.01, P0: 0.1}
 noise: {velocity: {kind: uniform, linear: 0.05, angular: 0.05}}
-filter: {family: )") + family + R"(, activation_range: 2.0}
+filter: {family: )") + family +
+                            R"(, activation_range: 2.0}
 simulation: {duration: 60}
 )");
     const RunResult r = simulate_run(sc, 7, true);
@@ -240,7 +241,8 @@ TEST(SwarmScenario, GeneratorsAreDeterministicAndValid) {
   ASSERT_EQ(robot_count(c), 8);
   for (int i = 0; i < 8; ++i) {
     EXPECT_NEAR(c.start[static_cast<std::size_t>(i)].p.norm(), 3.0, 1e-12);
-    EXPECT_NEAR((c.start[static_cast<std::size_t>(i)].p + c.tasks[static_cast<std::size_t>(i)].goal.p).norm(), 0.0, 1e-12);
+    EXPECT_NEAR((c.start[static_cast<std::size_t>(i)].p + c.tasks[static_cast<std::size_t>(i)].goal.p).norm(), 0.0,
+                1e-12);
   }
   const std::string rnd = R"(
 swarm: {layout: random_swap, count: 30, region: [[-8, 8], [-8, 8]], spacing: 1.5, seed: 4}
@@ -282,12 +284,14 @@ TEST(SwarmScenario, BadInputIsRefusedWithTheKey) {
   refused("robots: [{start: [0, 0, 0]}]\n", "robots", "2 to");
   refused("robots: [{start: [0, 0, 0]}, {start: [0, 0, 1]}]\n", "robots[1].start", "2R");
   refused("robots: [{start: [0, 0, 0]}, {start: [3, 0, 0], tags: []}]\n", "robots[1].tags", "tag positions");
-  refused("robots: [{start: [0, 0, 0]}, {start: [3, 0, 0]}, {start: [6, 0, 0]}]\n"
-          "shares: [{pair: [1, 2], w: [0.5, 0.6]}]\n",
-          "shares[0].w", "w_ij + w_ji = 1");
-  refused("robots: [{start: [0, 0, 0]}, {start: [3, 0, 0]}, {start: [6, 0, 0]}]\n"
-          "shares: [{pair: [1, 4], w: [0.5, 0.5]}]\n",
-          "shares[0].pair[1]", "1 to 3");
+  refused(
+      "robots: [{start: [0, 0, 0]}, {start: [3, 0, 0]}, {start: [6, 0, 0]}]\n"
+      "shares: [{pair: [1, 2], w: [0.5, 0.6]}]\n",
+      "shares[0].w", "w_ij + w_ji = 1");
+  refused(
+      "robots: [{start: [0, 0, 0]}, {start: [3, 0, 0]}, {start: [6, 0, 0]}]\n"
+      "shares: [{pair: [1, 4], w: [0.5, 0.5]}]\n",
+      "shares[0].pair[1]", "1 to 3");
   refused("swarm: {layout: circle_swap, count: 8, radius: 3}\nsensing: {range: 0}\n", "sensing.range", "> 0");
   refused("swarm: {layout: circle_swap, count: 8, radius: 3}\nsensing: {range: -1}\n", "sensing.range", "> 0");
   refused("swarm: {layout: circle_swap, count: 1, radius: 3}\n", "swarm.count", "2 to");
@@ -303,9 +307,10 @@ TEST(SwarmScenario, BadInputIsRefusedWithTheKey) {
           "finite sensing range");
   refused("robots: [{start: [0, 0, 0]}, {start: [3, 0, 0]}]\nswarm: {layout: circle_swap, count: 8, radius: 3}\n",
           "swarm", "either");
-  refused("swarm: {layout: circle_swap, count: 8, radius: 3}\n"
-          "estimator: {bias: {kind: constant, offset: [0.1, 0.1, 0.1, 0.1]}}\n",
-          "estimator.bias", "more than two robots");
+  refused(
+      "swarm: {layout: circle_swap, count: 8, radius: 3}\n"
+      "estimator: {bias: {kind: constant, offset: [0.1, 0.1, 0.1, 0.1]}}\n",
+      "estimator.bias", "more than two robots");
 }
 
 }  // namespace

@@ -208,8 +208,9 @@ TEST_F(SyntheticLogTest, BurnInAndCalibrationWindowAreChecked) {
 
 /// A simulated run's log, read back through a scratch file of its own (`tag` names it).
 UwbLog log_of_run(const Scenario& sc, const RunResult& run, const std::string& tag) {
-  const auto path = std::filesystem::temp_directory_path() /
-                    ("relsafe_" + tag + "_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + ".csv");
+  const auto path =
+      std::filesystem::temp_directory_path() /
+      ("relsafe_" + tag + "_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + ".csv");
   std::ofstream(path) << uwb_log_of_run(sc, run, "");
   UwbLog log = read_uwb_log(path.string(), sc.params);
   std::filesystem::remove(path);

@@ -206,7 +206,8 @@ TEST(Campaign, StreamedStepsAreTheRecordedSteps) {
 // of `reorder_window` runs, so its sums are the same bits for 1 and 2 threads even when the campaign
 // is much larger than the buffer. The per-step ANEES is the mean of the recorded runs' NEES.
 TEST(Campaign, FoldsInRunOrderThroughASmallBuffer) {
-  const auto all = load_scenario(testing::example_path("scenarios/s442_cor1_vs_prop2.yaml"), {{"simulation.duration=20"}, "", "cor1"});
+  const auto all = load_scenario(testing::example_path("scenarios/s442_cor1_vs_prop2.yaml"),
+                                 {{"simulation.duration=20"}, "", "cor1"});
   const Scenario sc = all.front();
   CampaignOptions o;
   o.runs = 24;
@@ -251,7 +252,8 @@ TEST(Campaign, FoldsInRunOrderThroughASmallBuffer) {
 
 // A failing sink (e.g. a full disk) ends the campaign with its exception, on any thread.
 TEST(Campaign, ASinkFailureIsRethrown) {
-  const auto all = load_scenario(testing::example_path("scenarios/s442_cor1_vs_prop2.yaml"), {{"simulation.duration=10"}, "", "cor1"});
+  const auto all = load_scenario(testing::example_path("scenarios/s442_cor1_vs_prop2.yaml"),
+                                 {{"simulation.duration=10"}, "", "cor1"});
   struct Failing final : StepSink {
     void step(const StepRecord& r, bool) override {
       if (r.t > 5.0) throw std::runtime_error("disk full");

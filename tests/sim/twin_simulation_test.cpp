@@ -68,8 +68,10 @@ TEST(TwinScenario, PlantedWrongBasinStartIsDetectedAndRecovered) {
 
 // With a normal start the twin bank costs little on §4.4.2: no collision, wrong-basin steps of the same order.
 TEST(TwinScenario, NormalStartMatchesThePlainEkfOnProp2) {
-  const testing::CollectedCampaign a = testing::collect_campaign(variant("scenarios/s442_twin_vs_ekf.yaml", "ekf"), 12, 4402);
-  const testing::CollectedCampaign b = testing::collect_campaign(variant("scenarios/s442_twin_vs_ekf.yaml", "twin_ekf"), 12, 4402);
+  const testing::CollectedCampaign a =
+      testing::collect_campaign(variant("scenarios/s442_twin_vs_ekf.yaml", "ekf"), 12, 4402);
+  const testing::CollectedCampaign b =
+      testing::collect_campaign(variant("scenarios/s442_twin_vs_ekf.yaml", "twin_ekf"), 12, 4402);
   EXPECT_EQ(a.totals.runs_with_collision, 0);
   EXPECT_EQ(b.totals.runs_with_collision, 0);
   EXPECT_LE(b.totals.wrong_basin_steps, 3 * a.totals.wrong_basin_steps + 50);
@@ -167,8 +169,8 @@ TEST(TwinScenario, MomentCalibrationMatchesTheBelievedGammaToTheActual) {
   eval.runs = 16;
   eval.seed = 5202;
   int calls = 0;
-  const CalibratedCampaign r = run_calibrated_campaign(sc, eval, CalibrationCampaign{16, 5201},
-                                                       [&calls](CampaignStage, int, int) { ++calls; });
+  const CalibratedCampaign r =
+      run_calibrated_campaign(sc, eval, CalibrationCampaign{16, 5201}, [&calls](CampaignStage, int, int) { ++calls; });
   EXPECT_EQ(calls, 3 * 16);
   ASSERT_TRUE(r.calibrated);
   const MomentSums& m = r.calibration_sums;
@@ -178,7 +180,8 @@ TEST(TwinScenario, MomentCalibrationMatchesTheBelievedGammaToTheActual) {
   EXPECT_GT(kappa, 2.0) << "the thesis-tuned EKF understates its error";
   const double s = std::sqrt(kappa);
   EXPECT_NEAR(m.A * kappa + m.B * s, m.C, 1e-9 * m.C);
-  EXPECT_EQ(m.n, testing::collect_campaign(sc, 16, 5201).totals.moments.n) << "the calibration campaign has its own seed";
+  EXPECT_EQ(m.n, testing::collect_campaign(sc, 16, 5201).totals.moments.n)
+      << "the calibration campaign has its own seed";
   // The calibrated evaluation is the evaluation campaign with moment_inflation = κ.
   Scenario calibrated = sc;
   calibrated.filter.moment_inflation = kappa;

@@ -72,7 +72,7 @@ TEST_F(UwbLogV2, HexagonLayoutWithStdColumnsAndWorldTruthRoundTrips) {
     r.truth = relative_state(poses[0], poses[1]);
     r.ranges = ranges(*r.truth, ps_.layout_for(0));
     r.range_std = RangeVector::Constant(36, 0.05 + 0.001 * k);
-    if (k % 3 == 0) r.ranges(7) = NAN;   // not measured
+    if (k % 3 == 0) r.ranges(7) = NAN;     // not measured
     if (k % 4 == 0) r.range_std(9) = NAN;  // std not given
     r.u1 = Twist2{Vec2(0.3, 0.0), 1.2};
     r.u2 = Twist2{Vec2(0.2, 0.0), -1.3};
@@ -164,13 +164,13 @@ TEST_F(UwbLogV2, ColumnsThatNeedMoreTagsThanTheParameterSetAreRefused) {
   const std::string tail = ",v1x,v1y,w1,v2x,v2y,w2\n0,1,0,0,0,0,0,0\n";
   expect_error("t,range_7_8" + tail, "log.csv:1:2", "the log has more tags than the parameter set");
   expect_error("t,range_1_13" + tail, "log.csv:1:2", "m in 7..12");
-  expect_error("t,range_1_7,std_1_14,v1x,v1y,w1,v2x,v2y,w2\n0,1,1,0,0,0,0,0,0\n", "log.csv:1:3",
-               "key 'std_1_14'");
+  expect_error("t,range_1_7,std_1_14,v1x,v1y,w1,v2x,v2y,w2\n0,1,1,0,0,0,0,0,0\n", "log.csv:1:3", "key 'std_1_14'");
   expect_error("t,range_1_7,std_1_8,v1x,v1y,w1,v2x,v2y,w2\n0,1,1,0,0,0,0,0,0\n", "log.csv:1:3",
                "expected the range column of this std column");
   expect_error("t,range_1_7,range_1_7" + tail, "log.csv:1:3", "expected each column once");
   // Any subset of the pairs may be logged; the others are missing in every row.
-  const UwbLog some = read_uwb_log(write("t,range_2_9,std_2_9" + tail.substr(0, tail.find('\n') + 1) + "0,3,0.1,0,0,0,0,0,0\n"), ps_);
+  const UwbLog some =
+      read_uwb_log(write("t,range_2_9,std_2_9" + tail.substr(0, tail.find('\n') + 1) + "0,3,0.1,0,0,0,0,0,0\n"), ps_);
   EXPECT_EQ(some.rows[0].ranges.size(), 36);
   EXPECT_EQ(some.rows[0].ranges(ps_.layout_for(0).range_index(1, 2)), 3.0);
   EXPECT_EQ(some.rows[0].range_std(ps_.layout_for(0).range_index(1, 2)), 0.1);

@@ -63,7 +63,7 @@ TEST(ActivationClaim, FalsifierBreaksAnActivationRangeJustAbove2R) {
   EXPECT_TRUE(r.exact->counterexample());
   const Claim claim = make_claim(ClaimId::activation_range, ps);
   const ClaimValues<double> v = evaluate(claim, approximations(r.witness));
-  EXPECT_LT(v.quantities[2].norm(), 2.0 * ps.R);  // the held relative position inside the collision disc
+  EXPECT_LT(v.quantities[2].norm(), 2.0 * ps.R);        // the held relative position inside the collision disc
   EXPECT_GE(v.hypotheses[0].rhs, ps.activation_range);  // from a sample where the filters were inactive
 }
 

@@ -27,12 +27,13 @@ using relsafe::testing::bundled;
 
 TEST(ClaimIds, ExactlyTheIdsOfDesignMd) {
   const std::set<std::string> expected{
-      "lipschitz.linear", "lipschitz.squared", "thm5.inclusion", "cor1.boundary",  "cor1.everywhere",
-      "prop1.boundary",   "prop1.everywhere",  "prop2.boundary", "prop2.everywhere", "thm5.boundary",
-      "thm5.everywhere",  "thm6.boundary",     "thm6.everywhere", "thm6.markov",     "thm5.decrease",
-      "thm5_decay.boundary", "thm5_decay.everywhere", "thm5_decay.decrease", "cor1.sampled", "prop1.sampled",
-      "prop2.sampled", "thm5.sampled", "thm6.sampled", "activation.range", "centralized.boundary",
-      "centralized.everywhere"};
+      "lipschitz.linear",      "lipschitz.squared",     "thm5.inclusion",   "cor1.boundary",
+      "cor1.everywhere",       "prop1.boundary",        "prop1.everywhere", "prop2.boundary",
+      "prop2.everywhere",      "thm5.boundary",         "thm5.everywhere",  "thm6.boundary",
+      "thm6.everywhere",       "thm6.markov",           "thm5.decrease",    "thm5_decay.boundary",
+      "thm5_decay.everywhere", "thm5_decay.decrease",   "cor1.sampled",     "prop1.sampled",
+      "prop2.sampled",         "thm5.sampled",          "thm6.sampled",     "activation.range",
+      "centralized.boundary",  "centralized.everywhere"};
   std::set<std::string> got;
   for (ClaimId id : all_claim_ids()) {
     const std::string name(claim_name(id));
@@ -93,7 +94,8 @@ TEST(Claims, ErrorRadiusIsGammaOrTheIssBound) {
 }
 
 TEST(Claims, ScenarioFilesShareTheParameterSetSchema) {
-  const ParameterSet from_scenario = load_parameter_set_or_scenario(relsafe::testing::example_path("scenarios/s442_cor1_vs_prop2.yaml"));
+  const ParameterSet from_scenario =
+      load_parameter_set_or_scenario(relsafe::testing::example_path("scenarios/s442_cor1_vs_prop2.yaml"));
   const ParameterSet direct = bundled("thesis-4.4");
   EXPECT_EQ(from_scenario.R, direct.R);
   EXPECT_EQ(from_scenario.kb, direct.kb);
@@ -155,7 +157,8 @@ RC_GTEST_PROP(ClaimDerivatives, DualGradientsMatchCentralDifferences, ()) {
   RC_PRE(id != ClaimId::thm6_markov);
   const Claim claim = make_claim(id, ps);
   std::vector<double> x;
-  for (const auto& v : claim.variables) x.push_back(v.lo + (v.hi - v.lo) * (0.1 + 0.8 * *relsafe::testing::real_in(0.0, 1.0)));
+  for (const auto& v : claim.variables)
+    x.push_back(v.lo + (v.hi - v.lo) * (0.1 + 0.8 * *relsafe::testing::real_in(0.0, 1.0)));
   // Stay away from the kinks (max{·,0} of Prop 1, |·| and √ at p = q, the chart seams at c = ±1).
   const ClaimValues<double> v0 = evaluate(claim, x);
   if (claim_form(id) == ClaimForm::boundary) RC_PRE(std::abs(std::abs(x[0]) - 1.0) > 1e-3);
@@ -172,8 +175,8 @@ RC_GTEST_PROP(ClaimDerivatives, DualGradientsMatchCentralDifferences, ()) {
   const std::vector<D> xd = seeded<D>(x);
   const ClaimValues<D> vd = evaluate_claim<D>(id, claim.constants.cast<D>(), claim.options, xd.data());
   const Eigen::VectorXd x0 = Eigen::Map<const Eigen::VectorXd>(x.data(), static_cast<Eigen::Index>(x.size()));
-  const Eigen::MatrixXd J_num =
-      relsafe::testing::central_difference_jacobian([&](const Eigen::VectorXd& xv) { return sides(claim, xv); }, x0, 1e-6);
+  const Eigen::MatrixXd J_num = relsafe::testing::central_difference_jacobian(
+      [&](const Eigen::VectorXd& xv) { return sides(claim, xv); }, x0, 1e-6);
   Eigen::MatrixXd J_dual(J_num.rows(), J_num.cols());
   for (int i = 0; i < vd.num_hypotheses; ++i) {
     J_dual.row(2 * i) = vd.hypotheses[static_cast<std::size_t>(i)].lhs.d.head(J_num.cols()).transpose();

@@ -122,7 +122,8 @@ TEST(ParameterSetYaml, RoundTripsThroughTheLoader) {
 
 // ---- core: the `offset` estimator kind ----
 std::string offset_scenario(const std::string& estimator) {
-  return "params: " + relsafe::testing::example_path("params/thesis-4.4.yaml") + "\n"
+  return "params: " + relsafe::testing::example_path("params/thesis-4.4.yaml") +
+         "\n"
          "robots:\n  - {start: [0, 0, 0], goal: [3, 0, 0]}\n  - {start: [3, 0.5, 3.14159], goal: [0, 0.5, 3.14159]}\n"
          "estimator: " +
          estimator + "\nsimulation: {duration: 5, seed: 3}\n";
@@ -147,7 +148,8 @@ TEST(OffsetEstimator, EstimateIsTruthMinusTheConstantError) {
   const std::array<Vec2, 2> e{Vec2(0.2, -0.1), Vec2(0.0, 0.3)};
   for (const StepRecord& st : run.steps)
     for (int i = 0; i < 2; ++i) {
-      EXPECT_NEAR((st.rel_true[i].head<2>() - st.rel_hat[i].head<2>() - e[static_cast<std::size_t>(i)]).norm(), 0.0, 1e-12);
+      EXPECT_NEAR((st.rel_true[i].head<2>() - st.rel_hat[i].head<2>() - e[static_cast<std::size_t>(i)]).norm(), 0.0,
+                  1e-12);
       EXPECT_EQ(st.rel_hat[i](2), st.rel_true[i](2));
       EXPECT_NEAR(st.pos_error[i], e[static_cast<std::size_t>(i)].norm(), 1e-12);
     }
@@ -167,7 +169,8 @@ TEST(OffsetEstimator, Validation) {
   };
   EXPECT_NE(message("{kind: offset}").find("estimator.error"), std::string::npos);
   EXPECT_NE(message("{kind: offset, error: [[0.1, 0.2]]}").find("estimator.error"), std::string::npos);
-  EXPECT_NE(message("{kind: offset, error: [[0.1, 0.2], [0.1, .nan]]}").find("estimator.error[1][1]"), std::string::npos);
+  EXPECT_NE(message("{kind: offset, error: [[0.1, 0.2], [0.1, .nan]]}").find("estimator.error[1][1]"),
+            std::string::npos);
   EXPECT_NE(message("{kind: ekf, error: [[0.1, 0.2], [0.1, 0.2]]}").find("unless kind is offset"), std::string::npos);
   EXPECT_NE(message("{kind: kalman}").find("one of ekf, offset"), std::string::npos);
 }

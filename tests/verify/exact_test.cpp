@@ -74,7 +74,7 @@ TEST(ExactCheck, Example1LiterallyIsAnExactCounterexample) {
     const ExactEvaluation e2 = evaluate_exactly(make_claim(id, bundled("example1")), x);
     EXPECT_FALSE(e2.hypotheses_hold) << claim_name(id);
     EXPECT_FALSE(e2.hypotheses.back().holds);
-    EXPECT_EQ(e2.hypotheses.back().lhs_approx, 2.0);   // 2·[1 0]v ≤ −1
+    EXPECT_EQ(e2.hypotheses.back().lhs_approx, 2.0);  // 2·[1 0]v ≤ −1
     EXPECT_EQ(e2.hypotheses.back().rhs_approx, -1.0);
   }
   EXPECT_EQ(evaluate_exactly(make_claim(ClaimId::prop2_boundary, bundled("example1")), x).hypotheses.back().rhs, "-1");

@@ -133,30 +133,21 @@ TEST(Falsifier, FalsifiesPlantedFalseClaims) {
     const ParameterSet ps = bundled(set);
     SCOPED_TRACE(set);
     // Proposition 2 without its γk_b term (the condition sees k_b = 0; inputs still range up to k_b).
-    expect_exact_counterexample(falsify(planted(ClaimId::prop2_boundary, ps, [](ClaimConstants<double>& k) {
-                                          k.condition.kb = 0.0;
-                                        }),
-                                        small()));
+    expect_exact_counterexample(falsify(
+        planted(ClaimId::prop2_boundary, ps, [](ClaimConstants<double>& k) { k.condition.kb = 0.0; }), small()));
     // Proposition 1 without its γk_b term.
-    expect_exact_counterexample(falsify(planted(ClaimId::prop1_boundary, ps, [](ClaimConstants<double>& k) {
-                                          k.condition.kb = 0.0;
-                                        }),
-                                        small()));
+    expect_exact_counterexample(falsify(
+        planted(ClaimId::prop1_boundary, ps, [](ClaimConstants<double>& k) { k.condition.kb = 0.0; }), small()));
     // Proposition 2 with the sign of γ flipped: −4Rγ + γ² and −γk_b.
-    expect_exact_counterexample(falsify(planted(ClaimId::prop2_boundary, ps, [](ClaimConstants<double>& k) {
-                                          k.condition.gamma = -k.condition.gamma;
-                                        }),
-                                        small()));
+    expect_exact_counterexample(falsify(
+        planted(ClaimId::prop2_boundary, ps, [](ClaimConstants<double>& k) { k.condition.gamma = -k.condition.gamma; }),
+        small()));
     // Proposition 2 with the margin shrunk: the condition uses γ/2, the error ball keeps γ.
-    expect_exact_counterexample(falsify(planted(ClaimId::prop2_boundary, ps, [](ClaimConstants<double>& k) {
-                                          k.condition.gamma *= 0.5;
-                                        }),
-                                        small()));
+    expect_exact_counterexample(falsify(
+        planted(ClaimId::prop2_boundary, ps, [](ClaimConstants<double>& k) { k.condition.gamma *= 0.5; }), small()));
     // Proposition 1 everywhere with the margin shrunk.
-    expect_exact_counterexample(falsify(planted(ClaimId::prop1_everywhere, ps, [](ClaimConstants<double>& k) {
-                                          k.condition.gamma *= 0.5;
-                                        }),
-                                        small()));
+    expect_exact_counterexample(falsify(
+        planted(ClaimId::prop1_everywhere, ps, [](ClaimConstants<double>& k) { k.condition.gamma *= 0.5; }), small()));
   }
 }
 
@@ -333,10 +324,8 @@ TEST(Falsifier, InclusionOverRemark3DecayFailsAtTheReportedTime) {
     ParameterSet at = ps;
     at.iss_M = ps.iss_M * std::exp(-d->lambda * factor * d->failure_time);
     const ClaimResult r = falsify(make_claim(ClaimId::thm5_inclusion, at), small());
-    if (factor < 1.0)
-      EXPECT_EQ(r.verdict, Verdict::no_violation_found) << "M(t) = " << at.iss_M;
-    else
-      expect_exact_counterexample(r);
+    if (factor < 1.0) EXPECT_EQ(r.verdict, Verdict::no_violation_found) << "M(t) = " << at.iss_M;
+    else expect_exact_counterexample(r);
   }
   EXPECT_FALSE(thm5_inclusion_over_decay(bundled("thesis-4.4")).has_value());  // Mdot = 0: no decay
 }

@@ -198,8 +198,9 @@ TEST(InformationSpectrum, ClosedFormMatchesIterativeSolverOnRandomAndNearDegener
   }
   RecordProperty("worst_abs", std::to_string(worst_abs));
   RecordProperty("worst_rel_svd", std::to_string(worst_rel_svd));
-  std::printf("closed form vs iterative: worst |diff| / lambda3 = %.3g; vs SVD (lambda > 1e-9 lambda3): worst rel = %.3g\n",
-              worst_abs, worst_rel_svd);
+  std::printf(
+      "closed form vs iterative: worst |diff| / lambda3 = %.3g; vs SVD (lambda > 1e-9 lambda3): worst rel = %.3g\n",
+      worst_abs, worst_rel_svd);
 }
 
 TEST(InformationSpectrum, RangeVarianceFromTheNoiseModel) {
@@ -315,18 +316,21 @@ TEST(Degeneracy, ExactNotAThreshold) {
 TEST(Degeneracy, ThreeCollinearAndCoincidentNamedCases) {
   const TagLayout L = gen::thesis_tag_layout();
   // ψ = 90°: robot 2's tags at p + (0, ±0.2). p = (1, −0.2): tag 3 at (1, 0), on robot 1's line (tags 1, 2, 3).
-  const DegeneracyReport r = classify_tag_points(tag_points(Vec2(1.0, -0.2), rotate_other_tags(L, rotation_degrees(90.0))));
+  const DegeneracyReport r =
+      classify_tag_points(tag_points(Vec2(1.0, -0.2), rotate_other_tags(L, rotation_degrees(90.0))));
   EXPECT_EQ(r.flags, kThreeCollinear);
   ASSERT_EQ(r.collinear_triples.size(), 1u);
   EXPECT_EQ(r.collinear_triples[0], (std::array<int, 3>{1, 2, 3}));
   EXPECT_EQ(spectrum_deg(L, 1.0, -0.2, 90.0).rank(), 3);  // no rank loss from three collinear tags
   // p = (0.2, 2): tags 3, 4 at (0.2, 2 ± 0.2), vertical line through tag 1 at (0.2, 0): triple (1, 3, 4).
-  const DegeneracyReport r2 = classify_tag_points(tag_points(Vec2(0.2, 2.0), rotate_other_tags(L, rotation_degrees(90.0))));
+  const DegeneracyReport r2 =
+      classify_tag_points(tag_points(Vec2(0.2, 2.0), rotate_other_tags(L, rotation_degrees(90.0))));
   EXPECT_EQ(r2.flags, kThreeCollinear);
   ASSERT_EQ(r2.collinear_triples.size(), 1u);
   EXPECT_EQ(r2.collinear_triples[0], (std::array<int, 3>{1, 3, 4}));
   // ψ = 90°, p = (0.2, −0.2): tag 3 lands on tag 1.
-  const DegeneracyReport c = classify_tag_points(tag_points(Vec2(0.2, -0.2), rotate_other_tags(L, rotation_degrees(90.0))));
+  const DegeneracyReport c =
+      classify_tag_points(tag_points(Vec2(0.2, -0.2), rotate_other_tags(L, rotation_degrees(90.0))));
   EXPECT_TRUE(c.flags & kCoincident);
   ASSERT_EQ(c.coincident_pairs.size(), 1u);
   EXPECT_EQ(c.coincident_pairs[0], (std::array<int, 2>{1, 3}));
@@ -425,9 +429,9 @@ TEST(ObservabilityMap, CellsAreThePointwiseSpectrumOnTheSliceLayoutBitForBit) {
   const TagMatrix hex = gen::regular_polygon_tags(6, 0.16), oct = gen::regular_polygon_tags(8, 0.2, 0.1);
   const TagMatrix seven = gen::regular_polygon_tags(7, 0.2);
   const MapGrid g = parse_grid_spec("x=-0.4:0.4:17,y=-0.2:0.2:9,psi=0:330:12");  // x = ±0.4, y = 0: coincidences
-  const std::vector<TagLayout> layouts{TagLayout{two, one},  TagLayout{three, one},   gen::thesis_tag_layout(),
-                                       TagLayout{three, two}, TagLayout{two, three},  TagLayout{three, three},
-                                       TagLayout{hex, hex},   TagLayout{hex, three},  TagLayout{oct, oct},
+  const std::vector<TagLayout> layouts{TagLayout{two, one},   TagLayout{three, one}, gen::thesis_tag_layout(),
+                                       TagLayout{three, two}, TagLayout{two, three}, TagLayout{three, three},
+                                       TagLayout{hex, hex},   TagLayout{hex, three}, TagLayout{oct, oct},
                                        TagLayout{seven, one}};
   std::size_t cells = 0, zero_rows = 0;
   for (const TagLayout& L : layouts) {
@@ -456,7 +460,7 @@ TEST(ObservabilityMap, FlagsMatchTheGenericClassification) {
   TagMatrix three(2, 3);
   three << 0.2, -0.2, 0.0, 0.0, 0.0, 0.2;  // not collinear
   TagMatrix col3(2, 3);
-  col3 << 0.2, -0.2, 0.0, 0.0, 0.0, 0.0;   // collinear own tags
+  col3 << 0.2, -0.2, 0.0, 0.0, 0.0, 0.0;  // collinear own tags
   const MapGrid g = parse_grid_spec("x=-1:1:41,y=-1:1:41,psi=0:270:4");
   std::size_t seen[8] = {};
   for (const TagLayout& L : {gen::thesis_tag_layout(), TagLayout{three, gen::thesis_tag_layout().other},
@@ -509,8 +513,8 @@ TEST(ObservabilityMap, WorstOverHeadingAndStatistics) {
 TEST(ObservabilityMap, SingleTagRobotNeverHasFullRank) {
   TagMatrix one(2, 1);
   one << 0.0, 0.0;
-  const ObservabilityMap m =
-      compute_observability_map(TagLayout{gen::thesis_tag_layout().self, one}, kVar, parse_grid_spec("x=1:3:5,y=-1:1:5,psi=0:90:4"));
+  const ObservabilityMap m = compute_observability_map(TagLayout{gen::thesis_tag_layout().self, one}, kVar,
+                                                       parse_grid_spec("x=1:3:5,y=-1:1:5,psi=0:90:4"));
   for (auto r : m.rank) EXPECT_LE(r, 2);
 }
 

@@ -75,7 +75,7 @@ void expect_witness(const Claim& claim, const ClaimResult& r) {
   EXPECT_GE(tau, 0.0);
   EXPECT_LE(tau, claim.variables[6].hi);
   const ClaimValues<double> v = evaluate(claim, approximations(r.witness));
-  EXPECT_LT(v.conclusion.rhs, 0.0);  // h at the held position
+  EXPECT_LT(v.conclusion.rhs, 0.0);                                            // h at the held position
   EXPECT_GE(barrier_h(v.quantities[2], claim.constants.condition.R), -1e-12);  // h(p) at the sample
 }
 

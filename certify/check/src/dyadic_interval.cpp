@@ -48,10 +48,8 @@ Dyadic Dyadic::rounded(mpz_ptr z, long e, Round r) {
   if (mpz_sgn(z) == 0) return out;
   const long excess = bit_length(z) - kPrecisionBits;
   if (excess > 0) {
-    if (r == Round::down)
-      mpz_fdiv_q_2exp(z, z, static_cast<mp_bitcnt_t>(excess));
-    else
-      mpz_cdiv_q_2exp(z, z, static_cast<mp_bitcnt_t>(excess));
+    if (r == Round::down) mpz_fdiv_q_2exp(z, z, static_cast<mp_bitcnt_t>(excess));
+    else mpz_cdiv_q_2exp(z, z, static_cast<mp_bitcnt_t>(excess));
     e += excess;
   }
   const auto n = static_cast<int>(mpz_size(z));
@@ -91,10 +89,8 @@ Dyadic Dyadic::of(const mpq_class& q, Round r) {
   const long k = std::max(0L, kPrecisionBits + 2 + bit_length(den.get_mpz_t()) - bit_length(num.get_mpz_t()));
   s.x = num;
   shift_left(s.x.get_mpz_t(), k);
-  if (r == Round::down)
-    mpz_fdiv_q(s.z.get_mpz_t(), s.x.get_mpz_t(), den.get_mpz_t());
-  else
-    mpz_cdiv_q(s.z.get_mpz_t(), s.x.get_mpz_t(), den.get_mpz_t());
+  if (r == Round::down) mpz_fdiv_q(s.z.get_mpz_t(), s.x.get_mpz_t(), den.get_mpz_t());
+  else mpz_cdiv_q(s.z.get_mpz_t(), s.x.get_mpz_t(), den.get_mpz_t());
   return rounded(s.z.get_mpz_t(), -k, r);
 }
 
@@ -105,10 +101,8 @@ mpz_class Dyadic::mantissa() const {
 
 mpq_class times_power_of_two(const mpz_class& m, long e) {
   mpq_class q(m);
-  if (e >= 0)
-    q.get_num() <<= static_cast<mp_bitcnt_t>(e);
-  else
-    q.get_den() <<= static_cast<mp_bitcnt_t>(-e);
+  if (e >= 0) q.get_num() <<= static_cast<mp_bitcnt_t>(e);
+  else q.get_den() <<= static_cast<mp_bitcnt_t>(-e);
   q.canonicalize();
   return q;
 }
@@ -155,10 +149,8 @@ Dyadic add(const Dyadic& a, const Dyadic& b, Round r) {
     if (favourable) return big;
     const long g = tbig - kPrecisionBits - 2;
     mpz_mul_2exp(s.z.get_mpz_t(), mbig, static_cast<mp_bitcnt_t>(big.exponent() - g));  // big·2^−g, an integer
-    if (small.sign() > 0)
-      mpz_add_ui(s.z.get_mpz_t(), s.z.get_mpz_t(), 1);
-    else
-      mpz_sub_ui(s.z.get_mpz_t(), s.z.get_mpz_t(), 1);
+    if (small.sign() > 0) mpz_add_ui(s.z.get_mpz_t(), s.z.get_mpz_t(), 1);
+    else mpz_sub_ui(s.z.get_mpz_t(), s.z.get_mpz_t(), 1);
     return Dyadic::rounded(s.z.get_mpz_t(), g, r);
   };
   if (tb <= ta - kPrecisionBits - 2) return far_apart(a, ma, ta, b);
@@ -191,10 +183,8 @@ Dyadic div(const Dyadic& a, const Dyadic& b, Round r) {
   Scratch& s = scratch();
   const long k = std::max(0L, kPrecisionBits + 2 + bit_length(mb) - bit_length(ma));
   mpz_mul_2exp(s.x.get_mpz_t(), ma, static_cast<mp_bitcnt_t>(k));
-  if (r == Round::down)
-    mpz_fdiv_q(s.z.get_mpz_t(), s.x.get_mpz_t(), mb);
-  else
-    mpz_cdiv_q(s.z.get_mpz_t(), s.x.get_mpz_t(), mb);
+  if (r == Round::down) mpz_fdiv_q(s.z.get_mpz_t(), s.x.get_mpz_t(), mb);
+  else mpz_cdiv_q(s.z.get_mpz_t(), s.x.get_mpz_t(), mb);
   return Dyadic::rounded(s.z.get_mpz_t(), a.exponent() - b.exponent() - k, r);
 }
 
@@ -216,7 +206,7 @@ Dyadic sqrt(const Dyadic& a, Round r) {
   const long k = std::max(0L, (2 * kPrecisionBits + 3 - bit_length(s.x.get_mpz_t())) / 2);
   mpz_mul_2exp(s.x.get_mpz_t(), s.x.get_mpz_t(), static_cast<mp_bitcnt_t>(2 * k));
   mpz_sqrtrem(s.z.get_mpz_t(), s.y.get_mpz_t(), s.x.get_mpz_t());  // z = root, y = rem
-  mpz_mul_2exp(s.x.get_mpz_t(), s.z.get_mpz_t(), 1);                // x = 2·root
+  mpz_mul_2exp(s.x.get_mpz_t(), s.z.get_mpz_t(), 1);               // x = 2·root
   if (mpz_sgn(s.y.get_mpz_t()) < 0 || mpz_cmp(s.y.get_mpz_t(), s.x.get_mpz_t()) > 0)
     throw std::logic_error("proofcheck: an integer square root failed its check");
   if (r == Round::up && mpz_sgn(s.y.get_mpz_t()) != 0) mpz_add_ui(s.z.get_mpz_t(), s.z.get_mpz_t(), 1);
@@ -275,7 +265,8 @@ DyadicInterval operator/(const DyadicInterval& a, const DyadicInterval& b) {
 
 DyadicInterval dyadic_sqrt(const DyadicInterval& x) {
   const Dyadic zero;
-  return DyadicInterval(x.lo().sign() > 0 ? sqrt(x.lo(), Round::down) : zero, x.hi().sign() > 0 ? sqrt(x.hi(), Round::up) : zero);
+  return DyadicInterval(x.lo().sign() > 0 ? sqrt(x.lo(), Round::down) : zero,
+                        x.hi().sign() > 0 ? sqrt(x.hi(), Round::up) : zero);
 }
 DyadicInterval dyadic_max(const DyadicInterval& a, const DyadicInterval& b) {
   return DyadicInterval(std::max(a.lo(), b.lo()), std::max(a.hi(), b.hi()));
@@ -323,7 +314,7 @@ DyadicDual operator*(const DyadicDual& a, const DyadicDual& b) {
   }
   r.v = a.v * b.v;
   for (std::size_t j = 0; j < dim; ++j) {
-    if (j >= static_cast<std::size_t>(b.n)) r.d[j] = b.v * a.d[j];        // b constant in x_j
+    if (j >= static_cast<std::size_t>(b.n)) r.d[j] = b.v * a.d[j];       // b constant in x_j
     else if (j >= static_cast<std::size_t>(a.n)) r.d[j] = a.v * b.d[j];  // a constant in x_j
     else r.d[j] = a.v * b.d[j] + b.v * a.d[j];
   }

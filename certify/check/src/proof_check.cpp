@@ -37,13 +37,12 @@ std::string text(const Json& j, const char* key, const std::string& source) {
 long floor_log2(const mpq_class& q) {
   const mpz_class num = abs(q.get_num());
   const mpz_class& den = q.get_den();
-  long e = static_cast<long>(mpz_sizeinbase(num.get_mpz_t(), 2)) - static_cast<long>(mpz_sizeinbase(den.get_mpz_t(), 2));
+  long e =
+      static_cast<long>(mpz_sizeinbase(num.get_mpz_t(), 2)) - static_cast<long>(mpz_sizeinbase(den.get_mpz_t(), 2));
   // |q| ≥ 2^e ⇔ num ≥ den·2^e
   mpz_class lhs = num, rhs = den;
-  if (e >= 0)
-    rhs <<= static_cast<mp_bitcnt_t>(e);
-  else
-    lhs <<= static_cast<mp_bitcnt_t>(-e);
+  if (e >= 0) rhs <<= static_cast<mp_bitcnt_t>(e);
+  else lhs <<= static_cast<mp_bitcnt_t>(-e);
   return lhs >= rhs ? e : e - 1;
 }
 
@@ -53,10 +52,8 @@ mpq_class round_up_dyadic(const mpq_class& q, int bits) {
   if (sgn(q) == 0) return q;
   const long k = bits - 1 - floor_log2(q);  // |q|·2^k ∈ [2^(bits−1), 2^bits)
   mpz_class scaled_num = q.get_num(), scaled_den = q.get_den();
-  if (k >= 0)
-    scaled_num <<= static_cast<mp_bitcnt_t>(k);
-  else
-    scaled_den <<= static_cast<mp_bitcnt_t>(-k);
+  if (k >= 0) scaled_num <<= static_cast<mp_bitcnt_t>(k);
+  else scaled_den <<= static_cast<mp_bitcnt_t>(-k);
   mpz_class m;
   mpz_cdiv_q(m.get_mpz_t(), scaled_num.get_mpz_t(), scaled_den.get_mpz_t());
   return times_power_of_two(m, -k);
@@ -181,8 +178,9 @@ Setup setup_of(const Json& proof, const std::string& claim, const std::string& s
     return parse_rational(v.get<std::string>(), source, key);
   };
   ConditionParams<RI>& p = s.k.condition;
-  p = {RI(q(cond, "R")),  RI(q(cond, "alpha")),   RI(q(cond, "w")),  RI(q(cond, "gamma")), RI(q(cond, "kb")), RI(q(cond, "eta")),
-       RI(q(cond, "M")),  RI(q(cond, "Mdot")),    RI(q(cond, "gamma_h")), RI(q(cond, "m1")), RI(q(cond, "m2"))};
+  p = {RI(q(cond, "R")),       RI(q(cond, "alpha")), RI(q(cond, "w")), RI(q(cond, "gamma")),
+       RI(q(cond, "kb")),      RI(q(cond, "eta")),   RI(q(cond, "M")), RI(q(cond, "Mdot")),
+       RI(q(cond, "gamma_h")), RI(q(cond, "m1")),    RI(q(cond, "m2"))};
   s.k.error_radius = RI(q(c, "error_radius"));
   s.k.speed_bound = RI(q(c, "speed_bound"));
   s.k.rho_max = RI(q(c, "rho_max"));
@@ -196,7 +194,8 @@ Setup setup_of(const Json& proof, const std::string& claim, const std::string& s
   if (!truth.is_boolean()) throw InputError(source, "truth_in_safe_set", "expected true or false");
   s.options.truth_in_safe_set = truth.get<bool>();
   const Json& vb = member(c, "v_box", source);
-  if (!vb.is_array() || vb.size() != 2 || !vb[0].is_array() || vb[0].size() != 2 || !vb[1].is_array() || vb[1].size() != 2)
+  if (!vb.is_array() || vb.size() != 2 || !vb[0].is_array() || vb[0].size() != 2 || !vb[1].is_array() ||
+      vb[1].size() != 2)
     throw InputError(source, "v_box", "expected [[lo_x, hi_x], [lo_y, hi_y]]");
   mpq_class box[2][2];
   for (int i = 0; i < 2; ++i)
@@ -215,7 +214,8 @@ Setup setup_of(const Json& proof, const std::string& claim, const std::string& s
   const Vec2T<RI> v_lo{RI(box[0][0]), RI(box[1][0])}, v_hi{RI(box[0][1]), RI(box[1][1])};
   if (s.kind == "box" || s.kind == "duality") {
     const auto id = verify::claim_from_name(claim);
-    if (!id || verify::claim_dimension(*id) == 0) throw InputError(source, "claim", "expected a pointwise claim id, got '" + claim + "'");
+    if (!id || verify::claim_dimension(*id) == 0)
+      throw InputError(source, "claim", "expected a pointwise claim id, got '" + claim + "'");
     s.id = *id;
     const verify::ClaimForm form = verify::claim_form(s.id);
     if (s.kind == "duality" && form != verify::ClaimForm::boundary && form != verify::ClaimForm::everywhere)
@@ -237,7 +237,9 @@ Setup setup_of(const Json& proof, const std::string& claim, const std::string& s
   } else if (s.kind == "qp-feasible") {
     const std::string prefix = "qp.feasible.";
     const auto f = claim.rfind(prefix, 0) == 0 ? family_from_name(claim.substr(prefix.size())) : std::nullopt;
-    if (!f) throw InputError(source, "claim", "expected qp.feasible.<family> for the method qp-feasible, got '" + claim + "'");
+    if (!f)
+      throw InputError(source, "claim",
+                       "expected qp.feasible.<family> for the method qp-feasible, got '" + claim + "'");
     s.family = *f;
     s.n = 2;
     s.lo.assign(2, mpq_class(-s.k.rho_max.lo().to_mpq()));
@@ -253,7 +255,8 @@ Setup setup_of(const Json& proof, const std::string& claim, const std::string& s
 RI enclosure(const Setup& s, const std::vector<mpq_class>& lo, const std::vector<mpq_class>& hi, int h, bool mean_value,
              double lambda, bool& by_construction, int& hypotheses) {
   std::array<RI, DyadicDual::kDim> x;
-  for (int i = 0; i < s.n; ++i) x[static_cast<std::size_t>(i)] = RI(lo[static_cast<std::size_t>(i)], hi[static_cast<std::size_t>(i)]);
+  for (int i = 0; i < s.n; ++i)
+    x[static_cast<std::size_t>(i)] = RI(lo[static_cast<std::size_t>(i)], hi[static_cast<std::size_t>(i)]);
   if (!mean_value) {
     const verify::ClaimValues<RI> natural = evaluate(s, s.k, lambda, x.data());
     hypotheses = natural.num_hypotheses;
@@ -264,7 +267,8 @@ RI enclosure(const Setup& s, const std::vector<mpq_class>& lo, const std::vector
   // One evaluation in forward-mode derivatives gives both the natural enclosure (its values: the same
   // operations on the same intervals) and the gradient on the box.
   std::array<DyadicDual, DyadicDual::kDim> xd;
-  for (int i = 0; i < s.n; ++i) xd[static_cast<std::size_t>(i)] = DyadicDual::variable(x[static_cast<std::size_t>(i)], i, s.n);
+  for (int i = 0; i < s.n; ++i)
+    xd[static_cast<std::size_t>(i)] = DyadicDual::variable(x[static_cast<std::size_t>(i)], i, s.n);
   const verify::ClaimValues<DyadicDual> grad = evaluate(s, s.k.cast<DyadicDual>(), lambda, xd.data());
   hypotheses = grad.num_hypotheses;
   if (h >= grad.num_hypotheses) return RI();
@@ -275,7 +279,8 @@ RI enclosure(const Setup& s, const std::vector<mpq_class>& lo, const std::vector
   // Mean-value form at the prover's midpoint m: f(m) + Σ_j ∇_j f(X) (X_j − m_j).
   std::array<RI, DyadicDual::kDim> mid;
   for (int i = 0; i < s.n; ++i)
-    mid[static_cast<std::size_t>(i)] = RI(prover_midpoint(lo[static_cast<std::size_t>(i)], hi[static_cast<std::size_t>(i)]));
+    mid[static_cast<std::size_t>(i)] =
+        RI(prover_midpoint(lo[static_cast<std::size_t>(i)], hi[static_cast<std::size_t>(i)]));
   const verify::ClaimValues<RI> at_mid = evaluate(s, s.k, lambda, mid.data());
   RI centred = difference(at_mid, h);
   for (int j = 0; j < s.n; ++j) {
@@ -289,11 +294,13 @@ RI enclosure(const Setup& s, const std::vector<mpq_class>& lo, const std::vector
 }
 
 /// Checks one leaf; returns why it fails, or nothing. `max_bound` collects the conclusion's bounds.
-std::optional<std::string> check_leaf(const Setup& s, const std::vector<mpq_class>& lo, const std::vector<mpq_class>& hi,
-                                      const Json& leaf, const std::string& source, std::optional<mpq_class>& max_bound) {
+std::optional<std::string> check_leaf(const Setup& s, const std::vector<mpq_class>& lo,
+                                      const std::vector<mpq_class>& hi, const Json& leaf, const std::string& source,
+                                      std::optional<mpq_class>& max_bound) {
   const std::string by = text(leaf, "discharged_by", source);
   const std::string form = text(leaf, "form", source);
-  if (form != "natural" && form != "mean-value") throw InputError(source, "form", "expected natural or mean-value, got '" + form + "'");
+  if (form != "natural" && form != "mean-value")
+    throw InputError(source, "form", "expected natural or mean-value, got '" + form + "'");
   int h = -1;
   if (by == "hypothesis") {
     const Json& hj = member(leaf, "hypothesis", source);
@@ -327,15 +334,18 @@ std::optional<std::string> check_leaf(const Setup& s, const std::vector<mpq_clas
     if (by_construction) return "hypothesis " + std::to_string(h) + " holds by construction and cannot fail";
     if (!(sgn(bound) > 0)) return "the recorded bound of hypothesis " + std::to_string(h) + "'s slack is not > 0";
     if (const mpq_class slack = e.lo().to_mpq(); slack < bound)
-      return "hypothesis " + std::to_string(h) + " is not certainly violated with the recorded bound: its slack's lower bound is " +
-             text_of(slack) + " (" + std::to_string(slack.get_d()) + "), recorded " + text_of(bound);
+      return "hypothesis " + std::to_string(h) +
+             " is not certainly violated with the recorded bound: its slack's lower bound is " + text_of(slack) + " (" +
+             std::to_string(slack.get_d()) + "), recorded " + text_of(bound);
     return std::nullopt;
   }
   if (bound > -s.required_margin)
-    return "the recorded bound " + text_of(bound) + " of the violation does not meet the required margin " + text_of(s.required_margin);
+    return "the recorded bound " + text_of(bound) + " of the violation does not meet the required margin " +
+           text_of(s.required_margin);
   if (const mpq_class violation = e.hi().to_mpq(); violation > bound)
-    return "the conclusion's violation is not certainly <= the recorded bound: its upper bound is " + text_of(violation) + " (" +
-           std::to_string(violation.get_d()) + "), recorded " + text_of(bound) + " (" + std::to_string(bound.get_d()) + ")";
+    return "the conclusion's violation is not certainly <= the recorded bound: its upper bound is " +
+           text_of(violation) + " (" + std::to_string(violation.get_d()) + "), recorded " + text_of(bound) + " (" +
+           std::to_string(bound.get_d()) + ")";
   if (!max_bound || bound > *max_bound) max_bound = bound;
   return std::nullopt;
 }
@@ -345,16 +355,19 @@ std::optional<Rejection> check_tree(const Setup& s, const Json& proof, const std
   // The recorded domain must be the claim's.
   const Json& domain = member(proof, "domain", source);
   if (!domain.is_array() || static_cast<int>(domain.size()) != s.n)
-    return Rejection{{}, "the domain has " + std::to_string(domain.is_array() ? domain.size() : 0) + " coordinates, the claim " +
-                             std::to_string(s.n)};
+    return Rejection{{},
+                     "the domain has " + std::to_string(domain.is_array() ? domain.size() : 0) +
+                         " coordinates, the claim " + std::to_string(s.n)};
   for (int i = 0; i < s.n; ++i) {
     const Json& d = domain[static_cast<std::size_t>(i)];
     if (!d.is_array() || d.size() != 2 || !d[0].is_string() || !d[1].is_string())
       throw InputError(source, "domain", "expected [lo, hi] pairs of exact rationals");
     if (parse_rational(d[0].get<std::string>(), source, "domain") != s.lo[static_cast<std::size_t>(i)] ||
         parse_rational(d[1].get<std::string>(), source, "domain") != s.hi[static_cast<std::size_t>(i)])
-      return Rejection{{}, "domain coordinate " + std::to_string(i) + " is not the claim's [" + text_of(s.lo[static_cast<std::size_t>(i)]) +
-                               ", " + text_of(s.hi[static_cast<std::size_t>(i)]) + "]"};
+      return Rejection{{},
+                       "domain coordinate " + std::to_string(i) + " is not the claim's [" +
+                           text_of(s.lo[static_cast<std::size_t>(i)]) + ", " +
+                           text_of(s.hi[static_cast<std::size_t>(i)]) + "]"};
   }
   const Json& tree = member(proof, "tree", source);
   const Json& boxes = member(proof, "boxes", source);
@@ -366,24 +379,29 @@ std::optional<Rejection> check_tree(const Setup& s, const Json& proof, const std
   std::size_t t = 0;
   long next = 0;
   while (!stack.empty()) {
-    if (t >= tree.size()) return Rejection{next, "the split tree ends before it covers the domain (box " + std::to_string(next) + " and on)"};
+    if (t >= tree.size())
+      return Rejection{next,
+                       "the split tree ends before it covers the domain (box " + std::to_string(next) + " and on)"};
     Item box = std::move(stack.back());
     stack.pop_back();
     const Json& token = tree[t++];
     if (token.is_number_integer()) {
       const long k = token.get<long>();
-      if (k != next) return Rejection{next, "the split tree names box " + std::to_string(k) + " where box " + std::to_string(next) + " is due"};
+      if (k != next)
+        return Rejection{
+            next, "the split tree names box " + std::to_string(k) + " where box " + std::to_string(next) + " is due"};
       if (k >= static_cast<long>(boxes.size())) return Rejection{k, "missing from the boxes array"};
       const Json& leaf = boxes[static_cast<std::size_t>(k)];
       const Json& blo = member(leaf, "lo", source);
       const Json& bhi = member(leaf, "hi", source);
-      if (!blo.is_array() || !bhi.is_array() || static_cast<int>(blo.size()) != s.n || static_cast<int>(bhi.size()) != s.n)
+      if (!blo.is_array() || !bhi.is_array() || static_cast<int>(blo.size()) != s.n ||
+          static_cast<int>(bhi.size()) != s.n)
         return Rejection{k, "its bounds do not have " + std::to_string(s.n) + " coordinates"};
       for (int i = 0; i < s.n; ++i) {
         const auto u = static_cast<std::size_t>(i);
         if (hex_value(blo[u], source, "lo") != box.lo[u] || hex_value(bhi[u], source, "hi") != box.hi[u])
-          return Rejection{k, "its bounds on coordinate " + std::to_string(i) + " differ from the split tree's [" + text_of(box.lo[u]) +
-                                  ", " + text_of(box.hi[u]) + "]"};
+          return Rejection{k, "its bounds on coordinate " + std::to_string(i) + " differ from the split tree's [" +
+                                  text_of(box.lo[u]) + ", " + text_of(box.hi[u]) + "]"};
       }
       if (const auto why = check_leaf(s, box.lo, box.hi, leaf, source, max_bound)) return Rejection{k, *why};
       ++next;
@@ -392,7 +410,8 @@ std::optional<Rejection> check_tree(const Setup& s, const Json& proof, const std
     if (!token.is_array() || token.size() != 2 || !token[0].is_number_integer())
       throw InputError(source, "tree", "expected a box index or [coordinate, split point]");
     const int c = token[0].get<int>();
-    if (c < 0 || c >= s.n) return Rejection{next, "a split before box " + std::to_string(next) + " names coordinate " + std::to_string(c)};
+    if (c < 0 || c >= s.n)
+      return Rejection{next, "a split before box " + std::to_string(next) + " names coordinate " + std::to_string(c)};
     const mpq_class at = hex_value(token[1], source, "tree");
     const auto u = static_cast<std::size_t>(c);
     if (!(box.lo[u] < at && at < box.hi[u]))
@@ -436,7 +455,8 @@ ProofCheck check_proof(const nlohmann::json& proof, const std::string& source) {
   const Json& margin = member(proof, "margin", source);
   if (max_bound) {
     const mpq_class established = -*max_bound;
-    if (!margin.is_null() && parse_rational(margin.is_string() ? margin.get<std::string>() : "", source, "margin") > established) {
+    if (!margin.is_null() &&
+        parse_rational(margin.is_string() ? margin.get<std::string>() : "", source, "margin") > established) {
       out.reason = "the recorded margin exceeds the margin the boxes establish, " + text_of(established);
       return out;
     }

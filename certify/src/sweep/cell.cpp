@@ -24,13 +24,16 @@ constexpr const char* kVerdicts[] = {"proved", "falsified", "unknown"};
 int severity(ProofStatus s) { return s == ProofStatus::falsified ? 2 : s == ProofStatus::unknown ? 1 : 0; }
 
 /// A double in its shortest round-trip form; "" for JSON null.
-std::string number_text(const nlohmann::json& x) { return x.is_null() ? std::string() : fmt::format("{}", x.get<double>() + 0.0); }
+std::string number_text(const nlohmann::json& x) {
+  return x.is_null() ? std::string() : fmt::format("{}", x.get<double>() + 0.0);
+}
 
 }  // namespace
 
 std::string evaluate_sweep_cell(const SweepSpec& spec, long long index) {
   std::optional<Scenario> scenario;
-  const ParameterSet ps = detail::load_cell_parameters(spec, sweep_cell_overrides(spec, index), spec.monte_carlo ? &scenario : nullptr);
+  const ParameterSet ps =
+      detail::load_cell_parameters(spec, sweep_cell_overrides(spec, index), spec.monte_carlo ? &scenario : nullptr);
   nlohmann::json rec;
   rec["index"] = index;
   rec["values"] = sweep_cell_values(spec, index);
@@ -83,8 +86,8 @@ std::string evaluate_sweep_cell(const SweepSpec& spec, long long index) {
     const CampaignResult r = run_campaign(*scenario, co);
     const int k = r.totals.runs_with_collision;
     const ProportionInterval ci = binomial_interval(k, m.runs, m.confidence, m.interval);
-    rec["monte_carlo"] = {{"runs", m.runs}, {"collisions", k}, {"rate", static_cast<double>(k) / m.runs},
-                          {"lo", ci.lo}, {"hi", ci.hi}};
+    rec["monte_carlo"] = {
+        {"runs", m.runs}, {"collisions", k}, {"rate", static_cast<double>(k) / m.runs}, {"lo", ci.lo}, {"hi", ci.hi}};
   }
   rec["seeds"] = seeds;
   return rec.dump();
@@ -115,12 +118,13 @@ std::string sweep_csv_row(const SweepSpec& spec, const std::string& record) {
   if (spec.feasibility)
     for (Family f : feasibility_families()) {
       const auto& r = rec.at("feasibility").at(std::string(family_name(f)));
-      row += fmt::format(",{},{}", number_text(r.at("infeasible_radius_worst")), number_text(r.at("infeasible_radius_best")));
+      row += fmt::format(",{},{}", number_text(r.at("infeasible_radius_worst")),
+                         number_text(r.at("infeasible_radius_best")));
     }
   if (spec.monte_carlo) {
     const auto& m = rec.at("monte_carlo");
-    row += fmt::format(",{},{},{},{},{}", m.at("runs").get<int>(), m.at("collisions").get<int>(), number_text(m.at("rate")),
-                       number_text(m.at("lo")), number_text(m.at("hi")));
+    row += fmt::format(",{},{},{},{},{}", m.at("runs").get<int>(), m.at("collisions").get<int>(),
+                       number_text(m.at("rate")), number_text(m.at("lo")), number_text(m.at("hi")));
   }
   return row;
 }
@@ -182,7 +186,8 @@ std::optional<std::string> decode_sweep_cell(const SweepSpec& spec, long long in
   if (nl == std::string::npos || text.empty() || text.back() != '\n') return std::nullopt;
   const std::string record = text.substr(nl + 1, text.size() - nl - 2);
   if (record.find('\n') != std::string::npos) return std::nullopt;
-  if (text.substr(0, nl) != fmt::format("{} {} {} {}", kCellFormat, spec.hash, index, fnv1a64_hex(record))) return std::nullopt;
+  if (text.substr(0, nl) != fmt::format("{} {} {} {}", kCellFormat, spec.hash, index, fnv1a64_hex(record)))
+    return std::nullopt;
   return record;
 }
 

@@ -32,7 +32,8 @@ std::vector<Cell> cells_of(const std::string& claim, const std::vector<std::stri
 
 /// "for every cell with a <= x and b >= y" when the cells with `verdict` fill the box their values span
 /// (a condition is dropped where the box spans the whole swept range), else the span and the exceptions.
-std::string region_words(const std::vector<std::string>& keys, const std::vector<Cell>& cells, const std::string& verdict) {
+std::string region_words(const std::vector<std::string>& keys, const std::vector<Cell>& cells,
+                         const std::string& verdict) {
   const std::size_t d = keys.size();
   std::vector<double> lo(d, std::numeric_limits<double>::infinity()), hi(d, -lo[0]), all_lo = lo, all_hi = hi;
   long long n = 0;
@@ -62,12 +63,13 @@ std::string region_words(const std::vector<std::string>& keys, const std::vector
     else if (to_end) conditions.push_back(fmt::format("{} >= {}", keys[k], lo[k]));
     else conditions.push_back(fmt::format("{} <= {} <= {}", lo[k], keys[k], hi[k]));
   }
-  const std::string where = conditions.empty() ? "over the whole swept range" : fmt::format("{}", fmt::join(conditions, " and "));
+  const std::string where =
+      conditions.empty() ? "over the whole swept range" : fmt::format("{}", fmt::join(conditions, " and "));
   if (others_inside == 0)
     return conditions.empty() ? fmt::format("in every cell ({})", n)
                               : fmt::format("for every cell with {} ({} cells), and no other", where, n);
-  return fmt::format("in {} cells, spanning {}, where {} other cells are not {} (not one box: see the heat maps)", n, where,
-                     others_inside, verdict);
+  return fmt::format("in {} cells, spanning {}, where {} other cells are not {} (not one box: see the heat maps)", n,
+                     where, others_inside, verdict);
 }
 
 }  // namespace
@@ -79,7 +81,8 @@ std::vector<SweepHeatmap> sweep_heatmaps(const SweepSpec& spec, const std::vecto
     const std::vector<Cell> cells = cells_of(claim, records);
     for (std::size_t x = 0; x < keys.size(); ++x)
       for (std::size_t y = x + 1; y < keys.size(); ++y) {
-        std::map<std::pair<double, double>, std::pair<int, std::optional<double>>> grid;  // worst verdict, smallest margin
+        std::map<std::pair<double, double>, std::pair<int, std::optional<double>>>
+            grid;  // worst verdict, smallest margin
         for (const Cell& c : cells) {
           auto [it, fresh] = grid.try_emplace({c.values[x], c.values[y]}, verdict_code(c.verdict), c.margin);
           if (fresh) continue;
@@ -88,7 +91,8 @@ std::vector<SweepHeatmap> sweep_heatmaps(const SweepSpec& spec, const std::vecto
         }
         std::string csv = fmt::format("{},{},verdict,margin\n", keys[x], keys[y]);
         for (const auto& [xy, vm] : grid)
-          csv += fmt::format("{},{},{},{}\n", xy.first, xy.second, vm.first, vm.second ? fmt::format("{}", *vm.second + 0.0) : "");
+          csv += fmt::format("{},{},{},{}\n", xy.first, xy.second, vm.first,
+                             vm.second ? fmt::format("{}", *vm.second + 0.0) : "");
         out.push_back({claim, x, y, fmt::format("{}__{}__{}", claim, keys[x], keys[y]), std::move(csv)});
       }
   }
@@ -99,15 +103,18 @@ std::string sweep_report_markdown(const SweepSpec& spec, const std::vector<std::
                                   const std::vector<std::pair<std::string, std::string>>& figures) {
   const std::vector<std::string> keys = sweep_keys(spec);
   std::string md = fmt::format("# Sweep: {}\n\n", spec.name.empty() ? spec.spec_file : spec.name);
-  md += fmt::format("Base `{}`; {} cells over {} ({}); spec hash `{}`. Per cell: claims {} with at most {} prover boxes per pass "
-                    "and {} witness-search evaluations per claim{}{}.\n\n",
-                    spec.base, records.size(), fmt::join(keys, ", "),
-                    spec.sample ? fmt::format("a Halton sample of {} points, seed {}", spec.sample->count, spec.sample->seed) : "a grid",
-                    spec.hash, spec.claims.empty() ? "none" : fmt::format("{}", fmt::join(spec.claims, ", ")), spec.max_boxes,
-                    spec.search_budget, spec.feasibility ? "; the QP infeasibility radii" : "",
-                    spec.monte_carlo ? fmt::format("; a Monte Carlo campaign of {} runs", spec.monte_carlo->runs) : "");
-  md += "proved: a sound proof over the whole domain; falsified: a witness checked exactly; unknown: the cell's box budget ran "
-        "out first (a larger `max_boxes` may decide it).\n\n";
+  md += fmt::format(
+      "Base `{}`; {} cells over {} ({}); spec hash `{}`. Per cell: claims {} with at most {} prover boxes per pass "
+      "and {} witness-search evaluations per claim{}{}.\n\n",
+      spec.base, records.size(), fmt::join(keys, ", "),
+      spec.sample ? fmt::format("a Halton sample of {} points, seed {}", spec.sample->count, spec.sample->seed)
+                  : "a grid",
+      spec.hash, spec.claims.empty() ? "none" : fmt::format("{}", fmt::join(spec.claims, ", ")), spec.max_boxes,
+      spec.search_budget, spec.feasibility ? "; the QP infeasibility radii" : "",
+      spec.monte_carlo ? fmt::format("; a Monte Carlo campaign of {} runs", spec.monte_carlo->runs) : "");
+  md +=
+      "proved: a sound proof over the whole domain; falsified: a witness checked exactly; unknown: the cell's box budget ran "
+      "out first (a larger `max_boxes` may decide it).\n\n";
   for (const auto& claim : spec.claims) {
     const std::vector<Cell> cells = cells_of(claim, records);
     std::map<std::string, long long> count;
@@ -120,20 +127,24 @@ std::string sweep_report_markdown(const SweepSpec& spec, const std::vector<std::
         at = i;
       }
     }
-    md += fmt::format("## {}\n\n{} proved, {} falsified, {} unknown.\n\n", claim, count["proved"], count["falsified"], count["unknown"]);
+    md += fmt::format("## {}\n\n{} proved, {} falsified, {} unknown.\n\n", claim, count["proved"], count["falsified"],
+                      count["unknown"]);
     for (const char* v : {"proved", "falsified", "unknown"})
       if (count[v] > 0) md += fmt::format("- {} is **{}** {}.\n", claim, v, region_words(keys, cells, v));
     if (smallest) {
       std::vector<std::string> where;
-      for (std::size_t k = 0; k < keys.size(); ++k) where.push_back(fmt::format("{} = {}", keys[k], cells[at].values[k]));
-      md += fmt::format("- The smallest certified margin is {:.3g}, at cell {} ({}).\n", *smallest, at, fmt::join(where, ", "));
+      for (std::size_t k = 0; k < keys.size(); ++k)
+        where.push_back(fmt::format("{} = {}", keys[k], cells[at].values[k]));
+      md += fmt::format("- The smallest certified margin is {:.3g}, at cell {} ({}).\n", *smallest, at,
+                        fmt::join(where, ", "));
     }
     md += "\n";
     for (const auto& [c, png] : figures)
       if (c == claim) md += fmt::format("![{}]({})\n\n", claim, png);
   }
   if (spec.feasibility)
-    md += "The QP infeasibility radii per family and cell are the `qp.*` columns of `sweep.csv` (sampled, not proved).\n";
+    md +=
+        "The QP infeasibility radii per family and cell are the `qp.*` columns of `sweep.csv` (sampled, not proved).\n";
   if (spec.monte_carlo)
     md += fmt::format("The collision rate per cell and its {:g} % interval are the `mc.*` columns of `sweep.csv`.\n",
                       100.0 * spec.monte_carlo->confidence);

@@ -32,7 +32,9 @@ class SpecReader {
  public:
   explicit SpecReader(std::string file) : file_(std::move(file)) {}
 
-  [[noreturn]] void fail(const std::string& key, const std::string& expected) const { throw InputError(file_, key, expected); }
+  [[noreturn]] void fail(const std::string& key, const std::string& expected) const {
+    throw InputError(file_, key, expected);
+  }
 
   void only_keys(const YAML::Node& map, const std::string& where, std::initializer_list<const char*> allowed) const {
     if (!map.IsMap()) fail(where, "expected a mapping");
@@ -97,7 +99,8 @@ std::vector<double> expand_range(const SpecReader& r, const YAML::Node& n, const
   if (!n.IsSequence() || n.size() != 3) r.fail(key, "expected [a, b, n]");
   const double a = r.number(n[0], key), b = r.number(n[1], key);
   const long long count = r.integer(n[2], key, 1, kMaxForcedSweepCells);
-  if (logarithmic && !(a > 0.0 && b > 0.0)) r.fail(key, fmt::format("expected bounds > 0 for a logspace, got [{}, {}]", a, b));
+  if (logarithmic && !(a > 0.0 && b > 0.0))
+    r.fail(key, fmt::format("expected bounds > 0 for a logspace, got [{}, {}]", a, b));
   std::vector<double> v;
   for (long long k = 0; k < count; ++k) {
     const double t = count == 1 ? 0.0 : static_cast<double>(k) / static_cast<double>(count - 1);
@@ -134,21 +137,26 @@ SweepAxis read_axis(const SpecReader& r, const YAML::Node& n, const std::string&
 
 bool is_parameter_key_path(const std::string& key) {
   const std::string group = key.substr(0, key.find('.'));
-  return std::any_of(std::begin(kParameterGroups), std::end(kParameterGroups), [&](const char* g) { return group == g; });
+  return std::any_of(std::begin(kParameterGroups), std::end(kParameterGroups),
+                     [&](const char* g) { return group == g; });
 }
 
 /// Checks that `key` can be swept on the base; for a pair key (one number per robot) sets `pair`.
 void check_key(const SpecReader& r, const SweepSpec& spec, const std::string& key, bool& pair) {
-  const std::string param_key = spec.base_is_scenario ? (key.rfind("params.", 0) == 0 ? key.substr(7) : std::string()) : key;
+  const std::string param_key =
+      spec.base_is_scenario ? (key.rfind("params.", 0) == 0 ? key.substr(7) : std::string()) : key;
   pair = false;
   if (!spec.base_is_scenario && !is_parameter_key_path(key))
-    r.fail(key, fmt::format("is not a parameter-set key, and the base {} is a parameter set (a scenario key needs a scenario base)",
-                            spec.base));
+    r.fail(key,
+           fmt::format(
+               "is not a parameter-set key, and the base {} is a parameter set (a scenario key needs a scenario base)",
+               spec.base));
   if (param_key.empty()) return;  // a scenario key: its loader decides
   const ParameterKey* k = find_parameter_key(param_key);
   if (k == nullptr) r.fail(key, fmt::format("the base {} has no such key (the keys: docs/parameters.md)", spec.base));
   if (k->shape != ParameterShape::number && k->shape != ParameterShape::pair)
-    r.fail(key, fmt::format("expected a key of one number or a pair (one number per robot), not a {}", parameter_shape_name(k->shape)));
+    r.fail(key, fmt::format("expected a key of one number or a pair (one number per robot), not a {}",
+                            parameter_shape_name(k->shape)));
   pair = k->shape == ParameterShape::pair;
 }
 
@@ -160,7 +168,8 @@ std::string override_text(const std::string& key, double value, bool pair) {
   return pair ? fmt::format("{}=[{}, {}]", key, value, value) : fmt::format("{}={}", key, value);
 }
 
-ParameterSet load_cell_parameters(const SweepSpec& spec, const std::vector<std::string>& overrides, std::optional<Scenario>* scenario) {
+ParameterSet load_cell_parameters(const SweepSpec& spec, const std::vector<std::string>& overrides,
+                                  std::optional<Scenario>* scenario) {
   if (spec.base_is_scenario) {
     ScenarioLoadOptions o;
     o.overrides = overrides;
@@ -192,7 +201,8 @@ SweepSpec load_sweep_spec(const std::string& path, bool force) {
   if (root["name"]) spec.name = r.text(root["name"], "name");
   if (!root["base"]) r.fail("base", "expected the base parameter set or scenario (a path relative to the spec)");
   spec.base = r.text(root["base"], "base");
-  const fs::path base_path = fs::path(spec.base).is_absolute() ? fs::path(spec.base) : fs::path(path).parent_path() / spec.base;
+  const fs::path base_path =
+      fs::path(spec.base).is_absolute() ? fs::path(spec.base) : fs::path(path).parent_path() / spec.base;
   spec.base_path = base_path.lexically_normal().string();
   const std::string base_text = read_input_file(spec.base_path, "parameter set or scenario (the sweep's base)");
   spec.base_is_scenario = verify::is_scenario_text(base_text);
@@ -205,14 +215,16 @@ SweepSpec load_sweep_spec(const std::string& path, bool force) {
     ScenarioLoadOptions o;
     o.only_variant = spec.variant;
     const auto variants = load_scenario(spec.base_path, o);
-    if (variants.size() > 1) r.fail("variant", fmt::format("the scenario {} has {} variants: name one", spec.base, variants.size()));
+    if (variants.size() > 1)
+      r.fail("variant", fmt::format("the scenario {} has {} variants: name one", spec.base, variants.size()));
   } else {
     detail::load_cell_parameters(spec, {}, nullptr);
   }
 
   // axes or sample
   if (root["axes"] && root["sample"]) r.fail("sample", "expected either axes: or sample:, not both");
-  if (!root["axes"] && !root["sample"]) r.fail("axes", "expected axes: [{key: .., values: [..]}, ...] or a sample: block");
+  if (!root["axes"] && !root["sample"])
+    r.fail("axes", "expected axes: [{key: .., values: [..]}, ...] or a sample: block");
   long double cells = 1;
   if (root["axes"]) {
     const YAML::Node axes = root["axes"];
@@ -230,7 +242,8 @@ SweepSpec load_sweep_spec(const std::string& path, bool force) {
     SweepSample sample;
     if (s["method"]) sample.method = r.text(s["method"], "sample.method");
     if (sample.method == "sobol")
-      r.fail("sample.method", "sobol is not available: use halton (a Halton sequence with a Cranley-Patterson rotation; docs/sweep.md)");
+      r.fail("sample.method",
+             "sobol is not available: use halton (a Halton sequence with a Cranley-Patterson rotation; docs/sweep.md)");
     if (sample.method != "halton") r.fail("sample.method", fmt::format("expected halton, got '{}'", sample.method));
     if (!s["count"]) r.fail("sample.count", "expected the number of points");
     sample.count = r.integer(s["count"], "sample.count", 1, kMaxForcedSweepCells);
@@ -248,14 +261,15 @@ SweepSpec load_sweep_spec(const std::string& path, bool force) {
       sample.box.emplace_back(lo, hi);
     }
     Rng rng(sample.seed);
-    for (std::size_t d = 0; d < sample.keys.size(); ++d) sample.shift.push_back(sample.seed == 0 ? 0.0 : rng.uniform01());
+    for (std::size_t d = 0; d < sample.keys.size(); ++d)
+      sample.shift.push_back(sample.seed == 0 ? 0.0 : rng.uniform01());
     cells = static_cast<long double>(sample.count);
     spec.sample = std::move(sample);
   }
   const long long limit = force ? kMaxForcedSweepCells : kMaxSweepCells;
   if (cells > static_cast<long double>(limit))
-    r.fail(root["axes"] ? "axes" : "sample.count",
-           fmt::format("{:.0Lf} cells is over the limit of {}{}", cells, limit, force ? "" : " (pass --force to run more)"));
+    r.fail(root["axes"] ? "axes" : "sample.count", fmt::format("{:.0Lf} cells is over the limit of {}{}", cells, limit,
+                                                               force ? "" : " (pass --force to run more)"));
 
   // compute
   const std::vector<std::string> all = certificate_claim_ids();
@@ -275,26 +289,31 @@ SweepSpec load_sweep_spec(const std::string& path, bool force) {
       }
     }
     if (c["feasibility"]) spec.feasibility = r.boolean(c["feasibility"], "compute.feasibility");
-    if (c["max_boxes"]) spec.max_boxes = static_cast<long>(r.integer(c["max_boxes"], "compute.max_boxes", 1000, 4'000'000'000L));
-    if (c["search_budget"]) spec.search_budget = static_cast<long>(r.integer(c["search_budget"], "compute.search_budget", 100, 100'000'000));
+    if (c["max_boxes"])
+      spec.max_boxes = static_cast<long>(r.integer(c["max_boxes"], "compute.max_boxes", 1000, 4'000'000'000L));
+    if (c["search_budget"])
+      spec.search_budget = static_cast<long>(r.integer(c["search_budget"], "compute.search_budget", 100, 100'000'000));
     if (c["seed"]) spec.seed = r.seed(c["seed"], "compute.seed");
     if (c["monte_carlo"]) {
       const YAML::Node m = c["monte_carlo"];
       r.only_keys(m, "compute.monte_carlo", {"runs", "seed", "confidence", "interval"});
       if (!spec.base_is_scenario)
-        r.fail("compute.monte_carlo", fmt::format("a Monte Carlo campaign needs a scenario base; {} is a parameter set", spec.base));
+        r.fail("compute.monte_carlo",
+               fmt::format("a Monte Carlo campaign needs a scenario base; {} is a parameter set", spec.base));
       SweepMonteCarlo mc;
       if (!m["runs"]) r.fail("compute.monte_carlo.runs", "expected the number of runs per cell");
       mc.runs = static_cast<int>(r.integer(m["runs"], "compute.monte_carlo.runs", 1, 10'000'000));
       if (m["seed"]) mc.seed = r.seed(m["seed"], "compute.monte_carlo.seed");
       if (m["confidence"]) {
         mc.confidence = r.number(m["confidence"], "compute.monte_carlo.confidence");
-        if (!(mc.confidence > 0.0 && mc.confidence < 1.0)) r.fail("compute.monte_carlo.confidence", "expected a number in (0, 1)");
+        if (!(mc.confidence > 0.0 && mc.confidence < 1.0))
+          r.fail("compute.monte_carlo.confidence", "expected a number in (0, 1)");
       }
       if (m["interval"]) {
         const std::string i = r.text(m["interval"], "compute.monte_carlo.interval");
         if (i == "wilson") mc.interval = BinomialIntervalMethod::wilson;
-        else if (i != "clopper-pearson") r.fail("compute.monte_carlo.interval", fmt::format("expected clopper-pearson or wilson, got '{}'", i));
+        else if (i != "clopper-pearson")
+          r.fail("compute.monte_carlo.interval", fmt::format("expected clopper-pearson or wilson, got '{}'", i));
       }
       spec.monte_carlo = mc;
     }
@@ -372,7 +391,8 @@ std::vector<std::string> sweep_cell_overrides(const SweepSpec& spec, long long i
   const std::vector<double> values = sweep_cell_values(spec, index);
   std::vector<std::string> out;
   for (std::size_t k = 0; k < keys.size(); ++k) {
-    const std::string param_key = spec.base_is_scenario ? (keys[k].rfind("params.", 0) == 0 ? keys[k].substr(7) : std::string()) : keys[k];
+    const std::string param_key =
+        spec.base_is_scenario ? (keys[k].rfind("params.", 0) == 0 ? keys[k].substr(7) : std::string()) : keys[k];
     const ParameterKey* pk = param_key.empty() ? nullptr : find_parameter_key(param_key);
     out.push_back(detail::override_text(keys[k], values[k], pk != nullptr && pk->shape == ParameterShape::pair));
   }
@@ -389,10 +409,16 @@ nlohmann::json sweep_spec_json(const SweepSpec& spec) {
     const SweepSample& s = *spec.sample;
     nlohmann::json box = nlohmann::json::array();
     for (std::size_t d = 0; d < s.keys.size(); ++d)
-      box.push_back({{"key", s.keys[d]}, {"lo", s.box[d].first}, {"hi", s.box[d].second}, {"prime", kHaltonPrimes[d]},
+      box.push_back({{"key", s.keys[d]},
+                     {"lo", s.box[d].first},
+                     {"hi", s.box[d].second},
+                     {"prime", kHaltonPrimes[d]},
                      {"shift", s.shift[d]}});
-    j["sample"] = {{"method", s.method}, {"count", s.count}, {"seed", s.seed},
-                   {"scrambling", s.seed == 0 ? "none" : "Cranley-Patterson rotation drawn from the seed"}, {"box", box}};
+    j["sample"] = {{"method", s.method},
+                   {"count", s.count},
+                   {"seed", s.seed},
+                   {"scrambling", s.seed == 0 ? "none" : "Cranley-Patterson rotation drawn from the seed"},
+                   {"box", box}};
   } else {
     nlohmann::json axes = nlohmann::json::array();
     for (const auto& a : spec.axes) axes.push_back({{"key", a.key}, {"kind", a.kind}, {"values", a.values}});
@@ -407,7 +433,9 @@ nlohmann::json sweep_spec_json(const SweepSpec& spec) {
   c["seed"] = spec.seed;
   if (spec.monte_carlo) {
     const SweepMonteCarlo& m = *spec.monte_carlo;
-    c["monte_carlo"] = {{"runs", m.runs}, {"seed", m.seed}, {"confidence", m.confidence},
+    c["monte_carlo"] = {{"runs", m.runs},
+                        {"seed", m.seed},
+                        {"confidence", m.confidence},
                         {"interval", m.interval == BinomialIntervalMethod::wilson ? "wilson" : "clopper-pearson"}};
   }
   j["compute"] = c;
@@ -442,7 +470,8 @@ SweepSpec sweep_spec_from_manifest(const std::string& manifest_text, const std::
       spec.sample = std::move(sample);
     } else {
       for (const auto& a : j.at("axes"))
-        spec.axes.push_back({a.at("key").get<std::string>(), a.at("kind").get<std::string>(), a.at("values").get<std::vector<double>>()});
+        spec.axes.push_back({a.at("key").get<std::string>(), a.at("kind").get<std::string>(),
+                             a.at("values").get<std::vector<double>>()});
     }
     const auto& c = j.at("compute");
     spec.claims = c.at("claims").get<std::vector<std::string>>();
@@ -452,12 +481,12 @@ SweepSpec sweep_spec_from_manifest(const std::string& manifest_text, const std::
     spec.seed = c.at("seed").get<std::uint64_t>();
     if (c.contains("monte_carlo")) {
       const auto& mc = c.at("monte_carlo");
-      spec.monte_carlo = SweepMonteCarlo{mc.at("runs").get<int>(), mc.at("seed").get<std::uint64_t>(), mc.at("confidence").get<double>(),
-                                         mc.at("interval").get<std::string>() == "wilson" ? BinomialIntervalMethod::wilson
-                                                                                          : BinomialIntervalMethod::clopper_pearson};
+      spec.monte_carlo = SweepMonteCarlo{
+          mc.at("runs").get<int>(), mc.at("seed").get<std::uint64_t>(), mc.at("confidence").get<double>(),
+          mc.at("interval").get<std::string>() == "wilson" ? BinomialIntervalMethod::wilson
+                                                           : BinomialIntervalMethod::clopper_pearson};
     }
-    if (sweep_spec_json(spec) != j)
-      throw InputError(source, "spec", "expected the spec echo relsafe sweep writes");
+    if (sweep_spec_json(spec) != j) throw InputError(source, "spec", "expected the spec echo relsafe sweep writes");
     return spec;
   } catch (const nlohmann::json::exception& e) {
     throw InputError(source, "spec", std::string("expected the spec echo relsafe sweep writes: ") + e.what());
@@ -475,7 +504,9 @@ std::string fnv1a64_hex(const std::string& bytes) {
 
 SweepShard parse_sweep_shard(const std::string& text, const std::string& option) {
   const auto slash = text.find('/');
-  const auto digits = [](const std::string& s) { return !s.empty() && s.size() <= 7 && s.find_first_not_of("0123456789") == std::string::npos; };
+  const auto digits = [](const std::string& s) {
+    return !s.empty() && s.size() <= 7 && s.find_first_not_of("0123456789") == std::string::npos;
+  };
   if (slash == std::string::npos || !digits(text.substr(0, slash)) || !digits(text.substr(slash + 1)))
     throw InputError(option, "", fmt::format("expected i/N (0 <= i < N <= 1000000), got '{}'", text));
   SweepShard s{std::stoll(text.substr(0, slash)), std::stoll(text.substr(slash + 1))};

@@ -93,11 +93,11 @@ const char* EstimatorSpec::check_keys(ProcessNoise effective) const {
 
 const char* EstimatorSpec::check_bias(int num_ranges) const {
   const RangeBias::Kind k = bias.value_or(RangeBias::Kind::none);
-  auto fits = [&](const std::vector<double>& v) {
-    return v.size() == 1 || static_cast<int>(v.size()) == num_ranges;
-  };
+  auto fits = [&](const std::vector<double>& v) { return v.size() == 1 || static_cast<int>(v.size()) == num_ranges; };
   if (k == RangeBias::Kind::none)
-    return bias_offset.empty() && bias_slope.empty() ? nullptr : "no bias offsets or slopes unless the bias is constant or affine";
+    return bias_offset.empty() && bias_slope.empty()
+               ? nullptr
+               : "no bias offsets or slopes unless the bias is constant or affine";
   if (!fits(bias_offset)) return "one bias offset for every pair, or one per range pair (layout order)";
   if (k == RangeBias::Kind::constant && !bias_slope.empty()) return "no bias slope for a constant bias";
   if (k == RangeBias::Kind::affine && !fits(bias_slope))
@@ -125,7 +125,9 @@ void apply_estimator_spec(const EstimatorSpec& s, int num_ranges, EkfConfig& cfg
     switch (*s.bias) {
       case RangeBias::Kind::none: cfg.bias = RangeBias::none(); break;
       case RangeBias::Kind::constant: cfg.bias = RangeBias::constant(per_pair(s.bias_offset)); break;
-      case RangeBias::Kind::affine: cfg.bias = RangeBias::affine(per_pair(s.bias_offset), per_pair(s.bias_slope)); break;
+      case RangeBias::Kind::affine:
+        cfg.bias = RangeBias::affine(per_pair(s.bias_offset), per_pair(s.bias_slope));
+        break;
     }
   }
   if (s.P0) P0 = s.P0->asDiagonal();

@@ -20,7 +20,8 @@ std::string read_input_file(const std::string& path, std::string_view what, std:
   std::error_code ec;
   const fs::file_status st = fs::status(path, ec);
   if (ec || !fs::exists(st)) throw InputError(path, "", fmt::format("cannot open the {} for reading", what));
-  if (fs::is_directory(st)) throw InputError(path, "", fmt::format("expected a {} (a regular file), got a directory", what));
+  if (fs::is_directory(st))
+    throw InputError(path, "", fmt::format("expected a {} (a regular file), got a directory", what));
   if (!fs::is_regular_file(st))
     throw InputError(path, "", fmt::format("expected a {} (a regular file), got a device, pipe or socket", what));
   std::ifstream in(path, std::ios::binary);
@@ -48,8 +49,8 @@ std::size_t utf8_sequence_length(std::string_view s, std::size_t i) {
   if (b0 < 0x80) return 1;
   auto cont = [&](std::size_t k, unsigned lo = 0x80, unsigned hi = 0xBF) { return byte(k) >= lo && byte(k) <= hi; };
   if (b0 >= 0xC2 && b0 <= 0xDF) return cont(1) ? 2 : 0;
-  if (b0 == 0xE0) return cont(1, 0xA0) && cont(2) ? 3 : 0;             // no overlong forms
-  if (b0 == 0xED) return cont(1, 0x80, 0x9F) && cont(2) ? 3 : 0;       // no surrogates
+  if (b0 == 0xE0) return cont(1, 0xA0) && cont(2) ? 3 : 0;        // no overlong forms
+  if (b0 == 0xED) return cont(1, 0x80, 0x9F) && cont(2) ? 3 : 0;  // no surrogates
   if (b0 >= 0xE1 && b0 <= 0xEF) return cont(1) && cont(2) ? 3 : 0;
   if (b0 == 0xF0) return cont(1, 0x90) && cont(2) && cont(3) ? 4 : 0;
   if (b0 >= 0xF1 && b0 <= 0xF3) return cont(1) && cont(2) && cont(3) ? 4 : 0;
@@ -65,7 +66,8 @@ class StrictYamlChecker : public YAML::EventHandler {
 
   void OnDocumentStart(const YAML::Mark& mark) override {
     if (++documents_ > 1)
-      throw InputError(source_, "", fmt::format("expected one YAML document, got a second one at line {}", mark.line + 1));
+      throw InputError(source_, "",
+                       fmt::format("expected one YAML document, got a second one at line {}", mark.line + 1));
   }
   void OnDocumentEnd() override {}
   void OnNull(const YAML::Mark& mark, YAML::anchor_t) override { scalar(mark, "~"); }
@@ -88,7 +90,7 @@ class StrictYamlChecker : public YAML::EventHandler {
  private:
   struct Frame {
     bool map = false;
-    std::string path;        ///< dotted path of this container
+    std::string path;  ///< dotted path of this container
     std::set<std::string> keys;
     bool expecting_key = true;  ///< maps: the next node is a key
     std::string key;            ///< maps: the key of the value being read
@@ -113,9 +115,9 @@ class StrictYamlChecker : public YAML::EventHandler {
     if (expecting_key()) {
       Frame& f = stack_.back();
       if (!f.keys.insert(value).second)
-        throw InputError(source_, f.path.empty() ? value : f.path + "." + value,
-                         fmt::format("expected each key once in its mapping, got '{}' again at line {}", value,
-                                     mark.line + 1));
+        throw InputError(
+            source_, f.path.empty() ? value : f.path + "." + value,
+            fmt::format("expected each key once in its mapping, got '{}' again at line {}", value, mark.line + 1));
       f.key = value;
       f.expecting_key = false;
       return;
@@ -176,8 +178,8 @@ void require_strict_yaml(const std::string& text, const std::string& source) {
     while (parser.HandleNextDocument(checker)) {
     }
   } catch (const YAML::ParserException& e) {
-    throw InputError(source, "", fmt::format("not valid YAML (line {}, column {}): {}", e.mark.line + 1,
-                                             e.mark.column + 1, e.msg));
+    throw InputError(source, "",
+                     fmt::format("not valid YAML (line {}, column {}): {}", e.mark.line + 1, e.mark.column + 1, e.msg));
   }
 }
 

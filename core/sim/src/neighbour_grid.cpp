@@ -69,8 +69,10 @@ void NeighbourGrid::build(std::span<const Vec2> positions, double range) {
     sum += count;
   }
   order_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) order_[static_cast<std::size_t>(cell_start_[static_cast<std::size_t>(cell_of_[i])]++)] = static_cast<int>(i);
-  for (int k = cells; k > 0; --k) cell_start_[static_cast<std::size_t>(k)] = cell_start_[static_cast<std::size_t>(k - 1)];
+  for (std::size_t i = 0; i < n; ++i)
+    order_[static_cast<std::size_t>(cell_start_[static_cast<std::size_t>(cell_of_[i])]++)] = static_cast<int>(i);
+  for (int k = cells; k > 0; --k)
+    cell_start_[static_cast<std::size_t>(k)] = cell_start_[static_cast<std::size_t>(k - 1)];
   cell_start_[0] = 0;
 
   // Each robot against the robots of the 3 × 3 cells around its own.
@@ -86,7 +88,8 @@ void NeighbourGrid::build(std::span<const Vec2> positions, double range) {
         candidates_ += e - b;
         for (std::size_t k = b; k < e; ++k) {
           const int j = order_[k];
-          if (static_cast<std::size_t>(j) != i && (positions[static_cast<std::size_t>(j)] - positions[i]).squaredNorm() <= r2)
+          if (static_cast<std::size_t>(j) != i &&
+              (positions[static_cast<std::size_t>(j)] - positions[i]).squaredNorm() <= r2)
             neighbours_.push_back(j);
         }
       }

@@ -235,7 +235,8 @@ std::vector<DerivedMagnitude> derived_magnitudes(const ParameterSet& ps) {
   return {
       {"alpha * (rho_max + gamma)^2", "safety.alpha, domain.rho_max, safety.gamma", ps.alpha * reach * reach},
       {"kb * (rho_max + gamma)", "safety.kb, inputs.v_box, domain.rho_max, safety.gamma", speed * reach},
-      {"alpha * gamma_h * M^2", "safety.alpha, safety.gamma_h, safety.iss.M", ps.alpha * ps.gamma_h * ps.iss_M * ps.iss_M},
+      {"alpha * gamma_h * M^2", "safety.alpha, safety.gamma_h, safety.iss.M",
+       ps.alpha * ps.gamma_h * ps.iss_M * ps.iss_M},
       {"gamma_h * M * |Mdot|", "safety.gamma_h, safety.iss.M, safety.iss.Mdot", ps.gamma_h * ps.iss_M * Mdot},
       {"(2 / eta) (kb m1 + alpha (m2 + 4 R m1))", "safety.eta, safety.kb, safety.alpha, safety.moments, safety.R",
        (2.0 / ps.eta) * (ps.kb * ps.m1 + ps.alpha * (ps.m2 + 4.0 * ps.R * ps.m1))},

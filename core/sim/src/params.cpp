@@ -57,8 +57,8 @@ std::string_view group_of(std::string_view key) {
 std::vector<std::string> keys_of_group(std::string_view group) {
   std::vector<std::string> out;
   for (const ParameterKey& k : parameter_schema()) {
-    if (!group.empty() && (k.key.size() <= group.size() || k.key.substr(0, group.size()) != group ||
-                           k.key[group.size()] != '.'))
+    if (!group.empty() &&
+        (k.key.size() <= group.size() || k.key.substr(0, group.size()) != group || k.key[group.size()] != '.'))
       continue;
     const std::string_view rest = group.empty() ? k.key : k.key.substr(group.size() + 1);
     const std::string part(rest.substr(0, rest.find('.')));
@@ -86,7 +86,8 @@ void read_tags(const Field& f, const ParameterRange& r, std::vector<double>& out
     const auto xy = f.at(i).numbers(2);
     for (std::size_t c = 0; c < 2; ++c) in_range(f.at(i).at(c), xy[c], r);
     for (std::size_t j = 0; j < i; ++j)
-      if (out[2 * j] == xy[0] && out[2 * j + 1] == xy[1]) f.at(i).fail(fmt::format("a tag position distinct from tag {}", j));
+      if (out[2 * j] == xy[0] && out[2 * j + 1] == xy[1])
+        f.at(i).fail(fmt::format("a tag position distinct from tag {}", j));
     out.insert(out.end(), xy.begin(), xy.end());
   }
 }
@@ -109,7 +110,9 @@ ParameterValue read_value(const ParameterKey& k, const Field& f) {
     case ParameterShape::tags: read_tags(f, k.range, v.numbers); break;
     case ParameterShape::noise: {
       const NoiseModel n = read_noise(f, "half_width", "sigma", k.range.hi);
-      v.text = n.kind == NoiseModel::Kind::uniform ? "uniform" : n.kind == NoiseModel::Kind::gaussian ? "gaussian" : "none";
+      v.text = n.kind == NoiseModel::Kind::uniform    ? "uniform"
+               : n.kind == NoiseModel::Kind::gaussian ? "gaussian"
+                                                      : "none";
       if (n.kind != NoiseModel::Kind::none) v.numbers = {n.scale};
       break;
     }
@@ -204,8 +207,8 @@ YAML::Node parse_yaml_text(const std::string& text, const std::string& source) {
     if (!n.IsMap()) throw InputError(source, "", "expected a YAML mapping at the top level");
     return n;
   } catch (const YAML::ParserException& e) {
-    throw InputError(source, "", fmt::format("not valid YAML (line {}, column {}): {}", e.mark.line + 1,
-                                             e.mark.column + 1, e.msg));
+    throw InputError(source, "",
+                     fmt::format("not valid YAML (line {}, column {}): {}", e.mark.line + 1, e.mark.column + 1, e.msg));
   }
 }
 

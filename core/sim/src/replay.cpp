@@ -115,7 +115,9 @@ double range_residual_rms(const RelState& x, const RangeVector& d, const RangeMa
 template <class Rows>
 RangeBias calibrate_bias(Rows& rows, const TagLayout& layout, const ReplayOptions& opt, ReplayReport& rep) {
   const int nr = layout.num_ranges();
-  struct Sums { double n = 0, d = 0, dd = 0, r = 0, dr = 0; };
+  struct Sums {
+    double n = 0, d = 0, dd = 0, r = 0, dr = 0;
+  };
   std::vector<Sums> s(static_cast<std::size_t>(nr));
   double t_lo = INFINITY, t_hi = -INFINITY;
   int rows_in_window = 0;
@@ -140,10 +142,11 @@ RangeBias calibrate_bias(Rows& rows, const TagLayout& layout, const ReplayOption
   }
   rows.rewind();
   if (rows_in_window == 0)
-    throw InputError("--calibrate-bias", "",
-                     fmt::format("expected a calibration window that holds rows of the log (its rows span {} to {} s), got "
-                                 "{}:{}",
-                                 t_lo, t_hi, opt.calib_t0, opt.calib_t1));
+    throw InputError(
+        "--calibrate-bias", "",
+        fmt::format("expected a calibration window that holds rows of the log (its rows span {} to {} s), got "
+                    "{}:{}",
+                    t_lo, t_hi, opt.calib_t0, opt.calib_t1));
   RangeVector c = RangeVector::Zero(nr), sl = RangeVector::Zero(nr);
   for (int k = 0; k < nr; ++k) {
     const Sums& a = s[static_cast<std::size_t>(k)];
@@ -225,7 +228,8 @@ class Estimator {
   }
   /// The twin bank gates with its dominant hypothesis.
   int gate(const RangeVector& d, RangeMask& valid, double sigma, const RangeVector& row_variance) const {
-    return twin_ ? twin_->hypothesis(twin_->dominant()).gate(d, valid, sigma) : ekf_->gate(d, valid, sigma, row_variance);
+    return twin_ ? twin_->hypothesis(twin_->dominant()).gate(d, valid, sigma)
+                 : ekf_->gate(d, valid, sigma, row_variance);
   }
   void update(const RangeVector& d, const RangeMask& valid, const RangeVector& row_variance) {
     if (twin_) twin_->update(d, valid);
@@ -317,7 +321,8 @@ template <class RawRows>
 ReplayReport replay_rows(RawRows& raw, const ParameterSet& ps, const ReplayOptions& opt, ReplayStepSink* sink) {
   if (opt.view != 1 && opt.view != 2) throw InputError("--view", "", "expected 1 or 2");
   if (opt.families.size() > kMaxReplayFamilies)
-    throw InputError("--families", "", fmt::format("expected at most {} families, got {}", kMaxReplayFamilies, opt.families.size()));
+    throw InputError("--families", "",
+                     fmt::format("expected at most {} families, got {}", kMaxReplayFamilies, opt.families.size()));
   const TagLayout layout1 = ps.layout_for(0);
   const TagLayout layout = ps.layout_for(opt.view - 1);
   ViewRows<RawRows> rows(raw, opt.view, layout1);
@@ -330,7 +335,11 @@ ReplayReport replay_rows(RawRows& raw, const ParameterSet& ps, const ReplayOptio
   const double l = opt.unicycle_offset;
   const bool unicycle = l != 0.0;
   if (!(l >= 0.0 && l < ps.R))
-    throw InputError("--unicycle", "", fmt::format("expected the unicycles' offset l of the steered point, 0 < l < R = {:g} m (0: holonomic robots), got {}", ps.R, l));
+    throw InputError(
+        "--unicycle", "",
+        fmt::format(
+            "expected the unicycles' offset l of the steered point, 0 < l < R = {:g} m (0: holonomic robots), got {}",
+            ps.R, l));
   rep.unicycle_offset = l;
   if (unicycle) rep.turn_rate_limit = unicycle_turn_rate_limit(ps.limits);
   RunningStats lateral_speed, forward_speed;
@@ -341,11 +350,13 @@ ReplayReport replay_rows(RawRows& raw, const ParameterSet& ps, const ReplayOptio
   for (int m = 0; m < layout.other.cols(); ++m)
     for (int n = 0; n < layout.self.cols(); ++n) {
       const int tag1 = opt.view == 1 ? n : m, tag2 = opt.view == 1 ? m : n;
-      rep.pairs[static_cast<std::size_t>(layout.range_index(n, m))].name = fmt::format("range_{}_{}", tag1 + 1, n1 + tag2 + 1);
+      rep.pairs[static_cast<std::size_t>(layout.range_index(n, m))].name =
+          fmt::format("range_{}_{}", tag1 + 1, n1 + tag2 + 1);
     }
   EkfConfig cfg = opt.view == 1 ? opt.ekf : opt.ekf.swapped(layout1);
   if (opt.calibrate_noise && opt.calibrate_bias == BiasCalibration::none)
-    throw InputError("--calibrate-noise", "", "expected a bias model too (--calibrate-bias): the noise is what the bias model leaves");
+    throw InputError("--calibrate-noise", "",
+                     "expected a bias model too (--calibrate-bias): the noise is what the bias model leaves");
   if (opt.calibrate_bias != BiasCalibration::none) {
     cfg.bias = calibrate_bias(rows, layout, opt, rep);
     rep.calibrated = true;
@@ -366,8 +377,9 @@ ReplayReport replay_rows(RawRows& raw, const ParameterSet& ps, const ReplayOptio
   if (prior && opt.view == 2) prior = inverse_relative_state(*prior);
   if (!prior && row.truth) prior = *row.truth;
   if (!prior)
-    throw InputError(rows.source(), "init",
-                     "expected a prior estimate: --init x,y,psi, a '# init:' header line, or ground truth in the first row");
+    throw InputError(
+        rows.source(), "init",
+        "expected a prior estimate: --init x,y,psi, a '# init:' header line, or ground truth in the first row");
   const Mat3& P0 = opt.P0;  // the same diagonal in either view
   Estimator est(opt, layout, cfg, *prior, P0);
   const double configured_variance = cfg.range_variance;
@@ -401,7 +413,8 @@ ReplayReport replay_rows(RawRows& raw, const ParameterSet& ps, const ReplayOptio
     const Mat2 R_true = row.truth ? rotation((*row.truth)(2)) : Mat2::Identity();  // for the ranges and the twin
     if (row.truth) {
       const RangeVector d_true = ranges(row.truth->head<2>(), R_true, layout);
-      const RangeVector d_model = rep.calibrated ? biased_ranges(row.truth->head<2>(), R_true, layout, cfg.bias) : d_true;
+      const RangeVector d_model =
+          rep.calibrated ? biased_ranges(row.truth->head<2>(), R_true, layout, cfg.bias) : d_true;
       for (int k = 0; k < nr; ++k) {
         if (!std::isfinite(row.ranges(k))) continue;
         const auto uk = static_cast<std::size_t>(k);
@@ -418,7 +431,8 @@ ReplayReport replay_rows(RawRows& raw, const ParameterSet& ps, const ReplayOptio
     for (int k = 0; k < nr; ++k) valid(k) = std::isfinite(d(k));
     // This row's variances from its std columns (blank: the configured one).
     row_variance.resize(0);
-    if (opt.use_range_std && est.takes_row_variance() && row.range_std.size() == nr && row.range_std.array().isFinite().any()) {
+    if (opt.use_range_std && est.takes_row_variance() && row.range_std.size() == nr &&
+        row.range_std.array().isFinite().any()) {
       row_variance.resize(nr);
       for (int k = 0; k < nr; ++k)
         row_variance(k) = std::isfinite(row.range_std(k))
@@ -444,8 +458,10 @@ ReplayReport replay_rows(RawRows& raw, const ParameterSet& ps, const ReplayOptio
           // (the gate is too tight for the noise): inflate its covariance by the prior's instead.
           // A fix needs twice as many ranges as states to be worth more than the estimate.
           const RelState now = est.state();
-          const auto fix = measured_count >= 6 ? relative_state_from_ranges(d, measured, layout, cfg.bias, &now) : std::nullopt;
-          const double floor = std::sqrt(cfg.pair_variance.size() > 0 ? cfg.pair_variance.minCoeff() : configured_variance);
+          const auto fix =
+              measured_count >= 6 ? relative_state_from_ranges(d, measured, layout, cfg.bias, &now) : std::nullopt;
+          const double floor =
+              std::sqrt(cfg.pair_variance.size() > 0 ? cfg.pair_variance.minCoeff() : configured_variance);
           if (fix && range_residual_rms(now, d, measured, layout, cfg.bias) >
                          3.0 * std::max(range_residual_rms(*fix, d, measured, layout, cfg.bias), floor)) {
             est.reset(*fix, P0);
@@ -491,7 +507,8 @@ ReplayReport replay_rows(RawRows& raw, const ParameterSet& ps, const ReplayOptio
     }
     if (st.in_statistics) {
       all.add(st.pos_error, st.heading_error, st.nees);
-      if (rep.calibrated) (in_window(row.t, opt) ? in_sample : out_of_sample).add(st.pos_error, st.heading_error, st.nees);
+      if (rep.calibrated)
+        (in_window(row.t, opt) ? in_sample : out_of_sample).add(st.pos_error, st.heading_error, st.nees);
       err_quantiles.add(st.pos_error);
       err_square.add(st.pos_error * st.pos_error);
       rep.wrong_basin_steps += st.wrong_basin;
@@ -615,8 +632,9 @@ ReplayReport replay_rows(RawRows& raw, const ParameterSet& ps, const ReplayOptio
 
 }  // namespace
 
-std::optional<RelState> relative_state_from_ranges(const RangeVector& d, const RangeMask& valid, const TagLayout& layout,
-                                                   const RangeBias& bias, const RelState* near) {
+std::optional<RelState> relative_state_from_ranges(const RangeVector& d, const RangeMask& valid,
+                                                   const TagLayout& layout, const RangeBias& bias,
+                                                   const RelState* near) {
   const int nr = layout.num_ranges();
   int used = 0;
   double mean = 0.0;
@@ -648,31 +666,32 @@ std::optional<RelState> relative_state_from_ranges(const RangeVector& d, const R
   RangeVector r, r_try;
   RangeJacobian H, H_try;
   for (int start = near ? -1 : 0; start < kBearings * kHeadings; ++start) {
-      const int b = start / kHeadings, h = start % kHeadings;
-      const double th = 2.0 * M_PI * b / kBearings, psi = wrap_angle(2.0 * M_PI * h / kHeadings);
-      RelState x = start < 0 ? *near : RelState(std::max(mean, 0.05) * std::cos(th), std::max(mean, 0.05) * std::sin(th), psi);
-      double cost = residuals(x, r, H), lambda = 1e-3;
-      for (int it = 0; it < kIterations; ++it) {  // Levenberg–Marquardt
-        const Mat3 JtJ = H.transpose() * H;
-        const Vec3 g = H.transpose() * r;
-        Mat3 A = JtJ;
-        A.diagonal() += lambda * (JtJ.diagonal().array() + 1e-9).matrix();
-        const Vec3 step = A.ldlt().solve(g);
-        RelState x_try = x + step;
-        x_try(2) = wrap_angle(x_try(2));
-        const double c_try = residuals(x_try, r_try, H_try);
-        if (c_try < cost) {
-          x = x_try;
-          cost = c_try;
-          r = r_try;
-          H = H_try;
-          lambda = std::max(lambda * 0.3, 1e-9);
-          if (step.norm() < 1e-9) break;
-        } else {
-          lambda *= 10.0;
-        }
+    const int b = start / kHeadings, h = start % kHeadings;
+    const double th = 2.0 * M_PI * b / kBearings, psi = wrap_angle(2.0 * M_PI * h / kHeadings);
+    RelState x =
+        start < 0 ? *near : RelState(std::max(mean, 0.05) * std::cos(th), std::max(mean, 0.05) * std::sin(th), psi);
+    double cost = residuals(x, r, H), lambda = 1e-3;
+    for (int it = 0; it < kIterations; ++it) {  // Levenberg–Marquardt
+      const Mat3 JtJ = H.transpose() * H;
+      const Vec3 g = H.transpose() * r;
+      Mat3 A = JtJ;
+      A.diagonal() += lambda * (JtJ.diagonal().array() + 1e-9).matrix();
+      const Vec3 step = A.ldlt().solve(g);
+      RelState x_try = x + step;
+      x_try(2) = wrap_angle(x_try(2));
+      const double c_try = residuals(x_try, r_try, H_try);
+      if (c_try < cost) {
+        x = x_try;
+        cost = c_try;
+        r = r_try;
+        H = H_try;
+        lambda = std::max(lambda * 0.3, 1e-9);
+        if (step.norm() < 1e-9) break;
+      } else {
+        lambda *= 10.0;
       }
-      fits.emplace_back(cost, x);
+    }
+    fits.emplace_back(cost, x);
   }
   // The smallest cost; among fits as good (a pose and its mirror twin have the same ranges), the
   // one nearest `near`.
@@ -681,7 +700,8 @@ std::optional<RelState> relative_state_from_ranges(const RangeVector& d, const R
   std::optional<RelState> best;
   for (const auto& [cost, x] : fits) {
     if (!(cost <= best_cost * (1.0 + 1e-6) + 1e-12)) continue;
-    if (!best || (near && (x.head<2>() - near->head<2>()).norm() < (best->head<2>() - near->head<2>()).norm())) best = x;
+    if (!best || (near && (x.head<2>() - near->head<2>()).norm() < (best->head<2>() - near->head<2>()).norm()))
+      best = x;
   }
   return best;
 }
@@ -701,9 +721,10 @@ void ReplaySteps::push_back(const ReplayStep& step) {
     rejected_.reserve(fields_.capacity() * nr);
     family_.reserve(fields_.capacity() * num_families_);
   }
-  if (step.innovation.size() != num_ranges_ || step.rejected.size() != num_ranges_ || step.family.size() != num_families_)
-    throw std::invalid_argument(fmt::format("ReplaySteps: a step of {} pairs and {} families among steps of {} and {}", nr,
-                                            step.family.size(), num_ranges_, num_families_));
+  if (step.innovation.size() != num_ranges_ || step.rejected.size() != num_ranges_ ||
+      step.family.size() != num_families_)
+    throw std::invalid_argument(fmt::format("ReplaySteps: a step of {} pairs and {} families among steps of {} and {}",
+                                            nr, step.family.size(), num_ranges_, num_families_));
   fields_.push_back(step);
   innovation_.insert(innovation_.end(), step.innovation.data(), step.innovation.data() + nr);
   rejected_.insert(rejected_.end(), step.rejected.data(), step.rejected.data() + nr);
@@ -737,7 +758,8 @@ std::string set_replay_estimator(ReplayOptions& ro, const UwbLogHeader& header, 
                                  const ReplayEstimatorChoice& choice) {
   // Each setting from the caller (`ekf` entries, then Q, V, P0, beta), else the log's `# ekf:` line (validated
   // there) over the thesis's defaults, else the recommended continuous-time estimator.
-  EstimatorSpec given = choice.ekf.empty() ? EstimatorSpec{} : parse_uwb_log_ekf_entries(choice.ekf, "--ekf", num_ranges);
+  EstimatorSpec given =
+      choice.ekf.empty() ? EstimatorSpec{} : parse_uwb_log_ekf_entries(choice.ekf, "--ekf", num_ranges);
   if (choice.Q) given.Q = Eigen::Matrix<double, 6, 1>::Constant(*choice.Q);
   if (choice.V) given.V = *choice.V;
   if (choice.P0) given.P0 = Vec3::Constant(*choice.P0);
@@ -751,9 +773,11 @@ std::string set_replay_estimator(ReplayOptions& ro, const UwbLogHeader& header, 
          (given.empty() ? "" : ", with the caller's options");
 }
 
-double replay_unicycle_offset(const std::optional<double>& option, const UwbLogHeader& header, const std::string& option_name) {
+double replay_unicycle_offset(const std::optional<double>& option, const UwbLogHeader& header,
+                              const std::string& option_name) {
   if (option && !(std::isfinite(*option) && *option > 0.0))
-    throw InputError(option_name, "", fmt::format("expected the offset l > 0 (m) of the point a unicycle steers, got {}", *option));
+    throw InputError(option_name, "",
+                     fmt::format("expected the offset l > 0 (m) of the point a unicycle steers, got {}", *option));
   return option ? *option : header.unicycle_offset.value_or(0.0);
 }
 
@@ -762,8 +786,9 @@ std::string replay_parameter_file(const std::string& log_path, const std::string
   const std::string ref = uwb_log_params_file(log_path);
   if (ref.empty())
     throw InputError(log_path, "params", "expected " + option + " PARAMS.yaml (the log has no '# params:' line)");
-  const std::filesystem::path p =
-      std::filesystem::path(ref).is_absolute() ? std::filesystem::path(ref) : std::filesystem::path(log_path).parent_path() / ref;
+  const std::filesystem::path p = std::filesystem::path(ref).is_absolute()
+                                      ? std::filesystem::path(ref)
+                                      : std::filesystem::path(log_path).parent_path() / ref;
   return p.lexically_normal().string();
 }
 

@@ -42,9 +42,9 @@ Eigen::Matrix<double, N, 1> read_diagonal(const Field& f) {
 NoiseModel read_velocity_part(const Field& f, const char* key, NoiseModel::Kind kind) {
   const Field s = f.child(key);
   const double v = nonnegative(s, s.number());
-  return kind == NoiseModel::Kind::uniform ? NoiseModel::uniform(v)
-                                           : (kind == NoiseModel::Kind::gaussian ? NoiseModel::gaussian(v)
-                                                                                 : NoiseModel::none());
+  return kind == NoiseModel::Kind::uniform
+             ? NoiseModel::uniform(v)
+             : (kind == NoiseModel::Kind::gaussian ? NoiseModel::gaussian(v) : NoiseModel::none());
 }
 
 constexpr int kMaxRobots = 1000;
@@ -159,8 +159,8 @@ void read_robots(const Field& r, Scenario& sc) {
         .fail("either a list of robots (each with start: [x, y, psi] and goal: [x, y, psi]) or a swarm: generator");
   if (robots.present()) {
     if (!robots.node.IsSequence() || robots.node.size() < 2 || robots.node.size() > kMaxRobots)
-      robots.fail(fmt::format("a list of 2 to {} robots, each with start: [x, y, psi] and goal: [x, y, psi]",
-                              kMaxRobots));
+      robots.fail(
+          fmt::format("a list of 2 to {} robots, each with start: [x, y, psi] and goal: [x, y, psi]", kMaxRobots));
     const std::size_t N = robots.node.size();
     sc.start.resize(N);
     sc.tasks.resize(N);
@@ -251,16 +251,19 @@ void check_two_robot_features(const Field& r, const Scenario& sc) {
     r.child("estimator").child("kind").fail("ekf or twin_ekf: offset replays a two-robot counterexample");
   // Per-pair lists follow one pair's layout (tags1 × tags2); two robots of the same parity have another.
   if (sc.estimator.ekf.bias.kind != RangeBias::Kind::none)
-    r.child("estimator").child("bias").fail("no per-pair range bias with more than two robots (it lists one pair's antenna pairs)");
+    r.child("estimator")
+        .child("bias")
+        .fail("no per-pair range bias with more than two robots (it lists one pair's antenna pairs)");
   if (sc.estimator.ekf.pair_variance.size() > 0)
-    r.child("estimator").fail("no per-pair range variances with more than two robots (they list one pair's antenna pairs)");
+    r.child("estimator")
+        .fail("no per-pair range variances with more than two robots (they list one pair's antenna pairs)");
 }
 
 Scenario parse_scenario(const YAML::Node& root, const std::string& source, const std::string& params_source,
                         bool params_inline) {
   const Field r{root, source, ""};
-  r.allow_keys({"name", "description", "params", "set", "robots", "swarm", "sensing", "shares", "model",
-                "start_jitter", "controller", "estimator", "noise", "disturbance", "filter", "simulation", "variants"});
+  r.allow_keys({"name", "description", "params", "set", "robots", "swarm", "sensing", "shares", "model", "start_jitter",
+                "controller", "estimator", "noise", "disturbance", "filter", "simulation", "variants"});
   Scenario sc;
   sc.source = source;
   sc.name = r.child("name").present() ? r.child("name").string() : std::filesystem::path(source).stem().string();
@@ -268,7 +271,8 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& source, const
 
   const Field p = r.child("params");
   if (!p.present() || !p.node.IsMap()) p.fail("a parameter set (a mapping, or the path of a parameter-set file)");
-  sc.params = detail::parse_parameter_set(Field{p.node, params_inline ? source : params_source, params_inline ? "params" : ""});
+  sc.params =
+      detail::parse_parameter_set(Field{p.node, params_inline ? source : params_source, params_inline ? "params" : ""});
 
   read_robots(r, sc);
   sc.start_jitter = nonnegative(r.child("start_jitter"), r.child("start_jitter").number_or(0.0));
@@ -306,8 +310,8 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& source, const
     else e.child("kind").fail("one of ekf, offset, twin_ekf");
     if (const Field tw = e.child("twin"); tw.present()) {
       // Read for every kind (so that one --set reaches all variants); used by twin_ekf only.
-      tw.allow_keys({"prior_weight", "weight_floor", "resolve_weight", "constraint_weight", "reseed",
-                     "mirror_minority", "nis_window", "nis_warmup", "motion_gate", "release_updates"});
+      tw.allow_keys({"prior_weight", "weight_floor", "resolve_weight", "constraint_weight", "reseed", "mirror_minority",
+                     "nis_window", "nis_warmup", "motion_gate", "release_updates"});
       TwinEkfConfig& t = sc.estimator.twin;
       t.prior_twin_weight = detail::in_open_unit(tw.child("prior_weight"), tw.child("prior_weight").number_or(0.5));
       t.weight_floor = detail::in_open_unit(tw.child("weight_floor"), tw.child("weight_floor").number_or(1e-6));
@@ -424,9 +428,10 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& source, const
   check_two_robot_features(r, sc);
   // The simulator runs llround(duration / Ts) steps after the initial one.
   if (const double steps = sc.duration / sc.estimator.Ts; !(steps >= 0.5 && steps < kMaxStepsPerRun + 0.5))
-    r.child("simulation").child("duration").fail(
-        fmt::format("a duration of 1 to {} sample periods Ts = {:g} s (duration / Ts = {:g})", kMaxStepsPerRun,
-                    sc.estimator.Ts, steps));
+    r.child("simulation")
+        .child("duration")
+        .fail(fmt::format("a duration of 1 to {} sample periods Ts = {:g} s (duration / Ts = {:g})", kMaxStepsPerRun,
+                          sc.estimator.Ts, steps));
   return sc;
 }
 
@@ -442,8 +447,9 @@ void check_variant_name(const Field& f, const std::string& name, std::vector<std
   }
   for (const char* ext : {".json", ".csv", ".gp", ".png", ".log"}) ok = ok && !lower.ends_with(ext);
   if (!ok)
-    f.fail("a name of 1 to 64 characters from A-Z a-z 0-9 . _ + -, not starting with '.' or '-' and not ending in "
-           ".json, .csv, .gp, .png or .log (it names the variant's directory in the output)");
+    f.fail(
+        "a name of 1 to 64 characters from A-Z a-z 0-9 . _ + -, not starting with '.' or '-' and not ending in "
+        ".json, .csv, .gp, .png or .log (it names the variant's directory in the output)");
   if (std::find(seen_lowercase.begin(), seen_lowercase.end(), lower) != seen_lowercase.end())
     f.fail("a variant name used once (names that differ only in case count as the same)");
   seen_lowercase.push_back(lower);
@@ -501,7 +507,8 @@ std::vector<Scenario> load_scenario(const std::string& path, const ScenarioLoadO
   return parse_scenario(read_input_file(path, "scenario"), path, opt);
 }
 
-std::vector<Scenario> parse_scenario(const std::string& yaml_text, const std::string& path, const ScenarioLoadOptions& opt) {
+std::vector<Scenario> parse_scenario(const std::string& yaml_text, const std::string& path,
+                                     const ScenarioLoadOptions& opt) {
   YAML::Node root = detail::parse_yaml_text(yaml_text, path);
   std::string params_source = path;
   const bool params_inline = !root["params"].IsScalar();
@@ -584,8 +591,8 @@ std::vector<Scenario> parse_scenario(const std::string& yaml_text, const std::st
       else if (!params_inline && e.source() == params_source) tree_key = "params." + e.key();
       for (const auto& o : opt.overrides) {
         const std::string k = o.substr(0, o.find('='));
-        from_command_line = from_command_line || tree_key == k || tree_key.rfind(k + ".", 0) == 0 ||
-                            tree_key.rfind(k + "[", 0) == 0;
+        from_command_line =
+            from_command_line || tree_key == k || tree_key.rfind(k + ".", 0) == 0 || tree_key.rfind(k + "[", 0) == 0;
       }
       if (tree_key.empty() || from_command_line) throw;
       rethrow_blamed(e, tree_key, blame, path);

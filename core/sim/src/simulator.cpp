@@ -241,7 +241,8 @@ class RobotWorkers {
     for (;;) {
       std::uint64_t g = 0;
       for (int spin = 0; (g = generation_.load(std::memory_order_acquire)) == seen && spin < kSpin; ++spin) pause();
-      while ((g = generation_.load(std::memory_order_acquire)) == seen) generation_.wait(seen, std::memory_order_acquire);
+      while ((g = generation_.load(std::memory_order_acquire)) == seen)
+        generation_.wait(seen, std::memory_order_acquire);
       seen = g;
       if (stop_.load(std::memory_order_relaxed)) return;
       run_chunks();
@@ -281,14 +282,14 @@ struct Robot {
   std::vector<PairView> pairs;               ///< neighbours within the sensing range, by index
   std::vector<NeighbourEstimate> filter_in;  ///< one per hypothesis of each neighbour
   std::vector<HalfPlane<double>> halfplanes;
-  std::vector<int> filter_pair;              ///< the pair of each filter_in entry
+  std::vector<int> filter_pair;                                               ///< the pair of each filter_in entry
   std::array<HypothesisEstimate, kMaxFilterHypotheses> hypothesis_scratch{};  ///< filter(): one neighbour's
   std::array<int, kMaxFilterHypotheses> selected_scratch{};
   std::array<double, kMaxRanges> ranges_first{};  ///< the measured ranges of pairs[0] (the two-robot file)
   Twist2 u{};
   StepTwist u_meas{};  ///< ũ_i = u_i + w_i shared with the neighbours, and its step_twist for their predictions
   Vec3 velocity_noise = Vec3::Zero();  ///< w_i: vx, vy, ω
-  Pose2 pose_at_sample{};  ///< the pose at the start of the last held step, and its true (disturbed) twist
+  Pose2 pose_at_sample{};              ///< the pose at the start of the last held step, and its true (disturbed) twist
   Twist2 u_held{};
   Vec2 fb_noise = Vec2::Zero();
   RobotStep out{};
@@ -317,11 +318,12 @@ class SwarmRun {
  public:
   SwarmRun(const Scenario& sc, std::uint64_t seed, StepSink* sink, int threads)
       : sc_(sc), ps_(sc.params), rng_(seed), sink_(sink), n_(robot_count(sc)),
-        workers_(n_ < RobotWorkers::kMinParallelRobots ? 1 : std::max(threads, 1)),
-        Ts_(sc.estimator.Ts), n_steps_(static_cast<int>(std::llround(sc.duration / Ts_))),
+        workers_(n_ < RobotWorkers::kMinParallelRobots ? 1 : std::max(threads, 1)), Ts_(sc.estimator.Ts),
+        n_steps_(static_cast<int>(std::llround(sc.duration / Ts_))),
         decentralized_(sc.filter.family != Family::none && sc.filter.family != Family::centralized),
         finite_range_(std::isfinite(sc.swarm.sensing_range)),
-        exact_prediction_(sc.estimator.kind != EstimatorKind::offset && sc.estimator.ekf.prediction == EkfPrediction::exact_se2) {
+        exact_prediction_(sc.estimator.kind != EstimatorKind::offset &&
+                          sc.estimator.ekf.prediction == EkfPrediction::exact_se2) {
     const auto N = static_cast<std::size_t>(n_);
     robots_.resize(N);
     est_.resize(N * N);
@@ -345,7 +347,8 @@ class SwarmRun {
       r.cfg.activation_range = sc.filter.activation_range;
       r.cfg.moments_from_estimator = sc.estimator.kind != EstimatorKind::offset;  // else Thm 6 uses the set's moments
       r.cfg.moment_inflation = sc.filter.moment_inflation;
-      r.cfg.box = r.model.kind == RobotModelKind::unicycle ? unicycle_velocity_box(ps_.limits, r.model.offset) : ps_.limits.v;
+      r.cfg.box =
+          r.model.kind == RobotModelKind::unicycle ? unicycle_velocity_box(ps_.limits, r.model.offset) : ps_.limits.v;
     }
     for (auto& r : robots_) {  // start jitter: x then y of each robot in order
       r.pose.p.x() += rng_.uniform(-sc.start_jitter, sc.start_jitter);
@@ -448,7 +451,8 @@ class SwarmRun {
       auto add = [&](int j) {
         PairView pv;
         pv.j = j;
-        pv.rel_true = relative_state(r.pose, robots_[static_cast<std::size_t>(j)].pose, Rt_[static_cast<std::size_t>(i)]);
+        pv.rel_true =
+            relative_state(r.pose, robots_[static_cast<std::size_t>(j)].pose, Rt_[static_cast<std::size_t>(i)]);
         pv.distance = i < j ? pv.rel_true.head<2>().norm() : centre_distance(i, j);  // the same bits
         r.pairs.push_back(pv);
       };
@@ -582,8 +586,8 @@ class SwarmRun {
       if (!between) continue;
       // The minimum distance over [t − T_s, t] (exact on the chord of the relative positions when neither
       // robot turned, else less both arcs' deviation bounds).
-      const double db = held_step_min_distance(a.pose_at_sample.p, b.pose_at_sample.p, a.pose.p, b.pose.p, a.u_held,
-                                               b.u_held, Ts_);
+      const double db =
+          held_step_min_distance(a.pose_at_sample.p, b.pose_at_sample.p, a.pose.p, b.pose.p, a.u_held, b.u_held, Ts_);
       a.row_turned = a.row_turned || a.u_held.omega != 0.0 || b.u_held.omega != 0.0;
       a.row_min_between = std::min(a.row_min_between, std::max(0.0, db));
       a.row_colliding_between = a.row_colliding_between || db < contact;
@@ -702,9 +706,10 @@ class SwarmRun {
       const double l_j = robots_[static_cast<std::size_t>(pv.j)].model.offset;
       const PairEstimator& e = *estimator(i, pv.j);
       const int nh = e.hypotheses(hyps);
-      const int ns = nh == 1 ? (sel[0] = 0, 1) : select_filter_hypotheses(
-                                                     std::span<const HypothesisEstimate>(hyps.data(), static_cast<std::size_t>(nh)),
-                                                     sc_.estimator.twin.constraint_weight, sel);
+      const int ns = nh == 1 ? (sel[0] = 0, 1)
+                             : select_filter_hypotheses(
+                                   std::span<const HypothesisEstimate>(hyps.data(), static_cast<std::size_t>(nh)),
+                                   sc_.estimator.twin.constraint_weight, sel);
       const double share = pair_share(sc_, i, pv.j);
       for (int h = 0; h < ns; ++h) {
         const HypothesisEstimate& he = hyps[static_cast<std::size_t>(sel[static_cast<std::size_t>(h)])];
@@ -739,8 +744,8 @@ class SwarmRun {
       const double l_j = robots_[static_cast<std::size_t>(pv.j)].model.offset;
       ConditionParams<double> c = r.cfg.params;
       c.w = pair_share(sc_, i, static_cast<int>(pv.j));
-      const Vec2 p_true = l_i == 0.0 && l_j == 0.0 ? Vec2(pv.rel_true.head<2>())
-                                                   : offset_relative_position(pv.rel_true, l_i, l_j);
+      const Vec2 p_true =
+          l_i == 0.0 && l_j == 0.0 ? Vec2(pv.rel_true.head<2>()) : offset_relative_position(pv.rel_true, l_i, l_j);
       const double tv = -cor1_halfplane<double>(p_true, c).slack(fo.v);
       double c1 = std::numeric_limits<double>::infinity();
       const bool enforced = filter_enforces(r.cfg, pv.min_range);
@@ -813,8 +818,7 @@ class SwarmRun {
   /// bookkeeping.
   void move(int i, double dist) {
     Robot& r = robots_[static_cast<std::size_t>(i)];
-    r.out.v = r.model.kind == RobotModelKind::unicycle ? uni_to_body_si({r.u.v.x(), r.u.omega}, r.model.offset)
-                                                       : r.u.v;
+    r.out.v = r.model.kind == RobotModelKind::unicycle ? uni_to_body_si({r.u.v.x(), r.u.omega}, r.model.offset) : r.u.v;
     r.out.forward = r.u.v.x();
     r.out.omega = r.u.omega;
     // Deadlock (docs/simulate.md): no progress of `deadlock_progress` towards the goal for deadlock_time
@@ -848,7 +852,6 @@ class SwarmRun {
     Rt_[static_cast<std::size_t>(i)] = rotation(r.pose.psi).transpose();
   }
 
-
   void predict(int i) {
     Robot& r = robots_[static_cast<std::size_t>(i)];
     for (const PairView& pv : r.pairs)
@@ -867,7 +870,8 @@ class SwarmRun {
     st.colliding_pairs = colliding_;
     st.robots = robot_steps_;
     sink_->swarm_step(st, final);
-    if (n_ == 2 && robots_[0].pairs.size() == 1 && robots_[1].pairs.size() == 1) sink_->step(two_robot_record(final), final);
+    if (n_ == 2 && robots_[0].pairs.size() == 1 && robots_[1].pairs.size() == 1)
+      sink_->step(two_robot_record(final), final);
   }
 
   StepRecord two_robot_record(bool final) const {
@@ -999,7 +1003,8 @@ class NeesRecorder final : public StepSink {
   }
   void step(const StepRecord& rec, bool final) override {
     if (nees_)
-      for (int i = 0; i < 2; ++i) (*nees_)[static_cast<std::size_t>(i)].push_back(rec.nees[static_cast<std::size_t>(i)]);
+      for (int i = 0; i < 2; ++i)
+        (*nees_)[static_cast<std::size_t>(i)].push_back(rec.nees[static_cast<std::size_t>(i)]);
     if (next_) next_->step(rec, final);
   }
   void swarm_step(const SwarmStep& st, bool final) override {

@@ -27,9 +27,9 @@ double RunningStats::rms() const { return std::sqrt(mean_square()); }
 
 namespace {
 
-constexpr int kBinades = 128;       // magnitudes 2^-64 .. 2^64
+constexpr int kBinades = 128;  // magnitudes 2^-64 .. 2^64
 constexpr int kMinExponent = -64;
-constexpr int kSubBits = 8;         // 256 buckets per binade
+constexpr int kSubBits = 8;  // 256 buckets per binade
 constexpr int kPerSign = kBinades << kSubBits;
 // Layout of the histogram, in increasing value: [0] negative overflow, [1, kPerSign] negative
 // magnitudes from the largest bucket down, [kPerSign + 1] |x| < 2^-64, then the positive magnitudes
@@ -197,7 +197,8 @@ ProportionInterval binomial_interval(std::int64_t k, std::int64_t n, double conf
     const double kd = static_cast<double>(k), nd = static_cast<double>(n);
     const double centre = kd + 0.5 * z2, half = z * std::sqrt(kd * (nd - kd) / nd + 0.25 * z2);
     // k = 0 and k = n put an end exactly at 0 or 1 (the formula would leave a rounding residue there)
-    return {k == 0 ? 0.0 : std::max(0.0, (centre - half) / (nd + z2)), k == n ? 1.0 : std::min(1.0, (centre + half) / (nd + z2))};
+    return {k == 0 ? 0.0 : std::max(0.0, (centre - half) / (nd + z2)),
+            k == n ? 1.0 : std::min(1.0, (centre + half) / (nd + z2))};
   }
   ProportionInterval out;
   // P(X >= k | p) increases with p; P(X <= k | p) = 1 − P(X >= k + 1 | p) decreases.

@@ -15,8 +15,9 @@ nlohmann::json run_summary_json(const RunSummary& s, int run_index) {
   j["min_distance_time"] = s.min_distance_time;
   j["collision_steps"] = s.collision_steps;
   // between samples (docs/simulate.md): null when the run has no held step
-  j["min_distance_between_samples"] =
-      std::isfinite(s.min_distance_between_samples) ? nlohmann::json(s.min_distance_between_samples) : nlohmann::json(nullptr);
+  j["min_distance_between_samples"] = std::isfinite(s.min_distance_between_samples)
+                                          ? nlohmann::json(s.min_distance_between_samples)
+                                          : nlohmann::json(nullptr);
   j["min_distance_between_samples_exact"] = s.between_samples_exact;
   j["collision_steps_between_samples"] = s.collision_steps_between_samples;
   j["infeasible_steps"] = s.infeasible_steps;
@@ -94,8 +95,9 @@ nlohmann::json campaign_totals_json(const CampaignSummary& t) {
           {"runs_reached_goal", t.runs_reached_goal},
           {"min_distance", t.min_distance},
           {"mean_min_distance", t.mean_min_distance},
-          {"min_distance_between_samples",
-           std::isfinite(t.min_distance_between_samples) ? nlohmann::json(t.min_distance_between_samples) : nlohmann::json(nullptr)},
+          {"min_distance_between_samples", std::isfinite(t.min_distance_between_samples)
+                                               ? nlohmann::json(t.min_distance_between_samples)
+                                               : nlohmann::json(nullptr)},
           {"collision_steps_between_samples", t.collision_steps_between_samples},
           {"max_position_error", t.max_pos_error},
           {"max_near_position_error", t.max_near_pos_error},
@@ -155,17 +157,24 @@ nlohmann::json number_or_null(double x) { return std::isfinite(x) ? nlohmann::js
 
 namespace {
 nlohmann::json accuracy_json(const AccuracyReport& a) {
-  return {{"rows", a.rows}, {"position_rmse", number_or_null(a.position_rmse)}, {"heading_rmse", number_or_null(a.heading_rmse)},
+  return {{"rows", a.rows},
+          {"position_rmse", number_or_null(a.position_rmse)},
+          {"heading_rmse", number_or_null(a.heading_rmse)},
           {"nees_mean", number_or_null(a.nees_mean)},
           {"nees_band95", {number_or_null(a.nees_band_lo), number_or_null(a.nees_band_hi)}}};
 }
 
 nlohmann::json residual_json(const ResidualStats& r) {
-  return {{"samples", r.samples}, {"mean_before", number_or_null(r.mean_before)}, {"rms_before", number_or_null(r.rms_before)},
-          {"mean_after", number_or_null(r.mean_after)}, {"rms_after", number_or_null(r.rms_after)}};
+  return {{"samples", r.samples},
+          {"mean_before", number_or_null(r.mean_before)},
+          {"rms_before", number_or_null(r.rms_before)},
+          {"mean_after", number_or_null(r.mean_after)},
+          {"rms_after", number_or_null(r.rms_after)}};
 }
 
-nlohmann::json optional_json(const std::optional<double>& x) { return x ? number_or_null(*x) : nlohmann::json(nullptr); }
+nlohmann::json optional_json(const std::optional<double>& x) {
+  return x ? number_or_null(*x) : nlohmann::json(nullptr);
+}
 
 }  // namespace
 
@@ -181,12 +190,17 @@ nlohmann::json replay_report_json(const ReplayReport& rep, const ReplayOptions& 
   j["nees"] = {{"mean", number_or_null(rep.nees_mean)},
                {"band95", {number_or_null(rep.nees_band_lo), number_or_null(rep.nees_band_hi)}},
                {"dof", 3}};
-  j["error_bound"] = {{"max", number_or_null(rep.error_max)}, {"p50", number_or_null(rep.error_p50)},
-                      {"p95", number_or_null(rep.error_p95)}, {"p99", number_or_null(rep.error_p99)}};
-  j["error_bound_quantiles"] = rep.error_quantiles_exact ? "exact" : "histogram, at most 0.39 % above (docs/statistics.md)";
-  j["error_moments"] = {{"mean", number_or_null(rep.error_mean)}, {"mean_square", number_or_null(rep.error_mean_square)}};
+  j["error_bound"] = {{"max", number_or_null(rep.error_max)},
+                      {"p50", number_or_null(rep.error_p50)},
+                      {"p95", number_or_null(rep.error_p95)},
+                      {"p99", number_or_null(rep.error_p99)}};
+  j["error_bound_quantiles"] =
+      rep.error_quantiles_exact ? "exact" : "histogram, at most 0.39 % above (docs/statistics.md)";
+  j["error_moments"] = {{"mean", number_or_null(rep.error_mean)},
+                        {"mean_square", number_or_null(rep.error_mean_square)}};
   j["error_sample"] = {{"stride_rows", rep.error_sample_stride}, {"values", rep.error_sample}};
-  j["closest_approach"] = {{"t", number_or_null(rep.closest_t)}, {"true_distance", number_or_null(rep.closest_true)},
+  j["closest_approach"] = {{"t", number_or_null(rep.closest_t)},
+                           {"true_distance", number_or_null(rep.closest_true)},
                            {"estimated_distance", number_or_null(rep.closest_estimated)},
                            {"min_estimated_distance", number_or_null(rep.min_estimated)}};
   j["wrong_basin_steps"] = rep.layout_has_twin ? nlohmann::json(rep.wrong_basin_steps) : nlohmann::json(nullptr);
@@ -194,11 +208,13 @@ nlohmann::json replay_report_json(const ReplayReport& rep, const ReplayOptions& 
   j["rejected_measurements"] = rep.rejected;
   nlohmann::json lock = nlohmann::json::array();
   for (const auto& e : rep.lockouts)
-    lock.push_back({{"t", e.t}, {"rejected_fraction", e.rejected_fraction}, {"error_before", number_or_null(e.error_before)},
+    lock.push_back({{"t", e.t},
+                    {"rejected_fraction", e.rejected_fraction},
+                    {"error_before", number_or_null(e.error_before)},
                     {"error_after", number_or_null(e.error_after)},
                     {"recovery", ro.lockout_recovery == LockoutRecovery::none ? "none"
-                                 : e.reinitialised                                 ? "reinit"
-                                                                                   : "inflate"}});
+                                 : e.reinitialised                            ? "reinit"
+                                                                              : "inflate"}});
   j["gate_lockouts"] = lock;
   if (rep.calibrated) {
     j["calibration"] = {{"rows", rep.calibration_rows},
@@ -208,10 +224,16 @@ nlohmann::json replay_report_json(const ReplayReport& rep, const ReplayOptions& 
   }
   nlohmann::json pairs = nlohmann::json::array();
   for (const auto& p : rep.pairs) {
-    nlohmann::json pj = {{"pair", p.name}, {"measured", p.measured}, {"used", p.used}, {"rejected", p.rejected},
+    nlohmann::json pj = {{"pair", p.name},
+                         {"measured", p.measured},
+                         {"used", p.used},
+                         {"rejected", p.rejected},
                          {"negative", p.negative},
-                         {"bias", p.bias}, {"bias_slope", p.bias_slope}, {"bias_samples", p.bias_samples},
-                         {"innovation_mean", p.innovation_mean}, {"innovation_rms", p.innovation_rms},
+                         {"bias", p.bias},
+                         {"bias_slope", p.bias_slope},
+                         {"bias_samples", p.bias_samples},
+                         {"innovation_mean", p.innovation_mean},
+                         {"innovation_rms", p.innovation_rms},
                          {"truth_residual_mean", optional_json(p.truth_residual_mean)},
                          {"truth_residual_std", optional_json(p.truth_residual_std)}};
     if (rep.calibrated) {
@@ -224,17 +246,22 @@ nlohmann::json replay_report_json(const ReplayReport& rep, const ReplayOptions& 
   j["pairs"] = pairs;
   nlohmann::json fams = nlohmann::json::array();
   for (const auto& f : rep.families) {
-    nlohmann::json fj = {{"family", family_name(f.family)}, {"active_steps", f.active_steps},
-                         {"infeasible_steps", f.infeasible_steps}, {"true_violation_steps", f.true_violation_steps},
+    nlohmann::json fj = {{"family", family_name(f.family)},
+                         {"active_steps", f.active_steps},
+                         {"infeasible_steps", f.infeasible_steps},
+                         {"true_violation_steps", f.true_violation_steps},
                          {"max_constraint_value", number_or_null(f.max_constraint_value)}};
     if (rep.unicycle_offset > 0.0)
-      fj["unicycle"] = {{"turn_limited_steps", f.turn_limited_steps}, {"reversal_steps", f.reversal_steps},
-                        {"max_abs_omega", f.max_abs_omega}, {"max_abs_forward_speed", f.max_abs_forward}};
+      fj["unicycle"] = {{"turn_limited_steps", f.turn_limited_steps},
+                        {"reversal_steps", f.reversal_steps},
+                        {"max_abs_omega", f.max_abs_omega},
+                        {"max_abs_forward_speed", f.max_abs_forward}};
     fams.push_back(fj);
   }
   j["families"] = fams;
   if (rep.unicycle_offset > 0.0)
-    j["unicycle"] = {{"offset", rep.unicycle_offset}, {"turn_rate_limit", number_or_null(rep.turn_rate_limit)},
+    j["unicycle"] = {{"offset", rep.unicycle_offset},
+                     {"turn_rate_limit", number_or_null(rep.turn_rate_limit)},
                      {"lateral_speed_rms", number_or_null(rep.lateral_speed_rms)},
                      {"forward_speed_rms", number_or_null(rep.forward_speed_rms)},
                      {"lateral_velocity_suspect", rep.lateral_velocity_suspect}};
@@ -243,13 +270,14 @@ nlohmann::json replay_report_json(const ReplayReport& rep, const ReplayOptions& 
 
 nlohmann::json replay_robots_json(const ReplayOptions& ro, bool offset_from_option) {
   if (!(ro.unicycle_offset > 0.0)) return {{"model", "holonomic"}};
-  return {{"model", "unicycle"}, {"offset", ro.unicycle_offset},
+  return {{"model", "unicycle"},
+          {"offset", ro.unicycle_offset},
           {"offset_source", offset_from_option ? "option" : "the log's '# unicycle:' line"}};
 }
 
 nlohmann::json replay_estimator_json(const ReplayOptions& ro) {
-  return {{"Q", ro.ekf.Q(0, 0)}, {"V", ro.ekf.range_variance}, {"P0", ro.P0(0, 0)}, {"beta", ro.ekf.beta},
-          {"gate_sigma", ro.gate_sigma}, {"bias", bias_calibration_name(ro.calibrate_bias)}};
+  return {{"Q", ro.ekf.Q(0, 0)}, {"V", ro.ekf.range_variance},  {"P0", ro.P0(0, 0)},
+          {"beta", ro.ekf.beta}, {"gate_sigma", ro.gate_sigma}, {"bias", bias_calibration_name(ro.calibrate_bias)}};
 }
 
 std::string variant_name(const Scenario& sc) {

@@ -31,12 +31,14 @@ double in_range(const Field& f, double dflt, double lo, double hi, bool lo_open,
 
 SyntheticLogSpec load_synthetic_log_spec(const std::string& path) {
   const Field root{detail::load_yaml_file(path, "synthetic log spec"), path, ""};
-  root.allow_keys({"params", "duration", "seed", "rows", "motion", "bias", "error", "odometry", "mocap", "std_columns"});
+  root.allow_keys(
+      {"params", "duration", "seed", "rows", "motion", "bias", "error", "odometry", "mocap", "std_columns"});
   SyntheticLogSpec s;
   const Field p = root.child("params");
   if (!p.present()) p.fail("the parameter set's file (relative to this file)");
   const std::filesystem::path ref = p.string();
-  s.params_file = (ref.is_absolute() ? ref : std::filesystem::path(path).parent_path() / ref).lexically_normal().string();
+  s.params_file =
+      (ref.is_absolute() ? ref : std::filesystem::path(path).parent_path() / ref).lexically_normal().string();
   s.duration = in_range(root.child("duration"), s.duration, 0.0, 1e7, true, "seconds");
   if (const Field sd = root.child("seed"); sd.present()) {
     const long long v = sd.integer();
@@ -135,7 +137,8 @@ struct Driver {
 
 }  // namespace
 
-SyntheticLogSummary write_synthetic_log(const SyntheticLogSpec& s, const ParameterSet& ps, const std::string& params_ref,
+SyntheticLogSummary write_synthetic_log(const SyntheticLogSpec& s, const ParameterSet& ps,
+                                        const std::string& params_ref,
                                         const std::function<void(const std::string&)>& write) {
   const TagLayout layout = ps.layout_for(0);
   const int nr = layout.num_ranges();
@@ -144,11 +147,12 @@ SyntheticLogSummary write_synthetic_log(const SyntheticLogSpec& s, const Paramet
   h.params_file = params_ref;
   const UwbLogColumns cols{UwbLogColumns::Truth::world, s.std_columns, false, false};
   std::string header = uwb_log_header(ps, h, cols);
-  header.insert(header.find('\n') + 1,
-                fmt::format("## synthetic log (relsafe synth-log): seed {}, {} s, {} rows/s of {} s windows of {} Hz "
-                            "ranges, bias {} m at {} m to {} m at {} m, error std {} m with correlation {} across pairs\n",
-                            s.seed, s.duration, s.row_rate, s.window, s.sample_rate, s.bias_near, s.bias_near_distance,
-                            s.bias_far, s.bias_far_distance, s.error_sigma, s.correlation));
+  header.insert(
+      header.find('\n') + 1,
+      fmt::format("## synthetic log (relsafe synth-log): seed {}, {} s, {} rows/s of {} s windows of {} Hz "
+                  "ranges, bias {} m at {} m to {} m at {} m, error std {} m with correlation {} across pairs\n",
+                  s.seed, s.duration, s.row_rate, s.window, s.sample_rate, s.bias_near, s.bias_near_distance,
+                  s.bias_far, s.bias_far_distance, s.error_sigma, s.correlation));
   write(header);
 
   std::array<Driver, 2> robot;
@@ -172,12 +176,13 @@ SyntheticLogSummary write_synthetic_log(const SyntheticLogSpec& s, const Paramet
   RangeVector acc = RangeVector::Zero(nr), acc2 = RangeVector::Zero(nr);
   int n_acc = 0;
   bool have_truth = false, have_pending = false;
-  std::array<Pose2, 2> truth{};   // the current row's noisy mocap poses
-  UwbLogRow pending;              // the previous row, written once the next row's truth gives its odometry
+  std::array<Pose2, 2> truth{};  // the current row's noisy mocap poses
+  UwbLogRow pending;             // the previous row, written once the next row's truth gives its odometry
   std::array<Pose2, 2> pending_truth{};
   const long long samples = static_cast<long long>(std::floor(s.duration * s.sample_rate));
   auto mocap = [&](const Pose2& p) {
-    return Pose2{p.p + s.mocap_position * Vec2(rng.normal(), rng.normal()), wrap_angle(p.psi + s.mocap_heading * rng.normal())};
+    return Pose2{p.p + s.mocap_position * Vec2(rng.normal(), rng.normal()),
+                 wrap_angle(p.psi + s.mocap_heading * rng.normal())};
   };
   auto emit = [&](const std::array<Pose2, 2>* next_truth, double t_next) {
     if (!have_pending) return;
@@ -235,8 +240,8 @@ SyntheticLogSummary write_synthetic_log(const SyntheticLogSpec& s, const Paramet
       const RangeVector d = ranges(relative_state(robot[0].pose, robot[1].pose), layout);
       for (int k = 0; k < nr; ++k) {
         // Clamped at 0, as the window-averaged logs this imitates report (replay itself accepts negative ranges).
-        const double m =
-            std::max(d(k) + distance_bias(s, d(k)) + offset(k) + common + unique(k) + s.sample_sigma * rng.normal(), 0.0);
+        const double m = std::max(
+            d(k) + distance_bias(s, d(k)) + offset(k) + common + unique(k) + s.sample_sigma * rng.normal(), 0.0);
         acc(k) += m;
         acc2(k) += m * m;
       }
@@ -245,8 +250,8 @@ SyntheticLogSummary write_synthetic_log(const SyntheticLogSpec& s, const Paramet
     // Error processes (first-order Gauss–Markov) and the robots, over one sample period.
     common = a * common + kick * sigma_common * rng.normal();
     for (int k = 0; k < nr; ++k) unique(k) = a * unique(k) + kick * sigma_unique * rng.normal();
-    const bool encounter = s.encounter_period > 0.0 && t >= s.encounter_period &&
-                           std::fmod(t, s.encounter_period) < s.encounter_duration;
+    const bool encounter =
+        s.encounter_period > 0.0 && t >= s.encounter_period && std::fmod(t, s.encounter_period) < s.encounter_duration;
     for (int r = 0; r < 2; ++r) {
       Driver& dr = robot[static_cast<std::size_t>(r)];
       Vec2 target = dr.waypoint;

@@ -88,7 +88,7 @@ class LineReader {
     std::size_t n = static_cast<std::size_t>(got);
     const bool newline = !in_.fail() && !in_.eof();  // the delimiter was extracted
     if (newline) --n;
-    if (in_.fail() && !in_.eof()) n = buf_.size();   // the buffer filled before the end of the line
+    if (in_.fail() && !in_.eof()) n = buf_.size();  // the buffer filled before the end of the line
     if (n > limits_.max_line_bytes)
       throw InputError(where(path_, line_no_), "",
                        fmt::format("expected lines of at most {} bytes (is this a UWB log?)", limits_.max_line_bytes));
@@ -153,21 +153,21 @@ std::vector<double> entry_numbers(const EntryValue& v, const HeaderLine& hl, con
                                   const std::string& what) {
   bool size_ok = counts.size() == 0 ? (v.items.size() >= 1 && v.items.size() <= kMaxRanges)
                                     : std::find(counts.begin(), counts.end(), v.items.size()) != counts.end();
-  if (!size_ok)
-    throw InputError(hl.at(v.text), key, fmt::format("expected {}, got '{}'", what, v.text));
+  if (!size_ok) throw InputError(hl.at(v.text), key, fmt::format("expected {}, got '{}'", what, v.text));
   std::vector<double> out;
   for (std::string_view item : v.items) {
     double x = 0.0;
     const char* bad = parse_double(item, x) ? check(x) : "a finite number";
-    if (bad) throw InputError(hl.at(item.empty() ? v.text : item), key, fmt::format("expected {}, got '{}'", bad, item));
+    if (bad)
+      throw InputError(hl.at(item.empty() ? v.text : item), key, fmt::format("expected {}, got '{}'", bad, item));
     out.push_back(x);
   }
   return out;
 }
 
 template <class Enum>
-Enum entry_word(const EntryValue& v, const HeaderLine& hl, const std::string& key, std::optional<Enum> (*from)(std::string_view),
-                const char* names) {
+Enum entry_word(const EntryValue& v, const HeaderLine& hl, const std::string& key,
+                std::optional<Enum> (*from)(std::string_view), const char* names) {
   const auto e = from(v.text);
   if (!e) throw InputError(hl.at(v.text), key, fmt::format("expected {}, got '{}'", names, v.text));
   return *e;
@@ -178,9 +178,9 @@ Enum entry_word(const EntryValue& v, const HeaderLine& hl, const std::string& ke
 /// checks the sizes of the per-pair lists.
 void parse_ekf_entries(std::string_view value, UwbLogHeader& h, const HeaderLine& hl, int num_ranges) {
   static constexpr std::string_view v1_keys[] = {"Q", "V", "P0", "beta"};
-  static constexpr std::string_view v2_keys[] = {"prediction", "process_noise", "Q", "linear", "angular", "V",
-                                                 "common_mode", "update", "bias", "bias_offset", "bias_slope", "P0",
-                                                 "beta"};
+  static constexpr std::string_view v2_keys[] = {
+      "prediction", "process_noise", "Q",           "linear",     "angular", "V",   "common_mode",
+      "update",     "bias",          "bias_offset", "bias_slope", "P0",      "beta"};
   const bool v1 = h.version == 1;
   const std::string known = v1 ? "Q, V, P0 or beta (version 1)"
                                : "prediction, process_noise, Q, linear, angular, V, common_mode, update, bias, "
@@ -202,7 +202,8 @@ void parse_ekf_entries(std::string_view value, UwbLogHeader& h, const HeaderLine
       if (v1 && eq != std::string_view::npos && in(v2_keys))
         throw InputError(hl.at(item), fmt::format("ekf.{}", k),
                          "a version 2 entry: write '# relsafe-uwb-log 2' (or no version line) to use it");
-      throw InputError(hl.at(item), "ekf", fmt::format("expected entries key=value with key {}, got '{}'", known, item));
+      throw InputError(hl.at(item), "ekf",
+                       fmt::format("expected entries key=value with key {}, got '{}'", known, item));
     }
     const std::string key = fmt::format("ekf.{}", k);
     if (given[std::string(k)]) throw InputError(hl.at(item), key, "expected each key at most once");
@@ -216,20 +217,23 @@ void parse_ekf_entries(std::string_view value, UwbLogHeader& h, const HeaderLine
     }
     const std::string one = v1 ? "one number" : "one number or";
     if (k == "prediction") e.prediction = entry_word(v, hl, key, &ekf_prediction_from_name, kPredictionNames);
-    else if (k == "process_noise") e.process_noise = entry_word(v, hl, key, &process_noise_from_name, kProcessNoiseNames);
+    else if (k == "process_noise")
+      e.process_noise = entry_word(v, hl, key, &process_noise_from_name, kProcessNoiseNames);
     else if (k == "update") e.update = entry_word(v, hl, key, &ekf_update_from_name, kUpdateNames);
     else if (k == "bias") e.bias = entry_word(v, hl, key, &range_bias_from_name, kBiasNames);
     else if (k == "Q") {
-      const auto q = entry_numbers(v, hl, key, v1 ? std::initializer_list<std::size_t>{1} : std::initializer_list<std::size_t>{1, 6},
-                                   &check_nonnegative_variance, v1 ? "one number" : "one number or 6 (the diagonal)");
+      const auto q = entry_numbers(
+          v, hl, key, v1 ? std::initializer_list<std::size_t>{1} : std::initializer_list<std::size_t>{1, 6},
+          &check_nonnegative_variance, v1 ? "one number" : "one number or 6 (the diagonal)");
       e.Q = q.size() == 1 ? Eigen::Matrix<double, 6, 1>::Constant(q[0]) : Eigen::Matrix<double, 6, 1>(q.data());
     } else if (k == "P0") {
-      const auto q = entry_numbers(v, hl, key, v1 ? std::initializer_list<std::size_t>{1} : std::initializer_list<std::size_t>{1, 3},
-                                   &check_variance, v1 ? "one number" : "one number or 3 (the diagonal)");
+      const auto q = entry_numbers(
+          v, hl, key, v1 ? std::initializer_list<std::size_t>{1} : std::initializer_list<std::size_t>{1, 3},
+          &check_variance, v1 ? "one number" : "one number or 3 (the diagonal)");
       e.P0 = q.size() == 1 ? Vec3::Constant(q[0]) : Vec3(q[0], q[1], q[2]);
     } else if (k == "linear" || k == "angular") {
-      const auto q = entry_numbers(v, hl, key, {1, 2}, &check_nonnegative_variance,
-                                   "one density or two (robot 1, robot 2)");
+      const auto q =
+          entry_numbers(v, hl, key, {1, 2}, &check_nonnegative_variance, "one density or two (robot 1, robot 2)");
       const std::array<double, 2> d{q[0], q.size() == 2 ? q[1] : q[0]};
       (k == "linear" ? e.linear : e.angular) = d;
     } else if (k == "V") {
@@ -242,16 +246,18 @@ void parse_ekf_entries(std::string_view value, UwbLogHeader& h, const HeaderLine
       const bool offset = k == "bias_offset";
       const std::string what = num_ranges > 0 ? fmt::format("one number or {} (one per pair)", num_ranges)
                                               : std::string("one number or one per pair");
-      const auto q = num_ranges > 0 ? entry_numbers(v, hl, key, {1, static_cast<std::size_t>(num_ranges)},
-                                                    offset ? &check_bias_offset : &check_bias_slope, what)
-                                    : entry_numbers(v, hl, key, {}, offset ? &check_bias_offset : &check_bias_slope, what);
+      const auto q = num_ranges > 0
+                         ? entry_numbers(v, hl, key, {1, static_cast<std::size_t>(num_ranges)},
+                                         offset ? &check_bias_offset : &check_bias_slope, what)
+                         : entry_numbers(v, hl, key, {}, offset ? &check_bias_offset : &check_bias_slope, what);
       (offset ? e.bias_offset : e.bias_slope) = q;
     }
   }
   const ProcessNoise noise = e.process_noise.value_or(ProcessNoise::per_step);
   if (const char* bad = e.check_keys(noise)) throw InputError(hl.at(value.empty() ? hl.text : value), "ekf", bad);
   if (num_ranges > 0)
-    if (const char* bad = e.check_bias(num_ranges)) throw InputError(hl.at(value), "ekf.bias", fmt::format("expected {}", bad));
+    if (const char* bad = e.check_bias(num_ranges))
+      throw InputError(hl.at(value), "ekf.bias", fmt::format("expected {}", bad));
 }
 
 }  // namespace
@@ -338,8 +344,29 @@ bool read_header(LineReader& lines, UwbLogHeader& h, const std::string& path, st
 }
 
 enum Role {
-  time, range, range_std, v1x, v1y, w1, v2x, v2y, w2, p12x, p12y, psi12, x1, y1, psi1, x2, y2, psi2,
-  vref1x, vref1y, vref2x, vref2y, kRoles
+  time,
+  range,
+  range_std,
+  v1x,
+  v1y,
+  w1,
+  v2x,
+  v2y,
+  w2,
+  p12x,
+  p12y,
+  psi12,
+  x1,
+  y1,
+  psi1,
+  x2,
+  y2,
+  psi2,
+  vref1x,
+  vref1y,
+  vref2x,
+  vref2y,
+  kRoles
 };
 
 bool optional_role(Role r) { return r >= p12x; }  // ground truth and vref may be blank (a row without them)
@@ -377,10 +404,10 @@ UwbLogReader::UwbLogReader(const std::string& path, const ParameterSet& ps, cons
     const int line_no = m.lines.line_no();
     const int n1 = static_cast<int>(ps.tags1.cols()), n2 = static_cast<int>(ps.tags2.cols());
     const std::map<std::string_view, Role> named = {
-        {"t", time},     {"v1x", v1x},     {"v1y", v1y},     {"w1", w1},     {"v2x", v2x},
-        {"v2y", v2y},    {"w2", w2},       {"p12x", p12x},   {"p12y", p12y}, {"psi12", psi12},
-        {"x1", x1},      {"y1", y1},       {"psi1", psi1},   {"x2", x2},     {"y2", y2},
-        {"psi2", psi2},  {"vref1x", vref1x}, {"vref1y", vref1y}, {"vref2x", vref2x}, {"vref2y", vref2y}};
+        {"t", time},    {"v1x", v1x},       {"v1y", v1y},       {"w1", w1},         {"v2x", v2x},
+        {"v2y", v2y},   {"w2", w2},         {"p12x", p12x},     {"p12y", p12y},     {"psi12", psi12},
+        {"x1", x1},     {"y1", y1},         {"psi1", psi1},     {"x2", x2},         {"y2", y2},
+        {"psi2", psi2}, {"vref1x", vref1x}, {"vref1y", vref1y}, {"vref2x", vref2x}, {"vref2y", vref2y}};
     const bool v1 = header_.version == 1;
     split_csv(line, m.cells);
     std::vector<bool> range_seen(static_cast<std::size_t>(num_ranges_), false), std_seen = range_seen;
@@ -396,10 +423,11 @@ UwbLogReader::UwbLogReader(const std::string& path, const ParameterSet& ps, cons
           throw InputError(where(path, line_no, col), name,
                            "a version 2 column (per-row range std): write '# relsafe-uwb-log 2' (or no version line)");
         if (n < 1 || n > n1 || mm <= n1 || mm > n1 + n2)
-          throw InputError(where(path, line_no, col), name,
-                           fmt::format("a column {0}_n_m with n in 1..{1} (robot 1's tags) and m in {2}..{3} (robot 2's "
-                                       "tags) of parameter set {4}: the log has more tags than the parameter set",
-                                       is_range ? "range" : "std", n1, n1 + 1, n1 + n2, ps.source));
+          throw InputError(
+              where(path, line_no, col), name,
+              fmt::format("a column {0}_n_m with n in 1..{1} (robot 1's tags) and m in {2}..{3} (robot 2's "
+                          "tags) of parameter set {4}: the log has more tags than the parameter set",
+                          is_range ? "range" : "std", n1, n1 + 1, n1 + n2, ps.source));
         const int k = layout.range_index(n - 1, mm - n1 - 1);
         std::vector<bool>& seen_k = is_range ? range_seen : std_seen;
         if (seen_k[static_cast<std::size_t>(k)])
@@ -413,20 +441,24 @@ UwbLogReader::UwbLogReader(const std::string& path, const ParameterSet& ps, cons
       }
       const auto it = named.find(name);
       if (it == named.end())
-        throw InputError(where(path, line_no, col), name,
-                         "expected a known column: t, range_n_m, std_n_m, v1x, v1y, w1, v2x, v2y, w2, p12x, p12y, psi12, "
-                         "x1, y1, psi1, x2, y2, psi2, vref1x, vref1y, vref2x, vref2y");
+        throw InputError(
+            where(path, line_no, col), name,
+            "expected a known column: t, range_n_m, std_n_m, v1x, v1y, w1, v2x, v2y, w2, p12x, p12y, psi12, "
+            "x1, y1, psi1, x2, y2, psi2, vref1x, vref1y, vref2x, vref2y");
       if (v1 && (it->second == vref2x || it->second == vref2y))
-        throw InputError(where(path, line_no, col), name,
-                         "a version 2 column (robot 2's nominal velocity): write '# relsafe-uwb-log 2' (or no version line)");
+        throw InputError(
+            where(path, line_no, col), name,
+            "a version 2 column (robot 2's nominal velocity): write '# relsafe-uwb-log 2' (or no version line)");
       if (m.seen[it->second]) throw InputError(where(path, line_no, col), name, "expected each column once");
       m.seen[it->second] = true;
       m.roles.push_back(it->second);
       m.range_index.push_back(-1);
     }
     for (const char* req : {"t", "v1x", "v1y", "w1", "v2x", "v2y", "w2"})
-      if (!m.seen[named.at(req)]) throw InputError(where(path, line_no), req, "expected this column in the column line");
-    if (range_columns_.empty()) throw InputError(where(path, line_no), "range_n_m", "expected at least one range column");
+      if (!m.seen[named.at(req)])
+        throw InputError(where(path, line_no), req, "expected this column in the column line");
+    if (range_columns_.empty())
+      throw InputError(where(path, line_no), "range_n_m", "expected at least one range column");
     for (int k = 0; k < num_ranges_; ++k)
       if (std_seen[static_cast<std::size_t>(k)] && !range_seen[static_cast<std::size_t>(k)]) {
         const int col = std_column[static_cast<std::size_t>(k)];
@@ -440,10 +472,14 @@ UwbLogReader::UwbLogReader(const std::string& path, const ParameterSet& ps, cons
       throw InputError(where(path, line_no), "p12x", "expected all of p12x, p12y, psi12 for relative ground truth");
     if (world && !(seen[x1] && seen[y1] && seen[psi1] && seen[x2] && seen[y2] && seen[psi2]))
       throw InputError(where(path, line_no), "x1", "expected all of x1, y1, psi1, x2, y2, psi2 for world ground truth");
-    if (rel && world) throw InputError(where(path, line_no), "x1", "expected one form of ground truth, p12* or world poses");
-    if (seen[vref1x] != seen[vref1y]) throw InputError(where(path, line_no), "vref1x", "expected both vref1x and vref1y");
-    if (seen[vref2x] != seen[vref2y]) throw InputError(where(path, line_no), "vref2x", "expected both vref2x and vref2y");
-    columns_.truth = rel ? UwbLogColumns::Truth::relative : (world ? UwbLogColumns::Truth::world : UwbLogColumns::Truth::none);
+    if (rel && world)
+      throw InputError(where(path, line_no), "x1", "expected one form of ground truth, p12* or world poses");
+    if (seen[vref1x] != seen[vref1y])
+      throw InputError(where(path, line_no), "vref1x", "expected both vref1x and vref1y");
+    if (seen[vref2x] != seen[vref2y])
+      throw InputError(where(path, line_no), "vref2x", "expected both vref2x and vref2y");
+    columns_.truth =
+        rel ? UwbLogColumns::Truth::relative : (world ? UwbLogColumns::Truth::world : UwbLogColumns::Truth::none);
     columns_.range_std = std::find(std_seen.begin(), std_seen.end(), true) != std_seen.end();
     columns_.vref1 = seen[vref1x];
     columns_.vref2 = seen[vref2x];
@@ -458,8 +494,9 @@ UwbLogReader::~UwbLogReader() { delete impl_; }
 
 void UwbLogReader::rewind() {
   if (!impl_->lines.back_to_mark())
-    throw InputError(path_, "", "expected a regular file (the log is read more than once: for the calibration or a "
-                                "second view, then to replay)");
+    throw InputError(path_, "",
+                     "expected a regular file (the log is read more than once: for the calibration or a "
+                     "second view, then to replay)");
   impl_->t_prev = -INFINITY;
 }
 
@@ -520,8 +557,9 @@ bool UwbLogReader::next(UwbLogRow& row) {
   }
   row.t = v[time];
   if (!(row.t > m.t_prev))
-    throw InputError(where(path_, line_no, 1), "t",
-                     fmt::format("expected strictly increasing time stamps (previous {:g}, got {:g})", m.t_prev, row.t));
+    throw InputError(
+        where(path_, line_no, 1), "t",
+        fmt::format("expected strictly increasing time stamps (previous {:g}, got {:g})", m.t_prev, row.t));
   m.t_prev = row.t;
   m.any_row = true;
   row.u1 = Twist2{Vec2(v[v1x], v[v1y]), v[w1]};
@@ -550,7 +588,8 @@ void UwbLogRows::push_back(const UwbLogRow& row) {
   if (row.ranges.size() != num_ranges_)
     throw std::invalid_argument(fmt::format("UwbLogRows: a row with {} ranges in a log of {}", nr, num_ranges_));
   if (row.range_std.size() != 0 && row.range_std.size() != num_ranges_)
-    throw std::invalid_argument(fmt::format("UwbLogRows: a row with {} std's in a log of {} ranges", row.range_std.size(), nr));
+    throw std::invalid_argument(
+        fmt::format("UwbLogRows: a row with {} std's in a log of {} ranges", row.range_std.size(), nr));
   if (row.range_std.size() != 0 && !has_std_) {  // the rows before had none: NaN, "not given"
     has_std_ = true;
     range_std_.assign(ranges_.size(), NAN);
@@ -598,7 +637,9 @@ std::string uwb_log_ekf_entries(const EstimatorSpec& e) {
     out += fmt::format("{}{}=", out.empty() ? "" : " ", key);
     for (std::size_t i = 0; i < n; ++i) out += fmt::format("{}{:.17g}", i ? "," : "", x[i]);
   };
-  auto word = [&](const char* key, const char* value) { out += fmt::format("{}{}={}", out.empty() ? "" : " ", key, value); };
+  auto word = [&](const char* key, const char* value) {
+    out += fmt::format("{}{}={}", out.empty() ? "" : " ", key, value);
+  };
   if (e.prediction) word("prediction", ekf_prediction_name(*e.prediction));
   if (e.process_noise) word("process_noise", process_noise_name(*e.process_noise));
   if (e.Q) {

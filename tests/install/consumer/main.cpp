@@ -17,8 +17,12 @@ int check_proof_file(const char* path) {
   const relsafe::proofcheck::ProofCheck bad = relsafe::proofcheck::check_proof(tampered, path);
   std::printf("proofcheck %s: %ld boxes %s; one removed: %s at box %ld\n", ok.claim.c_str(), ok.boxes,
               ok.verdict == relsafe::proofcheck::ProofVerdict::valid ? "valid" : "NOT valid",
-              bad.verdict == relsafe::proofcheck::ProofVerdict::rejected ? "rejected" : "NOT rejected", bad.box.value_or(-1));
-  return ok.verdict == relsafe::proofcheck::ProofVerdict::valid && bad.verdict == relsafe::proofcheck::ProofVerdict::rejected ? 0 : 1;
+              bad.verdict == relsafe::proofcheck::ProofVerdict::rejected ? "rejected" : "NOT rejected",
+              bad.box.value_or(-1));
+  return ok.verdict == relsafe::proofcheck::ProofVerdict::valid &&
+                 bad.verdict == relsafe::proofcheck::ProofVerdict::rejected
+             ? 0
+             : 1;
 }
 
 int main(int argc, char** argv) {

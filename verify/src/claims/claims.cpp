@@ -18,12 +18,14 @@ namespace {
 
 // (new claims go at the end: a claim's witness-search seed depends on its place here, claim_seed)
 constexpr std::array<ClaimId, 26> kIds{
-    ClaimId::lipschitz_linear, ClaimId::lipschitz_squared, ClaimId::thm5_inclusion, ClaimId::cor1_boundary,
-    ClaimId::cor1_everywhere,  ClaimId::prop1_boundary,    ClaimId::prop1_everywhere, ClaimId::prop2_boundary,
-    ClaimId::prop2_everywhere, ClaimId::thm5_boundary,     ClaimId::thm5_everywhere, ClaimId::thm6_boundary,
-    ClaimId::thm6_everywhere,  ClaimId::thm6_markov,       ClaimId::thm5_decrease,   ClaimId::thm5_decay_boundary,
-    ClaimId::thm5_decay_everywhere, ClaimId::thm5_decay_decrease, ClaimId::cor1_sampled, ClaimId::prop1_sampled,
-    ClaimId::prop2_sampled, ClaimId::thm5_sampled, ClaimId::thm6_sampled, ClaimId::activation_range,
+    ClaimId::lipschitz_linear,     ClaimId::lipschitz_squared,     ClaimId::thm5_inclusion,
+    ClaimId::cor1_boundary,        ClaimId::cor1_everywhere,       ClaimId::prop1_boundary,
+    ClaimId::prop1_everywhere,     ClaimId::prop2_boundary,        ClaimId::prop2_everywhere,
+    ClaimId::thm5_boundary,        ClaimId::thm5_everywhere,       ClaimId::thm6_boundary,
+    ClaimId::thm6_everywhere,      ClaimId::thm6_markov,           ClaimId::thm5_decrease,
+    ClaimId::thm5_decay_boundary,  ClaimId::thm5_decay_everywhere, ClaimId::thm5_decay_decrease,
+    ClaimId::cor1_sampled,         ClaimId::prop1_sampled,         ClaimId::prop2_sampled,
+    ClaimId::thm5_sampled,         ClaimId::thm6_sampled,          ClaimId::activation_range,
     ClaimId::centralized_boundary, ClaimId::centralized_everywhere};
 
 const ClaimRow& row(ClaimId id) { return claim_row(id); }
@@ -156,8 +158,8 @@ std::vector<Variable> variables_of(ClaimId id, const ParameterSet& ps, const Cla
   assert(static_cast<int>(named.size()) == box.n);
   std::vector<Variable> out;
   for (int i = 0; i < box.n; ++i)
-    out.push_back({named[static_cast<std::size_t>(i)].first, box.lo[static_cast<std::size_t>(i)], box.hi[static_cast<std::size_t>(i)],
-                   named[static_cast<std::size_t>(i)].second});
+    out.push_back({named[static_cast<std::size_t>(i)].first, box.lo[static_cast<std::size_t>(i)],
+                   box.hi[static_cast<std::size_t>(i)], named[static_cast<std::size_t>(i)].second});
   return out;
 }
 
@@ -204,7 +206,6 @@ std::vector<double> scenario_pair_shares(const std::string& path) {
   return w;
 }
 
-
 std::span<const ClaimId> all_claim_ids() { return kIds; }
 
 std::string claim_list() {
@@ -215,7 +216,6 @@ std::string claim_list() {
   }
   return s;
 }
-
 
 bool claim_needs_sqrt(ClaimId id) {
   const ClaimForm form = claim_form(id);
@@ -313,7 +313,10 @@ double largest_admissible_speed(const ParameterSet& ps) {
 ActivationRangeError activation_range_error(const ParameterSet& ps) {
   ActivationRangeError out;
   switch (ps.range_noise.kind) {
-    case NoiseModel::Kind::none: out.noise = 0.0; out.noise_text = "no range noise"; break;
+    case NoiseModel::Kind::none:
+      out.noise = 0.0;
+      out.noise_text = "no range noise";
+      break;
     case NoiseModel::Kind::uniform:
       out.noise = ps.range_noise.scale;
       out.noise_text = fmt::format("uniform range noise: half-width {:g} m", out.noise);
@@ -321,7 +324,8 @@ ActivationRangeError activation_range_error(const ParameterSet& ps) {
     case NoiseModel::Kind::gaussian:
       out.noise = 3.0 * ps.range_noise.scale;
       out.bounded = false;
-      out.noise_text = fmt::format("Gaussian range noise has no bound: 3 sigma = {:g} m stands in (99.7 % of the draws)", out.noise);
+      out.noise_text =
+          fmt::format("Gaussian range noise has no bound: 3 sigma = {:g} m stands in (99.7 % of the draws)", out.noise);
       break;
   }
   // The tags' lever: min over tag pairs of d_nm <= d_n*m* <= |p| + |r_n*| + |r_m*| for the pair of shortest arms.
@@ -336,7 +340,8 @@ ActivationRangeError activation_range_error(const ParameterSet& ps) {
   const TagMatrix& t1 = ps.tags1;
   const TagMatrix& t2 = ps.tags2;
   const bool symmetric_pairs = t1.cols() == 2 && t2.cols() == 2 && t1.col(0) == -t1.col(1) && t2.col(0) == -t2.col(1) &&
-                               t1.col(0).squaredNorm() == t2.col(0).squaredNorm() && 3.0 * t1.col(0).norm() <= 2.0 * ps.R;
+                               t1.col(0).squaredNorm() == t2.col(0).squaredNorm() &&
+                               3.0 * t1.col(0).norm() <= 2.0 * ps.R;
   if (symmetric_pairs) {
     out.lever = 0.0;
     out.lever_text = "two tags per robot symmetric about the centre with equal arms: the smallest range is at most |p|";
@@ -372,7 +377,8 @@ std::vector<std::pair<std::string, double>> named_values(const Claim& claim, std
     out.emplace_back(name + ".y", vals.quantities[static_cast<std::size_t>(q)](1));
   }
   for (std::size_t i = 0; i < claim.variables.size(); ++i) {
-    const bool named = std::any_of(out.begin(), out.end(), [&](const auto& kv) { return kv.first == claim.variables[i].name; });
+    const bool named =
+        std::any_of(out.begin(), out.end(), [&](const auto& kv) { return kv.first == claim.variables[i].name; });
     if (!named) out.emplace_back(claim.variables[i].name, x[i]);
   }
   return out;

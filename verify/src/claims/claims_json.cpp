@@ -8,8 +8,13 @@
 namespace relsafe::verify {
 
 nlohmann::json exact_sides_json(const ExactSides& s) {
-  return {{"name", s.name}, {"lhs", s.lhs}, {"rhs", s.rhs}, {"lhs_approx", s.lhs_approx},
-          {"rhs_approx", s.rhs_approx}, {"holds", s.holds}, {"by_construction", s.by_construction}};
+  return {{"name", s.name},
+          {"lhs", s.lhs},
+          {"rhs", s.rhs},
+          {"lhs_approx", s.lhs_approx},
+          {"rhs_approx", s.rhs_approx},
+          {"holds", s.holds},
+          {"by_construction", s.by_construction}};
 }
 
 nlohmann::json markov_json(const MarkovReport& m, const std::optional<ExactTwoPointTail>& ex) {
@@ -29,12 +34,17 @@ nlohmann::json markov_json(const MarkovReport& m, const std::optional<ExactTwoPo
       {"worst_case",
        {{"probability", m.worst_case.sup},
         {"regime", m.worst_case.regime},
-        {"extremal", {{"low", m.worst_case.extremal.low}, {"high", m.worst_case.extremal.high}, {"p_high", m.worst_case.extremal.p_high}}}}},
-      {"worst_case_gaussian_moments", {{"probability", m.worst_case_gaussian_moments.sup}, {"regime", m.worst_case_gaussian_moments.regime}}},
+        {"extremal",
+         {{"low", m.worst_case.extremal.low},
+          {"high", m.worst_case.extremal.high},
+          {"p_high", m.worst_case.extremal.p_high}}}}},
+      {"worst_case_gaussian_moments",
+       {{"probability", m.worst_case_gaussian_moments.sup}, {"regime", m.worst_case_gaussian_moments.regime}}},
       {"worst_case_bounded_moments", m.worst_case_bounded},
       {"conservatism", {{"worst_case", m.conservatism_worst_case}, {"gaussian", m.conservatism_gaussian}}}};
   if (ex)
-    j["exact_two_point"] = {{"a", ex->a}, {"q", ex->q}, {"probability", ex->probability}, {"exceeds_eta_half", ex->exceeds_bound}};
+    j["exact_two_point"] = {
+        {"a", ex->a}, {"q", ex->q}, {"probability", ex->probability}, {"exceeds_eta_half", ex->exceeds_bound}};
   return j;
 }
 
@@ -102,7 +112,8 @@ nlohmann::json falsify_json(const ParameterSet& ps, const std::string& parameter
   j["backends"] = backend_versions();
   j["ipopt"] = fo.use_ipopt;
   if (fo.covariance)
-    j["covariance"] = {{(*fo.covariance)(0, 0), (*fo.covariance)(0, 1)}, {(*fo.covariance)(1, 0), (*fo.covariance)(1, 1)}};
+    j["covariance"] = {{(*fo.covariance)(0, 0), (*fo.covariance)(0, 1)},
+                       {(*fo.covariance)(1, 0), (*fo.covariance)(1, 1)}};
   nlohmann::json arr = nlohmann::json::array();
   for (std::size_t k = 0; k < results.size(); ++k) arr.push_back(claim_result_json(claims[k], results[k]));
   j["claims"] = arr;

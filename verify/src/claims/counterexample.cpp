@@ -83,8 +83,10 @@ Counterexample build_counterexample(ClaimId id, const ParameterSet& ps, int robo
     for (std::size_t i = 0; i < n; ++i) {
       const double lo = claim.variables[i].lo, hi = claim.variables[i].hi;
       auto k = static_cast<std::int64_t>(std::llround(x[i].approx * static_cast<double>(D)));
-      if (static_cast<double>(k) < lo * static_cast<double>(D)) k = static_cast<std::int64_t>(std::ceil(lo * static_cast<double>(D)));
-      if (static_cast<double>(k) > hi * static_cast<double>(D)) k = static_cast<std::int64_t>(std::floor(hi * static_cast<double>(D)));
+      if (static_cast<double>(k) < lo * static_cast<double>(D))
+        k = static_cast<std::int64_t>(std::ceil(lo * static_cast<double>(D)));
+      if (static_cast<double>(k) > hi * static_cast<double>(D))
+        k = static_cast<std::int64_t>(std::floor(hi * static_cast<double>(D)));
       out.push_back(ExactNumber::ratio(k, D));
     }
     return out;
@@ -133,9 +135,8 @@ Counterexample build_counterexample(ClaimId id, const ParameterSet& ps, int robo
           // Re-maximize over the coordinates not yet snapped, just inside the hypotheses.
           std::array<bool, 8> mask{};
           for (std::size_t j = 0; j < n; ++j) mask[j] = trial_fixed[j];
-          const std::vector<double> xr =
-              maximize_violation_locally(claim, x, std::span<const bool>(mask.data(), n), 1e-12, 600, evals,
-                                         opt.search.deadline);
+          const std::vector<double> xr = maximize_violation_locally(claim, x, std::span<const bool>(mask.data(), n),
+                                                                    1e-12, 600, evals, opt.search.deadline);
           candidate = combine(trial, trial_fixed, xr);
         }
         const ExactEvaluation ev = evaluate_exactly(claim, candidate);
@@ -169,7 +170,8 @@ std::string describe(const Counterexample& cx, const ParameterSet& ps) {
       k.R, k.alpha, k.w, k.gamma, k.kb, k.eta, k.M, k.Mdot, k.gamma_h, k.m1, k.m2, c.constants.rho_max);
   s += fmt::format("  U_ad = [{}, {}] x [{}, {}]   (constants are the exact binary values of these decimals)\n",
                    ps.limits.v.lo(0), ps.limits.v.hi(0), ps.limits.v.lo(1), ps.limits.v.hi(1));
-  if (cx.truth_in_safe_set) s += "  searched with the extra hypothesis p in C, so that the replay starts out of collision\n";
+  if (cx.truth_in_safe_set)
+    s += "  searched with the extra hypothesis p in C, so that the replay starts out of collision\n";
   if (!cx.note.empty()) s += fmt::format("  note: {}\n", cx.note);
   if (cx.witness.empty()) return s;
   s += "  instance (exact):\n";
@@ -280,7 +282,7 @@ ReplayResult replay_counterexample(const Counterexample& cx, const ParameterSet&
       const Vec2 p_true = st.rel_true[k].head<2>();
       const HalfPlane<double> at_truth = cor1_halfplane<double>(p_true, sc.params.condition_params(i));
       row.boundary_value[k] = p_true.dot(st.v[k]);  // (4.19)
-      row.cor1_rhs[k] = at_truth.b;                  // (4.5)
+      row.cor1_rhs[k] = at_truth.b;                 // (4.5)
       row.estimate_constraint[k] = st.constraint_value[k];
       row.v[k] = st.v[k];
       row.position[k] = st.pose[k].p;
@@ -318,12 +320,12 @@ ReplayResult replay_counterexample(const Counterexample& cx, const ParameterSet&
   if (rr.time_below_2R >= 0.0)
     words += fmt::format("The true distance drops below 2R at t = {:.3g} s (minimum {:.4g} m): a collision. ",
                          rr.time_below_2R, rr.min_distance);
-  else
-    words += fmt::format("The true distance stays at or above 2R (minimum {:.4g} m). ", rr.min_distance);
+  else words += fmt::format("The true distance stays at or above 2R (minimum {:.4g} m). ", rr.min_distance);
   if (rr.boundary_condition_failed)
-    words += fmt::format("On the boundary |p| = 2R the applied input has p^T v = {:.4g} > 0: the Nagumo condition "
-                         "(4.19) fails.",
-                         rr.max_boundary_value);
+    words += fmt::format(
+        "On the boundary |p| = 2R the applied input has p^T v = {:.4g} > 0: the Nagumo condition "
+        "(4.19) fails.",
+        rr.max_boundary_value);
   if (s != 1.0) words += fmt::format(" (The witness's p was scaled by {:.6g} to start in C.)", s);
   rr.summary = words;
   return rr;

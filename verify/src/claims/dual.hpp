@@ -122,7 +122,6 @@ struct ScalarOps<verify::detail::Dual<N, Order>> {
 namespace Eigen {
 template <int N, int Order>
 struct NumTraits<relsafe::verify::detail::Dual<N, Order>>
-    : relsafe::DoubleBasedNumTraits<relsafe::verify::detail::Dual<N, Order>,
-                                    Order == 1 ? N + 1 : N * N + N + 1,
+    : relsafe::DoubleBasedNumTraits<relsafe::verify::detail::Dual<N, Order>, Order == 1 ? N + 1 : N * N + N + 1,
                                     Order == 1 ? 2 * N + 1 : 3 * N * N + 2 * N + 1> {};
 }  // namespace Eigen

@@ -73,13 +73,23 @@ void fill_sides(const ClaimValues<T>& vals, ExactEvaluation& out) {
   out.hypotheses_hold = out.in_domain;
   for (int i = 0; i < vals.num_hypotheses; ++i) {
     const Sides<T>& s = vals.hypotheses[static_cast<std::size_t>(i)];
-    ExactSides es{s.name, s.by_construction, value_string(s.lhs), value_string(s.rhs), to_double(s.lhs),
-                  to_double(s.rhs), s.by_construction ? bool(s.lhs == s.rhs) : bool(s.lhs <= s.rhs)};
+    ExactSides es{s.name,
+                  s.by_construction,
+                  value_string(s.lhs),
+                  value_string(s.rhs),
+                  to_double(s.lhs),
+                  to_double(s.rhs),
+                  s.by_construction ? bool(s.lhs == s.rhs) : bool(s.lhs <= s.rhs)};
     out.hypotheses_hold = out.hypotheses_hold && es.holds;
     out.hypotheses.push_back(std::move(es));
   }
   const Sides<T>& c = vals.conclusion;
-  out.conclusion = {c.name, false, value_string(c.lhs), value_string(c.rhs), to_double(c.lhs), to_double(c.rhs),
+  out.conclusion = {c.name,
+                    false,
+                    value_string(c.lhs),
+                    value_string(c.rhs),
+                    to_double(c.lhs),
+                    to_double(c.rhs),
                     bool(c.lhs <= c.rhs)};
   const T viol = c.lhs - c.rhs;
   out.violated = bool(viol > T(0));
@@ -128,8 +138,8 @@ Rational simplest_nonnegative(const Rational& a, const Rational& b, int depth) {
   CGAL::Gmpz floor_num;
   mpz_fdiv_q(floor_num.mpz(), a.numerator().mpz(), a.denominator().mpz());
   const Rational fl(floor_num);
-  if (fl == a) return a;                  // a integer: it is the simplest in [a, b]
-  if (fl + 1 <= b) return fl + 1;         // an integer in (a, b]
+  if (fl == a) return a;           // a integer: it is the simplest in [a, b]
+  if (fl + 1 <= b) return fl + 1;  // an integer in (a, b]
   if (depth > 200) return a;
   // a, b in (fl, fl + 1): fl + 1/y with y the simplest in [1/(b − fl), 1/(a − fl)]
   const Rational y = simplest_nonnegative(Rational(1) / (b - fl), Rational(1) / (a - fl), depth + 1);
@@ -158,7 +168,8 @@ ExactEvaluation evaluate_exactly(const Claim& claim, std::span<const ExactNumber
   for (const auto& v : x) xq.push_back(to_rational(v));
   out.in_domain = true;
   for (std::size_t i = 0; i < xq.size(); ++i) {
-    out.in_domain = out.in_domain && exact_rational(claim.variables[i].lo) <= xq[i] && xq[i] <= exact_rational(claim.variables[i].hi);
+    out.in_domain = out.in_domain && exact_rational(claim.variables[i].lo) <= xq[i] &&
+                    xq[i] <= exact_rational(claim.variables[i].hi);
     out.coordinates.push_back(rational_string(xq[i]));
   }
   // Quantities in exact rationals (from the √-free sibling when needed).
@@ -170,8 +181,9 @@ ExactEvaluation evaluate_exactly(const Claim& claim, std::span<const ExactNumber
       const auto& p = qv.quantities[static_cast<std::size_t>(q)];
       out.quantities.emplace_back(claim.quantity_names[static_cast<std::size_t>(q)],
                                   fmt::format("({}, {})", rational_string(p(0)), rational_string(p(1))));
-      out.quantities_decimal.emplace_back(claim.quantity_names[static_cast<std::size_t>(q)],
-                                          fmt::format("({}, {})", decimal_text(to_double(p(0))), decimal_text(to_double(p(1)))));
+      out.quantities_decimal.emplace_back(
+          claim.quantity_names[static_cast<std::size_t>(q)],
+          fmt::format("({}, {})", decimal_text(to_double(p(0))), decimal_text(to_double(p(1)))));
     }
   }
   if (claim_needs_sqrt(claim.id)) {

@@ -55,9 +55,11 @@ class Problem {
     }
     fixed_.assign(static_cast<std::size_t>(n_), false);
     base_.assign(static_cast<std::size_t>(n_), 0.0);
-    for (int i = 0; i < n_; ++i) base_[static_cast<std::size_t>(i)] = 0.5 * (lo_[static_cast<std::size_t>(i)] + hi_[static_cast<std::size_t>(i)]);
     for (int i = 0; i < n_; ++i)
-      if (lo_[static_cast<std::size_t>(i)] == hi_[static_cast<std::size_t>(i)]) fixed_[static_cast<std::size_t>(i)] = true;
+      base_[static_cast<std::size_t>(i)] = 0.5 * (lo_[static_cast<std::size_t>(i)] + hi_[static_cast<std::size_t>(i)]);
+    for (int i = 0; i < n_; ++i)
+      if (lo_[static_cast<std::size_t>(i)] == hi_[static_cast<std::size_t>(i)])
+        fixed_[static_cast<std::size_t>(i)] = true;
     for (std::size_t i = 0; i < claim.hypotheses.size(); ++i)
       if (!claim.hypotheses[i].by_construction) searched_.push_back(static_cast<int>(i));
     margin_.assign(searched_.size(), 0.0);
@@ -125,8 +127,9 @@ class Problem {
     std::array<D1, kN> xs{};
     int j = 0;
     for (int i = 0; i < n_; ++i)
-      xs[static_cast<std::size_t>(i)] =
-          fixed_[static_cast<std::size_t>(i)] ? D1(x[static_cast<std::size_t>(i)]) : D1::variable(x[static_cast<std::size_t>(i)], j++);
+      xs[static_cast<std::size_t>(i)] = fixed_[static_cast<std::size_t>(i)]
+                                            ? D1(x[static_cast<std::size_t>(i)])
+                                            : D1::variable(x[static_cast<std::size_t>(i)], j++);
     ClaimValues<D1> v = evaluate_claim<D1>(claim_.id, k1_, claim_.options, xs.data());
     observe(x, plain(v));
     last_xg_ = x;
@@ -138,8 +141,9 @@ class Problem {
     std::array<D2, kN> xs{};
     int j = 0;
     for (int i = 0; i < n_; ++i)
-      xs[static_cast<std::size_t>(i)] =
-          fixed_[static_cast<std::size_t>(i)] ? D2(x[static_cast<std::size_t>(i)]) : D2::variable(x[static_cast<std::size_t>(i)], j++);
+      xs[static_cast<std::size_t>(i)] = fixed_[static_cast<std::size_t>(i)]
+                                            ? D2(x[static_cast<std::size_t>(i)])
+                                            : D2::variable(x[static_cast<std::size_t>(i)], j++);
     return evaluate_claim<D2>(claim_.id, k2_, claim_.options, xs.data());
   }
 
@@ -299,7 +303,8 @@ class Problem {
     }
   }
   void sort_pool() {
-    std::stable_sort(pool_.begin(), pool_.end(), [](const Candidate& a, const Candidate& b) { return a.violation > b.violation; });
+    std::stable_sort(pool_.begin(), pool_.end(),
+                     [](const Candidate& a, const Candidate& b) { return a.violation > b.violation; });
   }
 
   const Claim& claim_;
@@ -350,7 +355,8 @@ std::vector<double> slsqp(Problem& P, std::vector<double> xf, long maxeval) {
   bounds(o, P);
   o.set_max_objective(&Problem::violation_cb, &P);
   if (P.num_constraints() > 0)
-    o.add_inequality_mconstraint(&Problem::hypotheses_cb, &P, std::vector<double>(static_cast<std::size_t>(P.num_constraints()), 0.0));
+    o.add_inequality_mconstraint(&Problem::hypotheses_cb, &P,
+                                 std::vector<double>(static_cast<std::size_t>(P.num_constraints()), 0.0));
   o.set_xtol_rel(1e-14);  // NLopt's SLSQP stops early on an absolute f tolerance: none is set
   o.set_maxeval(static_cast<int>(maxeval));
   clamp_into(xf, P.free_lo(), P.free_hi());
@@ -382,7 +388,8 @@ std::vector<double> local_search(Problem& P, std::vector<double> xf, long maxeva
     nlopt::opt o(nlopt::LD_MMA, n);
     bounds(o, P);
     o.set_max_objective(&Problem::violation_cb, &P);
-    o.add_inequality_mconstraint(&Problem::hypotheses_cb, &P, std::vector<double>(static_cast<std::size_t>(P.num_constraints()), 0.0));
+    o.add_inequality_mconstraint(&Problem::hypotheses_cb, &P,
+                                 std::vector<double>(static_cast<std::size_t>(P.num_constraints()), 0.0));
     o.set_xtol_rel(1e-12);
     o.set_maxeval(static_cast<int>(left()));
     xf = run(o, start_point);
@@ -403,7 +410,8 @@ std::vector<double> isres(Problem& P, long maxeval, std::uint64_t seed) {
   bounds(o, P);
   o.set_max_objective(&Problem::violation_cb, &P);
   if (P.num_constraints() > 0)
-    o.add_inequality_mconstraint(&Problem::hypotheses_cb, &P, std::vector<double>(static_cast<std::size_t>(P.num_constraints()), 0.0));
+    o.add_inequality_mconstraint(&Problem::hypotheses_cb, &P,
+                                 std::vector<double>(static_cast<std::size_t>(P.num_constraints()), 0.0));
   o.set_maxeval(static_cast<int>(maxeval));
   nlopt::srand(static_cast<unsigned long>(seed));  // NLopt's generator is thread-local
   return run(o, P.center_free());
@@ -470,7 +478,8 @@ void ipopt_refine(Problem& P, const std::vector<double>& x_full) {
       for (int c = 0; c <= r; ++c) hess[idx++] = H(r, c);
     return true;
   };
-  detail::refine_with_ipopt(sp, P.free_of(x_full), 100, P.deadline().set() ? std::max(1e-3, P.deadline().remaining()) : 0.0);
+  detail::refine_with_ipopt(sp, P.free_of(x_full), 100,
+                            P.deadline().set() ? std::max(1e-3, P.deadline().remaining()) : 0.0);
 }
 
 /// Uniform point of the free box.
@@ -641,7 +650,8 @@ LipschitzEstimate estimate_lipschitz(const Claim& claim, long budget, std::uint6
   if (!est.ratios.empty()) est.tightest = est.ratios.back();
   const std::size_t k = est.ratios.size();
   // Ratio ~ 1/δ: it grows by ≥ 5× per decade over the last two decades.
-  est.grows_without_bound = k >= 3 && est.ratios[k - 1] >= 5.0 * est.ratios[k - 2] && est.ratios[k - 2] >= 5.0 * est.ratios[k - 3];
+  est.grows_without_bound =
+      k >= 3 && est.ratios[k - 1] >= 5.0 * est.ratios[k - 2] && est.ratios[k - 2] >= 5.0 * est.ratios[k - 3];
   return est;
 }
 
@@ -710,7 +720,8 @@ ClaimResult falsify(const Claim& claim, const FalsifierOptions& opt) {
   r.robot = claim.robot;
   r.seed = seed;
   Rng rng(seed);
-  const bool lipschitz = claim_form(claim.id) == ClaimForm::lipschitz_linear || claim_form(claim.id) == ClaimForm::lipschitz_squared;
+  const bool lipschitz =
+      claim_form(claim.id) == ClaimForm::lipschitz_linear || claim_form(claim.id) == ClaimForm::lipschitz_squared;
   const long budget = std::max(opt.budget, 100L);
   const long search_budget = lipschitz && !opt.stop_at_first_counterexample ? budget * 7 / 10 : budget;
   Problem P(claim, search_budget, opt.deadline);
@@ -758,7 +769,8 @@ ClaimResult falsify(const Claim& claim, const FalsifierOptions& opt) {
     if (!exact.counterexample) {
       if (opt.use_ipopt && claim_is_smooth(claim.id)) {
         // Ipopt may use half of the reserve; the rest is left to the exact phase's rescues.
-        const std::vector<Candidate> top(P.pool().begin(), P.pool().begin() + std::min<std::size_t>(3, P.pool().size()));
+        const std::vector<Candidate> top(P.pool().begin(),
+                                         P.pool().begin() + std::min<std::size_t>(3, P.pool().size()));
         P.set_strategy("ipopt");
         const long ipopt_cap = B - polish_reserve / 2;
         const long saved = P.budget();
@@ -803,13 +815,14 @@ ClaimResult falsify(const Claim& claim, const FalsifierOptions& opt) {
   bool timed_out = P.timed_out();
   if (lipschitz && !opt.stop_at_first_counterexample) {
     long ev = 0, ex = 0;
-    r.tightest_gamma_h = estimate_lipschitz(claim, budget - search_budget, rng.next_u64(), ev, ex, opt.deadline, timed_out);
+    r.tightest_gamma_h =
+        estimate_lipschitz(claim, budget - search_budget, rng.next_u64(), ev, ex, opt.deadline, timed_out);
     r.evaluations += ev;
     r.exact_checks += ex;
   }
-  r.stopped_by = timed_out ? kStoppedByTime
+  r.stopped_by = timed_out                                                  ? kStoppedByTime
                  : opt.stop_at_first_counterexample && exact.counterexample ? "first counterexample"
-                                                                             : kStoppedByEvaluations;
+                                                                            : kStoppedByEvaluations;
   if (timed_out)
     r.note += std::string(r.note.empty() ? "" : "; ") +
               "the time budget stopped the search before its evaluation budget (the verdict rules are unchanged: "
@@ -818,7 +831,8 @@ ClaimResult falsify(const Claim& claim, const FalsifierOptions& opt) {
   return r;
 }
 
-std::vector<ClaimResult> falsify_claims(const ParameterSet& ps, std::span<const ClaimId> ids, const FalsifierOptions& opt) {
+std::vector<ClaimResult> falsify_claims(const ParameterSet& ps, std::span<const ClaimId> ids,
+                                        const FalsifierOptions& opt) {
   std::vector<Claim> claims;
   for (ClaimId id : ids)
     for (int robot : distinct_robots(ps)) claims.push_back(make_claim(id, ps, robot));

@@ -69,8 +69,8 @@ class ClaimTnlp : public Ipopt::TNLP {
     std::vector<double> grad(static_cast<std::size_t>(n));
     return p_.first(x, grad.data(), values);
   }
-  bool eval_h(Index n, const Number* x, bool, Number obj_factor, Index, const Number* lambda, bool, Index,
-              Index* iRow, Index* jCol, Number* values) override {
+  bool eval_h(Index n, const Number* x, bool, Number obj_factor, Index, const Number* lambda, bool, Index, Index* iRow,
+              Index* jCol, Number* values) override {
     if (values == nullptr) {
       Index k = 0;
       for (Index r = 0; r < n; ++r)

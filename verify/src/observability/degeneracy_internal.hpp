@@ -22,8 +22,8 @@ void for_each_mixed_triple(int n_self, int n_total, F&& f) {
   for (int i = 0; i < n_total; ++i)
     for (int j = i + 1; j < n_total; ++j)
       for (int k = j + 1; k < n_total; ++k) {
-        const bool any_self = i < n_self;          // i is the smallest index
-        const bool any_other = k >= n_self;        // k is the largest
+        const bool any_self = i < n_self;    // i is the smallest index
+        const bool any_other = k >= n_self;  // k is the largest
         if (any_self && any_other) f(i, j, k);
       }
 }
@@ -80,13 +80,14 @@ inline std::uint8_t classify(const TagPoints& t, DegeneracyReport* report) {
 /// (as layout files and parameter sets require); otherwise `general` is set and classify() is used.
 class PoseClassifier {
  public:
-  explicit PoseClassifier(const TagLayout& rotated) : n_self_(static_cast<int>(rotated.self.cols())),
-                                                      n_other_(static_cast<int>(rotated.other.cols())) {
+  explicit PoseClassifier(const TagLayout& rotated)
+      : n_self_(static_cast<int>(rotated.self.cols())), n_other_(static_cast<int>(rotated.other.cols())) {
     for (int a = 0; a < n_self_; ++a) own_[a] = exact_point(rotated.self.col(a));
     for (int a = 0; a < n_self_; ++a)
       for (int b = a + 1; b < n_self_; ++b) general_ = general_ || own_[a] == own_[b];
     own_collinear_ = true;
-    for (int k = 2; k < n_self_ && !general_; ++k) own_collinear_ = own_collinear_ && collinear_exact(own_[0], own_[1], own_[k]);
+    for (int k = 2; k < n_self_ && !general_; ++k)
+      own_collinear_ = own_collinear_ && collinear_exact(own_[0], own_[1], own_[k]);
     general_ = general_ || n_self_ < 2 || n_self_ + n_other_ < 3;
   }
   bool general() const { return general_; }
@@ -116,7 +117,8 @@ class PoseClassifier {
       for (int b = a + 1; b < n_self_; ++b)
         for (int m = 0; m < n_other_; ++m) {
           if (coinc[a][m] || coinc[b][m]) continue;
-          if (a == 0 && b == 1 ? col01[m] : collinear_exact(own_[a], own_[b], Q[m])) return static_cast<std::uint8_t>(f | kThreeCollinear);
+          if (a == 0 && b == 1 ? col01[m] : collinear_exact(own_[a], own_[b], Q[m]))
+            return static_cast<std::uint8_t>(f | kThreeCollinear);
         }
     for (int n = 0; n < n_self_; ++n)
       for (int m = 0; m < n_other_; ++m)

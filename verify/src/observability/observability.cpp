@@ -20,7 +20,8 @@ RangeVariance range_variance(const NoiseModel& noise) {
   switch (noise.kind) {
     case NoiseModel::Kind::uniform:
       v.value = noise.variance();
-      v.description = fmt::format("uniform half-width w = {:g} m -> sigma^2 = w^2/3 = {:.6g} m^2", noise.scale, v.value);
+      v.description =
+          fmt::format("uniform half-width w = {:g} m -> sigma^2 = w^2/3 = {:.6g} m^2", noise.scale, v.value);
       break;
     case NoiseModel::Kind::gaussian:
       v.value = noise.variance();
@@ -132,7 +133,9 @@ MapGrid parse_grid_spec(const std::string& spec, const MapGrid& defaults) {
     const auto comma = s.find(',', start);
     const std::string item = trim(s.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
     start = comma == std::string::npos ? s.size() + 1 : comma + 1;
-    if (item.empty()) throw InputError(what, "", "expected AXIS=LO:HI:N items separated by commas, got an empty item in '" + spec + "'");
+    if (item.empty())
+      throw InputError(what, "",
+                       "expected AXIS=LO:HI:N items separated by commas, got an empty item in '" + spec + "'");
     const auto eq = item.find('=');
     if (eq == std::string::npos)
       throw InputError(what, "", "expected AXIS=LO:HI:N with AXIS one of x, y, psi, got '" + item + "'");
@@ -163,7 +166,8 @@ MapGrid parse_grid_spec(const std::string& spec, const MapGrid& defaults) {
       if (!parse_double(parts[0], a.lo) || !parse_double(parts[1], a.hi) || !parse_int(parts[2], n))
         throw InputError(what, name, "expected " + form + ", got '" + value + "'");
       if (n < 1 || n > kMaxAxisPoints)
-        throw InputError(what, name, fmt::format("expected a number of points N from 1 to {}, got {}", kMaxAxisPoints, n));
+        throw InputError(what, name,
+                         fmt::format("expected a number of points N from 1 to {}, got {}", kMaxAxisPoints, n));
       if (a.lo > a.hi) throw InputError(what, name, fmt::format("expected LO <= HI, got {:g} > {:g}", a.lo, a.hi));
       if (n > 1 && !(a.lo < a.hi))
         throw InputError(what, name, fmt::format("expected LO < HI for N = {} points, got LO = HI = {:g}", n, a.lo));
@@ -175,13 +179,15 @@ MapGrid parse_grid_spec(const std::string& spec, const MapGrid& defaults) {
     }
     const double limit = idx == 2 ? kMaxGridDegrees : kMaxGridMetres;
     if (!(std::abs(a.lo) <= limit && std::abs(a.hi) <= limit))
-      throw InputError(what, name, fmt::format("expected values from {:g} to {:g}{}, got '{}'", -limit, limit,
-                                               idx == 2 ? " degrees" : " m", value));
+      throw InputError(what, name,
+                       fmt::format("expected values from {:g} to {:g}{}, got '{}'", -limit, limit,
+                                   idx == 2 ? " degrees" : " m", value));
     (idx == 0 ? g.x : idx == 1 ? g.y : g.psi_deg) = a;
   }
   if (g.size() > kMaxMapPoses)
-    throw InputError(what, "", fmt::format("expected at most {} poses in total, got {} x {} x {} = {}", kMaxMapPoses,
-                                           g.x.n, g.y.n, g.psi_deg.n, g.size()));
+    throw InputError(what, "",
+                     fmt::format("expected at most {} poses in total, got {} x {} x {} = {}", kMaxMapPoses, g.x.n,
+                                 g.y.n, g.psi_deg.n, g.size()));
   return g;
 }
 

@@ -37,9 +37,8 @@ std::vector<GramianSample> sliding_observability_gramian(std::span<const Traject
     GramianSample s;
     s.k = k;
     s.t = opt.t0 + k * opt.Ts;
-    s.gramian = symmetric_spectrum(observability_gramian(traj.subspan(static_cast<std::size_t>(k - N + 1),
-                                                                      static_cast<std::size_t>(N)),
-                                                         layout, variance, opt.Ts));
+    s.gramian = symmetric_spectrum(observability_gramian(
+        traj.subspan(static_cast<std::size_t>(k - N + 1), static_cast<std::size_t>(N)), layout, variance, opt.Ts));
     s.snapshot = detail::gram_spectrum(relative_range_jacobian(traj[static_cast<std::size_t>(k)].x, layout), variance);
     s.min_distance = std::numeric_limits<double>::infinity();
     for (int j = k - N + 1; j <= k; ++j)
@@ -82,8 +81,8 @@ std::vector<PoorWindow> poor_windows(const std::vector<GramianSample>& samples, 
   return out;
 }
 
-GramianRunSummary summarize_gramian_run(const std::vector<GramianSample>& samples, double threshold,
-                                        double near_range, const GramianOptions& opt) {
+GramianRunSummary summarize_gramian_run(const std::vector<GramianSample>& samples, double threshold, double near_range,
+                                        const GramianOptions& opt) {
   GramianRunSummary r;
   r.threshold = threshold;
   r.windows = samples.size();

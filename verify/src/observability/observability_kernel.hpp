@@ -23,9 +23,9 @@ namespace relsafe::verify::detail {
 /// The invariants of A = HᵀH the spectrum is computed from.
 struct GramInvariants {
   double a00, a01, a02, a11, a12, a22;  ///< A
-  double det;     ///< det A (Gram–Schmidt)
-  double c1;      ///< sum of the principal 2×2 minors (Gram–Schmidt)
-  double cof_pp;  ///< minor(1,2) + minor(0,2) = cofactors of A_00 and A_11
+  double det;                           ///< det A (Gram–Schmidt)
+  double c1;                            ///< sum of the principal 2×2 minors (Gram–Schmidt)
+  double cof_pp;                        ///< minor(1,2) + minor(0,2) = cofactors of A_00 and A_11
 };
 
 /// The invariants of A = HᵀH for H with m rows. det A and the principal 2×2 minors come from H, not
@@ -38,22 +38,20 @@ inline void cauchy_binet_minors(const Rows& H, double& det, double& M01, double&
   // M is a compile-time constant so that the loops unroll and m12 lives in registers; the operations
   // and their order are those of a run-time m.
   double m12[M][M];  // 2×2 minors on columns (1, 2), for the 3×3 minors
-  RELSAFE_UNROLL for (int i = 0; i < M; ++i)
-    RELSAFE_UNROLL for (int j = i + 1; j < M; ++j) {
-      const double d01 = H(i, 0) * H(j, 1) - H(j, 0) * H(i, 1);
-      const double d02 = H(i, 0) * H(j, 2) - H(j, 0) * H(i, 2);
-      const double d12 = H(i, 1) * H(j, 2) - H(j, 1) * H(i, 2);
-      m12[i][j] = d12;
-      M01 += d01 * d01;
-      M02 += d02 * d02;
-      M12 += d12 * d12;
-    }
-  RELSAFE_UNROLL for (int i = 0; i < M; ++i)
-    RELSAFE_UNROLL for (int j = i + 1; j < M; ++j)
+  RELSAFE_UNROLL for (int i = 0; i < M; ++i) RELSAFE_UNROLL for (int j = i + 1; j < M; ++j) {
+    const double d01 = H(i, 0) * H(j, 1) - H(j, 0) * H(i, 1);
+    const double d02 = H(i, 0) * H(j, 2) - H(j, 0) * H(i, 2);
+    const double d12 = H(i, 1) * H(j, 2) - H(j, 1) * H(i, 2);
+    m12[i][j] = d12;
+    M01 += d01 * d01;
+    M02 += d02 * d02;
+    M12 += d12 * d12;
+  }
+  RELSAFE_UNROLL for (int i = 0; i < M; ++i) RELSAFE_UNROLL for (int j = i + 1; j < M; ++j)
       RELSAFE_UNROLL for (int k = j + 1; k < M; ++k) {
-        const double d = H(i, 0) * m12[j][k] - H(j, 0) * m12[i][k] + H(k, 0) * m12[i][j];
-        det += d * d;
-      }
+    const double d = H(i, 0) * m12[j][k] - H(j, 0) * m12[i][k] + H(k, 0) * m12[i][j];
+    det += d * d;
+  }
 }
 
 /// The m > 6 branch of gram_invariants: Gram–Schmidt on H's columns h0, h1, h2 (m rows, m ≤ Cap ≤
@@ -118,10 +116,8 @@ inline GramInvariants gram_invariants_fixed(const Rows& H) {
   GramInvariants G;
   gram_entries(H, M, G);
   double det = 0.0, M01 = 0.0, M02 = 0.0, M12 = 0.0;
-  if constexpr (M <= 6)
-    cauchy_binet_minors<M>(H, det, M01, M02, M12);
-  else
-    gram_schmidt_minors<M>(H, M, G, det, M01, M02, M12);
+  if constexpr (M <= 6) cauchy_binet_minors<M>(H, det, M01, M02, M12);
+  else gram_schmidt_minors<M>(H, M, G, det, M01, M02, M12);
   G.det = det;
   G.c1 = M01 + M02 + M12;
   G.cof_pp = M12 + M02;

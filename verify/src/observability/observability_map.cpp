@@ -67,9 +67,9 @@ void compute_observability_map(const TagLayout& layout, double variance, const M
       for (int n = 0; n < n_self; ++n) t.pt[static_cast<std::size_t>(n)] = L.self.col(n);
       const double y = ys[static_cast<std::size_t>(j)];
       const std::size_t k0 = grid.index(0, j, s);
-      detail::row_spectra(L, xs.data(), nx, y, variance, inv_variance,
-                          {m.lambda1.data() + k0, m.lambda2.data() + k0, m.lambda3.data() + k0,
-                           m.crlb_position.data() + k0});
+      detail::row_spectra(
+          L, xs.data(), nx, y, variance, inv_variance,
+          {m.lambda1.data() + k0, m.lambda2.data() + k0, m.lambda3.data() + k0, m.crlb_position.data() + k0});
       for (int i = 0; i < nx; ++i) {
         const std::size_t k = k0 + static_cast<std::size_t>(i);
         InformationSpectrum sp;

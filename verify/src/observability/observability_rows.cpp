@@ -51,8 +51,8 @@ RowGeometry row_geometry(const TagLayout& L, double y) {
 /// ranges. Everything is inlined and branch-free, so the loop over cells vectorizes; the arithmetic is
 /// that of gram_spectrum(relative_range_jacobian(·)), operation for operation.
 template <int M>
-RELSAFE_TARGET_CLONES RELSAFE_FLATTEN void row_spectra(const RowGeometry& g, const double* __restrict xs, int nx, double variance,
-                                 double inv_variance, RowOutput out) {
+RELSAFE_TARGET_CLONES RELSAFE_FLATTEN void row_spectra(const RowGeometry& g, const double* __restrict xs, int nx,
+                                                       double variance, double inv_variance, RowOutput out) {
   double* __restrict lambda1 = out.lambda1;
   double* __restrict lambda2 = out.lambda2;
   double* __restrict lambda3 = out.lambda3;
@@ -60,7 +60,7 @@ RELSAFE_TARGET_CLONES RELSAFE_FLATTEN void row_spectra(const RowGeometry& g, con
   for (int i = 0; i < nx; ++i) {
     double H[M][3];
     RELSAFE_UNROLL for (int k = 0; k < M; ++k)
-      range_jacobian_row((xs[i] + g.Rr_x[k]) - g.r_nx[k], g.ly[k], g.wx[k], g.wy[k], H[k][0], H[k][1], H[k][2]);
+        range_jacobian_row((xs[i] + g.Rr_x[k]) - g.r_nx[k], g.ly[k], g.wx[k], g.wy[k], H[k][0], H[k][1], H[k][2]);
     const auto rows = [&H](int k, int c) { return H[k][c]; };
     const InformationSpectrum sp = spectrum_from_invariants(gram_invariants_fixed<M>(rows), variance, inv_variance);
     lambda1[i] = sp.eig[0];

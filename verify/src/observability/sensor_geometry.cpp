@@ -43,7 +43,8 @@ struct Node {  // a YAML node and its key path, for messages
       if (!ok) {
         std::string list;
         for (const char* a : keys) list += (list.empty() ? "" : ", ") + std::string(a);
-        throw InputError(source, path.empty() ? k : path + "." + k, "expected one of the keys " + list + " (unknown key)");
+        throw InputError(source, path.empty() ? k : path + "." + k,
+                         "expected one of the keys " + list + " (unknown key)");
       }
     }
   }
@@ -119,7 +120,9 @@ LayoutSet parse_layout_set(const std::string& text, const std::string& source) {
   return set;
 }
 
-LayoutSet load_layout_set(const std::string& path) { return parse_layout_set(read_input_file(path, "layout file"), path); }
+LayoutSet load_layout_set(const std::string& path) {
+  return parse_layout_set(read_input_file(path, "layout file"), path);
+}
 
 std::vector<LayoutScore> compare_layouts(const LayoutSet& set, double range_variance,
                                          const LayoutComparisonOptions& opt, std::vector<ObservabilityMap>* maps) {
@@ -141,12 +144,15 @@ std::vector<LayoutScore> compare_layouts(const LayoutSet& set, double range_vari
       std::vector<std::size_t> cells;
       const std::size_t nx = static_cast<std::size_t>(m.grid.x.n), ny = static_cast<std::size_t>(m.grid.y.n);
       for (std::size_t k = 0; k < m.lambda1.size(); ++k) {
-        const double r = std::hypot(m.grid.x.at(static_cast<int>(k % nx)), m.grid.y.at(static_cast<int>((k / nx) % ny)));
+        const double r =
+            std::hypot(m.grid.x.at(static_cast<int>(k % nx)), m.grid.y.at(static_cast<int>((k / nx) % ny)));
         if (r >= opt.r_min && r <= opt.r_max) cells.push_back(k);
       }
       const std::size_t n_seed = std::min<std::size_t>(cells.size(), 8);
       std::partial_sort(cells.begin(), cells.begin() + static_cast<std::ptrdiff_t>(n_seed), cells.end(),
-                        [&](std::size_t a, std::size_t b) { return m.lambda1[a] < m.lambda1[b] || (m.lambda1[a] == m.lambda1[b] && a < b); });
+                        [&](std::size_t a, std::size_t b) {
+                          return m.lambda1[a] < m.lambda1[b] || (m.lambda1[a] == m.lambda1[b] && a < b);
+                        });
       so.initial_poses.clear();
       for (std::size_t i = 0; i < n_seed; ++i) so.initial_poses.push_back(m.pose(cells[i]));
     }

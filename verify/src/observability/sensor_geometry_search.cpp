@@ -37,10 +37,8 @@ struct Problem {
       for (int i = 0; i < opt.tags_self + opt.tags_other; ++i) {
         const double rho = v[2 * i], th = v[2 * i + 1];
         const Vec2 t(rho * std::cos(th), rho * std::sin(th));
-        if (i < opt.tags_self)
-          layout.self.col(i) = t;
-        else
-          layout.other.col(i - opt.tags_self) = t;
+        if (i < opt.tags_self) layout.self.col(i) = t;
+        else layout.other.col(i - opt.tags_self) = t;
       }
     } else {
       layout = *fixed;
@@ -61,8 +59,7 @@ struct Problem {
   /// Constraint values g ≤ 0: one per same-robot tag pair (separation), then the collinearity margin.
   int n_constraints() const {
     int c = 0;
-    if (opt.search_layout)
-      c += opt.tags_self * (opt.tags_self - 1) / 2 + opt.tags_other * (opt.tags_other - 1) / 2;
+    if (opt.search_layout) c += opt.tags_self * (opt.tags_self - 1) / 2 + opt.tags_other * (opt.tags_other - 1) / 2;
     if (opt.collinearity_margin > 0.0) ++c;
     return c;
   }
@@ -174,7 +171,8 @@ GeometrySearchResult search_sensor_geometry(const TagLayout& layout, double vari
       }
       Rng rng(run_seed(opt.seed, static_cast<std::uint64_t>(k)));
       std::vector<double> v(static_cast<std::size_t>(n));
-      for (int i = 0; i < n; ++i) v[static_cast<std::size_t>(i)] = rng.uniform(lo[static_cast<std::size_t>(i)], hi[static_cast<std::size_t>(i)]);
+      for (int i = 0; i < n; ++i)
+        v[static_cast<std::size_t>(i)] = rng.uniform(lo[static_cast<std::size_t>(i)], hi[static_cast<std::size_t>(i)]);
       if (k < n_init) {  // a given pose, clamped into the bounds
         const RelState& x0 = opt.initial_poses[static_cast<std::size_t>(k)];
         double* pv = v.data() + pb.n_tag_vars();

@@ -18,8 +18,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 template <class F>
 void for_each_row(const MapGrid& grid, int threads, F&& body) {
   const int rows = grid.psi_deg.n * grid.y.n;
-  const int n = std::max(1, std::min(threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency()),
-                                     rows));
+  const int n =
+      std::max(1, std::min(threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency()), rows));
   std::atomic<int> next{0};
   auto worker = [&] {
     for (int r = next++; r < rows; r = next++) body(r / grid.y.n, r % grid.y.n);
@@ -123,7 +123,8 @@ TwinWorstOverHeading twin_worst_over_heading(const TwinDistanceMap& d, const Sep
   for (int sl = 0; sl < d.grid.psi_deg.n; ++sl)
     for (int j = 0; j < w.ny; ++j)
       for (int i = 0; i < w.nx; ++i) {
-        const std::size_t c = static_cast<std::size_t>(j) * static_cast<std::size_t>(w.nx) + static_cast<std::size_t>(i);
+        const std::size_t c =
+            static_cast<std::size_t>(j) * static_cast<std::size_t>(w.nx) + static_cast<std::size_t>(i);
         w.min_position_distance[c] = std::min(w.min_position_distance[c], d.position_distance[d.grid.index(i, j, sl)]);
       }
   if (s) {
@@ -132,7 +133,8 @@ TwinWorstOverHeading twin_worst_over_heading(const TwinDistanceMap& d, const Sep
     for (int sl = 0; sl < s->grid.psi_deg.n; ++sl)
       for (int j = 0; j < ny; ++j)
         for (int i = 0; i < nx; ++i) {
-          const std::size_t c = static_cast<std::size_t>(j) * static_cast<std::size_t>(nx) + static_cast<std::size_t>(i);
+          const std::size_t c =
+              static_cast<std::size_t>(j) * static_cast<std::size_t>(nx) + static_cast<std::size_t>(i);
           w.max_separation_time[c] = std::max(w.max_separation_time[c], s->time[s->grid.index(i, j, sl)]);
         }
   }

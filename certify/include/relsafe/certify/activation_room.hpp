@@ -18,11 +18,11 @@ struct ActivationRoom {
   double smallest_safe = 0.0;     ///< r* = 2R + ε + 2sT_s
   double range_error = 0.0;       ///< ε = noise + lever
   double noise = 0.0, lever = 0.0;
-  bool noise_bounded = true;      ///< false for Gaussian range noise (3σ stands in for a bound)
-  double speed = 0.0;             ///< s: the largest speed in U_ad ∩ {‖v‖ ≤ k_b}
+  bool noise_bounded = true;  ///< false for Gaussian range noise (3σ stands in for a bound)
+  double speed = 0.0;         ///< s: the largest speed in U_ad ∩ {‖v‖ ≤ k_b}
   double Ts = 0.0;
-  bool holds = false;             ///< r_act ≥ r*, decided exactly
-  double resolution = 0.0;        ///< of the confirmation, m
+  bool holds = false;                        ///< r_act ≥ r*, decided exactly
+  double resolution = 0.0;                   ///< of the confirmation, m
   ProofStatus above = ProofStatus::unknown;  ///< the prover at r* + resolution (expected: proved)
   ProofStatus below = ProofStatus::unknown;  ///< the witness search at r* − resolution (expected: falsified)
   long boxes = 0;

@@ -34,14 +34,14 @@ std::vector<std::string> certificate_claim_ids();
 std::vector<std::string> selectable_claim_ids();
 
 struct CertifyOptions {
-  std::vector<std::string> claims;   ///< ids to decide; empty = all
-  double budget_seconds = 1200.0;    ///< wall-clock safety net of the whole certificate, shared equally by the claims
-  long max_boxes = 4'000'000;        ///< prover boxes per pass of a claim (the deterministic budget; docs/certify.md)
-  long falsifier_budget = 20000;     ///< claim evaluations of the witness search per claim
-  std::uint64_t seed = 1;            ///< seeds the witness search (verify::claim_seed per claim)
-  int threads = 0;                   ///< claims decided in parallel (0: all cores); verdicts do not depend on it
-  int joint_k_max = 8;                    ///< qp.joint.*: largest number of neighbours
-  std::optional<double> joint_distance;   ///< qp.joint.*: neighbours at distance >= d (default 2R)
+  std::vector<std::string> claims;  ///< ids to decide; empty = all
+  double budget_seconds = 1200.0;   ///< wall-clock safety net of the whole certificate, shared equally by the claims
+  long max_boxes = 4'000'000;       ///< prover boxes per pass of a claim (the deterministic budget; docs/certify.md)
+  long falsifier_budget = 20000;    ///< claim evaluations of the witness search per claim
+  std::uint64_t seed = 1;           ///< seeds the witness search (verify::claim_seed per claim)
+  int threads = 0;                  ///< claims decided in parallel (0: all cores); verdicts do not depend on it
+  int joint_k_max = 8;              ///< qp.joint.*: largest number of neighbours
+  std::optional<double> joint_distance;  ///< qp.joint.*: neighbours at distance >= d (default 2R)
   /// Per-pair shares: each claim that depends on the robot's share w is decided once per distinct w
   /// here (the pair's other robot then has 1 − w); empty = the parameter set's safety.w.
   std::vector<double> shares;
@@ -61,11 +61,11 @@ struct CertifyOptions {
 struct ClaimProof {
   std::string kind;  ///< "box" (the claim's function), "duality" (dual_claim), "qp-feasible" (feasibility_claim)
   verify::ClaimId id = verify::ClaimId::cor1_boundary;  ///< box, duality
-  Family family = Family::cor1;                          ///< qp-feasible
+  Family family = Family::cor1;                         ///< qp-feasible
   verify::ClaimConstants<double> constants{};           ///< qp-feasible: the condition and rho_max only
   verify::ClaimOptions options;
-  VelocityBox v_box;   ///< the parameter set's U_ad (inputs.v_box)
-  double Ts = 0.0;     ///< safety.Ts
+  VelocityBox v_box;  ///< the parameter set's U_ad (inputs.v_box)
+  double Ts = 0.0;    ///< safety.Ts
   double required_margin = 0.0;
   ProofRecord record;
 };
@@ -91,9 +91,9 @@ struct CertificateEntry {
   /// (≥ 0); falsified → −violation of the witness (< 0). Unset when not known.
   std::optional<double> margin;
   std::optional<double> margin_observed;  ///< the witness search's best: the true margin is at most this
-  std::vector<std::pair<std::string, std::string>> witness;  ///< named exact values
+  std::vector<std::pair<std::string, std::string>> witness;          ///< named exact values
   std::vector<std::pair<std::string, std::string>> witness_decimal;  ///< the same in decimals (empty: as `witness`)
-  std::optional<verify::ExactEvaluation> exact;               ///< sides of every inequality at the witness
+  std::optional<verify::ExactEvaluation> exact;                      ///< sides of every inequality at the witness
   double coverage = 0.0;
   std::string stopped_by;  ///< the prover's last pass: "complete", "box budget", "time budget", ...
   long boxes = 0;
@@ -101,9 +101,9 @@ struct CertificateEntry {
   std::uint64_t seed = 0;
   double seconds = 0.0;
   std::string note;
-  std::optional<HoldTime> hold_time;  ///< `<family>.sampled` only
+  std::optional<HoldTime> hold_time;         ///< `<family>.sampled` only
   std::optional<ActivationRoom> activation;  ///< `activation.range` only
-  std::shared_ptr<const ClaimProof> proof;  ///< proved by the branch and bound with CertifyOptions::record_proofs
+  std::shared_ptr<const ClaimProof> proof;   ///< proved by the branch and bound with CertifyOptions::record_proofs
 };
 
 struct Certificate {
@@ -115,7 +115,7 @@ struct Certificate {
   std::vector<FeasibilityRegion> feasibility;  ///< one per family and robot (when qp.feasible.* requested)
   /// A decaying ISS bound (Ṁ < 0): M(t) = M e^{−λt} and when the inclusion (4.11) first fails along it.
   std::optional<verify::InclusionOverDecay> iss_decay;
-  std::vector<JointFeasibility> joint;         ///< one per family and robot (when qp.joint.* requested)
+  std::vector<JointFeasibility> joint;  ///< one per family and robot (when qp.joint.* requested)
   double seconds = 0.0;
 
   int count(ProofStatus s) const;

@@ -28,7 +28,7 @@ ProverResult prove_by_exact_multipliers(const verify::Claim& claim);
 /// The multipliers and the remainder's maximum of the last step, for reports and tests.
 struct ExactMultiplierCertificate {
   std::vector<std::pair<std::string, std::string>> multipliers;  ///< hypothesis name → λ (exact)
-  std::string remainder_max;                                      ///< max(B, Aρ² + B), exact
+  std::string remainder_max;                                     ///< max(B, Aρ² + B), exact
   bool applies = false;
   std::string refusal;
 };

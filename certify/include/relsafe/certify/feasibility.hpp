@@ -22,7 +22,6 @@
 
 namespace relsafe::certify {
 
-
 /// The decentralized families checked for feasibility (cor1, prop1, prop2, thm5, thm6).
 std::vector<Family> feasibility_families();
 

@@ -48,10 +48,22 @@ class Interval {
   const Base& base() const { return b_; }
 
   Interval operator-() const { return Interval(-b_); }
-  Interval& operator+=(const Interval& o) { b_ += o.b_; return *this; }
-  Interval& operator-=(const Interval& o) { b_ -= o.b_; return *this; }
-  Interval& operator*=(const Interval& o) { b_ *= o.b_; return *this; }
-  Interval& operator/=(const Interval& o) { b_ /= o.b_; return *this; }
+  Interval& operator+=(const Interval& o) {
+    b_ += o.b_;
+    return *this;
+  }
+  Interval& operator-=(const Interval& o) {
+    b_ -= o.b_;
+    return *this;
+  }
+  Interval& operator*=(const Interval& o) {
+    b_ *= o.b_;
+    return *this;
+  }
+  Interval& operator/=(const Interval& o) {
+    b_ /= o.b_;
+    return *this;
+  }
   friend Interval operator+(const Interval& a, const Interval& b) { return Interval(a.b_ + b.b_); }
   friend Interval operator-(const Interval& a, const Interval& b) { return Interval(a.b_ - b.b_); }
   friend Interval operator*(const Interval& a, const Interval& b) {

@@ -29,7 +29,7 @@ struct IntervalDual {
   int n = 0;
 
   IntervalDual() = default;
-  IntervalDual(double x) : v(x) {}  // NOLINT: constants, as for Interval
+  IntervalDual(double x) : v(x) {}           // NOLINT: constants, as for Interval
   IntervalDual(const Interval& x) : v(x) {}  // NOLINT
   static IntervalDual variable(const Interval& x, int i) {
     IntervalDual r(x);
@@ -128,8 +128,11 @@ inline IntervalDual dual_max(const IntervalDual& a, const IntervalDual& b) {
 namespace relsafe {
 template <>
 struct ScalarOps<certify::detail::IntervalDual> {
-  static certify::detail::IntervalDual sqrt(const certify::detail::IntervalDual& x) { return certify::detail::dual_sqrt(x); }
-  static certify::detail::IntervalDual max(const certify::detail::IntervalDual& a, const certify::detail::IntervalDual& b) {
+  static certify::detail::IntervalDual sqrt(const certify::detail::IntervalDual& x) {
+    return certify::detail::dual_sqrt(x);
+  }
+  static certify::detail::IntervalDual max(const certify::detail::IntervalDual& a,
+                                           const certify::detail::IntervalDual& b) {
     return certify::detail::dual_max(a, b);
   }
 };
@@ -137,5 +140,6 @@ struct ScalarOps<certify::detail::IntervalDual> {
 
 namespace Eigen {
 template <>
-struct NumTraits<relsafe::certify::detail::IntervalDual> : relsafe::DoubleBasedNumTraits<relsafe::certify::detail::IntervalDual, 14, 40> {};
+struct NumTraits<relsafe::certify::detail::IntervalDual>
+    : relsafe::DoubleBasedNumTraits<relsafe::certify::detail::IntervalDual, 14, 40> {};
 }  // namespace Eigen

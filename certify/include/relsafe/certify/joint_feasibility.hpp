@@ -25,23 +25,23 @@
 namespace relsafe::certify {
 
 struct JointFeasibilityOptions {
-  int k_max = 8;                    ///< largest number of neighbours asked about (1 … kMaxQpHalfPlanes)
-  std::optional<double> distance;   ///< d; default: 2R of the robot (default_joint_distance)
+  int k_max = 8;                   ///< largest number of neighbours asked about (1 … kMaxQpHalfPlanes)
+  std::optional<double> distance;  ///< d; default: 2R of the robot (default_joint_distance)
 };
 
 struct JointFeasibility {
   Family family = Family::cor1;
   int robot = 1;
   std::optional<double> share;  ///< the robot's share w when the certificate's --shares set it
-  double distance = 0.0;  ///< d used
+  double distance = 0.0;        ///< d used
   int k_max = 8;
   /// Verdict of "k_max neighbours at distance ≥ d always leave an admissible input".
   ProofStatus status = ProofStatus::unknown;
-  int largest_proved_k = 0;          ///< k_max, 1 or 0 (see the file comment)
-  std::optional<int> failing_k;      ///< smallest k with a checked witness (1 or 2)
-  std::vector<Vec2> witness;         ///< the failing_k neighbours' estimates p̂_j in the robot's frame
+  int largest_proved_k = 0;                      ///< k_max, 1 or 0 (see the file comment)
+  std::optional<int> failing_k;                  ///< smallest k with a checked witness (1 or 2)
+  std::vector<Vec2> witness;                     ///< the failing_k neighbours' estimates p̂_j in the robot's frame
   std::optional<verify::ExactEvaluation> exact;  ///< the witness, checked in interval arithmetic at the point
-  std::optional<double> margin;      ///< proved: certified min of b over the annulus; falsified: −violation
+  std::optional<double> margin;  ///< proved: certified min of b over the annulus; falsified: −violation
   /// Crowding limit d*: b(d*) = 0 (below it, two opposite neighbours leave no input). Unset when b < 0 up to ρ_max.
   std::optional<double> crowding_limit;
   long boxes = 0;

@@ -34,16 +34,16 @@ struct MeasuredErrorOptions {
 /// One view's measured errors (robot `view`'s estimate).
 struct MeasuredErrors {
   int view = 1;
-  long long rows = 0;            ///< replay's statistics rows
-  long long sample = 0;          ///< values in replay.json's error_sample
-  long long sample_stride = 1;   ///< rows between them
-  long long thinning_lag = 1;    ///< ℓ (in sample values)
-  long long n = 0;               ///< thinned values used
+  long long rows = 0;                 ///< replay's statistics rows
+  long long sample = 0;               ///< values in replay.json's error_sample
+  long long sample_stride = 1;        ///< rows between them
+  long long thinning_lag = 1;         ///< ℓ (in sample values)
+  long long n = 0;                    ///< thinned values used
   double lag1_autocorrelation = 0.0;  ///< of the error sample
   double quantile = 0.99, confidence = 0.95;
-  double gamma_empirical = NAN;  ///< the q-quantile of the thinned values (nearest rank)
-  long long order_k = 0;         ///< k of the bound (0: none, too few values)
-  double gamma_upper = NAN;      ///< X₍ₖ₎ (NaN without a bound)
+  double gamma_empirical = NAN;        ///< the q-quantile of the thinned values (nearest rank)
+  long long order_k = 0;               ///< k of the bound (0: none, too few values)
+  double gamma_upper = NAN;            ///< X₍ₖ₎ (NaN without a bound)
   long long min_values_for_bound = 0;  ///< the least n with a bound: ⌈ln δ / ln q⌉
   double m1 = NAN, m1_upper = NAN, m2 = NAN, m2_upper = NAN;
 };
@@ -58,7 +58,8 @@ std::vector<MeasuredErrors> measured_errors_from_replay(const nlohmann::json& re
 
 /// The parameter set with each view's robot's γ replaced by its bound, and E‖e‖, E‖e‖² by the largest
 /// upper bounds of the views. Throws InputError (naming `source`) when a view has no γ bound.
-ParameterSet with_measured_errors(const ParameterSet& ps, const std::vector<MeasuredErrors>& m, const std::string& source);
+ParameterSet with_measured_errors(const ParameterSet& ps, const std::vector<MeasuredErrors>& m,
+                                  const std::string& source);
 
 /// What follows: one sentence per comparison (γ measured vs the set's, each family's QP infeasibility
 /// radius at the measured numbers vs 2R, "with the errors you measured, <family> cannot keep 2R: its QP

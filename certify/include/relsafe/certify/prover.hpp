@@ -34,9 +34,9 @@ std::string_view proof_status_name(ProofStatus s);  ///< "proved", "falsified", 
 /// by proof_export.hpp; re-validated in exact arithmetic by relsafe::proofcheck.
 struct ProofLeaf {
   int node = 0;
-  int hypothesis = -1;       ///< index of the hypothesis certainly violated on the box; −1: the conclusion holds
-  bool mean_value = false;   ///< decided by natural ∩ mean-value enclosures (else the natural one alone)
-  double bound = 0.0;        ///< hypothesis: lower bound of its slack (> 0); conclusion: upper bound of the violation
+  int hypothesis = -1;      ///< index of the hypothesis certainly violated on the box; −1: the conclusion holds
+  bool mean_value = false;  ///< decided by natural ∩ mean-value enclosures (else the natural one alone)
+  double bound = 0.0;       ///< hypothesis: lower bound of its slack (> 0); conclusion: upper bound of the violation
   std::optional<double> lambda;  ///< the multiplier of the duality step (lagrangian.hpp), when one was used
 };
 struct ProofNode {
@@ -74,15 +74,15 @@ struct ProverResult {
   /// proved: a sound lower bound on the margin, −sup(conclusion.lhs − conclusion.rhs) over the points
   /// that satisfy the hypotheses (≥ 0). Not set otherwise.
   std::optional<double> certified_margin;
-  double coverage = 0.0;        ///< fraction of the domain's volume decided (1 when proved)
-  long boxes = 0;               ///< sub-boxes examined
+  double coverage = 0.0;  ///< fraction of the domain's volume decided (1 when proved)
+  long boxes = 0;         ///< sub-boxes examined
   long discharged_by_hypotheses = 0, discharged_by_conclusion = 0, undecided_branches = 0;
-  std::vector<verify::ExactNumber> witness;          ///< falsified: the exact-checked point
-  std::optional<verify::ExactEvaluation> exact;      ///< falsified: its exact evaluation
-  std::string stopped_by;       ///< "complete", "box budget", "time budget", "resolution limit"
+  std::vector<verify::ExactNumber> witness;      ///< falsified: the exact-checked point
+  std::optional<verify::ExactEvaluation> exact;  ///< falsified: its exact evaluation
+  std::string stopped_by;                        ///< "complete", "box budget", "time budget", "resolution limit"
   /// The margin every discharged box met: ProverOptions::required_margin, or 0 after a fall-back to it.
   double required_margin = 0.0;
-  bool fell_back = false;       ///< the pass went on at margin 0 (ProverOptions::fall_back_to_zero_margin)
+  bool fell_back = false;  ///< the pass went on at margin 0 (ProverOptions::fall_back_to_zero_margin)
   double seconds = 0.0;
 };
 
@@ -93,8 +93,8 @@ ProverResult prove(const verify::Claim& claim, const ProverOptions& opt = {});
 /// evaluation of its sides (a templated formula instantiated for Interval) and a rigorous check of a
 /// candidate witness. Used for the QP-feasibility claims (feasibility.hpp).
 struct BoxProblem {
-  std::vector<double> lo, hi;            ///< the domain
-  std::vector<double> cuts_of_first;     ///< split coordinate 0 at these values first (branch points)
+  std::vector<double> lo, hi;         ///< the domain
+  std::vector<double> cuts_of_first;  ///< split coordinate 0 at these values first (branch points)
   std::function<verify::ClaimValues<Interval>(const Interval* x)> evaluate;  ///< runs under a RoundingGuard
   /// Optional: the same formula over interval derivatives, for the mean-value form (runs under the guard).
   std::function<verify::ClaimValues<detail::IntervalDual>(const detail::IntervalDual* x)> evaluate_gradient;

@@ -28,14 +28,13 @@ verify::ClaimInInput<T> claim_in_input(verify::ClaimId id, const verify::ClaimCo
 /// claim's hypotheses that do not involve v, F's QP feasible at p̂, and the dual conclusion
 /// λ b_F + min(σ_box, k_b‖·‖)(a_c − λ a_F) ≤ b_c for the multiplier λ ≥ 0.
 template <class T>
-verify::ClaimValues<T> dual_claim(verify::ClaimId id, const verify::ClaimOptions& options, const verify::ClaimConstants<T>& k,
-                                  const VelocityBox& box, double lambda, const T* y) {
+verify::ClaimValues<T> dual_claim(verify::ClaimId id, const verify::ClaimOptions& options,
+                                  const verify::ClaimConstants<T>& k, const VelocityBox& box, double lambda,
+                                  const T* y) {
   verify::ClaimValues<T> out;
   const verify::ClaimInInput<T> s = claim_in_input(id, k, y);
-  if (verify::claim_form(id) == verify::ClaimForm::boundary)
-    verify::add_boundary_position_hypotheses(out, k, s);
-  else
-    verify::add_everywhere_position_hypotheses(out, k, options, s);
+  if (verify::claim_form(id) == verify::ClaimForm::boundary) verify::add_boundary_position_hypotheses(out, k, s);
+  else verify::add_everywhere_position_hypotheses(out, k, options, s);
   // Implied by "v in U_ad and F admits v": the family's QP is feasible at p̂ (feasibility.hpp). Stated so
   // that estimates where F admits no admissible v are discharged as vacuous without any λ.
   out.hypothesis("0 <= b_F(p_hat) - min_{v in U_ad} a_F(p_hat)^T v (F admits some v)", T(0),
@@ -57,7 +56,8 @@ verify::ClaimValues<T> feasibility_claim(Family family, const ConditionParams<T>
                                          const T& rho_max, const T& r_min, bool r_min_is_2R, const T* x) {
   verify::ClaimValues<T> out;
   const Vec2T<T> p_hat(x[0], x[1]);
-  out.hypothesis(r_min_is_2R ? "4R^2 <= |p_hat|^2 (estimate outside the collision disc)" : "d^2 <= |p_hat|^2 (neighbour at distance >= d)",
+  out.hypothesis(r_min_is_2R ? "4R^2 <= |p_hat|^2 (estimate outside the collision disc)"
+                             : "d^2 <= |p_hat|^2 (neighbour at distance >= d)",
                  r_min * r_min, verify::squared_norm(p_hat));
   out.hypothesis("|p_hat|^2 <= rho_max^2 (estimate in D)", verify::squared_norm(p_hat), rho_max * rho_max);
   out.conclusion = {"0 <= b(p_hat) - min_{v in U_ad} a(p_hat)^T v (the QP is feasible)", false, T(0),

@@ -56,19 +56,19 @@ struct SweepMonteCarlo {
 struct SweepSpec {
   std::string spec_file;
   std::string name;
-  std::string base;      ///< the base file as written in the spec
-  std::string base_path; ///< resolved against the spec's directory
+  std::string base;       ///< the base file as written in the spec
+  std::string base_path;  ///< resolved against the spec's directory
   bool base_is_scenario = false;
-  std::string variant;   ///< a scenario base's variant (empty: the scenario has none)
-  std::vector<SweepAxis> axes;        ///< grid (empty when `sample` is set)
+  std::string variant;          ///< a scenario base's variant (empty: the scenario has none)
+  std::vector<SweepAxis> axes;  ///< grid (empty when `sample` is set)
   std::optional<SweepSample> sample;
-  std::vector<std::string> claims;    ///< certificate claim ids per cell
-  bool feasibility = false;           ///< QP infeasibility radii per family
-  long max_boxes = 100'000;           ///< prover boxes per pass of a claim, per cell
-  long search_budget = 2000;          ///< witness-search evaluations per claim, per cell
-  std::uint64_t seed = 1;             ///< cell i's certificate uses seed run_seed(seed, i)
+  std::vector<std::string> claims;  ///< certificate claim ids per cell
+  bool feasibility = false;         ///< QP infeasibility radii per family
+  long max_boxes = 100'000;         ///< prover boxes per pass of a claim, per cell
+  long search_budget = 2000;        ///< witness-search evaluations per claim, per cell
+  std::uint64_t seed = 1;           ///< cell i's certificate uses seed run_seed(seed, i)
   std::optional<SweepMonteCarlo> monte_carlo;
-  std::string hash;                   ///< FNV-1a 64 of the spec echo and the base file's bytes (hex)
+  std::string hash;  ///< FNV-1a 64 of the spec echo and the base file's bytes (hex)
 };
 
 /// Loads and validates a spec (every axis value is tried once through the base file's loader). Refuses

@@ -30,15 +30,15 @@ namespace relsafe::detail {
 
 }  // namespace relsafe::detail
 
-#define RELSAFE_DEMAND(condition, what)                                     \
-  do {                                                                      \
-    if (!(condition)) ::relsafe::detail::contract_throw(__func__, (what));  \
+#define RELSAFE_DEMAND(condition, what)                                    \
+  do {                                                                     \
+    if (!(condition)) ::relsafe::detail::contract_throw(__func__, (what)); \
   } while (false)
 
 #if !defined(NDEBUG) || defined(RELSAFE_ASSERT_ARMED)
 #define RELSAFE_ASSERT_IS_ARMED 1
-#define RELSAFE_ASSERT(condition)                                                                 \
-  do {                                                                                            \
+#define RELSAFE_ASSERT(condition)                                                                  \
+  do {                                                                                             \
     if (!(condition)) ::relsafe::detail::contract_abort(#condition, __func__, __FILE__, __LINE__); \
   } while (false)
 #else

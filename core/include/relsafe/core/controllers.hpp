@@ -24,8 +24,8 @@ struct ControllerConfig {
   // circle tracking (§5.2): p_ref(t) = center + radius·[cos θ(t), sin θ(t)], θ(t) = θ_0 + s·rate·t
   Vec2 circle_center = Vec2::Zero();
   double circle_radius = 2.0;
-  double circle_rate = 0.1;        ///< rad/s
-  double k_sync = 1.0;             ///< gain on the synchronisation term of (3.10)
+  double circle_rate = 0.1;  ///< rad/s
+  double k_sync = 1.0;       ///< gain on the synchronisation term of (3.10)
 };
 
 /// What one robot is asked to do: a goal pose (proportional, flocking) or a phase and direction on

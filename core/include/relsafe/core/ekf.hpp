@@ -55,8 +55,8 @@ struct EkfConfig {
   /// continuous: densities of [self, other] (VelocityNoiseDensity). The default is the thesis's Q at its
   /// T_s = 0.25 s (Q·T_s = 6.25e-4), for both robots, linear and angular.
   std::array<VelocityNoiseDensity, 2> noise_density{{{6.25e-4, 6.25e-4}, {6.25e-4, 6.25e-4}}};
-  double range_variance = 0.01;  ///< V_k = range_variance · I (§4.4: 0.01·I_4), unless pair_variance is set
-  RangeVector pair_variance;     ///< empty, or σ_k² for every antenna pair (layout order)
+  double range_variance = 0.01;       ///< V_k = range_variance · I (§4.4: 0.01·I_4), unless pair_variance is set
+  RangeVector pair_variance;          ///< empty, or σ_k² for every antenna pair (layout order)
   double common_mode_variance = 0.0;  ///< σ_c² of an error shared by all ranges of an update (0: none)
   RangeBias bias;                     ///< systematic range error per pair (none by default)
   EkfUpdate update = EkfUpdate::joint;
@@ -84,8 +84,8 @@ struct EkfConfig {
 };
 
 struct EkfUpdateInfo {
-  int used = 0;         ///< ranges used in this update
-  double nis = 0.0;     ///< normalized innovation squared νᵀS⁻¹ν
+  int used = 0;            ///< ranges used in this update
+  double nis = 0.0;        ///< normalized innovation squared νᵀS⁻¹ν
   double log_det_S = 0.0;  ///< log det S of the innovation covariance (for likelihoods, twin_ekf.hpp)
 };
 
@@ -135,7 +135,8 @@ class RelativeEkf {
   EkfUpdateInfo update_joint(const RangeVector& d, const RangeMask& valid, const RangeVector* row_variance);
   EkfUpdateInfo update_sequential(const RangeVector& d, const RangeMask& valid, const RangeVector* row_variance);
   double variance_of(int k, const RangeVector* row_variance) const {
-    return row_variance ? (*row_variance)(k) : (cfg_.pair_variance.size() > 0 ? cfg_.pair_variance(k) : cfg_.range_variance);
+    return row_variance ? (*row_variance)(k)
+                        : (cfg_.pair_variance.size() > 0 ? cfg_.pair_variance(k) : cfg_.range_variance);
   }
 
   /// R(ψ̂) for ranges_and_jacobian: the one the exact prediction composed while x̂ is unchanged, else computed.

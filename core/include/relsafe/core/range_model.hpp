@@ -20,7 +20,7 @@ namespace relsafe {
 inline constexpr int kMaxTags = 8;
 inline constexpr int kMaxRanges = kMaxTags * kMaxTags;
 
-using TagMatrix = Eigen::Matrix<double, 2, Eigen::Dynamic, 0, 2, kMaxTags>;   ///< columns: tag positions
+using TagMatrix = Eigen::Matrix<double, 2, Eigen::Dynamic, 0, 2, kMaxTags>;  ///< columns: tag positions
 using RangeVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxRanges, 1>;
 using RangeMask = Eigen::Matrix<bool, Eigen::Dynamic, 1, 0, kMaxRanges, 1>;
 using RangeJacobian = Eigen::Matrix<double, Eigen::Dynamic, 3, 0, kMaxRanges, 3>;

@@ -15,7 +15,7 @@
 
 namespace relsafe {
 
-using RelState = Eigen::Vector3d;       ///< x_12^1 = [p_12^1; ψ_12]
+using RelState = Eigen::Vector3d;  ///< x_12^1 = [p_12^1; ψ_12]
 using Mat36 = Eigen::Matrix<double, 3, 6>;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
 
@@ -83,7 +83,9 @@ inline Mat3 discrete_transition_jacobian(const RelState& x, const Twist2& u_self
 inline Mat36 discrete_noise_jacobian(const RelState& x, const Mat2& R_21, double Ts) {
   return Ts * J_relative_dynamics_w(x, R_21);
 }
-inline Mat36 discrete_noise_jacobian(const RelState& x, double Ts) { return discrete_noise_jacobian(x, rotation(x(2)), Ts); }
+inline Mat36 discrete_noise_jacobian(const RelState& x, double Ts) {
+  return discrete_noise_jacobian(x, rotation(x(2)), Ts);
+}
 
 /// One robot's measured twist held over a step of dt and, for the exact prediction, the coefficients of its
 /// SE(2) exponential at θ = ω dt (se2_exp_coefficients_half_angle): computed once per robot and step, they
@@ -268,7 +270,8 @@ inline Mat3 process_noise_covariance(const RelativeMotion& mo, const Twist2& u_s
   const Mat2 M2 = R * z2.second * R.transpose();
   Mat3 Q;
   Q.topLeftCorner<2, 2>() = (q_self.linear + q_other.linear) * dt * Mat2::Identity() +
-                            q_self.angular * quarter_turn_congruence(M1) + q_other.angular * quarter_turn_congruence(M2);
+                            q_self.angular * quarter_turn_congruence(M1) +
+                            q_other.angular * quarter_turn_congruence(M2);
   const Vec2 cross = q_self.angular * (S * m1) + q_other.angular * (S * m2);
   Q.block<2, 1>(0, 2) = cross;
   Q.block<1, 2>(2, 0) = cross.transpose();

@@ -57,7 +57,7 @@ struct FilterConfig {
   Family family = Family::cor1;
   ConditionParams<double> params{};  ///< this robot's constants (its own w and γ)
   VelocityBox box{};
-  double activation_range = 2.0;     ///< the QP runs when the smallest measured range is below this (§4.4)
+  double activation_range = 2.0;       ///< the QP runs when the smallest measured range is below this (§4.4)
   bool moments_from_estimator = true;  ///< Thm 6: take E‖e‖, E‖e‖² from the covariance, not from params
   /// Thm 6: the covariance is inflated by this factor κ ≥ 1 before the moments are taken,
   /// E‖e‖² ≈ κ tr P_pp, E‖e‖ ≤ √(κ tr P_pp) — chosen by a calibration campaign (docs/trust.md).
@@ -90,8 +90,7 @@ inline HalfPlane<double> estimate_halfplane(const FilterConfig& cfg, const Vec2&
 /// The activation rule (§4.4): a decentralized family enforces an estimate's half-plane when the
 /// smallest range measured to that robot is below the activation range (strictly).
 inline bool filter_enforces(const FilterConfig& cfg, double min_measured_range) {
-  return cfg.family != Family::none && cfg.family != Family::centralized &&
-         min_measured_range < cfg.activation_range;
+  return cfg.family != Family::none && cfg.family != Family::centralized && min_measured_range < cfg.activation_range;
 }
 
 /// Filters `v_ref` (already inside U_ad or not; the output always is) with the family's constraint
@@ -114,8 +113,8 @@ struct NeighbourFilterOutput {
   double least_violation = 0.0;   ///< MultiQpResult::least_violation of the QP (0 unless infeasible)
   int enforced = 0;               ///< neighbours whose half-plane was enforced
   QpStatus status = QpStatus::optimal;
-  bool active = false;            ///< enforced > 0
-  bool feasible = true;           ///< status == optimal
+  bool active = false;   ///< enforced > 0
+  bool feasible = true;  ///< status == optimal
 };
 
 /// The decentralized filter of a robot with several neighbours (or several hypotheses of one): the
@@ -147,8 +146,8 @@ inline constexpr int kMaxFilterHypotheses = 8;
 struct HypothesesFilterOutput {
   Vec2 v = Vec2::Zero();
   std::array<HalfPlane<double>, kMaxFilterHypotheses> constraints{};  ///< one per selected hypothesis
-  std::array<int, kMaxFilterHypotheses> hypothesis{};                  ///< which hypothesis each constraint is for
-  int count = 0;                  ///< hypotheses selected (enforced when `active`)
+  std::array<int, kMaxFilterHypotheses> hypothesis{};                 ///< which hypothesis each constraint is for
+  int count = 0;                                                      ///< hypotheses selected (enforced when `active`)
   double constraint_value = 0.0;  ///< max over the selected constraints of aᵀv − b at the output
   bool active = false;
   bool feasible = true;

@@ -71,8 +71,8 @@ void sort_breakpoints(std::array<double, M>& t) {
 /// (≥ hi_i), a half-line ending at λ_i = (v_ref,i − v*_i)/a_i, and a free one only λ = λ_i. The set of
 /// valid λ ≥ 0 is not empty (KKT holds at the optimum of a convex QP with linear constraints), and its
 /// least element is the largest of 0 and the λ_i that bound it from below: that is the λ returned.
-inline void solve_active_2d(const Eigen::Vector2d& v_ref, const Eigen::Vector2d& a, double b,
-                            const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, QpResult<2>& r) {
+inline void solve_active_2d(const Eigen::Vector2d& v_ref, const Eigen::Vector2d& a, double b, const Eigen::Vector2d& lo,
+                            const Eigen::Vector2d& hi, QpResult<2>& r) {
   const auto in_box = [&](const Eigen::Vector2d& v) {
     return (v(0) >= lo(0)) & (v(0) <= hi(0)) & (v(1) >= lo(1)) & (v(1) <= hi(1));
   };
@@ -187,7 +187,6 @@ QpResult<N> solve_box_halfplane_qp(const Eigen::Matrix<double, N, 1>& v_ref, con
   r.violation = g_min;
   return r;
 }
-
 
 // ---------------------------------------------------------------------------------------------
 // Any number of half-planes and the box, two variables (one robot's filter over its neighbours, and

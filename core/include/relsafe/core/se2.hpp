@@ -78,10 +78,10 @@ inline Vec3 pose_rate(const Pose2& x, const Twist2& u) {
 /// body-frame displacement of exp([v, ω] dt) (complex form: V(θ) = (e^{iθ} − 1)/(iθ)); sin θ and
 /// cos θ come along for R(θ). Series below |θ| = 1e-6.
 struct Se2ExpCoefficients {
-  double a;      ///< sin θ / θ
-  double b;      ///< (1 − cos θ) / θ
-  double sin_th; ///< sin θ
-  double cos_th; ///< cos θ (= 1 − 2 sin²(θ/2))
+  double a;       ///< sin θ / θ
+  double b;       ///< (1 − cos θ) / θ
+  double sin_th;  ///< sin θ
+  double cos_th;  ///< cos θ (= 1 − 2 sin²(θ/2))
 };
 
 namespace detail {
@@ -121,15 +121,15 @@ inline Se2ExpCoefficientDerivatives se2_exp_coefficient_derivatives(double th, c
   // a' = Σ_{k≥1} (−1)^k 2k θ^{2k−1}/(2k+1)!,  b' = Σ_{k≥0} (−1)^k (2k+1) θ^{2k}/(2k+2)!  (Horner in θ²).
   const double t = th * th;
   const double da =
-      th * (-1.0 / 3.0 +
-            t * (1.0 / 30.0 +
-                 t * (-1.0 / 840.0 +
-                      t * (1.0 / 45360.0 + t * (-1.0 / 3991680.0 + t * (1.0 / 518918400.0 + t * (-1.0 / 93405312000.0)))))));
+      th *
+      (-1.0 / 3.0 +
+       t * (1.0 / 30.0 +
+            t * (-1.0 / 840.0 +
+                 t * (1.0 / 45360.0 + t * (-1.0 / 3991680.0 + t * (1.0 / 518918400.0 + t * (-1.0 / 93405312000.0)))))));
   const double db =
       0.5 + t * (-1.0 / 8.0 +
                  t * (1.0 / 144.0 +
-                      t * (-1.0 / 5760.0 +
-                           t * (1.0 / 403200.0 + t * (-1.0 / 43545600.0 + t * (1.0 / 6706022400.0))))));
+                      t * (-1.0 / 5760.0 + t * (1.0 / 403200.0 + t * (-1.0 / 43545600.0 + t * (1.0 / 6706022400.0))))));
   return {da, db};
 }
 

@@ -33,11 +33,11 @@
 namespace relsafe {
 
 struct TwinEkfConfig {
-  double prior_twin_weight = 0.5;  ///< initial weight of the prior's twin (0.5: the prior does not pick the basin)
-  double weight_floor = 1e-6;      ///< least weight of a hypothesis
-  double resolve_weight = 0.99;    ///< a hypothesis this heavy is the estimate (the bank is "resolved")
-  double constraint_weight = 0.01; ///< the filter enforces its condition for every hypothesis at least this heavy
-  bool reseed = true;              ///< restart a collapsed minority at the dominant's twin
+  double prior_twin_weight = 0.5;   ///< initial weight of the prior's twin (0.5: the prior does not pick the basin)
+  double weight_floor = 1e-6;       ///< least weight of a hypothesis
+  double resolve_weight = 0.99;     ///< a hypothesis this heavy is the estimate (the bank is "resolved")
+  double constraint_weight = 0.01;  ///< the filter enforces its condition for every hypothesis at least this heavy
+  bool reseed = true;               ///< restart a collapsed minority at the dominant's twin
   /// After every update, replace the lighter EKF by the mirror of the heavier (state x', covariance
   /// J P Jᵀ): the weights then accumulate only the evidence of the motion (docs/trust.md). false: two
   /// independent EKFs (with `reseed`).
@@ -66,14 +66,14 @@ struct TwinEkfConfig {
 };
 
 struct TwinUpdateInfo {
-  int used = 0;                       ///< ranges used
+  int used = 0;                            ///< ranges used
   std::array<double, 2> log_likelihood{};  ///< ℓ_i of this update
-  bool switched = false;              ///< the dominant hypothesis changed in this update
-  bool reseeded = false;              ///< the minority was restarted at the dominant's twin
-  double likelihood_scale = 1.0;      ///< the tempering divisor used (TwinEkfConfig::nis_window)
-  double motion_evidence = 0.0;       ///< m of the motion since the last update (TwinEkfConfig::motion_gate)
-  bool counted = false;               ///< the weights were updated (m ≥ motion_gate)
-  bool released = true;               ///< after this update, TwinEkf::released()
+  bool switched = false;                   ///< the dominant hypothesis changed in this update
+  bool reseeded = false;                   ///< the minority was restarted at the dominant's twin
+  double likelihood_scale = 1.0;           ///< the tempering divisor used (TwinEkfConfig::nis_window)
+  double motion_evidence = 0.0;            ///< m of the motion since the last update (TwinEkfConfig::motion_gate)
+  bool counted = false;                    ///< the weights were updated (m ≥ motion_gate)
+  bool released = true;                    ///< after this update, TwinEkf::released()
 };
 
 class TwinEkf {
@@ -81,8 +81,7 @@ class TwinEkf {
   static constexpr int kMaxHypotheses = 2;
 
   /// Hypothesis 0 starts at (x0, P0), hypothesis 1 (when the layout has a twin) at (x0', J P0 Jᵀ).
-  TwinEkf(const TagLayout& layout, const EkfConfig& ekf, const TwinEkfConfig& cfg, const RelState& x0,
-          const Mat3& P0);
+  TwinEkf(const TagLayout& layout, const EkfConfig& ekf, const TwinEkfConfig& cfg, const RelState& x0, const Mat3& P0);
 
   void predict(const Twist2& u_self_meas, const Twist2& u_other_meas, double Ts);
   /// The same with the twists' step_twist computed by the caller (RelativeEkf::predict's overload).
@@ -133,8 +132,8 @@ class TwinEkf {
   int count_ = 1;
   int switches_ = 0;
   int reseeds_ = 0;
-  double nis_ratio_ = 1.0;  ///< running mean of NIS/m (starts at the consistent value 1)
-  int nis_updates_ = 0;     ///< updates in the running mean (for the warm-up)
+  double nis_ratio_ = 1.0;        ///< running mean of NIS/m (starts at the consistent value 1)
+  int nis_updates_ = 0;           ///< updates in the running mean (for the warm-up)
   int counted_since_switch_ = 0;  ///< counted updates since the dominant last changed (release)
   double motion_evidence_ = 0.0;  ///< m of the last prediction (0 before the first)
   RelState x_out_ = RelState::Zero();

@@ -119,7 +119,9 @@ inline rc::Gen<TagMatrix> tag_set(int n, double reach = 0.5, double min_separati
 
 /// Tag layout with n_self tags on the estimating robot and n_other on the other (default 2 and 2, as in the thesis).
 inline rc::Gen<TagLayout> tag_layout(int n_self = 2, int n_other = 2, double reach = 0.5) {
-  return rc::gen::exec([n_self, n_other, reach]() { return TagLayout{*tag_set(n_self, reach), *tag_set(n_other, reach)}; });
+  return rc::gen::exec([n_self, n_other, reach]() {
+    return TagLayout{*tag_set(n_self, reach), *tag_set(n_other, reach)};
+  });
 }
 
 /// Tag layout with 1 to kMaxTags tags on each robot (counts drawn uniformly).
@@ -199,7 +201,9 @@ inline rc::Gen<Vec2> velocity_in_ball(double kb) { return position_in_disk(kb); 
 
 namespace relsafe {
 /// RapidCheck printers (found by ADL) for counterexamples.
-inline void showValue(const Pose2& x, std::ostream& os) { os << "Pose2{p=(" << x.p(0) << ", " << x.p(1) << "), psi=" << x.psi << "}"; }
+inline void showValue(const Pose2& x, std::ostream& os) {
+  os << "Pose2{p=(" << x.p(0) << ", " << x.p(1) << "), psi=" << x.psi << "}";
+}
 inline void showValue(const Twist2& u, std::ostream& os) {
   os << "Twist2{v=(" << u.v(0) << ", " << u.v(1) << "), omega=" << u.omega << "}";
 }

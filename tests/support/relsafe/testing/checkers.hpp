@@ -16,9 +16,9 @@
 #include <string>
 
 /// Inside a RapidCheck property: fails the case with the checker's message when `expr` is false.
-#define RELSAFE_RC_CHECK(expr)                                   \
-  do {                                                           \
-    const ::testing::AssertionResult relsafe_rc_check_ = (expr); \
+#define RELSAFE_RC_CHECK(expr)                                    \
+  do {                                                            \
+    const ::testing::AssertionResult relsafe_rc_check_ = (expr);  \
     if (!relsafe_rc_check_) RC_FAIL(relsafe_rc_check_.message()); \
   } while (false)
 
@@ -42,11 +42,13 @@ template <class Derived>
   using Plain = typename Derived::PlainObject;  // fixed-size when P is (no allocation in long loops)
   const Plain M = P;
   if (M.rows() != M.cols()) return ::testing::AssertionFailure() << "matrix is not square";
-  if (!M.allFinite()) return ::testing::AssertionFailure() << "matrix has non-finite entries: " << detail::show_matrix(M);
+  if (!M.allFinite())
+    return ::testing::AssertionFailure() << "matrix has non-finite entries: " << detail::show_matrix(M);
   const double s = std::max(1.0, M.cwiseAbs().maxCoeff());
   const double asym = (M - M.transpose()).cwiseAbs().maxCoeff();
   if (asym > tol * s)
-    return ::testing::AssertionFailure() << "asymmetry " << asym << " > " << tol * s << " in " << detail::show_matrix(M);
+    return ::testing::AssertionFailure() << "asymmetry " << asym << " > " << tol * s << " in "
+                                         << detail::show_matrix(M);
   const Eigen::SelfAdjointEigenSolver<Plain> es(Plain(0.5 * (M + M.transpose())), Eigen::EigenvaluesOnly);
   const double lmin = es.eigenvalues().minCoeff();
   if (lmin < -tol * s)
@@ -80,8 +82,8 @@ template <class DA, class DB>
   const double scale = std::max(1.0, b.size() ? b.cwiseAbs().maxCoeff() : 0.0);
   const double err = a.size() ? (a - b).cwiseAbs().maxCoeff() : 0.0;
   if (!(err <= rel_tol * scale))
-    return ::testing::AssertionFailure() << "max |A - B| = " << err << " > " << rel_tol * scale << "\nA = "
-                                         << detail::show_matrix(a) << "\nB = " << detail::show_matrix(b);
+    return ::testing::AssertionFailure() << "max |A - B| = " << err << " > " << rel_tol * scale
+                                         << "\nA = " << detail::show_matrix(a) << "\nB = " << detail::show_matrix(b);
   return ::testing::AssertionSuccess();
 }
 
@@ -122,8 +124,8 @@ template <int N>
                                          const Eigen::Matrix<double, N, 1>& hi, const Eigen::Matrix<double, N, 1>& v,
                                          double lambda, double tol) {
   const double an = a.cwiseAbs().maxCoeff();
-  const double s = 1.0 + std::abs(b) +
-                   an * (v_ref.cwiseAbs().maxCoeff() + lo.cwiseAbs().maxCoeff() + hi.cwiseAbs().maxCoeff());
+  const double s =
+      1.0 + std::abs(b) + an * (v_ref.cwiseAbs().maxCoeff() + lo.cwiseAbs().maxCoeff() + hi.cwiseAbs().maxCoeff());
   auto fail = [&]() {
     return ::testing::AssertionFailure() << "v = " << detail::show_matrix(v.transpose()) << ", lambda = " << lambda
                                          << ": ";

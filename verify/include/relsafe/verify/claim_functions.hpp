@@ -36,17 +36,17 @@ enum class ClaimId {
   thm5_everywhere,
   thm6_boundary,
   thm6_everywhere,
-  thm6_markov,  ///< Theorem 6's Markov step; a statement about distributions (markov.hpp), not pointwise
+  thm6_markov,            ///< Theorem 6's Markov step; a statement about distributions (markov.hpp), not pointwise
   thm5_decrease,          ///< (4.12) and (4.13) ⇒ Ḣ ≥ −2αH, the derivative step of Theorem 5's proof
   thm5_decay_boundary,    ///< the boundary form for the condition Theorem 5's proof needs
   thm5_decay_everywhere,  ///< the everywhere form for it
   thm5_decay_decrease,    ///< the derivative step for it
-  cor1_sampled,   ///< inputs held over [t, t + T_s] from estimates keep h(p(τ)) ≥ 0 (docs/theory.md, "Safety between samples")
+  cor1_sampled,  ///< inputs held over [t, t + T_s] from estimates keep h(p(τ)) ≥ 0 (docs/theory.md, "Safety between samples")
   prop1_sampled,
   prop2_sampled,
   thm5_sampled,
   thm6_sampled,
-  activation_range,  ///< inactive filters over one T_s from the activation range cannot bring the robots to 2R
+  activation_range,        ///< inactive filters over one T_s from the activation range cannot bring the robots to 2R
   centralized_boundary,    ///< Theorem 4's condition (4.3) at the estimate, boundary form
   centralized_everywhere,  ///< Theorem 4's condition (4.3) at the estimate ⇒ (4.3) at the truth
 };
@@ -59,8 +59,8 @@ enum class ClaimForm {
   boundary,    ///< ‖p‖ = 2R, F admits v at p̂ ⇒ pᵀv ≤ 0 (4.19)
   everywhere,  ///< F admits v at p̂ ⇒ pᵀv ≤ wα(‖p‖² − 4R²) (4.5)
   markov,
-  decrease,    ///< both robots' F admit their inputs ⇒ Ḣ ≥ −2αH (H of (4.10)), the step of Theorem 5's proof
-  sampled,     ///< p ∈ C, both robots' F admit their inputs at the sample, held over τ ∈ [0, T_s] ⇒ h(p(τ)) ≥ 0
+  decrease,  ///< both robots' F admit their inputs ⇒ Ḣ ≥ −2αH (H of (4.10)), the step of Theorem 5's proof
+  sampled,   ///< p ∈ C, both robots' F admit their inputs at the sample, held over τ ∈ [0, T_s] ⇒ h(p(τ)) ≥ 0
   activation,  ///< measured range ≥ r_act, any admissible inputs held over τ ∈ [0, T_s] ⇒ h(p(τ)) ≥ 0
 };
 
@@ -84,7 +84,8 @@ struct ClaimConstants {
 
   template <class U>
   ClaimConstants<U> cast() const {
-    return {condition.template cast<U>(), U(error_radius), U(speed_bound), U(rho_max), share_hold_time, activation_range};
+    return {
+        condition.template cast<U>(), U(error_radius), U(speed_bound), U(rho_max), share_hold_time, activation_range};
   }
 };
 
@@ -102,7 +103,7 @@ struct Sides {
   bool by_construction = false;  ///< an equality the coordinates satisfy identically (e.g. ‖p‖ = 2R)
   T lhs{};
   T rhs{};
-  bool involves_input = false;   ///< depends on the velocity v (family claims; see ClaimInInput)
+  bool involves_input = false;  ///< depends on the velocity v (family claims; see ClaimInInput)
 };
 
 template <class T>
@@ -115,7 +116,8 @@ struct ClaimValues {
   std::array<Vec2T<T>, kMaxQuantities> quantities{};  ///< named points of the instance (claim's quantity_names)
   int num_quantities = 0;
 
-  void hypothesis(const char* name, const T& lhs, const T& rhs, bool by_construction = false, bool involves_input = false) {
+  void hypothesis(const char* name, const T& lhs, const T& rhs, bool by_construction = false,
+                  bool involves_input = false) {
     hypotheses[static_cast<std::size_t>(num_hypotheses++)] = {name, by_construction, lhs, rhs, involves_input};
   }
   void quantity(const Vec2T<T>& q) { quantities[static_cast<std::size_t>(num_quantities++)] = q; }
@@ -153,7 +155,6 @@ Vec2T<T> circle_point(const T& c, const T& radius) {
   const T y = radius * (T(2) * t) / (T(1) + tt);
   return Vec2T<T>(mirrored ? T(-x) : x, y);
 }
-
 
 /// The relative position of robot j in robot i's frame after both robots held their body-frame velocities
 /// v_i, v_j (frames aligned, no rotation) for a time τ: p + τ(v_j − v_i) (3.4 with ω = 0).
@@ -224,7 +225,8 @@ template <class T>
 void add_boundary_position_hypotheses(ClaimValues<T>& out, const ClaimConstants<T>& k, const ClaimInInput<T>& s) {
   const T two_R = T(2) * k.condition.R;
   out.hypothesis("|p|^2 = 4R^2 (p on the boundary of C)", squared_norm(s.p), two_R * two_R, true);
-  out.hypothesis("|e|^2 <= r^2 (error bound: gamma, or M for thm5)", squared_norm(s.e), k.error_radius * k.error_radius);
+  out.hypothesis("|e|^2 <= r^2 (error bound: gamma, or M for thm5)", squared_norm(s.e),
+                 k.error_radius * k.error_radius);
   out.hypothesis("|p_hat|^2 <= rho_max^2 (estimate in D)", squared_norm(s.p_hat), k.rho_max * k.rho_max);
 }
 
@@ -263,7 +265,8 @@ ClaimInInput<T> everywhere_claim_in_input(Family family, const ClaimConstants<T>
   s.p = s.p_hat + s.e;
   s.admitted = claim_family_halfplane(family, s.p_hat, k.condition);
   s.conclusion = cor1_halfplane(s.p, k.condition);  // Corollary 1's condition (4.5) at the true position
-  if (family == Family::centralized) s.conclusion = centralized_mirrored_halfplane(s.p, k.condition);  // (4.3) at the truth
+  if (family == Family::centralized)
+    s.conclusion = centralized_mirrored_halfplane(s.p, k.condition);  // (4.3) at the truth
   if (k.share_hold_time > 0.0) s.conclusion = sampled_share_halfplane(s.p, T(k.share_hold_time), k.condition);
   return s;
 }
@@ -273,7 +276,8 @@ ClaimInInput<T> everywhere_claim_in_input(Family family, const ClaimConstants<T>
 template <class T>
 void add_everywhere_position_hypotheses(ClaimValues<T>& out, const ClaimConstants<T>& k, const ClaimOptions& opt,
                                         const ClaimInInput<T>& s) {
-  out.hypothesis("|e|^2 <= r^2 (error bound: gamma, or M for thm5)", squared_norm(s.e), k.error_radius * k.error_radius);
+  out.hypothesis("|e|^2 <= r^2 (error bound: gamma, or M for thm5)", squared_norm(s.e),
+                 k.error_radius * k.error_radius);
   out.hypothesis("|p_hat|^2 <= rho_max^2 (estimate in D)", squared_norm(s.p_hat), k.rho_max * k.rho_max);
   out.hypothesis("|p|^2 <= rho_max^2 (truth in D)", squared_norm(s.p), k.rho_max * k.rho_max);
   if (opt.truth_in_safe_set) out.hypothesis("0 <= h(p) (truth in C, for replay)", T(0), barrier_h(s.p, k.condition.R));
@@ -287,8 +291,9 @@ ClaimValues<T> evaluate_everywhere_claim(Family family, const ClaimConstants<T>&
   const Vec2T<T> v(x[4], x[5]);
   add_everywhere_position_hypotheses(out, k, opt, s);
   add_input_hypotheses_and_conclusion(out, k, s, v,
-                                      family == Family::centralized ? "2 p^T v <= alpha (|p|^2 - 4R^2) ((4.3) at the truth)"
-                                                                    : "p^T v <= w alpha (|p|^2 - 4R^2) (4.5)");
+                                      family == Family::centralized
+                                          ? "2 p^T v <= alpha (|p|^2 - 4R^2) ((4.3) at the truth)"
+                                          : "p^T v <= w alpha (|p|^2 - 4R^2) (4.5)");
   return out;
 }
 
@@ -317,7 +322,8 @@ ClaimValues<T> evaluate_inclusion_claim(const ClaimConstants<T>& k, const T* x) 
 /// The two robots' half-planes of a pair with aligned frames: robot 1's at its estimate p̂ with share w,
 /// robot 2's at its estimate −p̂ of robot 1 with share 1 − w (w_1 + w_2 = 1), the other constants shared.
 template <class T>
-std::array<HalfPlane<T>, 2> aligned_pair_halfplanes(Family family, const Vec2T<T>& p_hat, const ConditionParams<T>& c1) {
+std::array<HalfPlane<T>, 2> aligned_pair_halfplanes(Family family, const Vec2T<T>& p_hat,
+                                                    const ConditionParams<T>& c1) {
   ConditionParams<T> c2 = c1;
   c2.w = T(1) - c1.w;
   return {family_halfplane(family, p_hat, c1), family_halfplane(family, Vec2T<T>(T(-p_hat(0)), T(-p_hat(1))), c2)};
@@ -406,8 +412,8 @@ ClaimValues<T> evaluate_activation_claim(const ClaimConstants<T>& k, const T* x)
   const T closing = T(2) * k.speed_bound;
   out.hypothesis("r_act <= rho + delta (filters inactive: smallest measured range not below r_act)",
                  T(k.activation_range), T(rho + delta));
-  out.hypothesis("|u|^2 <= (2 s)^2 (both robots at admissible speeds, any headings)", squared_norm(u), closing * closing,
-                 false, true);
+  out.hypothesis("|u|^2 <= (2 s)^2 (both robots at admissible speeds, any headings)", squared_norm(u),
+                 closing * closing, false, true);
   const Vec2T<T> p_tau(p(0) + tau * u(0), p(1) + tau * u(1));
   out.conclusion = {"0 <= h(p + tau u) (distance >= 2R until the filter acts)", false, T(0),
                     barrier_h(p_tau, k.condition.R), true};
@@ -442,8 +448,7 @@ ClaimValues<T> evaluate_lipschitz_claim(bool squared, const ClaimConstants<T>& k
   const T dh = barrier_h(p, k.condition.R) - barrier_h(q, k.condition.R);
   const T abs_dh = scalar_max(dh, T(-dh));
   const T dist2 = squared_norm(Vec2T<T>(p - q));
-  if (squared)
-    out.conclusion = {"|h(p) - h(q)| <= gamma_h |p - q|^2", false, abs_dh, k.condition.gamma_h * dist2};
+  if (squared) out.conclusion = {"|h(p) - h(q)| <= gamma_h |p - q|^2", false, abs_dh, k.condition.gamma_h * dist2};
   else
     out.conclusion = {"|h(p) - h(q)| <= gamma_h |p - q| (2.4.1)", false, abs_dh,
                       k.condition.gamma_h * scalar_sqrt(dist2)};
@@ -520,7 +525,6 @@ inline int claim_dimension(ClaimId id) {
   }
   return 0;
 }
-
 
 /// The box of a claim's coordinates, in the order of its function above: positions in [−ρ_max, ρ_max]²,
 /// errors in [−r, r]² (r = error_radius), velocities in U_ad ∩ [−k_b, k_b]², the circle chart c ∈ [−2, 2]

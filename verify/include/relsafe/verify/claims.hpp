@@ -27,7 +27,7 @@ bool claim_is_smooth(ClaimId id);
 
 /// One coordinate of a claim and its domain (an interval; the other constraints are hypotheses).
 struct Variable {
-  std::string name;     ///< e.g. "p_hat.x", "c" (circle chart)
+  std::string name;  ///< e.g. "p_hat.x", "c" (circle chart)
   double lo = 0.0, hi = 0.0;
   std::string meaning;  ///< what the interval encodes
 };
@@ -39,10 +39,10 @@ struct HypothesisInfo {
 
 struct Claim {
   ClaimId id = ClaimId::cor1_boundary;
-  int robot = 1;                   ///< whose share w_i and bound γ_i (1 or 2)
-  std::string parameter_set;       ///< name of the set it was built from
-  std::string statement;           ///< words, with the thesis's equation numbers
-  std::vector<Variable> variables;       ///< coordinates x (empty for thm6.markov)
+  int robot = 1;                    ///< whose share w_i and bound γ_i (1 or 2)
+  std::string parameter_set;        ///< name of the set it was built from
+  std::string statement;            ///< words, with the thesis's equation numbers
+  std::vector<Variable> variables;  ///< coordinates x (empty for thm6.markov)
   std::vector<HypothesisInfo> hypotheses;
   std::string conclusion;
   std::vector<std::string> quantity_names;  ///< the named points of an instance ("p_hat", "e", "p", "v")

@@ -18,17 +18,17 @@
 namespace relsafe::verify {
 
 struct CounterexampleOptions {
-  FalsifierOptions search{};   ///< the search that finds the witness (budget, seed)
-  double keep_fraction = 0.5;  ///< a simplification must keep this fraction of the violation
+  FalsifierOptions search{};     ///< the search that finds the witness (budget, seed)
+  double keep_fraction = 0.5;    ///< a simplification must keep this fraction of the violation
   long simplify_budget = 40000;  ///< claim evaluations for the re-maximizations
 };
 
 struct Counterexample {
-  Claim claim;                      ///< the claim searched (everywhere form: with p ∈ C, see below)
-  bool found = false;               ///< an exact-checked counterexample exists
-  ClaimResult search;               ///< the falsifier's result (largest violation, unsimplified)
+  Claim claim;                       ///< the claim searched (everywhere form: with p ∈ C, see below)
+  bool found = false;                ///< an exact-checked counterexample exists
+  ClaimResult search;                ///< the falsifier's result (largest violation, unsimplified)
   std::vector<ExactNumber> witness;  ///< simplified coordinates
-  ExactEvaluation exact;            ///< the exact evaluation at `witness`
+  ExactEvaluation exact;             ///< the exact evaluation at `witness`
   /// Everywhere form: the search first adds the hypothesis p ∈ C (a counterexample of the restricted
   /// claim is one of the claim, and it can be replayed from a safe start); false if it fell back.
   bool truth_in_safe_set = false;
@@ -51,12 +51,12 @@ struct ReplayOptions {
 /// One step of a replay, robot by robot (index 0 = robot 1).
 struct ReplayRow {
   double t = 0.0;
-  double distance = 0.0;                   ///< true ‖p‖
-  std::array<double, 2> boundary_value{};  ///< true pᵀv: must be ≤ 0 on ‖p‖ = 2R (4.19)
-  std::array<double, 2> cor1_rhs{};        ///< true wα(‖p‖² − 4R²): (4.5) asks pᵀv ≤ this
+  double distance = 0.0;                        ///< true ‖p‖
+  std::array<double, 2> boundary_value{};       ///< true pᵀv: must be ≤ 0 on ‖p‖ = 2R (4.19)
+  std::array<double, 2> cor1_rhs{};             ///< true wα(‖p‖² − 4R²): (4.5) asks pᵀv ≤ this
   std::array<double, 2> estimate_constraint{};  ///< aᵀv − b of the family at the estimate (≤ 0 admitted)
-  std::array<Vec2, 2> v{};                 ///< applied body-frame velocities
-  std::array<Vec2, 2> position{};          ///< world positions
+  std::array<Vec2, 2> v{};                      ///< applied body-frame velocities
+  std::array<Vec2, 2> position{};               ///< world positions
 };
 
 struct ReplayResult {
@@ -65,7 +65,7 @@ struct ReplayResult {
   double start_scale = 1.0;   ///< the witness's p was scaled by this so the robots start ≥ 2R apart
   std::vector<ReplayRow> rows;
   double min_distance = 0.0;
-  double time_below_2R = -1.0;  ///< first time the true distance is < 2R (−1: never)
+  double time_below_2R = -1.0;      ///< first time the true distance is < 2R (−1: never)
   double max_boundary_value = 0.0;  ///< max over steps with ‖p‖ ≤ 2R(1 + 1e-6) of pᵀv (> 0: (4.19) fails)
   bool boundary_condition_failed = false;
   bool collision = false;

@@ -50,7 +50,7 @@ struct ExactSides {
   bool by_construction = false;  ///< an equality that holds by the choice of coordinates
   std::string lhs, rhs;          ///< exact values: "p/q", or (algebraic claims) a decimal prefixed with "~"
   double lhs_approx = 0.0, rhs_approx = 0.0;
-  bool holds = false;            ///< lhs ≤ rhs (lhs = rhs when by_construction), decided exactly
+  bool holds = false;  ///< lhs ≤ rhs (lhs = rhs when by_construction), decided exactly
 };
 
 struct ExactEvaluation {
@@ -66,7 +66,7 @@ struct ExactEvaluation {
   /// The same points in decimals, for reading at a glance: each coordinate's nearest double printed
   /// with 9 significant digits (decimal_text). The exact values above are the witness.
   std::vector<std::pair<std::string, std::string>> quantities_decimal;
-  std::vector<std::string> coordinates;                         ///< the coordinates, exactly
+  std::vector<std::string> coordinates;  ///< the coordinates, exactly
 
   /// A counterexample: hypotheses hold and the conclusion fails, both exactly.
   bool counterexample() const { return hypotheses_hold && violated; }
@@ -80,12 +80,12 @@ ExactEvaluation evaluate_exactly(const Claim& claim, std::span<const double> x);
 /// P(r = b) = q, where b is given and a, q are solved exactly from E r = m1, E r² = m2 (so the
 /// moments match exactly). Γ₁(r) = k_b r + wα(r² + 4Rr), z* = (2/η)·E Γ₁ (the smallest z that (5.17) admits).
 struct ExactTwoPointTail {
-  bool valid = false;            ///< a ≥ 0, a < b and 0 ≤ q ≤ 1 (a distribution with the moments exists)
-  std::string a, q;              ///< exact values
+  bool valid = false;  ///< a ≥ 0, a < b and 0 ≤ q ≤ 1 (a distribution with the moments exists)
+  std::string a, q;    ///< exact values
   double a_approx = 0.0, q_approx = 0.0;
-  std::string probability;       ///< P(Γ₁ > z*) exactly
+  std::string probability;  ///< P(Γ₁ > z*) exactly
   double probability_approx = 0.0;
-  bool exceeds_bound = false;    ///< P(Γ₁ > z*) > `bound` exactly
+  bool exceeds_bound = false;  ///< P(Γ₁ > z*) > `bound` exactly
 };
 ExactTwoPointTail exact_two_point_tail(const ConditionParams<double>& c, double m1, double m2, double b, double bound);
 

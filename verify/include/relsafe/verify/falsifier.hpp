@@ -39,13 +39,13 @@ enum class Verdict { falsified, no_violation_found };
 std::string_view verdict_name(Verdict v);  ///< "falsified", "no_violation_found"
 
 struct FalsifierOptions {
-  long budget = 20000;        ///< claim evaluations per claim (double or with derivatives; each counts 1)
-  std::uint64_t seed = 1;     ///< claim k of all_claim_ids(), robot i uses run_seed(seed, 2k + i − 1)
-  int threads = 0;            ///< falsify_claims: workers (0: all cores); results do not depend on it
+  long budget = 20000;     ///< claim evaluations per claim (double or with derivatives; each counts 1)
+  std::uint64_t seed = 1;  ///< claim k of all_claim_ids(), robot i uses run_seed(seed, 2k + i − 1)
+  int threads = 0;         ///< falsify_claims: workers (0: all cores); results do not depend on it
   bool stop_at_first_counterexample = false;  ///< return as soon as one witness passes the exact check
-  bool use_ipopt = true;      ///< Ipopt refinement of smooth claims
+  bool use_ipopt = true;                      ///< Ipopt refinement of smooth claims
   std::optional<Mat2> covariance;  ///< thm6.markov: the estimate's position covariance (else the set's moments)
-  Deadline deadline;          ///< wall-clock safety net (none by default), shared by every claim of falsify_claims
+  Deadline deadline;               ///< wall-clock safety net (none by default), shared by every claim of falsify_claims
   std::function<void(int done, int total)> progress;  ///< falsify_claims: after each claim (serialized)
   /// falsify_claims: when set and true, no further claim is started (the claims under way finish), for a
   /// caller that interrupts the call and discards the incomplete results (the Python module's Ctrl-C).
@@ -55,10 +55,10 @@ struct FalsifierOptions {
 /// Sup of |h(p) − h(q)| / ‖p − q‖^k over D with ‖p − q‖ ≥ δ, for decreasing δ (Lipschitz claims):
 /// a lower bound on every valid γ_h of that form, and whether it grows without bound as δ → 0.
 struct LipschitzEstimate {
-  std::vector<double> separations;  ///< δ
-  std::vector<double> ratios;       ///< largest ratio found at each δ (witness checked exactly)
-  double tightest = 0.0;            ///< ratios.back(): γ_h must be at least this
-  bool grows_without_bound = false; ///< ratio ~ 1/δ over the last decades: no finite γ_h of this form
+  std::vector<double> separations;   ///< δ
+  std::vector<double> ratios;        ///< largest ratio found at each δ (witness checked exactly)
+  double tightest = 0.0;             ///< ratios.back(): γ_h must be at least this
+  bool grows_without_bound = false;  ///< ratio ~ 1/δ over the last decades: no finite γ_h of this form
 };
 
 struct ClaimResult {
@@ -69,19 +69,19 @@ struct ClaimResult {
   /// whose hypotheses hold exactly (no violation found; ≤ 0). Empty when no point satisfying the
   /// hypotheses was found.
   std::optional<double> max_violation;
-  bool max_violation_is_exact = false;  ///< computed in exact arithmetic at the witness
-  std::vector<ExactNumber> witness;     ///< coordinates of that point
-  std::optional<ExactEvaluation> exact; ///< its exact evaluation (sides of every inequality)
-  long evaluations = 0;                 ///< claim evaluations used (double and derivative)
+  bool max_violation_is_exact = false;   ///< computed in exact arithmetic at the witness
+  std::vector<ExactNumber> witness;      ///< coordinates of that point
+  std::optional<ExactEvaluation> exact;  ///< its exact evaluation (sides of every inequality)
+  long evaluations = 0;                  ///< claim evaluations used (double and derivative)
   long exact_checks = 0;
   double seconds = 0.0;
-  std::string found_by;                 ///< strategy that produced the witness
+  std::string found_by;  ///< strategy that produced the witness
   /// Why the search ended: "evaluation budget" (normal), "time budget" (the deadline passed first),
   /// "first counterexample" (stop_at_first_counterexample), "closed form" (thm6.markov).
   std::string stopped_by;
-  std::uint64_t seed = 0;               ///< this claim's derived seed
-  std::optional<MarkovReport> markov;           ///< thm6.markov
-  std::optional<ExactTwoPointTail> markov_exact;  ///< thm6.markov: the extremal two-point law, exactly
+  std::uint64_t seed = 0;                             ///< this claim's derived seed
+  std::optional<MarkovReport> markov;                 ///< thm6.markov
+  std::optional<ExactTwoPointTail> markov_exact;      ///< thm6.markov: the extremal two-point law, exactly
   std::optional<LipschitzEstimate> tightest_gamma_h;  ///< lipschitz.*
   std::string note;
 };
@@ -91,7 +91,8 @@ ClaimResult falsify(const Claim& claim, const FalsifierOptions& opt);
 
 /// The claims `ids` (every robot of distinct_robots(ps)) of a parameter set, in parallel; results
 /// in the order of `ids`, robot 1 first; identical for every thread count.
-std::vector<ClaimResult> falsify_claims(const ParameterSet& ps, std::span<const ClaimId> ids, const FalsifierOptions& opt);
+std::vector<ClaimResult> falsify_claims(const ParameterSet& ps, std::span<const ClaimId> ids,
+                                        const FalsifierOptions& opt);
 
 /// The derived seed of claim `id` for robot `robot`.
 std::uint64_t claim_seed(std::uint64_t seed, ClaimId id, int robot);

@@ -61,21 +61,21 @@ double worst_case_tail_bounded_moments(double m1, double m2, double t);
 
 struct MarkovReport {
   // inputs
-  double m1 = 0.0, m2 = 0.0;          ///< moments fed to (5.17): E‖e‖, E‖e‖²
-  std::string moments_source;         ///< "parameter set" or "covariance (E|e| <= sqrt(tr P), E|e|^2 = tr P)"
-  Mat2 covariance = Mat2::Zero();     ///< Gaussian used for the Gaussian column
-  std::string covariance_source;      ///< "given" or "isotropic, tr P = m2 (assumption)"
-  double gaussian_m1 = 0.0;           ///< E‖e‖ of that Gaussian (worst case is taken with its moments)
+  double m1 = 0.0, m2 = 0.0;       ///< moments fed to (5.17): E‖e‖, E‖e‖²
+  std::string moments_source;      ///< "parameter set" or "covariance (E|e| <= sqrt(tr P), E|e|^2 = tr P)"
+  Mat2 covariance = Mat2::Zero();  ///< Gaussian used for the Gaussian column
+  std::string covariance_source;   ///< "given" or "isotropic, tr P = m2 (assumption)"
+  double gaussian_m1 = 0.0;        ///< E‖e‖ of that Gaussian (worst case is taken with its moments)
   // the step
-  double expected_gamma1 = 0.0;       ///< E Γ₁ = k_b m1 + wα(m2 + 4R m1)
-  double z = 0.0;                     ///< z* = (2/η) E Γ₁, the smallest z admitted by (5.17)
-  double r_threshold = 0.0;           ///< Γ₁(r) = z*: the constraint fails iff ‖e‖ > r_threshold
-  double markov_bound = 0.0;          ///< E Γ₁ / z* = η/2
+  double expected_gamma1 = 0.0;  ///< E Γ₁ = k_b m1 + wα(m2 + 4R m1)
+  double z = 0.0;                ///< z* = (2/η) E Γ₁, the smallest z admitted by (5.17)
+  double r_threshold = 0.0;      ///< Γ₁(r) = z*: the constraint fails iff ‖e‖ > r_threshold
+  double markov_bound = 0.0;     ///< E Γ₁ / z* = η/2
   double eta_half = 0.0;
-  TailProbability gaussian;           ///< P(Γ₁ > z*) for e ~ N(0, covariance)
-  WorstCaseTail worst_case;           ///< over ‖e‖ ≥ 0 with E‖e‖ = m1, E‖e‖² = m2 (the moments of (5.17))
+  TailProbability gaussian;  ///< P(Γ₁ > z*) for e ~ N(0, covariance)
+  WorstCaseTail worst_case;  ///< over ‖e‖ ≥ 0 with E‖e‖ = m1, E‖e‖² = m2 (the moments of (5.17))
   WorstCaseTail worst_case_gaussian_moments;  ///< over ‖e‖ ≥ 0 with the Gaussian's E‖e‖ and E‖e‖²
-  double worst_case_bounded = 0.0;    ///< over E‖e‖ ≤ m1, E‖e‖² ≤ m2
+  double worst_case_bounded = 0.0;            ///< over E‖e‖ ≤ m1, E‖e‖² ≤ m2
   /// How conservative η/2 is: η/2 divided by each probability (∞ when the probability is 0).
   double conservatism_worst_case = 0.0;
   double conservatism_gaussian = 0.0;

@@ -31,8 +31,8 @@ inline constexpr double kDefaultRankTolerance = 1e-12;
 
 /// Eigenvalues of a symmetric positive semidefinite 3×3 information matrix, ascending.
 struct InformationSpectrum {
-  std::array<double, 3> eig{};       ///< λ1 ≤ λ2 ≤ λ3, clamped at 0 (the matrix is PSD; negatives are rounding)
-  double crlb_position = 0.0;        ///< √tr[(I⁻¹)_pp] in m; +∞ when I is singular
+  std::array<double, 3> eig{};  ///< λ1 ≤ λ2 ≤ λ3, clamped at 0 (the matrix is PSD; negatives are rounding)
+  double crlb_position = 0.0;   ///< √tr[(I⁻¹)_pp] in m; +∞ when I is singular
 
   double lambda_min() const { return eig[0]; }
   double lambda_max() const { return eig[2]; }
@@ -128,7 +128,7 @@ MapGrid parse_grid_spec(const std::string& spec, const MapGrid& defaults = MapGr
 std::string format_grid_spec(const MapGrid& grid);
 
 struct MapOptions {
-  int threads = 0;                            ///< 0: hardware concurrency; results do not depend on it
+  int threads = 0;  ///< 0: hardware concurrency; results do not depend on it
   double rank_tolerance = kDefaultRankTolerance;
 };
 
@@ -176,14 +176,14 @@ WorstOverHeading worst_over_heading(const ObservabilityMap& map);
 /// Summary statistics of a map over the cells with r_min ≤ ‖p‖ ≤ r_max (the analysis region outside the
 /// collision disc, typically 2R ≤ ‖p‖ ≤ rho_max).
 struct MapStatistics {
-  std::size_t cells = 0;            ///< cells in the region
-  std::size_t rank_deficient = 0;   ///< numerical rank < 3
+  std::size_t cells = 0;                                               ///< cells in the region
+  std::size_t rank_deficient = 0;                                      ///< numerical rank < 3
   std::size_t all_collinear = 0, three_collinear = 0, coincident = 0;  ///< exact flags
-  double min_lambda1 = 0.0;         ///< worst information
-  std::size_t argmin = 0;           ///< cell of min_lambda1 (first on ties)
+  double min_lambda1 = 0.0;                                            ///< worst information
+  std::size_t argmin = 0;                                              ///< cell of min_lambda1 (first on ties)
   double median_lambda1 = 0.0;
   double median_crlb_position = 0.0;
-  double p95_crlb_position = 0.0;   ///< 95th percentile (may be +∞)
+  double p95_crlb_position = 0.0;  ///< 95th percentile (may be +∞)
   double max_condition = 0.0;
 };
 /// With `slice` ≥ 0, over that heading slice only (ψ = grid.psi_deg.at(slice)); the cells of all slices otherwise.

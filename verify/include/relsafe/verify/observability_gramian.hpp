@@ -39,19 +39,19 @@ Mat3 observability_gramian(std::span<const TrajectoryStep> window, const TagLayo
 
 /// The Gramian of the window ending at step k, and the snapshot information at step k for comparison.
 struct GramianSample {
-  int k = 0;                         ///< window end (the window is k − N + 1 .. k)
-  double t = 0.0;                    ///< t_k
-  InformationSpectrum gramian;       ///< spectrum of W
-  InformationSpectrum snapshot;      ///< spectrum of H_kᵀ V⁻¹ H_k
+  int k = 0;                     ///< window end (the window is k − N + 1 .. k)
+  double t = 0.0;                ///< t_k
+  InformationSpectrum gramian;   ///< spectrum of W
+  InformationSpectrum snapshot;  ///< spectrum of H_kᵀ V⁻¹ H_k
   int gramian_rank = 0;
   int snapshot_rank = 0;
-  double min_distance = 0.0;         ///< smallest ‖p‖ over the window's steps
+  double min_distance = 0.0;  ///< smallest ‖p‖ over the window's steps
 };
 
 struct GramianOptions {
-  int window = 20;                             ///< N steps (≥ 1)
-  double Ts = 0.25;                            ///< s
-  double t0 = 0.0;                             ///< time of step 0
+  int window = 20;   ///< N steps (≥ 1)
+  double Ts = 0.25;  ///< s
+  double t0 = 0.0;   ///< time of step 0
   double rank_tolerance = kDefaultRankTolerance;
 };
 
@@ -62,13 +62,13 @@ std::vector<GramianSample> sliding_observability_gramian(std::span<const Traject
 
 /// A maximal run of consecutive samples whose λ_min(W) is below the threshold.
 struct PoorWindow {
-  int k_first = 0, k_last = 0;   ///< window ends of the first and last poor sample
-  double t_from = 0.0;           ///< start of the first poor window: t_{k_first − N + 1}
-  double t_to = 0.0;             ///< end of the last poor window: t_{k_last}
+  int k_first = 0, k_last = 0;  ///< window ends of the first and last poor sample
+  double t_from = 0.0;          ///< start of the first poor window: t_{k_first − N + 1}
+  double t_to = 0.0;            ///< end of the last poor window: t_{k_last}
   int samples = 0;
-  double min_lambda = 0.0;       ///< smallest λ_min(W) in the run
-  double t_min = 0.0;            ///< window end where it is attained
-  double min_distance = 0.0;     ///< smallest ‖p‖ over the run's windows
+  double min_lambda = 0.0;    ///< smallest λ_min(W) in the run
+  double t_min = 0.0;         ///< window end where it is attained
+  double min_distance = 0.0;  ///< smallest ‖p‖ over the run's windows
 };
 
 /// Runs of samples with λ_min(W) < threshold (a window is "poor").
@@ -77,17 +77,17 @@ std::vector<PoorWindow> poor_windows(const std::vector<GramianSample>& samples, 
 
 /// What one robot's sliding Gramians along a run say about its estimator (summary.json of `simulate --gramian`).
 struct GramianRunSummary {
-  double threshold = 0.0;                 ///< a window is poor when λ_min(W) < threshold
-  std::size_t windows = 0;                ///< samples
-  int poor_windows = 0;                   ///< poor samples
-  int poor_windows_near = 0;              ///< poor samples whose window came closer than `near_range`
+  double threshold = 0.0;     ///< a window is poor when λ_min(W) < threshold
+  std::size_t windows = 0;    ///< samples
+  int poor_windows = 0;       ///< poor samples
+  int poor_windows_near = 0;  ///< poor samples whose window came closer than `near_range`
   double min_lambda_min = std::numeric_limits<double>::infinity();  ///< smallest λ_min(W); +∞ without samples
   int snapshot_rank_deficient_steps = 0;  ///< samples whose snapshot information H_kᵀV⁻¹H_k has rank < 3
   int restored_by_motion_steps = 0;       ///< of those, the samples whose window Gramian has rank 3
   std::vector<PoorWindow> poor;           ///< poor_windows(samples, threshold, opt)
 };
-GramianRunSummary summarize_gramian_run(const std::vector<GramianSample>& samples, double threshold,
-                                        double near_range, const GramianOptions& opt);
+GramianRunSummary summarize_gramian_run(const std::vector<GramianSample>& samples, double threshold, double near_range,
+                                        const GramianOptions& opt);
 
 /// The sliding Gramians of both robots' own estimators along a simulated two-robot run: robot i's relative
 /// state x_ij^i and the twists it and the other robot applied, with the scenario's range variance, layouts

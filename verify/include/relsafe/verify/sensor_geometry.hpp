@@ -48,11 +48,11 @@ double information_objective(const RelState& x, const TagLayout& layout, double 
 // Adversarial search
 
 struct GeometrySearchOptions {
-  bool search_layout = false;        ///< false: the layout is fixed, only the pose is searched
-  int tags_self = 2, tags_other = 2; ///< tag counts when the layout is searched
-  double reach = 0.25;               ///< searched tags lie within this distance of their body origin (m)
-  double min_separation = 0.1;       ///< between two tags of one robot, when the layout is searched (m)
-  double r_min = 1.0;                ///< relative distance range ‖p‖ ∈ [r_min, r_max] (use 2R and rho_max)
+  bool search_layout = false;         ///< false: the layout is fixed, only the pose is searched
+  int tags_self = 2, tags_other = 2;  ///< tag counts when the layout is searched
+  double reach = 0.25;                ///< searched tags lie within this distance of their body origin (m)
+  double min_separation = 0.1;        ///< between two tags of one robot, when the layout is searched (m)
+  double r_min = 1.0;                 ///< relative distance range ‖p‖ ∈ [r_min, r_max] (use 2R and rho_max)
   double r_max = 8.0;
   double collinearity_margin = 0.0;  ///< when > 0: only configurations whose tags span a strip at least this wide (m)
   int starts = 64;                   ///< seeded random starts
@@ -61,8 +61,8 @@ struct GeometrySearchOptions {
   std::vector<RelState> initial_poses;
   int evaluations_per_start = 2000;
   std::uint64_t seed = 1;
-  int threads = 0;                   ///< 0: hardware concurrency; the result does not depend on it
-  int keep = 5;                      ///< distinct witnesses reported
+  int threads = 0;  ///< 0: hardware concurrency; the result does not depend on it
+  int keep = 5;     ///< distinct witnesses reported
   double rank_tolerance = kDefaultRankTolerance;
   /// Wall-clock safety net (deadline.hpp; none by default): no start begins after it, and a running
   /// start stops at it (NLopt's maxtime). The starts decide the result; this only bounds the time.
@@ -70,23 +70,23 @@ struct GeometrySearchOptions {
 };
 
 struct GeometryWitness {
-  int start = 0;                 ///< index of the start that found it (initial poses first, then random starts)
+  int start = 0;  ///< index of the start that found it (initial poses first, then random starts)
   TagLayout layout;
   RelState pose = RelState::Zero();  ///< ψ in rad
   InformationSpectrum spectrum;
   int rank = 0;
-  double objective = 0.0;        ///< λ_min
-  std::uint8_t flags = 0;        ///< exact DegeneracyFlag bits at the witness's double coordinates
+  double objective = 0.0;  ///< λ_min
+  std::uint8_t flags = 0;  ///< exact DegeneracyFlag bits at the witness's double coordinates
   double collinearity_width = 0.0;
-  bool feasible = true;          ///< satisfies every constraint (to 1e-9)
+  bool feasible = true;  ///< satisfies every constraint (to 1e-9)
 };
 
 struct GeometrySearchResult {
   GeometrySearchOptions options;
-  std::string algorithm;            ///< e.g. "NLopt LN_COBYLA multistart"
+  std::string algorithm;  ///< e.g. "NLopt LN_COBYLA multistart"
   long long evaluations = 0;
   std::vector<GeometryWitness> best;  ///< distinct witnesses, least informative first
-  int starts_run = 0;               ///< starts begun (all of them unless the time budget stopped the search)
+  int starts_run = 0;                 ///< starts begun (all of them unless the time budget stopped the search)
   std::string stopped_by = kStoppedByEvaluations;  ///< or kStoppedByTime
 };
 
@@ -102,8 +102,8 @@ GeometrySearchResult search_sensor_geometry(const TagLayout& layout, double rang
 struct LayoutScore {
   NamedLayout layout;
   LayoutDegeneracy structural;
-  MapStatistics stats;              ///< over 2R ≤ ‖p‖ ≤ rho_max on the grid
-  GeometryWitness adversarial;      ///< least informative pose found by the search (fixed layout)
+  MapStatistics stats;                                    ///< over 2R ≤ ‖p‖ ≤ rho_max on the grid
+  GeometryWitness adversarial;                            ///< least informative pose found by the search (fixed layout)
   std::string search_stopped_by = kStoppedByEvaluations;  ///< of that search (GeometrySearchResult::stopped_by)
 };
 
@@ -111,7 +111,7 @@ struct LayoutComparisonOptions {
   MapGrid grid;
   double r_min = 1.0, r_max = 8.0;  ///< analysis region (2R, rho_max)
   MapOptions map;
-  GeometrySearchOptions search;     ///< search_layout is forced false; r_min, r_max taken from above
+  GeometrySearchOptions search;  ///< search_layout is forced false; r_min, r_max taken from above
 };
 
 /// Scores every layout of the set (map statistics and the adversarial pose search, started from the

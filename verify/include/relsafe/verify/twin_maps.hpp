@@ -40,8 +40,8 @@ TwinDistanceMap compute_twin_distance_map(const TagLayout& layout, const MapGrid
 struct TwinMotion {
   Twist2 u_self{Vec2(0.0, 0.2), 0.0};  ///< default: 0.2 m/s across its own tag line (the body y axis)
   Twist2 u_other{};
-  double Ts = 0.25;                    ///< s, one range measurement per step
-  double horizon = 30.0;               ///< s
+  double Ts = 0.25;                     ///< s, one range measurement per step
+  double horizon = 30.0;                ///< s
   double threshold = 4.59511985013459;  ///< ln 99
 };
 
@@ -78,8 +78,8 @@ struct TwinMapStatistics {
   double median_position_distance = 0.0;
   double max_position_distance = 0.0;
   std::size_t separation_cells = 0;
-  std::size_t never_separated = 0;        ///< separation time +∞ within the horizon
-  double median_separation_time = 0.0;    ///< over the separated cells (+∞ if none)
+  std::size_t never_separated = 0;      ///< separation time +∞ within the horizon
+  double median_separation_time = 0.0;  ///< over the separated cells (+∞ if none)
   double max_finite_separation_time = 0.0;
 };
 TwinMapStatistics twin_map_statistics(const TwinDistanceMap& d, const SeparationTimeMap* s, double r_min, double r_max);

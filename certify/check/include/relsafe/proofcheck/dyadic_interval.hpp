@@ -39,7 +39,7 @@ mpq_class times_power_of_two(const mpz_class& m, long e);
 /// m·2^e with |m| ≤ 2^kPrecisionBits, m in GMP's signed-magnitude limb form (trivially copyable).
 class Dyadic {
  public:
-  Dyadic() = default;  ///< 0
+  Dyadic() = default;         ///< 0
   explicit Dyadic(double x);  ///< exactly; throws std::invalid_argument unless finite
   /// q exactly when it is a dyadic rational of at most kPrecisionBits bits, else rounded `r`.
   static Dyadic of(const mpq_class& q, Round r);
@@ -67,7 +67,7 @@ class Dyadic {
   friend Dyadic add(const Dyadic& a, const Dyadic& b, Round r);
   friend Dyadic mul(const Dyadic& a, const Dyadic& b, Round r);
   friend Dyadic div(const Dyadic& a, const Dyadic& b, Round r);  ///< b ≠ 0
-  friend Dyadic sqrt(const Dyadic& a, Round r);                   ///< a ≥ 0
+  friend Dyadic sqrt(const Dyadic& a, Round r);                  ///< a ≥ 0
 
   /// For the implementation: a read-only mpz view of the mantissa (mpz_roinit_n over the inline limbs).
   mpz_srcptr view(__mpz_struct& storage) const;
@@ -87,7 +87,7 @@ class DyadicInterval {
   DyadicInterval(const Dyadic& x) : lo_(x), hi_(x) {}  // NOLINT
   /// The smallest interval of kPrecisionBits-bit endpoints around q (q itself when it is one).
   DyadicInterval(const mpq_class& q) : lo_(Dyadic::of(q, Round::down)), hi_(Dyadic::of(q, Round::up)) {}  // NOLINT
-  DyadicInterval(const Dyadic& lo, const Dyadic& hi);  ///< throws std::invalid_argument unless lo ≤ hi
+  DyadicInterval(const Dyadic& lo, const Dyadic& hi);       ///< throws std::invalid_argument unless lo ≤ hi
   DyadicInterval(const mpq_class& lo, const mpq_class& hi)  ///< [lo, hi] rounded outward
       : DyadicInterval(Dyadic::of(lo, Round::down), Dyadic::of(hi, Round::up)) {}
 
@@ -136,7 +136,7 @@ struct DyadicDual {
   bool unbounded = false;
 
   DyadicDual() = default;
-  DyadicDual(double x) : v(x) {}  // NOLINT
+  DyadicDual(double x) : v(x) {}                 // NOLINT
   DyadicDual(const DyadicInterval& x) : v(x) {}  // NOLINT
   static DyadicDual variable(const DyadicInterval& x, int i, int dimension) {
     DyadicDual r(x);
@@ -183,7 +183,9 @@ struct ScalarOps<proofcheck::DyadicDual> {
 
 namespace Eigen {
 template <>
-struct NumTraits<relsafe::proofcheck::DyadicInterval> : relsafe::DoubleBasedNumTraits<relsafe::proofcheck::DyadicInterval, 8, 16> {};
+struct NumTraits<relsafe::proofcheck::DyadicInterval>
+    : relsafe::DoubleBasedNumTraits<relsafe::proofcheck::DyadicInterval, 8, 16> {};
 template <>
-struct NumTraits<relsafe::proofcheck::DyadicDual> : relsafe::DoubleBasedNumTraits<relsafe::proofcheck::DyadicDual, 56, 160> {};
+struct NumTraits<relsafe::proofcheck::DyadicDual>
+    : relsafe::DoubleBasedNumTraits<relsafe::proofcheck::DyadicDual, 56, 160> {};
 }  // namespace Eigen

@@ -23,7 +23,8 @@ struct ProofCheck {
   std::optional<long> box;  ///< rejected: the box (leaf index) at fault, when one is
   std::string reason;       ///< rejected: why; not_checkable: the file's reason
   long boxes = 0;           ///< leaf boxes checked
-  std::optional<std::string> margin;  ///< valid: the margin the boxes establish (exact), when some box used the conclusion
+  std::optional<std::string>
+      margin;  ///< valid: the margin the boxes establish (exact), when some box used the conclusion
 };
 
 /// Checks one proof file's JSON. `source` names it in messages. Throws relsafe::InputError when the JSON

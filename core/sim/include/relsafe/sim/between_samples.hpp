@@ -34,7 +34,8 @@ inline double arc_chord_deviation_bound(const Twist2& u, double dt) {
 /// their twists: the chord's minimum less both deviation bounds (exact when both ω are 0).
 inline double held_step_min_distance(const Vec2& p_i0, const Vec2& p_j0, const Vec2& p_i1, const Vec2& p_j1,
                                      const Twist2& u_i, const Twist2& u_j, double dt) {
-  return segment_min_norm(p_j0 - p_i0, p_j1 - p_i1) - arc_chord_deviation_bound(u_i, dt) - arc_chord_deviation_bound(u_j, dt);
+  return segment_min_norm(p_j0 - p_i0, p_j1 - p_i1) - arc_chord_deviation_bound(u_i, dt) -
+         arc_chord_deviation_bound(u_j, dt);
 }
 
 }  // namespace relsafe

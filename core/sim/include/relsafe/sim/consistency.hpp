@@ -17,16 +17,16 @@ namespace relsafe {
 /// NEES over a campaign.
 struct NeesConsistency {
   int dof = 3;
-  int samples = 0;           ///< NEES values averaged per step (runs × robots)
-  int steps = 0;             ///< time steps
+  int samples = 0;  ///< NEES values averaged per step (runs × robots)
+  int steps = 0;    ///< time steps
   double confidence = 0.95;
   double band_lo = 0.0, band_hi = 0.0;  ///< per-step band (anees_band)
-  double mean = 0.0;         ///< mean of all values (expected: dof)
-  double median = 0.0;       ///< median of all values (statistics.hpp; expected: chi2_median)
-  double chi2_median = 0.0;  ///< median of χ²(dof)
-  double fraction_in_band = 0.0;     ///< of the steps, ANEES inside the band
-  double fraction_above_band = 0.0;  ///< ANEES above: over-confident
-  double fraction_below_band = 0.0;  ///< ANEES below: under-confident
+  double mean = 0.0;                    ///< mean of all values (expected: dof)
+  double median = 0.0;                  ///< median of all values (statistics.hpp; expected: chi2_median)
+  double chi2_median = 0.0;             ///< median of χ²(dof)
+  double fraction_in_band = 0.0;        ///< of the steps, ANEES inside the band
+  double fraction_above_band = 0.0;     ///< ANEES above: over-confident
+  double fraction_below_band = 0.0;     ///< ANEES below: under-confident
 };
 
 /// Statistics of `anees` (one average per step over `samples` values), with the `mean` and `median`

@@ -49,25 +49,25 @@ inline constexpr const char* kUpdateNames = "joint or sequential";
 inline constexpr const char* kBiasNames = "none, constant or affine";
 
 /// Checks of one value: nullptr when it is allowed, else what was expected ("a number > 0 and <= 1e+06").
-const char* check_variance(double v);        ///< V, P0: > 0
+const char* check_variance(double v);              ///< V, P0: > 0
 const char* check_nonnegative_variance(double v);  ///< Q, densities, common_mode: >= 0
-const char* check_beta(double v);            ///< >= 0 (and <= kMaxEstimatorVariance)
-const char* check_bias_offset(double v);     ///< |c| <= kMaxBiasOffset
-const char* check_bias_slope(double v);      ///< -1 < s <= kMaxBiasSlope
+const char* check_beta(double v);                  ///< >= 0 (and <= kMaxEstimatorVariance)
+const char* check_bias_offset(double v);           ///< |c| <= kMaxBiasOffset
+const char* check_bias_slope(double v);            ///< -1 < s <= kMaxBiasSlope
 
 /// A partial estimator setting: each unset field keeps what the configuration had.
 struct EstimatorSpec {
   std::optional<EkfPrediction> prediction;
   std::optional<ProcessNoise> process_noise;
-  std::optional<Eigen::Matrix<double, 6, 1>> Q;    ///< per_step: the diagonal of Q
-  std::optional<std::array<double, 2>> linear;     ///< continuous: q_lin of [robot 1, robot 2] (robot 1's view)
-  std::optional<std::array<double, 2>> angular;    ///< continuous: q_ang of [robot 1, robot 2]
+  std::optional<Eigen::Matrix<double, 6, 1>> Q;  ///< per_step: the diagonal of Q
+  std::optional<std::array<double, 2>> linear;   ///< continuous: q_lin of [robot 1, robot 2] (robot 1's view)
+  std::optional<std::array<double, 2>> angular;  ///< continuous: q_ang of [robot 1, robot 2]
   std::optional<double> V;
   std::optional<double> common_mode;
   std::optional<EkfUpdate> update;
   std::optional<RangeBias::Kind> bias;
-  std::vector<double> bias_offset, bias_slope;     ///< one value (every pair) or one per pair, layout order
-  std::optional<Vec3> P0;                          ///< the diagonal of P̂₀
+  std::vector<double> bias_offset, bias_slope;  ///< one value (every pair) or one per pair, layout order
+  std::optional<Vec3> P0;                       ///< the diagonal of P̂₀
   std::optional<double> beta;
 
   bool empty() const;

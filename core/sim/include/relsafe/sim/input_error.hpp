@@ -10,9 +10,7 @@ namespace relsafe {
 class InputError : public std::runtime_error {
  public:
   InputError(std::string source, std::string key, std::string expected)
-      : std::runtime_error(compose(source, key, expected)),
-        source_(std::move(source)),
-        key_(std::move(key)),
+      : std::runtime_error(compose(source, key, expected)), source_(std::move(source)), key_(std::move(key)),
         expected_(std::move(expected)) {}
   const std::string& source() const { return source_; }
   const std::string& key() const { return key_; }

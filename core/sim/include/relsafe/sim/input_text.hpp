@@ -16,8 +16,7 @@ inline constexpr std::size_t kMaxInputFileBytes = std::size_t{16} << 20;
 /// The whole content of `path`, checked: it must name a regular file (not a directory, a device or a
 /// pipe) of at most `max_bytes` bytes (at most max_bytes + 1 are ever read) holding valid UTF-8.
 /// `what` says what the file should be ("parameter set", "layout file") in messages.
-std::string read_input_file(const std::string& path, std::string_view what,
-                            std::size_t max_bytes = kMaxInputFileBytes);
+std::string read_input_file(const std::string& path, std::string_view what, std::size_t max_bytes = kMaxInputFileBytes);
 
 /// Throws InputError(source, "", ...) with the line and column of the first byte that is not part of
 /// a well-formed UTF-8 sequence (overlong forms, surrogates and code points above U+10FFFF refused).

@@ -48,12 +48,12 @@ class NeighbourGrid {
   };
   int find_cell(std::int64_t cx, std::int64_t cy) const;
 
-  std::vector<Slot> table_;          ///< open addressing, size a power of two ≥ 2N
+  std::vector<Slot> table_;            ///< open addressing, size a power of two ≥ 2N
   std::vector<std::int64_t> cx_, cy_;  ///< each robot's cell coordinates
-  std::vector<int> cell_of_;         ///< each robot's cell
-  std::vector<int> cell_start_;      ///< robots of cell k: order_[cell_start_[k] .. cell_start_[k + 1])
-  std::vector<int> order_;           ///< robots sorted by cell, increasing index within a cell
-  std::vector<int> offsets_{0};      ///< neighbours of i: neighbours_[offsets_[i] .. offsets_[i + 1])
+  std::vector<int> cell_of_;           ///< each robot's cell
+  std::vector<int> cell_start_;        ///< robots of cell k: order_[cell_start_[k] .. cell_start_[k + 1])
+  std::vector<int> order_;             ///< robots sorted by cell, increasing index within a cell
+  std::vector<int> offsets_{0};        ///< neighbours of i: neighbours_[offsets_[i] .. offsets_[i + 1])
   std::vector<int> neighbours_;
   std::size_t candidates_ = 0;
 };

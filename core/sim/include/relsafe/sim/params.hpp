@@ -32,8 +32,9 @@ struct ParameterSet {
   double m1 = 0.125;
   double m2 = 0.02;
   double gamma_h = 16.0;  ///< Lipschitz constant of h on the domain; default 2·rho_max (tightest linear one)
-  double Ts = 0.25;       ///< sample period: inputs are held over [t, t + T_s] (the `<family>.sampled` claims; §4.4: 0.25 s)
-  double activation_range = 2.0;  ///< m: the filters act below this smallest measured range (§4.4; the activation.range claim)
+  double Ts = 0.25;  ///< sample period: inputs are held over [t, t + T_s] (the `<family>.sampled` claims; §4.4: 0.25 s)
+  double activation_range =
+      2.0;  ///< m: the filters act below this smallest measured range (§4.4; the activation.range claim)
   // inputs
   InputLimits limits{};
   // domain

@@ -42,20 +42,20 @@ enum class LockoutRecovery { none, reinit };
 struct ReplayOptions {
   EstimatorKind estimator = EstimatorKind::ekf;  ///< ekf or twin_ekf
   TwinEkfConfig twin{};
-  EkfConfig ekf{};                 ///< robot 1's view (view 2 runs ekf.swapped(robot 1's layout))
+  EkfConfig ekf{};  ///< robot 1's view (view 2 runs ekf.swapped(robot 1's layout))
   Mat3 P0 = 0.1 * Mat3::Identity();
-  std::optional<RelState> init;    ///< robot 1's prior estimate; else the log's `# init:`, else the first ground truth
-  int view = 1;                    ///< 1: robot 1's estimate of robot 2; 2: robot 2's of robot 1 (the same log)
-  bool use_range_std = true;       ///< the log's std_n_m columns as per-row variances (ekf only)
-  double burn_in = 0.0;            ///< s from the first row: rows before it are filtered but not in the statistics
-  double gate_sigma = 0.0;         ///< reject ranges with |innovation| > gate_sigma·√S_kk; 0 = no gating
+  std::optional<RelState> init;  ///< robot 1's prior estimate; else the log's `# init:`, else the first ground truth
+  int view = 1;                  ///< 1: robot 1's estimate of robot 2; 2: robot 2's of robot 1 (the same log)
+  bool use_range_std = true;     ///< the log's std_n_m columns as per-row variances (ekf only)
+  double burn_in = 0.0;          ///< s from the first row: rows before it are filtered but not in the statistics
+  double gate_sigma = 0.0;       ///< reject ranges with |innovation| > gate_sigma·√S_kk; 0 = no gating
   /// Lock-out: the gate rejected more than lockout_fraction of the measured ranges over the last
   /// lockout_window rows (checked once the window is full, and again a window after a recovery).
   double lockout_fraction = 0.3;
   int lockout_window = 20;
   LockoutRecovery lockout_recovery = LockoutRecovery::reinit;
   BiasCalibration calibrate_bias = BiasCalibration::none;
-  bool calibrate_noise = false;    ///< σ_c² and σ_k² from the calibration window (needs a bias model)
+  bool calibrate_noise = false;  ///< σ_c² and σ_k² from the calibration window (needs a bias model)
   double calib_t0 = -INFINITY, calib_t1 = INFINITY;  ///< calibration window (s), both ends included
   std::vector<Family> families{Family::cor1, Family::prop1, Family::prop2, Family::thm5, Family::thm6};
   double activation_range = 2.0;
@@ -67,10 +67,10 @@ struct ReplayOptions {
 };
 
 struct ReplayFamilyStep {
-  Vec2 v = Vec2::Zero();           ///< filtered input (from vref), or the logged velocity without vref
-  double constraint_value = 0.0;   ///< aᵀv − b at the estimate
+  Vec2 v = Vec2::Zero();          ///< filtered input (from vref), or the logged velocity without vref
+  double constraint_value = 0.0;  ///< aᵀv − b at the estimate
   bool active = false, infeasible = false;
-  bool true_violation = false;     ///< active and v breaks (4.5) at the true state: pᵀv > w α h(p)
+  bool true_violation = false;  ///< active and v breaks (4.5) at the true state: pᵀv > w α h(p)
   /// Unicycles (unicycle_offset > 0): the (v, ω) that realise v (body_si_to_uni); v and the half-planes
   /// are then those of the offset points, and true_violation is (4.5) at the true offset points.
   UnicycleInput unicycle{};
@@ -173,16 +173,16 @@ struct ResidualStats {
 };
 
 struct PairReport {
-  std::string name;      ///< range_n_m in this view's tag numbering
+  std::string name;  ///< range_n_m in this view's tag numbering
   int measured = 0, used = 0, rejected = 0;
-  int negative = 0;      ///< measured ranges below 0 m (used as measured: the noise model allows them)
-  double bias = 0.0;     ///< calibrated offset c_k (0 without calibration)
+  int negative = 0;         ///< measured ranges below 0 m (used as measured: the noise model allows them)
+  double bias = 0.0;        ///< calibrated offset c_k (0 without calibration)
   double bias_slope = 0.0;  ///< calibrated slope s_k (affine)
   int bias_samples = 0;
   double noise_variance = NAN;  ///< calibrated σ_k² (calibrate_noise)
   double innovation_mean = 0.0, innovation_rms = 0.0;
   std::optional<double> truth_residual_mean, truth_residual_std;  ///< of d̃ − d(x_true), all rows
-  ResidualStats in_sample, out_of_sample;  ///< inside / outside the calibration window
+  ResidualStats in_sample, out_of_sample;                         ///< inside / outside the calibration window
 };
 
 struct FamilyReport {
@@ -204,9 +204,9 @@ struct AccuracyReport {
 
 struct LockoutEvent {
   double t = 0.0;
-  double rejected_fraction = 0.0;      ///< over the window that tripped the detector
+  double rejected_fraction = 0.0;                ///< over the window that tripped the detector
   double error_before = NAN, error_after = NAN;  ///< ‖e‖ before and after the recovery (with ground truth)
-  bool reinitialised = false;          ///< the recovery re-initialised from the ranges (else: inflated P)
+  bool reinitialised = false;                    ///< the recovery re-initialised from the ranges (else: inflated P)
 };
 
 struct ReplayReport {
@@ -214,8 +214,8 @@ struct ReplayReport {
   int rows = 0;
   double duration = 0.0;
   bool has_truth = false;
-  int truth_rows = 0;              ///< rows with ground truth after the burn-in (the statistics' rows)
-  int burn_in_rows = 0;            ///< rows before the burn-in ended
+  int truth_rows = 0;    ///< rows with ground truth after the burn-in (the statistics' rows)
+  int burn_in_rows = 0;  ///< rows before the burn-in ended
   double position_rmse = NAN, heading_rmse = NAN;
   double nees_mean = NAN, nees_band_lo = NAN, nees_band_hi = NAN;  ///< 95% band of the mean (anees_band)
   /// Of ‖e‖ (the empirical γ): max, and the quantiles of statistics.hpp — exact up to
@@ -229,12 +229,12 @@ struct ReplayReport {
   long long error_sample_stride = 1;
   static constexpr std::size_t kMaxErrorSample = 8192;
   bool calibrated = false;
-  int calibration_rows = 0;        ///< rows with ground truth in the calibration window
-  double common_mode_variance = NAN;  ///< calibrated σ_c² (calibrate_noise)
+  int calibration_rows = 0;                 ///< rows with ground truth in the calibration window
+  double common_mode_variance = NAN;        ///< calibrated σ_c² (calibrate_noise)
   AccuracyReport in_sample, out_of_sample;  ///< the statistics' rows inside / outside the calibration window
   /// At the row of the smallest true distance ‖p‖: the estimate's ‖p̂‖ there; and the smallest ‖p̂‖.
   double closest_t = NAN, closest_true = NAN, closest_estimated = NAN, min_estimated = NAN;
-  int wrong_basin_steps = 0;       ///< statistics' rows in the wrong basin (in_wrong_basin)
+  int wrong_basin_steps = 0;  ///< statistics' rows in the wrong basin (in_wrong_basin)
   bool layout_has_twin = false;
   int rejected = 0;
   std::vector<LockoutEvent> lockouts;
@@ -269,7 +269,8 @@ std::string set_replay_estimator(ReplayOptions& ro, const UwbLogHeader& header, 
 /// The unicycle offset of a replay (ReplayOptions::unicycle_offset): `option` when given (it must be a number
 /// > 0: InputError naming `option_name`), else the log's `# unicycle:` line, else 0 (holonomic robots).
 /// replay_log checks l < R against the parameter set.
-double replay_unicycle_offset(const std::optional<double>& option, const UwbLogHeader& header, const std::string& option_name);
+double replay_unicycle_offset(const std::optional<double>& option, const UwbLogHeader& header,
+                              const std::string& option_name);
 /// The parameter-set file of a replay: `params` when not empty, else the log's `# params:` line (relative to
 /// the log's directory). Throws InputError (naming `option`) when neither is there.
 std::string replay_parameter_file(const std::string& log_path, const std::string& params, const std::string& option);
@@ -297,7 +298,8 @@ ReplayResult replay_log(const UwbLog& log, const ParameterSet& ps, const ReplayO
 /// wins; among fits as good, the one nearest `near` when given, which is also a start), `bias` the range
 /// model's. nullopt with fewer than 3 ranges. With collinear tags the fix is one of the pose and its
 /// mirror twin (the one nearest `near`).
-std::optional<RelState> relative_state_from_ranges(const RangeVector& d, const RangeMask& valid, const TagLayout& layout,
-                                                   const RangeBias& bias, const RelState* near = nullptr);
+std::optional<RelState> relative_state_from_ranges(const RangeVector& d, const RangeMask& valid,
+                                                   const TagLayout& layout, const RangeBias& bias,
+                                                   const RelState* near = nullptr);
 
 }  // namespace relsafe

@@ -36,12 +36,12 @@ struct EstimatorSettings {
   EstimatorKind kind = EstimatorKind::ekf;
   /// `offset` only: e_i = p − p̂ (§4.3) of robot i in its own frame, so p̂ = p − e_i and ψ̂ = ψ.
   std::array<Vec2, 2> offset_error{Vec2::Zero(), Vec2::Zero()};
-  double Ts = 0.25;                 ///< sample period of the loop and the EKF (§4.4: 0.25 s)
+  double Ts = 0.25;  ///< sample period of the loop and the EKF (§4.4: 0.25 s)
   EkfConfig ekf{};
-  TwinEkfConfig twin{};             ///< `twin_ekf` only: hypothesis weights (estimator.twin)
+  TwinEkfConfig twin{};              ///< `twin_ekf` only: hypothesis weights (estimator.twin)
   Mat3 P0 = 0.1 * Mat3::Identity();  ///< P̂_{0/−1} (§4.4: 0.1·I_3)
   InitialEstimate init = InitialEstimate::sampled;
-  double init_scale = 0.9;          ///< x̂_0 = scale·x_0 for `scaled` (§4.4.1)
+  double init_scale = 0.9;  ///< x̂_0 = scale·x_0 for `scaled` (§4.4.1)
 };
 
 struct NoiseSettings {
@@ -90,9 +90,9 @@ struct PairShare {
 /// and the deadlock rule. With two robots and the defaults, the two-robot simulation of the thesis.
 struct SwarmSettings {
   double sensing_range = std::numeric_limits<double>::infinity();  ///< m; a pair farther apart has no estimator
-  std::vector<TagMatrix> tags;      ///< robot i's own tags (resolved at load: its `tags:` or the set's rule)
-  std::vector<RobotModel> model;    ///< per robot
-  std::vector<PairShare> shares;    ///< pairs whose shares differ from the default rule (pair_share)
+  std::vector<TagMatrix> tags;    ///< robot i's own tags (resolved at load: its `tags:` or the set's rule)
+  std::vector<RobotModel> model;  ///< per robot
+  std::vector<PairShare> shares;  ///< pairs whose shares differ from the default rule (pair_share)
   /// A deadlock: a robot farther than the goal tolerance from its goal whose goal distance has not
   /// decreased by `deadlock_progress` (m) over `deadlock_time` (s).
   double deadlock_progress = 0.1;
@@ -105,7 +105,7 @@ struct Scenario {
   std::string source;
   std::string variant;  ///< name of the variant this instance is ("" when the scenario has none)
   ParameterSet params;
-  std::vector<Pose2> start = std::vector<Pose2>(2);        ///< one per robot (N >= 2), world frame
+  std::vector<Pose2> start = std::vector<Pose2>(2);          ///< one per robot (N >= 2), world frame
   std::vector<RobotTask> tasks = std::vector<RobotTask>(2);  ///< one per robot
   double start_jitter = 0.0;  ///< uniform ±jitter (m) on each start coordinate, per run (seeded)
   ControllerConfig controller{};
@@ -114,8 +114,8 @@ struct Scenario {
   DisturbanceSettings disturbance{};
   FilterSettings filter{};
   SwarmSettings swarm{};
-  double duration = 150.0;        ///< s
-  double goal_tolerance = 0.25;   ///< m, final distance to goal for `reached_goal`
+  double duration = 150.0;       ///< s
+  double goal_tolerance = 0.25;  ///< m, final distance to goal for `reached_goal`
   int runs = 1;
   std::uint64_t seed = 1;
 };
@@ -137,7 +137,9 @@ inline RobotModel robot_model(const Scenario& sc, int i) {
                                                              : RobotModel{};
 }
 /// Robot i's view of the tags it ranges with robot j: its own tags, then j's (TagLayout's order).
-inline TagLayout pair_layout(const Scenario& sc, int i, int j) { return TagLayout{robot_tags(sc, i), robot_tags(sc, j)}; }
+inline TagLayout pair_layout(const Scenario& sc, int i, int j) {
+  return TagLayout{robot_tags(sc, i), robot_tags(sc, j)};
+}
 /// w_ij, robot i's share of the pair (i, j)'s barrier: the scenario's `shares:` entry of the pair, else
 /// safety.w of the parameter set, its first entry for the robot of the lower index (the two-robot case:
 /// each robot its own entry).

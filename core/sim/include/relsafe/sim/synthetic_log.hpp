@@ -25,26 +25,26 @@
 namespace relsafe {
 
 struct SyntheticLogSpec {
-  std::string params_file;       ///< the parameter set (tags, R), as resolved from the spec's directory
-  double duration = 300.0;       ///< s
+  std::string params_file;  ///< the parameter set (tags, R), as resolved from the spec's directory
+  double duration = 300.0;  ///< s
   std::uint64_t seed = 1;
-  double row_rate = 1.0;         ///< rows per second
-  double window = 1.0;           ///< s averaged per row (≤ 1/row_rate)
-  double sample_rate = 50.0;     ///< range samples per second
-  double arena = 3.0;            ///< waypoints in [−arena, arena]² (m)
+  double row_rate = 1.0;                      ///< rows per second
+  double window = 1.0;                        ///< s averaged per row (≤ 1/row_rate)
+  double sample_rate = 50.0;                  ///< range samples per second
+  double arena = 3.0;                         ///< waypoints in [−arena, arena]² (m)
   double speed_min = 0.15, speed_max = 0.45;  ///< m/s, drawn per waypoint
-  double max_turn_rate = 1.396;  ///< rad/s (80°/s)
-  double keep_apart = 0.55;      ///< m: a robot heading towards the other within keep_apart + 0.5 m drives away
-  double encounter_period = 60.0;  ///< s between encounters (robot 2 drives alongside robot 1); 0 = none
+  double max_turn_rate = 1.396;               ///< rad/s (80°/s)
+  double keep_apart = 0.55;          ///< m: a robot heading towards the other within keep_apart + 0.5 m drives away
+  double encounter_period = 60.0;    ///< s between encounters (robot 2 drives alongside robot 1); 0 = none
   double encounter_duration = 15.0;  ///< s
-  double encounter_offset = 0.6;   ///< m to robot 1's left during an encounter
-  double bias_near_distance = 1.0, bias_near = -0.26;  ///< b(d) at and below d_near (m)
-  double bias_far_distance = 5.0, bias_far = -0.09;    ///< b(d) at and beyond d_far (m)
-  double pair_sigma = 0.02;      ///< std of the constant per-pair offset o_k (m)
-  double error_sigma = 0.08;     ///< stationary std of c + u_k (m)
-  double correlation = 0.4;      ///< ρ: the common-mode share of the variance
-  double time_constant = 2.0;    ///< τ of c and u_k (s)
-  double sample_sigma = 0.05;    ///< white noise per sample (m)
+  double encounter_offset = 0.6;     ///< m to robot 1's left during an encounter
+  double bias_near_distance = 1.0, bias_near = -0.26;      ///< b(d) at and below d_near (m)
+  double bias_far_distance = 5.0, bias_far = -0.09;        ///< b(d) at and beyond d_far (m)
+  double pair_sigma = 0.02;                                ///< std of the constant per-pair offset o_k (m)
+  double error_sigma = 0.08;                               ///< stationary std of c + u_k (m)
+  double correlation = 0.4;                                ///< ρ: the common-mode share of the variance
+  double time_constant = 2.0;                              ///< τ of c and u_k (s)
+  double sample_sigma = 0.05;                              ///< white noise per sample (m)
   double odometry_linear = 0.02, odometry_angular = 0.02;  ///< std of the row twists' errors (m/s, rad/s)
   double mocap_position = 0.002, mocap_heading = 0.005;    ///< std of the truth's errors (m, rad)
   bool std_columns = true;
@@ -58,12 +58,13 @@ SyntheticLogSpec load_synthetic_log_spec(const std::string& path);
 struct SyntheticLogSummary {
   long long rows = 0;
   double closest_distance = INFINITY, closest_t = 0.0;
-  double max_turn_rate = 0.0;    ///< largest |ω| of either robot (rad/s)
+  double max_turn_rate = 0.0;  ///< largest |ω| of either robot (rad/s)
 };
 
 /// Generates the log: `write` receives the text in pieces (the header first, then one row at a time),
 /// `params_ref` goes into the `# params:` line. The memory does not grow with the duration.
-SyntheticLogSummary write_synthetic_log(const SyntheticLogSpec& spec, const ParameterSet& ps, const std::string& params_ref,
+SyntheticLogSummary write_synthetic_log(const SyntheticLogSpec& spec, const ParameterSet& ps,
+                                        const std::string& params_ref,
                                         const std::function<void(const std::string&)>& write);
 
 }  // namespace relsafe

@@ -45,9 +45,9 @@ namespace relsafe {
 /// A row's values other than its ranges: what a log in memory keeps per row at a fixed size.
 struct UwbLogRowFields {
   double t = 0.0;
-  Twist2 u1, u2;          ///< measured velocities held until the next row
-  std::optional<RelState> truth;             ///< x₁₂¹ (from p12* or from the world poses)
-  std::optional<std::array<Pose2, 2>> poses; ///< the world poses, when the log gives them
+  Twist2 u1, u2;                              ///< measured velocities held until the next row
+  std::optional<RelState> truth;              ///< x₁₂¹ (from p12* or from the world poses)
+  std::optional<std::array<Pose2, 2>> poses;  ///< the world poses, when the log gives them
   std::optional<Vec2> vref1, vref2;
 };
 
@@ -113,13 +113,13 @@ struct UwbLog {
   std::vector<std::string> range_columns;  ///< names present, e.g. range_1_3
   UwbLogColumns columns;
   bool has_truth = false;
-  bool has_vref = false;   ///< vref1 columns
+  bool has_vref = false;  ///< vref1 columns
 };
 
 /// Bounds on what a log may be.
 struct UwbLogLimits {
-  std::size_t max_line_bytes = 64 * 1024;        ///< one line, without its newline
-  std::int64_t max_lines = 100'000'000;          ///< lines of the file (header, rows, blank lines)
+  std::size_t max_line_bytes = 64 * 1024;           ///< one line, without its newline
+  std::int64_t max_lines = 100'000'000;             ///< lines of the file (header, rows, blank lines)
   std::int64_t max_bytes = std::int64_t{16} << 30;  ///< 16 GiB
 };
 

@@ -78,7 +78,8 @@ inline rc::Gen<Vec2> estimate_in_error_ball(const Vec2& p, double radius) {
 
 /// Truth on the boundary of C: ‖p‖ = 2R, uniform in angle.
 inline rc::Gen<Vec2> truth_on_boundary(double R) {
-  return rc::gen::map(relsafe::testing::heading(), [R](double th) { return Vec2(2.0 * R * std::cos(th), 2.0 * R * std::sin(th)); });
+  return rc::gen::map(relsafe::testing::heading(),
+                      [R](double th) { return Vec2(2.0 * R * std::cos(th), 2.0 * R * std::sin(th)); });
 }
 
 /// Admissible input of Assumption 1: v ∈ U_ad and ‖v‖ ≤ k_b. Uniform on the box ∩ disk (by drawing
@@ -96,7 +97,9 @@ inline rc::Gen<Vec2> admissible_input(const VelocityBox& box, double kb) {
 /// i.e. −k_b a/‖a‖ if it lies in the box, a box corner inside the disk, or a box edge meeting the circle.
 inline std::optional<Vec2> most_admissible_input(const Vec2& a, const VelocityBox& box, double kb) {
   std::vector<Vec2> candidates;
-  auto in_box = [&](const Vec2& v) { return (v.array() >= box.lo.array()).all() && (v.array() <= box.hi.array()).all(); };
+  auto in_box = [&](const Vec2& v) {
+    return (v.array() >= box.lo.array()).all() && (v.array() <= box.hi.array()).all();
+  };
   if (a.norm() > 0.0) candidates.push_back(-kb * a / a.norm());
   for (double x : {box.lo(0), box.hi(0)})
     for (double y : {box.lo(1), box.hi(1)}) candidates.emplace_back(x, y);
@@ -162,10 +165,12 @@ inline ClaimCheck check_claim(const Claim& claim, const std::vector<double>& x, 
   for (int i = 0; i < v.num_hypotheses; ++i) {
     const auto& s = v.hypotheses[static_cast<std::size_t>(i)];
     const double slack = tol * (1.0 + std::abs(s.lhs) + std::abs(s.rhs));
-    c.hypotheses_hold = c.hypotheses_hold && (s.by_construction ? std::abs(s.lhs - s.rhs) <= slack : s.lhs <= s.rhs + slack);
+    c.hypotheses_hold =
+        c.hypotheses_hold && (s.by_construction ? std::abs(s.lhs - s.rhs) <= slack : s.lhs <= s.rhs + slack);
   }
   c.violation = v.violation();
-  c.conclusion_holds = v.conclusion.lhs <= v.conclusion.rhs + tol * (1.0 + std::abs(v.conclusion.lhs) + std::abs(v.conclusion.rhs));
+  c.conclusion_holds =
+      v.conclusion.lhs <= v.conclusion.rhs + tol * (1.0 + std::abs(v.conclusion.lhs) + std::abs(v.conclusion.rhs));
   return c;
 }
 inline ClaimCheck check_claim_exactly(const Claim& claim, const std::vector<double>& x) {
@@ -221,7 +226,8 @@ inline rc::Gen<std::vector<double>> claim_instance(const Claim& claim) {
         return {p_hat(0), p_hat(1), (*v1)(0), (*v1)(1), (*v2)(0), (*v2)(1)};
       }
       case ClaimForm::sampled: {  // [p̂, e, v, τ]: the input box is coordinates 4 and 5
-        const VelocityBox vbox{Vec2(claim.variables[4].lo, claim.variables[5].lo), Vec2(claim.variables[4].hi, claim.variables[5].hi)};
+        const VelocityBox vbox{Vec2(claim.variables[4].lo, claim.variables[5].lo),
+                               Vec2(claim.variables[4].hi, claim.variables[5].hi)};
         const Vec2 p_hat = *relsafe::testing::position_in_disk(rho);
         const Vec2 e = *error_in_ball(k.error_radius);
         const HalfPlane<double> hp = family_halfplane(claim_family(claim.id), p_hat, k.condition);
