@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # clang-format and clang-tidy over the tree (Debian 12: the packages clang-format and clang-tidy, version 14;
-# .clang-format, .clang-tidy; docs/contributing.md). Not part of .ci/run: the tree is not reformatted wholesale,
-# and clang-tidy parses every translation unit again (minutes on two cores).
+# .clang-format, .clang-tidy; docs/contributing.md). Not part of .ci/run: clang-tidy parses every translation
+# unit again (minutes on two cores).
 #   scripts/lint.sh              what this branch changes: the changed lines (format) and the translation units
 #                                that compile a changed file (tidy), against the merge base with $RELSAFE_LINT_BASE
 #                                (default: main, else origin/main)
