@@ -4,6 +4,7 @@
 // swarm input is refused with the file, the key and what was expected.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <string>
 
@@ -26,10 +27,12 @@ Scenario one(const std::string& body, const std::string& name = "swarm_test.yaml
 /// Every step of every robot, kept.
 struct SwarmCollector final : StepSink {
   std::vector<double> t, min_distance;
+  std::vector<std::array<int, 2>> closest_pair;
   std::vector<std::vector<RobotStep>> robots;
   void swarm_step(const SwarmStep& st, bool) override {
     t.push_back(st.t);
     min_distance.push_back(st.min_distance);
+    closest_pair.push_back({st.closest_pair[0], st.closest_pair[1]});
     robots.emplace_back(st.robots.begin(), st.robots.end());
   }
 };
@@ -88,26 +91,37 @@ simulation: {duration: 60}
 }
 
 TEST(SwarmSimulation, SameBitsForAnyThreadCountInsideARun) {
-  // 40 robots: a run of fewer keeps its phases on one thread (the hand-over costs more than it saves).
-  Scenario crowd = one("swarm: {layout: random_swap, count: 40, region: [[-9, 9], [-9, 9]], spacing: 1.5, seed: 3}" +
-                       kSwarmSettings);
-  crowd.filter.family = Family::thm6;
-  crowd.duration = 8.0;
-  SwarmCollector a, b;
-  const RunResult ra = simulate_run(crowd, 3, &a, 1);
-  const RunResult rb = simulate_run(crowd, 3, &b, 3);
-  EXPECT_GT(ra.summary.active_steps, 0);  // the filters acted: their outputs are compared
-  ASSERT_EQ(a.robots.size(), b.robots.size());
-  for (std::size_t k = 0; k < a.robots.size(); ++k)
-    for (std::size_t i = 0; i < a.robots[k].size(); ++i) {
-      EXPECT_EQ(a.robots[k][i].pose.p, b.robots[k][i].pose.p);
-      EXPECT_EQ(a.robots[k][i].v, b.robots[k][i].v);
-      EXPECT_EQ(a.robots[k][i].max_pos_error, b.robots[k][i].max_pos_error);
+  // 40 and 41 robots (the rows of the every-pair metrics of an even and an odd swarm): a run of fewer than
+  // 32 keeps its phases on one thread (the hand-over costs more than it saves).
+  for (const int count : {40, 41}) {
+    Scenario crowd = one("swarm: {layout: random_swap, count: " + std::to_string(count) +
+                         ", region: [[-9, 9], [-9, 9]], spacing: 1.5, seed: 3}" + kSwarmSettings);
+    crowd.filter.family = Family::thm6;
+    crowd.duration = 8.0;
+    SwarmCollector a;
+    const RunResult ra = simulate_run(crowd, 3, &a, 1);
+    EXPECT_GT(ra.summary.active_steps, 0);  // the filters acted: their outputs are compared
+    for (const int threads : {2, 3}) {
+      SwarmCollector b;
+      const RunResult rb = simulate_run(crowd, 3, &b, threads);
+      ASSERT_EQ(a.robots.size(), b.robots.size());
+      for (std::size_t k = 0; k < a.robots.size(); ++k) {
+        EXPECT_EQ(a.closest_pair[k], b.closest_pair[k]) << count << " robots, " << threads << " threads, step " << k;
+        EXPECT_EQ(a.min_distance[k], b.min_distance[k]);
+        for (std::size_t i = 0; i < a.robots[k].size(); ++i) {
+          EXPECT_EQ(a.robots[k][i].pose.p, b.robots[k][i].pose.p);
+          EXPECT_EQ(a.robots[k][i].v, b.robots[k][i].v);
+          EXPECT_EQ(a.robots[k][i].max_pos_error, b.robots[k][i].max_pos_error);
+          EXPECT_EQ(a.robots[k][i].nearest, b.robots[k][i].nearest);
+        }
+      }
+      EXPECT_EQ(ra.summary.min_distance, rb.summary.min_distance);
+      EXPECT_EQ(ra.summary.moments.C, rb.summary.moments.C);
+      EXPECT_EQ(ra.summary.estimation[5].rms, rb.summary.estimation[5].rms);
+      EXPECT_EQ(ra.summary.pair_min_distance, rb.summary.pair_min_distance);
+      EXPECT_EQ(ra.summary.wrong_basin_steps, rb.summary.wrong_basin_steps);
     }
-  EXPECT_EQ(ra.summary.min_distance, rb.summary.min_distance);
-  EXPECT_EQ(ra.summary.moments.C, rb.summary.moments.C);
-  EXPECT_EQ(ra.summary.estimation[5].rms, rb.summary.estimation[5].rms);
-  EXPECT_EQ(ra.summary.pair_min_distance, rb.summary.pair_min_distance);
+  }
   // A campaign: the same totals for 1 and 2 workers.
   const Scenario sc = one(kCircle8);
   CampaignOptions o1, o2;
@@ -167,6 +181,25 @@ simulation: {duration: 30}
       EXPECT_NEAR(r.summary.pair_min_distance[pair_index(i, j, 3)], lo, 1e-12);
     }
   EXPECT_EQ(r.summary.min_distance, *std::min_element(c.min_distance.begin(), c.min_distance.end()));
+}
+
+TEST(SwarmSimulation, ClosestPairIsTheFirstOfThePairOrderAtATie) {
+  // Robots 0 and 5 and robots 1 and 2 exactly 1.5 m apart (axis-aligned, heading 0: exact distances), the
+  // others far: the step's closest pair is (0, 5), the first in (i, j) order, for an odd and an even swarm.
+  for (const int count : {7, 8}) {
+    const double x[] = {0.0, 10.0, 11.5, 20.0, 30.0, 1.5, 40.0, 50.0};
+    std::string robots = "robots:\n";
+    for (int i = 0; i < count; ++i) {
+      const std::string p = std::to_string(x[i]) + ", 0.0, 0.0";
+      robots += "  - {start: [" + p + "], goal: [" + p + "]}\n";
+    }
+    const Scenario sc = one(robots + "sensing: {range: 4.0}\nfilter: {family: cor1}\nsimulation: {duration: 1}\n");
+    SwarmCollector c;
+    simulate_run(sc, 1, &c, 1);
+    ASSERT_FALSE(c.closest_pair.empty());
+    EXPECT_EQ(c.min_distance.front(), 1.5) << count;
+    EXPECT_EQ(c.closest_pair.front(), (std::array<int, 2>{0, 5})) << count;
+  }
 }
 
 TEST(SwarmSimulation, UnicyclesMoveAsUnicycles) {

@@ -166,16 +166,21 @@ std::unique_ptr<PairEstimator> make_estimator(const Scenario& sc, int i, int j, 
 }
 
 // ---------------------------------------------------------------------------------------------------
-// Threads inside a run: each phase's robots are claimed in chunks from an atomic counter by the calling
-// thread and the workers; a robot's work in a phase writes only its own state, so who runs it changes no bit.
-// A run of fewer than kMinParallelRobots robots starts no worker: its phases (tens of µs at 20 robots) are
-// too short to pay for the hand-over.
+// Threads inside a run: each thread owns a contiguous block of the robots, the same in both phases of a
+// step and, but for the robots at the cuts, from step to step (assign(): cut by each robot's work), runs it
+// from its front and then takes the robots still left at the backs of the other blocks, one at a time. A
+// robot's estimators, neighbours and statistics so stay in one core's cache; a robot's work in a phase
+// writes only its own state, so who runs it changes no bit. A run of fewer than kMinParallelRobots robots
+// starts no worker: its phases (tens of µs at 20 robots) are too short to pay for the hand-over.
 
 class RobotWorkers {
  public:
   static constexpr int kMinParallelRobots = 32;
-  explicit RobotWorkers(int threads) {
-    for (int t = 1; t < threads; ++t) pool_.emplace_back([this] { work(); });
+  /// `threads` threads (the calling one included) over robots 0..n−1; one only for more than 2²⁰ − 1 robots.
+  RobotWorkers(int threads, int n)
+      : n_(n), slots_(static_cast<std::size_t>(n > kMaxCount ? 1 : std::max(threads, 1))) {
+    for (std::size_t t = 0; t < slots_.size(); ++t) slots_[t].begin = static_cast<int>(t) * n / threads_count();
+    for (int t = 1; t < threads_count(); ++t) pool_.emplace_back([this, t] { work(t); });
   }
   ~RobotWorkers() {
     stop_.store(true, std::memory_order_relaxed);
@@ -186,11 +191,24 @@ class RobotWorkers {
   RobotWorkers(const RobotWorkers&) = delete;
   RobotWorkers& operator=(const RobotWorkers&) = delete;
 
+  /// Cuts the robots into one block per thread, each of about the same total weight(i) ≥ 0.
+  template <class W>
+  void assign(W&& weight) {
+    if (pool_.empty()) return;
+    std::int64_t total = 0;
+    for (int i = 0; i < n_; ++i) total += weight(i);
+    std::int64_t sum = 0;
+    for (int i = 0, t = 1; i < n_ && t < threads_count(); ++i) {
+      for (; t < threads_count() && sum * threads_count() >= total * t; ++t) slots_[static_cast<std::size_t>(t)].begin = i;
+      sum += weight(i);
+    }
+  }
+
   /// f(i) for i = 0..n−1; every call returns before this does.
   template <class F>
-  void for_each(int n, F&& f) {
-    if (pool_.empty() || n < kMinParallelRobots || n > kMaxCount) {
-      for (int i = 0; i < n; ++i) f(i);
+  void for_each(F&& f) {
+    if (pool_.empty()) {
+      for (int i = 0; i < n_; ++i) f(i);
       return;
     }
     using Fn = std::remove_reference_t<F>;
@@ -198,45 +216,68 @@ class RobotWorkers {
     fn_ = const_cast<void*>(static_cast<const void*>(&f));
     done_.store(0, std::memory_order_relaxed);
     phase_ = (phase_ + 1) & kPhaseMask;
-    next_.store(phase_ << 40 | static_cast<std::uint64_t>(n) << 20, std::memory_order_release);
+    for (int t = 0; t < threads_count(); ++t) {
+      const int b = slots_[static_cast<std::size_t>(t)].begin, e = block_end(t);
+      slots_[static_cast<std::size_t>(t)].range.store(
+          phase_ << 40 | static_cast<std::uint64_t>(e) << 20 | static_cast<std::uint64_t>(b), std::memory_order_release);
+    }
     generation_.fetch_add(1, std::memory_order_release);
     generation_.notify_all();
-    run_chunks();
-    // Wait for the robots the workers claimed: a short spin, then block.
-    int done = 0;
-    for (int spin = 0; (done = done_.load(std::memory_order_acquire)) != n && spin < kSpin; ++spin) pause();
-    while ((done = done_.load(std::memory_order_acquire)) != n) done_.wait(done, std::memory_order_acquire);
+    run(0);
+    wait_done();
   }
 
  private:
-  // The claim counter: the phase's number (24 bits), its robot count n and the next robot (20 bits each), so
-  // that a worker still waking from an earlier phase can claim nothing of this one.
+  // A block's word: the phase's number (24 bits), the block's end and its next robot (20 bits each), so that
+  // a thread still busy with an earlier phase can claim nothing of this one.
   static constexpr int kMaxCount = (1 << 20) - 1;
   static constexpr std::uint64_t kPhaseMask = (std::uint64_t{1} << 24) - 1, kField = (std::uint64_t{1} << 20) - 1;
   static constexpr int kSpin = 4000;
-  static constexpr int kChunksPerThread = 16;
+  struct alignas(64) Slot {  // one cache line per block: its owner's claims do not disturb the others'
+    std::atomic<std::uint64_t> range{0};
+    int begin = 0;  ///< the block's first robot (written by assign() between phases)
+  };
   static void pause() {
 #if defined(__x86_64__) || defined(__i386__)
     __builtin_ia32_pause();
 #endif
   }
-  int threads() const { return static_cast<int>(pool_.size()) + 1; }
-  /// Claims and runs chunks of the current phase until none is left (a few chunks per thread).
-  void run_chunks() {
-    std::uint64_t cur = next_.load(std::memory_order_acquire);
+  int threads_count() const { return static_cast<int>(slots_.size()); }
+  int block_end(int t) const { return t + 1 < threads_count() ? slots_[static_cast<std::size_t>(t) + 1].begin : n_; }
+  /// One robot of block s: its next for its owner, its last for the others (false: none left in this phase).
+  static bool claim(Slot& s, bool front, int& i) {
+    std::uint64_t cur = s.range.load(std::memory_order_acquire);
     for (;;) {
-      const int n = static_cast<int>(cur >> 20 & kField), b = static_cast<int>(cur & kField);
-      if (b >= n) return;
-      const int e = std::min(n, b + std::max(1, n / (kChunksPerThread * threads())));
-      if (!next_.compare_exchange_weak(cur, (cur & ~kField) | static_cast<std::uint64_t>(e), std::memory_order_acq_rel,
-                                       std::memory_order_acquire))
-        continue;
-      for (int i = b; i < e; ++i) job_(fn_, i);
-      if (done_.fetch_add(e - b, std::memory_order_acq_rel) + (e - b) == n) done_.notify_one();
-      cur = next_.load(std::memory_order_acquire);
+      const int b = static_cast<int>(cur & kField), e = static_cast<int>(cur >> 20 & kField);
+      if (b >= e) return false;
+      const std::uint64_t next = front ? cur + 1 : cur - (std::uint64_t{1} << 20);
+      if (s.range.compare_exchange_weak(cur, next, std::memory_order_acq_rel, std::memory_order_acquire)) {
+        i = front ? b : e - 1;
+        return true;
+      }
     }
   }
-  void work() {
+  /// Thread t's share of the phase: its block, then what is left of the others'.
+  void run(int t) {
+    int count = 0, i = 0;
+    while (claim(slots_[static_cast<std::size_t>(t)], true, i)) {
+      job_(fn_, i);
+      ++count;
+    }
+    for (int k = 1; k < threads_count(); ++k)
+      while (claim(slots_[static_cast<std::size_t>((t + k) % threads_count())], false, i)) {
+        job_(fn_, i);
+        ++count;
+      }
+    if (count > 0 && done_.fetch_add(count, std::memory_order_acq_rel) + count == n_) done_.notify_one();
+  }
+  /// The calling thread waits for the robots the workers took: a short spin, then it blocks.
+  [[gnu::noinline]] void wait_done() {
+    int done = 0;
+    for (int spin = 0; (done = done_.load(std::memory_order_acquire)) != n_ && spin < kSpin; ++spin) pause();
+    while ((done = done_.load(std::memory_order_acquire)) != n_) done_.wait(done, std::memory_order_acquire);
+  }
+  void work(int t) {
     std::uint64_t seen = 0;
     for (;;) {
       std::uint64_t g = 0;
@@ -245,16 +286,18 @@ class RobotWorkers {
         generation_.wait(seen, std::memory_order_acquire);
       seen = g;
       if (stop_.load(std::memory_order_relaxed)) return;
-      run_chunks();
+      run(t);
     }
   }
 
+  int n_;
+  std::vector<Slot> slots_;  ///< one block per thread, the calling thread's first
   std::vector<std::thread> pool_;
   void (*job_)(void*, int) = nullptr;  ///< written before the phase is published, read after a claim
   void* fn_ = nullptr;
   std::uint64_t phase_ = 0;
-  std::atomic<std::uint64_t> next_{0}, generation_{0};
-  std::atomic<int> done_{0};
+  alignas(64) std::atomic<std::uint64_t> generation_{0};
+  alignas(64) std::atomic<int> done_{0};
   std::atomic<bool> stop_{false};
 };
 
@@ -270,15 +313,41 @@ struct PairView {
   double pos_error = 0.0, nees = 0.0, trace_Ppp = 0.0, min_range = 0.0;
   bool wrong_basin = false;
   double truth_basin_weight = 1.0;
-  std::size_t noise_at = 0;  ///< first of its range noises in the step's buffer
+  std::size_t noise_at = 0;  ///< first of its range noises among its robot's in the step's buffer
   int num_ranges = 0;
 };
 
-/// Everything a robot carries from step to step and through one step (storage reserved once).
-struct Robot {
+/// Everything a robot carries from step to step and through one step (storage reserved once), in three
+/// groups of cache lines: what the other robots' threads read in phase A, what the serial parts read and
+/// write between the phases, and the rest, its own thread's alone; no line is shared with another robot.
+struct alignas(64) Robot {
+  // Read by the others in phase A (the every-pair metrics, their predictions), written by move().
   Pose2 pose{};
   RobotModel model{};
-  FilterConfig cfg{};
+  Pose2 pose_at_sample{};  ///< the pose at the start of the last held step, and its true (disturbed) twist
+  Twist2 u_held{};
+  StepTwist u_meas{};  ///< ũ_i = u_i + w_i shared with the neighbours, and its step_twist for their predictions
+
+  // Read by the serial parts: the step's outcomes folded into the summary, and the lists they go through.
+  alignas(64) RobotStep out{};
+  int hypotheses = 1;
+  double true_constraint_value = 0.0, c1_value = 0.0;
+  bool checked = false, true_violation = false, c1_violation = false, unresolved = false, below_set = false;
+  bool over_capacity = false;
+  bool any_wrong_basin = false;
+  MomentSums moments{};
+  int twin_switches = 0, twin_reseeds = 0;
+  int range_count = 0;       ///< the ranges of all its pairs this step
+  std::vector<int> entered;  ///< the pairs (indices into `pairs`) that came in range this step
+  // Its row of the every-pair metrics (pair_row), folded by fold_observation().
+  double row_min = 0.0;  ///< the smallest centre distance of the row and the first pair (i < j) at it (−1: none)
+  std::array<int, 2> row_closest{-1, -1};
+  int row_colliding = 0;
+  double row_min_between = 0.0;  ///< the smallest distance between the samples of the held step that ended
+  bool row_turned = false, row_colliding_between = false;
+
+  // Its own thread's alone.
+  alignas(64) FilterConfig cfg{};
   std::vector<PairView> pairs;               ///< neighbours within the sensing range, by index
   std::vector<NeighbourEstimate> filter_in;  ///< one per hypothesis of each neighbour
   std::vector<HalfPlane<double>> halfplanes;
@@ -287,38 +356,20 @@ struct Robot {
   std::array<int, kMaxFilterHypotheses> selected_scratch{};
   std::array<double, kMaxRanges> ranges_first{};  ///< the measured ranges of pairs[0] (the two-robot file)
   Twist2 u{};
-  StepTwist u_meas{};  ///< ũ_i = u_i + w_i shared with the neighbours, and its step_twist for their predictions
-  Vec3 velocity_noise = Vec3::Zero();  ///< w_i: vx, vy, ω
-  Pose2 pose_at_sample{};              ///< the pose at the start of the last held step, and its true (disturbed) twist
-  Twist2 u_held{};
-  Vec2 fb_noise = Vec2::Zero();
-  RobotStep out{};
-  // Per-step outcomes folded serially into the summary.
-  int hypotheses = 1;
-  double true_constraint_value = 0.0, c1_value = 0.0;
-  bool checked = false, true_violation = false, c1_violation = false, unresolved = false, below_set = false;
-  bool over_capacity = false;
-  MomentSums moments{};
-  int twin_switches = 0, twin_reseeds = 0;
   // Run statistics (bounded memory, statistics.hpp).
   QuantileSketch errors, near_errors;
   RunningStats err, head, nees;
   double progress_ref = std::numeric_limits<double>::infinity();  ///< goal error at the last progress
   double progress_time = 0.0;
   std::vector<int> tracked;  ///< the neighbours it has an estimator of, in increasing index order
-  bool any_wrong_basin = false;
-  // Its row of the every-pair metrics, pairs (i, j) with j > i, folded in row order by observe().
-  double row_min = 0.0;  ///< the smallest centre distance of the row and the first j at it (−1: none)
-  int row_argmin = -1, row_colliding = 0;
-  double row_min_between = 0.0;  ///< the smallest distance between the samples of the held step that ended
-  bool row_turned = false, row_colliding_between = false;
+  int wrong_basin_steps = 0, wrong_basin_near_steps = 0;  ///< copied into the summary by finish()
 };
 
 class SwarmRun {
  public:
   SwarmRun(const Scenario& sc, std::uint64_t seed, StepSink* sink, int threads)
       : sc_(sc), ps_(sc.params), rng_(seed), sink_(sink), n_(robot_count(sc)),
-        workers_(n_ < RobotWorkers::kMinParallelRobots ? 1 : std::max(threads, 1)), Ts_(sc.estimator.Ts),
+        workers_(n_ < RobotWorkers::kMinParallelRobots ? 1 : std::max(threads, 1), n_), Ts_(sc.estimator.Ts),
         n_steps_(static_cast<int>(std::llround(sc.duration / Ts_))),
         decentralized_(sc.filter.family != Family::none && sc.filter.family != Family::centralized),
         finite_range_(std::isfinite(sc.swarm.sensing_range)),
@@ -334,12 +385,16 @@ class SwarmRun {
     robot_steps_.resize(N);
     positions_.resize(N);
     Rt_.resize(N);
+    noise_at_.resize(N);
+    fb_noise_.assign(N, Vec2::Zero());
+    velocity_noise_.assign(N, Vec3::Zero());
     for (std::size_t i = 0; i < N; ++i) {
       Robot& r = robots_[i];
       r.pose = sc.start[i];
       r.model = robot_model(sc, static_cast<int>(i));
       r.pairs.reserve(N - 1);
       r.tracked.reserve(N - 1);
+      r.entered.reserve(N - 1);
       r.filter_in.reserve((N - 1) * kMaxFilterHypotheses);
       r.halfplanes.reserve((N - 1) * kMaxFilterHypotheses);
       r.filter_pair.reserve((N - 1) * kMaxFilterHypotheses);
@@ -377,19 +432,21 @@ class SwarmRun {
     for (int k = 0; k <= n_steps_; ++k) {
       t_ = k * Ts_;
       const bool last = k == n_steps_;
+      // The threads' blocks, by each robot's work: its estimators (last step's neighbours) and its row.
+      workers_.assign([&](int i) { return 1 + static_cast<std::int64_t>(robots_[static_cast<std::size_t>(i)].pairs.size()); });
       find_neighbours(k > 0);
       draw_noise(!last);
       const double dist = sc_.disturbance.amplitude * std::sin(sc_.disturbance.frequency * k * Ts_);
       if (sc_.filter.family == Family::centralized && !last) {  // Thm 4 (two robots): one QP over both
-        workers_.for_each(n_, [&](int i) {
+        workers_.for_each([&](int i) {
           update_estimators(i);
           observe(i);
           nominal(i);
         });
         centralized_filter();
-        workers_.for_each(n_, [&](int i) { move(i, dist); });
+        workers_.for_each([&](int i) { move(i, dist); });
       } else {
-        workers_.for_each(n_, [&](int i) { step_robot(i, last, dist); });
+        workers_.for_each([&](int i) { step_robot(i, last, dist); });
       }
       fold_observation();
       if (last) {
@@ -444,7 +501,7 @@ class SwarmRun {
   /// in range (priors drawn in (i, j) order) — and none for those that left.
   void find_neighbours(bool predict_held_step) {
     if (finite_range_) grid_.build(positions_, sc_.swarm.sensing_range);
-    workers_.for_each(n_, [&](int i) {
+    workers_.for_each([&](int i) {
       if (predict_held_step) predict(i);  // over the last step's neighbours, before their list is rebuilt
       Robot& r = robots_[static_cast<std::size_t>(i)];
       r.pairs.clear();
@@ -454,42 +511,58 @@ class SwarmRun {
         pv.rel_true =
             relative_state(r.pose, robots_[static_cast<std::size_t>(j)].pose, Rt_[static_cast<std::size_t>(i)]);
         pv.distance = i < j ? pv.rel_true.head<2>().norm() : centre_distance(i, j);  // the same bits
+        pv.noise_at = static_cast<std::size_t>(r.range_count);  // within the robot's ranges (draw_noise)
+        const PairEstimator* e = estimator(i, j);  // the layout of its estimator, or of the one made for it
+        pv.num_ranges = e ? e->layout().num_ranges() : pair_layout(sc_, i, j).num_ranges();
+        r.range_count += pv.num_ranges;
         r.pairs.push_back(pv);
       };
+      r.range_count = 0;
       if (finite_range_) {
         for (int j : grid_.neighbours(i)) add(j);
       } else {
         for (int j = 0; j < n_; ++j)
           if (j != i) add(j);
       }
+      track(i);
       pair_row(i);
     });
-    track_neighbours();
+    create_estimators();
   }
 
-  /// Estimators for the neighbours that came in range, none for those that left: the merge of the sorted
-  /// lists of the last step and this one, so the priors are drawn in (i, j) order.
-  [[gnu::noinline]] void track_neighbours() {
+  /// Robot i drops the estimators of the neighbours that left and lists those that came in range: the
+  /// merge of the sorted lists of the last step and this one.
+  void track(int i) {
+    Robot& r = robots_[static_cast<std::size_t>(i)];
+    r.entered.clear();
+    std::size_t a = 0, b = 0;  // r.tracked, r.pairs
+    while (a < r.tracked.size() || b < r.pairs.size()) {
+      const int j_old = a < r.tracked.size() ? r.tracked[a] : n_, j_new = b < r.pairs.size() ? r.pairs[b].j : n_;
+      if (j_new < j_old) {
+        r.entered.push_back(static_cast<int>(b));
+        ++b;
+      } else if (j_old < j_new) {
+        est_[static_cast<std::size_t>(i) * static_cast<std::size_t>(n_) + static_cast<std::size_t>(j_old)].reset();
+        ++a;
+      } else {
+        ++a;
+        ++b;
+      }
+    }
+    r.tracked.clear();
+    for (const PairView& pv : r.pairs) r.tracked.push_back(pv.j);
+  }
+
+  /// Estimators for the neighbours that came in range, their priors drawn in (i, j) order.
+  [[gnu::noinline]] void create_estimators() {
     const auto N = static_cast<std::size_t>(n_);
     for (int i = 0; i < n_; ++i) {
       Robot& r = robots_[static_cast<std::size_t>(i)];
-      std::size_t a = 0, b = 0;  // r.tracked, r.pairs
-      while (a < r.tracked.size() || b < r.pairs.size()) {
-        const int j_old = a < r.tracked.size() ? r.tracked[a] : n_, j_new = b < r.pairs.size() ? r.pairs[b].j : n_;
-        const auto at = static_cast<std::size_t>(i) * N + static_cast<std::size_t>(std::min(j_old, j_new));
-        if (j_new < j_old) {
-          est_[at] = make_estimator(sc_, i, j_new, r.pairs[b].rel_true, rng_, priors_[at]);
-          ++b;
-        } else if (j_old < j_new) {
-          est_[at].reset();
-          ++a;
-        } else {
-          ++a;
-          ++b;
-        }
+      for (const int q : r.entered) {
+        const PairView& pv = r.pairs[static_cast<std::size_t>(q)];
+        const auto at = static_cast<std::size_t>(i) * N + static_cast<std::size_t>(pv.j);
+        est_[at] = make_estimator(sc_, i, pv.j, pv.rel_true, rng_, priors_[at]);
       }
-      r.tracked.clear();
-      for (const PairView& pv : r.pairs) r.tracked.push_back(pv.j);
     }
     if (!begun_) {
       begun_ = true;
@@ -505,26 +578,24 @@ class SwarmRun {
   /// Nothing draws between these and the next step's priors, so that order is the one stream's.
   [[gnu::noinline]] void draw_noise(bool control) {
     std::size_t count = 0;
-    for (auto& r : robots_)
-      for (PairView& pv : r.pairs) {
-        pv.noise_at = count;
-        pv.num_ranges = estimator(static_cast<int>(&r - robots_.data()), pv.j)->layout().num_ranges();
-        count += static_cast<std::size_t>(pv.num_ranges);
-      }
+    for (std::size_t i = 0; i < robots_.size(); ++i) {
+      noise_at_[i] = count;
+      count += static_cast<std::size_t>(robots_[i].range_count);
+    }
     noise_.resize(count);
     const NoiseModel range = ps_.range_noise;  // a local copy: not reloaded after each draw
     for (double& w : noise_) w = range.sample(rng_);
     if (!control) return;
     const NoiseModel feedback = sc_.noise.position_feedback, linear = sc_.noise.velocity_linear,
                      angular = sc_.noise.velocity_angular;  // local copies: not reloaded after each draw
-    for (auto& r : robots_) {
-      r.fb_noise.x() = feedback.sample(rng_);
-      r.fb_noise.y() = feedback.sample(rng_);
+    for (Vec2& w : fb_noise_) {
+      w.x() = feedback.sample(rng_);
+      w.y() = feedback.sample(rng_);
     }
-    for (auto& r : robots_) {
-      r.velocity_noise(0) = linear.sample(rng_);
-      r.velocity_noise(1) = linear.sample(rng_);
-      r.velocity_noise(2) = angular.sample(rng_);
+    for (Vec3& w : velocity_noise_) {
+      w(0) = linear.sample(rng_);
+      w(1) = linear.sample(rng_);
+      w(2) = angular.sample(rng_);
     }
   }
 
@@ -537,7 +608,8 @@ class SwarmRun {
       PairEstimator& e = *estimator(i, pv.j);
       const Mat2 R_rel = rotation(pv.rel_true(2));  // R_j^i, for the ranges and the twin of the truth
       RangeVector d = ranges(pv.rel_true.head<2>(), R_rel, e.layout());
-      for (Eigen::Index m = 0; m < d.size(); ++m) d(m) += noise_[pv.noise_at + static_cast<std::size_t>(m)];
+      const std::size_t at = noise_at_[static_cast<std::size_t>(i)] + pv.noise_at;
+      for (Eigen::Index m = 0; m < d.size(); ++m) d(m) += noise_[at + static_cast<std::size_t>(m)];
       pv.min_range = d.minCoeff();
       if (q == 0)
         for (Eigen::Index m = 0; m < d.size(); ++m) r.ranges_first[static_cast<std::size_t>(m)] = d(m);
@@ -555,48 +627,55 @@ class SwarmRun {
     }
   }
 
-  /// Robot i's row of the every-pair metrics (every pair, not only those within range), j > i: the centre
-  /// distance in the lower index's frame, as relative_state computes it, the pair's minimum and collision,
-  /// and the minimum distance over the held step that just ended. Writes only row i's entries.
+  /// Robot i's row of the every-pair metrics (every pair, not only those within range): the pairs of i and
+  /// the next ⌊(N − 1)/2⌋ robots in cyclic order, and for an even N the robot N/2 ahead if i < N/2, so that
+  /// each pair is in one row and all rows are about as long (the blocks of robots, cut by the robots' work,
+  /// need no correction for a triangle). Visited in (a, b) order, a < b: the pairs that wrapped around,
+  /// (j, i) for j < i, then (i, j). Writes only row i's entries.
   void pair_row(int i) {
-    Robot& a = robots_[static_cast<std::size_t>(i)];
-    const double two_R = 2.0 * ps_.R;
-    a.row_min = std::numeric_limits<double>::infinity();
-    a.row_argmin = -1;
-    a.row_colliding = 0;
-    a.row_min_between = std::numeric_limits<double>::infinity();
-    a.row_turned = a.row_colliding_between = false;
-    const bool between = t_ > 0.0;
-    for (int j = i + 1; j < n_; ++j) {
-      const Robot& b = robots_[static_cast<std::size_t>(j)];
-      const double d = centre_distance(i, j);
-      const std::size_t pi = pair_index(i, j, n_);
-      pair_distance_[pi] = d;
-      pair_min_[pi] = std::min(pair_min_[pi], d);
-      // Robots of radius R − l (a unicycle's barrier radius is inflated by its offset l).
-      const double contact = two_R - a.model.offset - b.model.offset;
-      if (d < contact) {
-        ++a.row_colliding;
-        pair_collided_[pi] = 1;
-      }
-      if (d < a.row_min) {
-        a.row_min = d;
-        a.row_argmin = j;
-      }
-      if (!between) continue;
-      // The minimum distance over [t − T_s, t] (exact on the chord of the relative positions when neither
-      // robot turned, else less both arcs' deviation bounds).
-      const double db =
-          held_step_min_distance(a.pose_at_sample.p, b.pose_at_sample.p, a.pose.p, b.pose.p, a.u_held, b.u_held, Ts_);
-      a.row_turned = a.row_turned || a.u_held.omega != 0.0 || b.u_held.omega != 0.0;
-      a.row_min_between = std::min(a.row_min_between, std::max(0.0, db));
-      a.row_colliding_between = a.row_colliding_between || db < contact;
+    Robot& row = robots_[static_cast<std::size_t>(i)];
+    row.row_min = std::numeric_limits<double>::infinity();
+    row.row_closest = {-1, -1};
+    row.row_colliding = 0;
+    row.row_min_between = std::numeric_limits<double>::infinity();
+    row.row_turned = row.row_colliding_between = false;
+    const int ahead = (n_ - 1) / 2;
+    for (int j = 0; j <= i + ahead - n_; ++j) pair_metrics(j, i, row);
+    const int last = std::min(n_ - 1, i + ahead + (n_ % 2 == 0 && 2 * i < n_ ? 1 : 0));
+    for (int j = i + 1; j <= last; ++j) pair_metrics(i, j, row);
+  }
+
+  /// The pair (a, b), a < b, into `row`: the centre distance in a's frame, as relative_state computes it, the
+  /// pair's minimum and collision, and the minimum distance over the held step that just ended.
+  [[gnu::always_inline]] void pair_metrics(int a, int b, Robot& row) {
+    const Robot& ra = robots_[static_cast<std::size_t>(a)];
+    const Robot& rb = robots_[static_cast<std::size_t>(b)];
+    const double d = centre_distance(a, b);
+    const std::size_t pi = pair_index(a, b, n_);
+    pair_distance_[pi] = d;
+    pair_min_[pi] = std::min(pair_min_[pi], d);
+    // Robots of radius R − l (a unicycle's barrier radius is inflated by its offset l).
+    const double contact = 2.0 * ps_.R - ra.model.offset - rb.model.offset;
+    if (d < contact) {
+      ++row.row_colliding;
+      pair_collided_[pi] = 1;
     }
+    if (d < row.row_min) {  // the row's first closest pair in (a, b) order
+      row.row_min = d;
+      row.row_closest = {a, b};
+    }
+    if (t_ <= 0.0) return;
+    // The minimum distance over [t − T_s, t] (exact on the chord of the relative positions when neither
+    // robot turned, else less both arcs' deviation bounds).
+    const double db =
+        held_step_min_distance(ra.pose_at_sample.p, rb.pose_at_sample.p, ra.pose.p, rb.pose.p, ra.u_held, rb.u_held, Ts_);
+    row.row_turned = row.row_turned || ra.u_held.omega != 0.0 || rb.u_held.omega != 0.0;
+    row.row_min_between = std::min(row.row_min_between, std::max(0.0, db));
+    row.row_colliding_between = row.row_colliding_between || db < contact;
   }
 
   /// Robot i's estimation statistics and its nearest distance.
   void observe(int i) {
-    RunSummary& s = res_.summary;
     const double act = sc_.filter.activation_range;
     Robot& r = robots_[static_cast<std::size_t>(i)];
     r.out.pose = r.pose;
@@ -606,8 +685,8 @@ class SwarmRun {
     r.any_wrong_basin = false;
     for (const PairView& pv : r.pairs) {
       if (pv.wrong_basin) {
-        ++s.wrong_basin_steps[static_cast<std::size_t>(i)];
-        if (pv.distance < act) ++s.wrong_basin_near_steps[static_cast<std::size_t>(i)];
+        ++r.wrong_basin_steps;
+        if (pv.distance < act) ++r.wrong_basin_near_steps;
         r.any_wrong_basin = true;
       }
       r.errors.add(pv.pos_error);
@@ -623,22 +702,25 @@ class SwarmRun {
     r.out.nearest = nearest;
   }
 
-  /// The step's distances and collisions: the rows of pair_row folded in row order, so the first closest
-  /// pair is the one of the (i, j) order; the robots' wrong-basin and twin counts.
+  /// The step's distances and collisions: the rows of pair_row folded, the closest pair the first of the
+  /// (i, j) order at the smallest distance, as a scan of every pair in that order finds it; the robots'
+  /// wrong-basin and twin counts.
   [[gnu::noinline]] void fold_observation() {
     RunSummary& s = res_.summary;
     step_min_ = std::numeric_limits<double>::infinity();
     colliding_ = 0;
-    bool colliding_between = false;
+    bool colliding_between = false, found_closest = false;
     for (int i = 0; i < n_; ++i) {
       const Robot& r = robots_[static_cast<std::size_t>(i)];
       if (r.any_wrong_basin && s.first_wrong_basin_time < 0.0) s.first_wrong_basin_time = t_;
       s.twin_switches += r.twin_switches;
       s.twin_reseeds += r.twin_reseeds;
       colliding_ += r.row_colliding;
-      if (r.row_argmin >= 0 && r.row_min < step_min_) {
+      if (r.row_closest[0] >= 0 &&
+          (r.row_min < step_min_ || (r.row_min == step_min_ && found_closest && r.row_closest < closest_))) {
         step_min_ = r.row_min;
-        closest_ = {i, r.row_argmin};
+        closest_ = r.row_closest;
+        found_closest = true;
       }
       if (t_ > 0.0) {
         if (r.row_turned) s.between_samples_exact = false;
@@ -681,7 +763,7 @@ class SwarmRun {
     Robot& r = robots_[static_cast<std::size_t>(i)];
     Pose2 fb = r.pose;
     if (r.model.kind == RobotModelKind::unicycle) fb.p = offset_point(r.pose, r.model.offset);
-    fb.p += r.fb_noise;
+    fb.p += fb_noise_[static_cast<std::size_t>(i)];
     // Flocking (two robots) follows the estimate of the other robot; the others do not use it.
     const RelState& other = r.pairs.empty() ? kNoEstimate : r.pairs.front().rel_hat;
     r.u = nominal_control(sc_.controller, sc_.tasks[static_cast<std::size_t>(i)], t_, fb, other, ps_.limits);
@@ -839,9 +921,10 @@ class SwarmRun {
     // The measured velocities ũ_i = u_i + w_i (draw_noise) and, for an exact prediction, their SE(2)
     // coefficients, once for all the predictions robot i takes part in.
     Twist2 u_meas = r.u;
-    u_meas.v.x() += r.velocity_noise(0);
-    u_meas.v.y() += r.velocity_noise(1);
-    u_meas.omega += r.velocity_noise(2);
+    const Vec3& w = velocity_noise_[static_cast<std::size_t>(i)];
+    u_meas.v.x() += w(0);
+    u_meas.v.y() += w(1);
+    u_meas.omega += w(2);
     r.u_meas = exact_prediction_ ? step_twist(u_meas, Ts_) : StepTwist{u_meas};
   }
 
@@ -920,6 +1003,8 @@ class SwarmRun {
       // Deadlocked: stalled away from the goal at the end of the run (since its last progress).
       s.deadlock_time[i] = !at_goal && r.out.stalled ? r.progress_time : -1.0;
       s.deadlocked_robots += s.deadlock_time[i] >= 0.0 ? 1 : 0;
+      s.wrong_basin_steps[i] = r.wrong_basin_steps;
+      s.wrong_basin_near_steps[i] = r.wrong_basin_near_steps;
       EstimationStats& es = s.estimation[i];
       es.mean = r.err.mean();
       es.rms = r.err.rms();
@@ -961,6 +1046,9 @@ class SwarmRun {
   std::vector<Vec2> positions_;
   std::vector<Mat2> Rt_;
   std::vector<double> noise_;
+  std::vector<std::size_t> noise_at_;  ///< robot i's first range noise in noise_
+  std::vector<Vec2> fb_noise_;         ///< robot i's own-state feedback noise (§5.2)
+  std::vector<Vec3> velocity_noise_;   ///< w_i: vx, vy, ω
   NeighbourGrid grid_;
   double step_min_ = 0.0;
   std::array<int, 2> closest_{0, 1};
