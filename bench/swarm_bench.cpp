@@ -155,12 +155,11 @@ void BM_SwarmClosedLoopStep(benchmark::State& state) {
   state.counters["time_per_step"] =
       benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
+// N = 20 … 100 on 1 and 2 threads: the crossover that sets RobotWorkers::kMinParallelRobots (a run of
+// fewer robots starts no worker, so there the two rows cost the same).
 BENCHMARK(BM_SwarmClosedLoopStep)
     ->Args({2, 1})
-    ->Args({20, 1})
-    ->Args({100, 1})
-    ->Args({20, 2})
-    ->Args({100, 2})
+    ->ArgsProduct({{20, 32, 50, 100}, {1, 2}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
