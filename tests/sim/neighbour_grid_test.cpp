@@ -1,4 +1,5 @@
-// neighbour_grid.hpp: the grid's neighbour lists equal the O(N²) scan's, sorted, on random swarms,
+// neighbour_grid.hpp: the grid's neighbour lists (all at once, or robot by robot from the cells) equal
+// the O(N²) scan's, sorted, on random swarms,
 // on robots placed on cell boundaries and at exactly the range, coincident robots, far-apart clusters.
 #include "relsafe/sim/neighbour_grid.hpp"
 
@@ -36,6 +37,14 @@ std::vector<std::vector<int>> brute_force(const std::vector<Vec2>& p, double r) 
     pairs += got.size();
   }
   if (grid.pair_count() * 2 != pairs) return ::testing::AssertionFailure() << "pair count";
+  // The same lists robot by robot from the cells alone (bin, then neighbours_of), into a used buffer.
+  NeighbourGrid cells;
+  cells.bin(p, r);
+  std::vector<int> got{-1, -2};
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    cells.neighbours_of(static_cast<int>(i), got);
+    if (got != expected[i]) return ::testing::AssertionFailure() << "robot " << i << ": neighbours_of after bin";
+  }
   return ::testing::AssertionSuccess();
 }
 

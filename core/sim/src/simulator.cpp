@@ -361,7 +361,8 @@ struct alignas(64) Robot {
   RunningStats err, head, nees;
   double progress_ref = std::numeric_limits<double>::infinity();  ///< goal error at the last progress
   double progress_time = 0.0;
-  std::vector<int> tracked;  ///< the neighbours it has an estimator of, in increasing index order
+  std::vector<int> tracked;   ///< the neighbours it has an estimator of, in increasing index order
+  std::vector<int> in_range;  ///< the neighbour search's result (scratch)
   int wrong_basin_steps = 0, wrong_basin_near_steps = 0;  ///< copied into the summary by finish()
 };
 
@@ -379,7 +380,7 @@ class SwarmRun {
     robots_.resize(N);
     est_.resize(N * N);
     priors_.assign(N * N, RelState::Zero());
-    pair_min_.assign(N * (N - 1) / 2, std::numeric_limits<double>::infinity());
+    pair_min_.assign(N * (N / 2), std::numeric_limits<double>::infinity());  // N rows of ⌊N/2⌋ slots
     pair_distance_.assign(pair_min_.size(), 0.0);
     pair_collided_.assign(pair_min_.size(), 0);
     robot_steps_.resize(N);
@@ -387,14 +388,17 @@ class SwarmRun {
     Rt_.resize(N);
     noise_at_.resize(N);
     fb_noise_.assign(N, Vec2::Zero());
+    offset_.resize(N);
     velocity_noise_.assign(N, Vec3::Zero());
     for (std::size_t i = 0; i < N; ++i) {
       Robot& r = robots_[i];
       r.pose = sc.start[i];
       r.model = robot_model(sc, static_cast<int>(i));
+      offset_[i] = r.model.offset;
       r.pairs.reserve(N - 1);
       r.tracked.reserve(N - 1);
       r.entered.reserve(N - 1);
+      r.in_range.reserve(N - 1);
       r.filter_in.reserve((N - 1) * kMaxFilterHypotheses);
       r.halfplanes.reserve((N - 1) * kMaxFilterHypotheses);
       r.filter_pair.reserve((N - 1) * kMaxFilterHypotheses);
@@ -500,7 +504,7 @@ class SwarmRun {
   /// others when it is infinite), the true relative states, then the estimators of the neighbours that came
   /// in range (priors drawn in (i, j) order) — and none for those that left.
   void find_neighbours(bool predict_held_step) {
-    if (finite_range_) grid_.build(positions_, sc_.swarm.sensing_range);
+    if (finite_range_) grid_.bin(positions_, sc_.swarm.sensing_range);  // each robot queries its cells below
     workers_.for_each([&](int i) {
       if (predict_held_step) predict(i);  // over the last step's neighbours, before their list is rebuilt
       Robot& r = robots_[static_cast<std::size_t>(i)];
@@ -519,7 +523,8 @@ class SwarmRun {
       };
       r.range_count = 0;
       if (finite_range_) {
-        for (int j : grid_.neighbours(i)) add(j);
+        grid_.neighbours_of(i, r.in_range);
+        for (const int j : r.in_range) add(j);
       } else {
         for (int j = 0; j < n_; ++j)
           if (j != i) add(j);
@@ -628,10 +633,11 @@ class SwarmRun {
   }
 
   /// Robot i's row of the every-pair metrics (every pair, not only those within range): the pairs of i and
-  /// the next ⌊(N − 1)/2⌋ robots in cyclic order, and for an even N the robot N/2 ahead if i < N/2, so that
-  /// each pair is in one row and all rows are about as long (the blocks of robots, cut by the robots' work,
-  /// need no correction for a triangle). Visited in (a, b) order, a < b: the pairs that wrapped around,
-  /// (j, i) for j < i, then (i, j). Writes only row i's entries.
+  /// the robots k = 1..row_length(i) ahead of it in cyclic order, so that each pair is in one row and all
+  /// rows are about as long (the blocks of robots, cut by the robots' work, need no correction for a
+  /// triangle). Visited in (a, b) order, a < b: the pairs that wrapped around, (j, i) for j < i, then (i, j).
+  /// The row's results go to its own slots (row_slot), so two threads' rows share no cache line but at the
+  /// cut between their blocks.
   void pair_row(int i) {
     Robot& row = robots_[static_cast<std::size_t>(i)];
     row.row_min = std::numeric_limits<double>::infinity();
@@ -639,26 +645,30 @@ class SwarmRun {
     row.row_colliding = 0;
     row.row_min_between = std::numeric_limits<double>::infinity();
     row.row_turned = row.row_colliding_between = false;
-    const int ahead = (n_ - 1) / 2;
-    for (int j = 0; j <= i + ahead - n_; ++j) pair_metrics(j, i, row);
-    const int last = std::min(n_ - 1, i + ahead + (n_ % 2 == 0 && 2 * i < n_ ? 1 : 0));
-    for (int j = i + 1; j <= last; ++j) pair_metrics(i, j, row);
+    const int length = row_length(i);
+    for (int k = n_ - i; k <= length; ++k) pair_metrics(i + k - n_, i, row_slot(i, k), row);
+    for (int k = 1; k <= std::min(length, n_ - 1 - i); ++k) pair_metrics(i, i + k, row_slot(i, k), row);
+  }
+  /// Row i's pairs: ⌊(N − 1)/2⌋, and for an even N one more, the robot N/2 ahead, in the rows i < N/2.
+  int row_length(int i) const { return (n_ - 1) / 2 + (n_ % 2 == 0 && 2 * i < n_ ? 1 : 0); }
+  /// The slot of row i's pair with the robot k ahead (1 ≤ k ≤ row_length(i)): rows of ⌊N/2⌋ slots.
+  std::size_t row_slot(int i, int k) const {
+    return static_cast<std::size_t>(i) * static_cast<std::size_t>(n_ / 2) + static_cast<std::size_t>(k - 1);
   }
 
-  /// The pair (a, b), a < b, into `row`: the centre distance in a's frame, as relative_state computes it, the
-  /// pair's minimum and collision, and the minimum distance over the held step that just ended.
-  [[gnu::always_inline]] void pair_metrics(int a, int b, Robot& row) {
+  /// The pair (a, b), a < b, into `row` and its slot: the centre distance in a's frame, as relative_state
+  /// computes it, the pair's minimum and collision, and the minimum distance over the held step that ended.
+  [[gnu::always_inline]] void pair_metrics(int a, int b, std::size_t slot, Robot& row) {
     const Robot& ra = robots_[static_cast<std::size_t>(a)];
     const Robot& rb = robots_[static_cast<std::size_t>(b)];
     const double d = centre_distance(a, b);
-    const std::size_t pi = pair_index(a, b, n_);
-    pair_distance_[pi] = d;
-    pair_min_[pi] = std::min(pair_min_[pi], d);
+    pair_distance_[slot] = d;
+    pair_min_[slot] = std::min(pair_min_[slot], d);
     // Robots of radius R − l (a unicycle's barrier radius is inflated by its offset l).
-    const double contact = 2.0 * ps_.R - ra.model.offset - rb.model.offset;
+    const double contact = 2.0 * ps_.R - offset_[static_cast<std::size_t>(a)] - offset_[static_cast<std::size_t>(b)];
     if (d < contact) {
       ++row.row_colliding;
-      pair_collided_[pi] = 1;
+      pair_collided_[slot] = 1;
     }
     if (d < row.row_min) {  // the row's first closest pair in (a, b) order
       row.row_min = d;
@@ -696,9 +706,13 @@ class SwarmRun {
       r.nees.add(pv.nees);
       r.out.max_pos_error = std::max(r.out.max_pos_error, pv.pos_error);
     }
+    // Its pairs: in its row, and in the row of the robot k behind it when that row reaches k ahead.
     double nearest = std::numeric_limits<double>::infinity();
-    for (int j = 0; j < n_; ++j)
-      if (j != i) nearest = std::min(nearest, pair_distance_[pair_index(i, j, n_)]);
+    for (int k = 1; k <= row_length(i); ++k) nearest = std::min(nearest, pair_distance_[row_slot(i, k)]);
+    for (int k = 1; 2 * k <= n_; ++k) {
+      const int behind = i >= k ? i - k : i - k + n_;
+      if (k <= row_length(behind)) nearest = std::min(nearest, pair_distance_[row_slot(behind, k)]);
+    }
     r.out.nearest = nearest;
   }
 
@@ -785,7 +799,7 @@ class SwarmRun {
     auto& sel = r.selected_scratch;
     for (std::size_t q = 0; q < r.pairs.size(); ++q) {
       const PairView& pv = r.pairs[q];
-      const double l_j = robots_[static_cast<std::size_t>(pv.j)].model.offset;
+      const double l_j = offset_[static_cast<std::size_t>(pv.j)];
       const PairEstimator& e = *estimator(i, pv.j);
       const int nh = e.hypotheses(hyps);
       const int ns = nh == 1 ? (sel[0] = 0, 1)
@@ -823,7 +837,7 @@ class SwarmRun {
     const ErrorMoments set_moments{ps_.m1, ps_.m2};
     for (std::size_t k = 0, q = 0; q < r.pairs.size(); ++q) {
       const PairView& pv = r.pairs[q];
-      const double l_j = robots_[static_cast<std::size_t>(pv.j)].model.offset;
+      const double l_j = offset_[static_cast<std::size_t>(pv.j)];
       ConditionParams<double> c = r.cfg.params;
       c.w = pair_share(sc_, i, static_cast<int>(pv.j));
       const Vec2 p_true =
@@ -1018,7 +1032,10 @@ class SwarmRun {
       }
     }
     s.reached_goal = reached;
-    s.pair_min_distance = std::move(pair_min_);
+    s.pair_min_distance.assign(static_cast<std::size_t>(n_) * static_cast<std::size_t>(n_ - 1) / 2, 0.0);
+    for (int i = 0; i < n_; ++i)
+      for (int k = 1; k <= row_length(i); ++k)
+        s.pair_min_distance[pair_index(i, (i + k) % n_, n_)] = pair_min_[row_slot(i, k)];
     for (const char c : pair_collided_) s.collision_pairs += c;
   }
 
@@ -1040,7 +1057,7 @@ class SwarmRun {
   std::vector<std::unique_ptr<PairEstimator>> est_;  ///< robot i's of j at i·N + j, null when out of range
   std::vector<RelState> priors_;
   std::vector<double> pair_min_;
-  std::vector<double> pair_distance_;  ///< this step's centre distances, pair_index order
+  std::vector<double> pair_distance_;  ///< this step's centre distances, by row_slot (as pair_min_, pair_collided_)
   std::vector<char> pair_collided_;
   std::vector<RobotStep> robot_steps_;
   std::vector<Vec2> positions_;
@@ -1048,6 +1065,7 @@ class SwarmRun {
   std::vector<double> noise_;
   std::vector<std::size_t> noise_at_;  ///< robot i's first range noise in noise_
   std::vector<Vec2> fb_noise_;         ///< robot i's own-state feedback noise (§5.2)
+  std::vector<double> offset_;         ///< robot i's point offset l (its model's), read by the others' filters
   std::vector<Vec3> velocity_noise_;   ///< w_i: vx, vy, ω
   NeighbourGrid grid_;
   double step_min_ = 0.0;

@@ -26,8 +26,17 @@ namespace relsafe {
 
 class NeighbourGrid {
  public:
-  /// Indexes `positions` (one robot each, finite, in one world frame) for the pairs within `range` > 0.
+  /// Indexes `positions` (one robot each, finite, in one world frame) for the pairs within `range` > 0:
+  /// bin(), then every robot's neighbours_of().
   void build(std::span<const Vec2> positions, double range);
+
+  /// Bins `positions` into the cells only (O(N)), for neighbours_of(); `positions` must stay valid and
+  /// unchanged until the queries are done. neighbours() and pair_count() are those of the last build().
+  void bin(std::span<const Vec2> positions, double range);
+  /// The robots within range of robot i of the last bin() or build(), in increasing index order, into `out`
+  /// (cleared first; no allocation once it has the capacity); returns the candidates compared. Reads the
+  /// grid only, so threads may query different robots at once.
+  std::size_t neighbours_of(int i, std::vector<int>& out) const;
 
   /// The robots within range of robot i, in increasing index order.
   std::span<const int> neighbours(int i) const {
@@ -47,6 +56,10 @@ class NeighbourGrid {
     int cell = -1;  ///< −1: empty
   };
   int find_cell(std::int64_t cx, std::int64_t cy) const;
+  std::size_t append_neighbours(int i, std::vector<int>& out) const;
+
+  std::span<const Vec2> positions_;  ///< of the last bin()
+  double range_ = 0.0;
 
   std::vector<Slot> table_;            ///< open addressing, size a power of two ≥ 2N
   std::vector<std::int64_t> cx_, cy_;  ///< each robot's cell coordinates
