@@ -177,8 +177,7 @@ class RobotWorkers {
  public:
   static constexpr int kMinParallelRobots = 32;
   /// `threads` threads (the calling one included) over robots 0..n−1; one only for more than 2²⁰ − 1 robots.
-  RobotWorkers(int threads, int n)
-      : n_(n), slots_(static_cast<std::size_t>(n > kMaxCount ? 1 : std::max(threads, 1))) {
+  RobotWorkers(int threads, int n) : n_(n), slots_(static_cast<std::size_t>(n > kMaxCount ? 1 : std::max(threads, 1))) {
     for (std::size_t t = 0; t < slots_.size(); ++t) slots_[t].begin = static_cast<int>(t) * n / threads_count();
     for (int t = 1; t < threads_count(); ++t) pool_.emplace_back([this, t] { work(t); });
   }
@@ -198,10 +197,13 @@ class RobotWorkers {
     std::int64_t total = 0;
     for (int i = 0; i < n_; ++i) total += weight(i);
     std::int64_t sum = 0;
-    for (int i = 0, t = 1; i < n_ && t < threads_count(); ++i) {
-      for (; t < threads_count() && sum * threads_count() >= total * t; ++t) slots_[static_cast<std::size_t>(t)].begin = i;
+    int t = 1;
+    for (int i = 0; i < n_ && t < threads_count(); ++i) {
+      for (; t < threads_count() && sum * threads_count() >= total * t; ++t)
+        slots_[static_cast<std::size_t>(t)].begin = i;
       sum += weight(i);
     }
+    for (; t < threads_count(); ++t) slots_[static_cast<std::size_t>(t)].begin = n_;  // nothing left: empty blocks
   }
 
   /// f(i) for i = 0..n−1; every call returns before this does.
@@ -219,7 +221,8 @@ class RobotWorkers {
     for (int t = 0; t < threads_count(); ++t) {
       const int b = slots_[static_cast<std::size_t>(t)].begin, e = block_end(t);
       slots_[static_cast<std::size_t>(t)].range.store(
-          phase_ << 40 | static_cast<std::uint64_t>(e) << 20 | static_cast<std::uint64_t>(b), std::memory_order_release);
+          phase_ << 40 | static_cast<std::uint64_t>(e) << 20 | static_cast<std::uint64_t>(b),
+          std::memory_order_release);
     }
     generation_.fetch_add(1, std::memory_order_release);
     generation_.notify_all();
@@ -437,7 +440,8 @@ class SwarmRun {
       t_ = k * Ts_;
       const bool last = k == n_steps_;
       // The threads' blocks, by each robot's work: its estimators (last step's neighbours) and its row.
-      workers_.assign([&](int i) { return 1 + static_cast<std::int64_t>(robots_[static_cast<std::size_t>(i)].pairs.size()); });
+      workers_.assign(
+          [&](int i) { return 1 + static_cast<std::int64_t>(robots_[static_cast<std::size_t>(i)].pairs.size()); });
       find_neighbours(k > 0);
       draw_noise(!last);
       const double dist = sc_.disturbance.amplitude * std::sin(sc_.disturbance.frequency * k * Ts_);
@@ -677,8 +681,8 @@ class SwarmRun {
     if (t_ <= 0.0) return;
     // The minimum distance over [t − T_s, t] (exact on the chord of the relative positions when neither
     // robot turned, else less both arcs' deviation bounds).
-    const double db =
-        held_step_min_distance(ra.pose_at_sample.p, rb.pose_at_sample.p, ra.pose.p, rb.pose.p, ra.u_held, rb.u_held, Ts_);
+    const double db = held_step_min_distance(ra.pose_at_sample.p, rb.pose_at_sample.p, ra.pose.p, rb.pose.p, ra.u_held,
+                                             rb.u_held, Ts_);
     row.row_turned = row.row_turned || ra.u_held.omega != 0.0 || rb.u_held.omega != 0.0;
     row.row_min_between = std::min(row.row_min_between, std::max(0.0, db));
     row.row_colliding_between = row.row_colliding_between || db < contact;
