@@ -132,8 +132,15 @@ class TwinBankEstimator final : public PairEstimator {
   TwinEkf bank_;
 };
 
-/// x̂_{0/−1} as estimator.init prescribes, from the run's stream (sampled and twin draw three normals).
-RelState initial_estimate(const Scenario& sc, const RelState& truth, Rng& rng, const TwinStructure& ts) {
+/// The draws of one prior from the run's stream: three normals for estimator.init sampled and twin, none else.
+Vec3 prior_draws(const Scenario& sc, Rng& rng) {
+  if (sc.estimator.init != InitialEstimate::sampled && sc.estimator.init != InitialEstimate::twin) return Vec3::Zero();
+  const Vec3 z(rng.normal(), rng.normal(), rng.normal());
+  return z;
+}
+
+/// x̂_{0/−1} as estimator.init prescribes, from its draws z (prior_draws).
+RelState initial_estimate(const Scenario& sc, const RelState& truth, const Vec3& z, const TwinStructure& ts) {
   switch (sc.estimator.init) {
     case InitialEstimate::truth: return truth;
     case InitialEstimate::scaled: return sc.estimator.init_scale * truth;
@@ -141,18 +148,17 @@ RelState initial_estimate(const Scenario& sc, const RelState& truth, Rng& rng, c
     case InitialEstimate::twin: break;
   }
   const Mat3 L = sc.estimator.P0.llt().matrixL();
-  const Vec3 z(rng.normal(), rng.normal(), rng.normal());
   const RelState x = truth + L * z;
   // A planted wrong-basin start: the mirror twin of the draw (the loader checked that the twin exists).
   if (sc.estimator.init == InitialEstimate::twin && ts.exists()) return mirror_twin(x, ts);
   return x;
 }
 
-/// The one place an estimator is made: robot i's of neighbour j, its prior drawn from `rng`.
-std::unique_ptr<PairEstimator> make_estimator(const Scenario& sc, int i, int j, const RelState& truth, Rng& rng,
+/// The one place an estimator is made: robot i's of neighbour j, its prior from the draws z (prior_draws).
+std::unique_ptr<PairEstimator> make_estimator(const Scenario& sc, int i, int j, const RelState& truth, const Vec3& z,
                                               RelState& prior) {
   const TagLayout layout = pair_layout(sc, i, j);
-  prior = initial_estimate(sc, truth, rng, twin_structure(layout));
+  prior = initial_estimate(sc, truth, z, twin_structure(layout));
   // The scenario's estimator is written in the view of a robot carrying `tags1` (robots 1, 3, …); a robot
   // carrying `tags2` runs its swap (densities, per-pair vectors), as robot 2 does in the two-robot case.
   const EkfConfig cfg = i % 2 == 0 ? sc.estimator.ekf : sc.estimator.ekf.swapped(pair_layout(sc, j, i));
@@ -342,6 +348,7 @@ struct alignas(64) Robot {
   int twin_switches = 0, twin_reseeds = 0;
   int range_count = 0;       ///< the ranges of all its pairs this step
   std::vector<int> entered;  ///< the pairs (indices into `pairs`) that came in range this step
+  std::vector<Vec3> entered_draws;  ///< their priors' draws (draw_priors)
   // Its row of the every-pair metrics (pair_row), folded by fold_observation().
   double row_min = 0.0;  ///< the smallest centre distance of the row and the first pair (i < j) at it (−1: none)
   std::array<int, 2> row_closest{-1, -1};
@@ -401,6 +408,7 @@ class SwarmRun {
       r.pairs.reserve(N - 1);
       r.tracked.reserve(N - 1);
       r.entered.reserve(N - 1);
+      r.entered_draws.reserve(N - 1);
       r.in_range.reserve(N - 1);
       r.filter_in.reserve((N - 1) * kMaxFilterHypotheses);
       r.halfplanes.reserve((N - 1) * kMaxFilterHypotheses);
@@ -456,6 +464,7 @@ class SwarmRun {
       } else {
         workers_.for_each([&](int i) { step_robot(i, last, dist); });
       }
+      begin();
       fold_observation();
       if (last) {
         emit(true);
@@ -536,7 +545,7 @@ class SwarmRun {
       track(i);
       pair_row(i);
     });
-    create_estimators();
+    draw_priors();
   }
 
   /// Robot i drops the estimators of the neighbours that left and lists those that came in range: the
@@ -562,17 +571,27 @@ class SwarmRun {
     for (const PairView& pv : r.pairs) r.tracked.push_back(pv.j);
   }
 
-  /// Estimators for the neighbours that came in range, their priors drawn in (i, j) order.
-  [[gnu::noinline]] void create_estimators() {
-    const auto N = static_cast<std::size_t>(n_);
-    for (int i = 0; i < n_; ++i) {
-      Robot& r = robots_[static_cast<std::size_t>(i)];
-      for (const int q : r.entered) {
-        const PairView& pv = r.pairs[static_cast<std::size_t>(q)];
-        const auto at = static_cast<std::size_t>(i) * N + static_cast<std::size_t>(pv.j);
-        est_[at] = make_estimator(sc_, i, pv.j, pv.rel_true, rng_, priors_[at]);
-      }
+  /// The priors' draws of the neighbours that came in range, in (i, j) order; each robot makes their
+  /// estimators in phase B (make_estimators).
+  [[gnu::noinline]] void draw_priors() {
+    for (Robot& r : robots_) {
+      r.entered_draws.resize(r.entered.size());
+      for (Vec3& z : r.entered_draws) z = prior_draws(sc_, rng_);
     }
+  }
+
+  /// Robot i's estimators of the neighbours that came in range, from their drawn priors.
+  void make_estimators(int i) {
+    Robot& r = robots_[static_cast<std::size_t>(i)];
+    for (std::size_t e = 0; e < r.entered.size(); ++e) {
+      const PairView& pv = r.pairs[static_cast<std::size_t>(r.entered[e])];
+      const auto at = static_cast<std::size_t>(i) * static_cast<std::size_t>(n_) + static_cast<std::size_t>(pv.j);
+      est_[at] = make_estimator(sc_, i, pv.j, pv.rel_true, r.entered_draws[e], priors_[at]);
+    }
+  }
+
+  /// The two-robot sink's start, once the first estimators are made.
+  void begin() {
     if (!begun_) {
       begun_ = true;
       if (n_ == 2) res_.initial_estimate = {priors_[1], priors_[2]};
@@ -610,6 +629,7 @@ class SwarmRun {
 
   /// Robot i's ranges with their drawn noise, each of its estimators' update and the step's estimates.
   void update_estimators(int i) {
+    make_estimators(i);
     Robot& r = robots_[static_cast<std::size_t>(i)];
     r.twin_switches = r.twin_reseeds = 0;
     for (std::size_t q = 0; q < r.pairs.size(); ++q) {
