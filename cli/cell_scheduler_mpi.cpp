@@ -70,7 +70,7 @@ class MpiScheduler final : public CellScheduler {
 
  private:
   void coordinate(const std::vector<long long>& pending, int threads, const std::string& spec_hash,
-                  const EvaluateCell& evaluate, const StoreCell& store) {
+                  const EvaluateCell& evaluate, const StoreCell& store) const {
     std::mutex m;
     std::size_t k = 0;
     const auto next = [&]() -> std::optional<long long> {

@@ -22,7 +22,9 @@ struct TwinSectionOptions {
 /// (both robots), m/s and rad/s. Throws InputError.
 verify::TwinMotion parse_twin_motion(const std::string& spec);
 
-struct TwinSection {
+// nlohmann::json's destructor may allocate (it flattens nested values onto a stack): out of memory there ends the
+// program, as it would anywhere else.
+struct TwinSection {  // NOLINT(bugprone-exception-escape)
   nlohmann::json json;
   std::vector<std::string> figures;
   std::string summary;  ///< lines for the terminal

@@ -65,7 +65,7 @@ struct SeriesBuffer {
     return py::array_t<T>(shape, data.data());
   }
   template <class T>
-  static py::array_t<bool> flags(const std::vector<T>& data, std::vector<py::ssize_t> shape) {
+  static py::array_t<bool> flags(const std::vector<T>& data, const std::vector<py::ssize_t>& shape) {
     py::array_t<bool> a(shape);
     bool* out = a.mutable_data();
     for (std::size_t k = 0; k < data.size(); ++k) out[k] = data[k] != 0;

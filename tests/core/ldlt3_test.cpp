@@ -5,7 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstring>
+#include <bit>
+#include <cstdint>
 #include <limits>
 #include <utility>
 #include <vector>
@@ -15,8 +16,10 @@
 namespace {
 using namespace relsafe;
 
+std::uint64_t bits(double x) { return std::bit_cast<std::uint64_t>(x); }
+
 bool same_bits(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  return std::memcmp(a.data(), b.data(), sizeof(double) * 3) == 0;
+  return bits(a(0)) == bits(b(0)) && bits(a(1)) == bits(b(1)) && bits(a(2)) == bits(b(2));
 }
 
 // L D Lᵀ with random unit-lower L and D spread over `decades` decades, permuted: every pivot order.
@@ -79,9 +82,7 @@ TEST(Ldlt3, SameBitsOnTiesDiagonalSingularIndefiniteAndNonFinite) {
     const Eigen::Vector3d ref = M.ldlt().solve(b), x = ldlt_solve3(M, b);
     for (int i = 0; i < 3; ++i) {
       if (std::isnan(ref(i))) EXPECT_TRUE(std::isnan(x(i))) << M;
-      else
-        EXPECT_EQ(std::memcmp(&x(i), &ref(i), sizeof(double)), 0) << M << "\n"
-                                                                  << x.transpose() << " vs " << ref.transpose();
+      else EXPECT_EQ(bits(x(i)), bits(ref(i))) << M << "\n" << x.transpose() << " vs " << ref.transpose();
     }
   }
 }

@@ -244,7 +244,7 @@ std::optional<std::vector<double>> kkt_multipliers(const Instance& q, const V2& 
 /// whose polygon is not a sliver. Returns the result for further checks.
 MultiQpResult check_instance(const Instance& q, bool use_nlopt) {
   RC_LOG() << show(q) << "\n";
-  const MultiQpResult r = q.solve();
+  MultiQpResult r = q.solve();
   RC_ASSERT(r.v.allFinite());
   RC_ASSERT(std::isfinite(r.violation) && std::isfinite(r.least_violation));
   RC_ASSERT(in_box(q, r.v));

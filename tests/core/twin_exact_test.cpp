@@ -23,7 +23,7 @@ Q rational(Rng& rng, int max_num = 40, int max_den = 17) {
 V point(Rng& rng) { return V(rational(rng), rational(rng)); }
 V distinct_from(Rng& rng, const V& a) {
   for (;;) {
-    const V b = point(rng);
+    V b = point(rng);
     if (b != a) return b;
   }
 }

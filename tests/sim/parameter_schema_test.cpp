@@ -65,10 +65,9 @@ TEST(ParameterSchema, WriterRoundTripsEveryBundledSet) {
 TEST(ParameterSchema, StatedDefaultsAreTheLoadedValues) {
   // thesis-4.4 without its optional keys
   std::string text = relsafe::testing::read_file(relsafe::testing::example_path("params/thesis-4.4.yaml"));
-  for (const char* line : {"  eta: 0.5\n", "  iss: {M: 0.1, Mdot: 0.0}\n", "  moments: {m1: 0.125, m2: 0.02}\n",
-                           "description: Simulation parameters of thesis \xC2\xA7"
-                           "4.4 (bounded noise)\n",
-                           "name: thesis-4.4\n"}) {
+  for (const char* line :
+       {"  eta: 0.5\n", "  iss: {M: 0.1, Mdot: 0.0}\n", "  moments: {m1: 0.125, m2: 0.02}\n",
+        "description: Simulation parameters of thesis §4.4 (bounded noise)\n", "name: thesis-4.4\n"}) {
     const auto at = text.find(line);
     ASSERT_NE(at, std::string::npos) << line;
     text.erase(at, std::string(line).size());

@@ -44,7 +44,7 @@ class ReplayTest : public ::testing::Test {
   void TearDown() override { std::filesystem::remove_all(dir_); }
 
   std::string write(const std::string& name, const std::string& text) {
-    const auto p = (dir_ / name).string();
+    auto p = (dir_ / name).string();
     std::ofstream(p) << text;
     return p;
   }

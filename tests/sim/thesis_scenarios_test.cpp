@@ -208,7 +208,7 @@ TEST(Campaign, StreamedStepsAreTheRecordedSteps) {
 TEST(Campaign, FoldsInRunOrderThroughASmallBuffer) {
   const auto all = load_scenario(testing::example_path("scenarios/s442_cor1_vs_prop2.yaml"),
                                  {{"simulation.duration=20"}, "", "cor1"});
-  const Scenario sc = all.front();
+  const Scenario& sc = all.front();
   CampaignOptions o;
   o.runs = 24;
   o.seed = 4242;

@@ -28,7 +28,7 @@ class UwbLogV2 : public ::testing::Test {
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
   std::string write(const std::string& text) {
-    const auto p = (dir_ / "log.csv").string();
+    auto p = (dir_ / "log.csv").string();
     std::ofstream(p) << text;
     return p;
   }

@@ -565,7 +565,8 @@ TEST(GridSpec, BadSpecsNameTheAxisAndTheExpectation) {
 
 // ---- Gramian ------------------------------------------------------------------------------------
 
-std::vector<TrajectoryStep> straight_run(RelState x0, Twist2 u_self, Twist2 u_other, int n, double Ts) {
+std::vector<TrajectoryStep> straight_run(const RelState& x0, const Twist2& u_self, const Twist2& u_other, int n,
+                                         double Ts) {
   // Integrates (3.4) with Euler steps, the model the Gramian linearizes.
   std::vector<TrajectoryStep> traj;
   RelState x = x0;

@@ -151,7 +151,7 @@ struct EntryValue {
 std::vector<double> entry_numbers(const EntryValue& v, const HeaderLine& hl, const std::string& key,
                                   std::initializer_list<std::size_t> counts, const char* (*check)(double),
                                   const std::string& what) {
-  bool size_ok = counts.size() == 0 ? (v.items.size() >= 1 && v.items.size() <= kMaxRanges)
+  bool size_ok = counts.size() == 0 ? (!v.items.empty() && v.items.size() <= kMaxRanges)
                                     : std::find(counts.begin(), counts.end(), v.items.size()) != counts.end();
   if (!size_ok) throw InputError(hl.at(v.text), key, fmt::format("expected {}, got '{}'", what, v.text));
   std::vector<double> out;

@@ -92,7 +92,7 @@ TagLayout rotate_other_tags(const TagLayout& layout, const Mat2& R) { return Tag
 
 namespace {
 
-std::string trim(std::string s) {
+std::string trim(const std::string& s) {
   const auto b = s.find_first_not_of(" \t");
   if (b == std::string::npos) return {};
   const auto e = s.find_last_not_of(" \t");

@@ -12,21 +12,21 @@
 
 namespace relsafe::verify {
 
-ObservabilityMap compute_observability_map(const TagLayout& layout, double variance, const MapGrid& grid,
+ObservabilityMap compute_observability_map(const TagLayout& layout, double range_variance, const MapGrid& grid,
                                            const MapOptions& opt) {
   ObservabilityMap m;
-  compute_observability_map(layout, variance, grid, opt, m);
+  compute_observability_map(layout, range_variance, grid, opt, m);
   return m;
 }
 
-void compute_observability_map(const TagLayout& layout, double variance, const MapGrid& grid, const MapOptions& opt,
-                               ObservabilityMap& m) {
-  if (!(variance > 0.0)) throw std::invalid_argument("compute_observability_map: range variance must be > 0");
+void compute_observability_map(const TagLayout& layout, double range_variance, const MapGrid& grid,
+                               const MapOptions& opt, ObservabilityMap& m) {
+  if (!(range_variance > 0.0)) throw std::invalid_argument("compute_observability_map: range variance must be > 0");
   if (grid.x.n < 1 || grid.y.n < 1 || grid.psi_deg.n < 1)
     throw std::invalid_argument("compute_observability_map: every grid axis needs at least one point");
   m.grid = grid;
   m.layout = layout;
-  m.range_variance = variance;
+  m.range_variance = range_variance;
   m.rank_tolerance = opt.rank_tolerance;
   const std::size_t N = grid.size();
   m.lambda1.resize(N);
@@ -47,7 +47,7 @@ void compute_observability_map(const TagLayout& layout, double variance, const M
 
   const int n_self = static_cast<int>(layout.self.cols()), n_other = static_cast<int>(layout.other.cols());
   const double tol = opt.rank_tolerance;
-  const double inv_variance = 1.0 / variance;  // as in spectrum_from_invariants(G, variance)
+  const double inv_variance = 1.0 / range_variance;  // as in spectrum_from_invariants(G, variance)
   const int rows = ns * ny;
   std::atomic<int> next{0};
   std::vector<detail::PoseClassifier> classifier;
@@ -68,7 +68,7 @@ void compute_observability_map(const TagLayout& layout, double variance, const M
       const double y = ys[static_cast<std::size_t>(j)];
       const std::size_t k0 = grid.index(0, j, s);
       detail::row_spectra(
-          L, xs.data(), nx, y, variance, inv_variance,
+          L, xs.data(), nx, y, range_variance, inv_variance,
           {m.lambda1.data() + k0, m.lambda2.data() + k0, m.lambda3.data() + k0, m.crlb_position.data() + k0});
       for (int i = 0; i < nx; ++i) {
         const std::size_t k = k0 + static_cast<std::size_t>(i);

@@ -75,6 +75,9 @@ template <class Derived>
 template <class DA, class DB>
 ::testing::AssertionResult matrices_close(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
                                           double rel_tol) {
+  // For double operands the cast is a reference to A and B, and these copies are the price of one body for every
+  // scalar type.
+  // NOLINTNEXTLINE(performance-unnecessary-copy-initialization)
   const Eigen::MatrixXd a = A.template cast<double>(), b = B.template cast<double>();
   if (a.rows() != b.rows() || a.cols() != b.cols())
     return ::testing::AssertionFailure() << "shape " << a.rows() << "x" << a.cols() << " vs " << b.rows() << "x"
@@ -90,7 +93,7 @@ template <class DA, class DB>
 /// Central-difference Jacobian of f: R^n → R^m at x with step h: column j = (f(x + h e_j) − f(x − h e_j)) / 2h.
 template <class F, class Vec>
 Eigen::MatrixXd central_difference_jacobian(F&& f, const Vec& x, double h = 1e-6) {
-  const Eigen::VectorXd x0 = x.template cast<double>();
+  const Eigen::VectorXd x0 = x.template cast<double>();  // NOLINT(performance-unnecessary-copy-initialization)
   const Eigen::VectorXd f0 = Eigen::VectorXd(f(Vec(x0)));
   Eigen::MatrixXd J(f0.size(), x0.size());
   for (Eigen::Index j = 0; j < x0.size(); ++j) {

@@ -157,9 +157,9 @@ struct ScenarioLoadOptions {
 /// Loads a scenario file and expands its variants (one Scenario per variant, or one if none).
 /// Throws InputError naming the file and the key.
 std::vector<Scenario> load_scenario(const std::string& path, const ScenarioLoadOptions& opt = {});
-/// The same for scenario text; `source` names it in messages and locates a referenced parameter-set file
-/// (`params: FILE` is relative to the directory of `source`).
-std::vector<Scenario> parse_scenario(const std::string& yaml_text, const std::string& source,
+/// The same for scenario text; `path` names it in messages and locates a referenced parameter-set file
+/// (`params: FILE` is relative to the directory of `path`).
+std::vector<Scenario> parse_scenario(const std::string& yaml_text, const std::string& path,
                                      const ScenarioLoadOptions& opt = {});
 
 }  // namespace relsafe

@@ -171,11 +171,11 @@ EstimatorSpec parse_uwb_log_ekf_entries(std::string_view entries, const std::str
 
 /// Writer: the header lines (version 2; the `# ekf:` line when h.has_ekf) and the column line for a log
 /// with the given columns.
-std::string uwb_log_header(const ParameterSet& ps, const UwbLogHeader& h, const UwbLogColumns& columns);
+std::string uwb_log_header(const ParameterSet& ps, const UwbLogHeader& h, const UwbLogColumns& cols);
 /// One row in the column order of uwb_log_header (absent values are written as empty cells).
-std::string uwb_log_row(const UwbLogRow& row, const UwbLogColumns& columns);
+std::string uwb_log_row(const UwbLogRow& row, const UwbLogColumns& cols);
 /// The `# ekf:` entries of a spec, as the header line writes them ("prediction=exact_se2 V=0.01 ...").
-std::string uwb_log_ekf_entries(const EstimatorSpec& spec);
+std::string uwb_log_ekf_entries(const EstimatorSpec& e);
 
 /// The log of a recorded simulation run as robot 1 saw it: its measured ranges, both robots'
 /// measured velocities ũ, ground truth, its nominal velocity, and the estimator settings and prior

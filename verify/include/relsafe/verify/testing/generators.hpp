@@ -183,7 +183,7 @@ inline ClaimCheck check_claim_exactly(const Claim& claim, const std::vector<doub
 /// double evaluation for further checks.
 inline ClaimValues<double> rc_assert_double_agrees_with_exact(const Claim& claim, const std::vector<double>& x,
                                                               double rel = 1e-9) {
-  const ClaimValues<double> v = evaluate(claim, x);
+  ClaimValues<double> v = evaluate(claim, x);
   const ExactEvaluation ev = evaluate_exactly(claim, x);
   const double scale = 1.0 + std::abs(v.conclusion.lhs) + std::abs(v.conclusion.rhs);
   RC_ASSERT(std::abs(v.violation() - ev.violation) <= rel * scale);
