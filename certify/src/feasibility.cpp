@@ -27,19 +27,92 @@ double margin_at(Family family, double r, const Vec2& u, const ConditionParams<d
   return qp_feasibility_margin<double>(family, Vec2(r * u(0), r * u(1)), c, box);
 }
 
-/// Largest radius in [lo, hi] with pred(r) true, given pred(lo) true and pred(hi) false (bisection).
+/// Largest radius in [lo, hi] with pred(r) true, given pred(lo) true and pred(hi) false (bisection). Once the
+/// midpoint rounds to lo or hi the remaining steps change nothing (pred(lo) holds throughout, and a midpoint
+/// equal to hi either moves lo there or leaves the state as it is), so the search stops there.
 template <class Pred>
 double last_true(double lo, double hi, Pred pred) {
   for (int it = 0; it < 60; ++it) {
     const double mid = 0.5 * (lo + hi);
+    const bool ends = mid == lo || mid == hi;
     (pred(mid) ? lo : hi) = mid;
+    if (ends) break;
   }
   return lo;
 }
 
+/// The signs of the sampled margins along one direction u, at the grid's radii r_i = ρ_max·i/radii.
+struct RaySigns {
+  int last_negative = -1;      ///< the largest i with φ(r_i u) < 0 (−1: none)
+  int first_nonnegative = -1;  ///< the smallest i with φ(r_i u) ≥ 0 (radii + 1: none)
+};
+
+/// The grid's sampled margins, read once per sample (the profile and the radii use the same grid).
+class SampleGrid {
+ public:
+  SampleGrid(Family family, const ConditionParams<double>& c, const VelocityBox& box, double rho_max, int radii)
+      : family_(family), c_(c), ci_(c.cast<Interval>()), box_(box), rho_max_(rho_max), radii_(radii) {}
+
+  double radius(int i) const { return rho_max_ * i / radii_; }
+  double margin(int i, const Vec2& u) const { return margin_at(family_, radius(i), u, c_, box_); }
+
+  /// The same signs as margin(i, u) for i = 0..radii, without evaluating every sample: a run of radii
+  /// [a, b] is decided at once where the margin over the segment {r u : r ∈ [r_a, r_b]}, the same formula in
+  /// intervals, has one sign. That is sound for the double samples: each r_i of the run lies in [r_a, r_b]
+  /// (the radius expression is nondecreasing in i), so its rounded point (r_i u_x, r_i u_y) lies in the
+  /// segment's outward-rounded box, and every operation rounded to nearest lies in the outward-rounded
+  /// interval of the same operation on intervals that contain its operands — so the interval encloses
+  /// every double margin of the run and the sign of each is the interval's.
+  RaySigns signs(const Vec2& u) const {
+    RaySigns s;
+    s.first_nonnegative = radii_ + 1;
+    classify(0, radii_, u, s);
+    return s;
+  }
+
+ private:
+  static constexpr int kPointwise = 8;  ///< runs shorter than this are sampled one by one
+
+  static void mark(int a, int b, bool negative, RaySigns& s) {
+    if (negative) s.last_negative = std::max(s.last_negative, b);
+    else s.first_nonnegative = std::min(s.first_nonnegative, a);
+  }
+  void classify(int a, int b, const Vec2& u, RaySigns& s) const {
+    if (b - a + 1 < kPointwise) {
+      for (int i = a; i <= b; ++i) mark(i, i, margin(i, u) < 0, s);
+      return;
+    }
+    const double ra = radius(a), rb = radius(b);  // (in round-to-nearest, as the samples)
+    Interval phi;
+    {
+      RoundingGuard guard;
+      const Interval r(ra, rb);
+      const Vec2T<Interval> p(r * Interval(u(0)), r * Interval(u(1)));
+      phi = qp_feasibility_margin<Interval>(family_, p, ci_, box_);
+    }
+    if (phi.lo() >= 0.0) {
+      mark(a, b, false, s);
+    } else if (phi.hi() < 0.0) {
+      mark(a, b, true, s);
+    } else {
+      const int mid = a + (b - a) / 2;
+      classify(a, mid, u, s);
+      classify(mid + 1, b, u, s);
+    }
+  }
+
+  Family family_;
+  ConditionParams<double> c_;
+  ConditionParams<Interval> ci_;
+  VelocityBox box_;
+  double rho_max_;
+  int radii_;
+};
+
 }  // namespace
 
-FeasibilityRegion analyze_qp_feasibility(Family family, const ParameterSet& ps, int robot, int directions, int radii) {
+FeasibilityRegion analyze_qp_feasibility(Family family, const ParameterSet& ps, int robot, int directions, int radii,
+                                         FeasibilityOutput output) {
   FeasibilityRegion out;
   out.family = family;
   out.robot = robot;
@@ -55,44 +128,44 @@ FeasibilityRegion analyze_qp_feasibility(Family family, const ParameterSet& ps, 
     thetas[sj] = 2 * std::numbers::pi * j / directions;
     units[sj] = Vec2(std::cos(thetas[sj]), std::sin(thetas[sj]));
   }
-  // The sampled margins, radius-major: the radial profile and the per-direction search read the same grid.
-  std::vector<double> margins(static_cast<std::size_t>(radii + 1) * units.size());
-  auto grid = [&](int i, int j) -> double& {
-    return margins[static_cast<std::size_t>(i) * units.size() + static_cast<std::size_t>(j)];
-  };
-  for (int i = 0; i <= radii; ++i) {
-    const double r = ps.rho_max * i / radii;
-    RadialProfileRow row{r, std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
-    for (int j = 0; j < directions; ++j) {
-      const double m = grid(i, j) = margin_at(family, r, units[static_cast<std::size_t>(j)], c, box);
-      row.margin_min = std::min(row.margin_min, m);
-      row.margin_max = std::max(row.margin_max, m);
+  const SampleGrid grid(family, c, box, ps.rho_max, radii);
+  // Per direction, the signs of its sampled margins: from every sample with the radial profile, else by runs.
+  std::vector<RaySigns> rays(units.size(), RaySigns{-1, radii + 1});
+  if (output == FeasibilityOutput::profile_and_radii) {
+    for (int i = 0; i <= radii; ++i) {
+      RadialProfileRow row{grid.radius(i), std::numeric_limits<double>::infinity(),
+                           -std::numeric_limits<double>::infinity()};
+      for (int j = 0; j < directions; ++j) {
+        const auto sj = static_cast<std::size_t>(j);
+        const double m = grid.margin(i, units[sj]);
+        row.margin_min = std::min(row.margin_min, m);
+        row.margin_max = std::max(row.margin_max, m);
+        if (m < 0) rays[sj].last_negative = i;
+        else rays[sj].first_nonnegative = std::min(rays[sj].first_nonnegative, i);
+      }
+      out.profile.push_back(row);
     }
-    out.profile.push_back(row);
+  } else {
+    for (std::size_t j = 0; j < units.size(); ++j) rays[j] = grid.signs(units[j]);
   }
   // worst direction: per direction, the largest sampled radius that is infeasible, refined by bisection
   const double dr = ps.rho_max / radii;
   for (int j = 0; j < directions; ++j) {
     const Vec2& u = units[static_cast<std::size_t>(j)];
-    int last = -1;
-    for (int i = 0; i <= radii; ++i)
-      if (grid(i, j) < 0) last = i;
+    const int last = rays[static_cast<std::size_t>(j)].last_negative;
     if (last < 0) continue;
-    double r = ps.rho_max * last / radii;
+    double r = grid.radius(last);
     if (last < radii) r = last_true(r, r + dr, [&](double x) { return margin_at(family, x, u, c, box) < 0; });
     if (r > out.infeasible_radius_worst) {
       out.infeasible_radius_worst = r;
       out.worst_direction_deg = thetas[static_cast<std::size_t>(j)] * 180 / std::numbers::pi;
     }
   }
-  // best direction: every direction infeasible for all radii up to r
-  int all_infeasible = -1;
-  for (int i = 0; i <= radii; ++i) {
-    if (out.profile[static_cast<std::size_t>(i)].margin_max < 0) all_infeasible = i;
-    else break;
-  }
+  // best direction: every direction infeasible for all radii up to r (the rows before the first sample ≥ 0)
+  int all_infeasible = radii;
+  for (const RaySigns& s : rays) all_infeasible = std::min(all_infeasible, s.first_nonnegative - 1);
   if (all_infeasible >= 0) {
-    double r = ps.rho_max * all_infeasible / radii;
+    double r = grid.radius(all_infeasible);
     auto every = [&](double x) {
       for (const Vec2& u : units)
         if (margin_at(family, x, u, c, box) >= 0) return false;

@@ -68,7 +68,7 @@ std::string evaluate_sweep_cell(const SweepSpec& spec, long long index) {
     for (Family fam : feasibility_families()) {
       double worst = 0.0, best = 0.0;
       for (int robot : verify::distinct_robots(ps)) {  // the larger radius of the two robots (one when they are alike)
-        const FeasibilityRegion r = analyze_qp_feasibility(fam, ps, robot);
+        const FeasibilityRegion r = analyze_qp_feasibility(fam, ps, robot, 720, 400, FeasibilityOutput::radii);
         worst = std::max(worst, r.infeasible_radius_worst);
         best = std::max(best, r.infeasible_radius_best);
       }

@@ -47,9 +47,15 @@ struct FeasibilityRegion {
   std::vector<RadialProfileRow> profile;
 };
 
-/// Radius profile and infeasible radii of one family for robot `robot` (sampled: numbers, not a proof).
+/// What analyze_qp_feasibility computes. Both give the same radii and directions, bit for bit; `radii` skips
+/// the runs of samples along a direction whose signs one interval evaluation over the run decides (a sweep).
+enum class FeasibilityOutput { profile_and_radii, radii };
+
+/// Radius profile and infeasible radii of one family for robot `robot` (sampled: numbers, not a proof):
+/// φ at radii ρ_max·i/radii (i = 0..radii) in `directions` directions, the radii refined by bisection.
 FeasibilityRegion analyze_qp_feasibility(Family family, const ParameterSet& ps, int robot, int directions = 720,
-                                         int radii = 400);
+                                         int radii = 400,
+                                         FeasibilityOutput output = FeasibilityOutput::profile_and_radii);
 
 /// The claim ∀ p̂ with 2R ≤ ‖p̂‖ ≤ ρ_max: φ(p̂) ≥ 0, by interval branch and bound over [−ρ_max, ρ_max]².
 /// A counterexample is confirmed by evaluating φ in interval arithmetic at the point (a rigorous sign).
