@@ -43,10 +43,10 @@ TEST(Duality, DualBoundIsAnUpperBoundOnTheAdmittedMaximum) {
   }
 }
 
-TEST(Duality, DerivativesDoNotDependOnHowManyComponentsAreLive) {
-  // interval_dual.hpp computes only the components below the highest variable's index: the duality prover's
-  // 4-coordinate boxes pay for 4 of 6. The same reduced claim with its coordinates placed at components 2..5
-  // (every component live, as before that saving) must give the same gradient bit for bit.
+TEST(Duality, DerivativesDoNotDependOnWhichComponentsAreLive) {
+  // interval_dual.hpp computes only the live components (those of the coordinates an operand depends on). The
+  // same reduced claim with its coordinates placed at components 2..5 must give the same gradient bit for bit,
+  // and a coordinate's component stays exactly 0 where it is not live.
   Rng rng(5);
   int reduced = 0;
   for (const char* set : {"thesis-4.4", "hexagon-6"}) {
@@ -66,10 +66,12 @@ TEST(Duality, DerivativesDoNotDependOnHowManyComponentsAreLive) {
       const double lambda = rng.uniform(0, 2);
       const auto gl = dual_claim(claim.id, claim.options, k, box, lambda, low.data());
       const auto gh = dual_claim(claim.id, claim.options, k, box, lambda, high.data());
-      ASSERT_EQ(gh.conclusion.lhs.n, 6);
-      // 6 also for the low placement where a square root touched 0 (its gradient marked unbounded in full)
-      const bool saved = gl.conclusion.lhs.n == 4;
+      // all 6 where a square root touched 0 (its gradient marked unbounded in full)
+      const bool saved = gl.conclusion.lhs.live == 0b1111u;
       reduced += saved ? 1 : 0;
+      if (saved) {
+        ASSERT_EQ(gh.conclusion.lhs.live, 0b111100u);
+      }
       for (const auto& [l, h] :
            {std::pair{gl.conclusion.lhs, gh.conclusion.lhs}, std::pair{gl.conclusion.rhs, gh.conclusion.rhs}}) {
         ASSERT_EQ(l.v.lo(), h.v.lo());
@@ -79,14 +81,69 @@ TEST(Duality, DerivativesDoNotDependOnHowManyComponentsAreLive) {
           ASSERT_EQ(l.d[j].hi(), h.d[j + 2].hi()) << set << " component " << j;
         }
         if (saved) {
-          for (std::size_t j = 0; j < 2; ++j) {
-            ASSERT_TRUE(h.d[j].lo() == 0.0 && h.d[j].hi() == 0.0);
-          }
+          for (std::size_t j = 0; j < 2; ++j) ASSERT_TRUE(h.d[j].lo() == 0.0 && h.d[j].hi() == 0.0);
         }
       }
     }
   }
   EXPECT_GT(reduced, 50);  // most boxes keep 4 live components
+}
+
+TEST(Duality, SparseDerivativesEqualTheFullSixComponentForm) {
+  // The same reduced claims evaluated with every component of every coordinate live (zeros computed, as the
+  // full form does): the sparse evaluation, which leaves out the terms with a zero factor, gives the same value
+  // and gradient enclosures bit for bit, on every side of every hypothesis and of the conclusion.
+  Rng rng(11);
+  long compared = 0;
+  for (ClaimId id : {ClaimId::prop1_boundary, ClaimId::prop2_boundary, ClaimId::thm5_boundary, ClaimId::thm6_boundary,
+                     ClaimId::cor1_boundary, ClaimId::prop1_everywhere, ClaimId::thm6_everywhere}) {
+    const verify::Claim claim = verify::make_claim(id, bundled("thesis-4.4"));
+    const int n = verify::claim_dimension(id) - 2;
+    const auto k = claim.constants.cast<detail::IntervalDual>();
+    const VelocityBox box{Vec2(claim.variables[static_cast<std::size_t>(n)].lo,
+                               claim.variables[static_cast<std::size_t>(n + 1)].lo),
+                          Vec2(claim.variables[static_cast<std::size_t>(n)].hi,
+                               claim.variables[static_cast<std::size_t>(n + 1)].hi)};
+    for (int trial = 0; trial < 100; ++trial) {
+      std::array<detail::IntervalDual, 4> sparse, full;
+      RoundingGuard guard;
+      for (int i = 0; i < n; ++i) {
+        const auto& var = claim.variables[static_cast<std::size_t>(i)];
+        const double a = rng.uniform(var.lo, var.hi), w = 0.1 * (var.hi - var.lo) * rng.uniform(0, 1);
+        const Interval x(a, std::min(var.hi, a + w));
+        sparse[static_cast<std::size_t>(i)] = detail::IntervalDual::variable(x, i);
+        full[static_cast<std::size_t>(i)] = detail::IntervalDual::variable(x, i);
+        full[static_cast<std::size_t>(i)].live = (1u << detail::kDualDim) - 1;  // its zero components computed
+      }
+      const double lambda = rng.uniform(0, 2);
+      verify::ClaimValues<detail::IntervalDual> gs, gf;
+      try {
+        gs = dual_claim(claim.id, claim.options, k, box, lambda, sparse.data());
+        gf = dual_claim(claim.id, claim.options, k, box, lambda, full.data());
+      } catch (const UndecidedBranch&) {
+        continue;  // straddles the circle chart's branch
+      }
+      auto same = [&](const detail::IntervalDual& s, const detail::IntervalDual& f) {
+        ASSERT_EQ(s.v.lo(), f.v.lo());
+        ASSERT_EQ(s.v.hi(), f.v.hi());
+        for (std::size_t j = 0; j < static_cast<std::size_t>(detail::kDualDim); ++j) {
+          ASSERT_EQ(s.d[j].lo(), f.d[j].lo()) << verify::claim_name(id) << " component " << j;
+          ASSERT_EQ(s.d[j].hi(), f.d[j].hi()) << verify::claim_name(id) << " component " << j;
+          if (!s.has(j)) {
+            ASSERT_TRUE(s.d[j].lo() == 0.0 && s.d[j].hi() == 0.0);
+          }
+        }
+        ++compared;
+      };
+      for (int h = 0; h < gs.num_hypotheses; ++h) {
+        same(gs.hypotheses[static_cast<std::size_t>(h)].lhs, gf.hypotheses[static_cast<std::size_t>(h)].lhs);
+        same(gs.hypotheses[static_cast<std::size_t>(h)].rhs, gf.hypotheses[static_cast<std::size_t>(h)].rhs);
+      }
+      same(gs.conclusion.lhs, gf.conclusion.lhs);
+      same(gs.conclusion.rhs, gf.conclusion.rhs);
+    }
+  }
+  EXPECT_GT(compared, 3000);
 }
 
 TEST(Duality, OnlyFamilyClaims) {

@@ -12,6 +12,7 @@
 // All arithmetic runs under the caller's RoundingGuard, like Interval itself.
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <limits>
 
 #include "relsafe/certify/interval.hpp"
@@ -23,10 +24,12 @@ inline constexpr int kDualDim = 6;
 struct IntervalDual {
   Interval v;
   std::array<Interval, kDualDim> d{};
-  /// Only d[0 .. n) may be non-zero (the others are exactly 0): a box of 3 coordinates (the duality
-  /// prover's boundary claims) or 4 pays for 3 or 4 components, not kDualDim. Each component is computed
-  /// from the same components of the operands only, so the ones below n do not depend on n.
-  int n = 0;
+  /// The components that may be non-zero (bit j: d[j]); the others are exactly 0 and never computed. Coordinate i
+  /// makes component i live, so an operation pays for the coordinates its operands depend on: e_x·e_x for one
+  /// component, a constant times f for f's (one product each, the constant's derivative being 0). A component is
+  /// computed from the same components of the operands only, and a term with a zero factor is left out (x + 0 = x
+  /// exactly), so the enclosures are those of the full 6-component form.
+  unsigned live = 0;
 
   IntervalDual() = default;
   IntervalDual(double x) : v(x) {}           // NOLINT: constants, as for Interval
@@ -34,53 +37,60 @@ struct IntervalDual {
   static IntervalDual variable(const Interval& x, int i) {
     IntervalDual r(x);
     r.d[static_cast<std::size_t>(i)] = Interval(1.0);
-    r.n = i + 1;
+    r.live = 1u << i;
     return r;
   }
-  /// The number of components an operation on a and b computes.
-  static std::size_t active(const IntervalDual& a, const IntervalDual& b) {
-    return static_cast<std::size_t>(std::max(a.n, b.n));
+  bool has(std::size_t j) const { return (live >> j) & 1u; }
+  /// Calls f(j) for every j in the mask, in increasing order.
+  template <class F>
+  static void for_each(unsigned mask, F&& f) {
+    for (; mask != 0; mask &= mask - 1) f(static_cast<std::size_t>(std::countr_zero(mask)));
   }
 
   IntervalDual operator-() const {
     IntervalDual r;
     r.v = -v;
-    r.n = n;
-    for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) r.d[j] = -d[j];
+    r.live = live;
+    for_each(live, [&](std::size_t j) { r.d[j] = -d[j]; });
     return r;
   }
   friend IntervalDual operator+(const IntervalDual& a, const IntervalDual& b) {
     IntervalDual r;
     r.v = a.v + b.v;
-    r.n = std::max(a.n, b.n);
-    for (std::size_t j = 0, m = active(a, b); j < m; ++j) r.d[j] = a.d[j] + b.d[j];
+    r.live = a.live | b.live;
+    for_each(r.live, [&](std::size_t j) { r.d[j] = !b.has(j) ? a.d[j] : !a.has(j) ? b.d[j] : a.d[j] + b.d[j]; });
     return r;
   }
   friend IntervalDual operator-(const IntervalDual& a, const IntervalDual& b) {
     IntervalDual r;
     r.v = a.v - b.v;
-    r.n = std::max(a.n, b.n);
-    for (std::size_t j = 0, m = active(a, b); j < m; ++j) r.d[j] = a.d[j] - b.d[j];
+    r.live = a.live | b.live;
+    for_each(r.live, [&](std::size_t j) { r.d[j] = !b.has(j) ? a.d[j] : !a.has(j) ? -b.d[j] : a.d[j] - b.d[j]; });
     return r;
   }
   friend IntervalDual operator*(const IntervalDual& a, const IntervalDual& b) {
     IntervalDual r;
-    r.n = std::max(a.n, b.n);
+    r.live = a.live | b.live;
     if (&a == &b) {  // a square: value ≥ 0, gradient 2a·∇a
       r.v = a.v * a.v;
+      if (a.live == 0) return r;
       const Interval two_a = Interval(2.0) * a.v;
-      for (std::size_t j = 0; j < static_cast<std::size_t>(a.n); ++j) r.d[j] = two_a * a.d[j];
+      for_each(a.live, [&](std::size_t j) { r.d[j] = two_a * a.d[j]; });
       return r;
     }
     r.v = a.v * b.v;
-    for (std::size_t j = 0, m = active(a, b); j < m; ++j) r.d[j] = a.v * b.d[j] + b.v * a.d[j];
+    for_each(r.live, [&](std::size_t j) {
+      r.d[j] = !b.has(j) ? b.v * a.d[j] : !a.has(j) ? a.v * b.d[j] : a.v * b.d[j] + b.v * a.d[j];
+    });
     return r;
   }
   friend IntervalDual operator/(const IntervalDual& a, const IntervalDual& b) {
     IntervalDual r;
     r.v = a.v / b.v;
-    r.n = std::max(a.n, b.n);
-    for (std::size_t j = 0, m = active(a, b); j < m; ++j) r.d[j] = (a.d[j] - r.v * b.d[j]) / b.v;
+    r.live = a.live | b.live;
+    for_each(r.live, [&](std::size_t j) {
+      r.d[j] = !b.has(j) ? a.d[j] / b.v : !a.has(j) ? -(r.v * b.d[j]) / b.v : (a.d[j] - r.v * b.d[j]) / b.v;
+    });
     return r;
   }
   IntervalDual& operator+=(const IntervalDual& o) { return *this = *this + o; }
@@ -104,12 +114,12 @@ inline IntervalDual dual_sqrt(const IntervalDual& x) {
   if (!(r.v.lo() > 0.0)) {  // every component unbounded, as the file comment says
     const double inf = std::numeric_limits<double>::infinity();
     for (auto& g : r.d) g = Interval(-inf, inf);
-    r.n = kDualDim;
+    r.live = (1u << kDualDim) - 1;
     return r;
   }
-  r.n = x.n;
+  r.live = x.live;
   const Interval two_root = Interval(2.0) * r.v;
-  for (std::size_t j = 0; j < static_cast<std::size_t>(x.n); ++j) r.d[j] = x.d[j] / two_root;
+  IntervalDual::for_each(x.live, [&](std::size_t j) { r.d[j] = x.d[j] / two_root; });
   return r;
 }
 
@@ -118,13 +128,12 @@ inline IntervalDual dual_max(const IntervalDual& a, const IntervalDual& b) {
   if (b.v.lo() >= a.v.hi()) return b;
   IntervalDual r;
   r.v = interval_max(a.v, b.v);
-  r.n = std::max(a.n, b.n);
-  for (std::size_t j = 0, m = IntervalDual::active(a, b); j < m; ++j) r.d[j] = hull(a.d[j], b.d[j]);
+  r.live = a.live | b.live;
+  IntervalDual::for_each(r.live, [&](std::size_t j) { r.d[j] = hull(a.d[j], b.d[j]); });
   return r;
 }
 
 }  // namespace relsafe::certify::detail
-
 namespace relsafe {
 template <>
 struct ScalarOps<certify::detail::IntervalDual> {
