@@ -13,6 +13,7 @@
 
 #include "relsafe/certify/assumptions.hpp"
 #include "relsafe/certify/attained_margin.hpp"
+#include "relsafe/certify/claim_symmetry.hpp"
 #include "relsafe/certify/exact_multipliers.hpp"
 #include "relsafe/certify/lagrangian.hpp"
 #include "relsafe/core/safety_qp.hpp"
@@ -178,46 +179,82 @@ CertificateEntry decide_pointwise(verify::ClaimId id, const ParameterSet& ps, in
   //    CertifyOptions::fall_back_to_zero_margin going on in the same tree at margin 0 where that margin is
   //    not met within the budget — then at the claim from scratch.
   // 2. The branch and bound over every coordinate, which can also find a box of counterexamples.
-  std::vector<std::pair<bool, double>> passes;  // (by duality, required margin)
+  // A claim on the invariance list (claim_symmetry.hpp) is decided over a fundamental region of a symmetry
+  // group: first the ray p̂ = (r, 0) with v relaxed to the k_b ball (every orthogonal map; 3 position
+  // coordinates), then the wedge or the quadrant of the largest group of the square's symmetries that maps
+  // U_ad onto itself (the claim takes the same values at every image of a point).
+  struct Pass {
+    bool by_duality;
+    double margin;
+    ClaimSymmetry symmetry;
+  };
+  std::vector<Pass> passes;
   const bool observed = e.margin_observed && *e.margin_observed > 1e-9;
+  const ClaimSymmetry group =
+      claim_symmetry(id, ps.limits.v.lo(0), ps.limits.v.hi(0), ps.limits.v.lo(1), ps.limits.v.hi(1));
   if (is_linear_in_input(id)) {
-    if (observed) passes.emplace_back(true, 0.5 * *e.margin_observed);
-    passes.emplace_back(true, 0.0);
+    for (ClaimSymmetry sym : {ClaimSymmetry::rotations, group}) {
+      // (the relaxation is sound for any U_ad; it is used, like the groups, only where U_ad is symmetric)
+      if (sym == ClaimSymmetry::rotations && (group == ClaimSymmetry::none || !opt.ball_relaxation)) continue;
+      if (observed) passes.push_back({true, 0.5 * *e.margin_observed, sym});
+      passes.push_back({true, 0.0, sym});
+    }
   } else if (observed) {
-    passes.emplace_back(false, 0.5 * *e.margin_observed);
+    passes.push_back({false, 0.5 * *e.margin_observed, group});
   }
-  passes.emplace_back(false, 0.0);
+  // (the wedge of `square` is a hypothesis of the duality prover's claim; the full branch and bound, over the
+  // claim's own function, keeps the quadrant)
+  passes.push_back({false, 0.0, group == ClaimSymmetry::square ? ClaimSymmetry::axes : group});
+  // The claim over the pass's region: p̂ (and for rotations e_y) reduced, v over [−k_b, k_b]² when relaxed.
+  auto reduced_claim = [&claim](ClaimSymmetry sym) {
+    verify::Claim r = claim;
+    if (sym == ClaimSymmetry::none) return r;
+    std::array<double, 4> lo{}, hi{};
+    for (std::size_t i = 0; i < 4; ++i) lo[i] = r.variables[i].lo, hi[i] = r.variables[i].hi;
+    reduce_domain<double>(sym, lo, hi);
+    for (std::size_t i = 0; i < 4; ++i) r.variables[i].lo = lo[i], r.variables[i].hi = hi[i];
+    if (relaxes_input_box(sym))
+      for (std::size_t i = r.variables.size() - 2; i < r.variables.size(); ++i)
+        r.variables[i].lo = -r.constants.speed_bound, r.variables[i].hi = r.constants.speed_bound;
+    return r;
+  };
+  ClaimSymmetry used = ClaimSymmetry::none;
   std::shared_ptr<ClaimProof> proof;
   for (std::size_t k = 0; k < passes.size() && !have; ++k) {
-    po.required_margin = passes[k].second;
+    const Pass& pass = passes[k];
+    po.required_margin = pass.margin;
     po.fall_back_to_zero_margin =
-        opt.fall_back_to_zero_margin && passes[k].first;  // the full branch and bound keeps its two
+        opt.fall_back_to_zero_margin && pass.by_duality;  // the full branch and bound keeps its two
     po.max_boxes = opt.max_boxes;                         // per pass (and per margin, after a fall-back to margin 0)
     po.max_seconds = remaining();                         // the claim's share of the wall-clock budget, a safety net
     if (opt.record_proofs) {
       proof = std::make_shared<ClaimProof>();
-      proof->kind = passes[k].first ? "duality" : "box";
+      proof->kind = pass.by_duality ? "duality" : "box";
       proof->id = id;
       proof->constants = claim.constants;
       proof->options = claim.options;
       proof->v_box = ps.limits.v;
       proof->Ts = ps.Ts;
       proof->required_margin = po.required_margin;
+      proof->symmetry = pass.symmetry;
       po.record = &proof->record;
     }
-    result = passes[k].first ? prove_by_duality(claim, po) : prove(claim, po);
+    const verify::Claim reduced = reduced_claim(pass.symmetry);
+    result = pass.by_duality ? prove_by_duality(reduced, po, pass.symmetry) : prove(reduced, po);
     e.boxes += result.boxes;
+    used = pass.symmetry;
     have = result.status == ProofStatus::proved || result.status == ProofStatus::falsified;
     if (result.status == ProofStatus::proved) {
       if (proof) proof->required_margin = result.required_margin;
       if (result.required_margin > 0)
         result.certified_margin = std::max(result.required_margin, result.certified_margin.value_or(0.0));
-      if (passes[k].first)
+      if (pass.by_duality)
         how =
             "interval branch and bound over the position coordinates with v eliminated by duality (lambda per box; CGAL "
             "Interval_nt, natural and mean-value forms)";
     }
   }
+  if (used != ClaimSymmetry::none) how = fmt::format("{}; {}", symmetry_method_text(used), how);
   e.status = result.status;
   e.coverage = result.coverage;
   e.stopped_by = result.stopped_by;
@@ -235,7 +272,8 @@ CertificateEntry decide_pointwise(verify::ClaimId id, const ParameterSet& ps, in
   } else {
     e.method = "interval branch and bound (budget exhausted) and witness search (no violation found)";
     add_note(
-        fmt::format("stopped by the {}; {:.4f}% of the domain decided", result.stopped_by, 100.0 * result.coverage));
+        fmt::format("stopped by the {}; {:.4f}% of the {} decided", result.stopped_by, 100.0 * result.coverage,
+                    used == ClaimSymmetry::none ? "domain" : "domain reduced by symmetry"));
   }
   add_note(search_note);
   if (found.tightest_gamma_h)

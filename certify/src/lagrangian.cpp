@@ -70,7 +70,7 @@ double dual_multiplier(const Vec2& a_c, const Vec2& a_f, double b_f, const Veloc
   return best;
 }
 
-ProverResult prove_by_duality(const verify::Claim& claim, const ProverOptions& opt) {
+ProverResult prove_by_duality(const verify::Claim& claim, const ProverOptions& opt, ClaimSymmetry symmetry) {
   if (!is_linear_in_input(claim.id))
     throw std::invalid_argument("certify::prove_by_duality: not a family claim: " +
                                 std::string(verify::claim_name(claim.id)));
@@ -113,11 +113,15 @@ ProverResult prove_by_duality(const verify::Claim& claim, const ProverOptions& o
     cache->valid = true;
     return cache->lambda;
   };
-  problem.evaluate = [&claim, ki, box, lambda_at](const Interval* y) {
-    return dual_claim(claim.id, claim.options, ki, box, lambda_at(y), y);
+  problem.evaluate = [&claim, ki, box, lambda_at, symmetry](const Interval* y) {
+    verify::ClaimValues<Interval> v = dual_claim(claim.id, claim.options, ki, box, lambda_at(y), y);
+    add_symmetry_hypothesis(v, symmetry, y);
+    return v;
   };
-  problem.evaluate_gradient = [&claim, kg, box, lambda_at](const detail::IntervalDual* y) {
-    return dual_claim(claim.id, claim.options, kg, box, lambda_at(y), y);
+  problem.evaluate_gradient = [&claim, kg, box, lambda_at, symmetry](const detail::IntervalDual* y) {
+    verify::ClaimValues<detail::IntervalDual> v = dual_claim(claim.id, claim.options, kg, box, lambda_at(y), y);
+    add_symmetry_hypothesis(v, symmetry, y);
+    return v;
   };
   problem.multiplier = [cache] { return cache->lambda; };
   problem.confirm = [](std::span<const double>, std::optional<verify::ExactEvaluation>&) { return false; };

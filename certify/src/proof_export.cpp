@@ -127,6 +127,7 @@ std::vector<std::string> hypothesis_names(const ClaimProof& p) {
     v = feasibility_claim(p.family, p.constants.condition, p.v_box, p.constants.rho_max, 2.0 * p.constants.condition.R,
                           true, mid.data());
   }
+  if (p.kind != "qp-feasible") add_symmetry_hypothesis(v, p.symmetry, mid.data());
   std::vector<std::string> names;
   for (int i = 0; i < v.num_hypotheses; ++i) names.emplace_back(v.hypotheses[static_cast<std::size_t>(i)].name);
   return names;
@@ -165,6 +166,7 @@ nlohmann::json proof_json(const Certificate& cert, const CertificateEntry& e) {
   for (std::size_t i = 0; i < p.record.lo.size(); ++i)
     domain.push_back({rational(p.record.lo[i]), rational(p.record.hi[i])});
   j["domain"] = domain;
+  if (p.kind != "qp-feasible") j["symmetry"] = std::string(symmetry_name(p.symmetry));
   j["tree"] = tree_json(p.record);
   j["boxes"] = boxes_json(p.record, hypothesis_names(p));
   return j;

@@ -13,7 +13,8 @@ relsafe_add_test(NAME certify_unit_tests LABELS unit LIBS relsafe::certify relsa
   measured_errors_test.cpp
   proofcheck_test.cpp
   prover_test.cpp
-  sweep_test.cpp)
+  sweep_test.cpp
+  symmetry_test.cpp)
 # The scalar-conformance suite evaluates the families in verify's exact scalars (an internal header).
 target_include_directories(certify_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/verify/src/claims)
 # The heavier proofs (label `proof`).

@@ -3,6 +3,7 @@
 #include <cctype>
 #include <vector>
 
+#include "relsafe/certify/claim_symmetry.hpp"
 #include "relsafe/certify/reduced_claims.hpp"
 #include "relsafe/proofcheck/dyadic_interval.hpp"
 #include "relsafe/sim/input_error.hpp"
@@ -144,12 +145,58 @@ struct Setup {
   int n = 0;
   std::vector<mpq_class> lo, hi;  ///< the domain of the proof, rebuilt from the constants
   mpq_class required_margin;
+  certify::ClaimSymmetry symmetry = certify::ClaimSymmetry::none;
+  std::optional<std::string> rejection;  ///< a reduction the checker cannot verify
 };
+
+/// The file's `symmetry` (absent: none); an unknown name is a rejection.
+std::optional<std::string> read_symmetry(Setup& s, const Json& proof, const std::string& source) {
+  if (!proof.contains("symmetry")) return std::nullopt;
+  const std::string name = text(proof, "symmetry", source);
+  const auto symmetry = certify::symmetry_from_name(name);
+  if (!symmetry) return "the symmetry '" + name + "' is not one the checker knows (none, axes, square, rotations)";
+  s.symmetry = *symmetry;
+  return std::nullopt;
+}
+
+/// The symmetry, verified from the claim and the constants before the domain is reduced to its fundamental
+/// region (claim_symmetry.hpp): the claim must be on the list of claims invariant under orthogonal maps, and
+/// the group must map the claim's box — rebuilt from the constants (for rotations with U_ad relaxed to
+/// [−k_b, k_b]²) — onto itself. Returns why not, or nothing.
+std::optional<std::string> reduce_by_symmetry(Setup& s, const std::string& claim, const mpq_class (&v_box)[2][2],
+                                              const verify::ClaimBox<RI>& d) {
+  if (s.symmetry == certify::ClaimSymmetry::none) return std::nullopt;
+  const std::string name(certify::symmetry_name(s.symmetry));
+  if (!certify::orthogonally_invariant(s.id))
+    return "the symmetry '" + name + "' is claimed for " + claim +
+           ", which is not on the checker's list of claims invariant under orthogonal maps";
+  const bool square = s.symmetry == certify::ClaimSymmetry::square;
+  if (!certify::box_invariant(s.symmetry, v_box[0][0], v_box[0][1], v_box[1][0], v_box[1][1]))
+    return "the symmetry '" + name + "' needs U_ad " +
+           (square ? "a square symmetric under diag(+-1, +-1) and the swap x <-> y"
+                   : "symmetric under diag(+-1, +-1)") +
+           ", but v_box is [" + text_of(v_box[0][0]) + ", " + text_of(v_box[0][1]) + "] x [" + text_of(v_box[1][0]) +
+           ", " + text_of(v_box[1][1]) + "]";
+  auto at = [&](int i, bool upper) {
+    return (upper ? d.hi : d.lo)[static_cast<std::size_t>(i)].lo().to_mpq();
+  };
+  for (int i = 0; i < d.n; ++i) {  // positions, errors, velocities: each [−c, c] (and, for square, pairs alike)
+    if (at(i, false) != -at(i, true) || (square && i % 2 == 1 && at(i, true) != at(i - 1, true)))
+      return "the symmetry '" + name + "' needs the claim's box mapped onto itself, but coordinate " +
+             std::to_string(i) + " is [" + text_of(at(i, false)) + ", " + text_of(at(i, true)) + "]";
+  }
+  certify::reduce_domain<mpq_class>(s.symmetry, s.lo, s.hi);
+  return std::nullopt;
+}
 
 template <class T>
 verify::ClaimValues<T> evaluate(const Setup& s, const verify::ClaimConstants<T>& k, double lambda, const T* x) {
-  if (s.kind == "box") return verify::evaluate_claim(s.id, k, s.options, x);
-  if (s.kind == "duality") return certify::dual_claim(s.id, s.options, k, s.dual_box, lambda, x);
+  if (s.kind == "box" || s.kind == "duality") {
+    verify::ClaimValues<T> v = s.kind == "box" ? verify::evaluate_claim(s.id, k, s.options, x)
+                                               : certify::dual_claim(s.id, s.options, k, s.dual_box, lambda, x);
+    certify::add_symmetry_hypothesis(v, s.symmetry, x);  // the wedge of `square`, verified by reduce_by_symmetry
+    return v;
+  }
   return certify::feasibility_claim(s.family, k.condition, s.raw_box, k.rho_max, T(T(2) * k.condition.R), true, x);
 }
 
@@ -210,8 +257,15 @@ Setup setup_of(const Json& proof, const std::string& claim, const std::string& s
   const RI Ts(q(c, "Ts"));
   s.required_margin = parse_rational(text(proof, "required_margin", source), source, "required_margin");
 
-  // The domain the leaves must partition, from the constants (verify::claim_domain, the claims' one definition).
-  const Vec2T<RI> v_lo{RI(box[0][0]), RI(box[1][0])}, v_hi{RI(box[0][1]), RI(box[1][1])};
+  // The domain the leaves must partition, from the constants (verify::claim_domain, the claims' one definition);
+  // a reduction that relaxes U_ad evaluates the claim with [−k_b, k_b]² in its place.
+  s.rejection = read_symmetry(s, proof, source);
+  const bool relaxed = certify::relaxes_input_box(s.symmetry);
+  const RI& kb = s.k.speed_bound;
+  const Vec2T<RI> v_lo = relaxed ? Vec2T<RI>{-kb, -kb} : Vec2T<RI>{RI(box[0][0]), RI(box[1][0])};
+  const Vec2T<RI> v_hi = relaxed ? Vec2T<RI>{kb, kb} : Vec2T<RI>{RI(box[0][1]), RI(box[1][1])};
+  if (relaxed && !exact_double(kb.lo().to_mpq()))
+    throw InputError(source, "speed_bound", "expected a double's exact value");
   if (s.kind == "box" || s.kind == "duality") {
     const auto id = verify::claim_from_name(claim);
     if (!id || verify::claim_dimension(*id) == 0)
@@ -234,7 +288,10 @@ Setup setup_of(const Json& proof, const std::string& claim, const std::string& s
       s.dual_box.lo = Vec2(at(d.n - 2, false), at(d.n - 1, false));
       s.dual_box.hi = Vec2(at(d.n - 2, true), at(d.n - 1, true));
     }
+    if (!s.rejection) s.rejection = reduce_by_symmetry(s, claim, box, d);
   } else if (s.kind == "qp-feasible") {
+    if (!s.rejection && s.symmetry != certify::ClaimSymmetry::none)
+      s.rejection = "a symmetry is claimed for a qp-feasible proof, which the checker never reduces";
     const std::string prefix = "qp.feasible.";
     const auto f = claim.rfind(prefix, 0) == 0 ? family_from_name(claim.substr(prefix.size())) : std::nullopt;
     if (!f)
@@ -446,6 +503,12 @@ ProofCheck check_proof(const nlohmann::json& proof, const std::string& source) {
     return out;
   }
   const Setup s = setup_of(proof, out.claim, source);
+  if (s.rejection) {
+    out.reason = *s.rejection;
+    return out;
+  }
+  out.symmetry_group = std::string(certify::symmetry_name(s.symmetry));
+  out.symmetry = std::string(certify::symmetry_region_text(s.symmetry));
   std::optional<mpq_class> max_bound;
   if (const auto r = check_tree(s, proof, source, out.boxes, max_bound)) {
     out.box = r->box;

@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "relsafe/certify/activation_room.hpp"
+#include "relsafe/certify/claim_symmetry.hpp"
 #include "relsafe/certify/feasibility.hpp"
 #include "relsafe/certify/joint_feasibility.hpp"
 #include "relsafe/certify/prover.hpp"
@@ -55,6 +56,10 @@ struct CertifyOptions {
   /// (ProverOptions::fall_back_to_zero_margin) instead of a pass from scratch: fewer boxes, but a proof
   /// that keeps the leaves decided at the margin (larger files). Set by the sweep, which records no proofs.
   bool fall_back_to_zero_margin = false;
+  /// Symmetry (claim_symmetry.hpp, docs/certify.md "How a claim is proved", 8.): a listed claim whose U_ad is
+  /// symmetric is tried first on the ray p̂ = (r, 0) with v relaxed to the k_b ball. False: only the groups of
+  /// U_ad itself (the wedge or the quadrant).
+  bool ball_relaxation = true;
 };
 
 /// What a proof file needs besides the split tree: the claim as the prover decided it.
@@ -67,6 +72,8 @@ struct ClaimProof {
   VelocityBox v_box;  ///< the parameter set's U_ad (inputs.v_box)
   double Ts = 0.0;    ///< safety.Ts
   double required_margin = 0.0;
+  /// box, duality: the domain was reduced by this symmetry of the claim (claim_symmetry.hpp)
+  ClaimSymmetry symmetry = ClaimSymmetry::none;
   ProofRecord record;
 };
 

@@ -11,6 +11,7 @@
 /// its midpoint (in double: any λ ≥ 0 is sound, a good one decides more boxes) and the inequality is
 /// checked on the box in interval arithmetic. The dual bound can be loose, so this prover proves or
 /// gives up: it never reports a counterexample.
+#include "relsafe/certify/claim_symmetry.hpp"
 #include "relsafe/certify/prover.hpp"
 #include "relsafe/verify/claims.hpp"
 
@@ -19,8 +20,10 @@ namespace relsafe::certify {
 /// `<family>.boundary` and `<family>.everywhere`.
 bool is_linear_in_input(verify::ClaimId id);
 
-/// The duality prover (proved or unknown only).
-ProverResult prove_by_duality(const verify::Claim& claim, const ProverOptions& opt = {});
+/// The duality prover (proved or unknown only). With `symmetry` = square the claim gets the wedge's hypothesis
+/// (claim_symmetry.hpp, add_symmetry_hypothesis); the caller reduces the claim's domain.
+ProverResult prove_by_duality(const verify::Claim& claim, const ProverOptions& opt = {},
+                              ClaimSymmetry symmetry = ClaimSymmetry::none);
 
 /// The λ ≥ 0 that (approximately) minimizes λ b_F + min(σ_box, k_b‖·‖)(a_c − λ a_F): candidates 0, the
 /// breakpoints of σ_box, the bracket's end λ_max and the closed-form minimizer of the ball piece.

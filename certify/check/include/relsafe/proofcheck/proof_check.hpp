@@ -20,6 +20,8 @@ struct ProofCheck {
   std::string claim;
   ProofVerdict verdict = ProofVerdict::rejected;
   std::string method;
+  std::string symmetry_group = "none";  ///< valid: the symmetry the domain was reduced by (the file's `symmetry`)
+  std::string symmetry;                ///< valid: the reduced region in words ("over the quadrant, ..."; "" for none)
   std::optional<long> box;  ///< rejected: the box (leaf index) at fault, when one is
   std::string reason;       ///< rejected: why; not_checkable: the file's reason
   long boxes = 0;           ///< leaf boxes checked
