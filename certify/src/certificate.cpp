@@ -271,9 +271,8 @@ CertificateEntry decide_pointwise(verify::ClaimId id, const ParameterSet& ps, in
     }
   } else {
     e.method = "interval branch and bound (budget exhausted) and witness search (no violation found)";
-    add_note(
-        fmt::format("stopped by the {}; {:.4f}% of the {} decided", result.stopped_by, 100.0 * result.coverage,
-                    used == ClaimSymmetry::none ? "domain" : "domain reduced by symmetry"));
+    add_note(fmt::format("stopped by the {}; {:.4f}% of the {} decided", result.stopped_by, 100.0 * result.coverage,
+                         used == ClaimSymmetry::none ? "domain" : "domain reduced by symmetry"));
   }
   add_note(search_note);
   if (found.tightest_gamma_h)

@@ -49,8 +49,7 @@ TEST(Feasibility, Corollary1RadiiHaveClosedForms) {
 /// evaluates fewer samples (its profile is empty).
 void expect_same_radii(Family f, const ParameterSet& ps, int robot, int directions, int radii) {
   const FeasibilityRegion full = analyze_qp_feasibility(f, ps, robot, directions, radii);
-  const FeasibilityRegion fast =
-      analyze_qp_feasibility(f, ps, robot, directions, radii, FeasibilityOutput::radii);
+  const FeasibilityRegion fast = analyze_qp_feasibility(f, ps, robot, directions, radii, FeasibilityOutput::radii);
   SCOPED_TRACE(std::string(family_name(f)) + " robot " + std::to_string(robot));
   EXPECT_EQ(full.profile.size(), static_cast<std::size_t>(radii + 1));
   EXPECT_TRUE(fast.profile.empty());

@@ -100,10 +100,9 @@ TEST(Duality, SparseDerivativesEqualTheFullSixComponentForm) {
     const verify::Claim claim = verify::make_claim(id, bundled("thesis-4.4"));
     const int n = verify::claim_dimension(id) - 2;
     const auto k = claim.constants.cast<detail::IntervalDual>();
-    const VelocityBox box{Vec2(claim.variables[static_cast<std::size_t>(n)].lo,
-                               claim.variables[static_cast<std::size_t>(n + 1)].lo),
-                          Vec2(claim.variables[static_cast<std::size_t>(n)].hi,
-                               claim.variables[static_cast<std::size_t>(n + 1)].hi)};
+    const VelocityBox box{
+        Vec2(claim.variables[static_cast<std::size_t>(n)].lo, claim.variables[static_cast<std::size_t>(n + 1)].lo),
+        Vec2(claim.variables[static_cast<std::size_t>(n)].hi, claim.variables[static_cast<std::size_t>(n + 1)].hi)};
     for (int trial = 0; trial < 100; ++trial) {
       std::array<detail::IntervalDual, 4> sparse, full;
       RoundingGuard guard;

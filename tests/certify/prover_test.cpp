@@ -129,7 +129,7 @@ namespace relsafe::certify {
 namespace {
 
 /// The claim "lhs(x) ≤ rhs" on [0, 1], no hypotheses, as a relaxation (never confirmed as a witness).
-BoxProblem problem_on_unit_interval(const char* name, double rhs, std::function<Interval(const Interval&)> lhs) {
+BoxProblem problem_on_unit_interval(const char* name, double rhs, const std::function<Interval(const Interval&)>& lhs) {
   BoxProblem problem;
   problem.lo = {0.0};
   problem.hi = {1.0};
@@ -148,7 +148,7 @@ BoxProblem problem_on_unit_interval(const char* name, double rhs, std::function<
 ProverResult prove_falling_back(const BoxProblem& problem, ProverOptions opt, ProofRecord& record) {
   opt.fall_back_to_zero_margin = true;
   opt.record = &record;
-  const ProverResult r = prove(problem, opt);
+  ProverResult r = prove(problem, opt);
   EXPECT_EQ(r.status, ProofStatus::proved) << r.stopped_by;
   EXPECT_TRUE(r.fell_back);
   EXPECT_EQ(r.required_margin, 0.0);

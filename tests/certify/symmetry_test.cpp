@@ -98,9 +98,9 @@ Algebraic rational_in(double bound) {
 }
 
 RC_GTEST_PROP(Symmetry, ListedClaimsTakeTheSameValuesAtEveryImageUnderOrthogonalMaps, ()) {
-  const ParameterSet ps = *rc::gen::oneOf(rc::gen::just(testing::bundled("hexagon-6")),
-                                          rc::gen::just(testing::bundled("thesis-remark3")),
-                                          rc::gen::just(testing::bundled("example1")), verify::testing::parameter_set());
+  const ParameterSet ps =
+      *rc::gen::oneOf(rc::gen::just(testing::bundled("hexagon-6")), rc::gen::just(testing::bundled("thesis-remark3")),
+                      rc::gen::just(testing::bundled("example1")), verify::testing::parameter_set());
   const ClaimId id = *rc::gen::elementOf(kOrthogonallyInvariantClaims);
   verify::ClaimOptions options;
   options.truth_in_safe_set = *rc::gen::arbitrary<bool>();
@@ -123,8 +123,8 @@ TEST(Symmetry, TheInvarianceCheckCatchesAFunctionThatIsNotInvariant) {
   const verify::Claim claim = verify::make_claim(ClaimId::prop2_everywhere, testing::bundled("hexagon-6"));
   const VelocityBox lopsided{Vec2(-0.5, -0.5), Vec2(0.25, 0.5)};
   const auto k = claim.constants.cast<Algebraic>();
-  const std::array<Algebraic, 6> x{Algebraic(1), Algebraic(0.5), Algebraic(0.125), Algebraic(0), Algebraic(0),
-                                   Algebraic(0)};
+  const std::array<Algebraic, 6> x{Algebraic(1), Algebraic(0.5), Algebraic(0.125),
+                                   Algebraic(0), Algebraic(0),   Algebraic(0)};
   const auto at_x = dual_claim(claim.id, claim.options, k, lopsided, 0.0, x.data());
   const std::array<Algebraic, 6> y = transformed(OrthogonalMap{-1, 0, 0, 1, 1}, x, 4);
   std::string what;
@@ -197,7 +197,8 @@ class ReducedProof : public ::testing::Test {
 };
 
 TEST_F(ReducedProof, IsRecordedOverTheWedgeOrTheQuadrantAndValid) {
-  for (const auto& [p, group, region] : {std::tuple{wedge, "square", "wedge"}, std::tuple{quadrant, "axes", "quadrant"}}) {
+  for (const auto& [p, group, region] :
+       {std::tuple{wedge, "square", "wedge"}, std::tuple{quadrant, "axes", "quadrant"}}) {
     SCOPED_TRACE(group);
     ASSERT_NE(p->entry, nullptr);
     ASSERT_EQ(p->entry->status, ProofStatus::proved) << p->entry->note;
@@ -220,7 +221,8 @@ TEST_F(ReducedProof, IsRecordedOverTheWedgeOrTheQuadrantAndValid) {
   // The wedge's boxes above the diagonal are discharged by its hypothesis.
   const nlohmann::json w = file(wedge);
   bool by_wedge = false;
-  for (const auto& b : w["boxes"]) by_wedge = by_wedge || b.value("hypothesis_name", "").find("the wedge") != std::string::npos;
+  for (const auto& b : w["boxes"])
+    by_wedge = by_wedge || b.value("hypothesis_name", "").find("the wedge") != std::string::npos;
   EXPECT_TRUE(by_wedge);
 }
 
@@ -247,10 +249,11 @@ TEST_F(ReducedProof, TheRayWithTheBallRelaxationIsRecordedAndValid) {
   EXPECT_EQ(checked_after(j, [](nlohmann::json& f) { f["constants"]["v_box"][0][1] = "1/4"; }).verdict,
             proofcheck::ProofVerdict::valid);
   // ... but the claim must be listed, and the domain must be the ray's.
-  expect_rejected(checked_after(j, [](nlohmann::json& f) {
-                    f["claim"] = "prop2.boundary";
-                    f["domain"].erase(3);
-                  }),
+  expect_rejected(checked_after(j,
+                                [](nlohmann::json& f) {
+                                  f["claim"] = "prop2.boundary";
+                                  f["domain"].erase(3);
+                                }),
                   "not on the checker's list");
   expect_rejected(checked_after(j, [](nlohmann::json& f) { f["domain"][3][0] = f["domain"][2][0]; }),
                   "domain coordinate 3 is not the claim's");
@@ -264,10 +267,11 @@ TEST_F(ReducedProof, TheCheckerRejectsAReductionItCannotVerify) {
     expect_rejected(checked_after(file(p), [](nlohmann::json& j) { j["constants"]["v_box"][0][1] = "1/4"; }),
                     "needs U_ad");
     // A claim not on the list.
-    expect_rejected(checked_after(file(p), [](nlohmann::json& j) {
-                      j["claim"] = "thm5.inclusion";
-                      j["method"] = "box";
-                    }),
+    expect_rejected(checked_after(file(p),
+                                  [](nlohmann::json& j) {
+                                    j["claim"] = "thm5.inclusion";
+                                    j["method"] = "box";
+                                  }),
                     "not on the checker's list");
     // A group the checker does not know.
     expect_rejected(checked_after(file(p), [](nlohmann::json& j) { j["symmetry"] = "hexagonal"; }),
@@ -282,7 +286,10 @@ TEST_F(ReducedProof, TheCheckerRejectsAReductionItCannotVerify) {
                     "domain coordinate 1 is not the claim's");
   }
   // The square's group needs a square U_ad: a symmetric rectangle is not enough.
-  expect_rejected(checked_after(file(wedge), [](nlohmann::json& j) { j["constants"]["v_box"][1] = {"-1/4", "1/4"}; }),
+  expect_rejected(checked_after(file(wedge),
+                                [](nlohmann::json& j) {
+                                  j["constants"]["v_box"][1] = {"-1/4", "1/4"};
+                                }),
                   "needs U_ad a square");
   // The quadrant's group claimed for the wedge's boxes: its boxes above the diagonal lose their hypothesis.
   expect_rejected(checked_after(file(wedge), [](nlohmann::json& j) { j["symmetry"] = "axes"; }), "does not exist");

@@ -177,9 +177,7 @@ std::optional<std::string> reduce_by_symmetry(Setup& s, const std::string& claim
                    : "symmetric under diag(+-1, +-1)") +
            ", but v_box is [" + text_of(v_box[0][0]) + ", " + text_of(v_box[0][1]) + "] x [" + text_of(v_box[1][0]) +
            ", " + text_of(v_box[1][1]) + "]";
-  auto at = [&](int i, bool upper) {
-    return (upper ? d.hi : d.lo)[static_cast<std::size_t>(i)].lo().to_mpq();
-  };
+  auto at = [&](int i, bool upper) { return (upper ? d.hi : d.lo)[static_cast<std::size_t>(i)].lo().to_mpq(); };
   for (int i = 0; i < d.n; ++i) {  // positions, errors, velocities: each [−c, c] (and, for square, pairs alike)
     if (at(i, false) != -at(i, true) || (square && i % 2 == 1 && at(i, true) != at(i - 1, true)))
       return "the symmetry '" + name + "' needs the claim's box mapped onto itself, but coordinate " +

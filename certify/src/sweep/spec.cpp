@@ -67,7 +67,7 @@ class SpecReader {
   std::uint64_t seed(const YAML::Node& n, const std::string& key) const {
     if (!n.IsScalar()) fail(key, "expected a seed (an integer >= 0)");
     try {
-      const std::string s = n.Scalar();
+      const std::string& s = n.Scalar();
       if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos) throw YAML::Exception({}, "");
       return n.as<std::uint64_t>();
     } catch (const YAML::Exception&) {

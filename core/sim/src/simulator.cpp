@@ -148,7 +148,7 @@ RelState initial_estimate(const Scenario& sc, const RelState& truth, const Vec3&
     case InitialEstimate::twin: break;
   }
   const Mat3 L = sc.estimator.P0.llt().matrixL();
-  const RelState x = truth + L * z;
+  RelState x = truth + L * z;
   // A planted wrong-basin start: the mirror twin of the draw (the loader checked that the twin exists).
   if (sc.estimator.init == InitialEstimate::twin && ts.exists()) return mirror_twin(x, ts);
   return x;
@@ -346,8 +346,8 @@ struct alignas(64) Robot {
   bool any_wrong_basin = false;
   MomentSums moments{};
   int twin_switches = 0, twin_reseeds = 0;
-  int range_count = 0;       ///< the ranges of all its pairs this step
-  std::vector<int> entered;  ///< the pairs (indices into `pairs`) that came in range this step
+  int range_count = 0;              ///< the ranges of all its pairs this step
+  std::vector<int> entered;         ///< the pairs (indices into `pairs`) that came in range this step
   std::vector<Vec3> entered_draws;  ///< their priors' draws (draw_priors)
   // Its row of the every-pair metrics (pair_row), folded by fold_observation().
   double row_min = 0.0;  ///< the smallest centre distance of the row and the first pair (i < j) at it (−1: none)

@@ -21,10 +21,10 @@ struct ProofCheck {
   ProofVerdict verdict = ProofVerdict::rejected;
   std::string method;
   std::string symmetry_group = "none";  ///< valid: the symmetry the domain was reduced by (the file's `symmetry`)
-  std::string symmetry;                ///< valid: the reduced region in words ("over the quadrant, ..."; "" for none)
-  std::optional<long> box;  ///< rejected: the box (leaf index) at fault, when one is
-  std::string reason;       ///< rejected: why; not_checkable: the file's reason
-  long boxes = 0;           ///< leaf boxes checked
+  std::string symmetry;                 ///< valid: the reduced region in words ("over the quadrant, ..."; "" for none)
+  std::optional<long> box;              ///< rejected: the box (leaf index) at fault, when one is
+  std::string reason;                   ///< rejected: why; not_checkable: the file's reason
+  long boxes = 0;                       ///< leaf boxes checked
   std::optional<std::string>
       margin;  ///< valid: the margin the boxes establish (exact), when some box used the conclusion
 };
