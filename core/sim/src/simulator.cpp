@@ -135,7 +135,7 @@ class TwinBankEstimator final : public PairEstimator {
 /// The draws of one prior from the run's stream: three normals for estimator.init sampled and twin, none else.
 Vec3 prior_draws(const Scenario& sc, Rng& rng) {
   if (sc.estimator.init != InitialEstimate::sampled && sc.estimator.init != InitialEstimate::twin) return Vec3::Zero();
-  const Vec3 z(rng.normal(), rng.normal(), rng.normal());
+  Vec3 z(rng.normal(), rng.normal(), rng.normal());
   return z;
 }
 

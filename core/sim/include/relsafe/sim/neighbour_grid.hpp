@@ -56,7 +56,7 @@ class NeighbourGrid {
     int cell = -1;  ///< −1: empty
   };
   int find_cell(std::int64_t cx, std::int64_t cy) const;
-  std::size_t append_neighbours(int i, std::vector<int>& out) const;
+  std::size_t append_neighbours(int robot, std::vector<int>& out) const;
 
   std::span<const Vec2> positions_;  ///< of the last bin()
   double range_ = 0.0;
