@@ -327,11 +327,22 @@ ProverResult prove(const BoxProblem& problem, const ProverOptions& opt) {
         const auto s = static_cast<std::size_t>(i);
         if (domain_width[s] > 0) widest = std::max(widest, (box.hi[s] - box.lo[s]) / domain_width[s]);
       }
-      if (widest < 1e-4 && fall_back()) {
+      // In a pass that falls back, a box with a known attained violation (BoxProblem::attained_violation)
+      // falls back only on a point that attains less than the margin, else is split on, down to 10⁻⁷.
+      bool out_of_reach = widest < 1e-7 || !opt.fall_back_to_zero_margin || !problem.attained_violation;
+      if (widest < 1e-4 && !out_of_reach) {
+        std::array<double, kMaxDim> mid{};
+        for (int i = 0; i < n; ++i) {
+          const auto s = static_cast<std::size_t>(i);
+          mid[s] = box.lo[s] + 0.5 * (box.hi[s] - box.lo[s]);
+        }
+        out_of_reach = problem.attained_violation(mid.data()) > -required_margin;
+      }
+      if (widest < 1e-4 && out_of_reach && fall_back()) {
         stack.push_back(box);  // decided again at margin 0
         continue;
       }
-      if (widest < 1e-4) {
+      if (widest < 1e-4 && out_of_reach) {
         r.stopped_by = "margin not met";
         stopped_early = true;
         break;

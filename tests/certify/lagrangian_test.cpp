@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <utility>
 
 #include "relsafe/certify/feasibility.hpp"
@@ -143,6 +144,86 @@ TEST(Duality, SparseDerivativesEqualTheFullSixComponentForm) {
     }
   }
   EXPECT_GT(compared, 3000);
+}
+
+TEST(Duality, VelocityVerticesContainTheAdmittedMaximum) {
+  // max a_cᵀv over {v ∈ U_ad : ‖v‖ ≤ k_b, a_Fᵀv ≤ b_F} is attained at one of the candidates: the best admitted
+  // candidate is at least every sampled admitted velocity's a_cᵀv.
+  Rng rng(17);
+  const VelocityBox box{Vec2(-0.5, -0.4), Vec2(0.5, 0.6)};
+  int compared = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const double kb = trial % 2 == 0 ? 0.6 : 0.9;  // the ball cuts the box's corners, or contains the box
+    const Vec2 a_c(rng.uniform(-2, 2), rng.uniform(-2, 2)), a_f(rng.uniform(-2, 2), rng.uniform(-2, 2));
+    const double b_f = rng.uniform(-0.8, 0.5);
+    auto admitted = [&](const Vec2& v, double slack) {
+      return box.contains(v) && v.norm() <= kb + slack && a_f.dot(v) <= b_f + slack;
+    };
+    double best = -std::numeric_limits<double>::infinity();
+    for (const Vec2& v : velocity_vertices(a_f, b_f, box, kb, a_c))
+      if (admitted(v, 1e-12)) best = std::max(best, a_c.dot(v));
+    double sampled = -std::numeric_limits<double>::infinity();
+    for (int k = 0; k < 2000; ++k) {
+      const Vec2 v(rng.uniform(box.lo(0), box.hi(0)), rng.uniform(box.lo(1), box.hi(1)));
+      if (admitted(v, 0.0)) sampled = std::max(sampled, a_c.dot(v));
+    }
+    if (!std::isfinite(sampled)) continue;
+    ASSERT_TRUE(std::isfinite(best)) << "trial " << trial;
+    ASSERT_GE(best, sampled - 1e-9) << "trial " << trial;
+    ++compared;
+  }
+  EXPECT_GT(compared, 150);
+}
+
+TEST(Duality, AttainedViolationLiesBetweenTheSampledMaximumAndTheDualBound) {
+  // attained_violation(y) is the claim's violation at an admitted (y, v), so at most the dual bound of every
+  // λ ≥ 0 (weak duality), and at least the violation of every sampled admitted v at y (v the LP's maximizer).
+  Rng rng(19);
+  int finite = 0;
+  for (ClaimId id :
+       {ClaimId::prop1_boundary, ClaimId::thm5_boundary, ClaimId::thm6_boundary, ClaimId::prop2_everywhere}) {
+    const verify::Claim claim = verify::make_claim(id, bundled("thesis-4.4"));
+    const int n = verify::claim_dimension(id) - 2;
+    const VelocityBox box{
+        Vec2(claim.variables[static_cast<std::size_t>(n)].lo, claim.variables[static_cast<std::size_t>(n + 1)].lo),
+        Vec2(claim.variables[static_cast<std::size_t>(n)].hi, claim.variables[static_cast<std::size_t>(n + 1)].hi)};
+    const double kb = claim.constants.speed_bound;
+    for (int trial = 0; trial < 300; ++trial) {
+      std::array<double, 6> x{};
+      for (int i = 0; i < n; ++i) {
+        const auto& var = claim.variables[static_cast<std::size_t>(i)];
+        x[static_cast<std::size_t>(i)] = rng.uniform(var.lo, var.hi);
+      }
+      const double att = attained_violation(claim, ClaimSymmetry::none, x.data());
+      double sampled = -std::numeric_limits<double>::infinity();
+      for (int k = 0; k < 600; ++k) {
+        x[static_cast<std::size_t>(n)] = rng.uniform(box.lo(0), box.hi(0));
+        x[static_cast<std::size_t>(n + 1)] = rng.uniform(box.lo(1), box.hi(1));
+        const verify::ClaimValues<double> v =
+            verify::evaluate_claim(claim.id, claim.constants, claim.options, x.data());
+        bool holds = true;
+        for (int h = 0; h < v.num_hypotheses && holds; ++h) {
+          const auto& hyp = v.hypotheses[static_cast<std::size_t>(h)];
+          holds = hyp.by_construction || hyp.lhs - hyp.rhs <= -1e-9;
+        }
+        if (holds) sampled = std::max(sampled, v.violation());
+      }
+      if (std::isfinite(sampled)) {
+        ASSERT_TRUE(std::isfinite(att)) << verify::claim_name(id) << " trial " << trial;
+        ASSERT_GE(att, sampled - 1e-9) << verify::claim_name(id) << " trial " << trial;
+      }
+      if (!std::isfinite(att)) continue;
+      ++finite;
+      const verify::ClaimInInput<double> s = claim_in_input(claim.id, claim.constants, x.data());
+      for (double lam : {dual_multiplier(s.conclusion.a, s.admitted.a, s.admitted.b, box, kb), 0.0,
+                         rng.uniform(0.0, 3.0), rng.uniform(0.0, 30.0)}) {
+        const Vec2 q = s.conclusion.a - lam * s.admitted.a;
+        const double bound = lam * s.admitted.b + std::min(box_support<double>(q, box), kb * q.norm()) - s.conclusion.b;
+        ASSERT_LE(att, bound + 1e-9) << verify::claim_name(id) << " trial " << trial << " lambda " << lam;
+      }
+    }
+  }
+  EXPECT_GT(finite, 200);
 }
 
 TEST(Duality, OnlyFamilyClaims) {

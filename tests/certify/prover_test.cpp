@@ -224,5 +224,49 @@ TEST(Prover, FallBackToZeroMarginAfterTheBoxBudget) {
   EXPECT_EQ(met.required_margin, 0.005);
 }
 
+TEST(Prover, FallsBackOnATinyBoxOnlyWithAPointOutOfReach) {
+  // violation(x) = −1 + K·g(x) − K·g(x), g(x) = max{0, x − c}: −1 everywhere (margin 1), but its natural
+  // enclosure on a box reaching past c is widened by 2K·(hi − c), so at margin 0.5 the boxes of width
+  // 2⁻¹⁴ ≈ 6·10⁻⁵ (< 10⁻⁴) there meet the hypotheses with less than the margin, and those of width 2⁻¹⁵ meet it.
+  constexpr double c = 1.0 - 1e-3, K = 1e4;
+  BoxProblem problem = problem_on_unit_interval("loose", 1.0, [](const Interval& x) {
+    const Interval g = scalar_max(Interval(x - Interval(c)), Interval(0.0));
+    return Interval(Interval(K) * g - Interval(K) * g);
+  });
+  ProverOptions opt;
+  opt.required_margin = 0.5;
+  opt.max_boxes = 20000;
+  ProofRecord record;
+  // No check of a point: the tiny box is taken for one out of reach, so the pass falls back to margin 0.
+  const ProverResult without = prove_falling_back(problem, opt, record);
+  // The honest check (the point's violation, −1, meets the margin): the pass splits on and meets the margin.
+  long checked = 0;
+  problem.attained_violation = [&checked](const double*) {
+    ++checked;
+    return -1.0;
+  };
+  opt.fall_back_to_zero_margin = true;
+  const ProverResult with = prove(problem, opt);
+  ASSERT_EQ(with.status, ProofStatus::proved) << with.stopped_by;
+  EXPECT_FALSE(with.fell_back);
+  EXPECT_EQ(with.required_margin, 0.5);
+  ASSERT_TRUE(with.certified_margin.has_value());
+  EXPECT_GE(*with.certified_margin, 0.5);
+  EXPECT_GT(checked, 0);
+  EXPECT_GT(with.boxes, 0);
+  // A point out of reach (violation −0.1 > −0.5): the pass falls back at once, as without the check.
+  problem.attained_violation = [](const double*) { return -0.1; };
+  ProofRecord record2;
+  const ProverResult out_of_reach = prove_falling_back(problem, opt, record2);
+  EXPECT_EQ(out_of_reach.boxes, without.boxes);
+  EXPECT_EQ(out_of_reach.certified_margin, without.certified_margin);
+  // Without the fall-back (relsafe certify) the check is not used: the pass stops, margin not met.
+  problem.attained_violation = [](const double*) { return -1.0; };
+  opt.fall_back_to_zero_margin = false;
+  const ProverResult strict = prove(problem, opt);
+  EXPECT_EQ(strict.stopped_by, "margin not met");
+  EXPECT_NE(strict.status, ProofStatus::proved);
+}
+
 }  // namespace
 }  // namespace relsafe::certify

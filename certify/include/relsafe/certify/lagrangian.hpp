@@ -11,6 +11,8 @@
 /// its midpoint (in double: any λ ≥ 0 is sound, a good one decides more boxes) and the inequality is
 /// checked on the box in interval arithmetic. The dual bound can be loose, so this prover proves or
 /// gives up: it never reports a counterexample.
+#include <vector>
+
 #include "relsafe/certify/claim_symmetry.hpp"
 #include "relsafe/certify/prover.hpp"
 #include "relsafe/verify/claims.hpp"
@@ -24,6 +26,18 @@ bool is_linear_in_input(verify::ClaimId id);
 /// (claim_symmetry.hpp, add_symmetry_hypothesis); the caller reduces the claim's domain.
 ProverResult prove_by_duality(const verify::Claim& claim, const ProverOptions& opt = {},
                               ClaimSymmetry symmetry = ClaimSymmetry::none);
+
+/// Candidate maximizers of a_cᵀv over {v ∈ U_ad : ‖v‖ ≤ k_b, a_Fᵀv ≤ b_F}: where two of its boundary's lines and
+/// circle meet, the box's corners and k_b a_c/‖a_c‖, each moved into the box and the ball and slightly to the
+/// admitted side (not all of them are in the region: a caller checks them).
+std::vector<Vec2> velocity_vertices(const Vec2& a_f, double b_f, const VelocityBox& box, double kb, const Vec2& a_c);
+
+/// A sound lower bound of the family claim's violation at some point (y, v) — y its position coordinates, v
+/// the best of velocity_vertices — at which the claim's hypotheses and those of the duality prover's claim
+/// (with `symmetry`'s) certainly hold, evaluated in intervals; −∞ when no candidate qualifies. By weak duality
+/// every enclosure of the dual conclusion on a box containing y is at least this value, whatever λ ≥ 0
+/// (ProverOptions::fall_back_to_zero_margin uses it: a larger value than −m means margin m is out of reach).
+double attained_violation(const verify::Claim& claim, ClaimSymmetry symmetry, const double* y);
 
 /// The λ ≥ 0 that (approximately) minimizes λ b_F + min(σ_box, k_b‖·‖)(a_c − λ a_F): candidates 0, the
 /// breakpoints of σ_box, the bracket's end λ_max and the closed-form minimizer of the ball piece.

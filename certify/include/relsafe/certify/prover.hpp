@@ -61,7 +61,9 @@ struct ProverOptions {
   double required_margin = 0.0;
   /// With a required margin > 0: when the pass cannot finish at that margin (its box budget spent, or a
   /// margin not met), it goes on with the same tree at margin 0 and a fresh budget of max_boxes boxes,
-  /// instead of giving up. The boxes already discharged keep their bounds (≤ −required_margin ≤ 0), so a
+  /// instead of giving up. With BoxProblem::attained_violation, "margin not met" at a box narrower than
+  /// 10⁻⁴ of the domain needs a point of the box that attains less than the margin; without one the box
+  /// is split on (its enclosure is merely loose), down to 10⁻⁷. The boxes already discharged keep their bounds (≤ −required_margin ≤ 0), so a
   /// completed pass proves the claim as stated; ProverResult::required_margin says which margin it met.
   bool fall_back_to_zero_margin = false;
   /// When set, the pass records its split tree and every decided box here (cleared first); the record is
@@ -108,6 +110,11 @@ struct BoxProblem {
   std::function<double()> multiplier;
   /// False for a relaxation (a box that violates it proves nothing): such boxes are split, never confirmed.
   bool can_falsify = true;
+  /// Optional, for a relaxation: a sound lower bound of the claim's own violation at some point whose
+  /// position part is y and that certainly satisfies the hypotheses of the claim and of the relaxation
+  /// (−∞ when none is found); runs under the RoundingGuard. Every enclosure of the relaxation on a box
+  /// containing y is at least that value, so a larger one than −m proves that no pass at margin m can finish.
+  std::function<double(const double* y)> attained_violation;
 };
 ProverResult prove(const BoxProblem& problem, const ProverOptions& opt = {});
 
