@@ -63,8 +63,9 @@ struct ProverOptions {
   /// margin not met), it goes on with the same tree at margin 0 and a fresh budget of max_boxes boxes,
   /// instead of giving up. With BoxProblem::attained_violation, "margin not met" at a box narrower than
   /// 10⁻⁴ of the domain needs a point of the box that attains less than the margin; without one the box
-  /// is split on (its enclosure is merely loose), down to 10⁻⁷. The boxes already discharged keep their bounds (≤ −required_margin ≤ 0), so a
-  /// completed pass proves the claim as stated; ProverResult::required_margin says which margin it met.
+  /// is split on (its enclosure is merely loose), down to 10⁻⁷. The boxes already discharged keep their
+  /// bounds (≤ −required_margin ≤ 0), so a completed pass proves the claim as stated;
+  /// ProverResult::required_margin says which margin it met.
   bool fall_back_to_zero_margin = false;
   /// When set, the pass records its split tree and every decided box here (cleared first); the record is
   /// a proof when the result is `proved`. Null (the default): nothing is recorded.
