@@ -37,6 +37,32 @@ Mat3 transition_congruence(const Mat3& Phi, const Mat3& P) {
   return Q;
 }
 
+/// R(ψ + δ) from R = R(ψ) (up to rounding) and an update's heading correction δ: the first column of R R(δ)
+/// by angle addition, sin δ and cos δ by their Taylor series for |δ| ≤ 1/4 (the first omitted terms are
+/// below 1e-17), else by std::sin and std::cos, then scaled back to c² + s² = 1 (one Newton step of 1/√·),
+/// so that carrying R over many updates does not accumulate rounding in its norm.
+Mat2 rotated_by(const Mat2& R, double delta) {
+  double s, c;
+  if (std::abs(delta) <= 0.25) {
+    const double t = delta * delta;
+    s = delta * (1.0 + t * (-1.0 / 6.0 +
+                            t * (1.0 / 120.0 + t * (-1.0 / 5040.0 + t * (1.0 / 362880.0 + t * (-1.0 / 39916800.0))))));
+    c = 1.0 +
+        t * (-0.5 + t * (1.0 / 24.0 +
+                         t * (-1.0 / 720.0 + t * (1.0 / 40320.0 + t * (-1.0 / 3628800.0 + t * (1.0 / 479001600.0))))));
+  } else {
+    s = std::sin(delta);
+    c = std::cos(delta);
+  }
+  double cos_new = R(0, 0) * c - R(1, 0) * s, sin_new = R(1, 0) * c + R(0, 0) * s;
+  const double scale = 1.5 - 0.5 * (cos_new * cos_new + sin_new * sin_new);
+  cos_new *= scale;
+  sin_new *= scale;
+  Mat2 out;
+  out << cos_new, -sin_new, sin_new, cos_new;
+  return out;
+}
+
 bool is_usable(const RangeVector& d, const RangeMask& valid, int k) {
   return (valid.size() == 0 || valid(k)) && std::isfinite(d(k));
 }
@@ -48,10 +74,9 @@ void require(bool ok, const char* what) {
 /// Scalar updates, one range at a time, of the deviation δ from the linearization point x̌ (all rows and
 /// innovations are evaluated at x̌, so the result is the joint update's): for a row h, innovation ν and
 /// variance r, with g = Ph and s = hᵀg + r, the gain is k = g/s, δ += k(ν − hᵀδ) and, in Joseph form,
-/// P ← (I − khᵀ) P (I − khᵀ)ᵀ + r kkᵀ, evaluated in factored order as B = P − kgᵀ (= (I − khᵀ)P, P
-/// symmetric), P ← B − (Bh − rk)kᵀ (= BAᵀ + rkkᵀ): 4N² multiply–adds instead of two N×N products. (Bh − rk
-/// vanishes in exact arithmetic for the optimal k; evaluated, it is the Joseph form's correction of the
-/// rounding in k.) N = 4 carries the common-mode error c ~ N(0, σ_c²) as a fourth state whose row entry
+/// P ← (I − khᵀ) P (I − khᵀ)ᵀ + r kkᵀ, which for any gain k equals P − kgᵀ − gkᵀ + s kkᵀ = P − kuᵀ − ukᵀ
+/// with u = g − ½ s k: evaluated on the upper triangle and mirrored, 2 multiply–adds an entry, symmetric
+/// by construction, and still of second order in an error of k (the Joseph form's property). N = 4 carries the common-mode error c ~ N(0, σ_c²) as a fourth state whose row entry
 /// is 1 (d_k = h_k(x) + c + ε_k): the x-block of the result is the joint update with V = diag(r) + σ_c² 11ᵀ,
 /// and c is then marginalized (dropped). The chain rule of the Gaussian innovation density gives
 /// νᵀS⁻¹ν = Σ e²/s and log det S = Σ log s.
@@ -80,18 +105,16 @@ struct SequentialUpdate {
       hd += h[i] * delta[i];
     }
     if (!(s > 0.0)) return;  // a zero row with zero variance carries nothing
-    const double inv_s = 1.0 / s, e = nu - hd;
-    RELSAFE_UNROLL for (int i = 0; i < N; ++i) k[i] = g[i] * inv_s;
-    // Row by row (rows of B Aᵀ are independent): B_i = P_i − k_i gᵀ, P_i = B_i − (B_i h − r k_i) kᵀ.
+    const double inv_s = 1.0 / s, e = nu - hd, half_s = 0.5 * s;
+    double u[N];
     RELSAFE_UNROLL for (int i = 0; i < N; ++i) {
-      double Bi[N], Bh = 0.0;
-      RELSAFE_UNROLL for (int j = 0; j < N; ++j) {
-        Bi[j] = P[i][j] - k[i] * g[j];
-        Bh += Bi[j] * h[j];
-      }
-      const double c = Bh - r * k[i];
-      RELSAFE_UNROLL for (int j = 0; j < N; ++j) P[i][j] = Bi[j] - c * k[j];
+      k[i] = g[i] * inv_s;
+      u[i] = g[i] - half_s * k[i];
       delta[i] += k[i] * e;
+    }
+    RELSAFE_UNROLL for (int i = 0; i < N; ++i) {
+      RELSAFE_UNROLL for (int j = i; j < N; ++j) P[i][j] -= k[i] * u[j] + u[i] * k[j];
+      RELSAFE_UNROLL for (int j = 0; j < i; ++j) P[i][j] = P[j][i];
     }
     nis += e * e * inv_s;
     det_block *= s;
@@ -99,7 +122,8 @@ struct SequentialUpdate {
     ++used;
   }
   /// Two ranges at once (the same posterior as two calls of add, in exact arithmetic): with G = PHᵀ (N×2)
-  /// and the 2×2 S = HG + diag(r) inverted in closed form, K = GS⁻¹, B = P − KGᵀ, P ← B − (BHᵀ − K diag(r))Kᵀ.
+  /// and the 2×2 S = HG + diag(r) inverted in closed form, K = GS⁻¹ and the Joseph form
+  /// (I − KH)P(I − KH)ᵀ + K diag(r) Kᵀ = P − KUᵀ − UKᵀ, U = G − ½KS, on the upper triangle.
   /// Half the dependency chain of two scalar updates (one division, one pass over P).
   void add_pair(const std::array<double, N>& h0, const std::array<double, N>& h1, double nu0, double nu1, double r0,
                 double r1) {
@@ -130,21 +154,18 @@ struct SequentialUpdate {
     const double inv_det = 1.0 / det;
     const double i00 = s11 * inv_det, i01 = -s01 * inv_det, i11 = s00 * inv_det;  // S⁻¹
     const double e0 = nu0 - hd0, e1 = nu1 - hd1;
-    double k0[N], k1[N];
+    double k0[N], k1[N], u0[N], u1[N];
     RELSAFE_UNROLL for (int i = 0; i < N; ++i) {
       k0[i] = g0[i] * i00 + g1[i] * i01;
       k1[i] = g0[i] * i01 + g1[i] * i11;
+      u0[i] = g0[i] - 0.5 * (k0[i] * s00 + k1[i] * s01);  // U = G − ½KS
+      u1[i] = g1[i] - 0.5 * (k0[i] * s01 + k1[i] * s11);
+      delta[i] += k0[i] * e0 + k1[i] * e1;
     }
     RELSAFE_UNROLL for (int i = 0; i < N; ++i) {
-      double Bi[N], Bh0 = 0.0, Bh1 = 0.0;
-      RELSAFE_UNROLL for (int j = 0; j < N; ++j) {
-        Bi[j] = P[i][j] - k0[i] * g0[j] - k1[i] * g1[j];
-        Bh0 += Bi[j] * h0[j];
-        Bh1 += Bi[j] * h1[j];
-      }
-      const double c0 = Bh0 - r0 * k0[i], c1 = Bh1 - r1 * k1[i];
-      RELSAFE_UNROLL for (int j = 0; j < N; ++j) P[i][j] = Bi[j] - c0 * k0[j] - c1 * k1[j];
-      delta[i] += k0[i] * e0 + k1[i] * e1;
+      RELSAFE_UNROLL for (int j = i; j < N; ++j) P[i][j] -=
+          (k0[i] * u0[j] + k1[i] * u1[j]) + (u0[i] * k0[j] + u1[i] * k1[j]);
+      RELSAFE_UNROLL for (int j = 0; j < i; ++j) P[i][j] = P[j][i];
     }
     nis += e0 * e0 * i00 + 2.0 * e0 * e1 * i01 + e1 * e1 * i11;
     det_block *= det;
@@ -205,7 +226,8 @@ void RelativeEkf::predict(const StepTwist& self_meas, const StepTwist& other_mea
   const Twist2& u_self_meas = self_meas.u;
   const Twist2& u_other_meas = other_meas.u;
   const bool euler = cfg_.prediction == EkfPrediction::euler_thesis;
-  R_valid_ = true;  // R(ψ̂⁺) for the update, the gate and the innovation
+  const bool R_carried = R_valid_;  // R_ = R(ψ̂) up to rounding: the last prediction's, carried through the updates
+  R_valid_ = true;                  // R(ψ̂⁺) for the update, the gate and the innovation
   R_is_heading_ = euler;
   if (euler && cfg_.process_noise == ProcessNoise::per_step) {  // the thesis's (4.29), as it has always been computed
     const Mat2 R_k = rotation(x_(2));                           // R(ψ̂_k), one sincos for the three
@@ -227,7 +249,8 @@ void RelativeEkf::predict(const StepTwist& self_meas, const StepTwist& other_mea
     x_(2) = wrap_angle(x_(2));
     R_ = rotation(x_(2));
   } else {  // exact constant-twist motion
-    const detail::RelativeMotion mo = detail::relative_motion(x_, self_meas, other_meas, Ts);
+    const detail::RelativeMotion mo =
+        detail::relative_motion(x_, R_carried ? R_ : rotation(x_(2)), self_meas, other_meas, Ts);
     if (cfg_.process_noise == ProcessNoise::per_step) {
       Mat36 Ju;  // the velocity error of the step held over it: δx⁺ = (∂x⁺/∂u) w
       detail::relative_motion_jacobians(mo, u_self_meas, u_other_meas, Ts, &Phi, &Ju);
@@ -302,10 +325,11 @@ EkfUpdateInfo RelativeEkf::update_sequential(const RangeVector& d, const RangeMa
     if (su.used == 0) return;
     for (int i = 0; i < 3; ++i) {
       x_(i) += su.delta[i];
-      for (int j = 0; j < 3; ++j) P_(i, j) = 0.5 * (su.P[i][j] + su.P[j][i]);  // symmetrized
+      for (int j = 0; j < 3; ++j) P_(i, j) = su.P[i][j];  // symmetric by construction
     }
     x_(2) = wrap_angle(x_(2));
-    R_valid_ = R_is_heading_ = false;
+    if (R_valid_) R_ = rotated_by(R_, su.delta[2]);  // R(ψ̂ + δψ) for the next update or exact prediction
+    R_is_heading_ = false;
     if (cfg_.beta != 0.0) P_ += 2.0 * cfg_.beta * P_prior;  // DEKF (4.30)
     info.nis = su.nis;
     info.log_det_S = su.log_det;

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <numbers>
@@ -342,6 +343,47 @@ TEST(EkfUpdateForms, SequentialCovarianceStaysSymmetricPositiveDefiniteOverALong
     ASSERT_TRUE(is_symmetric_pd(ekf.covariance(), 1e-12)) << "after update " << k;
   }
   EXPECT_LT((ekf.state().head<2>() - relative_state(a, b).head<2>()).norm(), 0.05);
+}
+
+// The recommended estimator (exact prediction, continuous noise, sequential update) carries R(ψ̂) from the
+// prediction through the updates by angle addition instead of a new sincos, and evaluates the sequential
+// Joseph form on the upper triangle: over a long run, with headings that turn through many wraps and a
+// first update whose heading correction is large (|δψ| > 1/4: the library sine), it stays on the textbook
+// filter (propagate_relative_state, process_noise_covariance, reference_update: every rotation from its angle).
+TEST(EkfUpdateForms, CarriedRotationAndSymmetricJosephFollowTheTextbookFilterOverALongRun) {
+  const TagLayout layout = gen::thesis_tag_layout();
+  const EkfConfig cfg = EkfConfig::continuous_time({{{1e-3, 2e-3}, {2e-3, 1e-3}}});
+  const std::vector<double> var(static_cast<std::size_t>(layout.num_ranges()), cfg.range_variance);
+  std::vector<int> rows(static_cast<std::size_t>(layout.num_ranges()));
+  for (std::size_t k = 0; k < rows.size(); ++k) rows[k] = static_cast<int>(k);
+  Rng rng(1313);
+  const double Ts = 0.25;
+  RelState x(2.0, 0.5, 0.3), x_ref = x + RelState(0.3, -0.2, 0.9);
+  Mat3 P_ref = 0.5 * Mat3::Identity();
+  RelativeEkf ekf(layout, cfg, x_ref, P_ref);
+  double largest_correction = 0.0;
+  for (int k = 0; k < 3000; ++k) {
+    const Twist2 u1{Vec2(0.1, 0.0), 0.4}, u2{Vec2(0.0, 0.2), -0.7};
+    const Twist2 m1 = noisy(u1, rng, 0.03, 0.03), m2 = noisy(u2, rng, 0.03, 0.03);
+    ekf.predict(m1, m2, Ts);
+    Mat3 Phi;
+    const Mat3 Qd = process_noise_covariance(x_ref, m1, m2, Ts, cfg.noise_density[0], cfg.noise_density[1]);
+    x_ref = propagate_relative_state(x_ref, m1, m2, Ts, &Phi);
+    P_ref = Phi * P_ref * Phi.transpose() + Qd;
+    x = propagate_relative_state(x, u1, u2, Ts);
+    RangeVector d = ranges(x, layout);
+    for (Eigen::Index i = 0; i < d.size(); ++i) d(i) += 0.1 * rng.normal();
+    const double heading_before = x_ref(2);
+    ekf.update(d);
+    reference_update(x_ref, P_ref, d, rows, layout, var);
+    P_ref = (0.5 * (P_ref + P_ref.transpose())).eval();
+    largest_correction = std::max(largest_correction, std::abs(wrap_angle(x_ref(2) - heading_before)));
+    ASSERT_TRUE(matrices_close(ekf.state(), x_ref, 1e-9)) << "step " << k;
+    ASSERT_TRUE(matrices_close(ekf.covariance(), P_ref, 1e-9)) << "step " << k;
+    ASSERT_EQ(ekf.covariance(), ekf.covariance().transpose()) << "step " << k;  // symmetric bit for bit
+  }
+  EXPECT_GT(largest_correction, 0.25);  // the library-sine branch was taken
+  EXPECT_LT((ekf.state().head<2>() - x.head<2>()).norm(), 0.2);
 }
 
 // ---------------------------------------------------------------------------- correlated errors -----------------

@@ -9,6 +9,7 @@
 #include <limits>
 #include <numbers>
 
+#include "relsafe/core/random.hpp"
 #include "relsafe/core/range_model.hpp"
 #include "relsafe/core/relative_dynamics.hpp"
 #include "relsafe/testing/checkers.hpp"
@@ -62,6 +63,22 @@ RC_GTEST_PROP(Rotation, DerivativeIsRTimesUnitSkew, ()) {
   const double h = 1e-6;
   const Mat2 fd = (rotation(a + h) - rotation(a - h)) / (2 * h);
   RELSAFE_RC_CHECK(matrices_close(fd, Mat2(rotation(a) * unit_skew()), 1e-8));
+}
+
+// The memo returns rotation(ψ) bit for bit: recomputed when the angle changes (−0 and +0 included, whose
+// sines differ in sign), reused while it does not.
+TEST(RotationMemo, IsTheRotationOfTheAngleBitForBit) {
+  RotationMemo memo;
+  Rng rng(7);
+  double psi = 0.3;
+  for (int k = 0; k < 200; ++k) {
+    if (k % 3 == 0) psi = rng.uniform(-kPi, kPi);  // a new angle every third call, the same one between
+    const Mat2 expected = rotation(psi);
+    EXPECT_EQ(memo(psi), expected) << k;
+  }
+  EXPECT_FALSE(std::signbit(memo(0.0)(1, 0)));
+  EXPECT_TRUE(std::signbit(memo(-0.0)(1, 0)));  // sin(−0) = −0: a new entry, not the +0 one
+  EXPECT_FALSE(std::signbit(memo(0.0)(1, 0)));
 }
 
 TEST(WrapAngle, NamedValues) {

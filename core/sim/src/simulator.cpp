@@ -62,6 +62,9 @@ class PairEstimator {
   virtual double truth_basin_weight(const BasinTest& basin) const { return basin.wrong(state().head<2>()) ? 0.0 : 1.0; }
   const TagLayout& layout() const { return layout_; }
   const TwinStructure& twin() const { return twin_; }
+  /// R(ψ_ij) of the true relative heading, kept with the pair's estimator by the simulator (the truth's
+  /// ranges and twin): a pair whose relative heading does not change takes no sincos.
+  RotationMemo true_rotation;
 
  private:
   TagLayout layout_;
@@ -371,8 +374,9 @@ struct alignas(64) Robot {
   RunningStats err, head, nees;
   double progress_ref = std::numeric_limits<double>::infinity();  ///< goal error at the last progress
   double progress_time = 0.0;
-  std::vector<int> tracked;   ///< the neighbours it has an estimator of, in increasing index order
-  std::vector<int> in_range;  ///< the neighbour search's result (scratch)
+  std::vector<int> tracked;       ///< the neighbours it has an estimator of, in increasing index order
+  std::vector<int> in_range;      ///< the neighbour search's result (scratch)
+  RotationMemo heading_rotation;  ///< R(ψ_i) for locate(): no sincos while the robot does not turn
   int wrong_basin_steps = 0, wrong_basin_near_steps = 0;  ///< copied into the summary by finish()
 };
 
@@ -452,7 +456,9 @@ class SwarmRun {
           [&](int i) { return 1 + static_cast<std::int64_t>(robots_[static_cast<std::size_t>(i)].pairs.size()); });
       find_neighbours(k > 0);
       draw_noise(!last);
-      const double dist = sc_.disturbance.amplitude * std::sin(sc_.disturbance.frequency * k * Ts_);
+      const double dist =  // no sine for the scenarios without a disturbance
+          sc_.disturbance.amplitude == 0.0 ? 0.0
+                                           : sc_.disturbance.amplitude * std::sin(sc_.disturbance.frequency * k * Ts_);
       if (sc_.filter.family == Family::centralized && !last) {  // Thm 4 (two robots): one QP over both
         workers_.for_each([&](int i) {
           update_estimators(i);
@@ -635,7 +641,7 @@ class SwarmRun {
     for (std::size_t q = 0; q < r.pairs.size(); ++q) {
       PairView& pv = r.pairs[q];
       PairEstimator& e = *estimator(i, pv.j);
-      const Mat2 R_rel = rotation(pv.rel_true(2));  // R_j^i, for the ranges and the twin of the truth
+      const Mat2& R_rel = e.true_rotation(pv.rel_true(2));  // R_j^i, for the ranges and the twin of the truth
       RangeVector d = ranges(pv.rel_true.head<2>(), R_rel, e.layout());
       const std::size_t at = noise_at_[static_cast<std::size_t>(i)] + pv.noise_at;
       for (Eigen::Index m = 0; m < d.size(); ++m) d(m) += noise_[at + static_cast<std::size_t>(m)];
@@ -804,7 +810,8 @@ class SwarmRun {
     fb.p += fb_noise_[static_cast<std::size_t>(i)];
     // Flocking (two robots) follows the estimate of the other robot; the others do not use it.
     const RelState& other = r.pairs.empty() ? kNoEstimate : r.pairs.front().rel_hat;
-    r.u = nominal_control(sc_.controller, sc_.tasks[static_cast<std::size_t>(i)], t_, fb, other, ps_.limits);
+    r.u = nominal_control(sc_.controller, sc_.tasks[static_cast<std::size_t>(i)], t_, fb,
+                          Rt_[static_cast<std::size_t>(i)], other, ps_.limits);  // fb.psi = ψ_i: locate()'s R(ψ_i)ᵀ
     r.out.v_ref = r.u.v;
   }
 
@@ -968,9 +975,9 @@ class SwarmRun {
 
   /// Robot i's position and R(ψ_i)ᵀ, for the neighbour search and the relative states of the next step.
   void locate(int i) {
-    const Robot& r = robots_[static_cast<std::size_t>(i)];
+    Robot& r = robots_[static_cast<std::size_t>(i)];
     positions_[static_cast<std::size_t>(i)] = r.pose.p;
-    Rt_[static_cast<std::size_t>(i)] = rotation(r.pose.psi).transpose();
+    Rt_[static_cast<std::size_t>(i)] = r.heading_rotation(r.pose.psi).transpose();
   }
 
   void predict(int i) {

@@ -41,18 +41,29 @@ void circle_reference(const ControllerConfig& cfg, const RobotTask& task, double
 
 /// (4.25): u = blkdiag(R_g^i, 1) K_p [p_ref − p; ψ_ref − ψ], saturated.
 Twist2 proportional_control(const ControllerConfig& cfg, const Pose2& goal, const Pose2& own, const InputLimits& lim);
+/// The same with R_g^i = rotation(own.psi)ᵀ given (a caller that has it: the same bits, one sincos less);
+/// so for the controllers below.
+Twist2 proportional_control(const ControllerConfig& cfg, const Pose2& goal, const Pose2& own, const Mat2& R_own_t,
+                            const InputLimits& lim);
 
 /// Circle tracking: body-frame [ṗ_ref + K_p (p_ref − p)] with heading held by K_p, saturated.
 Twist2 circle_tracking_control(const ControllerConfig& cfg, const RobotTask& task, double t, const Pose2& own,
                                const InputLimits& lim);
+Twist2 circle_tracking_control(const ControllerConfig& cfg, const RobotTask& task, double t, const Pose2& own,
+                               const Mat2& R_own_t, const InputLimits& lim);
 
 /// (3.10): u = k_sync [p̂_12^1; sin ψ̂_12] + blkdiag(R̂_g^1, 1)[v_d(p̂_1^g); 0], with v_d the proportional
 /// velocity K_p (p_goal − p̂_1^g) in the fixed frame; saturated.
 Twist2 flocking_control(const ControllerConfig& cfg, const Pose2& goal, const Pose2& own, const RelState& rel_hat,
                         const InputLimits& lim);
+Twist2 flocking_control(const ControllerConfig& cfg, const Pose2& goal, const Pose2& own, const Mat2& R_own_t,
+                        const RelState& rel_hat, const InputLimits& lim);
 
 /// Dispatches on cfg.kind.
 Twist2 nominal_control(const ControllerConfig& cfg, const RobotTask& task, double t, const Pose2& own,
                        const RelState& rel_hat, const InputLimits& lim);
+/// The same with R_own_t = rotation(own.psi)ᵀ given.
+Twist2 nominal_control(const ControllerConfig& cfg, const RobotTask& task, double t, const Pose2& own,
+                       const Mat2& R_own_t, const RelState& rel_hat, const InputLimits& lim);
 
 }  // namespace relsafe

@@ -139,14 +139,15 @@ class RelativeEkf {
                         : (cfg_.pair_variance.size() > 0 ? cfg_.pair_variance(k) : cfg_.range_variance);
   }
 
-  /// R(ψ̂) for ranges_and_jacobian: the one the exact prediction composed while x̂ is unchanged, else computed.
+  /// R(ψ̂) for ranges_and_jacobian and the exact prediction: the one the exact prediction composed, carried
+  /// through sequential updates by angle addition, else computed.
   Mat2 rotation_of_state() const { return R_valid_ ? R_ : rotation(x_(2)); }
 
   TagLayout layout_;
   EkfConfig cfg_;
   RelState x_;
   Mat3 P_;
-  Mat2 R_ = Mat2::Identity();  ///< R(ψ̂) after a prediction (valid while R_valid_)
+  Mat2 R_ = Mat2::Identity();  ///< R(ψ̂) after a prediction and a sequential update (valid while R_valid_)
   bool R_valid_ = false;
   bool R_is_heading_ = false;  ///< R_ = rotation(ψ̂) exactly (an Euler prediction; the exact one composes R(ψ⁺))
 };

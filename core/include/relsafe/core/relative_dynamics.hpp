@@ -110,8 +110,10 @@ struct RelativeMotion {
   RelState x_end;             ///< x⁺
 };
 
-/// `self` and `other` are step_twist(u, dt) of the two robots' twists.
-inline RelativeMotion relative_motion(const RelState& x, const StepTwist& self, const StepTwist& other, double dt) {
+/// `self` and `other` are step_twist(u, dt) of the two robots' twists; R_psi = R(ψ) of x(2) (a caller that
+/// carries it, the EKF, passes its own).
+inline RelativeMotion relative_motion(const RelState& x, const Mat2& R_psi, const StepTwist& self,
+                                      const StepTwist& other, double dt) {
   RelativeMotion m;
   const Twist2& u_self = self.u;
   const Twist2& u_other = other.u;
@@ -121,7 +123,7 @@ inline RelativeMotion relative_motion(const RelState& x, const StepTwist& self, 
   m.V1 << m.c1.a, -m.c1.b, m.c1.b, m.c1.a;
   m.V2 << m.c2.a, -m.c2.b, m.c2.b, m.c2.a;
   m.R1t << m.c1.cos_th, m.c1.sin_th, -m.c1.sin_th, m.c1.cos_th;
-  m.R_psi = rotation(x(2));
+  m.R_psi = R_psi;
   Mat2 R2;
   R2 << m.c2.cos_th, -m.c2.sin_th, m.c2.sin_th, m.c2.cos_th;
   m.R_end = m.R1t * m.R_psi * R2;
@@ -130,6 +132,9 @@ inline RelativeMotion relative_motion(const RelState& x, const StepTwist& self, 
   m.x_end.head<2>() = m.R1t * (x.head<2>() + m.R_psi * m.t2 - m.t1);
   m.x_end(2) = wrap_angle(x(2) + th2 - th1);
   return m;
+}
+inline RelativeMotion relative_motion(const RelState& x, const StepTwist& self, const StepTwist& other, double dt) {
+  return relative_motion(x, rotation(x(2)), self, other, dt);
 }
 inline RelativeMotion relative_motion(const RelState& x, const Twist2& u_self, const Twist2& u_other, double dt) {
   return relative_motion(x, step_twist(u_self, dt), step_twist(u_other, dt), dt);

@@ -5,7 +5,9 @@
 /// Frames: `F_g` the fixed frame, `F_i` robot i's body frame. A pose is x_i^g = [p_i^g; ψ_i] and an
 /// input u_i = [v_{i/g}^i; ω_{i/g}] is the body-frame linear velocity and the angular rate.
 #include <Eigen/Core>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 
 namespace relsafe {
@@ -29,6 +31,27 @@ Mat2T<T> rotation(const T& psi) {
   R << c, -s, s, c;
   return R;
 }
+
+/// rotation(ψ) of the angle last asked for, recomputed only when the angle's bits change: the same bits as
+/// rotation(ψ), without a sincos for a heading that stays put from one step to the next (a robot that does
+/// not turn). Compared bit for bit, so that −0 and +0 (whose sines differ in sign) are told apart.
+class RotationMemo {
+ public:
+  const Mat2& operator()(double psi) {
+    const auto bits = std::bit_cast<std::uint64_t>(psi);
+    if (!valid_ || bits != bits_) {
+      bits_ = bits;
+      valid_ = true;
+      R_ = rotation(psi);
+    }
+    return R_;
+  }
+
+ private:
+  std::uint64_t bits_ = 0;
+  bool valid_ = false;
+  Mat2 R_ = Mat2::Identity();
+};
 
 /// [1]_× = [0, −1; 1, 0], so that d/dψ R(ψ) = R(ψ) [1]_× and [ω]_× = ω [1]_× (§3.1).
 inline Mat2 unit_skew() {
