@@ -9,6 +9,7 @@ add_library(relsafe_certify
   src/feasibility.cpp
   src/joint_feasibility.cpp
   src/lagrangian.cpp
+  src/markov_margin.cpp
   src/measured_errors.cpp
   src/proof_export.cpp
   src/prover.cpp

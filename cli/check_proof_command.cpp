@@ -47,8 +47,8 @@ int run_check_proof(const std::string& dir) {
     switch (c.verdict) {
       case proofcheck::ProofVerdict::valid:
         ++valid;
-        fmt::print("{}: {}: valid ({} method{}, {} boxes{}, {:.2f} s)\n", name, c.claim, c.method,
-                   c.symmetry.empty() ? "" : " " + c.symmetry, c.boxes,
+        fmt::print("{}: {}: valid ({} method{}{}{}, {:.2f} s)\n", name, c.claim, c.method,
+                   c.symmetry.empty() ? "" : " " + c.symmetry, c.boxes > 0 ? fmt::format(", {} boxes", c.boxes) : "",
                    c.margin ? ", margin >= " + *c.margin : std::string(), seconds);
         break;
       case proofcheck::ProofVerdict::not_checkable:

@@ -1,7 +1,7 @@
 # relsafe::proofcheck — the independent checker of proof files (docs/certify.md, "Proofs anyone can check"):
 # GMP integers (gmpxx), the core's formulas and the header-only claim functions (verify/claim_functions.hpp,
 # certify/reduced_claims.hpp). It links no analysis library: no CGAL, no NLopt, no Ipopt.
-add_library(relsafe_proofcheck STATIC src/proof_check.cpp src/dyadic_interval.cpp)
+add_library(relsafe_proofcheck STATIC src/proof_check.cpp src/exact_proofs.cpp src/dyadic_interval.cpp)
 add_library(relsafe::proofcheck ALIAS relsafe_proofcheck)
 set_target_properties(relsafe_proofcheck PROPERTIES EXPORT_NAME proofcheck OUTPUT_NAME relsafe_proofcheck)
 target_include_directories(relsafe_proofcheck

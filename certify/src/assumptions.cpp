@@ -70,9 +70,14 @@ AssumptionResult check_kb_ball(const ParameterSet& ps) {
   Rational worst(0);
   std::string worst_corner;
   r.holds = true;
+  r.kb = text(kb);
+  r.kb2 = text(kb2);
+  r.v_box = {{{text(exact_rational(box.lo(0))), text(exact_rational(box.hi(0)))},
+              {text(exact_rational(box.lo(1))), text(exact_rational(box.hi(1)))}}};
   for (double x : {box.lo(0), box.hi(0)})
     for (double y : {box.lo(1), box.hi(1)}) {
       const Rational n2 = exact_rational(x) * exact_rational(x) + exact_rational(y) * exact_rational(y);
+      r.corners.push_back({text(exact_rational(x)), text(exact_rational(y)), text(n2)});
       const std::string corner = fmt::format("({}, {})", x, y);
       if (n2 > worst || worst_corner.empty()) {
         worst = n2;
@@ -86,6 +91,7 @@ AssumptionResult check_kb_ball(const ParameterSet& ps) {
       }
     }
   r.margin = (kb2 - worst).to_double();
+  r.margin_exact = text(kb2 - worst);
   r.evidence = fmt::format(
       "largest corner |v|^2 = {:.17g} at {} {} kb^2 = {:.17g} (compared exactly, in the rationals "
       "of the file's doubles)",
@@ -110,6 +116,11 @@ AssumptionResult check_weights(const ParameterSet& ps) {
   r.holds = sum == Rational(1);
   const Rational gap = sum - Rational(1);
   r.margin = -std::abs(gap.to_double()) + 0.0;
+  r.w1 = text(w1);
+  r.w2 = text(w2);
+  r.sum = text(sum);
+  r.read_as = how;
+  r.margin_exact = text(gap < 0 ? gap : Rational(-gap));
   r.evidence = fmt::format("w1 + w2 = {} + {} = {} ({}, exactly)", text(w1), text(w2), text(sum), how);
   if (!r.holds) r.witness = {{"w1", text(w1)}, {"w2", text(w2)}, {"w1 + w2", text(sum)}};
   return r;

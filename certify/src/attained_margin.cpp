@@ -73,9 +73,10 @@ struct Ball {
   std::string name;
   Poly slack;
   std::array<Q, kVars> weight{};  ///< c_j (0 for the variables it does not involve)
+  int hypothesis = -1;            ///< the claim's hypothesis it is (−1: none)
 };
-std::optional<Ball> as_ball(const std::string& name, const Poly& slack) {
-  Ball b{name, slack, {}};
+std::optional<Ball> as_ball(const std::string& name, const Poly& slack, int hypothesis = -1) {
+  Ball b{name, slack, {}, hypothesis};
   for (const auto& [e, c] : slack.terms()) {
     if (degree(e) == 0) continue;
     int j = -1;
@@ -90,7 +91,8 @@ std::optional<Ball> as_ball(const std::string& name, const Poly& slack) {
 /// f ≤ c wherever every ball's slack ≤ 0: f − Σ λ_i slack_i = xᵀAx + c identically, with λ_i ≥ 0 chosen
 /// by Gershgorin's rule and A diagonally dominant with a non-positive diagonal, hence negative
 /// semidefinite (xᵀAx ≤ Σ_j x_j²(A_jj + Σ_{k≠j}|A_jk|) ≤ 0). Returns c and the steps; refuses otherwise.
-Q quadratic_bound(const Poly& f, const std::vector<Ball>& balls, std::vector<std::string>& steps) {
+Q quadratic_bound(const Poly& f, const std::vector<Ball>& balls, std::vector<std::string>& steps,
+                  std::vector<AttainedMarginCertificate::Multiplier>& used_multipliers) {
   const Quadratic qf = quadratic_part(f, false);
   Poly r = f;
   std::array<bool, kVars> used{};
@@ -111,6 +113,7 @@ Q quadratic_bound(const Poly& f, const std::vector<Ball>& balls, std::vector<std
     if (lambda == 0) continue;
     r -= Poly(lambda) * b.slack;
     lambdas += fmt::format("{}{} x [{}]", lambdas.empty() ? "" : " + ", text(lambda), b.name);
+    used_multipliers.push_back({b.hypothesis, b.name, text(lambda)});
   }
   const Quadratic qr = quadratic_part(r, true);
   for (int j = 0; j < kVars; ++j) {
@@ -158,7 +161,7 @@ AttainedMarginCertificate difference_quotient(const verify::Claim& claim) {
       for (int i = 0; i < v.num_hypotheses; ++i) {
         const auto& h = v.hypotheses[static_cast<std::size_t>(i)];
         if (h.by_construction) continue;
-        if (auto b = as_ball(h.name, h.lhs - h.rhs)) balls.push_back(*b);
+        if (auto b = as_ball(h.name, h.lhs - h.rhs, i)) balls.push_back(*b);
       }
   }
   const Q gamma_h = verify::exact_rational(claim.constants.condition.gamma_h);
@@ -166,7 +169,8 @@ AttainedMarginCertificate difference_quotient(const verify::Claim& claim) {
   out.steps.push_back(
       "|h(p) - h(q)| <= |p - q| |g| (Cauchy-Schwarz), so the claim holds where |g|^2 <= gamma_h^2 (gamma_h >= 0)");
   const Poly f = sq(g) - Poly(gamma_h * gamma_h);
-  const Q c = quadratic_bound(f, balls, out.steps);
+  const Q c = quadratic_bound(f, balls, out.steps, out.multipliers);
+  out.constant = text(c);
   out.steps.back().replace(out.steps.back().find("f ="), 3, "|g|^2 - gamma_h^2 =");
   if (c > 0) throw Refusal{fmt::format("|g|^2 - gamma_h^2 is bounded only by {} > 0 on D x D", text(c))};
   out.steps.push_back(fmt::format(
@@ -229,10 +233,12 @@ AttainedMarginCertificate shrunk_norm(const verify::Claim& claim) {
       if (ex[6] > 0) has_n = true;
     if (!has_n) {
       std::vector<std::string> sub;
+      std::vector<AttainedMarginCertificate::Multiplier> used;
       try {
-        const Q c = quadratic_bound(G, {*as_ball("|e|^2 <= r^2", sq(e) - Poly(r * r))}, sub);
+        const Q c = quadratic_bound(G, {*as_ball("|e|^2 <= r^2", sq(e) - Poly(r * r))}, sub, used);
         if (c <= 0) {
           out.steps.push_back(fmt::format("{}: {} <= 0", where, sub.back().replace(sub.back().find("f ="), 3, "G =")));
+          out.cases.push_back({where, "quadratic", used.empty() ? "0" : used.front().lambda, text(c), ""});
           continue;
         }
       } catch (const Refusal&) {
@@ -250,6 +256,7 @@ AttainedMarginCertificate shrunk_norm(const verify::Claim& claim) {
             "{} (n = |p_hat| >= r > 0): r n G = W (-|n e + r p_hat|^2 + n (n - r)(|e|^2 - r^2)) modulo n^2 = |p_hat|^2, "
             "W = {} >= 0, each factor of known sign, so G <= 0",
             where, text(W)));
+        out.cases.push_back({where, "reverse-triangle", "", "", text(W)});
         continue;
       }
     }
@@ -263,17 +270,22 @@ AttainedMarginCertificate shrunk_norm(const verify::Claim& claim) {
 }  // namespace
 
 AttainedMarginCertificate attained_margin_certificate(const verify::Claim& claim) {
+  auto refused = [](const std::string& why) {
+    AttainedMarginCertificate out;
+    out.refusal = "refused: " + why;
+    return out;
+  };
   try {
     switch (verify::claim_form(claim.id)) {
       case verify::ClaimForm::lipschitz_linear: return difference_quotient(claim);
       case verify::ClaimForm::everywhere: return shrunk_norm(claim);
       default: break;
     }
-    return {false, "", {}, "refused: no attained-margin method for this claim's form"};
+    return refused("no attained-margin method for this claim's form");
   } catch (const Refusal& r) {
-    return {false, "", {}, "refused: " + r.why};
+    return refused(r.why);
   } catch (const exact_polynomial::NotPolynomial&) {
-    return {false, "", {}, "refused: the claim's formula is not polynomial in its coordinates and symbols"};
+    return refused("the claim's formula is not polynomial in its coordinates and symbols");
   }
 }
 

@@ -110,7 +110,20 @@ CertificateEntry decide_pointwise(verify::ClaimId id, const ParameterSet& ps, in
     if (found.markov) {
       const auto& m = *found.markov;
       e.status = ProofStatus::proved;
-      e.margin = m.eta_half - m.worst_case.sup;
+      // the margin bounded rigorously (the threshold r* bracketed, the tail evaluated exactly: markov_margin.hpp)
+      const std::optional<MarkovMargin> bound = markov_margin(claim.constants.condition);
+      e.margin = bound ? bound->margin : m.eta_half - m.worst_case.sup;
+      if (bound && opt.record_proofs) {
+        auto proof = std::make_shared<ClaimProof>();
+        proof->kind = "markov";
+        proof->id = id;
+        proof->constants = claim.constants;
+        proof->options = claim.options;
+        proof->v_box = ps.limits.v;
+        proof->Ts = ps.Ts;
+        proof->markov = bound;
+        e.proof = proof;
+      }
       e.note = fmt::format(
           "Gamma1 >= 0 and z* = (2/eta) E Gamma1 = {:.6g} > 0, so P(Gamma1 > z*) <= E Gamma1 / z* = eta/2 = {:.6g} for every "
           "error law with E|e| = {:.6g}, E|e|^2 = {:.6g}; the worst such law gives {:.6g} ({}), a Gaussian {:.3g} (+/- {:.1g})",
@@ -139,6 +152,17 @@ CertificateEntry decide_pointwise(verify::ClaimId id, const ParameterSet& ps, in
       e.margin = exact.certified_margin;
       e.coverage = 1.0;
       e.stopped_by = exact.stopped_by;
+      if (opt.record_proofs) {
+        auto proof = std::make_shared<ClaimProof>();
+        proof->kind = "exact-multipliers";
+        proof->id = id;
+        proof->constants = claim.constants;
+        proof->options = claim.options;
+        proof->v_box = ps.limits.v;
+        proof->Ts = ps.Ts;
+        proof->multipliers = mc;
+        e.proof = proof;
+      }
       add_note(search_note);
       e.seconds = since(t0);
       return e;
@@ -162,6 +186,17 @@ CertificateEntry decide_pointwise(verify::ClaimId id, const ParameterSet& ps, in
       e.stopped_by = "complete";
       add_note("the margin is attained: no positive margin can be certified");
       add_note(search_note);
+      if (opt.record_proofs) {
+        auto proof = std::make_shared<ClaimProof>();
+        proof->kind = "attained-margin";
+        proof->id = id;
+        proof->constants = claim.constants;
+        proof->options = claim.options;
+        proof->v_box = ps.limits.v;
+        proof->Ts = ps.Ts;
+        proof->attained = ac;
+        e.proof = proof;
+      }
       e.seconds = since(t0);
       return e;
     }
@@ -293,8 +328,10 @@ verify::ClaimId everywhere_claim_of(Family f) {
 /// The share lemma of `<family>.sampled` for every robot whose constants differ, at hold time T: the
 /// family's everywhere claim with the truth in C and the conclusion 2T pᵀv ≤ w h(p) (claim_functions.hpp,
 /// sampled_share_halfplane). Both robots' lemmas give h(p(τ)) ≥ 0 for τ ∈ [0, T], whatever their headings
-/// and errors (docs/theory.md, "Safety between samples"). Proved by duality, or not at all.
-bool share_lemmas_hold(Family f, const ParameterSet& ps, double hold, long max_boxes, double seconds, long& boxes) {
+/// and errors (docs/theory.md, "Safety between samples"). Proved by duality, or not at all. `timed_out` is set
+/// when the wall-clock safety net stopped a pass (its result then depends on the machine's speed).
+bool share_lemmas_hold(Family f, const ParameterSet& ps, double hold, long max_boxes, double seconds, long& boxes,
+                       bool& timed_out) {
   for (int robot : verify::distinct_robots(ps)) {
     verify::Claim lemma = verify::make_claim(everywhere_claim_of(f), ps, robot, {.truth_in_safe_set = true});
     lemma.constants.share_hold_time = hold;
@@ -303,6 +340,7 @@ bool share_lemmas_hold(Family f, const ParameterSet& ps, double hold, long max_b
     po.max_seconds = std::max(1e-3, seconds);
     const ProverResult r = prove_by_duality(lemma, po);
     boxes += r.boxes;
+    if (r.stopped_by == verify::kStoppedByTime) timed_out = true;
     if (r.status != ProofStatus::proved) return false;
   }
   return true;
@@ -329,13 +367,14 @@ CertificateEntry decide_sampled(verify::ClaimId id, const ParameterSet& ps, int 
   e.evaluations = found.evaluations;
   const bool falsified = found.verdict == verify::Verdict::falsified && found.exact;
   if (found.max_violation) e.margin_observed = -*found.max_violation;
+  bool timed_out = false;  // the wall-clock safety net stopped a share-lemma pass
   // The hold time: the closed form and a bisection with a small budget per step (kSteps halvings).
   constexpr int kSteps = 5;
   const long step_boxes = std::min<long>(opt.max_boxes, 100'000);
   HoldTime ht;
   ht.Ts = ps.Ts;
   ht.closed_form = 1.0 / (2.0 * ps.alpha);
-  ht.closed_form_confirmed = share_lemmas_hold(f, ps, ht.closed_form, step_boxes, remaining(), e.boxes);
+  ht.closed_form_confirmed = share_lemmas_hold(f, ps, ht.closed_form, step_boxes, remaining(), e.boxes, timed_out);
   std::string closed_form_how = "by the share lemmas' branch and bound";
   if (!ht.closed_form_confirmed) {
     // At T = 1/(2α) the share lemma is the everywhere form with the truth in C, divided by α: 2T pᵀv − w h(p) =
@@ -351,14 +390,14 @@ CertificateEntry decide_sampled(verify::ClaimId id, const ParameterSet& ps, int 
   // proved at the closed form, it is proved at every T_s ≤ 1/(2α).
   const bool by_closed_form = !falsified && ht.closed_form_confirmed && ht.closed_form >= ps.Ts;
   const bool proved_at_Ts =
-      by_closed_form || (!falsified && share_lemmas_hold(f, ps, ps.Ts, step_boxes, remaining(), e.boxes));
+      by_closed_form || (!falsified && share_lemmas_hold(f, ps, ps.Ts, step_boxes, remaining(), e.boxes, timed_out));
   double lo = proved_at_Ts ? ps.Ts : 0.0;
   double hi = falsified || !proved_at_Ts ? ps.Ts : 2.0 * std::max(ps.Ts, ht.closed_form);
   if (ht.closed_form_confirmed && ht.closed_form > lo && ht.closed_form < hi) lo = ht.closed_form;
   if (!ht.closed_form_confirmed && ht.closed_form > lo && ht.closed_form < hi) hi = ht.closed_form;
   for (; ht.bisection_steps < kSteps && hi > lo; ++ht.bisection_steps) {
     const double mid = 0.5 * (lo + hi);
-    (share_lemmas_hold(f, ps, mid, step_boxes, remaining(), e.boxes) ? lo : hi) = mid;
+    (share_lemmas_hold(f, ps, mid, step_boxes, remaining(), e.boxes, timed_out) ? lo : hi) = mid;
   }
   ht.largest_proved = lo;
   ht.smallest_unproved = hi;
@@ -394,6 +433,14 @@ CertificateEntry decide_sampled(verify::ClaimId id, const ParameterSet& ps, int 
     e.stopped_by = "box budget";
   }
   e.note += (e.note.empty() ? "" : "; ") + reach;
+  // Without this the entry would read "complete" while its passes, its hold time and its box count depend on
+  // the machine's speed (docs/certify.md, "Determinism").
+  if (timed_out) {
+    e.stopped_by = verify::kStoppedByTime;
+    e.note += "; the time budget stopped a share-lemma pass: the hold time's bisection is cut short (raise --budget)";
+  }
+  if (found.stopped_by == verify::kStoppedByTime)
+    e.note += "; the time budget stopped the witness search before its evaluation budget";
   e.seconds = since(t0);
   return e;
 }
@@ -510,7 +557,7 @@ std::string iss_decay_text(const ParameterSet& ps, const verify::InclusionOverDe
       ps.iss_M, d.lambda, d.M_threshold, d.failure_time);
 }
 
-CertificateEntry decide_assumption(const std::string& id, const ParameterSet& ps) {
+CertificateEntry decide_assumption(const std::string& id, const ParameterSet& ps, bool record_proof) {
   const auto t0 = Clock::now();
   CertificateEntry e;
   e.id = id;
@@ -522,6 +569,12 @@ CertificateEntry decide_assumption(const std::string& id, const ParameterSet& ps
   e.witness = a.witness;
   e.note = a.evidence;
   e.coverage = 1.0;
+  if (record_proof && a.holds) {
+    auto proof = std::make_shared<ClaimProof>();
+    proof->kind = "assumption";
+    proof->assumption = a;
+    e.proof = proof;
+  }
   e.seconds = since(t0);
   return e;
 }
@@ -707,7 +760,7 @@ Certificate certify_parameter_set(const ParameterSet& ps, const std::string& par
         const ParameterSet pst = t.share ? with_share(ps, t.robot, *t.share) : ps;  // the task's view of the set
         CertificateEntry e;
         if (t.id == kKbBall || t.id == kWeights) {
-          e = decide_assumption(t.id, pst);
+          e = decide_assumption(t.id, pst, opt.record_proofs);
         } else if (t.id.rfind(kFeasiblePrefix, 0) == 0) {
           const Family f = *family_from_name(t.id.substr(kFeasiblePrefix.size()));
           FeasibilityRegion region;

@@ -48,7 +48,10 @@ ExactMultiplierCertificate exact_multiplier_certificate(const verify::Claim& cla
       const Poly slack = h.lhs - h.rhs;
       if (h.by_construction) continue;
       const Poly diff = slack - disc_slack;
-      if (diff.terms().empty()) disc = true;
+      if (diff.terms().empty() && !disc) {
+        disc = true;
+        out.disc_hypothesis = i;
+      }
       // the first monomial of the slack that involves the input fixes the multiplier
       for (const auto& [e, c] : slack.terms()) {
         if (input_degree(e, kFirstInput) == 0) continue;
@@ -60,6 +63,7 @@ ExactMultiplierCertificate exact_multiplier_certificate(const verify::Claim& cla
         if (lambda != 0) {
           remainder -= Poly(lambda) * slack;
           out.multipliers.emplace_back(h.name, text(lambda));
+          out.multiplier_hypotheses.push_back(i);
         }
         break;
       }
@@ -83,6 +87,8 @@ ExactMultiplierCertificate exact_multiplier_certificate(const verify::Claim& cla
       out.refusal = "refused: the remainder is not of the form A |p_hat|^2 + B";
       return out;
     }
+    out.A = text(A);
+    out.B = text(B);
     const Q at_rim = A * rho2 + B;
     const Q max = at_rim > B ? at_rim : B;
     out.remainder_max = text(max);

@@ -6,6 +6,8 @@
 
 #include "relsafe/verify/exact_rational.hpp"
 
+#include "exact_polynomial.hpp"
+
 namespace relsafe::certify {
 
 namespace {
@@ -133,6 +135,82 @@ std::vector<std::string> hypothesis_names(const ClaimProof& p) {
   return names;
 }
 
+/// An exact proof's data (ClaimProof: assumption, markov, exact-multipliers); every number exact.
+void exact_proof_json(nlohmann::json& j, const ClaimProof& p) {
+  if (p.assumption) {
+    const AssumptionResult& a = *p.assumption;
+    if (!a.kb.empty()) {  // assumption.kb_ball
+      j["inequality"] = "every corner v of U_ad has |v|^2 <= kb^2 (U_ad is their convex hull, the ball is convex)";
+      j["inputs"] = {{"kb", a.kb},
+                     {"v_box", nlohmann::json::array({nlohmann::json::array({a.v_box[0][0], a.v_box[0][1]}),
+                                                      nlohmann::json::array({a.v_box[1][0], a.v_box[1][1]})})}};
+      j["kb2"] = a.kb2;
+      j["corners"] = nlohmann::json::array();
+      for (const AssumptionResult::Corner& c : a.corners)
+        j["corners"].push_back({{"v", nlohmann::json::array({c.x, c.y})}, {"norm2", c.norm2}});
+    } else {  // assumption.weights
+      j["inequality"] = "w1 + w2 = 1";
+      j["inputs"] = {{"w1", a.w1}, {"w2", a.w2}, {"read_as", a.read_as}};
+      j["sum"] = a.sum;
+    }
+    j["margin"] = a.margin_exact;
+    return;
+  }
+  j["constants"] = constants_json(p);
+  if (p.markov) {
+    const MarkovMargin& m = *p.markov;
+    j["inequality"] =
+        "P(Gamma1 > z*) <= E Gamma1 / z* = eta/2 (Markov), Gamma1(r) = kb r + w alpha (r^2 + 4 R r) >= 0 at r = |e|, "
+        "z* = (2/eta) E Gamma1";
+    j["expected_gamma1"] = m.expected_gamma1;
+    j["z_star"] = m.z_star;
+    j["markov_bound"] = m.markov_bound;
+    j["r_threshold"] = {{"lo", hex(m.r_lo)}, {"hi", hex(m.r_hi)}};
+    j["worst_case"] = {{"regime", m.regime}, {"sup_at_r_lo", m.sup_at_r_lo}};
+    j["margin"] = m.margin_exact;
+    return;
+  }
+  if (p.attained) {
+    const AttainedMarginCertificate& a = *p.attained;
+    j["steps"] = a.steps;
+    if (a.method == "difference quotient") {
+      j["argument"] = "difference-quotient";
+      j["multipliers"] = nlohmann::json::array();
+      for (const AttainedMarginCertificate::Multiplier& m : a.multipliers)
+        j["multipliers"].push_back({{"hypothesis", m.hypothesis}, {"hypothesis_name", m.name}, {"lambda", m.lambda}});
+      j["constant"] = a.constant;
+    } else {
+      j["argument"] = "shrunk-norm";
+      j["cases"] = nlohmann::json::array();
+      for (const AttainedMarginCertificate::Case& c : a.cases) {
+        nlohmann::json k = {{"branch", c.branch}, {"bound", c.bound}};
+        if (c.bound == "quadratic") {
+          k["lambda"] = c.lambda;
+          k["constant"] = c.constant;
+        } else {
+          k["W"] = c.W;
+        }
+        j["cases"].push_back(std::move(k));
+      }
+    }
+    j["margin"] = "0";
+    return;
+  }
+  const ExactMultiplierCertificate& mc = *p.multipliers;
+  j["inequality"] =
+      "violation = sum lambda_i slack_i + A |p_hat|^2 + B identically, lambda_i >= 0, so violation <= max(B, A "
+      "rho_max^2 + B) wherever the hypotheses hold";
+  j["multipliers"] = nlohmann::json::array();
+  for (std::size_t i = 0; i < mc.multipliers.size(); ++i)
+    j["multipliers"].push_back({{"hypothesis", mc.multiplier_hypotheses.at(i)},
+                                {"hypothesis_name", mc.multipliers[i].first},
+                                {"lambda", mc.multipliers[i].second}});
+  j["disc_hypothesis"] = mc.disc_hypothesis;
+  j["remainder"] = {{"A", mc.A}, {"B", mc.B}};
+  j["remainder_max"] = mc.remainder_max;
+  j["margin"] = exact_polynomial::text(-exact_polynomial::Q(mc.remainder_max));  // the certified margin: −max
+}
+
 }  // namespace
 
 std::string proof_file_name(const CertificateEntry& e) {
@@ -153,12 +231,16 @@ nlohmann::json proof_json(const Certificate& cert, const CertificateEntry& e) {
   if (!e.proof) {
     j["checkable"] = false;
     j["method"] = method_kind(e.method);
-    j["reason"] = "this proof method is not exportable yet: only the interval branch and bound's proofs are";
+    j["reason"] = "this proof method is not exportable yet";
     return j;
   }
   const ClaimProof& p = *e.proof;
   j["checkable"] = true;
   j["method"] = p.kind;
+  if (p.assumption || p.markov || p.multipliers || p.attained) {  // an exact proof
+    exact_proof_json(j, p);
+    return j;
+  }
   j["constants"] = constants_json(p);
   j["required_margin"] = rational(p.required_margin);
   j["margin"] = e.margin ? nlohmann::json(rational(*e.margin)) : nlohmann::json();

@@ -5,6 +5,7 @@ relsafe_add_test(NAME certify_unit_tests LABELS unit LIBS relsafe::certify relsa
   attained_margin_test.cpp
   certificate_test.cpp
   exact_multipliers_test.cpp
+  exact_proofs_test.cpp
   family_conformance_test.cpp
   feasibility_test.cpp
   joint_feasibility_test.cpp

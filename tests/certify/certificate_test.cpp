@@ -168,6 +168,24 @@ TEST(SampledCertificate, ProvesAShortHoldAndReportsHowLongInputsMayBeHeld) {
   EXPECT_GE(g.hold_time->largest_proved, g.hold_time->closed_form);
 }
 
+TEST(SampledCertificate, AShareLemmaPassStoppedByTheClockIsReportedAsSuch) {
+  // The share lemmas' passes run under the claim's share of the wall-clock budget. When it binds, the hold
+  // time's bisection and the box count depend on the machine's speed: the entry must not read "complete"
+  // (it did, and the proof files of two runs then differed in their box counts).
+  CertifyOptions opt = quick({"prop2.sampled"}, 1);
+  opt.budget_seconds = 0.02;
+  const Certificate c = certify_parameter_set(bundled("thesis-4.4"), "thesis-4.4.yaml", opt);
+  ASSERT_EQ(c.entries.size(), 1u);
+  const CertificateEntry& e = c.entries[0];
+  EXPECT_EQ(e.stopped_by, "time budget") << e.method << " " << e.note;
+  EXPECT_NE(e.note.find("the time budget stopped a share-lemma pass"), std::string::npos) << e.note;
+  // With a budget that does not bind, the same claim ends by its box budgets, the same whatever the clock.
+  opt.budget_seconds = 3600;
+  opt.max_boxes = 20000;
+  const Certificate d = certify_parameter_set(bundled("thesis-4.4"), "thesis-4.4.yaml", opt);
+  EXPECT_NE(d.entries.at(0).stopped_by, "time budget") << d.entries.at(0).note;
+}
+
 }  // namespace
 }  // namespace relsafe::certify
 

@@ -4,7 +4,7 @@
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"  # bin, src, work; check, contains, finish
 cd "$work" || exit 1
 t44="$src/examples/params/thesis-4.4.yaml"
-claims=thm5.inclusion,thm6.boundary,qp.feasible.prop2,thm6.markov,assumption.kb_ball
+claims=thm5.inclusion,thm6.boundary,qp.feasible.prop2,thm6.markov,assumption.kb_ball,assumption.weights,thm5.decrease,lipschitz.linear
 # tamper FILE KIND: rewrites a proof file in place; prints the index of the box it altered (or that follows the split)
 tamper() { "$py" - "$1" "$2" <<'PY'
 import json, sys
@@ -36,26 +36,38 @@ PY
 # 1. Proofs of several claims, by three methods, all valid; the methods without export say so.
 "$bin" certify "$t44" --claims "$claims" --search-budget 3000 --threads 1 --proof "$work/proof" --json "$work/cert.json" -q
 check "certify --proof: exit 0" test $? -eq 0
-for c in thm5.inclusion thm6.boundary qp.feasible.prop2 thm6.markov assumption.kb_ball; do
+for c in thm5.inclusion thm6.boundary qp.feasible.prop2 thm6.markov assumption.kb_ball assumption.weights thm5.decrease \
+  lipschitz.linear; do
   check "proof file $c" test -s "$work/proof/$c.json"
 done
 check "box method recorded" contains "$work/proof/thm5.inclusion.json" '"method": "box"'
 check "duality method recorded" contains "$work/proof/thm6.boundary.json" '"method": "duality"'
 check "lambda recorded" contains "$work/proof/thm6.boundary.json" '"lambda": "0x'
 check "mean-value form recorded" contains "$work/proof/thm6.boundary.json" '"form": "mean-value"'
-check "markov not exportable" contains "$work/proof/thm6.markov.json" '"checkable": false'
+check "markov method recorded" contains "$work/proof/thm6.markov.json" '"method": "markov"'
+check "assumption method recorded" contains "$work/proof/assumption.kb_ball.json" '"method": "assumption"'
+check "multipliers recorded" contains "$work/proof/thm5.decrease.json" '"method": "exact-multipliers"'
+check "attained margin recorded" contains "$work/proof/lipschitz.linear.json" '"method": "attained-margin"'
 "$bin" check-proof "$work/proof" > "$work/check.txt"
-check "check-proof: exit 3 (valid, some not checkable)" test $? -eq 3
+check "check-proof: exit 0 (all valid)" test $? -eq 0
 check "inclusion valid" contains "$work/check.txt" "thm5.inclusion.json: thm5.inclusion: valid"
 check "duality valid" contains "$work/check.txt" "thm6.boundary.json: thm6.boundary: valid"
 check "qp valid" contains "$work/check.txt" "qp.feasible.prop2.json: qp.feasible.prop2: valid"
-check "markov not checkable" contains "$work/check.txt" "thm6.markov: not checkable: analytic"
-check "never valid when not checkable" test "$(grep -c 'markov: valid' "$work/check.txt")" -eq 0
-check "counts" contains "$work/check.txt" "3 valid, 0 rejected, 2 not checkable"
-mkdir "$work/checkable"
-cp "$work/proof/thm5.inclusion.json" "$work/proof/qp.feasible.prop2.json" "$work/checkable/"
-"$bin" check-proof "$work/checkable" > /dev/null
-check "all valid: exit 0" test $? -eq 0
+check "markov valid" contains "$work/check.txt" "thm6.markov.json: thm6.markov: valid (markov method, margin >= "
+check "kb_ball valid" contains "$work/check.txt" "assumption.kb_ball.json: assumption.kb_ball: valid (assumption method"
+check "weights valid" contains "$work/check.txt" "assumption.weights.json: assumption.weights: valid"
+check "multipliers valid" contains "$work/check.txt" "thm5.decrease.json: thm5.decrease: valid (exact-multipliers method"
+check "attained margin valid" contains "$work/check.txt" "lipschitz.linear.json: lipschitz.linear: valid (attained-margin method"
+check "counts" contains "$work/check.txt" "8 valid, 0 rejected, 0 not checkable"
+# A method without export: its file says so, and check-proof never calls it valid (exit 3).
+mkdir "$work/partial"
+cp "$work/proof/thm5.inclusion.json" "$work/partial/"
+echo '{"schema": "relsafe.proof/1", "claim": "x.sampled", "checkable": false, "method": "share lemmas", "reason": "r"}' \
+  > "$work/partial/x.sampled.json"
+"$bin" check-proof "$work/partial" > "$work/partial.txt"
+check "some not checkable: exit 3" test $? -eq 3
+check "not checkable named" contains "$work/partial.txt" "x.sampled: not checkable: share lemmas"
+check "never valid when not checkable" test "$(grep -c 'x.sampled: valid' "$work/partial.txt")" -eq 0
 
 # 2. The same bytes whatever the thread count.
 "$bin" certify "$t44" --claims "$claims" --search-budget 3000 --threads 2 --proof "$work/proof2" --json "$work/cert2.json" -q
@@ -73,6 +85,44 @@ for kind in remove bound split lambda; do
   check "tampered ($kind): exit 1" test $? -eq 1
   check "tampered ($kind): box $k named" contains "$d/out.txt" "REJECTED at box $k:"
 done
+
+# 3b. Tampered exact proofs are rejected, naming the piece, exit 1 (a removed key is bad input: exit 2).
+# edit FILE PYTHON: runs the statement on the proof `p`, rewrites the file
+edit() { "$py" - "$1" "$2" <<'PY'
+import json, sys
+path = sys.argv[1]
+p = json.load(open(path))
+exec(sys.argv[2])
+json.dump(p, open(path, "w"))
+PY
+}
+n=0
+while IFS='|' read -r file change piece; do
+  n=$((n + 1))
+  d="$work/e-$n"
+  mkdir "$d"
+  cp "$work/proof/$file" "$d/"
+  edit "$d/$file" "$change"
+  "$bin" check-proof "$d" > "$d/out.txt" 2>&1
+  check "tampered $file ($change): exit 1" test $? -eq 1
+  check "tampered $file: $piece named" contains "$d/out.txt" "REJECTED: $piece"
+done <<'TAMPER'
+assumption.kb_ball.json|del p["corners"][3]|corner 3: missing
+assumption.kb_ball.json|p["corners"][0]["norm2"] = "1/3"|corner 0: the recorded
+assumption.weights.json|p["inputs"]["w1"] = "1/3"|sum: the recorded
+thm6.markov.json|p["expected_gamma1"] = "1/3"|expected_gamma1:
+thm6.markov.json|p["r_threshold"]["lo"] = "0x1p+3"|r_threshold:
+thm5.decrease.json|del p["multipliers"][1]|remainder:
+thm5.decrease.json|p["multipliers"][0]["lambda"] = "-2"|multiplier 0
+lipschitz.linear.json|p["multipliers"][0]["lambda"] = "1"|remainder:
+lipschitz.linear.json|p["constant"] = "-1"|constant:
+TAMPER
+mkdir "$work/e-key" && cp "$work/proof/thm6.markov.json" "$work/e-key/"
+edit "$work/e-key/thm6.markov.json" 'del p["z_star"]'
+"$bin" check-proof "$work/e-key" > "$work/e-key/out.txt" 2> "$work/e-key/err.txt"
+check "removed key: exit 2" test $? -eq 2
+check "removed key: named" contains "$work/e-key/err.txt" "z_star"
+check "removed key: no verdict" test ! -s "$work/e-key/out.txt"
 
 # 4. Bad input: exit 2, `relsafe: error:`, no verdict.
 "$bin" check-proof "$work/nowhere" 2> "$work/err.txt"

@@ -9,12 +9,15 @@
 #include "relsafe/sim/input_error.hpp"
 #include "relsafe/verify/claim_functions.hpp"
 
-namespace relsafe::proofcheck {
+#include "exact_proofs.hpp"
+#include "proof_parsing.hpp"
 
-namespace {
+namespace relsafe::proofcheck {
 
 using RI = DyadicInterval;
 using Json = nlohmann::json;
+
+namespace {
 
 constexpr const char* kSchema = "relsafe.proof/1";  // certify/proof_export.hpp's kProofSchema
 
@@ -23,6 +26,8 @@ struct Rejection {
   std::optional<long> box;
   std::string reason;
 };
+
+}  // namespace
 
 const Json& member(const Json& j, const char* key, const std::string& source) {
   if (!j.is_object() || !j.contains(key)) throw InputError(source, key, "expected this key (a relsafe.proof/1 file)");
@@ -33,6 +38,8 @@ std::string text(const Json& j, const char* key, const std::string& source) {
   if (!v.is_string()) throw InputError(source, key, "expected a string");
   return v.get<std::string>();
 }
+
+namespace {
 
 /// floor(log2 |q|) for q ≠ 0.
 long floor_log2(const mpq_class& q) {
@@ -60,6 +67,8 @@ mpq_class round_up_dyadic(const mpq_class& q, int bits) {
   return times_power_of_two(m, -k);
 }
 
+}  // namespace
+
 /// "n", "-n" or "n/d" (d > 0), exactly.
 mpq_class parse_rational(const std::string& s, const std::string& source, const char* key) {
   std::size_t i = s.empty() || s[0] != '-' ? 0 : 1;
@@ -79,6 +88,8 @@ mpq_class parse_rational(const std::string& s, const std::string& source, const 
   }
   throw InputError(source, key, "expected an exact rational \"n\" or \"n/d\" with d > 0, got '" + s + "'");
 }
+
+namespace {
 
 /// A C99 hexadecimal floating-point literal ([-]0xH[.H]p[+-]D), exactly.
 std::optional<mpq_class> parse_hex(const std::string& s) {
@@ -119,6 +130,8 @@ std::optional<mpq_class> parse_hex(const std::string& s) {
   return times_power_of_two(negative ? mpz_class(-mantissa) : mantissa, exponent);
 }
 
+}  // namespace
+
 mpq_class hex_value(const Json& j, const std::string& source, const char* key) {
   if (j.is_string())
     if (const auto q = parse_hex(j.get<std::string>())) return *q;
@@ -133,6 +146,48 @@ std::optional<double> exact_double(const mpq_class& q) {
 }
 
 std::string text_of(const mpq_class& q) { return q.get_str(); }
+
+mpq_class rational_member(const Json& j, const char* key, const std::string& source) {
+  const Json& v = member(j, key, source);
+  if (!v.is_string()) throw InputError(source, key, "expected an exact rational as a string");
+  return parse_rational(v.get<std::string>(), source, key);
+}
+
+FileConstants read_constants(const Json& proof, const std::string& source) {
+  FileConstants f;
+  const Json& c = member(proof, "constants", source);
+  const Json& cond = member(c, "condition", source);
+  auto q = [&](const Json& j, const char* key) { return rational_member(j, key, source); };
+  f.k.condition = {q(cond, "R"), q(cond, "alpha"), q(cond, "w"),       q(cond, "gamma"), q(cond, "kb"), q(cond, "eta"),
+                   q(cond, "M"), q(cond, "Mdot"),  q(cond, "gamma_h"), q(cond, "m1"),    q(cond, "m2")};
+  f.k.error_radius = q(c, "error_radius");
+  f.k.speed_bound = q(c, "speed_bound");
+  f.k.rho_max = q(c, "rho_max");
+  const auto hold = exact_double(q(c, "share_hold_time"));
+  if (!hold) throw InputError(source, "share_hold_time", "expected a double's exact value");
+  f.k.share_hold_time = *hold;
+  const auto activation = exact_double(q(c, "activation_range"));
+  if (!activation) throw InputError(source, "activation_range", "expected a double's exact value");
+  f.k.activation_range = *activation;
+  const Json& truth = member(c, "truth_in_safe_set", source);
+  if (!truth.is_boolean()) throw InputError(source, "truth_in_safe_set", "expected true or false");
+  f.options.truth_in_safe_set = truth.get<bool>();
+  const Json& vb = member(c, "v_box", source);
+  if (!vb.is_array() || vb.size() != 2 || !vb[0].is_array() || vb[0].size() != 2 || !vb[1].is_array() ||
+      vb[1].size() != 2)
+    throw InputError(source, "v_box", "expected [[lo_x, hi_x], [lo_y, hi_y]]");
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j) {
+      const Json& e = vb[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
+      if (!e.is_string()) throw InputError(source, "v_box", "expected exact rationals as strings");
+      f.v_box[i][j] = parse_rational(e.get<std::string>(), source, "v_box");
+      if (!exact_double(f.v_box[i][j])) throw InputError(source, "v_box", "expected doubles' exact values");
+    }
+  f.Ts = q(c, "Ts");
+  return f;
+}
+
+namespace {
 
 /// The claim as the file states it, in the checker's scalar.
 struct Setup {
@@ -215,44 +270,13 @@ mpq_class prover_midpoint(const mpq_class& lo, const mpq_class& hi) {
 Setup setup_of(const Json& proof, const std::string& claim, const std::string& source) {
   Setup s;
   s.kind = text(proof, "method", source);
-  const Json& c = member(proof, "constants", source);
-  const Json& cond = member(c, "condition", source);
-  auto q = [&](const Json& j, const char* key) {
-    const Json& v = member(j, key, source);
-    if (!v.is_string()) throw InputError(source, key, "expected an exact rational as a string");
-    return parse_rational(v.get<std::string>(), source, key);
-  };
-  ConditionParams<RI>& p = s.k.condition;
-  p = {RI(q(cond, "R")),       RI(q(cond, "alpha")), RI(q(cond, "w")), RI(q(cond, "gamma")),
-       RI(q(cond, "kb")),      RI(q(cond, "eta")),   RI(q(cond, "M")), RI(q(cond, "Mdot")),
-       RI(q(cond, "gamma_h")), RI(q(cond, "m1")),    RI(q(cond, "m2"))};
-  s.k.error_radius = RI(q(c, "error_radius"));
-  s.k.speed_bound = RI(q(c, "speed_bound"));
-  s.k.rho_max = RI(q(c, "rho_max"));
-  const auto hold = exact_double(q(c, "share_hold_time"));
-  if (!hold) throw InputError(source, "share_hold_time", "expected a double's exact value");
-  s.k.share_hold_time = *hold;
-  const auto activation = exact_double(q(c, "activation_range"));
-  if (!activation) throw InputError(source, "activation_range", "expected a double's exact value");
-  s.k.activation_range = *activation;
-  const Json& truth = member(c, "truth_in_safe_set", source);
-  if (!truth.is_boolean()) throw InputError(source, "truth_in_safe_set", "expected true or false");
-  s.options.truth_in_safe_set = truth.get<bool>();
-  const Json& vb = member(c, "v_box", source);
-  if (!vb.is_array() || vb.size() != 2 || !vb[0].is_array() || vb[0].size() != 2 || !vb[1].is_array() ||
-      vb[1].size() != 2)
-    throw InputError(source, "v_box", "expected [[lo_x, hi_x], [lo_y, hi_y]]");
-  mpq_class box[2][2];
-  for (int i = 0; i < 2; ++i)
-    for (int j = 0; j < 2; ++j) {
-      const Json& e = vb[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
-      if (!e.is_string()) throw InputError(source, "v_box", "expected exact rationals as strings");
-      box[i][j] = parse_rational(e.get<std::string>(), source, "v_box");
-      if (!exact_double(box[i][j])) throw InputError(source, "v_box", "expected doubles' exact values");
-    }
+  const FileConstants file = read_constants(proof, source);
+  s.k = file.k.cast<RI>();
+  s.options = file.options;
+  const mpq_class(&box)[2][2] = file.v_box;
   s.raw_box.lo = Vec2(box[0][0].get_d(), box[1][0].get_d());
   s.raw_box.hi = Vec2(box[0][1].get_d(), box[1][1].get_d());
-  const RI Ts(q(c, "Ts"));
+  const RI Ts(file.Ts);
   s.required_margin = parse_rational(text(proof, "required_margin", source), source, "required_margin");
 
   // The domain the leaves must partition, from the constants (verify::claim_domain, the claims' one definition);
@@ -500,6 +524,7 @@ ProofCheck check_proof(const nlohmann::json& proof, const std::string& source) {
     out.reason = proof.contains("reason") && proof["reason"].is_string() ? proof["reason"].get<std::string>() : "";
     return out;
   }
+  if (auto exact = check_exact_proof(proof, out, source)) return *exact;
   const Setup s = setup_of(proof, out.claim, source);
   if (s.rejection) {
     out.reason = *s.rejection;

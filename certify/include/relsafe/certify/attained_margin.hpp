@@ -28,6 +28,21 @@ struct AttainedMarginCertificate {
   std::string method;              ///< "difference quotient", "shrunk norm"
   std::vector<std::string> steps;  ///< each step of the argument with its exact numbers
   std::string refusal;             ///< why the method does not apply (when !applies)
+  // The argument's exact data, for the proof file (proof_export.cpp); each number "n" or "n/d".
+  struct Multiplier {
+    int hypothesis = -1;  ///< the claim's hypothesis (its index) the multiplier is on
+    std::string name, lambda;
+  };
+  /// difference quotient: |g|² − γ_h² − Σ λ_i slack_i = xᵀAx + constant, A diagonally dominant, diagonal ≤ 0.
+  std::vector<Multiplier> multipliers;
+  std::string constant;
+  /// shrunk norm: one per case of the condition's max, depth first, the branch a ≤ b first.
+  struct Case {
+    std::string branch;  ///< the branch in words ("everywhere" when there is no max)
+    std::string bound;   ///< "quadratic" (lambda on |e|² ≤ r², constant) or "reverse-triangle" (W)
+    std::string lambda, constant, W;
+  };
+  std::vector<Case> cases;
 };
 
 /// The attained-margin proof of `claim`, or the reason it does not apply.

@@ -18,9 +18,13 @@
 #include <nlohmann/json.hpp>
 
 #include "relsafe/certify/activation_room.hpp"
+#include "relsafe/certify/assumptions.hpp"
+#include "relsafe/certify/attained_margin.hpp"
 #include "relsafe/certify/claim_symmetry.hpp"
+#include "relsafe/certify/exact_multipliers.hpp"
 #include "relsafe/certify/feasibility.hpp"
 #include "relsafe/certify/joint_feasibility.hpp"
+#include "relsafe/certify/markov_margin.hpp"
 #include "relsafe/certify/prover.hpp"
 #include "relsafe/sim/params.hpp"
 
@@ -62,9 +66,13 @@ struct CertifyOptions {
   bool ball_relaxation = true;
 };
 
-/// What a proof file needs besides the split tree: the claim as the prover decided it.
+/// What a proof file needs: the claim as it was decided, and the proof — the branch and bound's split tree, or
+/// the data of an exact proof.
 struct ClaimProof {
-  std::string kind;  ///< "box" (the claim's function), "duality" (dual_claim), "qp-feasible" (feasibility_claim)
+  /// The branch and bound's (`record`): "box" (the claim's function), "duality" (dual_claim), "qp-feasible"
+  /// (feasibility_claim). Exact: "assumption" (the parameter set's numbers), "markov" (`markov`),
+  /// "exact-multipliers" (`multipliers`), "attained-margin" (`attained`).
+  std::string kind;
   verify::ClaimId id = verify::ClaimId::cor1_boundary;  ///< box, duality
   Family family = Family::cor1;                         ///< qp-feasible
   verify::ClaimConstants<double> constants{};           ///< qp-feasible: the condition and rho_max only
@@ -75,6 +83,10 @@ struct ClaimProof {
   /// box, duality: the domain was reduced by this symmetry of the claim (claim_symmetry.hpp)
   ClaimSymmetry symmetry = ClaimSymmetry::none;
   ProofRecord record;
+  std::optional<AssumptionResult> assumption;             ///< assumption
+  std::optional<MarkovMargin> markov;                     ///< markov
+  std::optional<ExactMultiplierCertificate> multipliers;  ///< exact-multipliers
+  std::optional<AttainedMarginCertificate> attained;      ///< attained-margin
 };
 
 /// `<family>.sampled`: how long the inputs may be held (docs/theory.md, "Safety between samples").

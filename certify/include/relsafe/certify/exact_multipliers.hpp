@@ -28,6 +28,9 @@ ProverResult prove_by_exact_multipliers(const verify::Claim& claim);
 /// The multipliers and the remainder's maximum of the last step, for reports and tests.
 struct ExactMultiplierCertificate {
   std::vector<std::pair<std::string, std::string>> multipliers;  ///< hypothesis name → λ (exact)
+  std::vector<int> multiplier_hypotheses;                        ///< the index of each multiplier's hypothesis
+  int disc_hypothesis = -1;                                      ///< the index of the hypothesis ‖p̂‖² ≤ ρ²
+  std::string A, B;                                              ///< the remainder A‖p̂‖² + B, exact
   std::string remainder_max;                                     ///< max(B, Aρ² + B), exact
   bool applies = false;
   std::string refusal;

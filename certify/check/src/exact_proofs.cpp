@@ -1,0 +1,425 @@
+#include "exact_proofs.hpp"
+
+#include <array>
+#include <vector>
+
+#include "relsafe/core/conditions.hpp"
+#include "relsafe/sim/input_error.hpp"
+#include "relsafe/verify/claim_functions.hpp"
+
+#include "proof_parsing.hpp"
+#include "rational_polynomial.hpp"
+
+namespace relsafe::proofcheck {
+
+namespace {
+
+using Json = nlohmann::json;
+using Poly = RationalPolynomial;
+
+const Json& array_member(const Json& j, const char* key, const std::string& source) {
+  const Json& a = member(j, key, source);
+  if (!a.is_array()) throw InputError(source, key, "expected an array");
+  return a;
+}
+
+/// The recorded margin (an exact rational, or null) against the one the proof establishes: a larger one is a
+/// rejection. Sets out.margin to the established one.
+std::optional<std::string> check_margin(const Json& proof, const mpq_class& established, ProofCheck& out,
+                                        const std::string& source) {
+  const Json& margin = member(proof, "margin", source);
+  if (!margin.is_null() && rational_member(proof, "margin", source) > established)
+    return "margin: the recorded margin exceeds the margin the proof establishes, " + text_of(established);
+  out.margin = text_of(established);
+  return std::nullopt;
+}
+
+/// assumption.kb_ball: U_ad is the box, the convex hull of its four corners, and the k_b ball is convex — so
+/// U_ad lies in the ball iff every corner has |v|² ≤ k_b² (Assumption 1).
+std::optional<std::string> check_kb_ball(const Json& proof, ProofCheck& out, const std::string& source) {
+  const Json& inputs = member(proof, "inputs", source);
+  const mpq_class kb = rational_member(inputs, "kb", source);
+  if (sgn(kb) < 0) return "kb: the speed bound " + text_of(kb) + " is negative";
+  const Json& vb = array_member(inputs, "v_box", source);
+  if (vb.size() != 2 || !vb[0].is_array() || vb[0].size() != 2 || !vb[1].is_array() || vb[1].size() != 2)
+    throw InputError(source, "v_box", "expected [[lo_x, hi_x], [lo_y, hi_y]]");
+  std::array<std::array<mpq_class, 2>, 2> box;
+  for (std::size_t i = 0; i < 2; ++i) {
+    for (std::size_t j = 0; j < 2; ++j) {
+      if (!vb[i][j].is_string()) throw InputError(source, "v_box", "expected exact rationals as strings");
+      box[i][j] = parse_rational(vb[i][j].get<std::string>(), source, "v_box");
+    }
+    if (box[i][0] > box[i][1]) return "v_box: axis " + std::to_string(i) + " has lo > hi";
+  }
+  const mpq_class kb2 = kb * kb;
+  if (rational_member(proof, "kb2", source) != kb2) return "kb2: the recorded kb^2 is not " + text_of(kb2);
+  const Json& corners = array_member(proof, "corners", source);
+  mpq_class worst = 0;
+  for (std::size_t k = 0; k < 4; ++k) {
+    const std::string name = "corner " + std::to_string(k);
+    const mpq_class& x = box[0][k / 2];
+    const mpq_class& y = box[1][k % 2];
+    if (k >= corners.size()) return name + ": missing (the box has four corners, (lo|hi, lo|hi) in this order)";
+    const Json& v = array_member(corners[k], "v", source);
+    if (v.size() != 2 || !v[0].is_string() || !v[1].is_string())
+      throw InputError(source, "v", "expected [x, y], exact rationals");
+    if (parse_rational(v[0].get<std::string>(), source, "v") != x ||
+        parse_rational(v[1].get<std::string>(), source, "v") != y)
+      return name + ": not the box's corner (" + text_of(x) + ", " + text_of(y) + ")";
+    const mpq_class norm2 = x * x + y * y;
+    if (rational_member(corners[k], "norm2", source) != norm2)
+      return name + ": the recorded |v|^2 is not " + text_of(norm2);
+    if (norm2 > kb2) return name + ": |v|^2 = " + text_of(norm2) + " > kb^2 = " + text_of(kb2);
+    if (k == 0 || norm2 > worst) worst = norm2;
+  }
+  if (corners.size() != 4) return "corners: " + std::to_string(corners.size()) + " recorded, the box has 4";
+  return check_margin(proof, mpq_class(kb2 - worst), out, source);
+}
+
+/// assumption.weights: w1 + w2 = 1 exactly.
+std::optional<std::string> check_weights(const Json& proof, ProofCheck& out, const std::string& source) {
+  const Json& inputs = member(proof, "inputs", source);
+  const mpq_class w1 = rational_member(inputs, "w1", source), w2 = rational_member(inputs, "w2", source);
+  const mpq_class sum = w1 + w2;
+  if (rational_member(proof, "sum", source) != sum) return "sum: the recorded w1 + w2 is not " + text_of(sum);
+  if (sum != 1) return "sum: w1 + w2 = " + text_of(sum) + ", not 1";
+  return check_margin(proof, mpq_class(0), out, source);
+}
+
+/// sup P(r > t) over the laws of r ≥ 0 with E r = m1, E r² = m2 (m1² ≤ m2): 1 below m1, Markov's m1/t below
+/// m2/m1, Cantelli's σ²/(σ² + (t − m1)²) above (markov.hpp's worst_case_tail); nonincreasing in t.
+mpq_class worst_case_tail(const mpq_class& m1, const mpq_class& m2, const mpq_class& t, std::string& regime) {
+  if (t < m1) {
+    regime = "all mass above t";
+    return 1;
+  }
+  const mpq_class var = m2 - m1 * m1;
+  if (sgn(m1) > 0 && t < m2 / m1) {
+    regime = "Markov (mean only)";
+    return m1 / t;
+  }
+  if (sgn(var) == 0) {
+    regime = "point mass at E|e|";
+    return 0;
+  }
+  regime = "Cantelli (two-point)";
+  const mpq_class d = t - m1;
+  return var / (var + d * d);
+}
+
+/// thm6.markov (the proof of Theorem 6, (5.11)-(5.17)): Γ₁(r) = k_b r + wα(r² + 4Rr) is ≥ 0 and nondecreasing on
+/// r = ‖e‖ ≥ 0, so Markov's inequality gives P(Γ₁ > z) ≤ P(Γ₁ > z*) ≤ E Γ₁ / z* = η/2 for every z ≥ z* = (2/η) E Γ₁.
+/// The margin: Γ₁(r_lo) ≤ z* puts the event Γ₁ > z* inside ‖e‖ > r_lo, whose worst-case probability bounds it.
+std::optional<std::string> check_markov(const Json& proof, ProofCheck& out, const std::string& source) {
+  const FileConstants f = read_constants(proof, source);
+  const ConditionParams<mpq_class>& c = f.k.condition;
+  const mpq_class wa = c.w * c.alpha;
+  if (sgn(c.kb) < 0 || sgn(wa) < 0 || sgn(c.R) < 0)
+    return "Gamma1: needs kb >= 0, w alpha >= 0 and R >= 0 (Gamma1 >= 0 and nondecreasing in |e|)";
+  if (sgn(c.eta) <= 0) return "eta: the risk eta is not > 0";
+  if (sgn(c.m1) < 0 || c.m1 * c.m1 > c.m2) return "moments: no law of |e| >= 0 has E|e| = m1, E|e|^2 = m2";
+  const mpq_class expected = thm6_expected_gamma1(c.m1, c.m2, c);  // (5.17)'s E Γ₁
+  if (rational_member(proof, "expected_gamma1", source) != expected)
+    return "expected_gamma1: E Gamma1 = kb m1 + w alpha (m2 + 4 R m1) is " + text_of(expected);
+  if (sgn(expected) <= 0) return "expected_gamma1: E Gamma1 is not > 0";
+  const mpq_class z = 2 / c.eta * expected;
+  if (rational_member(proof, "z_star", source) != z) return "z_star: (2/eta) E Gamma1 is " + text_of(z);
+  const mpq_class markov = expected / z;
+  if (rational_member(proof, "markov_bound", source) != markov || markov != c.eta / 2)
+    return "markov_bound: E Gamma1 / z* is " + text_of(markov) + " (eta/2 = " + text_of(mpq_class(c.eta / 2)) + ")";
+  const Json& r = member(proof, "r_threshold", source);
+  const mpq_class r_lo = hex_value(member(r, "lo", source), source, "lo");
+  const mpq_class r_hi = hex_value(member(r, "hi", source), source, "hi");
+  if (sgn(r_lo) < 0 || r_lo > r_hi) return "r_threshold: needs 0 <= lo <= hi";
+  if (thm6_gamma1(r_lo, c) > z) return "r_threshold: Gamma1(lo) > z*, so lo is not below the threshold";
+  if (thm6_gamma1(r_hi, c) < z) return "r_threshold: Gamma1(hi) < z*, so hi is not above the threshold";
+  std::string regime;
+  const mpq_class sup = worst_case_tail(c.m1, c.m2, r_lo, regime);
+  const Json& worst = member(proof, "worst_case", source);
+  if (rational_member(worst, "sup_at_r_lo", source) != sup)
+    return "worst_case: sup P(|e| > lo) is " + text_of(sup) + " (" + regime + ")";
+  if (text(worst, "regime", source) != regime) return "worst_case: the regime at lo is " + regime;
+  return check_margin(proof, mpq_class(c.eta / 2 - sup), out, source);
+}
+
+/// The `*.decrease` claims' exact multipliers: wherever the hypotheses hold (each slack ≤ 0), violation =
+/// Σ λ_i slack_i + A‖p̂‖² + B ≤ A‖p̂‖² + B ≤ max(B, Aρ² + B), since ‖p̂‖² ∈ [0, ρ²] by the disc hypothesis.
+std::optional<std::string> check_exact_multipliers(const Json& proof, ProofCheck& out, const std::string& source) {
+  const auto id = verify::claim_from_name(out.claim);
+  const int n = id ? verify::claim_dimension(*id) : 0;
+  if (n < 2 || n > Poly::kVars)
+    throw InputError(source, "claim", "expected a pointwise claim of 2 to 8 coordinates, got '" + out.claim + "'");
+  const FileConstants f = read_constants(proof, source);
+  std::array<Poly, Poly::kVars> x;
+  for (int i = 0; i < n; ++i) x[static_cast<std::size_t>(i)] = Poly::variable(i);
+  verify::ClaimValues<Poly> v;
+  try {
+    v = verify::evaluate_claim<Poly>(*id, f.k.cast<Poly>(), f.options, x.data());
+  } catch (const NotPolynomial& e) {
+    return std::string(e.what());
+  }
+  auto hypothesis = [&](const Json& j, const char* key, const std::string& piece) -> std::optional<std::string> {
+    const Json& h = member(j, key, source);
+    if (!h.is_number_integer()) throw InputError(source, key, "expected a hypothesis index");
+    if (h.get<long>() < 0 || h.get<long>() >= v.num_hypotheses)
+      return piece + ": hypothesis " + std::to_string(h.get<long>()) + " does not exist";
+    if (v.hypotheses[h.get<std::size_t>()].by_construction)
+      return piece + ": hypothesis " + std::to_string(h.get<long>()) + " holds by construction";
+    return std::nullopt;
+  };
+  auto slack = [&](const Json& j, const char* key) {
+    const verify::Sides<Poly>& h = v.hypotheses[member(j, key, source).get<std::size_t>()];
+    return h.lhs - h.rhs;
+  };
+  // violation − Σ λ_i slack_i
+  Poly remainder = v.conclusion.lhs - v.conclusion.rhs;
+  const Json& multipliers = array_member(proof, "multipliers", source);
+  for (std::size_t k = 0; k < multipliers.size(); ++k) {
+    const Json& m = multipliers[k];
+    const std::string piece = "multiplier " + std::to_string(k);
+    if (auto why = hypothesis(m, "hypothesis", piece)) return why;
+    const verify::Sides<Poly>& h = v.hypotheses[member(m, "hypothesis", source).get<std::size_t>()];
+    if (text(m, "hypothesis_name", source) != h.name) return piece + ": the hypothesis is '" + h.name + "'";
+    const mpq_class lambda = rational_member(m, "lambda", source);
+    if (sgn(lambda) < 0) return piece + " ('" + h.name + "'): lambda < 0";
+    remainder -= Poly(lambda) * slack(m, "hypothesis");
+  }
+  const mpq_class rho2 = f.k.rho_max * f.k.rho_max;
+  const Poly norm2 = x[0] * x[0] + x[1] * x[1];
+  if (auto why = hypothesis(proof, "disc_hypothesis", "disc_hypothesis")) return why;
+  if (!(slack(proof, "disc_hypothesis") == norm2 - Poly(rho2)))
+    return "disc_hypothesis: the hypothesis is not |p_hat|^2 <= rho_max^2";
+  const Json& ab = member(proof, "remainder", source);
+  const mpq_class A = rational_member(ab, "A", source), B = rational_member(ab, "B", source);
+  if (const Poly gap = remainder - (Poly(A) * norm2 + Poly(B)); !gap.is_zero())
+    return "remainder: violation - sum lambda_i slack_i - (A |p_hat|^2 + B) is not 0 identically (" +
+           std::to_string(gap.terms().size()) + " terms remain)";
+  const mpq_class at_rim = A * rho2 + B;
+  const mpq_class max = at_rim > B ? at_rim : B;
+  if (rational_member(proof, "remainder_max", source) != max)
+    return "remainder_max: max(B, A rho_max^2 + B) is " + text_of(max);
+  if (sgn(max) > 0) return "remainder_max: max(B, A rho_max^2 + B) = " + text_of(max) + " > 0";
+  return check_margin(proof, mpq_class(-max), out, source);
+}
+
+/// R = xᵀAx + c with A diagonally dominant and a non-positive diagonal — negative semidefinite by Gershgorin
+/// (xᵀAx ≤ Σ_j x_j²(A_jj + Σ_{k≠j}|A_jk|) ≤ 0) — so R ≤ c everywhere. Returns why not.
+std::optional<std::string> negative_semidefinite_plus_constant(const Poly& R) {
+  std::array<mpq_class, Poly::kVars> d;
+  std::array<std::array<mpq_class, Poly::kVars>, Poly::kVars> o;
+  for (const auto& [e, c] : R.terms()) {
+    int degree = 0, j = -1, k = -1;
+    for (int i = 0; i < Poly::kVars; ++i) {
+      degree += e[static_cast<std::size_t>(i)];
+      if (e[static_cast<std::size_t>(i)] == 2) j = k = i;
+      if (e[static_cast<std::size_t>(i)] == 1) (j < 0 ? j : k) = i;
+    }
+    if (degree == 0) continue;
+    if (degree != 2) return "a term of degree " + std::to_string(degree) + " remains (only 0 and 2 may)";
+    const auto uj = static_cast<std::size_t>(j), uk = static_cast<std::size_t>(k);
+    if (j == k) d[uj] = c;
+    else o[uj][uk] = o[uk][uj] = c / 2;
+  }
+  for (std::size_t j = 0; j < d.size(); ++j) {
+    mpq_class radius = 0;
+    for (std::size_t k = 0; k < d.size(); ++k)
+      if (k != j) radius += abs(o[j][k]);
+    if (sgn(d[j]) > 0 || -d[j] < radius)
+      return "its quadratic form is not diagonally dominant with a non-positive diagonal (coordinate " +
+             std::to_string(j) + ")";
+  }
+  return std::nullopt;
+}
+
+/// lipschitz.linear by the difference quotient: h(p) − h(q) = (p − q)ᵀg identically with g = ∇h((p + q)/2) (the
+/// core's h and gradient); |h(p) − h(q)| ≤ ‖p − q‖‖g‖ (Cauchy–Schwarz); ‖g‖² − γ_h² − Σ λ_i slack_i = xᵀAx + c
+/// with A negative semidefinite and c ≤ 0, so ‖g‖ ≤ γ_h wherever the hypotheses hold. The conclusion's two
+/// sides are read from the claim's function on both branches of |·|, with the symbol d = ‖p − q‖.
+std::optional<std::string> check_difference_quotient(const Json& proof, verify::ClaimId id, const FileConstants& f,
+                                                     ProofCheck& out, const std::string& source) {
+  if (verify::claim_form(id) != verify::ClaimForm::lipschitz_linear)
+    return "argument: the difference quotient is for lipschitz.linear";
+  std::array<Poly, Poly::kVars> x;
+  for (int i = 0; i < Poly::kVars; ++i) x[static_cast<std::size_t>(i)] = Poly::variable(i);
+  const verify::ClaimConstants<Poly> k = f.k.cast<Poly>();
+  const Vec2T<Poly> p(x[0], x[1]), q(x[2], x[3]), pq(x[0] - x[2], x[1] - x[3]);
+  const Poly& distance = x[4];  // the symbol d = ‖p − q‖ ≥ 0
+  const Poly dh = barrier_h(p, k.condition.R) - barrier_h(q, k.condition.R);
+  const Vec2T<Poly> g = J_barrier_h_p(Vec2T<Poly>((x[0] + x[2]) / Poly(2), (x[1] + x[3]) / Poly(2)));
+  if (!(dh == pq(0) * g(0) + pq(1) * g(1)))
+    return "difference quotient: h(p) - h(q) is not (p - q)^T grad h((p + q)/2) identically";
+  verify::ClaimValues<Poly> v;
+  for (const int sign : {1, -1}) {
+    SymbolRules rules;
+    rules.roots.emplace_back(verify::squared_norm(pq), distance);
+    rules.nonnegative.push_back(Poly(sign) * dh);
+    try {
+      const RulesScope scope(rules);
+      v = verify::evaluate_claim<Poly>(id, k, f.options, x.data());
+    } catch (const NotPolynomial& e) {
+      return "conclusion: " + std::string(e.what());
+    }
+    if (!(v.conclusion.lhs == Poly(sign) * dh) || !(v.conclusion.rhs == k.condition.gamma_h * distance))
+      return "conclusion: the claim's conclusion is not |h(p) - h(q)| <= gamma_h |p - q|";
+  }
+  const mpq_class& gamma_h = f.k.condition.gamma_h;
+  if (sgn(gamma_h) < 0) return "gamma_h: negative";
+  Poly R = verify::squared_norm(g) - Poly(mpq_class(gamma_h * gamma_h));
+  const Json& multipliers = array_member(proof, "multipliers", source);
+  for (std::size_t m = 0; m < multipliers.size(); ++m) {
+    const std::string piece = "multiplier " + std::to_string(m);
+    const Json& h = member(multipliers[m], "hypothesis", source);
+    if (!h.is_number_integer()) throw InputError(source, "hypothesis", "expected a hypothesis index");
+    if (h.get<long>() < 0 || h.get<long>() >= v.num_hypotheses || v.hypotheses[h.get<std::size_t>()].by_construction)
+      return piece + ": hypothesis " + std::to_string(h.get<long>()) + " is not one the multiplier may be on";
+    const verify::Sides<Poly>& hyp = v.hypotheses[h.get<std::size_t>()];
+    if (text(multipliers[m], "hypothesis_name", source) != hyp.name)
+      return piece + ": the hypothesis is '" + hyp.name + "'";
+    const mpq_class lambda = rational_member(multipliers[m], "lambda", source);
+    if (sgn(lambda) < 0) return piece + " ('" + hyp.name + "'): lambda < 0";
+    R -= Poly(lambda) * (hyp.lhs - hyp.rhs);
+  }
+  if (auto why = negative_semidefinite_plus_constant(R))
+    return "remainder: |g|^2 - gamma_h^2 - sum lambda_i slack_i: " + *why;
+  if (rational_member(proof, "constant", source) != R.constant())
+    return "constant: the remainder's constant is " + text_of(R.constant());
+  if (sgn(R.constant()) > 0) return "constant: " + text_of(R.constant()) + " > 0";
+  return check_margin(proof, mpq_class(0), out, source);
+}
+
+/// An everywhere claim by the shrunk norm. v is eliminated with the claim's own hypotheses: violation = slack_F +
+/// eᵀv + G₀ identically (F's half-plane and the conclusion's differ by e in a), so violation ≤ G = G₀ + r k_b by
+/// ‖e‖ ≤ r, ‖v‖ ≤ k_b (Cauchy–Schwarz). Then, on every case of the condition's max (split depth first on the
+/// sign of its difference, the branch a ≤ b first) with the symbol n = ‖p̂‖: G ≤ 0 by a negative semidefinite
+/// quadratic G − λ(‖e‖² − r²) with constant ≤ 0, or, on the branch n − r ≥ 0 with r > 0, by the identity
+/// r n G = W(−‖n e + r p̂‖² + n(n − r)(‖e‖² − r²)) modulo n² = ‖p̂‖², W ≥ 0 (each factor of known sign).
+std::optional<std::string> check_shrunk_norm(const Json& proof, verify::ClaimId id, const FileConstants& f,
+                                             ProofCheck& out, const std::string& source) {
+  if (verify::claim_form(id) != verify::ClaimForm::everywhere)
+    return "argument: the shrunk norm is for everywhere claims";
+  std::array<Poly, Poly::kVars> x;
+  for (int i = 0; i < Poly::kVars; ++i) x[static_cast<std::size_t>(i)] = Poly::variable(i);
+  const verify::ClaimConstants<Poly> k = f.k.cast<Poly>();
+  const Vec2T<Poly> p_hat(x[0], x[1]), e(x[2], x[3]), v_in(x[4], x[5]);
+  const Poly& n = x[6];  // the symbol n = ‖p̂‖ ≥ 0
+  const Poly radicand = verify::squared_norm(p_hat);
+  const mpq_class& r = f.k.error_radius;
+  const mpq_class& kb = f.k.speed_bound;
+  if (sgn(r) <= 0 || sgn(kb) < 0) return "constants: the shrunk norm needs an error radius > 0 and a speed bound >= 0";
+  const Poly e_ball = verify::squared_norm(e) - Poly(mpq_class(r * r));
+  const Json& cases = array_member(proof, "cases", source);
+  std::vector<std::vector<Poly>> pending{{}};
+  std::size_t c = 0;
+  while (!pending.empty()) {
+    const std::vector<Poly> signs = pending.back();
+    pending.pop_back();
+    SymbolRules rules;
+    rules.roots.emplace_back(radicand, n);
+    rules.nonnegative = signs;
+    verify::ClaimValues<Poly> v;
+    try {
+      const RulesScope scope(rules);
+      v = verify::evaluate_claim<Poly>(id, k, f.options, x.data());
+    } catch (const UndecidedMax& u) {
+      if (signs.size() >= 3) return "cases: more than three nested branches";
+      for (const int sign : {1, -1}) {
+        std::vector<Poly> more = signs;
+        more.push_back(Poly(sign) * u.difference);
+        pending.push_back(std::move(more));
+      }
+      continue;
+    } catch (const NotPolynomial& ex) {
+      return "cases: " + std::string(ex.what());
+    }
+    const std::string piece = "case " + std::to_string(c);
+    if (c >= cases.size()) return piece + ": missing (the condition's max splits into more cases)";
+    const Json& data = cases[c++];
+    // the hypotheses v is eliminated with: ‖e‖² ≤ r², ‖v‖² ≤ k_b² and F's half-plane
+    bool has_e = false, has_v = false;
+    std::optional<Poly> G0;
+    const Poly violation = v.conclusion.lhs - v.conclusion.rhs;
+    for (int i = 0; i < v.num_hypotheses; ++i) {
+      const verify::Sides<Poly>& h = v.hypotheses[static_cast<std::size_t>(i)];
+      if (h.by_construction) continue;
+      const Poly slack = h.lhs - h.rhs;
+      has_e = has_e || slack == e_ball;
+      has_v = has_v || slack == verify::squared_norm(v_in) - Poly(mpq_class(kb * kb));
+      const Poly rest = violation - slack - (e(0) * v_in(0) + e(1) * v_in(1));
+      bool free_of_v = true;
+      for (const auto& [ex, coefficient] : rest.terms()) free_of_v = free_of_v && ex[4] == 0 && ex[5] == 0;
+      if (!G0 && free_of_v) G0 = rest;
+    }
+    if (!has_e || !has_v || !G0)
+      return piece +
+             ": the claim lacks |e|^2 <= r^2, |v|^2 <= kb^2 or a half-plane with violation - slack = e^T v + G0";
+    const Poly G = (*G0 + Poly(mpq_class(r * kb))).reduced(6, radicand);
+    const std::string bound = text(data, "bound", source);
+    if (bound == "quadratic") {
+      for (const auto& [ex, coefficient] : G.terms())
+        if (ex[6] > 0) return piece + ": G involves |p_hat|, no quadratic bound applies";
+      const mpq_class lambda = rational_member(data, "lambda", source);
+      if (sgn(lambda) < 0) return piece + ": lambda < 0";
+      const Poly R = G - Poly(lambda) * e_ball;
+      if (auto why = negative_semidefinite_plus_constant(R)) return piece + ": G - lambda (|e|^2 - r^2): " + *why;
+      if (rational_member(data, "constant", source) != R.constant())
+        return piece + ": the constant is " + text_of(R.constant());
+      if (sgn(R.constant()) > 0) return piece + ": the constant " + text_of(R.constant()) + " > 0";
+    } else if (bound == "reverse-triangle") {
+      if (signs.size() != 1 || !(signs[0] == n - Poly(r)))
+        return piece + ": the reverse triangle inequality needs the branch |p_hat| - r >= 0";
+      const mpq_class W = rational_member(data, "W", source);
+      if (sgn(W) < 0) return piece + ": W < 0";
+      const Vec2T<Poly> ne_rp(n * e(0) + Poly(r) * p_hat(0), n * e(1) + Poly(r) * p_hat(1));
+      const Poly S = Poly(W) * (-verify::squared_norm(ne_rp) + n * (n - Poly(r)) * e_ball);
+      if (!(Poly(r) * n * G - S).reduced(6, radicand).is_zero())
+        return piece + ": r n G is not W (-|n e + r p_hat|^2 + n (n - r)(|e|^2 - r^2)) modulo n^2 = |p_hat|^2";
+    } else {
+      throw InputError(source, "bound", "expected quadratic or reverse-triangle, got '" + bound + "'");
+    }
+  }
+  if (c != cases.size())
+    return "cases: " + std::to_string(cases.size()) + " recorded, the condition's max splits into " + std::to_string(c);
+  return check_margin(proof, mpq_class(0), out, source);
+}
+
+std::optional<std::string> check_attained_margin(const Json& proof, ProofCheck& out, const std::string& source) {
+  const auto id = verify::claim_from_name(out.claim);
+  if (!id || verify::claim_dimension(*id) == 0)
+    throw InputError(source, "claim", "expected a pointwise claim id, got '" + out.claim + "'");
+  const FileConstants f = read_constants(proof, source);
+  const std::string argument = text(proof, "argument", source);
+  if (argument == "difference-quotient") return check_difference_quotient(proof, *id, f, out, source);
+  if (argument == "shrunk-norm") return check_shrunk_norm(proof, *id, f, out, source);
+  throw InputError(source, "argument", "expected difference-quotient or shrunk-norm, got '" + argument + "'");
+}
+
+}  // namespace
+
+std::optional<ProofCheck> check_exact_proof(const nlohmann::json& proof, ProofCheck out, const std::string& source) {
+  std::optional<std::string> why;
+  if (out.method == "assumption") {
+    if (out.claim == "assumption.kb_ball") why = check_kb_ball(proof, out, source);
+    else if (out.claim == "assumption.weights") why = check_weights(proof, out, source);
+    else
+      throw InputError(source, "claim", "expected assumption.kb_ball or assumption.weights for the method assumption");
+  } else if (out.method == "markov") {
+    if (out.claim != "thm6.markov") throw InputError(source, "claim", "expected thm6.markov for the method markov");
+    why = check_markov(proof, out, source);
+  } else if (out.method == "exact-multipliers") {
+    why = check_exact_multipliers(proof, out, source);
+  } else if (out.method == "attained-margin") {
+    why = check_attained_margin(proof, out, source);
+  } else {
+    return std::nullopt;
+  }
+  if (why) {
+    out.verdict = ProofVerdict::rejected;
+    out.reason = *why;
+    out.margin.reset();
+  } else {
+    out.verdict = ProofVerdict::valid;
+  }
+  return out;
+}
+
+}  // namespace relsafe::proofcheck

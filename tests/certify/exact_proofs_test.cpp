@@ -1,0 +1,241 @@
+// Proof files of the exact methods (docs/certify.md, "Proofs anyone can check"): assumption.*, thm6.markov and the
+// exact multipliers of the `*.decrease` claims. Each is written by the certificate, accepted by the independent
+// checker, and rejected — the altered or missing piece named — once a number is changed or an item removed.
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <gmpxx.h>
+
+#include <functional>
+#include <string>
+
+#include "certify_test_support.hpp"
+#include "relsafe/certify/markov_margin.hpp"
+#include "relsafe/certify/proof_export.hpp"
+#include "relsafe/proofcheck/proof_check.hpp"
+#include "relsafe/sim/input_error.hpp"
+#include "relsafe/verify/markov.hpp"
+
+namespace relsafe::certify {
+namespace {
+
+using test_support::bundled;
+
+struct Proofs {
+  Certificate cert;
+  nlohmann::json file(const std::string& id) const {
+    for (const CertificateEntry& e : cert.entries)
+      if (e.id == id) return proof_json(cert, e);
+    ADD_FAILURE() << "no entry " << id;
+    return {};
+  }
+  const CertificateEntry& entry(const std::string& id) const {
+    for (const CertificateEntry& e : cert.entries)
+      if (e.id == id) return e;
+    throw std::runtime_error("no entry " + id);
+  }
+};
+
+Proofs certified(const std::string& set, std::vector<std::string> claims) {
+  CertifyOptions opt = test_support::quick(std::move(claims), 1);
+  opt.record_proofs = true;
+  return {certify_parameter_set(bundled(set), set + ".yaml", opt)};
+}
+
+proofcheck::ProofCheck checked_after(nlohmann::json j, const std::function<void(nlohmann::json&)>& edit) {
+  edit(j);
+  return proofcheck::check_proof(j, "edited.json");
+}
+void expect_rejected(const proofcheck::ProofCheck& c, const std::string& piece) {
+  EXPECT_EQ(c.verdict, proofcheck::ProofVerdict::rejected);
+  EXPECT_EQ(c.reason.rfind(piece, 0), 0u) << "expected the reason to start with '" << piece << "': " << c.reason;
+}
+
+class ExactProofFiles : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    t44 = new Proofs(certified("thesis-4.4", {"assumption.kb_ball", "assumption.weights", "thm6.markov",
+                                              "thm5.decrease", "lipschitz.linear", "prop1.everywhere"}));
+    remark3 = new Proofs(certified("thesis-remark3", {"thm5_decay.decrease"}));
+  }
+  static void TearDownTestSuite() {
+    delete t44;
+    delete remark3;
+  }
+  static inline Proofs* t44 = nullptr;
+  static inline Proofs* remark3 = nullptr;
+};
+
+TEST_F(ExactProofFiles, AreCheckableAndValidWithTheCertificatesMargin) {
+  for (const auto& [p, id, method] :
+       {std::tuple{t44, "assumption.kb_ball", "assumption"}, std::tuple{t44, "assumption.weights", "assumption"},
+        std::tuple{t44, "thm6.markov", "markov"}, std::tuple{t44, "thm5.decrease", "exact-multipliers"},
+        std::tuple{remark3, "thm5_decay.decrease", "exact-multipliers"},
+        std::tuple{t44, "lipschitz.linear", "attained-margin"},
+        std::tuple{t44, "prop1.everywhere", "attained-margin"}}) {
+    SCOPED_TRACE(id);
+    const CertificateEntry& e = p->entry(id);
+    ASSERT_EQ(e.status, ProofStatus::proved) << e.note;
+    const nlohmann::json j = p->file(id);
+    EXPECT_EQ(j["checkable"], true);
+    EXPECT_EQ(j["method"], method);
+    const proofcheck::ProofCheck c = proofcheck::check_proof(j, std::string(id) + ".json");
+    ASSERT_EQ(c.verdict, proofcheck::ProofVerdict::valid) << c.reason;
+    ASSERT_TRUE(c.margin.has_value());
+    ASSERT_TRUE(e.margin.has_value());
+    // the certificate's margin (a double) is at most the one the file establishes, exactly
+    EXPECT_LE(mpq_class(*e.margin), mpq_class(*c.margin)) << *c.margin;
+  }
+}
+
+TEST_F(ExactProofFiles, TheCornersOfUadAreEachChecked) {
+  const nlohmann::json j = t44->file("assumption.kb_ball");
+  ASSERT_EQ(j["corners"].size(), 4u);
+  expect_rejected(checked_after(j, [](auto& k) { k["corners"].erase(3); }), "corner 3: missing");
+  expect_rejected(checked_after(j, [](auto& k) { k["corners"][2]["norm2"] = "1/3"; }), "corner 2: the recorded");
+  expect_rejected(checked_after(j, [](auto& k) { k["corners"][1]["v"][0] = "1/7"; }), "corner 1: not the box's corner");
+  expect_rejected(checked_after(j, [](auto& k) { k["inputs"]["kb"] = "1/2"; }), "kb2:");
+  expect_rejected(checked_after(j,
+                                [](auto& k) {
+                                  k["inputs"]["kb"] = "1/2";
+                                  k["kb2"] = "1/4";
+                                }),
+                  "corner 0: |v|^2 =");
+  expect_rejected(checked_after(j, [](auto& k) { k["margin"] = "1"; }), "margin:");
+  nlohmann::json extra = j;
+  extra["corners"].push_back(extra["corners"][0]);
+  expect_rejected(proofcheck::check_proof(extra, "x.json"), "corners: 5 recorded");
+}
+
+TEST_F(ExactProofFiles, TheWeightsMustSumToOneExactly) {
+  const nlohmann::json j = t44->file("assumption.weights");
+  EXPECT_EQ(j["inputs"]["w1"], "1/2");
+  EXPECT_EQ(j["sum"], "1");
+  expect_rejected(checked_after(j, [](auto& k) { k["inputs"]["w2"] = "51/100"; }), "sum: the recorded");
+  expect_rejected(checked_after(j,
+                                [](auto& k) {
+                                  k["inputs"]["w2"] = "51/100";
+                                  k["sum"] = "101/100";
+                                }),
+                  "sum: w1 + w2 = 101/100, not 1");
+}
+
+TEST_F(ExactProofFiles, MarkovsStepIsRecomputedAndTheThresholdBracketed) {
+  const nlohmann::json j = t44->file("thm6.markov");
+  const double lo = std::stod(j["r_threshold"]["lo"].get<std::string>()),
+               hi = std::stod(j["r_threshold"]["hi"].get<std::string>());
+  EXPECT_LE(lo, hi);
+  EXPECT_LT(hi - lo, 1e-12);  // a few doubles apart
+  expect_rejected(checked_after(j, [](auto& k) { k["expected_gamma1"] = "1/3"; }), "expected_gamma1:");
+  expect_rejected(checked_after(j, [](auto& k) { k["z_star"] = "1/3"; }), "z_star:");
+  expect_rejected(checked_after(j, [](auto& k) { k["constants"]["condition"]["eta"] = "1/3"; }), "z_star:");
+  expect_rejected(checked_after(j,
+                                [hi](auto& k) {
+                                  k["r_threshold"]["lo"] = fmt::format("{:a}", 2 * hi);
+                                  k["r_threshold"]["hi"] = fmt::format("{:a}", 2 * hi);
+                                }),
+                  "r_threshold: Gamma1(lo) > z*");
+  expect_rejected(checked_after(j, [lo](auto& k) { k["r_threshold"]["hi"] = fmt::format("{:a}", 0.5 * lo); }),
+                  "r_threshold:");
+  expect_rejected(checked_after(j, [](auto& k) { k["worst_case"]["sup_at_r_lo"] = "0"; }), "worst_case:");
+  expect_rejected(checked_after(j, [](auto& k) { k["margin"] = "1/4"; }), "margin:");
+  expect_rejected(checked_after(j, [](auto& k) { k["constants"]["condition"]["m2"] = "0"; }), "moments:");
+  // a key removed is bad input, named (exit 2 in the CLI), never a verdict
+  EXPECT_THROW(proofcheck::check_proof(
+                   [&] {
+                     nlohmann::json k = j;
+                     k.erase("z_star");
+                     return k;
+                   }(),
+                   "x.json"),
+               InputError);
+}
+
+TEST_F(ExactProofFiles, TheMultipliersIdentityIsCheckedOverPolynomials) {
+  for (const Proofs* p : {t44, remark3}) {
+    const std::string id = p == t44 ? "thm5.decrease" : "thm5_decay.decrease";
+    SCOPED_TRACE(id);
+    const nlohmann::json j = p->file(id);
+    ASSERT_EQ(j["multipliers"].size(), 2u);
+    EXPECT_EQ(j["multipliers"][0]["lambda"], "2");
+    expect_rejected(checked_after(j, [](auto& k) { k["multipliers"][1]["lambda"] = "3"; }), "remainder:");
+    expect_rejected(checked_after(j, [](auto& k) { k["multipliers"].erase(0); }), "remainder:");
+    expect_rejected(checked_after(j, [](auto& k) { k["multipliers"][0]["lambda"] = "-2"; }), "multiplier 0");
+    expect_rejected(checked_after(j, [](auto& k) { k["multipliers"][0]["hypothesis_name"] = "x"; }), "multiplier 0");
+    expect_rejected(checked_after(j, [](auto& k) { k["multipliers"][0]["hypothesis"] = 17; }), "multiplier 0");
+    expect_rejected(checked_after(j, [](auto& k) { k["remainder"]["B"] = "1/1000"; }), "remainder:");
+    expect_rejected(checked_after(j, [](auto& k) { k["remainder_max"] = "-1"; }), "remainder_max:");
+    expect_rejected(checked_after(j, [](auto& k) { k["margin"] = "1"; }), "margin:");
+    const int disc = j["disc_hypothesis"].get<int>();
+    const int other = j["multipliers"][0]["hypothesis"].get<int>();
+    ASSERT_NE(disc, other);
+    expect_rejected(checked_after(j, [other](auto& k) { k["disc_hypothesis"] = other; }), "disc_hypothesis:");
+  }
+  // The claim's constants are the claim's: a changed one breaks the identity (thm5_decay's condition is built
+  // from alpha so that its identity holds for every alpha; the printed condition's does not).
+  expect_rejected(
+      checked_after(t44->file("thm5.decrease"), [](auto& k) { k["constants"]["condition"]["alpha"] = "1/3"; }),
+      "remainder");
+}
+
+TEST_F(ExactProofFiles, TheDifferenceQuotientsMultipliersAndRemainderAreChecked) {
+  const nlohmann::json j = t44->file("lipschitz.linear");
+  EXPECT_EQ(j["argument"], "difference-quotient");
+  ASSERT_EQ(j["multipliers"].size(), 2u);
+  expect_rejected(checked_after(j, [](auto& k) { k["multipliers"].erase(1); }), "remainder:");
+  expect_rejected(checked_after(j, [](auto& k) { k["multipliers"][0]["lambda"] = "1"; }), "remainder:");
+  expect_rejected(checked_after(j, [](auto& k) { k["multipliers"][0]["lambda"] = "-2"; }), "multiplier 0");
+  expect_rejected(checked_after(j, [](auto& k) { k["multipliers"][1]["hypothesis"] = 0; }), "multiplier 1");
+  expect_rejected(checked_after(j, [](auto& k) { k["constant"] = "-1"; }), "constant:");
+  expect_rejected(checked_after(j, [](auto& k) { k["margin"] = "1/100"; }), "margin:");
+  // gamma_h = 1, below h's Lipschitz constant on D: the remainder's constant changes (and is > 0)
+  expect_rejected(checked_after(j, [](auto& k) { k["constants"]["condition"]["gamma_h"] = "1"; }), "constant:");
+  expect_rejected(checked_after(j,
+                                [](auto& k) {
+                                  k["constants"]["condition"]["gamma_h"] = "1";
+                                  k["constant"] = "255";
+                                }),
+                  "constant: 255 > 0");
+  expect_rejected(checked_after(j, [](auto& k) { k["argument"] = "shrunk-norm"; }), "argument:");
+}
+
+TEST_F(ExactProofFiles, TheShrunkNormsCasesAreEachChecked) {
+  const nlohmann::json j = t44->file("prop1.everywhere");
+  EXPECT_EQ(j["argument"], "shrunk-norm");
+  ASSERT_EQ(j["cases"].size(), 2u);  // the two branches of prop1's max
+  EXPECT_EQ(j["cases"][0]["bound"], "quadratic");
+  EXPECT_EQ(j["cases"][1]["bound"], "reverse-triangle");
+  expect_rejected(checked_after(j, [](auto& k) { k["cases"].erase(1); }), "case 1: missing");
+  expect_rejected(checked_after(j, [](auto& k) { k["cases"].push_back(k["cases"][0]); }), "cases: 3 recorded");
+  expect_rejected(checked_after(j, [](auto& k) { k["cases"][1]["W"] = "1/3"; }), "case 1: r n G is not");
+  expect_rejected(checked_after(j, [](auto& k) { k["cases"][1]["W"] = "-1/4"; }), "case 1: W < 0");
+  expect_rejected(checked_after(j, [](auto& k) { k["cases"][0]["constant"] = "-1"; }), "case 0: the constant");
+  expect_rejected(checked_after(j, [](auto& k) { std::swap(k["cases"][0], k["cases"][1]); }), "case 0:");
+  // the error bound doubled: G <= 0 fails on the branch the reverse triangle inequality closed
+  expect_rejected(checked_after(j,
+                                [](auto& k) {
+                                  const mpq_class r(k["constants"]["error_radius"].template get<std::string>());
+                                  k["constants"]["error_radius"] = mpq_class(2 * r).get_str();
+                                }),
+                  "case");
+}
+
+TEST(MarkovMargin, BracketsTheThresholdAndBoundsTheWorstCaseFromBelow) {
+  const ParameterSet ps = bundled("example1");
+  const verify::Claim claim = verify::make_claim(verify::ClaimId::thm6_markov, ps);
+  const auto m = markov_margin(claim.constants.condition);
+  ASSERT_TRUE(m.has_value());
+  const ConditionParams<double>& c = claim.constants.condition;
+  EXPECT_LE(thm6_gamma1(m->r_lo, c), 2.0 / c.eta * thm6_expected_gamma1(c.m1, c.m2, c) * (1 + 1e-12));
+  EXPECT_NEAR(m->r_lo, 0.457, 1e-3);  // docs/claims.md: Example 1's r* = 0.457, worst case 0.0382
+  EXPECT_NEAR(0.5 * c.eta - m->margin, 0.0382, 1e-4);
+  EXPECT_LE(m->margin, 0.5 * c.eta - verify::worst_case_tail(c.m1, c.m2, m->r_lo).sup + 1e-15);
+  ConditionParams<double> none = c;
+  none.m1 = none.m2 = 0.0;  // E Gamma1 = 0: Markov's step has no z* > 0
+  EXPECT_FALSE(markov_margin(none).has_value());
+  ConditionParams<double> impossible = c;
+  impossible.m2 = 0.5 * c.m1 * c.m1;  // m1^2 > m2: no law has these moments
+  EXPECT_FALSE(markov_margin(impossible).has_value());
+}
+
+}  // namespace
+}  // namespace relsafe::certify
