@@ -330,19 +330,44 @@ verify::ClaimId everywhere_claim_of(Family f) {
 /// sampled_share_halfplane). Both robots' lemmas give h(p(τ)) ≥ 0 for τ ∈ [0, T], whatever their headings
 /// and errors (docs/theory.md, "Safety between samples"). Proved by duality, or not at all. `timed_out` is set
 /// when the wall-clock safety net stopped a pass (its result then depends on the machine's speed).
+/// With `proofs`, each robot's proof is recorded (ProverOptions::record) and kept there when all are proved.
 bool share_lemmas_hold(Family f, const ParameterSet& ps, double hold, long max_boxes, double seconds, long& boxes,
-                       bool& timed_out) {
+                       bool& timed_out, std::vector<std::shared_ptr<const CertificateEntry>>* proofs = nullptr) {
+  std::vector<std::shared_ptr<const CertificateEntry>> kept;
   for (int robot : verify::distinct_robots(ps)) {
     verify::Claim lemma = verify::make_claim(everywhere_claim_of(f), ps, robot, {.truth_in_safe_set = true});
     lemma.constants.share_hold_time = hold;
     ProverOptions po;
     po.max_boxes = max_boxes;
     po.max_seconds = std::max(1e-3, seconds);
+    std::shared_ptr<ClaimProof> proof;
+    if (proofs) {
+      proof = std::make_shared<ClaimProof>();
+      proof->kind = "duality";
+      proof->id = lemma.id;
+      proof->constants = lemma.constants;
+      proof->options = lemma.options;
+      proof->v_box = ps.limits.v;
+      proof->Ts = ps.Ts;
+      po.record = &proof->record;
+    }
     const ProverResult r = prove_by_duality(lemma, po);
     boxes += r.boxes;
     if (r.stopped_by == verify::kStoppedByTime) timed_out = true;
     if (r.status != ProofStatus::proved) return false;
+    if (proof) {
+      proof->required_margin = r.required_margin;
+      auto entry = std::make_shared<CertificateEntry>();
+      entry->id = verify::claim_name(lemma.id);
+      entry->robot = robot;
+      entry->method =
+          fmt::format("share lemma at T = {:g} s: interval branch and bound with v eliminated by duality", hold);
+      entry->margin = r.certified_margin;
+      entry->proof = proof;
+      kept.push_back(std::move(entry));
+    }
   }
+  if (proofs) *proofs = std::move(kept);
   return true;
 }
 
@@ -374,14 +399,39 @@ CertificateEntry decide_sampled(verify::ClaimId id, const ParameterSet& ps, int 
   HoldTime ht;
   ht.Ts = ps.Ts;
   ht.closed_form = 1.0 / (2.0 * ps.alpha);
-  ht.closed_form_confirmed = share_lemmas_hold(f, ps, ht.closed_form, step_boxes, remaining(), e.boxes, timed_out);
+  // The share lemmas' proofs at the closed form and at Ts (proof files: docs/certify.md), when recorded.
+  std::vector<std::shared_ptr<const CertificateEntry>> closed_form_lemmas, ts_lemmas;
+  auto* const closed_form_record = opt.record_proofs ? &closed_form_lemmas : nullptr;
+  ht.closed_form_confirmed =
+      share_lemmas_hold(f, ps, ht.closed_form, step_boxes, remaining(), e.boxes, timed_out, closed_form_record);
   std::string closed_form_how = "by the share lemmas' branch and bound";
   if (!ht.closed_form_confirmed) {
     // At T = 1/(2α) the share lemma is the everywhere form with the truth in C, divided by α: 2T pᵀv − w h(p) =
     // (pᵀv − wα h(p))/α identically. So an attained-margin proof of `<family>.everywhere` confirms it too.
     bool all = true;
-    for (int r : verify::distinct_robots(ps))
-      all = all && attained_margin_certificate(verify::make_claim(everywhere_claim_of(f), ps, r)).applies;
+    closed_form_lemmas.clear();
+    for (int r : verify::distinct_robots(ps)) {
+      const verify::Claim everywhere = verify::make_claim(everywhere_claim_of(f), ps, r);
+      const AttainedMarginCertificate ac = attained_margin_certificate(everywhere);
+      all = all && ac.applies;
+      if (all && opt.record_proofs) {
+        auto proof = std::make_shared<ClaimProof>();
+        proof->kind = "attained-margin";
+        proof->id = everywhere.id;
+        proof->constants = everywhere.constants;
+        proof->options = everywhere.options;
+        proof->v_box = ps.limits.v;
+        proof->Ts = ps.Ts;
+        proof->attained = ac;
+        auto entry = std::make_shared<CertificateEntry>();
+        entry->id = verify::claim_name(everywhere.id);
+        entry->robot = r;
+        entry->method = fmt::format("attained margin ({}): the share lemma at 1/(2 alpha) divided by alpha", ac.method);
+        entry->margin = 0.0;
+        entry->proof = proof;
+        closed_form_lemmas.push_back(std::move(entry));
+      }
+    }
     ht.closed_form_confirmed = all;
     closed_form_how =
         "by the attained-margin proof of the everywhere form (the share lemma at 1/(2 alpha) is it divided by alpha)";
@@ -390,7 +440,8 @@ CertificateEntry decide_sampled(verify::ClaimId id, const ParameterSet& ps, int 
   // proved at the closed form, it is proved at every T_s ≤ 1/(2α).
   const bool by_closed_form = !falsified && ht.closed_form_confirmed && ht.closed_form >= ps.Ts;
   const bool proved_at_Ts =
-      by_closed_form || (!falsified && share_lemmas_hold(f, ps, ps.Ts, step_boxes, remaining(), e.boxes, timed_out));
+      by_closed_form || (!falsified && share_lemmas_hold(f, ps, ps.Ts, step_boxes, remaining(), e.boxes, timed_out,
+                                                         opt.record_proofs ? &ts_lemmas : nullptr));
   double lo = proved_at_Ts ? ps.Ts : 0.0;
   double hi = falsified || !proved_at_Ts ? ps.Ts : 2.0 * std::max(ps.Ts, ht.closed_form);
   if (ht.closed_form_confirmed && ht.closed_form > lo && ht.closed_form < hi) lo = ht.closed_form;
@@ -428,6 +479,18 @@ CertificateEntry decide_sampled(verify::ClaimId id, const ParameterSet& ps, int 
     e.coverage = 1.0;
     e.stopped_by = "complete";
     e.note = "the margin is attained (tau = 0 on the boundary of C)";
+    const auto& lemmas = by_closed_form ? closed_form_lemmas : ts_lemmas;
+    if (opt.record_proofs && !lemmas.empty()) {
+      auto proof = std::make_shared<ClaimProof>();
+      proof->kind = "share-lemmas";
+      proof->id = id;
+      proof->constants = claim.constants;
+      proof->options = claim.options;
+      proof->v_box = ps.limits.v;
+      proof->Ts = ps.Ts;
+      proof->lemmas = lemmas;
+      e.proof = proof;
+    }
   } else {
     e.method = "share lemmas not proved within the budget and witness search (no violation found)";
     e.stopped_by = "box budget";

@@ -136,7 +136,17 @@ std::vector<std::string> hypothesis_names(const ClaimProof& p) {
 }
 
 /// An exact proof's data (ClaimProof: assumption, markov, exact-multipliers); every number exact.
-void exact_proof_json(nlohmann::json& j, const ClaimProof& p) {
+void exact_proof_json(nlohmann::json& j, const Certificate& cert, const ClaimProof& p) {
+  if (!p.lemmas.empty()) {  // a `.sampled` claim: each robot's share lemma, with its own proof
+    j["constants"] = constants_json(p);
+    j["inequality"] =
+        "each robot's share lemma 2 T p^T v <= w h(p) with T >= Ts (or the everywhere form p^T v <= w alpha h(p) with "
+        "2 alpha Ts <= 1), the truth in C; the two lemmas sum to h(p(tau)) >= 0 for tau in [0, Ts]";
+    j["lemmas"] = nlohmann::json::array();
+    for (const auto& lemma : p.lemmas) j["lemmas"].push_back(proof_json(cert, *lemma));
+    j["margin"] = "0";
+    return;
+  }
   if (p.assumption) {
     const AssumptionResult& a = *p.assumption;
     if (!a.kb.empty()) {  // assumption.kb_ball
@@ -237,8 +247,8 @@ nlohmann::json proof_json(const Certificate& cert, const CertificateEntry& e) {
   const ClaimProof& p = *e.proof;
   j["checkable"] = true;
   j["method"] = p.kind;
-  if (p.assumption || p.markov || p.multipliers || p.attained) {  // an exact proof
-    exact_proof_json(j, p);
+  if (p.assumption || p.markov || p.multipliers || p.attained || !p.lemmas.empty()) {  // not a single tree
+    exact_proof_json(j, cert, p);
     return j;
   }
   j["constants"] = constants_json(p);

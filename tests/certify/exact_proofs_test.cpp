@@ -219,6 +219,47 @@ TEST_F(ExactProofFiles, TheShrunkNormsCasesAreEachChecked) {
                   "case");
 }
 
+TEST(ShareLemmaProofFiles, CarryEachLemmasProofAndAreCheckedThroughThem) {
+  // prop1.sampled: the closed form, its lemma the attained-margin proof of prop1.everywhere (2 alpha Ts <= 1);
+  // thm6.sampled: the lemma at T = Ts, proved by branch and bound with v eliminated by duality.
+  CertifyOptions opt = test_support::quick({"prop1.sampled", "thm6.sampled"}, 1);
+  opt.record_proofs = true;
+  opt.max_boxes = 100000;
+  const Proofs p{certify_parameter_set(bundled("thesis-4.4"), "thesis-4.4.yaml", opt)};
+  for (const auto& [id, lemma_method] :
+       {std::pair{"prop1.sampled", "attained-margin"}, std::pair{"thm6.sampled", "duality"}}) {
+    SCOPED_TRACE(id);
+    ASSERT_EQ(p.entry(id).status, ProofStatus::proved) << p.entry(id).note;
+    const nlohmann::json j = p.file(id);
+    EXPECT_EQ(j["method"], "share-lemmas");
+    ASSERT_EQ(j["lemmas"].size(), 1u);  // thesis-4.4's robots have the same constants: one lemma, w = 1/2
+    EXPECT_EQ(j["lemmas"][0]["method"], lemma_method);
+    const proofcheck::ProofCheck c = proofcheck::check_proof(j, std::string(id) + ".json");
+    EXPECT_EQ(c.verdict, proofcheck::ProofVerdict::valid) << c.reason;
+    expect_rejected(checked_after(j, [](auto& k) { k["lemmas"].erase(0); }), "lemmas: 0 recorded");
+    expect_rejected(checked_after(j, [](auto& k) { k["constants"]["Ts"] = "10"; }), "lemma 0: ");
+    expect_rejected(checked_after(j, [](auto& k) { k["lemmas"][0]["claim"] = "cor1.everywhere"; }),
+                    "lemma 0: cor1.everywhere is not the everywhere claim");
+    // the lemma twice: robot 2's, with the same constants (w = 1/2 each), is the pair's
+    EXPECT_EQ(checked_after(j, [](auto& k) { k["lemmas"].push_back(k["lemmas"][0]); }).verdict,
+              proofcheck::ProofVerdict::valid);
+    expect_rejected(checked_after(j,
+                                  [](auto& k) {
+                                    k["lemmas"].push_back(k["lemmas"][0]);
+                                    k["lemmas"].push_back(k["lemmas"][0]);
+                                  }),
+                    "lemmas: 3 recorded");
+  }
+  const nlohmann::json thm6 = p.file("thm6.sampled");
+  expect_rejected(checked_after(thm6, [](auto& k) { k["lemmas"][0]["boxes"].erase(3); }),
+                  "lemma 0 (thm6.everywhere): at box 3:");
+  expect_rejected(checked_after(thm6, [](auto& k) { k["lemmas"][0]["constants"]["share_hold_time"] = "0"; }),
+                  "lemma 0 (thm6.everywhere): ");
+  const nlohmann::json prop1 = p.file("prop1.sampled");
+  expect_rejected(checked_after(prop1, [](auto& k) { k["lemmas"][0]["cases"].erase(0); }),
+                  "lemma 0 (prop1.everywhere): case");
+}
+
 TEST(MarkovMargin, BracketsTheThresholdAndBoundsTheWorstCaseFromBelow) {
   const ParameterSet ps = bundled("example1");
   const verify::Claim claim = verify::make_claim(verify::ClaimId::thm6_markov, ps);

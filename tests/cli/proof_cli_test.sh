@@ -5,6 +5,7 @@ source "$(dirname "${BASH_SOURCE[0]}")/common.sh"  # bin, src, work; check, cont
 cd "$work" || exit 1
 t44="$src/examples/params/thesis-4.4.yaml"
 claims=thm5.inclusion,thm6.boundary,qp.feasible.prop2,thm6.markov,assumption.kb_ball,assumption.weights,thm5.decrease,lipschitz.linear
+claims=$claims,prop1.sampled
 # tamper FILE KIND: rewrites a proof file in place; prints the index of the box it altered (or that follows the split)
 tamper() { "$py" - "$1" "$2" <<'PY'
 import json, sys
@@ -37,7 +38,7 @@ PY
 "$bin" certify "$t44" --claims "$claims" --search-budget 3000 --threads 1 --proof "$work/proof" --json "$work/cert.json" -q
 check "certify --proof: exit 0" test $? -eq 0
 for c in thm5.inclusion thm6.boundary qp.feasible.prop2 thm6.markov assumption.kb_ball assumption.weights thm5.decrease \
-  lipschitz.linear; do
+  lipschitz.linear prop1.sampled; do
   check "proof file $c" test -s "$work/proof/$c.json"
 done
 check "box method recorded" contains "$work/proof/thm5.inclusion.json" '"method": "box"'
@@ -58,7 +59,8 @@ check "kb_ball valid" contains "$work/check.txt" "assumption.kb_ball.json: assum
 check "weights valid" contains "$work/check.txt" "assumption.weights.json: assumption.weights: valid"
 check "multipliers valid" contains "$work/check.txt" "thm5.decrease.json: thm5.decrease: valid (exact-multipliers method"
 check "attained margin valid" contains "$work/check.txt" "lipschitz.linear.json: lipschitz.linear: valid (attained-margin method"
-check "counts" contains "$work/check.txt" "8 valid, 0 rejected, 0 not checkable"
+check "share lemmas valid" contains "$work/check.txt" "prop1.sampled.json: prop1.sampled: valid (share-lemmas method"
+check "counts" contains "$work/check.txt" "9 valid, 0 rejected, 0 not checkable"
 # A method without export: its file says so, and check-proof never calls it valid (exit 3).
 mkdir "$work/partial"
 cp "$work/proof/thm5.inclusion.json" "$work/partial/"
@@ -116,6 +118,8 @@ thm5.decrease.json|del p["multipliers"][1]|remainder:
 thm5.decrease.json|p["multipliers"][0]["lambda"] = "-2"|multiplier 0
 lipschitz.linear.json|p["multipliers"][0]["lambda"] = "1"|remainder:
 lipschitz.linear.json|p["constant"] = "-1"|constant:
+prop1.sampled.json|del p["lemmas"][0]["cases"][1]|lemma 0 (prop1.everywhere): case 1: missing
+prop1.sampled.json|p["constants"]["Ts"] = "10"|lemma 0: the everywhere form covers
 TAMPER
 mkdir "$work/e-key" && cp "$work/proof/thm6.markov.json" "$work/e-key/"
 edit "$work/e-key/thm6.markov.json" 'del p["z_star"]'

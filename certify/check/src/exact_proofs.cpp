@@ -393,6 +393,50 @@ std::optional<std::string> check_attained_margin(const Json& proof, ProofCheck& 
   throw InputError(source, "argument", "expected difference-quotient or shrunk-norm, got '" + argument + "'");
 }
 
+/// `<family>.sampled` by its share lemmas (docs/theory.md, "Safety between samples"): each lemma is a proof of
+/// `<family>.everywhere` checked as its own file, with the hold time T ≥ Ts in its conclusion 2T pᵀv ≤ w h(p) (the
+/// lemma is monotone in T: for pᵀv > 0 a smaller T only helps, for pᵀv ≤ 0 it holds as w h(p) ≥ 0), or the
+/// everywhere form itself with α > 0 and 2αTs ≤ 1 (2Ts pᵀv ≤ pᵀv/α ≤ w h(p)); w ≥ 0. The lemmas are the pair's:
+/// two with w1 + w2 = 1, or one with w = 1/2 (the robots' constants alike). Their sum gives h(p(τ)) ≥ 0 on
+/// [0, Ts] — the step the checker trusts.
+std::optional<std::string> check_share_lemmas(const Json& proof, ProofCheck& out, const std::string& source) {
+  const auto id = verify::claim_from_name(out.claim);
+  if (!id || verify::claim_form(*id) != verify::ClaimForm::sampled)
+    throw InputError(source, "claim", "expected <family>.sampled for the method share-lemmas, got '" + out.claim + "'");
+  const mpq_class Ts = read_constants(proof, source).Ts;
+  const Json& lemmas = array_member(proof, "lemmas", source);
+  if (lemmas.empty() || lemmas.size() > 2)
+    return "lemmas: " + std::to_string(lemmas.size()) + " recorded, 1 or 2 expected";
+  mpq_class shares = 0;
+  for (std::size_t k = 0; k < lemmas.size(); ++k) {
+    const std::string piece = "lemma " + std::to_string(k);
+    const std::string lemma_claim = text(lemmas[k], "claim", source);  // before its check: no nesting
+    const auto lemma_id = verify::claim_from_name(lemma_claim);
+    if (!lemma_id || verify::claim_form(*lemma_id) != verify::ClaimForm::everywhere ||
+        verify::claim_family(*lemma_id) != verify::claim_family(*id))
+      return piece + ": " + lemma_claim + " is not the everywhere claim of " + out.claim + "'s family";
+    const ProofCheck sub = check_proof(lemmas[k], source + " (" + piece + ")");
+    if (sub.verdict != ProofVerdict::valid)
+      return piece + " (" + sub.claim + "): " + (sub.verdict == ProofVerdict::not_checkable ? "not checkable " : "") +
+             (sub.box ? "at box " + std::to_string(*sub.box) + ": " : "") + sub.reason;
+    out.boxes += sub.boxes;
+    const FileConstants f = read_constants(lemmas[k], source);
+    const ConditionParams<mpq_class>& c = f.k.condition;
+    if (sgn(c.w) < 0) return piece + ": the share w is negative";
+    if (f.k.share_hold_time > 0.0) {
+      if (mpq_class(f.k.share_hold_time) < Ts)
+        return piece + ": proved for the hold time " + text_of(mpq_class(f.k.share_hold_time)) +
+               " < Ts = " + text_of(Ts);
+    } else if (sgn(c.alpha) <= 0 || 2 * c.alpha * Ts > 1) {
+      return piece + ": the everywhere form covers the hold time Ts only when 2 alpha Ts <= 1";
+    }
+    shares += c.w;
+  }
+  if (shares != (lemmas.size() == 2 ? mpq_class(1) : mpq_class(1, 2)))
+    return "lemmas: the shares sum to " + text_of(shares) + ", not the pair's (w1 + w2 = 1, or one lemma with w = 1/2)";
+  return check_margin(proof, mpq_class(0), out, source);
+}
+
 }  // namespace
 
 std::optional<ProofCheck> check_exact_proof(const nlohmann::json& proof, ProofCheck out, const std::string& source) {
@@ -409,6 +453,8 @@ std::optional<ProofCheck> check_exact_proof(const nlohmann::json& proof, ProofCh
     why = check_exact_multipliers(proof, out, source);
   } else if (out.method == "attained-margin") {
     why = check_attained_margin(proof, out, source);
+  } else if (out.method == "share-lemmas") {
+    why = check_share_lemmas(proof, out, source);
   } else {
     return std::nullopt;
   }

@@ -66,12 +66,15 @@ struct CertifyOptions {
   bool ball_relaxation = true;
 };
 
+struct CertificateEntry;
+
 /// What a proof file needs: the claim as it was decided, and the proof — the branch and bound's split tree, or
 /// the data of an exact proof.
 struct ClaimProof {
   /// The branch and bound's (`record`): "box" (the claim's function), "duality" (dual_claim), "qp-feasible"
   /// (feasibility_claim). Exact: "assumption" (the parameter set's numbers), "markov" (`markov`),
-  /// "exact-multipliers" (`multipliers`), "attained-margin" (`attained`).
+  /// "exact-multipliers" (`multipliers`), "attained-margin" (`attained`); "share-lemmas" (`lemmas`: a
+  /// `<family>.sampled` claim by each robot's share lemma, each with its own proof).
   std::string kind;
   verify::ClaimId id = verify::ClaimId::cor1_boundary;  ///< box, duality
   Family family = Family::cor1;                         ///< qp-feasible
@@ -87,6 +90,9 @@ struct ClaimProof {
   std::optional<MarkovMargin> markov;                     ///< markov
   std::optional<ExactMultiplierCertificate> multipliers;  ///< exact-multipliers
   std::optional<AttainedMarginCertificate> attained;      ///< attained-margin
+  /// share-lemmas: per robot whose constants differ, the lemma as an entry of `<family>.everywhere` (with its
+  /// share_hold_time, or the plain everywhere form at T = 1/(2 alpha)) that carries its proof
+  std::vector<std::shared_ptr<const CertificateEntry>> lemmas;
 };
 
 /// `<family>.sampled`: how long the inputs may be held (docs/theory.md, "Safety between samples").
