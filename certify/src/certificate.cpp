@@ -7,9 +7,12 @@
 #include <chrono>
 #include <mutex>
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <span>
+#include <string>
 #include <thread>
+#include <utility>
 
 #include "relsafe/certify/assumptions.hpp"
 #include "relsafe/certify/attained_margin.hpp"
@@ -55,6 +58,18 @@ bool depends_on_share(const std::string& id) {
 }
 
 /// The parameter set as robot `robot` of a pair with shares (w, 1 − w) sees it.
+/// A proof record of `kind` for `claim`, with the claim's statement and the parameter set's U_ad and T_s.
+std::shared_ptr<ClaimProof> claim_proof(std::string kind, const verify::Claim& claim, const ParameterSet& ps) {
+  auto proof = std::make_shared<ClaimProof>();
+  proof->kind = std::move(kind);
+  proof->id = claim.id;
+  proof->constants = claim.constants;
+  proof->options = claim.options;
+  proof->v_box = ps.limits.v;
+  proof->Ts = ps.Ts;
+  return proof;
+}
+
 ParameterSet with_share(const ParameterSet& ps, int robot, double w) {
   ParameterSet out = ps;
   const std::size_t own = static_cast<std::size_t>(robot - 1), other = 1 - own;
@@ -114,13 +129,7 @@ CertificateEntry decide_pointwise(verify::ClaimId id, const ParameterSet& ps, in
       const std::optional<MarkovMargin> bound = markov_margin(claim.constants.condition);
       e.margin = bound ? bound->margin : m.eta_half - m.worst_case.sup;
       if (bound && opt.record_proofs) {
-        auto proof = std::make_shared<ClaimProof>();
-        proof->kind = "markov";
-        proof->id = id;
-        proof->constants = claim.constants;
-        proof->options = claim.options;
-        proof->v_box = ps.limits.v;
-        proof->Ts = ps.Ts;
+        auto proof = claim_proof("markov", claim, ps);
         proof->markov = bound;
         e.proof = proof;
       }
@@ -153,13 +162,7 @@ CertificateEntry decide_pointwise(verify::ClaimId id, const ParameterSet& ps, in
       e.coverage = 1.0;
       e.stopped_by = exact.stopped_by;
       if (opt.record_proofs) {
-        auto proof = std::make_shared<ClaimProof>();
-        proof->kind = "exact-multipliers";
-        proof->id = id;
-        proof->constants = claim.constants;
-        proof->options = claim.options;
-        proof->v_box = ps.limits.v;
-        proof->Ts = ps.Ts;
+        auto proof = claim_proof("exact-multipliers", claim, ps);
         proof->multipliers = mc;
         e.proof = proof;
       }
@@ -187,13 +190,7 @@ CertificateEntry decide_pointwise(verify::ClaimId id, const ParameterSet& ps, in
       add_note("the margin is attained: no positive margin can be certified");
       add_note(search_note);
       if (opt.record_proofs) {
-        auto proof = std::make_shared<ClaimProof>();
-        proof->kind = "attained-margin";
-        proof->id = id;
-        proof->constants = claim.constants;
-        proof->options = claim.options;
-        proof->v_box = ps.limits.v;
-        proof->Ts = ps.Ts;
+        auto proof = claim_proof("attained-margin", claim, ps);
         proof->attained = ac;
         e.proof = proof;
       }
@@ -263,13 +260,7 @@ CertificateEntry decide_pointwise(verify::ClaimId id, const ParameterSet& ps, in
     po.max_boxes = opt.max_boxes;                         // per pass (and per margin, after a fall-back to margin 0)
     po.max_seconds = remaining();                         // the claim's share of the wall-clock budget, a safety net
     if (opt.record_proofs) {
-      proof = std::make_shared<ClaimProof>();
-      proof->kind = pass.by_duality ? "duality" : "box";
-      proof->id = id;
-      proof->constants = claim.constants;
-      proof->options = claim.options;
-      proof->v_box = ps.limits.v;
-      proof->Ts = ps.Ts;
+      proof = claim_proof(pass.by_duality ? "duality" : "box", claim, ps);
       proof->required_margin = po.required_margin;
       proof->symmetry = pass.symmetry;
       po.record = &proof->record;
@@ -342,13 +333,7 @@ bool share_lemmas_hold(Family f, const ParameterSet& ps, double hold, long max_b
     po.max_seconds = std::max(1e-3, seconds);
     std::shared_ptr<ClaimProof> proof;
     if (proofs) {
-      proof = std::make_shared<ClaimProof>();
-      proof->kind = "duality";
-      proof->id = lemma.id;
-      proof->constants = lemma.constants;
-      proof->options = lemma.options;
-      proof->v_box = ps.limits.v;
-      proof->Ts = ps.Ts;
+      proof = claim_proof("duality", lemma, ps);
       po.record = &proof->record;
     }
     const ProverResult r = prove_by_duality(lemma, po);
@@ -415,13 +400,7 @@ CertificateEntry decide_sampled(verify::ClaimId id, const ParameterSet& ps, int 
       const AttainedMarginCertificate ac = attained_margin_certificate(everywhere);
       all = all && ac.applies;
       if (all && opt.record_proofs) {
-        auto proof = std::make_shared<ClaimProof>();
-        proof->kind = "attained-margin";
-        proof->id = everywhere.id;
-        proof->constants = everywhere.constants;
-        proof->options = everywhere.options;
-        proof->v_box = ps.limits.v;
-        proof->Ts = ps.Ts;
+        auto proof = claim_proof("attained-margin", everywhere, ps);
         proof->attained = ac;
         auto entry = std::make_shared<CertificateEntry>();
         entry->id = verify::claim_name(everywhere.id);
@@ -481,13 +460,7 @@ CertificateEntry decide_sampled(verify::ClaimId id, const ParameterSet& ps, int 
     e.note = "the margin is attained (tau = 0 on the boundary of C)";
     const auto& lemmas = by_closed_form ? closed_form_lemmas : ts_lemmas;
     if (opt.record_proofs && !lemmas.empty()) {
-      auto proof = std::make_shared<ClaimProof>();
-      proof->kind = "share-lemmas";
-      proof->id = id;
-      proof->constants = claim.constants;
-      proof->options = claim.options;
-      proof->v_box = ps.limits.v;
-      proof->Ts = ps.Ts;
+      auto proof = claim_proof("share-lemmas", claim, ps);
       proof->lemmas = lemmas;
       e.proof = proof;
     }
