@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -94,18 +95,86 @@ struct SeriesBuffer {
   }
 };
 
-/// Every run's sink: polls the stop flag at each step; records the steps of the runs with a time series.
+/// One run's time series of every robot (SwarmStep, the rows of run_NNN_robots.csv and run_NNN_swarm.csv), for any
+/// number of robots: arrays (steps, N, ...). The final step has no input: its v_ref, v, forward, omega and
+/// constraint_value are NaN, its neighbours and enforced −1, its active, infeasible and stalled false (the CSV's
+/// empty fields).
+struct SwarmSeriesBuffer {
+  int robots = 0;
+  std::vector<double> t, min_distance, pose, v_ref, v, forward, omega, constraint_value, nearest, max_pos_error,
+      goal_error;
+  std::vector<std::int32_t> closest_pair, colliding_pairs, neighbours, enforced;
+  std::vector<std::uint8_t> active, infeasible, stalled;
+
+  void add(const SwarmStep& st, bool final) {
+    robots = static_cast<int>(st.robots.size());
+    constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+    t.push_back(st.t);
+    min_distance.push_back(st.min_distance);
+    closest_pair.insert(closest_pair.end(), {st.closest_pair[0], st.closest_pair[1]});
+    colliding_pairs.push_back(st.colliding_pairs);
+    for (const RobotStep& r : st.robots) {
+      pose.insert(pose.end(), {r.pose.p(0), r.pose.p(1), r.pose.psi});
+      v_ref.insert(v_ref.end(), {final ? nan : r.v_ref(0), final ? nan : r.v_ref(1)});
+      v.insert(v.end(), {final ? nan : r.v(0), final ? nan : r.v(1)});
+      forward.push_back(final ? nan : r.forward);
+      omega.push_back(final ? nan : r.omega);
+      constraint_value.push_back(final ? nan : r.constraint_value);
+      neighbours.push_back(final ? -1 : r.neighbours);
+      enforced.push_back(final ? -1 : r.enforced);
+      active.push_back(!final && r.active);
+      infeasible.push_back(!final && r.infeasible);
+      stalled.push_back(!final && r.stalled);
+      nearest.push_back(r.nearest);
+      max_pos_error.push_back(r.max_pos_error);
+      goal_error.push_back(r.goal_error);
+    }
+  }
+
+  py::dict to_python() const {
+    const auto n = static_cast<py::ssize_t>(t.size());
+    const auto N = static_cast<py::ssize_t>(robots);
+    py::dict d;
+    d["t"] = SeriesBuffer::array(t, {n});
+    d["min_distance"] = SeriesBuffer::array(min_distance, {n});
+    d["closest_pair"] = SeriesBuffer::array(closest_pair, {n, 2});
+    d["colliding_pairs"] = SeriesBuffer::array(colliding_pairs, {n});
+    d["pose"] = SeriesBuffer::array(pose, {n, N, 3});
+    d["v_ref"] = SeriesBuffer::array(v_ref, {n, N, 2});
+    d["v"] = SeriesBuffer::array(v, {n, N, 2});
+    d["forward"] = SeriesBuffer::array(forward, {n, N});
+    d["omega"] = SeriesBuffer::array(omega, {n, N});
+    d["constraint_value"] = SeriesBuffer::array(constraint_value, {n, N});
+    d["neighbours"] = SeriesBuffer::array(neighbours, {n, N});
+    d["enforced"] = SeriesBuffer::array(enforced, {n, N});
+    d["active"] = SeriesBuffer::flags(active, {n, N});
+    d["infeasible"] = SeriesBuffer::flags(infeasible, {n, N});
+    d["stalled"] = SeriesBuffer::flags(stalled, {n, N});
+    d["nearest"] = SeriesBuffer::array(nearest, {n, N});
+    d["max_pos_error"] = SeriesBuffer::array(max_pos_error, {n, N});
+    d["goal_error"] = SeriesBuffer::array(goal_error, {n, N});
+    return d;
+  }
+};
+
+/// Every run's sink: polls the stop flag at each step (every robot count); records the steps of the runs with
+/// a time series, the two-robot record (two robots) and every robot's step.
 class PythonStepSink final : public StepSink {
  public:
-  PythonStepSink(const StopFlag& stop, SeriesBuffer* series) : stop_(stop), series_(series) {}
+  PythonStepSink(const StopFlag& stop, SeriesBuffer* series, SwarmSeriesBuffer* swarm)
+      : stop_(stop), series_(series), swarm_(swarm) {}
   void step(const StepRecord& rec, bool) override {
-    stop_.throw_if_requested();
     if (series_) series_->add(rec);
+  }
+  void swarm_step(const SwarmStep& st, bool final) override {  // before step() in each step
+    stop_.throw_if_requested();
+    if (swarm_) swarm_->add(st, final);
   }
 
  private:
   const StopFlag& stop_;
   SeriesBuffer* series_;
+  SwarmSeriesBuffer* swarm_;
 };
 
 std::vector<Scenario> scenarios_argument(const py::object& scenario, const ScenarioLoadOptions& load) {
@@ -139,6 +208,7 @@ py::dict simulate(const py::object& scenario, const std::vector<std::string>& ov
     CampaignResult campaign;
     std::vector<nlohmann::json> run_json;
     std::vector<SeriesBuffer> series;
+    std::vector<SwarmSeriesBuffer> swarm;
   };
   std::vector<Variant> variants(scenarios.size());
   StopFlag stop;
@@ -148,13 +218,15 @@ py::dict simulate(const py::object& scenario, const std::vector<std::string>& ov
       Variant& out = variants[v];
       const int kept = std::min(series, sc.runs);
       out.series.resize(static_cast<std::size_t>(kept));
+      out.swarm.resize(static_cast<std::size_t>(kept));
       CampaignOptions co;
       co.runs = sc.runs;
       co.seed = sc.seed;
       co.threads = threads;
       co.step_sink = [&](int run) -> std::unique_ptr<StepSink> {
-        return std::make_unique<PythonStepSink>(stop,
-                                                run < kept ? &out.series[static_cast<std::size_t>(run)] : nullptr);
+        const bool keep = run < kept;
+        return std::make_unique<PythonStepSink>(stop, keep ? &out.series[static_cast<std::size_t>(run)] : nullptr,
+                                                keep ? &out.swarm[static_cast<std::size_t>(run)] : nullptr);
       };
       co.on_run = [&](int run, const RunResult& r) {
         if (run < kept) out.run_json.push_back(run_summary_json(r.summary, run));
@@ -164,7 +236,7 @@ py::dict simulate(const py::object& scenario, const std::vector<std::string>& ov
   });
 
   nlohmann::json summary = simulation_summary_json(file, overrides, scenarios.front());
-  py::dict series_out;
+  py::dict series_out, swarm_out;
   for (std::size_t v = 0; v < scenarios.size(); ++v) {
     const std::string name = variant_name(scenarios[v]);
     summary["variants"].push_back(variant_summary_json(name, scenarios[v], variants[v].campaign.totals,
@@ -173,10 +245,14 @@ py::dict simulate(const py::object& scenario, const std::vector<std::string>& ov
     py::list runs_out;
     for (const SeriesBuffer& b : variants[v].series) runs_out.append(b.to_python());
     series_out[py::str(name)] = runs_out;
+    py::list swarm_runs;
+    for (const SwarmSeriesBuffer& b : variants[v].swarm) swarm_runs.append(b.to_python());
+    swarm_out[py::str(name)] = swarm_runs;
   }
   py::dict result;
   result["summary"] = to_python(summary);
   result["series"] = series_out;
+  result["swarm_series"] = swarm_out;
   return result;
 }
 
@@ -377,7 +453,9 @@ void bind_sim(py::module_& m) {
         py::arg("threads") = 0, py::arg("filter") = "", py::arg("variant") = "",
         "Monte Carlo campaign of every variant (run k uses run_seed(seed, k); the numbers do not depend on "
         "`threads`). Returns {'summary': the summary.json document, 'series': {variant: [one dict of numpy arrays "
-        "per run, for the first `series` runs]}}. Releases the GIL; Ctrl-C raises KeyboardInterrupt.");
+        "per run, for the first `series` runs: the two-robot record, empty for more robots]}, 'swarm_series': "
+        "{variant: [the same runs, every robot: pose (steps, N, 3), v (steps, N, 2), min_distance (steps,), ...]}}. "
+        "Releases the GIL; Ctrl-C raises KeyboardInterrupt.");
 
   m.def("replay", &replay, py::arg("log"), py::arg("params") = "", py::kw_only(), py::arg("Q") = py::none(),
         py::arg("V") = py::none(), py::arg("P0") = py::none(), py::arg("beta") = py::none(),

@@ -96,6 +96,70 @@ def test_simulate_a_loaded_scenario(source_dir):
     assert got["summary"]["variants"] == want["summary"]["variants"]
 
 
+SWARM = "examples/scenarios/swarm8_circle_swap.yaml"
+SWARM_SHORT = ["simulation.duration=15"]
+
+
+def read_csv(path):
+    """The columns of a CSV file the command line wrote, as float arrays (an empty field is NaN)."""
+    data = np.genfromtxt(path, delimiter=",", names=True, dtype=float, missing_values="", filling_values=np.nan)
+    return {name: data[name] for name in data.dtype.names}
+
+
+def test_swarm_series_matches_the_command_line(tmp_path, source_dir, cli):
+    path = str(source_dir / SWARM)
+    got = relsafe.simulate(path, SWARM_SHORT, runs=2, seed=8, series=1, variant="prop2")
+    cli("simulate", path, "--set", SWARM_SHORT[0], "--variant", "prop2", "--runs", 2, "--seed", 8, "--series", 1,
+        "--no-plots", "--quiet", "--out", tmp_path / "sim")
+    runs = got["swarm_series"]["prop2"]
+    assert len(runs) == 1 and got["series"]["prop2"][0]["t"].shape == (0,)  # eight robots: no two-robot record
+    r = runs[0]
+    n, N = len(r["t"]), 8
+    assert n == 61 and r["pose"].shape == (n, N, 3) and r["v"].shape == (n, N, 2) and r["stalled"].dtype == bool
+    rows = read_csv(tmp_path / "sim" / "prop2" / "runs" / "run_000_robots.csv")
+    assert len(rows["t"]) == n * N  # one row per robot per step, robots numbered from 1
+
+    def column(name):
+        return rows[name].reshape(n, N)
+
+    np.testing.assert_array_equal(column("robot"), np.tile(np.arange(1, N + 1), (n, 1)))
+    close = dict(rtol=1e-8, atol=1e-12)  # the CSV has 9 significant digits
+    for i, key in enumerate(("x", "y", "psi")):
+        np.testing.assert_allclose(r["pose"][:, :, i], column(key), **close)
+    np.testing.assert_allclose(r["v"][:, :, 0], column("v_x"), **close)
+    np.testing.assert_allclose(r["v_ref"][:, :, 1], column("vref_y"), **close)
+    np.testing.assert_allclose(r["constraint_value"], column("constraint"), **close)
+    np.testing.assert_allclose(r["goal_error"], column("goal_error"), **close)
+    np.testing.assert_array_equal(r["neighbours"][:-1], column("neighbours")[:-1])
+    np.testing.assert_array_equal(r["active"][:-1], column("active")[:-1] == 1)
+    assert np.isnan(r["v"][-1]).all() and (r["neighbours"][-1] == -1).all()  # the final step has no input
+    swarm = read_csv(tmp_path / "sim" / "prop2" / "runs" / "run_000_swarm.csv")
+    np.testing.assert_allclose(r["min_distance"], swarm["min_distance"], **close)
+    np.testing.assert_array_equal(r["closest_pair"] + 1, np.stack([swarm["closest_i"], swarm["closest_j"]], axis=1))
+    # the series agrees with the run's summary entry
+    entry = got["summary"]["variants"][0]["runs"][0]
+    assert entry["min_distance"] == r["min_distance"].min()
+
+
+def test_swarm_series_does_not_depend_on_the_threads(source_dir):
+    path = str(source_dir / SWARM)
+    a = relsafe.simulate(path, SWARM_SHORT, runs=3, seed=4, series=2, threads=1, variant="thm6")
+    b = relsafe.simulate(path, SWARM_SHORT, runs=3, seed=4, series=2, threads=2, variant="thm6")
+    assert a["summary"] == b["summary"]
+    for ra, rb in zip(a["swarm_series"]["thm6"], b["swarm_series"]["thm6"], strict=True):
+        for key in ra:
+            np.testing.assert_array_equal(ra[key], rb[key], err_msg=key)
+
+
+def test_two_robots_have_both_series_and_they_agree(source_dir):
+    got = relsafe.simulate(str(source_dir / SCENARIO), SHORT, runs=1, seed=5, variant="prop2")
+    two, every = got["series"]["prop2"][0], got["swarm_series"]["prop2"][0]
+    np.testing.assert_array_equal(two["t"], every["t"])
+    np.testing.assert_array_equal(two["pose"], every["pose"])
+    np.testing.assert_array_equal(two["v"][:-1], every["v"][:-1])
+    np.testing.assert_array_equal(two["distance"], every["min_distance"])
+
+
 def interrupt_after(code, delay, limit):
     """Runs `code` in a new interpreter, sends SIGINT `delay` s after it printed 'started'; returns its stderr."""
     proc = subprocess.Popen([sys.executable, "-c", "import relsafe\nprint('started', flush=True)\n" + code +
@@ -114,6 +178,11 @@ def interrupt_after(code, delay, limit):
 
 def test_ctrl_c_interrupts_a_campaign(source_dir):
     err = interrupt_after(f"relsafe.simulate({str(source_dir / SCENARIO)!r}, runs=100000, threads=2)", 1.0, 5.0)
+    assert "KeyboardInterrupt" in err
+
+
+def test_ctrl_c_interrupts_a_swarm_campaign(source_dir):
+    err = interrupt_after(f"relsafe.simulate({str(source_dir / SWARM)!r}, runs=100000, threads=2)", 1.0, 5.0)
     assert "KeyboardInterrupt" in err
 
 
