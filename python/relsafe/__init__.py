@@ -28,6 +28,7 @@ from ._relsafe import (  # noqa: F401  (the public API)
     load_scenario,
     observability_map,
     parse_parameter_set,
+    parse_scenario,
     ranges,
     replay,
     simulate,
@@ -44,6 +45,6 @@ SafetyFilter.from_parameter_set = classmethod(_filter_from_parameter_set)
 __all__ = [
     "ConditionParams", "InputError", "ParameterSet", "RelativeEkf", "SafetyFilter", "Scenario",
     "SingleIntegratorCertificate", "TagLayout", "UnicycleCertificate", "__version__", "certificate_claim_ids", "certify", "counterexample", "falsify", "families",
-    "halfplane", "load_parameter_set", "load_scenario", "observability_map", "parse_parameter_set", "ranges", "replay",
+    "halfplane", "load_parameter_set", "load_scenario", "observability_map", "parse_parameter_set", "parse_scenario", "ranges", "replay",
     "simulate",
 ]

@@ -447,6 +447,17 @@ void bind_sim(py::module_& m) {
       py::arg("variant") = "",
       "Loads a scenario file and expands its variants (a list of Scenario). Raises InputError naming the file "
       "and the key.");
+  m.def(
+      "parse_scenario",
+      [](const std::string& yaml_text, const std::string& source, const std::vector<std::string>& overrides,
+         const std::string& filter, const std::string& variant) {
+        if (!filter.empty()) family_argument(filter, "filter");
+        return parse_scenario(yaml_text, source, ScenarioLoadOptions{overrides, filter, variant});
+      },
+      py::arg("yaml_text"), py::arg("source") = "<string>", py::arg("overrides") = std::vector<std::string>{},
+      py::arg("filter") = "", py::arg("variant") = "",
+      "The same for scenario text (e.g. a swarm's starts and goals written from Python): `source` names it in "
+      "messages and locates `params: FILE` (relative to the directory of `source`).");
 
   m.def("simulate", &simulate, py::arg("scenario"), py::arg("overrides") = std::vector<std::string>{},
         py::arg("runs") = py::none(), py::arg("seed") = py::none(), py::kw_only(), py::arg("series") = 1,

@@ -160,6 +160,28 @@ def test_two_robots_have_both_series_and_they_agree(source_dir):
     np.testing.assert_array_equal(two["distance"], every["min_distance"])
 
 
+def test_parse_scenario_builds_a_swarm_from_python(source_dir):
+    path = source_dir / SWARM
+    text = path.read_text()
+    # the file's text parsed with the file's name gives the file's scenario
+    a = relsafe.simulate(relsafe.parse_scenario(text, str(path), SWARM_SHORT, variant="cor1"), runs=1, seed=2)
+    b = relsafe.simulate(str(path), SWARM_SHORT, runs=1, seed=2, variant="cor1")
+    assert a["summary"]["variants"] == b["summary"]["variants"]
+    # six robots on two rows swapping sides, written from numpy instead of the generator
+    xs = np.linspace(-5.0, 5.0, 3)
+    robots = [f"  - {{start: [{x:g}, {y:g}, 0], goal: [{x:g}, {-y:g}, 0]}}" for y in (-4.0, 4.0) for x in xs]
+    mine = text.replace("swarm: {layout: circle_swap, count: 8, radius: 4.0}", "robots:\n" + "\n".join(robots))
+    scs = relsafe.parse_scenario(mine, str(path.parent / "six.yaml"), SWARM_SHORT, variant="prop2")
+    r = relsafe.simulate(scs, runs=1, seed=2)["swarm_series"]["prop2"][0]
+    assert r["pose"].shape[1] == 6
+    np.testing.assert_allclose(r["pose"][0, :, 1], [-4, -4, -4, 4, 4, 4], atol=0.2)  # start_jitter 0.05 m
+    with pytest.raises(relsafe.InputError, match="six.yaml: key 'robots'"):
+        one = text.replace("swarm: {layout: circle_swap, count: 8, radius: 4.0}", "robots:\n" + robots[0])  # N = 1
+        relsafe.parse_scenario(one, str(path.parent / "six.yaml"))
+    with pytest.raises(relsafe.InputError, match="six.yaml: key 'params': .*'../params/thesis-4.4.yaml'"):
+        relsafe.parse_scenario(mine, "six.yaml")  # params: is relative to the scenario's directory
+
+
 def interrupt_after(code, delay, limit):
     """Runs `code` in a new interpreter, sends SIGINT `delay` s after it printed 'started'; returns its stderr."""
     proc = subprocess.Popen([sys.executable, "-c", "import relsafe\nprint('started', flush=True)\n" + code +

@@ -179,6 +179,20 @@ TEST_F(ScratchDir, ScenarioTextEntryPointAndDescriptions) {
   EXPECT_EQ(d.key(), "description");
 }
 
+TEST_F(ScratchDir, AMissingParameterSetNamesTheScenarioAndItsKey) {
+  const std::string source = (dir_ / "alone.yaml").string();  // ../params/ does not exist next to it
+  const InputError e = input_error_of([&] { parse_scenario(kScenario, source); });
+  EXPECT_EQ(e.source(), source);
+  EXPECT_EQ(e.key(), "params");
+  EXPECT_NE(e.expected().find("'../params/thesis-4.4.yaml'"), std::string::npos) << e.what();
+  std::filesystem::create_directories(dir_ / "dir" / "params.yaml");
+  EXPECT_EQ(input_error_of([&] {
+              parse_scenario(text_with("params: ../params/thesis-4.4.yaml", "params: dir/params.yaml", kScenario),
+                             source);
+            }).key(),
+            "params");
+}
+
 TEST_F(ScratchDir, OverridesThatWouldDoNothingAreRefused) {
   const std::string s = relsafe::testing::example_path("scenarios/s442_cor1_vs_prop2.yaml");
   ScenarioLoadOptions o;

@@ -516,6 +516,11 @@ std::vector<Scenario> parse_scenario(const std::string& yaml_text, const std::st
     const std::filesystem::path ref = root["params"].Scalar();
     const std::filesystem::path full = ref.is_absolute() ? ref : std::filesystem::path(path).parent_path() / ref;
     params_source = full.lexically_normal().string();
+    if (std::error_code ec; !std::filesystem::is_regular_file(params_source, ec))  // the scenario's key named
+      throw InputError(path, "params",
+                       fmt::format("a readable parameter-set file (relative to the scenario's directory), got '{}'"
+                                   " (resolved: {})",
+                                   ref.string(), params_source));
     root["params"] = detail::load_yaml_file(params_source, "parameter set");
   }
   std::vector<FileAssignment> assignments;
