@@ -223,6 +223,18 @@ def test_the_monte_carlo_example_runs(tmp_path, source_dir, python_exe):
     assert "collisions" in run.stdout
 
 
+def test_the_swarm_example_runs(tmp_path, source_dir, python_exe):
+    out = tmp_path / "swarm.png"
+    run = subprocess.run([python_exe, str(source_dir / "examples" / "python" / "swarm_study.py"), "--robots", "6",
+                          "--runs", "1", "--duration", "20", "--out", str(out)], capture_output=True, text=True,
+                         timeout=120)
+    assert run.returncode == 0, run.stderr
+    assert out.stat().st_size > 10000
+    data = np.genfromtxt(out.with_suffix(".csv"), delimiter=",", names=True)
+    assert data.dtype.names == ("t", "prop2_min_distance", "thm6_min_distance") and len(data) == 81
+    assert "prop2" in run.stdout and "thm6" in run.stdout
+
+
 def test_replay_matches_the_command_line(tmp_path, source_dir, cli):
     path = str(source_dir / SCENARIO)
     cli("simulate", path, "--set", SHORT[0], "--variant", "prop2", "--runs", 1, "--log", "--no-plots", "--quiet",
