@@ -6,8 +6,10 @@
 
 #include <array>
 #include <cmath>
+#include <numbers>
 #include <string>
 
+#include "relsafe/core/random.hpp"
 #include "relsafe/core/safety_filter.hpp"
 #include "relsafe/sim/input_error.hpp"
 #include "relsafe/sim/scenario.hpp"
@@ -288,6 +290,13 @@ swarm: {layout: random_swap, count: 30, region: [[-8, 8], [-8, 8]], spacing: 1.5
     EXPECT_NE(a.tasks[u].goal.p, a.start[u].p);  // everyone moves
     for (int j = 0; j < i; ++j) EXPECT_GE((a.start[u].p - a.start[static_cast<std::size_t>(j)].p).norm(), 1.5);
   }
+  // The same starts whatever the compiler: the first draw (always kept) is y, then x, then the heading, one
+  // draw per statement (a constructor's arguments are evaluated in an unspecified order).
+  Rng rng(4);
+  const double y0 = rng.uniform(-8, 8), x0 = rng.uniform(-8, 8),
+               psi0 = rng.uniform(-std::numbers::pi, std::numbers::pi);
+  EXPECT_EQ(a.start[0].p, Vec2(x0, y0));
+  EXPECT_EQ(a.start[0].psi, psi0);
   // Tags: the parameter set's rule (robots 1, 3, ... tags1; 2, 4, ... tags2) unless a robot has its own.
   const Scenario t = one(R"(
 robots:

@@ -126,7 +126,9 @@ void generate_swarm(const Field& f, Scenario& sc) {
     const long long max_draws = 1000LL * n;
     std::size_t placed = 0;
     for (long long draw = 0; placed < N && draw < max_draws; ++draw) {
-      const Vec2 q(rng.uniform(box[0][0], box[0][1]), rng.uniform(box[1][0], box[1][1]));
+      // One draw per statement (arguments are evaluated in an unspecified order), y first as GCC drew them.
+      const double y = rng.uniform(box[1][0], box[1][1]);
+      const Vec2 q(rng.uniform(box[0][0], box[0][1]), y);
       const double heading = rng.uniform(-std::numbers::pi, std::numbers::pi);
       bool ok = true;
       for (std::size_t k = 0; k < placed && ok; ++k) ok = (sc.start[k].p - q).norm() >= spacing;

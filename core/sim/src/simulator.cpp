@@ -138,7 +138,12 @@ class TwinBankEstimator final : public PairEstimator {
 /// The draws of one prior from the run's stream: three normals for estimator.init sampled and twin, none else.
 Vec3 prior_draws(const Scenario& sc, Rng& rng) {
   if (sc.estimator.init != InitialEstimate::sampled && sc.estimator.init != InitialEstimate::twin) return Vec3::Zero();
-  Vec3 z(rng.normal(), rng.normal(), rng.normal());
+  // One draw per statement: a constructor's arguments are evaluated in an unspecified order (GCC: right to
+  // left, Clang: left to right). The order is the one GCC gave, so that every recorded result stays.
+  Vec3 z;
+  z(2) = rng.normal();
+  z(1) = rng.normal();
+  z(0) = rng.normal();
   return z;
 }
 

@@ -122,7 +122,9 @@ struct Driver {
   Vec2 waypoint = Vec2::Zero();
   double speed = 0.3;
   void new_waypoint(const SyntheticLogSpec& s, Rng& rng) {
-    waypoint = Vec2(rng.uniform(-s.arena, s.arena), rng.uniform(-s.arena, s.arena));
+    // One draw per statement (arguments are evaluated in an unspecified order), y first as GCC drew them.
+    const double y = rng.uniform(-s.arena, s.arena);
+    waypoint = Vec2(rng.uniform(-s.arena, s.arena), y);
     speed = rng.uniform(s.speed_min, s.speed_max);
   }
   Twist2 command(const SyntheticLogSpec& s, const Vec2& target, double speed_cap) const {
@@ -181,8 +183,9 @@ SyntheticLogSummary write_synthetic_log(const SyntheticLogSpec& s, const Paramet
   std::array<Pose2, 2> pending_truth{};
   const long long samples = static_cast<long long>(std::floor(s.duration * s.sample_rate));
   auto mocap = [&](const Pose2& p) {
-    return Pose2{p.p + s.mocap_position * Vec2(rng.normal(), rng.normal()),
-                 wrap_angle(p.psi + s.mocap_heading * rng.normal())};
+    const double ey = rng.normal();  // one draw per statement, y first (as in new_waypoint)
+    const double ex = rng.normal();
+    return Pose2{p.p + s.mocap_position * Vec2(ex, ey), wrap_angle(p.psi + s.mocap_heading * rng.normal())};
   };
   auto emit = [&](const std::array<Pose2, 2>* next_truth, double t_next) {
     if (!have_pending) return;
@@ -191,7 +194,8 @@ SyntheticLogSummary write_synthetic_log(const SyntheticLogSpec& s, const Paramet
       if (next_truth) {
         u = twist_between(pending_truth[static_cast<std::size_t>(r)], (*next_truth)[static_cast<std::size_t>(r)],
                           t_next - pending.t);
-        u.v += s.odometry_linear * Vec2(rng.normal(), rng.normal());
+        const double ey = rng.normal();  // one draw per statement, y first (as in new_waypoint)
+        u.v += s.odometry_linear * Vec2(rng.normal(), ey);
         u.omega += s.odometry_angular * rng.normal();
       }
       (r == 0 ? pending.u1 : pending.u2) = u;
