@@ -169,11 +169,11 @@ SmallProof small_proof(const VelocityBox& v, bool ball_relaxation = false) {
 }
 
 /// The checker's verdict on the file after `edit`.
-proofcheck::ProofCheck checked_after(nlohmann::json j, const std::function<void(nlohmann::json&)>& edit) {
+proofcheck::ProofCheck recheck_after(nlohmann::json j, const std::function<void(nlohmann::json&)>& edit) {
   edit(j);
   return proofcheck::check_proof(j, "edited.json");
 }
-void expect_rejected(const proofcheck::ProofCheck& c, const std::string& because) {
+void expect_refused(const proofcheck::ProofCheck& c, const std::string& because) {
   EXPECT_EQ(c.verdict, proofcheck::ProofVerdict::rejected);
   EXPECT_NE(c.reason.find(because), std::string::npos) << c.reason;
 }
@@ -246,56 +246,56 @@ TEST_F(ReducedProof, TheRayWithTheBallRelaxationIsRecordedAndValid) {
   EXPECT_LT(c.boxes, proofcheck::check_proof(file(wedge), "w.json").boxes);
   // The relaxation does not read U_ad: an asymmetric v_box in the file leaves the proof valid (it proves the
   // claim for every U_ad inside the k_b ball's box) ...
-  EXPECT_EQ(checked_after(j, [](nlohmann::json& f) { f["constants"]["v_box"][0][1] = "1/4"; }).verdict,
+  EXPECT_EQ(recheck_after(j, [](nlohmann::json& f) { f["constants"]["v_box"][0][1] = "1/4"; }).verdict,
             proofcheck::ProofVerdict::valid);
   // ... but the claim must be listed, and the domain must be the ray's.
-  expect_rejected(checked_after(j,
-                                [](nlohmann::json& f) {
-                                  f["claim"] = "prop2.boundary";
-                                  f["domain"].erase(3);
-                                }),
-                  "not on the checker's list");
-  expect_rejected(checked_after(j, [](nlohmann::json& f) { f["domain"][3][0] = f["domain"][2][0]; }),
-                  "domain coordinate 3 is not the claim's");
-  expect_rejected(checked_after(j, [](nlohmann::json& f) { f["symmetry"] = "square"; }),
-                  "domain coordinate 1 is not the claim's");
+  expect_refused(recheck_after(j,
+                               [](nlohmann::json& f) {
+                                 f["claim"] = "prop2.boundary";
+                                 f["domain"].erase(3);
+                               }),
+                 "not on the checker's list");
+  expect_refused(recheck_after(j, [](nlohmann::json& f) { f["domain"][3][0] = f["domain"][2][0]; }),
+                 "domain coordinate 3 is not the claim's");
+  expect_refused(recheck_after(j, [](nlohmann::json& f) { f["symmetry"] = "square"; }),
+                 "domain coordinate 1 is not the claim's");
 }
 
 TEST_F(ReducedProof, TheCheckerRejectsAReductionItCannotVerify) {
   for (const SmallProof* p : {wedge, quadrant}) {
     // U_ad no longer symmetric about the y axis.
-    expect_rejected(checked_after(file(p), [](nlohmann::json& j) { j["constants"]["v_box"][0][1] = "1/4"; }),
-                    "needs U_ad");
+    expect_refused(recheck_after(file(p), [](nlohmann::json& j) { j["constants"]["v_box"][0][1] = "1/4"; }),
+                   "needs U_ad");
     // A claim not on the list.
-    expect_rejected(checked_after(file(p),
-                                  [](nlohmann::json& j) {
-                                    j["claim"] = "thm5.inclusion";
-                                    j["method"] = "box";
-                                  }),
-                    "not on the checker's list");
+    expect_refused(recheck_after(file(p),
+                                 [](nlohmann::json& j) {
+                                   j["claim"] = "thm5.inclusion";
+                                   j["method"] = "box";
+                                 }),
+                   "not on the checker's list");
     // A group the checker does not know.
-    expect_rejected(checked_after(file(p), [](nlohmann::json& j) { j["symmetry"] = "hexagonal"; }),
-                    "not one the checker knows");
+    expect_refused(recheck_after(file(p), [](nlohmann::json& j) { j["symmetry"] = "hexagonal"; }),
+                   "not one the checker knows");
     // The reduced domain without the symmetry: the boxes do not cover the claim's domain.
-    expect_rejected(checked_after(file(p), [](nlohmann::json& j) { j.erase("symmetry"); }),
-                    "domain coordinate 0 is not the claim's");
-    expect_rejected(checked_after(file(p), [](nlohmann::json& j) { j["symmetry"] = "none"; }),
-                    "domain coordinate 0 is not the claim's");
+    expect_refused(recheck_after(file(p), [](nlohmann::json& j) { j.erase("symmetry"); }),
+                   "domain coordinate 0 is not the claim's");
+    expect_refused(recheck_after(file(p), [](nlohmann::json& j) { j["symmetry"] = "none"; }),
+                   "domain coordinate 0 is not the claim's");
     // The symmetry with a domain that is not its region's box.
-    expect_rejected(checked_after(file(p), [](nlohmann::json& j) { j["domain"][1][0] = "1/2"; }),
-                    "domain coordinate 1 is not the claim's");
+    expect_refused(recheck_after(file(p), [](nlohmann::json& j) { j["domain"][1][0] = "1/2"; }),
+                   "domain coordinate 1 is not the claim's");
   }
   // The square's group needs a square U_ad: a symmetric rectangle is not enough.
-  expect_rejected(checked_after(file(wedge),
-                                [](nlohmann::json& j) {
-                                  j["constants"]["v_box"][1] = {"-1/4", "1/4"};
-                                }),
-                  "needs U_ad a square");
+  expect_refused(recheck_after(file(wedge),
+                               [](nlohmann::json& j) {
+                                 j["constants"]["v_box"][1] = {"-1/4", "1/4"};
+                               }),
+                 "needs U_ad a square");
   // The quadrant's group claimed for the wedge's boxes: its boxes above the diagonal lose their hypothesis.
-  expect_rejected(checked_after(file(wedge), [](nlohmann::json& j) { j["symmetry"] = "axes"; }), "does not exist");
+  expect_refused(recheck_after(file(wedge), [](nlohmann::json& j) { j["symmetry"] = "axes"; }), "does not exist");
   // The wedge claimed for the quadrant's rectangle.
-  expect_rejected(checked_after(file(quadrant), [](nlohmann::json& j) { j["symmetry"] = "square"; }),
-                  "needs U_ad a square");
+  expect_refused(recheck_after(file(quadrant), [](nlohmann::json& j) { j["symmetry"] = "square"; }),
+                 "needs U_ad a square");
 }
 
 TEST(Symmetry, AnAsymmetricBoxIsDecidedOverTheWholeDomain) {
@@ -311,7 +311,7 @@ TEST(Symmetry, AnAsymmetricBoxIsDecidedOverTheWholeDomain) {
   for (const char* group : {"axes", "square"}) {
     nlohmann::json k = j;
     k["symmetry"] = group;
-    expect_rejected(proofcheck::check_proof(k, "full.json"), "needs U_ad");
+    expect_refused(proofcheck::check_proof(k, "full.json"), "needs U_ad");
   }
 }
 
