@@ -42,14 +42,16 @@ target_link_libraries(relsafe_cli_lib PUBLIC relsafe::certify relsafe::proofchec
                                              nlohmann_json::nlohmann_json fmt::fmt CLI11::CLI11)
 relsafe_target_warnings(relsafe_cli_lib)
 relsafe_glue_code(relsafe_cli_lib)  # uninstrumented under the `ci` preset (cmake/RelsafeHelpers.cmake)
-# Unity build in batches of six files (relsafe_unity_build): CLI11 (header-only), nlohmann/json and fmt are parsed
-# and their inline functions compiled once per batch instead of once per file (300 -> 170 CPU-s under the `ci`
-# preset, docs/performance.md). Qualify a name that two relsafe namespaces declare (verify::ReplayResult,
-# sim::ReplayResult): a file's `using namespace` reaches the files after it in its batch.
-relsafe_unity_build(relsafe_cli_lib 6)
+# Unity build in two batches of eleven files (relsafe_unity_build): CLI11 (header-only), nlohmann/json, fmt and the
+# relsafe headers are parsed and their inline functions compiled once per batch instead of once per file (300 -> 170
+# CPU-s under the `ci` preset with batches of six, docs/performance.md). Qualify a name that two relsafe namespaces
+# declare (verify::ReplayResult, sim::ReplayResult): a file's `using namespace` reaches the files after it in its
+# batch.
+relsafe_unity_build(relsafe_cli_lib 11)
 
 add_executable(relsafe main.cpp)
 target_link_libraries(relsafe PRIVATE relsafe_cli_lib)
 relsafe_target_warnings(relsafe)
 relsafe_glue_code(relsafe)
+relsafe_sanitized_executable(relsafe)
 install(TARGETS relsafe RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

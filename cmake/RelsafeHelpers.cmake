@@ -88,6 +88,17 @@ else()
   set(RELSAFE_INTERPRETER_SANITIZER_ENV)
 endif()
 
+# Executables that CI starts hundreds of times (the test executables, one process per test, and the relsafe
+# command, which the `cli` scripts run hundreds of times) are linked without PIE under RELSAFE_SANITIZE: a sanitized
+# PIE carried 0.6-0.9 M relative relocations (the instrumented libraries' globals and their metadata), which the
+# dynamic loader applied at every start, about 30 % of a test process's start-up CPU (docs/performance.md, "Build
+# and test time (CI)"). The code and its instrumentation are the same; only the load address is fixed.
+function(relsafe_sanitized_executable target)
+  if(RELSAFE_SANITIZE)
+    target_link_options(${target} PRIVATE -no-pie)
+  endif()
+endfunction()
+
 # relsafe_add_test(NAME name SOURCES a_test.cpp ... LIBS lib ... [LABELS l ...] [COST c])
 # One test executable per layer and kind, its tests registered with ctest through gtest_discover_tests, compiled
 # as a unity build. A precompiled header (GoogleTest, RapidCheck, Eigen) only when the files are compiled one by one
@@ -104,7 +115,11 @@ function(relsafe_add_test)
   endif()
   relsafe_target_warnings(${T_NAME})
   relsafe_test_code(${T_NAME})
-  relsafe_unity_build(${T_NAME} 8)
+  relsafe_sanitized_executable(${T_NAME})
+  # One batch per test executable (batch size 0: all its files): a test batch spent 5-25 CPU-s parsing and
+  # instantiating the headers it shares with the others (GoogleTest, RapidCheck, Eigen, CGAL, the relsafe headers;
+  # 24 CPU-s for the includes of tests/certify alone), once per batch (docs/performance.md).
+  relsafe_unity_build(${T_NAME} 0)
   # Property tests draw their instances from RELSAFE_RC_SEED, so that a test run is reproducible (and CI
   # does not pass or fail by the draw); configure with -DRELSAFE_RC_SEED= for a new seed each run.
   # RapidCheck prints the seed it used either way, and RC_PARAMS="reproduce=..." replays a failure.
