@@ -241,9 +241,9 @@ int run_certify(const CertifyCliOptions& o) {
     staged->commit();
   }
   if (proofs) {  // one file per proved claim (docs/certify.md, "Proofs anyone can check")
-    for (const CertificateEntry& e : cert.entries)
-      if (e.status == ProofStatus::proved)
-        write_file_atomic(proofs->path() / proof_file_name(e), proof_json(cert, e).dump(1) + "\n");
+    write_proof_files(cert, [&](const std::string& name, const std::string& bytes) {
+      write_file_atomic(proofs->path() / name, bytes);
+    });
     proofs->commit();
   }
   if (o.json_given) write_file_atomic(o.json, json);

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <filesystem>
 #include <memory>
+#include <optional>
 
 #include "commands.hpp"
 #include "relsafe/proofcheck/proof_check.hpp"
@@ -37,11 +38,19 @@ int run_check_proof(const std::string& dir) {
   for (const fs::path& f : files)
     if (!nlohmann::json::accept(read_input_file(f.string(), "proof file", kMaxProofFileBytes)))
       throw InputError(f.string(), "", "expected JSON (a proof file written by relsafe certify --proof)");
+  // A `.sampled` file's sibling lemmas are read from the same directory; each file is checked once.
+  proofcheck::ProofDirectory directory(
+      [&dir](const std::string& name) -> std::optional<std::string> {
+        const fs::path path = fs::path(dir) / name;
+        std::error_code missing;
+        if (!fs::exists(path, missing)) return std::nullopt;
+        return read_input_file(path.string(), "proof file", kMaxProofFileBytes);
+      },
+      (fs::path(dir) / "").string());
   int valid = 0, rejected = 0, not_checkable = 0;
   for (const fs::path& file : files) {
-    const nlohmann::json json = nlohmann::json::parse(read_input_file(file.string(), "proof file", kMaxProofFileBytes));
     const auto t0 = std::chrono::steady_clock::now();
-    const proofcheck::ProofCheck c = proofcheck::check_proof(json, file.string());
+    const proofcheck::ProofCheck c = directory.file(file.filename().string()).check;
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const std::string name = file.filename().string();
     switch (c.verdict) {

@@ -31,8 +31,10 @@ ActivationRoom analyze_activation_room(const ParameterSet& ps, int robot, double
       verify::exact_rational(k.rho_max),
       0.0,
       k.activation_range};
-  out.holds = verify::activation_closest_distance(kq, verify::exact_rational(ps.Ts)) >=
-              CGAL::Gmpq(2) * verify::exact_rational(k.condition.R);
+  const CGAL::Gmpq closest = verify::activation_closest_distance(kq, verify::exact_rational(ps.Ts));
+  const CGAL::Gmpq two_R = CGAL::Gmpq(2) * verify::exact_rational(k.condition.R);
+  out.holds = closest >= two_R;
+  out.margin = CGAL::to_interval(closest * closest - two_R * two_R).first;
   // The prover on the claim itself just above r*, the witness search just below.
   verify::Claim above = claim;
   above.constants.activation_range = out.smallest_safe + resolution;

@@ -19,6 +19,7 @@
 #include "relsafe/certify/claim_symmetry.hpp"
 #include "relsafe/certify/exact_multipliers.hpp"
 #include "relsafe/certify/lagrangian.hpp"
+#include "relsafe/certify/proof_export.hpp"
 #include "relsafe/core/safety_qp.hpp"
 #include "relsafe/sim/input_error.hpp"
 #include "relsafe/sim/parameter_schema.hpp"
@@ -484,16 +485,31 @@ CertificateEntry decide_sampled(verify::ClaimId id, const ParameterSet& ps, int 
 /// A `<family>.sampled` entry left unknown whose family's `.everywhere` claim this certificate proved (same
 /// robot and share) is proved by the closed form when T_s ≤ 1/(2α): there the share lemma follows from the
 /// everywhere form, 2T_s pᵀv ≤ pᵀv/α ≤ w h(p) for pᵀv > 0 (h(p) ≥ 0), and the two lemmas sum to h(p(τ)) ≥ 0.
+/// The lemmas are those of every robot whose constants differ (both robots' shares); with record_proofs the
+/// entry's proof names their files (siblings in the proof directory, not copies).
 void close_sampled_by_everywhere(Certificate& cert) {
   for (CertificateEntry& e : cert.entries) {
     if (!e.hold_time || e.status != ProofStatus::unknown) continue;
-    const Family f = verify::claim_family(*verify::claim_from_name(e.id));
+    const verify::ClaimId id = *verify::claim_from_name(e.id);
+    const Family f = verify::claim_family(id);
     const std::string everywhere(verify::claim_name(everywhere_claim_of(f)));
-    const auto proved = std::find_if(cert.entries.begin(), cert.entries.end(), [&](const CertificateEntry& o) {
-      return o.id == everywhere && o.robot == e.robot && o.share == e.share && o.status == ProofStatus::proved;
-    });
+    const ParameterSet view = e.share ? with_share(cert.params, e.robot, *e.share) : cert.params;
+    std::vector<const CertificateEntry*> lemmas;
+    for (int robot : verify::distinct_robots(view)) {
+      const auto o = std::find_if(cert.entries.begin(), cert.entries.end(), [&](const CertificateEntry& c) {
+        return c.id == everywhere && c.robot == robot && c.share == e.share && c.status == ProofStatus::proved;
+      });
+      if (o != cert.entries.end()) lemmas.push_back(&*o);
+    }
     HoldTime& ht = *e.hold_time;
-    if (proved == cert.entries.end() || ht.Ts > ht.closed_form) continue;
+    if (lemmas.size() != verify::distinct_robots(view).size() || ht.Ts > ht.closed_form) continue;
+    const CertificateEntry* const proved = lemmas.front();
+    if (cert.options.record_proofs &&
+        std::all_of(lemmas.begin(), lemmas.end(), [](const CertificateEntry* l) { return l->proof != nullptr; })) {
+      auto proof = claim_proof("share-lemmas", verify::make_claim(id, view, e.robot), view);
+      for (const CertificateEntry* l : lemmas) proof->lemma_files.push_back(proof_file_name(*l));
+      e.proof = proof;
+    }
     e.status = ProofStatus::proved;
     e.method = fmt::format(
         "share lemmas at T = 1/(2 alpha) >= Ts (monotone in T), from `{}` proved in this certificate "
@@ -573,10 +589,11 @@ CertificateEntry decide_activation(const ParameterSet& ps, int robot, const Cert
     e.method =
         "closed form (triangle inequality: |p + tau u| >= rho - tau |u| >= r_act - eps - 2 s Ts) decided in exact "
         "rational arithmetic (GMP)";
-    e.margin = d * d - 4.0 * ps.R * ps.R;
+    e.margin = room.margin;  // (r_act − ε − 2sT_s)² − 4R², exactly, rounded down
     if (d - 2.0 * ps.R <= 1e-12) e.note = "the margin is attained (r_act = r*)";
     e.coverage = 1.0;
     e.stopped_by = "complete";
+    if (opt.record_proofs) e.proof = claim_proof("closed-form", claim, ps);  // its data: e.activation, ps's tags
   } else {
     e.method = "closed form fails but its worst case was not confirmed exactly";
   }

@@ -2,8 +2,13 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <sstream>
+#include <stdexcept>
 
+#include "relsafe/certify/sweep.hpp"
 #include "relsafe/verify/exact_rational.hpp"
 
 #include "exact_polynomial.hpp"
@@ -135,8 +140,109 @@ std::vector<std::string> hypothesis_names(const ClaimProof& p) {
   return names;
 }
 
+nlohmann::json point_json(const Vec2& v) { return nlohmann::json::array({rational(v(0)), rational(v(1))}); }
+
+/// activation.range's closed form r* = 2R + ε + 2sT_s (docs/theory.md, "Activation range") with what it is made
+/// of, every number exact: ε = noise + the tags' lever (0 for symmetric pairs, else a rational upper bound on the
+/// two shortest arms), s an upper bound on every admissible speed (≥ k_b, or ≥ U_ad's farthest corner).
+void activation_json(nlohmann::json& j, const Certificate& cert, const ClaimProof& p, const ActivationRoom& a) {
+  using exact_polynomial::Q;
+  using exact_polynomial::text;
+  const ParameterSet& ps = cert.params;
+  const verify::ClaimConstants<double>& k = p.constants;
+  auto tags = [](const TagMatrix& t) {
+    nlohmann::json out = nlohmann::json::array();
+    for (Eigen::Index i = 0; i < t.cols(); ++i) out.push_back(point_json(t.col(i)));
+    return out;
+  };
+  j["inequality"] =
+      "r_act >= r* = 2R + eps + 2 s Ts, eps = noise + lever, s^2 >= |v|^2 at every corner v of U_ad (or s >= kb): "
+      "|p + tau u| >= rho - tau |u| >= r_act - eps - 2 s Ts >= 2R";
+  j["inputs"] = {
+      {"R", rational(k.condition.R)},
+      {"activation_range", rational(k.activation_range)},
+      {"Ts", rational(p.Ts)},
+      {"kb", rational(k.condition.kb)},
+      {"v_box", nlohmann::json::array({nlohmann::json::array({rational(p.v_box.lo(0)), rational(p.v_box.hi(0))}),
+                                       nlohmann::json::array({rational(p.v_box.lo(1)), rational(p.v_box.hi(1))})})},
+      {"tags1", tags(ps.tags1)},
+      {"tags2", tags(ps.tags2)}};
+  // The lever: 0 for two tags per robot symmetric about the centre (verify's activation_range_error), else the
+  // sum of the two shortest arms, each bounded above by the smallest double whose square is ≥ the arm's.
+  nlohmann::json lever = {{"text", a.lever_text}};
+  Q lever_value = 0;
+  const bool pairs = ps.tags1.cols() == 2 && ps.tags2.cols() == 2 && ps.tags1.col(0) == -ps.tags1.col(1) &&
+                     ps.tags2.col(0) == -ps.tags2.col(1);
+  if (a.lever == 0.0 && pairs) {
+    lever["argument"] = "symmetric-pairs";
+  } else {
+    lever["argument"] = "shortest-arms";
+    lever["arms"] = nlohmann::json::array();
+    for (const TagMatrix* t : {&ps.tags1, &ps.tags2}) {
+      Eigen::Index shortest = 0;
+      for (Eigen::Index i = 1; i < t->cols(); ++i)
+        if (t->col(i).norm() < t->col(shortest).norm()) shortest = i;
+      const Vec2 tag = t->col(shortest);
+      const Q norm2 = verify::exact_rational(tag(0)) * verify::exact_rational(tag(0)) +
+                      verify::exact_rational(tag(1)) * verify::exact_rational(tag(1));
+      double bound = tag.norm();
+      while (verify::exact_rational(bound) * verify::exact_rational(bound) < norm2)
+        bound = std::nextafter(bound, std::numeric_limits<double>::infinity());
+      lever["arms"].push_back({{"tag", shortest}, {"bound", rational(bound)}});
+      lever_value += verify::exact_rational(bound);
+    }
+  }
+  lever["value"] = text(lever_value);
+  const Q eps = verify::exact_rational(a.noise) + lever_value;
+  j["range_error"] = {{"noise", rational(a.noise)},
+                      {"noise_bounded", a.noise_bounded},
+                      {"noise_text", a.noise_text},
+                      {"lever", lever},
+                      {"total", text(eps)}};
+  nlohmann::json corners = nlohmann::json::array();
+  for (int c = 0; c < 4; ++c) {
+    const Vec2 v(c / 2 == 0 ? p.v_box.lo(0) : p.v_box.hi(0), c % 2 == 0 ? p.v_box.lo(1) : p.v_box.hi(1));
+    const Q norm2 = verify::exact_rational(v(0)) * verify::exact_rational(v(0)) +
+                    verify::exact_rational(v(1)) * verify::exact_rational(v(1));
+    corners.push_back({{"v", point_json(v)}, {"norm2", text(norm2)}});
+  }
+  j["speed"] = {{"s", rational(k.speed_bound)}, {"corners", corners}};
+  const Q s = verify::exact_rational(k.speed_bound), R = verify::exact_rational(k.condition.R);
+  const Q Ts = verify::exact_rational(p.Ts), r_act = verify::exact_rational(k.activation_range);
+  const Q closest = r_act - eps - Q(2) * s * Ts;
+  j["closest_distance"] = text(closest);
+  j["smallest_safe"] = text(Q(2) * R + eps + Q(2) * s * Ts);
+  j["margin"] = text(closest * closest - Q(4) * R * R);
+}
+
 /// An exact proof's data (ClaimProof: assumption, markov, exact-multipliers); every number exact.
-void exact_proof_json(nlohmann::json& j, const Certificate& cert, const ClaimProof& p) {
+void exact_proof_json(nlohmann::json& j, const Certificate& cert, const CertificateEntry& e, const ClaimProof& p,
+                      const std::map<std::string, FileDigest>* siblings) {
+  if (p.kind == "closed-form") {
+    activation_json(j, cert, p, *e.activation);
+    return;
+  }
+  if (!p.lemma_files.empty()) {  // a `.sampled` claim closed by this certificate's `.everywhere` proofs: siblings
+    j["constants"] = constants_json(p);
+    j["inequality"] =
+        "each robot's everywhere form p^T v <= w alpha h(p) (another proof file of this directory) with 2 alpha Ts "
+        "<= 1, so 2 Ts p^T v <= w h(p); the two lemmas sum to h(p(tau)) >= 0 for tau in [0, Ts]";
+    j["lemmas"] = nlohmann::json::array();
+    for (const std::string& name : p.lemma_files) {
+      FileDigest d;
+      if (siblings && siblings->count(name) > 0) {
+        d = siblings->at(name);
+      } else {  // serialized again to compute its digest (write_proof_files passes the digests of the bytes written)
+        const auto sibling = std::find_if(cert.entries.begin(), cert.entries.end(),
+                                          [&](const CertificateEntry& o) { return proof_file_name(o) == name; });
+        if (sibling == cert.entries.end()) throw std::logic_error("no entry for the sibling proof file " + name);
+        d = file_digest(proof_file_text(cert, *sibling));
+      }
+      j["lemmas"].push_back({{"file", name}, {"bytes", d.bytes}, {"fnv1a64", d.fnv1a64}});
+    }
+    j["margin"] = "0";
+    return;
+  }
   if (!p.lemmas.empty()) {  // a `.sampled` claim: each robot's share lemma, with its own proof
     j["constants"] = constants_json(p);
     j["inequality"] =
@@ -230,7 +336,10 @@ std::string proof_file_name(const CertificateEntry& e) {
   return name + ".json";
 }
 
-nlohmann::json proof_json(const Certificate& cert, const CertificateEntry& e) {
+FileDigest file_digest(const std::string& bytes) { return {bytes.size(), fnv1a64_hex(bytes)}; }
+
+nlohmann::json proof_json(const Certificate& cert, const CertificateEntry& e,
+                          const std::map<std::string, FileDigest>* siblings) {
   nlohmann::json j;
   j["schema"] = kProofSchema;
   j["claim"] = e.id;
@@ -247,8 +356,9 @@ nlohmann::json proof_json(const Certificate& cert, const CertificateEntry& e) {
   const ClaimProof& p = *e.proof;
   j["checkable"] = true;
   j["method"] = p.kind;
-  if (p.assumption || p.markov || p.multipliers || p.attained || !p.lemmas.empty()) {  // not a single tree
-    exact_proof_json(j, cert, p);
+  if (p.assumption || p.markov || p.multipliers || p.attained || !p.lemmas.empty() || !p.lemma_files.empty() ||
+      p.kind == "closed-form") {  // not a single tree
+    exact_proof_json(j, cert, e, p, siblings);
     return j;
   }
   j["constants"] = constants_json(p);
@@ -262,6 +372,24 @@ nlohmann::json proof_json(const Certificate& cert, const CertificateEntry& e) {
   j["tree"] = tree_json(p.record);
   j["boxes"] = boxes_json(p.record, hypothesis_names(p));
   return j;
+}
+
+std::string proof_file_text(const Certificate& cert, const CertificateEntry& e,
+                            const std::map<std::string, FileDigest>* siblings) {
+  return proof_json(cert, e, siblings).dump(1) + "\n";
+}
+
+void write_proof_files(const Certificate& cert,
+                       const std::function<void(const std::string& name, const std::string& bytes)>& write) {
+  std::map<std::string, FileDigest> written;
+  const auto names_siblings = [](const CertificateEntry& e) { return e.proof && !e.proof->lemma_files.empty(); };
+  for (const bool second : {false, true})
+    for (const CertificateEntry& e : cert.entries) {
+      if (e.status != ProofStatus::proved || names_siblings(e) != second) continue;
+      const std::string bytes = proof_file_text(cert, e, &written);
+      write(proof_file_name(e), bytes);
+      if (!second) written.emplace(proof_file_name(e), file_digest(bytes));
+    }
 }
 
 }  // namespace relsafe::certify

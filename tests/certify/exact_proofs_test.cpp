@@ -1,11 +1,14 @@
-// Proof files of the exact methods (docs/certify.md, "Proofs anyone can check"): assumption.*, thm6.markov and the
-// exact multipliers of the `*.decrease` claims. Each is written by the certificate, accepted by the independent
+// Proof files of the exact methods (docs/certify.md, "Proofs anyone can check"): assumption.*, thm6.markov, the
+// exact multipliers of the `*.decrease` claims, activation.range's closed form and the `.sampled` share lemmas
+// (embedded, or a sibling file of the same directory). Each is written by the certificate, accepted by the independent
 // checker, and rejected — the altered or missing piece named — once a number is changed or an item removed.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <gmpxx.h>
 
 #include <functional>
+#include <map>
+#include <optional>
 #include <string>
 
 #include "certify_test_support.hpp"
@@ -258,6 +261,216 @@ TEST(ShareLemmaProofFiles, CarryEachLemmasProofAndAreCheckedThroughThem) {
   const nlohmann::json prop1 = p.file("prop1.sampled");
   expect_rejected(checked_after(prop1, [](auto& k) { k["lemmas"][0]["cases"].erase(0); }),
                   "lemma 0 (prop1.everywhere): case");
+}
+
+TEST(ActivationProofFiles, CarryTheClosedFormsInputsAndAreRederivedExactly) {
+  // thesis-4.4: two symmetric tags per robot (lever 0), uniform noise; hexagon-6: six tags (the shortest arms).
+  for (const std::string set : {"thesis-4.4", "hexagon-6"}) {
+    SCOPED_TRACE(set);
+    const Proofs p = certified(set, {"activation.range"});
+    const CertificateEntry& e = p.entry("activation.range");
+    ASSERT_EQ(e.status, ProofStatus::proved) << e.note;
+    const nlohmann::json j = p.file("activation.range");
+    EXPECT_EQ(j["checkable"], true);
+    EXPECT_EQ(j["method"], "closed-form");
+    const proofcheck::ProofCheck c = proofcheck::check_proof(j, "activation.range.json");
+    ASSERT_EQ(c.verdict, proofcheck::ProofVerdict::valid) << c.reason;
+    ASSERT_TRUE(c.margin && e.margin && e.activation);
+    // The certificate's margin is its exact closed form rounded down, but with its ε in doubles: the tags' arms
+    // rounded to nearest (hexagon-6), where the file bounds each arm from above. Equal up to rounding.
+    EXPECT_LE(mpq_class(*e.margin), mpq_class(*c.margin) + mpq_class(1, 1000000000000));
+    EXPECT_NEAR(mpq_class(j["smallest_safe"].get<std::string>()).get_d(), e.activation->smallest_safe, 1e-12);
+    // the verdict follows the closed form: r_act just below r* (with the derived numbers updated) is rejected
+    expect_rejected(checked_after(j,
+                                  [](auto& k) {
+                                    const mpq_class r_star(k["smallest_safe"].template get<std::string>());
+                                    const mpq_class r_act = r_star - mpq_class(1, 1000);
+                                    const mpq_class closest(k["closest_distance"].template get<std::string>());
+                                    const mpq_class old(k["inputs"]["activation_range"].template get<std::string>());
+                                    k["inputs"]["activation_range"] = r_act.get_str();
+                                    k["closest_distance"] = mpq_class(closest - old + r_act).get_str();
+                                  }),
+                    "closed form: r_act = ");
+    expect_rejected(checked_after(j, [](auto& k) { k["inputs"]["activation_range"] = "3"; }), "closest_distance:");
+    expect_rejected(checked_after(j, [](auto& k) { k["range_error"]["noise"] = "1"; }), "range_error: the recorded");
+    expect_rejected(checked_after(j, [](auto& k) { k["range_error"]["lever"]["value"] = "1/7"; }),
+                    "lever: the recorded lever");
+    expect_rejected(checked_after(j, [](auto& k) { k["speed"]["s"] = "1/10"; }), "speed: s = 1/10 is below kb");
+    expect_rejected(checked_after(j, [](auto& k) { k["speed"]["corners"].erase(3); }), "speed: corner 3: missing");
+    expect_rejected(checked_after(j, [](auto& k) { k["speed"]["corners"][1]["norm2"] = "1/3"; }),
+                    "speed: corner 1: the recorded");
+    expect_rejected(checked_after(j, [](auto& k) { k["inputs"]["v_box"][0][1] = "2"; }),
+                    "speed: corner 2: not the box");
+    expect_rejected(checked_after(j, [](auto& k) { k["smallest_safe"] = "2"; }), "smallest_safe:");
+    expect_rejected(checked_after(j, [](auto& k) { k["margin"] = "1"; }), "margin:");
+    // s >= kb also bounds every admissible speed (Assumption 1), whatever the corners
+    EXPECT_EQ(checked_after(j,
+                            [](auto& k) {
+                              k["inputs"]["kb"] = "1/10";
+                              k["speed"]["s"] = "1/10";
+                              const mpq_class s(k["speed"]["s"].template get<std::string>());
+                              const mpq_class R(k["inputs"]["R"].template get<std::string>());
+                              const mpq_class Ts(k["inputs"]["Ts"].template get<std::string>());
+                              const mpq_class eps(k["range_error"]["total"].template get<std::string>());
+                              const mpq_class r_act(k["inputs"]["activation_range"].template get<std::string>());
+                              const mpq_class closest = r_act - eps - 2 * s * Ts;
+                              k["closest_distance"] = closest.get_str();
+                              k["smallest_safe"] = mpq_class(2 * R + eps + 2 * s * Ts).get_str();
+                              k["margin"] = mpq_class(closest * closest - 4 * R * R).get_str();
+                            })
+                  .verdict,
+              proofcheck::ProofVerdict::valid);
+    EXPECT_THROW(proofcheck::check_proof(
+                     [&] {
+                       nlohmann::json k = j;
+                       k.erase("speed");
+                       return k;
+                     }(),
+                     "x.json"),
+                 InputError);
+    if (set == "thesis-4.4") {
+      EXPECT_EQ(j["range_error"]["lever"]["argument"], "symmetric-pairs");
+      expect_rejected(checked_after(j, [](auto& k) { k["inputs"]["tags1"][0][0] = "1/3"; }),
+                      "lever: a robot's two tags are not symmetric");
+      expect_rejected(checked_after(j, [](auto& k) { k["inputs"]["tags2"].erase(1); }), "lever: symmetric pairs need");
+      expect_rejected(checked_after(j,
+                                    [](auto& k) {
+                                      for (const char* t : {"tags1", "tags2"}) {
+                                        k["inputs"][t][0][0] = "2/5";
+                                        k["inputs"][t][1][0] = "-2/5";
+                                      }
+                                    }),
+                      "lever: the tag arm exceeds 2R/3");
+    } else {
+      ASSERT_EQ(j["range_error"]["lever"]["argument"], "shortest-arms");
+      expect_rejected(checked_after(j, [](auto& k) { k["range_error"]["lever"]["arms"].erase(1); }),
+                      "lever: arm 1: missing");
+      expect_rejected(checked_after(j, [](auto& k) { k["range_error"]["lever"]["arms"][1]["bound"] = "3/20"; }),
+                      "lever: arm 1: the bound 3/20 is below");
+      expect_rejected(checked_after(j, [](auto& k) { k["range_error"]["lever"]["arms"][0]["tag"] = 6; }),
+                      "lever: arm 0: robot 1 has no tag 6");
+    }
+  }
+}
+
+/// A proof directory in memory: file name → bytes, counting each file's reads.
+struct MemoryDirectory {
+  std::map<std::string, std::string> files;
+  std::map<std::string, int> reads;
+  proofcheck::ProofDirectory directory() {
+    return proofcheck::ProofDirectory(
+        [this](const std::string& name) -> std::optional<std::string> {
+          ++reads[name];
+          const auto f = files.find(name);
+          if (f == files.end()) return std::nullopt;
+          return f->second;
+        },
+        "mem/");
+  }
+};
+
+TEST(ShareLemmaProofFiles, ASampledEntryClosedByTheEverywhereProofNamesItsSiblingFile) {
+  // thesis-4.4's prop2.sampled: the share lemmas are not proved at T = 1/(2 alpha) by their own branch and bound;
+  // the certificate closes it by prop2.everywhere, whose proof file is the lemma (not a copy).
+  const Proofs p = certified("thesis-4.4", {"prop2.everywhere", "prop2.sampled"});
+  ASSERT_EQ(p.entry("prop2.sampled").status, ProofStatus::proved) << p.entry("prop2.sampled").note;
+  MemoryDirectory mem;
+  write_proof_files(p.cert, [&](const std::string& name, const std::string& bytes) { mem.files[name] = bytes; });
+  ASSERT_EQ(mem.files.size(), 2u);
+  const nlohmann::json j = nlohmann::json::parse(mem.files.at("prop2.sampled.json"));
+  ASSERT_EQ(j["method"], "share-lemmas");
+  ASSERT_EQ(j["lemmas"].size(), 1u);
+  EXPECT_EQ(j["lemmas"][0]["file"], "prop2.everywhere.json");
+  EXPECT_EQ(j["lemmas"][0]["bytes"], mem.files.at("prop2.everywhere.json").size());
+  EXPECT_EQ(j["lemmas"][0]["fnv1a64"], file_digest(mem.files.at("prop2.everywhere.json")).fnv1a64);
+  EXPECT_FALSE(j["lemmas"][0].contains("boxes"));              // named, not embedded
+  EXPECT_EQ(proof_json(p.cert, p.entry("prop2.sampled")), j);  // the digest without the written bytes: the same
+  {
+    // valid; the sibling read and checked once, however many files name it and though it is checked on its own too
+    mem.files["x.sampled.json"] = mem.files.at("prop2.sampled.json");
+    proofcheck::ProofDirectory dir = mem.directory();
+    const proofcheck::ProofCheck c = dir.file("prop2.sampled.json").check;
+    EXPECT_EQ(c.verdict, proofcheck::ProofVerdict::valid) << c.reason;
+    EXPECT_EQ(c.boxes, dir.file("prop2.everywhere.json").check.boxes);  // the lemma's boxes, counted
+    EXPECT_EQ(dir.file("x.sampled.json").check.verdict, proofcheck::ProofVerdict::valid);
+    EXPECT_EQ(dir.file("prop2.everywhere.json").check.verdict, proofcheck::ProofVerdict::valid);
+    EXPECT_EQ(mem.reads["prop2.everywhere.json"], 1);
+    mem.files.erase("x.sampled.json");
+  }
+  const auto checked_in = [&](std::map<std::string, std::string> files, const nlohmann::json& sampled) {
+    MemoryDirectory m{std::move(files), {}};
+    m.files["prop2.sampled.json"] = sampled.dump(1) + "\n";
+    return m.directory().file("prop2.sampled.json").check;
+  };
+  const std::string piece = "lemma 0 (prop2.everywhere.json): ";
+  // the sibling missing
+  expect_rejected(checked_in({}, j), piece + "missing from the proof directory");
+  // the sibling altered (one byte): its digest no longer matches
+  std::map<std::string, std::string> altered = mem.files;
+  altered["prop2.everywhere.json"].back() = ' ';
+  expect_rejected(checked_in(altered, j), piece + "the file has");
+  // the recorded digest or size altered
+  expect_rejected(checked_in(mem.files,
+                             [&] {
+                               nlohmann::json k = j;
+                               k["lemmas"][0]["fnv1a64"] = "0123456789abcdef";
+                               return k;
+                             }()),
+                  piece + "the file has");
+  expect_rejected(checked_in(mem.files,
+                             [&] {
+                               nlohmann::json k = j;
+                               k["lemmas"][0]["bytes"] = 17;
+                               return k;
+                             }()),
+                  piece + "the file has");
+  // the sibling itself rejected (a box removed), with the digest of the altered file: rejected, naming it and the box
+  std::map<std::string, std::string> tampered = mem.files;
+  nlohmann::json everywhere = nlohmann::json::parse(tampered.at("prop2.everywhere.json"));
+  everywhere["boxes"].erase(3);
+  tampered["prop2.everywhere.json"] = everywhere.dump(1) + "\n";
+  nlohmann::json redigested = j;
+  redigested["lemmas"][0]["bytes"] = tampered["prop2.everywhere.json"].size();
+  redigested["lemmas"][0]["fnv1a64"] = file_digest(tampered["prop2.everywhere.json"]).fnv1a64;
+  expect_rejected(checked_in(tampered, redigested), piece + "at box 3: ");
+  // the lemma removed; the share-lemma conditions linking the two files
+  expect_rejected(checked_in(mem.files,
+                             [&] {
+                               nlohmann::json k = j;
+                               k["lemmas"].erase(0);
+                               return k;
+                             }()),
+                  "lemmas: 0 recorded");
+  expect_rejected(checked_in(mem.files,
+                             [&] {
+                               nlohmann::json k = j;
+                               k["constants"]["Ts"] = "10";
+                               return k;
+                             }()),
+                  piece + "the everywhere form covers the hold time Ts only when 2 alpha Ts <= 1");
+  expect_rejected(checked_in(mem.files,
+                             [&] {
+                               nlohmann::json k = j;
+                               k["constants"]["error_radius"] = "1";
+                               return k;
+                             }()),
+                  piece + "its error radius");
+  expect_rejected(checked_in(mem.files,
+                             [&] {
+                               nlohmann::json k = j;
+                               k["constants"]["condition"]["R"] = "1";
+                               return k;
+                             }()),
+                  piece + "its R or kb is not the claim's");
+  // a name that is not a sibling's; no directory at all
+  expect_rejected(checked_in(mem.files,
+                             [&] {
+                               nlohmann::json k = j;
+                               k["lemmas"][0]["file"] = "../prop2.everywhere.json";
+                               return k;
+                             }()),
+                  "lemma 0 (../prop2.everywhere.json): not a proof file's name");
+  expect_rejected(proofcheck::check_proof(j, "prop2.sampled.json"), piece + "a sibling file, and no proof directory");
 }
 
 TEST(MarkovMargin, BracketsTheThresholdAndBoundsTheWorstCaseFromBelow) {

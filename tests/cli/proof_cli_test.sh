@@ -5,7 +5,7 @@ source "$(dirname "${BASH_SOURCE[0]}")/common.sh"  # bin, src, work; check, cont
 cd "$work" || exit 1
 t44="$src/examples/params/thesis-4.4.yaml"
 claims=thm5.inclusion,thm6.boundary,qp.feasible.prop2,thm6.markov,assumption.kb_ball,assumption.weights,thm5.decrease,lipschitz.linear
-claims=$claims,prop1.sampled
+claims=$claims,prop1.sampled,activation.range,prop2.everywhere,prop2.sampled
 # tamper FILE KIND: rewrites a proof file in place; prints the index of the box it altered (or that follows the split)
 tamper() { "$py" - "$1" "$2" <<'PY'
 import json, sys
@@ -38,7 +38,7 @@ PY
 "$bin" certify "$t44" --claims "$claims" --search-budget 3000 --threads 1 --proof "$work/proof" --json "$work/cert.json" -q
 check "certify --proof: exit 0" test $? -eq 0
 for c in thm5.inclusion thm6.boundary qp.feasible.prop2 thm6.markov assumption.kb_ball assumption.weights thm5.decrease \
-  lipschitz.linear prop1.sampled; do
+  lipschitz.linear prop1.sampled activation.range prop2.everywhere prop2.sampled; do
   check "proof file $c" test -s "$work/proof/$c.json"
 done
 check "box method recorded" contains "$work/proof/thm5.inclusion.json" '"method": "box"'
@@ -49,6 +49,8 @@ check "markov method recorded" contains "$work/proof/thm6.markov.json" '"method"
 check "assumption method recorded" contains "$work/proof/assumption.kb_ball.json" '"method": "assumption"'
 check "multipliers recorded" contains "$work/proof/thm5.decrease.json" '"method": "exact-multipliers"'
 check "attained margin recorded" contains "$work/proof/lipschitz.linear.json" '"method": "attained-margin"'
+check "closed form recorded" contains "$work/proof/activation.range.json" '"method": "closed-form"'
+check "sibling lemma named" contains "$work/proof/prop2.sampled.json" '"file": "prop2.everywhere.json"'
 "$bin" check-proof "$work/proof" > "$work/check.txt"
 check "check-proof: exit 0 (all valid)" test $? -eq 0
 check "inclusion valid" contains "$work/check.txt" "thm5.inclusion.json: thm5.inclusion: valid"
@@ -60,7 +62,9 @@ check "weights valid" contains "$work/check.txt" "assumption.weights.json: assum
 check "multipliers valid" contains "$work/check.txt" "thm5.decrease.json: thm5.decrease: valid (exact-multipliers method"
 check "attained margin valid" contains "$work/check.txt" "lipschitz.linear.json: lipschitz.linear: valid (attained-margin method"
 check "share lemmas valid" contains "$work/check.txt" "prop1.sampled.json: prop1.sampled: valid (share-lemmas method"
-check "counts" contains "$work/check.txt" "9 valid, 0 rejected, 0 not checkable"
+check "closed form valid" contains "$work/check.txt" "activation.range.json: activation.range: valid (closed-form method"
+check "sibling lemma valid" contains "$work/check.txt" "prop2.sampled.json: prop2.sampled: valid (share-lemmas method"
+check "counts" contains "$work/check.txt" "12 valid, 0 rejected, 0 not checkable"
 # A method without export: its file says so, and check-proof never calls it valid (exit 3).
 mkdir "$work/partial"
 cp "$work/proof/thm5.inclusion.json" "$work/partial/"
@@ -104,6 +108,7 @@ while IFS='|' read -r file change piece; do
   d="$work/e-$n"
   mkdir "$d"
   cp "$work/proof/$file" "$d/"
+  [ "$file" = prop2.sampled.json ] && cp "$work/proof/prop2.everywhere.json" "$d/"  # its sibling lemma
   edit "$d/$file" "$change"
   "$bin" check-proof "$d" > "$d/out.txt" 2>&1
   check "tampered $file ($change): exit 1" test $? -eq 1
@@ -120,7 +125,27 @@ lipschitz.linear.json|p["multipliers"][0]["lambda"] = "1"|remainder:
 lipschitz.linear.json|p["constant"] = "-1"|constant:
 prop1.sampled.json|del p["lemmas"][0]["cases"][1]|lemma 0 (prop1.everywhere): case 1: missing
 prop1.sampled.json|p["constants"]["Ts"] = "10"|lemma 0: the everywhere form covers
+activation.range.json|p["speed"]["s"] = "1/10"|speed: s = 1/10 is below kb
+activation.range.json|del p["speed"]["corners"][3]|speed: corner 3: missing
+activation.range.json|p["range_error"]["noise"] = "1"|range_error: the recorded total
+activation.range.json|p["inputs"]["activation_range"] = "1"|closest_distance:
+prop2.sampled.json|p["lemmas"][0]["fnv1a64"] = "0000000000000000"|lemma 0 (prop2.everywhere.json): the file has
+prop2.sampled.json|del p["lemmas"][0]|lemmas: 0 recorded
+prop2.sampled.json|p["constants"]["Ts"] = "10"|lemma 0 (prop2.everywhere.json): the everywhere form covers
 TAMPER
+# 3c. A `.sampled` file whose lemma is a sibling file: the sibling missing, or altered, rejects it, naming it.
+mkdir "$work/s-missing" && cp "$work/proof/prop2.sampled.json" "$work/s-missing/"
+"$bin" check-proof "$work/s-missing" > "$work/s-missing/out.txt"
+check "sibling missing: exit 1" test $? -eq 1
+check "sibling missing: named" contains "$work/s-missing/out.txt" \
+  "prop2.sampled: REJECTED: lemma 0 (prop2.everywhere.json): missing from the proof directory"
+mkdir "$work/s-altered" && cp "$work/proof/prop2.sampled.json" "$work/proof/prop2.everywhere.json" "$work/s-altered/"
+k=$(tamper "$work/s-altered/prop2.everywhere.json" remove)
+"$bin" check-proof "$work/s-altered" > "$work/s-altered/out.txt"
+check "sibling altered: exit 1" test $? -eq 1
+check "sibling altered: its box named" contains "$work/s-altered/out.txt" "prop2.everywhere: REJECTED at box $k:"
+check "sibling altered: the sampled entry rejected" contains "$work/s-altered/out.txt" \
+  "prop2.sampled: REJECTED: lemma 0 (prop2.everywhere.json): the file has"
 mkdir "$work/e-key" && cp "$work/proof/thm6.markov.json" "$work/e-key/"
 edit "$work/e-key/thm6.markov.json" 'del p["z_star"]'
 "$bin" check-proof "$work/e-key" > "$work/e-key/out.txt" 2> "$work/e-key/err.txt"

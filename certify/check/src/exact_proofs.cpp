@@ -1,5 +1,6 @@
 #include "exact_proofs.hpp"
 
+#include <algorithm>
 #include <array>
 #include <vector>
 
@@ -34,46 +35,134 @@ std::optional<std::string> check_margin(const Json& proof, const mpq_class& esta
   return std::nullopt;
 }
 
+using Box = std::array<std::array<mpq_class, 2>, 2>;  ///< [[lo_x, hi_x], [lo_y, hi_y]]
+using Point = std::array<mpq_class, 2>;
+
+Point read_point(const Json& j, const char* key, const std::string& source) {
+  if (!j.is_array() || j.size() != 2 || !j[0].is_string() || !j[1].is_string())
+    throw InputError(source, key, "expected [x, y], exact rationals");
+  return {parse_rational(j[0].get<std::string>(), source, key), parse_rational(j[1].get<std::string>(), source, key)};
+}
+mpq_class squared_norm(const Point& v) { return v[0] * v[0] + v[1] * v[1]; }
+
+/// j[key] as a box; why not, when an axis has lo > hi.
+std::optional<std::string> read_box(const Json& j, const char* key, Box& box, const std::string& source) {
+  const Json& vb = array_member(j, key, source);
+  if (vb.size() != 2) throw InputError(source, key, "expected [[lo_x, hi_x], [lo_y, hi_y]]");
+  for (std::size_t i = 0; i < 2; ++i) {
+    const Point axis = read_point(vb[i], key, source);
+    box[i] = {axis[0], axis[1]};
+    if (box[i][0] > box[i][1]) return std::string(key) + ": axis " + std::to_string(i) + " has lo > hi";
+  }
+  return std::nullopt;
+}
+
+/// The box's four corners, (lo|hi, lo|hi) in this order, each recorded with its |v|²: their |v|², or why not.
+std::optional<std::string> check_corners(const Json& corners, const Box& box, std::array<mpq_class, 4>& norm2,
+                                         const std::string& source) {
+  for (std::size_t k = 0; k < 4; ++k) {
+    const std::string name = "corner " + std::to_string(k);
+    const Point corner{box[0][k / 2], box[1][k % 2]};
+    if (k >= corners.size()) return name + ": missing (the box has four corners, (lo|hi, lo|hi) in this order)";
+    if (read_point(member(corners[k], "v", source), "v", source) != corner)
+      return name + ": not the box's corner (" + text_of(corner[0]) + ", " + text_of(corner[1]) + ")";
+    norm2[k] = squared_norm(corner);
+    if (rational_member(corners[k], "norm2", source) != norm2[k])
+      return name + ": the recorded |v|^2 is not " + text_of(norm2[k]);
+  }
+  if (corners.size() != 4) return "corners: " + std::to_string(corners.size()) + " recorded, the box has 4";
+  return std::nullopt;
+}
+
 /// assumption.kb_ball: U_ad is the box, the convex hull of its four corners, and the k_b ball is convex — so
 /// U_ad lies in the ball iff every corner has |v|² ≤ k_b² (Assumption 1).
 std::optional<std::string> check_kb_ball(const Json& proof, ProofCheck& out, const std::string& source) {
   const Json& inputs = member(proof, "inputs", source);
   const mpq_class kb = rational_member(inputs, "kb", source);
   if (sgn(kb) < 0) return "kb: the speed bound " + text_of(kb) + " is negative";
-  const Json& vb = array_member(inputs, "v_box", source);
-  if (vb.size() != 2 || !vb[0].is_array() || vb[0].size() != 2 || !vb[1].is_array() || vb[1].size() != 2)
-    throw InputError(source, "v_box", "expected [[lo_x, hi_x], [lo_y, hi_y]]");
-  std::array<std::array<mpq_class, 2>, 2> box;
-  for (std::size_t i = 0; i < 2; ++i) {
-    for (std::size_t j = 0; j < 2; ++j) {
-      if (!vb[i][j].is_string()) throw InputError(source, "v_box", "expected exact rationals as strings");
-      box[i][j] = parse_rational(vb[i][j].get<std::string>(), source, "v_box");
-    }
-    if (box[i][0] > box[i][1]) return "v_box: axis " + std::to_string(i) + " has lo > hi";
-  }
+  Box box;
+  if (auto why = read_box(inputs, "v_box", box, source)) return why;
   const mpq_class kb2 = kb * kb;
   if (rational_member(proof, "kb2", source) != kb2) return "kb2: the recorded kb^2 is not " + text_of(kb2);
-  const Json& corners = array_member(proof, "corners", source);
-  mpq_class worst = 0;
-  for (std::size_t k = 0; k < 4; ++k) {
-    const std::string name = "corner " + std::to_string(k);
-    const mpq_class& x = box[0][k / 2];
-    const mpq_class& y = box[1][k % 2];
-    if (k >= corners.size()) return name + ": missing (the box has four corners, (lo|hi, lo|hi) in this order)";
-    const Json& v = array_member(corners[k], "v", source);
-    if (v.size() != 2 || !v[0].is_string() || !v[1].is_string())
-      throw InputError(source, "v", "expected [x, y], exact rationals");
-    if (parse_rational(v[0].get<std::string>(), source, "v") != x ||
-        parse_rational(v[1].get<std::string>(), source, "v") != y)
-      return name + ": not the box's corner (" + text_of(x) + ", " + text_of(y) + ")";
-    const mpq_class norm2 = x * x + y * y;
-    if (rational_member(corners[k], "norm2", source) != norm2)
-      return name + ": the recorded |v|^2 is not " + text_of(norm2);
-    if (norm2 > kb2) return name + ": |v|^2 = " + text_of(norm2) + " > kb^2 = " + text_of(kb2);
-    if (k == 0 || norm2 > worst) worst = norm2;
+  std::array<mpq_class, 4> norm2;
+  if (auto why = check_corners(array_member(proof, "corners", source), box, norm2, source)) return why;
+  for (std::size_t k = 0; k < 4; ++k)
+    if (norm2[k] > kb2)
+      return "corner " + std::to_string(k) + ": |v|^2 = " + text_of(norm2[k]) + " > kb^2 = " + text_of(kb2);
+  return check_margin(proof, mpq_class(kb2 - *std::max_element(norm2.begin(), norm2.end())), out, source);
+}
+
+/// activation.range by its closed form (docs/theory.md, "Activation range"): inactive filters at a measured range
+/// ≥ r_act leave the centres ≥ r_act − ε apart (ε = the noise's bound + the tags' lever), each robot moves at a
+/// speed ≤ s whatever its heading, so over one T_s the distance stays ≥ r_act − ε − 2sT_s (triangle inequality):
+/// the claim holds when r_act ≥ r* = 2R + ε + 2sT_s. ε and s are re-derived here: the lever is 0 for two tags per
+/// robot symmetric about the centre with equal arms ≤ 2R/3, else the two arms' upper bounds (b² ≥ |tag|²) summed;
+/// s ≥ k_b, or s² ≥ |v|² at every corner of U_ad (both robots' box: the box is their convex hull, |·| convex).
+std::optional<std::string> check_activation(const Json& proof, ProofCheck& out, const std::string& source) {
+  const Json& in = member(proof, "inputs", source);
+  const mpq_class R = rational_member(in, "R", source), r_act = rational_member(in, "activation_range", source);
+  const mpq_class Ts = rational_member(in, "Ts", source), kb = rational_member(in, "kb", source);
+  if (sgn(R) < 0 || sgn(Ts) < 0 || sgn(kb) < 0) return "inputs: R, Ts and kb must be >= 0";
+  Box box;
+  if (auto why = read_box(in, "v_box", box, source)) return "inputs: " + *why;
+  std::array<std::vector<Point>, 2> tags;
+  for (std::size_t i = 0; i < 2; ++i) {
+    const char* key = i == 0 ? "tags1" : "tags2";
+    for (const Json& t : array_member(in, key, source)) tags[i].push_back(read_point(t, key, source));
   }
-  if (corners.size() != 4) return "corners: " + std::to_string(corners.size()) + " recorded, the box has 4";
-  return check_margin(proof, mpq_class(kb2 - worst), out, source);
+  // ε = noise + lever
+  const Json& range_error = member(proof, "range_error", source);
+  const mpq_class noise = rational_member(range_error, "noise", source);
+  if (sgn(noise) < 0) return "range_error: the noise bound " + text_of(noise) + " is negative";
+  const Json& lever = member(range_error, "lever", source);
+  const std::string argument = text(lever, "argument", source);
+  mpq_class lever_value = 0;
+  if (argument == "symmetric-pairs") {
+    if (tags[0].size() != 2 || tags[1].size() != 2) return "lever: symmetric pairs need two tags per robot";
+    for (const auto& t : tags)
+      if (t[0] != Point{-t[1][0], -t[1][1]}) return "lever: a robot's two tags are not symmetric about its centre";
+    if (squared_norm(tags[0][0]) != squared_norm(tags[1][0])) return "lever: the robots' tag arms differ";
+    if (9 * squared_norm(tags[0][0]) > 4 * R * R) return "lever: the tag arm exceeds 2R/3";
+  } else if (argument == "shortest-arms") {
+    const Json& arms = array_member(lever, "arms", source);
+    for (std::size_t i = 0; i < 2; ++i) {
+      const std::string piece = "lever: arm " + std::to_string(i);
+      if (i >= arms.size()) return piece + ": missing (one per robot)";
+      const Json& tag = member(arms[i], "tag", source);
+      if (!tag.is_number_integer()) throw InputError(source, "tag", "expected a tag index");
+      if (tag.get<long>() < 0 || tag.get<long>() >= static_cast<long>(tags[i].size()))
+        return piece + ": robot " + std::to_string(i + 1) + " has no tag " + std::to_string(tag.get<long>());
+      const mpq_class bound = rational_member(arms[i], "bound", source);
+      if (sgn(bound) < 0 || bound * bound < squared_norm(tags[i][tag.get<std::size_t>()]))
+        return piece + ": the bound " + text_of(bound) + " is below the tag's distance from the centre";
+      lever_value += bound;
+    }
+    if (arms.size() != 2) return "lever: " + std::to_string(arms.size()) + " arms recorded, one per robot";
+  } else {
+    throw InputError(source, "argument", "expected symmetric-pairs or shortest-arms, got '" + argument + "'");
+  }
+  if (rational_member(lever, "value", source) != lever_value)
+    return "lever: the recorded lever is not " + text_of(lever_value) + " (" + argument + ")";
+  const mpq_class eps = noise + lever_value;
+  if (rational_member(range_error, "total", source) != eps)
+    return "range_error: the recorded total is not noise + lever = " + text_of(eps);
+  // s bounds every admissible speed
+  const Json& speed = member(proof, "speed", source);
+  const mpq_class s = rational_member(speed, "s", source);
+  std::array<mpq_class, 4> norm2;
+  if (auto why = check_corners(array_member(speed, "corners", source), box, norm2, source)) return "speed: " + *why;
+  const mpq_class farthest = *std::max_element(norm2.begin(), norm2.end());
+  if (sgn(s) < 0 || (s < kb && s * s < farthest))
+    return "speed: s = " + text_of(s) + " is below kb and s^2 below the farthest corner's |v|^2 = " + text_of(farthest);
+  // the closed form
+  const mpq_class closest = r_act - eps - 2 * s * Ts, smallest_safe = 2 * R + eps + 2 * s * Ts;
+  if (rational_member(proof, "closest_distance", source) != closest)
+    return "closest_distance: r_act - eps - 2 s Ts is " + text_of(closest);
+  if (rational_member(proof, "smallest_safe", source) != smallest_safe)
+    return "smallest_safe: r* = 2R + eps + 2 s Ts is " + text_of(smallest_safe);
+  if (r_act < smallest_safe)
+    return "closed form: r_act = " + text_of(r_act) + " < r* = 2R + eps + 2 s Ts = " + text_of(smallest_safe);
+  return check_margin(proof, mpq_class(closest * closest - 4 * R * R), out, source);
 }
 
 /// assumption.weights: w1 + w2 = 1 exactly.
@@ -393,35 +482,79 @@ std::optional<std::string> check_attained_margin(const Json& proof, ProofCheck& 
   throw InputError(source, "argument", "expected difference-quotient or shrunk-norm, got '" + argument + "'");
 }
 
+/// A proof file's name in the same directory: "<claim>.json", no path.
+bool plain_file_name(const std::string& name) {
+  return name.size() > 5 && name.compare(name.size() - 5, 5, ".json") == 0 && name[0] != '.' &&
+         name.find_first_of("/\\") == std::string::npos;
+}
+
 /// `<family>.sampled` by its share lemmas (docs/theory.md, "Safety between samples"): each lemma is a proof of
-/// `<family>.everywhere` checked as its own file, with the hold time T ≥ Ts in its conclusion 2T pᵀv ≤ w h(p) (the
-/// lemma is monotone in T: for pᵀv > 0 a smaller T only helps, for pᵀv ≤ 0 it holds as w h(p) ≥ 0), or the
-/// everywhere form itself with α > 0 and 2αTs ≤ 1 (2Ts pᵀv ≤ pᵀv/α ≤ w h(p)); w ≥ 0. The lemmas are the pair's:
-/// two with w1 + w2 = 1, or one with w = 1/2 (the robots' constants alike). Their sum gives h(p(τ)) ≥ 0 on
-/// [0, Ts] — the step the checker trusts.
-std::optional<std::string> check_share_lemmas(const Json& proof, ProofCheck& out, const std::string& source) {
+/// `<family>.everywhere` checked as its own file — embedded, or a sibling file of the same directory named with its
+/// size and FNV-1a 64 (checked once by the ProofDirectory) — with the hold time T ≥ Ts in its conclusion
+/// 2T pᵀv ≤ w h(p) (the lemma is monotone in T: for pᵀv > 0 a smaller T only helps, for pᵀv ≤ 0 it holds as
+/// w h(p) ≥ 0), or the everywhere form itself with α > 0 and 2αTs ≤ 1 (2Ts pᵀv ≤ pᵀv/α ≤ w h(p)); w ≥ 0. The lemmas
+/// are the pair's: two with w1 + w2 = 1, or one with w = 1/2 (the robots' constants alike), each for the same R,
+/// k_b and U_ad and an error radius at least the claim's. Their sum gives h(p(τ)) ≥ 0 on [0, Ts] — the step the
+/// checker trusts.
+std::optional<std::string> check_share_lemmas(const Json& proof, ProofCheck& out, const std::string& source,
+                                              ProofDirectory* directory) {
   const auto id = verify::claim_from_name(out.claim);
   if (!id || verify::claim_form(*id) != verify::ClaimForm::sampled)
     throw InputError(source, "claim", "expected <family>.sampled for the method share-lemmas, got '" + out.claim + "'");
-  const mpq_class Ts = read_constants(proof, source).Ts;
+  const FileConstants own = read_constants(proof, source);
+  const mpq_class& Ts = own.Ts;
   const Json& lemmas = array_member(proof, "lemmas", source);
   if (lemmas.empty() || lemmas.size() > 2)
     return "lemmas: " + std::to_string(lemmas.size()) + " recorded, 1 or 2 expected";
+  const auto rejected_lemma = [](const std::string& named, const ProofCheck& sub) {
+    return named + ": " + (sub.verdict == ProofVerdict::not_checkable ? "not checkable " : "") +
+           (sub.box ? "at box " + std::to_string(*sub.box) + ": " : "") + sub.reason;
+  };
   mpq_class shares = 0;
   for (std::size_t k = 0; k < lemmas.size(); ++k) {
-    const std::string piece = "lemma " + std::to_string(k);
-    const std::string lemma_claim = text(lemmas[k], "claim", source);  // before its check: no nesting
+    std::string piece = "lemma " + std::to_string(k), named = piece;  // named: with the sibling's or lemma's name
+    Json lemma;                                                       // its claim and constants
+    ProofCheck sub;
+    if (lemmas[k].contains("file")) {  // a sibling file: its verdict, checked once by the directory
+      const std::string name = text(lemmas[k], "file", source);
+      const Json& bytes = member(lemmas[k], "bytes", source);
+      if (!bytes.is_number_unsigned()) throw InputError(source, "bytes", "expected the sibling file's size in bytes");
+      const std::string digest = text(lemmas[k], "fnv1a64", source);
+      piece = named = piece + " (" + name + ")";
+      if (!plain_file_name(name)) return piece + ": not a proof file's name in this directory (<claim>.json)";
+      if (!directory) return piece + ": a sibling file, and no proof directory to read it from";
+      const ProofDirectory::File f = directory->file(name);
+      if (!f.found) return piece + ": missing from the proof directory";
+      if (f.bytes != bytes.get<std::size_t>() || f.fnv1a64 != digest)
+        return piece + ": the file has " + std::to_string(f.bytes) + " bytes and FNV-1a 64 " + f.fnv1a64 +
+               ", recorded " + std::to_string(bytes.get<std::size_t>()) + " and " + digest;
+      sub = f.check;
+      if (sub.verdict != ProofVerdict::valid) return rejected_lemma(named, sub);
+      lemma = f.head;
+    } else {
+      lemma = lemmas[k];
+    }
+    const std::string lemma_claim = text(lemma, "claim", source);  // before an embedded lemma's check: no nesting
     const auto lemma_id = verify::claim_from_name(lemma_claim);
     if (!lemma_id || verify::claim_form(*lemma_id) != verify::ClaimForm::everywhere ||
         verify::claim_family(*lemma_id) != verify::claim_family(*id))
       return piece + ": " + lemma_claim + " is not the everywhere claim of " + out.claim + "'s family";
-    const ProofCheck sub = check_proof(lemmas[k], source + " (" + piece + ")");
-    if (sub.verdict != ProofVerdict::valid)
-      return piece + " (" + sub.claim + "): " + (sub.verdict == ProofVerdict::not_checkable ? "not checkable " : "") +
-             (sub.box ? "at box " + std::to_string(*sub.box) + ": " : "") + sub.reason;
+    if (!lemmas[k].contains("file")) {
+      sub = check_proof(lemmas[k], source + " (" + piece + ")", directory);
+      named = piece + " (" + sub.claim + ")";
+    }
+    if (sub.verdict != ProofVerdict::valid) return rejected_lemma(named, sub);
     out.boxes += sub.boxes;
-    const FileConstants f = read_constants(lemmas[k], source);
+    const FileConstants f = read_constants(lemma, source);
     const ConditionParams<mpq_class>& c = f.k.condition;
+    if (c.R != own.k.condition.R || c.kb != own.k.condition.kb || f.k.speed_bound != own.k.speed_bound)
+      return piece + ": its R or kb is not the claim's";
+    for (int i = 0; i < 2; ++i)
+      for (int j = 0; j < 2; ++j)
+        if (f.v_box[i][j] != own.v_box[i][j]) return piece + ": its v_box is not the claim's";
+    if (f.k.error_radius < own.k.error_radius)
+      return piece + ": its error radius " + text_of(f.k.error_radius) + " is below the claim's " +
+             text_of(own.k.error_radius);
     if (sgn(c.w) < 0) return piece + ": the share w is negative";
     if (f.k.share_hold_time > 0.0) {
       if (mpq_class(f.k.share_hold_time) < Ts)
@@ -439,7 +572,8 @@ std::optional<std::string> check_share_lemmas(const Json& proof, ProofCheck& out
 
 }  // namespace
 
-std::optional<ProofCheck> check_exact_proof(const nlohmann::json& proof, ProofCheck out, const std::string& source) {
+std::optional<ProofCheck> check_exact_proof(const nlohmann::json& proof, ProofCheck out, const std::string& source,
+                                            ProofDirectory* directory) {
   std::optional<std::string> why;
   if (out.method == "assumption") {
     if (out.claim == "assumption.kb_ball") why = check_kb_ball(proof, out, source);
@@ -454,7 +588,11 @@ std::optional<ProofCheck> check_exact_proof(const nlohmann::json& proof, ProofCh
   } else if (out.method == "attained-margin") {
     why = check_attained_margin(proof, out, source);
   } else if (out.method == "share-lemmas") {
-    why = check_share_lemmas(proof, out, source);
+    why = check_share_lemmas(proof, out, source, directory);
+  } else if (out.method == "closed-form") {
+    if (out.claim != "activation.range")
+      throw InputError(source, "claim", "expected activation.range for the method closed-form");
+    why = check_activation(proof, out, source);
   } else {
     return std::nullopt;
   }

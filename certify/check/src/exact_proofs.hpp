@@ -7,6 +7,9 @@
 ///                      rational lower bound of the threshold r* for the margin;
 ///   exact-multipliers  the identity violation = Σ λ_i slack_i + A‖p̂‖² + B over polynomials, λ_i ≥ 0, and
 ///                      max(B, Aρ² + B) ≤ 0 (the `*.decrease` claims);
+///   closed-form        activation.range: r_act ≥ 2R + ε + 2sT_s, ε and s re-derived from the tags, the noise and
+///                      U_ad's corners;
+///   share-lemmas       `<family>.sampled`: each robot's lemma, embedded or a sibling file (ProofDirectory);
 ///   attained-margin    lipschitz.linear by the difference quotient, an everywhere claim by the shrunk norm: the
 ///                      identities over polynomials (√ a named symbol, max split into cases), multipliers ≥ 0,
 ///                      negative semidefinite remainders by Gershgorin (attained_margin.hpp's arguments).
@@ -22,6 +25,8 @@ namespace relsafe::proofcheck {
 
 /// The check of a file whose `method` is one of the exact methods; nothing when it is not one.
 /// `out` carries the claim and the method already read.
-std::optional<ProofCheck> check_exact_proof(const nlohmann::json& proof, ProofCheck out, const std::string& source);
+/// `directory`: where a `.sampled` file's sibling lemmas are read from (none: such a file is rejected).
+std::optional<ProofCheck> check_exact_proof(const nlohmann::json& proof, ProofCheck out, const std::string& source,
+                                            ProofDirectory* directory);
 
 }  // namespace relsafe::proofcheck

@@ -1,6 +1,9 @@
 #include "relsafe/proofcheck/proof_check.hpp"
 
 #include <cctype>
+#include <cstdint>
+#include <cstdio>
+#include <utility>
 #include <vector>
 
 #include "relsafe/certify/claim_symmetry.hpp"
@@ -511,7 +514,49 @@ std::optional<Rejection> check_tree(const Setup& s, const Json& proof, const std
 
 }  // namespace
 
-ProofCheck check_proof(const nlohmann::json& proof, const std::string& source) {
+ProofDirectory::ProofDirectory(Reader read, std::string source_prefix)
+    : read_(std::move(read)), prefix_(std::move(source_prefix)) {}
+
+ProofDirectory::File ProofDirectory::file(const std::string& name) {
+  if (const auto known = files_.find(name); known != files_.end()) return known->second;
+  File f;
+  f.check.claim = name;
+  std::optional<std::string> bytes = read_(name);
+  if (bytes) {
+    f.found = true;
+    f.bytes = bytes->size();
+    std::uint64_t h = 0xcbf29ce484222325ULL;  // FNV-1a 64 (certify's fnv1a64_hex)
+    for (const unsigned char c : *bytes) {
+      h ^= c;
+      h *= 0x100000001b3ULL;
+    }
+    char hex[17];
+    std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+    f.fnv1a64 = hex;
+    if (in_progress_.count(name) > 0) {  // reached again through its own lemmas: rejected here, not recorded
+      f.check.reason = "names itself through its sibling lemmas";
+      return f;
+    }
+    const std::string source = prefix_ + name;
+    const Json proof = Json::parse(*bytes, nullptr, false);
+    bytes.reset();  // only the parsed file is held while it is checked
+    if (proof.is_discarded())
+      throw InputError(source, "", "expected JSON (a proof file written by relsafe certify --proof)");
+    in_progress_.insert(name);
+    try {
+      f.check = check_proof(proof, source, this);
+    } catch (...) {
+      in_progress_.erase(name);
+      throw;
+    }
+    in_progress_.erase(name);
+    for (const char* key : {"claim", "constants"})
+      if (proof.contains(key)) f.head[key] = proof[key];
+  }
+  return files_.emplace(name, std::move(f)).first->second;
+}
+
+ProofCheck check_proof(const nlohmann::json& proof, const std::string& source, ProofDirectory* directory) {
   ProofCheck out;
   if (!proof.is_object() || !proof.contains("schema") || proof["schema"] != kSchema)
     throw InputError(source, "schema", std::string("expected a proof file (schema ") + kSchema + ")");
@@ -524,7 +569,7 @@ ProofCheck check_proof(const nlohmann::json& proof, const std::string& source) {
     out.reason = proof.contains("reason") && proof["reason"].is_string() ? proof["reason"].get<std::string>() : "";
     return out;
   }
-  if (auto exact = check_exact_proof(proof, out, source)) return *exact;
+  if (auto exact = check_exact_proof(proof, out, source, directory)) return *exact;
   const Setup s = setup_of(proof, out.claim, source);
   if (s.rejection) {
     out.reason = *s.rejection;

@@ -21,7 +21,9 @@ struct ActivationRoom {
   bool noise_bounded = true;  ///< false for Gaussian range noise (3σ stands in for a bound)
   double speed = 0.0;         ///< s: the largest speed in U_ad ∩ {‖v‖ ≤ k_b}
   double Ts = 0.0;
-  bool holds = false;                        ///< r_act ≥ r*, decided exactly
+  bool holds = false;  ///< r_act ≥ r*, decided exactly
+  double margin =
+      0.0;  ///< (r_act − ε − 2sT_s)² − 4R² computed exactly, rounded down (the entry's margin when it holds)
   double resolution = 0.0;                   ///< of the confirmation, m
   ProofStatus above = ProofStatus::unknown;  ///< the prover at r* + resolution (expected: proved)
   ProofStatus below = ProofStatus::unknown;  ///< the witness search at r* − resolution (expected: falsified)

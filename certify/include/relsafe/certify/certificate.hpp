@@ -72,7 +72,8 @@ struct CertificateEntry;
 /// the data of an exact proof.
 struct ClaimProof {
   /// The branch and bound's (`record`): "box" (the claim's function), "duality" (dual_claim), "qp-feasible"
-  /// (feasibility_claim). Exact: "assumption" (the parameter set's numbers), "markov" (`markov`),
+  /// (feasibility_claim). Exact: "assumption" (the parameter set's numbers), "markov" (`markov`), "closed-form"
+  /// (activation.range: the entry's `activation` and the set's tags),
   /// "exact-multipliers" (`multipliers`), "attained-margin" (`attained`); "share-lemmas" (`lemmas`: a
   /// `<family>.sampled` claim by each robot's share lemma, each with its own proof).
   std::string kind;
@@ -93,6 +94,9 @@ struct ClaimProof {
   /// share-lemmas: per robot whose constants differ, the lemma as an entry of `<family>.everywhere` (with its
   /// share_hold_time, or the plain everywhere form at T = 1/(2 alpha)) that carries its proof
   std::vector<std::shared_ptr<const CertificateEntry>> lemmas;
+  /// share-lemmas, closed by this certificate's `<family>.everywhere` proofs: their proof files, named (a
+  /// sibling in the same proof directory, with its digest: proof_export.hpp), not embedded
+  std::vector<std::string> lemma_files;
 };
 
 /// `<family>.sampled`: how long the inputs may be held (docs/theory.md, "Safety between samples").

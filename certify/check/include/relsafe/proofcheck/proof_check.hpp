@@ -7,7 +7,11 @@
 /// RationalInterval: the recorded hypothesis must certainly fail on the box, or the conclusion certainly hold
 /// with the recorded bound, in the recorded enclosure form (natural, or natural ∩ mean-value) and with the
 /// recorded λ for the duality step. GMP rationals only: no optimizer, no interval library, no floating point.
+#include <cstddef>
+#include <functional>
+#include <map>
 #include <optional>
+#include <set>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -29,9 +33,38 @@ struct ProofCheck {
       margin;  ///< valid: the margin the boxes establish (exact), when some box used the conclusion
 };
 
+class ProofDirectory;
+
 /// Checks one proof file's JSON. `source` names it in messages. Throws relsafe::InputError when the JSON
 /// is not a proof file (no schema, wrong schema, missing keys of the wrong type); a well-formed proof that
-/// does not hold is `rejected`, never an exception.
-ProofCheck check_proof(const nlohmann::json& proof, const std::string& source);
+/// does not hold is `rejected`, never an exception. A file whose lemmas are sibling files (a `.sampled` entry
+/// closed by another entry's proof) reads them from `directory`; without one it is rejected.
+ProofCheck check_proof(const nlohmann::json& proof, const std::string& source, ProofDirectory* directory = nullptr);
+
+/// A directory of proof files, each checked once: a file named as a sibling lemma by several entries (or checked on
+/// its own too) is read, digested and checked the first time, and its verdict reused.
+class ProofDirectory {
+ public:
+  /// The bytes of the file `name` of the directory, nothing when there is none (the caller's reader: its limits
+  /// and its errors). `source_prefix` + name names a file in messages.
+  using Reader = std::function<std::optional<std::string>(const std::string& name)>;
+  ProofDirectory(Reader read, std::string source_prefix);
+
+  struct File {
+    bool found = false;
+    std::size_t bytes = 0;
+    std::string fnv1a64;  ///< FNV-1a 64 of the bytes, 16 hex digits (how a sibling is named with its size)
+    nlohmann::json head;  ///< the file's `claim` and `constants` (what a lemma's conditions read)
+    ProofCheck check;     ///< its verdict
+  };
+  /// The file `name`, checked (once). Throws InputError for a file that is not a proof file.
+  File file(const std::string& name);
+
+ private:
+  Reader read_;
+  std::string prefix_;
+  std::map<std::string, File> files_;
+  std::set<std::string> in_progress_;  ///< a file naming itself through its siblings is rejected, not recursed into
+};
 
 }  // namespace relsafe::proofcheck
