@@ -191,7 +191,12 @@ def interrupt_after(code, delay, limit):
     time.sleep(delay)
     t0 = time.monotonic()
     proc.send_signal(signal.SIGINT)
-    out, err = proc.communicate(timeout=60)
+    try:
+        out, err = proc.communicate(timeout=60)
+    except subprocess.TimeoutExpired:  # not interrupted: kill it rather than leave it running after the test
+        proc.kill()
+        proc.communicate()
+        pytest.fail(f"SIGINT did not stop the interpreter within 60 s: {code}")
     assert time.monotonic() - t0 < limit
     assert "finished" not in out
     assert proc.returncode != 0
