@@ -35,7 +35,7 @@ PY
 }
 
 # 1. Proofs of several claims, by three methods, all valid; the methods without export say so.
-"$bin" certify "$t44" --claims "$claims" --search-budget 3000 --threads 1 --proof "$work/proof" --json "$work/cert.json" -q
+"$bin" certify "$t44" --claims "$claims" --search-budget 3000 --max-boxes 5000 --threads 1 --proof "$work/proof" --json "$work/cert.json" -q
 check "certify --proof: exit 0" test $? -eq 0
 for c in thm5.inclusion thm6.boundary qp.feasible.prop2 thm6.markov assumption.kb_ball assumption.weights thm5.decrease \
   lipschitz.linear prop1.sampled activation.range prop2.everywhere prop2.sampled; do
@@ -76,7 +76,7 @@ check "not checkable named" contains "$work/partial.txt" "x.sampled: not checkab
 check "never valid when not checkable" test "$(grep -c 'x.sampled: valid' "$work/partial.txt")" -eq 0
 
 # 2. The same bytes whatever the thread count.
-"$bin" certify "$t44" --claims "$claims" --search-budget 3000 --threads 2 --proof "$work/proof2" --json "$work/cert2.json" -q
+"$bin" certify "$t44" --claims "$claims" --search-budget 3000 --max-boxes 5000 --threads 2 --proof "$work/proof2" --json "$work/cert2.json" -q
 check "2 threads: same proof files" diff -r -x .relsafe-output "$work/proof" "$work/proof2"
 
 # 3. Tampered proofs are rejected, naming the box, exit 1.
