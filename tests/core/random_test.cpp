@@ -2,11 +2,14 @@
 // transforms (moments checked with CLT tolerances), and NoiseModel sampling and variances.
 #include "relsafe/core/random.hpp"
 
+#include "relsafe/core/digest.hpp"
+
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
 
 #include <cmath>
 #include <cstdint>
+#include <string>
 #include <unordered_set>
 
 namespace {
@@ -196,6 +199,14 @@ TEST(NoiseModel, DescribeNamesKindAndScale) {
   EXPECT_NE(NoiseModel::uniform(0.5).describe().find("0.5"), std::string::npos);
   EXPECT_NE(NoiseModel::gaussian(0.25).describe().find("gaussian"), std::string::npos);
   EXPECT_NE(NoiseModel::gaussian(0.25).describe().find("0.25"), std::string::npos);
+}
+
+// The file checksum (digest.hpp): the published FNV-1a 64 test vectors, and bytes above 0x7F read unsigned.
+TEST(Digest, Fnv1a64MatchesTheReferenceVectors) {
+  EXPECT_EQ(fnv1a64_hex(""), "cbf29ce484222325");
+  EXPECT_EQ(fnv1a64_hex("a"), "af63dc4c8601ec8c");
+  EXPECT_EQ(fnv1a64_hex("foobar"), "85944171f73967e8");
+  EXPECT_EQ(fnv1a64_hex(std::string("\0\xFFx", 3)), "d6c3b01869e739c8");
 }
 
 }  // namespace

@@ -1,13 +1,12 @@
 #include "relsafe/proofcheck/proof_check.hpp"
 
 #include <cctype>
-#include <cstdint>
-#include <cstdio>
 #include <utility>
 #include <vector>
 
 #include "relsafe/certify/claim_symmetry.hpp"
 #include "relsafe/certify/reduced_claims.hpp"
+#include "relsafe/core/digest.hpp"
 #include "relsafe/proofcheck/dyadic_interval.hpp"
 #include "relsafe/sim/input_error.hpp"
 #include "relsafe/verify/claim_functions.hpp"
@@ -525,14 +524,7 @@ ProofDirectory::File ProofDirectory::file(const std::string& name) {
   if (bytes) {
     f.found = true;
     f.bytes = bytes->size();
-    std::uint64_t h = 0xcbf29ce484222325ULL;  // FNV-1a 64 (certify's fnv1a64_hex)
-    for (const unsigned char c : *bytes) {
-      h ^= c;
-      h *= 0x100000001b3ULL;
-    }
-    char hex[17];
-    std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
-    f.fnv1a64 = hex;
+    f.fnv1a64 = fnv1a64_hex(*bytes);     // the digest certify named the sibling with
     if (in_progress_.count(name) > 0) {  // reached again through its own lemmas: rejected here, not recorded
       f.check.reason = "names itself through its sibling lemmas";
       return f;

@@ -493,15 +493,6 @@ SweepSpec sweep_spec_from_manifest(const std::string& manifest_text, const std::
   }
 }
 
-std::string fnv1a64_hex(const std::string& bytes) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (unsigned char c : bytes) {
-    h ^= c;
-    h *= 0x100000001b3ULL;
-  }
-  return fmt::format("{:016x}", h);
-}
-
 SweepShard parse_sweep_shard(const std::string& text, const std::string& option) {
   const auto slash = text.find('/');
   const auto digits = [](const std::string& s) {

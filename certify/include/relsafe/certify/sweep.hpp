@@ -18,6 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "relsafe/core/digest.hpp"
 #include "relsafe/sim/statistics.hpp"
 
 namespace relsafe::certify {
@@ -115,8 +116,7 @@ std::string encode_sweep_cell(const SweepSpec& spec, long long index, const std:
 /// The record of a cell file's text when it is whole (header, hash, index and checksum agree), else nullopt.
 std::optional<std::string> decode_sweep_cell(const SweepSpec& spec, long long index, const std::string& text);
 
-/// 64-bit FNV-1a of `bytes` as 16 hex digits.
-std::string fnv1a64_hex(const std::string& bytes);
+using relsafe::fnv1a64_hex;  // 64-bit FNV-1a of `bytes` as 16 hex digits (relsafe/core/digest.hpp)
 
 /// `--shard i/N`: which cells a process computes (index ≡ i mod N).
 struct SweepShard {
