@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <string>
 #include <unordered_set>
+#include <vector>
 
 namespace {
 using namespace relsafe;
@@ -192,6 +193,25 @@ TEST(NoiseModel, NoneIsZero) {
   for (int i = 0; i < 10; ++i) EXPECT_EQ(m.sample(rng), 0.0);
   EXPECT_EQ(m.variance(), 0.0);
   EXPECT_EQ(m.describe(), "none");
+}
+
+// fill() is sample() called out.size() times: the same bits, and the generator left where those calls
+// leave it (a Gaussian's spare included: odd counts, and a draw after the fill).
+RC_GTEST_PROP(NoiseModel, FillDrawsWhatSampleDraws, (std::uint64_t seed)) {
+  const int kind = *rc::gen::inRange(0, 3);
+  const NoiseModel m = kind == 0   ? NoiseModel::uniform(0.5)
+                       : kind == 1 ? NoiseModel::gaussian(0.7)
+                                   : NoiseModel::none();
+  const auto first = static_cast<std::size_t>(*rc::gen::inRange(0, 8));
+  const auto second = static_cast<std::size_t>(*rc::gen::inRange(0, 8));
+  Rng by_fill(seed), by_sample(seed);
+  std::vector<double> a(first), b(second);
+  m.fill(by_fill, a);
+  m.fill(by_fill, b);
+  for (std::size_t i = 0; i < first; ++i) RC_ASSERT(a[i] == m.sample(by_sample));
+  for (std::size_t i = 0; i < second; ++i) RC_ASSERT(b[i] == m.sample(by_sample));
+  RC_ASSERT(by_fill.normal() == by_sample.normal());
+  RC_ASSERT(by_fill.next_u64() == by_sample.next_u64());
 }
 
 TEST(NoiseModel, DescribeNamesKindAndScale) {

@@ -622,20 +622,21 @@ class SwarmRun {
       count += static_cast<std::size_t>(robots_[i].range_count);
     }
     noise_.resize(count);
-    const NoiseModel range = ps_.range_noise;  // a local copy: not reloaded after each draw
-    for (double& w : noise_) w = range.sample(rng_);
+    ps_.range_noise.fill(rng_, noise_);
     if (!control) return;
     const NoiseModel feedback = sc_.noise.position_feedback, linear = sc_.noise.velocity_linear,
                      angular = sc_.noise.velocity_angular;  // local copies: not reloaded after each draw
+    Rng rng = rng_;  // a local copy, kept in registers (the members' stores would reload it): copied back
     for (Vec2& w : fb_noise_) {
-      w.x() = feedback.sample(rng_);
-      w.y() = feedback.sample(rng_);
+      w.x() = feedback.sample(rng);
+      w.y() = feedback.sample(rng);
     }
     for (Vec3& w : velocity_noise_) {
-      w(0) = linear.sample(rng_);
-      w(1) = linear.sample(rng_);
-      w(2) = angular.sample(rng_);
+      w(0) = linear.sample(rng);
+      w(1) = linear.sample(rng);
+      w(2) = angular.sample(rng);
     }
+    rng_ = rng;
   }
 
   /// Robot i's ranges with their drawn noise, each of its estimators' update and the step's estimates.

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <numbers>
+#include <span>
 #include <string>
 
 namespace relsafe {
@@ -86,6 +87,24 @@ struct NoiseModel {
       case Kind::none: break;
     }
     return 0.0;
+  }
+  /// `out.size()` draws in order: the same numbers as that many calls of sample(), with the kind
+  /// dispatched once and the generator's state in a local copy, so that it stays in registers.
+  void fill(Rng& rng, std::span<double> out) const {
+    Rng local = rng;
+    const double s = scale;  // a local copy: the stores to `out` could alias the member
+    switch (kind) {
+      case Kind::uniform:
+        for (double& w : out) w = local.uniform(-s, s);
+        break;
+      case Kind::gaussian:
+        for (double& w : out) w = s * local.normal();
+        break;
+      case Kind::none:
+        for (double& w : out) w = 0.0;
+        break;
+    }
+    rng = local;
   }
   /// Variance of one draw (uniform: w²/3).
   double variance() const {
