@@ -82,6 +82,7 @@ void require(bool ok, const char* what) {
 /// νᵀS⁻¹ν = Σ e²/s and log det S = Σ log s.
 template <int N>
 struct SequentialUpdate {
+  using Lanes = Eigen::Array2d;
   // Plain arrays and fully unrolled loops of compile-time length, kept in registers (Eigen's 3-vectors
   // mix 2-wide packets and scalars here and went through the stack: 2× slower).
   double P[N][N];
@@ -124,27 +125,26 @@ struct SequentialUpdate {
   /// Two ranges at once (the same posterior as two calls of add, in exact arithmetic): with G = PHᵀ (N×2)
   /// and the 2×2 S = HG + diag(r) inverted in closed form, K = GS⁻¹ and the Joseph form
   /// (I − KH)P(I − KH)ᵀ + K diag(r) Kᵀ = P − KUᵀ − UKᵀ, U = G − ½KS, on the upper triangle.
-  /// Half the dependency chain of two scalar updates (one division, one pass over P).
+  /// Half the dependency chain of two scalar updates (one division, one pass over P). Row i of G, K and U
+  /// is held as two lanes, [column 0, column 1] (Lanes: one 2-wide SIMD register); each lane computes
+  /// exactly the scalar expression of its column, so the bits are those of the scalar code.
   void add_pair(const std::array<double, N>& h0, const std::array<double, N>& h1, double nu0, double nu1, double r0,
                 double r1) {
-    double g0[N], g1[N];
+    Lanes h[N], g[N];  // h[j] = [h0_j, h1_j]; g[i] = [g0_i, g1_i] = Σ_j P_ij h[j]
+    RELSAFE_UNROLL for (int j = 0; j < N; ++j) h[j] = Lanes(h0[j], h1[j]);
     RELSAFE_UNROLL for (int i = 0; i < N; ++i) {
-      double a = 0.0, b = 0.0;
-      RELSAFE_UNROLL for (int j = 0; j < N; ++j) {
-        a += P[i][j] * h0[j];
-        b += P[i][j] * h1[j];
-      }
-      g0[i] = a;
-      g1[i] = b;
+      Lanes acc = Lanes::Zero();
+      RELSAFE_UNROLL for (int j = 0; j < N; ++j) acc += P[i][j] * h[j];
+      g[i] = acc;
     }
-    double s00 = r0, s01 = 0.0, s11 = r1, hd0 = 0.0, hd1 = 0.0;
+    Lanes s_diag(r0, r1), hd = Lanes::Zero();  // [s00, s11] = r + [h0ᵀg0, h1ᵀg1], [h0ᵀδ, h1ᵀδ]
+    double s01 = 0.0;
     RELSAFE_UNROLL for (int i = 0; i < N; ++i) {
-      s00 += h0[i] * g0[i];
-      s01 += h0[i] * g1[i];
-      s11 += h1[i] * g1[i];
-      hd0 += h0[i] * delta[i];
-      hd1 += h1[i] * delta[i];
+      s_diag += h[i] * g[i];
+      s01 += h0[i] * g[i](1);
+      hd += h[i] * delta[i];
     }
+    const double s00 = s_diag(0), s11 = s_diag(1);
     const double det = s00 * s11 - s01 * s01;
     if (!(det > 0.0) || !(s00 > 0.0)) {  // degenerate pair (zero rows without variance): one at a time
       add(h0, nu0, r0);
@@ -153,20 +153,25 @@ struct SequentialUpdate {
     }
     const double inv_det = 1.0 / det;
     const double i00 = s11 * inv_det, i01 = -s01 * inv_det, i11 = s00 * inv_det;  // S⁻¹
-    const double e0 = nu0 - hd0, e1 = nu1 - hd1;
-    double k0[N], k1[N], u0[N], u1[N];
+    const Lanes e = Lanes(nu0, nu1) - hd;
+    const Lanes S_inv_row0(i00, i01), S_inv_row1(i01, i11), S_row0(s00, s01), S_row1(s01, s11);
+    Lanes k[N], u[N];
     RELSAFE_UNROLL for (int i = 0; i < N; ++i) {
-      k0[i] = g0[i] * i00 + g1[i] * i01;
-      k1[i] = g0[i] * i01 + g1[i] * i11;
-      u0[i] = g0[i] - 0.5 * (k0[i] * s00 + k1[i] * s01);  // U = G − ½KS
-      u1[i] = g1[i] - 0.5 * (k0[i] * s01 + k1[i] * s11);
-      delta[i] += k0[i] * e0 + k1[i] * e1;
+      const double g0 = g[i](0), g1 = g[i](1);
+      k[i] = g0 * S_inv_row0 + g1 * S_inv_row1;  // K = G S⁻¹
+      const double k0 = k[i](0), k1 = k[i](1);
+      u[i] = g[i] - 0.5 * (k0 * S_row0 + k1 * S_row1);  // U = G − ½KS
+      const Lanes ke = k[i] * e;
+      delta[i] += ke(0) + ke(1);
     }
     RELSAFE_UNROLL for (int i = 0; i < N; ++i) {
-      RELSAFE_UNROLL for (int j = i; j < N; ++j) P[i][j] -=
-          (k0[i] * u0[j] + k1[i] * u1[j]) + (u0[i] * k0[j] + u1[i] * k1[j]);
+      RELSAFE_UNROLL for (int j = i; j < N; ++j) {
+        const Lanes ku = k[i] * u[j], uk = u[i] * k[j];
+        P[i][j] -= (ku(0) + ku(1)) + (uk(0) + uk(1));
+      }
       RELSAFE_UNROLL for (int j = 0; j < i; ++j) P[i][j] = P[j][i];
     }
+    const double e0 = e(0), e1 = e(1);
     nis += e0 * e0 * i00 + 2.0 * e0 * e1 * i01 + e1 * e1 * i11;
     det_block *= det;
     in_block += 2;
@@ -218,8 +223,12 @@ RelativeEkf::RelativeEkf(const TagLayout& layout, const EkfConfig& cfg, const Re
 }
 
 void RelativeEkf::predict(const Twist2& u_self_meas, const Twist2& u_other_meas, double Ts) {
-  if (cfg_.prediction == EkfPrediction::euler_thesis) predict(StepTwist{u_self_meas}, StepTwist{u_other_meas}, Ts);
-  else predict(step_twist(u_self_meas, Ts), step_twist(u_other_meas, Ts), Ts);
+  if (cfg_.prediction == EkfPrediction::euler_thesis) {
+    predict(StepTwist{u_self_meas}, StepTwist{u_other_meas}, Ts);
+  } else {
+    const bool arc = cfg_.process_noise == ProcessNoise::continuous;
+    predict(step_twist(u_self_meas, Ts, arc), step_twist(u_other_meas, Ts, arc), Ts);
+  }
 }
 
 void RelativeEkf::predict(const StepTwist& self_meas, const StepTwist& other_meas, double Ts) {
@@ -257,7 +266,11 @@ void RelativeEkf::predict(const StepTwist& self_meas, const StepTwist& other_mea
       Qd = Ju * cfg_.Q * Ju.transpose();
     } else {
       detail::relative_motion_jacobians(mo, u_self_meas, u_other_meas, Ts, &Phi, nullptr);
-      Qd = detail::process_noise_covariance(mo, u_self_meas, u_other_meas, Ts, cfg_.noise_density[0],
+      // Each robot's arc moments: computed once per robot and step by a caller that shares them.
+      const auto arc = [Ts](const StepTwist& s) {
+        return s.has_arc ? s.arc : detail::arc_moments(s.u.v, s.u.omega * Ts, s.c, Ts);
+      };
+      Qd = detail::process_noise_covariance(mo, arc(self_meas), arc(other_meas), Ts, cfg_.noise_density[0],
                                             cfg_.noise_density[1]);
     }
     x_ = mo.x_end;

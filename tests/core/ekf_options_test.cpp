@@ -158,6 +158,24 @@ TEST(EkfRate, ContinuousNoiseIsPerSecondPerStepNoiseIsPerCall) {
   EXPECT_LT(ratio, 60.0);
 }
 
+// The prediction from the twists, from their step_twist and from step_twist with the arc moments (a caller
+// sharing them between the robot's pairs) is the same bits, for either process-noise model.
+RC_GTEST_PROP(EkfPredict, SharedStepTwistsAreTheSameBits, ()) {
+  const RelState x0 = *gen::relative_state(6.0);
+  const Twist2 u1 = *gen::twist(1.0, 1.0), u2 = *gen::twist(1.0, 1.0);
+  const double Ts = *gen::real_in(0.01, 1.0);
+  EkfConfig cfg = EkfConfig::continuous_time({{{0.01, 0.02}, {0.03, 0.005}}});
+  if (*rc::gen::arbitrary<bool>()) cfg.process_noise = ProcessNoise::per_step;
+  const Mat3 P0 = 0.1 * Mat3::Identity();
+  RelativeEkf a(TagLayout{}, cfg, x0, P0), b = a, c = a;
+  a.predict(u1, u2, Ts);
+  b.predict(step_twist(u1, Ts), step_twist(u2, Ts), Ts);
+  c.predict(step_twist(u1, Ts, true), step_twist(u2, Ts, true), Ts);
+  RC_ASSERT(a.state() == b.state() && a.state() == c.state());
+  RC_ASSERT(a.covariance() == b.covariance());
+  RC_ASSERT(a.covariance() == c.covariance());
+}
+
 // ---------------------------------------------------------------------------- update forms ----------------------
 
 // Joint and sequential updates, with per-pair or per-row variances, a common-mode error and an affine
@@ -294,6 +312,178 @@ RC_GTEST_PROP(EkfUpdateForms, SequentialDekfAddsTwoBetaTimesThePrior, ()) {
   eb.update(d);
   RELSAFE_RC_CHECK(matrices_close(Mat3(eb.covariance() - e0.covariance()), Mat3(0.2 * beta * Mat3::Identity()), 1e-12));
   RC_ASSERT((eb.state() - e0.state()).cwiseAbs().maxCoeff() == 0.0);
+}
+
+// The sequential update of ekf.cpp holds a pair's two columns of G, K and U in 2-wide lanes; each lane must
+// compute its column's scalar expression. The oracle: the scalar code, written out (pairs of ranges, a last
+// single one, log det S in blocks of 8), from the same predicted ranges and rows; state, covariance, NIS
+// and log det S must be the same bits, with and without the common-mode state, on layouts of 1 to 8 tags.
+template <int N>
+struct ScalarSequentialOracle {
+  double P[N][N] = {};
+  double delta[N] = {};
+  double nis = 0.0, log_det = 0.0, det_block = 1.0;
+  int in_block = 0;
+  void add(const std::array<double, N>& h, double nu, double r) {
+    double g[N], k[N], u[N];
+    double s = r, hd = 0.0;
+    for (int i = 0; i < N; ++i) {
+      double gi = 0.0;
+      for (int j = 0; j < N; ++j) gi += P[i][j] * h[j];
+      g[i] = gi;
+    }
+    for (int i = 0; i < N; ++i) {
+      s += h[i] * g[i];
+      hd += h[i] * delta[i];
+    }
+    if (!(s > 0.0)) return;
+    const double inv_s = 1.0 / s, e = nu - hd, half_s = 0.5 * s;
+    for (int i = 0; i < N; ++i) {
+      k[i] = g[i] * inv_s;
+      u[i] = g[i] - half_s * k[i];
+      delta[i] += k[i] * e;
+    }
+    for (int i = 0; i < N; ++i) {
+      for (int j = i; j < N; ++j) P[i][j] -= k[i] * u[j] + u[i] * k[j];
+      for (int j = 0; j < i; ++j) P[i][j] = P[j][i];
+    }
+    nis += e * e * inv_s;
+    det_block *= s;
+    if (++in_block >= 8) flush();
+  }
+  void add_pair(const std::array<double, N>& h0, const std::array<double, N>& h1, double nu0, double nu1, double r0,
+                double r1) {
+    double g0[N], g1[N];
+    for (int i = 0; i < N; ++i) {
+      double a = 0.0, b = 0.0;
+      for (int j = 0; j < N; ++j) {
+        a += P[i][j] * h0[j];
+        b += P[i][j] * h1[j];
+      }
+      g0[i] = a;
+      g1[i] = b;
+    }
+    double s00 = r0, s01 = 0.0, s11 = r1, hd0 = 0.0, hd1 = 0.0;
+    for (int i = 0; i < N; ++i) {
+      s00 += h0[i] * g0[i];
+      s01 += h0[i] * g1[i];
+      s11 += h1[i] * g1[i];
+      hd0 += h0[i] * delta[i];
+      hd1 += h1[i] * delta[i];
+    }
+    const double det = s00 * s11 - s01 * s01;
+    if (!(det > 0.0) || !(s00 > 0.0)) {
+      add(h0, nu0, r0);
+      add(h1, nu1, r1);
+      return;
+    }
+    const double inv_det = 1.0 / det;
+    const double i00 = s11 * inv_det, i01 = -s01 * inv_det, i11 = s00 * inv_det;
+    const double e0 = nu0 - hd0, e1 = nu1 - hd1;
+    double k0[N], k1[N], u0[N], u1[N];
+    for (int i = 0; i < N; ++i) {
+      k0[i] = g0[i] * i00 + g1[i] * i01;
+      k1[i] = g0[i] * i01 + g1[i] * i11;
+      u0[i] = g0[i] - 0.5 * (k0[i] * s00 + k1[i] * s01);
+      u1[i] = g1[i] - 0.5 * (k0[i] * s01 + k1[i] * s11);
+      delta[i] += k0[i] * e0 + k1[i] * e1;
+    }
+    for (int i = 0; i < N; ++i) {
+      for (int j = i; j < N; ++j) P[i][j] -= (k0[i] * u0[j] + k1[i] * u1[j]) + (u0[i] * k0[j] + u1[i] * k1[j]);
+      for (int j = 0; j < i; ++j) P[i][j] = P[j][i];
+    }
+    nis += e0 * e0 * i00 + 2.0 * e0 * e1 * i01 + e1 * e1 * i11;
+    det_block *= det;
+    in_block += 2;
+    if (in_block >= 8) flush();
+  }
+  void flush() {
+    log_det += std::log(det_block);
+    det_block = 1.0;
+    in_block = 0;
+  }
+};
+
+template <int N>
+void scalar_sequential_update(const TagLayout& layout, const EkfConfig& cfg, RelState& x, Mat3& P, const RangeVector& d,
+                              const std::vector<int>& rows, const std::vector<double>& var, double& nis,
+                              double& log_det) {
+  RangeVector d_pred;
+  RangeJacobian H;
+  ranges_and_jacobian(x.head<2>(), rotation(x(2)), layout, d_pred, H);
+  cfg.bias.apply(d_pred, H);
+  ScalarSequentialOracle<N> su;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) su.P[i][j] = P(i, j);
+  if constexpr (N == 4) su.P[3][3] = cfg.common_mode_variance;
+  auto row = [&](int k) {
+    std::array<double, N> h{};
+    for (int c = 0; c < 3; ++c) h[static_cast<std::size_t>(c)] = H(k, c);
+    if constexpr (N == 4) h[3] = 1.0;
+    return h;
+  };
+  const auto m = rows.size();
+  std::size_t i = 0;
+  for (; i + 1 < m; i += 2) {
+    const int a = rows[i], b = rows[i + 1];
+    su.add_pair(row(a), row(b), d(a) - d_pred(a), d(b) - d_pred(b), var[static_cast<std::size_t>(a)],
+                var[static_cast<std::size_t>(b)]);
+  }
+  if (i < m) su.add(row(rows[i]), d(rows[i]) - d_pred(rows[i]), var[static_cast<std::size_t>(rows[i])]);
+  su.flush();
+  for (int r = 0; r < 3; ++r) {
+    x(r) += su.delta[r];
+    for (int c = 0; c < 3; ++c) P(r, c) = su.P[r][c];
+  }
+  x(2) = wrap_angle(x(2));
+  nis = su.nis;
+  log_det = su.log_det;
+}
+
+RC_GTEST_PROP(EkfUpdateForms, SequentialUpdateIsItsScalarFormBitForBit, ()) {
+  const TagLayout layout = *gen::tag_layout_any_count();
+  const int nr = layout.num_ranges();
+  const RelState x_true = *gen::relative_state_in_annulus(0.5, 6.0);
+  const RelState x0 =
+      x_true + RelState(*gen::symmetric_real(0.5), *gen::symmetric_real(0.5), *gen::symmetric_real(0.5));
+  Mat3 P0 = *gen::real_in(0.001, 1.0) * Mat3::Identity();
+  P0(0, 1) = P0(1, 0) = *gen::symmetric_real(0.5) * P0(0, 0);
+  P0(1, 2) = P0(2, 1) = *gen::symmetric_real(0.5) * P0(0, 0);
+  EkfConfig cfg;
+  cfg.update = EkfUpdate::sequential;
+  cfg.common_mode_variance = *rc::gen::element(0.0, 0.003);
+  const bool per_pair = *rc::gen::arbitrary<bool>();
+  if (per_pair) {
+    cfg.pair_variance.resize(nr);
+    for (int k = 0; k < nr; ++k) cfg.pair_variance(k) = *gen::real_in(0.001, 0.2);
+  } else {
+    cfg.range_variance = *gen::real_in(0.001, 0.2);
+  }
+  RangeVector d = ranges(x_true, layout);
+  RangeMask valid = RangeMask::Constant(nr, true);
+  std::vector<int> rows;
+  for (int k = 0; k < nr; ++k) {
+    d(k) += *gen::symmetric_real(0.3);
+    valid(k) = *rc::gen::inRange(0, 5) != 0;
+    if (valid(k)) rows.push_back(k);
+  }
+  RC_TAG(rows.size() % 2);
+  std::vector<double> var(static_cast<std::size_t>(nr));
+  for (int k = 0; k < nr; ++k) var[static_cast<std::size_t>(k)] = per_pair ? cfg.pair_variance(k) : cfg.range_variance;
+
+  RelativeEkf ekf(layout, cfg, x0, P0);
+  RelState x = ekf.state();
+  Mat3 P = ekf.covariance();
+  const EkfUpdateInfo info = ekf.update(d, valid);
+  RC_ASSERT(info.used == static_cast<int>(rows.size()));
+  if (rows.empty()) return;
+  double nis = 0.0, log_det = 0.0;
+  if (cfg.common_mode_variance == 0.0) scalar_sequential_update<3>(layout, cfg, x, P, d, rows, var, nis, log_det);
+  else scalar_sequential_update<4>(layout, cfg, x, P, d, rows, var, nis, log_det);
+  RC_ASSERT(ekf.state() == x);
+  RC_ASSERT(ekf.covariance() == P);
+  RC_ASSERT(info.nis == nis);
+  RC_ASSERT(info.log_det_S == log_det);
 }
 
 TEST(EkfUpdateForms, SequentialSkipsMaskedAndNonFiniteRanges) {

@@ -352,6 +352,26 @@ RC_GTEST_PROP(ProcessNoise, SplittingAStepGivesTheSameNoise, ()) {
   RELSAFE_RC_CHECK(matrices_close(split, whole, 1e-12 * std::max(1e-12, whole.cwiseAbs().maxCoeff())));
 }
 
+// A robot's arc moments computed once (step_twist(u, dt, true), shared by every prediction it takes part in)
+// are those process_noise_covariance computes from the twists, bit for bit, and so is the noise made from them;
+// without with_arc there are none.
+RC_GTEST_PROP(ProcessNoise, SharedArcMomentsAreTheOnesComputedFromTheTwists, ()) {
+  const RelState x = *gen::relative_state(6.0);
+  const Twist2 u1 = *gen::twist(1.0, *rc::gen::element(1e-8, 0.3, 2.0)), u2 = *gen::twist(1.0, 2.0);
+  const double dt = *gen::real_in(0.01, 2.0);
+  const VelocityNoiseDensity q1{*gen::real_in(0.0, 0.05), *gen::real_in(0.0, 0.05)};
+  const VelocityNoiseDensity q2{*gen::real_in(0.0, 0.05), *gen::real_in(0.0, 0.05)};
+  const StepTwist s1 = step_twist(u1, dt, true), s2 = step_twist(u2, dt, true);
+  RC_ASSERT(s1.has_arc && s2.has_arc && !step_twist(u1, dt).has_arc);
+  const relsafe::detail::ArcMoments z1 = relsafe::detail::arc_moments(u1.v, u1.omega * dt, s1.c, dt);
+  RC_ASSERT(s1.arc.first == z1.first);
+  RC_ASSERT(s1.arc.second == z1.second);
+  const relsafe::detail::RelativeMotion mo = relsafe::detail::relative_motion(x, s1, s2, dt);
+  const Mat3 from_twists = relsafe::detail::process_noise_covariance(mo, u1, u2, dt, q1, q2);
+  RC_ASSERT(relsafe::detail::process_noise_covariance(mo, s1.arc, s2.arc, dt, q1, q2) == from_twists);
+  RC_ASSERT(process_noise_covariance(x, u1, u2, dt, q1, q2) == from_twists);
+}
+
 // The first-order form Δt G Q_c Gᵀ is the closed form to O(Δt²); linear noise alone is exact at any Δt
 // (an isotropic q_lin Δt on the position).
 TEST(ProcessNoise, FirstOrderFormAndLinearNoise) {

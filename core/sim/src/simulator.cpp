@@ -328,6 +328,7 @@ struct PairView {
   RelState rel_hat = RelState::Zero();
   double distance = 0.0;  ///< true centre distance
   double pos_error = 0.0, nees = 0.0, trace_Ppp = 0.0, min_range = 0.0;
+  double share = 0.0;  ///< w_ij of robot i's condition (pair_share), set by filter()
   bool wrong_basin = false;
   double truth_basin_weight = 1.0;
   std::size_t noise_at = 0;  ///< first of its range noises among its robot's in the step's buffer
@@ -394,7 +395,8 @@ class SwarmRun {
         decentralized_(sc.filter.family != Family::none && sc.filter.family != Family::centralized),
         finite_range_(std::isfinite(sc.swarm.sensing_range)),
         exact_prediction_(sc.estimator.kind != EstimatorKind::offset &&
-                          sc.estimator.ekf.prediction == EkfPrediction::exact_se2) {
+                          sc.estimator.ekf.prediction == EkfPrediction::exact_se2),
+        continuous_noise_(exact_prediction_ && sc.estimator.ekf.process_noise == ProcessNoise::continuous) {
     const auto N = static_cast<std::size_t>(n_);
     robots_.resize(N);
     est_.resize(N * N);
@@ -426,6 +428,7 @@ class SwarmRun {
       r.cfg.activation_range = sc.filter.activation_range;
       r.cfg.moments_from_estimator = sc.estimator.kind != EstimatorKind::offset;  // else Thm 6 uses the set's moments
       r.cfg.moment_inflation = sc.filter.moment_inflation;
+      r.cfg.params = condition_params_at(sc, static_cast<int>(i), 0.0);  // filter(): again each step if they decay
       r.cfg.box =
           r.model.kind == RobotModelKind::unicycle ? unicycle_velocity_box(ps_.limits, r.model.offset) : ps_.limits.v;
     }
@@ -824,7 +827,7 @@ class SwarmRun {
   /// at the neighbours' offset points for unicycles; the Thm 6 bookkeeping at the true positions.
   void filter(int i) {
     Robot& r = robots_[static_cast<std::size_t>(i)];
-    r.cfg.params = condition_params_at(sc_, i, t_);
+    if (sc_.filter.iss_decay > 0.0) r.cfg.params = condition_params_at(sc_, i, t_);  // else constant (constructor)
     r.filter_in.clear();
     r.filter_pair.clear();
     r.unresolved = r.below_set = r.checked = r.true_violation = r.c1_violation = r.over_capacity = false;
@@ -834,7 +837,7 @@ class SwarmRun {
     auto& hyps = r.hypothesis_scratch;  // entries [0, nh) written by hypotheses() before they are read
     auto& sel = r.selected_scratch;
     for (std::size_t q = 0; q < r.pairs.size(); ++q) {
-      const PairView& pv = r.pairs[q];
+      PairView& pv = r.pairs[q];
       const double l_j = offset_[static_cast<std::size_t>(pv.j)];
       const PairEstimator& e = *estimator(i, pv.j);
       const int nh = e.hypotheses(hyps);
@@ -842,7 +845,7 @@ class SwarmRun {
                              : select_filter_hypotheses(
                                    std::span<const HypothesisEstimate>(hyps.data(), static_cast<std::size_t>(nh)),
                                    sc_.estimator.twin.constraint_weight, sel);
-      const double share = pair_share(sc_, i, pv.j);
+      const double share = pv.share = pair_share(sc_, i, pv.j);
       for (int h = 0; h < ns; ++h) {
         const HypothesisEstimate& he = hyps[static_cast<std::size_t>(sel[static_cast<std::size_t>(h)])];
         RelState x = pv.rel_hat;
@@ -875,7 +878,7 @@ class SwarmRun {
       const PairView& pv = r.pairs[q];
       const double l_j = offset_[static_cast<std::size_t>(pv.j)];
       ConditionParams<double> c = r.cfg.params;
-      c.w = pair_share(sc_, i, static_cast<int>(pv.j));
+      c.w = pv.share;
       const Vec2 p_true =
           l_i == 0.0 && l_j == 0.0 ? Vec2(pv.rel_true.head<2>()) : offset_relative_position(pv.rel_true, l_i, l_j);
       const double tv = -cor1_halfplane<double>(p_true, c).slack(fo.v);
@@ -975,7 +978,7 @@ class SwarmRun {
     u_meas.v.x() += w(0);
     u_meas.v.y() += w(1);
     u_meas.omega += w(2);
-    r.u_meas = exact_prediction_ ? step_twist(u_meas, Ts_) : StepTwist{u_meas};
+    r.u_meas = exact_prediction_ ? step_twist(u_meas, Ts_, continuous_noise_) : StepTwist{u_meas};
   }
 
   /// Robot i's position and R(ψ_i)ᵀ, for the neighbour search and the relative states of the next step.
@@ -1087,6 +1090,7 @@ class SwarmRun {
   int n_steps_;
   bool decentralized_, finite_range_;
   bool exact_prediction_;  ///< the estimators' prediction reads the twists' SE(2) coefficients
+  bool continuous_noise_;  ///< and their continuous process noise the twists' arc moments (StepTwist::arc)
   bool begun_ = false;
   double t_ = 0.0;
   std::vector<Robot> robots_;

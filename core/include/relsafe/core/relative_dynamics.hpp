@@ -87,14 +87,78 @@ inline Mat36 discrete_noise_jacobian(const RelState& x, double Ts) {
   return discrete_noise_jacobian(x, rotation(x(2)), Ts);
 }
 
+namespace detail {
+
+/// ∫₀^Δt z(τ) dτ and ∫₀^Δt z(τ) z(τ)ᵀ dτ for the arc z(τ) = V(−ωτ) v τ (complex: v (1 − e^{−iωτ})/(iω)),
+/// the displacement of a robot over the last τ of the step, in its end frame; θ = ωΔt:
+///   ∫ z = Δt² (α − iθμ) v,   ∫ |z|² = 2 |v|² Δt³ μ,   ∫ z² = −v² Δt³ (g_re + i g_im)   (v complex),
+/// α = (1 − cos θ)/θ², μ = (θ − sin θ)/θ³, g_re = (θ − 2 sin θ + sin θ cos θ)/θ³, g_im = (1 − cos θ)²/θ³,
+/// and ∫ z zᵀ = ½ ∫|z|² I + ½ [Re ∫z², Im ∫z²; Im ∫z², −Re ∫z²]. μ and g_re by Taylor series below
+/// |θ| = 0.5 (where the quotients cancel).
+struct ArcMoments {
+  Vec2 first;   ///< ∫ z dτ
+  Mat2 second;  ///< ∫ z zᵀ dτ
+};
+
+inline ArcMoments arc_moments(const Vec2& v, double th, const Se2ExpCoefficients& c, double dt) {
+  double alpha, mu, g_re, g_im;
+  const double t = th * th;
+  if (std::abs(th) < 1e-6) {  // b/θ and b²/θ by their series (θ may be 0)
+    alpha = 0.5 - t / 24.0;
+    g_im = th / 4.0;
+  } else {
+    const double inv_th = 1.0 / th;
+    alpha = c.b * inv_th;
+    g_im = c.b * c.b * inv_th;
+  }
+  if (std::abs(th) < 0.5) {
+    // μ = Σ_{k≥0} (−1)^k θ^{2k}/(2k+3)!,  g_re = Σ_{j≥1} (−1)^j (2^{2j} − 2) θ^{2j−2}/(2j+1)!, in θ² by
+    // Estrin's scheme (short dependency chains); the first omitted terms are < 2e-16 relative at
+    // |θ| = 0.5, where the closed forms below lose at most ~1e-14 to cancellation.
+    const double t2 = t * t, t4 = t2 * t2;
+    mu = ((1.0 / 6.0 - t / 120.0) + t2 * (1.0 / 5040.0 - t / 362880.0)) +
+         t4 * ((1.0 / 39916800.0 - t / 6227020800.0) + t2 * (1.0 / 1307674368000.0));
+    g_re = ((-1.0 / 3.0 + t * (7.0 / 60.0)) + t2 * (-31.0 / 2520.0 + t * (127.0 / 181440.0))) +
+           t4 * ((-73.0 / 2851200.0 + t * (2047.0 / 3113510400.0)) +
+                 t2 * (-8191.0 / 653837184000.0 + t * (4681.0 / 25406244864000.0)));
+  } else {
+    const double inv_t = 1.0 / t;
+    mu = (1.0 - c.a) * inv_t;
+    g_re = (th - c.sin_th * (2.0 - c.cos_th)) * inv_t / th;
+  }
+  const double dt2 = dt * dt, dt3 = dt2 * dt;
+  const double beta = th * mu;
+  ArcMoments m;
+  m.first = dt2 * Vec2(alpha * v(0) + beta * v(1), alpha * v(1) - beta * v(0));
+  const double v2_re = v(0) * v(0) - v(1) * v(1), v2_im = 2.0 * v(0) * v(1);
+  const double Z_re = -dt3 * (v2_re * g_re - v2_im * g_im), Z_im = -dt3 * (v2_re * g_im + v2_im * g_re);
+  const double half_abs = dt3 * v.squaredNorm() * mu;  // ½ ∫|z|²
+  m.second << half_abs + 0.5 * Z_re, 0.5 * Z_im, 0.5 * Z_im, half_abs - 0.5 * Z_re;
+  return m;
+}
+
+}  // namespace detail
+
 /// One robot's measured twist held over a step of dt and, for the exact prediction, the coefficients of its
 /// SE(2) exponential at θ = ω dt (se2_exp_coefficients_half_angle): computed once per robot and step, they
 /// serve every relative prediction the robot takes part in, as own twist or as the other's.
+/// With `with_arc` (the exact prediction's continuous process noise) also the moments of the robot's arc over
+/// the step, detail::arc_moments(u.v, ω dt, c, dt): each depends on one robot's twist alone, so both EKFs of
+/// a pair (and every pair of a robot) read the same values, computed once.
 struct StepTwist {
   Twist2 u{};
-  Se2ExpCoefficients c{};  ///< read by the exact prediction only
+  Se2ExpCoefficients c{};                              ///< read by the exact prediction only
+  detail::ArcMoments arc{Vec2::Zero(), Mat2::Zero()};  ///< valid when has_arc
+  bool has_arc = false;
 };
-inline StepTwist step_twist(const Twist2& u, double dt) { return {u, se2_exp_coefficients_half_angle(u.omega * dt)}; }
+inline StepTwist step_twist(const Twist2& u, double dt, bool with_arc = false) {
+  StepTwist s{u, se2_exp_coefficients_half_angle(u.omega * dt)};
+  if (with_arc) {
+    s.arc = detail::arc_moments(u.v, u.omega * dt, s.c, dt);
+    s.has_arc = true;
+  }
+  return s;
+}
 
 namespace detail {
 
@@ -205,54 +269,6 @@ inline Eigen::Matrix<double, 6, 1> velocity_noise_density_diagonal(const Velocit
 
 namespace detail {
 
-/// ∫₀^Δt z(τ) dτ and ∫₀^Δt z(τ) z(τ)ᵀ dτ for the arc z(τ) = V(−ωτ) v τ (complex: v (1 − e^{−iωτ})/(iω)),
-/// the displacement of a robot over the last τ of the step, in its end frame; θ = ωΔt:
-///   ∫ z = Δt² (α − iθμ) v,   ∫ |z|² = 2 |v|² Δt³ μ,   ∫ z² = −v² Δt³ (g_re + i g_im)   (v complex),
-/// α = (1 − cos θ)/θ², μ = (θ − sin θ)/θ³, g_re = (θ − 2 sin θ + sin θ cos θ)/θ³, g_im = (1 − cos θ)²/θ³,
-/// and ∫ z zᵀ = ½ ∫|z|² I + ½ [Re ∫z², Im ∫z²; Im ∫z², −Re ∫z²]. μ and g_re by Taylor series below
-/// |θ| = 0.5 (where the quotients cancel).
-struct ArcMoments {
-  Vec2 first;   ///< ∫ z dτ
-  Mat2 second;  ///< ∫ z zᵀ dτ
-};
-
-inline ArcMoments arc_moments(const Vec2& v, double th, const Se2ExpCoefficients& c, double dt) {
-  double alpha, mu, g_re, g_im;
-  const double t = th * th;
-  if (std::abs(th) < 1e-6) {  // b/θ and b²/θ by their series (θ may be 0)
-    alpha = 0.5 - t / 24.0;
-    g_im = th / 4.0;
-  } else {
-    const double inv_th = 1.0 / th;
-    alpha = c.b * inv_th;
-    g_im = c.b * c.b * inv_th;
-  }
-  if (std::abs(th) < 0.5) {
-    // μ = Σ_{k≥0} (−1)^k θ^{2k}/(2k+3)!,  g_re = Σ_{j≥1} (−1)^j (2^{2j} − 2) θ^{2j−2}/(2j+1)!, in θ² by
-    // Estrin's scheme (short dependency chains); the first omitted terms are < 2e-16 relative at
-    // |θ| = 0.5, where the closed forms below lose at most ~1e-14 to cancellation.
-    const double t2 = t * t, t4 = t2 * t2;
-    mu = ((1.0 / 6.0 - t / 120.0) + t2 * (1.0 / 5040.0 - t / 362880.0)) +
-         t4 * ((1.0 / 39916800.0 - t / 6227020800.0) + t2 * (1.0 / 1307674368000.0));
-    g_re = ((-1.0 / 3.0 + t * (7.0 / 60.0)) + t2 * (-31.0 / 2520.0 + t * (127.0 / 181440.0))) +
-           t4 * ((-73.0 / 2851200.0 + t * (2047.0 / 3113510400.0)) +
-                 t2 * (-8191.0 / 653837184000.0 + t * (4681.0 / 25406244864000.0)));
-  } else {
-    const double inv_t = 1.0 / t;
-    mu = (1.0 - c.a) * inv_t;
-    g_re = (th - c.sin_th * (2.0 - c.cos_th)) * inv_t / th;
-  }
-  const double dt2 = dt * dt, dt3 = dt2 * dt;
-  const double beta = th * mu;
-  ArcMoments m;
-  m.first = dt2 * Vec2(alpha * v(0) + beta * v(1), alpha * v(1) - beta * v(0));
-  const double v2_re = v(0) * v(0) - v(1) * v(1), v2_im = 2.0 * v(0) * v(1);
-  const double Z_re = -dt3 * (v2_re * g_re - v2_im * g_im), Z_im = -dt3 * (v2_re * g_im + v2_im * g_re);
-  const double half_abs = dt3 * v.squaredNorm() * mu;  // ½ ∫|z|²
-  m.second << half_abs + 0.5 * Z_re, 0.5 * Z_im, 0.5 * Z_im, half_abs - 0.5 * Z_re;
-  return m;
-}
-
 /// S X Sᵀ with S = [1]_× (a quarter turn) for a symmetric 2×2 X.
 inline Mat2 quarter_turn_congruence(const Mat2& X) {
   Mat2 Y;
@@ -260,11 +276,10 @@ inline Mat2 quarter_turn_congruence(const Mat2& X) {
   return Y;
 }
 
-/// process_noise_covariance for a step already computed (its end state, R(ψ⁺) and θ coefficients).
-inline Mat3 process_noise_covariance(const RelativeMotion& mo, const Twist2& u_self, const Twist2& u_other, double dt,
+/// process_noise_covariance for a step already computed (its end state and R(ψ⁺)) and the arc moments z1, z2
+/// of the two robots' twists over it (arc_moments).
+inline Mat3 process_noise_covariance(const RelativeMotion& mo, const ArcMoments& z1, const ArcMoments& z2, double dt,
                                      const VelocityNoiseDensity& q_self, const VelocityNoiseDensity& q_other) {
-  const ArcMoments z1 = arc_moments(u_self.v, u_self.omega * dt, mo.c1, dt);
-  const ArcMoments z2 = arc_moments(u_other.v, u_other.omega * dt, mo.c2, dt);
   const Vec2 p = mo.x_end.head<2>();
   const Mat2& R = mo.R_end;
   const Mat2 S = unit_skew();
@@ -282,6 +297,13 @@ inline Mat3 process_noise_covariance(const RelativeMotion& mo, const Twist2& u_s
   Q.block<1, 2>(2, 0) = cross.transpose();
   Q(2, 2) = (q_self.angular + q_other.angular) * dt;
   return Q;
+}
+
+/// The same from the twists, their arc moments computed here (θ coefficients those of the step).
+inline Mat3 process_noise_covariance(const RelativeMotion& mo, const Twist2& u_self, const Twist2& u_other, double dt,
+                                     const VelocityNoiseDensity& q_self, const VelocityNoiseDensity& q_other) {
+  return process_noise_covariance(mo, arc_moments(u_self.v, u_self.omega * dt, mo.c1, dt),
+                                  arc_moments(u_other.v, u_other.omega * dt, mo.c2, dt), dt, q_self, q_other);
 }
 
 }  // namespace detail
