@@ -58,8 +58,11 @@ class PairEstimator {
     out[0] = {state().head<2>(), position_covariance(), 1.0};
     return 1;
   }
-  /// Weight of the hypotheses in the basin of the truth (docs/trust.md); `basin` is the truth's test.
-  virtual double truth_basin_weight(const BasinTest& basin) const { return basin.wrong(state().head<2>()) ? 0.0 : 1.0; }
+  /// Weight of the hypotheses in the basin of the truth (docs/trust.md); `basin` is the truth's test and
+  /// `estimate_wrong` its answer for state() (the caller has it): one estimate weighs 1 or 0.
+  virtual double truth_basin_weight(const BasinTest& /*basin*/, bool estimate_wrong) const {
+    return estimate_wrong ? 0.0 : 1.0;
+  }
   const TagLayout& layout() const { return layout_; }
   const TwinStructure& twin() const { return twin_; }
   /// R(ψ_ij) of the true relative heading, kept with the pair's estimator by the simulator (the truth's
@@ -124,7 +127,7 @@ class TwinBankEstimator final : public PairEstimator {
                                           bank_.hypothesis(h).position_covariance(), bank_.constraint_weight(h)};
     return n;
   }
-  double truth_basin_weight(const BasinTest& basin) const override {
+  double truth_basin_weight(const BasinTest& basin, bool) const override {
     double w_true = 0.0;
     for (int h = 0; h < bank_.hypothesis_count(); ++h)
       if (!basin.wrong(bank_.hypothesis(h).state().head<2>())) w_true += bank_.weight(h);
@@ -537,7 +540,7 @@ class SwarmRun {
       Robot& r = robots_[static_cast<std::size_t>(i)];
       r.pairs.clear();
       auto add = [&](int j) {
-        PairView pv;
+        PairView& pv = r.pairs.emplace_back();  // in place: no copy of the view (storage reserved once)
         pv.j = j;
         pv.rel_true =
             relative_state(r.pose, robots_[static_cast<std::size_t>(j)].pose, Rt_[static_cast<std::size_t>(i)]);
@@ -546,7 +549,6 @@ class SwarmRun {
         const PairEstimator* e = estimator(i, j);  // the layout of its estimator, or of the one made for it
         pv.num_ranges = e ? e->layout().num_ranges() : pair_layout(sc_, i, j).num_ranges();
         r.range_count += pv.num_ranges;
-        r.pairs.push_back(pv);
       };
       r.range_count = 0;
       if (finite_range_) {
@@ -654,7 +656,7 @@ class SwarmRun {
       const std::size_t at = noise_at_[static_cast<std::size_t>(i)] + pv.noise_at;
       for (Eigen::Index m = 0; m < d.size(); ++m) d(m) += noise_[at + static_cast<std::size_t>(m)];
       pv.min_range = d.minCoeff();
-      if (q == 0)
+      if (q == 0 && sink_)  // read by the two-robot record only
         for (Eigen::Index m = 0; m < d.size(); ++m) r.ranges_first[static_cast<std::size_t>(m)] = d(m);
       const TwinUpdateInfo tu = e.update(d, pv.rel_true);
       r.twin_switches += tu.switched ? 1 : 0;
@@ -666,7 +668,7 @@ class SwarmRun {
       // Wrong basin (docs/trust.md): the estimate nearer the twin of the truth than the truth.
       const BasinTest basin(pv.rel_true, R_rel, e.twin());
       pv.wrong_basin = basin.wrong(pv.rel_hat.head<2>());
-      pv.truth_basin_weight = e.truth_basin_weight(basin);
+      pv.truth_basin_weight = e.truth_basin_weight(basin, pv.wrong_basin);
     }
   }
 
