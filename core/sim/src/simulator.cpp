@@ -540,7 +540,7 @@ class SwarmRun {
       Robot& r = robots_[static_cast<std::size_t>(i)];
       r.pairs.clear();
       auto add = [&](int j) {
-        PairView& pv = r.pairs.emplace_back();  // in place: no copy of the view (storage reserved once)
+        PairView pv;
         pv.j = j;
         pv.rel_true =
             relative_state(r.pose, robots_[static_cast<std::size_t>(j)].pose, Rt_[static_cast<std::size_t>(i)]);
@@ -549,6 +549,7 @@ class SwarmRun {
         const PairEstimator* e = estimator(i, j);  // the layout of its estimator, or of the one made for it
         pv.num_ranges = e ? e->layout().num_ranges() : pair_layout(sc_, i, j).num_ranges();
         r.range_count += pv.num_ranges;
+        r.pairs.push_back(pv);
       };
       r.range_count = 0;
       if (finite_range_) {
