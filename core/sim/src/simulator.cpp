@@ -58,8 +58,11 @@ class PairEstimator {
     out[0] = {state().head<2>(), position_covariance(), 1.0};
     return 1;
   }
-  /// Weight of the hypotheses in the basin of the truth (docs/trust.md); `basin` is the truth's test.
-  virtual double truth_basin_weight(const BasinTest& basin) const { return basin.wrong(state().head<2>()) ? 0.0 : 1.0; }
+  /// Weight of the hypotheses in the basin of the truth (docs/trust.md); `basin` is the truth's test and
+  /// `estimate_wrong` its answer for state() (the caller has it): one estimate weighs 1 or 0.
+  virtual double truth_basin_weight(const BasinTest& /*basin*/, bool estimate_wrong) const {
+    return estimate_wrong ? 0.0 : 1.0;
+  }
   const TagLayout& layout() const { return layout_; }
   const TwinStructure& twin() const { return twin_; }
   /// R(ψ_ij) of the true relative heading, kept with the pair's estimator by the simulator (the truth's
@@ -124,7 +127,7 @@ class TwinBankEstimator final : public PairEstimator {
                                           bank_.hypothesis(h).position_covariance(), bank_.constraint_weight(h)};
     return n;
   }
-  double truth_basin_weight(const BasinTest& basin) const override {
+  double truth_basin_weight(const BasinTest& basin, bool) const override {
     double w_true = 0.0;
     for (int h = 0; h < bank_.hypothesis_count(); ++h)
       if (!basin.wrong(bank_.hypothesis(h).state().head<2>())) w_true += bank_.weight(h);
@@ -328,6 +331,7 @@ struct PairView {
   RelState rel_hat = RelState::Zero();
   double distance = 0.0;  ///< true centre distance
   double pos_error = 0.0, nees = 0.0, trace_Ppp = 0.0, min_range = 0.0;
+  double share = 0.0;  ///< w_ij of robot i's condition (pair_share), set by filter()
   bool wrong_basin = false;
   double truth_basin_weight = 1.0;
   std::size_t noise_at = 0;  ///< first of its range noises among its robot's in the step's buffer
@@ -394,7 +398,8 @@ class SwarmRun {
         decentralized_(sc.filter.family != Family::none && sc.filter.family != Family::centralized),
         finite_range_(std::isfinite(sc.swarm.sensing_range)),
         exact_prediction_(sc.estimator.kind != EstimatorKind::offset &&
-                          sc.estimator.ekf.prediction == EkfPrediction::exact_se2) {
+                          sc.estimator.ekf.prediction == EkfPrediction::exact_se2),
+        continuous_noise_(exact_prediction_ && sc.estimator.ekf.process_noise == ProcessNoise::continuous) {
     const auto N = static_cast<std::size_t>(n_);
     robots_.resize(N);
     est_.resize(N * N);
@@ -426,6 +431,7 @@ class SwarmRun {
       r.cfg.activation_range = sc.filter.activation_range;
       r.cfg.moments_from_estimator = sc.estimator.kind != EstimatorKind::offset;  // else Thm 6 uses the set's moments
       r.cfg.moment_inflation = sc.filter.moment_inflation;
+      r.cfg.params = condition_params_at(sc, static_cast<int>(i), 0.0);  // filter(): again each step if they decay
       r.cfg.box =
           r.model.kind == RobotModelKind::unicycle ? unicycle_velocity_box(ps_.limits, r.model.offset) : ps_.limits.v;
     }
@@ -652,7 +658,7 @@ class SwarmRun {
       const std::size_t at = noise_at_[static_cast<std::size_t>(i)] + pv.noise_at;
       for (Eigen::Index m = 0; m < d.size(); ++m) d(m) += noise_[at + static_cast<std::size_t>(m)];
       pv.min_range = d.minCoeff();
-      if (q == 0)
+      if (q == 0 && sink_)  // read by the two-robot record only
         for (Eigen::Index m = 0; m < d.size(); ++m) r.ranges_first[static_cast<std::size_t>(m)] = d(m);
       const TwinUpdateInfo tu = e.update(d, pv.rel_true);
       r.twin_switches += tu.switched ? 1 : 0;
@@ -664,7 +670,7 @@ class SwarmRun {
       // Wrong basin (docs/trust.md): the estimate nearer the twin of the truth than the truth.
       const BasinTest basin(pv.rel_true, R_rel, e.twin());
       pv.wrong_basin = basin.wrong(pv.rel_hat.head<2>());
-      pv.truth_basin_weight = e.truth_basin_weight(basin);
+      pv.truth_basin_weight = e.truth_basin_weight(basin, pv.wrong_basin);
     }
   }
 
@@ -825,7 +831,7 @@ class SwarmRun {
   /// at the neighbours' offset points for unicycles; the Thm 6 bookkeeping at the true positions.
   void filter(int i) {
     Robot& r = robots_[static_cast<std::size_t>(i)];
-    r.cfg.params = condition_params_at(sc_, i, t_);
+    if (sc_.filter.iss_decay > 0.0) r.cfg.params = condition_params_at(sc_, i, t_);  // else constant (constructor)
     r.filter_in.clear();
     r.filter_pair.clear();
     r.unresolved = r.below_set = r.checked = r.true_violation = r.c1_violation = r.over_capacity = false;
@@ -835,7 +841,7 @@ class SwarmRun {
     auto& hyps = r.hypothesis_scratch;  // entries [0, nh) written by hypotheses() before they are read
     auto& sel = r.selected_scratch;
     for (std::size_t q = 0; q < r.pairs.size(); ++q) {
-      const PairView& pv = r.pairs[q];
+      PairView& pv = r.pairs[q];
       const double l_j = offset_[static_cast<std::size_t>(pv.j)];
       const PairEstimator& e = *estimator(i, pv.j);
       const int nh = e.hypotheses(hyps);
@@ -843,7 +849,7 @@ class SwarmRun {
                              : select_filter_hypotheses(
                                    std::span<const HypothesisEstimate>(hyps.data(), static_cast<std::size_t>(nh)),
                                    sc_.estimator.twin.constraint_weight, sel);
-      const double share = pair_share(sc_, i, pv.j);
+      const double share = pv.share = pair_share(sc_, i, pv.j);
       for (int h = 0; h < ns; ++h) {
         const HypothesisEstimate& he = hyps[static_cast<std::size_t>(sel[static_cast<std::size_t>(h)])];
         RelState x = pv.rel_hat;
@@ -876,7 +882,7 @@ class SwarmRun {
       const PairView& pv = r.pairs[q];
       const double l_j = offset_[static_cast<std::size_t>(pv.j)];
       ConditionParams<double> c = r.cfg.params;
-      c.w = pair_share(sc_, i, static_cast<int>(pv.j));
+      c.w = pv.share;
       const Vec2 p_true =
           l_i == 0.0 && l_j == 0.0 ? Vec2(pv.rel_true.head<2>()) : offset_relative_position(pv.rel_true, l_i, l_j);
       const double tv = -cor1_halfplane<double>(p_true, c).slack(fo.v);
@@ -976,7 +982,7 @@ class SwarmRun {
     u_meas.v.x() += w(0);
     u_meas.v.y() += w(1);
     u_meas.omega += w(2);
-    r.u_meas = exact_prediction_ ? step_twist(u_meas, Ts_) : StepTwist{u_meas};
+    r.u_meas = exact_prediction_ ? step_twist(u_meas, Ts_, continuous_noise_) : StepTwist{u_meas};
   }
 
   /// Robot i's position and R(ψ_i)ᵀ, for the neighbour search and the relative states of the next step.
@@ -1088,6 +1094,7 @@ class SwarmRun {
   int n_steps_;
   bool decentralized_, finite_range_;
   bool exact_prediction_;  ///< the estimators' prediction reads the twists' SE(2) coefficients
+  bool continuous_noise_;  ///< and their continuous process noise the twists' arc moments (StepTwist::arc)
   bool begun_ = false;
   double t_ = 0.0;
   std::vector<Robot> robots_;
