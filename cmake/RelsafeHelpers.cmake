@@ -132,5 +132,34 @@ function(relsafe_add_test)
   if(T_COST)
     list(APPEND env_props COST ${T_COST})
   endif()
-  gtest_discover_tests(${T_NAME} PROPERTIES LABELS "${T_LABELS}" ${env_props} DISCOVERY_TIMEOUT 120)
+  if(RELSAFE_CTEST_PER_SUITE)
+    relsafe_discover_suites(${T_NAME} PROPERTIES LABELS "${T_LABELS}" ${env_props} DISCOVERY_TIMEOUT 120)
+  else()
+    gtest_discover_tests(${T_NAME} PROPERTIES LABELS "${T_LABELS}" ${env_props} DISCOVERY_TIMEOUT 120)
+  endif()
+endfunction()
+
+# RELSAFE_CTEST_PER_SUITE=ON (the `ci` preset): one ctest test per GoogleTest test suite, which runs the suite's
+# tests in one process (--gtest_filter=Suite.*), instead of one process per test (gtest_discover_tests). Every
+# test still runs, with the same sanitizers and RapidCheck seed (a property's cases are drawn from the seed alone,
+# not from what ran before it in the process); a failure prints the failing test's name and its output, and
+# fails the suite's ctest test. Under the sanitizers a process costs about 0.07 CPU-s to start and leak-check at
+# exit, once per suite instead of once per test (docs/performance.md, "Build and test time (CI)").
+option(RELSAFE_CTEST_PER_SUITE "Register one ctest test per GoogleTest suite instead of one per test" OFF)
+function(relsafe_discover_suites target)
+  cmake_parse_arguments(D "" "DISCOVERY_TIMEOUT" "PROPERTIES" ${ARGN})
+  set(tests_file "${CMAKE_CURRENT_BINARY_DIR}/${target}_suites.cmake")
+  set(include_file "${CMAKE_CURRENT_BINARY_DIR}/${target}_suites_include.cmake")
+  add_custom_command(
+    TARGET ${target} POST_BUILD
+    BYPRODUCTS "${tests_file}"
+    COMMAND "${CMAKE_COMMAND}" -D "TEST_TARGET=${target}" -D "TEST_EXECUTABLE=$<TARGET_FILE:${target}>"
+            -D "TEST_WORKING_DIR=${CMAKE_CURRENT_BINARY_DIR}" -D "TEST_PROPERTIES=${D_PROPERTIES}"
+            -D "CTEST_FILE=${tests_file}" -D "TEST_DISCOVERY_TIMEOUT=${D_DISCOVERY_TIMEOUT}"
+            -P "${PROJECT_SOURCE_DIR}/cmake/RelsafeAddSuites.cmake"
+    VERBATIM)
+  file(WRITE "${include_file}"
+       "if(EXISTS \"${tests_file}\")\n  include(\"${tests_file}\")\nelse()\n"
+       "  add_test(${target}_NOT_BUILT ${target}_NOT_BUILT)\nendif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${include_file}")
 endfunction()
