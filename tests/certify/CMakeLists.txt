@@ -1,6 +1,8 @@
 # relsafe::certify: the interval type, the prover (soundness first), QP feasibility, assumption checks,
 # the certificate, the proof checker's rational intervals.
-relsafe_add_test(NAME certify_unit_tests LABELS unit LIBS relsafe::certify relsafe::proofcheck CGAL::CGAL_Core SOURCES
+# COST: with one ctest test per suite (the `ci` preset), a fresh tree starts these suites early:
+# about 100 s in all under the sanitizers, the slowest suite 40 s.
+relsafe_add_test(NAME certify_unit_tests LABELS unit COST 4 LIBS relsafe::certify relsafe::proofcheck CGAL::CGAL_Core SOURCES
   assumptions_test.cpp
   attained_margin_test.cpp
   certificate_test.cpp

@@ -13,6 +13,8 @@ relsafe_add_test(NAME sim_unit_tests LABELS unit LIBS relsafe::sim fmt::fmt SOUR
   statistics_test.cpp
   swarm_simulation_test.cpp
   synthetic_log_test.cpp)
-relsafe_add_test(NAME sim_scenario_tests LABELS scenario LIBS relsafe::sim SOURCES
+# COST: with one ctest test per suite (the `ci` preset), a fresh tree starts these suites before the short unit
+# suites: the twin scenarios take about 12 s under the sanitizers.
+relsafe_add_test(NAME sim_scenario_tests LABELS scenario COST 2 LIBS relsafe::sim SOURCES
   thesis_scenarios_test.cpp
   twin_simulation_test.cpp)

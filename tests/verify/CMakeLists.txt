@@ -1,6 +1,8 @@
 # relsafe::verify: claims, falsifier, exact re-check, Markov step, counterexamples (docs/claims.md);
 # observability maps, the Gramian and the sensor-geometry search (docs/observability.md); twin maps.
-relsafe_add_test(NAME verify_unit_tests LABELS unit LIBS relsafe::verify SOURCES
+# COST: with one ctest test per suite (the `ci` preset), a fresh tree starts these suites early:
+# the falsifier's suite alone takes about 40 s under the sanitizers.
+relsafe_add_test(NAME verify_unit_tests LABELS unit COST 3 LIBS relsafe::verify SOURCES
   activation_test.cpp
   centralized_test.cpp
   claims_test.cpp
