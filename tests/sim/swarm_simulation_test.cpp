@@ -4,16 +4,20 @@
 // swarm input is refused with the file, the key and what was expected.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <string>
+#include <vector>
 
 #include "relsafe/core/random.hpp"
 #include "relsafe/core/safety_filter.hpp"
 #include "relsafe/sim/input_error.hpp"
 #include "relsafe/sim/scenario.hpp"
 #include "relsafe/sim/simulator.hpp"
+#include "relsafe/sim/summary_json.hpp"
 #include "relsafe/testing/bundled.hpp"
 
 namespace relsafe {
@@ -131,6 +135,38 @@ TEST(SwarmSimulation, SameBitsForAnyThreadCountInsideARun) {
   o1.threads = 1;
   o2.threads = 2;
   EXPECT_EQ(run_campaign(sc, o1).totals.mean_min_distance, run_campaign(sc, o2).totals.mean_min_distance);
+}
+
+/// A sink of the two-robot steps only (as a campaign's runs beyond --series): no swarm steps.
+struct NoSwarmSteps final : StepSink {
+  int swarm_steps = 0;
+  void swarm_step(const SwarmStep&, bool) override { ++swarm_steps; }
+  bool wants_swarm_steps() const override { return false; }
+};
+
+TEST(SwarmSimulation, ASinkWithoutSwarmStepsChangesNothingElse) {
+  Scenario crowd = one("swarm: {layout: random_swap, count: 41, region: [[-9, 9], [-9, 9]], spacing: 1.5, seed: 3}" +
+                       kSwarmSettings);
+  crowd.duration = 6.0;
+  SwarmCollector all;
+  NoSwarmSteps none;
+  const RunResult a = simulate_run(crowd, 5, &all, 2);
+  const RunResult b = simulate_run(crowd, 5, &none, 2);
+  const RunResult c = simulate_run(crowd, 5, nullptr, 2);
+  EXPECT_EQ(none.swarm_steps, 0);
+  ASSERT_EQ(all.robots.size(), static_cast<std::size_t>(a.summary.steps) + 1);  // and the final state
+  EXPECT_EQ(run_summary_json(a.summary, 0).dump(), run_summary_json(b.summary, 0).dump());
+  EXPECT_EQ(run_summary_json(a.summary, 0).dump(), run_summary_json(c.summary, 0).dump());
+  // The nearest robot, when it is computed: the smallest centre distance to every other robot.
+  for (const std::size_t k : {std::size_t{0}, all.robots.size() / 2, all.robots.size() - 1}) {
+    const std::vector<RobotStep>& step = all.robots[k];
+    for (std::size_t i = 0; i < step.size(); ++i) {
+      double nearest = std::numeric_limits<double>::infinity();
+      for (std::size_t j = 0; j < step.size(); ++j)
+        if (j != i) nearest = std::min(nearest, (step[i].pose.p - step[j].pose.p).norm());
+      EXPECT_NEAR(step[i].nearest, nearest, 1e-12) << "step " << k << ", robot " << i;
+    }
+  }
 }
 
 TEST(SwarmSimulation, SensingRangeDecidesTheNeighbours) {

@@ -392,9 +392,9 @@ struct alignas(64) Robot {
 class SwarmRun {
  public:
   SwarmRun(const Scenario& sc, std::uint64_t seed, StepSink* sink, int threads)
-      : sc_(sc), ps_(sc.params), rng_(seed), sink_(sink), n_(robot_count(sc)),
-        workers_(n_ < RobotWorkers::kMinParallelRobots ? 1 : std::max(threads, 1), n_), Ts_(sc.estimator.Ts),
-        n_steps_(static_cast<int>(std::llround(sc.duration / Ts_))),
+      : sc_(sc), ps_(sc.params), rng_(seed), sink_(sink), swarm_steps_(sink && sink->wants_swarm_steps()),
+        n_(robot_count(sc)), workers_(n_ < RobotWorkers::kMinParallelRobots ? 1 : std::max(threads, 1), n_),
+        Ts_(sc.estimator.Ts), n_steps_(static_cast<int>(std::llround(sc.duration / Ts_))),
         decentralized_(sc.filter.family != Family::none && sc.filter.family != Family::centralized),
         finite_range_(std::isfinite(sc.swarm.sensing_range)),
         exact_prediction_(sc.estimator.kind != EstimatorKind::offset &&
@@ -748,7 +748,10 @@ class SwarmRun {
       r.nees.add(pv.nees);
       r.out.max_pos_error = std::max(r.out.max_pos_error, pv.pos_error);
     }
-    // Its pairs: in its row, and in the row of the robot k behind it when that row reaches k ahead.
+    // Its pairs: in its row, and in the row of the robot k behind it when that row reaches k ahead. Only
+    // the swarm steps carry it: without them the other threads' rows are not read (each such read is a
+    // cache line the other core wrote in phase A).
+    if (!swarm_steps_) return;
     double nearest = std::numeric_limits<double>::infinity();
     for (int k = 1; k <= row_length(i); ++k) nearest = std::min(nearest, pair_distance_[row_slot(i, k)]);
     for (int k = 1; 2 * k <= n_; ++k) {
@@ -1001,15 +1004,17 @@ class SwarmRun {
   /// The step to the sink: every robot (swarm_step), and for two robots the two-robot record.
   void emit(bool final) {
     if (!sink_) return;
-    for (std::size_t i = 0; i < robots_.size(); ++i) robot_steps_[i] = robots_[i].out;
-    SwarmStep st;
-    st.t = t_;
-    st.min_distance = step_min_;
-    st.closest_pair[0] = closest_[0];
-    st.closest_pair[1] = closest_[1];
-    st.colliding_pairs = colliding_;
-    st.robots = robot_steps_;
-    sink_->swarm_step(st, final);
+    if (swarm_steps_) {
+      for (std::size_t i = 0; i < robots_.size(); ++i) robot_steps_[i] = robots_[i].out;
+      SwarmStep st;
+      st.t = t_;
+      st.min_distance = step_min_;
+      st.closest_pair[0] = closest_[0];
+      st.closest_pair[1] = closest_[1];
+      st.colliding_pairs = colliding_;
+      st.robots = robot_steps_;
+      sink_->swarm_step(st, final);
+    }
     if (n_ == 2 && robots_[0].pairs.size() == 1 && robots_[1].pairs.size() == 1)
       sink_->step(two_robot_record(final), final);
   }
@@ -1088,6 +1093,7 @@ class SwarmRun {
   const ParameterSet& ps_;
   Rng rng_;
   StepSink* sink_;
+  bool swarm_steps_;  ///< the sink takes swarm_step() (StepSink::wants_swarm_steps)
   int n_;
   RobotWorkers workers_;
   double Ts_;
@@ -1160,6 +1166,7 @@ class NeesRecorder final : public StepSink {
   void swarm_step(const SwarmStep& st, bool final) override {
     if (next_) next_->swarm_step(st, final);
   }
+  bool wants_swarm_steps() const override { return next_ && next_->wants_swarm_steps(); }
 
  private:
   StepSink* next_;

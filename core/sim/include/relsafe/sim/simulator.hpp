@@ -179,6 +179,9 @@ class StepSink {
   virtual void step(const StepRecord& rec, bool final) { (void)rec, (void) final; }
   /// The same steps for any N, every robot (called before step() for two robots).
   virtual void swarm_step(const SwarmStep& st, bool final) { (void)st, (void) final; }
+  /// False: swarm_step() is never called, and what only it carries (RobotStep::nearest, an O(N²) scan
+  /// of every pair) is not computed. Nothing else of the run changes.
+  virtual bool wants_swarm_steps() const { return true; }
 };
 
 /// One closed-loop run with its own seed; each step goes to `sink` (may be null) as it is produced.
