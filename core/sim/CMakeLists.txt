@@ -10,6 +10,7 @@ add_library(relsafe_sim
   src/parameter_schema.cpp
   src/params.cpp
   src/replay.cpp
+  src/robot_workers.cpp
   src/scenario.cpp
   src/simulator.cpp
   src/statistics.cpp

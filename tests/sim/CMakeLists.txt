@@ -6,6 +6,7 @@ relsafe_add_test(NAME sim_unit_tests LABELS unit LIBS relsafe::sim fmt::fmt SOUR
   estimator_options_test.cpp
   input_text_test.cpp
   neighbour_grid_test.cpp
+  robot_workers_test.cpp
   parameter_schema_test.cpp
   params_test.cpp
   replay_test.cpp

@@ -2,7 +2,6 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <condition_variable>
 #include <exception>
@@ -10,7 +9,6 @@
 #include <map>
 #include <mutex>
 #include <thread>
-#include <type_traits>
 
 #include "relsafe/core/contracts.hpp"
 #include "relsafe/core/mirror_twin.hpp"
@@ -19,6 +17,7 @@
 #include "relsafe/core/unicycle.hpp"
 #include "relsafe/sim/between_samples.hpp"
 #include "relsafe/sim/neighbour_grid.hpp"
+#include "relsafe/sim/robot_workers.hpp"
 
 namespace relsafe {
 
@@ -183,145 +182,6 @@ std::unique_ptr<PairEstimator> make_estimator(const Scenario& sc, int i, int j, 
 }
 
 // ---------------------------------------------------------------------------------------------------
-// Threads inside a run: each thread owns a contiguous block of the robots, the same in both phases of a
-// step and, but for the robots at the cuts, from step to step (assign(): cut by each robot's work), runs it
-// from its front and then takes the robots still left at the backs of the other blocks, one at a time. A
-// robot's estimators, neighbours and statistics so stay in one core's cache; a robot's work in a phase
-// writes only its own state, so who runs it changes no bit. A run of fewer than kMinParallelRobots robots
-// starts no worker: its phases (tens of µs at 20 robots) are too short to pay for the hand-over.
-
-class RobotWorkers {
- public:
-  static constexpr int kMinParallelRobots = 32;
-  /// `threads` threads (the calling one included) over robots 0..n−1; one only for more than 2²⁰ − 1 robots.
-  RobotWorkers(int threads, int n) : n_(n), slots_(static_cast<std::size_t>(n > kMaxCount ? 1 : std::max(threads, 1))) {
-    for (std::size_t t = 0; t < slots_.size(); ++t) slots_[t].begin = static_cast<int>(t) * n / threads_count();
-    for (int t = 1; t < threads_count(); ++t) pool_.emplace_back([this, t] { work(t); });
-  }
-  ~RobotWorkers() {
-    stop_.store(true, std::memory_order_relaxed);
-    generation_.fetch_add(1, std::memory_order_release);
-    generation_.notify_all();
-    for (auto& th : pool_) th.join();
-  }
-  RobotWorkers(const RobotWorkers&) = delete;
-  RobotWorkers& operator=(const RobotWorkers&) = delete;
-
-  /// Cuts the robots into one block per thread, each of about the same total weight(i) ≥ 0.
-  template <class W>
-  void assign(W&& weight) {
-    if (pool_.empty()) return;
-    std::int64_t total = 0;
-    for (int i = 0; i < n_; ++i) total += weight(i);
-    std::int64_t sum = 0;
-    int t = 1;
-    for (int i = 0; i < n_ && t < threads_count(); ++i) {
-      for (; t < threads_count() && sum * threads_count() >= total * t; ++t)
-        slots_[static_cast<std::size_t>(t)].begin = i;
-      sum += weight(i);
-    }
-    for (; t < threads_count(); ++t) slots_[static_cast<std::size_t>(t)].begin = n_;  // nothing left: empty blocks
-  }
-
-  /// f(i) for i = 0..n−1; every call returns before this does.
-  template <class F>
-  void for_each(F&& f) {
-    if (pool_.empty()) {
-      for (int i = 0; i < n_; ++i) f(i);
-      return;
-    }
-    using Fn = std::remove_reference_t<F>;
-    job_ = [](void* fn, int i) { (*static_cast<Fn*>(fn))(i); };
-    fn_ = const_cast<void*>(static_cast<const void*>(&f));
-    done_.store(0, std::memory_order_relaxed);
-    phase_ = (phase_ + 1) & kPhaseMask;
-    for (int t = 0; t < threads_count(); ++t) {
-      const int b = slots_[static_cast<std::size_t>(t)].begin, e = block_end(t);
-      slots_[static_cast<std::size_t>(t)].range.store(
-          phase_ << 40 | static_cast<std::uint64_t>(e) << 20 | static_cast<std::uint64_t>(b),
-          std::memory_order_release);
-    }
-    generation_.fetch_add(1, std::memory_order_release);
-    generation_.notify_all();
-    run(0);
-    wait_done();
-  }
-
- private:
-  // A block's word: the phase's number (24 bits), the block's end and its next robot (20 bits each), so that
-  // a thread still busy with an earlier phase can claim nothing of this one.
-  static constexpr int kMaxCount = (1 << 20) - 1;
-  static constexpr std::uint64_t kPhaseMask = (std::uint64_t{1} << 24) - 1, kField = (std::uint64_t{1} << 20) - 1;
-  static constexpr int kSpin = 4000;
-  struct alignas(64) Slot {  // one cache line per block: its owner's claims do not disturb the others'
-    std::atomic<std::uint64_t> range{0};
-    int begin = 0;  ///< the block's first robot (written by assign() between phases)
-  };
-  static void pause() {
-#if defined(__x86_64__) || defined(__i386__)
-    __builtin_ia32_pause();
-#endif
-  }
-  int threads_count() const { return static_cast<int>(slots_.size()); }
-  int block_end(int t) const { return t + 1 < threads_count() ? slots_[static_cast<std::size_t>(t) + 1].begin : n_; }
-  /// One robot of block s: its next for its owner, its last for the others (false: none left in this phase).
-  static bool claim(Slot& s, bool front, int& i) {
-    std::uint64_t cur = s.range.load(std::memory_order_acquire);
-    for (;;) {
-      const int b = static_cast<int>(cur & kField), e = static_cast<int>(cur >> 20 & kField);
-      if (b >= e) return false;
-      const std::uint64_t next = front ? cur + 1 : cur - (std::uint64_t{1} << 20);
-      if (s.range.compare_exchange_weak(cur, next, std::memory_order_acq_rel, std::memory_order_acquire)) {
-        i = front ? b : e - 1;
-        return true;
-      }
-    }
-  }
-  /// Thread t's share of the phase: its block, then what is left of the others'.
-  void run(int t) {
-    int count = 0, i = 0;
-    while (claim(slots_[static_cast<std::size_t>(t)], true, i)) {
-      job_(fn_, i);
-      ++count;
-    }
-    for (int k = 1; k < threads_count(); ++k)
-      while (claim(slots_[static_cast<std::size_t>((t + k) % threads_count())], false, i)) {
-        job_(fn_, i);
-        ++count;
-      }
-    if (count > 0 && done_.fetch_add(count, std::memory_order_acq_rel) + count == n_) done_.notify_one();
-  }
-  /// The calling thread waits for the robots the workers took: a short spin, then it blocks.
-  [[gnu::noinline]] void wait_done() {
-    int done = 0;
-    for (int spin = 0; (done = done_.load(std::memory_order_acquire)) != n_ && spin < kSpin; ++spin) pause();
-    while ((done = done_.load(std::memory_order_acquire)) != n_) done_.wait(done, std::memory_order_acquire);
-  }
-  void work(int t) {
-    std::uint64_t seen = 0;
-    for (;;) {
-      std::uint64_t g = 0;
-      for (int spin = 0; (g = generation_.load(std::memory_order_acquire)) == seen && spin < kSpin; ++spin) pause();
-      while ((g = generation_.load(std::memory_order_acquire)) == seen)
-        generation_.wait(seen, std::memory_order_acquire);
-      seen = g;
-      if (stop_.load(std::memory_order_relaxed)) return;
-      run(t);
-    }
-  }
-
-  int n_;
-  std::vector<Slot> slots_;  ///< one block per thread, the calling thread's first
-  std::vector<std::thread> pool_;
-  void (*job_)(void*, int) = nullptr;  ///< written before the phase is published, read after a claim
-  void* fn_ = nullptr;
-  std::uint64_t phase_ = 0;
-  alignas(64) std::atomic<std::uint64_t> generation_{0};
-  alignas(64) std::atomic<int> done_{0};
-  std::atomic<bool> stop_{false};
-};
-
-// ---------------------------------------------------------------------------------------------------
 // The run.
 
 /// Robot i's view of neighbour j in this step.
@@ -393,8 +253,8 @@ class SwarmRun {
  public:
   SwarmRun(const Scenario& sc, std::uint64_t seed, StepSink* sink, int threads)
       : sc_(sc), ps_(sc.params), rng_(seed), sink_(sink), swarm_steps_(sink && sink->wants_swarm_steps()),
-        n_(robot_count(sc)), workers_(n_ < RobotWorkers::kMinParallelRobots ? 1 : std::max(threads, 1), n_),
-        Ts_(sc.estimator.Ts), n_steps_(static_cast<int>(std::llround(sc.duration / Ts_))),
+        n_(robot_count(sc)), workers_(threads, n_), Ts_(sc.estimator.Ts),
+        n_steps_(static_cast<int>(std::llround(sc.duration / Ts_))),
         decentralized_(sc.filter.family != Family::none && sc.filter.family != Family::centralized),
         finite_range_(std::isfinite(sc.swarm.sensing_range)),
         exact_prediction_(sc.estimator.kind != EstimatorKind::offset &&
@@ -463,7 +323,7 @@ class SwarmRun {
       t_ = k * Ts_;
       const bool last = k == n_steps_;
       // The threads' blocks, by each robot's work: its estimators (last step's neighbours) and its row.
-      workers_.assign(
+      workers_->assign(
           [&](int i) { return 1 + static_cast<std::int64_t>(robots_[static_cast<std::size_t>(i)].pairs.size()); });
       find_neighbours(k > 0);
       draw_noise(!last);
@@ -471,15 +331,15 @@ class SwarmRun {
           sc_.disturbance.amplitude == 0.0 ? 0.0
                                            : sc_.disturbance.amplitude * std::sin(sc_.disturbance.frequency * k * Ts_);
       if (sc_.filter.family == Family::centralized && !last) {  // Thm 4 (two robots): one QP over both
-        workers_.for_each([&](int i) {
+        workers_->for_each([&](int i) {
           update_estimators(i);
           observe(i);
           nominal(i);
         });
         centralized_filter();
-        workers_.for_each([&](int i) { move(i, dist); });
+        workers_->for_each([&](int i) { move(i, dist); });
       } else {
-        workers_.for_each([&](int i) { step_robot(i, last, dist); });
+        workers_->for_each([&](int i) { step_robot(i, last, dist); });
       }
       begin();
       fold_observation();
@@ -535,7 +395,7 @@ class SwarmRun {
   /// in range (priors drawn in (i, j) order) — and none for those that left.
   void find_neighbours(bool predict_held_step) {
     if (finite_range_) grid_.bin(positions_, sc_.swarm.sensing_range);  // each robot queries its cells below
-    workers_.for_each([&](int i) {
+    workers_->for_each([&](int i) {
       if (predict_held_step) predict(i);  // over the last step's neighbours, before their list is rebuilt
       Robot& r = robots_[static_cast<std::size_t>(i)];
       r.pairs.clear();
@@ -1095,7 +955,7 @@ class SwarmRun {
   StepSink* sink_;
   bool swarm_steps_;  ///< the sink takes swarm_step() (StepSink::wants_swarm_steps)
   int n_;
-  RobotWorkers workers_;
+  RobotWorkers::Lease workers_;  ///< the calling thread's, kept from run to run
   double Ts_;
   int n_steps_;
   bool decentralized_, finite_range_;
