@@ -148,6 +148,20 @@ std::string robots_csv_row(double t, int i, const RobotStep& r, bool last) {
   return c.take();
 }
 
+/// The bin width of the pairs' minimum distances (pair_min_distance_hist.csv, .png).
+constexpr double kPairBin = 0.1;  // m
+
+/// Counts of `distances` ≥ 0 in the bins [k·kPairBin, (k + 1)·kPairBin), k = 0, 1, … up to the largest's.
+std::vector<long long> pair_min_bins(const std::vector<double>& distances) {
+  std::vector<long long> bins;
+  for (const double d : distances) {
+    const auto k = static_cast<std::size_t>(std::max(0.0, std::floor(d / kPairBin)));
+    if (k >= bins.size()) bins.resize(k + 1, 0);
+    ++bins[k];
+  }
+  return bins;
+}
+
 /// runs/run_NNN_pairs.csv: every pair's minimum distance over the run.
 void write_pairs_csv(const fs::path& path, const RunSummary& s) {
   StreamedFile f(path);
@@ -158,15 +172,62 @@ void write_pairs_csv(const fs::path& path, const RunSummary& s) {
   f.close();
 }
 
+/// Run 0's paths for the swarm figure, robot by robot: every `stride`-th step and the last, at most
+/// 2 · kPathPoints + 1 a robot (the stride doubles when they fill), so that the figure reads one short file
+/// once instead of the long file once per robot, and the memory does not grow with the run.
+class SwarmPaths {
+ public:
+  static constexpr int kPathPoints = 500;
+  explicit SwarmPaths(std::size_t robots) : paths_(robots) {}
+  void add(const SwarmStep& st, bool final) {
+    if (step_++ % stride_ != 0 && !final) return;
+    for (std::size_t i = 0; i < paths_.size(); ++i) paths_[i].push_back({st.t, st.robots[i].pose});
+    if (++kept_ < 2 * kPathPoints || final) return;
+    for (auto& path : paths_) {  // keep the steps at multiples of the doubled stride: the even points
+      for (std::size_t k = 0; 2 * k < path.size(); ++k) path[k] = path[2 * k];
+      path.resize((path.size() + 1) / 2);
+    }
+    kept_ = static_cast<int>(paths_.front().size());
+    stride_ *= 2;
+  }
+  /// runs/run_000_paths.csv: `robot, t, x, y, psi`, the robots in order, a blank line after each (a gnuplot
+  /// data block per robot; CSV readers skip blank lines).
+  void write(const fs::path& path) const {
+    StreamedFile f(path);
+    f.write("robot,t,x,y,psi\n");
+    for (std::size_t i = 0; i < paths_.size(); ++i) {
+      for (const auto& [t, pose] : paths_[i])
+        f.write(CsvLine()
+                    .integer(static_cast<int>(i) + 1)
+                    .number(t)
+                    .number(pose.p.x())
+                    .number(pose.p.y())
+                    .number(pose.psi)
+                    .take());
+      f.write("\n");
+    }
+    f.close();
+  }
+  /// Points a robot, for the headings' arrows.
+  int points() const { return paths_.empty() ? 0 : static_cast<int>(paths_.front().size()); }
+
+ private:
+  std::vector<std::vector<std::pair<double, Pose2>>> paths_;
+  long long step_ = 0;
+  long long stride_ = 1;
+  int kept_ = 0;
+};
+
 /// The files of one run with a time series, written as its steps arrive: runs/run_NNN.csv, the UWB
-/// log (optional), and the figure facts of run 0. Keeps the steps only when `extra` needs them.
+/// log (optional), and the figure facts of run 0 (of a swarm: its paths). Keeps the steps only when
+/// `extra` needs them.
 class RunFiles final : public StepSink {
  public:
   RunFiles(const fs::path& vdir, const Scenario& sc, int k, const VariantOutputOptions& opt,
            const std::string& params_ref, RunFigureFacts* facts, nlohmann::json* extra_out)
       : sc_(sc), k_(k), opt_(opt), params_ref_(params_ref), facts_(facts), extra_out_(extra_out),
         robots_csv_(vdir / "runs" / fmt::format("run_{:03d}_robots.csv", k)),
-        swarm_csv_(vdir / "runs" / fmt::format("run_{:03d}_swarm.csv", k)) {
+        swarm_csv_(vdir / "runs" / fmt::format("run_{:03d}_swarm.csv", k)), vdir_(vdir) {
     if (robot_count(sc) == 2) {
       csv_.emplace(vdir / "runs" / fmt::format("run_{:03d}.csv", k));
       csv_->write(csv_header(sc));
@@ -174,6 +235,7 @@ class RunFiles final : public StepSink {
     robots_csv_.write(robots_csv_header());
     swarm_csv_.write("t,min_distance,closest_i,closest_j,colliding_pairs\n");
     if (opt.logs) log_.emplace(vdir / "logs" / fmt::format("run_{:03d}.uwb.csv", k));
+    if (facts_ && robot_count(sc) > 2) paths_.emplace(static_cast<std::size_t>(robot_count(sc)));
   }
   void swarm_step(const SwarmStep& st, bool final) override {
     swarm_csv_.write(CsvLine()
@@ -185,14 +247,19 @@ class RunFiles final : public StepSink {
                          .take());
     for (std::size_t i = 0; i < st.robots.size(); ++i)
       robots_csv_.write(robots_csv_row(st.t, static_cast<int>(i), st.robots[i], final));
-    if (facts_ && robot_count(sc_) > 2) {
+    if (paths_) {
       facts_->swarm = true;
-      ++facts_->swarm_steps;
       for (const RobotStep& r : st.robots) facts_->bounds.extend(r.pose.p);
+      paths_->add(st, final);
     }
     if (!final) return;
     robots_csv_.close();
     swarm_csv_.close();
+    if (paths_) {
+      paths_->write(vdir_ / "runs" / "run_000_paths.csv");
+      facts_->swarm_path_points = paths_->points();
+      paths_.reset();
+    }
     if (robot_count(sc_) > 2) finish_run();
   }
   void begin(const std::array<RelState, 2>& x0) override {
@@ -234,6 +301,8 @@ class RunFiles final : public StepSink {
   nlohmann::json* extra_out_;
   std::optional<StreamedFile> csv_;  ///< the two-robot file (two robots only)
   StreamedFile robots_csv_, swarm_csv_;
+  fs::path vdir_;
+  std::optional<SwarmPaths> paths_;  ///< run 0 of a swarm
   std::optional<StreamedFile> log_;
   std::vector<StepRecord> steps_;
   double closest_ = std::numeric_limits<double>::infinity();
@@ -277,6 +346,7 @@ void run_variant(const fs::path& dir, VariantResult& v, CampaignOptions co, cons
     table.write(runs_table_row(k, r.summary));
     if (k >= v.series) return;
     write_pairs_csv(vdir / "runs" / fmt::format("run_{:03d}_pairs.csv", k), r.summary);
+    if (k == 0 && r.summary.robots > 2) v.run0.pair_min_bins = pair_min_bins(r.summary.pair_min_distance);
     nlohmann::json j = run_summary_json(r.summary, k);
     if (opt.extra) j[opt.extra_key] = std::move(extras[static_cast<std::size_t>(k)]);
     v.run_json.push_back(std::move(j));
@@ -426,23 +496,19 @@ std::vector<std::string> write_figures(const fs::path& dir, const std::vector<Va
     g << fmt::format("set multiplot layout 1,{} title {} noenhanced\n", nv,
                      gp_quote(fmt::format("{}: trajectories of the {} robots (run 0); dots: starts, circles: goals{}",
                                           sc0.name, n, unicycles ? ", arrows: headings" : "")));
-    // Rows of robot k are k, k + N, k + 2N, ... of the long file (one row per robot per step).
-    const int stride =
-        std::max(1, static_cast<int>(std::ceil(static_cast<double>(variants.front().run0.swarm_steps) / 2000.0)));
-    const int arrows = std::max(1, variants.front().run0.swarm_steps / 12);
+    // One data block per robot in the paths file (SwarmPaths), coloured by its robot number as the goals.
     for (const auto& v : variants) {
-      const std::string f = gp_quote(fig_path(v.dir_name, "runs/run_000_robots.csv"));
+      const std::string f = gp_quote(fig_path(v.dir_name, "runs/run_000_paths.csv"));
       g << fmt::format("set title {} noenhanced\n", gp_quote(v.dir_name));
       g << fmt::format(
-          "plot for [k=0:{0}] {1} skip 1 every {2}::k using 3:4 with lines lw 1.5 lc k+1, "
-          "for [k=0:{0}] {1} skip 1 every ::k::k using 3:4 with points pt 7 ps 0.8 lc k+1, "
+          "plot {0} skip 1 using 3:4:1 with lines lw 1.5 lc variable, "
+          "'' skip 1 every ::0::0 using 3:4:1 with points pt 7 ps 0.8 lc variable, "
           "$goals using 1:2:3 with points pt 6 ps 1.2 lc variable",
-          n - 1, f, n * stride);
+          f);
       if (unicycles)
         g << fmt::format(
-            ", for [k=0:{0}] {1} skip 1 every {2}::k using 3:4:(0.3*cos($5)):(0.3*sin($5)) with vectors "
-            "head size 0.08,20 lc k+1",
-            n - 1, f, n * arrows);
+            ", {} skip 1 every {} using 3:4:(0.3*cos($5)):(0.3*sin($5)):1 with vectors head size 0.08,20 lc variable",
+            f, std::max(1, v.run0.swarm_path_points / 12));
       g << "\n";
     }
     g << "unset multiplot\n";
@@ -462,8 +528,44 @@ std::vector<std::string> write_figures(const fs::path& dir, const std::vector<Va
     d << "\n";
     if (render_gnuplot(dir, "min_pairwise_distance", d.str(), 1000, 600)) made.push_back("min_pairwise_distance.png");
 
-    distance_histogram("pair_min_distance_hist", "min_t |p_i - p_j| [m]", "pairs",
-                       ": minimum distance of every pair (run 0; 2R dashed)", 0.1, "runs/run_000_pairs.csv");
+    // The pairs' histogram from its bins (N(N − 1)/2 pairs: gnuplot's own binning of the pairs file took 4 s
+    // at N = 1000), one column per variant.
+    {
+      std::size_t first = std::numeric_limits<std::size_t>::max(), bins = 0;  // from the first non-empty bin
+      for (const auto& v : variants) {
+        bins = std::max(bins, v.run0.pair_min_bins.size());
+        const auto& b = v.run0.pair_min_bins;
+        const auto nonzero = std::find_if(b.begin(), b.end(), [](long long count) { return count > 0; });
+        first = std::min(first, static_cast<std::size_t>(nonzero - b.begin()));
+      }
+      StreamedFile csv(dir / "pair_min_distance_hist.csv");
+      csv.write("bin_lo,bin_hi");
+      for (const auto& v : variants) csv.write("," + v.dir_name);
+      csv.write("\n");
+      for (std::size_t k = first; k < bins; ++k) {
+        CsvLine row;
+        row.number(static_cast<double>(k) * kPairBin).number(static_cast<double>(k + 1) * kPairBin);
+        for (const auto& v : variants) row.integer(k < v.run0.pair_min_bins.size() ? v.run0.pair_min_bins[k] : 0);
+        csv.write(row.take());
+      }
+      csv.close();
+      std::ostringstream h;
+      h << "set xlabel 'min_t |p_i - p_j| [m]'\nset ylabel 'pairs'\nset style fill transparent solid 0.5\n";
+      h << fmt::format("set title {} noenhanced\n",
+                       gp_quote(sc0.name + ": minimum distance of every pair (run 0; 2R dashed)"));
+      h << fmt::format("set boxwidth {:g}\nset yrange [0:*]\n", kPairBin);
+      h << fmt::format("set arrow from {0:g}, graph 0 to {0:g}, graph 1 nohead dt 2 lw 2 lc rgb 'black'\n", two_R);
+      h << "plot ";
+      for (int i = 0; i < nv; ++i)
+        h << (i ? ", " : "")
+          << fmt::format(
+                 "'pair_min_distance_hist.csv' skip 1 using (($1 + $2) / 2):{} with boxes lc rgb '{}' title {} "
+                 "noenhanced",
+                 i + 3, color(i), gp_quote(variants[static_cast<std::size_t>(i)].dir_name));
+      h << "\n";
+      if (render_gnuplot(dir, "pair_min_distance_hist", h.str(), 900, 600))
+        made.push_back("pair_min_distance_hist.png");
+    }
   }
 
   // Monte Carlo histogram of per-run minimum distance.

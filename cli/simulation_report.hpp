@@ -27,7 +27,8 @@ struct RunFigureFacts {
   int wrong_basin_steps = 0;                  ///< robot-steps in the wrong basin, both robots
   double gramian_lo = 0.0, gramian_hi = 0.0;  ///< smallest positive and largest λ_min of the Gramian (if recorded)
   bool swarm = false;                         ///< more than two robots: run 0 has the swarm files (runs/run_000_*.csv)
-  int swarm_steps = 0;                        ///< rows per robot of runs/run_000_robots.csv
+  int swarm_path_points = 0;                  ///< rows per robot of runs/run_000_paths.csv (the figure's)
+  std::vector<long long> pair_min_bins;       ///< a swarm's pairs by minimum distance (pair_min_distance_hist.csv)
 };
 
 struct VariantResult {

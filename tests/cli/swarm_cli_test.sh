@@ -37,7 +37,51 @@ for k in collision_pairs robots_at_goal deadlocked_robots runs_with_deadlock mom
 done
 check "swarm8: per-run deadlock list" contains "$work/s8/summary.json" '"deadlocks"'
 check "swarm8: runs.csv has the swarm columns" bash -c "head -1 '$work/s8/cor1/runs.csv' | grep -q 'robots,collision_pairs,robots_at_goal,deadlocked_robots'"
+# The trajectory figure's file: robot by robot, blank-line separated, the long file's poses at its steps
+# (every step up to 1000 of them; beyond, every k-th and the last, at most 1001 a robot).
+paths_match() {  # paths_match DIR ROBOTS STEPS_PER_ROBOT
+  "$py" - "$@" << 'EOF'
+import csv, sys
+d, n, steps = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
+with open(d + "/run_000_robots.csv") as f:
+    poses = {(r["robot"], r["t"]): (r["x"], r["y"], r["psi"]) for r in csv.DictReader(f)}
+blocks = open(d + "/run_000_paths.csv").read().split("\n\n")
+assert blocks[0].split("\n")[0] == "robot,t,x,y,psi", blocks[0][:40]
+blocks[0] = blocks[0].split("\n", 1)[1]
+blocks = [b for b in blocks if b.strip()]
+assert len(blocks) == n, len(blocks)
+last_t = max(float(t) for _, t in poses)
+for k, b in enumerate(blocks):
+    rows = [line.split(",") for line in b.strip().split("\n")]
+    assert all(r[0] == str(k + 1) for r in rows), k
+    assert len(rows) == steps, (k, len(rows))
+    assert float(rows[0][1]) == 0.0 and float(rows[-1][1]) == last_t, (rows[0], rows[-1])
+    for r in rows:
+        assert tuple(r[2:]) == poses[(r[0], r[1])], r
+EOF
+}
+check "swarm8: the trajectory figure's paths are the long file's poses" paths_match "$work/s8/prop2/runs" 8 241
+"$bin" simulate "$s8" --variant prop2 --runs 1 --set simulation.duration=300 --no-plots -q --out "$work/s8long"
+check "swarm8, 1201 steps: the paths keep every second step and the last" paths_match "$work/s8long/prop2/runs" 8 601
 if command -v gnuplot > /dev/null; then
+  check "swarm8: the pairs' histogram counts each variant's pairs file" "$py" -c "
+import csv, math, sys
+rows = list(csv.DictReader(open('$work/s8/pair_min_distance_hist.csv')))
+for v in ('cor1', 'prop2', 'thm6'):
+    d = [float(r['min_distance']) for r in csv.DictReader(open('$work/s8/' + v + '/runs/run_000_pairs.csv'))]
+    first = round(float(rows[0]['bin_lo']) / 0.1)  # the rows start at the first bin any variant fills
+    got = [0] * first + [int(r[v]) for r in rows] + [0]
+    sure, maybe = [0] * len(got), [0] * len(got)  # the file's 9 digits may put a pair at a bin edge either side
+    for x in d:
+        lo, hi = int(math.floor((x - 1e-7) / 0.1)), int(math.floor((x + 1e-7) / 0.1))
+        if lo == hi: sure[lo] += 1
+        else: maybe[lo] += 1; maybe[hi] += 1
+    assert sum(got) == len(d), (v, sum(got), len(d))
+    assert all(s <= g <= s + m for g, s, m in zip(got, sure, maybe)), (v, got, sure, maybe)
+    assert all(abs(float(r['bin_lo']) - 0.1 * (k + first)) < 1e-12 for k, r in enumerate(rows))
+"
+  check "swarm8: the trajectory figure reads each paths file once" \
+    bash -c "grep -q 'run_000_paths.csv' '$work/s8/swarm_trajectories.gp' && ! grep -q 'for \\[k=' '$work/s8/swarm_trajectories.gp'"
   for f in swarm_trajectories min_pairwise_distance pair_min_distance_hist min_distance_hist; do
     check "swarm8: figure $f" test -s "$work/s8/$f.png"
     check "swarm8: script $f.gp" test -s "$work/s8/$f.gp"
