@@ -482,27 +482,61 @@ CertificateEntry decide_sampled(verify::ClaimId id, const ParameterSet& ps, int 
   return e;
 }
 
-/// A `<family>.sampled` entry left unknown whose family's `.everywhere` claim this certificate proved (same
-/// robot and share) is proved by the closed form when T_s ≤ 1/(2α): there the share lemma follows from the
-/// everywhere form, 2T_s pᵀv ≤ pᵀv/α ≤ w h(p) for pᵀv > 0 (h(p) ≥ 0), and the two lemmas sum to h(p(τ)) ≥ 0.
-/// The lemmas are those of every robot whose constants differ (both robots' shares); with record_proofs the
-/// entry's proof names their files (siblings in the proof directory, not copies).
+/// The parameter set as the entry sees it: with its share, the entry's robot holds w and the other 1 − w.
+ParameterSet view_of(const ParameterSet& ps, const CertificateEntry& e) {
+  return e.share ? with_share(ps, e.robot, *e.share) : ps;
+}
+
+/// Whether two claims are one statement. A claim reads its parameter set only through its constants, its
+/// options and its coordinate box (make_claim, variables_of), so claims of one id that agree on these are the
+/// same claim, whichever robot or share made them. The structs are compared field by field: the
+/// static_asserts stop the build when a field is added, so that it is compared too.
+bool same_claim(const verify::Claim& a, const verify::Claim& b) {
+  static_assert(sizeof(ConditionParams<double>) == 11 * sizeof(double), "compare the new ConditionParams field");
+  static_assert(sizeof(verify::ClaimConstants<double>) == sizeof(ConditionParams<double>) + 5 * sizeof(double),
+                "compare the new ClaimConstants field");
+  static_assert(sizeof(verify::ClaimOptions) == sizeof(bool), "compare the new ClaimOptions field");
+  const ConditionParams<double>&x = a.constants.condition, &y = b.constants.condition;
+  const bool same_condition = x.R == y.R && x.alpha == y.alpha && x.w == y.w && x.gamma == y.gamma && x.kb == y.kb &&
+                              x.eta == y.eta && x.M == y.M && x.Mdot == y.Mdot && x.gamma_h == y.gamma_h &&
+                              x.m1 == y.m1 && x.m2 == y.m2;
+  const verify::ClaimConstants<double>&k = a.constants, &l = b.constants;
+  const bool same_constants = same_condition && k.error_radius == l.error_radius && k.speed_bound == l.speed_bound &&
+                              k.rho_max == l.rho_max && k.share_hold_time == l.share_hold_time &&
+                              k.activation_range == l.activation_range;
+  const auto same_variable = [](const verify::Variable& u, const verify::Variable& v) {
+    return u.name == v.name && u.lo == v.lo && u.hi == v.hi;
+  };
+  return a.id == b.id && same_constants && a.options.truth_in_safe_set == b.options.truth_in_safe_set &&
+         std::equal(a.variables.begin(), a.variables.end(), b.variables.begin(), b.variables.end(), same_variable);
+}
+
+/// A `<family>.sampled` entry left unknown is proved by the closed form when T_s ≤ 1/(2α) and this certificate
+/// proved, for each robot of the pair whose constants differ, that robot's `<family>.everywhere` claim in the
+/// entry's view (with --shares: the entry's robot at w, the other at 1 − w): there the share lemma follows from
+/// the everywhere form, 2T_s pᵀv ≤ pᵀv/α ≤ w_i h(p) for pᵀv > 0 (h(p) ≥ 0), and the two lemmas sum to
+/// h(p(τ)) ≥ 0 (docs/theory.md, "Safety between samples"). An entry serves as a lemma when its claim is that
+/// lemma's claim (same_claim), whichever robot or share it is filed under: with shares and robots alike, the
+/// other robot's lemma at 1 − w is the entry of robot 1 at share 1 − w. With record_proofs the entry's proof
+/// names their files (siblings in the proof directory, not copies).
 void close_sampled_by_everywhere(Certificate& cert) {
   for (CertificateEntry& e : cert.entries) {
-    if (!e.hold_time || e.status != ProofStatus::unknown) continue;
+    if (!e.hold_time || e.status != ProofStatus::unknown || e.hold_time->Ts > e.hold_time->closed_form) continue;
     const verify::ClaimId id = *verify::claim_from_name(e.id);
-    const Family f = verify::claim_family(id);
-    const std::string everywhere(verify::claim_name(everywhere_claim_of(f)));
-    const ParameterSet view = e.share ? with_share(cert.params, e.robot, *e.share) : cert.params;
+    const verify::ClaimId everywhere_id = everywhere_claim_of(verify::claim_family(id));
+    const std::string everywhere(verify::claim_name(everywhere_id));
+    const ParameterSet view = view_of(cert.params, e);
     std::vector<const CertificateEntry*> lemmas;
     for (int robot : verify::distinct_robots(view)) {
+      const verify::Claim lemma = verify::make_claim(everywhere_id, view, robot);
       const auto o = std::find_if(cert.entries.begin(), cert.entries.end(), [&](const CertificateEntry& c) {
-        return c.id == everywhere && c.robot == robot && c.share == e.share && c.status == ProofStatus::proved;
+        return c.id == everywhere && c.status == ProofStatus::proved &&
+               same_claim(verify::make_claim(everywhere_id, view_of(cert.params, c), c.robot), lemma);
       });
-      if (o != cert.entries.end()) lemmas.push_back(&*o);
+      if (o == cert.entries.end()) break;  // a lemma not proved here: the entry stays unknown
+      lemmas.push_back(&*o);
     }
-    HoldTime& ht = *e.hold_time;
-    if (lemmas.size() != verify::distinct_robots(view).size() || ht.Ts > ht.closed_form) continue;
+    if (lemmas.size() != verify::distinct_robots(view).size()) continue;
     const CertificateEntry* const proved = lemmas.front();
     if (cert.options.record_proofs &&
         std::all_of(lemmas.begin(), lemmas.end(), [](const CertificateEntry* l) { return l->proof != nullptr; })) {
@@ -510,21 +544,26 @@ void close_sampled_by_everywhere(Certificate& cert) {
       for (const CertificateEntry* l : lemmas) proof->lemma_files.push_back(proof_file_name(*l));
       e.proof = proof;
     }
+    std::vector<std::string> named;  // the lemmas' entries: the robot and share each is filed under
+    for (const CertificateEntry* l : lemmas)
+      named.push_back(fmt::format("`{}`{}{}", everywhere, l->share ? fmt::format(" (w = {})", *l->share) : "",
+                                  l->robot == 2 ? " of robot 2" : ""));
     e.status = ProofStatus::proved;
     e.method = fmt::format(
-        "share lemmas at T = 1/(2 alpha) >= Ts (monotone in T), from `{}` proved in this certificate "
+        "share lemmas at T = 1/(2 alpha) >= Ts (monotone in T), from {} proved in this certificate "
         "({}); their sum bounds h(p(tau)) from below by 0",
-        everywhere, proved->method);
+        fmt::join(named, " and "), proved->method);
     e.margin = 0.0;
     e.coverage = 1.0;
     e.stopped_by = "complete";
+    HoldTime& ht = *e.hold_time;
     ht.closed_form_confirmed = true;
     if (ht.largest_proved < ht.closed_form) ht.largest_proved = ht.closed_form;
     if (ht.smallest_unproved <= ht.largest_proved) ht.smallest_unproved = 2.0 * ht.largest_proved;  // not tried
     e.note = fmt::format(
         "the margin is attained (tau = 0 on the boundary of C); held inputs: proved for T_s <= {:.6g} s "
-        "(the closed form 1/(2 alpha), by `{}`)",
-        ht.largest_proved, everywhere);
+        "(the closed form 1/(2 alpha), by {})",
+        ht.largest_proved, fmt::join(named, " and "));
   }
 }
 

@@ -9,7 +9,9 @@
 #include <functional>
 #include <map>
 #include <optional>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "certify_test_support.hpp"
 #include "relsafe/certify/markov_margin.hpp"
@@ -471,6 +473,131 @@ TEST(ShareLemmaProofFiles, ASampledEntryClosedByTheEverywhereProofNamesItsSiblin
                              }()),
                   "lemma 0 (../prop2.everywhere.json): not a proof file's name");
   expect_rejected(proofcheck::check_proof(j, "prop2.sampled.json"), piece + "a sibling file, and no proof directory");
+}
+
+/// thesis-4.4's prop2 with unequal per-pair shares: the certificate's entries, the share lemmas' own passes
+/// small (they do not prove prop2's lemmas at 1/(2 alpha) within these budgets).
+Certificate prop2_with_shares(const ParameterSet& ps, std::vector<std::string> claims, std::vector<double> shares,
+                              long max_boxes) {
+  CertifyOptions opt = test_support::quick(std::move(claims), 1);
+  opt.record_proofs = true;
+  opt.max_boxes = max_boxes;
+  opt.falsifier_budget = 300;
+  opt.shares = std::move(shares);
+  return certify_parameter_set(ps, ps.name + ".yaml", opt);
+}
+
+const CertificateEntry& entry_at(const Certificate& c, const std::string& id, int robot, double share) {
+  for (const CertificateEntry& e : c.entries)
+    if (e.id == id && e.robot == robot && e.share == share) return e;
+  throw std::runtime_error(fmt::format("no entry {} (robot {}, w = {})", id, robot, share));
+}
+
+std::vector<std::string> lemma_files_of(const CertificateEntry& e) {
+  return e.proof ? e.proof->lemma_files : std::vector<std::string>{};
+}
+
+TEST(ShareLemmaProofFiles, UnequalSharesPairTheRobotsLemmaAtWWithTheOthersAtOneMinusW) {
+  // --shares 0.25,0.75 on thesis-4.4 (robots alike but for the share): the sampled entry at w needs robot 1's
+  // prop2.everywhere at w and robot 2's at 1 - w, which is robot 1's entry at share 1 - w. The share lemmas'
+  // own passes leave both entries unknown; the certificate's everywhere entries close them, and the proof files
+  // name the two siblings and check.
+  const ParameterSet ps = bundled("thesis-4.4");
+  const Certificate alone = prop2_with_shares(ps, {"prop2.sampled"}, {0.25, 0.75}, 6000);
+  for (double w : {0.25, 0.75}) EXPECT_EQ(entry_at(alone, "prop2.sampled", 1, w).status, ProofStatus::unknown);
+
+  const Certificate c = prop2_with_shares(ps, {"prop2.everywhere", "prop2.sampled"}, {0.25, 0.75}, 6000);
+  ASSERT_EQ(c.entries.size(), 4u);  // robots alike: robot 1 per share only
+  for (double w : {0.25, 0.75}) {
+    SCOPED_TRACE(w);
+    ASSERT_EQ(entry_at(c, "prop2.everywhere", 1, w).status, ProofStatus::proved);
+    const CertificateEntry& e = entry_at(c, "prop2.sampled", 1, w);
+    ASSERT_EQ(e.status, ProofStatus::proved) << e.note;
+    EXPECT_EQ(e.stopped_by, "complete");
+    EXPECT_TRUE(e.hold_time->closed_form_confirmed);
+    EXPECT_NE(e.method.find(fmt::format("`prop2.everywhere` (w = {}) and `prop2.everywhere` (w = {})", w, 1 - w)),
+              std::string::npos)
+        << e.method;
+    EXPECT_EQ(lemma_files_of(e), (std::vector<std::string>{fmt::format("prop2.everywhere.w{}.json", w),
+                                                           fmt::format("prop2.everywhere.w{}.json", 1 - w)}));
+  }
+  MemoryDirectory mem;
+  write_proof_files(c, [&](const std::string& name, const std::string& bytes) { mem.files[name] = bytes; });
+  ASSERT_EQ(mem.files.size(), 4u);
+  {
+    proofcheck::ProofDirectory dir = mem.directory();
+    for (const auto& [name, bytes] : mem.files) {
+      const proofcheck::ProofCheck check = dir.file(name).check;
+      EXPECT_EQ(check.verdict, proofcheck::ProofVerdict::valid) << name << ": " << check.reason;
+    }
+  }
+  // A mismatched pairing is rejected: the lemma at w twice (the other robot's named at w, not 1 - w), or the
+  // robot's own lemma alone.
+  const nlohmann::json j = nlohmann::json::parse(mem.files.at("prop2.sampled.w0.25.json"));
+  const auto checked_with = [&](const std::function<void(nlohmann::json&)>& edit) {
+    MemoryDirectory m{mem.files, {}};
+    nlohmann::json k = j;
+    edit(k);
+    m.files["prop2.sampled.w0.25.json"] = k.dump(1) + "\n";
+    return m.directory().file("prop2.sampled.w0.25.json").check;
+  };
+  expect_rejected(checked_with([](nlohmann::json& k) { k["lemmas"][1] = k["lemmas"][0]; }),
+                  "lemmas: the shares sum to 1/2, not the pair's");
+  expect_rejected(checked_with([](nlohmann::json& k) { k["lemmas"].erase(1); }),
+                  "lemmas: the shares sum to 1/4, not the pair's");
+}
+
+TEST(ShareLemmaProofFiles, ASampledEntryStaysUnknownWhenALemmaItNeedsIsNotProvedHere) {
+  const ParameterSet ps = bundled("thesis-4.4");
+  // 3000 boxes: prop2.everywhere is proved at w = 0.75, not at w = 0.25; the entry at 0.75 has its own lemma but not
+  // the other robot's (at 0.25), the entry at 0.25 neither of the two.
+  const Certificate small = prop2_with_shares(ps, {"prop2.everywhere", "prop2.sampled"}, {0.25, 0.75}, 3000);
+  ASSERT_EQ(entry_at(small, "prop2.everywhere", 1, 0.75).status, ProofStatus::proved);
+  ASSERT_EQ(entry_at(small, "prop2.everywhere", 1, 0.25).status, ProofStatus::unknown);
+  for (double w : {0.25, 0.75}) {
+    const CertificateEntry& e = entry_at(small, "prop2.sampled", 1, w);
+    EXPECT_EQ(e.status, ProofStatus::unknown) << w << ": " << e.method;
+    EXPECT_EQ(e.proof, nullptr);
+  }
+  // --shares 0.25 alone: the other robot's lemma at 0.75 is not a claim of this certificate.
+  const Certificate one = prop2_with_shares(ps, {"prop2.everywhere", "prop2.sampled"}, {0.25}, 6000);
+  ASSERT_EQ(entry_at(one, "prop2.everywhere", 1, 0.25).status, ProofStatus::proved);
+  EXPECT_EQ(entry_at(one, "prop2.sampled", 1, 0.25).status, ProofStatus::unknown);
+  // --shares 0.5: the robots alike, the one lemma at w = 1/2 serves both.
+  const Certificate half = prop2_with_shares(ps, {"prop2.everywhere", "prop2.sampled"}, {0.5}, 6000);
+  EXPECT_EQ(entry_at(half, "prop2.sampled", 1, 0.5).status, ProofStatus::proved);
+  EXPECT_EQ(lemma_files_of(entry_at(half, "prop2.sampled", 1, 0.5)),
+            std::vector<std::string>{"prop2.everywhere.w0.5.json"});
+}
+
+TEST(ShareLemmaProofFiles, WithUnequalErrorBoundsEachRobotsLemmaIsItsOwnEntryAtItsShare) {
+  // gamma = (0.3, 0.25): every share-dependent claim is decided per robot and share. The sampled entry of robot r
+  // at w names robot r's everywhere file at w and the other robot's at 1 - w (it named the other robot's at w,
+  // a pairing the checker rejects: the shares summed to 2w).
+  ParameterSet ps = bundled("thesis-4.4");
+  ps.gamma = {0.3, 0.25};
+  const Certificate c = prop2_with_shares(ps, {"prop2.everywhere", "prop2.sampled"}, {0.25, 0.75}, 6000);
+  ASSERT_EQ(c.entries.size(), 8u);
+  const auto file = [](int robot, double w) {
+    return fmt::format("prop2.everywhere{}.w{}.json", robot == 2 ? ".r2" : "", w);
+  };
+  for (int robot : {1, 2})
+    for (double w : {0.25, 0.75}) {
+      SCOPED_TRACE(fmt::format("robot {}, w = {}", robot, w));
+      const CertificateEntry& e = entry_at(c, "prop2.sampled", robot, w);
+      ASSERT_EQ(e.status, ProofStatus::proved) << e.note;
+      // the view's robots in order: robot 1 holds w when it is the entry's robot, else 1 - w
+      const double w1 = robot == 1 ? w : 1 - w;
+      EXPECT_EQ(lemma_files_of(e), (std::vector<std::string>{file(1, w1), file(2, 1 - w1)}));
+    }
+  MemoryDirectory mem;
+  write_proof_files(c, [&](const std::string& name, const std::string& bytes) { mem.files[name] = bytes; });
+  ASSERT_EQ(mem.files.size(), 8u);
+  proofcheck::ProofDirectory dir = mem.directory();
+  for (const auto& [name, bytes] : mem.files) {
+    const proofcheck::ProofCheck check = dir.file(name).check;
+    EXPECT_EQ(check.verdict, proofcheck::ProofVerdict::valid) << name << ": " << check.reason;
+  }
 }
 
 TEST(MarkovMargin, BracketsTheThresholdAndBoundsTheWorstCaseFromBelow) {
