@@ -545,6 +545,16 @@ TEST(ShareLemmaProofFiles, UnequalSharesPairTheRobotsLemmaAtWWithTheOthersAtOneM
                   "lemmas: the shares sum to 1/2, not the pair's");
   expect_rejected(checked_with([](nlohmann::json& k) { k["lemmas"].erase(1); }),
                   "lemmas: the shares sum to 1/4, not the pair's");
+  // lemmas whose shares sum to 1 but neither of which is the claim's robot's own (its gamma another), or with a
+  // constant the pair shares not the claim's
+  expect_rejected(checked_with([](nlohmann::json& k) { k["constants"]["condition"]["gamma"] = "1/4"; }),
+                  "lemmas: none is the claim's robot's own");
+  expect_rejected(
+      checked_with([](nlohmann::json& k) { k["constants"]["condition"]["alpha"] = "1/3"; }),
+      "lemma 0 (prop2.everywhere.w0.25.json): its alpha, eta, M, Mdot, gamma_h, m1 or m2 is not the claim's");
+  expect_rejected(
+      checked_with([](nlohmann::json& k) { k["constants"]["condition"]["m2"] = "1/40"; }),
+      "lemma 0 (prop2.everywhere.w0.25.json): its alpha, eta, M, Mdot, gamma_h, m1 or m2 is not the claim's");
 }
 
 TEST(ShareLemmaProofFiles, ASampledEntryStaysUnknownWhenALemmaItNeedsIsNotProvedHere) {

@@ -494,8 +494,10 @@ bool plain_file_name(const std::string& name) {
 /// 2T pᵀv ≤ w h(p) (the lemma is monotone in T: for pᵀv > 0 a smaller T only helps, for pᵀv ≤ 0 it holds as
 /// w h(p) ≥ 0), or the everywhere form itself with α > 0 and 2αTs ≤ 1 (2Ts pᵀv ≤ pᵀv/α ≤ w h(p)); w ≥ 0. The lemmas
 /// are the pair's: two with w1 + w2 = 1, or one with w = 1/2 (the robots' constants alike), each for the same R,
-/// k_b and U_ad and an error radius at least the claim's. Their sum gives h(p(τ)) ≥ 0 on [0, Ts] — the step the
-/// checker trusts.
+/// k_b and U_ad and an error radius at least the claim's; one of them the claim's robot's own (its condition's
+/// constants all the claim's, w and γ included), the other the other robot's (the constants the pair shares — α,
+/// η, M, Ṁ, γ_h, m1, m2 — the claim's; its γ the file does not record). Their sum gives h(p(τ)) ≥ 0 on [0, Ts] —
+/// the step the checker trusts.
 std::optional<std::string> check_share_lemmas(const Json& proof, ProofCheck& out, const std::string& source,
                                               ProofDirectory* directory) {
   const auto id = verify::claim_from_name(out.claim);
@@ -511,6 +513,7 @@ std::optional<std::string> check_share_lemmas(const Json& proof, ProofCheck& out
            (sub.box ? "at box " + std::to_string(*sub.box) + ": " : "") + sub.reason;
   };
   mpq_class shares = 0;
+  bool owns = false;  // a lemma is the claim's robot's own
   for (std::size_t k = 0; k < lemmas.size(); ++k) {
     std::string piece = "lemma " + std::to_string(k), named = piece;  // named: with the sibling's or lemma's name
     Json lemma;                                                       // its claim and constants
@@ -549,6 +552,11 @@ std::optional<std::string> check_share_lemmas(const Json& proof, ProofCheck& out
     const ConditionParams<mpq_class>& c = f.k.condition;
     if (c.R != own.k.condition.R || c.kb != own.k.condition.kb || f.k.speed_bound != own.k.speed_bound)
       return piece + ": its R or kb is not the claim's";
+    const ConditionParams<mpq_class>& claim = own.k.condition;
+    if (c.alpha != claim.alpha || c.eta != claim.eta || c.M != claim.M || c.Mdot != claim.Mdot ||
+        c.gamma_h != claim.gamma_h || c.m1 != claim.m1 || c.m2 != claim.m2)
+      return piece + ": its alpha, eta, M, Mdot, gamma_h, m1 or m2 is not the claim's (the pair shares them)";
+    if (c.w == claim.w && c.gamma == claim.gamma) owns = true;  // the rest checked above
     for (int i = 0; i < 2; ++i)
       for (int j = 0; j < 2; ++j)
         if (f.v_box[i][j] != own.v_box[i][j]) return piece + ": its v_box is not the claim's";
@@ -567,6 +575,7 @@ std::optional<std::string> check_share_lemmas(const Json& proof, ProofCheck& out
   }
   if (shares != (lemmas.size() == 2 ? mpq_class(1) : mpq_class(1, 2)))
     return "lemmas: the shares sum to " + text_of(shares) + ", not the pair's (w1 + w2 = 1, or one lemma with w = 1/2)";
+  if (!owns) return "lemmas: none is the claim's robot's own (its w and gamma the claim's)";
   return check_margin(proof, mpq_class(0), out, source);
 }
 
