@@ -482,7 +482,7 @@ Certificate prop2_with_shares(const ParameterSet& ps, std::vector<std::string> c
   CertifyOptions opt = test_support::quick(std::move(claims), 1);
   opt.record_proofs = true;
   opt.max_boxes = max_boxes;
-  opt.falsifier_budget = 300;
+  opt.falsifier_budget = 100;
   opt.shares = std::move(shares);
   return certify_parameter_set(ps, ps.name + ".yaml", opt);
 }
@@ -524,22 +524,21 @@ TEST(ShareLemmaProofFiles, UnequalSharesPairTheRobotsLemmaAtWWithTheOthersAtOneM
   MemoryDirectory mem;
   write_proof_files(c, [&](const std::string& name, const std::string& bytes) { mem.files[name] = bytes; });
   ASSERT_EQ(mem.files.size(), 4u);
-  {
-    proofcheck::ProofDirectory dir = mem.directory();
-    for (const auto& [name, bytes] : mem.files) {
-      const proofcheck::ProofCheck check = dir.file(name).check;
-      EXPECT_EQ(check.verdict, proofcheck::ProofVerdict::valid) << name << ": " << check.reason;
-    }
+  proofcheck::ProofDirectory dir = mem.directory();  // each file checked once, the edited files below too
+  for (const auto& [name, bytes] : mem.files) {
+    const proofcheck::ProofCheck check = dir.file(name).check;
+    EXPECT_EQ(check.verdict, proofcheck::ProofVerdict::valid) << name << ": " << check.reason;
   }
   // A mismatched pairing is rejected: the lemma at w twice (the other robot's named at w, not 1 - w), or the
   // robot's own lemma alone.
   const nlohmann::json j = nlohmann::json::parse(mem.files.at("prop2.sampled.w0.25.json"));
+  int edits = 0;
   const auto checked_with = [&](const std::function<void(nlohmann::json&)>& edit) {
-    MemoryDirectory m{mem.files, {}};
     nlohmann::json k = j;
     edit(k);
-    m.files["prop2.sampled.w0.25.json"] = k.dump(1) + "\n";
-    return m.directory().file("prop2.sampled.w0.25.json").check;
+    const std::string name = fmt::format("edited{}.json", ++edits);  // a new file: the siblings' verdicts reused
+    mem.files[name] = k.dump(1) + "\n";
+    return dir.file(name).check;
   };
   expect_rejected(checked_with([](nlohmann::json& k) { k["lemmas"][1] = k["lemmas"][0]; }),
                   "lemmas: the shares sum to 1/2, not the pair's");
@@ -586,19 +585,22 @@ TEST(ShareLemmaProofFiles, WithUnequalErrorBoundsEachRobotsLemmaIsItsOwnEntryAtI
   // a pairing the checker rejects: the shares summed to 2w).
   ParameterSet ps = bundled("thesis-4.4");
   ps.gamma = {0.3, 0.25};
-  const Certificate c = prop2_with_shares(ps, {"prop2.everywhere", "prop2.sampled"}, {0.25, 0.75}, 6000);
-  ASSERT_EQ(c.entries.size(), 8u);
   const auto file = [](int robot, double w) {
     return fmt::format("prop2.everywhere{}.w{}.json", robot == 2 ? ".r2" : "", w);
   };
+  // the view's robots in order: robot 1 holds w when it is the entry's robot, else 1 - w
+  const auto lemmas = [&](int robot, double w) {
+    const double w1 = robot == 1 ? w : 1 - w;
+    return std::vector<std::string>{file(1, w1), file(2, 1 - w1)};
+  };
+  const Certificate c = prop2_with_shares(ps, {"prop2.everywhere", "prop2.sampled"}, {0.4, 0.6}, 3000);
+  ASSERT_EQ(c.entries.size(), 8u);
   for (int robot : {1, 2})
-    for (double w : {0.25, 0.75}) {
+    for (double w : {0.4, 0.6}) {
       SCOPED_TRACE(fmt::format("robot {}, w = {}", robot, w));
       const CertificateEntry& e = entry_at(c, "prop2.sampled", robot, w);
       ASSERT_EQ(e.status, ProofStatus::proved) << e.note;
-      // the view's robots in order: robot 1 holds w when it is the entry's robot, else 1 - w
-      const double w1 = robot == 1 ? w : 1 - w;
-      EXPECT_EQ(lemma_files_of(e), (std::vector<std::string>{file(1, w1), file(2, 1 - w1)}));
+      EXPECT_EQ(lemma_files_of(e), lemmas(robot, w));
     }
   MemoryDirectory mem;
   write_proof_files(c, [&](const std::string& name, const std::string& bytes) { mem.files[name] = bytes; });
@@ -607,6 +609,17 @@ TEST(ShareLemmaProofFiles, WithUnequalErrorBoundsEachRobotsLemmaIsItsOwnEntryAtI
   for (const auto& [name, bytes] : mem.files) {
     const proofcheck::ProofCheck check = dir.file(name).check;
     EXPECT_EQ(check.verdict, proofcheck::ProofVerdict::valid) << name << ": " << check.reason;
+  }
+  // 2000 boxes: robot 2's prop2.everywhere at w = 0.4 is not proved. The two entries that need it — robot 1's at
+  // 0.6 and robot 2's at 0.4 — stay unknown; the two that need robot 2's at 0.6 are closed.
+  const Certificate small = prop2_with_shares(ps, {"prop2.everywhere", "prop2.sampled"}, {0.4, 0.6}, 2000);
+  ASSERT_EQ(entry_at(small, "prop2.everywhere", 2, 0.4).status, ProofStatus::unknown);
+  for (const auto& [robot, w] : {std::pair{1, 0.6}, std::pair{2, 0.4}})
+    EXPECT_EQ(entry_at(small, "prop2.sampled", robot, w).status, ProofStatus::unknown) << robot << " " << w;
+  for (const auto& [robot, w] : {std::pair{1, 0.4}, std::pair{2, 0.6}}) {
+    const CertificateEntry& e = entry_at(small, "prop2.sampled", robot, w);
+    EXPECT_EQ(e.status, ProofStatus::proved) << robot << " " << w << ": " << e.note;
+    EXPECT_EQ(lemma_files_of(e), lemmas(robot, w));
   }
 }
 
