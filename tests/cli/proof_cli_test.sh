@@ -146,6 +146,24 @@ check "sibling altered: exit 1" test $? -eq 1
 check "sibling altered: its box named" contains "$work/s-altered/out.txt" "prop2.everywhere: REJECTED at box $k:"
 check "sibling altered: the sampled entry rejected" contains "$work/s-altered/out.txt" \
   "prop2.sampled: REJECTED: lemma 0 (prop2.everywhere.json): the file has"
+# 3d. Per-pair shares w, 1 - w: each `.sampled` file names the lemma at its w and the one at 1 - w; all check, the same
+# bytes whatever the thread count.
+for t in 1 2; do
+  "$bin" certify "$t44" --claims prop2.everywhere,prop2.sampled --shares 0.25,0.75 --search-budget 100 --max-boxes 6000 \
+    --threads $t --proof "$work/shares$t" --json "$work/shares$t.json" -q
+  check "--shares, $t threads: exit 0 (every entry proved)" test $? -eq 0
+done
+check "--shares: same proof files" diff -r -x .relsafe-output "$work/shares1" "$work/shares2"
+check "--shares: w = 0.25 names 0.75" "$py" -c '
+import json, sys
+j = json.load(open(sys.argv[1]))
+sys.exit([l["file"] for l in j["lemmas"]] != ["prop2.everywhere.w0.25.json", "prop2.everywhere.w0.75.json"])' \
+  "$work/shares1/prop2.sampled.w0.25.json"
+"$bin" check-proof "$work/shares1" > "$work/shares1.txt"
+check "--shares: check-proof exit 0" test $? -eq 0
+check "--shares: sampled valid" contains "$work/shares1.txt" "prop2.sampled.w0.75.json: prop2.sampled: valid (share-lemmas"
+check "--shares: counts" contains "$work/shares1.txt" "4 valid, 0 rejected, 0 not checkable"
+
 mkdir "$work/e-key" && cp "$work/proof/thm6.markov.json" "$work/e-key/"
 edit "$work/e-key/thm6.markov.json" 'del p["z_star"]'
 "$bin" check-proof "$work/e-key" > "$work/e-key/out.txt" 2> "$work/e-key/err.txt"
