@@ -58,7 +58,6 @@ bool depends_on_share(const std::string& id) {
          form == verify::ClaimForm::markov || form == verify::ClaimForm::sampled;
 }
 
-/// The parameter set as robot `robot` of a pair with shares (w, 1 − w) sees it.
 /// A proof record of `kind` for `claim`, with the claim's statement and the parameter set's U_ad and T_s.
 std::shared_ptr<ClaimProof> claim_proof(std::string kind, const verify::Claim& claim, const ParameterSet& ps) {
   auto proof = std::make_shared<ClaimProof>();
@@ -71,6 +70,15 @@ std::shared_ptr<ClaimProof> claim_proof(std::string kind, const verify::Claim& c
   return proof;
 }
 
+/// The proof record of `<family>.sampled` by its share lemmas, in the view `ps`: with the other robot's condition
+/// constants (its w and γ there), which its lemma must carry — the file records them for the checker.
+std::shared_ptr<ClaimProof> share_lemmas_proof(const verify::Claim& claim, const ParameterSet& ps) {
+  auto proof = claim_proof("share-lemmas", claim, ps);
+  proof->other_robot = ps.condition_params(2 - claim.robot);  // robot 1 -> index 1, robot 2 -> index 0
+  return proof;
+}
+
+/// The parameter set as robot `robot` of a pair with shares (w, 1 − w) sees it.
 ParameterSet with_share(const ParameterSet& ps, int robot, double w) {
   ParameterSet out = ps;
   const std::size_t own = static_cast<std::size_t>(robot - 1), other = 1 - own;
@@ -461,7 +469,7 @@ CertificateEntry decide_sampled(verify::ClaimId id, const ParameterSet& ps, int 
     e.note = "the margin is attained (tau = 0 on the boundary of C)";
     const auto& lemmas = by_closed_form ? closed_form_lemmas : ts_lemmas;
     if (opt.record_proofs && !lemmas.empty()) {
-      auto proof = claim_proof("share-lemmas", claim, ps);
+      auto proof = share_lemmas_proof(claim, ps);
       proof->lemmas = lemmas;
       e.proof = proof;
     }
@@ -540,7 +548,7 @@ void close_sampled_by_everywhere(Certificate& cert) {
     const CertificateEntry* const proved = lemmas.front();
     if (cert.options.record_proofs &&
         std::all_of(lemmas.begin(), lemmas.end(), [](const CertificateEntry* l) { return l->proof != nullptr; })) {
-      auto proof = claim_proof("share-lemmas", verify::make_claim(id, view, e.robot), view);
+      auto proof = share_lemmas_proof(verify::make_claim(id, view, e.robot), view);
       for (const CertificateEntry* l : lemmas) proof->lemma_files.push_back(proof_file_name(*l));
       e.proof = proof;
     }

@@ -49,6 +49,13 @@ nlohmann::json constants_json(const ClaimProof& p) {
           {"Ts", rational(p.Ts)}};
 }
 
+/// share-lemmas: the other robot's constants that its lemma must carry — those that differ per robot
+/// (ParameterSet::condition_params: w and γ; the pair shares the rest, which the file's `constants` record).
+nlohmann::json other_robot_json(const ClaimProof& p) {
+  if (!p.other_robot) throw std::logic_error("a share-lemmas proof without the other robot's constants");
+  return {{"w", rational(p.other_robot->w)}, {"gamma", rational(p.other_robot->gamma)}};
+}
+
 /// The split tree in depth-first order, low part first: [coordinate, "at"] for a split, the leaf's box
 /// index for a leaf (the boxes array lists the leaves in this order).
 nlohmann::json tree_json(const ProofRecord& r) {
@@ -224,6 +231,7 @@ void exact_proof_json(nlohmann::json& j, const Certificate& cert, const Certific
   }
   if (!p.lemma_files.empty()) {  // a `.sampled` claim closed by this certificate's `.everywhere` proofs: siblings
     j["constants"] = constants_json(p);
+    j["other_robot"] = other_robot_json(p);
     j["inequality"] =
         "each robot's everywhere form p^T v <= w alpha h(p) (another proof file of this directory) with 2 alpha Ts "
         "<= 1, so 2 Ts p^T v <= w h(p); the two lemmas sum to h(p(tau)) >= 0 for tau in [0, Ts]";
@@ -245,6 +253,7 @@ void exact_proof_json(nlohmann::json& j, const Certificate& cert, const Certific
   }
   if (!p.lemmas.empty()) {  // a `.sampled` claim: each robot's share lemma, with its own proof
     j["constants"] = constants_json(p);
+    j["other_robot"] = other_robot_json(p);
     j["inequality"] =
         "each robot's share lemma 2 T p^T v <= w h(p) with T >= Ts (or the everywhere form p^T v <= w alpha h(p) with "
         "2 alpha Ts <= 1), the truth in C; the two lemmas sum to h(p(tau)) >= 0 for tau in [0, Ts]";

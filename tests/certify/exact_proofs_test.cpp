@@ -239,8 +239,16 @@ TEST(ShareLemmaProofFiles, CarryEachLemmasProofAndAreCheckedThroughThem) {
     EXPECT_EQ(j["method"], "share-lemmas");
     ASSERT_EQ(j["lemmas"].size(), 1u);  // thesis-4.4's robots have the same constants: one lemma, w = 1/2
     EXPECT_EQ(j["lemmas"][0]["method"], lemma_method);
+    // the other robot's constants, those that differ per robot: here the claim's robot's
+    EXPECT_EQ(j["other_robot"], (nlohmann::json{{"w", "1/2"}, {"gamma", j["constants"]["condition"]["gamma"]}}));
     const proofcheck::ProofCheck c = proofcheck::check_proof(j, std::string(id) + ".json");
     EXPECT_EQ(c.verdict, proofcheck::ProofVerdict::valid) << c.reason;
+    // a file written before the other robot's constants were recorded; a share not the pair's; bad input
+    expect_rejected(checked_after(j, [](auto& k) { k.erase("other_robot"); }), "other_robot: missing (a file written");
+    expect_rejected(checked_after(j, [](auto& k) { k["other_robot"]["w"] = "1/3"; }),
+                    "other_robot: its w 1/3 and the claim's 1/2 do not sum to 1");
+    EXPECT_THROW(checked_after(j, [](auto& k) { k["other_robot"] = "robot 2"; }), InputError);
+    EXPECT_THROW(checked_after(j, [](auto& k) { k["other_robot"].erase("gamma"); }), InputError);
     expect_rejected(checked_after(j, [](auto& k) { k["lemmas"].erase(0); }), "lemmas: 0 recorded");
     expect_rejected(checked_after(j, [](auto& k) { k["constants"]["Ts"] = "10"; }), "lemma 0: ");
     expect_rejected(checked_after(j, [](auto& k) { k["lemmas"][0]["claim"] = "cor1.everywhere"; }),
@@ -263,6 +271,9 @@ TEST(ShareLemmaProofFiles, CarryEachLemmasProofAndAreCheckedThroughThem) {
   const nlohmann::json prop1 = p.file("prop1.sampled");
   expect_rejected(checked_after(prop1, [](auto& k) { k["lemmas"][0]["cases"].erase(0); }),
                   "lemma 0 (prop1.everywhere): case");
+  // the other robot's gamma recorded as another: the one lemma is the claim's robot's, none the other's
+  expect_rejected(checked_after(prop1, [](auto& k) { k["other_robot"]["gamma"] = "1/4"; }),
+                  "lemmas: none is the other robot's");
 }
 
 TEST(ActivationProofFiles, CarryTheClosedFormsInputsAndAreRederivedExactly) {
@@ -547,7 +558,13 @@ TEST(ShareLemmaProofFiles, UnequalSharesPairTheRobotsLemmaAtWWithTheOthersAtOneM
   // lemmas whose shares sum to 1 but neither of which is the claim's robot's own (its gamma another), or with a
   // constant the pair shares not the claim's
   expect_rejected(checked_with([](nlohmann::json& k) { k["constants"]["condition"]["gamma"] = "1/4"; }),
-                  "lemmas: none is the claim's robot's own");
+                  "lemma 0 (prop2.everywhere.w0.25.json): its w = 1/4 and gamma = " + mpq_class(0.3).get_str() +
+                      " are neither the claim's robot's (w = 1/4, gamma = 1/4) nor the other robot's (other_robot: "
+                      "w = 3/4, gamma = " +
+                      mpq_class(0.3).get_str() + ")");
+  // the recorded other robot's share: the claim's and it must sum to 1
+  expect_rejected(checked_with([](nlohmann::json& k) { k["other_robot"]["w"] = "1/4"; }),
+                  "other_robot: its w 1/4 and the claim's 1/4 do not sum to 1");
   expect_rejected(
       checked_with([](nlohmann::json& k) { k["constants"]["condition"]["alpha"] = "1/3"; }),
       "lemma 0 (prop2.everywhere.w0.25.json): its alpha, eta, M, Mdot, gamma_h, m1 or m2 is not the claim's");
@@ -610,6 +627,41 @@ TEST(ShareLemmaProofFiles, WithUnequalErrorBoundsEachRobotsLemmaIsItsOwnEntryAtI
     const proofcheck::ProofCheck check = dir.file(name).check;
     EXPECT_EQ(check.verdict, proofcheck::ProofVerdict::valid) << name << ": " << check.reason;
   }
+  // Each sampled file records the other robot's w and gamma in its view, which its lemma must carry.
+  const auto q = [](double x) { return mpq_class(x).get_str(); };
+  const auto sampled = [&](int robot, double w) {
+    return nlohmann::json::parse(mem.files.at(fmt::format("prop2.sampled{}.w{}.json", robot == 2 ? ".r2" : "", w)));
+  };
+  for (int robot : {1, 2})
+    for (double w : {0.4, 0.6})
+      EXPECT_EQ(sampled(robot, w)["other_robot"],
+                (nlohmann::json{{"w", q(1 - w)}, {"gamma", q(ps.gamma[static_cast<std::size_t>(2 - robot)])}}))
+          << robot << " " << w;
+  // Robot 1's entry at 0.4, hand-edited: the other lemma robot 1's own at 1 - w (gamma 0.3, not robot 2's 0.25),
+  // the recorded other robot's gamma changed, the field removed (a file written before it was recorded).
+  const nlohmann::json j = sampled(1, 0.4);
+  ASSERT_EQ(j["lemmas"][1]["file"], file(2, 0.6));
+  int edits = 0;
+  const auto checked_with = [&](const std::function<void(nlohmann::json&)>& edit) {
+    nlohmann::json k = j;
+    edit(k);
+    const std::string name = fmt::format("edited{}.json", ++edits);  // a new file: the siblings' verdicts reused
+    mem.files[name] = k.dump(1) + "\n";
+    return dir.file(name).check;
+  };
+  const std::string own_lemma = file(1, 0.6);
+  expect_rejected(checked_with([&](nlohmann::json& k) {
+                    k["lemmas"][1] = {{"file", own_lemma},
+                                      {"bytes", mem.files.at(own_lemma).size()},
+                                      {"fnv1a64", file_digest(mem.files.at(own_lemma)).fnv1a64}};
+                  }),
+                  "lemma 1 (" + own_lemma + "): its w = " + q(0.6) + " and gamma = " + q(0.3) +
+                      " are neither the claim's robot's (w = " + q(0.4) + ", gamma = " + q(0.3) +
+                      ") nor the other robot's (other_robot: w = " + q(0.6) + ", gamma = " + q(0.25) + ")");
+  expect_rejected(checked_with([&](nlohmann::json& k) { k["other_robot"]["gamma"] = q(0.3); }),
+                  "lemma 1 (" + file(2, 0.6) + "): its w = " + q(0.6) + " and gamma = " + q(0.25) + " are neither");
+  expect_rejected(checked_with([](nlohmann::json& k) { k.erase("other_robot"); }),
+                  "other_robot: missing (a file written before the other robot's w and gamma were recorded)");
   // 2000 boxes: robot 2's prop2.everywhere at w = 0.4 is not proved. The two entries that need it — robot 1's at
   // 0.6 and robot 2's at 0.4 — stay unknown; the two that need robot 2's at 0.6 are closed.
   const Certificate small = prop2_with_shares(ps, {"prop2.everywhere", "prop2.sampled"}, {0.4, 0.6}, 2000);

@@ -132,6 +132,8 @@ activation.range.json|p["inputs"]["activation_range"] = "1"|closest_distance:
 prop2.sampled.json|p["lemmas"][0]["fnv1a64"] = "0000000000000000"|lemma 0 (prop2.everywhere.json): the file has
 prop2.sampled.json|del p["lemmas"][0]|lemmas: 0 recorded
 prop2.sampled.json|p["constants"]["Ts"] = "10"|lemma 0 (prop2.everywhere.json): the everywhere form covers
+prop2.sampled.json|del p["other_robot"]|other_robot: missing (a file written before
+prop2.sampled.json|p["other_robot"]["gamma"] = "1/4"|lemmas: none is the other robot's
 TAMPER
 # 3c. A `.sampled` file whose lemma is a sibling file: the sibling missing, or altered, rejects it, naming it.
 mkdir "$work/s-missing" && cp "$work/proof/prop2.sampled.json" "$work/s-missing/"

@@ -494,10 +494,10 @@ bool plain_file_name(const std::string& name) {
 /// 2T pᵀv ≤ w h(p) (the lemma is monotone in T: for pᵀv > 0 a smaller T only helps, for pᵀv ≤ 0 it holds as
 /// w h(p) ≥ 0), or the everywhere form itself with α > 0 and 2αTs ≤ 1 (2Ts pᵀv ≤ pᵀv/α ≤ w h(p)); w ≥ 0. The lemmas
 /// are the pair's: two with w1 + w2 = 1, or one with w = 1/2 (the robots' constants alike), each for the same R,
-/// k_b and U_ad and an error radius at least the claim's; one of them the claim's robot's own (its condition's
-/// constants all the claim's, w and γ included), the other the other robot's (the constants the pair shares — α,
-/// η, M, Ṁ, γ_h, m1, m2 — the claim's; its γ the file does not record). Their sum gives h(p(τ)) ≥ 0 on [0, Ts] —
-/// the step the checker trusts.
+/// k_b and U_ad and an error radius at least the claim's; each lemma's condition exactly the claim's robot's (all
+/// the claim's constants, w and γ included) or the other robot's (the constants the pair shares — α, η, M, Ṁ, γ_h,
+/// m1, m2 — the claim's, its w and γ the recorded `other_robot`'s, whose w and the claim's sum to 1), and both
+/// robots' among them. Their sum gives h(p(τ)) ≥ 0 on [0, Ts] — the step the checker trusts.
 std::optional<std::string> check_share_lemmas(const Json& proof, ProofCheck& out, const std::string& source,
                                               ProofDirectory* directory) {
   const auto id = verify::claim_from_name(out.claim);
@@ -505,6 +505,19 @@ std::optional<std::string> check_share_lemmas(const Json& proof, ProofCheck& out
     throw InputError(source, "claim", "expected <family>.sampled for the method share-lemmas, got '" + out.claim + "'");
   const FileConstants own = read_constants(proof, source);
   const mpq_class& Ts = own.Ts;
+  const ConditionParams<mpq_class>& claim = own.k.condition;
+  // The other robot's constants that differ per robot (ParameterSet::condition_params): without them the other
+  // lemma's w and γ could be this robot's, a pairing that is unsound when the other robot's γ is larger.
+  if (!proof.contains("other_robot"))
+    return "other_robot: missing (a file written before the other robot's w and gamma were recorded): its lemma "
+           "cannot be confirmed to be the other robot's; write the proofs again (relsafe certify --proof)";
+  const Json& other_robot = member(proof, "other_robot", source);
+  if (!other_robot.is_object()) throw InputError(source, "other_robot", "expected the other robot's {w, gamma}");
+  ConditionParams<mpq_class> other = claim;  // the pair shares the rest
+  other.w = rational_member(other_robot, "w", source);
+  other.gamma = rational_member(other_robot, "gamma", source);
+  if (claim.w + other.w != 1)
+    return "other_robot: its w " + text_of(other.w) + " and the claim's " + text_of(claim.w) + " do not sum to 1";
   const Json& lemmas = array_member(proof, "lemmas", source);
   if (lemmas.empty() || lemmas.size() > 2)
     return "lemmas: " + std::to_string(lemmas.size()) + " recorded, 1 or 2 expected";
@@ -513,7 +526,7 @@ std::optional<std::string> check_share_lemmas(const Json& proof, ProofCheck& out
            (sub.box ? "at box " + std::to_string(*sub.box) + ": " : "") + sub.reason;
   };
   mpq_class shares = 0;
-  bool owns = false;  // a lemma is the claim's robot's own
+  bool owns = false, others = false;  // a lemma is the claim's robot's own; one is the other robot's
   for (std::size_t k = 0; k < lemmas.size(); ++k) {
     std::string piece = "lemma " + std::to_string(k), named = piece;  // named: with the sibling's or lemma's name
     Json lemma;                                                       // its claim and constants
@@ -552,11 +565,18 @@ std::optional<std::string> check_share_lemmas(const Json& proof, ProofCheck& out
     const ConditionParams<mpq_class>& c = f.k.condition;
     if (c.R != own.k.condition.R || c.kb != own.k.condition.kb || f.k.speed_bound != own.k.speed_bound)
       return piece + ": its R or kb is not the claim's";
-    const ConditionParams<mpq_class>& claim = own.k.condition;
     if (c.alpha != claim.alpha || c.eta != claim.eta || c.M != claim.M || c.Mdot != claim.Mdot ||
         c.gamma_h != claim.gamma_h || c.m1 != claim.m1 || c.m2 != claim.m2)
       return piece + ": its alpha, eta, M, Mdot, gamma_h, m1 or m2 is not the claim's (the pair shares them)";
-    if (c.w == claim.w && c.gamma == claim.gamma) owns = true;  // the rest checked above
+    const bool is_own = c.w == claim.w && c.gamma == claim.gamma;  // the rest checked above
+    const bool is_other = c.w == other.w && c.gamma == other.gamma;
+    if (!is_own && !is_other)
+      return piece + ": its w = " + text_of(c.w) + " and gamma = " + text_of(c.gamma) +
+             " are neither the claim's robot's (w = " + text_of(claim.w) + ", gamma = " + text_of(claim.gamma) +
+             ") nor the other robot's (other_robot: w = " + text_of(other.w) + ", gamma = " + text_of(other.gamma) +
+             ")";
+    owns = owns || is_own;
+    others = others || is_other;
     for (int i = 0; i < 2; ++i)
       for (int j = 0; j < 2; ++j)
         if (f.v_box[i][j] != own.v_box[i][j]) return piece + ": its v_box is not the claim's";
@@ -576,6 +596,7 @@ std::optional<std::string> check_share_lemmas(const Json& proof, ProofCheck& out
   if (shares != (lemmas.size() == 2 ? mpq_class(1) : mpq_class(1, 2)))
     return "lemmas: the shares sum to " + text_of(shares) + ", not the pair's (w1 + w2 = 1, or one lemma with w = 1/2)";
   if (!owns) return "lemmas: none is the claim's robot's own (its w and gamma the claim's)";
+  if (!others) return "lemmas: none is the other robot's (its w and gamma other_robot's)";
   return check_margin(proof, mpq_class(0), out, source);
 }
 

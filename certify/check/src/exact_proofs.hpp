@@ -9,7 +9,8 @@
 ///                      max(B, Aρ² + B) ≤ 0 (the `*.decrease` claims);
 ///   closed-form        activation.range: r_act ≥ 2R + ε + 2sT_s, ε and s re-derived from the tags, the noise and
 ///                      U_ad's corners;
-///   share-lemmas       `<family>.sampled`: each robot's lemma, embedded or a sibling file (ProofDirectory);
+///   share-lemmas       `<family>.sampled`: each robot's lemma, embedded or a sibling file (ProofDirectory), its
+///                      w and γ the claim's robot's or the recorded other robot's (`other_robot`);
 ///   attained-margin    lipschitz.linear by the difference quotient, an everywhere claim by the shrunk norm: the
 ///                      identities over polynomials (√ a named symbol, max split into cases), multipliers ≥ 0,
 ///                      negative semidefinite remainders by Gershgorin (attained_margin.hpp's arguments).

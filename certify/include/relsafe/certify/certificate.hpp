@@ -97,6 +97,9 @@ struct ClaimProof {
   /// share-lemmas, closed by this certificate's `<family>.everywhere` proofs: their proof files, named (a
   /// sibling in the same proof directory, with its digest: proof_export.hpp), not embedded
   std::vector<std::string> lemma_files;
+  /// share-lemmas: the other robot's condition constants in the claim's view — its own w and γ
+  /// (ParameterSet::condition_params), the rest the claim's — which the other robot's lemma must carry
+  std::optional<ConditionParams<double>> other_robot;
 };
 
 /// `<family>.sampled`: how long the inputs may be held (docs/theory.md, "Safety between samples").
