@@ -382,6 +382,21 @@ struct MemoryDirectory {
   }
 };
 
+/// Edits of one proof file, each checked as a new file of `dir` (so the siblings' verdicts are reused).
+struct EditedProofs {
+  MemoryDirectory& mem;
+  proofcheck::ProofDirectory& dir;
+  const nlohmann::json& proof;
+  int edits = 0;
+  proofcheck::ProofCheck check(const std::function<void(nlohmann::json&)>& edit) {
+    nlohmann::json k = proof;
+    edit(k);
+    const std::string name = fmt::format("edited{}.json", ++edits);
+    mem.files[name] = k.dump(1) + "\n";
+    return dir.file(name).check;
+  }
+};
+
 TEST(ShareLemmaProofFiles, ASampledEntryClosedByTheEverywhereProofNamesItsSiblingFile) {
   // thesis-4.4's prop2.sampled: the share lemmas are not proved at T = 1/(2 alpha) by their own branch and bound;
   // the certificate closes it by prop2.everywhere, whose proof file is the lemma (not a copy).
@@ -543,33 +558,26 @@ TEST(ShareLemmaProofFiles, UnequalSharesPairTheRobotsLemmaAtWWithTheOthersAtOneM
   // A mismatched pairing is rejected: the lemma at w twice (the other robot's named at w, not 1 - w), or the
   // robot's own lemma alone.
   const nlohmann::json j = nlohmann::json::parse(mem.files.at("prop2.sampled.w0.25.json"));
-  int edits = 0;
-  const auto checked_with = [&](const std::function<void(nlohmann::json&)>& edit) {
-    nlohmann::json k = j;
-    edit(k);
-    const std::string name = fmt::format("edited{}.json", ++edits);  // a new file: the siblings' verdicts reused
-    mem.files[name] = k.dump(1) + "\n";
-    return dir.file(name).check;
-  };
-  expect_rejected(checked_with([](nlohmann::json& k) { k["lemmas"][1] = k["lemmas"][0]; }),
+  EditedProofs edited{mem, dir, j};
+  expect_rejected(edited.check([](nlohmann::json& k) { k["lemmas"][1] = k["lemmas"][0]; }),
                   "lemmas: the shares sum to 1/2, not the pair's");
-  expect_rejected(checked_with([](nlohmann::json& k) { k["lemmas"].erase(1); }),
+  expect_rejected(edited.check([](nlohmann::json& k) { k["lemmas"].erase(1); }),
                   "lemmas: the shares sum to 1/4, not the pair's");
   // lemmas whose shares sum to 1 but neither of which is the claim's robot's own (its gamma another), or with a
   // constant the pair shares not the claim's
-  expect_rejected(checked_with([](nlohmann::json& k) { k["constants"]["condition"]["gamma"] = "1/4"; }),
+  expect_rejected(edited.check([](nlohmann::json& k) { k["constants"]["condition"]["gamma"] = "1/4"; }),
                   "lemma 0 (prop2.everywhere.w0.25.json): its w = 1/4 and gamma = " + mpq_class(0.3).get_str() +
                       " are neither the claim's robot's (w = 1/4, gamma = 1/4) nor the other robot's (other_robot: "
                       "w = 3/4, gamma = " +
                       mpq_class(0.3).get_str() + ")");
   // the recorded other robot's share: the claim's and it must sum to 1
-  expect_rejected(checked_with([](nlohmann::json& k) { k["other_robot"]["w"] = "1/4"; }),
+  expect_rejected(edited.check([](nlohmann::json& k) { k["other_robot"]["w"] = "1/4"; }),
                   "other_robot: its w 1/4 and the claim's 1/4 do not sum to 1");
   expect_rejected(
-      checked_with([](nlohmann::json& k) { k["constants"]["condition"]["alpha"] = "1/3"; }),
+      edited.check([](nlohmann::json& k) { k["constants"]["condition"]["alpha"] = "1/3"; }),
       "lemma 0 (prop2.everywhere.w0.25.json): its alpha, eta, M, Mdot, gamma_h, m1 or m2 is not the claim's");
   expect_rejected(
-      checked_with([](nlohmann::json& k) { k["constants"]["condition"]["m2"] = "1/40"; }),
+      edited.check([](nlohmann::json& k) { k["constants"]["condition"]["m2"] = "1/40"; }),
       "lemma 0 (prop2.everywhere.w0.25.json): its alpha, eta, M, Mdot, gamma_h, m1 or m2 is not the claim's");
 }
 
@@ -641,26 +649,19 @@ TEST(ShareLemmaProofFiles, WithUnequalErrorBoundsEachRobotsLemmaIsItsOwnEntryAtI
   // the recorded other robot's gamma changed, the field removed (a file written before it was recorded).
   const nlohmann::json j = sampled(1, 0.4);
   ASSERT_EQ(j["lemmas"][1]["file"], file(2, 0.6));
-  int edits = 0;
-  const auto checked_with = [&](const std::function<void(nlohmann::json&)>& edit) {
-    nlohmann::json k = j;
-    edit(k);
-    const std::string name = fmt::format("edited{}.json", ++edits);  // a new file: the siblings' verdicts reused
-    mem.files[name] = k.dump(1) + "\n";
-    return dir.file(name).check;
-  };
+  EditedProofs edited{mem, dir, j};
   const std::string own_lemma = file(1, 0.6);
-  expect_rejected(checked_with([&](nlohmann::json& k) {
-                    k["lemmas"][1] = {{"file", own_lemma},
-                                      {"bytes", mem.files.at(own_lemma).size()},
-                                      {"fnv1a64", file_digest(mem.files.at(own_lemma)).fnv1a64}};
-                  }),
+  expect_rejected(edited.check([&](nlohmann::json& k) {
+    k["lemmas"][1] = {{"file", own_lemma},
+                      {"bytes", mem.files.at(own_lemma).size()},
+                      {"fnv1a64", file_digest(mem.files.at(own_lemma)).fnv1a64}};
+  }),
                   "lemma 1 (" + own_lemma + "): its w = " + q(0.6) + " and gamma = " + q(0.3) +
                       " are neither the claim's robot's (w = " + q(0.4) + ", gamma = " + q(0.3) +
                       ") nor the other robot's (other_robot: w = " + q(0.6) + ", gamma = " + q(0.25) + ")");
-  expect_rejected(checked_with([&](nlohmann::json& k) { k["other_robot"]["gamma"] = q(0.3); }),
+  expect_rejected(edited.check([&](nlohmann::json& k) { k["other_robot"]["gamma"] = q(0.3); }),
                   "lemma 1 (" + file(2, 0.6) + "): its w = " + q(0.6) + " and gamma = " + q(0.25) + " are neither");
-  expect_rejected(checked_with([](nlohmann::json& k) { k.erase("other_robot"); }),
+  expect_rejected(edited.check([](nlohmann::json& k) { k.erase("other_robot"); }),
                   "other_robot: missing (a file written before the other robot's w and gamma were recorded)");
   // 2000 boxes: robot 2's prop2.everywhere at w = 0.4 is not proved. The two entries that need it — robot 1's at
   // 0.6 and robot 2's at 0.4 — stay unknown; the two that need robot 2's at 0.6 are closed.
