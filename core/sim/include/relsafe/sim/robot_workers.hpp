@@ -1,10 +1,10 @@
 #pragma once
 /// @file robot_workers.hpp
-/// The threads inside one simulated run (docs/swarm.md, "Threads"): each thread owns a contiguous block of
-/// the robots, the same in every phase of a step and, but for the robots at the cuts, from step to step
-/// (assign(): cut by each robot's work); it runs its block from the front and then takes the robots still
-/// left at the backs of the other blocks, one at a time. A robot's state so stays in one core's cache, and
-/// as a robot's work in a phase writes only its own state, who runs it changes no bit.
+/// The threads inside one simulated run (docs/swarm.md, "The N-robot simulator"): each thread owns a
+/// contiguous block of the robots, the same in every phase of a step and, but for the robots at the cuts,
+/// from step to step (assign(): cut by each robot's work); it runs its block from the front and then takes
+/// the robots still left at the backs of the other blocks, one at a time. A robot's state so stays in one
+/// core's cache, and as a robot's work in a phase writes only its own state, who runs it changes no bit.
 ///
 /// Contract (tests/sim/robot_workers_test.cpp):
 ///  - for_each(f) calls f(i) exactly once for every i in 0..n−1, and every call has returned when it
