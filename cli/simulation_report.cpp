@@ -182,12 +182,11 @@ class SwarmPaths {
   void add(const SwarmStep& st, bool final) {
     if (step_++ % stride_ != 0 && !final) return;
     for (std::size_t i = 0; i < paths_.size(); ++i) paths_[i].push_back({st.t, st.robots[i].pose});
-    if (++kept_ < 2 * kPathPoints || final) return;
+    if (points() < 2 * kPathPoints || final) return;
     for (auto& path : paths_) {  // keep the steps at multiples of the doubled stride: the even points
       for (std::size_t k = 0; 2 * k < path.size(); ++k) path[k] = path[2 * k];
       path.resize((path.size() + 1) / 2);
     }
-    kept_ = static_cast<int>(paths_.front().size());
     stride_ *= 2;
   }
   /// runs/run_000_paths.csv: `robot, t, x, y, psi`, the robots in order, a blank line after each (a gnuplot
@@ -215,7 +214,6 @@ class SwarmPaths {
   std::vector<std::vector<std::pair<double, Pose2>>> paths_;
   long long step_ = 0;
   long long stride_ = 1;
-  int kept_ = 0;
 };
 
 /// The files of one run with a time series, written as its steps arrive: runs/run_NNN.csv, the UWB
