@@ -8,10 +8,11 @@ namespace relsafe {
 
 namespace {
 
-/// One robot of a block's word `range`: its next for its owner, its last for the others (false: none left
-/// in this phase).
-bool claim(std::atomic<std::uint64_t>& range, bool front, int& i) {
-  constexpr std::uint64_t kField = (std::uint64_t{1} << 20) - 1;
+std::atomic<std::uint64_t> worker_threads_started{0};
+
+}  // namespace
+
+bool RobotWorkers::claim(std::atomic<std::uint64_t>& range, bool front, int& i) {
   std::uint64_t cur = range.load(std::memory_order_acquire);
   for (;;) {
     const int b = static_cast<int>(cur & kField), e = static_cast<int>(cur >> 20 & kField);
@@ -23,10 +24,6 @@ bool claim(std::atomic<std::uint64_t>& range, bool front, int& i) {
     }
   }
 }
-
-std::atomic<std::uint64_t> worker_threads_started{0};
-
-}  // namespace
 
 std::uint64_t RobotWorkers::threads_started() { return worker_threads_started.load(std::memory_order_relaxed); }
 

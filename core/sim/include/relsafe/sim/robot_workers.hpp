@@ -107,6 +107,9 @@ class RobotWorkers {
     __builtin_ia32_pause();
 #endif
   }
+  /// One robot of a block's word `range`: its next for its owner, its last for the others (false: none left
+  /// in this phase).
+  static bool claim(std::atomic<std::uint64_t>& range, bool front, int& i);
   int block_end(int t) const { return t + 1 < threads_count() ? slots_[static_cast<std::size_t>(t) + 1].begin : n_; }
   /// Writes the phase's job and blocks, then wakes the workers.
   void publish(void (*job)(void*, int), void* fn);
